@@ -1,0 +1,5 @@
+file(GLOB HMPC_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(hmpc_cli ${HMPC_APP_SOURCES})
+set_target_properties(hmpc_cli PROPERTIES OUTPUT_NAME hmpc)
+target_compile_options(hmpc_cli PRIVATE ${HMPC_WARNINGS})
+target_link_libraries(hmpc_cli PRIVATE hmpc::hmpc CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -1,0 +1,81 @@
+#pragma once
+/// \file qp.hpp
+/// Dense QP interface: settings / problem / result / solver.
+///
+///   min_x  1/2 x^T H x + g^T x
+///   s.t.   lb  <= x   <= ub        (n box bounds)
+///          lbA <= A x <= ubA       (m general constraints)
+///
+/// Dimensions are fixed at setup(); solve() never allocates and never
+/// throws: numerical outcomes are statuses.
+#include <memory>
+#include <string>
+
+#include "hmpc/common.hpp"
+
+namespace hmpc {
+
+enum class QpStatus {
+  Solved,          ///< optimal within tolerance
+  MaxIterations,   ///< iteration or time cap reached; x is the last iterate
+  Infeasible,      ///< constraints cannot be met
+  NumericalError,  ///< solver failure, non-finite data
+  NotSetup,        ///< solve() before setup(), or problem of the wrong size
+};
+const char* to_string(QpStatus s);
+
+struct QpSettings {
+  int max_iterations = 200;     ///< qpOASES: working-set recalculations (nWSR) per solve
+  double max_time_s = 0.0;      ///< wall-time cap per solve; 0 = none
+  bool hot_start = true;        ///< reuse the previous working set / factorisation
+  double tolerance = 1e-9;      ///< KKT tolerance (used by backends that take one)
+  /// Throws std::invalid_argument naming the field when out of range.
+  void validate() const;
+};
+
+/// Problem data, sized at construction: H (n x n, symmetric), A (m x n,
+/// row-major for qpOASES). Infinite bounds are allowed (+-1e20 or inf).
+struct QpProblem {
+  QpProblem() = default;
+  QpProblem(int n, int m);
+  int n() const { return static_cast<int>(g.size()); }
+  int m() const { return static_cast<int>(lbA.size()); }
+  RowMatrix H;
+  Vector g, lb, ub;
+  RowMatrix A;
+  Vector lbA, ubA;
+};
+
+struct QpResult {
+  Vector x;        ///< primal, size n
+  Vector y;        ///< duals: [bounds (n); constraints (m)], qpOASES sign convention
+  QpStatus status = QpStatus::NotSetup;
+  int iterations = 0;
+  double objective = 0.0;
+};
+
+enum class QpBackend { QpOases, ProxSuite };
+const char* to_string(QpBackend b);
+
+class QpSolver {
+ public:
+  virtual ~QpSolver() = default;
+  /// Allocate for n variables and m general constraints.
+  virtual void setup(int n, int m, const QpSettings& settings) = 0;
+  /// Solve; hot-started from the previous solve when settings.hot_start.
+  /// Resizes nothing: `result` must have been sized by setup()/make_result().
+  virtual QpStatus solve(const QpProblem& problem, QpResult& result) noexcept = 0;
+  /// Forget the warm start (next solve is a cold start).
+  virtual void reset() noexcept = 0;
+  virtual QpBackend backend() const = 0;
+  int n() const { return n_; }
+  int m() const { return m_; }
+  QpResult make_result() const;
+
+ protected:
+  int n_ = 0, m_ = 0;
+};
+
+std::unique_ptr<QpSolver> make_qp_solver(QpBackend backend);
+
+}  // namespace hmpc

@@ -1,0 +1,111 @@
+#pragma once
+/// \file trajectory.hpp
+/// Cartesian task trajectories (paper section II-A): position by polynomial
+/// interpolation (eq. 1), orientation by the SO(3) exponential map (eq. 2),
+/// and task files (YAML) that describe them.
+#include <array>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hmpc/common.hpp"
+
+namespace hmpc {
+
+/// Reference at one instant, world frame (or relative to the start pose
+/// before anchoring, see TaskReference).
+struct TaskSample {
+  Vector3 p = Vector3::Zero();    ///< position, m
+  Vector3 v = Vector3::Zero();    ///< linear velocity, m/s
+  Vector3 a = Vector3::Zero();    ///< linear acceleration, m/s^2
+  Matrix3 R = Matrix3::Identity();///< orientation
+  Vector3 w = Vector3::Zero();    ///< angular velocity, rad/s, world axes
+  Vector3 dw = Vector3::Zero();   ///< angular acceleration, rad/s^2, world axes
+  int phase = 0;                  ///< index into TaskSpec::phases
+};
+
+/// A time-parametrised path: p(t), R(t) and derivatives for t in [0, duration].
+/// Outside that interval it holds the end pose at rest (t > duration) or the
+/// start pose (t < 0). sample() does not allocate.
+class Trajectory {
+ public:
+  virtual ~Trajectory() = default;
+  virtual double duration() const = 0;  ///< s
+  virtual void sample(double t, TaskSample& out) const = 0;
+};
+
+/// Rest-to-rest waypoint interpolation. Each segment uses a quintic
+/// time-scaling s(tau) (C2, zero velocity and acceleration at waypoints),
+/// timed as the shortest duration that keeps |v| <= max_velocity and
+/// |a| <= max_acceleration along the segment. The orientation follows
+/// eq. 2 with the same s(tau): R = R_i exp(s log(R_i^T R_{i+1})).
+struct Waypoint {
+  Vector3 p = Vector3::Zero();
+  Matrix3 R = Matrix3::Identity();
+};
+std::shared_ptr<const Trajectory> make_waypoint_trajectory(const std::vector<Waypoint>& waypoints,
+                                                           double max_velocity,
+                                                           double max_acceleration);
+
+/// A 3-D spiral (helix) about `axis` through the start point: the path starts
+/// at the origin (relative frame) on the circle, winds `turns` times with
+/// `radius` m and rises `pitch` m per turn, over `duration` s with a
+/// quintic time-scaling (at rest at both ends). Orientation held constant.
+struct SpiralSpec {
+  double radius = 0.08, pitch = 0.04, turns = 2.0, duration = 30.0;
+  Vector3 axis = Vector3::UnitZ();
+};
+std::shared_ptr<const Trajectory> make_spiral_trajectory(const SpiralSpec& spec);
+
+/// Which of the six task directions [x y z rx ry rz] a level tracks.
+using DirectionMask = std::array<bool, 6>;
+struct Priorities {
+  DirectionMask high{true, true, true, false, false, false};
+  DirectionMask low{false, false, false, true, true, true};
+};
+
+/// One phase of a task: a time window with its own priorities.
+struct TaskPhase {
+  std::string name = "main";
+  double t_begin = 0.0, t_end = 0.0;  ///< s
+  Priorities priorities;
+  std::string gripper_event;  ///< "", "open" or "close" at t_end
+};
+
+enum class TaskFrame { Start, World };
+
+/// A task file, parsed. Positions/rotations are relative to the ee pose at
+/// `home` when frame == Start (offsets in world axes; R_world = R_rel * R_home),
+/// absolute otherwise.
+struct TaskSpec {
+  std::string name;
+  std::filesystem::path source;
+  TaskFrame frame = TaskFrame::Start;
+  std::vector<TaskPhase> phases;  ///< at least one, contiguous, covering [0, duration]
+  std::shared_ptr<const Trajectory> path;
+  double duration() const { return path ? path->duration() : 0.0; }
+};
+
+/// Parse a task YAML (`spiral:` or `waypoints:` forms). Throws InputError
+/// naming file, field and line.
+TaskSpec load_task(const std::filesystem::path& yaml_file);
+
+/// A task anchored at the robot's start pose: samples in the world frame.
+class TaskReference {
+ public:
+  TaskReference(TaskSpec spec, const Vector3& p_start, const Matrix3& R_start);
+  double duration() const { return spec_.duration(); }
+  const TaskSpec& spec() const { return spec_; }
+  /// World-frame sample at t (s); no allocation.
+  void sample(double t, TaskSample& out) const;
+  /// Phase active at t.
+  const TaskPhase& phase_at(double t) const;
+
+ private:
+  TaskSpec spec_;
+  Vector3 p0_;
+  Matrix3 R0_;
+};
+
+}  // namespace hmpc

@@ -1,0 +1,15 @@
+find_package(GTest REQUIRED)
+# Every tests/**/test_*.cpp is one test executable, registered with CTest.
+# Tests run from the source tree so relative paths (robots/, tasks/) resolve.
+file(GLOB_RECURSE HMPC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(src ${HMPC_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
+  target_compile_options(${name} PRIVATE ${HMPC_WARNINGS})
+  target_compile_definitions(${name} PRIVATE HMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             HMPC_CLI="$<TARGET_FILE:hmpc_cli>")
+  target_link_libraries(${name} PRIVATE hmpc::hmpc GTest::gtest GTest::gtest_main)
+  add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  add_dependencies(${name} hmpc_cli)
+endforeach()
