@@ -48,6 +48,62 @@ std::shared_ptr<const Trajectory> make_waypoint_trajectory(const std::vector<Way
                                                            double max_velocity,
                                                            double max_acceleration);
 
+/// Radius (m) of the default angular limits: a point this far from the
+/// rotation axis moves no faster than the linear limits allow, i.e.
+/// max_angular_velocity = max_velocity / kAngularLimitRadius (rad/s) and
+/// max_angular_acceleration = max_acceleration / kAngularLimitRadius (rad/s^2).
+inline constexpr double kAngularLimitRadius = 0.1;
+
+/// Timing limits of a waypoint trajectory. Every segment is timed by all four:
+/// the linear ones bound |v|, |a| of the position, the angular ones bound
+/// |w|, |dw| of the orientation (needed for segments that only rotate).
+struct WaypointLimits {
+  double max_velocity = 0.05;             ///< m/s, > 0
+  double max_acceleration = 0.1;          ///< m/s^2, > 0
+  double max_angular_velocity = 0.5;      ///< rad/s, > 0
+  double max_angular_acceleration = 1.0;  ///< rad/s^2, > 0
+  /// Linear limits as given, angular limits by the kAngularLimitRadius rule.
+  static WaypointLimits from_linear(double max_velocity, double max_acceleration) {
+    return {max_velocity, max_acceleration, max_velocity / kAngularLimitRadius,
+            max_acceleration / kAngularLimitRadius};
+  }
+};
+
+/// Same as above with explicit angular limits. The 3-argument form uses
+/// WaypointLimits::from_linear. Throws InputError (field "waypoints" or the
+/// limit's name) on fewer than 2 waypoints, non-finite values, non-positive
+/// limits or two consecutive identical waypoints.
+std::shared_ptr<const Trajectory> make_waypoint_trajectory(const std::vector<Waypoint>& waypoints,
+                                                           const WaypointLimits& limits);
+
+/// The concrete type behind make_waypoint_trajectory (dynamic_pointer_cast to
+/// it to read the timing). Segment k runs from waypoint k to k+1 over
+/// [waypoint_times()[k], waypoint_times()[k+1]].
+class WaypointTrajectory final : public Trajectory {
+ public:
+  WaypointTrajectory(const std::vector<Waypoint>& waypoints, const WaypointLimits& limits);
+  double duration() const override { return times_.back(); }
+  void sample(double t, TaskSample& out) const override;
+  /// Time (s) at which each waypoint is reached: size = number of waypoints,
+  /// front() == 0, back() == duration().
+  const std::vector<double>& waypoint_times() const { return times_; }
+  const WaypointLimits& limits() const { return limits_; }
+
+ private:
+  struct Segment {
+    Vector3 p0, dp;  ///< start position and displacement, m
+    Matrix3 R0;      ///< start orientation
+    Vector3 phi;     ///< log(R0^T R1), rad, R0's axes
+    Vector3 phi_w;   ///< R0 phi: rotation axis * angle in world axes
+    double T;        ///< duration, s
+  };
+  std::vector<Segment> seg_;
+  std::vector<double> times_;
+  Vector3 p_end_;
+  Matrix3 R_end_;
+  WaypointLimits limits_;
+};
+
 /// A 3-D spiral (helix) about `axis` through the start point: the path starts
 /// at the origin (relative frame) on the circle, winds `turns` times with
 /// `radius` m and rises `pitch` m per turn, over `duration` s with a
@@ -90,6 +146,12 @@ struct TaskSpec {
 /// Parse a task YAML (`spiral:` or `waypoints:` forms). Throws InputError
 /// naming file, field and line.
 TaskSpec load_task(const std::filesystem::path& yaml_file);
+/// Same, from YAML text; `source` names the text in errors and TaskSpec::source
+/// (and gives the default name, its stem). For tests and fuzzing.
+TaskSpec parse_task(const std::string& yaml_text, const std::filesystem::path& source);
+
+/// Roll-pitch-yaw (rad) to a rotation: R = Rz(yaw) Ry(pitch) Rx(roll), rpy = [roll, pitch, yaw].
+Matrix3 rpy_to_matrix(const Vector3& rpy);
 
 /// A task anchored at the robot's start pose: samples in the world frame.
 class TaskReference {

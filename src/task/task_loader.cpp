@@ -1,0 +1,312 @@
+// Task files (YAML): parsing and validation. Every rejection is an
+// InputError naming the file, the field (dotted path, e.g.
+// "waypoints[2].rpy") and the YAML line, so a user can fix the file without
+// reading this code. Validation happens here, with lines, before the
+// trajectory constructors (which repeat the checks without lines).
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <numeric>
+#include <sstream>
+#include <string_view>
+
+#include "hmpc/task/trajectory.hpp"
+
+namespace hmpc {
+namespace {
+
+constexpr const char* kDirectionNames[6] = {"x", "y", "z", "rx", "ry", "rz"};
+
+int line_of(const YAML::Node& n) {
+  const YAML::Mark m = n.Mark();
+  return m.is_null() ? -1 : m.line + 1;
+}
+
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  std::iota(row.begin(), row.end(), std::size_t{0});
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// " (did you mean 'x'?)" when some allowed word is close enough to be a typo.
+std::string suggestion(const std::string& word, const std::vector<std::string>& allowed) {
+  std::string best;
+  std::size_t best_d = std::string::npos;
+  for (const auto& a : allowed) {
+    const std::size_t d = edit_distance(word, a);
+    if (d < best_d) best_d = d, best = a;
+  }
+  if (best.empty() || best_d > std::max<std::size_t>(2, word.size() / 3)) return "";
+  return " (did you mean '" + best + "'?)";
+}
+
+std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+class Parser {
+ public:
+  explicit Parser(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const std::string& field, const std::string& msg,
+                         const YAML::Node& at) const {
+    throw InputError(file_, field, msg, line_of(at));
+  }
+  [[noreturn]] void fail(const std::string& field, const std::string& msg, int line) const {
+    throw InputError(file_, field, msg, line);
+  }
+
+  void require_map(const YAML::Node& n, const std::string& field) const {
+    if (!n.IsMap()) fail(field, "expected a mapping ({key: value, ...})", n);
+  }
+
+  // Reject keys not in `allowed` (with the closest allowed key as a hint).
+  void check_keys(const YAML::Node& map, const std::string& prefix,
+                  const std::vector<std::string>& allowed) const {
+    for (auto it = map.begin(); it != map.end(); ++it) {
+      if (!it->first.IsScalar()) fail(prefix.empty() ? "yaml" : prefix, "keys must be names",
+                                      it->first);
+      const std::string key = it->first.Scalar();
+      if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
+      const std::string field = prefix.empty() ? key : prefix + "." + key;
+      if (prefix.empty() && key == "phases")
+        fail(field, "multi-phase tasks are not supported yet; write a single-phase task",
+             it->first);
+      fail(field, "unknown key" + suggestion(key, allowed) + "; allowed: " + join(allowed),
+           it->first);
+    }
+  }
+
+  YAML::Node require(const YAML::Node& map, const std::string& key,
+                     const std::string& field) const {
+    const YAML::Node n = map[key];
+    if (!n) fail(field, "missing required key '" + key + "'", map);
+    return n;
+  }
+
+  double number(const YAML::Node& n, const std::string& field) const {
+    if (!n.IsScalar()) fail(field, "expected a number", n);
+    double x = 0;
+    try {
+      x = n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(field, "expected a number, got '" + n.Scalar() + "'", n);
+    }
+    if (!std::isfinite(x)) fail(field, "must be finite, got '" + n.Scalar() + "'", n);
+    return x;
+  }
+
+  double positive(const YAML::Node& n, const std::string& field) const {
+    const double x = number(n, field);
+    if (x <= 0) fail(field, "must be > 0, got " + n.Scalar(), n);
+    return x;
+  }
+
+  Vector3 vec3(const YAML::Node& n, const std::string& field) const {
+    if (!n.IsSequence() || n.size() != 3)
+      fail(field, "expected a list of 3 numbers ([a, b, c])", n);
+    Vector3 v;
+    for (std::size_t i = 0; i < 3; ++i)
+      v[static_cast<int>(i)] = number(n[i], field + "[" + std::to_string(i) + "]");
+    return v;
+  }
+
+  std::string string(const YAML::Node& n, const std::string& field) const {
+    if (!n.IsScalar()) fail(field, "expected a string", n);
+    return n.Scalar();
+  }
+
+  DirectionMask directions(const YAML::Node& n, const std::string& field) const {
+    if (!n.IsSequence()) fail(field, "expected a list of directions (x, y, z, rx, ry, rz)", n);
+    const std::vector<std::string> names(std::begin(kDirectionNames), std::end(kDirectionNames));
+    DirectionMask m{};
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      const std::string name = string(n[i], field);
+      const auto it = std::find(names.begin(), names.end(), name);
+      if (it == names.end())
+        fail(field, "unknown direction '" + name + "'" + suggestion(name, names) +
+                        "; allowed: x, y, z, rx, ry, rz",
+             n[i]);
+      const auto k = static_cast<std::size_t>(it - names.begin());
+      if (m[k]) fail(field, "direction '" + name + "' listed twice", n[i]);
+      m[k] = true;
+    }
+    return m;
+  }
+
+  const std::string& file() const { return file_; }
+
+ private:
+  std::string file_;
+};
+
+Priorities parse_priorities(const Parser& P, const YAML::Node& n) {
+  Priorities pr;
+  P.require_map(n, "priorities");
+  P.check_keys(n, "priorities", {"high", "low"});
+  pr.high = P.directions(P.require(n, "high", "priorities.high"), "priorities.high");
+  if (std::none_of(pr.high.begin(), pr.high.end(), [](bool b) { return b; }))
+    P.fail("priorities.high", "must list at least one direction", n["high"]);
+  if (const YAML::Node low = n["low"]) {
+    pr.low = P.directions(low, "priorities.low");
+    for (std::size_t k = 0; k < 6; ++k)
+      if (pr.high[k] && pr.low[k])
+        P.fail("priorities.low",
+               std::string("direction '") + kDirectionNames[k] + "' is in both high and low", low);
+  } else {
+    for (std::size_t k = 0; k < 6; ++k) pr.low[k] = !pr.high[k];  // the rest
+  }
+  return pr;
+}
+
+std::shared_ptr<const Trajectory> parse_spiral(const Parser& P, const YAML::Node& n) {
+  P.require_map(n, "spiral");
+  P.check_keys(n, "spiral", {"radius", "pitch", "turns", "axis", "duration"});
+  SpiralSpec s;
+  s.radius = P.positive(P.require(n, "radius", "spiral.radius"), "spiral.radius");
+  s.pitch = P.number(P.require(n, "pitch", "spiral.pitch"), "spiral.pitch");
+  s.turns = P.positive(P.require(n, "turns", "spiral.turns"), "spiral.turns");
+  s.duration = P.positive(P.require(n, "duration", "spiral.duration"), "spiral.duration");
+  if (const YAML::Node ax = n["axis"]) {
+    s.axis = P.vec3(ax, "spiral.axis");
+    if (s.axis.norm() < 1e-9) P.fail("spiral.axis", "must not be the zero vector", ax);
+  }
+  return make_spiral_trajectory(s);
+}
+
+std::shared_ptr<const Trajectory> parse_waypoints(const Parser& P, const YAML::Node& root) {
+  const YAML::Node list = root["waypoints"];
+  WaypointLimits lim;
+  lim.max_velocity = P.positive(P.require(root, "max_velocity", "max_velocity"), "max_velocity");
+  lim.max_acceleration =
+      P.positive(P.require(root, "max_acceleration", "max_acceleration"), "max_acceleration");
+  const WaypointLimits def = WaypointLimits::from_linear(lim.max_velocity, lim.max_acceleration);
+  const YAML::Node av = root["max_angular_velocity"], aa = root["max_angular_acceleration"];
+  lim.max_angular_velocity =
+      av ? P.positive(av, "max_angular_velocity") : def.max_angular_velocity;
+  lim.max_angular_acceleration =
+      aa ? P.positive(aa, "max_angular_acceleration") : def.max_angular_acceleration;
+
+  if (!list.IsSequence()) P.fail("waypoints", "expected a list of {position: [...]} entries", list);
+  if (list.size() == 0) P.fail("waypoints", "is empty; needs at least 2 waypoints", list);
+  if (list.size() < 2)
+    P.fail("waypoints", "needs at least 2 waypoints, got " + std::to_string(list.size()), list);
+
+  std::vector<Waypoint> wps;
+  wps.reserve(list.size());
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const YAML::Node w = list[i];
+    const std::string f = "waypoints[" + std::to_string(i) + "]";
+    P.require_map(w, f);
+    P.check_keys(w, f, {"position", "rpy"});
+    Waypoint wp;
+    wp.p = P.vec3(P.require(w, "position", f + ".position"), f + ".position");
+    if (const YAML::Node rpy = w["rpy"])
+      wp.R = rpy_to_matrix(P.vec3(rpy, f + ".rpy"));
+    else if (i > 0)
+      wp.R = wps.back().R;  // held from the previous waypoint
+    if (i > 0 && (wp.p - wps.back().p).norm() < 1e-9 && (wp.R - wps.back().R).norm() < 1e-9)
+      P.fail(f, "same position and orientation as waypoints[" + std::to_string(i - 1) + "]", w);
+    wps.push_back(wp);
+  }
+  try {
+    return make_waypoint_trajectory(wps, lim);
+  } catch (const InputError& e) {  // the constructor's own checks; should not trigger
+    P.fail(e.field(), e.message(), list);
+  }
+}
+
+}  // namespace
+
+TaskSpec parse_task(const std::string& text, const std::filesystem::path& source) {
+  const Parser P(source.string());
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    P.fail("yaml", "malformed YAML: " + e.msg, e.mark.is_null() ? -1 : e.mark.line + 1);
+  } catch (const YAML::Exception& e) {
+    P.fail("yaml", std::string("malformed YAML: ") + e.what(), -1);
+  }
+  if (!root || root.IsNull()) P.fail("yaml", "empty file; expected a task mapping", 1);
+  if (!root.IsMap()) P.fail("yaml", "expected a task mapping (name:, waypoints: or spiral:)", root);
+  P.check_keys(root, "",
+               {"name", "frame", "priorities", "spiral", "max_velocity", "max_acceleration",
+                "max_angular_velocity", "max_angular_acceleration", "waypoints"});
+
+  TaskSpec spec;
+  spec.source = source;
+  spec.name = source.stem().string();
+  if (const YAML::Node n = root["name"]) {
+    spec.name = P.string(n, "name");
+    if (spec.name.empty()) P.fail("name", "must not be empty", n);
+  }
+  if (const YAML::Node n = root["frame"]) {
+    const std::string f = P.string(n, "frame");
+    if (f == "start")
+      spec.frame = TaskFrame::Start;
+    else if (f == "world")
+      spec.frame = TaskFrame::World;
+    else
+      P.fail("frame", "expected 'start' or 'world', got '" + f + "'" +
+                          suggestion(f, {"start", "world"}),
+             n);
+  }
+  Priorities pr;
+  if (const YAML::Node n = root["priorities"]) pr = parse_priorities(P, n);
+
+  const YAML::Node spiral = root["spiral"], waypoints = root["waypoints"];
+  if (spiral && waypoints)
+    P.fail("spiral", "give either 'spiral' or 'waypoints', not both", spiral);
+  if (spiral) {
+    for (const char* k : {"max_velocity", "max_acceleration", "max_angular_velocity",
+                          "max_angular_acceleration"})
+      if (const YAML::Node n = root[k])
+        P.fail(k, "only for 'waypoints' tasks; a spiral is timed by spiral.duration", n);
+    spec.path = parse_spiral(P, spiral);
+  } else if (waypoints) {
+    spec.path = parse_waypoints(P, root);
+  } else {
+    P.fail("waypoints", "missing: a task needs 'waypoints' (with max_velocity, max_acceleration) "
+                        "or 'spiral'",
+           root);
+  }
+
+  TaskPhase ph;
+  ph.name = "main";
+  ph.t_begin = 0.0;
+  ph.t_end = spec.path->duration();
+  ph.priorities = pr;
+  spec.phases.push_back(ph);
+  return spec;
+}
+
+TaskSpec load_task(const std::filesystem::path& yaml_file) {
+  const std::string file = yaml_file.string();
+  std::error_code ec;
+  if (!std::filesystem::exists(yaml_file, ec))
+    throw InputError(file, "file", "does not exist");
+  if (std::filesystem::is_directory(yaml_file, ec))
+    throw InputError(file, "file", "is a directory, not a task file");
+  std::ifstream in(yaml_file, std::ios::binary);
+  if (!in) throw InputError(file, "file", "cannot be opened for reading");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw InputError(file, "file", "read error");
+  return parse_task(ss.str(), yaml_file);
+}
+
+}  // namespace hmpc

@@ -1,0 +1,259 @@
+// Task trajectories (paper section II-A): waypoint segments with a quintic
+// time-scaling (eq. 1) and SO(3) geodesics (eq. 2), and the spiral.
+#include "hmpc/task/trajectory.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+namespace hmpc {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+Matrix3 hat(const Vector3& w) {
+  Matrix3 W;
+  W << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
+  return W;
+}
+
+// Rodrigues. Local (not hmpc::exp3) so the task layer does not depend on the
+// robot layer; series below 1e-8 rad where sin(x)/x loses digits.
+Matrix3 so3_exp(const Vector3& w) {
+  const double th = w.norm();
+  const Matrix3 W = hat(w);
+  if (th < 1e-8) return Matrix3::Identity() + W + 0.5 * W * W;
+  return Matrix3::Identity() + (std::sin(th) / th) * W + ((1.0 - std::cos(th)) / (th * th)) * W * W;
+}
+
+// log(R)^vee, robust near pi (where the antisymmetric part vanishes and the
+// axis has to come from the symmetric part).
+Vector3 so3_log(const Matrix3& R) {
+  const double c = std::clamp(0.5 * (R.trace() - 1.0), -1.0, 1.0);
+  const Vector3 v(R(2, 1) - R(1, 2), R(0, 2) - R(2, 0), R(1, 0) - R(0, 1));  // 2 sin(th) axis
+  const double th = std::atan2(0.5 * v.norm(), c);
+  if (th < 1e-8) return 0.5 * v;
+  if (c > -0.9) return (th / (2.0 * std::sin(th))) * v;
+  // Near pi: (R + R^T)/2 - c I = (1 - c) a a^T.
+  const Matrix3 B = 0.5 * (R + R.transpose()) - c * Matrix3::Identity();
+  int i = 0;
+  B.diagonal().maxCoeff(&i);
+  Vector3 a = B.col(i) / std::sqrt(std::max(B(i, i), 1e-300) * (1.0 - c));
+  a.normalize();
+  if (a.dot(v) < 0) a = -a;  // sign from the (small but exact) antisymmetric part
+  return th * a;
+}
+
+// Quintic rest-to-rest time-scaling s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 on
+// tau in [0, 1]: s, ds/dtau, d2s/dtau2.
+struct Scaling {
+  double s, ds, dds;
+};
+Scaling quintic(double tau) {
+  const double t2 = tau * tau, t3 = t2 * tau;
+  return {t3 * (10.0 - 15.0 * tau + 6.0 * t2), 30.0 * t2 * (1.0 - 2.0 * tau + t2),
+          60.0 * tau - 180.0 * t2 + 120.0 * t3};
+}
+// max ds/dtau = 15/8 (tau = 1/2); max |d2s/dtau2| = 10/sqrt(3) (tau = 1/2 -+ sqrt(3)/6).
+constexpr double kMaxDs = 15.0 / 8.0;
+const double kMaxDds = 10.0 / std::sqrt(3.0);
+
+// Shortest T for a quintic over `length` with |v| <= vmax, |a| <= amax:
+// vmax = length kMaxDs / T, amax = length kMaxDds / T^2.
+double quintic_time(double length, double vmax, double amax) {
+  if (length <= 0.0) return 0.0;
+  return std::max(length * kMaxDs / vmax, std::sqrt(length * kMaxDds / amax));
+}
+
+void check_limit(double value, const char* field) {
+  if (!std::isfinite(value) || value <= 0.0) {
+    std::ostringstream m;
+    m << "must be a finite number > 0, got " << value;
+    throw InputError("", field, m.str());
+  }
+}
+
+void rest_at(const Vector3& p, const Matrix3& R, TaskSample& out) {
+  out.p = p;
+  out.R = R;
+  out.v.setZero();
+  out.a.setZero();
+  out.w.setZero();
+  out.dw.setZero();
+  out.phase = 0;
+}
+
+class SpiralTrajectory final : public Trajectory {
+ public:
+  explicit SpiralTrajectory(const SpiralSpec& s) : T_(s.duration), r_(s.radius) {
+    check_limit(s.radius, "spiral.radius");
+    check_limit(s.turns, "spiral.turns");
+    check_limit(s.duration, "spiral.duration");
+    if (!std::isfinite(s.pitch)) throw InputError("", "spiral.pitch", "must be finite");
+    if (!s.axis.allFinite() || s.axis.norm() < 1e-9)
+      throw InputError("", "spiral.axis", "must be a finite, non-zero 3-vector");
+    ax_ = s.axis.normalized();
+    // e1: the world axis least aligned with `axis` (first on ties), made
+    // perpendicular. axis z -> e1 = x, e2 = y: the centre is at -radius x.
+    int k = 0;
+    ax_.cwiseAbs().minCoeff(&k);
+    e1_ = (Vector3::Unit(k) - ax_.dot(Vector3::Unit(k)) * ax_).normalized();
+    e2_ = ax_.cross(e1_);
+    Theta_ = 2.0 * kPi * s.turns;
+    h_ = s.pitch / (2.0 * kPi);
+  }
+  double duration() const override { return T_; }
+  void sample(double t, TaskSample& out) const override {
+    const double tau = std::clamp(t / T_, 0.0, 1.0);
+    const Scaling q = quintic(tau);
+    const double th = Theta_ * q.s, dth = Theta_ * q.ds / T_, ddth = Theta_ * q.dds / (T_ * T_);
+    const double c = std::cos(th), s = std::sin(th);
+    // p(th) = r (cos th - 1) e1 + r sin th e2 + h th axis; p(0) = 0.
+    const Vector3 dp = r_ * (-s * e1_ + c * e2_) + h_ * ax_;  // dp/dth
+    const Vector3 ddp = -r_ * (c * e1_ + s * e2_);           // d2p/dth2
+    out.p = r_ * (c - 1.0) * e1_ + r_ * s * e2_ + (h_ * th) * ax_;
+    out.v = dp * dth;
+    out.a = ddp * (dth * dth) + dp * ddth;
+    out.R.setIdentity();
+    out.w.setZero();
+    out.dw.setZero();
+    out.phase = 0;
+  }
+
+ private:
+  double T_, r_, Theta_ = 0, h_ = 0;
+  Vector3 ax_, e1_, e2_;
+};
+
+}  // namespace
+
+Matrix3 rpy_to_matrix(const Vector3& rpy) {
+  return (Eigen::AngleAxisd(rpy.z(), Vector3::UnitZ()) *
+          Eigen::AngleAxisd(rpy.y(), Vector3::UnitY()) *
+          Eigen::AngleAxisd(rpy.x(), Vector3::UnitX()))
+      .toRotationMatrix();
+}
+
+WaypointTrajectory::WaypointTrajectory(const std::vector<Waypoint>& wps,
+                                       const WaypointLimits& limits)
+    : limits_(limits) {
+  check_limit(limits.max_velocity, "max_velocity");
+  check_limit(limits.max_acceleration, "max_acceleration");
+  check_limit(limits.max_angular_velocity, "max_angular_velocity");
+  check_limit(limits.max_angular_acceleration, "max_angular_acceleration");
+  if (wps.size() < 2)
+    throw InputError("", "waypoints",
+                     "needs at least 2 waypoints, got " + std::to_string(wps.size()));
+  for (std::size_t i = 0; i < wps.size(); ++i) {
+    const Matrix3& R = wps[i].R;
+    if (!wps[i].p.allFinite() || !R.allFinite())
+      throw InputError("", "waypoints[" + std::to_string(i) + "]", "non-finite value");
+    if ((R.transpose() * R - Matrix3::Identity()).norm() > 1e-6 || R.determinant() < 0)
+      throw InputError("", "waypoints[" + std::to_string(i) + "]", "R is not a rotation matrix");
+  }
+  seg_.reserve(wps.size() - 1);
+  times_.reserve(wps.size());
+  times_.push_back(0.0);
+  for (std::size_t i = 0; i + 1 < wps.size(); ++i) {
+    Segment s;
+    s.p0 = wps[i].p;
+    s.dp = wps[i + 1].p - wps[i].p;
+    s.R0 = wps[i].R;
+    s.phi = so3_log(wps[i].R.transpose() * wps[i + 1].R);
+    s.phi_w = s.R0 * s.phi;
+    const double L = s.dp.norm(), th = s.phi.norm();
+    if (L < 1e-9 && th < 1e-9)
+      throw InputError("", "waypoints[" + std::to_string(i + 1) + "]",
+                       "same position and orientation as the previous waypoint");
+    s.T = std::max(quintic_time(L, limits.max_velocity, limits.max_acceleration),
+                   quintic_time(th, limits.max_angular_velocity, limits.max_angular_acceleration));
+    seg_.push_back(s);
+    times_.push_back(times_.back() + s.T);
+  }
+  p_end_ = wps.back().p;
+  R_end_ = wps.back().R;
+}
+
+void WaypointTrajectory::sample(double t, TaskSample& out) const {
+  if (!(t > 0.0)) {  // also NaN: hold the start
+    rest_at(seg_.front().p0, seg_.front().R0, out);
+    return;
+  }
+  if (t >= times_.back()) {
+    rest_at(p_end_, R_end_, out);
+    return;
+  }
+  // Segment k with times_[k] <= t < times_[k+1]; a boundary time starts the
+  // next segment at s = 0, i.e. exactly at its waypoint.
+  const auto it = std::upper_bound(times_.begin(), times_.end(), t);
+  const std::size_t k = static_cast<std::size_t>(it - times_.begin()) - 1;
+  assert(k < seg_.size());
+  const Segment& s = seg_[k];
+  const Scaling q = quintic(std::clamp((t - times_[k]) / s.T, 0.0, 1.0));
+  const double sd = q.ds / s.T, sdd = q.dds / (s.T * s.T);
+  out.p = s.p0 + q.s * s.dp;
+  out.v = sd * s.dp;
+  out.a = sdd * s.dp;
+  // eq. 2 with t/T replaced by s(tau): R = R0 exp(s phi). Body rate phi sd;
+  // world rate R phi sd = R0 phi sd because exp(s phi) phi = phi.
+  out.R = s.R0 * so3_exp(q.s * s.phi);
+  out.w = sd * s.phi_w;
+  out.dw = sdd * s.phi_w;
+  out.phase = 0;
+}
+
+std::shared_ptr<const Trajectory> make_waypoint_trajectory(const std::vector<Waypoint>& waypoints,
+                                                           const WaypointLimits& limits) {
+  return std::make_shared<const WaypointTrajectory>(waypoints, limits);
+}
+
+std::shared_ptr<const Trajectory> make_waypoint_trajectory(const std::vector<Waypoint>& waypoints,
+                                                           double max_velocity,
+                                                           double max_acceleration) {
+  return make_waypoint_trajectory(waypoints,
+                                  WaypointLimits::from_linear(max_velocity, max_acceleration));
+}
+
+std::shared_ptr<const Trajectory> make_spiral_trajectory(const SpiralSpec& spec) {
+  return std::make_shared<const SpiralTrajectory>(spec);
+}
+
+// ---------------------------------------------------------------------------
+
+TaskReference::TaskReference(TaskSpec spec, const Vector3& p_start, const Matrix3& R_start)
+    : spec_(std::move(spec)), p0_(p_start), R0_(R_start) {
+  const std::string file = spec_.source.string();
+  if (!spec_.path) throw InputError(file, "path", "task has no trajectory");
+  if (spec_.phases.empty()) throw InputError(file, "phases", "task has no phase");
+  if (!p0_.allFinite() || !R0_.allFinite())
+    throw InputError(file, "start pose", "non-finite start pose");
+  for (std::size_t i = 0; i < spec_.phases.size(); ++i) {
+    const TaskPhase& ph = spec_.phases[i];
+    const double expected_begin = i == 0 ? 0.0 : spec_.phases[i - 1].t_end;
+    if (std::abs(ph.t_begin - expected_begin) > 1e-9 || ph.t_end < ph.t_begin)
+      throw InputError(file, "phases[" + std::to_string(i) + "]",
+                       "phases must be contiguous and start at 0");
+  }
+}
+
+const TaskPhase& TaskReference::phase_at(double t) const {
+  // Last phase whose window has begun; before 0 the first, after the end the last.
+  std::size_t k = 0;
+  while (k + 1 < spec_.phases.size() && t >= spec_.phases[k + 1].t_begin) ++k;
+  return spec_.phases[k];
+}
+
+void TaskReference::sample(double t, TaskSample& out) const {
+  spec_.path->sample(t, out);
+  if (spec_.frame == TaskFrame::Start) {
+    // Offsets in world axes; the relative rotation is applied on the left (in
+    // world axes), so d/dt (R_rel R0) = [w_rel] R_rel R0: w and dw unchanged.
+    out.p += p0_;
+    out.R = out.R * R0_;
+  }
+  out.phase = static_cast<int>(&phase_at(t) - spec_.phases.data());
+}
+
+}  // namespace hmpc
