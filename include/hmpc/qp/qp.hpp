@@ -25,10 +25,10 @@ enum class QpStatus {
 const char* to_string(QpStatus s);
 
 struct QpSettings {
-  int max_iterations = 200;     ///< qpOASES: working-set recalculations (nWSR) per solve
-  double max_time_s = 0.0;      ///< wall-time cap per solve; 0 = none
-  bool hot_start = true;        ///< reuse the previous working set / factorisation
-  double tolerance = 1e-9;      ///< KKT tolerance (used by backends that take one)
+  int max_iterations = 200;  ///< qpOASES: working-set recalculations (nWSR) per solve
+  double max_time_s = 0.0;   ///< wall-time cap per solve; 0 = none
+  bool hot_start = true;     ///< reuse the previous working set / factorisation
+  double tolerance = 1e-9;   ///< KKT tolerance (used by backends that take one)
   /// Throws std::invalid_argument naming the field when out of range.
   void validate() const;
 };
@@ -47,8 +47,8 @@ struct QpProblem {
 };
 
 struct QpResult {
-  Vector x;        ///< primal, size n
-  Vector y;        ///< duals: [bounds (n); constraints (m)], qpOASES sign convention
+  Vector x;  ///< primal, size n
+  Vector y;  ///< duals: [bounds (n); constraints (m)], qpOASES sign convention
   QpStatus status = QpStatus::NotSetup;
   int iterations = 0;
   double objective = 0.0;
@@ -77,5 +77,18 @@ class QpSolver {
 };
 
 std::unique_ptr<QpSolver> make_qp_solver(QpBackend backend);
+
+/// Bounds with |value| >= kQpInfinity are treated as absent (qpOASES' INFTY);
+/// backends clamp +-inf to +-kQpInfinity.
+inline constexpr double kQpInfinity = 1e20;
+
+/// Pre-solve check of `problem` against dimensions (n, m) and of `result`'s
+/// sizes (x: n, y: n + m), shared by the backends. Returns
+///  - NotSetup:       n < 1, or any size mismatch;
+///  - NumericalError: a non-finite entry in H, g or A, or a NaN bound;
+///  - Infeasible:     some lb > ub or lbA > ubA (no point can satisfy them);
+///  - Solved:         the data is fit to be handed to a solver.
+/// Allocation-free, noexcept.
+QpStatus check_qp_problem(const QpProblem& problem, const QpResult& result, int n, int m) noexcept;
 
 }  // namespace hmpc

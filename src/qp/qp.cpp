@@ -1,0 +1,115 @@
+#include "hmpc/qp/qp.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace hmpc {
+
+// Backend factories, defined in their own translation units so that the
+// qpOASES and ProxSuite headers stay out of every other file.
+namespace detail {
+std::unique_ptr<QpSolver> make_qpoases_solver();
+std::unique_ptr<QpSolver> make_proxsuite_solver();
+}  // namespace detail
+
+const char* to_string(QpStatus s) {
+  switch (s) {
+    case QpStatus::Solved:
+      return "solved";
+    case QpStatus::MaxIterations:
+      return "max_iterations";
+    case QpStatus::Infeasible:
+      return "infeasible";
+    case QpStatus::NumericalError:
+      return "numerical_error";
+    case QpStatus::NotSetup:
+      return "not_setup";
+  }
+  return "unknown";
+}
+
+const char* to_string(QpBackend b) {
+  switch (b) {
+    case QpBackend::QpOases:
+      return "qpoases";
+    case QpBackend::ProxSuite:
+      return "proxsuite";
+  }
+  return "unknown";
+}
+
+void QpSettings::validate() const {
+  if (max_iterations < 1)
+    throw std::invalid_argument("QpSettings.max_iterations must be >= 1, got " +
+                                std::to_string(max_iterations));
+  if (!std::isfinite(max_time_s) || max_time_s < 0.0)
+    throw std::invalid_argument("QpSettings.max_time_s must be finite and >= 0, got " +
+                                std::to_string(max_time_s));
+  if (!std::isfinite(tolerance) || tolerance <= 0.0)
+    throw std::invalid_argument("QpSettings.tolerance must be finite and > 0, got " +
+                                std::to_string(tolerance));
+}
+
+QpProblem::QpProblem(int n, int m) {
+  if (n < 1 || m < 0)
+    throw std::invalid_argument("QpProblem: need n >= 1 and m >= 0, got n = " + std::to_string(n) +
+                                ", m = " + std::to_string(m));
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  H = RowMatrix::Zero(n, n);
+  g = Vector::Zero(n);
+  lb = Vector::Constant(n, -inf);
+  ub = Vector::Constant(n, inf);
+  A = RowMatrix::Zero(m, n);
+  lbA = Vector::Constant(m, -inf);
+  ubA = Vector::Constant(m, inf);
+}
+
+QpResult QpSolver::make_result() const {
+  QpResult r;
+  r.x = Vector::Zero(n_);
+  r.y = Vector::Zero(n_ + m_);
+  r.status = QpStatus::NotSetup;
+  return r;
+}
+
+std::unique_ptr<QpSolver> make_qp_solver(QpBackend backend) {
+  switch (backend) {
+    case QpBackend::QpOases:
+      return detail::make_qpoases_solver();
+    case QpBackend::ProxSuite:
+      return detail::make_proxsuite_solver();
+  }
+  throw std::invalid_argument("make_qp_solver: unknown backend");
+}
+
+}  // namespace hmpc
+
+namespace hmpc {
+namespace {
+bool any_nan(const Vector& v) {
+  for (Eigen::Index i = 0; i < v.size(); ++i)
+    if (std::isnan(v[i])) return true;
+  return false;
+}
+bool any_inverted(const Vector& lo, const Vector& hi) {
+  for (Eigen::Index i = 0; i < lo.size(); ++i)
+    if (lo[i] > hi[i]) return true;
+  return false;
+}
+}  // namespace
+
+QpStatus check_qp_problem(const QpProblem& p, const QpResult& r, int n, int m) noexcept {
+  if (n < 1 || m < 0) return QpStatus::NotSetup;
+  if (p.H.rows() != n || p.H.cols() != n || p.g.size() != n || p.lb.size() != n ||
+      p.ub.size() != n || p.A.rows() != m || (m > 0 && p.A.cols() != n) || p.lbA.size() != m ||
+      p.ubA.size() != m)
+    return QpStatus::NotSetup;
+  if (r.x.size() != n || r.y.size() != n + m) return QpStatus::NotSetup;
+  if (!p.H.allFinite() || !p.g.allFinite() || !p.A.allFinite()) return QpStatus::NumericalError;
+  if (any_nan(p.lb) || any_nan(p.ub) || any_nan(p.lbA) || any_nan(p.ubA))
+    return QpStatus::NumericalError;
+  if (any_inverted(p.lb, p.ub) || any_inverted(p.lbA, p.ubA)) return QpStatus::Infeasible;
+  return QpStatus::Solved;
+}
+
+}  // namespace hmpc

@@ -1,0 +1,161 @@
+// qpOASES backend: one SQProblem (H and A change every control step) kept
+// across solves so its working set and factorisations carry over.
+#include <algorithm>
+#include <cmath>
+#include <qpOASES.hpp>
+
+#include "hmpc/qp/qp.hpp"
+
+namespace hmpc {
+namespace {
+
+// qpOASES::INFTY (1e20) is a plain const, not constexpr; kQpInfinity mirrors it.
+
+/// SQProblem with read access to the current iterate, which qpOASES keeps in
+/// protected members: after RET_MAX_NWSR_REACHED getPrimalSolution() refuses
+/// (status is "performing homotopy"), but the contract returns the last iterate.
+class SqProblem : public qpOASES::SQProblem {
+ public:
+  using qpOASES::SQProblem::SQProblem;
+  const qpOASES::real_t* iterate_x() const { return x; }
+  const qpOASES::real_t* iterate_y() const { return y; }
+};
+
+/// The option set, chosen by measurement (docs/qp.md): setToMPC() with
+/// regularisation kept for semi-definite Hessians and a tighter termination
+/// tolerance than setToMPC()'s 1e9*EPS so the answer agrees with an
+/// independent solver to ~1e-9.
+qpOASES::Options mpc_options() {
+  qpOASES::Options o;
+  o.setToMPC();
+  o.printLevel = qpOASES::PL_NONE;
+  o.enableRegularisation = qpOASES::BT_TRUE;
+  o.terminationTolerance = 1e-10;
+  return o;
+}
+
+class QpOasesSolver final : public QpSolver {
+ public:
+  void setup(int n, int m, const QpSettings& settings) override {
+    settings.validate();
+    if (n < 1 || m < 0) throw std::invalid_argument("QpOasesSolver::setup: need n >= 1 and m >= 0");
+    n_ = n;
+    m_ = m;
+    settings_ = settings;
+    qp_ = std::make_unique<SqProblem>(n, m);
+    qp_->setOptions(mpc_options());
+    // Own copies of the data: qpOASES keeps shallow pointers to H and A
+    // between calls, so they must outlive the caller's QpProblem.
+    H_ = RowMatrix::Zero(n, n);
+    A_ = RowMatrix::Zero(std::max(m, 1), n);
+    g_ = Vector::Zero(n);
+    lb_ = Vector::Zero(n);
+    ub_ = Vector::Zero(n);
+    lbA_ = Vector::Zero(std::max(m, 1));
+    ubA_ = Vector::Zero(std::max(m, 1));
+    Hx_ = Vector::Zero(n);
+    // Matrix wrappers made once: passing raw arrays to init()/hotstart()
+    // would make qpOASES new/delete a wrapper object on every call.
+    Hm_ = std::make_unique<qpOASES::SymDenseMat>(n, n, n, H_.data());
+    Am_ = std::make_unique<qpOASES::DenseMatrix>(m, n, n, A_.data());
+    warm_ = false;
+  }
+
+  QpStatus solve(const QpProblem& p, QpResult& r) noexcept override {
+    r.iterations = 0;
+    if (!qp_) return finish(r, QpStatus::NotSetup);
+    const QpStatus pre = check_qp_problem(p, r, n_, m_);
+    if (pre != QpStatus::Solved) return finish(r, pre);
+
+    H_ = p.H;
+    g_ = p.g;
+    clamp_into(p.lb, lb_);
+    clamp_into(p.ub, ub_);
+    if (m_ > 0) {
+      A_ = p.A;
+      clamp_into(p.lbA, lbA_);
+      clamp_into(p.ubA, ubA_);
+    }
+    const double* lbA = m_ > 0 ? lbA_.data() : nullptr;
+    const double* ubA = m_ > 0 ? ubA_.data() : nullptr;
+
+    qpOASES::int_t nwsr = settings_.max_iterations;
+    qpOASES::real_t cpu = settings_.max_time_s;
+    qpOASES::real_t* cpu_ptr = settings_.max_time_s > 0.0 ? &cpu : nullptr;
+    qpOASES::returnValue ret;
+    if (settings_.hot_start && warm_) {
+      ret = qp_->hotstart(Hm_.get(), g_.data(), Am_.get(), lb_.data(), ub_.data(), lbA, ubA, nwsr,
+                          cpu_ptr);
+    } else {
+      // init() resets an already initialised problem itself.
+      ret = qp_->init(Hm_.get(), g_.data(), Am_.get(), lb_.data(), ub_.data(), lbA, ubA, nwsr,
+                      cpu_ptr);
+    }
+    r.iterations = static_cast<int>(nwsr);
+
+    QpStatus status;
+    switch (ret) {
+      case qpOASES::SUCCESSFUL_RETURN:
+        status = QpStatus::Solved;
+        break;
+      case qpOASES::RET_MAX_NWSR_REACHED:
+        status = QpStatus::MaxIterations;
+        break;
+      case qpOASES::RET_INIT_FAILED_INFEASIBILITY:
+      case qpOASES::RET_HOTSTART_STOPPED_INFEASIBILITY:
+      case qpOASES::RET_QP_INFEASIBLE:
+        status = QpStatus::Infeasible;
+        break;
+      default:
+        status = QpStatus::NumericalError;
+        break;
+    }
+    if (status == QpStatus::Solved) {
+      qp_->getPrimalSolution(r.x.data());
+      qp_->getDualSolution(r.y.data());
+    } else if (status == QpStatus::MaxIterations) {
+      r.x = Eigen::Map<const Vector>(qp_->iterate_x(), n_);
+      r.y = Eigen::Map<const Vector>(qp_->iterate_y(), n_ + m_);
+    }
+    if (status == QpStatus::Solved || status == QpStatus::MaxIterations) {
+      if (!r.x.allFinite() || !r.y.allFinite()) status = QpStatus::NumericalError;
+    }
+    if (status == QpStatus::Solved || status == QpStatus::MaxIterations) {
+      Hx_.noalias() = p.H * r.x;
+      r.objective = 0.5 * r.x.dot(Hx_) + p.g.dot(r.x);
+    }
+    // Only an optimal working set is a trustworthy start for the next step.
+    warm_ = status == QpStatus::Solved;
+    return finish(r, status);
+  }
+
+  void reset() noexcept override { warm_ = false; }
+  QpBackend backend() const override { return QpBackend::QpOases; }
+
+ private:
+  static void clamp_into(const Vector& src, Vector& dst) noexcept {
+    for (Eigen::Index i = 0; i < src.size(); ++i)
+      dst[i] = std::clamp(src[i], -qpOASES::INFTY, qpOASES::INFTY);
+  }
+  QpStatus finish(QpResult& r, QpStatus s) noexcept {
+    if (s != QpStatus::Solved && s != QpStatus::MaxIterations) warm_ = false;
+    r.status = s;
+    return s;
+  }
+
+  QpSettings settings_;
+  std::unique_ptr<SqProblem> qp_;
+  std::unique_ptr<qpOASES::SymDenseMat> Hm_;
+  std::unique_ptr<qpOASES::DenseMatrix> Am_;
+  RowMatrix H_, A_;
+  Vector g_, lb_, ub_, lbA_, ubA_, Hx_;
+  bool warm_ = false;
+};
+
+}  // namespace
+
+namespace detail {
+std::unique_ptr<QpSolver> make_qpoases_solver() { return std::make_unique<QpOasesSolver>(); }
+}  // namespace detail
+
+}  // namespace hmpc
