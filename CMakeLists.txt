@@ -13,6 +13,8 @@ option(HMPC_BUILD_TESTS "Build the unit and integration tests" ON)
 option(HMPC_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(HMPC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
+set(Boost_NO_WARN_NEW_VERSIONS ON)  # cmeel Boost 1.90 is newer than CMake 3.25 knows
+
 # One Eigen only: the cmeel-eigen that Pinocchio's wheel was built with
 # (found through CMAKE_PREFIX_PATH = .venv/.../cmeel.prefix).
 find_package(Eigen3 3.4 REQUIRED CONFIG)

@@ -1,0 +1,81 @@
+#pragma once
+/// \file controller.hpp
+/// The three controllers behind one interface: `hmpc` (paper Algorithm 1),
+/// `mpc` (weighted single-level MPC) and `hqp` (hierarchical QP, horizon 1).
+///
+/// setup (constructor: every matrix and QP sized) -> step() per control
+/// period, which allocates nothing and never throws.
+#include <memory>
+
+#include "hmpc/common.hpp"
+#include "hmpc/control/settings.hpp"
+#include "hmpc/qp/qp.hpp"
+#include "hmpc/robot/robot_model.hpp"
+#include "hmpc/task/trajectory.hpp"
+
+namespace hmpc {
+
+enum class ControlStatus {
+  Ok,             ///< the controller's QP answer was applied
+  Fallback,       ///< a fallback command was applied (see FallbackReason)
+  RejectedState,  ///< the measured state was non-finite or wrong-sized: zero command
+};
+const char* to_string(ControlStatus s);
+
+enum class FallbackReason {
+  None,
+  QpMaxIterations,   ///< a level hit its iteration cap
+  QpInfeasible,      ///< a level reported infeasibility
+  QpNumericalError,  ///< a level failed numerically
+  NonFiniteCommand,  ///< the QP answer had NaN/inf
+  StateOutOfLimits,  ///< the measured state is not viable: braking
+  Count
+};
+const char* to_string(FallbackReason r);
+
+/// Result of one control step. `qddot` (size nv, rad/s^2) is the joint
+/// acceleration to apply over the next period; it always lies inside
+/// viable_acceleration_bounds() of the measured state.
+struct ControlOutput {
+  Vector qddot;
+  ControlStatus status = ControlStatus::Ok;
+  FallbackReason reason = FallbackReason::None;
+  int qp_iterations = 0;       ///< summed over the levels
+  QpStatus high_status = QpStatus::NotSetup;
+  QpStatus low_status = QpStatus::NotSetup;  ///< NotSetup for `mpc` (single level)
+};
+
+/// Predicted joint trajectories of the last step (for tests and plots):
+/// q, qdot at steps 0..N (column k), qddot at steps 0..N-1.
+struct Prediction {
+  Matrix q, qdot, qddot;
+};
+
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  virtual ControllerKind kind() const = 0;
+  /// One control period at time t (s), measured joint state (q, v).
+  /// The reference is sampled at t + k dt for k = 1..N. No allocation, no throw.
+  virtual ControlStatus step(double t, const Eigen::Ref<const Vector>& q,
+                             const Eigen::Ref<const Vector>& v, const TaskReference& reference,
+                             ControlOutput& out) noexcept = 0;
+  /// Forget warm starts (e.g. after a jump in the state).
+  virtual void reset() noexcept = 0;
+  /// The high level's (or the single level's) last predicted trajectory.
+  virtual const Prediction& high_prediction() const = 0;
+  /// The applied level's last predicted trajectory (the low level for hmpc/hqp).
+  virtual const Prediction& prediction() const = 0;
+  const ControllerSettings& settings() const { return settings_; }
+
+ protected:
+  ControllerSettings settings_;
+};
+
+/// Build a controller for `model`; settings are validated (std::invalid_argument).
+/// `backend` selects the QP solver (qpOASES by default, the paper's).
+std::unique_ptr<Controller> make_controller(ControllerKind kind, const RobotModel& model,
+                                            const ControllerSettings& settings,
+                                            QpBackend backend = QpBackend::QpOases);
+
+}  // namespace hmpc

@@ -1,0 +1,77 @@
+#pragma once
+/// \file settings.hpp
+/// The one set of controller parameters shared by every robot (no
+/// per-morphology tuning: the paper's central claim). Every weight is in
+/// physical units and scaled by the arm's size where the physics demands
+/// it; see docs/formulation.md for the cost each term enters.
+#include <filesystem>
+#include <string>
+
+namespace hmpc {
+
+enum class ControllerKind {
+  Hmpc,  ///< Algorithm 1: high-level MPC + time-varying low-level MPC
+  Mpc,   ///< weighted single-level MPC (Minniti et al.), model fixed over the horizon
+  Hqp,   ///< hierarchical QP: the two levels with horizon 1
+};
+const char* to_string(ControllerKind k);
+/// "hmpc" | "mpc" | "hqp"; throws std::invalid_argument otherwise.
+ControllerKind controller_kind_from_string(const std::string& s);
+
+/// How the low level keeps what the high level achieved (paper's eq. for the
+/// low-level MPC, whose right-hand side is incomplete; docs/formulation.md).
+enum class PriorityMode {
+  Inequality,  ///< |e_H,k,i| <= |e*_H,k,i| + tol for every step k and high direction i
+  Equality,    ///< e_H,k,i = e*_H,k,i: the high level's predicted task rows are kept exactly
+};
+
+struct ControllerSettings {
+  double dt = 0.01;  ///< control period and prediction step, s
+  int N_h = 10;      ///< high-level horizon (steps); also the `mpc` horizon
+  int N_l = 10;      ///< low-level horizon (steps)
+
+  // --- cost weights (each term is a squared error divided by a tolerance^2) ---
+  /// Position error that costs as much as one unit of regularisation, m.
+  double position_tolerance = 1e-3;
+  /// Orientation error that costs the same, rad.
+  double orientation_tolerance = 1e-2;
+  /// Task-space velocity errors, relative to the pose terms: weight of
+  /// |v - v_ref|^2 is velocity_weight * dt^2 / position_tolerance^2
+  /// (a velocity error held for one step counts like the pose error it makes).
+  double velocity_weight = 1.0;
+  /// Joint acceleration regularisation: |qddot|^2 / (acceleration_scale)^2 with
+  /// acceleration_scale = regularisation_accel_fraction * a_max (rad/s^2).
+  double regularisation_accel_fraction = 10.0;
+  /// Joint velocity regularisation: |qdot|^2 / (velocity_scale)^2, velocity_scale
+  /// = regularisation_velocity_fraction * v_max (rad/s). Damps motion near
+  /// singularities (paper's R term).
+  double regularisation_velocity_fraction = 30.0;
+  /// The weighted baseline `mpc`: secondary directions weighted by this
+  /// factor relative to the high-priority ones (weights squared ratio).
+  double mpc_secondary_ratio = 1e-2;
+  /// Terminal-step weight multiplier on the pose rows (1 = none).
+  double terminal_weight = 1.0;
+
+  // --- hierarchy ---
+  PriorityMode priority_mode = PriorityMode::Inequality;
+  /// Slack of the priority constraint, m (position) or rad (orientation).
+  double priority_tolerance = 1e-5;
+  /// The low level also keeps the high-priority cost terms (it then improves
+  /// them with its better model, inside the priority constraint).
+  bool low_level_keeps_high_cost = true;
+
+  // --- QP ---
+  int qp_max_iterations = 1000;  ///< qpOASES nWSR per solve
+  bool qp_hot_start = true;
+
+  /// Throws std::invalid_argument naming the field when out of range.
+  void validate() const;
+};
+
+/// Defaults overridden by the keys of a YAML file (same names as the fields;
+/// `priority_mode: inequality|equality`). Unknown keys, wrong types and
+/// out-of-range values throw InputError naming file, field and line.
+ControllerSettings load_controller_settings(const std::filesystem::path& yaml_file,
+                                            ControllerSettings base = {});
+
+}  // namespace hmpc

@@ -1,0 +1,80 @@
+#pragma once
+/// \file run.hpp
+/// One closed loop: robot model -> task -> controller -> simulator ->
+/// metrics, with its per-step log and summary, and their files.
+#include <array>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "hmpc/control/controller.hpp"
+#include "hmpc/eval/metrics.hpp"
+#include "hmpc/sim/simulator.hpp"
+#include "hmpc/task/trajectory.hpp"
+
+namespace hmpc {
+
+struct RunOptions {
+  ControllerKind controller = ControllerKind::Hmpc;
+  ControllerSettings settings;
+  SimulatorOptions simulator;
+  QpBackend backend = QpBackend::QpOases;
+  /// The task is achieved when the high-priority errors stay below these
+  /// at every step (position: norm over the high directions, m; orientation: rad).
+  double completion_position_tolerance = 0.01;
+  double completion_orientation_tolerance = 0.1;
+  /// Extra time simulated after the task's end, s (the reference holds the end pose).
+  double settle_time = 0.0;
+  /// Tolerance above a limit before a step counts as a violation.
+  double violation_tolerance = 1e-6;
+};
+
+/// Per-step log, preallocated before the loop (row k = step k).
+/// Columns of `data`: see log_columns().
+struct RunLog {
+  std::vector<std::string> columns;
+  Matrix data;  ///< steps x columns
+  int steps = 0;
+};
+std::vector<std::string> log_columns(int nv);
+
+struct LimitViolations {
+  int position = 0, velocity = 0, acceleration = 0;
+  double worst_position = 0, worst_velocity = 0, worst_acceleration = 0;  ///< excess
+  int total() const { return position + velocity + acceleration; }
+};
+
+struct RunSummary {
+  std::string robot, task, controller;
+  int dof = 0;
+  int steps = 0;
+  double dt = 0;
+  bool completed = false;  ///< ran to the end and the high-priority errors stayed in tolerance
+  bool ran_to_end = false; ///< every step executed (no rejected state)
+  std::array<Stats, 4> position_error;     ///< x, y, z, norm: |p - p_ref|, m
+  std::array<Stats, 4> orientation_error;  ///< x, y, z, norm: |log(R R_ref^T)^vee|, rad, world axes
+  LimitViolations violations;
+  double peak_qdot = 0, peak_qddot = 0, peak_jerk = 0;  ///< max over joints and steps
+  Stats solve_time_us;  ///< per control step, all levels
+  int fallbacks = 0;
+  std::array<int, static_cast<int>(FallbackReason::Count)> fallback_reasons{};
+  int qp_iterations_max = 0;
+  JointLimits limits;
+};
+
+struct RunResult {
+  RunSummary summary;
+  RunLog log;
+};
+
+/// Run `task` on `model` in closed loop. Throws InputError/invalid_argument
+/// on bad settings, never inside the loop.
+RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const RunOptions& options);
+
+/// Write DIR/summary.json and DIR/log.csv (DIR is created).
+void write_run(const RunResult& run, const std::filesystem::path& dir);
+/// The summary as JSON text.
+std::string summary_json(const RunSummary& s, int indent = 2);
+
+}  // namespace hmpc

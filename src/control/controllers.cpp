@@ -1,0 +1,271 @@
+// The three controllers: hmpc (Algorithm 1), mpc (weighted), hqp (horizon 1).
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "hmpc/control/controller.hpp"
+#include "hmpc/control/safety.hpp"
+#include "hmpc/robot/kinematics.hpp"
+#include "level_qp.hpp"
+
+namespace hmpc {
+
+const char* to_string(ControlStatus s) {
+  switch (s) {
+    case ControlStatus::Ok: return "ok";
+    case ControlStatus::Fallback: return "fallback";
+    case ControlStatus::RejectedState: return "rejected_state";
+  }
+  return "?";
+}
+
+const char* to_string(FallbackReason r) {
+  switch (r) {
+    case FallbackReason::None: return "none";
+    case FallbackReason::QpMaxIterations: return "qp_max_iterations";
+    case FallbackReason::QpInfeasible: return "qp_infeasible";
+    case FallbackReason::QpNumericalError: return "qp_numerical_error";
+    case FallbackReason::NonFiniteCommand: return "non_finite_command";
+    case FallbackReason::StateOutOfLimits: return "state_out_of_limits";
+    case FallbackReason::Count: break;
+  }
+  return "?";
+}
+
+namespace {
+
+FallbackReason reason_of(QpStatus s) {
+  switch (s) {
+    case QpStatus::Solved: return FallbackReason::None;
+    case QpStatus::MaxIterations: return FallbackReason::QpMaxIterations;
+    case QpStatus::Infeasible: return FallbackReason::QpInfeasible;
+    default: return FallbackReason::QpNumericalError;
+  }
+}
+
+/// What every controller shares: the model, a kinematics workspace, the
+/// viable bounds of the first input, the safety net of the command.
+class ControllerBase : public Controller {
+ public:
+  ControllerBase(const RobotModel& model, const ControllerSettings& settings)
+      : model_(model), kin_(model) {
+    settings.validate();
+    settings_ = settings;
+    const int nv = model.nv();
+    a0_lb_ = Vector::Zero(nv);
+    a0_ub_ = Vector::Zero(nv);
+  }
+
+ protected:
+  /// Validate the measured state and compute the first-input bounds.
+  /// Returns false (and fills `out`) when the state must be rejected.
+  bool begin_step(const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
+                  ControlOutput& out) noexcept {
+    out.status = ControlStatus::Ok;
+    out.reason = FallbackReason::None;
+    out.qp_iterations = 0;
+    out.high_status = out.low_status = QpStatus::NotSetup;
+    const int nv = model_.nv();
+    if (q.size() != model_.nq() || v.size() != nv || out.qddot.size() != nv ||
+        !q.allFinite() || !v.allFinite()) {
+      if (out.qddot.size() == nv) out.qddot.setZero();
+      out.status = ControlStatus::RejectedState;
+      return false;
+    }
+    viable_acceleration_bounds(model_.limits(), settings_.dt, q, v, a0_lb_, a0_ub_);
+    state_viable_ = is_viable(model_.limits(), q, v, 1e-7);
+    return true;
+  }
+
+  /// Apply `a0` (first input of a solved level), or brake on failure; the
+  /// result is always projected into the viable bounds.
+  void finish_step(const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
+                   const Eigen::Ref<const Vector>& a0, FallbackReason failure,
+                   ControlOutput& out) noexcept {
+    if (failure == FallbackReason::None && !a0.allFinite())
+      failure = FallbackReason::NonFiniteCommand;
+    if (failure == FallbackReason::None && !state_viable_)
+      failure = FallbackReason::StateOutOfLimits;
+    if (failure == FallbackReason::None || failure == FallbackReason::StateOutOfLimits) {
+      if (a0.allFinite()) {
+        out.qddot = a0.cwiseMax(a0_lb_).cwiseMin(a0_ub_);
+      } else {
+        braking_acceleration(model_.limits(), settings_.dt, q, v, out.qddot);
+      }
+    } else {
+      braking_acceleration(model_.limits(), settings_.dt, q, v, out.qddot);
+      reset();
+    }
+    if (failure != FallbackReason::None) {
+      out.status = ControlStatus::Fallback;
+      out.reason = failure;
+    }
+  }
+
+  const RobotModel model_;  // shares the constant model (cheap copy)
+  KinematicsData kin_;
+  Vector a0_lb_, a0_ub_;
+  bool state_viable_ = true;
+};
+
+void fill_fixed_model(detail::LevelQp& level, const KinematicsData& kin) {
+  for (int k = 0; k < level.N(); ++k) {
+    level.J(k) = kin.J;
+    level.Jdot(k) = kin.Jdot;
+  }
+}
+
+void init_prediction(Prediction& p, int nv, int N) {
+  p.q = Matrix::Zero(nv, N + 1);
+  p.qdot = Matrix::Zero(nv, N + 1);
+  p.qddot = Matrix::Zero(nv, N);
+}
+
+/// hmpc and hqp: high level on the high-priority rows with the model at the
+/// current state; low level on the secondary rows under the priority rows,
+/// with the model re-linearised along the high level's prediction (hmpc) or
+/// at the current state (hqp, N = 1, where both coincide).
+class HierarchicalController final : public ControllerBase {
+ public:
+  HierarchicalController(ControllerKind kind, const RobotModel& model,
+                         const ControllerSettings& s, QpBackend backend)
+      : ControllerBase(model, s),
+        kind_(kind),
+        high_(model, s, kind == ControllerKind::Hqp ? 1 : s.N_h, detail::LevelRole::High, false,
+              backend),
+        low_(model, s, kind == ControllerKind::Hqp ? 1 : s.N_l, detail::LevelRole::Low, true,
+             backend),
+        nominal_kin_(model) {
+    const int nv = model.nv();
+    a_high_for_low_ = Vector::Zero(low_.N() * nv);
+    e_star_ = Vector::Zero(6 * low_.N());
+    init_prediction(high_pred_, nv, high_.N());
+    init_prediction(low_pred_, nv, low_.N());
+  }
+
+  ControllerKind kind() const override { return kind_; }
+  const Prediction& high_prediction() const override { return high_pred_; }
+  const Prediction& prediction() const override { return low_pred_; }
+  void reset() noexcept override {
+    high_.reset();
+    low_.reset();
+  }
+
+  ControlStatus step(double t, const Eigen::Ref<const Vector>& q,
+                     const Eigen::Ref<const Vector>& v, const TaskReference& reference,
+                     ControlOutput& out) noexcept override {
+    if (!begin_step(q, v, out)) return out.status;
+    compute_kinematics(model_, kin_, q, v);
+
+    // High level: model linearised at the current state, held over N_h.
+    fill_fixed_model(high_, kin_);
+    high_.build(t, q, v, kin_.p, kin_.R, reference, a0_lb_, a0_ub_);
+    out.high_status = high_.solve();
+    out.qp_iterations += high_.iterations();
+    if (out.high_status != QpStatus::Solved) {
+      finish_step(q, v, high_.solution().head(model_.nv()), reason_of(out.high_status), out);
+      return out.status;
+    }
+    high_pred_.q.col(0) = q;
+    high_pred_.qdot.col(0) = v;
+    high_.rollout(high_.solution(), high_pred_.q, high_pred_.qdot, high_pred_.qddot);
+
+    // Low level: J, Jdot along the high level's predicted (q, qdot)
+    // (Algorithm 1, lines 5-7); step 0 is the current state.
+    const int nv = model_.nv();
+    low_.J(0) = kin_.J;
+    low_.Jdot(0) = kin_.Jdot;
+    for (int k = 1; k < low_.N(); ++k) {
+      if (kind_ == ControllerKind::Hmpc) {
+        compute_kinematics(model_, nominal_kin_, high_pred_.q.col(k), high_pred_.qdot.col(k));
+        low_.J(k) = nominal_kin_.J;
+        low_.Jdot(k) = nominal_kin_.Jdot;
+      } else {
+        low_.J(k) = kin_.J;
+        low_.Jdot(k) = kin_.Jdot;
+      }
+    }
+    low_.build(t, q, v, kin_.p, kin_.R, reference, a0_lb_, a0_ub_);
+    // The high level's answer, evaluated in the low level's (better) model,
+    // sets the priority rows; it is feasible for them by construction.
+    a_high_for_low_ = high_.solution().head(low_.N() * nv);
+    low_.pose_errors(a_high_for_low_, e_star_);
+    low_.set_priority(e_star_, settings_.priority_mode, settings_.priority_tolerance);
+    out.low_status = low_.solve();
+    out.qp_iterations += low_.iterations();
+    if (out.low_status != QpStatus::Solved) {
+      // The high level's first input is a valid command: keep the primary
+      // task, report the fallback.
+      finish_step(q, v, high_.solution().head(nv), FallbackReason::None, out);
+      out.status = ControlStatus::Fallback;
+      out.reason = reason_of(out.low_status);
+      low_.reset();
+      return out.status;
+    }
+    low_pred_.q.col(0) = q;
+    low_pred_.qdot.col(0) = v;
+    low_.rollout(low_.solution(), low_pred_.q, low_pred_.qdot, low_pred_.qddot);
+    finish_step(q, v, low_.solution().head(nv), FallbackReason::None, out);
+    return out.status;
+  }
+
+ private:
+  ControllerKind kind_;
+  detail::LevelQp high_, low_;
+  KinematicsData nominal_kin_;
+  Vector a_high_for_low_, e_star_;
+  Prediction high_pred_, low_pred_;
+};
+
+/// mpc: one QP, all directions weighted, model fixed at the current state.
+class WeightedMpcController final : public ControllerBase {
+ public:
+  WeightedMpcController(const RobotModel& model, const ControllerSettings& s, QpBackend backend)
+      : ControllerBase(model, s), level_(model, s, s.N_h, detail::LevelRole::Weighted, false,
+                                         backend) {
+    init_prediction(pred_, model.nv(), level_.N());
+  }
+  ControllerKind kind() const override { return ControllerKind::Mpc; }
+  const Prediction& high_prediction() const override { return pred_; }
+  const Prediction& prediction() const override { return pred_; }
+  void reset() noexcept override { level_.reset(); }
+
+  ControlStatus step(double t, const Eigen::Ref<const Vector>& q,
+                     const Eigen::Ref<const Vector>& v, const TaskReference& reference,
+                     ControlOutput& out) noexcept override {
+    if (!begin_step(q, v, out)) return out.status;
+    compute_kinematics(model_, kin_, q, v);
+    fill_fixed_model(level_, kin_);
+    level_.build(t, q, v, kin_.p, kin_.R, reference, a0_lb_, a0_ub_);
+    out.high_status = level_.solve();
+    out.qp_iterations = level_.iterations();
+    if (out.high_status == QpStatus::Solved) {
+      pred_.q.col(0) = q;
+      pred_.qdot.col(0) = v;
+      level_.rollout(level_.solution(), pred_.q, pred_.qdot, pred_.qddot);
+    }
+    finish_step(q, v, level_.solution().head(model_.nv()), reason_of(out.high_status), out);
+    return out.status;
+  }
+
+ private:
+  detail::LevelQp level_;
+  Prediction pred_;
+};
+
+}  // namespace
+
+std::unique_ptr<Controller> make_controller(ControllerKind kind, const RobotModel& model,
+                                            const ControllerSettings& settings,
+                                            QpBackend backend) {
+  switch (kind) {
+    case ControllerKind::Hmpc:
+    case ControllerKind::Hqp:
+      return std::make_unique<HierarchicalController>(kind, model, settings, backend);
+    case ControllerKind::Mpc:
+      return std::make_unique<WeightedMpcController>(model, settings, backend);
+  }
+  throw std::invalid_argument("make_controller: unknown controller kind");
+}
+
+}  // namespace hmpc

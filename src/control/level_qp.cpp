@@ -1,0 +1,257 @@
+#include "level_qp.hpp"
+
+#include <cassert>
+#include <cmath>
+#include <limits>
+
+#include "hmpc/robot/kinematics.hpp"
+
+namespace hmpc::detail {
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+}
+
+LevelQp::LevelQp(const RobotModel& model, const ControllerSettings& settings, int N,
+                 LevelRole role, bool priority_rows, QpBackend backend)
+    : limits_(model.limits()),
+      settings_(settings),
+      N_(N),
+      nv_(model.nv()),
+      n_(N * model.nv()),
+      m_joint_(2 * N * model.nv()),
+      m_(2 * N * model.nv() + (priority_rows ? 6 * N : 0)),
+      role_(role),
+      priority_rows_(priority_rows) {
+  assert(N >= 1);
+  J_.assign(N_, Matrix6x::Zero(6, nv_));
+  Jd_.assign(N_, Matrix6x::Zero(6, nv_));
+  JC_.assign(N_ + 1, Matrix6x::Zero(6, nv_));
+  JdC_.assign(N_ + 1, Matrix6x::Zero(6, nv_));
+  G_ = Matrix::Zero(12 * N_, n_);
+  WG_ = Matrix::Zero(12 * N_, n_);
+  y0_ = Vector::Zero(12 * N_);
+  yref_ = Vector::Zero(12 * N_);
+  w_ = Vector::Zero(12 * N_);
+  residual_ = Vector::Zero(12 * N_);
+  high_mask_.assign(N_, std::array<bool, 6>{});
+  q_free_ = Vector::Zero(n_);
+  v_free_ = Vector::Zero(n_);
+  qb_ = Vector::Zero(nv_);
+  vb_ = Vector::Zero(nv_);
+  ab_ = Vector::Zero(nv_);
+
+  // Regularisation relative to each joint's own capability (paper's R term):
+  // an acceleration of regularisation_accel_fraction * a_max costs as much as
+  // a position error of position_tolerance.
+  ra_.resize(nv_);
+  rv_.resize(nv_);
+  for (int j = 0; j < nv_; ++j) {
+    const double sa = settings_.regularisation_accel_fraction * limits_.a_max[j];
+    const double sv = settings_.regularisation_velocity_fraction * limits_.v_max[j];
+    ra_[j] = 1.0 / (sa * sa);
+    rv_[j] = 1.0 / (sv * sv);
+  }
+
+  // Constant joint maps of the double integrator, rows k = 1..N:
+  //   q_k = q_0 + k dt v_0 + dt^2 sum_{j<k} (k - j - 1/2) a_j
+  //   v_k = v_0 + dt sum_{j<k} a_j
+  const double dt = settings_.dt;
+  Sq_ = Matrix::Zero(n_, n_);
+  Sv_ = Matrix::Zero(n_, n_);
+  for (int k = 1; k <= N_; ++k)
+    for (int j = 0; j < k; ++j) {
+      const auto I = Matrix::Identity(nv_, nv_);
+      Sq_.block((k - 1) * nv_, j * nv_, nv_, nv_) = dt * dt * (k - j - 0.5) * I;
+      Sv_.block((k - 1) * nv_, j * nv_, nv_, nv_) = dt * I;
+    }
+
+  qp_ = QpProblem(n_, m_);
+  qp_.A.topRows(n_) = Sq_;
+  qp_.A.middleRows(n_, n_) = Sv_;
+  QpSettings qs;
+  qs.max_iterations = settings_.qp_max_iterations;
+  qs.hot_start = settings_.qp_hot_start;
+  solver_ = make_qp_solver(backend);
+  solver_->setup(n_, m_, qs);
+  result_ = solver_->make_result();
+}
+
+void LevelQp::build(double t, const Eigen::Ref<const Vector>& q0,
+                    const Eigen::Ref<const Vector>& v0, const Vector3& p0, const Matrix3& R0,
+                    const TaskReference& reference, const Eigen::Ref<const Vector>& a0_lb,
+                    const Eigen::Ref<const Vector>& a0_ub) {
+  build_prediction_matrices(v0);
+  y0_.setZero();
+  const double dt = settings_.dt;
+  for (int k = 1; k <= N_; ++k) {
+    auto pose = y0_.segment<6>(12 * (k - 1));
+    auto vel = y0_.segment<6>(12 * (k - 1) + 6);
+    pose.noalias() = dt * JC_[k] * v0;
+    pose.head<3>() += p0;
+    vel.noalias() = J_[0] * v0;
+    vel.noalias() += dt * JdC_[k] * v0;
+  }
+  build_joint_constraints(q0, v0, a0_lb, a0_ub);  // also fills q_free_, v_free_
+  build_cost(t, reference, R0);
+}
+
+void LevelQp::build_prediction_matrices(const Eigen::Ref<const Vector>& /*v0*/) {
+  const double dt = settings_.dt, dt2 = dt * dt;
+  JC_[0].setZero();
+  JdC_[0].setZero();
+  for (int k = 0; k < N_; ++k) {
+    JC_[k + 1] = JC_[k] + J_[k];
+    JdC_[k + 1] = JdC_[k] + Jd_[k];
+  }
+  // Block (k, j), j < k, of the pose and velocity rows (docs/formulation.md):
+  //   pose: dt^2 (JC_k - JC_{j+1}) + dt^2/2 J_j
+  //   vel:  dt J_j + dt^2 (JdC_k - JdC_{j+1})
+  for (int k = 1; k <= N_; ++k)
+    for (int j = 0; j < k; ++j) {
+      auto pose = G_.block(12 * (k - 1), j * nv_, 6, nv_);
+      auto vel = G_.block(12 * (k - 1) + 6, j * nv_, 6, nv_);
+      pose = dt2 * (JC_[k] - JC_[j + 1]) + (0.5 * dt2) * J_[j];
+      vel = dt * J_[j] + dt2 * (JdC_[k] - JdC_[j + 1]);
+    }
+}
+
+void LevelQp::build_cost(double t, const TaskReference& reference, const Matrix3& R0) {
+  const double dt = settings_.dt;
+  const double wp = 1.0 / (settings_.position_tolerance * settings_.position_tolerance);
+  const double wo = 1.0 / (settings_.orientation_tolerance * settings_.orientation_tolerance);
+  const double wv = settings_.velocity_weight * dt * dt;
+  TaskSample s;
+  for (int k = 1; k <= N_; ++k) {
+    reference.sample(t + k * dt, s);
+    const auto& pr = reference.spec().phases[s.phase].priorities;
+    auto ref = yref_.segment<12>(12 * (k - 1));
+    ref.segment<3>(0) = s.p;
+    ref.segment<3>(3) = log3(s.R * R0.transpose());
+    ref.segment<3>(6) = s.v;
+    ref.segment<3>(9) = s.w;
+    const double terminal = (k == N_) ? settings_.terminal_weight : 1.0;
+    for (int i = 0; i < 6; ++i) {
+      double level_weight = 0.0;
+      switch (role_) {
+        case LevelRole::High:
+          level_weight = pr.high[i] ? 1.0 : 0.0;
+          break;
+        case LevelRole::Low:
+          level_weight =
+              pr.low[i] ? 1.0 : ((pr.high[i] && settings_.low_level_keeps_high_cost) ? 1.0 : 0.0);
+          break;
+        case LevelRole::Weighted:
+          level_weight = pr.high[i] ? 1.0 : (pr.low[i] ? settings_.mpc_secondary_ratio : 0.0);
+          break;
+      }
+      high_mask_[k - 1][i] = pr.high[i];
+      const double wdir = (i < 3 ? wp : wo) * level_weight;
+      w_[12 * (k - 1) + i] = wdir * terminal;
+      w_[12 * (k - 1) + 6 + i] = wdir * wv;
+    }
+  }
+  // H = G^T W G + R_a + Sv^T R_v Sv,  g = G^T W (y0 - yref) + Sv^T R_v v_free.
+  WG_.noalias() = w_.asDiagonal() * G_;
+  qp_.H.noalias() = G_.transpose() * WG_;
+  residual_ = y0_ - yref_;
+  qp_.g.noalias() = WG_.transpose() * residual_;
+  for (int k = 0; k < N_; ++k)
+    for (int j = 0; j < nv_; ++j) qp_.H(k * nv_ + j, k * nv_ + j) += ra_[j];
+  // Velocity regularisation: Sv is dt times a block lower-triangular of
+  // identities, so Sv^T R_v Sv has blocks dt^2 (N - max(i,j)) R_v.
+  for (int bi = 0; bi < N_; ++bi)
+    for (int bj = 0; bj < N_; ++bj) {
+      const double c = dt * dt * (N_ - std::max(bi, bj));
+      for (int j = 0; j < nv_; ++j) qp_.H(bi * nv_ + j, bj * nv_ + j) += c * rv_[j];
+    }
+  // Sv^T R_v v_free with v_free = v0 at every step: block j gets dt (N - j) R_v v0.
+  for (int bj = 0; bj < N_; ++bj)
+    for (int j = 0; j < nv_; ++j)
+      qp_.g[bj * nv_ + j] += dt * (N_ - bj) * rv_[j] * v_free_[j];
+}
+
+void LevelQp::build_joint_constraints(const Eigen::Ref<const Vector>& q0,
+                                      const Eigen::Ref<const Vector>& v0,
+                                      const Eigen::Ref<const Vector>& a0_lb,
+                                      const Eigen::Ref<const Vector>& a0_ub) {
+  const double dt = settings_.dt;
+  // Box: |a_k| <= A, and the first input inside the viable bounds.
+  for (int k = 0; k < N_; ++k) {
+    qp_.lb.segment(k * nv_, nv_) = -limits_.a_max;
+    qp_.ub.segment(k * nv_, nv_) = limits_.a_max;
+  }
+  qp_.lb.head(nv_) = a0_lb;
+  qp_.ub.head(nv_) = a0_ub;
+  // Rows q_k, v_k (k = 1..N) within the limits, widened where needed to
+  // contain the braking rollout: braking is then always feasible, so the QP
+  // is feasible from every state (also one outside the limits).
+  qb_ = q0;
+  vb_ = v0;
+  for (int k = 1; k <= N_; ++k) {
+    for (int j = 0; j < nv_; ++j) {
+      const double a = std::clamp(-vb_[j] / dt, k == 1 ? a0_lb[j] : -limits_.a_max[j],
+                                  k == 1 ? a0_ub[j] : limits_.a_max[j]);
+      qb_[j] += vb_[j] * dt + 0.5 * a * dt * dt;
+      vb_[j] += a * dt;
+      const int r = (k - 1) * nv_ + j;
+      const double qfree = q0[j] + k * dt * v0[j];
+      q_free_[r] = qfree;
+      v_free_[r] = v0[j];
+      qp_.lbA[r] = std::min(limits_.q_min[j], qb_[j]) - qfree;
+      qp_.ubA[r] = std::max(limits_.q_max[j], qb_[j]) - qfree;
+      qp_.lbA[n_ + r] = std::min(-limits_.v_max[j], vb_[j]) - v0[j];
+      qp_.ubA[n_ + r] = std::max(limits_.v_max[j], vb_[j]) - v0[j];
+    }
+  }
+  if (priority_rows_) {
+    for (int k = 0; k < N_; ++k)
+      qp_.A.block(m_joint_ + 6 * k, 0, 6, n_) = G_.block(12 * k, 0, 6, n_);
+    qp_.lbA.tail(6 * N_).setConstant(-kInf);
+    qp_.ubA.tail(6 * N_).setConstant(kInf);
+  }
+}
+
+void LevelQp::pose_errors(const Eigen::Ref<const Vector>& a, Eigen::Ref<Vector> e) const {
+  assert(a.size() == n_ && e.size() == 6 * N_);
+  for (int k = 0; k < N_; ++k) {
+    e.segment<6>(6 * k).noalias() = G_.block(12 * k, 0, 6, n_) * a;
+    e.segment<6>(6 * k) += y0_.segment<6>(12 * k) - yref_.segment<6>(12 * k);
+  }
+}
+
+void LevelQp::set_priority(const Eigen::Ref<const Vector>& e_star, PriorityMode mode, double tol) {
+  assert(priority_rows_ && e_star.size() == 6 * N_);
+  for (int k = 0; k < N_; ++k)
+    for (int i = 0; i < 6; ++i) {
+      const int r = m_joint_ + 6 * k + i;
+      if (!high_mask_[k][i]) {
+        qp_.lbA[r] = -kInf;
+        qp_.ubA[r] = kInf;
+        continue;
+      }
+      // Row value is G_r a; the error is G_r a + c_r with c = y0 - yref.
+      const double c = y0_[12 * k + i] - yref_[12 * k + i];
+      const double es = e_star[6 * k + i];
+      if (mode == PriorityMode::Inequality) {
+        qp_.lbA[r] = -std::abs(es) - tol - c;
+        qp_.ubA[r] = std::abs(es) + tol - c;
+      } else {
+        qp_.lbA[r] = es - tol - c;
+        qp_.ubA[r] = es + tol - c;
+      }
+    }
+}
+
+QpStatus LevelQp::solve() noexcept { return solver_->solve(qp_, result_); }
+
+void LevelQp::rollout(const Eigen::Ref<const Vector>& a, Matrix& q, Matrix& v, Matrix& acc) const {
+  // q(:,0), v(:,0) hold the initial state on entry.
+  const double dt = settings_.dt;
+  for (int k = 0; k < N_; ++k) {
+    acc.col(k) = a.segment(k * nv_, nv_);
+    q.col(k + 1) = q.col(k) + dt * v.col(k) + (0.5 * dt * dt) * acc.col(k);
+    v.col(k + 1) = v.col(k) + dt * acc.col(k);
+  }
+}
+
+}  // namespace hmpc::detail

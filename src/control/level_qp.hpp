@@ -1,0 +1,97 @@
+#pragma once
+// One MPC level, condensed over the joint accelerations (private header).
+//
+// Decision: a = [a_0; ...; a_{N-1}] (N*nv, rad/s^2). The joint double
+// integrator q_{k+1} = q_k + v_k dt + a_k dt^2/2, v_{k+1} = v_k + a_k dt
+// ties qdot and qddot together, so u_k = [v_k; a_k] can never contradict
+// itself (paper-notes 2). The task-space prediction is the paper's
+// recursion x_{k+1} = x_k + B_e B_kin(q_k, v_k) u_k (eq. 4) written in the
+// tangent space (paper-notes 1, 7):
+//   pose_{k+1} = pose_k + J_k dq_k,            dq_k = v_k dt + a_k dt^2/2
+//   vel_{k+1}  = vel_k + dt (Jdot_k v_k + J_k a_k)
+// where pose = [p; phi], phi the rotation vector of R R_0^T (world axes),
+// and (J_k, Jdot_k) the model at step k: all equal to the current one for
+// a fixed linearisation (high level, mpc, hqp), or evaluated along the high
+// level's predicted joint trajectory (hmpc's low level).
+// See docs/formulation.md for the condensed matrices.
+#include <array>
+#include <memory>
+#include <vector>
+
+#include "hmpc/control/settings.hpp"
+#include "hmpc/qp/qp.hpp"
+#include "hmpc/robot/robot_model.hpp"
+#include "hmpc/task/trajectory.hpp"
+
+namespace hmpc::detail {
+
+/// Which task rows a level puts in its cost.
+enum class LevelRole { High, Low, Weighted };
+
+class LevelQp {
+ public:
+  LevelQp(const RobotModel& model, const ControllerSettings& settings, int N, LevelRole role,
+          bool priority_rows, QpBackend backend);
+
+  int N() const { return N_; }
+  int nv() const { return nv_; }
+  /// The model along the horizon, k = 0..N-1 (written by the caller).
+  Matrix6x& J(int k) { return J_[k]; }
+  Matrix6x& Jdot(int k) { return Jd_[k]; }
+
+  /// Condensed prediction and cost from the measured state and the model
+  /// sequence; references sampled at t + k dt, k = 1..N. The first input is
+  /// boxed by [a0_lb, a0_ub] (viable bounds of the measured state).
+  void build(double t, const Eigen::Ref<const Vector>& q0, const Eigen::Ref<const Vector>& v0,
+             const Vector3& p0, const Matrix3& R0, const TaskReference& reference,
+             const Eigen::Ref<const Vector>& a0_lb, const Eigen::Ref<const Vector>& a0_ub);
+
+  /// Predicted pose errors (6 per step, k = 1..N) of an input sequence a.
+  void pose_errors(const Eigen::Ref<const Vector>& a, Eigen::Ref<Vector> e) const;
+
+  /// Priority rows: keep the high directions' pose errors of every step
+  /// within those of `e_star` (inequality) or equal to them (equality).
+  void set_priority(const Eigen::Ref<const Vector>& e_star, PriorityMode mode, double tol);
+
+  QpStatus solve() noexcept;
+  const Vector& solution() const { return result_.x; }
+  int iterations() const { return result_.iterations; }
+  void reset() noexcept { solver_->reset(); }
+  /// q, v at steps 0..N and a at 0..N-1 of an input sequence.
+  void rollout(const Eigen::Ref<const Vector>& a, Matrix& q, Matrix& v, Matrix& acc) const;
+
+ private:
+  void build_prediction_matrices(const Eigen::Ref<const Vector>& v0);
+  void build_cost(double t, const TaskReference& reference, const Matrix3& R0);
+  void build_joint_constraints(const Eigen::Ref<const Vector>& q0,
+                               const Eigen::Ref<const Vector>& v0,
+                               const Eigen::Ref<const Vector>& a0_lb,
+                               const Eigen::Ref<const Vector>& a0_ub);
+
+  const JointLimits limits_;
+  const ControllerSettings settings_;
+  const int N_, nv_, n_, m_joint_, m_;
+  const LevelRole role_;
+  const bool priority_rows_;
+  double reach_scale_ = 1.0;
+
+  std::vector<Matrix6x> J_, Jd_;        // model, k = 0..N-1
+  std::vector<Matrix6x> JC_, JdC_;      // cumulative sums, k = 0..N
+  Matrix G_;                            // 12N x n: [pose_k; vel_k] rows per step
+  Vector y0_;                           // 12N: free response
+  Vector yref_;                         // 12N: targets
+  Vector w_;                            // 12N: row weights (0 = not in cost)
+  std::vector<std::array<bool, 6>> high_mask_;  // per step: directions of priority
+  Vector ra_, rv_;                      // per-joint regularisation weights
+  Matrix Sq_, Sv_;                      // constant: n x n joint position / velocity maps
+  Matrix WG_;                           // scratch 12N x n
+  Vector residual_;                     // scratch 12N
+  Vector q_free_, v_free_;              // n
+  Vector qb_, vb_, ab_;                 // braking rollout scratch (nv)
+
+  QpProblem qp_;
+  std::unique_ptr<QpSolver> solver_;
+  QpResult result_;
+};
+
+}  // namespace hmpc::detail

@@ -1,0 +1,234 @@
+#include "hmpc/eval/run.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "hmpc/robot/kinematics.hpp"
+
+namespace hmpc {
+
+std::vector<std::string> log_columns(int nv) {
+  std::vector<std::string> c = {"t", "phase"};
+  for (const char* base : {"q_", "qd_", "qdd_"})
+    for (int j = 0; j < nv; ++j) c.push_back(base + std::to_string(j));
+  for (const char* base : {"p_", "pref_", "rv_", "rvref_", "ep_", "eo_"})
+    for (const char* ax : {"x", "y", "z"}) c.push_back(std::string(base) + ax);
+  c.push_back("solve_us");
+  c.push_back("status");
+  return c;
+}
+
+namespace {
+
+void record_violation(double excess, int& count, double& worst, double tol) {
+  if (excess > tol) {
+    ++count;
+    worst = std::max(worst, excess);
+  }
+}
+
+}  // namespace
+
+RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const RunOptions& opt) {
+  opt.settings.validate();
+  opt.simulator.validate();
+  const int nv = model.nv();
+  const double dt = opt.settings.dt;
+  KinematicsData kin(model);
+  const Vector v0 = Vector::Zero(nv);
+  compute_kinematics(model, kin, model.home(), v0);
+  const TaskReference reference(task, kin.p, kin.R);
+  auto controller = make_controller(opt.controller, model, opt.settings, opt.backend);
+  Simulator sim(model.home(), v0, dt, opt.simulator);
+
+  RunResult result;
+  RunSummary& s = result.summary;
+  s.robot = model.name();
+  s.task = task.name;
+  s.controller = to_string(opt.controller);
+  s.dof = nv;
+  s.dt = dt;
+  s.limits = model.limits();
+  const int steps = static_cast<int>(std::ceil((task.duration() + opt.settle_time) / dt - 1e-9)) + 1;
+  RunLog& log = result.log;
+  log.columns = log_columns(nv);
+  log.data = Matrix::Zero(steps, static_cast<Eigen::Index>(log.columns.size()));
+
+  ControlOutput out;
+  out.qddot = Vector::Zero(nv);
+  Vector prev_qddot = Vector::Zero(nv);
+  TaskSample ref;
+  std::vector<double> e_pos[4], e_rot[4], solve_us;
+  for (auto& v : e_pos) v.reserve(steps);
+  for (auto& v : e_rot) v.reserve(steps);
+  solve_us.reserve(steps);
+  bool within_tolerance = true;
+  const auto& L = model.limits();
+  const double tol = opt.violation_tolerance;
+
+  int k = 0;
+  for (; k < steps; ++k) {
+    const double t = k * dt;
+    // Errors of the true state at t against the reference at t.
+    compute_pose(model, kin, sim.q());
+    reference.sample(t, ref);
+    const Vector3 ep = (kin.p - ref.p).cwiseAbs();
+    const Vector3 eo_signed = log3(kin.R * ref.R.transpose());
+    const Vector3 eo = eo_signed.cwiseAbs();
+
+    const auto t0 = std::chrono::steady_clock::now();
+    controller->step(t, sim.measured_q(), sim.measured_v(), reference, out);
+    const auto t1 = std::chrono::steady_clock::now();
+    const double us = std::chrono::duration<double, std::micro>(t1 - t0).count();
+    if (out.status == ControlStatus::RejectedState) break;
+    if (out.status == ControlStatus::Fallback) {
+      ++s.fallbacks;
+      ++s.fallback_reasons[static_cast<int>(out.reason)];
+    }
+    s.qp_iterations_max = std::max(s.qp_iterations_max, out.qp_iterations);
+
+    // Limits of the state at t and of the command applied over [t, t + dt].
+    for (int j = 0; j < nv; ++j) {
+      const double q = sim.q()[j], v = sim.v()[j], a = out.qddot[j];
+      record_violation(std::max(q - L.q_max[j], L.q_min[j] - q), s.violations.position,
+                       s.violations.worst_position, tol);
+      record_violation(std::abs(v) - L.v_max[j], s.violations.velocity,
+                       s.violations.worst_velocity, tol);
+      record_violation(std::abs(a) - L.a_max[j], s.violations.acceleration,
+                       s.violations.worst_acceleration, tol);
+      s.peak_qdot = std::max(s.peak_qdot, std::abs(v));
+      s.peak_qddot = std::max(s.peak_qddot, std::abs(a));
+      if (k > 0) s.peak_jerk = std::max(s.peak_jerk, std::abs(a - prev_qddot[j]) / dt);
+    }
+    prev_qddot = out.qddot;
+
+    // High-priority errors of the active phase decide completion.
+    const auto& pr = task.phases[ref.phase].priorities;
+    double hp2 = 0, ho2 = 0;
+    for (int i = 0; i < 3; ++i) {
+      if (pr.high[i]) hp2 += ep[i] * ep[i];
+      if (pr.high[3 + i]) ho2 += eo[i] * eo[i];
+    }
+    if (std::sqrt(hp2) > opt.completion_position_tolerance ||
+        std::sqrt(ho2) > opt.completion_orientation_tolerance)
+      within_tolerance = false;
+
+    for (int i = 0; i < 3; ++i) {
+      e_pos[i].push_back(ep[i]);
+      e_rot[i].push_back(eo[i]);
+    }
+    e_pos[3].push_back(ep.norm());
+    e_rot[3].push_back(eo.norm());
+    solve_us.push_back(us);
+
+    auto row = log.data.row(k);
+    int c = 0;
+    row[c++] = t;
+    row[c++] = ref.phase;
+    for (int j = 0; j < nv; ++j) row[c++] = sim.q()[j];
+    for (int j = 0; j < nv; ++j) row[c++] = sim.v()[j];
+    for (int j = 0; j < nv; ++j) row[c++] = out.qddot[j];
+    const Vector3 rv = log3(kin.R), rvref = log3(ref.R);
+    const std::array<const Vector3*, 6> blocks = {&kin.p, &ref.p, &rv, &rvref, &ep, &eo};
+    for (const Vector3* x : blocks)
+      for (int i = 0; i < 3; ++i) row[c++] = (*x)[i];
+    row[c++] = us;
+    row[c++] = static_cast<double>(static_cast<int>(out.status) * 100 +
+                                   static_cast<int>(out.reason));
+    sim.step(out.qddot);
+  }
+  log.steps = k;
+  s.steps = k;
+  s.ran_to_end = (k == steps);
+  s.completed = s.ran_to_end && within_tolerance;
+  for (int i = 0; i < 4; ++i) {
+    s.position_error[i] = compute_stats(e_pos[i]);
+    s.orientation_error[i] = compute_stats(e_rot[i]);
+  }
+  s.solve_time_us = compute_stats(solve_us);
+  return result;
+}
+
+namespace {
+
+nlohmann::json stats_json(const Stats& st) {
+  return {{"median", st.median}, {"p25", st.p25},       {"p75", st.p75},
+          {"p95", st.p95},       {"max", st.max},       {"rms", st.rms},
+          {"whisker_low", st.whisker_low}, {"whisker_high", st.whisker_high},
+          {"outliers", st.outliers}};
+}
+
+nlohmann::json axes_json(const std::array<Stats, 4>& a) {
+  return {{"x", stats_json(a[0])}, {"y", stats_json(a[1])}, {"z", stats_json(a[2])},
+          {"norm", stats_json(a[3])}};
+}
+
+std::vector<double> to_std(const Vector& v) { return {v.data(), v.data() + v.size()}; }
+
+}  // namespace
+
+std::string summary_json(const RunSummary& s, int indent) {
+  nlohmann::json reasons = nlohmann::json::object();
+  for (int r = 1; r < static_cast<int>(FallbackReason::Count); ++r)
+    if (s.fallback_reasons[r] > 0)
+      reasons[to_string(static_cast<FallbackReason>(r))] = s.fallback_reasons[r];
+  nlohmann::json j = {
+      {"robot", s.robot},
+      {"dof", s.dof},
+      {"controller", s.controller},
+      {"task", s.task},
+      {"completed", s.completed},
+      {"ran_to_end", s.ran_to_end},
+      {"steps", s.steps},
+      {"dt", s.dt},
+      {"position_error_m", axes_json(s.position_error)},
+      {"orientation_error_rad", axes_json(s.orientation_error)},
+      {"joint_limit_violations",
+       {{"position", s.violations.position},
+        {"velocity", s.violations.velocity},
+        {"acceleration", s.violations.acceleration},
+        {"worst_excess",
+         {{"position", s.violations.worst_position},
+          {"velocity", s.violations.worst_velocity},
+          {"acceleration", s.violations.worst_acceleration}}}}},
+      {"peak", {{"qdot", s.peak_qdot}, {"qddot", s.peak_qddot}, {"jerk", s.peak_jerk}}},
+      {"solve_time_us",
+       {{"median", s.solve_time_us.median},
+        {"p99", s.solve_time_us.p99},
+        {"max", s.solve_time_us.max}}},
+      {"fallbacks", s.fallbacks},
+      {"fallback_reasons", reasons},
+      {"qp_iterations_max", s.qp_iterations_max},
+      {"limits",
+       {{"q_min", to_std(s.limits.q_min)},
+        {"q_max", to_std(s.limits.q_max)},
+        {"v_max", to_std(s.limits.v_max)},
+        {"a_max", to_std(s.limits.a_max)}}},
+  };
+  return j.dump(indent);
+}
+
+void write_run(const RunResult& run, const std::filesystem::path& dir) {
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream f(dir / "summary.json");
+    if (!f) throw InputError((dir / "summary.json").string(), "--out", "cannot write file");
+    f << summary_json(run.summary) << "\n";
+  }
+  std::FILE* f = std::fopen((dir / "log.csv").c_str(), "w");
+  if (!f) throw InputError((dir / "log.csv").string(), "--out", "cannot write file");
+  const auto& cols = run.log.columns;
+  for (std::size_t c = 0; c < cols.size(); ++c) std::fprintf(f, c ? ",%s" : "%s", cols[c].c_str());
+  std::fprintf(f, "\n");
+  for (int k = 0; k < run.log.steps; ++k) {
+    for (Eigen::Index c = 0; c < run.log.data.cols(); ++c)
+      std::fprintf(f, c ? ",%.9g" : "%.9g", run.log.data(k, c));
+    std::fprintf(f, "\n");
+  }
+  std::fclose(f);
+}
+
+}  // namespace hmpc
