@@ -3,6 +3,7 @@
 /// Robot description files (YAML) and the constant kinematic model built from
 /// them. Pinocchio stays behind this header (pimpl): include cost is Eigen only.
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -41,6 +42,13 @@ struct RobotDescription {
   double limit_position = std::numeric_limits<double>::quiet_NaN();
   double limit_velocity = std::numeric_limits<double>::quiet_NaN();
   double limit_acceleration = std::numeric_limits<double>::quiet_NaN();
+  // 1-based lines of the fields in `source` (-1: unknown or built in code), so
+  // errors found when the model is built (home length, home outside limits,
+  // ee_frame missing) can still name the line.
+  int home_line = -1;
+  int urdf_line = -1;
+  int ee_frame_line = -1;
+  int limits_line = -1;
 };
 
 /// Parse a robot YAML (either form). `package://` URIs in `urdf:` resolve

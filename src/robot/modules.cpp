@@ -1,0 +1,235 @@
+// Module geometry (tables of ../shared/reference/modules.md) and URDF assembly.
+#include "hmpc/robot/modules.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <sstream>
+
+namespace hmpc {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// yaw ("straight joint"): input -> joint frame, joint frame -> output.
+constexpr double kYawJointZ = 0.22316;
+constexpr double kYawOutputZ = 0.02184;
+
+// bend: elbow_45 = Tz(a) Ry(-45 deg) Tz(b) exactly (a = 0.1745 - 0.0535,
+// b = 0.0535 / sin 45 deg); other angles keep a and b (docs/modules.md).
+constexpr double kBendA = 0.1745 - 0.0535;
+const double kBendB = 0.0535 / std::sin(45.0 * kDeg);
+
+// Masses (kg) for the generated URDF's inertias: from modules.md where given;
+// straight links and the end effector are assumptions (docs/modules.md).
+constexpr double kYawProximalMass = 3.587, kYawDistalMass = 0.578;
+constexpr double kElbowProximalMass = 3.614, kElbowDistalMass = 1.148;
+constexpr double kBendMass = 4.86;
+constexpr double kLinkMassPerMetre = 4.0;
+constexpr double kEndEffectorMass = 0.5;
+
+Eigen::Isometry3d tz(double z) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation().z() = z;
+  return T;
+}
+Eigen::Isometry3d rz(double a) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(a, Vector3::UnitZ()).toRotationMatrix();
+  return T;
+}
+Eigen::Isometry3d ry(double a) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(a, Vector3::UnitY()).toRotationMatrix();
+  return T;
+}
+Eigen::Isometry3d from_table(const double (&m)[3][4]) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) T.linear()(r, c) = m[r][c];
+    T.translation()(r) = m[r][3];
+  }
+  return T;
+}
+
+// The elbow tables of modules.md (the rotations are exact: entries 0/+-1).
+const Eigen::Isometry3d& elbow_joint() {
+  static const double m[3][4] = {{1, 0, 0, 0}, {0, 0, 1, 0.13666}, {0, -1, 0, 0.0875}};
+  static const Eigen::Isometry3d T = from_table(m);
+  return T;
+}
+const Eigen::Isometry3d& elbow_output() {
+  static const double m[3][4] = {{-1, 0, 0, 0}, {0, 0, -1, -0.0875}, {0, -1, 0, 0.0195}};
+  static const Eigen::Isometry3d T = from_table(m);
+  return T;
+}
+
+// Joint frame -> output connector of an active module (no twist).
+Eigen::Isometry3d joint_to_output(const Module& m) {
+  return m.type == ModuleType::Yaw ? tz(kYawOutputZ) : elbow_output();
+}
+
+// Input -> output of a passive module, twist excluded.
+Eigen::Isometry3d passive_body(const Module& m) {
+  switch (m.type) {
+    case ModuleType::Link:
+    case ModuleType::EndEffector:
+      return tz(m.length);
+    case ModuleType::Bend:
+      return tz(kBendA) * ry(-m.angle_deg * kDeg) * tz(kBendB);
+    default:
+      break;
+  }
+  return Eigen::Isometry3d::Identity();
+}
+
+// URDF rpy (R = Rz(yaw) Ry(pitch) Rx(roll)), robust at pitch = +-90 deg.
+Vector3 rpy_of(const Matrix3& R) {
+  const double pitch = std::atan2(-R(2, 0), std::hypot(R(0, 0), R(1, 0)));
+  double roll, yaw;
+  if (std::hypot(R(0, 0), R(1, 0)) < 1e-12) {
+    // Gimbal lock: only roll +- yaw is defined; put it all in roll.
+    yaw = 0.0;
+    roll = std::atan2(-R(1, 2), R(1, 1));
+  } else {
+    roll = std::atan2(R(2, 1), R(2, 2));
+    yaw = std::atan2(R(1, 0), R(0, 0));
+  }
+  return {roll, pitch, yaw};
+}
+
+std::string num(double x) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", std::abs(x) < 1e-300 ? 0.0 : x);
+  return buf;
+}
+
+std::string origin(const Eigen::Isometry3d& T) {
+  const Vector3 p = T.translation();
+  const Vector3 r = rpy_of(T.linear());
+  return "<origin xyz=\"" + num(p.x()) + " " + num(p.y()) + " " + num(p.z()) + "\" rpy=\"" +
+         num(r.x()) + " " + num(r.y()) + " " + num(r.z()) + "\"/>";
+}
+
+// A small, positive-definite inertia so Pinocchio (and any dynamics user)
+// gets a physical body: a sphere of radius 0.05 m of the module's mass.
+std::string link_xml(const std::string& name, double mass) {
+  std::ostringstream s;
+  s << "  <link name=\"" << name << "\">\n";
+  if (mass > 0) {
+    const double i = 0.4 * mass * 0.05 * 0.05;
+    s << "    <inertial><origin xyz=\"0 0 0\" rpy=\"0 0 0\"/><mass value=\"" << num(mass)
+      << "\"/><inertia ixx=\"" << num(i) << "\" ixy=\"0\" ixz=\"0\" iyy=\"" << num(i)
+      << "\" iyz=\"0\" izz=\"" << num(i) << "\"/></inertial>\n";
+  }
+  s << "  </link>\n";
+  return s.str();
+}
+
+std::string fixed_xml(const std::string& name, const std::string& parent, const std::string& child,
+                      const Eigen::Isometry3d& T) {
+  return "  <joint name=\"" + name + "\" type=\"fixed\">\n    <parent link=\"" + parent +
+         "\"/>\n    <child link=\"" + child + "\"/>\n    " + origin(T) + "\n  </joint>\n";
+}
+
+}  // namespace
+
+const char* to_string(ModuleType t) {
+  switch (t) {
+    case ModuleType::Yaw:
+      return "yaw";
+    case ModuleType::Elbow:
+      return "elbow";
+    case ModuleType::Link:
+      return "link";
+    case ModuleType::Bend:
+      return "bend";
+    case ModuleType::EndEffector:
+      return "end_effector";
+  }
+  return "?";
+}
+
+Eigen::Isometry3d module_joint_frame(const Module& m) {
+  const Eigen::Isometry3d twist = rz(m.twist_deg * kDeg);
+  switch (m.type) {
+    case ModuleType::Yaw:
+      return twist * tz(kYawJointZ);
+    case ModuleType::Elbow:
+      return twist * elbow_joint();
+    default:
+      break;
+  }
+  return twist;  // passive: no joint; the twisted input frame
+}
+
+Eigen::Isometry3d module_transform(const Module& m, double q) {
+  if (m.is_active()) return module_joint_frame(m) * rz(q) * joint_to_output(m);
+  return rz(m.twist_deg * kDeg) * passive_body(m);
+}
+
+Eigen::Isometry3d chain_forward_kinematics(const std::vector<Module>& modules, const Vector& q) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  Eigen::Index j = 0;
+  for (const Module& m : modules) {
+    if (m.is_active()) {
+      if (j >= q.size()) throw InputError("", "q", "fewer angles than active modules");
+      T = T * module_transform(m, q(j++));
+    } else {
+      T = T * module_transform(m, 0.0);
+    }
+  }
+  if (j != q.size()) throw InputError("", "q", "more angles than active modules");
+  return T;
+}
+
+std::string modules_to_urdf(const std::string& name, const std::vector<Module>& modules,
+                            double q_max, double v_max, double effort) {
+  for (std::size_t i = 0; i + 1 < modules.size(); ++i) {
+    if (modules[i].type == ModuleType::EndEffector)
+      throw InputError("", "modules[" + std::to_string(i) + "]",
+                       "end_effector must be the last module");
+  }
+  std::ostringstream s;
+  s << "<?xml version=\"1.0\"?>\n<!-- generated by hmpc from a module list -->\n"
+    << "<robot name=\"" << name << "\">\n"
+    << link_xml("base_link", 0.0);
+  std::string parent = "base_link";
+  int joint = 0;
+  bool has_ee = false;
+  for (std::size_t i = 0; i < modules.size(); ++i) {
+    const Module& m = modules[i];
+    const std::string tag = "m" + std::to_string(i + 1) + "_" + to_string(m.type);
+    const std::string out = (m.type == ModuleType::EndEffector) ? "ee_link" : tag + "_out";
+    if (m.is_active()) {
+      ++joint;
+      const bool yaw = m.type == ModuleType::Yaw;
+      // proximal body at the (twisted) input, distal body at the joint frame.
+      s << link_xml(tag + "_proximal", yaw ? kYawProximalMass : kElbowProximalMass)
+        << fixed_xml(tag + "_input", parent, tag + "_proximal", rz(m.twist_deg * kDeg))
+        << link_xml(tag + "_distal", yaw ? kYawDistalMass : kElbowDistalMass);
+      const Eigen::Isometry3d J = yaw ? tz(kYawJointZ) : elbow_joint();
+      s << "  <joint name=\"joint_" << joint << "\" type=\"revolute\">\n"
+        << "    <parent link=\"" << tag << "_proximal\"/>\n    <child link=\"" << tag
+        << "_distal\"/>\n    " << origin(J) << "\n    <axis xyz=\"0 0 1\"/>\n"
+        << "    <limit lower=\"" << num(-q_max) << "\" upper=\"" << num(q_max) << "\" velocity=\""
+        << num(v_max) << "\" effort=\"" << num(effort) << "\"/>\n  </joint>\n";
+      s << link_xml(out, 0.0)
+        << fixed_xml(tag + "_output", tag + "_distal", out, joint_to_output(m));
+    } else {
+      double mass = 0.0;
+      if (m.type == ModuleType::Bend) mass = kBendMass;
+      if (m.type == ModuleType::Link) mass = kLinkMassPerMetre * m.length;
+      if (m.type == ModuleType::EndEffector) mass = kEndEffectorMass;
+      s << link_xml(tag, mass) << fixed_xml(tag + "_input", parent, tag, rz(m.twist_deg * kDeg))
+        << link_xml(out, 0.0) << fixed_xml(tag + "_output", tag, out, passive_body(m));
+    }
+    has_ee = has_ee || m.type == ModuleType::EndEffector;
+    parent = out;
+  }
+  if (!has_ee) s << link_xml("ee_link", 0.0) << fixed_xml("ee_fixed", parent, "ee_link", tz(0.0));
+  s << "</robot>\n";
+  return s.str();
+}
+
+}  // namespace hmpc

@@ -1,0 +1,27 @@
+#pragma once
+// Private: the Pinocchio side of RobotModel / KinematicsData. Only src/robot/
+// (and tests that need Pinocchio directly) include this.
+#include <pinocchio/multibody.hpp>
+
+#include "hmpc/robot/kinematics.hpp"
+#include "hmpc/robot/robot_model.hpp"
+
+namespace hmpc {
+
+struct RobotModel::Impl {
+  RobotDescription description;
+  pinocchio::Model model;  ///< reduced: every joint on the base-to-ee chain, nq == nv
+  pinocchio::FrameIndex ee_frame_id = 0;
+  JointLimits limits;
+  Vector home;
+  std::vector<std::string> joint_names;
+  std::vector<std::string> locked_joints;
+  double reach = 0.0;
+};
+
+struct KinematicsData::Impl {
+  explicit Impl(const pinocchio::Model& model) : data(model) {}
+  pinocchio::Data data;
+};
+
+}  // namespace hmpc

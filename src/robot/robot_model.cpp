@@ -1,0 +1,491 @@
+// Robot YAML loader (yaml-cpp) and the Pinocchio model behind RobotModel.
+#include "hmpc/robot/robot_model.hpp"
+
+#include <urdf_parser/urdf_parser.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <pinocchio/algorithm/joint-configuration.hpp>
+#include <pinocchio/algorithm/model.hpp>
+#include <pinocchio/parsers/urdf.hpp>
+#include <set>
+#include <sstream>
+
+#include "robot/robot_impl.hpp"
+
+namespace fs = std::filesystem;
+
+namespace hmpc {
+namespace {
+
+int line_of(const YAML::Node& n) {
+  const YAML::Mark m = n.Mark();
+  return m.is_null() ? -1 : m.line + 1;
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] != b[j - 1])});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string suggestion(const std::string& word, const std::vector<std::string>& known) {
+  std::string best;
+  std::size_t best_d = std::string::npos;
+  for (const auto& k : known) {
+    const std::size_t d = edit_distance(word, k);
+    if (d < best_d) best_d = d, best = k;
+  }
+  std::string s;
+  if (!best.empty() && best_d <= std::max<std::size_t>(2, word.size() / 2))
+    s = " (did you mean '" + best + "'?)";
+  s += "; known:";
+  for (const auto& k : known) s += " " + k;
+  return s;
+}
+
+// Reads one YAML file; every error names the file, the field and the line.
+class Reader {
+ public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const std::string& field, const std::string& msg,
+                         const YAML::Node& at) const {
+    throw InputError(file_, field, msg, line_of(at));
+  }
+
+  void check_keys(const YAML::Node& map, const std::string& field,
+                  const std::vector<std::string>& known) const {
+    for (const auto& kv : map) {
+      const std::string key = kv.first.Scalar();
+      if (std::find(known.begin(), known.end(), key) == known.end())
+        fail(field.empty() ? key : field + "." + key, "unknown key" + suggestion(key, known),
+             kv.first);
+    }
+  }
+
+  double number(const YAML::Node& n, const std::string& field) const {
+    if (!n.IsScalar()) fail(field, "expected a number", n);
+    double x;
+    try {
+      x = n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(field, "expected a number, got '" + n.Scalar() + "'", n);
+    }
+    if (!std::isfinite(x)) fail(field, "must be finite, got '" + n.Scalar() + "'", n);
+    return x;
+  }
+
+  double positive(const YAML::Node& n, const std::string& field) const {
+    const double x = number(n, field);
+    if (!(x > 0)) fail(field, "must be > 0, got " + n.Scalar(), n);
+    return x;
+  }
+
+  std::string text(const YAML::Node& n, const std::string& field) const {
+    if (!n.IsScalar() || n.Scalar().empty()) fail(field, "expected a non-empty string", n);
+    return n.Scalar();
+  }
+
+  const std::string& file() const { return file_; }
+
+ private:
+  std::string file_;
+};
+
+const std::vector<std::string> kModuleNames = {"yaw", "elbow", "link", "bend", "end_effector"};
+
+ModuleType module_type_of(const Reader& r, const YAML::Node& n, const std::string& field) {
+  const std::string s = r.text(n, field);
+  if (s == "yaw") return ModuleType::Yaw;
+  if (s == "elbow") return ModuleType::Elbow;
+  if (s == "link") return ModuleType::Link;
+  if (s == "bend") return ModuleType::Bend;
+  if (s == "end_effector") return ModuleType::EndEffector;
+  r.fail(field, "unknown module '" + s + "'" + suggestion(s, kModuleNames), n);
+}
+
+// Defaults of the modules that take a parameter (docs/modules.md).
+constexpr double kDefaultEndEffectorLength = 0.189;
+constexpr double kDefaultBendDeg = 45.0;
+
+// The type, with the defaults of its parameters set.
+Module typed_module(const Reader& r, const YAML::Node& n, const std::string& field) {
+  Module m;
+  m.type = module_type_of(r, n, field);
+  if (m.type == ModuleType::EndEffector) m.length = kDefaultEndEffectorLength;
+  if (m.type == ModuleType::Bend) m.angle_deg = kDefaultBendDeg;
+  return m;
+}
+
+void set_parameter(const Reader& r, Module& m, const YAML::Node& v, const std::string& field) {
+  switch (m.type) {
+    case ModuleType::Link:
+      m.length = r.positive(v, field);
+      break;
+    case ModuleType::EndEffector:
+      m.length = r.number(v, field);
+      if (m.length < 0) r.fail(field, "must be >= 0", v);
+      break;
+    case ModuleType::Bend:
+      m.angle_deg = r.number(v, field);
+      if (std::abs(m.angle_deg) >= 180) r.fail(field, "bend angle must be in (-180, 180) deg", v);
+      break;
+    default:
+      r.fail(field, std::string(to_string(m.type)) + " takes no parameter", v);
+  }
+}
+
+Module parse_module(const Reader& r, const YAML::Node& n, const std::string& field) {
+  Module m;
+  if (n.IsScalar()) {  // short form without parameter: yaw, elbow, bend, end_effector
+    m = typed_module(r, n, field);
+    if (m.type == ModuleType::Link) r.fail(field, "link needs a length: {link: 0.3}", n);
+  } else if (n.IsMap() && n["type"]) {  // long form
+    m = typed_module(r, n["type"], field + ".type");
+    std::vector<std::string> keys = {"type", "twist"};
+    if (m.type == ModuleType::Link || m.type == ModuleType::EndEffector) keys.push_back("length");
+    if (m.type == ModuleType::Bend) keys.push_back("angle");
+    r.check_keys(n, field, keys);
+    if (n["twist"]) m.twist_deg = r.number(n["twist"], field + ".twist");
+    if (n["length"]) set_parameter(r, m, n["length"], field + ".length");
+    if (n["angle"]) set_parameter(r, m, n["angle"], field + ".angle");
+    if (m.type == ModuleType::Link && !n["length"])
+      r.fail(field + ".length", "link needs a length", n);
+  } else if (n.IsMap() && n.size() == 1) {  // short form with parameter: {link: 0.3}
+    const auto kv = *n.begin();
+    m = typed_module(r, kv.first, field);
+    set_parameter(r, m, kv.second, field + "." + kv.first.Scalar());
+  } else {
+    r.fail(field,
+           "expected a module: yaw, elbow, {link: L}, {bend: DEG}, {end_effector: L} or "
+           "{type: ..., twist: DEG, ...}",
+           n);
+  }
+  return m;
+}
+
+std::vector<fs::path> package_roots() {
+  std::vector<fs::path> roots;
+  if (const char* env = std::getenv("HMPC_PACKAGE_PATH")) {
+    std::stringstream ss(env);
+    std::string item;
+    while (std::getline(ss, item, ':'))
+      if (!item.empty()) roots.emplace_back(item);
+  }
+#ifdef HMPC_CMEEL_PREFIX
+  std::stringstream ss(HMPC_CMEEL_PREFIX);  // a CMake list: ';'-separated
+  std::string prefix;
+  while (std::getline(ss, prefix, ';')) {
+    if (prefix.empty()) continue;
+    roots.push_back(fs::path(prefix) / "share" / "example-robot-data" / "robots");
+    roots.push_back(fs::path(prefix) / "share");
+  }
+#endif
+  return roots;
+}
+
+fs::path resolve_urdf(const Reader& r, const YAML::Node& n, const fs::path& yaml) {
+  const std::string uri = r.text(n, "urdf");
+  const std::string scheme = "package://";
+  if (uri.rfind(scheme, 0) == 0) {
+    const std::string rest = uri.substr(scheme.size());
+    const auto slash = rest.find('/');
+    if (slash == std::string::npos || slash == 0)
+      r.fail("urdf", "expected package://PACKAGE/PATH, got '" + uri + "'", n);
+    const std::string pkg = rest.substr(0, slash);
+    const std::string sub = rest.substr(slash + 1);
+    std::string tried;
+    for (const auto& root : package_roots()) {
+      const fs::path p = root / pkg / sub;
+      if (fs::is_regular_file(p)) return p;
+      tried += " " + p.string();
+    }
+    r.fail("urdf", "cannot resolve '" + uri + "'; tried:" + tried + " (set HMPC_PACKAGE_PATH)", n);
+  }
+  fs::path p(uri);
+  if (p.is_relative()) p = yaml.parent_path() / p;
+  return p;
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) return {};
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+Vector parse_home(const Reader& r, const YAML::Node& n) {
+  if (!n.IsSequence()) r.fail("home", "expected a list of joint angles (rad)", n);
+  Vector h(static_cast<Eigen::Index>(n.size()));
+  for (std::size_t i = 0; i < n.size(); ++i)
+    h(static_cast<Eigen::Index>(i)) = r.number(n[i], "home[" + std::to_string(i) + "]");
+  return h;
+}
+
+int count_active(const std::vector<Module>& modules) {
+  return static_cast<int>(
+      std::count_if(modules.begin(), modules.end(), [](const Module& m) { return m.is_active(); }));
+}
+
+void check_modules(const std::string& file, const std::vector<Module>& modules, int line) {
+  if (modules.empty()) throw InputError(file, "modules", "empty module list", line);
+  if (count_active(modules) == 0) throw InputError(file, "modules", "no active module", line);
+  for (std::size_t i = 0; i + 1 < modules.size(); ++i)
+    if (modules[i].type == ModuleType::EndEffector)
+      throw InputError(file, "modules[" + std::to_string(i) + "]",
+                       "end_effector must be the last module", line);
+}
+
+[[noreturn]] void model_error(const RobotDescription& d, const std::string& field,
+                              const std::string& msg, int line) {
+  throw InputError(d.source.string(), field, msg, line);
+}
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+}  // namespace
+
+RobotDescription load_robot_description(const fs::path& yaml_file) {
+  const Reader r(yaml_file.string());
+  if (!fs::is_regular_file(yaml_file)) throw InputError(r.file(), "", "cannot read robot file");
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(yaml_file.string());
+  } catch (const YAML::BadFile&) {
+    throw InputError(r.file(), "", "cannot read robot file");
+  } catch (const YAML::Exception& e) {
+    throw InputError(r.file(), "", "malformed YAML: " + e.msg,
+                     e.mark.is_null() ? -1 : e.mark.line + 1);
+  }
+  if (!root.IsMap()) r.fail("", "expected a map with name, urdf or modules, home, limits", root);
+
+  RobotDescription d;
+  d.source = yaml_file;
+  const bool has_urdf = static_cast<bool>(root["urdf"]);
+  const bool has_modules = static_cast<bool>(root["modules"]);
+  if (has_urdf && has_modules) r.fail("modules", "give either urdf: or modules:, not both", root);
+  if (!has_urdf && !has_modules) r.fail("urdf", "missing: give urdf: or modules:", root);
+  if (has_urdf)
+    r.check_keys(root, "", {"name", "urdf", "ee_frame", "home", "limits"});
+  else
+    r.check_keys(root, "", {"name", "modules", "home", "limits"});
+
+  d.name = root["name"] ? r.text(root["name"], "name") : yaml_file.stem().string();
+  if (!root["home"]) r.fail("home", "missing (one angle per joint, rad)", root);
+  d.home = parse_home(r, root["home"]);
+  d.home_line = line_of(root["home"]);
+
+  if (const YAML::Node lim = root["limits"]) {
+    d.limits_line = line_of(lim);
+    if (!lim.IsMap()) r.fail("limits", "expected {position, velocity, acceleration}", lim);
+    r.check_keys(lim, "limits", {"position", "velocity", "acceleration"});
+    if (lim["position"]) d.limit_position = r.positive(lim["position"], "limits.position");
+    if (lim["velocity"]) d.limit_velocity = r.positive(lim["velocity"], "limits.velocity");
+    if (lim["acceleration"])
+      d.limit_acceleration = r.positive(lim["acceleration"], "limits.acceleration");
+  }
+
+  if (has_urdf) {
+    const YAML::Node u = root["urdf"];
+    d.urdf_line = line_of(u);
+    d.urdf_path = resolve_urdf(r, u, yaml_file);
+    if (!fs::is_regular_file(d.urdf_path))
+      r.fail("urdf", "URDF file not found: " + d.urdf_path.string(), u);
+    d.urdf_xml = read_text(d.urdf_path);
+    if (d.urdf_xml.empty()) r.fail("urdf", "cannot read URDF " + d.urdf_path.string(), u);
+    if (!root["ee_frame"]) r.fail("ee_frame", "missing (a link or frame of the URDF)", root);
+    d.ee_frame = r.text(root["ee_frame"], "ee_frame");
+    d.ee_frame_line = line_of(root["ee_frame"]);
+  } else {
+    const YAML::Node ms = root["modules"];
+    if (!ms.IsSequence()) r.fail("modules", "expected a list of modules", ms);
+    for (std::size_t i = 0; i < ms.size(); ++i)
+      d.modules.push_back(parse_module(r, ms[i], "modules[" + std::to_string(i) + "]"));
+    check_modules(r.file(), d.modules, line_of(ms));
+    const int n = count_active(d.modules);
+    if (d.home.size() != n)
+      r.fail("home",
+             "has " + std::to_string(d.home.size()) + " values, the arm has " + std::to_string(n) +
+                 " active modules",
+             root["home"]);
+    d.ee_frame = "ee_link";
+    d.urdf_xml =
+        modules_to_urdf(d.name, d.modules,
+                        std::isnan(d.limit_position) ? DefaultLimits::position : d.limit_position,
+                        std::isnan(d.limit_velocity) ? DefaultLimits::velocity : d.limit_velocity);
+  }
+  return d;
+}
+
+RobotDescription describe_modular_robot(const std::string& name, const std::vector<Module>& modules,
+                                        const Vector& home) {
+  check_modules("", modules, -1);
+  const int n = count_active(modules);
+  if (home.size() != n)
+    throw InputError("", "home",
+                     "has " + std::to_string(home.size()) + " values, the arm has " +
+                         std::to_string(n) + " active modules");
+  RobotDescription d;
+  d.name = name;
+  d.modules = modules;
+  d.home = home;
+  d.ee_frame = "ee_link";
+  d.urdf_xml = modules_to_urdf(name, modules, DefaultLimits::position, DefaultLimits::velocity);
+  return d;
+}
+
+RobotModel::RobotModel(const RobotDescription& desc) {
+  auto impl = std::make_shared<Impl>();
+  impl->description = desc;
+  const std::string urdf_name = desc.urdf_path.empty() ? "generated URDF" : desc.urdf_path.string();
+  const double pos_limit =
+      std::isnan(desc.limit_position) ? DefaultLimits::position : desc.limit_position;
+
+  // urdfdom first: malformed XML is reported here, and continuous joints are
+  // turned into limited revolute ones so that nq == nv (Pinocchio would give
+  // them a (cos, sin) pair otherwise).
+  const std::shared_ptr<urdf::ModelInterface> tree = urdf::parseURDF(desc.urdf_xml);
+  if (!tree) model_error(desc, "urdf", "malformed URDF: " + urdf_name, desc.urdf_line);
+  for (auto& [jname, joint] : tree->joints_) {
+    if (joint->type != urdf::Joint::CONTINUOUS) continue;
+    joint->type = urdf::Joint::REVOLUTE;
+    if (!joint->limits) joint->limits = std::make_shared<urdf::JointLimits>();
+    joint->limits->lower = -pos_limit;
+    joint->limits->upper = pos_limit;
+  }
+  pinocchio::Model full;
+  try {
+    pinocchio::urdf::buildModel(tree, full);
+  } catch (const std::exception& e) {
+    model_error(desc, "urdf", "cannot build a model from " + urdf_name + ": " + e.what(),
+                desc.urdf_line);
+  }
+  if (!full.existFrame(desc.ee_frame)) {
+    std::vector<std::string> bodies;
+    for (const auto& f : full.frames)
+      if (f.type == pinocchio::BODY) bodies.push_back(f.name);
+    model_error(desc, "ee_frame",
+                "no frame '" + desc.ee_frame + "' in " + urdf_name + "; links: " + joined(bodies),
+                desc.ee_frame_line);
+  }
+
+  // Joints on the base-to-ee chain stay; every other joint is locked.
+  const pinocchio::JointIndex ee_parent = full.frames[full.getFrameId(desc.ee_frame)].parentJoint;
+  std::set<pinocchio::JointIndex> chain;
+  for (pinocchio::JointIndex j = ee_parent; j != 0; j = full.parents[j]) chain.insert(j);
+  std::vector<pinocchio::JointIndex> lock;
+  for (pinocchio::JointIndex j = 1; j < static_cast<pinocchio::JointIndex>(full.njoints); ++j) {
+    if (chain.count(j) == 0) {
+      lock.push_back(j);
+      impl->locked_joints.push_back(full.names[j]);
+    }
+  }
+  if (lock.empty()) {
+    impl->model = full;
+  } else {
+    pinocchio::buildReducedModel(full, lock, pinocchio::neutral(full), impl->model);
+    std::cerr << "hmpc: " << desc.name << ": locked " << lock.size() << " joint(s) off the base-to-"
+              << desc.ee_frame
+              << " chain at their neutral position: " << joined(impl->locked_joints) << "\n";
+  }
+  pinocchio::Model& model = impl->model;
+  if (model.nv == 0)
+    model_error(desc, "ee_frame", "no joint between the base and '" + desc.ee_frame + "'",
+                desc.ee_frame_line);
+  for (pinocchio::JointIndex j = 1; j < static_cast<pinocchio::JointIndex>(model.njoints); ++j) {
+    if (model.joints[j].nq() != 1 || model.joints[j].nv() != 1)
+      model_error(desc, "urdf",
+                  "joint '" + model.names[j] + "' on the chain is not revolute or prismatic",
+                  desc.urdf_line);
+    impl->joint_names.push_back(model.names[j]);
+  }
+  impl->ee_frame_id = model.getFrameId(desc.ee_frame);
+
+  // Limits: YAML overrides, else the URDF's, else the defaults (docs/modules.md).
+  const int n = model.nv;
+  JointLimits& L = impl->limits;
+  L.q_min.resize(n), L.q_max.resize(n), L.v_max.resize(n), L.a_max.resize(n);
+  for (int i = 0; i < n; ++i) {
+    double lo = model.lowerPositionLimit(i), hi = model.upperPositionLimit(i);
+    if (!std::isnan(desc.limit_position)) {
+      lo = -desc.limit_position, hi = desc.limit_position;
+    } else if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo < hi)) {
+      lo = -DefaultLimits::position, hi = DefaultLimits::position;
+    }
+    double v = model.upperVelocityLimit(i);
+    if (!std::isnan(desc.limit_velocity))
+      v = desc.limit_velocity;
+    else if (!std::isfinite(v) || !(v > 0))
+      v = DefaultLimits::velocity;
+    L.q_min(i) = lo, L.q_max(i) = hi, L.v_max(i) = v;
+    L.a_max(i) =
+        std::isnan(desc.limit_acceleration) ? DefaultLimits::acceleration : desc.limit_acceleration;
+  }
+  model.lowerPositionLimit = L.q_min;
+  model.upperPositionLimit = L.q_max;
+  model.upperVelocityLimit = L.v_max;
+  model.lowerVelocityLimit = -L.v_max;
+
+  if (desc.home.size() != n)
+    model_error(desc, "home",
+                "has " + std::to_string(desc.home.size()) + " values, the robot has " +
+                    std::to_string(n) + " joints (" + joined(impl->joint_names) + ")",
+                desc.home_line);
+  for (int i = 0; i < n; ++i) {
+    if (!std::isfinite(desc.home(i)))
+      model_error(desc, "home[" + std::to_string(i) + "]", "not finite", desc.home_line);
+    if (desc.home(i) < L.q_min(i) - 1e-12 || desc.home(i) > L.q_max(i) + 1e-12)
+      model_error(desc, "home[" + std::to_string(i) + "]",
+                  std::to_string(desc.home(i)) + " rad is outside the limits [" +
+                      std::to_string(L.q_min(i)) + ", " + std::to_string(L.q_max(i)) + "] of " +
+                      impl->joint_names[static_cast<std::size_t>(i)],
+                  desc.home_line);
+  }
+  impl->home = desc.home;
+
+  // reach: segment lengths between consecutive joints, then to the ee frame.
+  double reach = 0.0;
+  for (pinocchio::JointIndex j = 2; j < static_cast<pinocchio::JointIndex>(model.njoints); ++j)
+    reach += model.jointPlacements[j].translation().norm();
+  impl->reach = reach + model.frames[impl->ee_frame_id].placement.translation().norm();
+  impl_ = std::move(impl);
+}
+
+RobotModel RobotModel::from_file(const fs::path& yaml_file) {
+  return RobotModel(load_robot_description(yaml_file));
+}
+
+RobotModel::~RobotModel() = default;
+RobotModel::RobotModel(const RobotModel&) = default;
+RobotModel& RobotModel::operator=(const RobotModel&) = default;
+RobotModel::RobotModel(RobotModel&&) noexcept = default;
+RobotModel& RobotModel::operator=(RobotModel&&) noexcept = default;
+
+const std::string& RobotModel::name() const { return impl_->description.name; }
+int RobotModel::nq() const { return impl_->model.nq; }
+int RobotModel::nv() const { return impl_->model.nv; }
+const JointLimits& RobotModel::limits() const { return impl_->limits; }
+const Vector& RobotModel::home() const { return impl_->home; }
+const std::string& RobotModel::ee_frame() const { return impl_->description.ee_frame; }
+const std::vector<std::string>& RobotModel::joint_names() const { return impl_->joint_names; }
+const std::vector<std::string>& RobotModel::locked_joints() const { return impl_->locked_joints; }
+const RobotDescription& RobotModel::description() const { return impl_->description; }
+double RobotModel::reach() const { return impl_->reach; }
+
+}  // namespace hmpc
