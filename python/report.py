@@ -1,0 +1,953 @@
+#!/usr/bin/env python3
+"""Figures and a markdown report for `hmpc compare` (and single `hmpc run`) output.
+
+Usage:
+    report.py DIR           write box_position_error.png, joints_<robot>.png,
+                            path_<robot>.png and report.md into DIR
+    report.py --table DIR   print only the markdown results table to stdout
+
+DIR is either a compare directory (DIR/summary.json lists "runs", each run in
+DIR/<robot>/<controller>/ with summary.json + log.csv) or a single run directory
+(DIR/summary.json has a "controller" key). If DIR/summary.json is missing, run
+directories DIR/<robot>/<controller>/ are discovered on disk.
+
+All error statistics in the table, the claims section and the box plots are
+computed here from the per-step log.csv (one definition for all three: numpy's
+linear-interpolation percentiles, Tukey 1.5-IQR whiskers). summary.json is used
+for what the log cannot give (dof, completed, limits, violation counts) and as a
+fallback when a log is missing; where both exist they are cross-checked and any
+disagreement is listed in report.md.
+
+Dependencies: stdlib + numpy; matplotlib is optional (without it report.md is
+written without figures and says so).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import os
+import sys
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+AXES = ("x", "y", "z")
+DEFAULT_CONTROLLERS = ("hmpc", "mpc", "hqp")
+REFERENCE_CONTROLLER = "hmpc"
+# Fixed colours per controller so every figure reads the same way. Green and red
+# are kept free for the start/end markers of the path plots.
+CONTROLLER_COLOURS = {"hmpc": "#1f77b4", "mpc": "#ff7f0e", "hqp": "#9467bd"}
+EXTRA_COLOURS = ("#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf")
+M_TO_MM = 1000.0
+RAD_TO_DEG = 180.0 / math.pi
+# Positive values below this are drawn at this value on log-scale box plots.
+LOG_FLOOR_MM = 1e-6
+# Limits with a magnitude above this are treated as "unbounded" (not drawn).
+UNBOUNDED = 1e6
+# Relative / absolute tolerance of the summary.json vs log.csv cross-check.
+CHECK_RTOL = 0.02
+CHECK_ATOL_M = 1e-6
+
+
+# --------------------------------------------------------------------------- data
+
+
+@dataclass
+class Run:
+    robot: str
+    controller: str
+    path: Path | None  # run directory, None if the compare summary names none
+    summary: dict | None = None
+    log: dict | None = None  # column name -> np.ndarray (float, or str for text)
+    problems: list = field(default_factory=list)  # human-readable load problems
+    error: str | None = None  # error message recorded by `hmpc compare`, if any
+
+    @property
+    def has_log(self) -> bool:
+        return self.log is not None and len(self.log.get("t", ())) > 0
+
+    @property
+    def failed(self) -> bool:
+        return self.summary is None and not self.has_log
+
+
+@dataclass
+class Compare:
+    root: Path
+    task: str
+    robots: list
+    controllers: list
+    runs: dict  # (robot, controller) -> Run
+    notes: list = field(default_factory=list)
+
+    def run(self, robot, controller):
+        return self.runs.get((robot, controller))
+
+
+def read_json(path: Path):
+    with open(path, encoding="utf-8") as f:
+        return json.load(f)
+
+
+def read_log(path: Path) -> dict:
+    """Reads log.csv into {column: array}. Numeric columns become float arrays
+    (unparsable cells -> NaN); a column with no numeric cell at all stays text."""
+    with open(path, encoding="utf-8") as f:
+        first = f.readline()
+        header = [h.strip() for h in first.strip().split(",")] if first.strip() else []
+        try:  # fast path (numpy's C parser): an all-numeric rectangular table
+            with warnings.catch_warnings():  # an empty table warns; handled below
+                warnings.simplefilter("ignore", UserWarning)
+                data = np.loadtxt(f, delimiter=",", dtype=float, ndmin=2)
+            if header and data.shape[1] == len(header):
+                return {name: data[:, i].copy() for i, name in enumerate(header)}
+            if header and data.size == 0:
+                return {name: np.empty(0) for name in header}
+        except ValueError:
+            pass
+    with open(path, newline="", encoding="utf-8") as f:
+        reader = csv.reader(f)
+        try:
+            header = [h.strip() for h in next(reader)]
+        except StopIteration:
+            return {}
+        rows = [r for r in reader if r and any(c.strip() for c in r)]
+    width = len(header)
+    # Pad/cut ragged rows so the table is rectangular; missing cells become NaN.
+    rows = [r[:width] + [""] * (width - len(r)) if len(r) != width else r for r in rows]
+    table = np.array(rows, dtype=str).reshape(len(rows), width)
+    cols = {}
+    for i, name in enumerate(header):
+        raw = np.char.strip(table[:, i])
+        try:  # fast path: the whole column parses
+            cols[name] = raw.astype(float)
+            continue
+        except ValueError:
+            pass
+        vals = np.empty(len(raw))
+        numeric = 0
+        for k, cell in enumerate(raw):
+            try:
+                vals[k] = float(cell)
+                numeric += 1
+            except ValueError:
+                vals[k] = np.nan
+        cols[name] = vals if numeric > 0 else raw
+    return cols
+
+
+def _load_run(robot, controller, path: Path | None, summary=None) -> Run:
+    run = Run(robot=robot, controller=controller, path=path, summary=summary)
+    if path is None or not path.is_dir():
+        run.path = None
+        return run
+    if run.summary is None and (path / "summary.json").is_file():
+        try:
+            run.summary = read_json(path / "summary.json")
+        except (OSError, ValueError) as e:
+            run.problems.append(f"unreadable summary.json ({e})")
+    if (path / "log.csv").is_file():
+        try:
+            run.log = read_log(path / "log.csv")
+        except (OSError, ValueError, csv.Error) as e:
+            run.problems.append(f"unreadable log.csv ({e})")
+        if run.log is not None and not run.has_log:
+            run.problems.append("log.csv has no rows")
+    else:
+        run.problems.append("no log.csv")
+    return run
+
+
+def load(root: Path) -> Compare:
+    root = Path(root)
+    summary_path = root / "summary.json"
+    top = read_json(summary_path) if summary_path.is_file() else None
+    notes = []
+    runs = {}
+
+    if isinstance(top, dict) and "controller" in top:  # a single `hmpc run`
+        robot, ctrl = str(top.get("robot", "robot")), str(top["controller"])
+        runs[(robot, ctrl)] = _load_run(robot, ctrl, root, summary=top)
+        return Compare(root, str(top.get("task", "?")), [robot], [ctrl], runs, notes)
+
+    if isinstance(top, dict):
+        task = str(top.get("task", "?"))
+        robots = [str(r) for r in top.get("robots", [])]
+        controllers = [str(c) for c in top.get("controllers", [])] or list(DEFAULT_CONTROLLERS)
+        for entry in top.get("runs", []) or []:
+            if not isinstance(entry, dict):
+                continue
+            robot, ctrl = str(entry.get("robot", "?")), str(entry.get("controller", "?"))
+            d = entry.get("dir")
+            path = (root / d) if d else (root / robot / ctrl)
+            summary = entry.get("summary") if isinstance(entry.get("summary"), dict) else None
+            run = _load_run(robot, ctrl, path, summary=summary)
+            for key in ("error", "message"):
+                if entry.get(key):
+                    run.error = str(entry[key])
+                    run.problems.append(str(entry[key]))
+            if run.path is None:
+                run.problems.append(f"run directory {d or f'{robot}/{ctrl}'} does not exist")
+            runs[(robot, ctrl)] = run
+            if robot not in robots:
+                robots.append(robot)
+            if ctrl not in controllers:
+                controllers.append(ctrl)
+    else:
+        notes.append("no summary.json in the directory; runs were discovered on disk")
+        task = "?"
+        robots, controllers = [], []
+        for rdir in sorted(p for p in root.iterdir() if p.is_dir()):
+            for cdir in sorted(p for p in rdir.iterdir() if p.is_dir()):
+                if (cdir / "log.csv").is_file() or (cdir / "summary.json").is_file():
+                    run = _load_run(rdir.name, cdir.name, cdir)
+                    runs[(rdir.name, cdir.name)] = run
+                    if rdir.name not in robots:
+                        robots.append(rdir.name)
+                    if cdir.name not in controllers:
+                        controllers.append(cdir.name)
+                    if task == "?" and run.summary:
+                        task = str(run.summary.get("task", "?"))
+        ordered = [c for c in DEFAULT_CONTROLLERS if c in controllers]
+        controllers = ordered + [c for c in controllers if c not in ordered]
+    return Compare(root, task, robots, controllers, runs, notes)
+
+
+# --------------------------------------------------------------------- statistics
+
+
+def box_stats(values) -> dict | None:
+    """Tukey box statistics of the finite entries of `values` (None if empty).
+
+    Quartiles are numpy's linear-interpolation percentiles; whiskers reach the
+    most extreme data inside [q1 - 1.5 IQR, q3 + 1.5 IQR]; everything beyond is
+    an outlier."""
+    x = np.asarray(values, dtype=float)
+    x = x[np.isfinite(x)]
+    if x.size == 0:
+        return None
+    q1, med, q3 = np.percentile(x, [25.0, 50.0, 75.0])
+    iqr = q3 - q1
+    lo_fence, hi_fence = q1 - 1.5 * iqr, q3 + 1.5 * iqr
+    inside = x[(x >= lo_fence) & (x <= hi_fence)]
+    out = x[(x < lo_fence) | (x > hi_fence)]
+    return {
+        "n": int(x.size),
+        "median": float(med),
+        "p25": float(q1),
+        "p75": float(q3),
+        "iqr": float(iqr),
+        "p95": float(np.percentile(x, 95.0)),
+        "max": float(x.max()),
+        "min": float(x.min()),
+        "rms": float(np.sqrt(np.mean(x * x))),
+        "whisker_low": float(inside.min()),
+        "whisker_high": float(inside.max()),
+        "whisker_span": float(inside.max() - inside.min()),
+        "outliers": int(out.size),
+        "fliers": out,
+    }
+
+
+def _cols(log, prefix, names):
+    if log is None or any(f"{prefix}_{n}" not in log for n in names):
+        return None
+    try:
+        return np.column_stack([np.asarray(log[f"{prefix}_{n}"], dtype=float) for n in names])
+    except (TypeError, ValueError):
+        return None
+
+
+def position_error_m(run: Run) -> dict | None:
+    """Per-step |position error| in metres: {"x","y","z","norm"} -> array."""
+    if not run.has_log:
+        return None
+    ep = _cols(run.log, "ep", AXES)
+    if ep is None:
+        p, pref = _cols(run.log, "p", AXES), _cols(run.log, "pref", AXES)
+        if p is None or pref is None:
+            return None
+        ep = np.abs(p - pref)
+    ep = np.abs(ep)
+    out = {a: ep[:, i] for i, a in enumerate(AXES)}
+    out["norm"] = np.linalg.norm(ep, axis=1)
+    return out
+
+
+def orientation_error_rad(run: Run) -> dict | None:
+    if not run.has_log:
+        return None
+    eo = _cols(run.log, "eo", AXES)
+    if eo is None:
+        return None
+    eo = np.abs(eo)
+    out = {a: eo[:, i] for i, a in enumerate(AXES)}
+    out["norm"] = np.linalg.norm(eo, axis=1)
+    return out
+
+
+def joint_count(log) -> int:
+    if not log:
+        return 0
+    n = 0
+    while f"q_{n}" in log:
+        n += 1
+    return n
+
+
+def _summary_get(summary, *keys):
+    cur = summary
+    for k in keys:
+        if not isinstance(cur, dict) or k not in cur:
+            return None
+        cur = cur[k]
+    return cur
+
+
+def _num(v):
+    try:
+        f = float(v)
+    except (TypeError, ValueError):
+        return None
+    return f
+
+
+@dataclass
+class RunStats:
+    """What the table and the claims need about one run (errors in mm / deg)."""
+
+    dof: int | None
+    completed: bool | None
+    steps: int | None
+    pos_norm: dict | None  # {"median","p75","max"} in mm
+    pos_axis_median: dict  # axis -> mm or None
+    pos_axis_box: dict  # axis -> box_stats (mm) or None
+    ori_norm_median_deg: float | None
+    violations: int | None
+    solve_median_us: float | None
+    solve_p99_us: float | None
+    source: str  # "log" or "summary"
+    mismatches: list
+
+
+def _pct(x, q):
+    x = np.asarray(x, dtype=float)
+    x = x[np.isfinite(x)]
+    return float(np.percentile(x, q)) if x.size else None
+
+
+def run_stats(run: Run) -> RunStats:
+    s = run.summary or {}
+    mism = []
+    dof = s.get("dof")
+    dof = int(dof) if _num(dof) is not None else (joint_count(run.log) or None)
+    completed = s.get("completed") if isinstance(s.get("completed"), bool) else None
+    steps = int(s["steps"]) if _num(s.get("steps")) is not None else None
+    if run.has_log:
+        # The statistics cover the logged rows, so that is the count to show.
+        rows = int(len(run.log["t"]))
+        if steps is not None and steps != rows:
+            mism.append(f"steps: summary {steps}, log.csv has {rows} rows")
+        steps = rows
+
+    pe = position_error_m(run)
+    oe = orientation_error_rad(run)
+    axis_box = {}
+    if pe is not None:
+        source = "log"
+        nb = box_stats(pe["norm"] * M_TO_MM)
+        pos_norm = {k: nb[k] for k in ("median", "p75", "max")} if nb else None
+        for a in AXES:
+            axis_box[a] = box_stats(pe[a] * M_TO_MM)
+        # Cross-check against summary.json where it has the same numbers.
+        for key in ("x", "y", "z", "norm"):
+            st = box_stats(pe[key])
+            for stat in ("median", "max"):
+                ref = _num(_summary_get(s, "position_error_m", key, stat))
+                if st is None or ref is None:
+                    continue
+                if abs(st[stat] - ref) > CHECK_ATOL_M + CHECK_RTOL * abs(ref):
+                    mism.append(
+                        f"position_error_m.{key}.{stat}: summary {ref:.6g} m, log {st[stat]:.6g} m"
+                    )
+    else:
+        source = "summary"
+        pos_norm = None
+        norm = _summary_get(s, "position_error_m", "norm")
+        if isinstance(norm, dict):
+            vals = {k: _num(norm.get(k)) for k in ("median", "p75", "max")}
+            pos_norm = {k: (v * M_TO_MM if v is not None else None) for k, v in vals.items()}
+        for a in AXES:
+            axis_box[a] = None
+    axis_median = {}
+    for a in AXES:
+        if axis_box.get(a):
+            axis_median[a] = axis_box[a]["median"]
+        else:
+            v = _num(_summary_get(s, "position_error_m", a, "median"))
+            axis_median[a] = v * M_TO_MM if v is not None else None
+
+    if oe is not None:
+        ori = _pct(oe["norm"], 50.0)
+        ori = ori * RAD_TO_DEG if ori is not None else None
+    else:
+        v = _num(_summary_get(s, "orientation_error_rad", "norm", "median"))
+        ori = v * RAD_TO_DEG if v is not None else None
+
+    viol = s.get("joint_limit_violations")
+    violations = None
+    if isinstance(viol, dict):
+        parts = [_num(viol.get(k)) for k in ("position", "velocity", "acceleration")]
+        if all(p is not None for p in parts):
+            violations = int(sum(parts))
+
+    solve_med = _num(_summary_get(s, "solve_time_us", "median"))
+    solve_p99 = _num(_summary_get(s, "solve_time_us", "p99"))
+    if run.has_log and "solve_us" in run.log and run.log["solve_us"].dtype.kind == "f":
+        if solve_med is None:
+            solve_med = _pct(run.log["solve_us"], 50.0)
+        if solve_p99 is None:
+            solve_p99 = _pct(run.log["solve_us"], 99.0)
+    return RunStats(
+        dof, completed, steps, pos_norm, axis_median, axis_box, ori, violations, solve_med,
+        solve_p99, source, mism,
+    )
+
+
+# ------------------------------------------------------------------------ claims
+
+CLAIMS = (
+    ("median", "lowest median"),
+    ("iqr", "narrower IQR"),
+    ("outliers", "fewer outliers"),
+    ("whisker_span", "shorter whiskers"),
+)
+
+
+def claims(cmp: Compare, stats: dict):
+    """Per robot and axis: does hmpc beat every other controller present?
+
+    Returns a list of rows {"robot","axis","against": [controllers],
+    "cells": {claim: "yes"|"no"|"tie"|"n/a"}, "flags": [..]}. "yes" means hmpc is
+    strictly below every other controller, "tie" that it equals the best other
+    one, "no" that some other controller is strictly below it."""
+    rows = []
+    others = [c for c in cmp.controllers if c != REFERENCE_CONTROLLER]
+    for robot in cmp.robots:
+        ref = stats.get((robot, REFERENCE_CONTROLLER))
+        for axis in AXES:
+            ref_box = ref.pos_axis_box.get(axis) if ref else None
+            against = []
+            boxes = []
+            for c in others:
+                st = stats.get((robot, c))
+                b = st.pos_axis_box.get(axis) if st else None
+                if b is not None:
+                    against.append(c)
+                    boxes.append(b)
+            cells = {}
+            for key, _ in CLAIMS:
+                if ref_box is None or not boxes:
+                    cells[key] = "n/a"
+                    continue
+                best = min(b[key] for b in boxes)
+                mine = ref_box[key]
+                # Ties are judged with a tolerance for float noise, not for effect size.
+                tol = 1e-12 * max(1.0, abs(best), abs(mine))
+                if mine < best - tol:
+                    cells[key] = "yes"
+                elif abs(mine - best) <= tol:
+                    cells[key] = "tie"
+                else:
+                    cells[key] = "no"
+            flags = [] if ref_box is not None else [f"no {REFERENCE_CONTROLLER} data"]
+            missing = [c for c in others if c not in against]
+            if missing and ref_box is not None:
+                flags.append("no data for " + ", ".join(missing))
+            incomplete = [
+                c
+                for c in [REFERENCE_CONTROLLER] + against
+                if stats.get((robot, c)) and stats[(robot, c)].completed is False
+            ]
+            if incomplete:
+                flags.append("did not complete: " + ", ".join(incomplete))
+            rows.append(
+                {"robot": robot, "axis": axis, "against": against, "cells": cells, "flags": flags}
+            )
+    return rows
+
+
+# ------------------------------------------------------------------------ tables
+
+
+def fmt(v, digits=4) -> str:
+    if v is None:
+        return "n/a"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, int):
+        return str(v)
+    if not math.isfinite(v):
+        return str(v)
+    if abs(v) >= 10 ** digits:
+        return f"{v:.0f}"
+    return f"{v:.{digits}g}"
+
+
+TABLE_HEADER = (
+    "| robot | dof | controller | completed | steps | pos. err. norm median [mm] | p75 [mm] "
+    "| max [mm] | median x [mm] | median y [mm] | median z [mm] | ori. err. norm median [deg] "
+    "| limit violations | solve median [us] | solve p99 [us] |"
+)
+
+
+def results_table(cmp: Compare, stats: dict) -> str:
+    lines = [TABLE_HEADER, "|" + "---|" * TABLE_HEADER.count(" | ") + "---|"]
+    ncols = TABLE_HEADER.count(" | ") + 1
+    for robot in cmp.robots:
+        for ctrl in cmp.controllers:
+            run = cmp.run(robot, ctrl)
+            if run is None or run.failed:
+                why = "run missing" if run is None else "run failed"
+                if run is not None and run.error:
+                    why += f" ({run.error})"
+                dof = "n/a"
+                # The DoF is a property of the robot: take it from a sibling run.
+                for c in cmp.controllers:
+                    st = stats.get((robot, c))
+                    if st and st.dof:
+                        dof = str(st.dof)
+                        break
+                cells = [robot, dof, ctrl, why] + ["-"] * (ncols - 4)
+                lines.append("| " + " | ".join(cells) + " |")
+                continue
+            st = stats[(robot, ctrl)]
+            pn = st.pos_norm or {}
+            completed = fmt(st.completed) if st.completed is not None else "n/a"
+            cells = [
+                robot,
+                fmt(st.dof),
+                ctrl,
+                completed,
+                fmt(st.steps),
+                fmt(pn.get("median")),
+                fmt(pn.get("p75")),
+                fmt(pn.get("max")),
+                fmt(st.pos_axis_median.get("x")),
+                fmt(st.pos_axis_median.get("y")),
+                fmt(st.pos_axis_median.get("z")),
+                fmt(st.ori_norm_median_deg),
+                fmt(st.violations),
+                fmt(st.solve_median_us, 3),
+                fmt(st.solve_p99_us, 3),
+            ]
+            lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def claims_markdown(rows) -> str:
+    out = []
+    out.append(
+        "The paper states that, for the high-priority (position) task, H-MPC has a lower "
+        "median error than MPC and HQP on every axis, a narrower interquartile range, fewer "
+        "outliers and shorter whiskers. Each cell below checks one of these statements for one "
+        "robot and axis against the other controllers with data: **yes** = hmpc is strictly "
+        "lower than all of them, **no** = at least one of them is strictly lower, **tie** = hmpc "
+        "equals the lowest of them, **n/a** = not enough runs to compare. Whisker length is "
+        "the span from the lower to the upper whisker (1.5 IQR rule); outliers are the points "
+        "beyond the whiskers. All numbers come from the per-step errors in log.csv."
+    )
+    out.append("")
+    header = "| robot | axis | compared with | " + " | ".join(t for _, t in CLAIMS) + " | notes |"
+    out.append(header)
+    out.append("|" + "---|" * (len(CLAIMS) + 4))
+    totals = {k: [0, 0] for k, _ in CLAIMS}  # yes, judged
+    for r in rows:
+        cells = [r["cells"][k] for k, _ in CLAIMS]
+        for k, _ in CLAIMS:
+            if r["cells"][k] != "n/a":
+                totals[k][1] += 1
+                totals[k][0] += r["cells"][k] == "yes"
+        against = ", ".join(r["against"]) or "-"
+        notes = "; ".join(r["flags"]) or ""
+        out.append(f"| {r['robot']} | {r['axis']} | {against} | " + " | ".join(cells) + f" | {notes} |")
+    out.append("")
+    yes = sum(t[0] for t in totals.values())
+    judged = sum(t[1] for t in totals.values())
+    for k, title in CLAIMS:
+        out.append(f"- {title}: yes in {totals[k][0]} of {totals[k][1]} robot-axis cases")
+    out.append(f"- overall: the statement holds in {yes} of {judged} comparisons")
+    return "\n".join(out)
+
+
+def detail_markdown(cmp: Compare, stats: dict) -> str:
+    out = [
+        "| robot | axis | controller | median [mm] | IQR [mm] | whiskers [mm] | outliers | n |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for robot in cmp.robots:
+        for axis in AXES:
+            for ctrl in cmp.controllers:
+                st = stats.get((robot, ctrl))
+                b = st.pos_axis_box.get(axis) if st else None
+                if b is None:
+                    continue
+                out.append(
+                    f"| {robot} | {axis} | {ctrl} | {fmt(b['median'])} | {fmt(b['iqr'])} "
+                    f"| {fmt(b['whisker_low'])} .. {fmt(b['whisker_high'])} | {b['outliers']} "
+                    f"| {b['n']} |"
+                )
+    return "\n".join(out)
+
+
+# ----------------------------------------------------------------------- figures
+
+
+def controller_colour(ctrl, controllers):
+    if ctrl in CONTROLLER_COLOURS:
+        return CONTROLLER_COLOURS[ctrl]
+    extra = [c for c in controllers if c not in CONTROLLER_COLOURS]
+    return EXTRA_COLOURS[extra.index(ctrl) % len(EXTRA_COLOURS)] if ctrl in extra else "k"
+
+
+def _safe_name(robot: str) -> str:
+    return "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in robot)
+
+
+def _use_log_scale(boxes) -> bool:
+    """True when the plotted data span more than two decades: from the smallest
+    positive lower whisker/quartile to the largest value drawn."""
+    lows, highs = [], []
+    for b in boxes:
+        lows += [v for v in (b["whisker_low"], b["p25"], b["median"]) if v > 0]
+        highs.append(b["max"])
+    if not lows or not highs:
+        return False
+    return max(highs) / min(lows) > 100.0
+
+
+def fig_box(plt, cmp: Compare, stats: dict, path: Path):
+    from matplotlib.patches import Patch
+
+    n = len(cmp.robots)
+    ncols = min(3, max(1, n))
+    nrows = math.ceil(n / ncols)
+    fig, axs = plt.subplots(nrows, ncols, figsize=(4.6 * ncols, 0.6 + 3.4 * nrows),
+                            squeeze=False, layout="constrained")
+    k = len(cmp.controllers)
+    width = 0.8 / max(k, 1)
+    for i, robot in enumerate(cmp.robots):
+        ax = axs[i // ncols][i % ncols]
+        dof = next((stats[(robot, c)].dof for c in cmp.controllers
+                    if (robot, c) in stats and stats[(robot, c)].dof), None)
+        ax.set_title(f"{robot}" + (f" ({dof} DoF)" if dof else ""), fontsize=10)
+        boxes = [b for c in cmp.controllers
+                 for b in (stats[(robot, c)].pos_axis_box.values() if (robot, c) in stats else [])
+                 if b]
+        logy = _use_log_scale(boxes)
+        if not boxes:
+            ax.text(0.5, 0.5, "no per-step data\n(all runs failed or missing)", ha="center",
+                    va="center", transform=ax.transAxes, fontsize=9, color="0.4")
+            ax.set_xticks([])
+            ax.set_yticks([])
+            continue
+        for j, ctrl in enumerate(cmp.controllers):
+            st = stats.get((robot, ctrl))
+            colour = controller_colour(ctrl, cmp.controllers)
+            for a_i, axis in enumerate(AXES):
+                pos = a_i + (j - (k - 1) / 2) * width
+                b = st.pos_axis_box.get(axis) if st else None
+                if b is None:
+                    ax.text(pos, 0.02, "no data", rotation=90, transform=ax.get_xaxis_transform(),
+                            ha="center", va="bottom", fontsize=7, color=colour)
+                    continue
+                clip = (lambda v: max(v, LOG_FLOOR_MM)) if logy else (lambda v: v)
+                fl = b["fliers"]
+                bx = {
+                    "med": clip(b["median"]), "q1": clip(b["p25"]), "q3": clip(b["p75"]),
+                    "whislo": clip(b["whisker_low"]), "whishi": clip(b["whisker_high"]),
+                    "fliers": np.maximum(fl, LOG_FLOOR_MM) if logy else fl,
+                }
+                ax.bxp(
+                    [bx], positions=[pos], widths=width * 0.85, patch_artist=True,
+                    showfliers=True, manage_ticks=False,
+                    boxprops={"facecolor": colour, "alpha": 0.55, "edgecolor": colour},
+                    medianprops={"color": "black", "linewidth": 1.3},
+                    whiskerprops={"color": colour}, capprops={"color": colour},
+                    flierprops={"marker": ".", "markersize": 2.5, "markerfacecolor": colour,
+                                "markeredgecolor": colour, "alpha": 0.5, "linestyle": "none"},
+                )
+            if st is not None and st.completed is False:
+                ax.text(0.99, 0.98 - 0.07 * j, f"{ctrl}: did not complete", ha="right",
+                        va="top", transform=ax.transAxes, fontsize=7, color=colour)
+        if logy:
+            ax.set_yscale("log")
+        ax.set_xticks(range(len(AXES)))
+        ax.set_xticklabels(AXES)
+        ax.set_xlim(-0.5, len(AXES) - 0.5)
+        ax.set_ylabel("|position error| [mm]" + (" (log)" if logy else ""))
+        ax.grid(True, axis="y", which="major", alpha=0.3)
+    for i in range(n, nrows * ncols):
+        axs[i // ncols][i % ncols].set_visible(False)
+    handles = [Patch(facecolor=controller_colour(c, cmp.controllers), alpha=0.55, label=c)
+               for c in cmp.controllers]
+    fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), frameon=False)
+    fig.suptitle(f"Per-step |position error| per axis, task {cmp.task} "
+                 "(boxes: quartiles, whiskers: 1.5 IQR, dots: outliers)", fontsize=10)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def _finite_limits(values, n):
+    if not isinstance(values, (list, tuple)) or len(values) < n:
+        return [None] * n
+    out = []
+    for v in values[:n]:
+        f = _num(v)
+        out.append(f if f is not None and math.isfinite(f) and abs(f) < UNBOUNDED else None)
+    return out
+
+
+def fig_joints(plt, cmp: Compare, robot: str, run: Run, path: Path):
+    log = run.log
+    n = joint_count(log)
+    t = log["t"]
+    limits = _summary_get(run.summary, "limits") or {}
+    qmin, qmax = _finite_limits(limits.get("q_min"), n), _finite_limits(limits.get("q_max"), n)
+    vmax = _finite_limits(limits.get("v_max"), n)
+    cmap = plt.get_cmap("tab10" if n <= 10 else "tab20")
+    fig, (ax_q, ax_v) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    for i in range(n):
+        c = cmap(i % cmap.N)
+        ax_q.plot(t, log[f"q_{i}"], color=c, lw=1.2, label=f"q{i}")
+        for lim in (qmin[i], qmax[i]):
+            if lim is not None:
+                ax_q.axhline(lim, color=c, ls="--", lw=0.8, alpha=0.8)
+        if f"qd_{i}" in log:
+            ax_v.plot(t, log[f"qd_{i}"], color=c, lw=1.2, label=f"q{i}")
+        if vmax[i] is not None:
+            for lim in (-vmax[i], vmax[i]):
+                ax_v.axhline(lim, color=c, ls="--", lw=0.8, alpha=0.8)
+    # Phase boundaries as faint vertical lines: they explain kinks in the curves.
+    phase = log.get("phase")
+    if phase is not None and len(phase) > 1:
+        change = np.nonzero(phase[1:] != phase[:-1])[0] + 1
+        for k in change[:50]:
+            for ax in (ax_q, ax_v):
+                ax.axvline(t[k], color="0.6", lw=0.6, ls=":")
+    status = log.get("status")
+    if status is not None and status.dtype.kind == "f":
+        bad = np.nonzero(np.nan_to_num(status, nan=1.0) != 0)[0]
+        if bad.size:
+            ax_v.plot(t[bad], np.full(bad.size, 0.03), "|", color="red", ms=8,
+                      transform=ax_v.get_xaxis_transform(), label="solver status != 0")
+    ax_q.set_ylabel("joint position [rad]")
+    ax_v.set_ylabel("joint velocity [rad/s]")
+    ax_v.set_xlabel("t [s]")
+    for ax in (ax_q, ax_v):
+        ax.grid(True, alpha=0.3)
+    ax_q.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=8, frameon=False)
+    handles, labels = ax_v.get_legend_handles_labels()
+    if "solver status != 0" in labels:
+        k = labels.index("solver status != 0")
+        ax_v.legend([handles[k]], [labels[k]], loc="center left", bbox_to_anchor=(1.01, 0.5),
+                    fontsize=8, frameon=False)
+    title = f"{robot}: {run.controller} joint trajectories (limits dashed)"
+    if run.summary and run.summary.get("completed") is False:
+        title += ", run did not complete"
+    ax_q.set_title(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def fig_path(plt, cmp: Compare, robot: str, path: Path) -> bool:
+    runs = [r for c in cmp.controllers if (r := cmp.run(robot, c)) is not None and r.has_log
+            and _cols(r.log, "p", AXES) is not None]
+    if not runs:
+        return False
+    main = next((r for r in runs if r.controller == REFERENCE_CONTROLLER), None)
+    ref_run = main or runs[0]
+    fig = plt.figure(figsize=(7, 6))
+    ax = fig.add_subplot(projection="3d")
+    pts = []
+    pref = _cols(ref_run.log, "pref", AXES)
+    if pref is not None:
+        ax.plot(*pref.T, color="black", ls="--", lw=1.2, label="reference")
+        pts.append(pref)
+    for r in runs:
+        p = _cols(r.log, "p", AXES)
+        pts.append(p)
+        colour = controller_colour(r.controller, cmp.controllers)
+        if r is main:
+            ax.plot(*p.T, color=colour, lw=1.8, label=f"{r.controller} (executed)")
+        else:
+            ax.plot(*p.T, color=colour, lw=0.9, alpha=0.45, label=r.controller)
+    start_src = pref if pref is not None else _cols(ref_run.log, "p", AXES)
+    ax.scatter(*start_src[0], color="green", s=50, depthshade=False, label="start", zorder=5)
+    ax.scatter(*start_src[-1], facecolors="none", edgecolors="red", s=70, linewidths=1.5,
+               depthshade=False, label="end (reference)", zorder=5)
+    if main is not None:
+        pe = _cols(main.log, "p", AXES)[-1]
+        ax.scatter(*pe, color="red", marker="x", s=50, depthshade=False,
+                   label=f"end ({main.controller})", zorder=5)
+    allp = np.vstack([p[np.all(np.isfinite(p), axis=1)] for p in pts])
+    if allp.size:
+        span = np.maximum(allp.max(axis=0) - allp.min(axis=0), 1e-3)
+        ax.set_box_aspect(span / span.max())
+    from matplotlib.ticker import MaxNLocator
+
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        axis.set_major_locator(MaxNLocator(5))
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    title = f"{robot}: end-effector path"
+    if main is None:
+        title += f" (no {REFERENCE_CONTROLLER} log; reference from {ref_run.controller})"
+    ax.set_title(title, fontsize=10)
+    ax.legend(loc="upper left", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return True
+
+
+def make_figures(cmp: Compare, stats: dict):
+    """Writes the figures. Returns (list of (title, filename)), notes)."""
+    try:
+        os.environ.setdefault("MPLBACKEND", "Agg")
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError as e:
+        return None, [f"matplotlib is not available ({e}); no figures were made"]
+    figures, notes = [], []
+    if any(b for st in stats.values() for b in st.pos_axis_box.values()):
+        fig_box(plt, cmp, stats, cmp.root / "box_position_error.png")
+        figures.append(("Per-step position error per axis (box plots)", "box_position_error.png"))
+    else:
+        notes.append("no per-step position errors in any log: box plot not drawn")
+    for robot in cmp.robots:
+        name = _safe_name(robot)
+        run = cmp.run(robot, REFERENCE_CONTROLLER)
+        if run is not None and run.has_log and joint_count(run.log) > 0:
+            fn = f"joints_{name}.png"
+            fig_joints(plt, cmp, robot, run, cmp.root / fn)
+            figures.append((f"{robot}: joint positions and velocities ({run.controller})", fn))
+        else:
+            notes.append(f"{robot}: no {REFERENCE_CONTROLLER} log, joint figure not drawn")
+        fn = f"path_{name}.png"
+        if fig_path(plt, cmp, robot, cmp.root / fn):
+            figures.append((f"{robot}: end-effector path", fn))
+        else:
+            notes.append(f"{robot}: no logged end-effector positions, path figure not drawn")
+    return figures, notes
+
+
+# ------------------------------------------------------------------------ report
+
+
+def compute_stats(cmp: Compare) -> dict:
+    return {key: run_stats(run) for key, run in cmp.runs.items() if not run.failed}
+
+
+def write_report(cmp: Compare, with_figures: bool = True) -> Path:
+    stats = compute_stats(cmp)
+    figures, fig_notes = make_figures(cmp, stats) if with_figures else (None, ["figures skipped"])
+    lines = [f"# hmpc controller comparison: task {cmp.task}", ""]
+    lines.append(f"Robots: {', '.join(cmp.robots) or 'none'}. "
+                 f"Controllers: {', '.join(cmp.controllers) or 'none'}.")
+    lines.append("")
+    lines.append("## Results")
+    lines.append("")
+    lines.append(
+        "Position errors are |p - p_ref| per control step in mm (norm = Euclidean norm of the "
+        "per-axis errors), orientation error is |log(R R_ref^T)| in degrees, limit violations "
+        "are position + velocity + acceleration counts from summary.json."
+    )
+    lines.append("")
+    lines.append(results_table(cmp, stats))
+    lines.append("")
+    problems = []
+    for (robot, ctrl), run in cmp.runs.items():
+        for p in run.problems:
+            problems.append(f"- {robot}/{ctrl}: {p}")
+        st = stats.get((robot, ctrl))
+        if st and st.completed is False:
+            problems.append(f"- {robot}/{ctrl}: the run did not complete the task "
+                            f"(statistics cover the {fmt(st.steps)} steps that ran)")
+        if st and st.source == "summary":
+            problems.append(f"- {robot}/{ctrl}: no usable per-step log, numbers from summary.json")
+    for robot in cmp.robots:
+        for ctrl in cmp.controllers:
+            if (robot, ctrl) not in cmp.runs:
+                problems.append(f"- {robot}/{ctrl}: no run recorded")
+    if problems or cmp.notes:
+        lines += ["### Missing or incomplete runs", ""] + [f"- {n}" for n in cmp.notes] + problems
+        lines.append("")
+    mism = [f"- {r}/{c}: {m}" for (r, c), st in stats.items() for m in st.mismatches]
+    lines += ["### Consistency of summary.json and log.csv", ""]
+    if mism:
+        lines.append("These summary.json statistics differ from the ones recomputed from "
+                     f"log.csv by more than {CHECK_RTOL:.0%} + {CHECK_ATOL_M * M_TO_MM:g} mm:")
+        lines.append("")
+        lines += mism
+    else:
+        lines.append("Where both exist, the position-error medians and maxima in summary.json "
+                     "agree with log.csv.")
+    lines.append("")
+
+    lines += ["## Paper claims (position, per robot and axis)", ""]
+    if REFERENCE_CONTROLLER in cmp.controllers and len(cmp.controllers) > 1:
+        lines.append(claims_markdown(claims(cmp, stats)))
+        lines += ["", "Per-controller box statistics behind these cells:", ""]
+        lines.append(detail_markdown(cmp, stats))
+    else:
+        lines.append(f"Not checked: needs {REFERENCE_CONTROLLER} and at least one other controller.")
+    lines.append("")
+
+    lines += ["## Figures", ""]
+    if figures is None or not with_figures:
+        lines += [f"No figures: {n}." for n in fig_notes]
+    else:
+        for title, fn in figures:
+            lines += [f"### {title}", "", f"![{title}]({fn})", ""]
+        if fig_notes:
+            lines += [f"- {n}" for n in fig_notes]
+    lines.append("")
+    out = cmp.root / "report.md"
+    out.write_text("\n".join(lines), encoding="utf-8")
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("dir", type=Path, help="compare (or single run) output directory")
+    ap.add_argument("--table", action="store_true", help="print only the markdown table")
+    ap.add_argument("--no-figures", action="store_true", help="write report.md without figures")
+    args = ap.parse_args(argv)
+    if not args.dir.is_dir():
+        print(f"report.py: {args.dir} is not a directory", file=sys.stderr)
+        return 2
+    try:
+        cmp = load(args.dir)
+    except (OSError, ValueError) as e:
+        print(f"report.py: cannot read {args.dir}/summary.json: {e}", file=sys.stderr)
+        return 2
+    if args.table:
+        print(results_table(cmp, compute_stats(cmp)))
+        return 0
+    out = write_report(cmp, with_figures=not args.no_figures)
+    print(f"wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,431 @@
+"""Tests of python/report.py on fabricated `hmpc compare` directories.
+
+The synthetic per-axis errors are built so that every box statistic is known by
+construction: each axis of each run is `n - k` evenly spaced values in [lo, hi]
+plus `k` spikes far above hi. So the whiskers are exactly lo..hi, there are
+exactly k outliers, and the quartiles/medians follow from the design. Which
+controller "wins" each claim is therefore decided by the design table below,
+not by report.py, and the expected yes/no/tie cells are written out by hand.
+
+Run: .venv/bin/python -m unittest discover -s python/tests
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import unittest
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+REPORT = HERE.parent / "report.py"
+sys.path.insert(0, str(HERE.parent))
+
+import report  # noqa: E402
+
+STEPS = 200
+DT = 0.05
+CONTROLLERS = ["hmpc", "mpc", "hqp"]
+# robot -> (dof, {controller: {axis: (lo_mm, hi_mm, n_outliers)}})
+DESIGN = {
+    "armA": (
+        6,
+        {
+            "hmpc": {"x": (0.1, 0.3, 1), "y": (1.0, 3.0, 0), "z": (0.2, 0.6, 2)},
+            "mpc": {"x": (0.5, 1.5, 4), "y": (0.5, 1.5, 2), "z": (0.35, 0.55, 2)},
+            "hqp": {"x": (0.4, 2.0, 3), "y": (2.0, 2.5, 2), "z": (0.5, 0.9, 5)},
+        },
+    ),
+    "armB": (
+        5,
+        {
+            "hmpc": {"x": (1.0, 2.0, 3), "y": (0.01, 0.02, 0), "z": (0.05, 0.5, 1)},
+            "mpc": {"x": (0.5, 0.8, 1), "y": (0.1, 0.5, 1), "z": (0.1, 0.3, 1)},
+            "hqp": {"x": (0.6, 1.0, 0), "y": (1.0, 5.0, 3), "z": (0.2, 0.4, 2)},
+        },
+    ),
+}
+# Expected claim cells: (lowest median, narrower IQR, fewer outliers, shorter whiskers).
+EXPECTED_CLAIMS = {
+    ("armA", "x"): ("yes", "yes", "yes", "yes"),
+    ("armA", "y"): ("no", "no", "yes", "no"),
+    ("armA", "z"): ("yes", "no", "tie", "no"),
+    ("armB", "x"): ("no", "no", "no", "no"),
+    ("armB", "y"): ("yes", "yes", "yes", "yes"),
+    ("armB", "z"): ("no", "no", "tie", "no"),
+}
+
+
+def axis_errors_mm(lo, hi, k, rng):
+    base = np.linspace(lo, hi, STEPS - k)
+    spikes = hi + 10.0 * (hi - lo) * (1.0 + np.arange(k))
+    e = np.concatenate([base, spikes])
+    rng.shuffle(e)
+    return e
+
+
+def tukey(x):
+    """Independent re-implementation of the box statistics used for checking."""
+    q1, med, q3 = np.percentile(x, [25, 50, 75])
+    iqr = q3 - q1
+    inside = x[(x >= q1 - 1.5 * iqr) & (x <= q3 + 1.5 * iqr)]
+    return med, iqr, int(x.size - inside.size), inside.max() - inside.min()
+
+
+def stat_block(x):
+    q1, med, q3 = np.percentile(x, [25, 50, 75])
+    iqr = q3 - q1
+    inside = x[(x >= q1 - 1.5 * iqr) & (x <= q3 + 1.5 * iqr)]
+    return {
+        "median": med, "p25": q1, "p75": q3, "p95": np.percentile(x, 95), "max": x.max(),
+        "rms": float(np.sqrt(np.mean(x**2))), "whisker_low": inside.min(),
+        "whisker_high": inside.max(), "outliers": int(x.size - inside.size),
+    }
+
+
+def make_run(run_dir: Path, robot, dof, ctrl, axes_design, seed, completed=True):
+    """Writes summary.json + log.csv like `hmpc run`; returns (summary, ep_m, eo_rad)."""
+    rng = np.random.default_rng(seed)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    t = np.arange(STEPS) * DT
+    s = np.linspace(0, 1, STEPS)
+    pref = np.column_stack([0.4 + 0.1 * np.cos(4 * np.pi * s), 0.1 * np.sin(4 * np.pi * s),
+                            0.3 + 0.2 * s])
+    ep = np.column_stack([axis_errors_mm(*axes_design[a], rng) for a in "xyz"]) / 1000.0
+    sign = rng.choice([-1.0, 1.0], size=ep.shape)
+    p = pref + sign * ep
+    eo = np.abs(rng.normal(0.0, 0.01, size=(STEPS, 3)))
+    rvref = np.column_stack([np.zeros(STEPS), np.zeros(STEPS), 0.5 * s])
+    rv = rvref + eo
+    qmin, qmax = [-2.0 - 0.1 * j for j in range(dof)], [2.0 + 0.1 * j for j in range(dof)]
+    vmax, amax = [1.5] * dof, [5.0] * dof
+    q = np.column_stack([1.5 * np.sin(2 * np.pi * (0.1 + 0.02 * j) * t + j) for j in range(dof)])
+    qd = np.gradient(q, DT, axis=0)
+    qdd = np.gradient(qd, DT, axis=0)
+    phase = (s > 0.5).astype(int)
+    solve = 50.0 + 10.0 * rng.random(STEPS)
+    status = np.zeros(STEPS, dtype=int)
+    status[17] = 2
+    header = (["t", "phase"] + [f"q_{j}" for j in range(dof)] + [f"qd_{j}" for j in range(dof)]
+              + [f"qdd_{j}" for j in range(dof)] + ["p_x", "p_y", "p_z", "pref_x", "pref_y",
+              "pref_z", "rv_x", "rv_y", "rv_z", "rvref_x", "rvref_y", "rvref_z", "ep_x", "ep_y",
+              "ep_z", "eo_x", "eo_y", "eo_z", "solve_us", "status"])
+    with open(run_dir / "log.csv", "w") as f:
+        f.write(",".join(header) + "\n")
+        for i in range(STEPS):
+            row = ([t[i], phase[i]] + list(q[i]) + list(qd[i]) + list(qdd[i]) + list(p[i])
+                   + list(pref[i]) + list(rv[i]) + list(rvref[i]) + list(ep[i]) + list(eo[i])
+                   + [solve[i], status[i]])
+            f.write(",".join(repr(float(v)) if not isinstance(v, (int, np.integer)) else str(v)
+                             for v in row) + "\n")
+
+    def errs(e):
+        d = {a: stat_block(e[:, i]) for i, a in enumerate("xyz")}
+        d["norm"] = stat_block(np.linalg.norm(e, axis=1))
+        return {k: {kk: float(vv) for kk, vv in v.items()} for k, v in d.items()}
+
+    summary = {
+        "robot": robot, "dof": dof, "controller": ctrl, "task": "spiral",
+        "completed": completed, "steps": STEPS, "dt": DT,
+        "position_error_m": errs(ep), "orientation_error_rad": errs(eo),
+        "joint_limit_violations": {"position": 0, "velocity": 3, "acceleration": 1,
+                                   "worst_excess": {"position": 0.0, "velocity": 0.1,
+                                                    "acceleration": 0.2}},
+        "peak": {"qdot": 1.0, "qddot": 2.0, "jerk": 3.0},
+        "solve_time_us": {"median": float(np.median(solve)),
+                          "p99": float(np.percentile(solve, 99)), "max": float(solve.max())},
+        "fallbacks": 1,
+        "limits": {"q_min": qmin, "q_max": qmax, "v_max": vmax, "a_max": amax},
+    }
+    (run_dir / "summary.json").write_text(json.dumps(summary, indent=1))
+    return summary, ep, eo
+
+
+def make_compare(root: Path):
+    """Fabricates DIR like `hmpc compare`; returns {(robot, ctrl): (ep_m, eo_rad)}."""
+    runs, data = [], {}
+    for r_i, (robot, (dof, design)) in enumerate(DESIGN.items()):
+        for c_i, ctrl in enumerate(CONTROLLERS):
+            summary, ep, eo = make_run(root / robot / ctrl, robot, dof, ctrl, design[ctrl],
+                                       seed=10 * r_i + c_i)
+            runs.append({"robot": robot, "controller": ctrl, "dir": f"{robot}/{ctrl}",
+                         "summary": summary})
+            data[(robot, ctrl)] = (ep, eo)
+    top = {"task": "spiral", "robots": list(DESIGN), "controllers": CONTROLLERS, "runs": runs}
+    (root / "summary.json").write_text(json.dumps(top, indent=1))
+    return data
+
+
+def run_report(*args, pre=""):
+    env = dict(os.environ, MPLBACKEND="Agg")
+    if pre:
+        cmd = [sys.executable, "-c", pre + f"import runpy, sys; sys.argv = {[str(REPORT), *args]!r}; "
+               f"runpy.run_path({str(REPORT)!r}, run_name='__main__')"]
+    else:
+        cmd = [sys.executable, str(REPORT), *args]
+    return subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=300)
+
+
+def parse_table(md: str, first_header_cell: str):
+    """Rows (as lists of cells) of the first markdown table whose header starts with
+    `| first_header_cell |`."""
+    lines = md.splitlines()
+    for i, line in enumerate(lines):
+        if line.startswith(f"| {first_header_cell} |"):
+            header = [c.strip() for c in line.strip().strip("|").split("|")]
+            rows = []
+            for row in lines[i + 2:]:
+                if not row.startswith("|"):
+                    break
+                rows.append([c.strip() for c in row.strip().strip("|").split("|")])
+            return header, rows
+    raise AssertionError(f"no table starting with {first_header_cell!r}")
+
+
+def png_ok(path: Path) -> bool:
+    data = path.read_bytes()
+    return data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000
+
+
+class FullCompare(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = Path(tempfile.mkdtemp(prefix="hmpc_report_"))
+        cls.data = make_compare(cls.tmp)
+        cls.proc = run_report(str(cls.tmp))
+        cls.md = (cls.tmp / "report.md").read_text() if (cls.tmp / "report.md").exists() else ""
+
+    @classmethod
+    def tearDownClass(cls):
+        if not os.environ.get("KEEP_REPORT_TMP"):
+            shutil.rmtree(cls.tmp, ignore_errors=True)
+        else:
+            print("kept", cls.tmp)
+
+    def test_exit_and_files(self):
+        self.assertEqual(self.proc.returncode, 0, self.proc.stderr)
+        names = ["report.md", "box_position_error.png"] + [
+            f"{kind}_{r}.png" for r in DESIGN for kind in ("joints", "path")]
+        for name in names:
+            self.assertTrue((self.tmp / name).is_file(), name)
+        for name in names[1:]:
+            self.assertTrue(png_ok(self.tmp / name), f"{name} is not a non-trivial PNG")
+            self.assertIn(f"]({name})", self.md, f"{name} not linked from report.md")
+
+    def test_table_numbers_match_synthetic_data(self):
+        header, rows = parse_table(self.md, "robot")
+        col = {h: i for i, h in enumerate(header)}
+        self.assertEqual(len(rows), len(DESIGN) * len(CONTROLLERS))
+        seen = set()
+        for row in rows:
+            robot, ctrl = row[col["robot"]], row[col["controller"]]
+            seen.add((robot, ctrl))
+            ep, eo = self.data[(robot, ctrl)]
+            ep_mm = ep * 1000.0
+            norm = np.sqrt((ep_mm**2).sum(axis=1))
+            expect = {
+                "pos. err. norm median [mm]": np.median(norm),
+                "p75 [mm]": np.percentile(norm, 75),
+                "max [mm]": norm.max(),
+                "median x [mm]": np.median(ep_mm[:, 0]),
+                "median y [mm]": np.median(ep_mm[:, 1]),
+                "median z [mm]": np.median(ep_mm[:, 2]),
+                "ori. err. norm median [deg]": np.degrees(np.median(np.linalg.norm(eo, axis=1))),
+            }
+            for name, value in expect.items():
+                got = float(row[col[name]])
+                self.assertAlmostEqual(got, value, delta=1e-3 * abs(value) + 1e-12,
+                                       msg=f"{robot}/{ctrl} {name}")
+            self.assertEqual(row[col["dof"]], str(DESIGN[robot][0]))
+            self.assertEqual(row[col["completed"]], "yes")
+            self.assertEqual(row[col["steps"]], str(STEPS))
+            self.assertEqual(row[col["limit violations"]], "4")
+        self.assertEqual(seen, {(r, c) for r in DESIGN for c in CONTROLLERS})
+
+    def test_design_is_what_the_claims_expect(self):
+        # Guard on the fixture itself: the hand-written expectations follow from the data.
+        for (robot, axis), cells in EXPECTED_CLAIMS.items():
+            a = "xyz".index(axis)
+            mine = tukey(self.data[(robot, "hmpc")][0][:, a])
+            others = [tukey(self.data[(robot, c)][0][:, a]) for c in ("mpc", "hqp")]
+            for k, cell in enumerate(cells):
+                best = min(o[k] for o in others)
+                want = "yes" if mine[k] < best - 1e-12 else ("tie" if abs(mine[k] - best) <= 1e-12
+                                                             else "no")
+                self.assertEqual(want, cell, f"fixture {robot} {axis} claim {k}")
+
+    def test_claims_section(self):
+        header, rows = parse_table(self.md, "robot | axis")
+        col = {h: i for i, h in enumerate(header)}
+        got = {}
+        for row in rows:
+            got[(row[col["robot"]], row[col["axis"]])] = tuple(
+                row[col[h]] for h in ("lowest median", "narrower IQR", "fewer outliers",
+                                      "shorter whiskers"))
+            self.assertEqual(row[col["compared with"]], "mpc, hqp")
+        self.assertEqual(got, EXPECTED_CLAIMS)
+        yes = sum(c == "yes" for cells in EXPECTED_CLAIMS.values() for c in cells)
+        self.assertEqual(yes, 10)
+        m = re.search(r"overall: the statement holds in (\d+) of (\d+) comparisons", self.md)
+        self.assertIsNotNone(m)
+        self.assertEqual((int(m.group(1)), int(m.group(2))), (yes, 24))
+        m = re.search(r"fewer outliers: yes in (\d+) of (\d+)", self.md)
+        self.assertEqual((int(m.group(1)), int(m.group(2))), (3, 6))
+
+    def test_summary_and_log_agree(self):
+        self.assertIn("agree with log.csv", self.md)
+
+    def test_table_mode_prints_only_the_table(self):
+        proc = run_report("--table", str(self.tmp))
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        out = proc.stdout.strip().splitlines()
+        self.assertTrue(out[0].startswith("| robot | dof | controller |"))
+        self.assertEqual(len(out), 2 + len(DESIGN) * len(CONTROLLERS))
+        self.assertTrue(all(line.startswith("|") for line in out))
+        self.assertIn("\n".join(out), self.md)
+
+
+class Robustness(unittest.TestCase):
+    def setUp(self):
+        self.tmp = Path(tempfile.mkdtemp(prefix="hmpc_report_rb_"))
+        make_compare(self.tmp)
+
+    def tearDown(self):
+        shutil.rmtree(self.tmp, ignore_errors=True)
+
+    def _edit_top(self, fn):
+        path = self.tmp / "summary.json"
+        top = json.loads(path.read_text())
+        fn(top)
+        path.write_text(json.dumps(top))
+
+    def test_failed_and_incomplete_runs(self):
+        shutil.rmtree(self.tmp / "armB" / "hqp")  # hqp on armB crashed: no files at all
+
+        def edit(top):
+            for run in top["runs"]:
+                if run["robot"] == "armB" and run["controller"] == "hqp":
+                    run["summary"] = None
+                if run["robot"] == "armB" and run["controller"] == "mpc":
+                    run["summary"]["completed"] = False
+
+        self._edit_top(edit)
+        # armB/mpc stopped early: keep the first 80 log rows.
+        log = self.tmp / "armB" / "mpc" / "log.csv"
+        log.write_text("".join(log.read_text().splitlines(keepends=True)[:81]))
+        proc = run_report(str(self.tmp))
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        md = (self.tmp / "report.md").read_text()
+        header, rows = parse_table(md, "robot")
+        col = {h: i for i, h in enumerate(header)}
+        by = {(r[col["robot"]], r[col["controller"]]): r for r in rows}
+        self.assertEqual(len(by), 6)
+        failed = by[("armB", "hqp")]
+        self.assertIn("run failed", failed[col["completed"]])
+        self.assertEqual(failed[col["dof"]], "5")
+        self.assertEqual(by[("armB", "mpc")][col["completed"]], "no")
+        self.assertIn("armB/mpc: the run did not complete", md)
+        _, crow = parse_table(md, "robot | axis")
+        for row in crow:
+            if row[0] == "armB":
+                self.assertEqual(row[2], "mpc")
+                self.assertIn("no data for hqp", row[-1])
+                self.assertIn("did not complete: mpc", row[-1])
+        self.assertTrue(png_ok(self.tmp / "box_position_error.png"))
+
+    def test_missing_hmpc_run_and_summary_mismatch(self):
+        # hmpc on armA absent from the compare summary and from disk; a corrupted
+        # median in armB/mpc's summary must be reported as inconsistent with the log.
+        shutil.rmtree(self.tmp / "armA" / "hmpc")
+
+        def edit(top):
+            top["runs"] = [r for r in top["runs"]
+                           if not (r["robot"] == "armA" and r["controller"] == "hmpc")]
+            for run in top["runs"]:
+                if run["robot"] == "armB" and run["controller"] == "mpc":
+                    run["summary"]["position_error_m"]["x"]["median"] *= 1.5
+
+        self._edit_top(edit)
+        proc = run_report(str(self.tmp))
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        md = (self.tmp / "report.md").read_text()
+        _, rows = parse_table(md, "robot")
+        row = next(r for r in rows if r[0] == "armA" and r[2] == "hmpc")
+        self.assertIn("run missing", row[3])
+        self.assertIn("armB/mpc: position_error_m.x.median", md)
+        _, crow = parse_table(md, "robot | axis")
+        for r in crow:
+            if r[0] == "armA":
+                self.assertEqual(r[3:7], ["n/a"] * 4)
+        self.assertIn("overall: the statement holds in", md)
+        self.assertFalse((self.tmp / "joints_armA.png").exists())
+        self.assertTrue(png_ok(self.tmp / "joints_armB.png"))
+
+    def test_without_matplotlib(self):
+        proc = run_report(str(self.tmp), pre="import sys; sys.modules['matplotlib'] = None; ")
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        md = (self.tmp / "report.md").read_text()
+        self.assertIn("matplotlib is not available", md)
+        self.assertEqual(list(self.tmp.glob("*.png")), [])
+        self.assertNotIn("](", md)
+        _, rows = parse_table(md, "robot")
+        self.assertEqual(len(rows), 6)
+
+    def test_single_run_directory(self):
+        run_dir = self.tmp / "armA" / "mpc"
+        proc = run_report(str(run_dir))
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        md = (run_dir / "report.md").read_text()
+        _, rows = parse_table(md, "robot")
+        self.assertEqual([(r[0], r[2]) for r in rows], [("armA", "mpc")])
+        self.assertIn("Not checked", md)
+        self.assertTrue(png_ok(run_dir / "box_position_error.png"))
+
+
+class Units(unittest.TestCase):
+    def test_box_stats_against_known_values(self):
+        x = np.concatenate([np.arange(1.0, 101.0), [1000.0, 2000.0]])
+        b = report.box_stats(x)
+        q1, med, q3 = np.percentile(x, [25, 50, 75])
+        self.assertEqual(b["outliers"], 2)
+        self.assertEqual((b["whisker_low"], b["whisker_high"]), (1.0, 100.0))
+        self.assertAlmostEqual(b["median"], med)
+        self.assertAlmostEqual(b["iqr"], q3 - q1)
+        self.assertIsNone(report.box_stats([np.nan]))
+        # Points just inside / just outside the 1.5 IQR fence (quartiles barely move).
+        base = np.linspace(0.0, 1.0, 1001)
+        q1, q3 = np.percentile(base, [25, 75])
+        inner, outer = q3 + 1.4 * (q3 - q1), q3 + 1.6 * (q3 - q1)
+        b = report.box_stats(np.concatenate([base, [inner, outer]]))
+        self.assertEqual(b["outliers"], 1)
+        self.assertEqual(b["whisker_high"], inner)
+
+    def test_read_log_fallback_paths(self):
+        with tempfile.TemporaryDirectory() as d:
+            path = Path(d) / "log.csv"
+            path.write_text("t,phase,ep_x\n0.0,approach,1e-3\n0.1,approach,\n0.2,spiral,3e-3\n")
+            log = report.read_log(path)
+            self.assertEqual(list(log["phase"]), ["approach", "approach", "spiral"])
+            np.testing.assert_array_equal(log["t"], [0.0, 0.1, 0.2])
+            self.assertTrue(np.isnan(log["ep_x"][1]))
+            self.assertEqual(log["ep_x"][2], 3e-3)
+            path.write_text("t,ep_x\n")
+            self.assertEqual(len(report.read_log(path)["t"]), 0)
+
+    def test_log_scale_rule(self):
+        def box(lo, hi):
+            return {"whisker_low": lo, "p25": lo, "median": lo, "max": hi}
+
+        self.assertFalse(report._use_log_scale([box(1.0, 50.0)]))
+        self.assertTrue(report._use_log_scale([box(0.01, 5.0)]))
+
+
+if __name__ == "__main__":
+    unittest.main()
