@@ -637,7 +637,7 @@ def fig_box(plt, cmp: Compare, stats: dict, path: Path):
     n = len(cmp.robots)
     ncols = min(3, max(1, n))
     nrows = math.ceil(n / ncols)
-    fig, axs = plt.subplots(nrows, ncols, figsize=(4.6 * ncols, 0.6 + 3.4 * nrows),
+    fig, axs = plt.subplots(nrows, ncols, figsize=(max(5.5, 4.6 * ncols), 0.8 + 3.4 * nrows),
                             squeeze=False, layout="constrained")
     k = len(cmp.controllers)
     width = 0.8 / max(k, 1)
@@ -697,8 +697,8 @@ def fig_box(plt, cmp: Compare, stats: dict, path: Path):
     handles = [Patch(facecolor=controller_colour(c, cmp.controllers), alpha=0.55, label=c)
                for c in cmp.controllers]
     fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), frameon=False)
-    fig.suptitle(f"Per-step |position error| per axis, task {cmp.task} "
-                 "(boxes: quartiles, whiskers: 1.5 IQR, dots: outliers)", fontsize=10)
+    fig.suptitle(f"Per-step |position error| per axis, task {cmp.task}\n"
+                 "boxes: quartiles, whiskers: 1.5 IQR, dots: outliers", fontsize=10)
     fig.savefig(path, dpi=120)
     plt.close(fig)
 
