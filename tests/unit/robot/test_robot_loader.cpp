@@ -1,0 +1,188 @@
+// Robot YAML loading: both forms, package:// resolution, URDF limits,
+// locked off-chain joints, continuous joints, and every bad input's error.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+
+#include "hmpc/robot/kinematics.hpp"
+#include "unit/robot/robot_test_util.hpp"
+
+namespace hmpc {
+namespace {
+
+std::string fixture(const std::string& name) {
+  return test::source_path("tests/data/robot/" + name);
+}
+
+TEST(RobotLoader, Ur5LoadsFromTheInstalledPackage) {
+  const RobotModel ur5 = RobotModel::from_file(test::robot_file("ur5"));
+  EXPECT_EQ(ur5.name(), "ur5");
+  EXPECT_EQ(ur5.nq(), 6);
+  EXPECT_EQ(ur5.nv(), 6);
+  EXPECT_EQ(ur5.ee_frame(), "tool0");
+  EXPECT_TRUE(ur5.locked_joints().empty());
+  const std::vector<std::string> names = {"shoulder_pan_joint", "shoulder_lift_joint",
+                                          "elbow_joint",        "wrist_1_joint",
+                                          "wrist_2_joint",      "wrist_3_joint"};
+  EXPECT_EQ(ur5.joint_names(), names);
+  EXPECT_TRUE(ur5.description().urdf_path.is_absolute());
+  EXPECT_NE(ur5.description().urdf_path.string().find("ur_description/urdf/ur5_robot.urdf"),
+            std::string::npos);
+  // The YAML overrides the URDF's +-2 pi / 3.15 rad/s.
+  EXPECT_DOUBLE_EQ(ur5.limits().q_max(0), 2.75);
+  EXPECT_DOUBLE_EQ(ur5.limits().q_min(0), -2.75);
+  EXPECT_DOUBLE_EQ(ur5.limits().v_max(5), 2.0);
+  EXPECT_DOUBLE_EQ(ur5.limits().a_max(5), 0.5);
+  EXPECT_GT(ur5.reach(), 0.8);
+  EXPECT_LT(ur5.reach(), 1.3);
+}
+
+TEST(RobotLoader, PandaLocksItsFingersAndKeepsUrdfPositionLimits) {
+  const RobotModel panda = RobotModel::from_file(test::robot_file("panda"));
+  EXPECT_EQ(panda.nq(), 7);
+  EXPECT_EQ(panda.nv(), 7);
+  EXPECT_EQ(panda.ee_frame(), "panda_hand");
+  const std::vector<std::string> locked = {"panda_finger_joint1", "panda_finger_joint2"};
+  EXPECT_EQ(panda.locked_joints(), locked);
+  EXPECT_EQ(panda.joint_names().front(), "panda_joint1");
+  EXPECT_EQ(panda.joint_names().back(), "panda_joint7");
+  EXPECT_NEAR(panda.limits().q_min(3), -3.0718, 1e-12);
+  EXPECT_NEAR(panda.limits().q_max(3), -0.0698, 1e-12);
+  EXPECT_NEAR(panda.limits().q_max(5), 3.7525, 1e-12);
+  EXPECT_DOUBLE_EQ(panda.limits().v_max(0), 2.0);  // YAML override of 2.175
+  // The hand sits 0.107 + 0 m past joint 7 (link8) and is rotated -45 deg.
+  KinematicsData data(panda);
+  compute_pose(panda, data, Vector::Zero(7));
+  EXPECT_NEAR(data.p.z(), 0.333 + 0.316 + 0.384 - 0.107, 1e-9);
+  EXPECT_NEAR(data.p.x(), 0.088, 1e-9);
+}
+
+TEST(RobotLoader, PackagePathContinuousJointAndLockedBranch) {
+  const std::string pkgs = fixture("packages");
+  ASSERT_EQ(setenv("HMPC_PACKAGE_PATH", ("/nonexistent:" + pkgs).c_str(), 1), 0);
+  const RobotModel toy = RobotModel::from_file(fixture("toy.yaml"));
+  unsetenv("HMPC_PACKAGE_PATH");
+  EXPECT_EQ(toy.description().urdf_path,
+            std::filesystem::path(pkgs) / "toy_description/urdf/toy.urdf");
+  // continuous `spin` became a revolute joint: nq == nv.
+  EXPECT_EQ(toy.nq(), 2);
+  EXPECT_EQ(toy.nv(), 2);
+  EXPECT_EQ(toy.joint_names(), (std::vector<std::string>{"spin", "bend"}));
+  EXPECT_EQ(toy.locked_joints(), (std::vector<std::string>{"finger_joint"}));
+  // spin: continuous -> default +-2.75, URDF velocity 1.5; bend: URDF +-1,
+  // velocity 0 in the URDF -> default 2.0; acceleration default 0.5.
+  EXPECT_DOUBLE_EQ(toy.limits().q_max(0), 2.75);
+  EXPECT_DOUBLE_EQ(toy.limits().q_min(1), -1.0);
+  EXPECT_DOUBLE_EQ(toy.limits().q_max(1), 1.0);
+  EXPECT_DOUBLE_EQ(toy.limits().v_max(0), 1.5);
+  EXPECT_DOUBLE_EQ(toy.limits().v_max(1), 2.0);
+  EXPECT_DOUBLE_EQ(toy.limits().a_max(0), 0.5);
+  // reach: 0.3 (link1 -> link2) + |(0.1, 0, 0.25)| (link2 -> tool).
+  EXPECT_NEAR(toy.reach(), 0.3 + std::hypot(0.1, 0.25), 1e-12);
+  // FK by hand at q = (a, b): Tz(0.1) Rz(a) Tz(0.3) Rx(0.3) Ry(b) T(0.1, 0, 0.25).
+  const double a = 0.4, b = -0.6;
+  const Eigen::Isometry3d T =
+      Eigen::Translation3d(0, 0, 0.1) * Eigen::AngleAxisd(a, Vector3::UnitZ()) *
+      Eigen::Translation3d(0, 0, 0.3) * Eigen::AngleAxisd(0.3, Vector3::UnitX()) *
+      Eigen::AngleAxisd(b, Vector3::UnitY()) * Eigen::Translation3d(0.1, 0, 0.25) *
+      Eigen::AngleAxisd(0.2, Vector3::UnitY());
+  KinematicsData data(toy);
+  compute_pose(toy, data, Eigen::Vector2d(a, b));
+  EXPECT_LT((data.p - T.translation()).norm(), 1e-12);
+  EXPECT_LT((data.R - T.linear()).norm(), 1e-12);
+}
+
+TEST(RobotLoader, RelativeUrdfAndLimitOverrides) {
+  const RobotModel toy = RobotModel::from_file(fixture("toy_relative.yaml"));
+  EXPECT_TRUE(toy.description().urdf_path.string().find("tests/data/robot/packages") !=
+              std::string::npos);
+  EXPECT_DOUBLE_EQ(toy.limits().q_max(0), 0.8);
+  EXPECT_DOUBLE_EQ(toy.limits().q_min(1), -0.8);  // overrides the URDF's +-1 too
+  EXPECT_DOUBLE_EQ(toy.limits().v_max(0), 1.0);
+  EXPECT_DOUBLE_EQ(toy.limits().a_max(1), 0.25);
+}
+
+TEST(RobotLoader, ShortAndLongModuleFormsAgree) {
+  const RobotDescription s = load_robot_description(fixture("forms_short.yaml"));
+  const RobotDescription l = load_robot_description(fixture("forms_long.yaml"));
+  ASSERT_EQ(s.modules.size(), 6u);
+  ASSERT_EQ(l.modules.size(), 6u);
+  for (std::size_t i = 0; i < s.modules.size(); ++i) {
+    EXPECT_EQ(s.modules[i].type, l.modules[i].type) << i;
+    EXPECT_DOUBLE_EQ(s.modules[i].length, l.modules[i].length) << i;
+    EXPECT_DOUBLE_EQ(s.modules[i].angle_deg, l.modules[i].angle_deg) << i;
+    EXPECT_DOUBLE_EQ(s.modules[i].twist_deg, l.modules[i].twist_deg) << i;
+  }
+  EXPECT_EQ(s.modules[3].type, ModuleType::Bend);
+  EXPECT_DOUBLE_EQ(s.modules[3].angle_deg, 30.0);
+  EXPECT_DOUBLE_EQ(s.modules[5].length, 0.1);
+  EXPECT_EQ(s.urdf_xml, l.urdf_xml);
+  // Defaults: bend 45 deg, end_effector 0.189 m; the twist of C's wrist elbow.
+  const RobotDescription c = load_robot_description(test::robot_file("C"));
+  EXPECT_DOUBLE_EQ(c.modules[2].angle_deg, 45.0);
+  EXPECT_DOUBLE_EQ(c.modules[6].twist_deg, 90.0);
+  EXPECT_DOUBLE_EQ(c.modules.back().length, 0.189);
+  EXPECT_EQ(c.name, "morphology_C");
+}
+
+struct BadInput {
+  std::string file;
+  std::string field;    // InputError::field()
+  int line;             // expected line, -1: not checked
+  std::string message;  // substring of what()
+};
+
+void PrintTo(const BadInput& b, std::ostream* os) { *os << b.file; }
+
+class RobotBadInput : public ::testing::TestWithParam<BadInput> {};
+
+TEST_P(RobotBadInput, ThrowsInputErrorNamingFileFieldAndLine) {
+  const BadInput& b = GetParam();
+  const std::string path = fixture(b.file);
+  try {
+    const RobotModel model = RobotModel::from_file(path);
+    FAIL() << b.file << " loaded";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), path);
+    EXPECT_EQ(e.field(), b.field) << e.what();
+    if (b.line > 0) {
+      EXPECT_EQ(e.line(), b.line) << e.what();
+    }
+    EXPECT_NE(std::string(e.what()).find(b.message), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(b.file), std::string::npos) << e.what();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Fixtures, RobotBadInput,
+    ::testing::Values(BadInput{"does_not_exist.yaml", "", -1, "cannot read"},
+                      BadInput{"malformed.yaml", "", 3, "malformed YAML"},
+                      BadInput{"unknown_module.yaml", "modules[1]", 4, "did you mean 'elbow'"},
+                      BadInput{"unknown_key.yaml", "limts", 4, "did you mean 'limits'"},
+                      BadInput{"unknown_module_key.yaml", "modules[1].lenght", 4,
+                               "did you mean 'length'"},
+                      BadInput{"link_no_length.yaml", "modules[1]", 2, "needs a length"},
+                      BadInput{"both_forms.yaml", "modules", -1, "not both"},
+                      BadInput{"home_length.yaml", "home", 3, "has 2 values"},
+                      BadInput{"home_length_urdf.yaml", "home", 4, "has 3 values"},
+                      BadInput{"home_outside.yaml", "home[1]", 3, "outside the limits"},
+                      BadInput{"urdf_missing.yaml", "urdf", 2, "not found"},
+                      BadInput{"urdf_malformed.yaml", "urdf", 2, "malformed URDF"},
+                      BadInput{"urdf_no_ee.yaml", "ee_frame", 3, "no frame 'tool9'"},
+                      BadInput{"limits_nan.yaml", "limits.velocity", 4, "finite"},
+                      BadInput{"limits_inf.yaml", "limits.position", 4, "finite"},
+                      BadInput{"limits_inverted.yaml", "limits.acceleration", 7, "> 0"},
+                      BadInput{"limits_zero.yaml", "limits.position", 4, "> 0"}));
+
+TEST(RobotLoader, DescribeModularRobotChecksHome) {
+  Module yaw;
+  yaw.type = ModuleType::Yaw;
+  EXPECT_THROW(describe_modular_robot("x", {yaw}, Vector::Zero(2)), InputError);
+  EXPECT_THROW(describe_modular_robot("x", {}, Vector::Zero(0)), InputError);
+  const RobotModel m(describe_modular_robot("x", {yaw}, Vector::Constant(1, 0.3)));
+  EXPECT_EQ(m.nv(), 1);
+  EXPECT_DOUBLE_EQ(m.home()(0), 0.3);
+}
+
+}  // namespace
+}  // namespace hmpc
