@@ -77,8 +77,8 @@ class Parser {
   void check_keys(const YAML::Node& map, const std::string& prefix,
                   const std::vector<std::string>& allowed) const {
     for (auto it = map.begin(); it != map.end(); ++it) {
-      if (!it->first.IsScalar()) fail(prefix.empty() ? "yaml" : prefix, "keys must be names",
-                                      it->first);
+      if (!it->first.IsScalar())
+        fail(prefix.empty() ? "yaml" : prefix, "keys must be names", it->first);
       const std::string key = it->first.Scalar();
       if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
       const std::string field = prefix.empty() ? key : prefix + "." + key;
@@ -137,8 +137,9 @@ class Parser {
       const std::string name = string(n[i], field);
       const auto it = std::find(names.begin(), names.end(), name);
       if (it == names.end())
-        fail(field, "unknown direction '" + name + "'" + suggestion(name, names) +
-                        "; allowed: x, y, z, rx, ry, rz",
+        fail(field,
+             "unknown direction '" + name + "'" + suggestion(name, names) +
+                 "; allowed: x, y, z, rx, ry, rz",
              n[i]);
       const auto k = static_cast<std::size_t>(it - names.begin());
       if (m[k]) fail(field, "direction '" + name + "' listed twice", n[i]);
@@ -195,8 +196,7 @@ std::shared_ptr<const Trajectory> parse_waypoints(const Parser& P, const YAML::N
       P.positive(P.require(root, "max_acceleration", "max_acceleration"), "max_acceleration");
   const WaypointLimits def = WaypointLimits::from_linear(lim.max_velocity, lim.max_acceleration);
   const YAML::Node av = root["max_angular_velocity"], aa = root["max_angular_acceleration"];
-  lim.max_angular_velocity =
-      av ? P.positive(av, "max_angular_velocity") : def.max_angular_velocity;
+  lim.max_angular_velocity = av ? P.positive(av, "max_angular_velocity") : def.max_angular_velocity;
   lim.max_angular_acceleration =
       aa ? P.positive(aa, "max_angular_acceleration") : def.max_angular_acceleration;
 
@@ -261,9 +261,8 @@ TaskSpec parse_task(const std::string& text, const std::filesystem::path& source
     else if (f == "world")
       spec.frame = TaskFrame::World;
     else
-      P.fail("frame", "expected 'start' or 'world', got '" + f + "'" +
-                          suggestion(f, {"start", "world"}),
-             n);
+      P.fail("frame",
+             "expected 'start' or 'world', got '" + f + "'" + suggestion(f, {"start", "world"}), n);
   }
   Priorities pr;
   if (const YAML::Node n = root["priorities"]) pr = parse_priorities(P, n);
@@ -272,16 +271,17 @@ TaskSpec parse_task(const std::string& text, const std::filesystem::path& source
   if (spiral && waypoints)
     P.fail("spiral", "give either 'spiral' or 'waypoints', not both", spiral);
   if (spiral) {
-    for (const char* k : {"max_velocity", "max_acceleration", "max_angular_velocity",
-                          "max_angular_acceleration"})
+    for (const char* k :
+         {"max_velocity", "max_acceleration", "max_angular_velocity", "max_angular_acceleration"})
       if (const YAML::Node n = root[k])
         P.fail(k, "only for 'waypoints' tasks; a spiral is timed by spiral.duration", n);
     spec.path = parse_spiral(P, spiral);
   } else if (waypoints) {
     spec.path = parse_waypoints(P, root);
   } else {
-    P.fail("waypoints", "missing: a task needs 'waypoints' (with max_velocity, max_acceleration) "
-                        "or 'spiral'",
+    P.fail("waypoints",
+           "missing: a task needs 'waypoints' (with max_velocity, max_acceleration) "
+           "or 'spiral'",
            root);
   }
 
@@ -297,8 +297,7 @@ TaskSpec parse_task(const std::string& text, const std::filesystem::path& source
 TaskSpec load_task(const std::filesystem::path& yaml_file) {
   const std::string file = yaml_file.string();
   std::error_code ec;
-  if (!std::filesystem::exists(yaml_file, ec))
-    throw InputError(file, "file", "does not exist");
+  if (!std::filesystem::exists(yaml_file, ec)) throw InputError(file, "file", "does not exist");
   if (std::filesystem::is_directory(yaml_file, ec))
     throw InputError(file, "file", "is a directory, not a task file");
   std::ifstream in(yaml_file, std::ios::binary);

@@ -112,7 +112,7 @@ class SpiralTrajectory final : public Trajectory {
     const double c = std::cos(th), s = std::sin(th);
     // p(th) = r (cos th - 1) e1 + r sin th e2 + h th axis; p(0) = 0.
     const Vector3 dp = r_ * (-s * e1_ + c * e2_) + h_ * ax_;  // dp/dth
-    const Vector3 ddp = -r_ * (c * e1_ + s * e2_);           // d2p/dth2
+    const Vector3 ddp = -r_ * (c * e1_ + s * e2_);            // d2p/dth2
     out.p = r_ * (c - 1.0) * e1_ + r_ * s * e2_ + (h_ * th) * ax_;
     out.v = dp * dth;
     out.a = ddp * (dth * dth) + dp * ddth;

@@ -16,13 +16,13 @@ namespace hmpc {
 /// Reference at one instant, world frame (or relative to the start pose
 /// before anchoring, see TaskReference).
 struct TaskSample {
-  Vector3 p = Vector3::Zero();    ///< position, m
-  Vector3 v = Vector3::Zero();    ///< linear velocity, m/s
-  Vector3 a = Vector3::Zero();    ///< linear acceleration, m/s^2
-  Matrix3 R = Matrix3::Identity();///< orientation
-  Vector3 w = Vector3::Zero();    ///< angular velocity, rad/s, world axes
-  Vector3 dw = Vector3::Zero();   ///< angular acceleration, rad/s^2, world axes
-  int phase = 0;                  ///< index into TaskSpec::phases
+  Vector3 p = Vector3::Zero();      ///< position, m
+  Vector3 v = Vector3::Zero();      ///< linear velocity, m/s
+  Vector3 a = Vector3::Zero();      ///< linear acceleration, m/s^2
+  Matrix3 R = Matrix3::Identity();  ///< orientation
+  Vector3 w = Vector3::Zero();      ///< angular velocity, rad/s, world axes
+  Vector3 dw = Vector3::Zero();     ///< angular acceleration, rad/s^2, world axes
+  int phase = 0;                    ///< index into TaskSpec::phases
 };
 
 /// A time-parametrised path: p(t), R(t) and derivatives for t in [0, duration].

@@ -147,12 +147,10 @@ INSTANTIATE_TEST_SUITE_P(
     Fixtures, BadTask,
     ::testing::Values(
         BadCase{"malformed.yaml", "yaml", 0, "malformed YAML"},
-        BadCase{"empty.yaml", "yaml", 0, "empty"},
-        BadCase{"not_a_map.yaml", "yaml", 1, "mapping"},
+        BadCase{"empty.yaml", "yaml", 0, "empty"}, BadCase{"not_a_map.yaml", "yaml", 1, "mapping"},
         BadCase{"unknown_key.yaml", "max_velocty", 2, "did you mean 'max_velocity'"},
         BadCase{"unknown_spiral_key.yaml", "spiral.raduis", 1, "did you mean 'radius'"},
-        BadCase{"unknown_waypoint_key.yaml", "waypoints[1].positon", 5,
-                "did you mean 'position'"},
+        BadCase{"unknown_waypoint_key.yaml", "waypoints[1].positon", 5, "did you mean 'position'"},
         BadCase{"missing_max_velocity.yaml", "max_velocity", 0, "missing"},
         BadCase{"missing_spiral_radius.yaml", "spiral.radius", 1, "missing"},
         BadCase{"missing_position.yaml", "waypoints[1].position", 5, "missing"},
@@ -178,6 +176,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"direction_in_both.yaml", "priorities.low", 1, "'rz' is in both"},
         BadCase{"empty_high.yaml", "priorities.high", 1, "at least one"},
         BadCase{"unknown_direction.yaml", "priorities.high", 1, "'zz'"},
+        BadCase{"repeated_direction.yaml", "priorities.high", 1, "listed twice"},
+        BadCase{"missing_high.yaml", "priorities.high", 1, "missing"},
         BadCase{"spiral_with_limits.yaml", "max_velocity", 1, "only for 'waypoints'"},
         BadCase{"phases.yaml", "phases", 1, "not supported"}),
     [](const ::testing::TestParamInfo<BadCase>& p) {

@@ -39,7 +39,9 @@ Matrix3 exp_ref(const Vector3& w) {
   if (th < 1e-14) return Matrix3::Identity();
   return Eigen::AngleAxisd(th, w / th).toRotationMatrix();
 }
-double quintic_ref(double tau) { return 10 * std::pow(tau, 3) - 15 * std::pow(tau, 4) + 6 * std::pow(tau, 5); }
+double quintic_ref(double tau) {
+  return 10 * std::pow(tau, 3) - 15 * std::pow(tau, 4) + 6 * std::pow(tau, 5);
+}
 
 TaskSample at(const Trajectory& tr, double t) {
   TaskSample s;
@@ -178,9 +180,9 @@ void check_limits_tight(const WaypointTrajectory& tr, const WaypointLimits& lim)
     EXPECT_LE(a, lim.max_acceleration * (1 + 1e-9)) << "segment " << i;
     EXPECT_LE(w, lim.max_angular_velocity * (1 + 1e-9)) << "segment " << i;
     EXPECT_LE(dw, lim.max_angular_acceleration * (1 + 1e-9)) << "segment " << i;
-    const double tight = std::max({v / lim.max_velocity, a / lim.max_acceleration,
-                                   w / lim.max_angular_velocity,
-                                   dw / lim.max_angular_acceleration});
+    const double tight =
+        std::max({v / lim.max_velocity, a / lim.max_acceleration, w / lim.max_angular_velocity,
+                  dw / lim.max_angular_acceleration});
     EXPECT_GT(tight, 1 - 1e-5) << "segment " << i << " is slower than needed";
   }
 }
@@ -205,8 +207,8 @@ TEST(WaypointTrajectory, DefaultAngularLimitsFromTheLinearOnes) {
   // Rotation only: timed by max_velocity / 0.1 m and max_acceleration / 0.1 m.
   std::vector<Waypoint> w(2);
   w[1].R = exp_ref(Vector3(0.0, 0.0, 1.5));
-  const auto tr = std::dynamic_pointer_cast<const WaypointTrajectory>(
-      make_waypoint_trajectory(w, 0.05, 0.1));
+  const auto tr =
+      std::dynamic_pointer_cast<const WaypointTrajectory>(make_waypoint_trajectory(w, 0.05, 0.1));
   ASSERT_TRUE(tr);
   EXPECT_DOUBLE_EQ(tr->limits().max_angular_velocity, 0.05 / kAngularLimitRadius);
   EXPECT_DOUBLE_EQ(tr->limits().max_angular_acceleration, 0.1 / kAngularLimitRadius);
@@ -260,7 +262,9 @@ TEST(WaypointTrajectory, RejectsBadInput) {
   two[1].p = Vector3(0.1, 0, 0);
   EXPECT_EQ(field_of([&] { make_waypoint_trajectory({}, 0.1, 0.1); }), "waypoints");
   EXPECT_EQ(field_of([&] { make_waypoint_trajectory({two[0]}, 0.1, 0.1); }), "waypoints");
-  EXPECT_EQ(field_of([&] { make_waypoint_trajectory({two[0], two[0]}, 0.1, 0.1); }),
+  EXPECT_EQ(field_of([&] {
+              make_waypoint_trajectory({two[0], two[0]}, 0.1, 0.1);
+            }),
             "waypoints[1]");
   EXPECT_EQ(field_of([&] { make_waypoint_trajectory(two, 0.0, 0.1); }), "max_velocity");
   EXPECT_EQ(field_of([&] { make_waypoint_trajectory(two, 0.1, -1.0); }), "max_acceleration");
@@ -412,7 +416,8 @@ TEST(TaskReference, PhaseAtPicksTheWindow) {
 TEST(Trajectory, SampleDoesNotAllocate) {
   const auto wp = make(random_waypoints(13));
   const auto sp = make_spiral_trajectory(SpiralSpec{});
-  const TaskReference ref(spec_of(wp, TaskFrame::Start), Vector3(1, 2, 3), exp_ref(Vector3(1, 0, 0)));
+  const TaskReference ref(spec_of(wp, TaskFrame::Start), Vector3(1, 2, 3),
+                          exp_ref(Vector3(1, 0, 0)));
   TaskSample s;
   double sink = 0;
   const long before = g_allocations.load();
