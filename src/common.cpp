@@ -4,11 +4,14 @@ namespace hmpc {
 namespace {
 std::string format_input_error(const std::string& file, const std::string& field,
                                const std::string& message, int line) {
+  // Appended piecewise: GCC 12 warns (-Wrestrict, a false positive) on
+  // chains of operator+ here.
   std::string s = file.empty() ? std::string("<input>") : file;
-  if (line > 0) s += ":" + std::to_string(line);
-  s += ": ";
-  if (!field.empty()) s += field + ": ";
-  return s + message;
+  if (line > 0) s.append(":").append(std::to_string(line));
+  s.append(": ");
+  if (!field.empty()) s.append(field).append(": ");
+  s.append(message);
+  return s;
 }
 }  // namespace
 

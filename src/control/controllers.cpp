@@ -135,6 +135,10 @@ class HierarchicalController final : public ControllerBase {
               backend),
         low_(model, s, kind == ControllerKind::Hqp ? 1 : s.N_l, detail::LevelRole::Low, true,
              backend),
+        refine_(kind == ControllerKind::Hmpc && s.refine_priority
+                    ? std::make_unique<detail::LevelQp>(model, s, s.N_l, detail::LevelRole::High,
+                                                        false, backend)
+                    : nullptr),
         nominal_kin_(model) {
     const int nv = model.nv();
     a_high_for_low_ = Vector::Zero(low_.N() * nv);
@@ -149,6 +153,7 @@ class HierarchicalController final : public ControllerBase {
   void reset() noexcept override {
     high_.reset();
     low_.reset();
+    if (refine_) refine_->reset();
   }
 
   ControlStatus step(double t, const Eigen::Ref<const Vector>& q,
@@ -186,9 +191,21 @@ class HierarchicalController final : public ControllerBase {
       }
     }
     low_.build(t, q, v, kin_.p, kin_.R, reference, a0_lb_, a0_ub_);
-    // The high level's answer, evaluated in the low level's (better) model,
-    // sets the priority rows; it is feasible for them by construction.
+    // The priority rows' bounds: errors of a high-priority answer evaluated
+    // in the low level's (better) model, so they are feasible by construction.
     a_high_for_low_ = high_.solution().head(low_.N() * nv);
+    if (refine_) {
+      // Re-solve the high-priority task in the time-varying model
+      // (warm-started from the high level's answer through the solver).
+      for (int k = 0; k < low_.N(); ++k) {
+        refine_->J(k) = low_.J(k);
+        refine_->Jdot(k) = low_.Jdot(k);
+      }
+      refine_->build(t, q, v, kin_.p, kin_.R, reference, a0_lb_, a0_ub_);
+      const QpStatus rs = refine_->solve();
+      out.qp_iterations += refine_->iterations();
+      if (rs == QpStatus::Solved) a_high_for_low_ = refine_->solution();
+    }
     low_.pose_errors(a_high_for_low_, e_star_);
     low_.set_priority(e_star_, settings_.priority_mode, settings_.priority_tolerance);
     out.low_status = low_.solve();
@@ -212,6 +229,7 @@ class HierarchicalController final : public ControllerBase {
  private:
   ControllerKind kind_;
   detail::LevelQp high_, low_;
+  std::unique_ptr<detail::LevelQp> refine_;  // hmpc with refine_priority only
   KinematicsData nominal_kin_;
   Vector a_high_for_low_, e_star_;
   Prediction high_pred_, low_pred_;

@@ -45,7 +45,7 @@ struct ControllerSettings {
   /// Joint velocity regularisation: |qdot|^2 / (velocity_scale)^2, velocity_scale
   /// = regularisation_velocity_fraction * v_max (rad/s). Damps motion near
   /// singularities (paper's R term).
-  double regularisation_velocity_fraction = 30.0;
+  double regularisation_velocity_fraction = 0.3;
   /// The weighted baseline `mpc`: secondary directions weighted by this
   /// factor relative to the high-priority ones (weights squared ratio).
   double mpc_secondary_ratio = 1e-2;
@@ -54,8 +54,17 @@ struct ControllerSettings {
 
   // --- hierarchy ---
   PriorityMode priority_mode = PriorityMode::Inequality;
-  /// Slack of the priority constraint, m (position) or rad (orientation).
-  double priority_tolerance = 1e-5;
+  /// Numerical slack of the priority rows, m or rad. Keep it tiny: it is
+  /// granted again at every control step, so the high-priority error can
+  /// ratchet up by it each period (1e-5 gave 40x the error of 1e-8 on D).
+  double priority_tolerance = 1e-8;
+  /// Where the priority rows' bounds e* come from. false: the high level's
+  /// answer evaluated in the low level's model (the paper's reading, one QP
+  /// less). true (default): the high-priority task re-solved in the low
+  /// level's time-varying model, so e* is what the better model can achieve,
+  /// not the fixed model's plan with its linearisation error (measured in
+  /// docs/formulation.md: 40x lower position error on morphology D).
+  bool refine_priority = true;
   /// The low level also keeps the high-priority cost terms (it then improves
   /// them with its better model, inside the priority constraint).
   bool low_level_keeps_high_cost = true;
