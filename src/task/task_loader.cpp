@@ -76,10 +76,15 @@ class Parser {
   // Reject keys not in `allowed` (with the closest allowed key as a hint).
   void check_keys(const YAML::Node& map, const std::string& prefix,
                   const std::vector<std::string>& allowed) const {
+    std::vector<std::string> seen;
     for (auto it = map.begin(); it != map.end(); ++it) {
       if (!it->first.IsScalar())
         fail(prefix.empty() ? "yaml" : prefix, "keys must be names", it->first);
       const std::string key = it->first.Scalar();
+      // yaml-cpp silently keeps the first of two equal keys; reject instead.
+      if (std::find(seen.begin(), seen.end(), key) != seen.end())
+        fail(prefix.empty() ? key : prefix + "." + key, "duplicate key", it->first);
+      seen.push_back(key);
       if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
       const std::string field = prefix.empty() ? key : prefix + "." + key;
       if (prefix.empty() && key == "phases")
@@ -185,7 +190,11 @@ std::shared_ptr<const Trajectory> parse_spiral(const Parser& P, const YAML::Node
     s.axis = P.vec3(ax, "spiral.axis");
     if (s.axis.norm() < 1e-9) P.fail("spiral.axis", "must not be the zero vector", ax);
   }
-  return make_spiral_trajectory(s);
+  try {
+    return make_spiral_trajectory(s);
+  } catch (const InputError& e) {  // overflowing combinations of finite values
+    P.fail(e.field(), e.message(), n);
+  }
 }
 
 std::shared_ptr<const Trajectory> parse_waypoints(const Parser& P, const YAML::Node& root) {

@@ -103,10 +103,15 @@ class SpiralTrajectory final : public Trajectory {
     e2_ = ax_.cross(e1_);
     Theta_ = 2.0 * kPi * s.turns;
     h_ = s.pitch / (2.0 * kPi);
+    // Overflowing inputs (turns 1e308, ...) would give NaN samples: reject.
+    const double size = Theta_ * (r_ + std::abs(h_));  // bounds |p| and |dp/ds|
+    if (!std::isfinite(size) || !std::isfinite(Theta_ * size / (T_ * T_)) ||
+        !std::isfinite(size / (T_ * T_)))
+      throw InputError("", "spiral", "radius, pitch, turns and duration overflow the path");
   }
   double duration() const override { return T_; }
   void sample(double t, TaskSample& out) const override {
-    const double tau = std::clamp(t / T_, 0.0, 1.0);
+    const double tau = t > 0.0 ? std::min(t / T_, 1.0) : 0.0;  // NaN: the start
     const Scaling q = quintic(tau);
     const double th = Theta_ * q.s, dth = Theta_ * q.ds / T_, ddth = Theta_ * q.dds / (T_ * T_);
     const double c = std::cos(th), s = std::sin(th);
@@ -169,6 +174,10 @@ WaypointTrajectory::WaypointTrajectory(const std::vector<Waypoint>& wps,
                        "same position and orientation as the previous waypoint");
     s.T = std::max(quintic_time(L, limits.max_velocity, limits.max_acceleration),
                    quintic_time(th, limits.max_angular_velocity, limits.max_angular_acceleration));
+    if (!std::isfinite(times_.back() + s.T) || !(s.T > 0.0) ||
+        !std::isfinite((L + th) / (s.T * s.T)))
+      throw InputError("", "waypoints[" + std::to_string(i + 1) + "]",
+                       "segment duration is not finite (values out of range)");
     seg_.push_back(s);
     times_.push_back(times_.back() + s.T);
   }

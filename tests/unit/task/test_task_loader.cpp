@@ -179,7 +179,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"repeated_direction.yaml", "priorities.high", 1, "listed twice"},
         BadCase{"missing_high.yaml", "priorities.high", 1, "missing"},
         BadCase{"spiral_with_limits.yaml", "max_velocity", 1, "only for 'waypoints'"},
-        BadCase{"phases.yaml", "phases", 1, "not supported"}),
+        BadCase{"phases.yaml", "phases", 1, "not supported"},
+        BadCase{"duplicate_key.yaml", "max_velocity", 3, "duplicate key"},
+        BadCase{"overflow_spiral.yaml", "spiral", 1, "overflow"},
+        BadCase{"overflow_waypoints.yaml", "waypoints[1]", 0, "not finite"}),
     [](const ::testing::TestParamInfo<BadCase>& p) {
       std::string n = p.param.file;
       return n.substr(0, n.find('.'));
