@@ -1,0 +1,455 @@
+// QP layer: both backends against the KKT conditions and against QPs whose
+// optimum and multipliers are known by construction, cross-checked against
+// each other; hot start, statuses and the reset-after-failure policy.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "hmpc/qp/qp.hpp"
+
+namespace hmpc {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// A strictly convex QP with a known optimum x* and multipliers (qpOASES
+/// convention H x + g = A^T yA + yB, y > 0 at a lower bound, y < 0 at an upper
+/// one). The active set satisfies LICQ (at most n - 1 active rows, random
+/// dense A) and strict complementarity (|y| >= 0.2 on active rows), so x* and
+/// y* are unique.
+struct KnownQp {
+  QpProblem p;
+  Vector x, y;
+  int active = 0;
+};
+
+KnownQp make_known_qp(std::mt19937& rng, int n, int m) {
+  std::normal_distribution<double> N(0.0, 1.0);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  KnownQp q;
+  q.p = QpProblem(n, m);
+  Matrix M = Matrix::NullaryExpr(n, n, [&] { return N(rng); });
+  q.p.H = M * M.transpose() / n + 0.1 * Matrix::Identity(n, n);
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < n; ++j) q.p.A(i, j) = N(rng);
+  q.x = Vector::NullaryExpr(n, [&] { return 2.0 * U(rng) - 1.0; });
+  q.y = Vector::Zero(n + m);
+  const Vector Ax = q.p.A * q.x;
+  int budget = n - 1;  // active rows allowed (LICQ)
+  auto dual = [&] { return 0.2 + U(rng); };
+  // General constraints first so that several of them are active.
+  for (int i = 0; i < m; ++i) {
+    const double r = U(rng);
+    const double gap1 = 0.1 + U(rng), gap2 = 0.1 + U(rng);
+    if (r < 0.3 && budget > 0) {  // lower side active
+      q.p.lbA[i] = Ax[i];
+      q.p.ubA[i] = U(rng) < 0.3 ? kInf : Ax[i] + gap1;
+      q.y[n + i] = dual();
+      --budget;
+    } else if (r < 0.55 && budget > 0) {  // upper side active
+      q.p.ubA[i] = Ax[i];
+      q.p.lbA[i] = U(rng) < 0.3 ? -kInf : Ax[i] - gap1;
+      q.y[n + i] = -dual();
+      --budget;
+    } else if (r < 0.6 && budget > 0) {  // equality, multiplier of either sign
+      q.p.lbA[i] = q.p.ubA[i] = Ax[i];
+      q.y[n + i] = (U(rng) < 0.5 ? -1.0 : 1.0) * dual();
+      --budget;
+    } else {
+      q.p.lbA[i] = U(rng) < 0.2 ? -kInf : Ax[i] - gap1;
+      q.p.ubA[i] = U(rng) < 0.2 ? kInf : Ax[i] + gap2;
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    const double r = U(rng);
+    const double gap = 0.1 + U(rng);
+    if (r < 0.25 && budget > 0) {
+      q.p.lb[i] = q.x[i];
+      q.p.ub[i] = q.x[i] + gap;
+      q.y[i] = dual();
+      --budget;
+    } else if (r < 0.5 && budget > 0) {
+      q.p.ub[i] = q.x[i];
+      q.p.lb[i] = q.x[i] - gap;
+      q.y[i] = -dual();
+      --budget;
+    } else {
+      q.p.lb[i] = U(rng) < 0.2 ? -kInf : q.x[i] - gap;
+      q.p.ub[i] = U(rng) < 0.2 ? kInf : q.x[i] + 0.1 + U(rng);
+    }
+  }
+  q.active = n - 1 - budget;
+  q.p.g = q.p.A.transpose() * q.y.tail(m) + q.y.head(n) - q.p.H * q.x;
+  return q;
+}
+
+struct Kkt {
+  double stationarity = 0, primal = 0, dual_sign = 0, complementarity = 0;
+};
+
+/// KKT residuals of (x, y) for problem p, sign convention of qp.hpp.
+Kkt kkt(const QpProblem& p, const Vector& x, const Vector& y) {
+  const int n = p.n(), m = p.m();
+  Kkt k;
+  const Vector r = p.H * x + p.g - p.A.transpose() * y.tail(m) - y.head(n);
+  k.stationarity = r.lpNorm<Eigen::Infinity>();
+  const Vector Ax = p.A * x;
+  auto side = [&](double v, double lo, double hi, double mult) {
+    k.primal = std::max({k.primal, lo - v, v - hi});
+    // y > 0 belongs to the lower side, y < 0 to the upper side.
+    if (mult > 0) {
+      k.dual_sign = std::max(k.dual_sign, std::isinf(lo) ? mult : 0.0);
+      if (!std::isinf(lo)) k.complementarity = std::max(k.complementarity, mult * (v - lo));
+    } else if (mult < 0) {
+      k.dual_sign = std::max(k.dual_sign, std::isinf(hi) ? -mult : 0.0);
+      if (!std::isinf(hi)) k.complementarity = std::max(k.complementarity, -mult * (hi - v));
+    }
+  };
+  for (int i = 0; i < n; ++i) side(x[i], p.lb[i], p.ub[i], y[i]);
+  for (int i = 0; i < m; ++i) side(Ax[i], p.lbA[i], p.ubA[i], y[n + i]);
+  return k;
+}
+
+class QpBackendTest : public ::testing::TestWithParam<QpBackend> {};
+
+TEST_P(QpBackendTest, RandomQpsMeetKktAndKnownOptimum) {
+  std::mt19937 rng(20240611);
+  std::uniform_int_distribution<int> dn(5, 60), dm(0, 80);
+  int total_active = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const int n = dn(rng), m = dm(rng);
+    const KnownQp q = make_known_qp(rng, n, m);
+    total_active += q.active;
+    auto solver = make_qp_solver(GetParam());
+    QpSettings s;
+    s.max_iterations = 1000;
+    s.tolerance = 1e-10;
+    solver->setup(n, m, s);
+    QpResult r = solver->make_result();
+    ASSERT_EQ(solver->solve(q.p, r), QpStatus::Solved)
+        << "trial " << trial << " n " << n << " m " << m;
+    EXPECT_EQ(r.status, QpStatus::Solved);
+    const Kkt k = kkt(q.p, r.x, r.y);
+    const double scale = 1.0 + q.p.g.lpNorm<Eigen::Infinity>();
+    EXPECT_LT(k.stationarity, 1e-7 * scale) << "trial " << trial;
+    EXPECT_LT(k.primal, 1e-7) << "trial " << trial;
+    EXPECT_LT(k.dual_sign, 1e-7) << "trial " << trial;
+    EXPECT_LT(k.complementarity, 1e-7) << "trial " << trial;
+    EXPECT_LT((r.x - q.x).lpNorm<Eigen::Infinity>(), 1e-6) << "trial " << trial;
+    EXPECT_LT((r.y - q.y).lpNorm<Eigen::Infinity>(), 1e-5) << "trial " << trial;
+    const double obj = 0.5 * q.x.dot(q.p.H * q.x) + q.p.g.dot(q.x);
+    EXPECT_NEAR(r.objective, obj, 1e-6 * (1.0 + std::abs(obj)));
+    EXPECT_GE(r.iterations, 0);
+  }
+  EXPECT_GT(total_active, 40 * 5);  // the active sets are far from empty
+}
+
+TEST(QpCrossCheck, QpOasesAgreesWithProxSuite) {
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> dn(5, 60), dm(0, 80);
+  for (int trial = 0; trial < 20; ++trial) {
+    const int n = dn(rng), m = dm(rng);
+    KnownQp q = make_known_qp(rng, n, m);
+    // Move g off the constructed optimum so the answer is not built in.
+    std::normal_distribution<double> N(0.0, 1.0);
+    for (int i = 0; i < n; ++i) q.p.g[i] += 0.3 * N(rng);
+    QpSettings s;
+    s.max_iterations = 1000;
+    s.tolerance = 1e-10;
+    auto a = make_qp_solver(QpBackend::QpOases), b = make_qp_solver(QpBackend::ProxSuite);
+    a->setup(n, m, s);
+    b->setup(n, m, s);
+    QpResult ra = a->make_result(), rb = b->make_result();
+    ASSERT_EQ(a->solve(q.p, ra), QpStatus::Solved);
+    ASSERT_EQ(b->solve(q.p, rb), QpStatus::Solved);
+    EXPECT_LT((ra.x - rb.x).lpNorm<Eigen::Infinity>(), 1e-6) << "trial " << trial;
+    EXPECT_LT((ra.y - rb.y).lpNorm<Eigen::Infinity>(), 1e-5) << "trial " << trial;
+    EXPECT_NEAR(ra.objective, rb.objective, 1e-7 * (1.0 + std::abs(ra.objective)));
+  }
+}
+
+/// A slowly drifting sequence, as between MPC steps: every matrix moves.
+std::vector<QpProblem> drifting_sequence(int n, int m, int steps, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> N(0.0, 1.0);
+  KnownQp q = make_known_qp(rng, n, m);
+  std::vector<QpProblem> seq;
+  QpProblem p = q.p;
+  for (int k = 0; k < steps; ++k) {
+    seq.push_back(p);
+    Matrix E = Matrix::NullaryExpr(n, n, [&] { return N(rng); });
+    p.H += 1e-3 * (E + E.transpose());
+    for (int i = 0; i < m; ++i)
+      for (int j = 0; j < n; ++j) p.A(i, j) += 1e-3 * N(rng);
+    for (int i = 0; i < n; ++i) p.g[i] += 1e-2 * N(rng);
+    for (int i = 0; i < n; ++i) {
+      const double d = 1e-3 * N(rng);
+      p.lb[i] += d;
+      p.ub[i] += d;
+    }
+  }
+  return seq;
+}
+
+TEST_P(QpBackendTest, HotStartMatchesColdAndSavesIterations) {
+  const int n = 40, m = 60, steps = 30;
+  const auto seq = drifting_sequence(n, m, steps, 99);
+  QpSettings hot_s, cold_s;
+  hot_s.max_iterations = cold_s.max_iterations = 1000;
+  hot_s.tolerance = cold_s.tolerance = 1e-10;
+  cold_s.hot_start = false;
+  auto hot = make_qp_solver(GetParam()), cold = make_qp_solver(GetParam());
+  hot->setup(n, m, hot_s);
+  cold->setup(n, m, cold_s);
+  QpResult rh = hot->make_result(), rc = cold->make_result();
+  long hot_iters = 0, cold_iters = 0;
+  for (int k = 0; k < steps; ++k) {
+    ASSERT_EQ(hot->solve(seq[k], rh), QpStatus::Solved) << "step " << k;
+    ASSERT_EQ(cold->solve(seq[k], rc), QpStatus::Solved) << "step " << k;
+    EXPECT_LT((rh.x - rc.x).lpNorm<Eigen::Infinity>(), 1e-6) << "step " << k;
+    const Kkt kh = kkt(seq[k], rh.x, rh.y);
+    EXPECT_LT(kh.stationarity, 1e-6) << "step " << k;
+    EXPECT_LT(kh.primal, 1e-7) << "step " << k;
+    if (k > 0) {  // the first solve is a cold start for both
+      hot_iters += rh.iterations;
+      cold_iters += rc.iterations;
+    }
+  }
+  EXPECT_LE(hot_iters, cold_iters);
+  EXPECT_GT(cold_iters, 0);
+  ::testing::Test::RecordProperty("hot_iterations", static_cast<int>(hot_iters));
+  ::testing::Test::RecordProperty("cold_iterations", static_cast<int>(cold_iters));
+  std::printf("[%s] iterations over %d steps: hot %ld, cold %ld\n", to_string(GetParam()),
+              steps - 1, hot_iters, cold_iters);
+}
+
+QpProblem infeasible_problem() {
+  // x0 + x1 >= 10 with |x| <= 1.
+  QpProblem p(3, 2);
+  p.H.setIdentity();
+  p.g << 1, -1, 0.5;
+  p.lb.setConstant(-1);
+  p.ub.setConstant(1);
+  p.A << 1, 1, 0, 0, 1, 1;
+  p.lbA << 10, -1;
+  p.ubA << kInf, 1;
+  return p;
+}
+
+TEST_P(QpBackendTest, InfeasibleIsAStatusAndTheNextProblemSolves) {
+  auto solver = make_qp_solver(GetParam());
+  QpSettings s;
+  solver->setup(3, 2, s);
+  QpResult r = solver->make_result();
+  const QpStatus first = solver->solve(infeasible_problem(), r);
+  if (GetParam() == QpBackend::ProxSuite) {
+    // ProxQP's infeasibility certificate needs thousands of ALM iterations on
+    // this problem (9073 measured): within the default cap it stops at the
+    // cap. Never Solved; with a large cap it proves infeasibility.
+    EXPECT_EQ(first, QpStatus::MaxIterations);
+    s.max_iterations = 20000;
+    solver->setup(3, 2, s);
+    r = solver->make_result();
+    EXPECT_EQ(solver->solve(infeasible_problem(), r), QpStatus::Infeasible);
+  } else {
+    EXPECT_EQ(first, QpStatus::Infeasible);
+  }
+  EXPECT_EQ(r.status, QpStatus::Infeasible);
+  QpProblem ok = infeasible_problem();
+  ok.lbA[0] = 1.5;  // reachable now, and active
+  EXPECT_EQ(solver->solve(ok, r), QpStatus::Solved);
+  EXPECT_LT(kkt(ok, r.x, r.y).stationarity, 1e-7);
+  EXPECT_NEAR(r.x[0] + r.x[1], 1.5, 1e-7);
+  EXPECT_GT(r.y[3], 0.0);  // lower side of constraint 0 is active
+}
+
+TEST_P(QpBackendTest, InvertedBoundsAreInfeasibleWithoutCallingTheSolver) {
+  auto solver = make_qp_solver(GetParam());
+  solver->setup(3, 2, QpSettings{});
+  QpResult r = solver->make_result();
+  QpProblem p = infeasible_problem();
+  p.lbA[0] = 0.5;
+  p.lb[2] = 2.0;  // > ub
+  EXPECT_EQ(solver->solve(p, r), QpStatus::Infeasible);
+}
+
+TEST_P(QpBackendTest, IterationCapGivesMaxIterationsThenRecovers) {
+  std::mt19937 rng(3);
+  const KnownQp q = make_known_qp(rng, 30, 40);
+  ASSERT_GT(q.active, 5);
+  auto solver = make_qp_solver(GetParam());
+  QpSettings s;
+  s.max_iterations = 1;
+  s.tolerance = 1e-10;
+  solver->setup(30, 40, s);
+  QpResult r = solver->make_result();
+  EXPECT_EQ(solver->solve(q.p, r), QpStatus::MaxIterations);
+  EXPECT_EQ(r.status, QpStatus::MaxIterations);
+  EXPECT_TRUE(r.x.allFinite());
+  EXPECT_GT((r.x - q.x).lpNorm<Eigen::Infinity>(), 1e-6);  // really not done
+  // A generous cap (fresh setup): the same problem then solves.
+  s.max_iterations = 1000;
+  solver->setup(30, 40, s);
+  r = solver->make_result();
+  EXPECT_EQ(solver->solve(q.p, r), QpStatus::Solved);
+  EXPECT_LT((r.x - q.x).lpNorm<Eigen::Infinity>(), 1e-6);
+}
+
+TEST_P(QpBackendTest, NonFiniteDataIsNumericalErrorThenRecovers) {
+  std::mt19937 rng(5);
+  const KnownQp q = make_known_qp(rng, 10, 8);
+  auto solver = make_qp_solver(GetParam());
+  QpSettings s;
+  s.tolerance = 1e-10;
+  solver->setup(10, 8, s);
+  QpResult r = solver->make_result();
+  ASSERT_EQ(solver->solve(q.p, r), QpStatus::Solved);
+  QpProblem bad = q.p;
+  bad.g[3] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(solver->solve(bad, r), QpStatus::NumericalError);
+  bad = q.p;
+  bad.H(2, 1) = kInf;
+  EXPECT_EQ(solver->solve(bad, r), QpStatus::NumericalError);
+  bad = q.p;
+  bad.A(0, 0) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(solver->solve(bad, r), QpStatus::NumericalError);
+  bad = q.p;
+  bad.ubA[1] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(solver->solve(bad, r), QpStatus::NumericalError);
+  EXPECT_EQ(solver->solve(q.p, r), QpStatus::Solved);
+  EXPECT_LT((r.x - q.x).lpNorm<Eigen::Infinity>(), 1e-6);
+}
+
+TEST_P(QpBackendTest, NotSetupAndWrongSizes) {
+  std::mt19937 rng(11);
+  const KnownQp q = make_known_qp(rng, 6, 4);
+  auto solver = make_qp_solver(GetParam());
+  QpResult r;
+  r.x = Vector::Zero(6);
+  r.y = Vector::Zero(10);
+  EXPECT_EQ(solver->solve(q.p, r), QpStatus::NotSetup);
+  EXPECT_EQ(r.status, QpStatus::NotSetup);
+  solver->setup(6, 4, QpSettings{});
+  r = solver->make_result();
+  const KnownQp other = make_known_qp(rng, 6, 5);
+  EXPECT_EQ(solver->solve(other.p, r), QpStatus::NotSetup);  // m differs
+  QpResult small;
+  small.x = Vector::Zero(5);
+  small.y = Vector::Zero(10);
+  EXPECT_EQ(solver->solve(q.p, small), QpStatus::NotSetup);  // result not sized
+  QpProblem ragged = q.p;
+  ragged.lb = Vector::Zero(5);
+  EXPECT_EQ(solver->solve(ragged, r), QpStatus::NotSetup);
+  EXPECT_EQ(solver->solve(q.p, r), QpStatus::Solved);
+  EXPECT_LT((r.x - q.x).lpNorm<Eigen::Infinity>(), 1e-6);
+}
+
+TEST_P(QpBackendTest, NoGeneralConstraintsAndInfiniteBounds) {
+  // m = 0, all bounds infinite: the unconstrained minimiser -H^{-1} g.
+  QpProblem p(4, 0);
+  p.H = Matrix::Identity(4, 4) * 2.0;
+  p.H(0, 1) = p.H(1, 0) = 0.5;
+  p.g << 1, -2, 3, -4;
+  auto solver = make_qp_solver(GetParam());
+  QpSettings s;
+  s.tolerance = 1e-10;
+  solver->setup(4, 0, s);
+  QpResult r = solver->make_result();
+  ASSERT_EQ(solver->solve(p, r), QpStatus::Solved);
+  const Vector expect = -Matrix(p.H).ldlt().solve(p.g);
+  EXPECT_LT((r.x - expect).lpNorm<Eigen::Infinity>(), 1e-8);
+  EXPECT_LT(r.y.lpNorm<Eigen::Infinity>(), 1e-8);
+}
+
+TEST_P(QpBackendTest, ResetForcesAColdStartWithTheSameAnswer) {
+  const auto seq = drifting_sequence(20, 30, 3, 17);
+  auto solver = make_qp_solver(GetParam());
+  QpSettings s;
+  s.tolerance = 1e-10;
+  s.max_iterations = 1000;
+  solver->setup(20, 30, s);
+  QpResult r1 = solver->make_result(), r2 = solver->make_result();
+  ASSERT_EQ(solver->solve(seq[0], r1), QpStatus::Solved);
+  ASSERT_EQ(solver->solve(seq[1], r1), QpStatus::Solved);
+  solver->reset();
+  ASSERT_EQ(solver->solve(seq[1], r2), QpStatus::Solved);
+  EXPECT_LT((r1.x - r2.x).lpNorm<Eigen::Infinity>(), 1e-7);
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, QpBackendTest,
+                         ::testing::Values(QpBackend::QpOases, QpBackend::ProxSuite),
+                         [](const auto& param_info) {
+                           return std::string(to_string(param_info.param));
+                         });
+
+TEST(QpSettings, ValidateNamesTheField) {
+  QpSettings s;
+  EXPECT_NO_THROW(s.validate());
+  auto field_of = [](QpSettings bad) {
+    try {
+      bad.validate();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no throw");
+  };
+  s = QpSettings{};
+  s.max_iterations = 0;
+  EXPECT_NE(field_of(s).find("max_iterations"), std::string::npos);
+  s = QpSettings{};
+  s.max_time_s = -1;
+  EXPECT_NE(field_of(s).find("max_time_s"), std::string::npos);
+  s = QpSettings{};
+  s.max_time_s = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(field_of(s).find("max_time_s"), std::string::npos);
+  s = QpSettings{};
+  s.tolerance = 0;
+  EXPECT_NE(field_of(s).find("tolerance"), std::string::npos);
+  auto solver = make_qp_solver(QpBackend::QpOases);
+  s = QpSettings{};
+  s.tolerance = -1;
+  EXPECT_THROW(solver->setup(3, 1, s), std::invalid_argument);
+}
+
+TEST(QpProblem, SizingAndDefaults) {
+  const QpProblem p(7, 3);
+  EXPECT_EQ(p.n(), 7);
+  EXPECT_EQ(p.m(), 3);
+  EXPECT_EQ(p.H.rows(), 7);
+  EXPECT_EQ(p.H.cols(), 7);
+  EXPECT_EQ(p.A.rows(), 3);
+  EXPECT_EQ(p.A.cols(), 7);
+  EXPECT_TRUE(p.A.IsRowMajor);
+  for (int i = 0; i < 7; ++i) {
+    EXPECT_EQ(p.lb[i], -kInf);
+    EXPECT_EQ(p.ub[i], kInf);
+  }
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(p.lbA[i], -kInf);
+    EXPECT_EQ(p.ubA[i], kInf);
+  }
+  auto solver = make_qp_solver(QpBackend::ProxSuite);
+  solver->setup(7, 3, QpSettings{});
+  const QpResult r = solver->make_result();
+  EXPECT_EQ(r.x.size(), 7);
+  EXPECT_EQ(r.y.size(), 10);
+  EXPECT_EQ(solver->n(), 7);
+  EXPECT_EQ(solver->m(), 3);
+  EXPECT_EQ(solver->backend(), QpBackend::ProxSuite);
+  EXPECT_THROW(QpProblem(0, 1), std::invalid_argument);
+}
+
+TEST(QpStrings, EveryEnumHasAName) {
+  EXPECT_STREQ(to_string(QpStatus::Solved), "solved");
+  EXPECT_STREQ(to_string(QpStatus::MaxIterations), "max_iterations");
+  EXPECT_STREQ(to_string(QpStatus::Infeasible), "infeasible");
+  EXPECT_STREQ(to_string(QpStatus::NumericalError), "numerical_error");
+  EXPECT_STREQ(to_string(QpStatus::NotSetup), "not_setup");
+  EXPECT_STREQ(to_string(QpBackend::QpOases), "qpoases");
+  EXPECT_STREQ(to_string(QpBackend::ProxSuite), "proxsuite");
+}
+
+}  // namespace
+}  // namespace hmpc
