@@ -66,8 +66,12 @@ class Reader {
 
   void check_keys(const YAML::Node& map, const std::string& field,
                   const std::vector<std::string>& known) const {
+    std::set<std::string> seen;
     for (const auto& kv : map) {
       const std::string key = kv.first.Scalar();
+      // yaml-cpp keeps the first of repeated keys silently: refuse them.
+      if (!seen.insert(key).second)
+        fail(field.empty() ? key : field + "." + key, "duplicate key", kv.first);
       if (std::find(known.begin(), known.end(), key) == known.end())
         fail(field.empty() ? key : field + "." + key, "unknown key" + suggestion(key, known),
              kv.first);

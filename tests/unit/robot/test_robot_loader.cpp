@@ -172,7 +172,8 @@ INSTANTIATE_TEST_SUITE_P(
                       BadInput{"limits_nan.yaml", "limits.velocity", 4, "finite"},
                       BadInput{"limits_inf.yaml", "limits.position", 4, "finite"},
                       BadInput{"limits_inverted.yaml", "limits.acceleration", 7, "> 0"},
-                      BadInput{"limits_zero.yaml", "limits.position", 4, "> 0"}));
+                      BadInput{"limits_zero.yaml", "limits.position", 4, "> 0"},
+                      BadInput{"duplicate_key.yaml", "home", 4, "duplicate key"}));
 
 TEST(RobotLoader, DescribeModularRobotChecksHome) {
   Module yaw;
@@ -181,6 +182,9 @@ TEST(RobotLoader, DescribeModularRobotChecksHome) {
   EXPECT_THROW(describe_modular_robot("x", {}, Vector::Zero(0)), InputError);
   const RobotModel m(describe_modular_robot("x", {yaw}, Vector::Constant(1, 0.3)));
   EXPECT_EQ(m.nv(), 1);
+  // A name with XML metacharacters still gives a well-formed URDF.
+  const RobotModel odd(describe_modular_robot("a<b>&\"c\"", {yaw}, Vector::Zero(1)));
+  EXPECT_EQ(odd.nv(), 1);
   EXPECT_DOUBLE_EQ(m.home()(0), 0.3);
 }
 
