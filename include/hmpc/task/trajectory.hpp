@@ -38,8 +38,13 @@ class Trajectory {
 /// Rest-to-rest waypoint interpolation. Each segment uses a quintic
 /// time-scaling s(tau) (C2, zero velocity and acceleration at waypoints),
 /// timed as the shortest duration that keeps |v| <= max_velocity and
-/// |a| <= max_acceleration along the segment. The orientation follows
-/// eq. 2 with the same s(tau): R = R_i exp(s log(R_i^T R_{i+1})).
+/// |a| <= max_acceleration along the segment (and the angular limits
+/// max_velocity / kAngularLimitRadius rad/s, max_acceleration /
+/// kAngularLimitRadius rad/s^2 on |w|, |dw|, see WaypointLimits). Each
+/// segment is a straight line p_i + s (p_{i+1} - p_i). The orientation follows
+/// eq. 2 with the same s(tau): R = R_i exp(s log(R_i^T R_{i+1})), whose world
+/// angular velocity is w = R_i log(R_i^T R_{i+1}) sdot. Formulas: docs/tasks.md.
+/// Waypoint: position (m) and orientation (ee axes in the task frame).
 struct Waypoint {
   Vector3 p = Vector3::Zero();
   Matrix3 R = Matrix3::Identity();
