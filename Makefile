@@ -24,8 +24,12 @@ build: configure
 test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
 
+# The paper's evaluation (section IV-A): robots A-E x {hmpc, mpc, hqp} on the
+# spiral, into results/compare (table, summary.json, figures, report.md);
+# plus the robot table and URDFs into results/robots.
 demo: build
-	$(BUILD)/apps/hmpc demo --out results
+	$(BUILD)/apps/hmpc robots --out results/robots
+	$(BUILD)/apps/hmpc compare --out results/compare
 
 bench: build
 	$(BUILD)/bench/hmpc_bench --benchmark_min_time=0.2

@@ -13,3 +13,9 @@ foreach(src ${HMPC_TEST_SOURCES})
   add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   add_dependencies(${name} hmpc_cli)
 endforeach()
+
+# The Python report scripts' own tests (fabricated compare directories).
+add_test(NAME python_report
+         COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m unittest discover -s python/tests
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(python_report PROPERTIES ENVIRONMENT "MPLBACKEND=Agg")

@@ -174,6 +174,10 @@ class HierarchicalController final : public ControllerBase {
     high_pred_.q.col(0) = q;
     high_pred_.qdot.col(0) = v;
     high_.rollout(high_.solution(), high_pred_.q, high_pred_.qdot, high_pred_.qddot);
+    if (settings_.high_level_only) {
+      finish_step(q, v, high_.solution().head(model_.nv()), FallbackReason::None, out);
+      return out.status;
+    }
 
     // Low level: J, Jdot along the high level's predicted (q, qdot)
     // (Algorithm 1, lines 5-7); step 0 is the current state.

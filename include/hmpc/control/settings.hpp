@@ -69,6 +69,10 @@ struct ControllerSettings {
   /// them with its better model, inside the priority constraint).
   bool low_level_keeps_high_cost = true;
 
+  /// Diagnostic: hmpc/hqp apply the high level's first input and skip the
+  /// low level (the "high level alone" the tests compare hmpc against).
+  bool high_level_only = false;
+
   // --- QP ---
   int qp_max_iterations = 1000;  ///< qpOASES nWSR per solve
   bool qp_hot_start = true;

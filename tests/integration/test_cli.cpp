@@ -1,0 +1,93 @@
+// The CLI contract: exit codes, files written, no partial output on bad input.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace {
+int run(const std::string& args, std::string* output = nullptr) {
+  const fs::path log = fs::temp_directory_path() / "hmpc_cli_test_output.txt";
+  const std::string cmd = std::string(HMPC_CLI) + " " + args + " > " + log.string() + " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  if (output) {
+    std::ifstream f(log);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    *output = ss.str();
+  }
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("hmpc_cli_" + name);
+  fs::remove_all(d);
+  return d;
+}
+}  // namespace
+
+TEST(Cli, RunWritesSummaryAndLog) {
+  const fs::path out = fresh_dir("run");
+  std::string text;
+  ASSERT_EQ(run("run --robot robots/B.yaml --task tasks/spiral.yaml --controller hmpc --out " +
+                    out.string(),
+                &text),
+            0)
+      << text;
+  std::ifstream f(out / "summary.json");
+  const auto j = nlohmann::json::parse(f);
+  for (const char* key : {"robot", "dof", "controller", "completed", "steps", "position_error_m",
+                          "orientation_error_rad", "joint_limit_violations", "solve_time_us"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  for (const char* ax : {"x", "y", "z", "norm"})
+    for (const char* st : {"median", "p25", "p75", "p95", "max", "rms"})
+      EXPECT_TRUE(j["position_error_m"][ax].contains(st)) << ax << "." << st;
+  EXPECT_EQ(j["dof"], 5);
+  EXPECT_EQ(j["controller"], "hmpc");
+  EXPECT_TRUE(j["completed"].get<bool>());
+  std::ifstream log(out / "log.csv");
+  std::string header;
+  std::getline(log, header);
+  EXPECT_EQ(header.rfind("t,phase,q_0", 0), 0u) << header;
+  int rows = 0;
+  for (std::string line; std::getline(log, line);) ++rows;
+  EXPECT_EQ(rows, j["steps"].get<int>());
+}
+
+TEST(Cli, BadInputExitsWithTwoNamesTheFileAndWritesNothing) {
+  struct Case {
+    std::string args, must_mention;
+  };
+  const std::vector<Case> cases = {
+      {"run --robot robots/does_not_exist.yaml", "does_not_exist.yaml"},
+      {"run --robot robots/B.yaml --task tasks/nope.yaml", "nope.yaml"},
+      {"run --robot robots/B.yaml --controller pid", "pid"},
+      {"run --robot robots/B.yaml --settings tasks/spiral.yaml", "spiral.yaml"},
+      {"run --robot", "--help"},
+      {"frobnicate", "subcommand"},
+  };
+  for (const auto& c : cases) {
+    const fs::path out = fresh_dir("bad");
+    std::string text;
+    EXPECT_EQ(run(c.args + " --out " + out.string(), &text), 2) << c.args << "\n" << text;
+    EXPECT_NE(text.find(c.must_mention), std::string::npos) << c.args << "\n" << text;
+    EXPECT_FALSE(fs::exists(out / "summary.json")) << c.args;
+  }
+}
+
+TEST(Cli, UnwritableOutputDirectoryIsBadInput) {
+  std::string text;
+  EXPECT_EQ(run("run --robot robots/B.yaml --out /proc/hmpc_cannot_write_here", &text), 2) << text;
+  EXPECT_NE(text.find("--out"), std::string::npos) << text;
+}
+
+TEST(Cli, UrdfPrintsTheGeneratedUrdf) {
+  std::string text;
+  ASSERT_EQ(run("urdf robots/A.yaml", &text), 0) << text;
+  EXPECT_NE(text.find("<robot"), std::string::npos);
+  EXPECT_NE(text.find("joint_1"), std::string::npos);
+}

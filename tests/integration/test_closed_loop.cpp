@@ -1,0 +1,143 @@
+// Every controller on every shipped robot, same default settings (no
+// per-robot tuning): the spiral completes inside the limits, and the paper's
+// hierarchy claims hold where they are claimed.
+#include <gtest/gtest.h>
+
+#include <map>
+
+#include "hmpc/control/safety.hpp"
+#include "hmpc/eval/run.hpp"
+#include "hmpc/robot/kinematics.hpp"
+
+using namespace hmpc;
+
+namespace {
+const std::vector<std::string> kRobots = {"A", "B", "C", "D", "E", "ur5", "panda"};
+
+const RunSummary& cached_run(const std::string& robot, ControllerKind kind, bool high_only = false) {
+  static std::map<std::string, RunSummary> cache;
+  const std::string key = robot + to_string(kind) + (high_only ? "-high" : "");
+  auto it = cache.find(key);
+  if (it != cache.end()) return it->second;
+  const RobotModel model = RobotModel::from_file("robots/" + robot + ".yaml");
+  const TaskSpec task = load_task("tasks/spiral.yaml");
+  RunOptions opt;
+  opt.controller = kind;
+  opt.settings.high_level_only = high_only;
+  return cache[key] = run_closed_loop(model, task, opt).summary;
+}
+}  // namespace
+
+class ClosedLoop : public ::testing::TestWithParam<std::tuple<std::string, ControllerKind>> {};
+
+TEST_P(ClosedLoop, SpiralCompletesWithinEveryJointLimit) {
+  const auto& [robot, kind] = GetParam();
+  const RunSummary& s = cached_run(robot, kind);
+  EXPECT_TRUE(s.ran_to_end);
+  EXPECT_EQ(s.violations.position, 0);
+  EXPECT_EQ(s.violations.velocity, 0);
+  EXPECT_EQ(s.violations.acceleration, 0);
+  EXPECT_LE(s.peak_qddot, 0.5 + 1e-9);
+  if (kind == ControllerKind::Hmpc) {
+    EXPECT_TRUE(s.completed) << robot << ": max position error " << s.position_error[3].max;
+    EXPECT_EQ(s.fallbacks, 0);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    AllRobotsAllControllers, ClosedLoop,
+    ::testing::Combine(::testing::ValuesIn(kRobots),
+                       ::testing::Values(ControllerKind::Hmpc, ControllerKind::Mpc,
+                                         ControllerKind::Hqp)),
+    [](const auto& param_info) {
+      return std::get<0>(param_info.param) + "_" + to_string(std::get<1>(param_info.param));
+    });
+
+class Hierarchy : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(Hierarchy, HmpcIsNoWorseOnTheHighPriorityThanItsHighLevelAlone) {
+  const RunSummary& full = cached_run(GetParam(), ControllerKind::Hmpc);
+  const RunSummary& high = cached_run(GetParam(), ControllerKind::Hmpc, true);
+  // The low level only moves inside the high level's achieved errors; allow
+  // 10 % + 1 um for the closed loop's different path.
+  for (int i = 0; i < 4; ++i)
+    EXPECT_LE(full.position_error[i].median, 1.1 * high.position_error[i].median + 1e-6)
+        << "axis " << i;
+  // ... and it does track the secondary task better than the high level alone.
+  EXPECT_LT(full.orientation_error[3].median, high.orientation_error[3].median);
+}
+
+// The paper's claim (section IV-A) is about its morphologies A-E; on the UR5
+// and the Panda every controller is at the micrometre level (docs/results.md).
+class PaperClaim : public ::testing::TestWithParam<std::string> {};
+INSTANTIATE_TEST_SUITE_P(MorphologiesAtoE, PaperClaim,
+                         ::testing::Values("A", "B", "C", "D", "E"));
+
+TEST_P(PaperClaim, HmpcHasTheLowestMedianHighPriorityErrorOnEveryAxis) {
+  const RunSummary& h = cached_run(GetParam(), ControllerKind::Hmpc);
+  const RunSummary& m = cached_run(GetParam(), ControllerKind::Mpc);
+  const RunSummary& q = cached_run(GetParam(), ControllerKind::Hqp);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LT(h.position_error[i].median, m.position_error[i].median) << "axis " << i;
+    EXPECT_LT(h.position_error[i].median, q.position_error[i].median) << "axis " << i;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(AllRobots, Hierarchy, ::testing::ValuesIn(kRobots));
+
+
+
+TEST(Safety, ArmLaunchedAtALimitStopsInsideItAndNeverLeavesTheViableSet) {
+  // Joint 0 starts 1.2 rad from its upper limit at full speed toward it: the
+  // horizon (0.1 s) cannot see the 4 s stop, the viability box must.
+  const RobotModel model = RobotModel::from_file("robots/D.yaml");
+  const int nv = model.nv();
+  const TaskSpec task = load_task("tasks/spiral.yaml");
+  auto ctrl = make_controller(ControllerKind::Hmpc, model, ControllerSettings{});
+  KinematicsData kin(model);
+  compute_kinematics(model, kin, model.home(), Vector::Zero(nv));
+  const TaskReference ref(task, kin.p, kin.R);
+  Vector q = model.home(), v = Vector::Zero(nv);
+  q[0] = 2.75 - 4.0 - 1e-3;  // just viable at 2 rad/s
+  v[0] = 2.0 - 1e-9;
+  ASSERT_TRUE(is_viable(model.limits(), q, v));
+  Simulator sim(q, v, 0.01);
+  ControlOutput out;
+  out.qddot = Vector::Zero(nv);
+  for (int k = 0; k < 1500; ++k) {
+    ctrl->step(k * 0.01, sim.q(), sim.v(), ref, out);
+    ASSERT_NE(out.status, ControlStatus::RejectedState);
+    for (int j = 0; j < nv; ++j) ASSERT_LE(std::abs(out.qddot[j]), 0.5 + 1e-12);
+    sim.step(out.qddot);
+    ASSERT_TRUE(is_viable(model.limits(), sim.q(), sim.v(), 1e-7))
+        << "step " << k << " q0=" << sim.q()[0] << " v0=" << sim.v()[0];
+  }
+}
+
+TEST(Safety, NonFiniteStateIsRejectedWithAZeroCommand) {
+  const RobotModel model = RobotModel::from_file("robots/B.yaml");
+  const TaskSpec task = load_task("tasks/spiral.yaml");
+  auto ctrl = make_controller(ControllerKind::Hmpc, model, ControllerSettings{});
+  const TaskReference ref(task, Vector3::Zero(), Matrix3::Identity());
+  Vector q = model.home(), v = Vector::Zero(model.nv());
+  q[1] = std::numeric_limits<double>::quiet_NaN();
+  ControlOutput out;
+  out.qddot = Vector::Ones(model.nv());
+  EXPECT_EQ(ctrl->step(0.0, q, v, ref, out), ControlStatus::RejectedState);
+  EXPECT_TRUE(out.qddot.isZero());
+}
+
+TEST(Safety, OutOfLimitStateBrakesAndSaysSo) {
+  const RobotModel model = RobotModel::from_file("robots/B.yaml");
+  const TaskSpec task = load_task("tasks/spiral.yaml");
+  auto ctrl = make_controller(ControllerKind::Mpc, model, ControllerSettings{});
+  const TaskReference ref(task, Vector3::Zero(), Matrix3::Identity());
+  Vector q = model.home(), v = Vector::Zero(model.nv());
+  q[2] = 2.7;
+  v[2] = 1.5;  // cannot stop before 2.75
+  ControlOutput out;
+  out.qddot = Vector::Zero(model.nv());
+  EXPECT_EQ(ctrl->step(0.0, q, v, ref, out), ControlStatus::Fallback);
+  EXPECT_EQ(out.reason, FallbackReason::StateOutOfLimits);
+  EXPECT_NEAR(out.qddot[2], -0.5, 1e-12);
+}
