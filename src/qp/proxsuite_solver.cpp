@@ -49,34 +49,14 @@ class ProxSuiteSolver final : public QpSolver {
     QpStatus status;
     try {
       const bool hot = settings_.hot_start && warm_;
-      qp_->settings.initial_guess = hot ? pq::InitialGuessStatus::WARM_START_WITH_PREVIOUS_RESULT
-                                        : pq::InitialGuessStatus::NO_INITIAL_GUESS;
-      // MatRef is row-major in ProxSuite: the RowMatrix data maps directly.
-      if (!initialised_ || !hot) {
-        qp_->init(p.H, p.g, proxsuite::nullopt, proxsuite::nullopt, p.A, lbA_, ubA_, lb_, ub_);
-        initialised_ = true;
-      } else {
-        qp_->update(p.H, p.g, proxsuite::nullopt, proxsuite::nullopt, p.A, lbA_, ubA_, lb_, ub_);
-      }
-      qp_->solve();
+      iterations_ = 0;
+      status = run(p, hot);
+      // ProxQP's infeasibility test misfires after a warm start: on the
+      // n = 60, m = 120 benchmark 13 of 200 feasible QPs came back
+      // PRIMAL_INFEASIBLE after 2 iterations. A warm-started "infeasible" is
+      // therefore confirmed by a cold solve before it is reported.
+      if (hot && status == QpStatus::Infeasible) status = run(p, false);
       const auto& res = qp_->results;
-      r.iterations = static_cast<int>(res.info.iter_ext);
-      switch (res.info.status) {
-        case pq::QPSolverOutput::PROXQP_SOLVED:
-          status = QpStatus::Solved;
-          break;
-        case pq::QPSolverOutput::PROXQP_MAX_ITER_REACHED:
-          status = QpStatus::MaxIterations;
-          break;
-        case pq::QPSolverOutput::PROXQP_PRIMAL_INFEASIBLE:
-        case pq::QPSolverOutput::PROXQP_DUAL_INFEASIBLE:
-        case pq::QPSolverOutput::PROXQP_SOLVED_CLOSEST_PRIMAL_FEASIBLE:
-          status = QpStatus::Infeasible;
-          break;
-        default:
-          status = QpStatus::NumericalError;
-          break;
-      }
       if (status == QpStatus::Solved || status == QpStatus::MaxIterations) {
         r.x = res.x;
         // ProxQP: H x + g + C^T z_in + z_box = 0 (z > 0 at an upper bound).
@@ -86,6 +66,7 @@ class ProxSuiteSolver final : public QpSolver {
         r.y.tail(m_) = -res.z.head(m_);
         if (!r.x.allFinite() || !r.y.allFinite()) status = QpStatus::NumericalError;
       }
+      r.iterations = iterations_;
     } catch (...) {
       // ProxSuite reports size/argument problems by exception; check_qp_problem
       // should have caught them, but solve() must not throw.
@@ -103,6 +84,35 @@ class ProxSuiteSolver final : public QpSolver {
   QpBackend backend() const override { return QpBackend::ProxSuite; }
 
  private:
+  /// One ProxQP solve, warm (update + previous result) or cold (init).
+  /// Adds its outer iterations to iterations_ (reset per solve()).
+  QpStatus run(const QpProblem& p, bool hot) {
+    qp_->settings.initial_guess = hot ? pq::InitialGuessStatus::WARM_START_WITH_PREVIOUS_RESULT
+                                      : pq::InitialGuessStatus::NO_INITIAL_GUESS;
+    // MatRef is row-major in ProxSuite: the RowMatrix data maps directly.
+    if (!initialised_ || !hot) {
+      qp_->init(p.H, p.g, proxsuite::nullopt, proxsuite::nullopt, p.A, lbA_, ubA_, lb_, ub_);
+      initialised_ = true;
+    } else {
+      qp_->update(p.H, p.g, proxsuite::nullopt, proxsuite::nullopt, p.A, lbA_, ubA_, lb_, ub_);
+    }
+    qp_->solve();
+    const auto& info = qp_->results.info;
+    iterations_ += static_cast<int>(info.iter_ext);
+    switch (info.status) {
+      case pq::QPSolverOutput::PROXQP_SOLVED:
+        return QpStatus::Solved;
+      case pq::QPSolverOutput::PROXQP_MAX_ITER_REACHED:
+        return QpStatus::MaxIterations;
+      case pq::QPSolverOutput::PROXQP_PRIMAL_INFEASIBLE:
+      case pq::QPSolverOutput::PROXQP_DUAL_INFEASIBLE:
+      case pq::QPSolverOutput::PROXQP_SOLVED_CLOSEST_PRIMAL_FEASIBLE:
+        return QpStatus::Infeasible;
+      default:
+        return QpStatus::NumericalError;
+    }
+  }
+
   static void clamp_into(const Vector& src, Vector& dst) noexcept {
     for (Eigen::Index i = 0; i < src.size(); ++i)
       dst[i] = std::clamp(src[i], -kQpInfinity, kQpInfinity);
@@ -118,6 +128,7 @@ class ProxSuiteSolver final : public QpSolver {
   Vector lb_, ub_, lbA_, ubA_, Hx_;
   bool initialised_ = false;
   bool warm_ = false;
+  int iterations_ = 0;
 };
 
 }  // namespace

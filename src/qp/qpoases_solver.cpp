@@ -21,17 +21,51 @@ class SqProblem : public qpOASES::SQProblem {
   const qpOASES::real_t* iterate_y() const { return y; }
 };
 
-/// The option set, chosen by measurement (docs/qp.md): setToMPC() with
-/// regularisation kept for semi-definite Hessians and a tighter termination
-/// tolerance than setToMPC()'s 1e9*EPS so the answer agrees with an
-/// independent solver to ~1e-9.
-qpOASES::Options mpc_options() {
+/// Option sets, chosen by measurement (docs/qp.md, n = 60, m = 120, 200
+/// drifting QPs):
+///  - cold init(): setToDefault(). setToMPC()'s init (initial bounds
+///    inactive, no ramping / flipping bounds) returned SUCCESSFUL_RETURN with a
+///    KKT residual of 1.5 on one QP in 200 and failed on another; with
+///    ST_LOWER it cycled to the nWSR cap on a 3-variable QP. setToDefault()
+///    solved all of them (residual 1e-14); setToReliable() was slower still.
+///  - hotstart(): setToMPC(): same iterations as the default set, about 20%
+///    less time per hot start (346 vs 440 us median), no failure seen, and
+///    every answer is still checked by kkt_acceptable().
+qpOASES::Options cold_options() {
+  qpOASES::Options o;
+  o.setToDefault();
+  o.printLevel = qpOASES::PL_NONE;
+  return o;
+}
+qpOASES::Options hot_options() {
   qpOASES::Options o;
   o.setToMPC();
   o.printLevel = qpOASES::PL_NONE;
-  o.enableRegularisation = qpOASES::BT_TRUE;
-  o.terminationTolerance = 1e-10;
   return o;
+}
+
+/// Independent acceptance test of a "successful" answer (O(n^2 + m n), no
+/// allocation): stationarity H x + g - A^T yA - yB and primal feasibility,
+/// both relative to the data's scale. qpOASES has been seen to report success
+/// on a wrong point; the control loop must not act on it.
+bool kkt_acceptable(const QpProblem& p, const Vector& x, const Vector& y, Vector& work) noexcept {
+  const int n = p.n(), m = p.m();
+  work.noalias() = p.H * x;
+  work += p.g - y.head(n);
+  if (m > 0) work.noalias() -= p.A.transpose() * y.tail(m);
+  const double scale = 1.0 + p.g.lpNorm<Eigen::Infinity>() +
+                       p.H.lpNorm<Eigen::Infinity>() * x.lpNorm<Eigen::Infinity>();
+  if (!(work.lpNorm<Eigen::Infinity>() <= 1e-6 * scale)) return false;
+  for (int i = 0; i < n; ++i) {
+    const double tol = 1e-6 * (1.0 + std::abs(x[i]));
+    if (x[i] < p.lb[i] - tol || x[i] > p.ub[i] + tol) return false;
+  }
+  for (int i = 0; i < m; ++i) {
+    const double ax = p.A.row(i).dot(x);
+    const double tol = 1e-6 * (1.0 + std::abs(ax));
+    if (ax < p.lbA[i] - tol || ax > p.ubA[i] + tol) return false;
+  }
+  return true;
 }
 
 class QpOasesSolver final : public QpSolver {
@@ -43,7 +77,10 @@ class QpOasesSolver final : public QpSolver {
     m_ = m;
     settings_ = settings;
     qp_ = std::make_unique<SqProblem>(n, m);
-    qp_->setOptions(mpc_options());
+    cold_opts_ = cold_options();
+    hot_opts_ = hot_options();
+    qp_->setOptions(cold_opts_);
+    hot_opts_set_ = false;
     // Own copies of the data: qpOASES keeps shallow pointers to H and A
     // between calls, so they must outlive the caller's QpProblem.
     H_ = RowMatrix::Zero(n, n);
@@ -84,10 +121,14 @@ class QpOasesSolver final : public QpSolver {
     qpOASES::real_t* cpu_ptr = settings_.max_time_s > 0.0 ? &cpu : nullptr;
     qpOASES::returnValue ret;
     if (settings_.hot_start && warm_) {
+      if (!hot_opts_set_) qp_->setOptions(hot_opts_);
+      hot_opts_set_ = true;
       ret = qp_->hotstart(Hm_.get(), g_.data(), Am_.get(), lb_.data(), ub_.data(), lbA, ubA, nwsr,
                           cpu_ptr);
     } else {
       // init() resets an already initialised problem itself.
+      if (hot_opts_set_) qp_->setOptions(cold_opts_);
+      hot_opts_set_ = false;
       ret = qp_->init(Hm_.get(), g_.data(), Am_.get(), lb_.data(), ub_.data(), lbA, ubA, nwsr,
                       cpu_ptr);
     }
@@ -120,6 +161,8 @@ class QpOasesSolver final : public QpSolver {
     if (status == QpStatus::Solved || status == QpStatus::MaxIterations) {
       if (!r.x.allFinite() || !r.y.allFinite()) status = QpStatus::NumericalError;
     }
+    if (status == QpStatus::Solved && !kkt_acceptable(p, r.x, r.y, Hx_))
+      status = QpStatus::NumericalError;
     if (status == QpStatus::Solved || status == QpStatus::MaxIterations) {
       Hx_.noalias() = p.H * r.x;
       r.objective = 0.5 * r.x.dot(Hx_) + p.g.dot(r.x);
@@ -149,6 +192,8 @@ class QpOasesSolver final : public QpSolver {
   std::unique_ptr<qpOASES::DenseMatrix> Am_;
   RowMatrix H_, A_;
   Vector g_, lb_, ub_, lbA_, ubA_, Hx_;
+  qpOASES::Options cold_opts_, hot_opts_;
+  bool hot_opts_set_ = false;
   bool warm_ = false;
 };
 
