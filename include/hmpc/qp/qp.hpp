@@ -6,8 +6,20 @@
 ///   s.t.   lb  <= x   <= ub        (n box bounds)
 ///          lbA <= A x <= ubA       (m general constraints)
 ///
-/// Dimensions are fixed at setup(); solve() never allocates and never
-/// throws: numerical outcomes are statuses.
+/// Dimensions are fixed at setup(); solve() never throws: numerical outcomes
+/// are statuses. Equalities are rows with lbA == ubA.
+///
+/// Dual sign convention (qpOASES'), for both backends:
+///   H x + g = A^T yA + yB,   y = [yB (n); yA (m)],
+///   y_i > 0: the lower side of row i is active, y_i < 0: the upper side,
+///   y_i = 0: inactive (an equality row may carry either sign).
+///
+/// Allocation: hmpc's own code in solve() allocates nothing (buffers are
+/// sized in setup()). The ProxSuite backend's solve() is allocation-free
+/// (measured: 0 operator-new calls per solve). qpOASES 3.2 itself is NOT:
+/// SQProblem::hotstart() news ~230 blocks per call at n = 60, m = 120
+/// (Bounds/Constraints copies, temporaries), init() thousands; this cannot be
+/// fixed from outside the library (docs/qp.md).
 #include <memory>
 #include <string>
 
@@ -62,8 +74,12 @@ class QpSolver {
   virtual ~QpSolver() = default;
   /// Allocate for n variables and m general constraints.
   virtual void setup(int n, int m, const QpSettings& settings) = 0;
-  /// Solve; hot-started from the previous solve when settings.hot_start.
-  /// Resizes nothing: `result` must have been sized by setup()/make_result().
+  /// Solve; hot-started from the previous solve when settings.hot_start and
+  /// that solve returned Solved; after any other status the next solve is a
+  /// cold start. Resizes nothing: `result` must have been sized by
+  /// setup()/make_result() (else NotSetup). x and y are written for Solved and
+  /// MaxIterations (last iterate) only; objective is 1/2 x'Hx + g'x of x.
+  /// iterations: qpOASES working-set changes (nWSR), ProxQP outer iterations.
   virtual QpStatus solve(const QpProblem& problem, QpResult& result) noexcept = 0;
   /// Forget the warm start (next solve is a cold start).
   virtual void reset() noexcept = 0;
