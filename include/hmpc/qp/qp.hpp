@@ -37,10 +37,10 @@ enum class QpStatus {
 const char* to_string(QpStatus s);
 
 struct QpSettings {
-  int max_iterations = 200;  ///< qpOASES: working-set recalculations (nWSR) per solve
-  double max_time_s = 0.0;   ///< wall-time cap per solve; 0 = none
+  int max_iterations = 200;  ///< qpOASES: nWSR cap; ProxQP: max_iter
+  double max_time_s = 0.0;   ///< qpOASES CPU-time cap per solve; 0 = none (ProxQP: ignored)
   bool hot_start = true;     ///< reuse the previous working set / factorisation
-  double tolerance = 1e-9;   ///< KKT tolerance (used by backends that take one)
+  double tolerance = 1e-9;   ///< ProxQP eps_abs; qpOASES uses its own (docs/qp.md)
   /// Throws std::invalid_argument naming the field when out of range.
   void validate() const;
 };
