@@ -222,7 +222,9 @@ std::string modules_to_urdf(const std::string& name, const std::vector<Module>& 
   bool has_ee = false;
   for (std::size_t i = 0; i < modules.size(); ++i) {
     const Module& m = modules[i];
-    const std::string tag = "m" + std::to_string(i + 1) + "_" + to_string(m.type);
+    // Built piecewise: GCC 12 warns (-Wrestrict, a false positive) on "m" + ...
+    std::string tag = "m";
+    tag.append(std::to_string(i + 1)).append("_").append(to_string(m.type));
     const std::string out = (m.type == ModuleType::EndEffector) ? "ee_link" : tag + "_out";
     if (m.is_active()) {
       ++joint;
