@@ -90,14 +90,17 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
 }
 }  // namespace
 
-std::string suggestion(const std::string& key, const std::vector<std::string>& known) {
+std::string suggestion(const std::string& key, const std::vector<std::string>& known,
+                       double max_relative) {
   std::string best;
   std::size_t best_d = std::string::npos;
   for (const auto& k : known) {
     const std::size_t d = edit_distance(key, k);
     if (d < best_d) best_d = d, best = k;
   }
-  if (best.empty() || best_d > std::max<std::size_t>(2, key.size() / 2)) return "";
+  const auto limit = std::max<std::size_t>(
+      2, static_cast<std::size_t>(static_cast<double>(key.size()) * max_relative));
+  if (best.empty() || best_d > limit) return "";
   return " (did you mean '" + best + "'?)";
 }
 

@@ -22,8 +22,10 @@ std::string as_string(const YAML::Node& n, const std::string& file, const std::s
 /// A sequence of finite numbers; `expected_size` < 0 accepts any length.
 std::vector<double> as_double_list(const YAML::Node& n, const std::string& file,
                                    const std::string& field, int expected_size = -1);
-/// " (did you mean 'x'?)" for the closest of `known` by edit distance, or "".
-std::string suggestion(const std::string& key, const std::vector<std::string>& known);
+/// " (did you mean 'x'?)" for the closest of `known` by edit distance, or ""
+/// when even that one is more than max(2, key.size() * max_relative) edits away.
+std::string suggestion(const std::string& key, const std::vector<std::string>& known,
+                       double max_relative = 0.5);
 /// Throw on a key of `map` not in `known` (with a suggestion).
 void check_keys(const YAML::Node& map, const std::string& file, const std::string& where,
                 const std::vector<std::string>& known);

@@ -16,39 +16,18 @@
 #include <sstream>
 
 #include "robot/robot_impl.hpp"
+#include "yaml_util.hpp"
 
 namespace fs = std::filesystem;
 
 namespace hmpc {
 namespace {
 
-int line_of(const YAML::Node& n) {
-  const YAML::Mark m = n.Mark();
-  return m.is_null() ? -1 : m.line + 1;
-}
+int line_of(const YAML::Node& n) { return yaml::line(n); }
 
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    cur[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j)
-      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] != b[j - 1])});
-    std::swap(prev, cur);
-  }
-  return prev[b.size()];
-}
-
+// The closest known word (yaml::suggestion) and the whole list.
 std::string suggestion(const std::string& word, const std::vector<std::string>& known) {
-  std::string best;
-  std::size_t best_d = std::string::npos;
-  for (const auto& k : known) {
-    const std::size_t d = edit_distance(word, k);
-    if (d < best_d) best_d = d, best = k;
-  }
-  std::string s;
-  if (!best.empty() && best_d <= std::max<std::size_t>(2, word.size() / 2))
-    s = " (did you mean '" + best + "'?)";
+  std::string s = yaml::suggestion(word, known);
   s += "; known:";
   for (const auto& k : known) s += " " + k;
   return s;

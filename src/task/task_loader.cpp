@@ -13,42 +13,18 @@
 #include <string_view>
 
 #include "hmpc/task/trajectory.hpp"
+#include "yaml_util.hpp"
 
 namespace hmpc {
 namespace {
 
 constexpr const char* kDirectionNames[6] = {"x", "y", "z", "rx", "ry", "rz"};
 
-int line_of(const YAML::Node& n) {
-  const YAML::Mark m = n.Mark();
-  return m.is_null() ? -1 : m.line + 1;
-}
-
-std::size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  std::iota(row.begin(), row.end(), std::size_t{0});
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
+int line_of(const YAML::Node& n) { return yaml::line(n); }
 
 // " (did you mean 'x'?)" when some allowed word is close enough to be a typo.
 std::string suggestion(const std::string& word, const std::vector<std::string>& allowed) {
-  std::string best;
-  std::size_t best_d = std::string::npos;
-  for (const auto& a : allowed) {
-    const std::size_t d = edit_distance(word, a);
-    if (d < best_d) best_d = d, best = a;
-  }
-  if (best.empty() || best_d > std::max<std::size_t>(2, word.size() / 3)) return "";
-  return " (did you mean '" + best + "'?)";
+  return yaml::suggestion(word, allowed, 1.0 / 3.0);
 }
 
 std::string join(const std::vector<std::string>& v) {
