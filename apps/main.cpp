@@ -55,12 +55,14 @@ void print_summary_line(const RunSummary& s) {
 }
 
 int cmd_run(const std::string& robot, const std::string& task, const std::string& controller,
-            const std::string& settings_file, const std::string& out) {
+            const std::string& settings_file, const std::string& out, const SimulatorOptions& sim) {
   RobotModel model = RobotModel::from_file(shipped(robot));
   TaskSpec spec = load_task(shipped(task));
   RunOptions opt;
   opt.controller = controller_kind_from_string(controller);
   opt.settings = settings_from(settings_file);
+  opt.simulator = sim;
+  opt.simulator.validate();
   if (!out.empty()) check_writable_dir(out);
   RunResult r = run_closed_loop(model, spec, opt);
   print_summary_line(r.summary);
@@ -156,6 +158,11 @@ int main(int argc, char** argv) {
   run->add_option("--controller", controller, "hmpc | mpc | hqp")->capture_default_str();
   run->add_option("--settings", settings, "controller settings YAML (overrides defaults)");
   run->add_option("--out", out, "directory for summary.json and log.csv");
+  SimulatorOptions sim;
+  run->add_option("--noise-q", sim.position_noise, "std of measured joint position noise, rad");
+  run->add_option("--noise-v", sim.velocity_noise, "std of measured joint velocity noise, rad/s");
+  run->add_flag("--delay", sim.command_delay, "apply each command one period late");
+  run->add_option("--seed", sim.seed, "noise seed");
 
   std::vector<std::string> robots, controllers;
   std::string compare_out = "results/compare";
@@ -185,7 +192,7 @@ int main(int argc, char** argv) {
     return rc == 0 ? 0 : 2;
   }
   try {
-    if (*run) return cmd_run(robot, task, controller, settings, out);
+    if (*run) return cmd_run(robot, task, controller, settings, out, sim);
     if (*compare) return cmd_compare(robots, task, controllers, settings, compare_out, !no_report);
     if (*urdf) return cmd_urdf(urdf_robot);
     if (*table) return cmd_robots(table_robots, robots_out);
