@@ -1,0 +1,40 @@
+#include "cli_common.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+namespace hmpc::cli {
+
+fs::path shipped(const fs::path& p) {
+  if (fs::exists(p) || p.is_absolute()) return p;
+  const fs::path alt = fs::path(HMPC_SOURCE_DIR) / p;
+  return fs::exists(alt) ? alt : p;
+}
+
+void check_writable_dir(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  const fs::path probe = dir / ".hmpc_write_probe";
+  std::ofstream f(probe);
+  if (ec || !f) throw InputError(dir.string(), "--out", "output directory cannot be written");
+  f.close();
+  fs::remove(probe, ec);
+}
+
+ControllerSettings settings_from(const std::string& file) {
+  return file.empty() ? ControllerSettings{} : load_controller_settings(shipped(file));
+}
+
+void print_summary_line(const RunSummary& s) {
+  std::printf("%-10s %-5s %-12s dof=%d steps=%d completed=%s  |ep| median %.3f mm p75 %.3f max %.3f"
+              "  |eo| median %.2f deg  violations %d  fallbacks %d  solve median %.0f us p99 %.0f\n",
+              s.robot.c_str(), s.controller.c_str(), s.task.c_str(), s.dof, s.steps,
+              s.completed ? "yes" : "no", 1e3 * s.position_error[3].median,
+              1e3 * s.position_error[3].p75, 1e3 * s.position_error[3].max,
+              s.orientation_error[3].median * 180 / M_PI, s.violations.total(), s.fallbacks,
+              s.solve_time_us.median, s.solve_time_us.p99);
+  std::fflush(stdout);
+}
+
+}  // namespace hmpc::cli
