@@ -128,7 +128,7 @@ void init_prediction(Prediction& p, int nv, int N) {
 class HierarchicalController final : public ControllerBase {
  public:
   HierarchicalController(ControllerKind kind, const RobotModel& model,
-                         const ControllerSettings& s, QpBackend backend)
+                         const ControllerSettings& s, const QpSolverFactory& backend)
       : ControllerBase(model, s),
         kind_(kind),
         high_(model, s, kind == ControllerKind::Hqp ? 1 : s.N_h, detail::LevelRole::High, false,
@@ -242,7 +242,8 @@ class HierarchicalController final : public ControllerBase {
 /// mpc: one QP, all directions weighted, model fixed at the current state.
 class WeightedMpcController final : public ControllerBase {
  public:
-  WeightedMpcController(const RobotModel& model, const ControllerSettings& s, QpBackend backend)
+  WeightedMpcController(const RobotModel& model, const ControllerSettings& s,
+                        const QpSolverFactory& backend)
       : ControllerBase(model, s), level_(model, s, s.N_h, detail::LevelRole::Weighted, false,
                                          backend) {
     init_prediction(pred_, model.nv(), level_.N());
@@ -280,6 +281,13 @@ class WeightedMpcController final : public ControllerBase {
 std::unique_ptr<Controller> make_controller(ControllerKind kind, const RobotModel& model,
                                             const ControllerSettings& settings,
                                             QpBackend backend) {
+  return make_controller(kind, model, settings,
+                         QpSolverFactory([backend] { return make_qp_solver(backend); }));
+}
+
+std::unique_ptr<Controller> make_controller(ControllerKind kind, const RobotModel& model,
+                                            const ControllerSettings& settings,
+                                            const QpSolverFactory& backend) {
   switch (kind) {
     case ControllerKind::Hmpc:
     case ControllerKind::Hqp:

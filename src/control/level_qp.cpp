@@ -12,7 +12,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 }
 
 LevelQp::LevelQp(const RobotModel& model, const ControllerSettings& settings, int N,
-                 LevelRole role, bool priority_rows, QpBackend backend)
+                 LevelRole role, bool priority_rows, const QpSolverFactory& make_solver)
     : limits_(model.limits()),
       settings_(settings),
       N_(N),
@@ -71,7 +71,7 @@ LevelQp::LevelQp(const RobotModel& model, const ControllerSettings& settings, in
   QpSettings qs;
   qs.max_iterations = settings_.qp_max_iterations;
   qs.hot_start = settings_.qp_hot_start;
-  solver_ = make_qp_solver(backend);
+  solver_ = make_solver();
   solver_->setup(n_, m_, qs);
   result_ = solver_->make_result();
 }

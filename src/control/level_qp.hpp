@@ -31,7 +31,7 @@ enum class LevelRole { High, Low, Weighted };
 class LevelQp {
  public:
   LevelQp(const RobotModel& model, const ControllerSettings& settings, int N, LevelRole role,
-          bool priority_rows, QpBackend backend);
+          bool priority_rows, const QpSolverFactory& make_solver);
 
   int N() const { return N_; }
   int nv() const { return nv_; }

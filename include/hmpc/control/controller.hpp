@@ -77,5 +77,9 @@ class Controller {
 std::unique_ptr<Controller> make_controller(ControllerKind kind, const RobotModel& model,
                                             const ControllerSettings& settings,
                                             QpBackend backend = QpBackend::QpOases);
+/// Same, with every QP solver made by `factory` (fault injection, own backends).
+std::unique_ptr<Controller> make_controller(ControllerKind kind, const RobotModel& model,
+                                            const ControllerSettings& settings,
+                                            const QpSolverFactory& factory);
 
 }  // namespace hmpc

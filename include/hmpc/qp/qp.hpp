@@ -20,6 +20,7 @@
 /// SQProblem::hotstart() news ~230 blocks per call at n = 60, m = 120
 /// (Bounds/Constraints copies, temporaries), init() thousands; this cannot be
 /// fixed from outside the library (docs/qp.md).
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -93,6 +94,10 @@ class QpSolver {
 };
 
 std::unique_ptr<QpSolver> make_qp_solver(QpBackend backend);
+
+/// Makes one solver per QP a controller owns (for tests that inject faults,
+/// or for a backend of the user's own).
+using QpSolverFactory = std::function<std::unique_ptr<QpSolver>()>;
 
 /// Bounds with |value| >= kQpInfinity are treated as absent (qpOASES' INFTY);
 /// backends clamp +-inf to +-kQpInfinity.

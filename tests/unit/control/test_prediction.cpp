@@ -34,8 +34,9 @@ TEST_P(PredictionTest, TimeVaryingModelPredictsTheRolloutBetterThanTheFixedOne) 
   const int nv = model.nv();
   ControllerSettings s;
   const int N = s.N_l;
-  detail::LevelQp fixed(model, s, N, detail::LevelRole::High, false, QpBackend::QpOases);
-  detail::LevelQp varying(model, s, N, detail::LevelRole::High, false, QpBackend::QpOases);
+  const QpSolverFactory qp = [] { return make_qp_solver(QpBackend::QpOases); };
+  detail::LevelQp fixed(model, s, N, detail::LevelRole::High, false, qp);
+  detail::LevelQp varying(model, s, N, detail::LevelRole::High, false, qp);
   KinematicsData kin(model), kk(model);
   std::mt19937 rng(42);
   std::uniform_real_distribution<double> u(-1, 1);
