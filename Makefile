@@ -26,9 +26,10 @@ test: build
 
 # The paper's evaluation (section IV-A): robots A-E x {hmpc, mpc, hqp} on the
 # spiral, into results/compare (table, summary.json, figures, report.md);
-# plus the robot table and URDFs into results/robots.
+# plus the robot table, URDFs and skeleton pictures into results/robots.
 demo: build
 	$(BUILD)/apps/hmpc robots --out results/robots
+	MPLBACKEND=Agg .venv/bin/python python/skeleton.py results/robots
 	$(BUILD)/apps/hmpc compare --out results/compare
 
 bench: build

@@ -2,6 +2,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
 #include "hmpc/robot/kinematics.hpp"
@@ -26,7 +27,8 @@ Command add_robots_command(CLI::App& app) {
   auto a = std::make_shared<Args>();
   auto* t = app.add_subcommand("robots", "table of robots (DoF, home pose, reach, conditioning)");
   t->add_option("robots", a->robots, "robot YAMLs (default: the shipped ones)");
-  t->add_option("--out", a->out, "write each robot's URDF here");
+  t->add_option("--out", a->out,
+                "write each robot's URDF, and its chain at home (JSON, for python/skeleton.py)");
   return {t, [a] {
             std::vector<std::string> robots = a->robots;
             if (robots.empty())
@@ -45,8 +47,20 @@ Command add_robots_command(CLI::App& app) {
                           m.name().c_str(), m.nv(), kin.p.x(), kin.p.y(), kin.p.z(), m.reach(),
                           manipulability(kin.J, 0, 3), smallest_singular_value(kin.J, 0, 3),
                           smallest_singular_value(kin.J));
-              if (!a->out.empty())
+              if (!a->out.empty()) {
                 std::ofstream(fs::path(a->out) / (m.name() + ".urdf")) << m.description().urdf_xml;
+                // The chain at home, for python/skeleton.py.
+                nlohmann::json pts = nlohmann::json::array();
+                for (const Vector3& pt : chain_points(m, m.home())) pts.push_back({pt.x(), pt.y(), pt.z()});
+                std::ofstream(fs::path(a->out) / (m.name() + ".json"))
+                    << nlohmann::json{{"robot", m.name()},
+                                      {"dof", m.nv()},
+                                      {"home", std::vector<double>(m.home().data(),
+                                                                   m.home().data() + m.nv())},
+                                      {"chain_points", pts}}
+                           .dump(2)
+                    << "\n";
+              }
             }
             return 0;
           }};

@@ -123,4 +123,17 @@ Vector3 log3(const Matrix3& R) { return pinocchio::log3(R); }
 
 Matrix3 exp3(const Vector3& w) { return pinocchio::exp3(w); }
 
+std::vector<Vector3> chain_points(const RobotModel& model, const Eigen::Ref<const Vector>& q) {
+  const auto& impl = model.impl();
+  pinocchio::Data data(impl.model);
+  KinematicsData dummy(model);
+  check_sizes(model, dummy, q);
+  pinocchio::forwardKinematics(impl.model, data, q);
+  std::vector<Vector3> points = {Vector3::Zero()};
+  for (pinocchio::JointIndex j = 1; j < static_cast<pinocchio::JointIndex>(impl.model.njoints); ++j)
+    points.push_back(data.oMi[j].translation());
+  points.push_back(pinocchio::updateFramePlacement(impl.model, data, impl.ee_frame_id).translation());
+  return points;
+}
+
 }  // namespace hmpc

@@ -7,6 +7,7 @@
 /// [linear (3); angular (3)], so [v; omega] = J(q) qdot with v the velocity
 /// of the ee origin and omega the angular velocity, both in world axes.
 #include <memory>
+#include <vector>
 
 #include "hmpc/common.hpp"
 #include "hmpc/robot/robot_model.hpp"
@@ -50,6 +51,11 @@ double manipulability(const Matrix6x& J, int first_row = 0, int rows = 6);
 /// Smallest singular value of the `rows` x nv block of J starting at first_row
 /// (0 when rows > nv: the missing directions are singular). No allocation.
 double smallest_singular_value(const Matrix6x& J, int first_row = 0, int rows = 6);
+
+/// World positions (m) of the chain's frames at q, from the base to the ee:
+/// the world origin, then every joint frame in chain order, then the ee
+/// frame (nv + 2 points). For skeleton pictures and reports; allocates.
+std::vector<Vector3> chain_points(const RobotModel& model, const Eigen::Ref<const Vector>& q);
 
 /// log(R)^vee: rotation vector of R (rad), robust near pi.
 Vector3 log3(const Matrix3& R);
