@@ -27,13 +27,13 @@ ControllerSettings settings_from(const std::string& file) {
 }
 
 void print_summary_line(const RunSummary& s) {
-  std::printf("%-10s %-5s %-12s dof=%d steps=%d completed=%s  |ep| median %.3f mm p75 %.3f max %.3f"
-              "  |eo| median %.2f deg  violations %d  fallbacks %d  solve median %.0f us p99 %.0f\n",
-              s.robot.c_str(), s.controller.c_str(), s.task.c_str(), s.dof, s.steps,
-              s.completed ? "yes" : "no", 1e3 * s.position_error[3].median,
-              1e3 * s.position_error[3].p75, 1e3 * s.position_error[3].max,
-              s.orientation_error[3].median * 180 / M_PI, s.violations.total(), s.fallbacks,
-              s.solve_time_us.median, s.solve_time_us.p99);
+  std::printf(
+      "%-10s %-5s %-12s dof=%d steps=%d completed=%s  |ep| median %.3f mm p75 %.3f max %.3f"
+      "  |eo| median %.2f deg  violations %d  fallbacks %d  solve median %.0f us p99 %.0f\n",
+      s.robot.c_str(), s.controller.c_str(), s.task.c_str(), s.dof, s.steps,
+      s.completed ? "yes" : "no", 1e3 * s.position_error[3].median, 1e3 * s.position_error[3].p75,
+      1e3 * s.position_error[3].max, s.orientation_error[3].median * 180 / M_PI,
+      s.violations.total(), s.fallbacks, s.solve_time_us.median, s.solve_time_us.p99);
   std::fflush(stdout);
 }
 

@@ -77,8 +77,7 @@ Command add_compare_command(CLI::App& app) {
   c->add_option("--out", a->out, "output directory")->capture_default_str();
   c->add_flag("--no-report", a->no_report, "skip the figures and report.md");
   return {c, [a] {
-            return compare(a->robots, a->task, a->controllers, a->settings, a->out,
-                           !a->no_report);
+            return compare(a->robots, a->task, a->controllers, a->settings, a->out, !a->no_report);
           }};
 }
 

@@ -38,8 +38,7 @@ Command add_robots_command(CLI::App& app) {
             for (const auto& r : robots) models.push_back(RobotModel::from_file(shipped(r)));
             if (!a->out.empty()) check_writable_dir(a->out);
             std::printf("%-12s %4s %28s %8s %14s %10s %10s\n", "robot", "dof",
-                        "home ee position [m]", "reach[m]", "manip.(pos)", "smin(pos)",
-                        "smin(6D)");
+                        "home ee position [m]", "reach[m]", "manip.(pos)", "smin(pos)", "smin(6D)");
             for (const auto& m : models) {
               KinematicsData kin(m);
               compute_kinematics(m, kin, m.home(), Vector::Zero(m.nv()));
@@ -51,7 +50,8 @@ Command add_robots_command(CLI::App& app) {
                 std::ofstream(fs::path(a->out) / (m.name() + ".urdf")) << m.description().urdf_xml;
                 // The chain at home, for python/skeleton.py.
                 nlohmann::json pts = nlohmann::json::array();
-                for (const Vector3& pt : chain_points(m, m.home())) pts.push_back({pt.x(), pt.y(), pt.z()});
+                for (const Vector3& pt : chain_points(m, m.home()))
+                  pts.push_back({pt.x(), pt.y(), pt.z()});
                 std::ofstream(fs::path(a->out) / (m.name() + ".json"))
                     << nlohmann::json{{"robot", m.name()},
                                       {"dof", m.nv()},

@@ -18,7 +18,8 @@ Command add_run_command(CLI::App& app) {
   run->add_option("--settings", a->settings, "controller settings YAML (overrides defaults)");
   run->add_option("--out", a->out, "directory for summary.json and log.csv");
   run->add_option("--noise-q", a->sim.position_noise, "std of measured joint position noise, rad");
-  run->add_option("--noise-v", a->sim.velocity_noise, "std of measured joint velocity noise, rad/s");
+  run->add_option("--noise-v", a->sim.velocity_noise,
+                  "std of measured joint velocity noise, rad/s");
   run->add_flag("--delay", a->sim.command_delay, "apply each command one period late");
   run->add_option("--seed", a->sim.seed, "noise seed");
   return {run, [a] {

@@ -69,10 +69,10 @@ std::vector<double> as_double_list(const YAML::Node& n, const std::string& file,
   for (std::size_t i = 0; i < n.size(); ++i)
     out.push_back(as_finite_double(n[i], file, field + "[" + std::to_string(i) + "]"));
   if (expected_size >= 0 && static_cast<int>(out.size()) != expected_size)
-    throw InputError(file, field,
-                     "expected " + std::to_string(expected_size) + " values, got " +
-                         std::to_string(out.size()),
-                     line(n));
+    throw InputError(
+        file, field,
+        "expected " + std::to_string(expected_size) + " values, got " + std::to_string(out.size()),
+        line(n));
   return out;
 }
 

@@ -14,9 +14,12 @@ namespace hmpc {
 
 const char* to_string(ControllerKind k) {
   switch (k) {
-    case ControllerKind::Hmpc: return "hmpc";
-    case ControllerKind::Mpc: return "mpc";
-    case ControllerKind::Hqp: return "hqp";
+    case ControllerKind::Hmpc:
+      return "hmpc";
+    case ControllerKind::Mpc:
+      return "mpc";
+    case ControllerKind::Hqp:
+      return "hqp";
   }
   return "?";
 }
@@ -57,7 +60,8 @@ ControllerSettings load_controller_settings(const std::filesystem::path& file,
                                             ControllerSettings s) {
   const YAML::Node root = yaml::load_file(file);
   const std::string f = file.string();
-  if (!root.IsMap()) throw InputError(f, "", "expected a mapping of setting: value", yaml::line(root));
+  if (!root.IsMap())
+    throw InputError(f, "", "expected a mapping of setting: value", yaml::line(root));
   using Setter = std::function<void(const YAML::Node&, const std::string&)>;
   auto real = [&](double& dst) -> Setter {
     return [&dst, &f](const YAML::Node& n, const std::string& key) {
@@ -65,14 +69,12 @@ ControllerSettings load_controller_settings(const std::filesystem::path& file,
     };
   };
   auto integer = [&](int& dst) -> Setter {
-    return [&dst, &f](const YAML::Node& n, const std::string& key) {
-      dst = yaml::as_int(n, f, key);
-    };
+    return
+        [&dst, &f](const YAML::Node& n, const std::string& key) { dst = yaml::as_int(n, f, key); };
   };
   auto boolean = [&](bool& dst) -> Setter {
-    return [&dst, &f](const YAML::Node& n, const std::string& key) {
-      dst = yaml::as_bool(n, f, key);
-    };
+    return
+        [&dst, &f](const YAML::Node& n, const std::string& key) { dst = yaml::as_bool(n, f, key); };
   };
   const std::map<std::string, Setter> setters = {
       {"dt", real(s.dt)},

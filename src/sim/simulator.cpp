@@ -13,8 +13,15 @@ void SimulatorOptions::validate() const {
 }
 
 Simulator::Simulator(const Vector& q0, const Vector& v0, double dt, const SimulatorOptions& o)
-    : q_(q0), v_(v0), mq_(q0), mv_(v0), pending_(Vector::Zero(q0.size())),
-      applied_(Vector::Zero(q0.size())), dt_(dt), options_(o), rng_(o.seed) {
+    : q_(q0),
+      v_(v0),
+      mq_(q0),
+      mv_(v0),
+      pending_(Vector::Zero(q0.size())),
+      applied_(Vector::Zero(q0.size())),
+      dt_(dt),
+      options_(o),
+      rng_(o.seed) {
   if (q0.size() != v0.size()) throw std::invalid_argument("Simulator: q0 and v0 sizes differ");
   if (!(dt > 0)) throw std::invalid_argument("Simulator: dt must be > 0");
   o.validate();

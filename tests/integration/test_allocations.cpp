@@ -7,8 +7,8 @@
 #include <new>
 
 #include "hmpc/control/controller.hpp"
-#include "hmpc/robot/kinematics.hpp"
 #include "hmpc/qp/qp.hpp"
+#include "hmpc/robot/kinematics.hpp"
 #include "hmpc/sim/simulator.hpp"
 
 namespace {

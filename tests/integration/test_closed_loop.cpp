@@ -14,7 +14,8 @@ using namespace hmpc;
 namespace {
 const std::vector<std::string> kRobots = {"A", "B", "C", "D", "E", "ur5", "panda"};
 
-const RunSummary& cached_run(const std::string& robot, ControllerKind kind, bool high_only = false) {
+const RunSummary& cached_run(const std::string& robot, ControllerKind kind,
+                             bool high_only = false) {
   static std::map<std::string, RunSummary> cache;
   const std::string key = robot + to_string(kind) + (high_only ? "-high" : "");
   auto it = cache.find(key);
@@ -44,14 +45,15 @@ TEST_P(ClosedLoop, SpiralCompletesWithinEveryJointLimit) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    AllRobotsAllControllers, ClosedLoop,
-    ::testing::Combine(::testing::ValuesIn(kRobots),
-                       ::testing::Values(ControllerKind::Hmpc, ControllerKind::Mpc,
-                                         ControllerKind::Hqp)),
-    [](const auto& param_info) {
-      return std::get<0>(param_info.param) + "_" + to_string(std::get<1>(param_info.param));
-    });
+INSTANTIATE_TEST_SUITE_P(AllRobotsAllControllers, ClosedLoop,
+                         ::testing::Combine(::testing::ValuesIn(kRobots),
+                                            ::testing::Values(ControllerKind::Hmpc,
+                                                              ControllerKind::Mpc,
+                                                              ControllerKind::Hqp)),
+                         [](const auto& param_info) {
+                           return std::get<0>(param_info.param) + "_" +
+                                  to_string(std::get<1>(param_info.param));
+                         });
 
 class Hierarchy : public ::testing::TestWithParam<std::string> {};
 
@@ -70,8 +72,7 @@ TEST_P(Hierarchy, HmpcIsNoWorseOnTheHighPriorityThanItsHighLevelAlone) {
 // The paper's claim (section IV-A) is about its morphologies A-E; on the UR5
 // and the Panda every controller is at the micrometre level (docs/results.md).
 class PaperClaim : public ::testing::TestWithParam<std::string> {};
-INSTANTIATE_TEST_SUITE_P(MorphologiesAtoE, PaperClaim,
-                         ::testing::Values("A", "B", "C", "D", "E"));
+INSTANTIATE_TEST_SUITE_P(MorphologiesAtoE, PaperClaim, ::testing::Values("A", "B", "C", "D", "E"));
 
 TEST_P(PaperClaim, HmpcHasTheLowestMedianHighPriorityErrorOnEveryAxis) {
   const RunSummary& h = cached_run(GetParam(), ControllerKind::Hmpc);
@@ -84,8 +85,6 @@ TEST_P(PaperClaim, HmpcHasTheLowestMedianHighPriorityErrorOnEveryAxis) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllRobots, Hierarchy, ::testing::ValuesIn(kRobots));
-
-
 
 TEST(Safety, ArmLaunchedAtALimitStopsInsideItAndNeverLeavesTheViableSet) {
   // Joint 0 starts 1.2 rad from its upper limit at full speed toward it: the

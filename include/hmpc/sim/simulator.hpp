@@ -25,9 +25,9 @@ class Simulator {
   Simulator(const Vector& q0, const Vector& v0, double dt, const SimulatorOptions& options = {});
   /// Advance one period with joint acceleration `qddot` (rad/s^2). No allocation.
   void step(const Eigen::Ref<const Vector>& qddot);
-  const Vector& q() const { return q_; }            ///< true state, rad
-  const Vector& v() const { return v_; }            ///< true state, rad/s
-  const Vector& applied() const { return applied_; }///< acceleration applied in the last step
+  const Vector& q() const { return q_; }              ///< true state, rad
+  const Vector& v() const { return v_; }              ///< true state, rad/s
+  const Vector& applied() const { return applied_; }  ///< acceleration applied in the last step
   /// Measured state (true state + noise), refreshed by each step().
   const Vector& measured_q() const { return mq_; }
   const Vector& measured_v() const { return mv_; }
