@@ -18,6 +18,8 @@ std::vector<std::string> log_columns(int nv) {
     for (const char* ax : {"x", "y", "z"}) c.push_back(std::string(base) + ax);
   c.push_back("solve_us");
   c.push_back("status");
+  c.push_back("held");  // appended after the original columns: readers index by name
+  c.push_back("tilt");
   return c;
 }
 
@@ -52,7 +54,8 @@ RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const R
   s.dof = nv;
   s.dt = dt;
   s.limits = model.limits();
-  const int steps = static_cast<int>(std::ceil((task.duration() + opt.settle_time) / dt - 1e-9)) + 1;
+  const int steps =
+      static_cast<int>(std::ceil((task.duration() + opt.settle_time) / dt - 1e-9)) + 1;
   RunLog& log = result.log;
   log.columns = log_columns(nv);
   log.data = Matrix::Zero(steps, static_cast<Eigen::Index>(log.columns.size()));
@@ -68,6 +71,29 @@ RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const R
   bool within_tolerance = true;
   const auto& L = model.limits();
   const double tol = opt.violation_tolerance;
+
+  // Per-phase errors and the carried object.
+  const std::size_t nph = task.phases.size();
+  std::vector<std::array<std::vector<double>, 4>> ph_pos(nph), ph_rot(nph);
+  for (std::size_t i = 0; i < nph; ++i) {
+    const double window =
+        task.phases[i].t_end - task.phases[i].t_begin + (i + 1 == nph ? opt.settle_time : 0.0);
+    const auto n = static_cast<std::size_t>(std::max(0.0, window / dt)) + 2;
+    for (auto& v : ph_pos[i]) v.reserve(n);
+    for (auto& v : ph_rot[i]) v.reserve(n);
+  }
+  s.phases.resize(nph);
+  for (std::size_t i = 0; i < nph; ++i) {
+    s.phases[i].name = task.phases[i].name;
+    s.phases[i].t_begin = task.phases[i].t_begin;
+    s.phases[i].t_end = task.phases[i].t_end;
+    s.phases[i].gripper_event = task.phases[i].gripper_event;
+  }
+  std::vector<char> phase_ok(nph, 1);
+  std::size_t next_event = 0;  // first phase whose end has not been reached
+  bool held = false;
+  Matrix3 R_grasp_T = Matrix3::Identity();  // R_ee^T at the grasp: object = ee * this
+  int last_phase = 0;
 
   int k = 0;
   for (; k < steps; ++k) {
@@ -95,8 +121,8 @@ RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const R
       const double q = sim.q()[j], v = sim.v()[j], a = out.qddot[j];
       record_violation(std::max(q - L.q_max[j], L.q_min[j] - q), s.violations.position,
                        s.violations.worst_position, tol);
-      record_violation(std::abs(v) - L.v_max[j], s.violations.velocity,
-                       s.violations.worst_velocity, tol);
+      record_violation(std::abs(v) - L.v_max[j], s.violations.velocity, s.violations.worst_velocity,
+                       tol);
       record_violation(std::abs(a) - L.a_max[j], s.violations.acceleration,
                        s.violations.worst_acceleration, tol);
       s.peak_qdot = std::max(s.peak_qdot, std::abs(v));
@@ -112,9 +138,55 @@ RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const R
       if (pr.high[i]) hp2 += ep[i] * ep[i];
       if (pr.high[3 + i]) ho2 += eo[i] * eo[i];
     }
-    if (std::sqrt(hp2) > opt.completion_position_tolerance ||
-        std::sqrt(ho2) > opt.completion_orientation_tolerance)
-      within_tolerance = false;
+    const bool phase_in_tol = std::sqrt(hp2) <= opt.completion_position_tolerance &&
+                              std::sqrt(ho2) <= opt.completion_orientation_tolerance;
+    if (!phase_in_tol) within_tolerance = false;
+
+    const auto pi = static_cast<std::size_t>(ref.phase);
+    last_phase = ref.phase;
+    PhaseSummary& ps = s.phases[pi];
+    ++ps.steps;
+    ps.max_high_position_error = std::max(ps.max_high_position_error, std::sqrt(hp2));
+    ps.max_high_orientation_error = std::max(ps.max_high_orientation_error, std::sqrt(ho2));
+    if (!phase_in_tol && phase_ok[pi]) {
+      phase_ok[pi] = 0;
+      ps.first_violation_t = t;
+    }
+    for (int i = 0; i < 3; ++i) {
+      ph_pos[pi][i].push_back(ep[i]);
+      ph_rot[pi][i].push_back(eo[i]);
+    }
+    ph_pos[pi][3].push_back(ep.norm());
+    ph_rot[pi][3].push_back(eo.norm());
+
+    // Carried object: tilt of the state at t while held, then the events
+    // of every phase that has ended by t (a release at t still counts t).
+    double tilt = 0.0;
+    const bool held_now = held;
+    if (held) {
+      const Vector3 up = (kin.R * R_grasp_T).col(2);
+      tilt = std::atan2(up.cross(Vector3::UnitZ()).norm(), up.z());
+      s.max_tilt = std::max(s.max_tilt, tilt);
+      ++s.held_steps;
+    }
+    while (next_event < nph && t >= task.phases[next_event].t_end - 1e-9) {
+      const TaskPhase& ph = task.phases[next_event];
+      if (!ph.gripper_event.empty()) {
+        double eo2 = 0;
+        for (int i = 0; i < 3; ++i)
+          if (ph.priorities.high[3 + i]) eo2 += eo[i] * eo[i];
+        s.gripper_events.push_back({ph.name, ph.gripper_event, t, ep.norm(), std::sqrt(eo2)});
+        if (ph.gripper_event == "close") {
+          if (std::isnan(s.grasp_position_error)) s.grasp_position_error = ep.norm();
+          held = true;
+          R_grasp_T = kin.R.transpose();
+        } else {
+          s.place_position_error = ep.norm();
+          held = false;
+        }
+      }
+      ++next_event;
+    }
 
     for (int i = 0; i < 3; ++i) {
       e_pos[i].push_back(ep[i]);
@@ -136,8 +208,10 @@ RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const R
     for (const Vector3* x : blocks)
       for (int i = 0; i < 3; ++i) row[c++] = (*x)[i];
     row[c++] = us;
-    row[c++] = static_cast<double>(static_cast<int>(out.status) * 100 +
-                                   static_cast<int>(out.reason));
+    row[c++] =
+        static_cast<double>(static_cast<int>(out.status) * 100 + static_cast<int>(out.reason));
+    row[c++] = held_now ? 1.0 : 0.0;
+    row[c++] = tilt;
     sim.step(out.qddot);
   }
   log.steps = k;
@@ -149,24 +223,51 @@ RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const R
     s.orientation_error[i] = compute_stats(e_rot[i]);
   }
   s.solve_time_us = compute_stats(solve_us);
+  // A phase completed when all of its steps ran (the loop went past it) and
+  // stayed in tolerance.
+  s.all_phases_completed = nph > 0;
+  for (std::size_t i = 0; i < nph; ++i) {
+    PhaseSummary& ps = s.phases[i];
+    const bool ran_through = s.ran_to_end || static_cast<std::size_t>(last_phase) > i;
+    ps.completed = ran_through && phase_ok[i];
+    for (int a = 0; a < 4; ++a) {
+      ps.position_error[a] = compute_stats(ph_pos[i][a]);
+      ps.orientation_error[a] = compute_stats(ph_rot[i][a]);
+    }
+    if (!ps.completed && s.all_phases_completed) {
+      s.all_phases_completed = false;
+      s.failed_phase = ps.name;
+    }
+  }
   return result;
 }
 
 namespace {
 
 nlohmann::json stats_json(const Stats& st) {
-  return {{"median", st.median}, {"p25", st.p25},       {"p75", st.p75},
-          {"p95", st.p95},       {"max", st.max},       {"rms", st.rms},
-          {"whisker_low", st.whisker_low}, {"whisker_high", st.whisker_high},
+  return {{"median", st.median},
+          {"p25", st.p25},
+          {"p75", st.p75},
+          {"p95", st.p95},
+          {"max", st.max},
+          {"rms", st.rms},
+          {"whisker_low", st.whisker_low},
+          {"whisker_high", st.whisker_high},
           {"outliers", st.outliers}};
 }
 
 nlohmann::json axes_json(const std::array<Stats, 4>& a) {
-  return {{"x", stats_json(a[0])}, {"y", stats_json(a[1])}, {"z", stats_json(a[2])},
+  return {{"x", stats_json(a[0])},
+          {"y", stats_json(a[1])},
+          {"z", stats_json(a[2])},
           {"norm", stats_json(a[3])}};
 }
 
 std::vector<double> to_std(const Vector& v) { return {v.data(), v.data() + v.size()}; }
+
+nlohmann::json number_or_null(double x) {
+  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
+}
 
 }  // namespace
 
@@ -208,6 +309,36 @@ std::string summary_json(const RunSummary& s, int indent) {
         {"v_max", to_std(s.limits.v_max)},
         {"a_max", to_std(s.limits.a_max)}}},
   };
+  nlohmann::json phases = nlohmann::json::array();
+  for (const PhaseSummary& p : s.phases)
+    phases.push_back(
+        {{"name", p.name},
+         {"t_begin", p.t_begin},
+         {"t_end", p.t_end},
+         {"gripper", p.gripper_event},
+         {"steps", p.steps},
+         {"completed", p.completed},
+         {"max_high_position_error_m", p.max_high_position_error},
+         {"max_high_orientation_error_rad", p.max_high_orientation_error},
+         {"first_out_of_tolerance_t",
+          number_or_null(p.first_violation_t < 0 ? std::nan("") : p.first_violation_t)},
+         {"position_error_m", axes_json(p.position_error)},
+         {"orientation_error_rad", axes_json(p.orientation_error)}});
+  nlohmann::json events = nlohmann::json::array();
+  for (const GripperEventRecord& e : s.gripper_events)
+    events.push_back({{"phase", e.phase},
+                      {"event", e.event},
+                      {"t", e.t},
+                      {"position_error_m", e.position_error},
+                      {"orientation_error_rad", e.orientation_error}});
+  j["phases"] = phases;
+  j["all_phases_completed"] = s.all_phases_completed;
+  j["failed_phase"] =
+      s.failed_phase.empty() ? nlohmann::json(nullptr) : nlohmann::json(s.failed_phase);
+  j["gripper_events"] = events;
+  j["grasp_position_error_m"] = number_or_null(s.grasp_position_error);
+  j["place_position_error_m"] = number_or_null(s.place_position_error);
+  j["object"] = {{"max_tilt_rad", s.max_tilt}, {"held_steps", s.held_steps}};
   return j.dump(indent);
 }
 

@@ -63,9 +63,6 @@ class Parser {
       seen.push_back(key);
       if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
       const std::string field = prefix.empty() ? key : prefix + "." + key;
-      if (prefix.empty() && key == "phases")
-        fail(field, "multi-phase tasks are not supported yet; write a single-phase task",
-             it->first);
       fail(field, "unknown key" + suggestion(key, allowed) + "; allowed: " + join(allowed),
            it->first);
     }
@@ -135,18 +132,20 @@ class Parser {
   std::string file_;
 };
 
-Priorities parse_priorities(const Parser& P, const YAML::Node& n) {
+// `prefix` is "" at the top level, "phases[i]." inside a phase.
+Priorities parse_priorities(const Parser& P, const YAML::Node& n, const std::string& prefix = "") {
   Priorities pr;
-  P.require_map(n, "priorities");
-  P.check_keys(n, "priorities", {"high", "low"});
-  pr.high = P.directions(P.require(n, "high", "priorities.high"), "priorities.high");
+  const std::string f = prefix + "priorities";
+  P.require_map(n, f);
+  P.check_keys(n, f, {"high", "low"});
+  pr.high = P.directions(P.require(n, "high", f + ".high"), f + ".high");
   if (std::none_of(pr.high.begin(), pr.high.end(), [](bool b) { return b; }))
-    P.fail("priorities.high", "must list at least one direction", n["high"]);
+    P.fail(f + ".high", "must list at least one direction", n["high"]);
   if (const YAML::Node low = n["low"]) {
-    pr.low = P.directions(low, "priorities.low");
+    pr.low = P.directions(low, f + ".low");
     for (std::size_t k = 0; k < 6; ++k)
       if (pr.high[k] && pr.low[k])
-        P.fail("priorities.low",
+        P.fail(f + ".low",
                std::string("direction '") + kDirectionNames[k] + "' is in both high and low", low);
   } else {
     for (std::size_t k = 0; k < 6; ++k) pr.low[k] = !pr.high[k];  // the rest
@@ -214,6 +213,129 @@ std::shared_ptr<const Trajectory> parse_waypoints(const Parser& P, const YAML::N
   }
 }
 
+// Timing limits of a phase: its own keys, else the top-level ones.
+WaypointLimits phase_limits(const Parser& P, const YAML::Node& root, const YAML::Node& ph,
+                            const std::string& f) {
+  auto value = [&](const char* key, bool required, double fallback) {
+    if (const YAML::Node n = ph[key]) return P.positive(n, f + "." + key);
+    if (const YAML::Node n = root[key]) return P.positive(n, key);
+    if (required)
+      P.fail(f + "." + key,
+             std::string("missing: give '") + key + "' in the phase or at the top level", ph);
+    return fallback;
+  };
+  WaypointLimits lim;
+  lim.max_velocity = value("max_velocity", true, 0.0);
+  lim.max_acceleration = value("max_acceleration", true, 0.0);
+  const WaypointLimits def = WaypointLimits::from_linear(lim.max_velocity, lim.max_acceleration);
+  lim.max_angular_velocity = value("max_angular_velocity", false, def.max_angular_velocity);
+  lim.max_angular_acceleration =
+      value("max_angular_acceleration", false, def.max_angular_acceleration);
+  return lim;
+}
+
+Waypoint parse_pose(const Parser& P, const YAML::Node& w, const std::string& f,
+                    const Matrix3& held) {
+  P.require_map(w, f);
+  P.check_keys(w, f, {"position", "rpy"});
+  Waypoint wp;
+  wp.p = P.vec3(P.require(w, "position", f + ".position"), f + ".position");
+  wp.R = held;
+  if (const YAML::Node rpy = w["rpy"]) wp.R = rpy_to_matrix(P.vec3(rpy, f + ".rpy"));
+  return wp;
+}
+
+// The `phases:` form: each phase moves from where the previous one ended.
+TaskSpec parse_phases(const Parser& P, const YAML::Node& root, const Priorities& default_pr,
+                      const std::string& name, TaskFrame frame) {
+  const YAML::Node list = root["phases"];
+  if (!list.IsSequence()) P.fail("phases", "expected a list of {name: ..., ...} entries", list);
+  if (list.size() == 0) P.fail("phases", "is empty; needs at least one phase", list);
+  if (frame != TaskFrame::Start)
+    P.fail("frame", "a 'phases' task must use 'frame: start' (it starts at the robot's start pose)",
+           root["frame"]);
+  std::vector<PhaseMotion> phases;
+  std::vector<int> lines;
+  Matrix3 R = Matrix3::Identity();  // orientation held from the last pose given
+  Vector3 p = Vector3::Zero();
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const YAML::Node ph = list[i];
+    const std::string f = "phases[" + std::to_string(i) + "]";
+    P.require_map(ph, f);
+    P.check_keys(
+        ph, f,
+        {"name", "waypoints", "target", "max_velocity", "max_acceleration", "max_angular_velocity",
+         "max_angular_acceleration", "priorities", "gripper", "hold"});
+    PhaseMotion m;
+    m.name = P.string(P.require(ph, "name", f + ".name"), f + ".name");
+    if (m.name.empty()) P.fail(f + ".name", "must not be empty", ph["name"]);
+    for (std::size_t j = 0; j < phases.size(); ++j)
+      if (phases[j].name == m.name)
+        P.fail(f + ".name",
+               "'" + m.name + "' is already the name of phases[" + std::to_string(j) + "]",
+               ph["name"]);
+    const YAML::Node wl = ph["waypoints"], tg = ph["target"];
+    if (wl && tg) P.fail(f + ".target", "give either 'waypoints' or 'target', not both", tg);
+    if (tg) {
+      m.waypoints.push_back(parse_pose(P, tg, f + ".target", R));
+    } else if (wl) {
+      if (!wl.IsSequence())
+        P.fail(f + ".waypoints", "expected a list of {position: [...]} entries", wl);
+      if (wl.size() == 0)
+        P.fail(f + ".waypoints", "is empty; give at least one waypoint or use 'hold'", wl);
+      for (std::size_t k = 0; k < wl.size(); ++k)
+        m.waypoints.push_back(parse_pose(P, wl[k], f + ".waypoints[" + std::to_string(k) + "]",
+                                         m.waypoints.empty() ? R : m.waypoints.back().R));
+    }
+    // Consecutive equal poses (the first against the phase's start).
+    for (std::size_t k = 0; k < m.waypoints.size(); ++k) {
+      const Vector3& p_prev = k == 0 ? p : m.waypoints[k - 1].p;
+      const Matrix3& R_prev = k == 0 ? R : m.waypoints[k - 1].R;
+      if ((m.waypoints[k].p - p_prev).norm() < 1e-9 && (m.waypoints[k].R - R_prev).norm() < 1e-9) {
+        const std::string wf = tg ? f + ".target" : f + ".waypoints[" + std::to_string(k) + "]";
+        P.fail(wf,
+               k == 0 ? "same position and orientation as the phase's start (where the "
+                        "previous phase ended); use 'hold' to wait"
+                      : "same position and orientation as the previous waypoint",
+               tg ? tg : wl[k]);
+      }
+    }
+    if (!m.waypoints.empty()) {
+      m.limits = phase_limits(P, root, ph, f);
+      p = m.waypoints.back().p;
+      R = m.waypoints.back().R;
+    }
+    m.priorities = default_pr;
+    if (const YAML::Node n = ph["priorities"]) m.priorities = parse_priorities(P, n, f + ".");
+    if (const YAML::Node n = ph["gripper"]) {
+      m.gripper_event = P.string(n, f + ".gripper");
+      if (m.gripper_event != "open" && m.gripper_event != "close")
+        P.fail(f + ".gripper",
+               "expected 'open' or 'close', got '" + m.gripper_event + "'" +
+                   suggestion(m.gripper_event, {"open", "close"}),
+               n);
+    }
+    if (const YAML::Node n = ph["hold"]) {
+      m.hold = P.number(n, f + ".hold");
+      if (m.hold < 0) P.fail(f + ".hold", "must be >= 0 s, got " + n.Scalar(), n);
+    }
+    if (m.waypoints.empty() && !(m.hold > 0))
+      P.fail(f, "has no motion and no hold: give 'waypoints', 'target' or 'hold' > 0", ph);
+    phases.push_back(std::move(m));
+    lines.push_back(line_of(ph));
+  }
+  try {
+    return make_phased_task(name, phases, Waypoint{}, frame);
+  } catch (const InputError& e) {  // overflowing durations; the checks above cover the rest
+    int line = -1;
+    if (e.field().rfind("phases[", 0) == 0) {
+      const std::size_t k = std::stoul(e.field().substr(7));
+      if (k < lines.size()) line = lines[k];
+    }
+    P.fail(e.field(), e.message(), line);
+  }
+}
+
 }  // namespace
 
 TaskSpec parse_task(const std::string& text, const std::filesystem::path& source) {
@@ -230,7 +352,7 @@ TaskSpec parse_task(const std::string& text, const std::filesystem::path& source
   if (!root.IsMap()) P.fail("yaml", "expected a task mapping (name:, waypoints: or spiral:)", root);
   P.check_keys(root, "",
                {"name", "frame", "priorities", "spiral", "max_velocity", "max_acceleration",
-                "max_angular_velocity", "max_angular_acceleration", "waypoints"});
+                "max_angular_velocity", "max_angular_acceleration", "waypoints", "phases"});
 
   TaskSpec spec;
   spec.source = source;
@@ -252,9 +374,19 @@ TaskSpec parse_task(const std::string& text, const std::filesystem::path& source
   Priorities pr;
   if (const YAML::Node n = root["priorities"]) pr = parse_priorities(P, n);
 
-  const YAML::Node spiral = root["spiral"], waypoints = root["waypoints"];
+  const YAML::Node spiral = root["spiral"], waypoints = root["waypoints"], phases = root["phases"];
   if (spiral && waypoints)
     P.fail("spiral", "give either 'spiral' or 'waypoints', not both", spiral);
+  if (phases && (spiral || waypoints))
+    P.fail("phases",
+           std::string("give either 'phases' or '") + (spiral ? "spiral" : "waypoints") +
+               "', not both (a phase has its own waypoints)",
+           phases);
+  if (phases) {
+    TaskSpec ph = parse_phases(P, root, pr, spec.name, spec.frame);
+    ph.source = spec.source;
+    return ph;
+  }
   if (spiral) {
     for (const char* k :
          {"max_velocity", "max_acceleration", "max_angular_velocity", "max_angular_acceleration"})
@@ -265,8 +397,8 @@ TaskSpec parse_task(const std::string& text, const std::filesystem::path& source
     spec.path = parse_waypoints(P, root);
   } else {
     P.fail("waypoints",
-           "missing: a task needs 'waypoints' (with max_velocity, max_acceleration) "
-           "or 'spiral'",
+           "missing: a task needs 'waypoints' (with max_velocity, max_acceleration), "
+           "'spiral' or 'phases'",
            root);
   }
 
@@ -274,6 +406,7 @@ TaskSpec parse_task(const std::string& text, const std::filesystem::path& source
   ph.name = "main";
   ph.t_begin = 0.0;
   ph.t_end = spec.path->duration();
+  ph.t_motion_end = ph.t_end;
   ph.priorities = pr;
   spec.phases.push_back(ph);
   return spec;

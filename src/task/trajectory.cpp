@@ -231,6 +231,110 @@ std::shared_ptr<const Trajectory> make_spiral_trajectory(const SpiralSpec& spec)
 
 // ---------------------------------------------------------------------------
 
+PhasedTrajectory::PhasedTrajectory(const Waypoint& start, const std::vector<PhaseMotion>& phases) {
+  if (phases.empty()) throw InputError("", "phases", "needs at least one phase");
+  if (!start.p.allFinite() || !start.R.allFinite())
+    throw InputError("", "start", "non-finite start pose");
+  pieces_.reserve(phases.size());
+  begin_.reserve(phases.size() + 1);
+  begin_.push_back(0.0);
+  Waypoint at = start;
+  for (std::size_t i = 0; i < phases.size(); ++i) {
+    const PhaseMotion& ph = phases[i];
+    const std::string f = "phases[" + std::to_string(i) + "]";
+    if (!std::isfinite(ph.hold) || ph.hold < 0.0)
+      throw InputError("", f + ".hold", "must be a finite number >= 0");
+    if (ph.waypoints.empty() && !(ph.hold > 0.0))
+      throw InputError("", f, "has no motion and no hold: give waypoints, a target or hold > 0");
+    Piece pc;
+    pc.start = at;
+    if (!ph.waypoints.empty()) {
+      std::vector<Waypoint> wps;
+      wps.reserve(ph.waypoints.size() + 1);
+      wps.push_back(at);
+      wps.insert(wps.end(), ph.waypoints.begin(), ph.waypoints.end());
+      try {
+        pc.motion = std::make_shared<const WaypointTrajectory>(wps, ph.limits);
+      } catch (const InputError& e) {
+        // The trajectory counts the phase's start as waypoint 0: name the
+        // phase's own waypoint instead.
+        std::string field = e.field();
+        const std::string w = "waypoints[";
+        if (field.rfind(w, 0) == 0) {
+          const std::size_t close = field.find(']');
+          const int k = std::stoi(field.substr(w.size(), close - w.size()));
+          field = w + std::to_string(k - 1) + field.substr(close);
+          if (k == 1 && e.message().find("same position") != std::string::npos)
+            throw InputError("", f + "." + field,
+                             "same position and orientation as the phase's start (the "
+                             "previous phase's end); use hold to wait");
+        }
+        throw InputError("", f + "." + field, e.message());
+      }
+      pc.motion_duration = pc.motion->duration();
+      at = ph.waypoints.back();
+    }
+    const double T = pc.motion_duration + ph.hold;
+    if (!std::isfinite(begin_.back() + T))
+      throw InputError("", f, "phase duration is not finite (values out of range)");
+    pieces_.push_back(std::move(pc));
+    begin_.push_back(begin_.back() + T);
+  }
+}
+
+void PhasedTrajectory::sample(double t, TaskSample& out) const {
+  // Phase i with begin_[i] <= t < begin_[i+1]; before 0 (and NaN) the first,
+  // from the end on the last (which holds its end pose).
+  std::size_t i = 0;
+  if (t > 0.0) {
+    const auto it = std::upper_bound(begin_.begin(), begin_.end() - 1, t);
+    i = static_cast<std::size_t>(it - begin_.begin()) - 1;
+    i = std::min(i, pieces_.size() - 1);
+  }
+  const Piece& pc = pieces_[i];
+  if (pc.motion) {
+    pc.motion->sample(t - begin_[i], out);  // holds its end pose after its duration
+  } else {
+    rest_at(pc.start.p, pc.start.R, out);
+  }
+  out.phase = static_cast<int>(i);
+}
+
+TaskSpec make_phased_task(const std::string& name, const std::vector<PhaseMotion>& phases,
+                          const Waypoint& start, TaskFrame frame) {
+  for (std::size_t i = 0; i < phases.size(); ++i) {
+    const std::string f = "phases[" + std::to_string(i) + "]";
+    if (phases[i].name.empty()) throw InputError("", f + ".name", "must not be empty");
+    for (std::size_t j = 0; j < i; ++j)
+      if (phases[j].name == phases[i].name)
+        throw InputError(
+            "", f + ".name",
+            "'" + phases[i].name + "' is already the name of phases[" + std::to_string(j) + "]");
+    const std::string& g = phases[i].gripper_event;
+    if (!g.empty() && g != "open" && g != "close")
+      throw InputError("", f + ".gripper", "expected 'open' or 'close', got '" + g + "'");
+  }
+  auto path = std::make_shared<const PhasedTrajectory>(start, phases);
+  TaskSpec spec;
+  spec.name = name;
+  spec.frame = frame;
+  spec.path = path;
+  spec.phases.reserve(phases.size());
+  for (std::size_t i = 0; i < phases.size(); ++i) {
+    TaskPhase ph;
+    ph.name = phases[i].name;
+    ph.t_begin = path->phase_begin(i);
+    ph.t_end = path->phase_begin(i + 1);
+    ph.t_motion_end = path->motion_end(i);
+    ph.priorities = phases[i].priorities;
+    ph.gripper_event = phases[i].gripper_event;
+    spec.phases.push_back(ph);
+  }
+  return spec;
+}
+
+// ---------------------------------------------------------------------------
+
 TaskReference::TaskReference(TaskSpec spec, const Vector3& p_start, const Matrix3& R_start)
     : spec_(std::move(spec)), p0_(p_start), R0_(R_start) {
   const std::string file = spec_.source.string();

@@ -5,6 +5,7 @@
 #include <array>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -31,7 +32,9 @@ struct RunOptions {
 };
 
 /// Per-step log, preallocated before the loop (row k = step k).
-/// Columns of `data`: see log_columns().
+/// Columns of `data`: see log_columns(): t, phase, q_j, qd_j, qdd_j, p_, pref_,
+/// rv_, rvref_, ep_, eo_ (x y z each), solve_us, status, held (1 while the
+/// carried object is held), tilt (its tilt, rad; 0 when not held).
 struct RunLog {
   std::vector<std::string> columns;
   Matrix data;  ///< steps x columns
@@ -45,22 +48,65 @@ struct LimitViolations {
   int total() const { return position + velocity + acceleration; }
 };
 
+/// One task phase of a run (the steps whose reference lies in the phase's
+/// window; the last phase also gets the settle steps).
+struct PhaseSummary {
+  std::string name;
+  double t_begin = 0, t_end = 0;  ///< s
+  std::string gripper_event;      ///< "", "open", "close"
+  int steps = 0;                  ///< steps executed in the window
+  /// Every step of the window executed and the phase's high-priority errors
+  /// (norms over its high position / orientation directions) stayed within
+  /// the completion tolerances at each of them.
+  bool completed = false;
+  std::array<Stats, 4> position_error;     ///< x, y, z, norm, m (all directions)
+  std::array<Stats, 4> orientation_error;  ///< x, y, z, norm, rad, world axes
+  double max_high_position_error = 0;      ///< m, over the high directions
+  double max_high_orientation_error = 0;   ///< rad, over the high directions
+  double first_violation_t = -1;           ///< s, first step out of tolerance; -1 if none
+};
+
+/// A gripper event as it happened: the pose error of the true state at the
+/// step it fired (the first step with t >= the phase's t_end).
+struct GripperEventRecord {
+  std::string phase, event;      ///< event: "open" | "close"
+  double t = 0;                  ///< s
+  double position_error = 0;     ///< |p - p_ref|, m
+  double orientation_error = 0;  ///< norm over the phase's high orientation directions, rad
+};
+
 struct RunSummary {
   std::string robot, task, controller;
   int dof = 0;
   int steps = 0;
   double dt = 0;
-  bool completed = false;  ///< ran to the end and the high-priority errors stayed in tolerance
-  bool ran_to_end = false; ///< every step executed (no rejected state)
+  bool completed = false;   ///< ran to the end and the high-priority errors stayed in tolerance
+  bool ran_to_end = false;  ///< every step executed (no rejected state)
   std::array<Stats, 4> position_error;     ///< x, y, z, norm: |p - p_ref|, m
   std::array<Stats, 4> orientation_error;  ///< x, y, z, norm: |log(R R_ref^T)^vee|, rad, world axes
   LimitViolations violations;
   double peak_qdot = 0, peak_qddot = 0, peak_jerk = 0;  ///< max over joints and steps
-  Stats solve_time_us;  ///< per control step, all levels
+  Stats solve_time_us;                                  ///< per control step, all levels
   int fallbacks = 0;
   std::array<int, static_cast<int>(FallbackReason::Count)> fallback_reasons{};
   int qp_iterations_max = 0;
   JointLimits limits;
+
+  // --- multi-phase tasks (one entry per TaskSpec phase; also for single-phase tasks) ---
+  std::vector<PhaseSummary> phases;
+  bool all_phases_completed = false;
+  std::string failed_phase;  ///< name of the first phase not completed; "" if none
+  std::vector<GripperEventRecord> gripper_events;
+  /// Position error (m) at the first `close` / last `open` event; NaN if the
+  /// task has none.
+  double grasp_position_error = std::numeric_limits<double>::quiet_NaN();
+  double place_position_error = std::numeric_limits<double>::quiet_NaN();
+  /// Carried object (rigid grasp from a `close` until the next `open`): its
+  /// pose is the ee pose times the constant grasp offset, with its up axis
+  /// along world z at the grasp. Tilt = angle between its up axis and world
+  /// z, rad, measured at every step while held.
+  double max_tilt = 0;
+  int held_steps = 0;
 };
 
 struct RunResult {

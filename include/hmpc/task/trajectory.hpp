@@ -126,15 +126,69 @@ struct Priorities {
   DirectionMask low{false, false, false, true, true, true};
 };
 
-/// One phase of a task: a time window with its own priorities.
+/// One phase of a task: a time window [t_begin, t_end) with its own
+/// priorities. A multi-phase task moves over [t_begin, t_motion_end], then
+/// holds its end pose at rest until t_end (the `hold` dwell), then fires its
+/// gripper event. Single-phase tasks: t_motion_end == t_end == duration.
 struct TaskPhase {
   std::string name = "main";
   double t_begin = 0.0, t_end = 0.0;  ///< s
+  double t_motion_end = 0.0;          ///< s, in [t_begin, t_end]
   Priorities priorities;
   std::string gripper_event;  ///< "", "open" or "close" at t_end
 };
 
 enum class TaskFrame { Start, World };
+
+/// One phase of a multi-phase task before timing (the `phases:` form of a
+/// task file, docs/tasks.md). The phase starts where the previous one ended
+/// (the first at `start` of make_phased_task), at rest, and moves through
+/// `waypoints` with rest-to-rest quintic segments timed by `limits` (the
+/// WaypointTrajectory rules), then dwells `hold` s at its last pose.
+struct PhaseMotion {
+  std::string name;
+  /// Poses after the phase's start, in the task frame; empty = no motion
+  /// (then hold must be > 0). No two consecutive poses (counting the start)
+  /// may be equal.
+  std::vector<Waypoint> waypoints;
+  WaypointLimits limits;
+  Priorities priorities;
+  std::string gripper_event;  ///< "", "open" or "close": fired at the phase's end
+  double hold = 0.0;          ///< dwell at the end, s, >= 0
+};
+
+/// Piecewise trajectory of chained phases: phase i runs over
+/// [phase_begin(i), phase_begin(i+1)); its motion is a WaypointTrajectory
+/// starting at the previous phase's end pose, followed by a rest at its end.
+/// Position, velocity and acceleration are continuous everywhere (every
+/// phase starts and ends at rest at the same pose as its neighbours), and
+/// orientation is continuous with zero angular velocity at the boundaries.
+/// sample() sets TaskSample::phase to the phase index and does not allocate.
+class PhasedTrajectory final : public Trajectory {
+ public:
+  /// Throws InputError with field "phases[i]..." on an empty list, a phase
+  /// without motion and without hold, a negative or non-finite hold, a
+  /// waypoint equal to its predecessor, or bad limits.
+  PhasedTrajectory(const Waypoint& start, const std::vector<PhaseMotion>& phases);
+  double duration() const override { return begin_.back(); }
+  void sample(double t, TaskSample& out) const override;
+  std::size_t phase_count() const { return pieces_.size(); }
+  /// Start time of phase i (s); phase_begin(phase_count()) == duration().
+  double phase_begin(std::size_t i) const { return begin_[i]; }
+  /// Time at which phase i's motion ends and its hold begins (s).
+  double motion_end(std::size_t i) const { return begin_[i] + pieces_[i].motion_duration; }
+  /// Pose at the start of phase i (== the end of phase i-1), task frame.
+  const Waypoint& phase_start(std::size_t i) const { return pieces_[i].start; }
+
+ private:
+  struct Piece {
+    Waypoint start;
+    std::shared_ptr<const WaypointTrajectory> motion;  ///< null: the phase only holds
+    double motion_duration = 0.0;
+  };
+  std::vector<Piece> pieces_;
+  std::vector<double> begin_;  ///< size phase_count() + 1
+};
 
 /// A task file, parsed. Positions/rotations are relative to the ee pose at
 /// `home` when frame == Start (offsets in world axes; R_world = R_rel * R_home),
@@ -148,8 +202,15 @@ struct TaskSpec {
   double duration() const { return path ? path->duration() : 0.0; }
 };
 
-/// Parse a task YAML (`spiral:` or `waypoints:` forms). Throws InputError
-/// naming file, field and line.
+/// A multi-phase task: path = PhasedTrajectory(start, phases), one TaskPhase
+/// per PhaseMotion with its window, priorities and gripper event. Phase names
+/// must be non-empty and distinct and gripper events "", "open" or "close"
+/// (InputError otherwise, field "phases[i].name" / "phases[i].gripper").
+TaskSpec make_phased_task(const std::string& name, const std::vector<PhaseMotion>& phases,
+                          const Waypoint& start = {}, TaskFrame frame = TaskFrame::Start);
+
+/// Parse a task YAML (`spiral:`, `waypoints:` or `phases:` forms). Throws
+/// InputError naming file, field and line.
 TaskSpec load_task(const std::filesystem::path& yaml_file);
 /// Same, from YAML text; `source` names the text in errors and TaskSpec::source
 /// (and gives the default name, its stem). For tests and fuzzing.

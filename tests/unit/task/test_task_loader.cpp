@@ -2,6 +2,7 @@
 // gives an InputError naming the file, the field and (where it has one) the line.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -179,7 +180,23 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"repeated_direction.yaml", "priorities.high", 1, "listed twice"},
         BadCase{"missing_high.yaml", "priorities.high", 1, "missing"},
         BadCase{"spiral_with_limits.yaml", "max_velocity", 1, "only for 'waypoints'"},
-        BadCase{"phases.yaml", "phases", 1, "not supported"},
+        BadCase{"phases.yaml", "phases[0]", 2, "no motion and no hold"},
+        BadCase{"phase_duplicate_name.yaml", "phases[1].name", 6, "already the name of phases[0]"},
+        BadCase{"phase_bad_gripper.yaml", "phases[0].gripper", 5, "'open' or 'close'"},
+        BadCase{"phase_negative_hold.yaml", "phases[0].hold", 5, ">= 0"},
+        BadCase{"phase_missing_velocity.yaml", "phases[0].max_velocity", 4,
+                "in the phase or at the top level"},
+        BadCase{"phase_target_and_waypoints.yaml", "phases[0].target", 6, "not both"},
+        BadCase{"phase_target_is_start.yaml", "phases[0].target", 5, "phase's start"},
+        BadCase{"phase_bad_priorities.yaml", "phases[0].priorities.high", 5, "'zz'"},
+        BadCase{"phase_unknown_key.yaml", "phases[0].speed", 5, "unknown key"},
+        BadCase{"phase_empty_list.yaml", "phases", 4, "empty"},
+        BadCase{"phase_with_waypoints.yaml", "phases", 6, "not both"},
+        BadCase{"phase_world_frame.yaml", "frame", 2, "frame: start"},
+        BadCase{"phase_zero_velocity.yaml", "phases[0].max_velocity", 5, "> 0"},
+        BadCase{"phase_duplicate_waypoints.yaml", "phases[0].waypoints[1]", 8,
+                "same position and orientation"},
+        BadCase{"phase_overflow_hold.yaml", "phases[1]", 6, "not finite"},
         BadCase{"duplicate_key.yaml", "max_velocity", 3, "duplicate key"},
         BadCase{"overflow_spiral.yaml", "spiral", 1, "overflow"},
         BadCase{"overflow_waypoints.yaml", "waypoints[1]", 0, "not finite"}),
@@ -187,6 +204,80 @@ INSTANTIATE_TEST_SUITE_P(
       std::string n = p.param.file;
       return n.substr(0, n.find('.'));
     });
+
+TEST(TaskLoader, ShippedPickPlaceTasksChainTheirPhases) {
+  for (const char* f : {"tasks/pick_place_top.yaml", "tasks/pick_place_side.yaml"}) {
+    SCOPED_TRACE(f);
+    const TaskSpec s = load_task(kRoot / f);
+    EXPECT_EQ(s.frame, TaskFrame::Start);
+    ASSERT_EQ(s.phases.size(), 6u);
+    const char* names[6] = {"approach", "grasp", "lift", "transport", "place", "retreat"};
+    int closes = 0, opens = 0;
+    for (std::size_t i = 0; i < 6; ++i) {
+      const TaskPhase& ph = s.phases[i];
+      EXPECT_EQ(ph.name, names[i]);
+      EXPECT_EQ(ph.t_begin, i == 0 ? 0.0 : s.phases[i - 1].t_end);
+      EXPECT_GT(ph.t_end, ph.t_begin);
+      EXPECT_GE(ph.t_motion_end, ph.t_begin);
+      EXPECT_LE(ph.t_motion_end, ph.t_end);
+      // A 5-DoF arm: never more than 5 high directions.
+      EXPECT_LE(std::count(ph.priorities.high.begin(), ph.priorities.high.end(), true), 5);
+      closes += ph.gripper_event == "close";
+      opens += ph.gripper_event == "open";
+    }
+    EXPECT_EQ(s.phases[1].gripper_event, "close");
+    EXPECT_EQ(s.phases[4].gripper_event, "open");
+    EXPECT_EQ(closes, 1);
+    EXPECT_EQ(opens, 1);
+    EXPECT_NEAR(s.phases[1].t_end - s.phases[1].t_motion_end, 0.5, 1e-12);  // hold
+    EXPECT_DOUBLE_EQ(s.phases.back().t_end, s.duration());
+    // Starts at the start pose, at rest.
+    EXPECT_LT(at(s, 0).p.norm(), 1e-15);
+    EXPECT_LT((at(s, 0).R - Matrix3::Identity()).norm(), 1e-15);
+  }
+}
+
+TEST(TaskLoader, PhaseDefaultsAndOverrides) {
+  const TaskSpec s = parse_task(
+      "max_velocity: 0.1\nmax_acceleration: 0.2\npriorities: {high: [x, y, z, rx]}\n"
+      "phases:\n"
+      "  - {name: a, target: {position: [0.1, 0, 0], rpy: [0, 0, 0.5]}, gripper: close}\n"
+      "  - {name: b, hold: 2}\n"
+      "  - name: c\n"
+      "    max_velocity: 0.05\n"
+      "    priorities: {high: [z], low: []}\n"
+      "    waypoints: [{position: [0.1, 0.1, 0]}, {position: [0, 0.1, 0], rpy: [0, 0, 0]}]\n",
+      "inline.yaml");
+  ASSERT_EQ(s.phases.size(), 3u);
+  const DirectionMask xyzrx{true, true, true, true, false, false};
+  EXPECT_EQ(s.phases[0].priorities.high, xyzrx);  // the top-level default
+  EXPECT_EQ(s.phases[1].priorities.high, xyzrx);
+  EXPECT_EQ(s.phases[2].priorities.high, (DirectionMask{false, false, true, false, false, false}));
+  EXPECT_EQ(s.phases[2].priorities.low, (DirectionMask{}));
+  EXPECT_EQ(s.phases[0].gripper_event, "close");
+  // Phase a: 0.1 m at 0.1 m/s, 0.2 m/s^2 (the quintic_time rule), 0.5 rad at 1, 2 rad/s(^2).
+  const double Ta = std::max({0.1 * 15 / 8 / 0.1, std::sqrt(0.1 * 10 / std::sqrt(3.0) / 0.2),
+                              0.5 * 15 / 8 / 1.0, std::sqrt(0.5 * 10 / std::sqrt(3.0) / 2.0)});
+  EXPECT_NEAR(s.phases[0].t_end, Ta, 1e-12);
+  EXPECT_NEAR(s.phases[1].t_end - s.phases[1].t_begin, 2.0, 1e-12);  // hold only
+  EXPECT_EQ(s.phases[1].t_motion_end, s.phases[1].t_begin);
+  // b holds a's end; c starts there, orientation held until its last waypoint.
+  const TaskSample b = at(s, s.phases[1].t_begin + 1.0);
+  EXPECT_LT((b.p - Vector3(0.1, 0, 0)).norm(), 1e-12);
+  EXPECT_LT((b.R - rpy_to_matrix(Vector3(0, 0, 0.5))).norm(), 1e-12);
+  EXPECT_EQ(b.v.norm(), 0.0);
+  EXPECT_EQ(b.phase, 1);
+  const auto tr = std::dynamic_pointer_cast<const PhasedTrajectory>(s.path);
+  ASSERT_TRUE(tr);
+  EXPECT_LT((tr->phase_start(2).p - Vector3(0.1, 0, 0)).norm(), 1e-15);
+  const TaskSample end = at(s, s.duration());
+  EXPECT_LT((end.p - Vector3(0, 0.1, 0)).norm(), 1e-12);
+  EXPECT_LT((end.R - Matrix3::Identity()).norm(), 1e-12);
+  EXPECT_EQ(end.phase, 2);
+  // Phase c is timed by its own 0.05 m/s: two 0.1 m segments.
+  const double Tc = std::max(0.1 * 15 / 8 / 0.05, std::sqrt(0.1 * 10 / std::sqrt(3.0) / 0.2));
+  EXPECT_GE(s.phases[2].t_end - s.phases[2].t_begin, 2 * Tc - 1e-12);
+}
 
 TEST(TaskLoader, UnreadableFiles) {
   try {

@@ -1,0 +1,5 @@
+name: t
+max_velocity: 0.05
+max_acceleration: 0.05
+phases:
+  - {name: a, target: {position: [0.1, 0, 0]}, max_velocity: 0}
