@@ -118,12 +118,13 @@ def main(argv):
     fig.savefig(d / "pick_place_path.png", dpi=120)
     plt.close(fig)
 
-    def shade(ax):
+    def shade(ax, labels=True):
         for i, p in enumerate(phases):
             if "t_begin" in p:
                 ax.axvspan(p["t_begin"], p["t_end"], color=colours(i % 10), alpha=0.12, lw=0)
-                ax.text(0.5 * (p["t_begin"] + p["t_end"]), 1.0, p["name"], fontsize=7,
-                        ha="center", va="bottom", transform=ax.get_xaxis_transform())
+                if labels:
+                        ax.text(0.5 * (p["t_begin"] + p["t_end"]), 1.0, p["name"], fontsize=7,
+                            ha="center", va="bottom", transform=ax.get_xaxis_transform())
 
     # Tilt while held.
     fig, ax = plt.subplots(figsize=(8, 3.5))
@@ -148,7 +149,7 @@ def main(argv):
     fig, axes = plt.subplots(nq, 1, figsize=(8, 1.6 * nq + 0.6), sharex=True, squeeze=False)
     for j in range(nq):
         a = axes[j][0]
-        shade(a) if j == 0 else None
+        shade(a, labels=(j == 0))
         a.plot(t, log[f"q_{j}"], lw=1.2)
         if "q_min" in lim and j < len(lim["q_min"]):
             a.axhline(lim["q_min"][j], color="r", ls="--", lw=0.8)
