@@ -35,5 +35,6 @@ Command add_run_command(CLI::App& app);
 Command add_compare_command(CLI::App& app);
 Command add_urdf_command(CLI::App& app);
 Command add_robots_command(CLI::App& app);
+Command add_bench_command(CLI::App& app);
 
 }  // namespace hmpc::cli

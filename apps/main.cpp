@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
       add_compare_command(app),
       add_robots_command(app),
       add_urdf_command(app),
+      add_bench_command(app),
   };
   try {
     app.parse(argc, argv);

@@ -11,8 +11,8 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 }
 
-LevelQp::LevelQp(const RobotModel& model, const ControllerSettings& settings, int N,
-                 LevelRole role, bool priority_rows, const QpSolverFactory& make_solver)
+LevelQp::LevelQp(const RobotModel& model, const ControllerSettings& settings, int N, LevelRole role,
+                 bool priority_rows, const QpSolverFactory& make_solver)
     : limits_(model.limits()),
       settings_(settings),
       N_(N),
@@ -28,7 +28,6 @@ LevelQp::LevelQp(const RobotModel& model, const ControllerSettings& settings, in
   JC_.assign(N_ + 1, Matrix6x::Zero(6, nv_));
   JdC_.assign(N_ + 1, Matrix6x::Zero(6, nv_));
   G_ = Matrix::Zero(12 * N_, n_);
-  WG_ = Matrix::Zero(12 * N_, n_);
   y0_ = Vector::Zero(12 * N_);
   yref_ = Vector::Zero(12 * N_);
   w_ = Vector::Zero(12 * N_);
@@ -64,6 +63,21 @@ LevelQp::LevelQp(const RobotModel& model, const ControllerSettings& settings, in
       Sq_.block((k - 1) * nv_, j * nv_, nv_, nv_) = dt * dt * (k - j - 0.5) * I;
       Sv_.block((k - 1) * nv_, j * nv_, nv_, nv_) = dt * I;
     }
+
+  // Constant regularisation Hessian R_a + Sv^T R_v Sv. Sv is dt times a
+  // block lower-triangular of identities, so Sv^T R_v Sv has blocks
+  // dt^2 (N - max(i,j)) R_v.
+  H_reg_ = Matrix::Zero(n_, n_);
+  for (int k = 0; k < N_; ++k)
+    for (int j = 0; j < nv_; ++j) H_reg_(k * nv_ + j, k * nv_ + j) += ra_[j];
+  for (int bi = 0; bi < N_; ++bi)
+    for (int bj = 0; bj < N_; ++bj) {
+      const double c = dt * dt * (N_ - std::max(bi, bj));
+      for (int j = 0; j < nv_; ++j) H_reg_(bi * nv_ + j, bj * nv_ + j) += c * rv_[j];
+    }
+  Hs_ = Matrix::Zero(n_, n_);
+  Gs_ = Matrix::Zero(12, n_);
+  rs_ = Vector::Zero(12);
 
   qp_ = QpProblem(n_, m_);
   qp_.A.topRows(n_) = Sq_;
@@ -151,23 +165,36 @@ void LevelQp::build_cost(double t, const TaskReference& reference, const Matrix3
     }
   }
   // H = G^T W G + R_a + Sv^T R_v Sv,  g = G^T W (y0 - yref) + Sv^T R_v v_free.
-  WG_.noalias() = w_.asDiagonal() * G_;
-  qp_.H.noalias() = G_.transpose() * WG_;
+  // G^T W G is summed over the weighted rows only (a level weights 6 to 12
+  // of each step's 12 rows), each row restricted to the columns it can touch:
+  // step k depends on a_0..a_{k-1} only (G is block lower-triangular), so its
+  // rows are a symmetric rank update of the leading k nv x k nv block. About
+  // 1/6 of the flops of the dense 12N x n product at N = 10 (docs/performance.md).
   residual_ = y0_ - yref_;
-  qp_.g.noalias() = WG_.transpose() * residual_;
-  for (int k = 0; k < N_; ++k)
-    for (int j = 0; j < nv_; ++j) qp_.H(k * nv_ + j, k * nv_ + j) += ra_[j];
-  // Velocity regularisation: Sv is dt times a block lower-triangular of
-  // identities, so Sv^T R_v Sv has blocks dt^2 (N - max(i,j)) R_v.
-  for (int bi = 0; bi < N_; ++bi)
-    for (int bj = 0; bj < N_; ++bj) {
-      const double c = dt * dt * (N_ - std::max(bi, bj));
-      for (int j = 0; j < nv_; ++j) qp_.H(bi * nv_ + j, bj * nv_ + j) += c * rv_[j];
+  Hs_.setZero();
+  qp_.g.setZero();
+  for (int k = 1; k <= N_; ++k) {
+    const int cols = k * nv_;
+    int rows = 0;
+    for (int i = 0; i < 12; ++i) {
+      const int r = 12 * (k - 1) + i;
+      if (!(w_[r] > 0.0)) continue;
+      const double sw = std::sqrt(w_[r]);
+      Gs_.row(rows).head(cols) = sw * G_.row(r).head(cols);
+      rs_[rows] = sw * residual_[r];
+      ++rows;
     }
+    if (rows == 0) continue;
+    const auto Gk = Gs_.topLeftCorner(rows, cols);
+    Hs_.topLeftCorner(cols, cols).selfadjointView<Eigen::Lower>().rankUpdate(Gk.transpose());
+    qp_.g.head(cols).noalias() += Gk.transpose() * rs_.head(rows);
+  }
+  // The regularisation part of H is constant (constructor).
+  qp_.H = Hs_.selfadjointView<Eigen::Lower>();
+  qp_.H += H_reg_;
   // Sv^T R_v v_free with v_free = v0 at every step: block j gets dt (N - j) R_v v0.
   for (int bj = 0; bj < N_; ++bj)
-    for (int j = 0; j < nv_; ++j)
-      qp_.g[bj * nv_ + j] += dt * (N_ - bj) * rv_[j] * v_free_[j];
+    for (int j = 0; j < nv_; ++j) qp_.g[bj * nv_ + j] += dt * (N_ - bj) * rv_[j] * v_free_[j];
 }
 
 void LevelQp::build_joint_constraints(const Eigen::Ref<const Vector>& q0,

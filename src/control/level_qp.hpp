@@ -75,19 +75,22 @@ class LevelQp {
   const bool priority_rows_;
   double reach_scale_ = 1.0;
 
-  std::vector<Matrix6x> J_, Jd_;        // model, k = 0..N-1
-  std::vector<Matrix6x> JC_, JdC_;      // cumulative sums, k = 0..N
-  Matrix G_;                            // 12N x n: [pose_k; vel_k] rows per step
-  Vector y0_;                           // 12N: free response
-  Vector yref_;                         // 12N: targets
-  Vector w_;                            // 12N: row weights (0 = not in cost)
+  std::vector<Matrix6x> J_, Jd_;                // model, k = 0..N-1
+  std::vector<Matrix6x> JC_, JdC_;              // cumulative sums, k = 0..N
+  Matrix G_;                                    // 12N x n: [pose_k; vel_k] rows per step
+  Vector y0_;                                   // 12N: free response
+  Vector yref_;                                 // 12N: targets
+  Vector w_;                                    // 12N: row weights (0 = not in cost)
   std::vector<std::array<bool, 6>> high_mask_;  // per step: directions of priority
-  Vector ra_, rv_;                      // per-joint regularisation weights
-  Matrix Sq_, Sv_;                      // constant: n x n joint position / velocity maps
-  Matrix WG_;                           // scratch 12N x n
-  Vector residual_;                     // scratch 12N
-  Vector q_free_, v_free_;              // n
-  Vector qb_, vb_, ab_;                 // braking rollout scratch (nv)
+  Vector ra_, rv_;                              // per-joint regularisation weights
+  Matrix Sq_, Sv_;                              // constant: n x n joint position / velocity maps
+  Matrix H_reg_;                                // constant: n x n regularisation Hessian
+  Matrix Hs_;                                   // scratch n x n: G^T W G, lower triangle
+  Matrix Gs_;                                   // scratch 12 x n: sqrt(W) rows of one step
+  Vector rs_;                                   // scratch 12: sqrt(W) residual of one step
+  Vector residual_;                             // scratch 12N
+  Vector q_free_, v_free_;                      // n
+  Vector qb_, vb_, ab_;                         // braking rollout scratch (nv)
 
   QpProblem qp_;
   std::unique_ptr<QpSolver> solver_;

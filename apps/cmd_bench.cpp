@@ -1,0 +1,118 @@
+// hmpc bench: per-step solve time of every controller on the user's arm,
+// from real closed-loop runs (the same numbers as bench/, without Google
+// Benchmark), plus hmpc with qpOASES re-initialised at every step.
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "cli_common.hpp"
+#include "hmpc/robot/kinematics.hpp"
+
+namespace hmpc::cli {
+namespace {
+
+/// hmpc with qp_hot_start = false (every QP a cold qpOASES init()), stepped
+/// on every `stride`-th state of hmpc's own closed loop `run`. A
+/// re-initialised solver keeps nothing between steps, so its step time
+/// depends on the state alone and a subsample of the states measures it
+/// (it computes the same optimum, so its own loop would visit the same states).
+Stats time_reinit(const RobotModel& model, const TaskSpec& task, const RunResult& run,
+                  const ControllerSettings& base, int stride, int& fallbacks) {
+  ControllerSettings s = base;
+  s.qp_hot_start = false;
+  auto c = make_controller(ControllerKind::Hmpc, model, s);
+  const int nv = model.nv();
+  KinematicsData kin(model);
+  compute_kinematics(model, kin, model.home(), Vector::Zero(nv));
+  const TaskReference reference(task, kin.p, kin.R);
+  ControlOutput out;
+  out.qddot = Vector::Zero(nv);
+  std::vector<double> us;
+  Vector q(nv), v(nv);
+  for (int k = 0; k < run.log.steps; k += stride) {
+    // Log columns: t, phase, q_0.., qd_0.. (log_columns()).
+    const double t = run.log.data(k, 0);
+    q = run.log.data.row(k).segment(2, nv).transpose();
+    v = run.log.data.row(k).segment(2 + nv, nv).transpose();
+    const auto t0 = std::chrono::steady_clock::now();
+    c->step(t, q, v, reference, out);
+    const auto t1 = std::chrono::steady_clock::now();
+    fallbacks += out.status != ControlStatus::Ok;
+    us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+  }
+  return compute_stats(us);
+}
+
+}  // namespace
+
+Command add_bench_command(CLI::App& app) {
+  struct Args {
+    std::string robot = "robots/D.yaml", task = "tasks/spiral.yaml", settings, json;
+    int reinit_stride = 10;
+  };
+  auto a = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand(
+      "bench", "per-step solve time (median, p99, max) of hmpc, mpc, hqp and hmpc re-initialised");
+  cmd->add_option("--robot", a->robot, "robot YAML")->capture_default_str();
+  cmd->add_option("--task", a->task, "task YAML")->capture_default_str();
+  cmd->add_option("--settings", a->settings, "controller settings YAML (overrides defaults)");
+  cmd->add_option("--json", a->json, "write the table as JSON to this file");
+  cmd->add_option("--reinit-stride", a->reinit_stride,
+                  "hmpc_reinit is timed on every k-th state of hmpc's loop")
+      ->capture_default_str();
+  return {cmd, [a] {
+            const RobotModel model = RobotModel::from_file(shipped(a->robot));
+            const TaskSpec spec = load_task(shipped(a->task));
+            const ControllerSettings settings = settings_from(a->settings);
+            if (a->reinit_stride < 1) throw InputError("", "--reinit-stride", "must be >= 1");
+            if (!a->json.empty()) {
+              const fs::path parent = fs::absolute(a->json).parent_path();
+              if (!fs::is_directory(parent))
+                throw InputError(a->json, "--json", "directory does not exist");
+            }
+            std::printf("%s (%d dof), task %s, dt %g s, N_h %d, N_l %d: per-step solve time, us\n",
+                        model.name().c_str(), model.nv(), spec.name.c_str(), settings.dt,
+                        settings.N_h, settings.N_l);
+            std::printf("%-12s %7s %10s %10s %10s %10s\n", "controller", "steps", "median", "p99",
+                        "max", "fallbacks");
+            nlohmann::ordered_json results;
+            auto row = [&](const std::string& name, const Stats& st, int fallbacks) {
+              std::printf("%-12s %7d %10.1f %10.1f %10.1f %10d\n", name.c_str(), st.count,
+                          st.median, st.p99, st.max, fallbacks);
+              std::fflush(stdout);
+              results[name] = {{"median_us", st.median},
+                               {"p99_us", st.p99},
+                               {"max_us", st.max},
+                               {"steps", st.count}};
+            };
+            RunResult hmpc_run;
+            for (ControllerKind kind :
+                 {ControllerKind::Hmpc, ControllerKind::Mpc, ControllerKind::Hqp}) {
+              RunOptions opt;
+              opt.controller = kind;
+              opt.settings = settings;
+              RunResult r = run_closed_loop(model, spec, opt);
+              row(to_string(kind), r.summary.solve_time_us, r.summary.fallbacks);
+              if (kind == ControllerKind::Hmpc) hmpc_run = std::move(r);
+            }
+            int reinit_fallbacks = 0;
+            const Stats reinit =
+                time_reinit(model, spec, hmpc_run, settings, a->reinit_stride, reinit_fallbacks);
+            row("hmpc_reinit", reinit, reinit_fallbacks);
+            if (!a->json.empty()) {
+              nlohmann::ordered_json j = {{"robot", model.name()},
+                                          {"dof", model.nv()},
+                                          {"task", spec.name},
+                                          {"reinit_stride", a->reinit_stride},
+                                          {"results", results}};
+              std::ofstream f(a->json);
+              f << j.dump(2) << "\n";
+              if (!f) throw InputError(a->json, "--json", "cannot be written");
+            }
+            return 0;
+          }};
+}
+
+}  // namespace hmpc::cli

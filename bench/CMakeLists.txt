@@ -1,0 +1,11 @@
+# Google Benchmark suite (issue 5): `make bench` runs build/bench/hmpc_bench.
+# Speed is measured here, never asserted in tests.
+find_package(benchmark REQUIRED)
+file(GLOB HMPC_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(hmpc_bench ${HMPC_BENCH_SOURCES})
+# level_qp.hpp (the per-level QP) is a private header of the library: the
+# build/solve benchmarks and the step breakdown time its parts directly.
+target_include_directories(hmpc_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_compile_options(hmpc_bench PRIVATE ${HMPC_WARNINGS})
+target_compile_definitions(hmpc_bench PRIVATE HMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(hmpc_bench PRIVATE hmpc::hmpc benchmark::benchmark)

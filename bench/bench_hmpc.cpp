@@ -1,0 +1,420 @@
+// hmpc benchmark suite (issue 5). Every timed call replays the states of a
+// real closed loop (robot, spiral task, default settings: 3001 steps of
+// 0.01 s), one state per iteration in order, so hot starts see the same
+// sequence of QPs as in the control loop, not one state over and over.
+//
+//   hmpc_bench --benchmark_min_time=0.2 [--benchmark_filter=REGEX]
+//
+// Families (robot = shipped robots/<name>.yaml):
+//   Kinematics/<robot>            pose + J + Jdot at one state
+//   LevelBuild/<role>/<robot>     LevelQp::build (condensing, cost, constraints), N = 10
+//   LevelSolve/<variant>/<robot>  one high-level QP solve: qpOASES hot start,
+//                                 qpOASES re-initialised, ProxSuite warm (same QPs)
+//   Step/<controller>/<robot>     the whole Controller::step (counter allocs/step:
+//                                 heap allocations per step after the first)
+//   Step/<controller>_reinit/D    the same with qpOASES re-initialised every solve
+//   Step/<controller>_proxsuite/D the same with the ProxSuite dense backend
+//   Horizon/<controller>/N        step of morphology D with N_h = N_l = N
+//   Dof/<controller>/dof          step of A (4), B (5), D (6), panda (7)
+//   HmpcBreakdown/<robot>         one hmpc step split into its phases (counters, us)
+#include <benchmark/benchmark.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <new>
+#include <string>
+#include <vector>
+
+#include "control/level_qp.hpp"
+#include "hmpc/control/controller.hpp"
+#include "hmpc/control/safety.hpp"
+#include "hmpc/eval/run.hpp"
+#include "hmpc/robot/kinematics.hpp"
+
+// Every heap allocation of this binary is counted (relaxed atomic: a few ns),
+// so the step benchmarks report allocations per step beside the time.
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void* operator new(std::size_t n, std::align_val_t a) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  const auto al = static_cast<std::size_t>(a);
+  if (void* p = std::aligned_alloc(al, (n + al - 1) & ~(al - 1))) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n, std::align_val_t a) { return operator new(n, a); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+
+namespace hmpc::bench {
+namespace {
+
+const std::vector<std::string> kRobots = {"A", "B", "C", "D", "E", "ur5", "panda"};
+
+std::string source_path(const std::string& rel) { return std::string(HMPC_SOURCE_DIR) + "/" + rel; }
+
+/// The recorded closed loop of one (robot, controller): the states the
+/// controller saw, in order, and the task anchored as in the run.
+struct Replay {
+  std::unique_ptr<RobotModel> model;
+  std::unique_ptr<TaskReference> reference;
+  std::vector<double> t;
+  Matrix q, v;  // nv x steps
+  int steps() const { return static_cast<int>(t.size()); }
+};
+
+const Replay& replay(const std::string& robot, ControllerKind kind) {
+  static std::map<std::string, std::unique_ptr<Replay>> cache;
+  const std::string key = robot + "/" + to_string(kind);
+  auto it = cache.find(key);
+  if (it != cache.end()) return *it->second;
+  auto r = std::make_unique<Replay>();
+  r->model =
+      std::make_unique<RobotModel>(RobotModel::from_file(source_path("robots/" + robot + ".yaml")));
+  const TaskSpec task = load_task(source_path("tasks/spiral.yaml"));
+  RunOptions opt;
+  opt.controller = kind;
+  const RunResult run = run_closed_loop(*r->model, task, opt);
+  const int nv = r->model->nv(), n = run.log.steps;
+  r->t.resize(n);
+  r->q.resize(nv, n);
+  r->v.resize(nv, n);
+  // Log columns: t, phase, q_0..q_{nv-1}, qd_0..qd_{nv-1}, ...
+  for (int k = 0; k < n; ++k) {
+    r->t[k] = run.log.data(k, 0);
+    r->q.col(k) = run.log.data.row(k).segment(2, nv).transpose();
+    r->v.col(k) = run.log.data.row(k).segment(2 + nv, nv).transpose();
+  }
+  KinematicsData kin(*r->model);
+  compute_kinematics(*r->model, kin, r->model->home(), Vector::Zero(nv));
+  r->reference = std::make_unique<TaskReference>(task, kin.p, kin.R);
+  return *cache.emplace(key, std::move(r)).first->second;
+}
+
+// --- kinematics ---------------------------------------------------------------
+
+void Kinematics(benchmark::State& state, std::string robot) {
+  const Replay& r = replay(robot, ControllerKind::Hmpc);
+  KinematicsData kin(*r.model);
+  int k = 0;
+  for (auto _ : state) {
+    compute_kinematics(*r.model, kin, r.q.col(k), r.v.col(k));
+    benchmark::DoNotOptimize(kin.Jdot.data());
+    if (++k == r.steps()) k = 0;
+  }
+  state.counters["dof"] = r.model->nv();
+}
+
+// --- one level: build and solve ------------------------------------------------
+
+/// Per-state inputs of a fixed-model level, precomputed so the timed region
+/// holds only the level's own work.
+struct LevelInputs {
+  explicit LevelInputs(const Replay& r) : kin(*r.model) {
+    const int nv = r.model->nv();
+    lb = Vector::Zero(nv);
+    ub = Vector::Zero(nv);
+  }
+  void at(const Replay& r, double dt, int k) {
+    compute_kinematics(*r.model, kin, r.q.col(k), r.v.col(k));
+    viable_acceleration_bounds(r.model->limits(), dt, r.q.col(k), r.v.col(k), lb, ub);
+  }
+  KinematicsData kin;
+  Vector lb, ub;
+};
+
+void fill_fixed(detail::LevelQp& level, const KinematicsData& kin) {
+  for (int k = 0; k < level.N(); ++k) {
+    level.J(k) = kin.J;
+    level.Jdot(k) = kin.Jdot;
+  }
+}
+
+QpSolverFactory factory(QpBackend b) {
+  return [b] { return make_qp_solver(b); };
+}
+
+void LevelBuild(benchmark::State& state, std::string robot, detail::LevelRole role) {
+  const Replay& r = replay(robot, ControllerKind::Hmpc);
+  ControllerSettings s;
+  const bool priority = role == detail::LevelRole::Low;
+  detail::LevelQp level(*r.model, s, s.N_l, role, priority, factory(QpBackend::QpOases));
+  LevelInputs in(r);
+  Vector e_star = Vector::Zero(6 * level.N());
+  int k = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    in.at(r, s.dt, k);
+    state.ResumeTiming();
+    fill_fixed(level, in.kin);
+    level.build(r.t[k], r.q.col(k), r.v.col(k), in.kin.p, in.kin.R, *r.reference, in.lb, in.ub);
+    if (priority) level.set_priority(e_star, s.priority_mode, s.priority_tolerance);
+    benchmark::ClobberMemory();
+    if (++k == r.steps()) k = 0;
+  }
+  state.counters["n"] = level.N() * level.nv();
+}
+
+enum class SolveVariant { QpOasesHot, QpOasesReinit, ProxSuiteWarm };
+
+/// The same sequence of high-level QPs of the hmpc loop, solved by one variant.
+void LevelSolve(benchmark::State& state, std::string robot, SolveVariant variant) {
+  const Replay& r = replay(robot, ControllerKind::Hmpc);
+  ControllerSettings s;
+  if (variant == SolveVariant::QpOasesReinit) s.qp_hot_start = false;
+  const QpBackend b =
+      variant == SolveVariant::ProxSuiteWarm ? QpBackend::ProxSuite : QpBackend::QpOases;
+  detail::LevelQp level(*r.model, s, s.N_h, detail::LevelRole::High, false, factory(b));
+  LevelInputs in(r);
+  int k = 0;
+  long failures = 0, iterations = 0, solves = 0, allocs = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    in.at(r, s.dt, k);
+    fill_fixed(level, in.kin);
+    level.build(r.t[k], r.q.col(k), r.v.col(k), in.kin.p, in.kin.R, *r.reference, in.lb, in.ub);
+    state.ResumeTiming();
+    const long a0 = g_allocations.load(std::memory_order_relaxed);
+    const QpStatus st = level.solve();
+    allocs += g_allocations.load(std::memory_order_relaxed) - a0;
+    failures += st != QpStatus::Solved;
+    iterations += level.iterations();
+    ++solves;
+    if (++k == r.steps()) k = 0;
+  }
+  state.counters["failures"] = static_cast<double>(failures);
+  state.counters["iters/solve"] = static_cast<double>(iterations) / std::max(1L, solves);
+  state.counters["allocs/solve"] = static_cast<double>(allocs) / std::max(1L, solves);
+}
+
+// --- whole steps ------------------------------------------------------------------
+
+void run_steps(benchmark::State& state, const Replay& r, ControllerKind kind,
+               const ControllerSettings& s, QpBackend backend = QpBackend::QpOases) {
+  auto c = make_controller(kind, *r.model, s, backend);
+  ControlOutput out;
+  out.qddot = Vector::Zero(r.model->nv());
+  c->step(r.t[0], r.q.col(0), r.v.col(0), *r.reference, out);  // first step: may allocate
+  int k = 1;
+  long fallbacks = 0, iterations = 0, steps = 0;
+  const long allocs0 = g_allocations.load();
+  for (auto _ : state) {
+    c->step(r.t[k], r.q.col(k), r.v.col(k), *r.reference, out);
+    fallbacks += out.status != ControlStatus::Ok;
+    iterations += out.qp_iterations;
+    ++steps;
+    if (++k == r.steps()) {
+      // Back to the start of the spiral: a jump in the state, as after a reset.
+      state.PauseTiming();
+      k = 0;
+      c->reset();
+      state.ResumeTiming();
+    }
+  }
+  state.counters["allocs/step"] =
+      static_cast<double>(g_allocations.load() - allocs0) / std::max(1L, steps);
+  state.counters["dof"] = r.model->nv();
+  state.counters["fallbacks"] = static_cast<double>(fallbacks);
+  state.counters["iters/step"] = static_cast<double>(iterations) / std::max(1L, steps);
+}
+
+void Step(benchmark::State& state, std::string robot, ControllerKind kind) {
+  run_steps(state, replay(robot, kind), kind, ControllerSettings{});
+}
+
+/// The same steps with another QP backend or with re-initialised qpOASES.
+void StepVariant(benchmark::State& state, std::string robot, ControllerKind kind,
+                 SolveVariant variant) {
+  ControllerSettings s;
+  if (variant == SolveVariant::QpOasesReinit) s.qp_hot_start = false;
+  run_steps(state, replay(robot, kind), kind, s,
+            variant == SolveVariant::ProxSuiteWarm ? QpBackend::ProxSuite : QpBackend::QpOases);
+}
+
+void Horizon(benchmark::State& state, ControllerKind kind) {
+  ControllerSettings s;
+  s.N_h = s.N_l = static_cast<int>(state.range(0));
+  // States of the default (N = 10) loop of the same controller.
+  run_steps(state, replay("D", kind), kind, s);
+}
+
+void Dof(benchmark::State& state, ControllerKind kind) {
+  static const std::map<int, std::string> robot_of = {{4, "A"}, {5, "B"}, {6, "D"}, {7, "panda"}};
+  run_steps(state, replay(robot_of.at(static_cast<int>(state.range(0))), kind), kind,
+            ControllerSettings{});
+}
+
+// --- one hmpc step, phase by phase -----------------------------------------------
+
+/// Mirrors HierarchicalController::step (src/control/controllers.cpp, default
+/// settings: refine_priority on) with a clock between the phases.
+void HmpcBreakdown(benchmark::State& state, std::string robot) {
+  const Replay& r = replay(robot, ControllerKind::Hmpc);
+  const RobotModel& model = *r.model;
+  const ControllerSettings s;
+  const auto f = factory(QpBackend::QpOases);
+  detail::LevelQp high(model, s, s.N_h, detail::LevelRole::High, false, f);
+  detail::LevelQp low(model, s, s.N_l, detail::LevelRole::Low, true, f);
+  detail::LevelQp refine(model, s, s.N_l, detail::LevelRole::High, false, f);
+  KinematicsData kin(model), nominal(model);
+  const int nv = model.nv();
+  Vector lb = Vector::Zero(nv), ub = Vector::Zero(nv);
+  Vector a_high = Vector::Zero(low.N() * nv), e_star = Vector::Zero(6 * low.N());
+  Matrix pq = Matrix::Zero(nv, high.N() + 1), pv = pq, pa = Matrix::Zero(nv, high.N());
+  enum {
+    kKin,
+    kHighBuild,
+    kHighSolve,
+    kNominalKin,
+    kRefineBuild,
+    kRefineSolve,
+    kLowBuild,
+    kLowSolve,
+    kPhases
+  };
+  static const char* names[kPhases] = {"kin_us",       "high_build_us",   "high_solve_us",
+                                       "lowmodel_us",  "refine_build_us", "refine_solve_us",
+                                       "low_build_us", "low_solve_us"};
+  double acc[kPhases] = {};
+  using clock = std::chrono::steady_clock;
+  int k = 0;
+  long steps = 0, failures = 0;
+  for (auto _ : state) {
+    auto t0 = clock::now();
+    auto lap = [&](int phase) {
+      const auto t1 = clock::now();
+      acc[phase] += std::chrono::duration<double, std::micro>(t1 - t0).count();
+      t0 = t1;
+    };
+    const auto q = r.q.col(k), v = r.v.col(k);
+    const double t = r.t[k];
+    viable_acceleration_bounds(model.limits(), s.dt, q, v, lb, ub);
+    compute_kinematics(model, kin, q, v);
+    lap(kKin);
+    fill_fixed(high, kin);
+    high.build(t, q, v, kin.p, kin.R, *r.reference, lb, ub);
+    lap(kHighBuild);
+    failures += high.solve() != QpStatus::Solved;
+    lap(kHighSolve);
+    pq.col(0) = q;
+    pv.col(0) = v;
+    high.rollout(high.solution(), pq, pv, pa);
+    low.J(0) = kin.J;
+    low.Jdot(0) = kin.Jdot;
+    for (int j = 1; j < low.N(); ++j) {
+      compute_kinematics(model, nominal, pq.col(j), pv.col(j));
+      low.J(j) = nominal.J;
+      low.Jdot(j) = nominal.Jdot;
+    }
+    lap(kNominalKin);
+    for (int j = 0; j < low.N(); ++j) {
+      refine.J(j) = low.J(j);
+      refine.Jdot(j) = low.Jdot(j);
+    }
+    refine.build(t, q, v, kin.p, kin.R, *r.reference, lb, ub);
+    lap(kRefineBuild);
+    a_high = high.solution().head(low.N() * nv);
+    if (refine.solve() == QpStatus::Solved) a_high = refine.solution();
+    lap(kRefineSolve);
+    low.build(t, q, v, kin.p, kin.R, *r.reference, lb, ub);
+    low.pose_errors(a_high, e_star);
+    low.set_priority(e_star, s.priority_mode, s.priority_tolerance);
+    lap(kLowBuild);
+    failures += low.solve() != QpStatus::Solved;
+    lap(kLowSolve);
+    ++steps;
+    if (++k == r.steps()) {
+      state.PauseTiming();
+      k = 0;
+      high.reset();
+      low.reset();
+      refine.reset();
+      state.ResumeTiming();
+    }
+  }
+  for (int i = 0; i < kPhases; ++i) state.counters[names[i]] = acc[i] / std::max(1L, steps);
+  state.counters["failures"] = static_cast<double>(failures);
+}
+
+void register_all() {
+  using detail::LevelRole;
+  for (const auto& rb : kRobots)
+    benchmark::RegisterBenchmark(("Kinematics/" + rb).c_str(), Kinematics, rb)
+        ->Unit(benchmark::kMicrosecond);
+  for (const auto& rb : kRobots) {
+    benchmark::RegisterBenchmark(("LevelBuild/high/" + rb).c_str(), LevelBuild, rb, LevelRole::High)
+        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("LevelBuild/low/" + rb).c_str(), LevelBuild, rb, LevelRole::Low)
+        ->Unit(benchmark::kMicrosecond);
+  }
+  for (const auto& rb : kRobots) {
+    benchmark::RegisterBenchmark(("LevelSolve/qpoases_hot/" + rb).c_str(), LevelSolve, rb,
+                                 SolveVariant::QpOasesHot)
+        ->Unit(benchmark::kMicrosecond);
+  }
+  for (const std::string rb : {"D"}) {
+    benchmark::RegisterBenchmark(("LevelSolve/qpoases_reinit/" + rb).c_str(), LevelSolve, rb,
+                                 SolveVariant::QpOasesReinit)
+        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("LevelSolve/proxsuite_warm/" + rb).c_str(), LevelSolve, rb,
+                                 SolveVariant::ProxSuiteWarm)
+        ->Unit(benchmark::kMicrosecond);
+  }
+  for (const auto& [name, kind] :
+       {std::pair{"hmpc", ControllerKind::Hmpc}, std::pair{"mpc", ControllerKind::Mpc},
+        std::pair{"hqp", ControllerKind::Hqp}})
+    for (const auto& rb : kRobots)
+      benchmark::RegisterBenchmark(("Step/" + std::string(name) + "/" + rb).c_str(), Step, rb, kind)
+          ->Unit(benchmark::kMicrosecond);
+  for (const auto& [name, kind] :
+       {std::pair{"hmpc", ControllerKind::Hmpc}, std::pair{"mpc", ControllerKind::Mpc},
+        std::pair{"hqp", ControllerKind::Hqp}}) {
+    benchmark::RegisterBenchmark(("Step/" + std::string(name) + "_reinit/D").c_str(), StepVariant,
+                                 std::string("D"), kind, SolveVariant::QpOasesReinit)
+        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("Step/" + std::string(name) + "_proxsuite/D").c_str(),
+                                 StepVariant, std::string("D"), kind, SolveVariant::ProxSuiteWarm)
+        ->Unit(benchmark::kMicrosecond);
+  }
+  for (const auto& [name, kind] :
+       {std::pair{"hmpc", ControllerKind::Hmpc}, std::pair{"mpc", ControllerKind::Mpc}}) {
+    benchmark::RegisterBenchmark(("Horizon/" + std::string(name)).c_str(), Horizon, kind)
+        ->Arg(5)
+        ->Arg(10)
+        ->Arg(20)
+        ->Arg(40)
+        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("Dof/" + std::string(name)).c_str(), Dof, kind)
+        ->DenseRange(4, 7)
+        ->Unit(benchmark::kMicrosecond);
+  }
+  for (const auto& rb : kRobots)
+    benchmark::RegisterBenchmark(("HmpcBreakdown/" + rb).c_str(), HmpcBreakdown, rb)
+        ->Unit(benchmark::kMicrosecond);
+}
+
+}  // namespace
+}  // namespace hmpc::bench
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  hmpc::bench::register_all();
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,0 +1,139 @@
+// Heap allocations of whole closed-loop runs, step by step, for every
+// controller (issue 5). Counted by replacing the global operator new in this
+// binary. With the ProxSuite backend a control step after the first
+// allocates nothing; with qpOASES 3.2 the solver itself allocates inside
+// every hotstart (docs/performance.md), which the second test pins down so a
+// change in either direction is noticed.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <new>
+
+#include "hmpc/control/controller.hpp"
+#include "hmpc/robot/kinematics.hpp"
+#include "hmpc/sim/simulator.hpp"
+#include "hmpc/task/trajectory.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+std::atomic<bool> g_counting{false};
+}  // namespace
+
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
+void* operator new(std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void* operator new(std::size_t n, std::align_val_t a) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+  const auto al = static_cast<std::size_t>(a);
+  if (void* p = std::aligned_alloc(al, (n + al - 1) & ~(al - 1))) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n, std::align_val_t a) { return operator new(n, a); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+
+using namespace hmpc;
+
+namespace {
+
+struct LoopCount {
+  long allocations = 0;  ///< over steps 1..end (step 0 excluded)
+  int steps = 0, ok = 0;
+  long qp_iterations = 0;
+};
+
+/// Closed loop (controller -> simulator) over the whole shipped spiral (30 s,
+/// 3001 steps), or its first `max_steps`; counts the allocations of every
+/// step after the first.
+LoopCount run_counted(const char* robot, ControllerKind kind, QpBackend backend,
+                      int max_steps = 1 << 30) {
+  const RobotModel model = RobotModel::from_file(std::string("robots/") + robot + ".yaml");
+  const int nv = model.nv();
+  const ControllerSettings settings;
+  KinematicsData kin(model);
+  compute_kinematics(model, kin, model.home(), Vector::Zero(nv));
+  const TaskReference reference(load_task("tasks/spiral.yaml"), kin.p, kin.R);
+  auto controller = make_controller(kind, model, settings, backend);
+  Simulator sim(model.home(), Vector::Zero(nv), settings.dt);
+  ControlOutput out;
+  out.qddot = Vector::Zero(nv);
+  LoopCount c;
+  const int steps = std::min(
+      max_steps, static_cast<int>(std::ceil(reference.duration() / settings.dt - 1e-9)) + 1);
+  for (int k = 0; k < steps; ++k) {
+    if (k == 1) {
+      g_allocations = 0;
+      g_counting = true;
+    }
+    controller->step(k * settings.dt, sim.measured_q(), sim.measured_v(), reference, out);
+    sim.step(out.qddot);
+    if (k >= 1) {
+      ++c.steps;
+      c.ok += out.status == ControlStatus::Ok;
+      c.qp_iterations += out.qp_iterations;
+    }
+  }
+  g_counting = false;
+  c.allocations = g_allocations.load();
+  return c;
+}
+
+struct Case {
+  const char* robot;
+  ControllerKind kind;
+};
+
+}  // namespace
+
+TEST(StepAllocations, ProxSuiteBackendEveryControllerAllocatesNothingAfterTheFirstStep) {
+  // Whole spiral runs (3001 steps) on the 6-DoF morphology D for every
+  // controller; the first 600 steps on the 4- and 7-DoF arms (ProxQP's hmpc
+  // step costs milliseconds).
+  struct Run {
+    Case c;
+    int steps;
+  };
+  for (const Run& run :
+       {Run{{"D", ControllerKind::Hmpc}, 1 << 30}, Run{{"D", ControllerKind::Mpc}, 1 << 30},
+        Run{{"D", ControllerKind::Hqp}, 1 << 30}, Run{{"A", ControllerKind::Hmpc}, 600},
+        Run{{"panda", ControllerKind::Hmpc}, 600}}) {
+    const Case& cs = run.c;
+    const LoopCount c = run_counted(cs.robot, cs.kind, QpBackend::ProxSuite, run.steps);
+    SCOPED_TRACE(std::string(cs.robot) + " " + to_string(cs.kind));
+    // The loop really solved QPs (a zero count from a loop that fell back
+    // at every step would prove nothing). ProxQP's low level misses its
+    // 1e-8 priority rows within the iteration cap on up to ~1/3 of hmpc's
+    // and hqp's steps (measured: D hmpc 2004 / 3000 Ok): those steps take
+    // the fallback path (high level's input, reset, cold ProxQP init next
+    // step), which must not allocate either.
+    EXPECT_GT(c.ok, c.steps / 2);
+    EXPECT_GT(c.qp_iterations, c.steps);
+    EXPECT_EQ(c.allocations, 0) << "allocations over " << c.steps << " steps";
+  }
+}
+
+TEST(StepAllocations, QpOasesBackendAllocatesOnlyInsideTheSolver) {
+  // The same loops with qpOASES: its hotstart news Bounds/Constraints copies
+  // and temporaries at every solve (docs/performance.md). The counter must
+  // see them (this is what the ProxSuite test's zero is compared against):
+  // at least one allocation per QP solve, i.e. per step and level.
+  for (const Case& cs : {Case{"D", ControllerKind::Hmpc}, Case{"D", ControllerKind::Mpc},
+                         Case{"D", ControllerKind::Hqp}}) {
+    const LoopCount c = run_counted(cs.robot, cs.kind, QpBackend::QpOases, 300);
+    SCOPED_TRACE(std::string(cs.robot) + " " + to_string(cs.kind));
+    EXPECT_EQ(c.ok, c.steps);
+    EXPECT_GE(c.allocations, c.steps);
+  }
+}
