@@ -34,6 +34,18 @@ void print_summary_line(const RunSummary& s) {
       s.completed ? "yes" : "no", 1e3 * s.position_error[3].median, 1e3 * s.position_error[3].p75,
       1e3 * s.position_error[3].max, s.orientation_error[3].median * 180 / M_PI,
       s.violations.total(), s.fallbacks, s.solve_time_us.median, s.solve_time_us.p99);
+  if (s.phases.size() > 1 || s.held_steps > 0) {
+    int done = 0;
+    for (const auto& ph : s.phases) done += ph.completed ? 1 : 0;
+    std::printf("%-10s   phases %d/%zu completed%s%s", "", done, s.phases.size(),
+                s.failed_phase.empty() ? "" : ", first failed: ", s.failed_phase.c_str());
+    if (s.held_steps > 0)
+      std::printf(", object held %d steps, max tilt %.2f deg, grasp error %.3f mm, place error "
+                  "%.3f mm",
+                  s.held_steps, s.max_tilt * 180 / M_PI, 1e3 * s.grasp_position_error,
+                  1e3 * s.place_position_error);
+    std::printf("\n");
+  }
   std::fflush(stdout);
 }
 
