@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
       add_robots_command(app),
       add_urdf_command(app),
       add_bench_command(app),
+      add_sweep_command(app),
   };
   try {
     app.parse(argc, argv);

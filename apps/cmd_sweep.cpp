@@ -1,0 +1,362 @@
+// hmpc sweep: random modular arms on the spiral scaled to their reach, and
+// the long-run soak test (--long STEPS) of one arm on a repeated closed task.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "cli_common.hpp"
+#include "hmpc/robot/kinematics.hpp"
+#include "hmpc/robot/random_arm.hpp"
+
+namespace hmpc::cli {
+
+namespace {
+
+/// The default spiral's size relative to the arms it was designed for
+/// (radius 0.08 m, pitch 0.04 m per turn, for a reach of about 1.3 m).
+TaskSpec scaled_spiral(double reach) {
+  SpiralSpec sp;
+  sp.radius = 0.08 * reach / 1.3;
+  sp.pitch = 0.04 * reach / 1.3;
+  TaskSpec t;
+  t.name = "spiral_scaled";
+  t.frame = TaskFrame::Start;
+  t.path = make_spiral_trajectory(sp);
+  TaskPhase ph;
+  ph.t_end = t.path->duration();
+  ph.t_motion_end = ph.t_end;
+  t.phases = {ph};
+  return t;
+}
+
+double rss_kib() {
+  std::ifstream f("/proc/self/status");
+  for (std::string line; std::getline(f, line);)
+    if (line.rfind("VmRSS:", 0) == 0) return std::stod(line.substr(6));
+  return -1;
+}
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+/// A closed task repeated forever: the spiral, then a straight rest-to-rest
+/// segment back to its start, so every period starts where the last ended.
+class RepeatedTask final : public Trajectory {
+ public:
+  RepeatedTask(std::shared_ptr<const Trajectory> spiral, double total)
+      : spiral_(std::move(spiral)), total_(total) {
+    TaskSample end;
+    spiral_->sample(spiral_->duration(), end);
+    Waypoint a, b;
+    a.p = end.p;
+    back_ = make_waypoint_trajectory({a, b}, 0.05, 0.1);
+    period_ = spiral_->duration() + back_->duration();
+  }
+  double duration() const override { return total_; }
+  double period() const { return period_; }
+  void sample(double t, TaskSample& out) const override {
+    const double tm = std::fmod(std::clamp(t, 0.0, total_), period_);
+    if (tm < spiral_->duration())
+      spiral_->sample(tm, out);
+    else
+      back_->sample(tm - spiral_->duration(), out);
+    out.phase = 0;
+  }
+
+ private:
+  std::shared_ptr<const Trajectory> spiral_, back_;
+  double total_, period_ = 0;
+};
+
+struct SweepArgs {
+  int count = 0;
+  unsigned long long seed = 1;
+  int dof_min = 4, dof_max = 7;
+  std::string task, controller = "hmpc", settings, out, robot = "robots/B.yaml";
+  long long long_steps = 0;
+};
+
+int long_run(const SweepArgs& a) {
+  if (a.long_steps < 1000 || a.long_steps > 100000000)
+    throw InputError("hmpc sweep", "--long",
+                     "must be between 1000 and 1e8 steps, got " + std::to_string(a.long_steps));
+  const RobotModel model = RobotModel::from_file(shipped(a.robot));
+  const ControllerKind kind = controller_kind_from_string(a.controller);
+  const ControllerSettings settings = settings_from(a.settings);
+  if (!a.out.empty()) check_writable_dir(a.out);
+
+  const long long steps = a.long_steps;
+  const double dt = settings.dt;
+  TaskSpec spec;
+  spec.name = "spiral_repeated";
+  auto rep = std::make_shared<RepeatedTask>(make_spiral_trajectory(SpiralSpec{}),
+                                            static_cast<double>(steps + 1) * dt);
+  spec.path = rep;
+  TaskPhase ph;
+  ph.t_end = rep->duration();
+  ph.t_motion_end = ph.t_end;
+  spec.phases = {ph};
+
+  const int nv = model.nv();
+  KinematicsData kin(model);
+  compute_kinematics(model, kin, model.home(), Vector::Zero(nv));
+  const TaskReference reference(spec, kin.p, kin.R);
+  auto controller = make_controller(kind, model, settings);
+  Simulator sim(model.home(), Vector::Zero(nv), dt);
+  ControlOutput out;
+  out.qddot = Vector::Zero(nv);
+  TaskSample ref;
+
+  // Per-step records, allocated and touched before the first RSS reading.
+  std::vector<float> solve_us(static_cast<size_t>(steps), 0.f),
+      err(static_cast<size_t>(steps), 0.f);
+  const long long block = std::max<long long>(steps / 10, 1);
+  std::vector<double> rss_at;  // after each block
+  const double rss_start = rss_kib();
+  const auto& L = model.limits();
+  long long violations = 0, fallbacks = 0, rejected = 0;
+  double worst_err = 0;
+  std::printf("long run: %s, %s, %lld steps (%.0f s simulated, task period %.1f s)\n",
+              model.name().c_str(), to_string(kind), steps, steps * dt, rep->period());
+  std::fflush(stdout);
+  long long k = 0;
+  for (; k < steps; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    compute_pose(model, kin, sim.q());
+    reference.sample(t, ref);
+    const auto t0 = std::chrono::steady_clock::now();
+    controller->step(t, sim.measured_q(), sim.measured_v(), reference, out);
+    const auto t1 = std::chrono::steady_clock::now();
+    if (out.status == ControlStatus::RejectedState) {
+      ++rejected;
+      break;
+    }
+    if (out.status == ControlStatus::Fallback) ++fallbacks;
+    for (int j = 0; j < nv; ++j) {
+      const double q = sim.q()[j], v = sim.v()[j], acc = out.qddot[j];
+      if (q > L.q_max[j] + 1e-6 || q < L.q_min[j] - 1e-6 || std::abs(v) > L.v_max[j] + 1e-6 ||
+          std::abs(acc) > L.a_max[j] + 1e-6)
+        ++violations;
+    }
+    const double e = (kin.p - ref.p).norm();
+    worst_err = std::max(worst_err, e);
+    solve_us[k] = static_cast<float>(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    err[k] = static_cast<float>(e);
+    sim.step(out.qddot);
+    if ((k + 1) % block == 0) {
+      rss_at.push_back(rss_kib());
+      std::vector<double> b(solve_us.begin() + (k + 1 - block), solve_us.begin() + k + 1);
+      std::printf(
+          "  step %10lld  RSS %8.0f KiB  solve median %6.1f us  violations %lld  "
+          "fallbacks %lld\n",
+          k + 1, rss_at.back(), median_of(b), violations, fallbacks);
+      std::fflush(stdout);
+    }
+  }
+  const double rss_end = rss_kib();
+  const long long w = std::min<long long>(100000, std::max<long long>(k / 10, 1));
+  auto window = [&](const std::vector<float>& v, long long from) {
+    return std::vector<double>(v.begin() + from, v.begin() + from + w);
+  };
+  const double first_med = median_of(window(solve_us, 0)),
+               last_med = median_of(window(solve_us, k - w));
+  const double first_err = median_of(window(err, 0)), last_err = median_of(window(err, k - w));
+  std::printf("RSS start %.0f KiB, after first block %.0f KiB, end %.0f KiB\n", rss_start,
+              rss_at.empty() ? rss_end : rss_at.front(), rss_end);
+  std::printf("solve median: first %lld steps %.1f us, last %lld steps %.1f us\n", w, first_med, w,
+              last_med);
+  std::printf("position error median: first %.3f mm, last %.3f mm; max %.3f mm\n", 1e3 * first_err,
+              1e3 * last_err, 1e3 * worst_err);
+  std::printf("violations %lld  fallbacks %lld  rejected %lld\n", violations, fallbacks, rejected);
+  if (!a.out.empty()) {
+    nlohmann::json j = {{"robot", model.name()},
+                        {"controller", to_string(kind)},
+                        {"steps", k},
+                        {"dt", dt},
+                        {"task_period_s", rep->period()},
+                        {"rss_kib", {{"start", rss_start}, {"blocks", rss_at}, {"end", rss_end}}},
+                        {"window", w},
+                        {"solve_median_us", {{"first", first_med}, {"last", last_med}}},
+                        {"position_error_median_m", {{"first", first_err}, {"last", last_err}}},
+                        {"position_error_max_m", worst_err},
+                        {"joint_limit_violations", violations},
+                        {"fallbacks", fallbacks},
+                        {"rejected", rejected}};
+    std::ofstream(fs::path(a.out) / "long.json") << j.dump(2) << "\n";
+  }
+  return 0;
+}
+
+nlohmann::json stats3(const Stats& s) {
+  return {{"median", s.median}, {"p95", s.p95}, {"max", s.max}};
+}
+
+int sweep(const SweepArgs& a) {
+  if (a.count < 1 || a.count > 100000)
+    throw InputError("hmpc sweep", "--count",
+                     "must be between 1 and 100000, got " + std::to_string(a.count));
+  if (a.dof_min < 1 || a.dof_min > 12)
+    throw InputError("hmpc sweep", "--dof-min",
+                     "must be between 1 and 12, got " + std::to_string(a.dof_min));
+  if (a.dof_max < a.dof_min || a.dof_max > 12)
+    throw InputError("hmpc sweep", "--dof-max",
+                     "must be between --dof-min (" + std::to_string(a.dof_min) + ") and 12, got " +
+                         std::to_string(a.dof_max));
+  RunOptions opt;
+  opt.controller = controller_kind_from_string(a.controller);
+  opt.settings = settings_from(a.settings);
+  std::optional<TaskSpec> task;
+  if (!a.task.empty()) task = load_task(shipped(a.task));
+  if (!a.out.empty()) check_writable_dir(a.out);
+  RandomArmOptions ro;
+  ro.dof_min = a.dof_min;
+  ro.dof_max = a.dof_max;
+
+  std::printf("sweep: %d random arms, seed %llu, %d-%d DoF, task %s, controller %s\n", a.count,
+              a.seed, a.dof_min, a.dof_max, task ? task->name.c_str() : "spiral scaled to reach",
+              a.controller.c_str());
+  nlohmann::json arms = nlohmann::json::array(), timing = nlohmann::json::array();
+  int completed = 0, ran_to_end = 0, fallbacks = 0;
+  long long violations = 0;
+  std::array<int, static_cast<int>(FallbackReason::Count)> reasons{};
+  std::vector<double> med_err, max_err, p99_us, max_us;
+  struct Slow {
+    double us;
+    int arm;
+  };
+  std::vector<Slow> slow;
+  for (int i = 0; i < a.count; ++i) {
+    const std::string name = "arm_" + std::to_string(i);
+    const RandomArm arm = make_random_arm(a.seed, static_cast<std::uint64_t>(i), ro, name);
+    const TaskSpec spec = task ? *task : scaled_spiral(arm.model.reach());
+    const RunResult r = run_closed_loop(arm.model, spec, opt);
+    const RunSummary& s = r.summary;
+    completed += s.completed;
+    ran_to_end += s.ran_to_end;
+    fallbacks += s.fallbacks;
+    violations += s.violations.total();
+    for (size_t k = 0; k < reasons.size(); ++k) reasons[k] += s.fallback_reasons[k];
+    med_err.push_back(s.position_error[3].median);
+    max_err.push_back(s.position_error[3].max);
+    p99_us.push_back(s.solve_time_us.p99);
+    max_us.push_back(s.solve_time_us.max);
+    slow.push_back({s.solve_time_us.max, i});
+    const std::string desc = describe_modules(arm.modules);
+    std::printf(
+        "[%3d] dof=%d %-48s completed=%s |ep| median %.3f max %.3f mm  |eo| median "
+        "%.2f deg  viol %d  fb %d  solve p99 %.0f max %.0f us\n",
+        i, s.dof, desc.c_str(), s.completed ? "yes" : "no ", 1e3 * s.position_error[3].median,
+        1e3 * s.position_error[3].max, s.orientation_error[3].median * 180 / M_PI,
+        s.violations.total(), s.fallbacks, s.solve_time_us.p99, s.solve_time_us.max);
+    std::fflush(stdout);
+    nlohmann::json fr = nlohmann::json::object();
+    for (int k = 1; k < static_cast<int>(FallbackReason::Count); ++k)
+      if (s.fallback_reasons[k] > 0)
+        fr[to_string(static_cast<FallbackReason>(k))] = s.fallback_reasons[k];
+    arms.push_back(
+        {{"index", i},
+         {"name", name},
+         {"modules", desc},
+         {"modules_yaml", modules_to_yaml(arm.modules)},
+         {"dof", s.dof},
+         {"home", std::vector<double>(arm.home.data(), arm.home.data() + arm.home.size())},
+         {"reach_m", arm.model.reach()},
+         {"sigma_min_home", arm.sigma_min},
+         {"completed", s.completed},
+         {"ran_to_end", s.ran_to_end},
+         {"errors",
+          {{"position_m", stats3(s.position_error[3])},
+           {"orientation_rad", stats3(s.orientation_error[3])}}},
+         {"joint_limit_violations", s.violations.total()},
+         {"fallbacks", s.fallbacks},
+         {"fallback_reasons", fr},
+         {"peak", {{"qdot", s.peak_qdot}, {"qddot", s.peak_qddot}, {"jerk", s.peak_jerk}}}});
+    // Wall-clock figures are kept apart: everything else is reproducible from the seed.
+    timing.push_back({{"index", i},
+                      {"solve_time_us",
+                       {{"median", s.solve_time_us.median},
+                        {"p99", s.solve_time_us.p99},
+                        {"max", s.solve_time_us.max}}}});
+  }
+  std::sort(slow.begin(), slow.end(), [](const Slow& x, const Slow& y) { return x.us > y.us; });
+  const Stats med = compute_stats(med_err), mx = compute_stats(max_err),
+              p99 = compute_stats(p99_us), smax = compute_stats(max_us);
+  nlohmann::json fr = nlohmann::json::object();
+  for (int k = 1; k < static_cast<int>(FallbackReason::Count); ++k)
+    if (reasons[k] > 0) fr[to_string(static_cast<FallbackReason>(k))] = reasons[k];
+  std::printf("\n%d arms: completed %d, ran to end %d, joint-limit violations %lld, fallbacks %d\n",
+              a.count, completed, ran_to_end, violations, fallbacks);
+  std::printf("per-arm median |ep| (mm): median %.3f p95 %.3f max %.3f\n", 1e3 * med.median,
+              1e3 * med.p95, 1e3 * med.max);
+  std::printf("per-arm max |ep| (mm):    median %.3f p95 %.3f max %.3f\n", 1e3 * mx.median,
+              1e3 * mx.p95, 1e3 * mx.max);
+  std::printf("per-arm solve p99 (us):  median %.0f max %.0f; slowest steps:", p99.median, p99.max);
+  nlohmann::json slowest = nlohmann::json::array();
+  for (size_t k = 0; k < std::min<size_t>(5, slow.size()); ++k) {
+    std::printf(" arm %d %.0f us%s", slow[k].arm, slow[k].us,
+                k + 1 < std::min<size_t>(5, slow.size()) ? "," : "\n");
+    slowest.push_back({{"index", slow[k].arm}, {"max_us", slow[k].us}});
+  }
+  if (!a.out.empty()) {
+    nlohmann::json j = {
+        {"count", a.count},
+        {"seed", a.seed},
+        {"dof_min", a.dof_min},
+        {"dof_max", a.dof_max},
+        {"task", task ? task->name : "spiral_scaled"},
+        {"controller", a.controller},
+        {"completed", completed},
+        {"ran_to_end", ran_to_end},
+        {"joint_limit_violations", violations},
+        {"fallbacks", fallbacks},
+        {"fallback_reasons", fr},
+        {"position_error_m", {{"per_arm_median", stats3(med)}, {"per_arm_max", stats3(mx)}}},
+        {"arms", arms},
+        {"timing",
+         {{"per_arm_p99_us", stats3(p99)},
+          {"per_arm_max_us", stats3(smax)},
+          {"slowest", slowest},
+          {"arms", timing}}},
+    };
+    std::ofstream f(fs::path(a.out) / "summary.json");
+    f << j.dump(2) << "\n";
+    if (!f) throw std::runtime_error("cannot write " + (fs::path(a.out) / "summary.json").string());
+  }
+  return 0;
+}
+
+}  // namespace
+
+Command add_sweep_command(CLI::App& app) {
+  auto a = std::make_shared<SweepArgs>();
+  auto* c = app.add_subcommand("sweep", "random modular arms on the spiral scaled to their reach");
+  c->add_option("--count", a->count, "number of random arms (required unless --long)");
+  c->add_option("--seed", a->seed, "seed: the same seed gives the same arms and results")
+      ->check(CLI::Range(0ULL, std::numeric_limits<unsigned long long>::max()))
+      ->capture_default_str();
+  c->add_option("--dof-min", a->dof_min, "fewest active modules")->capture_default_str();
+  c->add_option("--dof-max", a->dof_max, "most active modules")->capture_default_str();
+  c->add_option("--task", a->task, "task YAML instead of the scaled spiral");
+  c->add_option("--controller", a->controller, "hmpc | mpc | hqp")->capture_default_str();
+  c->add_option("--settings", a->settings, "controller settings YAML");
+  c->add_option("--out", a->out, "directory for summary.json (long.json with --long)");
+  c->add_option("--long", a->long_steps,
+                "instead: a soak run of STEPS control steps of --robot on the repeated spiral");
+  c->add_option("--robot", a->robot, "robot YAML of the --long run")->capture_default_str();
+  return {c, [a] {
+            if (a->long_steps != 0) return long_run(*a);
+            if (a->count == 0)
+              throw InputError("hmpc sweep", "--count", "required (or --long STEPS)");
+            return sweep(*a);
+          }};
+}
+
+}  // namespace hmpc::cli

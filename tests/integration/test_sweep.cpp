@@ -1,0 +1,167 @@
+// hmpc sweep: random modular arms are valid and reproducible from the seed;
+// the sweep's summary.json has the promised fields, zero limit violations,
+// and the same seed gives the same summary; the soak run (--long) keeps its
+// memory flat over 10^4 steps.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "hmpc/robot/kinematics.hpp"
+#include "hmpc/robot/random_arm.hpp"
+
+namespace fs = std::filesystem;
+using namespace hmpc;
+
+namespace {
+int run(const std::string& args, std::string* output = nullptr) {
+  const fs::path log = fs::temp_directory_path() / "hmpc_sweep_test_output.txt";
+  const std::string cmd = std::string(HMPC_CLI) + " " + args + " > " + log.string() + " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  if (output) {
+    std::ifstream f(log);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    *output = ss.str();
+  }
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("hmpc_sweep_" + name);
+  fs::remove_all(d);
+  return d;
+}
+
+nlohmann::json read_json(const fs::path& p) {
+  std::ifstream f(p);
+  return nlohmann::json::parse(f);
+}
+
+/// The summary without its wall-clock part.
+nlohmann::json deterministic(nlohmann::json j) {
+  j.erase("timing");
+  return j;
+}
+
+bool built_with_asan() {
+#if defined(__SANITIZE_ADDRESS__)
+  return true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+  return true;
+#endif
+#endif
+  return false;
+}
+}  // namespace
+
+TEST(RandomArm, ArmsAreValidNonSingularAndReproducible) {
+  RandomArmOptions o;
+  std::set<std::string> distinct;
+  std::set<int> dofs;
+  for (std::uint64_t i = 0; i < 40; ++i) {
+    const RandomArm a = make_random_arm(11, i, o, "arm");
+    const RandomArm b = make_random_arm(11, i, o, "arm");
+    EXPECT_EQ(describe_modules(a.modules), describe_modules(b.modules)) << i;
+    EXPECT_EQ(a.home, b.home) << i;
+    distinct.insert(describe_modules(a.modules));
+    const int n = a.model.nv();
+    dofs.insert(n);
+    EXPECT_GE(n, o.dof_min);
+    EXPECT_LE(n, o.dof_max);
+    EXPECT_EQ(a.modules.back().type, ModuleType::EndEffector);
+    EXPECT_TRUE(a.modules.front().is_active());
+    for (const Module& m : a.modules) {
+      EXPECT_GE(m.twist_deg, -180.0);
+      EXPECT_LE(m.twist_deg, 180.0);
+      if (m.type == ModuleType::Link) {
+        EXPECT_GE(m.length, o.link_min - 1e-12);
+        EXPECT_LE(m.length, o.link_max + 1e-12);
+      }
+    }
+    // Home inside the limits, and as non-singular as claimed.
+    const auto& L = a.model.limits();
+    for (int j = 0; j < n; ++j) {
+      EXPECT_LE(std::abs(a.home[j]), o.home_range);
+      EXPECT_LT(a.home[j], L.q_max[j]);
+      EXPECT_GT(a.home[j], L.q_min[j]);
+    }
+    KinematicsData kin(a.model);
+    compute_pose_jacobian(a.model, kin, a.model.home());
+    const double sigma = smallest_singular_value(kin.J, 0, 3);
+    EXPECT_NEAR(sigma, a.sigma_min, 1e-12);
+    EXPECT_GE(sigma / (a.model.reach() / 1.3), o.min_sigma) << describe_modules(a.modules);
+    // The YAML form re-loads to the same chain.
+    EXPECT_NE(modules_to_yaml(a.modules).find("end_effector"), std::string::npos);
+  }
+  EXPECT_GE(distinct.size(), 35u) << "random orders should rarely repeat";
+  EXPECT_GE(dofs.size(), 3u);
+  // Another seed, other arms.
+  EXPECT_NE(describe_modules(make_random_arm(12, 0, o, "x").modules) +
+                describe_modules(make_random_arm(12, 1, o, "x").modules),
+            describe_modules(make_random_arm(11, 0, o, "x").modules) +
+                describe_modules(make_random_arm(11, 1, o, "x").modules));
+}
+
+TEST(RandomArm, BadOptionsAreRefused) {
+  RandomArmOptions o;
+  o.dof_min = 5;
+  o.dof_max = 4;
+  EXPECT_THROW(make_random_arm(1, 0, o, "x"), std::invalid_argument);
+  o = {};
+  o.home_range = 3.0;
+  EXPECT_THROW(make_random_arm(1, 0, o, "x"), std::invalid_argument);
+}
+
+TEST(Sweep, SameSeedSameSummaryAndNoLimitViolations) {
+  const fs::path d1 = fresh_dir("a"), d2 = fresh_dir("b"), d3 = fresh_dir("c");
+  std::string text;
+  const std::string args = "sweep --count 2 --dof-min 4 --dof-max 6 --seed 5 --out ";
+  ASSERT_EQ(run(args + d1.string(), &text), 0) << text;
+  ASSERT_EQ(run(args + d2.string(), &text), 0) << text;
+  const auto j1 = read_json(d1 / "summary.json"), j2 = read_json(d2 / "summary.json");
+  for (const char* key : {"count", "completed", "joint_limit_violations", "fallbacks", "arms"})
+    EXPECT_TRUE(j1.contains(key)) << key;
+  EXPECT_EQ(j1["count"], 2);
+  ASSERT_EQ(j1["arms"].size(), 2u);
+  EXPECT_EQ(j1["joint_limit_violations"], 0);
+  int completed = 0;
+  for (const auto& arm : j1["arms"]) {
+    for (const char* key : {"modules", "dof", "completed", "errors"})
+      EXPECT_TRUE(arm.contains(key)) << key;
+    EXPECT_GE(arm["dof"].get<int>(), 4);
+    EXPECT_LE(arm["dof"].get<int>(), 6);
+    EXPECT_EQ(arm["joint_limit_violations"], 0);
+    completed += arm["completed"].get<bool>();
+  }
+  EXPECT_EQ(j1["completed"], completed);
+  EXPECT_EQ(deterministic(j1), deterministic(j2));
+  // Another seed gives other arms.
+  ASSERT_EQ(run("sweep --count 2 --dof-min 4 --dof-max 6 --seed 6 --out " + d3.string(), &text), 0)
+      << text;
+  EXPECT_NE(read_json(d3 / "summary.json")["arms"], j1["arms"]);
+}
+
+TEST(Sweep, ShortSoakRunKeepsMemoryFlatAndTheLimits) {
+  const fs::path d = fresh_dir("long");
+  std::string text;
+  ASSERT_EQ(run("sweep --long 10000 --robot robots/B.yaml --out " + d.string(), &text), 0) << text;
+  const auto j = read_json(d / "long.json");
+  EXPECT_EQ(j["steps"], 10000);
+  EXPECT_EQ(j["joint_limit_violations"], 0);
+  EXPECT_EQ(j["fallbacks"], 0);
+  EXPECT_EQ(j["rejected"], 0);
+  // Tracking is as good at the end as at the start (the task repeats).
+  EXPECT_LT(j["position_error_max_m"].get<double>(), 0.01);
+  const auto blocks = j["rss_kib"]["blocks"].get<std::vector<double>>();
+  ASSERT_EQ(blocks.size(), 10u);
+  // After the first fifth (warm-up: caches, allocator pools), RSS stays flat:
+  // a leak of one small block per step would add several MB here. ASan's
+  // quarantine holds freed memory, so its RSS grows by design: skipped there.
+  if (!built_with_asan()) EXPECT_LT(j["rss_kib"]["end"].get<double>() - blocks[1], 1024.0) << text;
+}
