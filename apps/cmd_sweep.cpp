@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 
@@ -340,7 +339,12 @@ Command add_sweep_command(CLI::App& app) {
   auto* c = app.add_subcommand("sweep", "random modular arms on the spiral scaled to their reach");
   c->add_option("--count", a->count, "number of random arms (required unless --long)");
   c->add_option("--seed", a->seed, "seed: the same seed gives the same arms and results")
-      ->check(CLI::Range(0ULL, std::numeric_limits<unsigned long long>::max()))
+      ->check(
+          [](const std::string& v) {
+            // CLI11 would wrap "-4" into a huge unsigned seed.
+            return v.find('-') == std::string::npos ? std::string() : "must be >= 0, got " + v;
+          },
+          "non-negative integer")
       ->capture_default_str();
   c->add_option("--dof-min", a->dof_min, "fewest active modules")->capture_default_str();
   c->add_option("--dof-max", a->dof_max, "most active modules")->capture_default_str();

@@ -1,0 +1,3 @@
+name: home_type
+modules: [yaw, elbow]
+home: [0, abc]

@@ -1,0 +1,2 @@
+name: no_home
+modules: [yaw, elbow]

@@ -1,0 +1,3 @@
+name: modules_map
+modules: yaw
+home: [0]

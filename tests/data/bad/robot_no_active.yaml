@@ -1,0 +1,3 @@
+name: passive
+modules: [{link: 0.3}]
+home: []

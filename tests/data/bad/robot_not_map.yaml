@@ -1,0 +1,2 @@
+- yaw
+- elbow
