@@ -1,0 +1,4 @@
+name: both
+urdf: broken.urdf
+modules: [yaw]
+home: [0]

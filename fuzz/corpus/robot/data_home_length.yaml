@@ -1,0 +1,3 @@
+name: short_home
+modules: [yaw, elbow, {link: 0.3}, elbow]
+home: [0, 0.5]

@@ -1,0 +1,3 @@
+name: link_no_length
+modules: [yaw, link, elbow]
+home: [0, 0.5]

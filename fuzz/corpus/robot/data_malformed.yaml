@@ -1,0 +1,3 @@
+name: broken
+modules: [yaw, elbow
+home: [0, 0]

@@ -1,0 +1,3 @@
+max_velocity: 0.05
+max_acceleration: 0.1
+waypoints: []

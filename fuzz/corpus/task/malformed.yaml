@@ -1,0 +1,3 @@
+name: broken
+max_velocity: 0.05
+waypoints: [{position: [0, 0, 0]}, {position: [0.1, 0, 0]

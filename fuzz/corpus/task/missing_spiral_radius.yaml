@@ -1,0 +1,1 @@
+spiral: {pitch: 0.04, turns: 2, duration: 30}

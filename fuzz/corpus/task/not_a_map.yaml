@@ -1,0 +1,2 @@
+- position: [0, 0, 0]
+- position: [0.1, 0, 0]

@@ -1,0 +1,2 @@
+priorities: {high: [x, y, x]}
+spiral: {radius: 0.08, pitch: 0.04, turns: 2, duration: 30}

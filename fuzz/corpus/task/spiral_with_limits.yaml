@@ -1,0 +1,2 @@
+max_velocity: 0.05
+spiral: {radius: 0.08, pitch: 0.04, turns: 2, duration: 30}

@@ -1,0 +1,6 @@
+name: typo
+max_velocty: 0.05
+max_acceleration: 0.1
+waypoints:
+  - {position: [0, 0, 0]}
+  - {position: [0.1, 0, 0]}

@@ -1,0 +1,5 @@
+max_velocity: fast
+max_acceleration: 0.1
+waypoints:
+  - {position: [0, 0, 0]}
+  - {position: [0.1, 0, 0]}

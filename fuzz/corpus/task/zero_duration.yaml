@@ -1,0 +1,1 @@
+spiral: {radius: 0.08, pitch: 0.04, turns: 2, duration: 0}

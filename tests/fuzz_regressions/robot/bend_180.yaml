@@ -1,0 +1,2 @@
+modules: [yaw, {bend: 180}, elbow]
+home: [0, 0]

@@ -1,0 +1,3 @@
+name: k
+[modules]: [yaw]
+home: [0]

@@ -1,0 +1,3 @@
+name: "\x00<>&\"x"
+modules: [yaw]
+home: [0]

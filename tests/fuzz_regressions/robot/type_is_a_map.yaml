@@ -1,0 +1,3 @@
+name: x
+modules: [{type: {a: 1}}]
+home: [0]

@@ -1,0 +1,2 @@
+spiral: {radius: 0.08, pitch: 0.04, turns: 2, duration: 30, axis: [0, 0, 1]}
+[a, b]: 1
