@@ -17,8 +17,11 @@
 //   Horizon/<controller>/N        step of morphology D with N_h = N_l = N
 //   Dof/<controller>/dof          step of A (4), B (5), D (6), panda (7)
 //   HmpcBreakdown/<robot>         one hmpc step split into its phases (counters, us)
+//   Floor/cholesky/n              one LLT of an n x n SPD matrix (the floor of a dense solve)
+//   Floor/dense_GtWG/n            the dense 12N x n product G^T W G the build used to do
 #include <benchmark/benchmark.h>
 
+#include <Eigen/Cholesky>
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
@@ -350,7 +353,43 @@ void HmpcBreakdown(benchmark::State& state, std::string robot) {
   state.counters["failures"] = static_cast<double>(failures);
 }
 
+/// The floor of any dense method on these QPs: one Cholesky factorisation of
+/// an n x n SPD Hessian (the hmpc levels' n = N nv = 60 for 6 DoF, N = 10),
+/// and one H = G^T W G product of the 12N x n prediction matrix, dense.
+void FloorCholesky(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  std::srand(1);
+  const Matrix M = Matrix::Random(n, n);
+  const Matrix H = M * M.transpose() + n * Matrix::Identity(n, n);
+  Eigen::LLT<Matrix> llt(n);
+  for (auto _ : state) {
+    llt.compute(H);
+    benchmark::DoNotOptimize(llt.matrixLLT().data());
+  }
+}
+
+void FloorDenseGtWG(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  std::srand(1);
+  const Matrix G = Matrix::Random(2 * n, n);
+  const Vector w = Vector::Random(2 * n).cwiseAbs();
+  Matrix WG(2 * n, n), H(n, n);
+  for (auto _ : state) {
+    WG.noalias() = w.asDiagonal() * G;
+    H.noalias() = G.transpose() * WG;
+    benchmark::DoNotOptimize(H.data());
+  }
+}
+
 void register_all() {
+  benchmark::RegisterBenchmark("Floor/cholesky", FloorCholesky)
+      ->Arg(40)
+      ->Arg(60)
+      ->Arg(70)
+      ->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("Floor/dense_GtWG", FloorDenseGtWG)
+      ->Arg(60)
+      ->Unit(benchmark::kMicrosecond);
   using detail::LevelRole;
   for (const auto& rb : kRobots)
     benchmark::RegisterBenchmark(("Kinematics/" + rb).c_str(), Kinematics, rb)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <qpOASES.hpp>
+#include <vector>
 
 #include "hmpc/qp/qp.hpp"
 
@@ -84,7 +85,6 @@ class QpOasesSolver final : public QpSolver {
     // Own copies of the data: qpOASES keeps shallow pointers to H and A
     // between calls, so they must outlive the caller's QpProblem.
     H_ = RowMatrix::Zero(n, n);
-    A_ = RowMatrix::Zero(std::max(m, 1), n);
     g_ = Vector::Zero(n);
     lb_ = Vector::Zero(n);
     ub_ = Vector::Zero(n);
@@ -94,7 +94,17 @@ class QpOasesSolver final : public QpSolver {
     // Matrix wrappers made once: passing raw arrays to init()/hotstart()
     // would make qpOASES new/delete a wrapper object on every call.
     Hm_ = std::make_unique<qpOASES::SymDenseMat>(n, n, n, H_.data());
-    Am_ = std::make_unique<qpOASES::DenseMatrix>(m, n, n, A_.data());
+    // A as row-compressed sparse: hmpc's constraint rows are mostly zeros
+    // (joint rows: k identity entries; priority rows: block lower-triangular),
+    // and qpOASES's A products over the inactive rows were ~19% of an hmpc
+    // step's instructions with the dense wrapper (docs/performance.md). The
+    // arrays have room for a dense A; the pattern is refilled every solve.
+    a_row_.assign(static_cast<std::size_t>(std::max(m, 1)) + 1, 0);
+    a_col_.assign(static_cast<std::size_t>(std::max(m, 1)) * n, 0);
+    a_val_.assign(static_cast<std::size_t>(std::max(m, 1)) * n, 0.0);
+    Am_ = std::make_unique<qpOASES::SparseMatrixRow>(m, n, a_row_.data(), a_col_.data(),
+                                                     a_val_.data());
+    Am_->doNotFreeMemory();
     warm_ = false;
   }
 
@@ -109,7 +119,7 @@ class QpOasesSolver final : public QpSolver {
     clamp_into(p.lb, lb_);
     clamp_into(p.ub, ub_);
     if (m_ > 0) {
-      A_ = p.A;
+      compress_rows(p.A);
       clamp_into(p.lbA, lbA_);
       clamp_into(p.ubA, ubA_);
     }
@@ -176,6 +186,22 @@ class QpOasesSolver final : public QpSolver {
   QpBackend backend() const override { return QpBackend::QpOases; }
 
  private:
+  /// Row-compressed copy of A's nonzeros into the arrays Am_ points to.
+  void compress_rows(const RowMatrix& A) noexcept {
+    qpOASES::sparse_int_t nnz = 0;
+    for (int i = 0; i < m_; ++i) {
+      a_row_[i] = nnz;
+      const double* row = A.data() + static_cast<std::ptrdiff_t>(i) * n_;
+      for (int j = 0; j < n_; ++j)
+        if (row[j] != 0.0) {
+          a_col_[nnz] = j;
+          a_val_[nnz] = row[j];
+          ++nnz;
+        }
+    }
+    a_row_[m_] = nnz;
+  }
+
   static void clamp_into(const Vector& src, Vector& dst) noexcept {
     for (Eigen::Index i = 0; i < src.size(); ++i)
       dst[i] = std::clamp(src[i], -qpOASES::INFTY, qpOASES::INFTY);
@@ -189,8 +215,10 @@ class QpOasesSolver final : public QpSolver {
   QpSettings settings_;
   std::unique_ptr<SqProblem> qp_;
   std::unique_ptr<qpOASES::SymDenseMat> Hm_;
-  std::unique_ptr<qpOASES::DenseMatrix> Am_;
-  RowMatrix H_, A_;
+  std::unique_ptr<qpOASES::SparseMatrixRow> Am_;
+  std::vector<qpOASES::sparse_int_t> a_row_, a_col_;
+  std::vector<double> a_val_;
+  RowMatrix H_;
   Vector g_, lb_, ub_, lbA_, ubA_, Hx_;
   qpOASES::Options cold_opts_, hot_opts_;
   bool hot_opts_set_ = false;
