@@ -12,6 +12,7 @@ endif()
 option(HMPC_BUILD_TESTS "Build the unit and integration tests" ON)
 option(HMPC_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(HMPC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(HMPC_FUZZ "Build the libFuzzer targets in fuzz/ (clang; instruments the library)" OFF)
 
 set(Boost_NO_WARN_NEW_VERSIONS ON)  # cmeel Boost 1.90 is newer than CMake 3.25 knows
 
@@ -38,6 +39,15 @@ target_link_libraries(hmpc_qpoases INTERFACE ${qpOASES_LIBRARY})
 set(HMPC_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
 if(HMPC_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(HMPC_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "hmpc: HMPC_FUZZ needs clang (CXX=clang++-14), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  # Coverage instrumentation for libFuzzer in every target; fuzz/ links the driver.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -71,6 +81,9 @@ if(HMPC_BUILD_TESTS)
 endif()
 if(HMPC_BUILD_BENCH AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
+endif()
+if(HMPC_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 if(EXISTS ${PROJECT_SOURCE_DIR}/examples/CMakeLists.txt)
   add_subdirectory(examples)

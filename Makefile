@@ -35,6 +35,38 @@ demo: build
 bench: build
 	$(BUILD)/bench/hmpc_bench --benchmark_min_time=0.2
 
+# Whole test suite under AddressSanitizer + UndefinedBehaviorSanitizer
+# (RelWithDebInfo: optimised enough for the closed-loop tests, with lines in
+# the reports), in its own build directory.
+ASAN_BUILD ?= build-asan
+SAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1 \
+           UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+sanitize: setup
+	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_PREFIX_PATH=$(PREFIX) \
+	  -DHMPC_SANITIZE=ON -DHMPC_BUILD_BENCH=OFF $(CMAKE_ARGS)
+	cmake --build $(ASAN_BUILD) -j$(JOBS)
+	$(SAN_ENV) ctest --test-dir $(ASAN_BUILD) --output-on-failure -j$(JOBS)
+
+# libFuzzer targets of the task and robot loaders (clang-14, ASan+UBSan),
+# each run for FUZZ_TIME seconds from the seed corpus in fuzz/corpus/ (new
+# inputs go to $(FUZZ_BUILD)/corpus/). Crashes land in $(FUZZ_BUILD)/crashes/:
+# fix them, then keep the input under tests/fuzz_regressions/.
+FUZZ_BUILD ?= build-fuzz
+FUZZ_TIME  ?= 60
+FUZZ_TARGETS := fuzz_task fuzz_robot
+fuzz: setup
+	CC=clang-14 CXX=clang++-14 cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DCMAKE_PREFIX_PATH=$(PREFIX) -DHMPC_FUZZ=ON -DHMPC_BUILD_TESTS=OFF -DHMPC_BUILD_BENCH=OFF
+	cmake --build $(FUZZ_BUILD) -j$(JOBS) --target $(FUZZ_TARGETS)
+	@set -e; for t in $(FUZZ_TARGETS); do \
+	  c=$${t#fuzz_}; mkdir -p $(FUZZ_BUILD)/corpus/$$c $(FUZZ_BUILD)/crashes/$$c; \
+	  echo "== $$t: $(FUZZ_TIME) s"; \
+	  (cd $(FUZZ_BUILD) && UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ./fuzz/$$t \
+	    -max_total_time=$(FUZZ_TIME) -timeout=10 -rss_limit_mb=2048 -max_len=4096 \
+	    -artifact_prefix=crashes/$$c/ -dict=$(CURDIR)/fuzz/yaml.dict \
+	    corpus/$$c $(CURDIR)/fuzz/corpus/$$c $(CURDIR)/tests/fuzz_regressions/$$c); \
+	done
+
 format:
 	find include src apps tests bench examples -name '*.hpp' -o -name '*.cpp' | xargs clang-format -i
 
