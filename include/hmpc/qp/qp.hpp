@@ -17,9 +17,10 @@
 /// Allocation: hmpc's own code in solve() allocates nothing (buffers are
 /// sized in setup()). The ProxSuite backend's solve() is allocation-free
 /// (measured: 0 operator-new calls per solve). qpOASES 3.2 itself is NOT:
-/// SQProblem::hotstart() news ~230 blocks per call at n = 60, m = 120
-/// (Bounds/Constraints copies, temporaries), init() thousands; this cannot be
-/// fixed from outside the library (docs/qp.md).
+/// SQProblem::hotstart() news 43-51 blocks per call on hmpc's QPs (n = 40..70,
+/// m = 2n [+ 6N]; Bounds/Constraints copies and re-inits in
+/// setupNewAuxiliaryQP, work vectors), init() ~1800; this cannot be fixed
+/// from outside the library (docs/qp.md, docs/performance.md).
 #include <functional>
 #include <memory>
 #include <string>
