@@ -252,6 +252,9 @@ void LevelQp::set_priority(const Eigen::Ref<const Vector>& e_star, PriorityMode 
     for (int i = 0; i < 6; ++i) {
       const int r = m_joint_ + 6 * k + i;
       if (!high_mask_[k][i]) {
+        // Unbounded row: it can never bind, and zeroed it costs the
+        // (sparse) constraint products nothing.
+        qp_.A.row(r).setZero();
         qp_.lbA[r] = -kInf;
         qp_.ubA[r] = kInf;
         continue;
