@@ -107,7 +107,9 @@ std::string suggestion(const std::string& key, const std::vector<std::string>& k
 void check_keys(const YAML::Node& map, const std::string& file, const std::string& where,
                 const std::vector<std::string>& known) {
   for (const auto& kv : map) {
-    const std::string key = kv.first.as<std::string>();
+    if (!kv.first.IsScalar())
+      throw InputError(file, where, "expected a key name", line(kv.first));
+    const std::string key = kv.first.Scalar();
     if (std::find(known.begin(), known.end(), key) == known.end()) {
       const std::string field = where.empty() ? key : where + "." + key;
       throw InputError(file, field, "unknown key" + suggestion(key, known), line(kv.first));

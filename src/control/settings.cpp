@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <map>
@@ -40,7 +41,10 @@ void ControllerSettings::validate() const {
     if (!(std::isfinite(x) && x >= 0))
       throw std::invalid_argument(std::string(name) + " must be a finite number >= 0");
   };
-  positive(dt, "dt");
+  // A control period outside [0.1 ms, 1 s] is a typo, not a controller
+  // (and a tiny one would make a run's step count explode).
+  if (!(std::isfinite(dt) && dt >= 1e-4 && dt <= 1.0))
+    throw std::invalid_argument("dt must be in [1e-4, 1] s");
   if (N_h < 1 || N_h > 200) throw std::invalid_argument("N_h must be in [1, 200]");
   if (N_l < 1 || N_l > N_h)
     throw std::invalid_argument(
@@ -107,8 +111,14 @@ ControllerSettings load_controller_settings(const std::filesystem::path& file,
   };
   std::vector<std::string> known;
   for (const auto& [k, _] : setters) known.push_back(k);
+  std::vector<std::string> seen;
   for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
+    if (!kv.first.IsScalar())
+      throw InputError(f, "", "expected a setting name", yaml::line(kv.first));
+    const std::string key = kv.first.Scalar();
+    if (std::find(seen.begin(), seen.end(), key) != seen.end())
+      throw InputError(f, key, "duplicate key", yaml::line(kv.first));
+    seen.push_back(key);
     auto it = setters.find(key);
     if (it == setters.end())
       throw InputError(f, key, "unknown setting" + yaml::suggestion(key, known),

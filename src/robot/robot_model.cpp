@@ -408,6 +408,12 @@ RobotModel::RobotModel(const RobotDescription& desc) {
     double lo = model.lowerPositionLimit(i), hi = model.upperPositionLimit(i);
     if (!std::isnan(desc.limit_position)) {
       lo = -desc.limit_position, hi = desc.limit_position;
+    } else if (std::isfinite(lo) && std::isfinite(hi) && lo > hi) {
+      // An inverted range is a broken URDF, not a missing limit: never invent one.
+      model_error(desc, "urdf",
+                  "joint '" + impl->joint_names[i] + "': lower limit " + std::to_string(lo) +
+                      " > upper limit " + std::to_string(hi),
+                  desc.urdf_line);
     } else if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo < hi)) {
       lo = -DefaultLimits::position, hi = DefaultLimits::position;
     }

@@ -26,7 +26,7 @@ enum class PriorityMode {
 };
 
 struct ControllerSettings {
-  double dt = 0.01;  ///< control period and prediction step, s
+  double dt = 0.01;  ///< control period and prediction step, s, in [1e-4, 1]
   int N_h = 10;      ///< high-level horizon (steps); also the `mpc` horizon
   int N_l = 10;      ///< low-level horizon (steps)
 
