@@ -192,7 +192,7 @@ std::vector<Case> cases() {
       {"S9", "run " + kR + "--settings " + kBad + "settings_nan.yaml",
        kBad + "settings_nan.yaml:1: position_tolerance: expected a finite number"},
       {"S10", "run " + kR + "--settings " + kBad + "settings_negative_dt.yaml",
-       kBad + "settings_negative_dt.yaml:1: dt: dt must be a finite number > 0"},
+       kBad + "settings_negative_dt.yaml:1: dt: dt must be in [1e-4, 1] s"},
       {"S11", "run " + kR + "--settings " + kBad + "settings_zero_horizon.yaml",
        kBad + "settings_zero_horizon.yaml:2: N_h: N_h must be in [1, 200]"},
       {"S12", "run " + kR + "--settings " + kBad + "settings_huge_horizon.yaml",
@@ -285,10 +285,9 @@ TEST(BadInput, EveryFixtureUnderTestsDataBadIsUsed) {
   }
 }
 
-// Inputs the loaders still accept or mishandle (reported, owned by other
-// layers: src/robot, src/control/settings.cpp, src/eval/run.cpp). Enable
-// when fixed; docs/errors.md lists them under "Known gaps".
-TEST(BadInput, DISABLED_KnownGaps) {
+// Inputs the loaders used to accept or mishandle (docs/errors.md, G1-G4),
+// now rejected like every other bad input.
+TEST(BadInput, FormerGapsAreRejected) {
   for (const Case& c : std::vector<Case>{
            {"G1", "run --robot " + kBad + "known_gap_urdf_bad_limits.yaml", "limit"},
            {"G2", "run " + kR + "--settings " + kBad + "known_gap_settings_duplicate.yaml",
