@@ -7,27 +7,16 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "support/run_cli.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
 int run(const std::string& args, std::string* output = nullptr) {
-  const fs::path log = fs::temp_directory_path() / "hmpc_cli_test_output.txt";
-  const std::string cmd = std::string(HMPC_CLI) + " " + args + " > " + log.string() + " 2>&1";
-  const int rc = std::system(cmd.c_str());
-  if (output) {
-    std::ifstream f(log);
-    std::stringstream ss;
-    ss << f.rdbuf();
-    *output = ss.str();
-  }
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  return hmpc::testing::run_cli(args, output, "cli");
 }
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("hmpc_cli_" + name);
-  fs::remove_all(d);
-  return d;
-}
+fs::path fresh_dir(const std::string& name) { return hmpc::testing::fresh_temp_dir("cli", name); }
 }  // namespace
 
 TEST(Cli, RunWritesSummaryAndLog) {

@@ -13,29 +13,17 @@
 
 #include "hmpc/robot/kinematics.hpp"
 #include "hmpc/robot/random_arm.hpp"
+#include "support/run_cli.hpp"
 
 namespace fs = std::filesystem;
 using namespace hmpc;
 
 namespace {
 int run(const std::string& args, std::string* output = nullptr) {
-  const fs::path log = fs::temp_directory_path() / "hmpc_sweep_test_output.txt";
-  const std::string cmd = std::string(HMPC_CLI) + " " + args + " > " + log.string() + " 2>&1";
-  const int rc = std::system(cmd.c_str());
-  if (output) {
-    std::ifstream f(log);
-    std::stringstream ss;
-    ss << f.rdbuf();
-    *output = ss.str();
-  }
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  return hmpc::testing::run_cli(args, output, "sweep");
 }
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("hmpc_sweep_" + name);
-  fs::remove_all(d);
-  return d;
-}
+fs::path fresh_dir(const std::string& name) { return hmpc::testing::fresh_temp_dir("sweep", name); }
 
 nlohmann::json read_json(const fs::path& p) {
   std::ifstream f(p);
@@ -163,5 +151,7 @@ TEST(Sweep, ShortSoakRunKeepsMemoryFlatAndTheLimits) {
   // After the first fifth (warm-up: caches, allocator pools), RSS stays flat:
   // a leak of one small block per step would add several MB here. ASan's
   // quarantine holds freed memory, so its RSS grows by design: skipped there.
-  if (!built_with_asan()) EXPECT_LT(j["rss_kib"]["end"].get<double>() - blocks[1], 1024.0) << text;
+  if (!built_with_asan()) {
+    EXPECT_LT(j["rss_kib"]["end"].get<double>() - blocks[1], 1024.0) << text;
+  }
 }
