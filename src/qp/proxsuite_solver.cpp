@@ -5,6 +5,7 @@
 #include <proxsuite/proxqp/dense/dense.hpp>
 
 #include "hmpc/qp/qp.hpp"
+#include "qp/qp_internal.hpp"
 
 namespace hmpc {
 namespace {
@@ -64,7 +65,6 @@ class ProxSuiteSolver final : public QpSolver {
         // qpOASES orders [bounds; constraints] while ProxQP has [in; box].
         r.y.head(n_) = -res.z.tail(n_);
         r.y.tail(m_) = -res.z.head(m_);
-        if (!r.x.allFinite() || !r.y.allFinite()) status = QpStatus::NumericalError;
       }
       r.iterations = iterations_;
     } catch (...) {
@@ -72,10 +72,7 @@ class ProxSuiteSolver final : public QpSolver {
       // should have caught them, but solve() must not throw.
       status = QpStatus::NumericalError;
     }
-    if (status == QpStatus::Solved || status == QpStatus::MaxIterations) {
-      Hx_.noalias() = p.H * r.x;
-      r.objective = 0.5 * r.x.dot(Hx_) + p.g.dot(r.x);
-    }
+    status = detail::finish_result(p, r, status, Hx_, /*check_kkt=*/false);
     warm_ = status == QpStatus::Solved;
     return finish(r, status);
   }

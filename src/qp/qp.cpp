@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include "qp/qp_internal.hpp"
+
 namespace hmpc {
 
 // Backend factories, defined in their own translation units so that the
@@ -10,6 +12,7 @@ namespace hmpc {
 namespace detail {
 std::unique_ptr<QpSolver> make_qpoases_solver();
 std::unique_ptr<QpSolver> make_proxsuite_solver();
+std::unique_ptr<QpSolver> make_dual_active_set_solver();
 }  // namespace detail
 
 const char* to_string(QpStatus s) {
@@ -34,8 +37,17 @@ const char* to_string(QpBackend b) {
       return "qpoases";
     case QpBackend::ProxSuite:
       return "proxsuite";
+    case QpBackend::DualActiveSet:
+      return "dual_active_set";
   }
   return "unknown";
+}
+
+QpBackend qp_backend_from_string(const std::string& name) {
+  for (QpBackend b : {QpBackend::QpOases, QpBackend::ProxSuite, QpBackend::DualActiveSet})
+    if (name == to_string(b)) return b;
+  throw std::invalid_argument("unknown QP backend '" + name +
+                              "' (expected qpoases, proxsuite or dual_active_set)");
 }
 
 void QpSettings::validate() const {
@@ -78,6 +90,8 @@ std::unique_ptr<QpSolver> make_qp_solver(QpBackend backend) {
       return detail::make_qpoases_solver();
     case QpBackend::ProxSuite:
       return detail::make_proxsuite_solver();
+    case QpBackend::DualActiveSet:
+      return detail::make_dual_active_set_solver();
   }
   throw std::invalid_argument("make_qp_solver: unknown backend");
 }
@@ -112,4 +126,41 @@ QpStatus check_qp_problem(const QpProblem& p, const QpResult& r, int n, int m) n
   return QpStatus::Solved;
 }
 
+namespace detail {
+
+bool kkt_acceptable(const QpProblem& p, const Vector& x, const Vector& y, Vector& work) noexcept {
+  const int n = p.n(), m = p.m();
+  work.noalias() = p.H * x;
+  work += p.g - y.head(n);
+  if (m > 0) work.noalias() -= p.A.transpose() * y.tail(m);
+  const double scale = 1.0 + p.g.lpNorm<Eigen::Infinity>() +
+                       p.H.lpNorm<Eigen::Infinity>() * x.lpNorm<Eigen::Infinity>();
+  if (!(work.lpNorm<Eigen::Infinity>() <= 1e-6 * scale)) return false;
+  for (int i = 0; i < n; ++i) {
+    const double tol = 1e-6 * (1.0 + std::abs(x[i]));
+    if (x[i] < p.lb[i] - tol || x[i] > p.ub[i] + tol) return false;
+  }
+  for (int i = 0; i < m; ++i) {
+    const double ax = p.A.row(i).dot(x);
+    const double tol = 1e-6 * (1.0 + std::abs(ax));
+    if (ax < p.lbA[i] - tol || ax > p.ubA[i] + tol) return false;
+  }
+  return true;
+}
+
+QpStatus finish_result(const QpProblem& p, QpResult& r, QpStatus status, Vector& work,
+                       bool check_kkt) noexcept {
+  const bool has_iterate = status == QpStatus::Solved || status == QpStatus::MaxIterations;
+  if (has_iterate && (!r.x.allFinite() || !r.y.allFinite())) status = QpStatus::NumericalError;
+  if (status == QpStatus::Solved && check_kkt && !kkt_acceptable(p, r.x, r.y, work))
+    status = QpStatus::NumericalError;
+  if (status == QpStatus::Solved || status == QpStatus::MaxIterations) {
+    work.noalias() = p.H * r.x;
+    r.objective = 0.5 * r.x.dot(work) + p.g.dot(r.x);
+  }
+  r.status = status;
+  return status;
+}
+
+}  // namespace detail
 }  // namespace hmpc

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "hmpc/qp/qp.hpp"
+#include "qp/qp_internal.hpp"
 
 namespace hmpc {
 namespace {
@@ -43,30 +44,6 @@ qpOASES::Options hot_options() {
   o.setToMPC();
   o.printLevel = qpOASES::PL_NONE;
   return o;
-}
-
-/// Independent acceptance test of a "successful" answer (O(n^2 + m n), no
-/// allocation): stationarity H x + g - A^T yA - yB and primal feasibility,
-/// both relative to the data's scale. qpOASES has been seen to report success
-/// on a wrong point; the control loop must not act on it.
-bool kkt_acceptable(const QpProblem& p, const Vector& x, const Vector& y, Vector& work) noexcept {
-  const int n = p.n(), m = p.m();
-  work.noalias() = p.H * x;
-  work += p.g - y.head(n);
-  if (m > 0) work.noalias() -= p.A.transpose() * y.tail(m);
-  const double scale = 1.0 + p.g.lpNorm<Eigen::Infinity>() +
-                       p.H.lpNorm<Eigen::Infinity>() * x.lpNorm<Eigen::Infinity>();
-  if (!(work.lpNorm<Eigen::Infinity>() <= 1e-6 * scale)) return false;
-  for (int i = 0; i < n; ++i) {
-    const double tol = 1e-6 * (1.0 + std::abs(x[i]));
-    if (x[i] < p.lb[i] - tol || x[i] > p.ub[i] + tol) return false;
-  }
-  for (int i = 0; i < m; ++i) {
-    const double ax = p.A.row(i).dot(x);
-    const double tol = 1e-6 * (1.0 + std::abs(ax));
-    if (ax < p.lbA[i] - tol || ax > p.ubA[i] + tol) return false;
-  }
-  return true;
 }
 
 class QpOasesSolver final : public QpSolver {
@@ -168,15 +145,9 @@ class QpOasesSolver final : public QpSolver {
       r.x = Eigen::Map<const Vector>(qp_->iterate_x(), n_);
       r.y = Eigen::Map<const Vector>(qp_->iterate_y(), n_ + m_);
     }
-    if (status == QpStatus::Solved || status == QpStatus::MaxIterations) {
-      if (!r.x.allFinite() || !r.y.allFinite()) status = QpStatus::NumericalError;
-    }
-    if (status == QpStatus::Solved && !kkt_acceptable(p, r.x, r.y, Hx_))
-      status = QpStatus::NumericalError;
-    if (status == QpStatus::Solved || status == QpStatus::MaxIterations) {
-      Hx_.noalias() = p.H * r.x;
-      r.objective = 0.5 * r.x.dot(Hx_) + p.g.dot(r.x);
-    }
+    // qpOASES has been seen to report success on a wrong point: the answer
+    // is checked against the KKT conditions before the loop may act on it.
+    status = detail::finish_result(p, r, status, Hx_, /*check_kkt=*/true);
     // Only an optimal working set is a trustworthy start for the next step.
     warm_ = status == QpStatus::Solved;
     return finish(r, status);

@@ -9,18 +9,17 @@
 /// Dimensions are fixed at setup(); solve() never throws: numerical outcomes
 /// are statuses. Equalities are rows with lbA == ubA.
 ///
-/// Dual sign convention (qpOASES'), for both backends:
+/// Dual sign convention (qpOASES'), for every backend:
 ///   H x + g = A^T yA + yB,   y = [yB (n); yA (m)],
 ///   y_i > 0: the lower side of row i is active, y_i < 0: the upper side,
 ///   y_i = 0: inactive (an equality row may carry either sign).
 ///
 /// Allocation: hmpc's own code in solve() allocates nothing (buffers are
-/// sized in setup()). The ProxSuite backend's solve() is allocation-free
-/// (measured: 0 operator-new calls per solve). qpOASES 3.2 itself is NOT:
-/// SQProblem::hotstart() news 43-51 blocks per call on hmpc's QPs (n = 40..70,
-/// m = 2n [+ 6N]; Bounds/Constraints copies and re-inits in
-/// setupNewAuxiliaryQP, work vectors), init() ~1800; this cannot be fixed
-/// from outside the library (docs/qp.md, docs/performance.md).
+/// sized in setup()). The ProxSuite and DualActiveSet backends' solve() are
+/// allocation-free (measured: 0 operator-new calls per solve, tests/unit/qp). qpOASES 3.2 itself is
+/// NOT: SQProblem::hotstart() news 43-51 blocks per call on hmpc's QPs (n = 40..70, m = 2n [+ 6N];
+/// Bounds/Constraints copies and re-inits in setupNewAuxiliaryQP, work vectors), init() ~1800; this
+/// cannot be fixed from outside the library (docs/qp.md, docs/performance.md).
 #include <functional>
 #include <memory>
 #include <string>
@@ -68,8 +67,29 @@ struct QpResult {
   double objective = 0.0;
 };
 
-enum class QpBackend { QpOases, ProxSuite };
+/// QP backends:
+///  - QpOases: qpOASES 3.2 SQProblem (primal active set, hot-started); the
+///    default of the controllers.
+///  - ProxSuite: ProxQP dense (augmented Lagrangian, warm-started).
+///  - DualActiveSet: hmpc's own dual active-set solver (Goldfarb-Idnani family,
+///    DAQP form: Cholesky H = R'R, constraints in u = R x + R^{-T} g, LDL' of
+///    the working set's Gram matrix updated on every change), warm-started from
+///    the previous optimal working set; allocation-free after setup().
+///    Tolerances: a constraint side counts as violated when it is off by more
+///    than min(1e-10, QpSettings::tolerance) * (1 + |bound|); a new row is
+///    linearly dependent on the working set when its Gram pivot is below
+///    1e-12 |R^{-T} c|^2. iterations = working-set changes (the re-entry of the
+///    previous working set in a hot start is not counted). A Solved answer is
+///    re-checked against the KKT conditions (1e-6 relative, as for qpOASES),
+///    else NumericalError. MaxIterations: x is the primal point of the current
+///    dual iterate, which may violate constraints; y its multipliers.
+///    Infeasible: a violated row that is linearly dependent on the working set
+///    with no multiplier able to decrease (dual unbounded).
+enum class QpBackend { QpOases, ProxSuite, DualActiveSet };
 const char* to_string(QpBackend b);
+/// Inverse of to_string: "qpoases", "proxsuite", "dual_active_set"; throws
+/// std::invalid_argument naming the accepted values otherwise.
+QpBackend qp_backend_from_string(const std::string& name);
 
 class QpSolver {
  public:

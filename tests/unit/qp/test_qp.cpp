@@ -379,7 +379,8 @@ TEST_P(QpBackendTest, ResetForcesAColdStartWithTheSameAnswer) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, QpBackendTest,
-                         ::testing::Values(QpBackend::QpOases, QpBackend::ProxSuite),
+                         ::testing::Values(QpBackend::QpOases, QpBackend::ProxSuite,
+                                           QpBackend::DualActiveSet),
                          [](const auto& param_info) {
                            return std::string(to_string(param_info.param));
                          });

@@ -1,0 +1,431 @@
+// hmpc's own dense QP backend: a dual active-set method of the
+// Goldfarb-Idnani family in the form of DAQP (Arnstrom, Bemporad, Axehill
+// 2022), written for hmpc's small dense QPs (n = 40..70, m = 2n [+ 6N]) and
+// warm-started from the previous optimal working set. Algorithm, tolerances
+// and statuses: include/hmpc/qp/qp.hpp and docs/qp.md.
+//
+// Notation. H = L L' (Cholesky, R = L'), v = L^{-1} g, u = L' x + v, so that
+// 1/2 x'Hx + g'x = 1/2 |u|^2 - 1/2 |v|^2 (least-distance problem). A one-sided
+// constraint c'x >= b (a lower side: c = a, b = lo; an upper side: c = -a,
+// b = -hi; a bound: a = e_i) becomes m'u >= d with m = L^{-1} c and
+// d = b + m'v. With the working set W (rows M_W of full row rank) the
+// equality-constrained optimum is u = M_W' lambda, M_W M_W' lambda = d_W.
+// The Gram matrix M_W M_W' is kept as L_W D_W L_W' and updated on every
+// working-set change (append: O(|W| n); removal: a rank-one update of the
+// trailing block, O(|W|^2)).
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "qp/qp_internal.hpp"
+
+namespace hmpc {
+namespace {
+
+/// Primal feasibility tolerance on the original rows: |violation| <=
+/// kPrimalTol * (1 + |bound|) (or QpSettings::tolerance when smaller). hmpc's
+/// priority bands are 2e-8 wide, so this must be well below that.
+constexpr double kPrimalTol = 1e-10;
+/// A new constraint is linearly dependent on the working set when its Gram
+/// pivot is below kDependentTol * |m|^2 (sin^2 of its angle to span M_W).
+constexpr double kDependentTol = 1e-12;
+
+class DualActiveSetSolver final : public QpSolver {
+ public:
+  void setup(int n, int m, const QpSettings& settings) override {
+    settings.validate();
+    if (n < 1 || m < 0)
+      throw std::invalid_argument("DualActiveSetSolver::setup: need n >= 1 and m >= 0");
+    n_ = n;
+    m_ = m;
+    settings_ = settings;
+    primal_tol_ = std::min(kPrimalTol, settings.tolerance);
+    llt_ = Eigen::LLT<Matrix>(n);
+    v_ = Vector::Zero(n);
+    u_ = Vector::Zero(n);
+    x_ = Vector::Zero(n);
+    mj_ = Vector::Zero(n);
+    b_ = Vector::Zero(n);
+    z_ = Vector::Zero(n);
+    work_ = Vector::Zero(n);
+    lo_ = Vector::Zero(n + m);
+    hi_ = Vector::Zero(n + m);
+    Mw_ = RowMatrix::Zero(n, n);
+    Lw_ = Matrix::Zero(n, n);
+    Dw_ = Vector::Zero(n);
+    dW_ = Vector::Zero(n);
+    lam_ = Vector::Zero(n);
+    lam_star_ = Vector::Zero(n);
+    pW_ = Vector::Zero(n);
+    idx_.assign(n, 0);
+    side_.assign(n, 0);
+    eq_.assign(n, 0);
+    prev_idx_.assign(n, 0);
+    prev_side_.assign(n, 0);
+    prev_k_ = 0;
+    in_w_.assign(n + m, 0);
+    first_.assign(m, 0);
+    last_.assign(m, -1);
+    norm_ = Vector::Zero(std::max(m, 1));
+    k_ = 0;
+    ready_ = true;
+    warm_ = false;
+  }
+
+  QpStatus solve(const QpProblem& p, QpResult& r) noexcept override {
+    r.iterations = 0;
+    if (!ready_) return fail(r, QpStatus::NotSetup);
+    const QpStatus pre = check_qp_problem(p, r, n_, m_);
+    if (pre != QpStatus::Solved) return fail(r, pre);
+    p_ = &p;
+
+    llt_.compute(p.H);
+    if (llt_.info() != Eigen::Success) return fail(r, QpStatus::NumericalError);
+    const auto& L = llt_.matrixLLT();
+    for (int i = 0; i < n_; ++i)
+      if (!(L(i, i) > 0.0) || !std::isfinite(L(i, i))) return fail(r, QpStatus::NumericalError);
+    v_ = p.g;
+    llt_.matrixL().solveInPlace(v_);
+
+    if (!load_constraints(p)) return fail(r, QpStatus::Infeasible);
+
+    k_ = 0;
+    std::fill(in_w_.begin(), in_w_.end(), 0);
+    if (settings_.hot_start && warm_) {
+      // Re-enter the previous optimal working set with lambda = 0 (dual
+      // feasible); the main loop then repairs dual feasibility by dual steps.
+      for (int e = 0; e < prev_k_; ++e) {
+        const int i = prev_idx_[e], s = prev_side_[e];
+        if (!side_exists(i, s)) continue;
+        make_row(i, s);
+        if (append(i, s, 0.0) != Append::Added) continue;  // dependent now: skip it
+      }
+    }
+    warm_ = false;
+
+    const QpStatus status = iterate(r.iterations);
+    if (status == QpStatus::Solved || status == QpStatus::MaxIterations) {
+      r.x = x_;
+      r.y.setZero();
+      for (int e = 0; e < k_; ++e) r.y[idx_[e]] = side_[e] * lam_[e];
+    }
+    const QpStatus final_status = detail::finish_result(p, r, status, work_, /*check_kkt=*/true);
+    if (final_status == QpStatus::Solved) {
+      for (int e = 0; e < k_; ++e) {
+        prev_idx_[e] = idx_[e];
+        prev_side_[e] = side_[e];
+      }
+      prev_k_ = k_;
+      warm_ = true;
+    }
+    return final_status;
+  }
+
+  void reset() noexcept override { warm_ = false; }
+  QpBackend backend() const override { return QpBackend::DualActiveSet; }
+
+ private:
+  enum class Append { Added, Dependent };
+
+  /// Bounds of every constraint (n bounds, then m rows) with |b| >=
+  /// kQpInfinity made infinite; per row its nonzero column range and 2-norm.
+  /// False when an all-zero row has bounds that exclude 0.
+  bool load_constraints(const QpProblem& p) noexcept {
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    auto lower = [&](double b) { return b <= -kQpInfinity ? -inf : b; };
+    auto upper = [&](double b) { return b >= kQpInfinity ? inf : b; };
+    for (int i = 0; i < n_; ++i) {
+      lo_[i] = lower(p.lb[i]);
+      hi_[i] = upper(p.ub[i]);
+    }
+    for (int i = 0; i < m_; ++i) {
+      lo_[n_ + i] = lower(p.lbA[i]);
+      hi_[n_ + i] = upper(p.ubA[i]);
+      const double* row = p.A.data() + static_cast<std::ptrdiff_t>(i) * n_;
+      int f = 0, l = n_ - 1;
+      while (f < n_ && row[f] == 0.0) ++f;
+      while (l >= f && row[l] == 0.0) --l;
+      first_[i] = f;
+      last_[i] = l;
+      double s = 0.0;
+      for (int j = f; j <= l; ++j) s += row[j] * row[j];
+      norm_[i] = std::sqrt(s);
+      if (l < f) {
+        const double tol = primal_tol_;
+        if (lo_[n_ + i] > tol * (1.0 + std::abs(lo_[n_ + i])) ||
+            hi_[n_ + i] < -tol * (1.0 + std::abs(hi_[n_ + i])))
+          return false;
+      }
+    }
+    return true;
+  }
+
+  bool side_exists(int i, int s) const noexcept {
+    if (i >= n_ && last_[i - n_] < first_[i - n_]) return false;  // zero row
+    return s > 0 ? std::isfinite(lo_[i]) : std::isfinite(hi_[i]);
+  }
+
+  /// mj_ = L^{-1} c and dj_ = b + mj_' v for side s of constraint i. The
+  /// leading zeros of c (before its first nonzero f) stay zero in L^{-1} c,
+  /// so only the trailing (n - f) block of L is used.
+  void make_row(int i, int s) noexcept {
+    int f;
+    mj_.setZero();
+    if (i < n_) {
+      f = i;
+      mj_[i] = s;
+    } else {
+      const int row = i - n_;
+      f = first_[row];
+      const double* a = p_->A.data() + static_cast<std::ptrdiff_t>(row) * n_;
+      for (int j = f; j <= last_[row]; ++j) mj_[j] = s * a[j];
+    }
+    const int len = n_ - f;
+    llt_.matrixLLT()
+        .bottomRightCorner(len, len)
+        .template triangularView<Eigen::Lower>()
+        .solveInPlace(mj_.tail(len));
+    const double b = s > 0 ? lo_[i] : -hi_[i];
+    dj_ = b + mj_.tail(len).dot(v_.tail(len));
+  }
+
+  /// Appends mj_ (side s of constraint i, multiplier lam) to the working set
+  /// and its Gram factorisation, or reports it linearly dependent; then pW_
+  /// holds -(M_W M_W')^{-1} M_W mj_ (the coefficients with M_W' pW = -mj_).
+  Append append(int i, int s, double lam) noexcept {
+    const int k = k_;
+    for (int e = 0; e < k; ++e) b_[e] = Mw_.row(e).dot(mj_);
+    // z = L_W^{-1} b (unit lower), l = D^{-1} z, pivot = |m|^2 - z' D^{-1} z.
+    double pivot = mj_.squaredNorm();
+    const double mm = pivot;
+    for (int e = 0; e < k; ++e) {
+      double t = b_[e];
+      for (int f = 0; f < e; ++f) t -= Lw_(e, f) * z_[f];
+      z_[e] = t;
+    }
+    for (int e = 0; e < k; ++e) {
+      b_[e] = z_[e] / Dw_[e];  // l
+      pivot -= z_[e] * b_[e];
+    }
+    if (k == n_ || !(pivot > kDependentTol * mm)) {
+      // pW = -L_W^{-T} l.
+      for (int e = k - 1; e >= 0; --e) {
+        double t = b_[e];
+        for (int f = e + 1; f < k; ++f) t -= Lw_(f, e) * pW_[f];
+        pW_[e] = t;
+      }
+      pW_.head(k) = -pW_.head(k);
+      return Append::Dependent;
+    }
+    for (int e = 0; e < k; ++e) Lw_(k, e) = b_[e];
+    Lw_(k, k) = 1.0;
+    Dw_[k] = pivot;
+    Mw_.row(k) = mj_.transpose();
+    dW_[k] = dj_;
+    lam_[k] = lam;
+    idx_[k] = i;
+    side_[k] = s;
+    eq_[k] = lo_[i] == hi_[i];
+    in_w_[i] = 1;
+    ++k_;
+    return Append::Added;
+  }
+
+  /// Removes entry r of the working set: rows and columns of L_W shift up,
+  /// and the trailing block absorbs D_r l l' (l = the old column r below the
+  /// diagonal) by the rank-one LDL' update of Gill, Golub, Murray, Saunders.
+  void remove(int r) noexcept {
+    const int k = k_;
+    const int len = k - 1 - r;
+    for (int e = 0; e < len; ++e) z_[e] = Lw_(r + 1 + e, r);
+    double alpha = Dw_[r];
+    in_w_[idx_[r]] = 0;
+    for (int e = r + 1; e < k; ++e) {
+      for (int f = 0; f < r; ++f) Lw_(e - 1, f) = Lw_(e, f);
+      for (int f = r + 1; f < e; ++f) Lw_(e - 1, f - 1) = Lw_(e, f);
+      Lw_(e - 1, e - 1) = 1.0;
+      Dw_[e - 1] = Dw_[e];
+      Mw_.row(e - 1) = Mw_.row(e);
+      dW_[e - 1] = dW_[e];
+      lam_[e - 1] = lam_[e];
+      idx_[e - 1] = idx_[e];
+      side_[e - 1] = side_[e];
+      eq_[e - 1] = eq_[e];
+    }
+    --k_;
+    // Rank-one update of the trailing block (indices r .. k-2) by alpha z z'.
+    for (int j = 0; j < len; ++j) {
+      const int jj = r + j;
+      const double pj = z_[j];
+      const double dbar = Dw_[jj] + alpha * pj * pj;
+      const double beta = pj * alpha / dbar;
+      alpha = Dw_[jj] * alpha / dbar;
+      Dw_[jj] = dbar;
+      for (int i = j + 1; i < len; ++i) {
+        z_[i] -= pj * Lw_(r + i, jj);
+        Lw_(r + i, jj) += beta * z_[i];
+      }
+    }
+  }
+
+  /// lam_star_ = (M_W M_W')^{-1} d_W.
+  void solve_eqp() noexcept {
+    const int k = k_;
+    for (int e = 0; e < k; ++e) {
+      double t = dW_[e];
+      for (int f = 0; f < e; ++f) t -= Lw_(e, f) * lam_star_[f];
+      lam_star_[e] = t;
+    }
+    for (int e = 0; e < k; ++e) lam_star_[e] /= Dw_[e];
+    for (int e = k - 1; e >= 0; --e) {
+      double t = lam_star_[e];
+      for (int f = e + 1; f < k; ++f) t -= Lw_(f, e) * lam_star_[f];
+      lam_star_[e] = t;
+    }
+  }
+
+  /// x_ from the current (W, lambda): u = M_W' lambda, x = L^{-T} (u - v).
+  void primal() noexcept {
+    u_.setZero();
+    for (int e = 0; e < k_; ++e) u_.noalias() += lam_[e] * Mw_.row(e).transpose();
+    x_ = u_ - v_;
+    llt_.matrixU().solveInPlace(x_);
+  }
+
+  /// The most violated constraint side outside W (violation / row norm), or
+  /// false when x_ is feasible within tolerance.
+  bool most_violated(int& jbest, int& sbest) const noexcept {
+    double best = 0.0;
+    jbest = -1;
+    auto consider = [&](int i, double ax, double scale) {
+      const double lo = lo_[i], hi = hi_[i];
+      if (ax < lo) {
+        const double viol = lo - ax;
+        if (viol > primal_tol_ * (1.0 + std::abs(lo)) && viol > best * scale) {
+          best = viol / scale;
+          jbest = i;
+          sbest = 1;
+        }
+      } else if (ax > hi) {
+        const double viol = ax - hi;
+        if (viol > primal_tol_ * (1.0 + std::abs(hi)) && viol > best * scale) {
+          best = viol / scale;
+          jbest = i;
+          sbest = -1;
+        }
+      }
+    };
+    for (int i = 0; i < n_; ++i)
+      if (!in_w_[i]) consider(i, x_[i], 1.0);
+    const double* A = p_->A.data();
+    for (int row = 0; row < m_; ++row) {
+      const int i = n_ + row;
+      if (in_w_[i] || last_[row] < first_[row]) continue;
+      if (!std::isfinite(lo_[i]) && !std::isfinite(hi_[i])) continue;
+      const double* a = A + static_cast<std::ptrdiff_t>(row) * n_;
+      double ax = 0.0;
+      for (int j = first_[row]; j <= last_[row]; ++j) ax += a[j] * x_[j];
+      consider(i, ax, norm_[row]);
+    }
+    return jbest >= 0;
+  }
+
+  /// The dual active-set iterations from the current W (lambda = lam_).
+  /// `changes` counts working-set changes after the warm-start re-entry.
+  QpStatus iterate(int& changes) noexcept {
+    const int cap = settings_.max_iterations;
+    for (;;) {
+      if (k_ > 0) {
+        solve_eqp();
+        // Dual step towards lam_star while an inequality multiplier of it is
+        // negative: stop at the first one reaching 0 and drop it.
+        int block = -1;
+        double tmin = std::numeric_limits<double>::infinity();
+        for (int e = 0; e < k_; ++e) {
+          if (eq_[e] || !(lam_star_[e] < 0.0)) continue;
+          const double t = lam_[e] / (lam_[e] - lam_star_[e]);
+          if (t < tmin) {
+            tmin = t;
+            block = e;
+          }
+        }
+        if (block >= 0) {
+          for (int e = 0; e < k_; ++e) lam_[e] += tmin * (lam_star_[e] - lam_[e]);
+          remove(block);
+          if (++changes >= cap) {
+            primal();
+            return QpStatus::MaxIterations;
+          }
+          continue;
+        }
+        lam_.head(k_) = lam_star_.head(k_);
+      }
+      primal();
+      if (!x_.allFinite()) return QpStatus::NumericalError;
+      int j, s;
+      if (!most_violated(j, s)) return QpStatus::Solved;
+      if (changes >= cap) return QpStatus::MaxIterations;
+      make_row(j, s);
+      double lam_j = 0.0;
+      // A dependent new row: move lambda along (pW, 1), which keeps u and
+      // raises the dual objective by (d_j - m_j'u) > 0 per unit, until an
+      // inequality multiplier of W reaches 0; drop it and retry. No such
+      // multiplier: the dual is unbounded, the primal infeasible.
+      while (append(j, s, lam_j) == Append::Dependent) {
+        int block = -1;
+        double tmin = std::numeric_limits<double>::infinity();
+        for (int e = 0; e < k_; ++e) {
+          if (eq_[e] || !(pW_[e] < 0.0)) continue;
+          const double t = lam_[e] / -pW_[e];
+          if (t < tmin) {
+            tmin = t;
+            block = e;
+          }
+        }
+        if (block < 0) return QpStatus::Infeasible;
+        for (int e = 0; e < k_; ++e) lam_[e] += tmin * pW_[e];
+        lam_j += tmin;
+        remove(block);
+        if (++changes >= cap) {
+          primal();
+          return QpStatus::MaxIterations;
+        }
+      }
+      ++changes;
+    }
+  }
+
+  QpStatus fail(QpResult& r, QpStatus s) noexcept {
+    warm_ = false;
+    r.status = s;
+    return s;
+  }
+
+  QpSettings settings_;
+  double primal_tol_ = kPrimalTol;
+  const QpProblem* p_ = nullptr;
+  Eigen::LLT<Matrix> llt_;
+  Vector v_, u_, x_, mj_, b_, z_, work_, lo_, hi_;
+  double dj_ = 0.0;
+  RowMatrix Mw_;  // working-set rows in u-space (first k_ rows)
+  Matrix Lw_;     // unit lower L_W of M_W M_W' = L_W D_W L_W'
+  Vector Dw_, dW_, lam_, lam_star_, pW_;
+  std::vector<int> idx_, side_, prev_idx_, prev_side_, first_, last_;
+  std::vector<char> eq_, in_w_;
+  Vector norm_;
+  int k_ = 0, prev_k_ = 0;
+  bool ready_ = false;
+  bool warm_ = false;
+};
+
+}  // namespace
+
+namespace detail {
+std::unique_ptr<QpSolver> make_dual_active_set_solver() {
+  return std::make_unique<DualActiveSetSolver>();
+}
+}  // namespace detail
+
+}  // namespace hmpc
