@@ -9,11 +9,13 @@
 //   Kinematics/<robot>            pose + J + Jdot at one state
 //   LevelBuild/<role>/<robot>     LevelQp::build (condensing, cost, constraints), N = 10
 //   LevelSolve/<variant>/<robot>  one high-level QP solve: qpOASES hot start,
-//                                 qpOASES re-initialised, ProxSuite warm (same QPs)
+//                                 qpOASES re-initialised, ProxSuite warm, dual
+//                                 active set warm (same QPs)
 //   Step/<controller>/<robot>     the whole Controller::step (counter allocs/step:
 //                                 heap allocations per step after the first)
 //   Step/<controller>_reinit/D    the same with qpOASES re-initialised every solve
 //   Step/<controller>_proxsuite/D the same with the ProxSuite dense backend
+//   Step/<controller>_dual_active_set/D  the same with hmpc's dual active-set backend
 //   Horizon/<controller>/N        step of morphology D with N_h = N_l = N
 //   Dof/<controller>/dof          step of A (4), B (5), D (6), panda (7)
 //   HmpcBreakdown/<robot>         one hmpc step split into its phases (counters, us)
@@ -37,31 +39,12 @@
 #include "hmpc/eval/run.hpp"
 #include "hmpc/robot/kinematics.hpp"
 
-// Every heap allocation of this binary is counted (relaxed atomic: a few ns),
-// so the step benchmarks report allocations per step beside the time.
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void* operator new(std::size_t n, std::align_val_t a) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  const auto al = static_cast<std::size_t>(a);
-  if (void* p = std::aligned_alloc(al, (n + al - 1) & ~(al - 1))) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n, std::align_val_t a) { return operator new(n, a); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+// Every heap allocation of this binary is counted (tests/support/counting_new.hpp,
+// switched on for the whole run in main(): a relaxed atomic, a few ns), so the
+// step benchmarks report allocations per step beside the time.
+#include "../tests/support/counting_new.hpp"
+
+using hmpc::testing::g_allocations;
 
 namespace hmpc::bench {
 namespace {
@@ -172,15 +155,25 @@ void LevelBuild(benchmark::State& state, std::string robot, detail::LevelRole ro
   state.counters["n"] = level.N() * level.nv();
 }
 
-enum class SolveVariant { QpOasesHot, QpOasesReinit, ProxSuiteWarm };
+enum class SolveVariant { QpOasesHot, QpOasesReinit, ProxSuiteWarm, DualActiveSetWarm };
+
+QpBackend backend_of(SolveVariant v) {
+  switch (v) {
+    case SolveVariant::ProxSuiteWarm:
+      return QpBackend::ProxSuite;
+    case SolveVariant::DualActiveSetWarm:
+      return QpBackend::DualActiveSet;
+    default:
+      return QpBackend::QpOases;
+  }
+}
 
 /// The same sequence of high-level QPs of the hmpc loop, solved by one variant.
 void LevelSolve(benchmark::State& state, std::string robot, SolveVariant variant) {
   const Replay& r = replay(robot, ControllerKind::Hmpc);
   ControllerSettings s;
   if (variant == SolveVariant::QpOasesReinit) s.qp_hot_start = false;
-  const QpBackend b =
-      variant == SolveVariant::ProxSuiteWarm ? QpBackend::ProxSuite : QpBackend::QpOases;
+  const QpBackend b = backend_of(variant);
   detail::LevelQp level(*r.model, s, s.N_h, detail::LevelRole::High, false, factory(b));
   LevelInputs in(r);
   int k = 0;
@@ -244,8 +237,7 @@ void StepVariant(benchmark::State& state, std::string robot, ControllerKind kind
                  SolveVariant variant) {
   ControllerSettings s;
   if (variant == SolveVariant::QpOasesReinit) s.qp_hot_start = false;
-  run_steps(state, replay(robot, kind), kind, s,
-            variant == SolveVariant::ProxSuiteWarm ? QpBackend::ProxSuite : QpBackend::QpOases);
+  run_steps(state, replay(robot, kind), kind, s, backend_of(variant));
 }
 
 void Horizon(benchmark::State& state, ControllerKind kind) {
@@ -404,6 +396,9 @@ void register_all() {
     benchmark::RegisterBenchmark(("LevelSolve/qpoases_hot/" + rb).c_str(), LevelSolve, rb,
                                  SolveVariant::QpOasesHot)
         ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("LevelSolve/dual_active_set/" + rb).c_str(), LevelSolve, rb,
+                                 SolveVariant::DualActiveSetWarm)
+        ->Unit(benchmark::kMicrosecond);
   }
   for (const std::string rb : {"D"}) {
     benchmark::RegisterBenchmark(("LevelSolve/qpoases_reinit/" + rb).c_str(), LevelSolve, rb,
@@ -428,6 +423,10 @@ void register_all() {
     benchmark::RegisterBenchmark(("Step/" + std::string(name) + "_proxsuite/D").c_str(),
                                  StepVariant, std::string("D"), kind, SolveVariant::ProxSuiteWarm)
         ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("Step/" + std::string(name) + "_dual_active_set/D").c_str(),
+                                 StepVariant, std::string("D"), kind,
+                                 SolveVariant::DualActiveSetWarm)
+        ->Unit(benchmark::kMicrosecond);
   }
   for (const auto& [name, kind] :
        {std::pair{"hmpc", ControllerKind::Hmpc}, std::pair{"mpc", ControllerKind::Mpc}}) {
@@ -450,6 +449,7 @@ void register_all() {
 }  // namespace hmpc::bench
 
 int main(int argc, char** argv) {
+  hmpc::testing::g_counting = true;
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   hmpc::bench::register_all();
