@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <utility>
 
 namespace hmpc::yaml {
 
@@ -27,53 +28,48 @@ int line(const YAML::Node& n) {
   return m.is_null() ? -1 : m.line + 1;
 }
 
-double as_finite_double(const YAML::Node& n, const std::string& file, const std::string& field) {
-  double v = 0;
+namespace {
+
+// false when `n` is not a scalar or does not convert to T (an invalid node
+// throws from IsScalar(), hence inside the try).
+template <class T>
+bool convert(const YAML::Node& n, T& out) {
   try {
-    if (!n.IsScalar()) throw YAML::Exception(n.Mark(), "not a scalar");
-    v = n.as<double>();
+    if (!n.IsScalar()) return false;
+    out = n.as<T>();
+    return true;
   } catch (const YAML::Exception&) {
-    throw InputError(file, field, "expected a number", line(n));
+    return false;
   }
+}
+
+template <class T>
+T as_scalar(const YAML::Node& n, const std::string& file, const std::string& field,
+            const char* expected) {
+  T v{};
+  if (!convert(n, v)) throw InputError(file, field, expected, line(n));
+  return v;
+}
+
+}  // namespace
+
+double as_finite_double(const YAML::Node& n, const std::string& file, const std::string& field) {
+  const double v = as_scalar<double>(n, file, field, "expected a number");
   if (!std::isfinite(v)) throw InputError(file, field, "expected a finite number", line(n));
   return v;
 }
 
 int as_int(const YAML::Node& n, const std::string& file, const std::string& field) {
-  try {
-    if (!n.IsScalar()) throw YAML::Exception(n.Mark(), "not a scalar");
-    return n.as<int>();
-  } catch (const YAML::Exception&) {
-    throw InputError(file, field, "expected an integer", line(n));
-  }
+  return as_scalar<int>(n, file, field, "expected an integer");
 }
 
 bool as_bool(const YAML::Node& n, const std::string& file, const std::string& field) {
-  try {
-    if (!n.IsScalar()) throw YAML::Exception(n.Mark(), "not a scalar");
-    return n.as<bool>();
-  } catch (const YAML::Exception&) {
-    throw InputError(file, field, "expected true or false", line(n));
-  }
+  return as_scalar<bool>(n, file, field, "expected true or false");
 }
 
 std::string as_string(const YAML::Node& n, const std::string& file, const std::string& field) {
   if (!n.IsScalar()) throw InputError(file, field, "expected a string", line(n));
   return n.as<std::string>();
-}
-
-std::vector<double> as_double_list(const YAML::Node& n, const std::string& file,
-                                   const std::string& field, int expected_size) {
-  if (!n.IsSequence()) throw InputError(file, field, "expected a list of numbers", line(n));
-  std::vector<double> out;
-  for (std::size_t i = 0; i < n.size(); ++i)
-    out.push_back(as_finite_double(n[i], file, field + "[" + std::to_string(i) + "]"));
-  if (expected_size >= 0 && static_cast<int>(out.size()) != expected_size)
-    throw InputError(
-        file, field,
-        "expected " + std::to_string(expected_size) + " values, got " + std::to_string(out.size()),
-        line(n));
-  return out;
 }
 
 namespace {
@@ -104,17 +100,104 @@ std::string suggestion(const std::string& key, const std::vector<std::string>& k
   return " (did you mean '" + best + "'?)";
 }
 
+std::string join(const std::vector<std::string>& words, const std::string& separator) {
+  std::string s;
+  for (const auto& w : words) s += (s.empty() ? "" : separator) + w;
+  return s;
+}
+
 void check_keys(const YAML::Node& map, const std::string& file, const std::string& where,
-                const std::vector<std::string>& known) {
+                const std::vector<std::string>& known, const KeyRules& rules) {
+  const Reader r(file, rules);
+  std::vector<std::string> seen;
   for (const auto& kv : map) {
-    if (!kv.first.IsScalar())
-      throw InputError(file, where, "expected a key name", line(kv.first));
+    if (rules.refuse_non_names && !kv.first.IsScalar())
+      r.fail(where.empty() ? rules.top_field : where, rules.non_name, kv.first);
     const std::string key = kv.first.Scalar();
-    if (std::find(known.begin(), known.end(), key) == known.end()) {
-      const std::string field = where.empty() ? key : where + "." + key;
-      throw InputError(file, field, "unknown key" + suggestion(key, known), line(kv.first));
+    const std::string field = where.empty() ? key : where + "." + key;
+    if (rules.refuse_duplicates) {
+      if (std::find(seen.begin(), seen.end(), key) != seen.end())
+        r.fail(field, "duplicate key", kv.first);
+      seen.push_back(key);
     }
+    if (std::find(known.begin(), known.end(), key) == known.end())
+      r.fail(field, rules.unknown + r.suggest_listed(key, known), kv.first);
   }
+}
+
+Reader::Reader(std::string file, KeyRules rules)
+    : file_(std::move(file)), rules_(std::move(rules)) {}
+
+void Reader::fail(const std::string& field, const std::string& msg, const YAML::Node& at) const {
+  throw InputError(file_, field, msg, line(at));
+}
+
+void Reader::fail(const std::string& field, const std::string& msg, int line) const {
+  throw InputError(file_, field, msg, line);
+}
+
+void Reader::check_keys(const YAML::Node& map, const std::string& field,
+                        const std::vector<std::string>& known) const {
+  yaml::check_keys(map, file_, field, known, rules_);
+}
+
+void Reader::require_map(const YAML::Node& n, const std::string& field,
+                         const std::string& msg) const {
+  if (!n.IsMap()) fail(field, msg, n);
+}
+
+YAML::Node Reader::require(const YAML::Node& map, const std::string& key,
+                           const std::string& field) const {
+  const YAML::Node n = map[key];
+  if (!n) fail(field, "missing required key '" + key + "'", map);
+  return n;
+}
+
+double Reader::number(const YAML::Node& n, const std::string& field) const {
+  if (!n.IsScalar()) fail(field, "expected a number", n);
+  double x = 0;
+  if (!convert(n, x)) fail(field, "expected a number, got '" + n.Scalar() + "'", n);
+  if (!std::isfinite(x)) fail(field, "must be finite, got '" + n.Scalar() + "'", n);
+  return x;
+}
+
+double Reader::positive(const YAML::Node& n, const std::string& field) const {
+  const double x = number(n, field);
+  if (!(x > 0)) fail(field, "must be > 0, got " + n.Scalar(), n);
+  return x;
+}
+
+std::string Reader::string(const YAML::Node& n, const std::string& field) const {
+  if (!n.IsScalar()) fail(field, "expected a string", n);
+  return n.Scalar();
+}
+
+std::string Reader::non_empty_string(const YAML::Node& n, const std::string& field) const {
+  if (!n.IsScalar() || n.Scalar().empty()) fail(field, "expected a non-empty string", n);
+  return n.Scalar();
+}
+
+std::vector<double> Reader::numbers(const YAML::Node& n, const std::string& field,
+                                    const std::string& msg, int size) const {
+  if (!n.IsSequence() || (size >= 0 && n.size() != static_cast<std::size_t>(size)))
+    fail(field, msg, n);
+  std::vector<double> out;
+  out.reserve(n.size());
+  for (std::size_t i = 0; i < n.size(); ++i)
+    out.push_back(number(n[i], field + "[" + std::to_string(i) + "]"));
+  return out;
+}
+
+std::string Reader::suggest(const std::string& word, const std::vector<std::string>& known) const {
+  return suggestion(word, known, rules_.max_relative);
+}
+
+std::string Reader::suggest_listed(const std::string& word,
+                                   const std::vector<std::string>& known) const {
+  std::string s = suggest(word, known);
+  if (!rules_.list_label.empty())
+    s += "; " + rules_.list_label + ": " + join(known, rules_.list_separator);
+  return s;
 }
 
 }  // namespace hmpc::yaml

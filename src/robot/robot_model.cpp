@@ -23,79 +23,27 @@ namespace fs = std::filesystem;
 namespace hmpc {
 namespace {
 
-int line_of(const YAML::Node& n) { return yaml::line(n); }
+using Reader = yaml::Reader;
 
-// The closest known word (yaml::suggestion) and the whole list.
-std::string suggestion(const std::string& word, const std::vector<std::string>& known) {
-  std::string s = yaml::suggestion(word, known);
-  s += "; known:";
-  for (const auto& k : known) s += " " + k;
-  return s;
+// Robot files list the known words after an unknown one; a key that is not a
+// name reads as "" and is refused as unknown (docs/errors.md, R6-R10).
+yaml::KeyRules robot_key_rules() {
+  yaml::KeyRules k;
+  k.list_label = "known";
+  k.refuse_non_names = false;
+  return k;
 }
-
-// Reads one YAML file; every error names the file, the field and the line.
-class Reader {
- public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
-
-  [[noreturn]] void fail(const std::string& field, const std::string& msg,
-                         const YAML::Node& at) const {
-    throw InputError(file_, field, msg, line_of(at));
-  }
-
-  void check_keys(const YAML::Node& map, const std::string& field,
-                  const std::vector<std::string>& known) const {
-    std::set<std::string> seen;
-    for (const auto& kv : map) {
-      const std::string key = kv.first.Scalar();
-      // yaml-cpp keeps the first of repeated keys silently: refuse them.
-      if (!seen.insert(key).second)
-        fail(field.empty() ? key : field + "." + key, "duplicate key", kv.first);
-      if (std::find(known.begin(), known.end(), key) == known.end())
-        fail(field.empty() ? key : field + "." + key, "unknown key" + suggestion(key, known),
-             kv.first);
-    }
-  }
-
-  double number(const YAML::Node& n, const std::string& field) const {
-    if (!n.IsScalar()) fail(field, "expected a number", n);
-    double x;
-    try {
-      x = n.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(field, "expected a number, got '" + n.Scalar() + "'", n);
-    }
-    if (!std::isfinite(x)) fail(field, "must be finite, got '" + n.Scalar() + "'", n);
-    return x;
-  }
-
-  double positive(const YAML::Node& n, const std::string& field) const {
-    const double x = number(n, field);
-    if (!(x > 0)) fail(field, "must be > 0, got " + n.Scalar(), n);
-    return x;
-  }
-
-  std::string text(const YAML::Node& n, const std::string& field) const {
-    if (!n.IsScalar() || n.Scalar().empty()) fail(field, "expected a non-empty string", n);
-    return n.Scalar();
-  }
-
-  const std::string& file() const { return file_; }
-
- private:
-  std::string file_;
-};
 
 const std::vector<std::string> kModuleNames = {"yaw", "elbow", "link", "bend", "end_effector"};
 
 ModuleType module_type_of(const Reader& r, const YAML::Node& n, const std::string& field) {
-  const std::string s = r.text(n, field);
+  const std::string s = r.non_empty_string(n, field);
   if (s == "yaw") return ModuleType::Yaw;
   if (s == "elbow") return ModuleType::Elbow;
   if (s == "link") return ModuleType::Link;
   if (s == "bend") return ModuleType::Bend;
   if (s == "end_effector") return ModuleType::EndEffector;
-  r.fail(field, "unknown module '" + s + "'" + suggestion(s, kModuleNames), n);
+  r.fail(field, "unknown module '" + s + "'" + r.suggest_listed(s, kModuleNames), n);
 }
 
 // Defaults of the modules that take a parameter (docs/modules.md).
@@ -179,7 +127,7 @@ std::vector<fs::path> package_roots() {
 }
 
 fs::path resolve_urdf(const Reader& r, const YAML::Node& n, const fs::path& yaml) {
-  const std::string uri = r.text(n, "urdf");
+  const std::string uri = r.non_empty_string(n, "urdf");
   const std::string scheme = "package://";
   if (uri.rfind(scheme, 0) == 0) {
     const std::string rest = uri.substr(scheme.size());
@@ -210,11 +158,8 @@ std::string read_text(const fs::path& p) {
 }
 
 Vector parse_home(const Reader& r, const YAML::Node& n) {
-  if (!n.IsSequence()) r.fail("home", "expected a list of joint angles (rad)", n);
-  Vector h(static_cast<Eigen::Index>(n.size()));
-  for (std::size_t i = 0; i < n.size(); ++i)
-    h(static_cast<Eigen::Index>(i)) = r.number(n[i], "home[" + std::to_string(i) + "]");
-  return h;
+  const std::vector<double> h = r.numbers(n, "home", "expected a list of joint angles (rad)");
+  return Eigen::Map<const Vector>(h.data(), static_cast<Eigen::Index>(h.size()));
 }
 
 int count_active(const std::vector<Module>& modules) {
@@ -231,21 +176,28 @@ void check_modules(const std::string& file, const std::vector<Module>& modules, 
                        "end_effector must be the last module", line);
 }
 
+// One home angle per active module.
+void check_home_size(const std::string& file, const Vector& home,
+                     const std::vector<Module>& modules, int line) {
+  const int n = count_active(modules);
+  if (home.size() != n)
+    throw InputError(file, "home",
+                     "has " + std::to_string(home.size()) + " values, the arm has " +
+                         std::to_string(n) + " active modules",
+                     line);
+}
+
 [[noreturn]] void model_error(const RobotDescription& d, const std::string& field,
                               const std::string& msg, int line) {
   throw InputError(d.source.string(), field, msg, line);
 }
 
-std::string joined(const std::vector<std::string>& v) {
-  std::string s;
-  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
-  return s;
-}
+std::string joined(const std::vector<std::string>& v) { return yaml::join(v, ", "); }
 
 }  // namespace
 
 RobotDescription load_robot_description(const fs::path& yaml_file) {
-  const Reader r(yaml_file.string());
+  const Reader r(yaml_file.string(), robot_key_rules());
   if (!fs::is_regular_file(yaml_file)) throw InputError(r.file(), "", "cannot read robot file");
   YAML::Node root;
   try {
@@ -256,7 +208,7 @@ RobotDescription load_robot_description(const fs::path& yaml_file) {
     throw InputError(r.file(), "", "malformed YAML: " + e.msg,
                      e.mark.is_null() ? -1 : e.mark.line + 1);
   }
-  if (!root.IsMap()) r.fail("", "expected a map with name, urdf or modules, home, limits", root);
+  r.require_map(root, "", "expected a map with name, urdf or modules, home, limits");
 
   RobotDescription d;
   d.source = yaml_file;
@@ -269,14 +221,14 @@ RobotDescription load_robot_description(const fs::path& yaml_file) {
   else
     r.check_keys(root, "", {"name", "modules", "home", "limits"});
 
-  d.name = root["name"] ? r.text(root["name"], "name") : yaml_file.stem().string();
+  d.name = root["name"] ? r.non_empty_string(root["name"], "name") : yaml_file.stem().string();
   if (!root["home"]) r.fail("home", "missing (one angle per joint, rad)", root);
   d.home = parse_home(r, root["home"]);
-  d.home_line = line_of(root["home"]);
+  d.home_line = yaml::line(root["home"]);
 
   if (const YAML::Node lim = root["limits"]) {
-    d.limits_line = line_of(lim);
-    if (!lim.IsMap()) r.fail("limits", "expected {position, velocity, acceleration}", lim);
+    d.limits_line = yaml::line(lim);
+    r.require_map(lim, "limits", "expected {position, velocity, acceleration}");
     r.check_keys(lim, "limits", {"position", "velocity", "acceleration"});
     if (lim["position"]) d.limit_position = r.positive(lim["position"], "limits.position");
     if (lim["velocity"]) d.limit_velocity = r.positive(lim["velocity"], "limits.velocity");
@@ -286,27 +238,22 @@ RobotDescription load_robot_description(const fs::path& yaml_file) {
 
   if (has_urdf) {
     const YAML::Node u = root["urdf"];
-    d.urdf_line = line_of(u);
+    d.urdf_line = yaml::line(u);
     d.urdf_path = resolve_urdf(r, u, yaml_file);
     if (!fs::is_regular_file(d.urdf_path))
       r.fail("urdf", "URDF file not found: " + d.urdf_path.string(), u);
     d.urdf_xml = read_text(d.urdf_path);
     if (d.urdf_xml.empty()) r.fail("urdf", "cannot read URDF " + d.urdf_path.string(), u);
     if (!root["ee_frame"]) r.fail("ee_frame", "missing (a link or frame of the URDF)", root);
-    d.ee_frame = r.text(root["ee_frame"], "ee_frame");
-    d.ee_frame_line = line_of(root["ee_frame"]);
+    d.ee_frame = r.non_empty_string(root["ee_frame"], "ee_frame");
+    d.ee_frame_line = yaml::line(root["ee_frame"]);
   } else {
     const YAML::Node ms = root["modules"];
     if (!ms.IsSequence()) r.fail("modules", "expected a list of modules", ms);
     for (std::size_t i = 0; i < ms.size(); ++i)
       d.modules.push_back(parse_module(r, ms[i], "modules[" + std::to_string(i) + "]"));
-    check_modules(r.file(), d.modules, line_of(ms));
-    const int n = count_active(d.modules);
-    if (d.home.size() != n)
-      r.fail("home",
-             "has " + std::to_string(d.home.size()) + " values, the arm has " + std::to_string(n) +
-                 " active modules",
-             root["home"]);
+    check_modules(r.file(), d.modules, yaml::line(ms));
+    check_home_size(r.file(), d.home, d.modules, d.home_line);
     d.ee_frame = "ee_link";
     d.urdf_xml =
         modules_to_urdf(d.name, d.modules,
@@ -319,11 +266,7 @@ RobotDescription load_robot_description(const fs::path& yaml_file) {
 RobotDescription describe_modular_robot(const std::string& name, const std::vector<Module>& modules,
                                         const Vector& home) {
   check_modules("", modules, -1);
-  const int n = count_active(modules);
-  if (home.size() != n)
-    throw InputError("", "home",
-                     "has " + std::to_string(home.size()) + " values, the arm has " +
-                         std::to_string(n) + " active modules");
+  check_home_size("", home, modules, -1);
   RobotDescription d;
   d.name = name;
   d.modules = modules;

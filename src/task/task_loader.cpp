@@ -20,117 +20,41 @@ namespace {
 
 constexpr const char* kDirectionNames[6] = {"x", "y", "z", "rx", "ry", "rz"};
 
-int line_of(const YAML::Node& n) { return yaml::line(n); }
+using Parser = yaml::Reader;
 
-// " (did you mean 'x'?)" when some allowed word is close enough to be a typo.
-std::string suggestion(const std::string& word, const std::vector<std::string>& allowed) {
-  return yaml::suggestion(word, allowed, 1.0 / 3.0);
+// Task files list the allowed words after an unknown one, suggest only close
+// typos (a third of the word) and name a non-name key "keys must be names"
+// (docs/errors.md, T6-T9).
+yaml::KeyRules task_key_rules() {
+  yaml::KeyRules k;
+  k.max_relative = 1.0 / 3.0;
+  k.list_label = "allowed";
+  k.list_separator = ", ";
+  k.non_name = "keys must be names";
+  k.top_field = "yaml";
+  return k;
 }
 
-std::string join(const std::vector<std::string>& v) {
-  std::string s;
-  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
-  return s;
+Vector3 vec3(const Parser& P, const YAML::Node& n, const std::string& field) {
+  const std::vector<double> v = P.numbers(n, field, "expected a list of 3 numbers ([a, b, c])", 3);
+  return Vector3(v[0], v[1], v[2]);
 }
 
-class Parser {
- public:
-  explicit Parser(std::string file) : file_(std::move(file)) {}
-
-  [[noreturn]] void fail(const std::string& field, const std::string& msg,
-                         const YAML::Node& at) const {
-    throw InputError(file_, field, msg, line_of(at));
+DirectionMask directions(const Parser& P, const YAML::Node& n, const std::string& field) {
+  if (!n.IsSequence()) P.fail(field, "expected a list of directions (x, y, z, rx, ry, rz)", n);
+  const std::vector<std::string> names(std::begin(kDirectionNames), std::end(kDirectionNames));
+  DirectionMask m{};
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const std::string name = P.string(n[i], field);
+    const auto it = std::find(names.begin(), names.end(), name);
+    if (it == names.end())
+      P.fail(field, "unknown direction '" + name + "'" + P.suggest_listed(name, names), n[i]);
+    const auto k = static_cast<std::size_t>(it - names.begin());
+    if (m[k]) P.fail(field, "direction '" + name + "' listed twice", n[i]);
+    m[k] = true;
   }
-  [[noreturn]] void fail(const std::string& field, const std::string& msg, int line) const {
-    throw InputError(file_, field, msg, line);
-  }
-
-  void require_map(const YAML::Node& n, const std::string& field) const {
-    if (!n.IsMap()) fail(field, "expected a mapping ({key: value, ...})", n);
-  }
-
-  // Reject keys not in `allowed` (with the closest allowed key as a hint).
-  void check_keys(const YAML::Node& map, const std::string& prefix,
-                  const std::vector<std::string>& allowed) const {
-    std::vector<std::string> seen;
-    for (auto it = map.begin(); it != map.end(); ++it) {
-      if (!it->first.IsScalar())
-        fail(prefix.empty() ? "yaml" : prefix, "keys must be names", it->first);
-      const std::string key = it->first.Scalar();
-      // yaml-cpp silently keeps the first of two equal keys; reject instead.
-      if (std::find(seen.begin(), seen.end(), key) != seen.end())
-        fail(prefix.empty() ? key : prefix + "." + key, "duplicate key", it->first);
-      seen.push_back(key);
-      if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
-      const std::string field = prefix.empty() ? key : prefix + "." + key;
-      fail(field, "unknown key" + suggestion(key, allowed) + "; allowed: " + join(allowed),
-           it->first);
-    }
-  }
-
-  YAML::Node require(const YAML::Node& map, const std::string& key,
-                     const std::string& field) const {
-    const YAML::Node n = map[key];
-    if (!n) fail(field, "missing required key '" + key + "'", map);
-    return n;
-  }
-
-  double number(const YAML::Node& n, const std::string& field) const {
-    if (!n.IsScalar()) fail(field, "expected a number", n);
-    double x = 0;
-    try {
-      x = n.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(field, "expected a number, got '" + n.Scalar() + "'", n);
-    }
-    if (!std::isfinite(x)) fail(field, "must be finite, got '" + n.Scalar() + "'", n);
-    return x;
-  }
-
-  double positive(const YAML::Node& n, const std::string& field) const {
-    const double x = number(n, field);
-    if (x <= 0) fail(field, "must be > 0, got " + n.Scalar(), n);
-    return x;
-  }
-
-  Vector3 vec3(const YAML::Node& n, const std::string& field) const {
-    if (!n.IsSequence() || n.size() != 3)
-      fail(field, "expected a list of 3 numbers ([a, b, c])", n);
-    Vector3 v;
-    for (std::size_t i = 0; i < 3; ++i)
-      v[static_cast<int>(i)] = number(n[i], field + "[" + std::to_string(i) + "]");
-    return v;
-  }
-
-  std::string string(const YAML::Node& n, const std::string& field) const {
-    if (!n.IsScalar()) fail(field, "expected a string", n);
-    return n.Scalar();
-  }
-
-  DirectionMask directions(const YAML::Node& n, const std::string& field) const {
-    if (!n.IsSequence()) fail(field, "expected a list of directions (x, y, z, rx, ry, rz)", n);
-    const std::vector<std::string> names(std::begin(kDirectionNames), std::end(kDirectionNames));
-    DirectionMask m{};
-    for (std::size_t i = 0; i < n.size(); ++i) {
-      const std::string name = string(n[i], field);
-      const auto it = std::find(names.begin(), names.end(), name);
-      if (it == names.end())
-        fail(field,
-             "unknown direction '" + name + "'" + suggestion(name, names) +
-                 "; allowed: x, y, z, rx, ry, rz",
-             n[i]);
-      const auto k = static_cast<std::size_t>(it - names.begin());
-      if (m[k]) fail(field, "direction '" + name + "' listed twice", n[i]);
-      m[k] = true;
-    }
-    return m;
-  }
-
-  const std::string& file() const { return file_; }
-
- private:
-  std::string file_;
-};
+  return m;
+}
 
 // `prefix` is "" at the top level, "phases[i]." inside a phase.
 Priorities parse_priorities(const Parser& P, const YAML::Node& n, const std::string& prefix = "") {
@@ -138,11 +62,11 @@ Priorities parse_priorities(const Parser& P, const YAML::Node& n, const std::str
   const std::string f = prefix + "priorities";
   P.require_map(n, f);
   P.check_keys(n, f, {"high", "low"});
-  pr.high = P.directions(P.require(n, "high", f + ".high"), f + ".high");
+  pr.high = directions(P, P.require(n, "high", f + ".high"), f + ".high");
   if (std::none_of(pr.high.begin(), pr.high.end(), [](bool b) { return b; }))
     P.fail(f + ".high", "must list at least one direction", n["high"]);
   if (const YAML::Node low = n["low"]) {
-    pr.low = P.directions(low, f + ".low");
+    pr.low = directions(P, low, f + ".low");
     for (std::size_t k = 0; k < 6; ++k)
       if (pr.high[k] && pr.low[k])
         P.fail(f + ".low",
@@ -162,7 +86,7 @@ std::shared_ptr<const Trajectory> parse_spiral(const Parser& P, const YAML::Node
   s.turns = P.positive(P.require(n, "turns", "spiral.turns"), "spiral.turns");
   s.duration = P.positive(P.require(n, "duration", "spiral.duration"), "spiral.duration");
   if (const YAML::Node ax = n["axis"]) {
-    s.axis = P.vec3(ax, "spiral.axis");
+    s.axis = vec3(P, ax, "spiral.axis");
     if (s.axis.norm() < 1e-9) P.fail("spiral.axis", "must not be the zero vector", ax);
   }
   try {
@@ -170,6 +94,18 @@ std::shared_ptr<const Trajectory> parse_spiral(const Parser& P, const YAML::Node
   } catch (const InputError& e) {  // overflowing combinations of finite values
     P.fail(e.field(), e.message(), n);
   }
+}
+
+// One {position, rpy} entry; without rpy the orientation `held` is kept.
+Waypoint parse_pose(const Parser& P, const YAML::Node& w, const std::string& f,
+                    const Matrix3& held) {
+  P.require_map(w, f);
+  P.check_keys(w, f, {"position", "rpy"});
+  Waypoint wp;
+  wp.p = vec3(P, P.require(w, "position", f + ".position"), f + ".position");
+  wp.R = held;
+  if (const YAML::Node rpy = w["rpy"]) wp.R = rpy_to_matrix(vec3(P, rpy, f + ".rpy"));
+  return wp;
 }
 
 std::shared_ptr<const Trajectory> parse_waypoints(const Parser& P, const YAML::Node& root) {
@@ -194,14 +130,8 @@ std::shared_ptr<const Trajectory> parse_waypoints(const Parser& P, const YAML::N
   for (std::size_t i = 0; i < list.size(); ++i) {
     const YAML::Node w = list[i];
     const std::string f = "waypoints[" + std::to_string(i) + "]";
-    P.require_map(w, f);
-    P.check_keys(w, f, {"position", "rpy"});
-    Waypoint wp;
-    wp.p = P.vec3(P.require(w, "position", f + ".position"), f + ".position");
-    if (const YAML::Node rpy = w["rpy"])
-      wp.R = rpy_to_matrix(P.vec3(rpy, f + ".rpy"));
-    else if (i > 0)
-      wp.R = wps.back().R;  // held from the previous waypoint
+    // The orientation is held from the previous waypoint when rpy is omitted.
+    const Waypoint wp = parse_pose(P, w, f, wps.empty() ? Waypoint{}.R : wps.back().R);
     if (i > 0 && (wp.p - wps.back().p).norm() < 1e-9 && (wp.R - wps.back().R).norm() < 1e-9)
       P.fail(f, "same position and orientation as waypoints[" + std::to_string(i - 1) + "]", w);
     wps.push_back(wp);
@@ -232,17 +162,6 @@ WaypointLimits phase_limits(const Parser& P, const YAML::Node& root, const YAML:
   lim.max_angular_acceleration =
       value("max_angular_acceleration", false, def.max_angular_acceleration);
   return lim;
-}
-
-Waypoint parse_pose(const Parser& P, const YAML::Node& w, const std::string& f,
-                    const Matrix3& held) {
-  P.require_map(w, f);
-  P.check_keys(w, f, {"position", "rpy"});
-  Waypoint wp;
-  wp.p = P.vec3(P.require(w, "position", f + ".position"), f + ".position");
-  wp.R = held;
-  if (const YAML::Node rpy = w["rpy"]) wp.R = rpy_to_matrix(P.vec3(rpy, f + ".rpy"));
-  return wp;
 }
 
 // The `phases:` form: each phase moves from where the previous one ended.
@@ -312,7 +231,7 @@ TaskSpec parse_phases(const Parser& P, const YAML::Node& root, const Priorities&
       if (m.gripper_event != "open" && m.gripper_event != "close")
         P.fail(f + ".gripper",
                "expected 'open' or 'close', got '" + m.gripper_event + "'" +
-                   suggestion(m.gripper_event, {"open", "close"}),
+                   P.suggest(m.gripper_event, {"open", "close"}),
                n);
     }
     if (const YAML::Node n = ph["hold"]) {
@@ -322,7 +241,7 @@ TaskSpec parse_phases(const Parser& P, const YAML::Node& root, const Priorities&
     if (m.waypoints.empty() && !(m.hold > 0))
       P.fail(f, "has no motion and no hold: give 'waypoints', 'target' or 'hold' > 0", ph);
     phases.push_back(std::move(m));
-    lines.push_back(line_of(ph));
+    lines.push_back(yaml::line(ph));
   }
   try {
     return make_phased_task(name, phases, Waypoint{}, frame);
@@ -339,7 +258,7 @@ TaskSpec parse_phases(const Parser& P, const YAML::Node& root, const Priorities&
 }  // namespace
 
 TaskSpec parse_task(const std::string& text, const std::filesystem::path& source) {
-  const Parser P(source.string());
+  const Parser P(source.string(), task_key_rules());
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -349,7 +268,7 @@ TaskSpec parse_task(const std::string& text, const std::filesystem::path& source
     P.fail("yaml", std::string("malformed YAML: ") + e.what(), -1);
   }
   if (!root || root.IsNull()) P.fail("yaml", "empty file; expected a task mapping", 1);
-  if (!root.IsMap()) P.fail("yaml", "expected a task mapping (name:, waypoints: or spiral:)", root);
+  P.require_map(root, "yaml", "expected a task mapping (name:, waypoints: or spiral:)");
   P.check_keys(root, "",
                {"name", "frame", "priorities", "spiral", "max_velocity", "max_acceleration",
                 "max_angular_velocity", "max_angular_acceleration", "waypoints", "phases"});
@@ -369,7 +288,7 @@ TaskSpec parse_task(const std::string& text, const std::filesystem::path& source
       spec.frame = TaskFrame::World;
     else
       P.fail("frame",
-             "expected 'start' or 'world', got '" + f + "'" + suggestion(f, {"start", "world"}), n);
+             "expected 'start' or 'world', got '" + f + "'" + P.suggest(f, {"start", "world"}), n);
   }
   Priorities pr;
   if (const YAML::Node n = root["priorities"]) pr = parse_priorities(P, n);
