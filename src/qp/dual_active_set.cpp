@@ -59,6 +59,8 @@ class DualActiveSetSolver final : public QpSolver {
     lam_ = Vector::Zero(n);
     lam_star_ = Vector::Zero(n);
     pW_ = Vector::Zero(n);
+    res_ = Vector::Zero(n);
+    delta_ = Vector::Zero(n);
     idx_.assign(n, 0);
     side_.assign(n, 0);
     eq_.assign(n, 0);
@@ -270,19 +272,41 @@ class DualActiveSetSolver final : public QpSolver {
     }
   }
 
-  /// lam_star_ = (M_W M_W')^{-1} d_W.
+  /// lam_star_ = (M_W M_W')^{-1} d_W, then up to two steps of iterative
+  /// refinement on the residual d_W - M_W (M_W' lam_star) (O(|W| n) each):
+  /// the Gram matrix squares the condition number of M_W, and hmpc's vertex-
+  /// like working sets (|W| = n, tight bands, multipliers ~1e5) otherwise
+  /// leave working rows off their bounds by more than the band width.
   void solve_eqp() noexcept {
     const int k = k_;
-    for (int e = 0; e < k; ++e) {
-      double t = dW_[e];
-      for (int f = 0; f < e; ++f) t -= Lw_(e, f) * lam_star_[f];
-      lam_star_[e] = t;
+    gram_solve(dW_, lam_star_);
+    for (int pass = 0; pass < 2; ++pass) {
+      u_.setZero();
+      for (int e = 0; e < k; ++e) u_.noalias() += lam_star_[e] * Mw_.row(e).transpose();
+      double worst = 0.0;
+      for (int e = 0; e < k; ++e) {
+        res_[e] = dW_[e] - Mw_.row(e).dot(u_);
+        worst = std::max(worst, std::abs(res_[e]) / (1.0 + std::abs(dW_[e])));
+      }
+      if (!(worst > 1e-14)) break;
+      gram_solve(res_, delta_);
+      lam_star_.head(k) += delta_.head(k);
     }
-    for (int e = 0; e < k; ++e) lam_star_[e] /= Dw_[e];
+  }
+
+  /// out = (L_W D_W L_W')^{-1} rhs (first k_ entries).
+  void gram_solve(const Vector& rhs, Vector& out) const noexcept {
+    const int k = k_;
+    for (int e = 0; e < k; ++e) {
+      double t = rhs[e];
+      for (int f = 0; f < e; ++f) t -= Lw_(e, f) * out[f];
+      out[e] = t;
+    }
+    for (int e = 0; e < k; ++e) out[e] /= Dw_[e];
     for (int e = k - 1; e >= 0; --e) {
-      double t = lam_star_[e];
-      for (int f = e + 1; f < k; ++f) t -= Lw_(f, e) * lam_star_[f];
-      lam_star_[e] = t;
+      double t = out[e];
+      for (int f = e + 1; f < k; ++f) t -= Lw_(f, e) * out[f];
+      out[e] = t;
     }
   }
 
@@ -292,6 +316,39 @@ class DualActiveSetSolver final : public QpSolver {
     for (int e = 0; e < k_; ++e) u_.noalias() += lam_[e] * Mw_.row(e).transpose();
     x_ = u_ - v_;
     llt_.matrixU().solveInPlace(x_);
+  }
+
+  /// One step of iterative refinement in x-space: r = b_W - C_W x on the
+  /// original working rows, lambda += G^{-1} r, x += L^{-T} M_W' G^{-1} r
+  /// (the minimum-H-norm correction, which keeps H x + g = C_W' lambda).
+  /// False when the working rows already hold to 1e-15 (1 + |b|).
+  bool refine_primal() noexcept {
+    const int k = k_;
+    double worst = 0.0;
+    const double* A = p_->A.data();
+    for (int e = 0; e < k; ++e) {
+      const int i = idx_[e], s = side_[e];
+      double cx;
+      if (i < n_) {
+        cx = x_[i];
+      } else {
+        const int row = i - n_;
+        const double* a = A + static_cast<std::ptrdiff_t>(row) * n_;
+        cx = 0.0;
+        for (int j = first_[row]; j <= last_[row]; ++j) cx += a[j] * x_[j];
+      }
+      const double bound = s > 0 ? lo_[i] : hi_[i];
+      res_[e] = s * (bound - cx);
+      worst = std::max(worst, std::abs(res_[e]) / (1.0 + std::abs(bound)));
+    }
+    if (!(worst > 1e-15)) return false;
+    gram_solve(res_, delta_);
+    lam_.head(k) += delta_.head(k);
+    work_.setZero();
+    for (int e = 0; e < k; ++e) work_.noalias() += delta_[e] * Mw_.row(e).transpose();
+    llt_.matrixU().solveInPlace(work_);
+    x_ += work_;
+    return true;
   }
 
   /// The most violated constraint side outside W (violation / row norm), or
@@ -365,7 +422,13 @@ class DualActiveSetSolver final : public QpSolver {
       primal();
       if (!x_.allFinite()) return QpStatus::NumericalError;
       int j, s;
-      if (!most_violated(j, s)) return QpStatus::Solved;
+      if (!most_violated(j, s)) {
+        // x = L^{-T}(u - v) cancels when the multipliers are large: polish x
+        // on the working rows themselves before accepting it.
+        for (int pass = 0; pass < 2 && refine_primal(); ++pass) {
+        }
+        if (!most_violated(j, s)) return QpStatus::Solved;
+      }
       if (changes >= cap) return QpStatus::MaxIterations;
       make_row(j, s);
       double lam_j = 0.0;
@@ -411,7 +474,7 @@ class DualActiveSetSolver final : public QpSolver {
   double dj_ = 0.0;
   RowMatrix Mw_;  // working-set rows in u-space (first k_ rows)
   Matrix Lw_;     // unit lower L_W of M_W M_W' = L_W D_W L_W'
-  Vector Dw_, dW_, lam_, lam_star_, pW_;
+  Vector Dw_, dW_, lam_, lam_star_, pW_, res_, delta_;
   std::vector<int> idx_, side_, prev_idx_, prev_side_, first_, last_;
   std::vector<char> eq_, in_w_;
   Vector norm_;

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "hmpc/qp/qp.hpp"
+#include "support/counting_new.hpp"
 
 namespace hmpc {
 namespace {
@@ -450,6 +451,273 @@ TEST(QpStrings, EveryEnumHasAName) {
   EXPECT_STREQ(to_string(QpStatus::NotSetup), "not_setup");
   EXPECT_STREQ(to_string(QpBackend::QpOases), "qpoases");
   EXPECT_STREQ(to_string(QpBackend::ProxSuite), "proxsuite");
+}
+
+// --- the dual active-set backend ------------------------------------------------
+
+/// A QP shaped like hmpc's levels (n = N nv, block lower-triangular rows) with
+/// the awkward cases a robust solver must handle: velocity- and position-like
+/// joint rows (k identical-pattern entries), priority rows that are bands
+/// 2e-8 wide, equalities, or all-zero with infinite bounds, duplicated rows
+/// and a row repeated with the opposite sign. Feasible by construction (x_ref
+/// satisfies everything); g is random, so the optimum is not built in.
+QpProblem hmpc_like_qp(std::mt19937& rng, int N, int nv) {
+  std::normal_distribution<double> Nd(0.0, 1.0);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  const int n = N * nv, m = 2 * n + 6 * N;
+  QpProblem p(n, m);
+  Matrix M = Matrix::NullaryExpr(n, n, [&] { return Nd(rng); });
+  p.H = M * M.transpose() / n + 1e-3 * Matrix::Identity(n, n);
+  for (int i = 0; i < n; ++i) p.g[i] = 3.0 * Nd(rng);
+  const Vector xr = Vector::NullaryExpr(n, [&] { return 0.6 * U(rng) - 0.3; });
+  for (int i = 0; i < n; ++i) {
+    p.lb[i] = U(rng) < 0.1 ? -kInf : xr[i] - 0.05 - U(rng);
+    p.ub[i] = U(rng) < 0.1 ? kInf : xr[i] + 0.05 + U(rng);
+  }
+  for (int k = 0; k < N; ++k)
+    for (int j = 0; j < nv; ++j)
+      for (int i = 0; i <= k; ++i) {
+        p.A(k * nv + j, i * nv + j) = 0.1;
+        p.A(n + k * nv + j, i * nv + j) = 0.01 * (k - i + 1);
+      }
+  for (int k = 0; k < N; ++k)
+    for (int r = 0; r < 6; ++r) {
+      const int row = 2 * n + 6 * k + r;
+      if (U(rng) < 0.3) continue;  // unused: zero row, infinite bounds
+      for (int c = 0; c < (k + 1) * nv; ++c) p.A(row, c) = 0.1 * Nd(rng);
+    }
+  // A duplicate and an opposite copy of some rows (degenerate working sets).
+  for (int t = 0; t < 3; ++t) {
+    const int src = 2 * n + static_cast<int>(U(rng) * 6 * N);
+    const int dup = 2 * n + static_cast<int>(U(rng) * 6 * N);
+    if (src == dup) continue;
+    p.A.row(dup) = (t == 2 ? -1.0 : 1.0) * p.A.row(src);
+  }
+  const Vector Ax = p.A * xr;
+  for (int i = 0; i < m; ++i) {
+    if (p.A.row(i).lpNorm<Eigen::Infinity>() == 0.0) continue;  // stays +-inf
+    if (i < 2 * n) {
+      p.lbA[i] = Ax[i] - 0.02 - 0.2 * U(rng);
+      p.ubA[i] = Ax[i] + 0.02 + 0.2 * U(rng);
+    } else if (U(rng) < 0.15) {
+      p.lbA[i] = p.ubA[i] = Ax[i];
+    } else {
+      const double c = Ax[i] + 1e-8 * (2.0 * U(rng) - 1.0);
+      p.lbA[i] = c - 1e-8;
+      p.ubA[i] = c + 1e-8;
+    }
+  }
+  return p;
+}
+
+/// KKT residuals relative to the data's scale, as the tests below assert them.
+void expect_kkt(const QpProblem& p, const QpResult& r, double tol, const std::string& what) {
+  const Kkt k = kkt(p, r.x, r.y);
+  const double scale = 1.0 + p.g.lpNorm<Eigen::Infinity>() +
+                       p.H.lpNorm<Eigen::Infinity>() * r.x.lpNorm<Eigen::Infinity>();
+  EXPECT_LT(k.stationarity, tol * scale) << what;
+  EXPECT_LT(k.primal, tol) << what;
+  EXPECT_LT(k.dual_sign, tol) << what;
+  EXPECT_LT(k.complementarity, tol * scale) << what;
+}
+
+TEST(DualActiveSet, RandomQpsMeetKktAndAgreeWithQpOases) {
+  std::mt19937 rng(424242);
+  std::uniform_int_distribution<int> dn(5, 70), dm(0, 140);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  int compared = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const int n = dn(rng), m = dm(rng);
+    KnownQp q = make_known_qp(rng, n, m);
+    // Off the constructed optimum, with duplicated and opposite rows.
+    std::normal_distribution<double> Nd(0.0, 1.0);
+    for (int i = 0; i < n; ++i) q.p.g[i] += 0.5 * Nd(rng);
+    for (int t = 0; t + 1 < m && t < 4; t += 2) {
+      q.p.A.row(t + 1) = (U(rng) < 0.5 ? 1.0 : -1.0) * q.p.A.row(t);
+      q.p.lbA[t + 1] = -kInf;
+      q.p.ubA[t + 1] = kInf;
+      const double ax = q.p.A.row(t + 1).dot(q.x);
+      if (U(rng) < 0.5)
+        q.p.lbA[t + 1] = ax - 0.1 * U(rng);
+      else
+        q.p.ubA[t + 1] = ax + 0.1 * U(rng);
+    }
+    QpSettings s;
+    s.max_iterations = 1000;
+    s.tolerance = 1e-10;
+    auto das = make_qp_solver(QpBackend::DualActiveSet), ref = make_qp_solver(QpBackend::QpOases);
+    das->setup(n, m, s);
+    ref->setup(n, m, s);
+    QpResult rd = das->make_result(), rr = ref->make_result();
+    const std::string what =
+        "trial " + std::to_string(trial) + " n " + std::to_string(n) + " m " + std::to_string(m);
+    ASSERT_EQ(das->solve(q.p, rd), QpStatus::Solved) << what;
+    expect_kkt(q.p, rd, 1e-9, what);
+    if (ref->solve(q.p, rr) == QpStatus::Solved) {
+      ++compared;
+      EXPECT_NEAR(rd.objective, rr.objective, 1e-8 * (1.0 + std::abs(rr.objective))) << what;
+      EXPECT_LT((rd.x - rr.x).lpNorm<Eigen::Infinity>(), 1e-6) << what;
+    }
+  }
+  EXPECT_GE(compared, 55);
+}
+
+TEST(DualActiveSet, HmpcShapedQpsMeetKktAndAgreeWithQpOases) {
+  std::mt19937 rng(31337);
+  std::uniform_int_distribution<int> dnv(4, 7);
+  int compared = 0, trials = 40;
+  for (int trial = 0; trial < trials; ++trial) {
+    const int N = 10, nv = dnv(rng);
+    const QpProblem p = hmpc_like_qp(rng, N, nv);
+    QpSettings s;
+    s.max_iterations = 1000;
+    auto das = make_qp_solver(QpBackend::DualActiveSet), ref = make_qp_solver(QpBackend::QpOases);
+    das->setup(p.n(), p.m(), s);
+    ref->setup(p.n(), p.m(), s);
+    QpResult rd = das->make_result(), rr = ref->make_result();
+    const std::string what = "trial " + std::to_string(trial) + " nv " + std::to_string(nv);
+    ASSERT_EQ(das->solve(p, rd), QpStatus::Solved) << what;
+    expect_kkt(p, rd, 1e-9, what);
+    if (ref->solve(p, rr) == QpStatus::Solved) {
+      ++compared;
+      EXPECT_NEAR(rd.objective, rr.objective, 1e-7 * (1.0 + std::abs(rr.objective))) << what;
+    }
+  }
+  std::printf("hmpc-shaped QPs: qpOASES solved %d of %d\n", compared, trials);
+  EXPECT_GE(compared, trials / 2);
+}
+
+TEST(DualActiveSet, WarmStartedDriftGivesTheColdAnswers) {
+  std::mt19937 rng(2718);
+  std::normal_distribution<double> Nd(0.0, 1.0);
+  QpProblem p = hmpc_like_qp(rng, 10, 6);
+  QpSettings hot_s, cold_s;
+  hot_s.max_iterations = cold_s.max_iterations = 1000;
+  cold_s.hot_start = false;
+  auto hot = make_qp_solver(QpBackend::DualActiveSet),
+       cold = make_qp_solver(QpBackend::DualActiveSet);
+  hot->setup(p.n(), p.m(), hot_s);
+  cold->setup(p.n(), p.m(), cold_s);
+  QpResult rh = hot->make_result(), rc = cold->make_result();
+  long hot_iters = 0, cold_iters = 0;
+  const int steps = 60;
+  for (int k = 0; k < steps; ++k) {
+    const QpStatus sh = hot->solve(p, rh), sc = cold->solve(p, rc);
+    ASSERT_EQ(sc, QpStatus::Solved) << "step " << k;
+    ASSERT_EQ(sh, QpStatus::Solved) << "step " << k;
+    expect_kkt(p, rh, 1e-9, "step " + std::to_string(k));
+    EXPECT_NEAR(rh.objective, rc.objective, 1e-9 * (1.0 + std::abs(rc.objective))) << "step " << k;
+    EXPECT_LT((rh.x - rc.x).lpNorm<Eigen::Infinity>(), 1e-7) << "step " << k;
+    if (k > 0) {
+      hot_iters += rh.iterations;
+      cold_iters += rc.iterations;
+    }
+    // Drift: g moves, and the bands follow a moving feasible point (A dx),
+    // as between control steps; the joint rows and the box have the margin.
+    for (int i = 0; i < p.n(); ++i) p.g[i] += 0.05 * Nd(rng);
+    const Vector dx = Vector::NullaryExpr(p.n(), [&] { return 1e-3 * Nd(rng); });
+    const Vector Adx = p.A * dx;
+    for (int i = 2 * p.n(); i < p.m(); ++i) {
+      if (!std::isfinite(p.lbA[i])) continue;
+      p.lbA[i] += Adx[i];
+      p.ubA[i] += Adx[i];
+    }
+  }
+  std::printf("[dual_active_set] hmpc-shaped drift, %d steps: hot %ld, cold %ld iterations\n",
+              steps - 1, hot_iters, cold_iters);
+  EXPECT_LT(hot_iters * 3, cold_iters);
+}
+
+TEST(DualActiveSet, ParallelAndEqualityConflictsAreInfeasible) {
+  auto solver = make_qp_solver(QpBackend::DualActiveSet);
+  solver->setup(3, 2, QpSettings{});
+  QpResult r = solver->make_result();
+  QpProblem p(3, 2);
+  p.H.setIdentity();
+  p.g << 1, 2, 3;
+  // x0 + x1 >= 1 and x0 + x1 <= 0: parallel rows, no bounds.
+  p.A << 1, 1, 0, 1, 1, 0;
+  p.lbA << 1, -kInf;
+  p.ubA << kInf, 0;
+  EXPECT_EQ(solver->solve(p, r), QpStatus::Infeasible);
+  // Two inconsistent equalities on dependent rows.
+  p.A << 1, 0, 1, 2, 0, 2;
+  p.lbA << 1, 3;
+  p.ubA << 1, 3;
+  EXPECT_EQ(solver->solve(p, r), QpStatus::Infeasible);
+  // Consistent duplicates are fine.
+  p.lbA << 1, 2;
+  p.ubA << 1, 2;
+  ASSERT_EQ(solver->solve(p, r), QpStatus::Solved);
+  expect_kkt(p, r, 1e-9, "duplicate equality");
+  // An all-zero row whose bounds exclude 0.
+  p.A.row(1).setZero();
+  p.lbA[1] = 0.5;
+  p.ubA[1] = kInf;
+  EXPECT_EQ(solver->solve(p, r), QpStatus::Infeasible);
+  // A box conflicting with a row.
+  p.A.row(1) << 0, 1, 0;
+  p.lbA[1] = 2;
+  p.ub.setConstant(1);
+  EXPECT_EQ(solver->solve(p, r), QpStatus::Infeasible);
+}
+
+TEST(DualActiveSet, IndefiniteHessianIsNumericalError) {
+  auto solver = make_qp_solver(QpBackend::DualActiveSet);
+  solver->setup(2, 0, QpSettings{});
+  QpResult r = solver->make_result();
+  QpProblem p(2, 0);
+  p.H << 1, 2, 2, 1;  // eigenvalues 3, -1
+  p.g << 1, 1;
+  EXPECT_EQ(solver->solve(p, r), QpStatus::NumericalError);
+  p.H << 1, 0, 0, 0;  // singular
+  EXPECT_EQ(solver->solve(p, r), QpStatus::NumericalError);
+  p.H << 2, 0, 0, 1;
+  EXPECT_EQ(solver->solve(p, r), QpStatus::Solved);
+  EXPECT_NEAR(r.x[0], -0.5, 1e-12);
+  EXPECT_NEAR(r.x[1], -1.0, 1e-12);
+}
+
+TEST(DualActiveSet, SolveAllocatesNothingAfterSetup) {
+  std::mt19937 rng(99);
+  QpProblem p = hmpc_like_qp(rng, 10, 6);
+  const KnownQp small = make_known_qp(rng, 30, 40);
+  std::normal_distribution<double> Nd(0.0, 1.0);
+  QpSettings s;
+  s.max_iterations = 1000;
+  auto solver = make_qp_solver(QpBackend::DualActiveSet);
+  solver->setup(p.n(), p.m(), s);
+  QpResult r = solver->make_result();
+  QpSettings cap;
+  cap.max_iterations = 1;
+  auto capped = make_qp_solver(QpBackend::DualActiveSet);
+  capped->setup(30, 40, cap);
+  QpResult rc = capped->make_result();
+  QpProblem bad = p;
+  bad.g[0] = std::numeric_limits<double>::quiet_NaN();
+  int solved = 0;
+  const long allocs = hmpc::testing::count_allocations([&] {
+    for (int k = 0; k < 20; ++k) {
+      solved += solver->solve(p, r) == QpStatus::Solved;  // cold, then hot
+      for (int i = 0; i < p.n(); ++i) p.g[i] += 0.05 * Nd(rng);
+    }
+    solver->reset();
+    solved += solver->solve(p, r) == QpStatus::Solved;
+    EXPECT_EQ(solver->solve(bad, r), QpStatus::NumericalError);
+    EXPECT_EQ(capped->solve(small.p, rc), QpStatus::MaxIterations);
+  });
+  EXPECT_EQ(solved, 21);
+  EXPECT_EQ(allocs, 0);
+}
+
+TEST(QpStrings, BackendFromString) {
+  for (QpBackend b : {QpBackend::QpOases, QpBackend::ProxSuite, QpBackend::DualActiveSet})
+    EXPECT_EQ(qp_backend_from_string(to_string(b)), b);
+  EXPECT_STREQ(to_string(QpBackend::DualActiveSet), "dual_active_set");
+  EXPECT_THROW(qp_backend_from_string("daqp"), std::invalid_argument);
+  EXPECT_THROW(qp_backend_from_string(""), std::invalid_argument);
+  auto s = make_qp_solver(QpBackend::DualActiveSet);
+  EXPECT_EQ(s->backend(), QpBackend::DualActiveSet);
 }
 
 }  // namespace
