@@ -12,22 +12,32 @@ namespace hmpc {
 
 const char* to_string(ControlStatus s) {
   switch (s) {
-    case ControlStatus::Ok: return "ok";
-    case ControlStatus::Fallback: return "fallback";
-    case ControlStatus::RejectedState: return "rejected_state";
+    case ControlStatus::Ok:
+      return "ok";
+    case ControlStatus::Fallback:
+      return "fallback";
+    case ControlStatus::RejectedState:
+      return "rejected_state";
   }
   return "?";
 }
 
 const char* to_string(FallbackReason r) {
   switch (r) {
-    case FallbackReason::None: return "none";
-    case FallbackReason::QpMaxIterations: return "qp_max_iterations";
-    case FallbackReason::QpInfeasible: return "qp_infeasible";
-    case FallbackReason::QpNumericalError: return "qp_numerical_error";
-    case FallbackReason::NonFiniteCommand: return "non_finite_command";
-    case FallbackReason::StateOutOfLimits: return "state_out_of_limits";
-    case FallbackReason::Count: break;
+    case FallbackReason::None:
+      return "none";
+    case FallbackReason::QpMaxIterations:
+      return "qp_max_iterations";
+    case FallbackReason::QpInfeasible:
+      return "qp_infeasible";
+    case FallbackReason::QpNumericalError:
+      return "qp_numerical_error";
+    case FallbackReason::NonFiniteCommand:
+      return "non_finite_command";
+    case FallbackReason::StateOutOfLimits:
+      return "state_out_of_limits";
+    case FallbackReason::Count:
+      break;
   }
   return "?";
 }
@@ -36,10 +46,14 @@ namespace {
 
 FallbackReason reason_of(QpStatus s) {
   switch (s) {
-    case QpStatus::Solved: return FallbackReason::None;
-    case QpStatus::MaxIterations: return FallbackReason::QpMaxIterations;
-    case QpStatus::Infeasible: return FallbackReason::QpInfeasible;
-    default: return FallbackReason::QpNumericalError;
+    case QpStatus::Solved:
+      return FallbackReason::None;
+    case QpStatus::MaxIterations:
+      return FallbackReason::QpMaxIterations;
+    case QpStatus::Infeasible:
+      return FallbackReason::QpInfeasible;
+    default:
+      return FallbackReason::QpNumericalError;
   }
 }
 
@@ -54,6 +68,14 @@ class ControllerBase : public Controller {
     const int nv = model.nv();
     a0_lb_ = Vector::Zero(nv);
     a0_ub_ = Vector::Zero(nv);
+    a_applied_ = Vector::Zero(nv);
+  }
+
+  /// Forget the warm starts and the last applied acceleration (the
+  /// acceleration-change penalty then starts from rest).
+  void reset() noexcept final {
+    a_applied_.setZero();
+    reset_levels();
   }
 
  protected:
@@ -66,9 +88,10 @@ class ControllerBase : public Controller {
     out.qp_iterations = 0;
     out.high_status = out.low_status = QpStatus::NotSetup;
     const int nv = model_.nv();
-    if (q.size() != model_.nq() || v.size() != nv || out.qddot.size() != nv ||
-        !q.allFinite() || !v.allFinite()) {
+    if (q.size() != model_.nq() || v.size() != nv || out.qddot.size() != nv || !q.allFinite() ||
+        !v.allFinite()) {
       if (out.qddot.size() == nv) out.qddot.setZero();
+      if (out.qddot.size() == nv) a_applied_.setZero();  // what the arm gets
       out.status = ControlStatus::RejectedState;
       return false;
     }
@@ -94,17 +117,24 @@ class ControllerBase : public Controller {
       }
     } else {
       braking_acceleration(model_.limits(), settings_.dt, q, v, out.qddot);
-      reset();
+      reset_levels();
     }
     if (failure != FallbackReason::None) {
       out.status = ControlStatus::Fallback;
       out.reason = failure;
     }
+    // a_{-1} of the next step's acceleration-change penalty: what was
+    // applied, fallbacks included (the arm does not know why).
+    a_applied_ = out.qddot;
   }
+
+  /// Drop the levels' warm starts (after a failed solve).
+  virtual void reset_levels() noexcept = 0;
 
   const RobotModel model_;  // shares the constant model (cheap copy)
   KinematicsData kin_;
   Vector a0_lb_, a0_ub_;
+  Vector a_applied_;  // nv: acceleration applied over the last period, rad/s^2
   bool state_viable_ = true;
 };
 
@@ -127,8 +157,8 @@ void init_prediction(Prediction& p, int nv, int N) {
 /// at the current state (hqp, N = 1, where both coincide).
 class HierarchicalController final : public ControllerBase {
  public:
-  HierarchicalController(ControllerKind kind, const RobotModel& model,
-                         const ControllerSettings& s, const QpSolverFactory& backend)
+  HierarchicalController(ControllerKind kind, const RobotModel& model, const ControllerSettings& s,
+                         const QpSolverFactory& backend)
       : ControllerBase(model, s),
         kind_(kind),
         high_(model, s, kind == ControllerKind::Hqp ? 1 : s.N_h, detail::LevelRole::High, false,
@@ -150,20 +180,20 @@ class HierarchicalController final : public ControllerBase {
   ControllerKind kind() const override { return kind_; }
   const Prediction& high_prediction() const override { return high_pred_; }
   const Prediction& prediction() const override { return low_pred_; }
-  void reset() noexcept override {
+  void reset_levels() noexcept override {
     high_.reset();
     low_.reset();
     if (refine_) refine_->reset();
   }
 
-  ControlStatus step(double t, const Eigen::Ref<const Vector>& q,
-                     const Eigen::Ref<const Vector>& v, const TaskReference& reference,
-                     ControlOutput& out) noexcept override {
+  ControlStatus step(double t, const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
+                     const TaskReference& reference, ControlOutput& out) noexcept override {
     if (!begin_step(q, v, out)) return out.status;
     compute_kinematics(model_, kin_, q, v);
 
     // High level: model linearised at the current state, held over N_h.
     fill_fixed_model(high_, kin_);
+    high_.set_previous_acceleration(a_applied_);
     high_.build(t, q, v, kin_.p, kin_.R, reference, a0_lb_, a0_ub_);
     out.high_status = high_.solve();
     out.qp_iterations += high_.iterations();
@@ -194,6 +224,7 @@ class HierarchicalController final : public ControllerBase {
         low_.Jdot(k) = kin_.Jdot;
       }
     }
+    low_.set_previous_acceleration(a_applied_);
     low_.build(t, q, v, kin_.p, kin_.R, reference, a0_lb_, a0_ub_);
     // The priority rows' bounds: errors of a high-priority answer evaluated
     // in the low level's (better) model, so they are feasible by construction.
@@ -205,6 +236,7 @@ class HierarchicalController final : public ControllerBase {
         refine_->J(k) = low_.J(k);
         refine_->Jdot(k) = low_.Jdot(k);
       }
+      refine_->set_previous_acceleration(a_applied_);
       refine_->build(t, q, v, kin_.p, kin_.R, reference, a0_lb_, a0_ub_);
       const QpStatus rs = refine_->solve();
       out.qp_iterations += refine_->iterations();
@@ -244,21 +276,21 @@ class WeightedMpcController final : public ControllerBase {
  public:
   WeightedMpcController(const RobotModel& model, const ControllerSettings& s,
                         const QpSolverFactory& backend)
-      : ControllerBase(model, s), level_(model, s, s.N_h, detail::LevelRole::Weighted, false,
-                                         backend) {
+      : ControllerBase(model, s),
+        level_(model, s, s.N_h, detail::LevelRole::Weighted, false, backend) {
     init_prediction(pred_, model.nv(), level_.N());
   }
   ControllerKind kind() const override { return ControllerKind::Mpc; }
   const Prediction& high_prediction() const override { return pred_; }
   const Prediction& prediction() const override { return pred_; }
-  void reset() noexcept override { level_.reset(); }
+  void reset_levels() noexcept override { level_.reset(); }
 
-  ControlStatus step(double t, const Eigen::Ref<const Vector>& q,
-                     const Eigen::Ref<const Vector>& v, const TaskReference& reference,
-                     ControlOutput& out) noexcept override {
+  ControlStatus step(double t, const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
+                     const TaskReference& reference, ControlOutput& out) noexcept override {
     if (!begin_step(q, v, out)) return out.status;
     compute_kinematics(model_, kin_, q, v);
     fill_fixed_model(level_, kin_);
+    level_.set_previous_acceleration(a_applied_);
     level_.build(t, q, v, kin_.p, kin_.R, reference, a0_lb_, a0_ub_);
     out.high_status = level_.solve();
     out.qp_iterations = level_.iterations();
@@ -279,8 +311,7 @@ class WeightedMpcController final : public ControllerBase {
 }  // namespace
 
 std::unique_ptr<Controller> make_controller(ControllerKind kind, const RobotModel& model,
-                                            const ControllerSettings& settings,
-                                            QpBackend backend) {
+                                            const ControllerSettings& settings, QpBackend backend) {
   return make_controller(kind, model, settings,
                          QpSolverFactory([backend] { return make_qp_solver(backend); }));
 }

@@ -42,13 +42,23 @@ LevelQp::LevelQp(const RobotModel& model, const ControllerSettings& settings, in
   // Regularisation relative to each joint's own capability (paper's R term):
   // an acceleration of regularisation_accel_fraction * a_max costs as much as
   // a position error of position_tolerance.
+  // The acceleration-change weight: a change of a_max * dt / tau in one
+  // period (a jerk of a_max / tau, i.e. a_max reached from zero in tau
+  // seconds) costs as much as a position error of position_tolerance in one
+  // step; tau = regularisation_jerk_time, 0 = no penalty. Per step, so the
+  // same physical jerk costs the same at every dt.
   ra_.resize(nv_);
   rv_.resize(nv_);
+  rj_.resize(nv_);
+  a_prev_ = Vector::Zero(nv_);
+  const double tau = settings_.regularisation_jerk_time;
   for (int j = 0; j < nv_; ++j) {
     const double sa = settings_.regularisation_accel_fraction * limits_.a_max[j];
     const double sv = settings_.regularisation_velocity_fraction * limits_.v_max[j];
+    const double sj = limits_.a_max[j] * settings_.dt;
     ra_[j] = 1.0 / (sa * sa);
     rv_[j] = 1.0 / (sv * sv);
+    rj_[j] = tau * tau / (sj * sj);
   }
 
   // Constant joint maps of the double integrator, rows k = 1..N:
@@ -75,7 +85,25 @@ LevelQp::LevelQp(const RobotModel& model, const ControllerSettings& settings, in
       const double c = dt * dt * (N_ - std::max(bi, bj));
       for (int j = 0; j < nv_; ++j) H_reg_(bi * nv_ + j, bj * nv_ + j) += c * rv_[j];
     }
+  // Acceleration change sum_{k=0..N-1} |a_k - a_{k-1}|^2_{R_j} (a_{-1} given
+  // in build): block-tridiagonal, diagonal 2 R_j except R_j on the last
+  // block (a_{N-1} enters one difference only), off-diagonal -R_j. The
+  // a_{-1} part is the gradient -R_j a_{-1} on block 0.
+  for (int k = 0; k < N_; ++k)
+    for (int j = 0; j < nv_; ++j) {
+      const int r = k * nv_ + j;
+      H_reg_(r, r) += (k + 1 < N_ ? 2.0 : 1.0) * rj_[j];
+      if (k + 1 < N_) {
+        H_reg_(r, r + nv_) -= rj_[j];
+        H_reg_(r + nv_, r) -= rj_[j];
+      }
+    }
   Hs_ = Matrix::Zero(n_, n_);
+  Mp_ = Matrix::Zero(nv_, nv_);
+  Ma_ = Matrix::Zero(nv_, nv_);
+  Mb_ = Matrix::Zero(nv_, nv_);
+  Mc_ = Matrix::Zero(nv_, nv_);
+  WJ_ = Matrix6x::Zero(6, nv_);
   Gs_ = Matrix::Zero(12, n_);
   rs_ = Vector::Zero(12);
 
@@ -94,7 +122,13 @@ void LevelQp::build(double t, const Eigen::Ref<const Vector>& q0,
                     const Eigen::Ref<const Vector>& v0, const Vector3& p0, const Matrix3& R0,
                     const TaskReference& reference, const Eigen::Ref<const Vector>& a0_lb,
                     const Eigen::Ref<const Vector>& a0_ub) {
-  build_prediction_matrices(v0);
+  // N = 1 (hqp) is one rank update either way: the general path, bit for
+  // bit the same numbers as before the fast path existed.
+  last_fixed_ = fast_path_ && N_ > 1 && model_is_fixed();
+  if (last_fixed_)
+    build_fixed_prediction_matrices();
+  else
+    build_prediction_matrices(v0);
   y0_.setZero();
   const double dt = settings_.dt;
   for (int k = 1; k <= N_; ++k) {
@@ -127,6 +161,102 @@ void LevelQp::build_prediction_matrices(const Eigen::Ref<const Vector>& /*v0*/) 
       pose = dt2 * (JC_[k] - JC_[j + 1]) + (0.5 * dt2) * J_[j];
       vel = dt * J_[j] + dt2 * (JdC_[k] - JdC_[j + 1]);
     }
+}
+
+bool LevelQp::model_is_fixed() const {
+  for (int k = 1; k < N_; ++k)
+    if (!(J_[k].array() == J_[0].array()).all() || !(Jd_[k].array() == Jd_[0].array()).all())
+      return false;
+  return true;
+}
+
+void LevelQp::build_fixed_prediction_matrices() {
+  // J_k = J, Jdot_k = Jdot: JC_k = k J, and block (k, j) depends on m = k - j
+  // only (Toeplitz): pose dt^2 (m - 1/2) J, vel dt J + dt^2 (m - 1) Jdot.
+  const double dt = settings_.dt, dt2 = dt * dt;
+  const Matrix6x& J = J_[0];
+  const Matrix6x& Jd = Jd_[0];
+  for (int k = 0; k <= N_; ++k) {
+    JC_[k] = double(k) * J;
+    JdC_[k] = double(k) * Jd;
+  }
+  for (int k = 1; k <= N_; ++k)
+    for (int j = 0; j < k; ++j) {
+      const double m = k - j;
+      G_.block(12 * (k - 1), j * nv_, 6, nv_) = (dt2 * (m - 0.5)) * J;
+      G_.block(12 * (k - 1) + 6, j * nv_, 6, nv_) = dt * J + (dt2 * (m - 1.0)) * Jd;
+    }
+}
+
+void LevelQp::build_fixed_gauss_newton() {
+  // With G_ki = [alpha_{k-i} J; dt J + beta_{k-i} Jd] (alpha_m = dt^2 (m - 1/2),
+  // beta_m = dt^2 (m - 1)) and W_k = diag(Wp_k, Wv_k):
+  //   H_ij = sum_{k > max(i,j)} alpha_{k-i} alpha_{k-j} J'Wp_k J + dt^2 J'Wv_k J
+  //          + dt beta_{k-j} J'Wv_k Jd + dt beta_{k-i} Jd'Wv_k J + beta_{k-i} beta_{k-j} Jd'Wv_k Jd
+  // Steps with the same weights (runs of equal W_k: one run, or a few at a
+  // phase switch or a terminal weight) share the four nv x nv products, so a
+  // run costs 4 small products plus scalar sums instead of rank updates of
+  // all its rows (docs/formulation.md, section 3).
+  const double dt = settings_.dt, dt2 = dt * dt;
+  const Matrix6x& J = J_[0];
+  const Matrix6x& Jd = Jd_[0];
+  auto alpha = [dt2](int m) { return dt2 * (m - 0.5); };
+  auto beta = [dt2](int m) { return dt2 * (m - 1.0); };
+  Hs_.setZero();  // lower block triangle
+  int k0 = 1;
+  while (k0 <= N_) {
+    int k1 = k0;  // run [k0, k1] of steps with equal weights
+    while (k1 < N_ && w_.segment<12>(12 * k1) == w_.segment<12>(12 * (k1 - 1))) ++k1;
+    const auto wp = w_.segment<6>(12 * (k0 - 1));
+    const auto wv = w_.segment<6>(12 * (k0 - 1) + 6);
+    const bool has_p = (wp.array() > 0.0).any(), has_v = (wv.array() > 0.0).any();
+    if (has_p) {
+      WJ_.noalias() = wp.asDiagonal() * J;
+      Mp_.noalias() = J.transpose() * WJ_;
+    }
+    if (has_v) {
+      WJ_.noalias() = wv.asDiagonal() * J;
+      Ma_.noalias() = J.transpose() * WJ_;
+      Mb_.noalias() = WJ_.transpose() * Jd;  // J' Wv Jd
+      WJ_.noalias() = wv.asDiagonal() * Jd;
+      Mc_.noalias() = Jd.transpose() * WJ_;
+    }
+    if (has_p || has_v)
+      for (int i = 0; i < N_; ++i)
+        for (int j = 0; j <= i; ++j) {
+          // Steps k of the run with k > i (>= j).
+          const int ka = std::max(k0, i + 1);
+          if (ka > k1) continue;
+          double cp = 0, ca = 0, cbj = 0, cbi = 0, cc = 0;
+          for (int k = ka; k <= k1; ++k) {
+            cp += alpha(k - i) * alpha(k - j);
+            ca += dt2;
+            cbj += dt * beta(k - j);
+            cbi += dt * beta(k - i);
+            cc += beta(k - i) * beta(k - j);
+          }
+          auto blk = Hs_.block(i * nv_, j * nv_, nv_, nv_);
+          if (has_p) blk += cp * Mp_;
+          if (has_v) blk += ca * Ma_ + cbj * Mb_ + cbi * Mb_.transpose() + cc * Mc_;
+        }
+    k0 = k1 + 1;
+  }
+  // Mirror the lower triangle: H exactly symmetric, as the general path's.
+  qp_.H = Hs_.selfadjointView<Eigen::Lower>();
+  // g_j = J' sum_{k>j} (alpha_{k-j} Wp_k r_p,k + dt Wv_k r_v,k) + Jd' sum_{k>j} beta_{k-j} Wv_k
+  // r_v,k
+  for (int j = 0; j < N_; ++j) {
+    Vector6 u = Vector6::Zero(), s = Vector6::Zero();
+    for (int k = j + 1; k <= N_; ++k) {
+      const auto r = residual_.segment<12>(12 * (k - 1));
+      const auto w = w_.segment<12>(12 * (k - 1));
+      const Vector6 zv = w.tail<6>().cwiseProduct(r.tail<6>());
+      u += alpha(k - j) * w.head<6>().cwiseProduct(r.head<6>()) + dt * zv;
+      s += beta(k - j) * zv;
+    }
+    qp_.g.segment(j * nv_, nv_).noalias() = J.transpose() * u;
+    qp_.g.segment(j * nv_, nv_).noalias() += Jd.transpose() * s;
+  }
 }
 
 void LevelQp::build_cost(double t, const TaskReference& reference, const Matrix3& R0) {
@@ -164,13 +294,28 @@ void LevelQp::build_cost(double t, const TaskReference& reference, const Matrix3
       w_[12 * (k - 1) + 6 + i] = wdir * wv;
     }
   }
-  // H = G^T W G + R_a + Sv^T R_v Sv,  g = G^T W (y0 - yref) + Sv^T R_v v_free.
+  // H = G^T W G + R_a + Sv^T R_v Sv + D^T R_j D,
+  // g = G^T W (y0 - yref) + Sv^T R_v v_free - [R_j a_{-1}; 0].
   // G^T W G is summed over the weighted rows only (a level weights 6 to 12
   // of each step's 12 rows), each row restricted to the columns it can touch:
   // step k depends on a_0..a_{k-1} only (G is block lower-triangular), so its
   // rows are a symmetric rank update of the leading k nv x k nv block. About
   // 1/6 of the flops of the dense 12N x n product at N = 10 (docs/performance.md).
   residual_ = y0_ - yref_;
+  if (last_fixed_) {
+    build_fixed_gauss_newton();
+  } else {
+    gauss_newton_general();
+  }
+  // The regularisation part of H is constant (constructor).
+  qp_.H += H_reg_;
+  // Sv^T R_v v_free with v_free = v0 at every step: block j gets dt (N - j) R_v v0.
+  for (int bj = 0; bj < N_; ++bj)
+    for (int j = 0; j < nv_; ++j) qp_.g[bj * nv_ + j] += dt * (N_ - bj) * rv_[j] * v_free_[j];
+  qp_.g.head(nv_) -= rj_.cwiseProduct(a_prev_);
+}
+
+void LevelQp::gauss_newton_general() {
   Hs_.setZero();
   qp_.g.setZero();
   for (int k = 1; k <= N_; ++k) {
@@ -189,12 +334,7 @@ void LevelQp::build_cost(double t, const TaskReference& reference, const Matrix3
     Hs_.topLeftCorner(cols, cols).selfadjointView<Eigen::Lower>().rankUpdate(Gk.transpose());
     qp_.g.head(cols).noalias() += Gk.transpose() * rs_.head(rows);
   }
-  // The regularisation part of H is constant (constructor).
   qp_.H = Hs_.selfadjointView<Eigen::Lower>();
-  qp_.H += H_reg_;
-  // Sv^T R_v v_free with v_free = v0 at every step: block j gets dt (N - j) R_v v0.
-  for (int bj = 0; bj < N_; ++bj)
-    for (int j = 0; j < nv_; ++j) qp_.g[bj * nv_ + j] += dt * (N_ - bj) * rv_[j] * v_free_[j];
 }
 
 void LevelQp::build_joint_constraints(const Eigen::Ref<const Vector>& q0,

@@ -46,12 +46,27 @@ class LevelQp {
              const Vector3& p0, const Matrix3& R0, const TaskReference& reference,
              const Eigen::Ref<const Vector>& a0_lb, const Eigen::Ref<const Vector>& a0_ub);
 
+  /// The acceleration applied to the arm over the last period (a_{-1} of the
+  /// acceleration-change penalty, rad/s^2, size nv); zero until set. Used by
+  /// the next build().
+  void set_previous_acceleration(const Eigen::Ref<const Vector>& a_prev) { a_prev_ = a_prev; }
+
   /// Predicted pose errors (6 per step, k = 1..N) of an input sequence a.
   void pose_errors(const Eigen::Ref<const Vector>& a, Eigen::Ref<Vector> e) const;
 
   /// Priority rows: keep the high directions' pose errors of every step
   /// within those of `e_star` (inequality) or equal to them (equality).
   void set_priority(const Eigen::Ref<const Vector>& e_star, PriorityMode mode, double tol);
+
+  /// Use the structured build when N > 1 and every J_k (and every Jdot_k) is
+  /// equal (fixed linearisation: high level, mpc): the prediction is then
+  /// Toeplitz in k - j and H, g are formed from a few nv x nv products (same
+  /// numbers up to rounding). On by default; off forces the general path
+  /// (tests compare the two).
+  void set_fixed_model_fast_path(bool on) { fast_path_ = on; }
+  /// Whether the last build() took the fixed-model path.
+  bool last_build_was_fixed() const { return last_fixed_; }
+  const QpProblem& problem() const { return qp_; }
 
   QpStatus solve() noexcept;
   const Vector& solution() const { return result_.x; }
@@ -62,7 +77,12 @@ class LevelQp {
 
  private:
   void build_prediction_matrices(const Eigen::Ref<const Vector>& v0);
+  bool model_is_fixed() const;
+  void build_fixed_prediction_matrices();
   void build_cost(double t, const TaskReference& reference, const Matrix3& R0);
+  void build_fixed_gauss_newton();
+  void gauss_newton_general();  // the same by rank updates of the weighted rows (any model)  // H =
+                                // G^T W G and g = G^T W r from J_0, Jdot_0
   void build_joint_constraints(const Eigen::Ref<const Vector>& q0,
                                const Eigen::Ref<const Vector>& v0,
                                const Eigen::Ref<const Vector>& a0_lb,
@@ -74,6 +94,7 @@ class LevelQp {
   const LevelRole role_;
   const bool priority_rows_;
   double reach_scale_ = 1.0;
+  bool fast_path_ = true, last_fixed_ = false;
 
   std::vector<Matrix6x> J_, Jd_;                // model, k = 0..N-1
   std::vector<Matrix6x> JC_, JdC_;              // cumulative sums, k = 0..N
@@ -82,12 +103,15 @@ class LevelQp {
   Vector yref_;                                 // 12N: targets
   Vector w_;                                    // 12N: row weights (0 = not in cost)
   std::vector<std::array<bool, 6>> high_mask_;  // per step: directions of priority
-  Vector ra_, rv_;                              // per-joint regularisation weights
+  Vector ra_, rv_, rj_;                         // per-joint regularisation weights
+  Vector a_prev_;                               // nv: last applied acceleration
   Matrix Sq_, Sv_;                              // constant: n x n joint position / velocity maps
   Matrix H_reg_;                                // constant: n x n regularisation Hessian
   Matrix Hs_;                                   // scratch n x n: G^T W G, lower triangle
   Matrix Gs_;                                   // scratch 12 x n: sqrt(W) rows of one step
   Vector rs_;                                   // scratch 12: sqrt(W) residual of one step
+  Matrix Mp_, Ma_, Mb_, Mc_;                    // scratch nv x nv: J'WpJ, J'WvJ, J'WvJd, Jd'WvJd
+  Matrix6x WJ_;                                 // scratch 6 x nv
   Vector residual_;                             // scratch 12N
   Vector q_free_, v_free_;                      // n
   Vector qb_, vb_, ab_;                         // braking rollout scratch (nv)

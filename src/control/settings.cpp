@@ -54,6 +54,9 @@ void ControllerSettings::validate() const {
   non_negative(velocity_weight, "velocity_weight");
   positive(regularisation_accel_fraction, "regularisation_accel_fraction");
   positive(regularisation_velocity_fraction, "regularisation_velocity_fraction");
+  if (!(std::isfinite(regularisation_jerk_time) && regularisation_jerk_time >= 0 &&
+        regularisation_jerk_time <= 10.0))
+    throw std::invalid_argument("regularisation_jerk_time must be in [0, 10] s");
   positive(mpc_secondary_ratio, "mpc_secondary_ratio");
   positive(terminal_weight, "terminal_weight");
   non_negative(priority_tolerance, "priority_tolerance");
@@ -89,6 +92,7 @@ ControllerSettings load_controller_settings(const std::filesystem::path& file,
       {"velocity_weight", real(s.velocity_weight)},
       {"regularisation_accel_fraction", real(s.regularisation_accel_fraction)},
       {"regularisation_velocity_fraction", real(s.regularisation_velocity_fraction)},
+      {"regularisation_jerk_time", real(s.regularisation_jerk_time)},
       {"mpc_secondary_ratio", real(s.mpc_secondary_ratio)},
       {"terminal_weight", real(s.terminal_weight)},
       {"priority_tolerance", real(s.priority_tolerance)},

@@ -46,6 +46,14 @@ struct ControllerSettings {
   /// = regularisation_velocity_fraction * v_max (rad/s). Damps motion near
   /// singularities (paper's R term).
   double regularisation_velocity_fraction = 0.3;
+  /// Acceleration-change (jerk) penalty sum_k |a_k - a_{k-1}|^2 / (a_max dt / tau)^2
+  /// over the horizon, k = 0..N-1, a_{-1} the acceleration applied over the
+  /// last period; tau = regularisation_jerk_time (s): a jerk of a_max / tau
+  /// (a_max reached from zero in tau) costs per step as much as a position
+  /// error of position_tolerance. 0 disables it. Stops the command from
+  /// chattering between the acceleration bounds when the task is out of
+  /// reach or singular.
+  double regularisation_jerk_time = 0.0;
   /// The weighted baseline `mpc`: secondary directions weighted by this
   /// factor relative to the high-priority ones (weights squared ratio).
   double mpc_secondary_ratio = 1e-2;

@@ -1,0 +1,156 @@
+// One level's QP data: the fixed-model fast build against the general one,
+// and the acceleration-change penalty against its definition.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "control/level_qp.hpp"
+#include "hmpc/robot/kinematics.hpp"
+
+using namespace hmpc;
+
+namespace {
+/// A spiral whose priorities switch at t = 0.05 s, inside the first horizon
+/// (so the weights differ along it: the fast path must handle runs).
+TaskSpec two_phase_task() {
+  TaskSpec t;
+  t.name = "two_phase";
+  SpiralSpec sp;
+  sp.radius = 0.05;
+  sp.pitch = 0.02;
+  sp.turns = 1;
+  sp.duration = 1.0;
+  t.path = make_spiral_trajectory(sp);
+  TaskPhase a, b;
+  a.name = "a";
+  a.t_begin = 0.0;
+  a.t_end = a.t_motion_end = 0.05;
+  b.name = "b";
+  b.t_begin = 0.05;
+  b.t_end = b.t_motion_end = 1.0;
+  b.priorities.high = {true, true, true, true, false, false};
+  b.priorities.low = {false, false, false, false, true, true};
+  t.phases = {a, b};
+  return t;
+}
+
+double rel_diff(const Matrix& a, const Matrix& b) {
+  return (a - b).cwiseAbs().maxCoeff() / std::max(1e-300, b.cwiseAbs().maxCoeff());
+}
+
+const QpSolverFactory kQp = [] { return make_qp_solver(QpBackend::QpOases); };
+}  // namespace
+
+class LevelQpTest : public ::testing::TestWithParam<std::string> {};
+
+// All J_k equal: the Toeplitz build gives the general build's H, g, A and
+// bounds to rounding, for every role, with a terminal weight and a phase
+// switch inside the horizon.
+TEST_P(LevelQpTest, FixedModelFastPathMatchesTheGeneralBuild) {
+  const RobotModel model = RobotModel::from_file(GetParam());
+  const int nv = model.nv();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (const double terminal : {1.0, 5.0})
+    for (const auto role :
+         {detail::LevelRole::High, detail::LevelRole::Low, detail::LevelRole::Weighted})
+      for (const int N : {1, 2, 10}) {
+        ControllerSettings s;
+        s.terminal_weight = terminal;
+        s.regularisation_jerk_time = 0.01;
+        const bool priority = role == detail::LevelRole::Low;
+        detail::LevelQp fast(model, s, N, role, priority, kQp);
+        detail::LevelQp general(model, s, N, role, priority, kQp);
+        general.set_fixed_model_fast_path(false);
+        Vector q0 = model.home(), v0(nv), ap(nv);
+        for (int j = 0; j < nv; ++j) {
+          q0[j] += 0.3 * u(rng);
+          v0[j] = 0.5 * u(rng);
+          ap[j] = 0.3 * u(rng);
+        }
+        KinematicsData kin(model);
+        compute_kinematics(model, kin, q0, v0);
+        const TaskReference ref(two_phase_task(), kin.p, kin.R);
+        for (detail::LevelQp* l : {&fast, &general}) {
+          for (int k = 0; k < N; ++k) {
+            l->J(k) = kin.J;
+            l->Jdot(k) = kin.Jdot;
+          }
+          l->set_previous_acceleration(ap);
+          const Vector lb = -0.5 * model.limits().a_max, ub = model.limits().a_max;
+          l->build(0.0, q0, v0, kin.p, kin.R, ref, lb, ub);
+        }
+        ASSERT_EQ(fast.last_build_was_fixed(), N > 1);
+        ASSERT_FALSE(general.last_build_was_fixed());
+        const QpProblem &f = fast.problem(), &g = general.problem();
+        EXPECT_LT(rel_diff(f.H, g.H), 1e-12);
+        EXPECT_LT(rel_diff(f.g, g.g), 1e-12);
+        EXPECT_LT(rel_diff(f.A, g.A), 1e-12);
+        EXPECT_EQ(f.lb, g.lb);
+        EXPECT_EQ(f.ub, g.ub);
+        EXPECT_LT(rel_diff(f.lbA.head(2 * N * nv), g.lbA.head(2 * N * nv)), 1e-12);
+        EXPECT_LT(rel_diff(f.ubA.head(2 * N * nv), g.ubA.head(2 * N * nv)), 1e-12);
+        EXPECT_TRUE((f.H - f.H.transpose()).cwiseAbs().maxCoeff() <= 0.0) << "H symmetric";
+        // The priority rows' data (pose errors of an input sequence).
+        if (priority) {
+          Vector a(N * nv), ef(6 * N), eg(6 * N);
+          for (int i = 0; i < a.size(); ++i) a[i] = u(rng);
+          fast.pose_errors(a, ef);
+          general.pose_errors(a, eg);
+          EXPECT_LT(rel_diff(ef, eg), 1e-12);
+        }
+      }
+}
+
+// The acceleration-change penalty: the QP's quadratic form of a level with
+// regularisation_jerk_time = tau minus that of the same level without it is
+// 1/2 sum_k R_j (a_k - a_{k-1})^2 (a_{-1} = the previous acceleration), with
+// R_j = (tau / (a_max dt))^2, up to a constant.
+TEST_P(LevelQpTest, AccelerationChangePenaltyIsTheSumOfSquaredChanges) {
+  const RobotModel model = RobotModel::from_file(GetParam());
+  const int nv = model.nv(), N = 10;
+  ControllerSettings s0, s1;
+  s1.regularisation_jerk_time = 0.02;
+  detail::LevelQp l0(model, s0, N, detail::LevelRole::High, false, kQp);
+  detail::LevelQp l1(model, s1, N, detail::LevelRole::High, false, kQp);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Vector q0 = model.home(), v0 = Vector::Zero(nv), ap(nv);
+  for (int j = 0; j < nv; ++j) ap[j] = u(rng);
+  KinematicsData kin(model);
+  compute_kinematics(model, kin, q0, v0);
+  const TaskReference ref(two_phase_task(), kin.p, kin.R);
+  for (detail::LevelQp* l : {&l0, &l1}) {
+    for (int k = 0; k < N; ++k) {
+      l->J(k) = kin.J;
+      l->Jdot(k) = kin.Jdot;
+    }
+    l->set_previous_acceleration(ap);
+    l->build(0.0, q0, v0, kin.p, kin.R, ref, -model.limits().a_max, model.limits().a_max);
+  }
+  auto qp_cost = [](const QpProblem& p, const Vector& a) {
+    return 0.5 * a.dot(p.H * a) + p.g.dot(a);
+  };
+  auto penalty = [&](const Vector& a) {
+    double c = 0;
+    for (int k = 0; k < N; ++k)
+      for (int j = 0; j < nv; ++j) {
+        const double prev = k == 0 ? ap[j] : a[(k - 1) * nv + j];
+        const double rj =
+            std::pow(s1.regularisation_jerk_time / (model.limits().a_max[j] * s1.dt), 2);
+        c += 0.5 * rj * std::pow(a[k * nv + j] - prev, 2);
+      }
+    return c;
+  };
+  const Vector zero = Vector::Zero(N * nv);
+  const double c0 = qp_cost(l1.problem(), zero) - qp_cost(l0.problem(), zero) - penalty(zero);
+  for (int trial = 0; trial < 5; ++trial) {
+    Vector a(N * nv);
+    for (int i = 0; i < a.size(); ++i) a[i] = u(rng);
+    const double lhs = qp_cost(l1.problem(), a) - qp_cost(l0.problem(), a);
+    EXPECT_NEAR(lhs, penalty(a) + c0, 1e-9 * std::max(1.0, penalty(a)));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Robots, LevelQpTest,
+                         ::testing::Values("robots/B.yaml", "robots/D.yaml", "robots/ur5.yaml"));
