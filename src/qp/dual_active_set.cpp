@@ -70,7 +70,6 @@ class DualActiveSetSolver final : public QpSolver {
     in_w_.assign(n + m, 0);
     first_.assign(m, 0);
     last_.assign(m, -1);
-    norm_ = Vector::Zero(std::max(m, 1));
     k_ = 0;
     ready_ = true;
     warm_ = false;
@@ -132,7 +131,7 @@ class DualActiveSetSolver final : public QpSolver {
   enum class Append { Added, Dependent };
 
   /// Bounds of every constraint (n bounds, then m rows) with |b| >=
-  /// kQpInfinity made infinite; per row its nonzero column range and 2-norm.
+  /// kQpInfinity made infinite; per row its nonzero column range.
   /// False when an all-zero row has bounds that exclude 0.
   bool load_constraints(const QpProblem& p) noexcept {
     constexpr double inf = std::numeric_limits<double>::infinity();
@@ -151,9 +150,6 @@ class DualActiveSetSolver final : public QpSolver {
       while (l >= f && row[l] == 0.0) --l;
       first_[i] = f;
       last_[i] = l;
-      double s = 0.0;
-      for (int j = f; j <= l; ++j) s += row[j] * row[j];
-      norm_[i] = std::sqrt(s);
       if (l < f) {
         const double tol = primal_tol_;
         if (lo_[n_ + i] > tol * (1.0 + std::abs(lo_[n_ + i])) ||
@@ -356,27 +352,43 @@ class DualActiveSetSolver final : public QpSolver {
   bool most_violated(int& jbest, int& sbest) const noexcept {
     double best = 0.0;
     jbest = -1;
-    auto consider = [&](int i, double ax, double scale) {
+    const double* A = p_->A.data();
+    // The row norm (the scale of the violation) only for violated rows: most
+    // rows are satisfied, and the norms were a visible part of a warm solve.
+    auto row_norm = [&](int i) {
+      if (i < n_) return 1.0;
+      const int row = i - n_;
+      const double* a = A + static_cast<std::ptrdiff_t>(row) * n_;
+      double s = 0.0;
+      for (int j = first_[row]; j <= last_[row]; ++j) s += a[j] * a[j];
+      return std::sqrt(s);
+    };
+    auto consider = [&](int i, double ax) {
       const double lo = lo_[i], hi = hi_[i];
       if (ax < lo) {
         const double viol = lo - ax;
-        if (viol > primal_tol_ * (1.0 + std::abs(lo)) && viol > best * scale) {
-          best = viol / scale;
-          jbest = i;
-          sbest = 1;
+        if (viol > primal_tol_ * (1.0 + std::abs(lo))) {
+          const double scaled = viol / row_norm(i);
+          if (scaled > best) {
+            best = scaled;
+            jbest = i;
+            sbest = 1;
+          }
         }
       } else if (ax > hi) {
         const double viol = ax - hi;
-        if (viol > primal_tol_ * (1.0 + std::abs(hi)) && viol > best * scale) {
-          best = viol / scale;
-          jbest = i;
-          sbest = -1;
+        if (viol > primal_tol_ * (1.0 + std::abs(hi))) {
+          const double scaled = viol / row_norm(i);
+          if (scaled > best) {
+            best = scaled;
+            jbest = i;
+            sbest = -1;
+          }
         }
       }
     };
     for (int i = 0; i < n_; ++i)
-      if (!in_w_[i]) consider(i, x_[i], 1.0);
-    const double* A = p_->A.data();
+      if (!in_w_[i]) consider(i, x_[i]);
     for (int row = 0; row < m_; ++row) {
       const int i = n_ + row;
       if (in_w_[i] || last_[row] < first_[row]) continue;
@@ -384,7 +396,7 @@ class DualActiveSetSolver final : public QpSolver {
       const double* a = A + static_cast<std::ptrdiff_t>(row) * n_;
       double ax = 0.0;
       for (int j = first_[row]; j <= last_[row]; ++j) ax += a[j] * x_[j];
-      consider(i, ax, norm_[row]);
+      consider(i, ax);
     }
     return jbest >= 0;
   }
@@ -477,7 +489,6 @@ class DualActiveSetSolver final : public QpSolver {
   Vector Dw_, dW_, lam_, lam_star_, pW_, res_, delta_;
   std::vector<int> idx_, side_, prev_idx_, prev_side_, first_, last_;
   std::vector<char> eq_, in_w_;
-  Vector norm_;
   int k_ = 0, prev_k_ = 0;
   bool ready_ = false;
   bool warm_ = false;
