@@ -314,6 +314,13 @@ class DualActiveSetSolver final : public QpSolver {
     llt_.matrixU().solveInPlace(x_);
   }
 
+  /// a_row' x over the row's nonzero range (Eigen's dot: vectorised with
+  /// several accumulators, unlike a plain loop without -ffast-math).
+  double row_dot(int row, const Vector& x) const noexcept {
+    const int f = first_[row], len = last_[row] - f + 1;
+    return p_->A.row(row).segment(f, len).dot(x.segment(f, len).transpose());
+  }
+
   /// One step of iterative refinement in x-space: r = b_W - C_W x on the
   /// original working rows, lambda += G^{-1} r, x += L^{-T} M_W' G^{-1} r
   /// (the minimum-H-norm correction, which keeps H x + g = C_W' lambda).
@@ -321,7 +328,6 @@ class DualActiveSetSolver final : public QpSolver {
   bool refine_primal() noexcept {
     const int k = k_;
     double worst = 0.0;
-    const double* A = p_->A.data();
     for (int e = 0; e < k; ++e) {
       const int i = idx_[e], s = side_[e];
       double cx;
@@ -329,9 +335,7 @@ class DualActiveSetSolver final : public QpSolver {
         cx = x_[i];
       } else {
         const int row = i - n_;
-        const double* a = A + static_cast<std::ptrdiff_t>(row) * n_;
-        cx = 0.0;
-        for (int j = first_[row]; j <= last_[row]; ++j) cx += a[j] * x_[j];
+        cx = row_dot(row, x_);
       }
       const double bound = s > 0 ? lo_[i] : hi_[i];
       res_[e] = s * (bound - cx);
@@ -352,16 +356,13 @@ class DualActiveSetSolver final : public QpSolver {
   bool most_violated(int& jbest, int& sbest) const noexcept {
     double best = 0.0;
     jbest = -1;
-    const double* A = p_->A.data();
     // The row norm (the scale of the violation) only for violated rows: most
     // rows are satisfied, and the norms were a visible part of a warm solve.
     auto row_norm = [&](int i) {
       if (i < n_) return 1.0;
       const int row = i - n_;
-      const double* a = A + static_cast<std::ptrdiff_t>(row) * n_;
-      double s = 0.0;
-      for (int j = first_[row]; j <= last_[row]; ++j) s += a[j] * a[j];
-      return std::sqrt(s);
+      const int len = last_[row] - first_[row] + 1;
+      return p_->A.row(row).segment(first_[row], len).norm();
     };
     auto consider = [&](int i, double ax) {
       const double lo = lo_[i], hi = hi_[i];
@@ -393,10 +394,7 @@ class DualActiveSetSolver final : public QpSolver {
       const int i = n_ + row;
       if (in_w_[i] || last_[row] < first_[row]) continue;
       if (!std::isfinite(lo_[i]) && !std::isfinite(hi_[i])) continue;
-      const double* a = A + static_cast<std::ptrdiff_t>(row) * n_;
-      double ax = 0.0;
-      for (int j = first_[row]; j <= last_[row]; ++j) ax += a[j] * x_[j];
-      consider(i, ax);
+      consider(i, row_dot(row, x_));
     }
     return jbest >= 0;
   }
