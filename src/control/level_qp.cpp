@@ -104,6 +104,14 @@ LevelQp::LevelQp(const RobotModel& model, const ControllerSettings& settings, in
   Mb_ = Matrix::Zero(nv_, nv_);
   Mc_ = Matrix::Zero(nv_, nv_);
   WJ_ = Matrix6x::Zero(6, nv_);
+  Ys_ = Matrix::Zero(12, n_);
+  Xk_ = Matrix::Zero(12, nv_);
+  WXk_ = Matrix::Zero(12, nv_);
+  Qacc_ = Matrix::Zero(12, nv_);
+  U_ = Matrix::Zero(12, nv_);
+  Pacc_ = Matrix::Zero(nv_, nv_);
+  base_ = Matrix::Zero(nv_, nv_);
+  gacc_ = Vector::Zero(nv_);
   Gs_ = Matrix::Zero(12, n_);
   rs_ = Vector::Zero(12);
 
@@ -304,6 +312,8 @@ void LevelQp::build_cost(double t, const TaskReference& reference, const Matrix3
   residual_ = y0_ - yref_;
   if (last_fixed_) {
     build_fixed_gauss_newton();
+  } else if (structured_varying_ && N_ > 1) {  // N = 1: as last_fixed_
+    gauss_newton_structured();
   } else {
     gauss_newton_general();
   }
@@ -313,6 +323,75 @@ void LevelQp::build_cost(double t, const TaskReference& reference, const Matrix3
   for (int bj = 0; bj < N_; ++bj)
     for (int j = 0; j < nv_; ++j) qp_.g[bj * nv_ + j] += dt * (N_ - bj) * rv_[j] * v_free_[j];
   qp_.g.head(nv_) -= rj_.cwiseProduct(a_prev_);
+}
+
+void LevelQp::gauss_newton_structured() {
+  // Any model: block (k, j < k) of G is X_k - Y_j with
+  //   X_k = dt^2 [JC_k; JdC_k],  Y_j = [dt^2 (JC_{j+1} - J_j / 2); dt^2 JdC_{j+1} - dt J_j],
+  // so for i >= j, with suffix sums over k > i of P = X'WX, Q = WX, S = W:
+  //   H_ij = P - Y_i'Q - Q'Y_j + Y_i'S Y_j = (P - Y_i'Q) + (S Y_i - Q)' Y_j
+  // one (nr x nv)' (nr x (i+1) nv) product per block row instead of the
+  // rank updates of every step; likewise g_j = sum X_k'W r_k - Y_j' sum W r_k.
+  // Only the rows weighted somewhere on the horizon (nr of 12) enter.
+  const double dt = settings_.dt, dt2 = dt * dt;
+  std::array<int, 12> rows{};
+  int nr = 0;
+  for (int i = 0; i < 12; ++i)
+    for (int k = 0; k < N_; ++k)
+      if (w_[12 * k + i] > 0.0) {
+        rows[nr++] = i;
+        break;
+      }
+  Hs_.setZero();
+  qp_.g.setZero();
+  if (nr > 0) {
+    for (int j = 0; j < N_; ++j)
+      for (int a = 0; a < nr; ++a) {
+        const int i = rows[a];
+        auto y = Ys_.block(a, j * nv_, 1, nv_);
+        if (i < 6)
+          y = dt2 * (JC_[j + 1].row(i) - 0.5 * J_[j].row(i));
+        else
+          y = dt2 * JdC_[j + 1].row(i - 6) - dt * J_[j].row(i - 6);
+      }
+    Pacc_.setZero();
+    auto Q = Qacc_.topRows(nr);
+    Q.setZero();
+    Eigen::Matrix<double, 12, 1> S = Eigen::Matrix<double, 12, 1>::Zero();
+    Eigen::Matrix<double, 12, 1> b = Eigen::Matrix<double, 12, 1>::Zero();
+    Eigen::Matrix<double, 12, 1> wk, wr;
+    gacc_.setZero();
+    auto X = Xk_.topRows(nr);
+    auto WX = WXk_.topRows(nr);
+    auto U = U_.topRows(nr);
+    for (int i = N_ - 1; i >= 0; --i) {
+      const int k = i + 1;  // step k joins the suffix sums
+      for (int a = 0; a < nr; ++a) {
+        const int r = rows[a];
+        X.row(a) = dt2 * (r < 6 ? JC_[k].row(r) : JdC_[k].row(r - 6));
+        wk[a] = w_[12 * (k - 1) + r];
+        wr[a] = wk[a] * residual_[12 * (k - 1) + r];
+      }
+      WX.noalias() = wk.head(nr).asDiagonal() * X;
+      Pacc_.noalias() += X.transpose() * WX;
+      Q += WX;
+      S.head(nr) += wk.head(nr);
+      gacc_.noalias() += X.transpose() * wr.head(nr);
+      b.head(nr) += wr.head(nr);
+      const auto Yi = Ys_.block(0, i * nv_, nr, nv_);
+      U.noalias() = S.head(nr).asDiagonal() * Yi;
+      U -= Q;
+      base_ = Pacc_;
+      base_.noalias() -= Yi.transpose() * Q;
+      auto hrow = Hs_.block(i * nv_, 0, nv_, (i + 1) * nv_);
+      hrow.noalias() = U.transpose() * Ys_.block(0, 0, nr, (i + 1) * nv_);
+      for (int j = 0; j <= i; ++j) hrow.middleCols(j * nv_, nv_) += base_;
+      auto gi = qp_.g.segment(i * nv_, nv_);
+      gi = gacc_;
+      gi.noalias() -= Yi.transpose() * b.head(nr);
+    }
+  }
+  qp_.H = Hs_.selfadjointView<Eigen::Lower>();
 }
 
 void LevelQp::gauss_newton_general() {

@@ -58,12 +58,19 @@ class LevelQp {
   /// within those of `e_star` (inequality) or equal to them (equality).
   void set_priority(const Eigen::Ref<const Vector>& e_star, PriorityMode mode, double tol);
 
-  /// Use the structured build when N > 1 and every J_k (and every Jdot_k) is
-  /// equal (fixed linearisation: high level, mpc): the prediction is then
-  /// Toeplitz in k - j and H, g are formed from a few nv x nv products (same
-  /// numbers up to rounding). On by default; off forces the general path
-  /// (tests compare the two).
-  void set_fixed_model_fast_path(bool on) { fast_path_ = on; }
+  /// Structured builds of H = G^T W G and g (same numbers up to rounding;
+  /// both off = the reference rank updates, for tests). `fixed` (default on):
+  /// when N > 1 and every J_k (and every Jdot_k) is equal (fixed
+  /// linearisation: high level, mpc) the prediction is Toeplitz in k - j and
+  /// H, g come from a few nv x nv products. `varying` (default off): any
+  /// other model with N > 1 (hmpc's low and refinement levels) from suffix
+  /// sums over the horizon, one small product per block row; off because
+  /// its rounding alone moves the chaotic singular-path closed loop of
+  /// tests/integration/test_fallbacks.cpp past that test's threshold.
+  void set_structured_build(bool fixed, bool varying) {
+    fast_path_ = fixed;
+    structured_varying_ = varying;
+  }
   /// Whether the last build() took the fixed-model path.
   bool last_build_was_fixed() const { return last_fixed_; }
   const QpProblem& problem() const { return qp_; }
@@ -81,7 +88,8 @@ class LevelQp {
   void build_fixed_prediction_matrices();
   void build_cost(double t, const TaskReference& reference, const Matrix3& R0);
   void build_fixed_gauss_newton();
-  void gauss_newton_general();  // the same by rank updates of the weighted rows (any model)  // H =
+  void gauss_newton_structured();  // any model: suffix sums, one product per block row
+  void gauss_newton_general();  // reference: rank updates of the weighted rows (any model)  // H =
                                 // G^T W G and g = G^T W r from J_0, Jdot_0
   void build_joint_constraints(const Eigen::Ref<const Vector>& q0,
                                const Eigen::Ref<const Vector>& v0,
@@ -94,7 +102,7 @@ class LevelQp {
   const LevelRole role_;
   const bool priority_rows_;
   double reach_scale_ = 1.0;
-  bool fast_path_ = true, last_fixed_ = false;
+  bool fast_path_ = true, structured_varying_ = false, last_fixed_ = false;
 
   std::vector<Matrix6x> J_, Jd_;                // model, k = 0..N-1
   std::vector<Matrix6x> JC_, JdC_;              // cumulative sums, k = 0..N
@@ -112,6 +120,10 @@ class LevelQp {
   Vector rs_;                                   // scratch 12: sqrt(W) residual of one step
   Matrix Mp_, Ma_, Mb_, Mc_;                    // scratch nv x nv: J'WpJ, J'WvJ, J'WvJd, Jd'WvJd
   Matrix6x WJ_;                                 // scratch 6 x nv
+  Matrix Ys_;                                   // scratch 12 x n: Y_j (structured build)
+  Matrix Xk_, WXk_, Qacc_, U_;                  // scratch 12 x nv
+  Matrix Pacc_, base_;                          // scratch nv x nv
+  Vector gacc_;                                 // scratch nv
   Vector residual_;                             // scratch 12N
   Vector q_free_, v_free_;                      // n
   Vector qb_, vb_, ab_;                         // braking rollout scratch (nv)

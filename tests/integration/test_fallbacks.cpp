@@ -436,7 +436,13 @@ TEST(HardTasks, PathThroughTheStretchedOutArmStaysInsideTheLimitsAndComesBack) {
 // steps whose acceleration jumps by more than a_max in one period (peak
 // jerk = 2 a_max / dt = 100), D/hmpc with 25 fallbacks, final error after the
 // singular path 1.3-2.0 cm. The fix belongs to the controllers (src/control);
-// enable this test with it.
+// enable this test with it. The acceleration-change penalty
+// (regularisation_jerk_time, off by default) is not that fix on its own
+// (measured 2026-12-13): tau = 0.03-0.1 s brings hmpc/mpc to rms jerk 3.2-5.0,
+// 0-34 jumps, but leaves hmpc with 0-79 fallbacks, the singular-path recovery
+// at 1-91 cm, and on the spiral makes hqp (horizon 1) diverge (median error
+// 270-570 mm) and hmpc's D median 0.0024 -> 0.71 mm; tau = 0.003 s smooths
+// hmpc's spiral but not these tasks (rms jerk 6-8, 23-89 jumps).
 TEST(HardTasks, DISABLED_OutOfReachAndSingularPathsAreSmooth) {
   for (ControllerKind kind : kKinds) {
     SCOPED_TRACE(to_string(kind));

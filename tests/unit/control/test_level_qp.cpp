@@ -43,11 +43,12 @@ const QpSolverFactory kQp = [] { return make_qp_solver(QpBackend::QpOases); };
 
 class LevelQpTest : public ::testing::TestWithParam<std::string> {};
 
-// All J_k equal: the Toeplitz build gives the general build's H, g, A and
+// The structured builds give the reference (rank-update) build's H, g, A and
 // bounds to rounding, for every role, with a terminal weight and a phase
-// switch inside the horizon.
-TEST_P(LevelQpTest, FixedModelFastPathMatchesTheGeneralBuild) {
-  const RobotModel model = RobotModel::from_file(GetParam());
+// switch inside the horizon: all J_k equal (Toeplitz path) and J_k along a
+// random joint trajectory (suffix-sum path).
+void check_structured_build(const std::string& robot, bool fixed_model) {
+  const RobotModel model = RobotModel::from_file(robot);
   const int nv = model.nv();
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -61,29 +62,41 @@ TEST_P(LevelQpTest, FixedModelFastPathMatchesTheGeneralBuild) {
         const bool priority = role == detail::LevelRole::Low;
         detail::LevelQp fast(model, s, N, role, priority, kQp);
         detail::LevelQp general(model, s, N, role, priority, kQp);
-        general.set_fixed_model_fast_path(false);
+        fast.set_structured_build(true, true);
+        general.set_structured_build(false, false);
         Vector q0 = model.home(), v0(nv), ap(nv);
         for (int j = 0; j < nv; ++j) {
           q0[j] += 0.3 * u(rng);
           v0[j] = 0.5 * u(rng);
           ap[j] = 0.3 * u(rng);
         }
-        KinematicsData kin(model);
+        KinematicsData kin(model), kk(model);
         compute_kinematics(model, kin, q0, v0);
         const TaskReference ref(two_phase_task(), kin.p, kin.R);
+        std::vector<Matrix6x> Js(N, kin.J), Jds(N, kin.Jdot);
+        for (int k = 1; k < N && !fixed_model; ++k) {
+          Vector qk = q0, vk = v0;
+          for (int j = 0; j < nv; ++j) {
+            qk[j] += 0.05 * k * u(rng);
+            vk[j] += 0.1 * u(rng);
+          }
+          compute_kinematics(model, kk, qk, vk);
+          Js[k] = kk.J;
+          Jds[k] = kk.Jdot;
+        }
         for (detail::LevelQp* l : {&fast, &general}) {
           for (int k = 0; k < N; ++k) {
-            l->J(k) = kin.J;
-            l->Jdot(k) = kin.Jdot;
+            l->J(k) = Js[k];
+            l->Jdot(k) = Jds[k];
           }
           l->set_previous_acceleration(ap);
           const Vector lb = -0.5 * model.limits().a_max, ub = model.limits().a_max;
           l->build(0.0, q0, v0, kin.p, kin.R, ref, lb, ub);
         }
-        ASSERT_EQ(fast.last_build_was_fixed(), N > 1);
+        ASSERT_EQ(fast.last_build_was_fixed(), fixed_model && N > 1);
         ASSERT_FALSE(general.last_build_was_fixed());
         const QpProblem &f = fast.problem(), &g = general.problem();
-        EXPECT_LT(rel_diff(f.H, g.H), 1e-12);
+        EXPECT_LT(rel_diff(f.H, g.H), 1e-12) << "N " << N << " role " << int(role);
         EXPECT_LT(rel_diff(f.g, g.g), 1e-12);
         EXPECT_LT(rel_diff(f.A, g.A), 1e-12);
         EXPECT_EQ(f.lb, g.lb);
@@ -100,6 +113,14 @@ TEST_P(LevelQpTest, FixedModelFastPathMatchesTheGeneralBuild) {
           EXPECT_LT(rel_diff(ef, eg), 1e-12);
         }
       }
+}
+
+TEST_P(LevelQpTest, FixedModelFastPathMatchesTheGeneralBuild) {
+  check_structured_build(GetParam(), true);
+}
+
+TEST_P(LevelQpTest, TimeVaryingStructuredBuildMatchesTheGeneralBuild) {
+  check_structured_build(GetParam(), false);
 }
 
 // The acceleration-change penalty: the QP's quadratic form of a level with
