@@ -42,7 +42,7 @@ class DualActiveSetSolver final : public QpSolver {
     m_ = m;
     settings_ = settings;
     primal_tol_ = std::min(kPrimalTol, settings.tolerance);
-    llt_ = Eigen::LLT<Matrix>(n);
+    Lh_ = Matrix::Zero(n, n);
     v_ = Vector::Zero(n);
     u_ = Vector::Zero(n);
     x_ = Vector::Zero(n);
@@ -82,13 +82,17 @@ class DualActiveSetSolver final : public QpSolver {
     if (pre != QpStatus::Solved) return fail(r, pre);
     p_ = &p;
 
-    llt_.compute(p.H);
-    if (llt_.info() != Eigen::Success) return fail(r, QpStatus::NumericalError);
-    const auto& L = llt_.matrixLLT();
+    // Cholesky by Eigen's unblocked kernel (column-wise GEMV updates): at
+    // n = 40..70 the blocked LLT::compute spent ~4x the instructions in
+    // packing and small GEMMs (callgrind, Step/hmpc_dual_active_set/D), more
+    // than half of a solve. Only the lower triangle of H is read.
+    Lh_.template triangularView<Eigen::Lower>() = p.H;
+    if (Eigen::internal::llt_inplace<double, Eigen::Lower>::unblocked(Lh_) != -1)
+      return fail(r, QpStatus::NumericalError);
     for (int i = 0; i < n_; ++i)
-      if (!(L(i, i) > 0.0) || !std::isfinite(L(i, i))) return fail(r, QpStatus::NumericalError);
+      if (!(Lh_(i, i) > 0.0) || !std::isfinite(Lh_(i, i))) return fail(r, QpStatus::NumericalError);
     v_ = p.g;
-    llt_.matrixL().solveInPlace(v_);
+    Lh_.template triangularView<Eigen::Lower>().solveInPlace(v_);
 
     if (!load_constraints(p)) return fail(r, QpStatus::Infeasible);
 
@@ -181,10 +185,8 @@ class DualActiveSetSolver final : public QpSolver {
       for (int j = f; j <= last_[row]; ++j) mj_[j] = s * a[j];
     }
     const int len = n_ - f;
-    llt_.matrixLLT()
-        .bottomRightCorner(len, len)
-        .template triangularView<Eigen::Lower>()
-        .solveInPlace(mj_.tail(len));
+    Lh_.bottomRightCorner(len, len).template triangularView<Eigen::Lower>().solveInPlace(
+        mj_.tail(len));
     const double b = s > 0 ? lo_[i] : -hi_[i];
     dj_ = b + mj_.tail(len).dot(v_.tail(len));
   }
@@ -311,7 +313,7 @@ class DualActiveSetSolver final : public QpSolver {
     u_.setZero();
     for (int e = 0; e < k_; ++e) u_.noalias() += lam_[e] * Mw_.row(e).transpose();
     x_ = u_ - v_;
-    llt_.matrixU().solveInPlace(x_);
+    Lh_.template triangularView<Eigen::Lower>().transpose().solveInPlace(x_);
   }
 
   /// a_row' x over the row's nonzero range (Eigen's dot: vectorised with
@@ -346,7 +348,7 @@ class DualActiveSetSolver final : public QpSolver {
     lam_.head(k) += delta_.head(k);
     work_.setZero();
     for (int e = 0; e < k; ++e) work_.noalias() += delta_[e] * Mw_.row(e).transpose();
-    llt_.matrixU().solveInPlace(work_);
+    Lh_.template triangularView<Eigen::Lower>().transpose().solveInPlace(work_);
     x_ += work_;
     return true;
   }
@@ -479,7 +481,7 @@ class DualActiveSetSolver final : public QpSolver {
   QpSettings settings_;
   double primal_tol_ = kPrimalTol;
   const QpProblem* p_ = nullptr;
-  Eigen::LLT<Matrix> llt_;
+  Matrix Lh_;  // Cholesky factor L of H (lower triangle; the upper is stale)
   Vector v_, u_, x_, mj_, b_, z_, work_, lo_, hi_;
   double dj_ = 0.0;
   RowMatrix Mw_;  // working-set rows in u-space (first k_ rows)
