@@ -5,8 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
 
 #include "hmpc/eval/run.hpp"
+#include "hmpc/robot/random_arm.hpp"
+#include "hmpc/task/trajectory.hpp"
 
 using namespace hmpc;
 
@@ -45,5 +48,50 @@ TEST_P(DualActiveSetLoop, SpiralMatchesTheQpOasesRunWithoutFallbacks) {
 
 INSTANTIATE_TEST_SUITE_P(RobotsAtoE, DualActiveSetLoop, ::testing::Values("A", "B", "C", "D", "E"),
                          [](const auto& param_info) { return std::string(param_info.param); });
+
+/// The sweep's task (apps/cmd_sweep.cpp): the default spiral scaled to the
+/// arm's reach.
+TaskSpec scaled_spiral(double reach) {
+  SpiralSpec sp;
+  sp.radius = 0.08 * reach / 1.3;
+  sp.pitch = 0.04 * reach / 1.3;
+  TaskSpec t;
+  t.name = "spiral_scaled";
+  t.frame = TaskFrame::Start;
+  t.path = make_spiral_trajectory(sp);
+  TaskPhase ph;
+  ph.t_end = t.path->duration();
+  ph.t_motion_end = ph.t_end;
+  t.phases = {ph};
+  return t;
+}
+
+// Slow (minutes): the random-arm sweep (seed 1, as `hmpc sweep`) with both
+// backends, for docs/qp.md. Run with --gtest_also_run_disabled_tests;
+// HMPC_SWEEP_ARMS (default 200) limits the number of arms.
+TEST(DualActiveSetSweep, DISABLED_RandomArmsFallbacks) {
+  const char* env = std::getenv("HMPC_SWEEP_ARMS");
+  const int count = env ? std::atoi(env) : 200;
+  long fb[2] = {0, 0}, done[2] = {0, 0}, arms_with_fb[2] = {0, 0}, viol[2] = {0, 0};
+  const QpBackend backends[2] = {QpBackend::QpOases, QpBackend::DualActiveSet};
+  for (int i = 0; i < count; ++i) {
+    const RandomArm arm = make_random_arm(1, static_cast<std::uint64_t>(i), RandomArmOptions{},
+                                          "arm_" + std::to_string(i));
+    const TaskSpec spec = scaled_spiral(arm.model.reach());
+    for (int b = 0; b < 2; ++b) {
+      RunOptions opt;
+      opt.backend = backends[b];
+      const RunSummary s = run_closed_loop(arm.model, spec, opt).summary;
+      fb[b] += s.fallbacks;
+      arms_with_fb[b] += s.fallbacks > 0;
+      done[b] += s.completed;
+      viol[b] += s.violations.total();
+    }
+  }
+  for (int b = 0; b < 2; ++b)
+    std::printf("[%s] %d arms: completed %ld, violations %ld, fallbacks %ld in %ld arms\n",
+                to_string(backends[b]), count, done[b], viol[b], fb[b], arms_with_fb[b]);
+  EXPECT_EQ(viol[1], 0);
+}
 
 }  // namespace
