@@ -38,10 +38,13 @@ enum class QpStatus {
 const char* to_string(QpStatus s);
 
 struct QpSettings {
-  int max_iterations = 200;  ///< qpOASES: nWSR cap; ProxQP: max_iter
-  double max_time_s = 0.0;   ///< qpOASES CPU-time cap per solve; 0 = none (ProxQP: ignored)
-  bool hot_start = true;     ///< reuse the previous working set / factorisation
-  double tolerance = 1e-9;   ///< ProxQP eps_abs; qpOASES uses its own (docs/qp.md)
+  int max_iterations = 200;  ///< qpOASES: nWSR cap; ProxQP: max_iter; DualActiveSet: changes of W
+  /// qpOASES CPU-time cap per solve; 0 = none (ProxQP, DualActiveSet: ignored)
+  double max_time_s = 0.0;
+  bool hot_start = true;  ///< reuse the previous working set / factorisation
+  /// ProxQP eps_abs; DualActiveSet: primal tolerance min(1e-10, tolerance);
+  /// qpOASES uses its own (docs/qp.md)
+  double tolerance = 1e-9;
   /// Throws std::invalid_argument naming the field when out of range.
   void validate() const;
 };
