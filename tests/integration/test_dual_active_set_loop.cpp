@@ -78,15 +78,20 @@ TEST(DualActiveSetSweep, DISABLED_RandomArmsFallbacks) {
     const RandomArm arm = make_random_arm(1, static_cast<std::uint64_t>(i), RandomArmOptions{},
                                           "arm_" + std::to_string(i));
     const TaskSpec spec = scaled_spiral(arm.model.reach());
+    RunSummary s[2];
     for (int b = 0; b < 2; ++b) {
       RunOptions opt;
       opt.backend = backends[b];
-      const RunSummary s = run_closed_loop(arm.model, spec, opt).summary;
-      fb[b] += s.fallbacks;
-      arms_with_fb[b] += s.fallbacks > 0;
-      done[b] += s.completed;
-      viol[b] += s.violations.total();
+      s[b] = run_closed_loop(arm.model, spec, opt).summary;
+      fb[b] += s[b].fallbacks;
+      arms_with_fb[b] += s[b].fallbacks > 0;
+      done[b] += s[b].completed;
+      viol[b] += s[b].violations.total();
     }
+    if (s[0].fallbacks + s[1].fallbacks > 0 || s[0].completed != s[1].completed)
+      std::printf("arm %d (%d dof): completed %d / %d, fallbacks %d / %d, max |e_p| %.3e / %.3e\n",
+                  i, arm.model.nv(), s[0].completed, s[1].completed, s[0].fallbacks, s[1].fallbacks,
+                  s[0].position_error[3].max, s[1].position_error[3].max);
   }
   for (int b = 0; b < 2; ++b)
     std::printf("[%s] %d arms: completed %ld, violations %ld, fallbacks %ld in %ld arms\n",
