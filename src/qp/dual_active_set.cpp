@@ -83,9 +83,10 @@ class DualActiveSetSolver final : public QpSolver {
     p_ = &p;
 
     // Cholesky by Eigen's unblocked kernel (column-wise GEMV updates): at
-    // n = 40..70 the blocked LLT::compute spent ~4x the instructions in
-    // packing and small GEMMs (callgrind, Step/hmpc_dual_active_set/D), more
-    // than half of a solve. Only the lower triangle of H is read.
+    // n = 40..70 the blocked LLT::compute (packing, small GEMMs) cost ~170k
+    // instructions per solve against ~120k (callgrind,
+    // Step/hmpc_dual_active_set/D); it is still about half of a solve. Only the
+    // lower triangle of H is read.
     Lh_.template triangularView<Eigen::Lower>() = p.H;
     if (Eigen::internal::llt_inplace<double, Eigen::Lower>::unblocked(Lh_) != -1)
       return fail(r, QpStatus::NumericalError);
