@@ -26,6 +26,12 @@ ControllerSettings settings_from(const std::string& file) {
   return file.empty() ? ControllerSettings{} : load_controller_settings(shipped(file));
 }
 
+void add_qp_backend_option(CLI::App* cmd, std::string& target) {
+  target = to_string(RunOptions{}.backend);
+  cmd->add_option("--qp-backend", target, "QP solver: dual_active_set | qpoases | proxsuite")
+      ->capture_default_str();
+}
+
 void print_summary_line(const RunSummary& s) {
   std::printf(
       "%-10s %-5s %-12s dof=%d steps=%d completed=%s  |ep| median %.3f mm p75 %.3f max %.3f"
@@ -40,10 +46,11 @@ void print_summary_line(const RunSummary& s) {
     std::printf("%-10s   phases %d/%zu completed%s%s", "", done, s.phases.size(),
                 s.failed_phase.empty() ? "" : ", first failed: ", s.failed_phase.c_str());
     if (s.held_steps > 0)
-      std::printf(", object held %d steps, max tilt %.2f deg, grasp error %.3f mm, place error "
-                  "%.3f mm",
-                  s.held_steps, s.max_tilt * 180 / M_PI, 1e3 * s.grasp_position_error,
-                  1e3 * s.place_position_error);
+      std::printf(
+          ", object held %d steps, max tilt %.2f deg, grasp error %.3f mm, place error "
+          "%.3f mm",
+          s.held_steps, s.max_tilt * 180 / M_PI, 1e3 * s.grasp_position_error,
+          1e3 * s.place_position_error);
     std::printf("\n");
   }
   std::fflush(stdout);

@@ -20,6 +20,9 @@ fs::path shipped(const fs::path& p);
 void check_writable_dir(const fs::path& dir);
 /// Defaults, or defaults overridden by a settings YAML.
 ControllerSettings settings_from(const std::string& file);
+/// `--qp-backend NAME` on `cmd` into `target` (default: the library's, RunOptions{}.backend);
+/// parse it with qp_backend_from_string (std::invalid_argument = exit 2).
+void add_qp_backend_option(CLI::App* cmd, std::string& target);
 /// One line per run, for progress and summaries.
 void print_summary_line(const RunSummary& s);
 

@@ -22,7 +22,8 @@ Stats time_reinit(const RobotModel& model, const TaskSpec& task, const RunResult
                   const ControllerSettings& base, int stride, int& fallbacks) {
   ControllerSettings s = base;
   s.qp_hot_start = false;
-  auto c = make_controller(ControllerKind::Hmpc, model, s);
+  // qpOASES whatever --qp-backend says: the naive baseline the issue names.
+  auto c = make_controller(ControllerKind::Hmpc, model, s, QpBackend::QpOases);
   const int nv = model.nv();
   KinematicsData kin(model);
   compute_kinematics(model, kin, model.home(), Vector::Zero(nv));
@@ -49,7 +50,7 @@ Stats time_reinit(const RobotModel& model, const TaskSpec& task, const RunResult
 
 Command add_bench_command(CLI::App& app) {
   struct Args {
-    std::string robot = "robots/D.yaml", task = "tasks/spiral.yaml", settings, json;
+    std::string robot = "robots/D.yaml", task = "tasks/spiral.yaml", settings, json, backend;
     int reinit_stride = 10;
   };
   auto a = std::make_shared<Args>();
@@ -59,6 +60,7 @@ Command add_bench_command(CLI::App& app) {
   cmd->add_option("--task", a->task, "task YAML")->capture_default_str();
   cmd->add_option("--settings", a->settings, "controller settings YAML (overrides defaults)");
   cmd->add_option("--json", a->json, "write the table as JSON to this file");
+  add_qp_backend_option(cmd, a->backend);
   cmd->add_option("--reinit-stride", a->reinit_stride,
                   "hmpc_reinit is timed on every k-th state of hmpc's loop")
       ->capture_default_str();
@@ -66,15 +68,17 @@ Command add_bench_command(CLI::App& app) {
             const RobotModel model = RobotModel::from_file(shipped(a->robot));
             const TaskSpec spec = load_task(shipped(a->task));
             const ControllerSettings settings = settings_from(a->settings);
+            const QpBackend backend = qp_backend_from_string(a->backend);
             if (a->reinit_stride < 1) throw InputError("", "--reinit-stride", "must be >= 1");
             if (!a->json.empty()) {
               const fs::path parent = fs::absolute(a->json).parent_path();
               if (!fs::is_directory(parent))
                 throw InputError(a->json, "--json", "directory does not exist");
             }
-            std::printf("%s (%d dof), task %s, dt %g s, N_h %d, N_l %d: per-step solve time, us\n",
-                        model.name().c_str(), model.nv(), spec.name.c_str(), settings.dt,
-                        settings.N_h, settings.N_l);
+            std::printf(
+                "%s (%d dof), task %s, dt %g s, N_h %d, N_l %d, QP %s: per-step solve time, us\n",
+                model.name().c_str(), model.nv(), spec.name.c_str(), settings.dt, settings.N_h,
+                settings.N_l, to_string(backend));
             std::printf("%-12s %7s %10s %10s %10s %10s\n", "controller", "steps", "median", "p99",
                         "max", "fallbacks");
             nlohmann::ordered_json results;
@@ -93,9 +97,21 @@ Command add_bench_command(CLI::App& app) {
               RunOptions opt;
               opt.controller = kind;
               opt.settings = settings;
+              opt.backend = backend;
               RunResult r = run_closed_loop(model, spec, opt);
               row(to_string(kind), r.summary.solve_time_us, r.summary.fallbacks);
               if (kind == ControllerKind::Hmpc) hmpc_run = std::move(r);
+            }
+            // Side by side: hmpc with each other backend, hot-started, same task.
+            for (QpBackend other :
+                 {QpBackend::DualActiveSet, QpBackend::QpOases, QpBackend::ProxSuite}) {
+              if (other == backend) continue;
+              RunOptions opt;
+              opt.settings = settings;
+              opt.backend = other;
+              const RunResult r = run_closed_loop(model, spec, opt);
+              row(std::string("hmpc_") + to_string(other), r.summary.solve_time_us,
+                  r.summary.fallbacks);
             }
             int reinit_fallbacks = 0;
             const Stats reinit =
@@ -105,6 +121,7 @@ Command add_bench_command(CLI::App& app) {
               nlohmann::ordered_json j = {{"robot", model.name()},
                                           {"dof", model.nv()},
                                           {"task", spec.name},
+                                          {"qp_backend", to_string(backend)},
                                           {"reinit_stride", a->reinit_stride},
                                           {"results", results}};
               std::ofstream f(a->json);

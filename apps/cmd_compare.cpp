@@ -11,7 +11,7 @@ namespace hmpc::cli {
 namespace {
 int compare(std::vector<std::string> robots, const std::string& task,
             std::vector<std::string> controllers, const std::string& settings_file,
-            const std::string& out, bool report) {
+            const std::string& backend, const std::string& out, bool report) {
   if (robots.empty())
     for (const char* r : {"A", "B", "C", "D", "E"})
       robots.push_back(std::string("robots/") + r + ".yaml");
@@ -24,6 +24,7 @@ int compare(std::vector<std::string> robots, const std::string& task,
   for (const auto& c : controllers) kinds.push_back(controller_kind_from_string(c));
   RunOptions opt;
   opt.settings = settings_from(settings_file);
+  opt.backend = qp_backend_from_string(backend);
   check_writable_dir(out);
 
   nlohmann::json all = {{"task", spec.name},
@@ -65,7 +66,7 @@ int compare(std::vector<std::string> robots, const std::string& task,
 Command add_compare_command(CLI::App& app) {
   struct Args {
     std::vector<std::string> robots, controllers;
-    std::string task = "tasks/spiral.yaml", settings, out = "results/compare";
+    std::string task = "tasks/spiral.yaml", settings, out = "results/compare", backend;
     bool no_report = false;
   };
   auto a = std::make_shared<Args>();
@@ -75,9 +76,11 @@ Command add_compare_command(CLI::App& app) {
   c->add_option("--controllers", a->controllers, "subset of hmpc mpc hqp");
   c->add_option("--settings", a->settings, "controller settings YAML");
   c->add_option("--out", a->out, "output directory")->capture_default_str();
+  add_qp_backend_option(c, a->backend);
   c->add_flag("--no-report", a->no_report, "skip the figures and report.md");
   return {c, [a] {
-            return compare(a->robots, a->task, a->controllers, a->settings, a->out, !a->no_report);
+            return compare(a->robots, a->task, a->controllers, a->settings, a->backend, a->out,
+                           !a->no_report);
           }};
 }
 

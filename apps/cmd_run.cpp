@@ -7,7 +7,7 @@ namespace hmpc::cli {
 
 Command add_run_command(CLI::App& app) {
   struct Args {
-    std::string robot, task = "tasks/spiral.yaml", controller = "hmpc", settings, out;
+    std::string robot, task = "tasks/spiral.yaml", controller = "hmpc", settings, out, backend;
     SimulatorOptions sim;
   };
   auto a = std::make_shared<Args>();
@@ -17,6 +17,7 @@ Command add_run_command(CLI::App& app) {
   run->add_option("--controller", a->controller, "hmpc | mpc | hqp")->capture_default_str();
   run->add_option("--settings", a->settings, "controller settings YAML (overrides defaults)");
   run->add_option("--out", a->out, "directory for summary.json and log.csv");
+  add_qp_backend_option(run, a->backend);
   run->add_option("--noise-q", a->sim.position_noise, "std of measured joint position noise, rad");
   run->add_option("--noise-v", a->sim.velocity_noise,
                   "std of measured joint velocity noise, rad/s");
@@ -29,6 +30,7 @@ Command add_run_command(CLI::App& app) {
             RunOptions opt;
             opt.controller = controller_kind_from_string(a->controller);
             opt.settings = settings_from(a->settings);
+            opt.backend = qp_backend_from_string(a->backend);
             opt.simulator = a->sim;
             opt.simulator.validate();
             if (!a->out.empty()) check_writable_dir(a->out);

@@ -79,7 +79,7 @@ struct SweepArgs {
   int count = 0;
   unsigned long long seed = 1;
   int dof_min = 4, dof_max = 7;
-  std::string task, controller = "hmpc", settings, out, robot = "robots/B.yaml";
+  std::string task, controller = "hmpc", settings, out, robot = "robots/B.yaml", backend;
   long long long_steps = 0;
 };
 
@@ -90,6 +90,7 @@ int long_run(const SweepArgs& a) {
   const RobotModel model = RobotModel::from_file(shipped(a.robot));
   const ControllerKind kind = controller_kind_from_string(a.controller);
   const ControllerSettings settings = settings_from(a.settings);
+  const QpBackend backend = qp_backend_from_string(a.backend);
   if (!a.out.empty()) check_writable_dir(a.out);
 
   const long long steps = a.long_steps;
@@ -108,7 +109,7 @@ int long_run(const SweepArgs& a) {
   KinematicsData kin(model);
   compute_kinematics(model, kin, model.home(), Vector::Zero(nv));
   const TaskReference reference(spec, kin.p, kin.R);
-  auto controller = make_controller(kind, model, settings);
+  auto controller = make_controller(kind, model, settings, backend);
   Simulator sim(model.home(), Vector::Zero(nv), dt);
   ControlOutput out;
   out.qddot = Vector::Zero(nv);
@@ -212,6 +213,7 @@ int sweep(const SweepArgs& a) {
   RunOptions opt;
   opt.controller = controller_kind_from_string(a.controller);
   opt.settings = settings_from(a.settings);
+  opt.backend = qp_backend_from_string(a.backend);
   std::optional<TaskSpec> task;
   if (!a.task.empty()) task = load_task(shipped(a.task));
   if (!a.out.empty()) check_writable_dir(a.out);
@@ -352,6 +354,7 @@ Command add_sweep_command(CLI::App& app) {
   c->add_option("--controller", a->controller, "hmpc | mpc | hqp")->capture_default_str();
   c->add_option("--settings", a->settings, "controller settings YAML");
   c->add_option("--out", a->out, "directory for summary.json (long.json with --long)");
+  add_qp_backend_option(c, a->backend);
   c->add_option("--long", a->long_steps,
                 "instead: a soak run of STEPS control steps of --robot on the repeated spiral");
   c->add_option("--robot", a->robot, "robot YAML of the --long run")->capture_default_str();

@@ -232,6 +232,10 @@ std::vector<Case> cases() {
       {"F22", "sweep --long 5", "hmpc sweep: --long: must be between 1000 and 1e8 steps, got 5"},
       {"F23", "sweep --long 10000 --robot " + kRob + "unknown_key.yaml",
        kRob + "unknown_key.yaml:4: limts: unknown key"},
+      {"F24", "run " + kR + "--qp-backend qpoases3", "unknown QP backend 'qpoases3'"},
+      {"F25", "compare --qp-backend osqp", "unknown QP backend 'osqp'"},
+      {"F26", "sweep --count 2 --qp-backend x", "unknown QP backend 'x'"},
+      {"F27", "bench --qp-backend x", "unknown QP backend 'x'", false},
   };
   return c;
 }
