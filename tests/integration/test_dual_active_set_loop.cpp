@@ -68,13 +68,15 @@ TaskSpec scaled_spiral(double reach) {
 
 // Slow (minutes): the random-arm sweep (seed 1, as `hmpc sweep`) with both
 // backends, for docs/qp.md. Run with --gtest_also_run_disabled_tests;
-// HMPC_SWEEP_ARMS (default 200) limits the number of arms.
+// HMPC_SWEEP_ARMS (default 200) arms from index HMPC_SWEEP_FIRST (default 0).
 TEST(DualActiveSetSweep, DISABLED_RandomArmsFallbacks) {
   const char* env = std::getenv("HMPC_SWEEP_ARMS");
+  const char* first_env = std::getenv("HMPC_SWEEP_FIRST");
   const int count = env ? std::atoi(env) : 200;
+  const int first = first_env ? std::atoi(first_env) : 0;
   long fb[2] = {0, 0}, done[2] = {0, 0}, arms_with_fb[2] = {0, 0}, viol[2] = {0, 0};
   const QpBackend backends[2] = {QpBackend::QpOases, QpBackend::DualActiveSet};
-  for (int i = 0; i < count; ++i) {
+  for (int i = first; i < first + count; ++i) {
     const RandomArm arm = make_random_arm(1, static_cast<std::uint64_t>(i), RandomArmOptions{},
                                           "arm_" + std::to_string(i));
     const TaskSpec spec = scaled_spiral(arm.model.reach());
@@ -92,6 +94,11 @@ TEST(DualActiveSetSweep, DISABLED_RandomArmsFallbacks) {
       std::printf("arm %d (%d dof): completed %d / %d, fallbacks %d / %d, max |e_p| %.3e / %.3e\n",
                   i, arm.model.nv(), s[0].completed, s[1].completed, s[0].fallbacks, s[1].fallbacks,
                   s[0].position_error[3].max, s[1].position_error[3].max);
+    for (int b = 0; b < 2; ++b)
+      for (int k = 1; k < static_cast<int>(FallbackReason::Count); ++k)
+        if (s[b].fallback_reasons[k] > 0)
+          std::printf("  %s: %s x %d\n", to_string(backends[b]),
+                      to_string(static_cast<FallbackReason>(k)), s[b].fallback_reasons[k]);
   }
   for (int b = 0; b < 2; ++b)
     std::printf("[%s] %d arms: completed %ld, violations %ld, fallbacks %ld in %ld arms\n",
