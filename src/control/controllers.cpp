@@ -246,6 +246,15 @@ class HierarchicalController final : public ControllerBase {
     low_.set_priority(e_star_, settings_.priority_mode, settings_.priority_tolerance);
     out.low_status = low_.solve();
     out.qp_iterations += low_.iterations();
+    if (out.low_status == QpStatus::NumericalError || out.low_status == QpStatus::Infeasible) {
+      // The low level is feasible by construction (a_high_for_low_ meets the
+      // priority rows), so these come from the hot start: a working set
+      // carried over from the last period that has become degenerate (near
+      // a singularity or out of reach). One cold solve of the same QP.
+      low_.reset();
+      out.low_status = low_.solve();
+      out.qp_iterations += low_.iterations();
+    }
     if (out.low_status != QpStatus::Solved) {
       // The high level's first input is a valid command: keep the primary
       // task, report the fallback.

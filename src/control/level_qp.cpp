@@ -51,7 +51,10 @@ LevelQp::LevelQp(const RobotModel& model, const ControllerSettings& settings, in
   rv_.resize(nv_);
   rj_.resize(nv_);
   a_prev_ = Vector::Zero(nv_);
-  const double tau = settings_.regularisation_jerk_time;
+  // Only on levels that plan a trajectory (N > 1): with N = 1 the term
+  // only ties a_0 to the last command, a first-order filter in the loop
+  // whose lag destabilised hqp on the spiral (docs/formulation.md).
+  const double tau = N_ > 1 ? settings_.regularisation_jerk_time : 0.0;
   for (int j = 0; j < nv_; ++j) {
     const double sa = settings_.regularisation_accel_fraction * limits_.a_max[j];
     const double sv = settings_.regularisation_velocity_fraction * limits_.v_max[j];
@@ -301,6 +304,7 @@ void LevelQp::build_cost(double t, const TaskReference& reference, const Matrix3
       w_[12 * (k - 1) + i] = wdir * terminal;
       w_[12 * (k - 1) + 6 + i] = wdir * wv;
     }
+    if (settings_.error_saturation > 0.0) saturate_pose_error(k, pr.high, pr.low, wp, wo);
   }
   // H = G^T W G + R_a + Sv^T R_v Sv + D^T R_j D,
   // g = G^T W (y0 - yref) + Sv^T R_v v_free - [R_j a_{-1}; 0].
@@ -323,6 +327,34 @@ void LevelQp::build_cost(double t, const TaskReference& reference, const Matrix3
   for (int bj = 0; bj < N_; ++bj)
     for (int j = 0; j < nv_; ++j) qp_.g[bj * nv_ + j] += dt * (N_ - bj) * rv_[j] * v_free_[j];
   qp_.g.head(nv_) -= rj_.cwiseProduct(a_prev_);
+}
+
+void LevelQp::saturate_pose_error(int k, const DirectionMask& high, const DirectionMask& low,
+                                  double wp, double wo) {
+  // The weights of the saturation are those of the task, not of this
+  // level's cost: every level of a hierarchy (high, refinement, low) then
+  // moves the same target, so the priority rows' e* (measured in the low
+  // level against its target) and the low level's errors agree. Only the
+  // weighted mpc ranks the secondary directions lower, as its cost does.
+  auto pose0 = y0_.segment<6>(12 * (k - 1));
+  auto ref = yref_.segment<6>(12 * (k - 1));
+  const double c = settings_.error_saturation;
+  for (int b = 0; b < 2; ++b) {  // position rows, orientation rows
+    const double wb = b == 0 ? wp : wo;
+    double norm2 = 0.0;
+    for (int i = 3 * b; i < 3 * b + 3; ++i) {
+      const double d = role_ == LevelRole::Weighted
+                           ? (high[i] ? 1.0 : (low[i] ? settings_.mpc_secondary_ratio : 0.0))
+                           : ((high[i] || low[i]) ? 1.0 : 0.0);
+      const double e = pose0[i] - ref[i];
+      norm2 += wb * d * e * e;
+    }
+    if (!(norm2 > c * c)) continue;
+    // Target moved toward the free response: error direction kept, its
+    // weighted size c. Rows of other directions scale alike (consistent).
+    const double scale = c / std::sqrt(norm2);
+    for (int i = 3 * b; i < 3 * b + 3; ++i) ref[i] = pose0[i] - scale * (pose0[i] - ref[i]);
+  }
 }
 
 void LevelQp::gauss_newton_structured() {
@@ -467,6 +499,7 @@ void LevelQp::pose_errors(const Eigen::Ref<const Vector>& a, Eigen::Ref<Vector> 
 
 void LevelQp::set_priority(const Eigen::Ref<const Vector>& e_star, PriorityMode mode, double tol) {
   assert(priority_rows_ && e_star.size() == 6 * N_);
+  const double row_scale = settings_.dt * settings_.dt;
   for (int k = 0; k < N_; ++k)
     for (int i = 0; i < 6; ++i) {
       const int r = m_joint_ + 6 * k + i;
@@ -487,6 +520,19 @@ void LevelQp::set_priority(const Eigen::Ref<const Vector>& e_star, PriorityMode 
       } else {
         qp_.lbA[r] = es - tol - c;
         qp_.ubA[r] = es + tol - c;
+      }
+      // Every priority row rescaled to norm dt^2 (that of dt^2 J with a unit
+      // Jacobian row): the same constraint, but a row near a singularity,
+      // whose norm falls far below that, no longer sits in qpOASES's working
+      // set next to well-scaled ones (it stopped with numerical errors there:
+      // hmpc's fallbacks on the out-of-reach and singular paths of
+      // test_fallbacks). Unit norm instead made the shared KKT check's
+      // absolute tolerance reject an answer (hqp, D, first step).
+      const double nrm = qp_.A.row(r).norm() / row_scale;
+      if (nrm > 0.0) {
+        qp_.A.row(r) /= nrm;
+        qp_.lbA[r] /= nrm;
+        qp_.ubA[r] /= nrm;
       }
     }
 }

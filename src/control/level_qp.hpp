@@ -51,7 +51,9 @@ class LevelQp {
   /// the next build().
   void set_previous_acceleration(const Eigen::Ref<const Vector>& a_prev) { a_prev_ = a_prev; }
 
-  /// Predicted pose errors (6 per step, k = 1..N) of an input sequence a.
+  /// Predicted pose errors (6 per step, k = 1..N) of an input sequence a,
+  /// against the level's pose targets: the reference, moved toward the free
+  /// response where ControllerSettings::error_saturation clips the error.
   void pose_errors(const Eigen::Ref<const Vector>& a, Eigen::Ref<Vector> e) const;
 
   /// Priority rows: keep the high directions' pose errors of every step
@@ -88,6 +90,9 @@ class LevelQp {
   void build_fixed_prediction_matrices();
   void build_cost(double t, const TaskReference& reference, const Matrix3& R0);
   void build_fixed_gauss_newton();
+  // ControllerSettings::error_saturation on step k's pose targets (yref_).
+  void saturate_pose_error(int k, const DirectionMask& high, const DirectionMask& low, double wp,
+                           double wo);
   void gauss_newton_structured();  // any model: suffix sums, one product per block row
   void gauss_newton_general();  // reference: rank updates of the weighted rows (any model)  // H =
                                 // G^T W G and g = G^T W r from J_0, Jdot_0

@@ -57,6 +57,8 @@ void ControllerSettings::validate() const {
   if (!(std::isfinite(regularisation_jerk_time) && regularisation_jerk_time >= 0 &&
         regularisation_jerk_time <= 10.0))
     throw std::invalid_argument("regularisation_jerk_time must be in [0, 10] s");
+  if (!(std::isfinite(error_saturation) && error_saturation >= 0 && error_saturation <= 1e6))
+    throw std::invalid_argument("error_saturation must be in [0, 1e6] tolerances (0 = off)");
   positive(mpc_secondary_ratio, "mpc_secondary_ratio");
   positive(terminal_weight, "terminal_weight");
   non_negative(priority_tolerance, "priority_tolerance");
@@ -93,6 +95,7 @@ ControllerSettings load_controller_settings(const std::filesystem::path& file,
       {"regularisation_accel_fraction", real(s.regularisation_accel_fraction)},
       {"regularisation_velocity_fraction", real(s.regularisation_velocity_fraction)},
       {"regularisation_jerk_time", real(s.regularisation_jerk_time)},
+      {"error_saturation", real(s.error_saturation)},
       {"mpc_secondary_ratio", real(s.mpc_secondary_ratio)},
       {"terminal_weight", real(s.terminal_weight)},
       {"priority_tolerance", real(s.priority_tolerance)},

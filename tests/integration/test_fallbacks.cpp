@@ -432,18 +432,18 @@ TEST(HardTasks, PathThroughTheStretchedOutArmStaysInsideTheLimitsAndComesBack) {
 
 // The smoothness requirement on the same two tasks: bounded jerk
 // (no bang-bang chattering of the acceleration) and a full recovery.
-// FAILS today (measured, Release, 2026-12-13): rms jerk 6-24 rad/s^3, 36-1011
-// steps whose acceleration jumps by more than a_max in one period (peak
-// jerk = 2 a_max / dt = 100), D/hmpc with 25 fallbacks, final error after the
-// singular path 1.3-2.0 cm. The fix belongs to the controllers (src/control);
-// enable this test with it. The acceleration-change penalty
-// (regularisation_jerk_time, off by default) is not that fix on its own
-// (measured 2026-12-13): tau = 0.03-0.1 s brings hmpc/mpc to rms jerk 3.2-5.0,
-// 0-34 jumps, but leaves hmpc with 0-79 fallbacks, the singular-path recovery
-// at 1-91 cm, and on the spiral makes hqp (horizon 1) diverge (median error
-// 270-570 mm) and hmpc's D median 0.0024 -> 0.71 mm; tau = 0.003 s smooths
-// hmpc's spiral but not these tasks (rms jerk 6-8, 23-89 jumps).
-TEST(HardTasks, DISABLED_OutOfReachAndSingularPathsAreSmooth) {
+// Before the fix (measured, Release, 2026-12-13): rms jerk 6-24 rad/s^3,
+// 36-1011 steps whose acceleration jumps by more than a_max in one period
+// (peak jerk = 2 a_max / dt = 100), D/hmpc with 25 fallbacks, final error
+// after the singular path 1.3-2.0 cm. What fixed it (docs/formulation.md,
+// "Error saturation"): the pose error saturated at error_saturation = 3
+// tolerances, the acceleration-change penalty tau = 0.003 s on the levels
+// with N > 1, the priority rows rescaled and a cold retry of a failed low
+// level (the remaining fallbacks were qpOASES numerical errors there).
+// With them (2026-12-13): rms jerk 0.3-4.6, 0-18 jumps, 0 fallbacks, final
+// error < 0.1 mm. hmpc's singular path is the tightest (rms 4.6, 18 jumps):
+// the loop is chaotic there, so small numerical changes move it.
+TEST(HardTasks, OutOfReachAndSingularPathsAreSmooth) {
   for (ControllerKind kind : kKinds) {
     SCOPED_TRACE(to_string(kind));
     for (const char* robot : {"B", "D"}) {

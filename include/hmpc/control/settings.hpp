@@ -48,12 +48,31 @@ struct ControllerSettings {
   double regularisation_velocity_fraction = 0.3;
   /// Acceleration-change (jerk) penalty sum_k |a_k - a_{k-1}|^2 / (a_max dt / tau)^2
   /// over the horizon, k = 0..N-1, a_{-1} the acceleration applied over the
-  /// last period; tau = regularisation_jerk_time (s): a jerk of a_max / tau
-  /// (a_max reached from zero in tau) costs per step as much as a position
-  /// error of position_tolerance. 0 disables it. Stops the command from
-  /// chattering between the acceleration bounds when the task is out of
-  /// reach or singular.
-  double regularisation_jerk_time = 0.0;
+  /// last period, on levels with N > 1 only (with N = 1, hqp, the term is a
+  /// low-pass filter on the command, not a smoothness cost of a planned
+  /// trajectory, and it destabilises the loop). tau = regularisation_jerk_time
+  /// (s): a jerk of a_max / tau (a_max reached from zero in tau) costs per
+  /// step as much as a position error of position_tolerance; 0 disables it.
+  /// With error_saturation it stops the command from chattering between the
+  /// acceleration bounds when the task is out of reach or singular; 0.003 s
+  /// is the smallest value measured to do so, larger ones cost spiral
+  /// accuracy (docs/formulation.md, "Error saturation").
+  double regularisation_jerk_time = 0.003;
+  /// Pose-error saturation, in tolerances (0 = off). Each step's free-response
+  /// pose error (the error if the joint accelerations were zero: y0_k - yref_k,
+  /// k = 1..N) is shortened, direction kept, so that its weighted norm over
+  /// the position rows, and separately over the orientation rows, is at most
+  /// error_saturation (i.e. error_saturation * position_tolerance, m, and
+  /// error_saturation * orientation_tolerance, rad, when every direction is
+  /// weighted alike; mpc's secondary directions count with their weight
+  /// mpc_secondary_ratio). Errors inside the band are untouched; a reference
+  /// far away (out of reach, past a singularity, a large jump) pulls as hard
+  /// as one error_saturation tolerances away instead of metres away, so the
+  /// answer is no longer pinned to the acceleration bounds and does not flip
+  /// between them. The same saturated target enters every level of a
+  /// hierarchy (hmpc's priority rows compare errors to it). See
+  /// docs/formulation.md, section "Error saturation".
+  double error_saturation = 3.0;
   /// The weighted baseline `mpc`: secondary directions weighted by this
   /// factor relative to the high-priority ones (weights squared ratio).
   double mpc_secondary_ratio = 1e-2;

@@ -1,5 +1,6 @@
 // One level's QP data: the fixed-model fast build against the general one,
-// and the acceleration-change penalty against its definition.
+// the acceleration-change penalty and the error saturation against their
+// definitions.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -131,6 +132,7 @@ TEST_P(LevelQpTest, AccelerationChangePenaltyIsTheSumOfSquaredChanges) {
   const RobotModel model = RobotModel::from_file(GetParam());
   const int nv = model.nv(), N = 10;
   ControllerSettings s0, s1;
+  s0.regularisation_jerk_time = 0.0;
   s1.regularisation_jerk_time = 0.02;
   detail::LevelQp l0(model, s0, N, detail::LevelRole::High, false, kQp);
   detail::LevelQp l1(model, s1, N, detail::LevelRole::High, false, kQp);
@@ -170,6 +172,111 @@ TEST_P(LevelQpTest, AccelerationChangePenaltyIsTheSumOfSquaredChanges) {
     for (int i = 0; i < a.size(); ++i) a[i] = u(rng);
     const double lhs = qp_cost(l1.problem(), a) - qp_cost(l0.problem(), a);
     EXPECT_NEAR(lhs, penalty(a) + c0, 1e-9 * std::max(1.0, penalty(a)));
+  }
+}
+
+// With N = 1 (hqp) the acceleration-change penalty is left out: the same H
+// and g as without it.
+TEST_P(LevelQpTest, AccelerationChangePenaltyIsOffForAOneStepHorizon) {
+  const RobotModel model = RobotModel::from_file(GetParam());
+  const int nv = model.nv();
+  ControllerSettings s0, s1;
+  s0.regularisation_jerk_time = 0.0;
+  s1.regularisation_jerk_time = 0.05;
+  detail::LevelQp l0(model, s0, 1, detail::LevelRole::High, false, kQp);
+  detail::LevelQp l1(model, s1, 1, detail::LevelRole::High, false, kQp);
+  KinematicsData kin(model);
+  compute_kinematics(model, kin, model.home(), Vector::Zero(nv));
+  const TaskReference ref(two_phase_task(), kin.p, kin.R);
+  for (detail::LevelQp* l : {&l0, &l1}) {
+    l->J(0) = kin.J;
+    l->Jdot(0) = kin.Jdot;
+    l->set_previous_acceleration(Vector::Constant(nv, 0.3));
+    l->build(0.0, model.home(), Vector::Zero(nv), kin.p, kin.R, ref, -model.limits().a_max,
+             model.limits().a_max);
+  }
+  EXPECT_EQ(l0.problem().H, l1.problem().H);
+  EXPECT_EQ(l0.problem().g, l1.problem().g);
+}
+
+namespace {
+/// Weighted norms of the position and orientation parts of step k's error.
+std::pair<double, double> weighted_norms(const Vector& e, int k, const ControllerSettings& s) {
+  return {e.segment<3>(6 * k).norm() / s.position_tolerance,
+          e.segment<3>(6 * k + 3).norm() / s.orientation_tolerance};
+}
+}  // namespace
+
+// Error saturation: the free-response pose error (pose_errors of a = 0) of
+// every step is the unsaturated one shortened to error_saturation
+// tolerances, direction kept, both for position and orientation; inside the
+// band nothing changes; H does not depend on it (targets move, weights do
+// not); and the high, low and refinement roles see the same saturated error
+// (hmpc's priority rows compare them).
+TEST_P(LevelQpTest, ErrorSaturationShortensTheFreeResponseErrorOnly) {
+  const RobotModel model = RobotModel::from_file(GetParam());
+  const int nv = model.nv(), N = 10;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Vector q0 = model.home(), v0(nv);
+  for (int j = 0; j < nv; ++j) v0[j] = 0.2 * u(rng);
+  KinematicsData kin(model);
+  compute_kinematics(model, kin, q0, v0);
+  // Reference 0.3 m / 0.3 rad away with a band of 3 tolerances (saturated),
+  // and a band wider than every error (1e5 tolerances: nothing changes).
+  for (const double c : {3.0, 1e5}) {
+    SCOPED_TRACE(c);
+    const double offset = 0.3;
+    const Vector3 p_start = kin.p + offset * Vector3(0.6, -0.48, 0.64);
+    const Matrix3 R_start = exp3(Vector3(-0.8, 0.0, 0.6) * offset) * kin.R;
+    const TaskReference ref(two_phase_task(), p_start, R_start);
+    ControllerSettings off, on;
+    off.error_saturation = 0.0;
+    on.error_saturation = c;
+    const auto roles = {detail::LevelRole::High, detail::LevelRole::Low};
+    std::vector<Vector> errs;
+    for (const auto role : roles)
+      for (const ControllerSettings* st : {&off, &on}) {
+        detail::LevelQp l(model, *st, N, role, false, kQp);
+        for (int k = 0; k < N; ++k) {
+          l.J(k) = kin.J;
+          l.Jdot(k) = kin.Jdot;
+        }
+        l.build(0.0, q0, v0, kin.p, kin.R, ref, -model.limits().a_max, model.limits().a_max);
+        Vector e(6 * N);
+        l.pose_errors(Vector::Zero(N * nv), e);
+        errs.push_back(e);
+        if (st == &off) {
+          detail::LevelQp l_on(model, on, N, role, false, kQp);
+          for (int k = 0; k < N; ++k) {
+            l_on.J(k) = kin.J;
+            l_on.Jdot(k) = kin.Jdot;
+          }
+          l_on.build(0.0, q0, v0, kin.p, kin.R, ref, -model.limits().a_max, model.limits().a_max);
+          EXPECT_EQ(l.problem().H, l_on.problem().H) << "weights unchanged";
+          if (c > 1e4) {
+            EXPECT_EQ(l.problem().g, l_on.problem().g) << "inside the band";
+          }
+        }
+      }
+    // errs: [high off, high on, low off, low on]
+    EXPECT_LT((errs[1] - errs[3]).norm(), 1e-15 * (1 + errs[1].norm())) << "same in every role";
+    for (int k = 0; k < N; ++k) {
+      const auto [p_off, o_off] = weighted_norms(errs[0], k, on);
+      const auto [p_on, o_on] = weighted_norms(errs[1], k, on);
+      EXPECT_NEAR(p_on, std::min(p_off, c), 1e-9 * p_off) << "step " << k;
+      EXPECT_NEAR(o_on, std::min(o_off, c), 1e-9 * o_off) << "step " << k;
+      for (int b = 0; b < 2; ++b) {  // direction kept
+        const Vector3 d_off = errs[0].segment<3>(6 * k + 3 * b),
+                      d_on = errs[1].segment<3>(6 * k + 3 * b);
+        EXPECT_LT(d_off.normalized().cross(d_on.normalized()).norm(), 1e-9);
+        EXPECT_GT(d_off.dot(d_on), 0.0);
+      }
+      if (c < 10) {  // the saturation did act
+        EXPECT_GT(p_off, 10.0);
+        EXPECT_GT(o_off, 10.0);
+      }
+    }
   }
 }
 

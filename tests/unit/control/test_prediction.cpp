@@ -33,6 +33,10 @@ TEST_P(PredictionTest, TimeVaryingModelPredictsTheRolloutBetterThanTheFixedOne) 
   const RobotModel model = RobotModel::from_file(GetParam());
   const int nv = model.nv();
   ControllerSettings s;
+  // pose_errors measure against the level's targets; with the error
+  // saturation those are moved toward the free response when the random
+  // motion runs far from the still reference, which is no prediction error.
+  s.error_saturation = 0.0;
   const int N = s.N_l;
   const QpSolverFactory qp = [] { return make_qp_solver(QpBackend::QpOases); };
   detail::LevelQp fixed(model, s, N, detail::LevelRole::High, false, qp);
