@@ -138,6 +138,23 @@ class ControllerBase : public Controller {
   bool state_viable_ = true;
 };
 
+/// Solve one level, adding its iterations to `iterations`. Every level's QP
+/// is feasible by construction (the braking rollout meets the joint rows,
+/// a_high_for_low_ the priority rows), so Infeasible or NumericalError come
+/// from the hot start: a working set carried over from the last period that
+/// has become degenerate (near a singularity, out of reach). Those get one
+/// cold solve of the same QP; what it returns is the answer.
+QpStatus solve_level(detail::LevelQp& level, int& iterations) noexcept {
+  QpStatus st = level.solve();
+  iterations += level.iterations();
+  if (st == QpStatus::NumericalError || st == QpStatus::Infeasible) {
+    level.reset();
+    st = level.solve();
+    iterations += level.iterations();
+  }
+  return st;
+}
+
 void fill_fixed_model(detail::LevelQp& level, const KinematicsData& kin) {
   for (int k = 0; k < level.N(); ++k) {
     level.J(k) = kin.J;
@@ -195,8 +212,7 @@ class HierarchicalController final : public ControllerBase {
     fill_fixed_model(high_, kin_);
     high_.set_previous_acceleration(a_applied_);
     high_.build(t, q, v, kin_.p, kin_.R, reference, a0_lb_, a0_ub_);
-    out.high_status = high_.solve();
-    out.qp_iterations += high_.iterations();
+    out.high_status = solve_level(high_, out.qp_iterations);
     if (out.high_status != QpStatus::Solved) {
       finish_step(q, v, high_.solution().head(model_.nv()), reason_of(out.high_status), out);
       return out.status;
@@ -238,23 +254,12 @@ class HierarchicalController final : public ControllerBase {
       }
       refine_->set_previous_acceleration(a_applied_);
       refine_->build(t, q, v, kin_.p, kin_.R, reference, a0_lb_, a0_ub_);
-      const QpStatus rs = refine_->solve();
-      out.qp_iterations += refine_->iterations();
+      const QpStatus rs = solve_level(*refine_, out.qp_iterations);
       if (rs == QpStatus::Solved) a_high_for_low_ = refine_->solution();
     }
     low_.pose_errors(a_high_for_low_, e_star_);
     low_.set_priority(e_star_, settings_.priority_mode, settings_.priority_tolerance);
-    out.low_status = low_.solve();
-    out.qp_iterations += low_.iterations();
-    if (out.low_status == QpStatus::NumericalError || out.low_status == QpStatus::Infeasible) {
-      // The low level is feasible by construction (a_high_for_low_ meets the
-      // priority rows), so these come from the hot start: a working set
-      // carried over from the last period that has become degenerate (near
-      // a singularity or out of reach). One cold solve of the same QP.
-      low_.reset();
-      out.low_status = low_.solve();
-      out.qp_iterations += low_.iterations();
-    }
+    out.low_status = solve_level(low_, out.qp_iterations);
     if (out.low_status != QpStatus::Solved) {
       // The high level's first input is a valid command: keep the primary
       // task, report the fallback.
@@ -301,8 +306,7 @@ class WeightedMpcController final : public ControllerBase {
     fill_fixed_model(level_, kin_);
     level_.set_previous_acceleration(a_applied_);
     level_.build(t, q, v, kin_.p, kin_.R, reference, a0_lb_, a0_ub_);
-    out.high_status = level_.solve();
-    out.qp_iterations = level_.iterations();
+    out.high_status = solve_level(level_, out.qp_iterations);
     if (out.high_status == QpStatus::Solved) {
       pred_.q.col(0) = q;
       pred_.qdot.col(0) = v;

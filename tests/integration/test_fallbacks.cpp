@@ -438,8 +438,8 @@ TEST(HardTasks, PathThroughTheStretchedOutArmStaysInsideTheLimitsAndComesBack) {
 // after the singular path 1.3-2.0 cm. What fixed it (docs/formulation.md,
 // "Error saturation"): the pose error saturated at error_saturation = 3
 // tolerances, the acceleration-change penalty tau = 0.003 s on the levels
-// with N > 1, the priority rows rescaled and a cold retry of a failed low
-// level (the remaining fallbacks were qpOASES numerical errors there).
+// with N > 1, the priority rows rescaled and a cold retry of a failed level
+// (the remaining fallbacks were qpOASES numerical errors in the low level).
 // With them (2026-12-13): rms jerk 0.3-4.6, 0-18 jumps, 0 fallbacks, final
 // error < 0.1 mm. hmpc's singular path is the tightest (rms 4.6, 18 jumps):
 // the loop is chaotic there, so small numerical changes move it.
