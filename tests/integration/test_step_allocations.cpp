@@ -1,9 +1,9 @@
 // Heap allocations of whole closed-loop runs, step by step, for every
 // controller (issue 5). Counted by replacing the global operator new in this
-// binary. With the ProxSuite backend a control step after the first
-// allocates nothing; with qpOASES 3.2 the solver itself allocates inside
-// every hotstart (docs/performance.md), which the second test pins down so a
-// change in either direction is noticed.
+// binary. With the default (dual active-set) and the ProxSuite backends a
+// control step after the first allocates nothing; with qpOASES 3.2 the solver itself allocates
+// inside every hotstart (docs/performance.md), which the second test pins down so a change in
+// either direction is noticed.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,6 +13,7 @@
 #include <new>
 
 #include "hmpc/control/controller.hpp"
+#include "hmpc/eval/run.hpp"
 #include "hmpc/robot/kinematics.hpp"
 #include "hmpc/sim/simulator.hpp"
 #include "hmpc/task/trajectory.hpp"
@@ -73,6 +74,24 @@ struct Case {
 };
 
 }  // namespace
+
+TEST(StepAllocations, DefaultBackendEveryControllerEveryArmAllocatesNothingAfterTheFirstStep) {
+  // The default backend is hmpc's own dual active-set solver: whole spiral
+  // runs (3001 steps) of every controller on the 4- to 7-DoF shipped arms,
+  // every step solved (no fallback path hiding in the count).
+  ASSERT_EQ(kDefaultQpBackend, QpBackend::DualActiveSet);
+  ASSERT_EQ(RunOptions{}.backend, kDefaultQpBackend);
+  for (const char* robot : {"A", "B", "D", "panda"})
+    for (ControllerKind kind : {ControllerKind::Hmpc, ControllerKind::Mpc, ControllerKind::Hqp}) {
+      const LoopCount c = run_counted(robot, kind, kDefaultQpBackend);
+      SCOPED_TRACE(std::string(robot) + " " + to_string(kind));
+      EXPECT_EQ(c.steps, 3000);  // steps 1..3000 are counted
+      // Every step solved (Ok = every level's QP Solved; a warm-started mpc
+      // QP may need no working-set change at all, so iterations prove nothing).
+      EXPECT_EQ(c.ok, c.steps);
+      EXPECT_EQ(c.allocations, 0) << "allocations over " << c.steps << " steps";
+    }
+}
 
 TEST(StepAllocations, ProxSuiteBackendEveryControllerAllocatesNothingAfterTheFirstStep) {
   // Whole spiral runs (3001 steps) on the 6-DoF morphology D for every

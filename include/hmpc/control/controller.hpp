@@ -40,7 +40,7 @@ struct ControlOutput {
   Vector qddot;
   ControlStatus status = ControlStatus::Ok;
   FallbackReason reason = FallbackReason::None;
-  int qp_iterations = 0;       ///< summed over the levels
+  int qp_iterations = 0;  ///< summed over the levels
   QpStatus high_status = QpStatus::NotSetup;
   QpStatus low_status = QpStatus::NotSetup;  ///< NotSetup for `mpc` (single level)
 };
@@ -72,11 +72,19 @@ class Controller {
   ControllerSettings settings_;
 };
 
+/// The controllers' QP solver unless told otherwise: hmpc's own dual
+/// active-set solver (src/qp/dual_active_set.cpp). Chosen by measurement over
+/// qpOASES, the paper's solver (figures in docs/performance.md, docs/qp.md):
+/// the same optima to rounding, no heap allocation per solve (qpOASES 3.2's
+/// hotstart allocates ~50 times), several times faster, and far fewer
+/// numerical failures on random arms. qpOASES and ProxSuite stay selectable.
+inline constexpr QpBackend kDefaultQpBackend = QpBackend::DualActiveSet;
+
 /// Build a controller for `model`; settings are validated (std::invalid_argument).
-/// `backend` selects the QP solver (qpOASES by default, the paper's).
+/// `backend` selects the QP solver (kDefaultQpBackend unless given).
 std::unique_ptr<Controller> make_controller(ControllerKind kind, const RobotModel& model,
                                             const ControllerSettings& settings,
-                                            QpBackend backend = QpBackend::QpOases);
+                                            QpBackend backend = kDefaultQpBackend);
 /// Same, with every QP solver made by `factory` (fault injection, own backends).
 std::unique_ptr<Controller> make_controller(ControllerKind kind, const RobotModel& model,
                                             const ControllerSettings& settings,

@@ -20,7 +20,7 @@ struct RunOptions {
   ControllerKind controller = ControllerKind::Hmpc;
   ControllerSettings settings;
   SimulatorOptions simulator;
-  QpBackend backend = QpBackend::QpOases;
+  QpBackend backend = kDefaultQpBackend;
   /// The task is achieved when the high-priority errors stay below these
   /// at every step (position: norm over the high directions, m; orientation: rad).
   double completion_position_tolerance = 0.01;
