@@ -32,6 +32,56 @@ constexpr double kPrimalTol = 1e-10;
 /// pivot is below kDependentTol * |m|^2 (sin^2 of its angle to span M_W).
 constexpr double kDependentTol = 1e-12;
 
+// Function multiversioning: an AVX2+FMA clone of the Cholesky kernel chosen
+// at load time where the CPU has it (the default build targets baseline
+// x86-64, SSE2). GCC/Clang on x86-64 only; elsewhere one portable version.
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && \
+    !defined(__SANITIZE_ADDRESS__)
+#define HMPC_DAS_CLONES __attribute__((target_clones("arch=haswell", "default")))
+#else
+#define HMPC_DAS_CLONES
+#endif
+
+/// In-place Cholesky H = L L' of the column-major n x n matrix `a` (lower
+/// triangle read and overwritten by L; the strict upper triangle untouched).
+/// False when a pivot is not > 0 (not positive definite, or NaN).
+///
+/// Left-looking, four previous columns per pass over column j (column j is
+/// loaded and stored once per four, the four multipliers stay in registers).
+/// Over the closed loop of D (n = 60) the AVX2+FMA clone costs 64k
+/// instructions per solve against 118k for Eigen's unblocked LLT kernel
+/// (callgrind, test_dual_active_set_loop */D); the SSE2 clone was not
+/// measured separately. Static, not a template: a clone must not share an
+/// instantiation with other translation units.
+HMPC_DAS_CLONES static bool cholesky_lower(double* a, int n) noexcept {
+  for (int j = 0; j < n; ++j) {
+    double* cj = a + static_cast<std::ptrdiff_t>(j) * n;
+    int k = 0;
+    for (; k + 4 <= j; k += 4) {
+      const double* c0 = a + static_cast<std::ptrdiff_t>(k) * n;
+      const double* c1 = c0 + n;
+      const double* c2 = c1 + n;
+      const double* c3 = c2 + n;
+      const double l0 = c0[j], l1 = c1[j], l2 = c2[j], l3 = c3[j];
+#pragma GCC ivdep
+      for (int i = j; i < n; ++i) cj[i] -= (l0 * c0[i] + l1 * c1[i]) + (l2 * c2[i] + l3 * c3[i]);
+    }
+    for (; k < j; ++k) {
+      const double* ck = a + static_cast<std::ptrdiff_t>(k) * n;
+      const double l = ck[j];
+#pragma GCC ivdep
+      for (int i = j; i < n; ++i) cj[i] -= l * ck[i];
+    }
+    const double d = cj[j];
+    if (!(d > 0.0)) return false;
+    const double s = std::sqrt(d);
+    cj[j] = s;
+#pragma GCC ivdep
+    for (int i = j + 1; i < n; ++i) cj[i] /= s;
+  }
+  return true;
+}
+
 class DualActiveSetSolver final : public QpSolver {
  public:
   void setup(int n, int m, const QpSettings& settings) override {
@@ -82,14 +132,12 @@ class DualActiveSetSolver final : public QpSolver {
     if (pre != QpStatus::Solved) return fail(r, pre);
     p_ = &p;
 
-    // Cholesky by Eigen's unblocked kernel (column-wise GEMV updates): at
-    // n = 40..70 the blocked LLT::compute (packing, small GEMMs) cost ~170k
-    // instructions per solve against ~120k (callgrind,
-    // Step/hmpc_dual_active_set/D); it is still about half of a solve. Only the
-    // lower triangle of H is read.
+    // Cholesky by the kernel above: Eigen's blocked LLT::compute (packing,
+    // small GEMMs) cost ~170k instructions per solve at n = 60 and its
+    // unblocked kernel 118k, cholesky_lower 64k (AVX2 clone). Only the lower
+    // triangle of H is read.
     Lh_.template triangularView<Eigen::Lower>() = p.H;
-    if (Eigen::internal::llt_inplace<double, Eigen::Lower>::unblocked(Lh_) != -1)
-      return fail(r, QpStatus::NumericalError);
+    if (!cholesky_lower(Lh_.data(), n_)) return fail(r, QpStatus::NumericalError);
     for (int i = 0; i < n_; ++i)
       if (!(Lh_(i, i) > 0.0) || !std::isfinite(Lh_(i, i))) return fail(r, QpStatus::NumericalError);
     v_ = p.g;
@@ -152,6 +200,11 @@ class DualActiveSetSolver final : public QpSolver {
       const double* row = p.A.data() + static_cast<std::ptrdiff_t>(i) * n_;
       int f = 0, l = n_ - 1;
       while (f < n_ && row[f] == 0.0) ++f;
+      // hmpc's block lower-triangular rows end in long zero runs: four
+      // entries per branch.
+      while (l - 3 >= f &&
+             !((row[l] != 0.0) | (row[l - 1] != 0.0) | (row[l - 2] != 0.0) | (row[l - 3] != 0.0)))
+        l -= 4;
       while (l >= f && row[l] == 0.0) --l;
       first_[i] = f;
       last_[i] = l;

@@ -3,6 +3,7 @@
 // each other; hot start, statuses and the reset-after-failure policy.
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -676,6 +677,34 @@ TEST(DualActiveSet, IndefiniteHessianIsNumericalError) {
   EXPECT_EQ(solver->solve(p, r), QpStatus::Solved);
   EXPECT_NEAR(r.x[0], -0.5, 1e-12);
   EXPECT_NEAR(r.x[1], -1.0, 1e-12);
+}
+
+// The backend's own Cholesky kernel (four columns per pass, an AVX2+FMA
+// clone where the CPU has one): every size 1..13 (each remainder of the
+// unroll) and 60, unconstrained, against Eigen's LLT to 1e-10; a matrix
+// whose only negative pivot is the last one is NumericalError.
+TEST(DualActiveSet, CholeskyOfEverySizeMatchesEigen) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> Nd(0.0, 1.0);
+  for (int n : {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 60}) {
+    QpProblem p(n, 0);
+    const Matrix M = Matrix::NullaryExpr(n, n, [&] { return Nd(rng); });
+    p.H = M * M.transpose() + 0.1 * Matrix::Identity(n, n);
+    p.g = Vector::NullaryExpr(n, [&] { return Nd(rng); });
+    auto solver = make_qp_solver(QpBackend::DualActiveSet);
+    solver->setup(n, 0, QpSettings{});
+    QpResult r = solver->make_result();
+    ASSERT_EQ(solver->solve(p, r), QpStatus::Solved) << "n = " << n;
+    const Vector x = -p.H.llt().solve(p.g);
+    EXPECT_LE((r.x - x).lpNorm<Eigen::Infinity>(), 1e-10 * (1.0 + x.lpNorm<Eigen::Infinity>()))
+        << "n = " << n;
+    // Make the last leading minor negative: H - (d + 1) e_n e_n' with d the
+    // Schur complement of the last pivot.
+    const Eigen::LLT<Matrix> llt(p.H);
+    const double d = llt.matrixL()(n - 1, n - 1) * llt.matrixL()(n - 1, n - 1);
+    p.H(n - 1, n - 1) -= d + 1.0;
+    EXPECT_EQ(solver->solve(p, r), QpStatus::NumericalError) << "n = " << n;
+  }
 }
 
 TEST(DualActiveSet, SolveAllocatesNothingAfterSetup) {
