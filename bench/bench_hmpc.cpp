@@ -11,6 +11,8 @@
 //   LevelSolve/<variant>/<robot>  one high-level QP solve: qpOASES hot start,
 //                                 qpOASES re-initialised, ProxSuite warm, dual
 //                                 active set warm (same QPs)
+//   LevelSolve/low/<variant>/D    one low-level QP solve (priority rows included;
+//                                 the levels before it by the dual active set)
 //   Step/<controller>/<robot>     the whole Controller::step (counter allocs/step:
 //                                 heap allocations per step after the first)
 //   Step/<controller>_reinit/D    the same with qpOASES re-initialised every solve
@@ -18,7 +20,9 @@
 //   Step/<controller>_dual_active_set/D  the same with hmpc's dual active-set backend
 //   Horizon/<controller>/N        step of morphology D with N_h = N_l = N
 //   Dof/<controller>/dof          step of A (4), B (5), D (6), panda (7)
-//   HmpcBreakdown/<robot>         one hmpc step split into its phases (counters, us)
+//   HmpcBreakdown/<robot>         one hmpc step split into its phases (counters, us),
+//                                 all levels on the dual active set
+//   HmpcBreakdown/qpoases/<robot> the same on qpOASES hot-started
 //   Floor/cholesky/n              one LLT of an n x n SPD matrix (the floor of a dense solve)
 //   Floor/dense_GtWG/n            the dense 12N x n product G^T W G the build used to do
 #include <benchmark/benchmark.h>
@@ -197,6 +201,108 @@ void LevelSolve(benchmark::State& state, std::string robot, SolveVariant variant
   state.counters["allocs/solve"] = static_cast<double>(allocs) / std::max(1L, solves);
 }
 
+/// The hmpc step's levels up to the low-level QP (mirrors
+/// HierarchicalController::step, default settings: refine_priority on): high
+/// level, rollout, J/Jdot along the prediction, refined high-priority
+/// answer, low build and priority rows. `prep` solves the high and refine
+/// levels, `low_backend` the low level.
+struct HmpcLevels {
+  HmpcLevels(const Replay& r, QpBackend prep, QpBackend low_backend, bool low_hot)
+      : model(*r.model),
+        low_settings(settings_with_hot(low_hot)),
+        high(model, s, s.N_h, detail::LevelRole::High, false, factory(prep)),
+        low(model, low_settings, s.N_l, detail::LevelRole::Low, true, factory(low_backend)),
+        refine(model, s, s.N_l, detail::LevelRole::High, false, factory(prep)),
+        kin(model),
+        nominal(model) {
+    const int nv = model.nv();
+    lb = ub = Vector::Zero(nv);
+    a_high = Vector::Zero(low.N() * nv);
+    e_star = Vector::Zero(6 * low.N());
+    pq = pv = Matrix::Zero(nv, high.N() + 1);
+    pa = Matrix::Zero(nv, high.N());
+  }
+  static ControllerSettings settings_with_hot(bool hot) {
+    ControllerSettings c;
+    c.qp_hot_start = hot;
+    return c;
+  }
+  /// Everything before low.solve() for replayed state k.
+  void prepare_low(const Replay& r, int k) {
+    const auto q = r.q.col(k), v = r.v.col(k);
+    const double t = r.t[k];
+    viable_acceleration_bounds(model.limits(), s.dt, q, v, lb, ub);
+    compute_kinematics(model, kin, q, v);
+    fill_fixed(high, kin);
+    high.build(t, q, v, kin.p, kin.R, *r.reference, lb, ub);
+    a_high.setZero();
+    if (high.solve() == QpStatus::Solved) a_high = high.solution().head(low.N() * model.nv());
+    pq.col(0) = q;
+    pv.col(0) = v;
+    high.rollout(high.solution(), pq, pv, pa);
+    low.J(0) = kin.J;
+    low.Jdot(0) = kin.Jdot;
+    for (int j = 1; j < low.N(); ++j) {
+      compute_kinematics(model, nominal, pq.col(j), pv.col(j));
+      low.J(j) = nominal.J;
+      low.Jdot(j) = nominal.Jdot;
+    }
+    low.build(t, q, v, kin.p, kin.R, *r.reference, lb, ub);
+    for (int j = 0; j < low.N(); ++j) {
+      refine.J(j) = low.J(j);
+      refine.Jdot(j) = low.Jdot(j);
+    }
+    refine.build(t, q, v, kin.p, kin.R, *r.reference, lb, ub);
+    if (refine.solve() == QpStatus::Solved) a_high = refine.solution();
+    low.pose_errors(a_high, e_star);
+    low.set_priority(e_star, s.priority_mode, s.priority_tolerance);
+  }
+  void reset() {
+    high.reset();
+    low.reset();
+    refine.reset();
+  }
+  const RobotModel& model;
+  const ControllerSettings s{};
+  const ControllerSettings low_settings;
+  detail::LevelQp high, low, refine;
+  KinematicsData kin, nominal;
+  Vector lb, ub, a_high, e_star;
+  Matrix pq, pv, pa;
+};
+
+/// The same sequence of low-level QPs of the hmpc loop (priority rows
+/// included), solved by one variant. The levels before it are solved by the
+/// dual active set for every variant, so all variants see the same QPs.
+void LevelSolveLow(benchmark::State& state, std::string robot, SolveVariant variant) {
+  const Replay& r = replay(robot, ControllerKind::Hmpc);
+  HmpcLevels lv(r, QpBackend::DualActiveSet, backend_of(variant),
+                variant != SolveVariant::QpOasesReinit);
+  int k = 0;
+  long failures = 0, iterations = 0, solves = 0, allocs = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    lv.prepare_low(r, k);
+    state.ResumeTiming();
+    const long a0 = g_allocations.load(std::memory_order_relaxed);
+    const QpStatus st = lv.low.solve();
+    allocs += g_allocations.load(std::memory_order_relaxed) - a0;
+    failures += st != QpStatus::Solved;
+    iterations += lv.low.iterations();
+    ++solves;
+    if (++k == r.steps()) {
+      state.PauseTiming();
+      k = 0;
+      lv.reset();
+      state.ResumeTiming();
+    }
+  }
+  state.counters["n"] = lv.low.N() * lv.low.nv();
+  state.counters["failures"] = static_cast<double>(failures);
+  state.counters["iters/solve"] = static_cast<double>(iterations) / std::max(1L, solves);
+  state.counters["allocs/solve"] = static_cast<double>(allocs) / std::max(1L, solves);
+}
+
 // --- whole steps ------------------------------------------------------------------
 
 void run_steps(benchmark::State& state, const Replay& r, ControllerKind kind,
@@ -255,13 +361,22 @@ void Dof(benchmark::State& state, ControllerKind kind) {
 
 // --- one hmpc step, phase by phase -----------------------------------------------
 
+/// Runs one phase of HmpcBreakdown as its own non-inlined function, so that
+/// callgrind's inclusive counts give the instructions per phase
+/// (`phase<N, ...>`, N = the phase's index in HmpcBreakdown's enum).
+template <int Phase, class F>
+[[gnu::noinline]] void phase(F&& f) {
+  f();
+}
+
 /// Mirrors HierarchicalController::step (src/control/controllers.cpp, default
-/// settings: refine_priority on) with a clock between the phases.
-void HmpcBreakdown(benchmark::State& state, std::string robot) {
+/// settings: refine_priority on, in its order) with a clock between the
+/// phases; all three levels on `backend`.
+void HmpcBreakdown(benchmark::State& state, std::string robot, QpBackend backend) {
   const Replay& r = replay(robot, ControllerKind::Hmpc);
   const RobotModel& model = *r.model;
   const ControllerSettings s;
-  const auto f = factory(QpBackend::QpOases);
+  const auto f = factory(backend);
   detail::LevelQp high(model, s, s.N_h, detail::LevelRole::High, false, f);
   detail::LevelQp low(model, s, s.N_l, detail::LevelRole::Low, true, f);
   detail::LevelQp refine(model, s, s.N_l, detail::LevelRole::High, false, f);
@@ -270,24 +385,27 @@ void HmpcBreakdown(benchmark::State& state, std::string robot) {
   Vector lb = Vector::Zero(nv), ub = Vector::Zero(nv);
   Vector a_high = Vector::Zero(low.N() * nv), e_star = Vector::Zero(6 * low.N());
   Matrix pq = Matrix::Zero(nv, high.N() + 1), pv = pq, pa = Matrix::Zero(nv, high.N());
+  Matrix lq = Matrix::Zero(nv, low.N() + 1), lvel = lq, la = Matrix::Zero(nv, low.N());
   enum {
     kKin,
     kHighBuild,
     kHighSolve,
     kNominalKin,
+    kLowBuild,
     kRefineBuild,
     kRefineSolve,
-    kLowBuild,
+    kPriority,
     kLowSolve,
+    kLowRollout,
     kPhases
   };
-  static const char* names[kPhases] = {"kin_us",       "high_build_us",   "high_solve_us",
-                                       "lowmodel_us",  "refine_build_us", "refine_solve_us",
-                                       "low_build_us", "low_solve_us"};
+  static const char* names[kPhases] = {
+      "kin_us",          "high_build_us",   "high_solve_us", "lowmodel_us",  "low_build_us",
+      "refine_build_us", "refine_solve_us", "priority_us",   "low_solve_us", "low_rollout_us"};
   double acc[kPhases] = {};
   using clock = std::chrono::steady_clock;
   int k = 0;
-  long steps = 0, failures = 0;
+  long steps = 0, failures = 0, iterations = 0;
   for (auto _ : state) {
     auto t0 = clock::now();
     auto lap = [&](int phase) {
@@ -297,40 +415,67 @@ void HmpcBreakdown(benchmark::State& state, std::string robot) {
     };
     const auto q = r.q.col(k), v = r.v.col(k);
     const double t = r.t[k];
-    viable_acceleration_bounds(model.limits(), s.dt, q, v, lb, ub);
-    compute_kinematics(model, kin, q, v);
+    phase<kKin>([&] {
+      viable_acceleration_bounds(model.limits(), s.dt, q, v, lb, ub);
+      compute_kinematics(model, kin, q, v);
+    });
     lap(kKin);
-    fill_fixed(high, kin);
-    high.build(t, q, v, kin.p, kin.R, *r.reference, lb, ub);
+    phase<kHighBuild>([&] {
+      fill_fixed(high, kin);
+      high.build(t, q, v, kin.p, kin.R, *r.reference, lb, ub);
+    });
     lap(kHighBuild);
-    failures += high.solve() != QpStatus::Solved;
+    phase<kHighSolve>([&] {
+      failures += high.solve() != QpStatus::Solved;
+      iterations += high.iterations();
+    });
     lap(kHighSolve);
-    pq.col(0) = q;
-    pv.col(0) = v;
-    high.rollout(high.solution(), pq, pv, pa);
-    low.J(0) = kin.J;
-    low.Jdot(0) = kin.Jdot;
-    for (int j = 1; j < low.N(); ++j) {
-      compute_kinematics(model, nominal, pq.col(j), pv.col(j));
-      low.J(j) = nominal.J;
-      low.Jdot(j) = nominal.Jdot;
-    }
+    phase<kNominalKin>([&] {
+      pq.col(0) = q;
+      pv.col(0) = v;
+      high.rollout(high.solution(), pq, pv, pa);
+      low.J(0) = kin.J;
+      low.Jdot(0) = kin.Jdot;
+      for (int j = 1; j < low.N(); ++j) {
+        compute_kinematics(model, nominal, pq.col(j), pv.col(j));
+        low.J(j) = nominal.J;
+        low.Jdot(j) = nominal.Jdot;
+      }
+    });
     lap(kNominalKin);
-    for (int j = 0; j < low.N(); ++j) {
-      refine.J(j) = low.J(j);
-      refine.Jdot(j) = low.Jdot(j);
-    }
-    refine.build(t, q, v, kin.p, kin.R, *r.reference, lb, ub);
-    lap(kRefineBuild);
-    a_high = high.solution().head(low.N() * nv);
-    if (refine.solve() == QpStatus::Solved) a_high = refine.solution();
-    lap(kRefineSolve);
-    low.build(t, q, v, kin.p, kin.R, *r.reference, lb, ub);
-    low.pose_errors(a_high, e_star);
-    low.set_priority(e_star, s.priority_mode, s.priority_tolerance);
+    phase<kLowBuild>([&] { low.build(t, q, v, kin.p, kin.R, *r.reference, lb, ub); });
     lap(kLowBuild);
-    failures += low.solve() != QpStatus::Solved;
+    phase<kRefineBuild>([&] {
+      for (int j = 0; j < low.N(); ++j) {
+        refine.J(j) = low.J(j);
+        refine.Jdot(j) = low.Jdot(j);
+      }
+      refine.build(t, q, v, kin.p, kin.R, *r.reference, lb, ub);
+    });
+    lap(kRefineBuild);
+    phase<kRefineSolve>([&] {
+      a_high = high.solution().head(low.N() * nv);
+      if (refine.solve() == QpStatus::Solved) a_high = refine.solution();
+      iterations += refine.iterations();
+    });
+    lap(kRefineSolve);
+    phase<kPriority>([&] {
+      low.pose_errors(a_high, e_star);
+      low.set_priority(e_star, s.priority_mode, s.priority_tolerance);
+    });
+    lap(kPriority);
+    phase<kLowSolve>([&] {
+      failures += low.solve() != QpStatus::Solved;
+      iterations += low.iterations();
+    });
     lap(kLowSolve);
+    phase<kLowRollout>([&] {
+      lq.col(0) = q;
+      lvel.col(0) = v;
+      low.rollout(low.solution(), lq, lvel, la);
+      benchmark::DoNotOptimize(la.data());
+    });
+    lap(kLowRollout);
     ++steps;
     if (++k == r.steps()) {
       state.PauseTiming();
@@ -343,6 +488,7 @@ void HmpcBreakdown(benchmark::State& state, std::string robot) {
   }
   for (int i = 0; i < kPhases; ++i) state.counters[names[i]] = acc[i] / std::max(1L, steps);
   state.counters["failures"] = static_cast<double>(failures);
+  state.counters["iters/step"] = static_cast<double>(iterations) / std::max(1L, steps);
 }
 
 /// The floor of any dense method on these QPs: one Cholesky factorisation of
@@ -400,6 +546,12 @@ void register_all() {
                                  SolveVariant::DualActiveSetWarm)
         ->Unit(benchmark::kMicrosecond);
   }
+  for (const auto& [name, variant] :
+       {std::pair{"qpoases_hot", SolveVariant::QpOasesHot},
+        std::pair{"dual_active_set", SolveVariant::DualActiveSetWarm}})
+    benchmark::RegisterBenchmark(("LevelSolve/low/" + std::string(name) + "/D").c_str(),
+                                 LevelSolveLow, std::string("D"), variant)
+        ->Unit(benchmark::kMicrosecond);
   for (const std::string rb : {"D"}) {
     benchmark::RegisterBenchmark(("LevelSolve/qpoases_reinit/" + rb).c_str(), LevelSolve, rb,
                                  SolveVariant::QpOasesReinit)
@@ -440,9 +592,14 @@ void register_all() {
         ->DenseRange(4, 7)
         ->Unit(benchmark::kMicrosecond);
   }
-  for (const auto& rb : kRobots)
-    benchmark::RegisterBenchmark(("HmpcBreakdown/" + rb).c_str(), HmpcBreakdown, rb)
+  for (const auto& rb : kRobots) {
+    benchmark::RegisterBenchmark(("HmpcBreakdown/" + rb).c_str(), HmpcBreakdown, rb,
+                                 QpBackend::DualActiveSet)
         ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("HmpcBreakdown/qpoases/" + rb).c_str(), HmpcBreakdown, rb,
+                                 QpBackend::QpOases)
+        ->Unit(benchmark::kMicrosecond);
+  }
 }
 
 }  // namespace
