@@ -136,11 +136,16 @@ QpStatus check_qp_problem(const QpProblem& p, const QpResult& r, int n, int m) n
 
 namespace detail {
 
-bool kkt_acceptable(const QpProblem& p, const Vector& x, const Vector& y, Vector& work) noexcept {
+namespace {
+/// kkt_acceptable() with work = H x on entry (overwritten).
+bool kkt_acceptable_hx(const QpProblem& p, const Vector& x, const Vector& y,
+                       Vector& work) noexcept {
   const int n = p.n(), m = p.m();
-  work.noalias() = p.H * x;
   work += p.g - y.head(n);
-  if (m > 0) work.noalias() -= p.A.transpose() * y.tail(m);
+  // A' yA over the rows with a nonzero multiplier only (the active ones, ~50
+  // of 180 on hmpc's low level) instead of a full A' y product.
+  for (int i = 0; i < m; ++i)
+    if (y[n + i] != 0.0) work.noalias() -= y[n + i] * p.A.row(i).transpose();
   const double scale = 1.0 + p.g.lpNorm<Eigen::Infinity>() +
                        p.H.lpNorm<Eigen::Infinity>() * x.lpNorm<Eigen::Infinity>();
   if (!(work.lpNorm<Eigen::Infinity>() <= 1e-6 * scale)) return false;
@@ -155,17 +160,27 @@ bool kkt_acceptable(const QpProblem& p, const Vector& x, const Vector& y, Vector
   }
   return true;
 }
+}  // namespace
+
+bool kkt_acceptable(const QpProblem& p, const Vector& x, const Vector& y, Vector& work) noexcept {
+  work.noalias() = p.H * x;
+  return kkt_acceptable_hx(p, x, y, work);
+}
 
 QpStatus finish_result(const QpProblem& p, QpResult& r, QpStatus status, Vector& work,
                        bool check_kkt) noexcept {
   const bool has_iterate = status == QpStatus::Solved || status == QpStatus::MaxIterations;
   if (has_iterate && (!r.x.allFinite() || !r.y.allFinite())) status = QpStatus::NumericalError;
-  if (status == QpStatus::Solved && check_kkt && !kkt_acceptable(p, r.x, r.y, work))
-    status = QpStatus::NumericalError;
-  if (status == QpStatus::Solved || status == QpStatus::MaxIterations) {
-    work.noalias() = p.H * r.x;
-    r.objective = 0.5 * r.x.dot(work) + p.g.dot(r.x);
+  if (status != QpStatus::Solved && status != QpStatus::MaxIterations) {
+    r.status = status;
+    return status;
   }
+  // One H x serves the objective and the KKT check.
+  work.noalias() = p.H * r.x;
+  const double objective = 0.5 * r.x.dot(work) + p.g.dot(r.x);
+  if (status == QpStatus::Solved && check_kkt && !kkt_acceptable_hx(p, r.x, r.y, work))
+    status = QpStatus::NumericalError;
+  if (status == QpStatus::Solved || status == QpStatus::MaxIterations) r.objective = objective;
   r.status = status;
   return status;
 }
