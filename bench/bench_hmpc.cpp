@@ -306,7 +306,7 @@ void LevelSolveLow(benchmark::State& state, std::string robot, SolveVariant vari
 // --- whole steps ------------------------------------------------------------------
 
 void run_steps(benchmark::State& state, const Replay& r, ControllerKind kind,
-               const ControllerSettings& s, QpBackend backend = QpBackend::QpOases) {
+               const ControllerSettings& s, QpBackend backend = kDefaultQpBackend) {
   auto c = make_controller(kind, *r.model, s, backend);
   ControlOutput out;
   out.qddot = Vector::Zero(r.model->nv());
@@ -575,9 +575,9 @@ void register_all() {
     benchmark::RegisterBenchmark(("Step/" + std::string(name) + "_proxsuite/D").c_str(),
                                  StepVariant, std::string("D"), kind, SolveVariant::ProxSuiteWarm)
         ->Unit(benchmark::kMicrosecond);
-    benchmark::RegisterBenchmark(("Step/" + std::string(name) + "_dual_active_set/D").c_str(),
-                                 StepVariant, std::string("D"), kind,
-                                 SolveVariant::DualActiveSetWarm)
+    // Step/<ctrl>/<robot> runs the default backend (dual active set).
+    benchmark::RegisterBenchmark(("Step/" + std::string(name) + "_qpoases/D").c_str(), StepVariant,
+                                 std::string("D"), kind, SolveVariant::QpOasesHot)
         ->Unit(benchmark::kMicrosecond);
   }
   for (const auto& [name, kind] :
