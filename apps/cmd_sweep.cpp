@@ -16,23 +16,6 @@ namespace hmpc::cli {
 
 namespace {
 
-/// The default spiral's size relative to the arms it was designed for
-/// (radius 0.08 m, pitch 0.04 m per turn, for a reach of about 1.3 m).
-TaskSpec scaled_spiral(double reach) {
-  SpiralSpec sp;
-  sp.radius = 0.08 * reach / 1.3;
-  sp.pitch = 0.04 * reach / 1.3;
-  TaskSpec t;
-  t.name = "spiral_scaled";
-  t.frame = TaskFrame::Start;
-  t.path = make_spiral_trajectory(sp);
-  TaskPhase ph;
-  ph.t_end = t.path->duration();
-  ph.t_motion_end = ph.t_end;
-  t.phases = {ph};
-  return t;
-}
-
 double rss_kib() {
   std::ifstream f("/proc/self/status");
   for (std::string line; std::getline(f, line);)
@@ -237,7 +220,7 @@ int sweep(const SweepArgs& a) {
   for (int i = 0; i < a.count; ++i) {
     const std::string name = "arm_" + std::to_string(i);
     const RandomArm arm = make_random_arm(a.seed, static_cast<std::uint64_t>(i), ro, name);
-    const TaskSpec spec = task ? *task : scaled_spiral(arm.model.reach());
+    const TaskSpec spec = task ? *task : make_spiral_task_for_reach(arm.model.reach());
     const RunResult r = run_closed_loop(arm.model, spec, opt);
     const RunSummary& s = r.summary;
     completed += s.completed;

@@ -369,4 +369,21 @@ void TaskReference::sample(double t, TaskSample& out) const {
   out.phase = static_cast<int>(&phase_at(t) - spec_.phases.data());
 }
 
+TaskSpec make_spiral_task_for_reach(double reach_m) {
+  if (!(reach_m > 0.0) || !std::isfinite(reach_m))
+    throw std::invalid_argument("make_spiral_task_for_reach: reach must be finite and > 0");
+  SpiralSpec sp;
+  sp.radius = 0.08 * reach_m / 1.3;
+  sp.pitch = 0.04 * reach_m / 1.3;
+  TaskSpec t;
+  t.name = "spiral_scaled";
+  t.frame = TaskFrame::Start;
+  t.path = make_spiral_trajectory(sp);
+  TaskPhase ph;
+  ph.t_end = t.path->duration();
+  ph.t_motion_end = ph.t_end;
+  t.phases = {ph};
+  return t;
+}
+
 }  // namespace hmpc

@@ -49,23 +49,6 @@ TEST_P(DualActiveSetLoop, SpiralMatchesTheQpOasesRunWithoutFallbacks) {
 INSTANTIATE_TEST_SUITE_P(RobotsAtoE, DualActiveSetLoop, ::testing::Values("A", "B", "C", "D", "E"),
                          [](const auto& param_info) { return std::string(param_info.param); });
 
-/// The sweep's task (apps/cmd_sweep.cpp): the default spiral scaled to the
-/// arm's reach.
-TaskSpec scaled_spiral(double reach) {
-  SpiralSpec sp;
-  sp.radius = 0.08 * reach / 1.3;
-  sp.pitch = 0.04 * reach / 1.3;
-  TaskSpec t;
-  t.name = "spiral_scaled";
-  t.frame = TaskFrame::Start;
-  t.path = make_spiral_trajectory(sp);
-  TaskPhase ph;
-  ph.t_end = t.path->duration();
-  ph.t_motion_end = ph.t_end;
-  t.phases = {ph};
-  return t;
-}
-
 // Slow (minutes): the random-arm sweep (seed 1, as `hmpc sweep`) with both
 // backends, for docs/qp.md. Run with --gtest_also_run_disabled_tests;
 // HMPC_SWEEP_ARMS (default 200) arms from index HMPC_SWEEP_FIRST (default 0).
@@ -79,7 +62,7 @@ TEST(DualActiveSetSweep, DISABLED_RandomArmsFallbacks) {
   for (int i = first; i < first + count; ++i) {
     const RandomArm arm = make_random_arm(1, static_cast<std::uint64_t>(i), RandomArmOptions{},
                                           "arm_" + std::to_string(i));
-    const TaskSpec spec = scaled_spiral(arm.model.reach());
+    const TaskSpec spec = make_spiral_task_for_reach(arm.model.reach());
     RunSummary s[2];
     for (int b = 0; b < 2; ++b) {
       RunOptions opt;

@@ -212,6 +212,12 @@ TaskSpec make_phased_task(const std::string& name, const std::vector<PhaseMotion
 /// Parse a task YAML (`spiral:`, `waypoints:` or `phases:` forms). Throws
 /// InputError naming file, field and line.
 TaskSpec load_task(const std::filesystem::path& yaml_file);
+
+/// The default spiral (SpiralSpec{}: radius 0.08 m, pitch 0.04 m per turn,
+/// designed for a reach of about 1.3 m) scaled to an arm of reach `reach_m`
+/// (m, > 0), relative to the start pose, one phase tracking position high
+/// and orientation low: the task of `hmpc sweep` for random arms.
+TaskSpec make_spiral_task_for_reach(double reach_m);
 /// Same, from YAML text; `source` names the text in errors and TaskSpec::source
 /// (and gives the default name, its stem). For tests and fuzzing.
 TaskSpec parse_task(const std::string& yaml_text, const std::filesystem::path& source);

@@ -438,5 +438,30 @@ TEST(Trajectory, SampleDoesNotAllocate) {
   EXPECT_GE(g_allocations.load() - b2, 1);
 }
 
+// The sweep's task: the default spiral scaled by reach / 1.3 m, so an arm of
+// reach 1.3 m gets exactly the default spiral and every displacement scales
+// linearly with the reach.
+TEST(SpiralForReach, ScalesTheDefaultSpiralLinearlyWithTheReach) {
+  const auto ref = make_spiral_trajectory(SpiralSpec{});
+  const TaskSpec full = make_spiral_task_for_reach(1.3), half = make_spiral_task_for_reach(0.65);
+  ASSERT_EQ(full.phases.size(), 1u);
+  EXPECT_EQ(full.frame, TaskFrame::Start);
+  EXPECT_DOUBLE_EQ(full.path->duration(), ref->duration());
+  EXPECT_DOUBLE_EQ(full.phases[0].t_end, ref->duration());
+  TaskSample a, b, c, a0, b0;
+  ref->sample(0.0, a0);
+  half.path->sample(0.0, b0);
+  for (double t : {0.0, 3.7, 11.2, 29.9}) {
+    ref->sample(t, a);
+    full.path->sample(t, b);
+    half.path->sample(t, c);
+    EXPECT_LT((a.p - b.p).norm(), 1e-12) << t;
+    EXPECT_LT(((c.p - b0.p) - 0.5 * (a.p - a0.p)).norm(), 1e-12) << t;
+    EXPECT_LT((c.v - 0.5 * a.v).norm(), 1e-12) << t;
+  }
+  EXPECT_THROW(make_spiral_task_for_reach(0.0), std::invalid_argument);
+  EXPECT_THROW(make_spiral_task_for_reach(std::nan("")), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace hmpc
