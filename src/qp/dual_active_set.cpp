@@ -42,6 +42,15 @@ constexpr double kDependentTol = 1e-12;
 #define HMPC_DAS_CLONES
 #endif
 
+// Loop-independence hint for the Cholesky's inner loops, for GCC (the
+// project's compiler). Clang (the fuzz build) warns about GCC's pragma and,
+// with its own assume_safety, that the loops cannot be vectorised: none.
+#if defined(__GNUC__) && !defined(__clang__)
+#define HMPC_IVDEP _Pragma("GCC ivdep")
+#else
+#define HMPC_IVDEP
+#endif
+
 /// In-place Cholesky H = L L' of the column-major n x n matrix `a` (lower
 /// triangle read and overwritten by L; the strict upper triangle untouched).
 /// False when a pivot is not > 0 (not positive definite, or NaN).
@@ -63,20 +72,20 @@ HMPC_DAS_CLONES static bool cholesky_lower(double* a, int n) noexcept {
       const double* c2 = c1 + n;
       const double* c3 = c2 + n;
       const double l0 = c0[j], l1 = c1[j], l2 = c2[j], l3 = c3[j];
-#pragma GCC ivdep
+      HMPC_IVDEP
       for (int i = j; i < n; ++i) cj[i] -= (l0 * c0[i] + l1 * c1[i]) + (l2 * c2[i] + l3 * c3[i]);
     }
     for (; k < j; ++k) {
       const double* ck = a + static_cast<std::ptrdiff_t>(k) * n;
       const double l = ck[j];
-#pragma GCC ivdep
+      HMPC_IVDEP
       for (int i = j; i < n; ++i) cj[i] -= l * ck[i];
     }
     const double d = cj[j];
     if (!(d > 0.0)) return false;
     const double s = std::sqrt(d);
     cj[j] = s;
-#pragma GCC ivdep
+    HMPC_IVDEP
     for (int i = j + 1; i < n; ++i) cj[i] /= s;
   }
   return true;
