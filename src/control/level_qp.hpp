@@ -106,7 +106,6 @@ class LevelQp {
   const int N_, nv_, n_, m_joint_, m_;
   const LevelRole role_;
   const bool priority_rows_;
-  double reach_scale_ = 1.0;
   bool fast_path_ = true, structured_varying_ = false, last_fixed_ = false;
 
   std::vector<Matrix6x> J_, Jd_;                // model, k = 0..N-1
