@@ -126,6 +126,13 @@ std::vector<fs::path> package_roots() {
   return roots;
 }
 
+/// fs::is_regular_file without its exception: a name too long or otherwise
+/// unusable (found by fuzz_robot) is "no such file", reported as bad input.
+bool is_file(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_regular_file(p, ec) && !ec;
+}
+
 fs::path resolve_urdf(const Reader& r, const YAML::Node& n, const fs::path& yaml) {
   const std::string uri = r.non_empty_string(n, "urdf");
   const std::string scheme = "package://";
@@ -139,7 +146,7 @@ fs::path resolve_urdf(const Reader& r, const YAML::Node& n, const fs::path& yaml
     std::string tried;
     for (const auto& root : package_roots()) {
       const fs::path p = root / pkg / sub;
-      if (fs::is_regular_file(p)) return p;
+      if (is_file(p)) return p;
       tried += " " + p.string();
     }
     r.fail("urdf", "cannot resolve '" + uri + "'; tried:" + tried + " (set HMPC_PACKAGE_PATH)", n);
@@ -198,7 +205,7 @@ std::string joined(const std::vector<std::string>& v) { return yaml::join(v, ", 
 
 RobotDescription load_robot_description(const fs::path& yaml_file) {
   const Reader r(yaml_file.string(), robot_key_rules());
-  if (!fs::is_regular_file(yaml_file)) throw InputError(r.file(), "", "cannot read robot file");
+  if (!is_file(yaml_file)) throw InputError(r.file(), "", "cannot read robot file");
   YAML::Node root;
   try {
     root = YAML::LoadFile(yaml_file.string());
@@ -240,8 +247,7 @@ RobotDescription load_robot_description(const fs::path& yaml_file) {
     const YAML::Node u = root["urdf"];
     d.urdf_line = yaml::line(u);
     d.urdf_path = resolve_urdf(r, u, yaml_file);
-    if (!fs::is_regular_file(d.urdf_path))
-      r.fail("urdf", "URDF file not found: " + d.urdf_path.string(), u);
+    if (!is_file(d.urdf_path)) r.fail("urdf", "URDF file not found: " + d.urdf_path.string(), u);
     d.urdf_xml = read_text(d.urdf_path);
     if (d.urdf_xml.empty()) r.fail("urdf", "cannot read URDF " + d.urdf_path.string(), u);
     if (!root["ee_frame"]) r.fail("ee_frame", "missing (a link or frame of the URDF)", root);
