@@ -74,6 +74,56 @@ target_compile_definitions(hmpc PRIVATE
   HMPC_CMEEL_PREFIX="${CMAKE_PREFIX_PATH}")
 set_target_properties(hmpc PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
+# Eigen's memory model, fixed for every translation unit and every consumer:
+# 16-byte alignment and plain malloc, as in the Pinocchio wheel (built for
+# baseline x86-64). Without these, a unit compiled with AVX (below, or a
+# user's -march=native) switches Eigen to 32-byte handmade aligned
+# allocation, and memory allocated on one side and freed on the other
+# crashes (seen: double free in ~HierarchicalController). GCC's ASan
+# (__SANITIZE_ADDRESS__) makes the same switch: this also covers make sanitize.
+target_compile_definitions(hmpc PUBLIC EIGEN_MAX_ALIGN_BYTES=16 EIGEN_MALLOC_ALREADY_ALIGNED=1)
+
+# Instruction set of the control loop's numerics (QP builds and solver):
+# x86-64-v3 (AVX2 + FMA) when this machine has it ("auto"), baseline
+# otherwise. Only Pinocchio-free units get it: Pinocchio's inline code must
+# keep matching the wheel's. docs/performance.md has the gain (D's hmpc
+# step 177 -> 144 us CPU). A library built with x86-64-v3 needs a CPU with
+# AVX2 and FMA, as -march=native does; set HMPC_ARCH=none for others.
+set(HMPC_ARCH "auto" CACHE STRING "ISA of the QP kernels: auto | x86-64-v3 | none")
+set_property(CACHE HMPC_ARCH PROPERTY STRINGS auto x86-64-v3 none)
+set(HMPC_KERNEL_ARCH "")
+if(HMPC_ARCH STREQUAL "auto")
+  include(CheckCXXCompilerFlag)
+  include(CheckCXXSourceRuns)
+  check_cxx_compiler_flag(-march=x86-64-v3 HMPC_COMPILER_HAS_V3)
+  if(HMPC_COMPILER_HAS_V3)
+    check_cxx_source_runs([=[
+      int main() {
+        __builtin_cpu_init();
+        return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") ? 0 : 1;
+      }]=] HMPC_HOST_HAS_V3)
+  endif()
+  if(HMPC_COMPILER_HAS_V3 AND HMPC_HOST_HAS_V3)
+    set(HMPC_KERNEL_ARCH x86-64-v3)
+  endif()
+elseif(HMPC_ARCH STREQUAL "x86-64-v3")
+  set(HMPC_KERNEL_ARCH x86-64-v3)
+elseif(NOT HMPC_ARCH STREQUAL "none")
+  message(FATAL_ERROR "hmpc: HMPC_ARCH=${HMPC_ARCH}; expected auto, x86-64-v3 or none")
+endif()
+if(HMPC_KERNEL_ARCH)
+  file(GLOB HMPC_KERNEL_SOURCES ${PROJECT_SOURCE_DIR}/src/control/*.cpp)
+  list(APPEND HMPC_KERNEL_SOURCES ${PROJECT_SOURCE_DIR}/src/qp/dual_active_set.cpp
+                                  ${PROJECT_SOURCE_DIR}/src/qp/qp.cpp)
+  set_source_files_properties(${HMPC_KERNEL_SOURCES} PROPERTIES COMPILE_OPTIONS
+                              -march=${HMPC_KERNEL_ARCH})
+endif()
+if(HMPC_KERNEL_ARCH)
+  message(STATUS "hmpc: control-loop numerics built for ${HMPC_KERNEL_ARCH} (HMPC_ARCH=${HMPC_ARCH})")
+else()
+  message(STATUS "hmpc: control-loop numerics built for baseline x86-64 (HMPC_ARCH=${HMPC_ARCH})")
+endif()
+
 add_subdirectory(apps)
 if(HMPC_BUILD_TESTS)
   enable_testing()

@@ -41,15 +41,15 @@ bench: build
 ASAN_BUILD ?= build-asan
 SAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1 \
            UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-# EIGEN_MALLOC_ALREADY_ALIGNED=1: under GCC's ASan (__SANITIZE_ADDRESS__)
-# Eigen switches to its own aligned malloc/free, while the uninstrumented
-# libpinocchio allocates with plain malloc; a pinocchio::Model freed in our
-# code is then a heap-buffer-overflow in handmade_aligned_free (found by
-# test_fuzz_regressions under ASan). glibc's malloc is 16-byte aligned, which
-# is all Eigen needs without AVX, so keep the plain path everywhere.
+# EIGEN_MALLOC_ALREADY_ALIGNED=1 (a public definition of the hmpc target,
+# CMakeLists.txt): under GCC's ASan (__SANITIZE_ADDRESS__) Eigen would switch
+# to its own aligned malloc/free, while the uninstrumented libpinocchio
+# allocates with plain malloc; a pinocchio::Model freed in our code was then
+# a heap-buffer-overflow in handmade_aligned_free (found by
+# test_fuzz_regressions under ASan).
 sanitize: setup
 	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_PREFIX_PATH=$(PREFIX) \
-	  -DHMPC_SANITIZE=ON -DHMPC_BUILD_BENCH=OFF -DCMAKE_CXX_FLAGS=-DEIGEN_MALLOC_ALREADY_ALIGNED=1 \
+	  -DHMPC_SANITIZE=ON -DHMPC_BUILD_BENCH=OFF \
 	  $(CMAKE_ARGS)
 	cmake --build $(ASAN_BUILD) -j$(JOBS)
 	$(SAN_ENV) ctest --test-dir $(ASAN_BUILD) --output-on-failure -j$(JOBS)

@@ -117,6 +117,10 @@ LevelQp::LevelQp(const RobotModel& model, const ControllerSettings& settings, in
   gacc_ = Vector::Zero(nv_);
   Gs_ = Matrix::Zero(12, n_);
   rs_ = Vector::Zero(12);
+  Sacc_ = Vector::Zero(12);
+  bacc_ = Vector::Zero(12);
+  wk_ = Vector::Zero(12);
+  wr_ = Vector::Zero(12);
 
   qp_ = QpProblem(n_, m_);
   qp_.A.topRows(n_) = Sq_;
@@ -389,9 +393,12 @@ void LevelQp::gauss_newton_structured() {
     Pacc_.setZero();
     auto Q = Qacc_.topRows(nr);
     Q.setZero();
-    Eigen::Matrix<double, 12, 1> S = Eigen::Matrix<double, 12, 1>::Zero();
-    Eigen::Matrix<double, 12, 1> b = Eigen::Matrix<double, 12, 1>::Zero();
-    Eigen::Matrix<double, 12, 1> wk, wr;
+    auto S = Sacc_.head(nr);
+    auto b = bacc_.head(nr);
+    auto wk = wk_.head(nr);
+    auto wr = wr_.head(nr);
+    S.setZero();
+    b.setZero();
     gacc_.setZero();
     auto X = Xk_.topRows(nr);
     auto WX = WXk_.topRows(nr);
@@ -404,14 +411,14 @@ void LevelQp::gauss_newton_structured() {
         wk[a] = w_[12 * (k - 1) + r];
         wr[a] = wk[a] * residual_[12 * (k - 1) + r];
       }
-      WX.noalias() = wk.head(nr).asDiagonal() * X;
+      WX.noalias() = wk.asDiagonal() * X;
       Pacc_.noalias() += X.transpose() * WX;
       Q += WX;
-      S.head(nr) += wk.head(nr);
-      gacc_.noalias() += X.transpose() * wr.head(nr);
-      b.head(nr) += wr.head(nr);
+      S += wk;
+      gacc_.noalias() += X.transpose() * wr;
+      b += wr;
       const auto Yi = Ys_.block(0, i * nv_, nr, nv_);
-      U.noalias() = S.head(nr).asDiagonal() * Yi;
+      U.noalias() = S.asDiagonal() * Yi;
       U -= Q;
       base_ = Pacc_;
       base_.noalias() -= Yi.transpose() * Q;
@@ -420,7 +427,7 @@ void LevelQp::gauss_newton_structured() {
       for (int j = 0; j <= i; ++j) hrow.middleCols(j * nv_, nv_) += base_;
       auto gi = qp_.g.segment(i * nv_, nv_);
       gi = gacc_;
-      gi.noalias() -= Yi.transpose() * b.head(nr);
+      gi.noalias() -= Yi.transpose() * b;
     }
   }
   qp_.H = Hs_.selfadjointView<Eigen::Lower>();

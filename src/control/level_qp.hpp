@@ -128,9 +128,13 @@ class LevelQp {
   Matrix Xk_, WXk_, Qacc_, U_;                  // scratch 12 x nv
   Matrix Pacc_, base_;                          // scratch nv x nv
   Vector gacc_;                                 // scratch nv
-  Vector residual_;                             // scratch 12N
-  Vector q_free_, v_free_;                      // n
-  Vector qb_, vb_, ab_;                         // braking rollout scratch (nv)
+  // scratch 12 each (suffix sums of the structured build); heap vectors, not
+  // fixed-size ones: GCC 12 misreads head(nr) of a Matrix<double, 12, 1> under
+  // AVX as a read past its end (-Warray-bounds)
+  Vector Sacc_, bacc_, wk_, wr_;
+  Vector residual_;         // scratch 12N
+  Vector q_free_, v_free_;  // n
+  Vector qb_, vb_, ab_;     // braking rollout scratch (nv)
 
   QpProblem qp_;
   std::unique_ptr<QpSolver> solver_;
