@@ -247,12 +247,12 @@ struct HmpcLevels {
       low.J(j) = nominal.J;
       low.Jdot(j) = nominal.Jdot;
     }
-    low.build(t, q, v, kin.p, kin.R, *r.reference, lb, ub);
     for (int j = 0; j < low.N(); ++j) {
       refine.J(j) = low.J(j);
       refine.Jdot(j) = low.Jdot(j);
     }
     refine.build(t, q, v, kin.p, kin.R, *r.reference, lb, ub);
+    low.build_on(refine, t, q, v, kin.R, *r.reference, lb, ub);
     if (refine.solve() == QpStatus::Solved) a_high = refine.solution();
     low.pose_errors(a_high, e_star);
     low.set_priority(e_star, s.priority_mode, s.priority_tolerance);
@@ -443,8 +443,6 @@ void HmpcBreakdown(benchmark::State& state, std::string robot, QpBackend backend
       }
     });
     lap(kNominalKin);
-    phase<kLowBuild>([&] { low.build(t, q, v, kin.p, kin.R, *r.reference, lb, ub); });
-    lap(kLowBuild);
     phase<kRefineBuild>([&] {
       for (int j = 0; j < low.N(); ++j) {
         refine.J(j) = low.J(j);
@@ -453,6 +451,8 @@ void HmpcBreakdown(benchmark::State& state, std::string robot, QpBackend backend
       refine.build(t, q, v, kin.p, kin.R, *r.reference, lb, ub);
     });
     lap(kRefineBuild);
+    phase<kLowBuild>([&] { low.build_on(refine, t, q, v, kin.R, *r.reference, lb, ub); });
+    lap(kLowBuild);
     phase<kRefineSolve>([&] {
       a_high = high.solution().head(low.N() * nv);
       if (refine.solve() == QpStatus::Solved) a_high = refine.solution();

@@ -241,21 +241,25 @@ class HierarchicalController final : public ControllerBase {
       }
     }
     low_.set_previous_acceleration(a_applied_);
-    low_.build(t, q, v, kin_.p, kin_.R, reference, a0_lb_, a0_ub_);
     // The priority rows' bounds: errors of a high-priority answer evaluated
     // in the low level's (better) model, so they are feasible by construction.
     a_high_for_low_ = high_.solution().head(low_.N() * nv);
     if (refine_) {
       // Re-solve the high-priority task in the time-varying model
-      // (warm-started from the high level's answer through the solver).
+      // (warm-started from the high level's answer through the solver). Its
+      // cost rows are a subset of the low level's: the low level is built on
+      // it, adding only the secondary rows.
       for (int k = 0; k < low_.N(); ++k) {
         refine_->J(k) = low_.J(k);
         refine_->Jdot(k) = low_.Jdot(k);
       }
       refine_->set_previous_acceleration(a_applied_);
       refine_->build(t, q, v, kin_.p, kin_.R, reference, a0_lb_, a0_ub_);
+      low_.build_on(*refine_, t, q, v, kin_.R, reference, a0_lb_, a0_ub_);
       const QpStatus rs = solve_level(*refine_, out.qp_iterations);
       if (rs == QpStatus::Solved) a_high_for_low_ = refine_->solution();
+    } else {
+      low_.build(t, q, v, kin_.p, kin_.R, reference, a0_lb_, a0_ub_);
     }
     low_.pose_errors(a_high_for_low_, e_star_);
     low_.set_priority(e_star_, settings_.priority_mode, settings_.priority_tolerance);

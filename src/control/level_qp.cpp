@@ -9,7 +9,47 @@
 namespace hmpc::detail {
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// H(c1, c2) += sum_r G(r, c1) G(r, c2) for c2 <= c1 < cols: the lower
+/// triangle of the leading cols x cols block of the column-major H (leading
+/// dimension ldh), G row-major (rows x cols, leading dimension ldg). Four
+/// rows per pass, so each column of H is loaded and stored once per four
+/// rows, its inner loop contiguous in both. At hmpc's sizes (6 or 12 rows,
+/// up to 60 columns) Eigen's rankUpdate spends more in packing and blocking
+/// than in arithmetic (docs/performance.md).
+void add_gram_lower(double* H, int ldh, const double* G, int ldg, int rows, int cols) noexcept {
+  int r = 0;
+  for (; r + 4 <= rows; r += 4) {
+    const double* __restrict g0 = G + static_cast<std::ptrdiff_t>(r) * ldg;
+    const double* __restrict g1 = g0 + ldg;
+    const double* __restrict g2 = g1 + ldg;
+    const double* __restrict g3 = g2 + ldg;
+    for (int c2 = 0; c2 < cols; ++c2) {
+      const double s0 = g0[c2], s1 = g1[c2], s2 = g2[c2], s3 = g3[c2];
+      double* __restrict h = H + static_cast<std::ptrdiff_t>(c2) * ldh;
+      for (int c1 = c2; c1 < cols; ++c1)
+        h[c1] += (s0 * g0[c1] + s1 * g1[c1]) + (s2 * g2[c1] + s3 * g3[c1]);
+    }
+  }
+  for (; r + 2 <= rows; r += 2) {
+    const double* __restrict g0 = G + static_cast<std::ptrdiff_t>(r) * ldg;
+    const double* __restrict g1 = g0 + ldg;
+    for (int c2 = 0; c2 < cols; ++c2) {
+      const double s0 = g0[c2], s1 = g1[c2];
+      double* __restrict h = H + static_cast<std::ptrdiff_t>(c2) * ldh;
+      for (int c1 = c2; c1 < cols; ++c1) h[c1] += s0 * g0[c1] + s1 * g1[c1];
+    }
+  }
+  for (; r < rows; ++r) {
+    const double* __restrict g0 = G + static_cast<std::ptrdiff_t>(r) * ldg;
+    for (int c2 = 0; c2 < cols; ++c2) {
+      const double s0 = g0[c2];
+      double* __restrict h = H + static_cast<std::ptrdiff_t>(c2) * ldh;
+      for (int c1 = c2; c1 < cols; ++c1) h[c1] += s0 * g0[c1];
+    }
+  }
 }
+}  // namespace
 
 LevelQp::LevelQp(const RobotModel& model, const ControllerSettings& settings, int N, LevelRole role,
                  bool priority_rows, const QpSolverFactory& make_solver)
@@ -27,11 +67,12 @@ LevelQp::LevelQp(const RobotModel& model, const ControllerSettings& settings, in
   Jd_.assign(N_, Matrix6x::Zero(6, nv_));
   JC_.assign(N_ + 1, Matrix6x::Zero(6, nv_));
   JdC_.assign(N_ + 1, Matrix6x::Zero(6, nv_));
-  G_ = Matrix::Zero(12 * N_, n_);
+  G_ = RowMatrix::Zero(12 * N_, n_);
   y0_ = Vector::Zero(12 * N_);
   yref_ = Vector::Zero(12 * N_);
   w_ = Vector::Zero(12 * N_);
   residual_ = Vector::Zero(12 * N_);
+  w_add_ = Vector::Zero(12 * N_);
   high_mask_.assign(N_, std::array<bool, 6>{});
   q_free_ = Vector::Zero(n_);
   v_free_ = Vector::Zero(n_);
@@ -107,20 +148,9 @@ LevelQp::LevelQp(const RobotModel& model, const ControllerSettings& settings, in
   Mb_ = Matrix::Zero(nv_, nv_);
   Mc_ = Matrix::Zero(nv_, nv_);
   WJ_ = Matrix6x::Zero(6, nv_);
-  Ys_ = Matrix::Zero(12, n_);
-  Xk_ = Matrix::Zero(12, nv_);
-  WXk_ = Matrix::Zero(12, nv_);
-  Qacc_ = Matrix::Zero(12, nv_);
-  U_ = Matrix::Zero(12, nv_);
-  Pacc_ = Matrix::Zero(nv_, nv_);
-  base_ = Matrix::Zero(nv_, nv_);
-  gacc_ = Vector::Zero(nv_);
   Gs_ = Matrix::Zero(12, n_);
+  Gr_ = RowMatrix::Zero(12, n_);
   rs_ = Vector::Zero(12);
-  Sacc_ = Vector::Zero(12);
-  bacc_ = Vector::Zero(12);
-  wk_ = Vector::Zero(12);
-  wr_ = Vector::Zero(12);
 
   qp_ = QpProblem(n_, m_);
   qp_.A.topRows(n_) = Sq_;
@@ -155,7 +185,45 @@ void LevelQp::build(double t, const Eigen::Ref<const Vector>& q0,
     vel.noalias() += dt * JdC_[k] * v0;
   }
   build_joint_constraints(q0, v0, a0_lb, a0_ub);  // also fills q_free_, v_free_
-  build_cost(t, reference, R0);
+  build_targets(t, reference, R0);
+  build_cost();
+}
+
+void LevelQp::build_on(const LevelQp& base, double t, const Eigen::Ref<const Vector>& q0,
+                       const Eigen::Ref<const Vector>& v0, const Matrix3& R0,
+                       const TaskReference& reference, const Eigen::Ref<const Vector>& a0_lb,
+                       const Eigen::Ref<const Vector>& a0_ub) {
+  assert(base.N_ == N_ && base.nv_ == nv_);
+  // Same model sequence: the prediction and the free response are base's
+  // (copies into storage of the same size: no allocation).
+  last_fixed_ = base.last_fixed_;
+  for (int k = 0; k <= N_; ++k) {
+    JC_[k] = base.JC_[k];
+    JdC_[k] = base.JdC_[k];
+  }
+  G_ = base.G_;
+  y0_ = base.y0_;
+  build_joint_constraints(q0, v0, a0_lb, a0_ub);
+  build_targets(t, reference, R0);
+  // Rows of base must be rows of this level with the same weight and
+  // residual; the added ones are this level's others.
+  bool nested = !last_fixed_;
+  for (int r = 0; r < 12 * N_ && nested; ++r) {
+    if (base.w_[r] > 0.0) {
+      nested = w_[r] == base.w_[r] && residual_[r] == base.residual_[r];
+      w_add_[r] = 0.0;
+    } else {
+      w_add_[r] = w_[r];
+    }
+  }
+  if (!nested) {
+    build_cost();
+    return;
+  }
+  gauss_newton_varying(w_add_);
+  qp_.H = Hs_.selfadjointView<Eigen::Lower>();
+  qp_.H += base.qp_.H;  // base's G^T W G plus the (shared) regularisation
+  qp_.g += base.qp_.g;
 }
 
 void LevelQp::build_prediction_matrices(const Eigen::Ref<const Vector>& /*v0*/) {
@@ -274,7 +342,7 @@ void LevelQp::build_fixed_gauss_newton() {
   }
 }
 
-void LevelQp::build_cost(double t, const TaskReference& reference, const Matrix3& R0) {
+void LevelQp::build_targets(double t, const TaskReference& reference, const Matrix3& R0) {
   const double dt = settings_.dt;
   const double wp = 1.0 / (settings_.position_tolerance * settings_.position_tolerance);
   const double wo = 1.0 / (settings_.orientation_tolerance * settings_.orientation_tolerance);
@@ -310,6 +378,11 @@ void LevelQp::build_cost(double t, const TaskReference& reference, const Matrix3
     }
     if (settings_.error_saturation > 0.0) saturate_pose_error(k, pr.high, pr.low, wp, wo);
   }
+  residual_ = y0_ - yref_;
+}
+
+void LevelQp::build_cost() {
+  const double dt = settings_.dt;
   // H = G^T W G + R_a + Sv^T R_v Sv + D^T R_j D,
   // g = G^T W (y0 - yref) + Sv^T R_v v_free - [R_j a_{-1}; 0].
   // G^T W G is summed over the weighted rows only (a level weights 6 to 12
@@ -317,13 +390,11 @@ void LevelQp::build_cost(double t, const TaskReference& reference, const Matrix3
   // step k depends on a_0..a_{k-1} only (G is block lower-triangular), so its
   // rows are a symmetric rank update of the leading k nv x k nv block. About
   // 1/6 of the flops of the dense 12N x n product at N = 10 (docs/performance.md).
-  residual_ = y0_ - yref_;
   if (last_fixed_) {
     build_fixed_gauss_newton();
-  } else if (structured_varying_ && N_ > 1) {  // N = 1: as last_fixed_
-    gauss_newton_structured();
   } else {
-    gauss_newton_general();
+    gauss_newton_varying(w_);
+    qp_.H = Hs_.selfadjointView<Eigen::Lower>();
   }
   // The regularisation part of H is constant (constructor).
   qp_.H += H_reg_;
@@ -361,79 +432,16 @@ void LevelQp::saturate_pose_error(int k, const DirectionMask& high, const Direct
   }
 }
 
-void LevelQp::gauss_newton_structured() {
-  // Any model: block (k, j < k) of G is X_k - Y_j with
-  //   X_k = dt^2 [JC_k; JdC_k],  Y_j = [dt^2 (JC_{j+1} - J_j / 2); dt^2 JdC_{j+1} - dt J_j],
-  // so for i >= j, with suffix sums over k > i of P = X'WX, Q = WX, S = W:
-  //   H_ij = P - Y_i'Q - Q'Y_j + Y_i'S Y_j = (P - Y_i'Q) + (S Y_i - Q)' Y_j
-  // one (nr x nv)' (nr x (i+1) nv) product per block row instead of the
-  // rank updates of every step; likewise g_j = sum X_k'W r_k - Y_j' sum W r_k.
-  // Only the rows weighted somewhere on the horizon (nr of 12) enter.
-  const double dt = settings_.dt, dt2 = dt * dt;
-  std::array<int, 12> rows{};
-  int nr = 0;
-  for (int i = 0; i < 12; ++i)
-    for (int k = 0; k < N_; ++k)
-      if (w_[12 * k + i] > 0.0) {
-        rows[nr++] = i;
-        break;
-      }
-  Hs_.setZero();
-  qp_.g.setZero();
-  if (nr > 0) {
-    for (int j = 0; j < N_; ++j)
-      for (int a = 0; a < nr; ++a) {
-        const int i = rows[a];
-        auto y = Ys_.block(a, j * nv_, 1, nv_);
-        if (i < 6)
-          y = dt2 * (JC_[j + 1].row(i) - 0.5 * J_[j].row(i));
-        else
-          y = dt2 * JdC_[j + 1].row(i - 6) - dt * J_[j].row(i - 6);
-      }
-    Pacc_.setZero();
-    auto Q = Qacc_.topRows(nr);
-    Q.setZero();
-    auto S = Sacc_.head(nr);
-    auto b = bacc_.head(nr);
-    auto wk = wk_.head(nr);
-    auto wr = wr_.head(nr);
-    S.setZero();
-    b.setZero();
-    gacc_.setZero();
-    auto X = Xk_.topRows(nr);
-    auto WX = WXk_.topRows(nr);
-    auto U = U_.topRows(nr);
-    for (int i = N_ - 1; i >= 0; --i) {
-      const int k = i + 1;  // step k joins the suffix sums
-      for (int a = 0; a < nr; ++a) {
-        const int r = rows[a];
-        X.row(a) = dt2 * (r < 6 ? JC_[k].row(r) : JdC_[k].row(r - 6));
-        wk[a] = w_[12 * (k - 1) + r];
-        wr[a] = wk[a] * residual_[12 * (k - 1) + r];
-      }
-      WX.noalias() = wk.asDiagonal() * X;
-      Pacc_.noalias() += X.transpose() * WX;
-      Q += WX;
-      S += wk;
-      gacc_.noalias() += X.transpose() * wr;
-      b += wr;
-      const auto Yi = Ys_.block(0, i * nv_, nr, nv_);
-      U.noalias() = S.asDiagonal() * Yi;
-      U -= Q;
-      base_ = Pacc_;
-      base_.noalias() -= Yi.transpose() * Q;
-      auto hrow = Hs_.block(i * nv_, 0, nv_, (i + 1) * nv_);
-      hrow.noalias() = U.transpose() * Ys_.block(0, 0, nr, (i + 1) * nv_);
-      for (int j = 0; j <= i; ++j) hrow.middleCols(j * nv_, nv_) += base_;
-      auto gi = qp_.g.segment(i * nv_, nv_);
-      gi = gacc_;
-      gi.noalias() -= Yi.transpose() * b;
-    }
-  }
-  qp_.H = Hs_.selfadjointView<Eigen::Lower>();
+void LevelQp::gauss_newton_varying(const Vector& w) {
+  // N = 1 (hqp): the general path, bit for bit the numbers from before the
+  // kernel existed.
+  if (structured_varying_ && N_ > 1)
+    gauss_newton_rows(w);
+  else
+    gauss_newton_general(w);
 }
 
-void LevelQp::gauss_newton_general() {
+void LevelQp::gauss_newton_rows(const Vector& w) {
   Hs_.setZero();
   qp_.g.setZero();
   for (int k = 1; k <= N_; ++k) {
@@ -441,8 +449,28 @@ void LevelQp::gauss_newton_general() {
     int rows = 0;
     for (int i = 0; i < 12; ++i) {
       const int r = 12 * (k - 1) + i;
-      if (!(w_[r] > 0.0)) continue;
-      const double sw = std::sqrt(w_[r]);
+      if (!(w[r] > 0.0)) continue;
+      const double sw = std::sqrt(w[r]);
+      Gr_.row(rows).head(cols) = sw * G_.row(r).head(cols);
+      rs_[rows] = sw * residual_[r];
+      ++rows;
+    }
+    if (rows == 0) continue;
+    add_gram_lower(Hs_.data(), n_, Gr_.data(), n_, rows, cols);
+    for (int e = 0; e < rows; ++e) qp_.g.head(cols) += rs_[e] * Gr_.row(e).head(cols).transpose();
+  }
+}
+
+void LevelQp::gauss_newton_general(const Vector& w) {
+  Hs_.setZero();
+  qp_.g.setZero();
+  for (int k = 1; k <= N_; ++k) {
+    const int cols = k * nv_;
+    int rows = 0;
+    for (int i = 0; i < 12; ++i) {
+      const int r = 12 * (k - 1) + i;
+      if (!(w[r] > 0.0)) continue;
+      const double sw = std::sqrt(w[r]);
       Gs_.row(rows).head(cols) = sw * G_.row(r).head(cols);
       rs_[rows] = sw * residual_[r];
       ++rows;
@@ -452,7 +480,6 @@ void LevelQp::gauss_newton_general() {
     Hs_.topLeftCorner(cols, cols).selfadjointView<Eigen::Lower>().rankUpdate(Gk.transpose());
     qp_.g.head(cols).noalias() += Gk.transpose() * rs_.head(rows);
   }
-  qp_.H = Hs_.selfadjointView<Eigen::Lower>();
 }
 
 void LevelQp::build_joint_constraints(const Eigen::Ref<const Vector>& q0,

@@ -46,6 +46,20 @@ class LevelQp {
              const Vector3& p0, const Matrix3& R0, const TaskReference& reference,
              const Eigen::Ref<const Vector>& a0_lb, const Eigen::Ref<const Vector>& a0_ub);
 
+  /// The same build, reusing `base`: a level built just before with the same
+  /// N, model sequence (J, Jdot), state, reference, a0 box, previous
+  /// acceleration and settings, whose cost rows are a subset of this one's
+  /// with the same weights (hmpc's refinement under its low level, which
+  /// keeps the high-priority cost: low_level_keeps_high_cost). Then
+  ///   H = H_base + G^T W_add G,   g = g_base + G^T W_add (y0 - yref),
+  /// W_add the rows this level weights and base does not; prediction, free
+  /// response and joint rows are copied. Where the rows do not nest (other
+  /// weights, other targets) it is build() from the copied prediction.
+  void build_on(const LevelQp& base, double t, const Eigen::Ref<const Vector>& q0,
+                const Eigen::Ref<const Vector>& v0, const Matrix3& R0,
+                const TaskReference& reference, const Eigen::Ref<const Vector>& a0_lb,
+                const Eigen::Ref<const Vector>& a0_ub);
+
   /// The acceleration applied to the arm over the last period (a_{-1} of the
   /// acceleration-change penalty, rad/s^2, size nv); zero until set. Used by
   /// the next build().
@@ -60,15 +74,14 @@ class LevelQp {
   /// within those of `e_star` (inequality) or equal to them (equality).
   void set_priority(const Eigen::Ref<const Vector>& e_star, PriorityMode mode, double tol);
 
-  /// Structured builds of H = G^T W G and g (same numbers up to rounding;
-  /// both off = the reference rank updates, for tests). `fixed` (default on):
-  /// when N > 1 and every J_k (and every Jdot_k) is equal (fixed
-  /// linearisation: high level, mpc) the prediction is Toeplitz in k - j and
-  /// H, g come from a few nv x nv products. `varying` (default off): any
-  /// other model with N > 1 (hmpc's low and refinement levels) from suffix
-  /// sums over the horizon, one small product per block row; off because
-  /// its rounding alone moves the chaotic singular-path closed loop of
-  /// tests/integration/test_fallbacks.cpp past that test's threshold.
+  /// Faster builds of H = G^T W G and g (same numbers up to rounding; both
+  /// off = the reference: Eigen rank updates of every weighted row, for
+  /// tests). `fixed` (default on): when N > 1 and every J_k (and every
+  /// Jdot_k) is equal (fixed linearisation: high level, mpc) the prediction is
+  /// Toeplitz in k - j and H, g come from a few nv x nv products. `varying`
+  /// (default on): any other model with N > 1 (hmpc's refinement and low
+  /// levels), the same rank updates by hmpc's own kernel (add_gram_lower in
+  /// level_qp.cpp) instead of Eigen's.
   void set_structured_build(bool fixed, bool varying) {
     fast_path_ = fixed;
     structured_varying_ = varying;
@@ -88,14 +101,21 @@ class LevelQp {
   void build_prediction_matrices(const Eigen::Ref<const Vector>& v0);
   bool model_is_fixed() const;
   void build_fixed_prediction_matrices();
-  void build_cost(double t, const TaskReference& reference, const Matrix3& R0);
+  /// Targets, weights, residual of every step (yref_, w_, residual_).
+  void build_targets(double t, const TaskReference& reference, const Matrix3& R0);
+  /// H, g from the targets (after build_targets).
+  void build_cost();
   void build_fixed_gauss_newton();
   // ControllerSettings::error_saturation on step k's pose targets (yref_).
   void saturate_pose_error(int k, const DirectionMask& high, const DirectionMask& low, double wp,
                            double wo);
-  void gauss_newton_structured();  // any model: suffix sums, one product per block row
-  void gauss_newton_general();  // reference: rank updates of the weighted rows (any model)  // H =
-                                // G^T W G and g = G^T W r from J_0, Jdot_0
+  // G^T W G (lower triangle, Hs_) and G^T W r (qp_.g) over the rows with
+  // w[r] > 0, for any model: by the structured or the general build.
+  void gauss_newton_varying(const Vector& w);
+  void gauss_newton_rows(const Vector& w);  // own kernel: add_gram_lower per step
+  // Reference: rank updates of the rows with w[r] > 0 (any model), into Hs_
+  // (lower triangle) and qp_.g.
+  void gauss_newton_general(const Vector& w);
   void build_joint_constraints(const Eigen::Ref<const Vector>& q0,
                                const Eigen::Ref<const Vector>& v0,
                                const Eigen::Ref<const Vector>& a0_lb,
@@ -106,11 +126,11 @@ class LevelQp {
   const int N_, nv_, n_, m_joint_, m_;
   const LevelRole role_;
   const bool priority_rows_;
-  bool fast_path_ = true, structured_varying_ = false, last_fixed_ = false;
+  bool fast_path_ = true, structured_varying_ = true, last_fixed_ = false;
 
   std::vector<Matrix6x> J_, Jd_;                // model, k = 0..N-1
   std::vector<Matrix6x> JC_, JdC_;              // cumulative sums, k = 0..N
-  Matrix G_;                                    // 12N x n: [pose_k; vel_k] rows per step
+  RowMatrix G_;                                 // 12N x n: [pose_k; vel_k] rows per step
   Vector y0_;                                   // 12N: free response
   Vector yref_;                                 // 12N: targets
   Vector w_;                                    // 12N: row weights (0 = not in cost)
@@ -121,20 +141,14 @@ class LevelQp {
   Matrix H_reg_;                                // constant: n x n regularisation Hessian
   Matrix Hs_;                                   // scratch n x n: G^T W G, lower triangle
   Matrix Gs_;                                   // scratch 12 x n: sqrt(W) rows of one step
+  RowMatrix Gr_;                                // the same, row-major (own kernel)
   Vector rs_;                                   // scratch 12: sqrt(W) residual of one step
   Matrix Mp_, Ma_, Mb_, Mc_;                    // scratch nv x nv: J'WpJ, J'WvJ, J'WvJd, Jd'WvJd
   Matrix6x WJ_;                                 // scratch 6 x nv
-  Matrix Ys_;                                   // scratch 12 x n: Y_j (structured build)
-  Matrix Xk_, WXk_, Qacc_, U_;                  // scratch 12 x nv
-  Matrix Pacc_, base_;                          // scratch nv x nv
-  Vector gacc_;                                 // scratch nv
-  // scratch 12 each (suffix sums of the structured build); heap vectors, not
-  // fixed-size ones: GCC 12 misreads head(nr) of a Matrix<double, 12, 1> under
-  // AVX as a read past its end (-Warray-bounds)
-  Vector Sacc_, bacc_, wk_, wr_;
-  Vector residual_;         // scratch 12N
-  Vector q_free_, v_free_;  // n
-  Vector qb_, vb_, ab_;     // braking rollout scratch (nv)
+  Vector residual_;                             // scratch 12N
+  Vector w_add_;                                // scratch 12N: build_on's added row weights
+  Vector q_free_, v_free_;                      // n
+  Vector qb_, vb_, ab_;                         // braking rollout scratch (nv)
 
   QpProblem qp_;
   std::unique_ptr<QpSolver> solver_;

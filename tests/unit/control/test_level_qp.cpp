@@ -124,6 +124,80 @@ TEST_P(LevelQpTest, TimeVaryingStructuredBuildMatchesTheGeneralBuild) {
   check_structured_build(GetParam(), false);
 }
 
+// hmpc's low level built on its refinement (LevelQp::build_on: H_base +
+// G'W_add G) is the low level built alone, to rounding, along a random
+// time-varying model with a phase switch and a terminal weight inside the
+// horizon; and where the rows do not nest (the low level without the
+// high-priority cost) it falls back to the full build: the same numbers.
+TEST_P(LevelQpTest, LowLevelBuiltOnTheRefinementMatchesItsOwnBuild) {
+  const RobotModel model = RobotModel::from_file(GetParam());
+  const int nv = model.nv();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (const bool keeps_high : {true, false})
+    for (const int N : {1, 3, 10}) {
+      SCOPED_TRACE("N " + std::to_string(N) + (keeps_high ? " nested" : " not nested"));
+      ControllerSettings s;
+      s.terminal_weight = 4.0;
+      s.low_level_keeps_high_cost = keeps_high;
+      detail::LevelQp refine(model, s, N, detail::LevelRole::High, false, kQp);
+      detail::LevelQp alone(model, s, N, detail::LevelRole::Low, true, kQp);
+      detail::LevelQp on(model, s, N, detail::LevelRole::Low, true, kQp);
+      Vector q0 = model.home(), v0(nv), ap(nv);
+      for (int j = 0; j < nv; ++j) {
+        q0[j] += 0.3 * u(rng);
+        v0[j] = 0.5 * u(rng);
+        ap[j] = 0.3 * u(rng);
+      }
+      KinematicsData kin(model), kk(model);
+      compute_kinematics(model, kin, q0, v0);
+      // A reference 5 cm off (so the saturation acts on some steps).
+      const TaskReference ref(two_phase_task(), kin.p + Vector3(0.05, -0.02, 0.01), kin.R);
+      std::vector<Matrix6x> Js(N, kin.J), Jds(N, kin.Jdot);
+      for (int k = 1; k < N; ++k) {
+        Vector qk = q0, vk = v0;
+        for (int j = 0; j < nv; ++j) {
+          qk[j] += 0.05 * k * u(rng);
+          vk[j] += 0.1 * u(rng);
+        }
+        compute_kinematics(model, kk, qk, vk);
+        Js[k] = kk.J;
+        Jds[k] = kk.Jdot;
+      }
+      const Vector lb = -0.5 * model.limits().a_max, ub = model.limits().a_max;
+      for (detail::LevelQp* l : {&refine, &alone, &on}) {
+        for (int k = 0; k < N; ++k) {
+          l->J(k) = Js[k];
+          l->Jdot(k) = Jds[k];
+        }
+        l->set_previous_acceleration(ap);
+      }
+      refine.build(0.0, q0, v0, kin.p, kin.R, ref, lb, ub);
+      alone.build(0.0, q0, v0, kin.p, kin.R, ref, lb, ub);
+      on.build_on(refine, 0.0, q0, v0, kin.R, ref, lb, ub);
+      const QpProblem &a = alone.problem(), &b = on.problem();
+      EXPECT_LT(rel_diff(b.H, a.H), 1e-12);
+      EXPECT_LT(rel_diff(b.g, a.g), 1e-12);
+      EXPECT_TRUE((b.H - b.H.transpose()).cwiseAbs().maxCoeff() <= 0.0) << "H symmetric";
+      EXPECT_EQ(b.A, a.A);
+      EXPECT_EQ(b.lb, a.lb);
+      EXPECT_EQ(b.ub, a.ub);
+      EXPECT_EQ(b.lbA, a.lbA);
+      EXPECT_EQ(b.ubA, a.ubA);
+      // Same prediction and targets: the priority rows' data agree too.
+      Vector x(N * nv), ea(6 * N), eb(6 * N);
+      for (int i = 0; i < x.size(); ++i) x[i] = u(rng);
+      alone.pose_errors(x, ea);
+      on.pose_errors(x, eb);
+      EXPECT_EQ(ea, eb);
+      // Rows that do not nest: build_on is the full build, bit for bit.
+      if (!keeps_high) {
+        EXPECT_EQ(b.H, a.H);
+        EXPECT_EQ(b.g, a.g);
+      }
+    }
+}
+
 // The acceleration-change penalty: the QP's quadratic form of a level with
 // regularisation_jerk_time = tau minus that of the same level without it is
 // 1/2 sum_k R_j (a_k - a_{k-1})^2 (a_{-1} = the previous acceleration), with
