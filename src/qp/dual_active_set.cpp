@@ -109,6 +109,8 @@ class DualActiveSetSolver final : public QpSolver {
     b_ = Vector::Zero(n);
     z_ = Vector::Zero(n);
     work_ = Vector::Zero(n);
+    kkt_work_ = Vector::Zero(n + m);
+    ax_ = Vector::Zero(m);
     lo_ = Vector::Zero(n + m);
     hi_ = Vector::Zero(n + m);
     Mw_ = RowMatrix::Zero(n, n);
@@ -174,7 +176,8 @@ class DualActiveSetSolver final : public QpSolver {
       r.y.setZero();
       for (int e = 0; e < k_; ++e) r.y[idx_[e]] = side_[e] * lam_[e];
     }
-    const QpStatus final_status = detail::finish_result(p, r, status, work_, /*check_kkt=*/true);
+    const QpStatus final_status =
+        detail::finish_result(p, r, status, kkt_work_, /*check_kkt=*/true);
     if (final_status == QpStatus::Solved) {
       for (int e = 0; e < k_; ++e) {
         prev_idx_[e] = idx_[e];
@@ -455,11 +458,16 @@ class DualActiveSetSolver final : public QpSolver {
     };
     for (int i = 0; i < n_; ++i)
       if (!in_w_[i]) consider(i, x_[i]);
+    if (m_ == 0) return jbest >= 0;
+    // All rows in one row-major GEMV: about twice the flops of dots over each
+    // row's nonzero range, but vectorised across rows, where m short dots
+    // spent most of their time in loop overhead (docs/performance.md).
+    ax_.noalias() = p_->A * x_;
     for (int row = 0; row < m_; ++row) {
       const int i = n_ + row;
       if (in_w_[i] || last_[row] < first_[row]) continue;
       if (!std::isfinite(lo_[i]) && !std::isfinite(hi_[i])) continue;
-      consider(i, row_dot(row, x_));
+      consider(i, ax_[row]);
     }
     return jbest >= 0;
   }
@@ -546,6 +554,8 @@ class DualActiveSetSolver final : public QpSolver {
   const QpProblem* p_ = nullptr;
   Matrix Lh_;  // Cholesky factor L of H (lower triangle; the upper is stale)
   Vector v_, u_, x_, mj_, b_, z_, work_, lo_, hi_;
+  Vector kkt_work_;    // n + m: finish_result's H x and A x
+  mutable Vector ax_;  // m: A x of most_violated
   double dj_ = 0.0;
   RowMatrix Mw_;  // working-set rows in u-space (first k_ rows)
   Matrix Lw_;     // unit lower L_W of M_W M_W' = L_W D_W L_W'

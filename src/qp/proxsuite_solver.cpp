@@ -32,7 +32,7 @@ class ProxSuiteSolver final : public QpSolver {
     ub_ = Vector::Zero(n);
     lbA_ = Vector::Zero(m);
     ubA_ = Vector::Zero(m);
-    Hx_ = Vector::Zero(n);
+    Hx_ = Vector::Zero(n + m);  // finish_result: H x, A x
     initialised_ = false;
     warm_ = false;
   }

@@ -141,29 +141,33 @@ namespace {
 bool kkt_acceptable_hx(const QpProblem& p, const Vector& x, const Vector& y,
                        Vector& work) noexcept {
   const int n = p.n(), m = p.m();
-  work += p.g - y.head(n);
+  auto stat = work.head(n);
+  stat += p.g - y.head(n);
   // A' yA over the rows with a nonzero multiplier only (the active ones, ~50
   // of 180 on hmpc's low level) instead of a full A' y product.
   for (int i = 0; i < m; ++i)
-    if (y[n + i] != 0.0) work.noalias() -= y[n + i] * p.A.row(i).transpose();
+    if (y[n + i] != 0.0) stat.noalias() -= y[n + i] * p.A.row(i).transpose();
   const double scale = 1.0 + p.g.lpNorm<Eigen::Infinity>() +
                        p.H.lpNorm<Eigen::Infinity>() * x.lpNorm<Eigen::Infinity>();
-  if (!(work.lpNorm<Eigen::Infinity>() <= 1e-6 * scale)) return false;
+  if (!(stat.lpNorm<Eigen::Infinity>() <= 1e-6 * scale)) return false;
   for (int i = 0; i < n; ++i) {
     const double tol = 1e-6 * (1.0 + std::abs(x[i]));
     if (x[i] < p.lb[i] - tol || x[i] > p.ub[i] + tol) return false;
   }
+  if (m == 0) return true;
+  // A x in one product (row-major GEMV): several times cheaper than m dots.
+  auto ax = work.tail(m);
+  ax.noalias() = p.A * x;
   for (int i = 0; i < m; ++i) {
-    const double ax = p.A.row(i).dot(x);
-    const double tol = 1e-6 * (1.0 + std::abs(ax));
-    if (ax < p.lbA[i] - tol || ax > p.ubA[i] + tol) return false;
+    const double tol = 1e-6 * (1.0 + std::abs(ax[i]));
+    if (ax[i] < p.lbA[i] - tol || ax[i] > p.ubA[i] + tol) return false;
   }
   return true;
 }
 }  // namespace
 
 bool kkt_acceptable(const QpProblem& p, const Vector& x, const Vector& y, Vector& work) noexcept {
-  work.noalias() = p.H * x;
+  work.head(p.n()).noalias() = p.H * x;
   return kkt_acceptable_hx(p, x, y, work);
 }
 
@@ -176,8 +180,8 @@ QpStatus finish_result(const QpProblem& p, QpResult& r, QpStatus status, Vector&
     return status;
   }
   // One H x serves the objective and the KKT check.
-  work.noalias() = p.H * r.x;
-  const double objective = 0.5 * r.x.dot(work) + p.g.dot(r.x);
+  work.head(p.n()).noalias() = p.H * r.x;
+  const double objective = 0.5 * r.x.dot(work.head(p.n())) + p.g.dot(r.x);
   if (status == QpStatus::Solved && check_kkt && !kkt_acceptable_hx(p, r.x, r.y, work))
     status = QpStatus::NumericalError;
   if (status == QpStatus::Solved || status == QpStatus::MaxIterations) r.objective = objective;

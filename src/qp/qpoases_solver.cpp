@@ -67,7 +67,7 @@ class QpOasesSolver final : public QpSolver {
     ub_ = Vector::Zero(n);
     lbA_ = Vector::Zero(std::max(m, 1));
     ubA_ = Vector::Zero(std::max(m, 1));
-    Hx_ = Vector::Zero(n);
+    Hx_ = Vector::Zero(n + m);  // finish_result: H x, A x
     // Matrix wrappers made once: passing raw arrays to init()/hotstart()
     // would make qpOASES new/delete a wrapper object on every call.
     Hm_ = std::make_unique<qpOASES::SymDenseMat>(n, n, n, H_.data());
