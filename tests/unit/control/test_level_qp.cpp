@@ -47,7 +47,7 @@ class LevelQpTest : public ::testing::TestWithParam<std::string> {};
 // The structured builds give the reference (rank-update) build's H, g, A and
 // bounds to rounding, for every role, with a terminal weight and a phase
 // switch inside the horizon: all J_k equal (Toeplitz path) and J_k along a
-// random joint trajectory (suffix-sum path).
+// random joint trajectory (own rank-update kernel).
 void check_structured_build(const std::string& robot, bool fixed_model) {
   const RobotModel model = RobotModel::from_file(robot);
   const int nv = model.nv();
