@@ -155,6 +155,9 @@ LevelQp::LevelQp(const RobotModel& model, const ControllerSettings& settings, in
   qp_ = QpProblem(n_, m_);
   qp_.A.topRows(n_) = Sq_;
   qp_.A.middleRows(n_, n_) = Sv_;
+  // The joint rows are never written again: tell the solver (the priority
+  // rows below them change every step).
+  qp_.unchanged_rows = m_joint_;
   QpSettings qs;
   qs.max_iterations = settings_.qp_max_iterations;
   qs.hot_start = settings_.qp_hot_start;

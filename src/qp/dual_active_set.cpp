@@ -132,6 +132,7 @@ class DualActiveSetSolver final : public QpSolver {
     first_.assign(m, 0);
     last_.assign(m, -1);
     k_ = 0;
+    cached_rows_ = 0;
     ready_ = true;
     warm_ = false;
   }
@@ -139,7 +140,11 @@ class DualActiveSetSolver final : public QpSolver {
   QpStatus solve(const QpProblem& p, QpResult& r) noexcept override {
     r.iterations = 0;
     if (!ready_) return fail(r, QpStatus::NotSetup);
-    const QpStatus pre = check_qp_problem(p, r, n_, m_);
+    // Rows the caller promises unchanged since the last solve keep their
+    // finiteness and nonzero ranges (QpProblem::unchanged_rows).
+    const int keep = std::clamp(p.unchanged_rows, 0, cached_rows_);
+    cached_rows_ = 0;  // until this solve's rows are loaded
+    const QpStatus pre = check_qp_problem(p, r, n_, m_, keep);
     if (pre != QpStatus::Solved) return fail(r, pre);
     p_ = &p;
 
@@ -154,7 +159,8 @@ class DualActiveSetSolver final : public QpSolver {
     v_ = p.g;
     Lh_.template triangularView<Eigen::Lower>().solveInPlace(v_);
 
-    if (!load_constraints(p)) return fail(r, QpStatus::Infeasible);
+    if (!load_constraints(p, keep)) return fail(r, QpStatus::Infeasible);
+    cached_rows_ = m_;
 
     k_ = 0;
     std::fill(in_w_.begin(), in_w_.end(), 0);
@@ -170,6 +176,7 @@ class DualActiveSetSolver final : public QpSolver {
     }
     warm_ = false;
 
+    ax_valid_ = false;
     const QpStatus status = iterate(r.iterations);
     if (status == QpStatus::Solved || status == QpStatus::MaxIterations) {
       r.x = x_;
@@ -177,7 +184,8 @@ class DualActiveSetSolver final : public QpSolver {
       for (int e = 0; e < k_; ++e) r.y[idx_[e]] = side_[e] * lam_[e];
     }
     const QpStatus final_status =
-        detail::finish_result(p, r, status, kkt_work_, /*check_kkt=*/true);
+        detail::finish_result(p, r, status, kkt_work_, /*check_kkt=*/true,
+                              status == QpStatus::Solved && ax_valid_ ? &ax_ : nullptr);
     if (final_status == QpStatus::Solved) {
       for (int e = 0; e < k_; ++e) {
         prev_idx_[e] = idx_[e];
@@ -189,16 +197,20 @@ class DualActiveSetSolver final : public QpSolver {
     return final_status;
   }
 
-  void reset() noexcept override { warm_ = false; }
+  void reset() noexcept override {
+    warm_ = false;
+    cached_rows_ = 0;
+  }
   QpBackend backend() const override { return QpBackend::DualActiveSet; }
 
  private:
   enum class Append { Added, Dependent };
 
   /// Bounds of every constraint (n bounds, then m rows) with |b| >=
-  /// kQpInfinity made infinite; per row its nonzero column range.
-  /// False when an all-zero row has bounds that exclude 0.
-  bool load_constraints(const QpProblem& p) noexcept {
+  /// kQpInfinity made infinite; per row its nonzero column range (rows
+  /// below `keep` keep theirs from the last solve). False when an all-zero
+  /// row has bounds that exclude 0.
+  bool load_constraints(const QpProblem& p, int keep) noexcept {
     constexpr double inf = std::numeric_limits<double>::infinity();
     auto lower = [&](double b) { return b <= -kQpInfinity ? -inf : b; };
     auto upper = [&](double b) { return b >= kQpInfinity ? inf : b; };
@@ -209,18 +221,20 @@ class DualActiveSetSolver final : public QpSolver {
     for (int i = 0; i < m_; ++i) {
       lo_[n_ + i] = lower(p.lbA[i]);
       hi_[n_ + i] = upper(p.ubA[i]);
-      const double* row = p.A.data() + static_cast<std::ptrdiff_t>(i) * n_;
-      int f = 0, l = n_ - 1;
-      while (f < n_ && row[f] == 0.0) ++f;
-      // hmpc's block lower-triangular rows end in long zero runs: four
-      // entries per branch.
-      while (l - 3 >= f &&
-             !((row[l] != 0.0) | (row[l - 1] != 0.0) | (row[l - 2] != 0.0) | (row[l - 3] != 0.0)))
-        l -= 4;
-      while (l >= f && row[l] == 0.0) --l;
-      first_[i] = f;
-      last_[i] = l;
-      if (l < f) {
+      if (i >= keep) {
+        const double* row = p.A.data() + static_cast<std::ptrdiff_t>(i) * n_;
+        int f = 0, l = n_ - 1;
+        while (f < n_ && row[f] == 0.0) ++f;
+        // hmpc's block lower-triangular rows end in long zero runs: four
+        // entries per branch.
+        while (l - 3 >= f &&
+               !((row[l] != 0.0) | (row[l - 1] != 0.0) | (row[l - 2] != 0.0) | (row[l - 3] != 0.0)))
+          l -= 4;
+        while (l >= f && row[l] == 0.0) --l;
+        first_[i] = f;
+        last_[i] = l;
+      }
+      if (last_[i] < first_[i]) {
         const double tol = primal_tol_;
         if (lo_[n_ + i] > tol * (1.0 + std::abs(lo_[n_ + i])) ||
             hi_[n_ + i] < -tol * (1.0 + std::abs(hi_[n_ + i])))
@@ -507,10 +521,14 @@ class DualActiveSetSolver final : public QpSolver {
       int j, s;
       if (!most_violated(j, s)) {
         // x = L^{-T}(u - v) cancels when the multipliers are large: polish x
-        // on the working rows themselves before accepting it.
-        for (int pass = 0; pass < 2 && refine_primal(); ++pass) {
+        // on the working rows themselves before accepting it (and scan
+        // again only if that moved it).
+        bool moved = false;
+        for (int pass = 0; pass < 2 && refine_primal(); ++pass) moved = true;
+        if (!moved || !most_violated(j, s)) {
+          ax_valid_ = m_ > 0;
+          return QpStatus::Solved;
         }
-        if (!most_violated(j, s)) return QpStatus::Solved;
       }
       if (changes >= cap) return QpStatus::MaxIterations;
       make_row(j, s);
@@ -563,6 +581,8 @@ class DualActiveSetSolver final : public QpSolver {
   std::vector<int> idx_, side_, prev_idx_, prev_side_, first_, last_;
   std::vector<char> eq_, in_w_;
   int k_ = 0, prev_k_ = 0;
+  int cached_rows_ = 0;    // leading rows of A whose first_/last_ are valid
+  bool ax_valid_ = false;  // ax_ = A x_ of the returned x (Solved)
   bool ready_ = false;
   bool warm_ = false;
 };

@@ -1,5 +1,6 @@
 #include "hmpc/qp/qp.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -120,13 +121,20 @@ bool any_inverted(const Vector& lo, const Vector& hi) {
 }  // namespace
 
 QpStatus check_qp_problem(const QpProblem& p, const QpResult& r, int n, int m) noexcept {
+  return check_qp_problem(p, r, n, m, 0);
+}
+
+QpStatus check_qp_problem(const QpProblem& p, const QpResult& r, int n, int m,
+                          int first_A_row) noexcept {
   if (n < 1 || m < 0) return QpStatus::NotSetup;
   if (p.H.rows() != n || p.H.cols() != n || p.g.size() != n || p.lb.size() != n ||
       p.ub.size() != n || p.A.rows() != m || (m > 0 && p.A.cols() != n) || p.lbA.size() != m ||
       p.ubA.size() != m)
     return QpStatus::NotSetup;
   if (r.x.size() != n || r.y.size() != n + m) return QpStatus::NotSetup;
-  if (!all_finite(p.H) || !all_finite(p.g) || (m > 0 && !all_finite(p.A)))
+  first_A_row = std::clamp(first_A_row, 0, m);
+  if (!all_finite(p.H) || !all_finite(p.g) ||
+      (first_A_row < m && !all_finite(p.A.bottomRows(m - first_A_row))))
     return QpStatus::NumericalError;
   if (any_nan(p.lb) || any_nan(p.ub) || any_nan(p.lbA) || any_nan(p.ubA))
     return QpStatus::NumericalError;
@@ -138,8 +146,8 @@ namespace detail {
 
 namespace {
 /// kkt_acceptable() with work = H x on entry (overwritten).
-bool kkt_acceptable_hx(const QpProblem& p, const Vector& x, const Vector& y,
-                       Vector& work) noexcept {
+bool kkt_acceptable_hx(const QpProblem& p, const Vector& x, const Vector& y, Vector& work,
+                       const Vector* ax_given = nullptr) noexcept {
   const int n = p.n(), m = p.m();
   auto stat = work.head(n);
   stat += p.g - y.head(n);
@@ -157,7 +165,10 @@ bool kkt_acceptable_hx(const QpProblem& p, const Vector& x, const Vector& y,
   if (m == 0) return true;
   // A x in one product (row-major GEMV): several times cheaper than m dots.
   auto ax = work.tail(m);
-  ax.noalias() = p.A * x;
+  if (ax_given)
+    ax = *ax_given;
+  else
+    ax.noalias() = p.A * x;
   for (int i = 0; i < m; ++i) {
     const double tol = 1e-6 * (1.0 + std::abs(ax[i]));
     if (ax[i] < p.lbA[i] - tol || ax[i] > p.ubA[i] + tol) return false;
@@ -172,7 +183,7 @@ bool kkt_acceptable(const QpProblem& p, const Vector& x, const Vector& y, Vector
 }
 
 QpStatus finish_result(const QpProblem& p, QpResult& r, QpStatus status, Vector& work,
-                       bool check_kkt) noexcept {
+                       bool check_kkt, const Vector* ax) noexcept {
   const bool has_iterate = status == QpStatus::Solved || status == QpStatus::MaxIterations;
   if (has_iterate && (!r.x.allFinite() || !r.y.allFinite())) status = QpStatus::NumericalError;
   if (status != QpStatus::Solved && status != QpStatus::MaxIterations) {
@@ -182,7 +193,7 @@ QpStatus finish_result(const QpProblem& p, QpResult& r, QpStatus status, Vector&
   // One H x serves the objective and the KKT check.
   work.head(p.n()).noalias() = p.H * r.x;
   const double objective = 0.5 * r.x.dot(work.head(p.n())) + p.g.dot(r.x);
-  if (status == QpStatus::Solved && check_kkt && !kkt_acceptable_hx(p, r.x, r.y, work))
+  if (status == QpStatus::Solved && check_kkt && !kkt_acceptable_hx(p, r.x, r.y, work, ax))
     status = QpStatus::NumericalError;
   if (status == QpStatus::Solved || status == QpStatus::MaxIterations) r.objective = objective;
   r.status = status;

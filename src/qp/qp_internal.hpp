@@ -15,8 +15,9 @@ bool kkt_acceptable(const QpProblem& p, const Vector& x, const Vector& y, Vector
 /// turns the status into NumericalError; with `check_kkt`, so does a Solved
 /// answer that fails kkt_acceptable(); for Solved / MaxIterations the
 /// objective 1/2 x'Hx + g'x is written. Sets r.status and returns it.
-/// `work` must have size n + m. Allocation-free.
+/// `work` must have size n + m. `ax`, when given, is A r.x already computed
+/// by the backend (size m): the check then reuses it. Allocation-free.
 QpStatus finish_result(const QpProblem& p, QpResult& r, QpStatus status, Vector& work,
-                       bool check_kkt) noexcept;
+                       bool check_kkt, const Vector* ax = nullptr) noexcept;
 
 }  // namespace hmpc::detail

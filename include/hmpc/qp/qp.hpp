@@ -60,6 +60,13 @@ struct QpProblem {
   Vector g, lb, ub;
   RowMatrix A;
   Vector lbA, ubA;
+  /// Update hint (OSQP's "update only what changed"): rows [0, unchanged_rows)
+  /// of A hold the same values as at the previous solve() on the same
+  /// solver (the caller's promise; 0 = no promise, the default). The dual
+  /// active set then reuses what it derived from those rows (their
+  /// finiteness and nonzero ranges) instead of scanning them again; the
+  /// other backends ignore it. hmpc's levels: the joint rows, set once.
+  int unchanged_rows = 0;
 };
 
 struct QpResult {
@@ -135,5 +142,9 @@ inline constexpr double kQpInfinity = 1e20;
 ///  - Solved:         the data is fit to be handed to a solver.
 /// Allocation-free, noexcept.
 QpStatus check_qp_problem(const QpProblem& problem, const QpResult& result, int n, int m) noexcept;
+/// The same with the finiteness of A checked on rows [first_A_row, m) only
+/// (the others known finite from an earlier call).
+QpStatus check_qp_problem(const QpProblem& problem, const QpResult& result, int n, int m,
+                          int first_A_row) noexcept;
 
 }  // namespace hmpc

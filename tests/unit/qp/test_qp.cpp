@@ -629,6 +629,72 @@ TEST(DualActiveSet, WarmStartedDriftGivesTheColdAnswers) {
   EXPECT_LT(hot_iters * 3, cold_iters);
 }
 
+// QpProblem::unchanged_rows: with the joint rows promised unchanged and the
+// priority rows rewritten every step (new values, rows switched between
+// zero and nonzero), the hinted solver gives the unhinted one's answers bit
+// for bit, also across a reset(); a NaN in a rewritten row is still found.
+TEST(DualActiveSet, UnchangedRowsHintGivesTheSameAnswersBitForBit) {
+  std::mt19937 rng(1618);
+  std::normal_distribution<double> Nd(0.0, 1.0);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  const int N = 10, nv = 6;
+  QpProblem p = hmpc_like_qp(rng, N, nv);
+  const int n = p.n(), m = p.m(), joint = 2 * n;
+  QpSettings qs;
+  qs.max_iterations = 1000;
+  auto hinted = make_qp_solver(QpBackend::DualActiveSet),
+       plain = make_qp_solver(QpBackend::DualActiveSet);
+  hinted->setup(n, m, qs);
+  plain->setup(n, m, qs);
+  QpResult rh = hinted->make_result(), rp = plain->make_result();
+  for (int k = 0; k < 40; ++k) {
+    SCOPED_TRACE("step " + std::to_string(k));
+    if (k == 25) {  // both cold: reset() also drops the warm start
+      hinted->reset();
+      plain->reset();
+    }
+    QpProblem ph = p;
+    ph.unchanged_rows = k == 0 ? 0 : joint;
+    const QpStatus sh = hinted->solve(ph, rh), sp = plain->solve(p, rp);
+    ASSERT_EQ(sp, QpStatus::Solved);
+    ASSERT_EQ(sh, sp);
+    EXPECT_EQ(rh.x, rp.x);
+    EXPECT_EQ(rh.y, rp.y);
+    EXPECT_EQ(rh.iterations, rp.iterations);
+    // Next step: g drifts, every priority row is rewritten (some become zero
+    // rows with infinite bounds, some zero rows come back), bands around 0.
+    for (int i = 0; i < n; ++i) p.g[i] += 0.05 * Nd(rng);
+    for (int i = joint; i < m; ++i) {
+      if (U(rng) < 0.2) {
+        p.A.row(i).setZero();
+        p.lbA[i] = -kInf;
+        p.ubA[i] = kInf;
+        continue;
+      }
+      const int k_step = (i - joint) / 6;
+      p.A.row(i).setZero();
+      for (int c = 0; c < (k_step + 1) * nv; ++c) p.A(i, c) = 0.1 * Nd(rng);
+      // Around the last answer, which meets the (unchanged) box and joint
+      // rows: the next problem stays feasible.
+      const double c = p.A.row(i).dot(rp.x);
+      p.lbA[i] = c - 1e-3 - 0.01 * U(rng);
+      p.ubA[i] = c + 1e-3 + 0.01 * U(rng);
+    }
+  }
+  // A NaN in a row outside the promise is found; one inside it would not be
+  // looked for (the caller's promise), so the test only covers the former.
+  QpProblem bad = p;
+  bad.unchanged_rows = joint;
+  bad.A(m - 1, 0) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(hinted->solve(bad, rh), QpStatus::NumericalError);
+  // And the solver recovers on the next problem, hint and all.
+  QpProblem ph = p;
+  ph.unchanged_rows = joint;
+  ASSERT_EQ(plain->solve(p, rp), QpStatus::Solved);
+  ASSERT_EQ(hinted->solve(ph, rh), QpStatus::Solved);
+  EXPECT_LT((rh.x - rp.x).lpNorm<Eigen::Infinity>(), 1e-7);
+}
+
 TEST(DualActiveSet, ParallelAndEqualityConflictsAreInfeasible) {
   auto solver = make_qp_solver(QpBackend::DualActiveSet);
   solver->setup(3, 2, QpSettings{});
