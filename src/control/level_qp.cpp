@@ -121,7 +121,7 @@ LevelQp::LevelQp(const RobotModel& model, const ControllerSettings& settings, in
   // Constant regularisation Hessian R_a + Sv^T R_v Sv. Sv is dt times a
   // block lower-triangular of identities, so Sv^T R_v Sv has blocks
   // dt^2 (N - max(i,j)) R_v.
-  H_reg_ = Matrix::Zero(n_, n_);
+  H_reg_ = RowMatrix::Zero(n_, n_);  // the storage order of qp_.H: a contiguous +=
   for (int k = 0; k < N_; ++k)
     for (int j = 0; j < nv_; ++j) H_reg_(k * nv_ + j, k * nv_ + j) += ra_[j];
   for (int bi = 0; bi < N_; ++bi)
@@ -204,7 +204,9 @@ void LevelQp::build_on(const LevelQp& base, double t, const Eigen::Ref<const Vec
     JC_[k] = base.JC_[k];
     JdC_[k] = base.JdC_[k];
   }
+  if (base.g_stale_) base.fill_fixed_G();
   G_ = base.G_;
+  g_stale_ = false;
   y0_ = base.y0_;
   build_joint_constraints(q0, v0, a0_lb, a0_ub);
   build_targets(t, reference, R0);
@@ -231,6 +233,7 @@ void LevelQp::build_on(const LevelQp& base, double t, const Eigen::Ref<const Vec
 
 void LevelQp::build_prediction_matrices(const Eigen::Ref<const Vector>& /*v0*/) {
   const double dt = settings_.dt, dt2 = dt * dt;
+  g_stale_ = false;
   JC_[0].setZero();
   JdC_[0].setZero();
   for (int k = 0; k < N_; ++k) {
@@ -259,19 +262,30 @@ bool LevelQp::model_is_fixed() const {
 void LevelQp::build_fixed_prediction_matrices() {
   // J_k = J, Jdot_k = Jdot: JC_k = k J, and block (k, j) depends on m = k - j
   // only (Toeplitz): pose dt^2 (m - 1/2) J, vel dt J + dt^2 (m - 1) Jdot.
-  const double dt = settings_.dt, dt2 = dt * dt;
   const Matrix6x& J = J_[0];
   const Matrix6x& Jd = Jd_[0];
   for (int k = 0; k <= N_; ++k) {
     JC_[k] = double(k) * J;
     JdC_[k] = double(k) * Jd;
   }
+  // The fixed-model cost is built from J, Jdot directly: G itself is needed
+  // only by the priority rows and pose_errors(), so it is written when one
+  // of them asks (the high level and mpc never do).
+  g_stale_ = true;
+  if (priority_rows_) fill_fixed_G();
+}
+
+void LevelQp::fill_fixed_G() const {
+  const double dt = settings_.dt, dt2 = dt * dt;
+  const Matrix6x& J = J_[0];
+  const Matrix6x& Jd = Jd_[0];
   for (int k = 1; k <= N_; ++k)
     for (int j = 0; j < k; ++j) {
       const double m = k - j;
       G_.block(12 * (k - 1), j * nv_, 6, nv_) = (dt2 * (m - 0.5)) * J;
       G_.block(12 * (k - 1) + 6, j * nv_, 6, nv_) = dt * J + (dt2 * (m - 1.0)) * Jd;
     }
+  g_stale_ = false;
 }
 
 void LevelQp::build_fixed_gauss_newton() {
@@ -528,6 +542,7 @@ void LevelQp::build_joint_constraints(const Eigen::Ref<const Vector>& q0,
 
 void LevelQp::pose_errors(const Eigen::Ref<const Vector>& a, Eigen::Ref<Vector> e) const {
   assert(a.size() == n_ && e.size() == 6 * N_);
+  if (g_stale_) fill_fixed_G();
   for (int k = 0; k < N_; ++k) {
     e.segment<6>(6 * k).noalias() = G_.block(12 * k, 0, 6, n_) * a;
     e.segment<6>(6 * k) += y0_.segment<6>(12 * k) - yref_.segment<6>(12 * k);

@@ -101,6 +101,7 @@ class LevelQp {
   void build_prediction_matrices(const Eigen::Ref<const Vector>& v0);
   bool model_is_fixed() const;
   void build_fixed_prediction_matrices();
+  void fill_fixed_G() const;  // G_ of the fixed model (Toeplitz)
   /// Targets, weights, residual of every step (yref_, w_, residual_).
   void build_targets(double t, const TaskReference& reference, const Matrix3& R0);
   /// H, g from the targets (after build_targets).
@@ -128,9 +129,12 @@ class LevelQp {
   const bool priority_rows_;
   bool fast_path_ = true, structured_varying_ = true, last_fixed_ = false;
 
-  std::vector<Matrix6x> J_, Jd_;                // model, k = 0..N-1
-  std::vector<Matrix6x> JC_, JdC_;              // cumulative sums, k = 0..N
-  RowMatrix G_;                                 // 12N x n: [pose_k; vel_k] rows per step
+  std::vector<Matrix6x> J_, Jd_;    // model, k = 0..N-1
+  std::vector<Matrix6x> JC_, JdC_;  // cumulative sums, k = 0..N
+  // 12N x n: [pose_k; vel_k] rows per step. Mutable: the fixed-model path
+  // writes it only when the priority rows or pose_errors() need it.
+  mutable RowMatrix G_;
+  mutable bool g_stale_ = false;
   Vector y0_;                                   // 12N: free response
   Vector yref_;                                 // 12N: targets
   Vector w_;                                    // 12N: row weights (0 = not in cost)
@@ -138,7 +142,7 @@ class LevelQp {
   Vector ra_, rv_, rj_;                         // per-joint regularisation weights
   Vector a_prev_;                               // nv: last applied acceleration
   Matrix Sq_, Sv_;                              // constant: n x n joint position / velocity maps
-  Matrix H_reg_;                                // constant: n x n regularisation Hessian
+  RowMatrix H_reg_;                             // constant: n x n regularisation Hessian
   Matrix Hs_;                                   // scratch n x n: G^T W G, lower triangle
   Matrix Gs_;                                   // scratch 12 x n: sqrt(W) rows of one step
   RowMatrix Gr_;                                // the same, row-major (own kernel)
