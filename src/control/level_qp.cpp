@@ -74,6 +74,7 @@ LevelQp::LevelQp(const RobotModel& model, const ControllerSettings& settings, in
   residual_ = Vector::Zero(12 * N_);
   w_add_ = Vector::Zero(12 * N_);
   high_mask_.assign(N_, std::array<bool, 6>{});
+  phase_.assign(N_, 0);
   q_free_ = Vector::Zero(n_);
   v_free_ = Vector::Zero(n_);
   qb_ = Vector::Zero(nv_);
@@ -209,7 +210,19 @@ void LevelQp::build_on(const LevelQp& base, double t, const Eigen::Ref<const Vec
   g_stale_ = false;
   y0_ = base.y0_;
   build_joint_constraints(q0, v0, a0_lb, a0_ub);
-  build_targets(t, reference, R0);
+  if (role_ != LevelRole::Weighted && base.role_ != LevelRole::Weighted) {
+    // Same samples, same free response, same direction masks: the saturated
+    // targets are base's (saturate_pose_error does not depend on the role
+    // outside mpc), only the weights are this level's.
+    yref_ = base.yref_;
+    residual_ = base.residual_;
+    high_mask_ = base.high_mask_;
+    phase_ = base.phase_;
+    for (int k = 1; k <= N_; ++k)
+      set_step_weights(k, reference.spec().phases[phase_[k - 1]].priorities);
+  } else {
+    build_targets(t, reference, R0);
+  }
   // Rows of base must be rows of this level with the same weight and
   // residual; the added ones are this level's others.
   bool nested = !last_fixed_;
@@ -363,7 +376,6 @@ void LevelQp::build_targets(double t, const TaskReference& reference, const Matr
   const double dt = settings_.dt;
   const double wp = 1.0 / (settings_.position_tolerance * settings_.position_tolerance);
   const double wo = 1.0 / (settings_.orientation_tolerance * settings_.orientation_tolerance);
-  const double wv = settings_.velocity_weight * dt * dt;
   TaskSample s;
   for (int k = 1; k <= N_; ++k) {
     reference.sample(t + k * dt, s);
@@ -373,29 +385,38 @@ void LevelQp::build_targets(double t, const TaskReference& reference, const Matr
     ref.segment<3>(3) = log3(s.R * R0.transpose());
     ref.segment<3>(6) = s.v;
     ref.segment<3>(9) = s.w;
-    const double terminal = (k == N_) ? settings_.terminal_weight : 1.0;
-    for (int i = 0; i < 6; ++i) {
-      double level_weight = 0.0;
-      switch (role_) {
-        case LevelRole::High:
-          level_weight = pr.high[i] ? 1.0 : 0.0;
-          break;
-        case LevelRole::Low:
-          level_weight =
-              pr.low[i] ? 1.0 : ((pr.high[i] && settings_.low_level_keeps_high_cost) ? 1.0 : 0.0);
-          break;
-        case LevelRole::Weighted:
-          level_weight = pr.high[i] ? 1.0 : (pr.low[i] ? settings_.mpc_secondary_ratio : 0.0);
-          break;
-      }
-      high_mask_[k - 1][i] = pr.high[i];
-      const double wdir = (i < 3 ? wp : wo) * level_weight;
-      w_[12 * (k - 1) + i] = wdir * terminal;
-      w_[12 * (k - 1) + 6 + i] = wdir * wv;
-    }
+    phase_[k - 1] = s.phase;
+    set_step_weights(k, pr);
     if (settings_.error_saturation > 0.0) saturate_pose_error(k, pr.high, pr.low, wp, wo);
   }
   residual_ = y0_ - yref_;
+}
+
+void LevelQp::set_step_weights(int k, const Priorities& pr) {
+  const double dt = settings_.dt;
+  const double wp = 1.0 / (settings_.position_tolerance * settings_.position_tolerance);
+  const double wo = 1.0 / (settings_.orientation_tolerance * settings_.orientation_tolerance);
+  const double wv = settings_.velocity_weight * dt * dt;
+  const double terminal = (k == N_) ? settings_.terminal_weight : 1.0;
+  for (int i = 0; i < 6; ++i) {
+    double level_weight = 0.0;
+    switch (role_) {
+      case LevelRole::High:
+        level_weight = pr.high[i] ? 1.0 : 0.0;
+        break;
+      case LevelRole::Low:
+        level_weight =
+            pr.low[i] ? 1.0 : ((pr.high[i] && settings_.low_level_keeps_high_cost) ? 1.0 : 0.0);
+        break;
+      case LevelRole::Weighted:
+        level_weight = pr.high[i] ? 1.0 : (pr.low[i] ? settings_.mpc_secondary_ratio : 0.0);
+        break;
+    }
+    high_mask_[k - 1][i] = pr.high[i];
+    const double wdir = (i < 3 ? wp : wo) * level_weight;
+    w_[12 * (k - 1) + i] = wdir * terminal;
+    w_[12 * (k - 1) + 6 + i] = wdir * wv;
+  }
 }
 
 void LevelQp::build_cost() {

@@ -104,6 +104,8 @@ class LevelQp {
   void fill_fixed_G() const;  // G_ of the fixed model (Toeplitz)
   /// Targets, weights, residual of every step (yref_, w_, residual_).
   void build_targets(double t, const TaskReference& reference, const Matrix3& R0);
+  /// w_ of step k (1..N) from the phase's priorities and this level's role.
+  void set_step_weights(int k, const Priorities& pr);
   /// H, g from the targets (after build_targets).
   void build_cost();
   void build_fixed_gauss_newton();
@@ -139,6 +141,7 @@ class LevelQp {
   Vector yref_;                                 // 12N: targets
   Vector w_;                                    // 12N: row weights (0 = not in cost)
   std::vector<std::array<bool, 6>> high_mask_;  // per step: directions of priority
+  std::vector<int> phase_;                      // per step: task phase of its sample
   Vector ra_, rv_, rj_;                         // per-joint regularisation weights
   Vector a_prev_;                               // nv: last applied acceleration
   Matrix Sq_, Sv_;                              // constant: n x n joint position / velocity maps
