@@ -22,6 +22,8 @@
 //   Dof/<controller>/dof          step of A (4), B (5), D (6), panda (7)
 //   HmpcBreakdown/<robot>         one hmpc step split into its phases (counters, us),
 //                                 all levels on the dual active set
+//   HmpcBreakdown/paper/<robot>   the same with plan_from_previous off (Algorithm 1:
+//                                 the fixed-model high level every step)
 //   HmpcBreakdown/qpoases/<robot> the same on qpOASES hot-started
 //   Floor/cholesky/n              one LLT of an n x n SPD matrix (the floor of a dense solve)
 //   Floor/dense_GtWG/n            the dense 12N x n product G^T W G the build used to do
@@ -202,9 +204,11 @@ void LevelSolve(benchmark::State& state, std::string robot, SolveVariant variant
 }
 
 /// The hmpc step's levels up to the low-level QP (mirrors
-/// HierarchicalController::step, default settings: refine_priority on): high
-/// level, rollout, J/Jdot along the prediction, refined high-priority
-/// answer, low build and priority rows. `prep` solves the high and refine
+/// HierarchicalController::step with refine_priority on and
+/// plan_from_previous off, Algorithm 1's order): high level, rollout, J/Jdot
+/// along the prediction, refined high-priority answer, low build and
+/// priority rows (the low-level QPs differ from the default's by the
+/// linearisation trajectory only). `prep` solves the high and refine
 /// levels, `low_backend` the low level.
 struct HmpcLevels {
   HmpcLevels(const Replay& r, QpBackend prep, QpBackend low_backend, bool low_hot)
@@ -369,13 +373,17 @@ template <int Phase, class F>
   f();
 }
 
-/// Mirrors HierarchicalController::step (src/control/controllers.cpp, default
-/// settings: refine_priority on, in its order) with a clock between the
-/// phases; all three levels on `backend`.
-void HmpcBreakdown(benchmark::State& state, std::string robot, QpBackend backend) {
+/// Mirrors HierarchicalController::step (src/control/controllers.cpp, in its
+/// order, refine_priority on) with a clock between the phases; all three
+/// levels on `backend`. `paper`: plan_from_previous off (Algorithm 1: the
+/// fixed-model high level every step), else the default (the model along
+/// the refinement's shifted plan of the last period; the high level only
+/// when that plan is missing or the refinement fails).
+void HmpcBreakdown(benchmark::State& state, std::string robot, QpBackend backend, bool paper) {
   const Replay& r = replay(robot, ControllerKind::Hmpc);
   const RobotModel& model = *r.model;
-  const ControllerSettings s;
+  ControllerSettings s;
+  s.plan_from_previous = !paper;
   const auto f = factory(backend);
   detail::LevelQp high(model, s, s.N_h, detail::LevelRole::High, false, f);
   detail::LevelQp low(model, s, s.N_l, detail::LevelRole::Low, true, f);
@@ -386,6 +394,8 @@ void HmpcBreakdown(benchmark::State& state, std::string robot, QpBackend backend
   Vector a_high = Vector::Zero(low.N() * nv), e_star = Vector::Zero(6 * low.N());
   Matrix pq = Matrix::Zero(nv, high.N() + 1), pv = pq, pa = Matrix::Zero(nv, high.N());
   Matrix lq = Matrix::Zero(nv, low.N() + 1), lvel = lq, la = Matrix::Zero(nv, low.N());
+  Vector plan = Vector::Zero(low.N() * nv);
+  bool have_plan = false;
   enum {
     kKin,
     kHighBuild,
@@ -420,20 +430,31 @@ void HmpcBreakdown(benchmark::State& state, std::string robot, QpBackend backend
       compute_kinematics(model, kin, q, v);
     });
     lap(kKin);
-    phase<kHighBuild>([&] {
-      fill_fixed(high, kin);
-      high.build(t, q, v, kin.p, kin.R, *r.reference, lb, ub);
-    });
-    lap(kHighBuild);
-    phase<kHighSolve>([&] {
-      failures += high.solve() != QpStatus::Solved;
-      iterations += high.iterations();
-    });
-    lap(kHighSolve);
+    const bool from_plan = s.plan_from_previous && have_plan;
+    auto solve_high = [&] {
+      phase<kHighBuild>([&] {
+        fill_fixed(high, kin);
+        high.build(t, q, v, kin.p, kin.R, *r.reference, lb, ub);
+      });
+      lap(kHighBuild);
+      phase<kHighSolve>([&] {
+        failures += high.solve() != QpStatus::Solved;
+        iterations += high.iterations();
+      });
+      lap(kHighSolve);
+    };
+    if (!from_plan) solve_high();
     phase<kNominalKin>([&] {
       pq.col(0) = q;
       pv.col(0) = v;
-      high.rollout(high.solution(), pq, pv, pa);
+      if (from_plan) {
+        const int nl = refine.N();
+        plan.head((nl - 1) * nv) = refine.solution().segment(nv, (nl - 1) * nv);
+        plan.tail(nv) = refine.solution().tail(nv);
+        refine.rollout(plan, pq, pv, pa);
+      } else {
+        high.rollout(high.solution(), pq, pv, pa);
+      }
       low.J(0) = kin.J;
       low.Jdot(0) = kin.Jdot;
       for (int j = 1; j < low.N(); ++j) {
@@ -453,12 +474,19 @@ void HmpcBreakdown(benchmark::State& state, std::string robot, QpBackend backend
     lap(kRefineBuild);
     phase<kLowBuild>([&] { low.build_on(refine, t, q, v, kin.R, *r.reference, lb, ub); });
     lap(kLowBuild);
+    bool refined = false;
     phase<kRefineSolve>([&] {
-      a_high = high.solution().head(low.N() * nv);
-      if (refine.solve() == QpStatus::Solved) a_high = refine.solution();
+      if (!from_plan) a_high = high.solution().head(low.N() * nv);
+      refined = refine.solve() == QpStatus::Solved;
+      if (refined) a_high = refine.solution();
       iterations += refine.iterations();
     });
     lap(kRefineSolve);
+    have_plan = refined;
+    if (from_plan && !refined) {
+      solve_high();
+      a_high = high.solution().head(low.N() * nv);
+    }
     phase<kPriority>([&] {
       low.pose_errors(a_high, e_star);
       low.set_priority(e_star, s.priority_mode, s.priority_tolerance);
@@ -483,6 +511,7 @@ void HmpcBreakdown(benchmark::State& state, std::string robot, QpBackend backend
       high.reset();
       low.reset();
       refine.reset();
+      have_plan = false;
       state.ResumeTiming();
     }
   }
@@ -594,10 +623,13 @@ void register_all() {
   }
   for (const auto& rb : kRobots) {
     benchmark::RegisterBenchmark(("HmpcBreakdown/" + rb).c_str(), HmpcBreakdown, rb,
-                                 QpBackend::DualActiveSet)
+                                 QpBackend::DualActiveSet, false)
+        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("HmpcBreakdown/paper/" + rb).c_str(), HmpcBreakdown, rb,
+                                 QpBackend::DualActiveSet, true)
         ->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark(("HmpcBreakdown/qpoases/" + rb).c_str(), HmpcBreakdown, rb,
-                                 QpBackend::QpOases)
+                                 QpBackend::QpOases, false)
         ->Unit(benchmark::kMicrosecond);
   }
 }

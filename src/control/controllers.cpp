@@ -192,6 +192,8 @@ class HierarchicalController final : public ControllerBase {
     e_star_ = Vector::Zero(6 * low_.N());
     init_prediction(high_pred_, nv, high_.N());
     init_prediction(low_pred_, nv, low_.N());
+    init_prediction(plan_pred_, nv, low_.N());
+    plan_ = Vector::Zero(low_.N() * nv);
   }
 
   ControllerKind kind() const override { return kind_; }
@@ -201,6 +203,7 @@ class HierarchicalController final : public ControllerBase {
     high_.reset();
     low_.reset();
     if (refine_) refine_->reset();
+    have_plan_ = false;
   }
 
   ControlStatus step(double t, const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
@@ -208,31 +211,40 @@ class HierarchicalController final : public ControllerBase {
     if (!begin_step(q, v, out)) return out.status;
     compute_kinematics(model_, kin_, q, v);
 
-    // High level: model linearised at the current state, held over N_h.
-    fill_fixed_model(high_, kin_);
-    high_.set_previous_acceleration(a_applied_);
-    high_.build(t, q, v, kin_.p, kin_.R, reference, a0_lb_, a0_ub_);
-    out.high_status = solve_level(high_, out.qp_iterations);
-    if (out.high_status != QpStatus::Solved) {
-      finish_step(q, v, high_.solution().head(model_.nv()), reason_of(out.high_status), out);
-      return out.status;
-    }
-    high_pred_.q.col(0) = q;
-    high_pred_.qdot.col(0) = v;
-    high_.rollout(high_.solution(), high_pred_.q, high_pred_.qdot, high_pred_.qddot);
-    if (settings_.high_level_only) {
-      finish_step(q, v, high_.solution().head(model_.nv()), FallbackReason::None, out);
-      return out.status;
+    // Where the model sequence comes from: the high level's prediction
+    // (Algorithm 1), or the refinement's plan of the last period
+    // (plan_from_previous), when there is one.
+    const bool from_plan =
+        refine_ && settings_.plan_from_previous && have_plan_ && !settings_.high_level_only;
+    have_plan_ = false;
+    const Prediction* traj = &high_pred_;
+    if (from_plan) {
+      // Shift by one period (the last input held), roll out from the
+      // measured state.
+      const int nv = model_.nv(), nl = refine_->N();
+      const Vector& prev = refine_->solution();
+      plan_.head((nl - 1) * nv) = prev.segment(nv, (nl - 1) * nv);
+      plan_.tail(nv) = prev.tail(nv);
+      plan_pred_.q.col(0) = q;
+      plan_pred_.qdot.col(0) = v;
+      refine_->rollout(plan_, plan_pred_.q, plan_pred_.qdot, plan_pred_.qddot);
+      traj = &plan_pred_;
+    } else {
+      if (!solve_high(t, q, v, reference, out)) return out.status;
+      if (settings_.high_level_only) {
+        finish_step(q, v, high_.solution().head(model_.nv()), FallbackReason::None, out);
+        return out.status;
+      }
     }
 
-    // Low level: J, Jdot along the high level's predicted (q, qdot)
-    // (Algorithm 1, lines 5-7); step 0 is the current state.
+    // Low level: J, Jdot along the predicted (q, qdot) (Algorithm 1, lines
+    // 5-7); step 0 is the current state.
     const int nv = model_.nv();
     low_.J(0) = kin_.J;
     low_.Jdot(0) = kin_.Jdot;
     for (int k = 1; k < low_.N(); ++k) {
       if (kind_ == ControllerKind::Hmpc) {
-        compute_kinematics(model_, nominal_kin_, high_pred_.q.col(k), high_pred_.qdot.col(k));
+        compute_kinematics(model_, nominal_kin_, traj->q.col(k), traj->qdot.col(k));
         low_.J(k) = nominal_kin_.J;
         low_.Jdot(k) = nominal_kin_.Jdot;
       } else {
@@ -243,7 +255,7 @@ class HierarchicalController final : public ControllerBase {
     low_.set_previous_acceleration(a_applied_);
     // The priority rows' bounds: errors of a high-priority answer evaluated
     // in the low level's (better) model, so they are feasible by construction.
-    a_high_for_low_ = high_.solution().head(low_.N() * nv);
+    if (!from_plan) a_high_for_low_ = high_.solution().head(low_.N() * nv);
     if (refine_) {
       // Re-solve the high-priority task in the time-varying model
       // (warm-started from the high level's answer through the solver). Its
@@ -257,7 +269,16 @@ class HierarchicalController final : public ControllerBase {
       refine_->build(t, q, v, kin_.p, kin_.R, reference, a0_lb_, a0_ub_);
       low_.build_on(*refine_, t, q, v, kin_.R, reference, a0_lb_, a0_ub_);
       const QpStatus rs = solve_level(*refine_, out.qp_iterations);
-      if (rs == QpStatus::Solved) a_high_for_low_ = refine_->solution();
+      if (rs == QpStatus::Solved) {
+        a_high_for_low_ = refine_->solution();
+        have_plan_ = true;
+        if (from_plan) out.high_status = rs;
+      } else if (from_plan) {
+        // No refined answer and no high level yet this period: the paper's
+        // high level (fixed model) gives a*.
+        if (!solve_high(t, q, v, reference, out)) return out.status;
+        a_high_for_low_ = high_.solution().head(low_.N() * nv);
+      }
     } else {
       low_.build(t, q, v, kin_.p, kin_.R, reference, a0_lb_, a0_ub_);
     }
@@ -265,9 +286,11 @@ class HierarchicalController final : public ControllerBase {
     low_.set_priority(e_star_, settings_.priority_mode, settings_.priority_tolerance);
     out.low_status = solve_level(low_, out.qp_iterations);
     if (out.low_status != QpStatus::Solved) {
-      // The high level's first input is a valid command: keep the primary
-      // task, report the fallback.
-      finish_step(q, v, high_.solution().head(nv), FallbackReason::None, out);
+      // The high-priority answer's first input is a valid command (the high
+      // level's; with plan_from_previous, a*'s): keep the primary task,
+      // report the fallback.
+      const Vector& a_keep = from_plan ? a_high_for_low_ : high_.solution();
+      finish_step(q, v, a_keep.head(nv), FallbackReason::None, out);
       out.status = ControlStatus::Fallback;
       out.reason = reason_of(out.low_status);
       low_.reset();
@@ -281,12 +304,34 @@ class HierarchicalController final : public ControllerBase {
   }
 
  private:
+  /// The paper's high level: fixed model, solved, rolled out into
+  /// high_pred_. On failure the step ends braking (false).
+  bool solve_high(double t, const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
+                  const TaskReference& reference, ControlOutput& out) noexcept {
+    fill_fixed_model(high_, kin_);
+    high_.set_previous_acceleration(a_applied_);
+    high_.build(t, q, v, kin_.p, kin_.R, reference, a0_lb_, a0_ub_);
+    out.high_status = solve_level(high_, out.qp_iterations);
+    if (out.high_status != QpStatus::Solved) {
+      finish_step(q, v, high_.solution().head(model_.nv()), reason_of(out.high_status), out);
+      return false;
+    }
+    high_pred_.q.col(0) = q;
+    high_pred_.qdot.col(0) = v;
+    high_.rollout(high_.solution(), high_pred_.q, high_pred_.qdot, high_pred_.qddot);
+    return true;
+  }
+
   ControllerKind kind_;
   detail::LevelQp high_, low_;
   std::unique_ptr<detail::LevelQp> refine_;  // hmpc with refine_priority only
   KinematicsData nominal_kin_;
   Vector a_high_for_low_, e_star_;
   Prediction high_pred_, low_pred_;
+  // plan_from_previous: the shifted plan (N_l nv) and its rollout.
+  Vector plan_;
+  Prediction plan_pred_;
+  bool have_plan_ = false;  // refine_'s solution is this period's plan
 };
 
 /// mpc: one QP, all directions weighted, model fixed at the current state.

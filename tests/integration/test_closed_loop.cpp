@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <map>
+#include <memory>
 
+#include "hmpc/control/controller.hpp"
 #include "hmpc/control/safety.hpp"
 #include "hmpc/eval/run.hpp"
 #include "hmpc/robot/kinematics.hpp"
@@ -14,10 +16,11 @@ using namespace hmpc;
 namespace {
 const std::vector<std::string> kRobots = {"A", "B", "C", "D", "E", "ur5", "panda"};
 
-const RunSummary& cached_run(const std::string& robot, ControllerKind kind,
-                             bool high_only = false) {
+const RunSummary& cached_run(const std::string& robot, ControllerKind kind, bool high_only = false,
+                             bool paper_plan = false) {
   static std::map<std::string, RunSummary> cache;
-  const std::string key = robot + to_string(kind) + (high_only ? "-high" : "");
+  const std::string key =
+      robot + to_string(kind) + (high_only ? "-high" : "") + (paper_plan ? "-paper" : "");
   auto it = cache.find(key);
   if (it != cache.end()) return it->second;
   const RobotModel model = RobotModel::from_file("robots/" + robot + ".yaml");
@@ -25,6 +28,7 @@ const RunSummary& cached_run(const std::string& robot, ControllerKind kind,
   RunOptions opt;
   opt.controller = kind;
   opt.settings.high_level_only = high_only;
+  if (paper_plan) opt.settings.plan_from_previous = false;
   return cache[key] = run_closed_loop(model, task, opt).summary;
 }
 }  // namespace
@@ -85,6 +89,93 @@ TEST_P(PaperClaim, HmpcHasTheLowestMedianHighPriorityErrorOnEveryAxis) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllRobots, Hierarchy, ::testing::ValuesIn(kRobots));
+
+// plan_from_previous (default) against Algorithm 1 as written (the fixed-model
+// high level solved every step for the linearisation trajectory): the same
+// tracking on every robot. Measured 2026-12-14: medians within 6 % of each
+// other on A-E (docs/formulation.md, "Where the low level's model comes
+// from"); allowed here: 20 % + 0.5 um on the medians, 20 % + 2 um on the
+// maxima, the same orientation median to 5 %, no fallback.
+TEST_P(Hierarchy, PlanFromThePreviousPeriodTracksAsAlgorithm1) {
+  const RunSummary& plan = cached_run(GetParam(), ControllerKind::Hmpc);
+  const RunSummary& paper = cached_run(GetParam(), ControllerKind::Hmpc, false, true);
+  EXPECT_TRUE(plan.completed);
+  EXPECT_EQ(plan.fallbacks, 0);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_LE(plan.position_error[i].median, 1.2 * paper.position_error[i].median + 5e-7)
+        << "axis " << i;
+    EXPECT_LE(plan.position_error[i].max, 1.2 * paper.position_error[i].max + 2e-6) << "axis " << i;
+  }
+  EXPECT_NEAR(plan.orientation_error[3].median, paper.orientation_error[3].median,
+              0.05 * paper.orientation_error[3].median + 1e-6);
+}
+
+namespace {
+/// Counts the solves of each solver a controller creates (in creation order:
+/// high level, low level, refinement), delegating to the default backend.
+struct SolveCounts {
+  std::vector<int> solves;
+};
+class CountingSolver final : public QpSolver {
+ public:
+  CountingSolver(std::shared_ptr<SolveCounts> c, int index)
+      : counts_(std::move(c)), index_(index), inner_(make_qp_solver(kDefaultQpBackend)) {}
+  void setup(int n, int m, const QpSettings& s) override {
+    inner_->setup(n, m, s);
+    n_ = n;
+    m_ = m;
+  }
+  QpStatus solve(const QpProblem& p, QpResult& r) noexcept override {
+    ++counts_->solves[index_];
+    return inner_->solve(p, r);
+  }
+  void reset() noexcept override { inner_->reset(); }
+  QpBackend backend() const override { return inner_->backend(); }
+
+ private:
+  std::shared_ptr<SolveCounts> counts_;
+  int index_;
+  std::unique_ptr<QpSolver> inner_;
+};
+}  // namespace
+
+// With plan_from_previous the fixed-model high level runs once (the first
+// step has no plan) and the refinement and the low level every step; with
+// it off all three run every step. Both controllers on the same states.
+TEST(Hierarchy, PlanFromPreviousSolvesTheHighLevelOnlyWithoutAPlan) {
+  const RobotModel model = RobotModel::from_file("robots/D.yaml");
+  const TaskSpec task = load_task("tasks/spiral.yaml");
+  for (const bool from_plan : {true, false}) {
+    SCOPED_TRACE(from_plan ? "plan_from_previous" : "Algorithm 1");
+    auto counts = std::make_shared<SolveCounts>();
+    counts->solves.assign(3, 0);
+    auto created = std::make_shared<int>(0);
+    const QpSolverFactory factory = [counts, created] {
+      return std::make_unique<CountingSolver>(counts, (*created)++);
+    };
+    ControllerSettings s;
+    s.plan_from_previous = from_plan;
+    auto ctrl = make_controller(ControllerKind::Hmpc, model, s, factory);
+    ASSERT_EQ(*created, 3);
+    KinematicsData kin(model);
+    compute_pose(model, kin, model.home());
+    const TaskReference reference(task, kin.p, kin.R);
+    Vector q = model.home(), v = Vector::Zero(model.nv());
+    ControlOutput out;
+    out.qddot = Vector::Zero(model.nv());
+    const int steps = 200;
+    for (int k = 0; k < steps; ++k) {
+      ASSERT_EQ(ctrl->step(k * s.dt, q, v, reference, out), ControlStatus::Ok)
+          << "step " << k << ": " << to_string(out.reason) << ", high "
+          << to_string(out.high_status) << ", low " << to_string(out.low_status);
+      q += v * s.dt + 0.5 * out.qddot * s.dt * s.dt;
+      v += out.qddot * s.dt;
+    }
+    EXPECT_EQ(counts->solves[0], from_plan ? 1 : steps) << "high level";
+    EXPECT_EQ(counts->solves[1], steps) << "low level";
+    EXPECT_EQ(counts->solves[2], steps) << "refinement";
+  }
+}
 
 TEST(Safety, ArmLaunchedAtALimitStopsInsideItAndNeverLeavesTheViableSet) {
   // Joint 0 starts 1.2 rad from its upper limit at full speed toward it: the

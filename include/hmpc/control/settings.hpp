@@ -92,6 +92,15 @@ struct ControllerSettings {
   /// not the fixed model's plan with its linearisation error (measured in
   /// docs/formulation.md: 40x lower position error on morphology D).
   bool refine_priority = true;
+  /// Where hmpc's low level (and the refinement) take their model sequence
+  /// J_k, Jdot_k from. false: the paper's Algorithm 1, the high level's
+  /// prediction (a QP with the model fixed at the current state, solved every
+  /// step). true: the refinement's plan of the previous period, shifted by
+  /// one step and rolled out from the measured state (real-time-iteration
+  /// style); the fixed-model high level is then solved only when there is no
+  /// such plan (first step, after a reset or a failed refinement) or the
+  /// refinement fails. Needs refine_priority; hmpc only.
+  bool plan_from_previous = true;
   /// The low level also keeps the high-priority cost terms (it then improves
   /// them with its better model, inside the priority constraint).
   bool low_level_keeps_high_cost = true;
