@@ -240,7 +240,33 @@ int sweep(const SweepArgs& a) {
         i, s.dof, desc.c_str(), s.completed ? "yes" : "no ", 1e3 * s.position_error[3].median,
         1e3 * s.position_error[3].max, s.orientation_error[3].median * 180 / M_PI,
         s.violations.total(), s.fallbacks, s.solve_time_us.p99, s.solve_time_us.max);
+    // Where and why the path was lost, and how smooth the commands were
+    // (docs/results.md, the arms that do not complete).
+    const RunDiagnosis dg = diagnose_run(arm.model, r, opt.completion_position_tolerance);
+    if (!s.completed)
+      std::printf(
+          "      lost at t %.2f s with sigma_min(J_pos) %.3f (run min %.4f at %.2f s); worst %.1f "
+          "mm "
+          "at %.2f s, joint %d %.3f rad from its limit; end %.1f mm; rms jerk %.2f, jumps "
+          "%d free %d forced\n",
+          dg.lost_t, dg.lost_sigma_min, dg.sigma_min, dg.sigma_min_t, 1e3 * dg.worst_error,
+          dg.worst_t, dg.worst_limit_joint, dg.worst_limit_distance, 1e3 * dg.end_error,
+          dg.rms_jerk, dg.jumps_free, dg.jumps_forced);
     std::fflush(stdout);
+    nlohmann::json diag = {{"rms_jerk", dg.rms_jerk},
+                           {"jumps_free", dg.jumps_free},
+                           {"jumps_forced", dg.jumps_forced},
+                           {"sigma_min", dg.sigma_min},
+                           {"sigma_min_t", dg.sigma_min_t},
+                           {"worst_error_m", dg.worst_error},
+                           {"worst_t", dg.worst_t},
+                           {"worst_limit_joint", dg.worst_limit_joint},
+                           {"worst_limit_distance", dg.worst_limit_distance},
+                           {"end_error_m", dg.end_error}};
+    if (dg.lost_step >= 0) {
+      diag["lost_t"] = dg.lost_t;
+      diag["lost_sigma_min"] = dg.lost_sigma_min;
+    }
     nlohmann::json fr = nlohmann::json::object();
     for (int k = 1; k < static_cast<int>(FallbackReason::Count); ++k)
       if (s.fallback_reasons[k] > 0)
@@ -262,7 +288,8 @@ int sweep(const SweepArgs& a) {
          {"joint_limit_violations", s.violations.total()},
          {"fallbacks", s.fallbacks},
          {"fallback_reasons", fr},
-         {"peak", {{"qdot", s.peak_qdot}, {"qddot", s.peak_qddot}, {"jerk", s.peak_jerk}}}});
+         {"peak", {{"qdot", s.peak_qdot}, {"qddot", s.peak_qddot}, {"jerk", s.peak_jerk}}},
+         {"diagnosis", diag}});
     // Wall-clock figures are kept apart: everything else is reproducible from the seed.
     timing.push_back({{"index", i},
                       {"solve_time_us",

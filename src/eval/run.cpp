@@ -4,8 +4,11 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 
+#include "hmpc/control/safety.hpp"
 #include "hmpc/robot/kinematics.hpp"
 
 namespace hmpc {
@@ -340,6 +343,76 @@ std::string summary_json(const RunSummary& s, int indent) {
   j["place_position_error_m"] = number_or_null(s.place_position_error);
   j["object"] = {{"max_tilt_rad", s.max_tilt}, {"held_steps", s.held_steps}};
   return j.dump(indent);
+}
+
+RunDiagnosis diagnose_run(const RobotModel& model, const RunResult& run, double lost_threshold) {
+  const RunLog& log = run.log;
+  const int nv = model.nv();
+  auto column = [&log](const char* name) {
+    for (size_t c = 0; c < log.columns.size(); ++c)
+      if (log.columns[c] == name) return static_cast<int>(c);
+    throw std::invalid_argument(std::string("diagnose_run: the log has no column ") + name);
+  };
+  const int ct = column("t"), cq = column("q_0"), cv = column("qd_0"), ca = column("qdd_0"),
+            ce = column("ep_x");
+  const JointLimits& L = model.limits();
+  const double dt = run.summary.dt, a_jump = L.a_max.maxCoeff();
+  KinematicsData kin(model);
+  Vector q(nv), v(nv), lb(nv), ub(nv);
+  RunDiagnosis d;
+  d.sigma_min = std::numeric_limits<double>::infinity();
+  double sum = 0;
+  long n = 0;
+  int worst_k = 0;
+  for (int k = 0; k < log.steps; ++k) {
+    for (int j = 0; j < nv; ++j) {
+      q[j] = log.data(k, cq + j);
+      v[j] = log.data(k, cv + j);
+    }
+    const double e = log.data.row(k).segment(ce, 3).norm();
+    compute_pose_jacobian(model, kin, q);
+    const double s = smallest_singular_value(kin.J, 0, 3);
+    if (s < d.sigma_min) {
+      d.sigma_min = s;
+      d.sigma_min_t = log.data(k, ct);
+    }
+    if (d.lost_step < 0 && e > lost_threshold) {
+      d.lost_step = k;
+      d.lost_t = log.data(k, ct);
+      d.lost_sigma_min = s;
+    }
+    if (e > d.worst_error) {
+      d.worst_error = e;
+      worst_k = k;
+    }
+    if (k == 0) continue;
+    viable_acceleration_bounds(L, dt, q, v, lb, ub);
+    for (int j = 0; j < nv; ++j) {
+      const double prev = log.data(k - 1, ca + j), change = log.data(k, ca + j) - prev;
+      sum += change * change / (dt * dt);
+      ++n;
+      if (!(std::abs(change) > a_jump)) continue;
+      const bool forced = prev < lb[j] - 1e-9 || prev > ub[j] + 1e-9;
+      (forced ? d.jumps_forced : d.jumps_free) += 1;
+    }
+  }
+  d.rms_jerk = n > 0 ? std::sqrt(sum / static_cast<double>(n)) : 0.0;
+  if (log.steps > 0) {
+    d.worst_t = log.data(worst_k, ct);
+    d.worst_limit_distance = std::numeric_limits<double>::infinity();
+    for (int j = 0; j < nv; ++j) {
+      const double qj = log.data(worst_k, cq + j);
+      const double dist = std::min(L.q_max[j] - qj, qj - L.q_min[j]);
+      if (dist < d.worst_limit_distance) {
+        d.worst_limit_distance = dist;
+        d.worst_limit_joint = j;
+      }
+    }
+    d.end_error = log.data.row(log.steps - 1).segment(ce, 3).norm();
+  } else {
+    d.sigma_min = 0;
+  }
+  return d;
 }
 
 void write_run(const RunResult& run, const std::filesystem::path& dir) {

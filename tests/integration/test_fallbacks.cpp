@@ -300,57 +300,9 @@ TEST(FallbackInjection, ClosedLoopWithRandomFaultsNeverViolatesALimitAndRecovers
 }
 
 namespace {
-/// Jerk of the applied commands from a run's log (qdd_* columns): RMS over
-/// joints and steps, and how many steps flip an acceleration by more than
-/// a_max in one period. A flip is *forced* when the last command is outside
-/// this step's braking-viability box (safety.hpp): the joint must brake now
-/// (a limit seen too late for the 0.1 s horizon, e.g. 1.1 rad/s toward a
-/// position limit needs 2.2 s to stop), and any command that brakes in time
-/// jumps. The others are the controller's own choice (chattering).
-struct JerkStats {
-  double rms = 0;
-  int jumps = 0;   ///< flips the viability box did not force
-  int forced = 0;  ///< flips the viability box forced
-};
-JerkStats jerk_of(const RunResult& r, const JointLimits& limits) {
-  const int nv = r.summary.dof;
-  auto column = [&r](const std::string& name) {
-    for (size_t c = 0; c < r.log.columns.size(); ++c)
-      if (r.log.columns[c] == name) return static_cast<int>(c);
-    ADD_FAILURE() << "no log column " << name;
-    return 0;
-  };
-  const int cq = column("q_0"), cv = column("qd_0"), ca = column("qdd_0");
-  const double a_max = limits.a_max.maxCoeff();
-  Vector q(nv), v(nv), lb(nv), ub(nv);
-  JerkStats js;
-  double sum = 0;
-  int n = 0;
-  for (int k = 1; k < r.log.steps; ++k) {
-    for (int j = 0; j < nv; ++j) {
-      q[j] = r.log.data(k, cq + j);
-      v[j] = r.log.data(k, cv + j);
-    }
-    viable_acceleration_bounds(limits, r.summary.dt, q, v, lb, ub);
-    for (int j = 0; j < nv; ++j) {
-      const double prev = r.log.data(k - 1, ca + j);
-      const double d = r.log.data(k, ca + j) - prev;
-      sum += d * d / (r.summary.dt * r.summary.dt);
-      ++n;
-      if (std::abs(d) <= a_max) continue;
-      const bool forced = prev < lb[j] - 1e-9 || prev > ub[j] + 1e-9;
-      (forced ? js.forced : js.jumps) += 1;
-    }
-  }
-  js.rms = n ? std::sqrt(sum / n) : 0;
-  return js;
-}
-}  // namespace
-
-namespace {
 struct HardRun {
   RunSummary summary;
-  JerkStats jerk;
+  RunDiagnosis jerk;          ///< rms_jerk, jumps_free, jumps_forced
   double progress = 0;        ///< out of reach: how far the ee moved toward the target, m
   double final_error = 0;     ///< singular path: distance from the start at the end, m
   double sigma_min_seen = 0;  ///< singular path: smallest position-rows sigma on the way
@@ -374,14 +326,14 @@ HardRun out_of_reach(const std::string& robot, ControllerKind kind) {
   opt.settle_time = 5.0;
   const RunResult r =
       run_closed_loop(model, line_task({Vector3::Zero(), 3.0 * out_dir}, 0.3, 0.3), opt);
-  HardRun h{r.summary, jerk_of(r, model.limits())};
+  HardRun h{r.summary, diagnose_run(model, r)};
   compute_pose(model, kin, last_q(r));
   h.progress = (kin.p - p0).dot(out_dir);
   std::printf(
       "out of reach %s %s: moved %.3f m out, peak qdot %.3f, peak jerk %.2f, rms jerk "
       "%.3f, acceleration jumps > a_max %d (+ %d forced by the viability box), fallbacks %d\n",
       robot.c_str(), to_string(kind), h.progress, h.summary.peak_qdot, h.summary.peak_jerk,
-      h.jerk.rms, h.jerk.jumps, h.jerk.forced, h.summary.fallbacks);
+      h.jerk.rms_jerk, h.jerk.jumps_free, h.jerk.jumps_forced, h.summary.fallbacks);
   return h;
 }
 
@@ -399,22 +351,16 @@ HardRun through_singularity(ControllerKind kind) {
   opt.settle_time = 10.0;
   const RunResult r =
       run_closed_loop(model, line_task({Vector3::Zero(), d * dir, Vector3::Zero()}, 0.2, 0.2), opt);
-  HardRun h{r.summary, jerk_of(r, model.limits())};
-  h.sigma_min_seen = 1e9;
-  Vector q(model.nv());
-  for (int k = 0; k < r.log.steps; k += 10) {
-    for (int j = 0; j < model.nv(); ++j) q[j] = r.log.data(k, 2 + j);
-    compute_pose_jacobian(model, kin, q);
-    h.sigma_min_seen = std::min(h.sigma_min_seen, smallest_singular_value(kin.J, 0, 3));
-  }
+  HardRun h{r.summary, diagnose_run(model, r)};
+  h.sigma_min_seen = h.jerk.sigma_min;
   compute_pose(model, kin, last_q(r));
   h.final_error = (kin.p - p0).norm();
   std::printf(
       "singular path %s: out %.3f m, sigma_min seen %.4f, final error %.4f m, peak jerk "
       "%.2f, rms jerk %.3f, acceleration jumps > a_max %d (+ %d forced by the viability box), "
       "fallbacks %d\n",
-      to_string(kind), d, h.sigma_min_seen, h.final_error, h.summary.peak_jerk, h.jerk.rms,
-      h.jerk.jumps, h.jerk.forced, h.summary.fallbacks);
+      to_string(kind), d, h.sigma_min_seen, h.final_error, h.summary.peak_jerk, h.jerk.rms_jerk,
+      h.jerk.jumps_free, h.jerk.jumps_forced, h.summary.fallbacks);
   return h;
 }
 }  // namespace
@@ -469,13 +415,13 @@ TEST(HardTasks, OutOfReachAndSingularPathsAreSmooth) {
     SCOPED_TRACE(to_string(kind));
     for (const char* robot : {"B", "D"}) {
       const HardRun h = out_of_reach(robot, kind);
-      EXPECT_LT(h.jerk.rms, 5.0) << robot << " rad/s^3";
-      EXPECT_LT(h.jerk.jumps, 20) << robot;
+      EXPECT_LT(h.jerk.rms_jerk, 5.0) << robot << " rad/s^3";
+      EXPECT_LT(h.jerk.jumps_free, 20) << robot;
       EXPECT_EQ(h.summary.fallbacks, 0) << robot;
     }
     const HardRun h = through_singularity(kind);
-    EXPECT_LT(h.jerk.rms, 5.0);
-    EXPECT_LT(h.jerk.jumps, 20);
+    EXPECT_LT(h.jerk.rms_jerk, 5.0);
+    EXPECT_LT(h.jerk.jumps_free, 20);
     EXPECT_LT(h.final_error, 0.01);
   }
 }

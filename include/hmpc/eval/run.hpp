@@ -118,6 +118,36 @@ struct RunResult {
 /// on bad settings, never inside the loop.
 RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const RunOptions& options);
 
+/// Smoothness and path diagnosis of a finished run, from its log (the
+/// measured states and applied commands of every step).
+struct RunDiagnosis {
+  /// RMS over joints and steps of (qddot_k - qddot_{k-1}) / dt, rad/s^3.
+  double rms_jerk = 0;
+  /// Steps x joints where the command changed by more than max(a_max) in one
+  /// period, split into those the braking-viability box forced (the last
+  /// command lay outside this step's box, safety.hpp: any command that
+  /// brakes in time jumps) and the controller's own (free).
+  int jumps_free = 0, jumps_forced = 0;
+  /// First step whose position error norm exceeded `lost_threshold` (-1:
+  /// never), its time (s), and the smallest singular value of the position
+  /// rows of J there (m/rad).
+  int lost_step = -1;
+  double lost_t = 0, lost_sigma_min = 0;
+  /// Smallest singular value of J's position rows over the run, and when.
+  double sigma_min = 0, sigma_min_t = 0;
+  /// Worst position error norm (m), when, and the joint closest to a
+  /// position limit then with its distance (rad).
+  double worst_error = 0, worst_t = 0;
+  int worst_limit_joint = 0;
+  double worst_limit_distance = 0;
+  double end_error = 0;  ///< position error norm at the last step, m
+};
+
+/// Diagnose `run` of `model` (log columns as log_columns()). O(steps) pose
+/// Jacobians; allocates (a post-run analysis, not for the control loop).
+RunDiagnosis diagnose_run(const RobotModel& model, const RunResult& run,
+                          double lost_threshold = 0.01);
+
 /// Write DIR/summary.json and DIR/log.csv (DIR is created).
 void write_run(const RunResult& run, const std::filesystem::path& dir);
 /// The summary as JSON text.
