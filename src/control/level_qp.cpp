@@ -479,20 +479,27 @@ void LevelQp::gauss_newton_varying(const Vector& w) {
     gauss_newton_general(w);
 }
 
+template <class Rows>
+int LevelQp::gather_weighted_rows(const Vector& w, int k, Rows& out) {
+  const int cols = k * nv_;
+  int rows = 0;
+  for (int i = 0; i < 12; ++i) {
+    const int r = 12 * (k - 1) + i;
+    if (!(w[r] > 0.0)) continue;
+    const double sw = std::sqrt(w[r]);
+    out.row(rows).head(cols) = sw * G_.row(r).head(cols);
+    rs_[rows] = sw * residual_[r];
+    ++rows;
+  }
+  return rows;
+}
+
 void LevelQp::gauss_newton_rows(const Vector& w) {
   Hs_.setZero();
   qp_.g.setZero();
   for (int k = 1; k <= N_; ++k) {
     const int cols = k * nv_;
-    int rows = 0;
-    for (int i = 0; i < 12; ++i) {
-      const int r = 12 * (k - 1) + i;
-      if (!(w[r] > 0.0)) continue;
-      const double sw = std::sqrt(w[r]);
-      Gr_.row(rows).head(cols) = sw * G_.row(r).head(cols);
-      rs_[rows] = sw * residual_[r];
-      ++rows;
-    }
+    const int rows = gather_weighted_rows(w, k, Gr_);
     if (rows == 0) continue;
     add_gram_lower(Hs_.data(), n_, Gr_.data(), n_, rows, cols);
     for (int e = 0; e < rows; ++e) qp_.g.head(cols) += rs_[e] * Gr_.row(e).head(cols).transpose();
@@ -504,15 +511,7 @@ void LevelQp::gauss_newton_general(const Vector& w) {
   qp_.g.setZero();
   for (int k = 1; k <= N_; ++k) {
     const int cols = k * nv_;
-    int rows = 0;
-    for (int i = 0; i < 12; ++i) {
-      const int r = 12 * (k - 1) + i;
-      if (!(w[r] > 0.0)) continue;
-      const double sw = std::sqrt(w[r]);
-      Gs_.row(rows).head(cols) = sw * G_.row(r).head(cols);
-      rs_[rows] = sw * residual_[r];
-      ++rows;
-    }
+    const int rows = gather_weighted_rows(w, k, Gs_);
     if (rows == 0) continue;
     const auto Gk = Gs_.topLeftCorner(rows, cols);
     Hs_.topLeftCorner(cols, cols).selfadjointView<Eigen::Lower>().rankUpdate(Gk.transpose());

@@ -119,6 +119,10 @@ class LevelQp {
   // Reference: rank updates of the rows with w[r] > 0 (any model), into Hs_
   // (lower triangle) and qp_.g.
   void gauss_newton_general(const Vector& w);
+  // sqrt(w)-scaled rows of step k (1..N) with w > 0 into `out`'s first rows
+  // (columns 0..k nv), their residuals into rs_; returns how many.
+  template <class Rows>
+  int gather_weighted_rows(const Vector& w, int k, Rows& out);
   void build_joint_constraints(const Eigen::Ref<const Vector>& q0,
                                const Eigen::Ref<const Vector>& v0,
                                const Eigen::Ref<const Vector>& a0_lb,

@@ -40,6 +40,48 @@ double rel_diff(const Matrix& a, const Matrix& b) {
 }
 
 const QpSolverFactory kQp = [] { return make_qp_solver(QpBackend::QpOases); };
+
+/// A random state (q0 near home, v0, the previous acceleration) and a model
+/// sequence J_k, Jdot_k: all equal to the state's (fixed) or along a random
+/// joint trajectory from it.
+struct RandomSequence {
+  Vector q0, v0, a_prev;
+  KinematicsData kin;
+  std::vector<Matrix6x> J, Jdot;
+};
+RandomSequence random_sequence(const RobotModel& model, int N, bool fixed, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  const int nv = model.nv();
+  RandomSequence r{model.home(), Vector(nv), Vector(nv), KinematicsData(model), {}, {}};
+  for (int j = 0; j < nv; ++j) {
+    r.q0[j] += 0.3 * u(rng);
+    r.v0[j] = 0.5 * u(rng);
+    r.a_prev[j] = 0.3 * u(rng);
+  }
+  compute_kinematics(model, r.kin, r.q0, r.v0);
+  r.J.assign(N, r.kin.J);
+  r.Jdot.assign(N, r.kin.Jdot);
+  KinematicsData kk(model);
+  for (int k = 1; k < N && !fixed; ++k) {
+    Vector qk = r.q0, vk = r.v0;
+    for (int j = 0; j < nv; ++j) {
+      qk[j] += 0.05 * k * u(rng);
+      vk[j] += 0.1 * u(rng);
+    }
+    compute_kinematics(model, kk, qk, vk);
+    r.J[k] = kk.J;
+    r.Jdot[k] = kk.Jdot;
+  }
+  return r;
+}
+/// The sequence's model and previous acceleration into a level.
+void load(detail::LevelQp& l, const RandomSequence& r) {
+  for (int k = 0; k < l.N(); ++k) {
+    l.J(k) = r.J[k];
+    l.Jdot(k) = r.Jdot[k];
+  }
+  l.set_previous_acceleration(r.a_prev);
+}
 }  // namespace
 
 class LevelQpTest : public ::testing::TestWithParam<std::string> {};
@@ -65,34 +107,12 @@ void check_structured_build(const std::string& robot, bool fixed_model) {
         detail::LevelQp general(model, s, N, role, priority, kQp);
         fast.set_structured_build(true, true);
         general.set_structured_build(false, false);
-        Vector q0 = model.home(), v0(nv), ap(nv);
-        for (int j = 0; j < nv; ++j) {
-          q0[j] += 0.3 * u(rng);
-          v0[j] = 0.5 * u(rng);
-          ap[j] = 0.3 * u(rng);
-        }
-        KinematicsData kin(model), kk(model);
-        compute_kinematics(model, kin, q0, v0);
-        const TaskReference ref(two_phase_task(), kin.p, kin.R);
-        std::vector<Matrix6x> Js(N, kin.J), Jds(N, kin.Jdot);
-        for (int k = 1; k < N && !fixed_model; ++k) {
-          Vector qk = q0, vk = v0;
-          for (int j = 0; j < nv; ++j) {
-            qk[j] += 0.05 * k * u(rng);
-            vk[j] += 0.1 * u(rng);
-          }
-          compute_kinematics(model, kk, qk, vk);
-          Js[k] = kk.J;
-          Jds[k] = kk.Jdot;
-        }
+        const RandomSequence rs = random_sequence(model, N, fixed_model, rng);
+        const TaskReference ref(two_phase_task(), rs.kin.p, rs.kin.R);
         for (detail::LevelQp* l : {&fast, &general}) {
-          for (int k = 0; k < N; ++k) {
-            l->J(k) = Js[k];
-            l->Jdot(k) = Jds[k];
-          }
-          l->set_previous_acceleration(ap);
+          load(*l, rs);
           const Vector lb = -0.5 * model.limits().a_max, ub = model.limits().a_max;
-          l->build(0.0, q0, v0, kin.p, kin.R, ref, lb, ub);
+          l->build(0.0, rs.q0, rs.v0, rs.kin.p, rs.kin.R, ref, lb, ub);
         }
         ASSERT_EQ(fast.last_build_was_fixed(), fixed_model && N > 1);
         ASSERT_FALSE(general.last_build_was_fixed());
@@ -143,38 +163,15 @@ TEST_P(LevelQpTest, LowLevelBuiltOnTheRefinementMatchesItsOwnBuild) {
       detail::LevelQp refine(model, s, N, detail::LevelRole::High, false, kQp);
       detail::LevelQp alone(model, s, N, detail::LevelRole::Low, true, kQp);
       detail::LevelQp on(model, s, N, detail::LevelRole::Low, true, kQp);
-      Vector q0 = model.home(), v0(nv), ap(nv);
-      for (int j = 0; j < nv; ++j) {
-        q0[j] += 0.3 * u(rng);
-        v0[j] = 0.5 * u(rng);
-        ap[j] = 0.3 * u(rng);
-      }
-      KinematicsData kin(model), kk(model);
-      compute_kinematics(model, kin, q0, v0);
+      const RandomSequence rs = random_sequence(model, N, false, rng);
+      const Vector &q0 = rs.q0, &v0 = rs.v0;
       // A reference 5 cm off (so the saturation acts on some steps).
-      const TaskReference ref(two_phase_task(), kin.p + Vector3(0.05, -0.02, 0.01), kin.R);
-      std::vector<Matrix6x> Js(N, kin.J), Jds(N, kin.Jdot);
-      for (int k = 1; k < N; ++k) {
-        Vector qk = q0, vk = v0;
-        for (int j = 0; j < nv; ++j) {
-          qk[j] += 0.05 * k * u(rng);
-          vk[j] += 0.1 * u(rng);
-        }
-        compute_kinematics(model, kk, qk, vk);
-        Js[k] = kk.J;
-        Jds[k] = kk.Jdot;
-      }
+      const TaskReference ref(two_phase_task(), rs.kin.p + Vector3(0.05, -0.02, 0.01), rs.kin.R);
       const Vector lb = -0.5 * model.limits().a_max, ub = model.limits().a_max;
-      for (detail::LevelQp* l : {&refine, &alone, &on}) {
-        for (int k = 0; k < N; ++k) {
-          l->J(k) = Js[k];
-          l->Jdot(k) = Jds[k];
-        }
-        l->set_previous_acceleration(ap);
-      }
-      refine.build(0.0, q0, v0, kin.p, kin.R, ref, lb, ub);
-      alone.build(0.0, q0, v0, kin.p, kin.R, ref, lb, ub);
-      on.build_on(refine, 0.0, q0, v0, kin.R, ref, lb, ub);
+      for (detail::LevelQp* l : {&refine, &alone, &on}) load(*l, rs);
+      refine.build(0.0, q0, v0, rs.kin.p, rs.kin.R, ref, lb, ub);
+      alone.build(0.0, q0, v0, rs.kin.p, rs.kin.R, ref, lb, ub);
+      on.build_on(refine, 0.0, q0, v0, rs.kin.R, ref, lb, ub);
       const QpProblem &a = alone.problem(), &b = on.problem();
       EXPECT_LT(rel_diff(b.H, a.H), 1e-12);
       EXPECT_LT(rel_diff(b.g, a.g), 1e-12);
