@@ -197,7 +197,7 @@ class HierarchicalController final : public ControllerBase {
   }
 
   ControllerKind kind() const override { return kind_; }
-  const Prediction& high_prediction() const override { return high_pred_; }
+  const Prediction& high_prediction() const override { return *traj_; }
   const Prediction& prediction() const override { return low_pred_; }
   void reset_levels() noexcept override {
     high_.reset();
@@ -217,7 +217,7 @@ class HierarchicalController final : public ControllerBase {
     const bool from_plan =
         refine_ && settings_.plan_from_previous && have_plan_ && !settings_.high_level_only;
     have_plan_ = false;
-    const Prediction* traj = &high_pred_;
+    traj_ = &high_pred_;
     if (from_plan) {
       // Shift by one period (the last input held), roll out from the
       // measured state.
@@ -228,7 +228,7 @@ class HierarchicalController final : public ControllerBase {
       plan_pred_.q.col(0) = q;
       plan_pred_.qdot.col(0) = v;
       refine_->rollout(plan_, plan_pred_.q, plan_pred_.qdot, plan_pred_.qddot);
-      traj = &plan_pred_;
+      traj_ = &plan_pred_;
     } else {
       if (!solve_high(t, q, v, reference, out)) return out.status;
       if (settings_.high_level_only) {
@@ -244,7 +244,7 @@ class HierarchicalController final : public ControllerBase {
     low_.Jdot(0) = kin_.Jdot;
     for (int k = 1; k < low_.N(); ++k) {
       if (kind_ == ControllerKind::Hmpc) {
-        compute_kinematics(model_, nominal_kin_, traj->q.col(k), traj->qdot.col(k));
+        compute_kinematics(model_, nominal_kin_, traj_->q.col(k), traj_->qdot.col(k));
         low_.J(k) = nominal_kin_.J;
         low_.Jdot(k) = nominal_kin_.Jdot;
       } else {
@@ -257,10 +257,10 @@ class HierarchicalController final : public ControllerBase {
     // in the low level's (better) model, so they are feasible by construction.
     if (!from_plan) a_high_for_low_ = high_.solution().head(low_.N() * nv);
     if (refine_) {
-      // Re-solve the high-priority task in the time-varying model
-      // (warm-started from the high level's answer through the solver). Its
-      // cost rows are a subset of the low level's: the low level is built on
-      // it, adding only the secondary rows.
+      // Re-solve the high-priority task in the time-varying model (its
+      // solver warm-started from its own last working set). Its cost rows
+      // are a subset of the low level's: the low level is built on it,
+      // adding only the secondary rows.
       for (int k = 0; k < low_.N(); ++k) {
         refine_->J(k) = low_.J(k);
         refine_->Jdot(k) = low_.Jdot(k);
@@ -331,7 +331,8 @@ class HierarchicalController final : public ControllerBase {
   // plan_from_previous: the shifted plan (N_l nv) and its rollout.
   Vector plan_;
   Prediction plan_pred_;
-  bool have_plan_ = false;  // refine_'s solution is this period's plan
+  bool have_plan_ = false;                // refine_'s solution is this period's plan
+  const Prediction* traj_ = &high_pred_;  // what the low level was linearised along
 };
 
 /// mpc: one QP, all directions weighted, model fixed at the current state.

@@ -9,6 +9,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "support/run_cli.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -26,8 +28,8 @@ std::string slurp(const fs::path& p) {
 }
 
 Result run(const std::string& args) {
-  const fs::path o = fs::temp_directory_path() / "hmpc_bad_input_stdout.txt";
-  const fs::path e = fs::temp_directory_path() / "hmpc_bad_input_stderr.txt";
+  const fs::path o = hmpc::testing::temp_path("bad_input_stdout.txt");
+  const fs::path e = hmpc::testing::temp_path("bad_input_stderr.txt");
   const std::string cmd =
       std::string(HMPC_CLI) + " " + args + " > " + o.string() + " 2> " + e.string();
   const int rc = std::system(cmd.c_str());
@@ -245,7 +247,7 @@ std::vector<Case> cases() {
 TEST(BadInput, EveryCaseExitsTwoWithOneMessageNamingFileFieldLineAndWritesNothing) {
   for (const Case& c : cases()) {
     SCOPED_TRACE(c.id + ": hmpc " + c.args);
-    const fs::path out = fs::temp_directory_path() / ("hmpc_bad_input_out_" + c.id);
+    const fs::path out = hmpc::testing::temp_path("bad_input_out_" + c.id);
     fs::remove_all(out);
     const Result r = run(c.args + (c.out ? " --out " + out.string() : ""));
     EXPECT_EQ(r.status, 2) << r.err;
@@ -301,7 +303,7 @@ TEST(BadInput, FormerGapsAreRejected) {
            {"G4", "run " + kR + "--settings " + kBad + "known_gap_settings_tiny_dt.yaml", "dt"},
        }) {
     SCOPED_TRACE(c.id + ": hmpc " + c.args);
-    const fs::path out = fs::temp_directory_path() / ("hmpc_bad_input_out_" + c.id);
+    const fs::path out = hmpc::testing::temp_path("bad_input_out_" + c.id);
     fs::remove_all(out);
     const Result r = run(c.args + " --out " + out.string());
     EXPECT_EQ(r.status, 2) << r.err;

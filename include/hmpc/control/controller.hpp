@@ -53,6 +53,10 @@ struct Prediction {
 
 class Controller {
  public:
+  Controller() = default;
+  // Polymorphic and holding pointers into itself: not copyable.
+  Controller(const Controller&) = delete;
+  Controller& operator=(const Controller&) = delete;
   virtual ~Controller() = default;
   virtual ControllerKind kind() const = 0;
   /// One control period at time t (s), measured joint state (q, v).
@@ -62,7 +66,9 @@ class Controller {
                              ControlOutput& out) noexcept = 0;
   /// Forget warm starts (e.g. after a jump in the state).
   virtual void reset() noexcept = 0;
-  /// The high level's (or the single level's) last predicted trajectory.
+  /// The trajectory the last step's model was linearised along: hmpc's high
+  /// level's prediction (N_h + 1 columns) or, with plan_from_previous, the
+  /// refinement's shifted plan (N_l + 1 columns); mpc's and hqp's own.
   virtual const Prediction& high_prediction() const = 0;
   /// The applied level's last predicted trajectory (the low level for hmpc/hqp).
   virtual const Prediction& prediction() const = 0;
