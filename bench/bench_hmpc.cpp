@@ -136,6 +136,27 @@ void fill_fixed(detail::LevelQp& level, const KinematicsData& kin) {
   }
 }
 
+/// hmpc's low-level model: J, Jdot at the state (step 0) and along the
+/// predicted (pq, pv) (steps 1..N-1), as HierarchicalController::step.
+void model_along(const RobotModel& model, const KinematicsData& kin, KinematicsData& nominal,
+                 const Matrix& pq, const Matrix& pv, detail::LevelQp& low) {
+  low.J(0) = kin.J;
+  low.Jdot(0) = kin.Jdot;
+  for (int j = 1; j < low.N(); ++j) {
+    compute_kinematics(model, nominal, pq.col(j), pv.col(j));
+    low.J(j) = nominal.J;
+    low.Jdot(j) = nominal.Jdot;
+  }
+}
+
+/// The same model sequence into another level of the same horizon.
+void copy_model(const detail::LevelQp& from, detail::LevelQp& to) {
+  for (int j = 0; j < to.N(); ++j) {
+    to.J(j) = from.J(j);
+    to.Jdot(j) = from.Jdot(j);
+  }
+}
+
 QpSolverFactory factory(QpBackend b) {
   return [b] { return make_qp_solver(b); };
 }
@@ -244,17 +265,8 @@ struct HmpcLevels {
     pq.col(0) = q;
     pv.col(0) = v;
     high.rollout(high.solution(), pq, pv, pa);
-    low.J(0) = kin.J;
-    low.Jdot(0) = kin.Jdot;
-    for (int j = 1; j < low.N(); ++j) {
-      compute_kinematics(model, nominal, pq.col(j), pv.col(j));
-      low.J(j) = nominal.J;
-      low.Jdot(j) = nominal.Jdot;
-    }
-    for (int j = 0; j < low.N(); ++j) {
-      refine.J(j) = low.J(j);
-      refine.Jdot(j) = low.Jdot(j);
-    }
+    model_along(model, kin, nominal, pq, pv, low);
+    copy_model(low, refine);
     refine.build(t, q, v, kin.p, kin.R, *r.reference, lb, ub);
     low.build_on(refine, t, q, v, kin.R, *r.reference, lb, ub);
     if (refine.solve() == QpStatus::Solved) a_high = refine.solution();
@@ -455,20 +467,11 @@ void HmpcBreakdown(benchmark::State& state, std::string robot, QpBackend backend
       } else {
         high.rollout(high.solution(), pq, pv, pa);
       }
-      low.J(0) = kin.J;
-      low.Jdot(0) = kin.Jdot;
-      for (int j = 1; j < low.N(); ++j) {
-        compute_kinematics(model, nominal, pq.col(j), pv.col(j));
-        low.J(j) = nominal.J;
-        low.Jdot(j) = nominal.Jdot;
-      }
+      model_along(model, kin, nominal, pq, pv, low);
     });
     lap(kNominalKin);
     phase<kRefineBuild>([&] {
-      for (int j = 0; j < low.N(); ++j) {
-        refine.J(j) = low.J(j);
-        refine.Jdot(j) = low.Jdot(j);
-      }
+      copy_model(low, refine);
       refine.build(t, q, v, kin.p, kin.R, *r.reference, lb, ub);
     });
     lap(kRefineBuild);

@@ -79,7 +79,6 @@ LevelQp::LevelQp(const RobotModel& model, const ControllerSettings& settings, in
   v_free_ = Vector::Zero(n_);
   qb_ = Vector::Zero(nv_);
   vb_ = Vector::Zero(nv_);
-  ab_ = Vector::Zero(nv_);
 
   // Regularisation relative to each joint's own capability (paper's R term):
   // an acceleration of regularisation_accel_fraction * a_max costs as much as

@@ -38,6 +38,8 @@ class LevelQp {
   /// The model along the horizon, k = 0..N-1 (written by the caller).
   Matrix6x& J(int k) { return J_[k]; }
   Matrix6x& Jdot(int k) { return Jd_[k]; }
+  const Matrix6x& J(int k) const { return J_[k]; }
+  const Matrix6x& Jdot(int k) const { return Jd_[k]; }
 
   /// Condensed prediction and cost from the measured state and the model
   /// sequence; references sampled at t + k dt, k = 1..N. The first input is
@@ -159,7 +161,7 @@ class LevelQp {
   Vector residual_;                             // scratch 12N
   Vector w_add_;                                // scratch 12N: build_on's added row weights
   Vector q_free_, v_free_;                      // n
-  Vector qb_, vb_, ab_;                         // braking rollout scratch (nv)
+  Vector qb_, vb_;                              // braking rollout scratch (nv)
 
   QpProblem qp_;
   std::unique_ptr<QpSolver> solver_;
