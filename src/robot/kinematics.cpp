@@ -119,10 +119,6 @@ double smallest_singular_value(const Matrix6x& J, int first_row, int rows) {
   return std::sqrt(std::max(ev(0), 0.0));
 }
 
-Vector3 log3(const Matrix3& R) { return pinocchio::log3(R); }
-
-Matrix3 exp3(const Vector3& w) { return pinocchio::exp3(w); }
-
 std::vector<Vector3> chain_points(const RobotModel& model, const Eigen::Ref<const Vector>& q) {
   const auto& impl = model.impl();
   pinocchio::Data data(impl.model);

@@ -8,43 +8,12 @@
 #include <numbers>
 #include <sstream>
 
+#include "hmpc/math/so3.hpp"
+
 namespace hmpc {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-
-Matrix3 hat(const Vector3& w) {
-  Matrix3 W;
-  W << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
-  return W;
-}
-
-// Rodrigues. Local (not hmpc::exp3) so the task layer does not depend on the
-// robot layer; series below 1e-8 rad where sin(x)/x loses digits.
-Matrix3 so3_exp(const Vector3& w) {
-  const double th = w.norm();
-  const Matrix3 W = hat(w);
-  if (th < 1e-8) return Matrix3::Identity() + W + 0.5 * W * W;
-  return Matrix3::Identity() + (std::sin(th) / th) * W + ((1.0 - std::cos(th)) / (th * th)) * W * W;
-}
-
-// log(R)^vee, robust near pi (where the antisymmetric part vanishes and the
-// axis has to come from the symmetric part).
-Vector3 so3_log(const Matrix3& R) {
-  const double c = std::clamp(0.5 * (R.trace() - 1.0), -1.0, 1.0);
-  const Vector3 v(R(2, 1) - R(1, 2), R(0, 2) - R(2, 0), R(1, 0) - R(0, 1));  // 2 sin(th) axis
-  const double th = std::atan2(0.5 * v.norm(), c);
-  if (th < 1e-8) return 0.5 * v;
-  if (c > -0.9) return (th / (2.0 * std::sin(th))) * v;
-  // Near pi: (R + R^T)/2 - c I = (1 - c) a a^T.
-  const Matrix3 B = 0.5 * (R + R.transpose()) - c * Matrix3::Identity();
-  int i = 0;
-  B.diagonal().maxCoeff(&i);
-  Vector3 a = B.col(i) / std::sqrt(std::max(B(i, i), 1e-300) * (1.0 - c));
-  a.normalize();
-  if (a.dot(v) < 0) a = -a;  // sign from the (small but exact) antisymmetric part
-  return th * a;
-}
 
 // Quintic rest-to-rest time-scaling s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 on
 // tau in [0, 1]: s, ds/dtau, d2s/dtau2.
@@ -166,7 +135,7 @@ WaypointTrajectory::WaypointTrajectory(const std::vector<Waypoint>& wps,
     s.p0 = wps[i].p;
     s.dp = wps[i + 1].p - wps[i].p;
     s.R0 = wps[i].R;
-    s.phi = so3_log(wps[i].R.transpose() * wps[i + 1].R);
+    s.phi = log3(wps[i].R.transpose() * wps[i + 1].R);
     s.phi_w = s.R0 * s.phi;
     const double L = s.dp.norm(), th = s.phi.norm();
     if (L < 1e-9 && th < 1e-9)
@@ -207,7 +176,7 @@ void WaypointTrajectory::sample(double t, TaskSample& out) const {
   out.a = sdd * s.dp;
   // eq. 2 with t/T replaced by s(tau): R = R0 exp(s phi). Body rate phi sd;
   // world rate R phi sd = R0 phi sd because exp(s phi) phi = phi.
-  out.R = s.R0 * so3_exp(q.s * s.phi);
+  out.R = s.R0 * exp3(q.s * s.phi);
   out.w = sd * s.phi_w;
   out.dw = sdd * s.phi_w;
   out.phase = 0;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "hmpc/common.hpp"
+#include "hmpc/math/so3.hpp"  // log3, exp3: the SO(3) maps of pose errors
 #include "hmpc/robot/robot_model.hpp"
 
 namespace hmpc {
@@ -56,10 +57,5 @@ double smallest_singular_value(const Matrix6x& J, int first_row = 0, int rows = 
 /// the world origin, then every joint frame in chain order, then the ee
 /// frame (nv + 2 points). For skeleton pictures and reports; allocates.
 std::vector<Vector3> chain_points(const RobotModel& model, const Eigen::Ref<const Vector>& q);
-
-/// log(R)^vee: rotation vector of R (rad), robust near pi.
-Vector3 log3(const Matrix3& R);
-/// exp([w]x), Rodrigues.
-Matrix3 exp3(const Vector3& w);
 
 }  // namespace hmpc
