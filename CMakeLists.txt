@@ -58,13 +58,32 @@ set(CMAKE_INSTALL_RPATH "${CMAKE_PREFIX_PATH}/lib")
 set(CMAKE_INSTALL_RPATH_USE_LINK_PATH ON)
 
 # --- the library -------------------------------------------------------------
+# The control loop's numerics (QP builds and solver), listed one by one: they
+# are compiled for HMPC_KERNEL_ARCH below, so none of them may include
+# Pinocchio (whose inline code must match the wheel's baseline build).
+set(HMPC_KERNEL_SOURCES
+  src/control/constraints.cpp
+  src/control/controllers.cpp
+  src/control/cost.cpp
+  src/control/level.cpp
+  src/control/prediction.cpp
+  src/control/safety.cpp
+  src/qp/dual_active_set.cpp
+  src/qp/qp.cpp)
+list(TRANSFORM HMPC_KERNEL_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/)
 file(GLOB_RECURSE HMPC_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
-add_library(hmpc ${HMPC_SOURCES})
+list(REMOVE_ITEM HMPC_SOURCES ${HMPC_KERNEL_SOURCES})
+add_library(hmpc_kernels OBJECT ${HMPC_KERNEL_SOURCES})
+add_library(hmpc ${HMPC_SOURCES} $<TARGET_OBJECTS:hmpc_kernels>)
 add_library(hmpc::hmpc ALIAS hmpc)
-target_include_directories(hmpc PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-                                PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_compile_options(hmpc PRIVATE ${HMPC_WARNINGS})
+foreach(t hmpc hmpc_kernels)
+  target_include_directories(${t} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                                  PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_compile_options(${t} PRIVATE ${HMPC_WARNINGS})
+  set_target_properties(${t} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endforeach()
 # Eigen is public (it is in our headers); Pinocchio, qpOASES, yaml-cpp stay private.
+target_link_libraries(hmpc_kernels PUBLIC Eigen3::Eigen)
 target_link_libraries(hmpc
   PUBLIC Eigen3::Eigen
   PRIVATE pinocchio::pinocchio_default pinocchio::pinocchio_parsers hmpc_qpoases
@@ -72,23 +91,21 @@ target_link_libraries(hmpc
 target_compile_definitions(hmpc PRIVATE
   HMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   HMPC_CMEEL_PREFIX="${CMAKE_PREFIX_PATH}")
-set_target_properties(hmpc PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # Eigen's memory model, fixed for every translation unit and every consumer:
 # 16-byte alignment and plain malloc, as in the Pinocchio wheel (built for
 # baseline x86-64). Without these, a unit compiled with AVX (below, or a
 # user's -march=native) switches Eigen to 32-byte handmade aligned
 # allocation, and memory allocated on one side and freed on the other
-# crashes (seen: double free in ~HierarchicalController). GCC's ASan
+# crashes (e.g. a double free in ~HierarchicalController). GCC's ASan
 # (__SANITIZE_ADDRESS__) makes the same switch: this also covers make sanitize.
 target_compile_definitions(hmpc PUBLIC EIGEN_MAX_ALIGN_BYTES=16 EIGEN_MALLOC_ALREADY_ALIGNED=1)
+target_compile_definitions(hmpc_kernels PUBLIC EIGEN_MAX_ALIGN_BYTES=16 EIGEN_MALLOC_ALREADY_ALIGNED=1)
 
-# Instruction set of the control loop's numerics (QP builds and solver):
-# x86-64-v3 (AVX2 + FMA) when this machine has it ("auto"), baseline
-# otherwise. Only Pinocchio-free units get it: Pinocchio's inline code must
-# keep matching the wheel's. docs/performance.md has the gain (D's hmpc
-# step 177 -> 144 us CPU). A library built with x86-64-v3 needs a CPU with
-# AVX2 and FMA, as -march=native does; set HMPC_ARCH=none for others.
+# Instruction set of hmpc_kernels: x86-64-v3 (AVX2 + FMA) when this machine
+# has it ("auto"), baseline otherwise (docs/performance.md has the gain). A
+# library built with x86-64-v3 needs a CPU with AVX2 and FMA, as
+# -march=native does; set HMPC_ARCH=none for others.
 set(HMPC_ARCH "auto" CACHE STRING "ISA of the QP kernels: auto | x86-64-v3 | none")
 set_property(CACHE HMPC_ARCH PROPERTY STRINGS auto x86-64-v3 none)
 set(HMPC_KERNEL_ARCH "")
@@ -112,13 +129,7 @@ elseif(NOT HMPC_ARCH STREQUAL "none")
   message(FATAL_ERROR "hmpc: HMPC_ARCH=${HMPC_ARCH}; expected auto, x86-64-v3 or none")
 endif()
 if(HMPC_KERNEL_ARCH)
-  file(GLOB HMPC_KERNEL_SOURCES ${PROJECT_SOURCE_DIR}/src/control/*.cpp)
-  list(APPEND HMPC_KERNEL_SOURCES ${PROJECT_SOURCE_DIR}/src/qp/dual_active_set.cpp
-                                  ${PROJECT_SOURCE_DIR}/src/qp/qp.cpp)
-  set_source_files_properties(${HMPC_KERNEL_SOURCES} PROPERTIES COMPILE_OPTIONS
-                              -march=${HMPC_KERNEL_ARCH})
-endif()
-if(HMPC_KERNEL_ARCH)
+  target_compile_options(hmpc_kernels PRIVATE -march=${HMPC_KERNEL_ARCH})
   message(STATUS "hmpc: control-loop numerics built for ${HMPC_KERNEL_ARCH} (HMPC_ARCH=${HMPC_ARCH})")
 else()
   message(STATUS "hmpc: control-loop numerics built for baseline x86-64 (HMPC_ARCH=${HMPC_ARCH})")

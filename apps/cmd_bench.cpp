@@ -22,7 +22,8 @@ Stats time_reinit(const RobotModel& model, const TaskSpec& task, const RunResult
                   const ControllerSettings& base, int stride, int& fallbacks) {
   ControllerSettings s = base;
   s.qp_hot_start = false;
-  // qpOASES whatever --qp-backend says: the naive baseline the issue names.
+  // qpOASES whatever --qp-backend says: the naive baseline, a cold init()
+  // for every QP.
   auto c = make_controller(ControllerKind::Hmpc, model, s, QpBackend::QpOases);
   const int nv = model.nv();
   KinematicsData kin(model);
@@ -82,6 +83,7 @@ Command add_bench_command(CLI::App& app) {
             std::printf("%-12s %7s %10s %10s %10s %10s\n", "controller", "steps", "median", "p99",
                         "max", "fallbacks");
             nlohmann::ordered_json results;
+            nlohmann::ordered_json stage_results;
             auto row = [&](const std::string& name, const Stats& st, int fallbacks) {
               std::printf("%-12s %7d %10.1f %10.1f %10.1f %10d\n", name.c_str(), st.count,
                           st.median, st.p99, st.max, fallbacks);
@@ -91,6 +93,18 @@ Command add_bench_command(CLI::App& app) {
                                {"max_us", st.max},
                                {"steps", st.count}};
             };
+            // Median time of each stage of Controller::step (StepTimings).
+            auto stage_row = [&](const std::string& name, const RunSummary& s) {
+              std::printf("%-12s", name.c_str());
+              nlohmann::ordered_json j;
+              for (std::size_t i = 0; i < kStageNames.size(); ++i) {
+                std::printf(" %13.1f", s.stage_time_us[i].median);
+                j[std::string(kStageNames[i]) + "_us"] = s.stage_time_us[i].median;
+              }
+              std::printf("\n");
+              stage_results[name] = j;
+            };
+            std::vector<std::pair<std::string, RunSummary>> staged;
             RunResult hmpc_run;
             for (ControllerKind kind :
                  {ControllerKind::Hmpc, ControllerKind::Mpc, ControllerKind::Hqp}) {
@@ -100,6 +114,7 @@ Command add_bench_command(CLI::App& app) {
               opt.backend = backend;
               RunResult r = run_closed_loop(model, spec, opt);
               row(to_string(kind), r.summary.solve_time_us, r.summary.fallbacks);
+              staged.emplace_back(to_string(kind), r.summary);
               if (kind == ControllerKind::Hmpc) hmpc_run = std::move(r);
             }
             // Side by side: hmpc with each other backend, hot-started, same task.
@@ -117,13 +132,18 @@ Command add_bench_command(CLI::App& app) {
             const Stats reinit =
                 time_reinit(model, spec, hmpc_run, settings, a->reinit_stride, reinit_fallbacks);
             row("hmpc_reinit", reinit, reinit_fallbacks);
+            std::printf("\nmedian time per stage of the step, us\n%-12s", "controller");
+            for (const char* n : kStageNames) std::printf(" %13s", n);
+            std::printf("\n");
+            for (const auto& [name, s] : staged) stage_row(name, s);
             if (!a->json.empty()) {
               nlohmann::ordered_json j = {{"robot", model.name()},
                                           {"dof", model.nv()},
                                           {"task", spec.name},
                                           {"qp_backend", to_string(backend)},
                                           {"reinit_stride", a->reinit_stride},
-                                          {"results", results}};
+                                          {"results", results},
+                                          {"stage_median_us", stage_results}};
               std::ofstream f(a->json);
               f << j.dump(2) << "\n";
               if (!f) throw InputError(a->json, "--json", "cannot be written");

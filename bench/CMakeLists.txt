@@ -1,4 +1,4 @@
-# Google Benchmark suite (issue 5): `make bench` runs build/bench/hmpc_bench.
+# Google Benchmark suite: `make bench` runs build/bench/hmpc_bench.
 # Speed is measured here, never asserted in tests.
 find_package(benchmark REQUIRED)
 file(GLOB HMPC_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)

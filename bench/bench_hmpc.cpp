@@ -1,4 +1,4 @@
-// hmpc benchmark suite (issue 5). Every timed call replays the states of a
+// hmpc benchmark suite. Every timed call replays the states of a
 // real closed loop (robot, spiral task, default settings: 3001 steps of
 // 0.01 s), one state per iteration in order, so hot starts see the same
 // sequence of QPs as in the control loop, not one state over and over.
@@ -7,31 +7,31 @@
 //
 // Families (robot = shipped robots/<name>.yaml):
 //   Kinematics/<robot>            pose + J + Jdot at one state
-//   LevelBuild/<role>/<robot>     LevelQp::build (condensing, cost, constraints), N = 10
+//   LevelBuild/<role>/<robot>     one level's build along a fixed model (prediction,
+//                                 constraints, targets, cost), N = 10
 //   LevelSolve/<variant>/<robot>  one high-level QP solve: qpOASES hot start,
 //                                 qpOASES re-initialised, ProxSuite warm, dual
 //                                 active set warm (same QPs)
-//   LevelSolve/low/<variant>/D    one low-level QP solve (priority rows included;
-//                                 the levels before it by the dual active set)
-//   Step/<controller>/<robot>     the whole Controller::step (counter allocs/step:
-//                                 heap allocations per step after the first)
+//   LevelSolve/low/<variant>/D    one low-level QP solve (priority rows included): the
+//                                 low-level QPs of the default hmpc loop, recorded
+//                                 in order, solved again by each variant
+//   Step/<controller>/<robot>     the whole Controller::step (counters: allocs/step,
+//                                 heap allocations per step after the first; and the
+//                                 mean time of each stage, from ControlOutput::timings)
+//   Step/hmpc_paper/<robot>       hmpc with plan_from_previous off (the fixed-model
+//                                 high level every step, as Algorithm 1)
 //   Step/<controller>_reinit/D    the same with qpOASES re-initialised every solve
 //   Step/<controller>_proxsuite/D the same with the ProxSuite dense backend
 //   Step/<controller>_dual_active_set/D  the same with hmpc's dual active-set backend
 //   Horizon/<controller>/N        step of morphology D with N_h = N_l = N
 //   Dof/<controller>/dof          step of A (4), B (5), D (6), panda (7)
-//   HmpcBreakdown/<robot>         one hmpc step split into its phases (counters, us),
-//                                 all levels on the dual active set
-//   HmpcBreakdown/paper/<robot>   the same with plan_from_previous off (Algorithm 1:
-//                                 the fixed-model high level every step)
-//   HmpcBreakdown/qpoases/<robot> the same on qpOASES hot-started
 //   Floor/cholesky/n              one LLT of an n x n SPD matrix (the floor of a dense solve)
-//   Floor/dense_GtWG/n            the dense 12N x n product G^T W G the build used to do
+//   Floor/dense_GtWG/n            the dense 12N x n product G^T W G (what the structured builds
+//   avoid)
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Cholesky>
 #include <atomic>
-#include <chrono>
 #include <cstdlib>
 #include <map>
 #include <memory>
@@ -39,7 +39,7 @@
 #include <string>
 #include <vector>
 
-#include "control/level_qp.hpp"
+#include "control/level.hpp"
 #include "hmpc/control/controller.hpp"
 #include "hmpc/control/safety.hpp"
 #include "hmpc/eval/run.hpp"
@@ -129,32 +129,14 @@ struct LevelInputs {
   Vector lb, ub;
 };
 
-void fill_fixed(detail::LevelQp& level, const KinematicsData& kin) {
-  for (int k = 0; k < level.N(); ++k) {
-    level.J(k) = kin.J;
-    level.Jdot(k) = kin.Jdot;
+/// The model fixed at kin's along h, and h's prediction from (v0, kin.p).
+void fixed_horizon(detail::Horizon& h, const KinematicsData& kin,
+                   const Eigen::Ref<const Vector>& v0, double dt) {
+  for (int k = 0; k < h.N; ++k) {
+    h.J[k] = kin.J;
+    h.Jdot[k] = kin.Jdot;
   }
-}
-
-/// hmpc's low-level model: J, Jdot at the state (step 0) and along the
-/// predicted (pq, pv) (steps 1..N-1), as HierarchicalController::step.
-void model_along(const RobotModel& model, const KinematicsData& kin, KinematicsData& nominal,
-                 const Matrix& pq, const Matrix& pv, detail::LevelQp& low) {
-  low.J(0) = kin.J;
-  low.Jdot(0) = kin.Jdot;
-  for (int j = 1; j < low.N(); ++j) {
-    compute_kinematics(model, nominal, pq.col(j), pv.col(j));
-    low.J(j) = nominal.J;
-    low.Jdot(j) = nominal.Jdot;
-  }
-}
-
-/// The same model sequence into another level of the same horizon.
-void copy_model(const detail::LevelQp& from, detail::LevelQp& to) {
-  for (int j = 0; j < to.N(); ++j) {
-    to.J(j) = from.J(j);
-    to.Jdot(j) = from.Jdot(j);
-  }
+  detail::build_prediction(h, dt, v0, kin.p);
 }
 
 QpSolverFactory factory(QpBackend b) {
@@ -165,21 +147,23 @@ void LevelBuild(benchmark::State& state, std::string robot, detail::LevelRole ro
   const Replay& r = replay(robot, ControllerKind::Hmpc);
   ControllerSettings s;
   const bool priority = role == detail::LevelRole::Low;
-  detail::LevelQp level(*r.model, s, s.N_l, role, priority, factory(QpBackend::QpOases));
+  detail::Level level(*r.model, s, s.N_l, role, priority, factory(QpBackend::QpOases));
+  detail::Horizon h(level.N(), r.model->nv(), priority);
   LevelInputs in(r);
-  Vector e_star = Vector::Zero(6 * level.N());
+  const Vector e_star = Vector::Zero(6 * level.N());
+  const Vector a_prev = Vector::Zero(r.model->nv());
   int k = 0;
   for (auto _ : state) {
     state.PauseTiming();
     in.at(r, s.dt, k);
     state.ResumeTiming();
-    fill_fixed(level, in.kin);
-    level.build(r.t[k], r.q.col(k), r.v.col(k), in.kin.p, in.kin.R, *r.reference, in.lb, in.ub);
-    if (priority) level.set_priority(e_star, s.priority_mode, s.priority_tolerance);
+    fixed_horizon(h, in.kin, r.v.col(k), s.dt);
+    level.build(h, r.t[k], r.q.col(k), r.v.col(k), in.kin.R, *r.reference, in.lb, in.ub, a_prev);
+    if (priority) level.set_priority(e_star);
     benchmark::ClobberMemory();
     if (++k == r.steps()) k = 0;
   }
-  state.counters["n"] = level.N() * level.nv();
+  state.counters["n"] = level.N() * r.model->nv();
 }
 
 enum class SolveVariant { QpOasesHot, QpOasesReinit, ProxSuiteWarm, DualActiveSetWarm };
@@ -195,128 +179,116 @@ QpBackend backend_of(SolveVariant v) {
   }
 }
 
+/// Counters of a sequence of solves.
+struct SolveCounters {
+  long failures = 0, iterations = 0, solves = 0, allocs = 0;
+  void report(benchmark::State& state) const {
+    state.counters["failures"] = static_cast<double>(failures);
+    state.counters["iters/solve"] = static_cast<double>(iterations) / std::max(1L, solves);
+    state.counters["allocs/solve"] = static_cast<double>(allocs) / std::max(1L, solves);
+  }
+};
+
 /// The same sequence of high-level QPs of the hmpc loop, solved by one variant.
 void LevelSolve(benchmark::State& state, std::string robot, SolveVariant variant) {
   const Replay& r = replay(robot, ControllerKind::Hmpc);
   ControllerSettings s;
   if (variant == SolveVariant::QpOasesReinit) s.qp_hot_start = false;
   const QpBackend b = backend_of(variant);
-  detail::LevelQp level(*r.model, s, s.N_h, detail::LevelRole::High, false, factory(b));
+  detail::Level level(*r.model, s, s.N_h, detail::LevelRole::High, false, factory(b));
+  detail::Horizon h(level.N(), r.model->nv(), false);
   LevelInputs in(r);
+  const Vector a_prev = Vector::Zero(r.model->nv());
   int k = 0;
-  long failures = 0, iterations = 0, solves = 0, allocs = 0;
+  SolveCounters c;
   for (auto _ : state) {
     state.PauseTiming();
     in.at(r, s.dt, k);
-    fill_fixed(level, in.kin);
-    level.build(r.t[k], r.q.col(k), r.v.col(k), in.kin.p, in.kin.R, *r.reference, in.lb, in.ub);
+    fixed_horizon(h, in.kin, r.v.col(k), s.dt);
+    level.build(h, r.t[k], r.q.col(k), r.v.col(k), in.kin.R, *r.reference, in.lb, in.ub, a_prev);
     state.ResumeTiming();
     const long a0 = g_allocations.load(std::memory_order_relaxed);
     const QpStatus st = level.solve();
-    allocs += g_allocations.load(std::memory_order_relaxed) - a0;
-    failures += st != QpStatus::Solved;
-    iterations += level.iterations();
-    ++solves;
+    c.allocs += g_allocations.load(std::memory_order_relaxed) - a0;
+    c.failures += st != QpStatus::Solved;
+    c.iterations += level.iterations();
+    ++c.solves;
     if (++k == r.steps()) k = 0;
   }
-  state.counters["failures"] = static_cast<double>(failures);
-  state.counters["iters/solve"] = static_cast<double>(iterations) / std::max(1L, solves);
-  state.counters["allocs/solve"] = static_cast<double>(allocs) / std::max(1L, solves);
+  c.report(state);
 }
 
-/// The hmpc step's levels up to the low-level QP (mirrors
-/// HierarchicalController::step with refine_priority on and
-/// plan_from_previous off, Algorithm 1's order): high level, rollout, J/Jdot
-/// along the prediction, refined high-priority answer, low build and
-/// priority rows (the low-level QPs differ from the default's by the
-/// linearisation trajectory only). `prep` solves the high and refine
-/// levels, `low_backend` the low level.
-struct HmpcLevels {
-  HmpcLevels(const Replay& r, QpBackend prep, QpBackend low_backend, bool low_hot)
-      : model(*r.model),
-        low_settings(settings_with_hot(low_hot)),
-        high(model, s, s.N_h, detail::LevelRole::High, false, factory(prep)),
-        low(model, low_settings, s.N_l, detail::LevelRole::Low, true, factory(low_backend)),
-        refine(model, s, s.N_l, detail::LevelRole::High, false, factory(prep)),
-        kin(model),
-        nominal(model) {
-    const int nv = model.nv();
-    lb = ub = Vector::Zero(nv);
-    a_high = Vector::Zero(low.N() * nv);
-    e_star = Vector::Zero(6 * low.N());
-    pq = pv = Matrix::Zero(nv, high.N() + 1);
-    pa = Matrix::Zero(nv, high.N());
+/// A solver that hands every QP to `inner` and keeps a copy of the first
+/// `cap` problems with priority rows (m > 2 n: hmpc's low level).
+class RecordingSolver final : public QpSolver {
+ public:
+  RecordingSolver(std::vector<QpProblem>& out, std::size_t cap)
+      : inner_(make_qp_solver(kDefaultQpBackend)), out_(out), cap_(cap) {}
+  void setup(int n, int m, const QpSettings& s) override {
+    inner_->setup(n, m, s);
+    n_ = n;
+    m_ = m;
   }
-  static ControllerSettings settings_with_hot(bool hot) {
-    ControllerSettings c;
-    c.qp_hot_start = hot;
-    return c;
+  QpStatus solve(const QpProblem& p, QpResult& r) noexcept override {
+    if (p.m() > 2 * p.n() && out_.size() < cap_) out_.push_back(p);
+    return inner_->solve(p, r);
   }
-  /// Everything before low.solve() for replayed state k.
-  void prepare_low(const Replay& r, int k) {
-    const auto q = r.q.col(k), v = r.v.col(k);
-    const double t = r.t[k];
-    viable_acceleration_bounds(model.limits(), s.dt, q, v, lb, ub);
-    compute_kinematics(model, kin, q, v);
-    fill_fixed(high, kin);
-    high.build(t, q, v, kin.p, kin.R, *r.reference, lb, ub);
-    a_high.setZero();
-    if (high.solve() == QpStatus::Solved) a_high = high.solution().head(low.N() * model.nv());
-    pq.col(0) = q;
-    pv.col(0) = v;
-    high.rollout(high.solution(), pq, pv, pa);
-    model_along(model, kin, nominal, pq, pv, low);
-    copy_model(low, refine);
-    refine.build(t, q, v, kin.p, kin.R, *r.reference, lb, ub);
-    low.build_on(refine, t, q, v, kin.R, *r.reference, lb, ub);
-    if (refine.solve() == QpStatus::Solved) a_high = refine.solution();
-    low.pose_errors(a_high, e_star);
-    low.set_priority(e_star, s.priority_mode, s.priority_tolerance);
-  }
-  void reset() {
-    high.reset();
-    low.reset();
-    refine.reset();
-  }
-  const RobotModel& model;
-  const ControllerSettings s{};
-  const ControllerSettings low_settings;
-  detail::LevelQp high, low, refine;
-  KinematicsData kin, nominal;
-  Vector lb, ub, a_high, e_star;
-  Matrix pq, pv, pa;
+  void reset() noexcept override { inner_->reset(); }
+  QpBackend backend() const override { return inner_->backend(); }
+
+ private:
+  std::unique_ptr<QpSolver> inner_;
+  std::vector<QpProblem>& out_;
+  std::size_t cap_;
 };
 
-/// The same sequence of low-level QPs of the hmpc loop (priority rows
-/// included), solved by one variant. The levels before it are solved by the
-/// dual active set for every variant, so all variants see the same QPs.
-void LevelSolveLow(benchmark::State& state, std::string robot, SolveVariant variant) {
+/// The low-level QPs of the default hmpc loop on robot, in order (the first
+/// `cap` of them).
+const std::vector<QpProblem>& low_level_qps(const std::string& robot, std::size_t cap) {
+  static std::map<std::string, std::vector<QpProblem>> cache;
+  auto it = cache.find(robot);
+  if (it != cache.end()) return it->second;
+  std::vector<QpProblem>& qps = cache[robot];
+  qps.reserve(cap);
   const Replay& r = replay(robot, ControllerKind::Hmpc);
-  HmpcLevels lv(r, QpBackend::DualActiveSet, backend_of(variant),
-                variant != SolveVariant::QpOasesReinit);
-  int k = 0;
-  long failures = 0, iterations = 0, solves = 0, allocs = 0;
+  auto c = make_controller(ControllerKind::Hmpc, *r.model, ControllerSettings{},
+                           [&] { return std::make_unique<RecordingSolver>(qps, cap); });
+  ControlOutput out;
+  out.qddot = Vector::Zero(r.model->nv());
+  for (int k = 0; k < r.steps() && qps.size() < cap; ++k)
+    c->step(r.t[k], r.q.col(k), r.v.col(k), *r.reference, out);
+  return qps;
+}
+
+/// The recorded low-level QPs (priority rows included), solved in order by
+/// one variant: every variant sees the same QPs.
+void LevelSolveLow(benchmark::State& state, std::string robot, SolveVariant variant) {
+  const std::vector<QpProblem>& qps = low_level_qps(robot, 600);
+  QpSettings qs;
+  qs.max_iterations = ControllerSettings{}.qp_max_iterations;
+  qs.hot_start = variant != SolveVariant::QpOasesReinit;
+  auto solver = make_qp_solver(backend_of(variant));
+  solver->setup(qps[0].n(), qps[0].m(), qs);
+  QpResult result = solver->make_result();
+  std::size_t k = 0;
+  SolveCounters c;
   for (auto _ : state) {
-    state.PauseTiming();
-    lv.prepare_low(r, k);
-    state.ResumeTiming();
     const long a0 = g_allocations.load(std::memory_order_relaxed);
-    const QpStatus st = lv.low.solve();
-    allocs += g_allocations.load(std::memory_order_relaxed) - a0;
-    failures += st != QpStatus::Solved;
-    iterations += lv.low.iterations();
-    ++solves;
-    if (++k == r.steps()) {
+    const QpStatus st = solver->solve(qps[k], result);
+    c.allocs += g_allocations.load(std::memory_order_relaxed) - a0;
+    c.failures += st != QpStatus::Solved;
+    c.iterations += result.iterations;
+    ++c.solves;
+    if (++k == qps.size()) {
       state.PauseTiming();
       k = 0;
-      lv.reset();
+      solver->reset();
       state.ResumeTiming();
     }
   }
-  state.counters["n"] = lv.low.N() * lv.low.nv();
-  state.counters["failures"] = static_cast<double>(failures);
-  state.counters["iters/solve"] = static_cast<double>(iterations) / std::max(1L, solves);
-  state.counters["allocs/solve"] = static_cast<double>(allocs) / std::max(1L, solves);
+  state.counters["n"] = qps[0].n();
+  state.counters["qps"] = static_cast<double>(qps.size());
+  c.report(state);
 }
 
 // --- whole steps ------------------------------------------------------------------
@@ -329,11 +301,17 @@ void run_steps(benchmark::State& state, const Replay& r, ControllerKind kind,
   c->step(r.t[0], r.q.col(0), r.v.col(0), *r.reference, out);  // first step: may allocate
   int k = 1;
   long fallbacks = 0, iterations = 0, steps = 0;
+  StepTimings stages;  // sums over the timed steps
   const long allocs0 = g_allocations.load();
   for (auto _ : state) {
     c->step(r.t[k], r.q.col(k), r.v.col(k), *r.reference, out);
     fallbacks += out.status != ControlStatus::Ok;
     iterations += out.qp_iterations;
+    stages.nominal += out.timings.nominal;
+    stages.linearisation += out.timings.linearisation;
+    stages.priority += out.timings.priority;
+    stages.low_level += out.timings.low_level;
+    stages.command += out.timings.command;
     ++steps;
     if (++k == r.steps()) {
       // Back to the start of the spiral: a jump in the state, as after a reset.
@@ -348,10 +326,23 @@ void run_steps(benchmark::State& state, const Replay& r, ControllerKind kind,
   state.counters["dof"] = r.model->nv();
   state.counters["fallbacks"] = static_cast<double>(fallbacks);
   state.counters["iters/step"] = static_cast<double>(iterations) / std::max(1L, steps);
+  const double per = 1.0 / static_cast<double>(std::max(1L, steps));
+  state.counters["nominal_us"] = stages.nominal * per;
+  state.counters["linearisation_us"] = stages.linearisation * per;
+  state.counters["priority_us"] = stages.priority * per;
+  state.counters["low_level_us"] = stages.low_level * per;
+  state.counters["command_us"] = stages.command * per;
 }
 
 void Step(benchmark::State& state, std::string robot, ControllerKind kind) {
   run_steps(state, replay(robot, kind), kind, ControllerSettings{});
+}
+
+/// hmpc with plan_from_previous off: the fixed-model high level every step.
+void StepPaper(benchmark::State& state, std::string robot) {
+  ControllerSettings s;
+  s.plan_from_previous = false;
+  run_steps(state, replay(robot, ControllerKind::Hmpc), ControllerKind::Hmpc, s);
 }
 
 /// The same steps with another QP backend or with re-initialised qpOASES.
@@ -373,154 +364,6 @@ void Dof(benchmark::State& state, ControllerKind kind) {
   static const std::map<int, std::string> robot_of = {{4, "A"}, {5, "B"}, {6, "D"}, {7, "panda"}};
   run_steps(state, replay(robot_of.at(static_cast<int>(state.range(0))), kind), kind,
             ControllerSettings{});
-}
-
-// --- one hmpc step, phase by phase -----------------------------------------------
-
-/// Runs one phase of HmpcBreakdown as its own non-inlined function, so that
-/// callgrind's inclusive counts give the instructions per phase
-/// (`phase<N, ...>`, N = the phase's index in HmpcBreakdown's enum).
-template <int Phase, class F>
-[[gnu::noinline]] void phase(F&& f) {
-  f();
-}
-
-/// Mirrors HierarchicalController::step (src/control/controllers.cpp, in its
-/// order, refine_priority on) with a clock between the phases; all three
-/// levels on `backend`. `paper`: plan_from_previous off (Algorithm 1: the
-/// fixed-model high level every step), else the default (the model along
-/// the refinement's shifted plan of the last period; the high level only
-/// when that plan is missing or the refinement fails).
-void HmpcBreakdown(benchmark::State& state, std::string robot, QpBackend backend, bool paper) {
-  const Replay& r = replay(robot, ControllerKind::Hmpc);
-  const RobotModel& model = *r.model;
-  ControllerSettings s;
-  s.plan_from_previous = !paper;
-  const auto f = factory(backend);
-  detail::LevelQp high(model, s, s.N_h, detail::LevelRole::High, false, f);
-  detail::LevelQp low(model, s, s.N_l, detail::LevelRole::Low, true, f);
-  detail::LevelQp refine(model, s, s.N_l, detail::LevelRole::High, false, f);
-  KinematicsData kin(model), nominal(model);
-  const int nv = model.nv();
-  Vector lb = Vector::Zero(nv), ub = Vector::Zero(nv);
-  Vector a_high = Vector::Zero(low.N() * nv), e_star = Vector::Zero(6 * low.N());
-  Matrix pq = Matrix::Zero(nv, high.N() + 1), pv = pq, pa = Matrix::Zero(nv, high.N());
-  Matrix lq = Matrix::Zero(nv, low.N() + 1), lvel = lq, la = Matrix::Zero(nv, low.N());
-  Vector plan = Vector::Zero(low.N() * nv);
-  bool have_plan = false;
-  enum {
-    kKin,
-    kHighBuild,
-    kHighSolve,
-    kNominalKin,
-    kLowBuild,
-    kRefineBuild,
-    kRefineSolve,
-    kPriority,
-    kLowSolve,
-    kLowRollout,
-    kPhases
-  };
-  static const char* names[kPhases] = {
-      "kin_us",          "high_build_us",   "high_solve_us", "lowmodel_us",  "low_build_us",
-      "refine_build_us", "refine_solve_us", "priority_us",   "low_solve_us", "low_rollout_us"};
-  double acc[kPhases] = {};
-  using clock = std::chrono::steady_clock;
-  int k = 0;
-  long steps = 0, failures = 0, iterations = 0;
-  for (auto _ : state) {
-    auto t0 = clock::now();
-    auto lap = [&](int phase) {
-      const auto t1 = clock::now();
-      acc[phase] += std::chrono::duration<double, std::micro>(t1 - t0).count();
-      t0 = t1;
-    };
-    const auto q = r.q.col(k), v = r.v.col(k);
-    const double t = r.t[k];
-    phase<kKin>([&] {
-      viable_acceleration_bounds(model.limits(), s.dt, q, v, lb, ub);
-      compute_kinematics(model, kin, q, v);
-    });
-    lap(kKin);
-    const bool from_plan = s.plan_from_previous && have_plan;
-    auto solve_high = [&] {
-      phase<kHighBuild>([&] {
-        fill_fixed(high, kin);
-        high.build(t, q, v, kin.p, kin.R, *r.reference, lb, ub);
-      });
-      lap(kHighBuild);
-      phase<kHighSolve>([&] {
-        failures += high.solve() != QpStatus::Solved;
-        iterations += high.iterations();
-      });
-      lap(kHighSolve);
-    };
-    if (!from_plan) solve_high();
-    phase<kNominalKin>([&] {
-      pq.col(0) = q;
-      pv.col(0) = v;
-      if (from_plan) {
-        const int nl = refine.N();
-        plan.head((nl - 1) * nv) = refine.solution().segment(nv, (nl - 1) * nv);
-        plan.tail(nv) = refine.solution().tail(nv);
-        refine.rollout(plan, pq, pv, pa);
-      } else {
-        high.rollout(high.solution(), pq, pv, pa);
-      }
-      model_along(model, kin, nominal, pq, pv, low);
-    });
-    lap(kNominalKin);
-    phase<kRefineBuild>([&] {
-      copy_model(low, refine);
-      refine.build(t, q, v, kin.p, kin.R, *r.reference, lb, ub);
-    });
-    lap(kRefineBuild);
-    phase<kLowBuild>([&] { low.build_on(refine, t, q, v, kin.R, *r.reference, lb, ub); });
-    lap(kLowBuild);
-    bool refined = false;
-    phase<kRefineSolve>([&] {
-      if (!from_plan) a_high = high.solution().head(low.N() * nv);
-      refined = refine.solve() == QpStatus::Solved;
-      if (refined) a_high = refine.solution();
-      iterations += refine.iterations();
-    });
-    lap(kRefineSolve);
-    have_plan = refined;
-    if (from_plan && !refined) {
-      solve_high();
-      a_high = high.solution().head(low.N() * nv);
-    }
-    phase<kPriority>([&] {
-      low.pose_errors(a_high, e_star);
-      low.set_priority(e_star, s.priority_mode, s.priority_tolerance);
-    });
-    lap(kPriority);
-    phase<kLowSolve>([&] {
-      failures += low.solve() != QpStatus::Solved;
-      iterations += low.iterations();
-    });
-    lap(kLowSolve);
-    phase<kLowRollout>([&] {
-      lq.col(0) = q;
-      lvel.col(0) = v;
-      low.rollout(low.solution(), lq, lvel, la);
-      benchmark::DoNotOptimize(la.data());
-    });
-    lap(kLowRollout);
-    ++steps;
-    if (++k == r.steps()) {
-      state.PauseTiming();
-      k = 0;
-      high.reset();
-      low.reset();
-      refine.reset();
-      have_plan = false;
-      state.ResumeTiming();
-    }
-  }
-  for (int i = 0; i < kPhases; ++i) state.counters[names[i]] = acc[i] / std::max(1L, steps);
-  state.counters["failures"] = static_cast<double>(failures);
-  state.counters["iters/step"] = static_cast<double>(iterations) / std::max(1L, steps);
 }
 
 /// The floor of any dense method on these QPs: one Cholesky factorisation of
@@ -624,17 +467,9 @@ void register_all() {
         ->DenseRange(4, 7)
         ->Unit(benchmark::kMicrosecond);
   }
-  for (const auto& rb : kRobots) {
-    benchmark::RegisterBenchmark(("HmpcBreakdown/" + rb).c_str(), HmpcBreakdown, rb,
-                                 QpBackend::DualActiveSet, false)
+  for (const auto& rb : kRobots)
+    benchmark::RegisterBenchmark(("Step/hmpc_paper/" + rb).c_str(), StepPaper, rb)
         ->Unit(benchmark::kMicrosecond);
-    benchmark::RegisterBenchmark(("HmpcBreakdown/paper/" + rb).c_str(), HmpcBreakdown, rb,
-                                 QpBackend::DualActiveSet, true)
-        ->Unit(benchmark::kMicrosecond);
-    benchmark::RegisterBenchmark(("HmpcBreakdown/qpoases/" + rb).c_str(), HmpcBreakdown, rb,
-                                 QpBackend::QpOases, false)
-        ->Unit(benchmark::kMicrosecond);
-  }
 }
 
 }  // namespace

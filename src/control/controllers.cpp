@@ -1,4 +1,4 @@
-// The three controllers: hmpc (Algorithm 1), mpc (weighted), hqp (horizon 1).
+// The three controllers: hmpc (hierarchical MPC), mpc (weighted), hqp (horizon 1).
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -6,7 +6,7 @@
 #include "hmpc/control/controller.hpp"
 #include "hmpc/control/safety.hpp"
 #include "hmpc/robot/kinematics.hpp"
-#include "level_qp.hpp"
+#include "level.hpp"
 
 namespace hmpc {
 
@@ -140,11 +140,11 @@ class ControllerBase : public Controller {
 
 /// Solve one level, adding its iterations to `iterations`. Every level's QP
 /// is feasible by construction (the braking rollout meets the joint rows,
-/// a_high_for_low_ the priority rows), so Infeasible or NumericalError come
-/// from the hot start: a working set carried over from the last period that
-/// has become degenerate (near a singularity, out of reach). Those get one
-/// cold solve of the same QP; what it returns is the answer.
-QpStatus solve_level(detail::LevelQp& level, int& iterations) noexcept {
+/// the priority targets the priority rows), so Infeasible or NumericalError
+/// come from the hot start: a working set carried over from the last period
+/// that has become degenerate (near a singularity, out of reach). Those get
+/// one cold solve of the same QP; what it returns is the answer.
+QpStatus solve_level(detail::Level& level, int& iterations) noexcept {
   QpStatus st = level.solve();
   iterations += level.iterations();
   if (st == QpStatus::NumericalError || st == QpStatus::Infeasible) {
@@ -155,10 +155,11 @@ QpStatus solve_level(detail::LevelQp& level, int& iterations) noexcept {
   return st;
 }
 
-void fill_fixed_model(detail::LevelQp& level, const KinematicsData& kin) {
-  for (int k = 0; k < level.N(); ++k) {
-    level.J(k) = kin.J;
-    level.Jdot(k) = kin.Jdot;
+/// The model fixed at the measured state along the whole horizon.
+void fill_fixed_model(detail::Horizon& h, const KinematicsData& kin) {
+  for (int k = 0; k < h.N; ++k) {
+    h.J[k] = kin.J;
+    h.Jdot[k] = kin.Jdot;
   }
 }
 
@@ -168,10 +169,35 @@ void init_prediction(Prediction& p, int nv, int N) {
   p.qddot = Matrix::Zero(nv, N);
 }
 
-/// hmpc and hqp: high level on the high-priority rows with the model at the
-/// current state; low level on the secondary rows under the priority rows,
-/// with the model re-linearised along the high level's prediction (hmpc) or
-/// at the current state (hqp, N = 1, where both coincide).
+/// Times the stages of one step into a StepTimings: lap() charges the time
+/// since the previous lap to one stage, the destructor sets the total.
+class StageClock {
+ public:
+  using Clock = std::chrono::steady_clock;
+  explicit StageClock(StepTimings& t) noexcept : t_(t), start_(Clock::now()), last_(start_) {
+    t_ = StepTimings{};
+  }
+  StageClock(const StageClock&) = delete;
+  StageClock& operator=(const StageClock&) = delete;
+  ~StageClock() { t_.total = us(Clock::now() - start_); }
+  void lap(double StepTimings::*stage) noexcept {
+    const auto now = Clock::now();
+    t_.*stage += us(now - last_);
+    last_ = now;
+  }
+
+ private:
+  static double us(Clock::duration d) {
+    return std::chrono::duration<double, std::micro>(d).count();
+  }
+  StepTimings& t_;
+  Clock::time_point start_, last_;
+};
+
+/// hmpc and hqp: the high level on the high-priority rows with the model at
+/// the measured state; the low level on the secondary rows under the
+/// priority rows, with the model re-linearised along the nominal trajectory
+/// (hqp: N = 1, where the nominal trajectory is the measured state alone).
 class HierarchicalController final : public ControllerBase {
  public:
   HierarchicalController(ControllerKind kind, const RobotModel& model, const ControllerSettings& s,
@@ -183,12 +209,14 @@ class HierarchicalController final : public ControllerBase {
         low_(model, s, kind == ControllerKind::Hqp ? 1 : s.N_l, detail::LevelRole::Low, true,
              backend),
         refine_(kind == ControllerKind::Hmpc && s.refine_priority
-                    ? std::make_unique<detail::LevelQp>(model, s, s.N_l, detail::LevelRole::High,
-                                                        false, backend)
+                    ? std::make_unique<detail::Level>(model, s, s.N_l, detail::LevelRole::High,
+                                                      false, backend)
                     : nullptr),
+        high_horizon_(high_.N(), model.nv(), false),
+        horizon_(low_.N(), model.nv(), true),
         nominal_kin_(model) {
     const int nv = model.nv();
-    a_high_for_low_ = Vector::Zero(low_.N() * nv);
+    a_star_ = Vector::Zero(low_.N() * nv);
     e_star_ = Vector::Zero(6 * low_.N());
     init_prediction(high_pred_, nv, high_.N());
     init_prediction(low_pred_, nv, low_.N());
@@ -197,7 +225,7 @@ class HierarchicalController final : public ControllerBase {
   }
 
   ControllerKind kind() const override { return kind_; }
-  const Prediction& high_prediction() const override { return *traj_; }
+  const Prediction& high_prediction() const override { return *nominal_; }
   const Prediction& prediction() const override { return low_pred_; }
   void reset_levels() noexcept override {
     high_.reset();
@@ -208,27 +236,17 @@ class HierarchicalController final : public ControllerBase {
 
   ControlStatus step(double t, const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
                      const TaskReference& reference, ControlOutput& out) noexcept override {
+    StageClock clock(out.timings);
     if (!begin_step(q, v, out)) return out.status;
     compute_kinematics(model_, kin_, q, v);
+    clock.lap(&StepTimings::linearisation);
 
-    // Where the model sequence comes from: the high level's prediction
-    // (Algorithm 1), or the refinement's plan of the last period
-    // (plan_from_previous), when there is one.
+    // 1. The nominal trajectory.
     const bool from_plan =
         refine_ && settings_.plan_from_previous && have_plan_ && !settings_.high_level_only;
     have_plan_ = false;
-    traj_ = &high_pred_;
     if (from_plan) {
-      // Shift by one period (the last input held), roll out from the
-      // measured state.
-      const int nv = model_.nv(), nl = refine_->N();
-      const Vector& prev = refine_->solution();
-      plan_.head((nl - 1) * nv) = prev.segment(nv, (nl - 1) * nv);
-      plan_.tail(nv) = prev.tail(nv);
-      plan_pred_.q.col(0) = q;
-      plan_pred_.qdot.col(0) = v;
-      refine_->rollout(plan_, plan_pred_.q, plan_pred_.qdot, plan_pred_.qddot);
-      traj_ = &plan_pred_;
+      shift_plan(q, v);
     } else {
       if (!solve_high(t, q, v, reference, out)) return out.status;
       if (settings_.high_level_only) {
@@ -236,81 +254,55 @@ class HierarchicalController final : public ControllerBase {
         return out.status;
       }
     }
+    clock.lap(&StepTimings::nominal);
 
-    // Low level: J, Jdot along the predicted (q, qdot) (Algorithm 1, lines
-    // 5-7); step 0 is the current state.
-    const int nv = model_.nv();
-    low_.J(0) = kin_.J;
-    low_.Jdot(0) = kin_.Jdot;
-    for (int k = 1; k < low_.N(); ++k) {
-      if (kind_ == ControllerKind::Hmpc) {
-        compute_kinematics(model_, nominal_kin_, traj_->q.col(k), traj_->qdot.col(k));
-        low_.J(k) = nominal_kin_.J;
-        low_.Jdot(k) = nominal_kin_.Jdot;
-      } else {
-        low_.J(k) = kin_.J;
-        low_.Jdot(k) = kin_.Jdot;
-      }
-    }
-    low_.set_previous_acceleration(a_applied_);
-    // The priority rows' bounds: errors of a high-priority answer evaluated
-    // in the low level's (better) model, so they are feasible by construction.
-    if (!from_plan) a_high_for_low_ = high_.solution().head(low_.N() * nv);
-    if (refine_) {
-      // Re-solve the high-priority task in the time-varying model (its
-      // solver warm-started from its own last working set). Its cost rows
-      // are a subset of the low level's: the low level is built on it,
-      // adding only the secondary rows.
-      for (int k = 0; k < low_.N(); ++k) {
-        refine_->J(k) = low_.J(k);
-        refine_->Jdot(k) = low_.Jdot(k);
-      }
-      refine_->set_previous_acceleration(a_applied_);
-      refine_->build(t, q, v, kin_.p, kin_.R, reference, a0_lb_, a0_ub_);
-      low_.build_on(*refine_, t, q, v, kin_.R, reference, a0_lb_, a0_ub_);
-      const QpStatus rs = solve_level(*refine_, out.qp_iterations);
-      if (rs == QpStatus::Solved) {
-        a_high_for_low_ = refine_->solution();
-        have_plan_ = true;
-        if (from_plan) out.high_status = rs;
-      } else if (from_plan) {
-        // No refined answer and no high level yet this period: the paper's
-        // high level (fixed model) gives a*.
-        if (!solve_high(t, q, v, reference, out)) return out.status;
-        a_high_for_low_ = high_.solution().head(low_.N() * nv);
-      }
-    } else {
-      low_.build(t, q, v, kin_.p, kin_.R, reference, a0_lb_, a0_ub_);
-    }
-    low_.pose_errors(a_high_for_low_, e_star_);
-    low_.set_priority(e_star_, settings_.priority_mode, settings_.priority_tolerance);
+    // 2. The model along it (Algorithm 1, lines 5-7; step 0 is the measured
+    // state) and the low level's prediction.
+    linearise(v);
+    clock.lap(&StepTimings::linearisation);
+
+    // 3. The priority targets e*.
+    if (!priority_targets(t, q, v, reference, from_plan, out)) return out.status;
+    clock.lap(&StepTimings::priority);
+
+    // 4. The low level.
+    if (refine_)
+      low_.build_cost_on(*refine_, horizon_, a_applied_);
+    else
+      low_.build_cost(horizon_, a_applied_);
     out.low_status = solve_level(low_, out.qp_iterations);
+    clock.lap(&StepTimings::low_level);
+
+    // 5. The command.
+    const int nv = model_.nv();
     if (out.low_status != QpStatus::Solved) {
       // The high-priority answer's first input is a valid command (the high
-      // level's; with plan_from_previous, a*'s): keep the primary task,
-      // report the fallback.
-      const Vector& a_keep = from_plan ? a_high_for_low_ : high_.solution();
+      // level's; on a shifted plan, a*'s): keep the primary task, report
+      // the fallback.
+      const Vector& a_keep = from_plan ? a_star_ : high_.solution();
       finish_step(q, v, a_keep.head(nv), FallbackReason::None, out);
       out.status = ControlStatus::Fallback;
       out.reason = reason_of(out.low_status);
       low_.reset();
-      return out.status;
+    } else {
+      low_pred_.q.col(0) = q;
+      low_pred_.qdot.col(0) = v;
+      detail::rollout(settings_.dt, low_.solution(), low_pred_.q, low_pred_.qdot, low_pred_.qddot);
+      finish_step(q, v, low_.solution().head(nv), FallbackReason::None, out);
     }
-    low_pred_.q.col(0) = q;
-    low_pred_.qdot.col(0) = v;
-    low_.rollout(low_.solution(), low_pred_.q, low_pred_.qdot, low_pred_.qddot);
-    finish_step(q, v, low_.solution().head(nv), FallbackReason::None, out);
+    clock.lap(&StepTimings::command);
     return out.status;
   }
 
  private:
-  /// The paper's high level: fixed model, solved, rolled out into
-  /// high_pred_. On failure the step ends braking (false).
+  /// Stage 1 of Algorithm 1: the high level with the model fixed at the
+  /// measured state, solved and rolled out into high_pred_ (the nominal
+  /// trajectory). On failure the step ends braking (false).
   bool solve_high(double t, const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
                   const TaskReference& reference, ControlOutput& out) noexcept {
-    fill_fixed_model(high_, kin_);
-    high_.set_previous_acceleration(a_applied_);
-    high_.build(t, q, v, kin_.p, kin_.R, reference, a0_lb_, a0_ub_);
+    fill_fixed_model(high_horizon_, kin_);
+    detail::build_prediction(high_horizon_, settings_.dt, v, kin_.p);
+    high_.build(high_horizon_, t, q, v, kin_.R, reference, a0_lb_, a0_ub_, a_applied_);
     out.high_status = solve_level(high_, out.qp_iterations);
     if (out.high_status != QpStatus::Solved) {
       finish_step(q, v, high_.solution().head(model_.nv()), reason_of(out.high_status), out);
@@ -318,30 +310,96 @@ class HierarchicalController final : public ControllerBase {
     }
     high_pred_.q.col(0) = q;
     high_pred_.qdot.col(0) = v;
-    high_.rollout(high_.solution(), high_pred_.q, high_pred_.qdot, high_pred_.qddot);
+    detail::rollout(settings_.dt, high_.solution(), high_pred_.q, high_pred_.qdot,
+                    high_pred_.qddot);
+    nominal_ = &high_pred_;
+    return true;
+  }
+
+  /// Stage 1 with plan_from_previous: the refinement's plan of the last
+  /// period shifted by one step (its last input held), rolled out from the
+  /// measured state into plan_pred_.
+  void shift_plan(const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v) noexcept {
+    const int nv = model_.nv(), nl = refine_->N();
+    const Vector& prev = refine_->solution();
+    plan_.head((nl - 1) * nv) = prev.segment(nv, (nl - 1) * nv);
+    plan_.tail(nv) = prev.tail(nv);
+    plan_pred_.q.col(0) = q;
+    plan_pred_.qdot.col(0) = v;
+    detail::rollout(settings_.dt, plan_, plan_pred_.q, plan_pred_.qdot, plan_pred_.qddot);
+    nominal_ = &plan_pred_;
+  }
+
+  /// Stage 2: J_k, Jdot_k at the nominal (q_k, qdot_k), k = 1..N_l - 1, the
+  /// measured state's at k = 0; the prediction that the refinement and the
+  /// low level share.
+  void linearise(const Eigen::Ref<const Vector>& v) noexcept {
+    horizon_.J[0] = kin_.J;
+    horizon_.Jdot[0] = kin_.Jdot;
+    for (int k = 1; k < horizon_.N; ++k) {
+      compute_kinematics(model_, nominal_kin_, nominal_->q.col(k), nominal_->qdot.col(k));
+      horizon_.J[k] = nominal_kin_.J;
+      horizon_.Jdot[k] = nominal_kin_.Jdot;
+    }
+    detail::build_prediction(horizon_, settings_.dt, v, kin_.p);
+  }
+
+  /// Stage 3: a*, the high-priority answer in the low level's model (the
+  /// refinement, else the high level's), and e*, its predicted errors, as
+  /// the bounds of the low level's priority rows (feasible by construction).
+  /// false when the step ended braking.
+  bool priority_targets(double t, const Eigen::Ref<const Vector>& q,
+                        const Eigen::Ref<const Vector>& v, const TaskReference& reference,
+                        bool from_plan, ControlOutput& out) noexcept {
+    const int n_low = low_.N() * model_.nv();
+    if (!from_plan) a_star_ = high_.solution().head(n_low);
+    if (refine_) {
+      refine_->build(horizon_, t, q, v, kin_.R, reference, a0_lb_, a0_ub_, a_applied_);
+      const QpStatus rs = solve_level(*refine_, out.qp_iterations);
+      if (rs == QpStatus::Solved) {
+        a_star_ = refine_->solution();
+        have_plan_ = true;
+        if (from_plan) out.high_status = rs;
+      } else if (from_plan) {
+        // No refined answer and no high level yet this period: the high
+        // level with the fixed model gives a*.
+        if (!solve_high(t, q, v, reference, out)) return false;
+        a_star_ = high_.solution().head(n_low);
+      }
+    }
+    low_.build_constraints(horizon_, q, v, a0_lb_, a0_ub_);
+    if (refine_)
+      low_.take_targets(*refine_, reference);
+    else
+      low_.build_targets(horizon_, t, reference, kin_.R);
+    low_.pose_errors(horizon_, a_star_, e_star_);
+    low_.set_priority(e_star_);
     return true;
   }
 
   ControllerKind kind_;
-  detail::LevelQp high_, low_;
-  std::unique_ptr<detail::LevelQp> refine_;  // hmpc with refine_priority only
+  detail::Level high_, low_;
+  std::unique_ptr<detail::Level> refine_;  // hmpc with refine_priority only
+  detail::Horizon high_horizon_;           // the high level's fixed model
+  detail::Horizon horizon_;                // along the nominal: refinement and low level
   KinematicsData nominal_kin_;
-  Vector a_high_for_low_, e_star_;
+  Vector a_star_, e_star_;  // N_l nv, 6 N_l: the priority targets
   Prediction high_pred_, low_pred_;
   // plan_from_previous: the shifted plan (N_l nv) and its rollout.
   Vector plan_;
   Prediction plan_pred_;
-  bool have_plan_ = false;                // refine_'s solution is this period's plan
-  const Prediction* traj_ = &high_pred_;  // what the low level was linearised along
+  bool have_plan_ = false;                   // refine_'s solution is this period's plan
+  const Prediction* nominal_ = &high_pred_;  // what the low level was linearised along
 };
 
-/// mpc: one QP, all directions weighted, model fixed at the current state.
+/// mpc: one QP, all directions weighted, model fixed at the measured state.
 class WeightedMpcController final : public ControllerBase {
  public:
   WeightedMpcController(const RobotModel& model, const ControllerSettings& s,
                         const QpSolverFactory& backend)
       : ControllerBase(model, s),
-        level_(model, s, s.N_h, detail::LevelRole::Weighted, false, backend) {
+        level_(model, s, s.N_h, detail::LevelRole::Weighted, false, backend),
+        horizon_(level_.N(), model.nv(), false) {
     init_prediction(pred_, model.nv(), level_.N());
   }
   ControllerKind kind() const override { return ControllerKind::Mpc; }
@@ -351,23 +409,28 @@ class WeightedMpcController final : public ControllerBase {
 
   ControlStatus step(double t, const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
                      const TaskReference& reference, ControlOutput& out) noexcept override {
+    StageClock clock(out.timings);
     if (!begin_step(q, v, out)) return out.status;
     compute_kinematics(model_, kin_, q, v);
-    fill_fixed_model(level_, kin_);
-    level_.set_previous_acceleration(a_applied_);
-    level_.build(t, q, v, kin_.p, kin_.R, reference, a0_lb_, a0_ub_);
+    fill_fixed_model(horizon_, kin_);
+    detail::build_prediction(horizon_, settings_.dt, v, kin_.p);
+    clock.lap(&StepTimings::linearisation);
+    level_.build(horizon_, t, q, v, kin_.R, reference, a0_lb_, a0_ub_, a_applied_);
     out.high_status = solve_level(level_, out.qp_iterations);
+    clock.lap(&StepTimings::nominal);
     if (out.high_status == QpStatus::Solved) {
       pred_.q.col(0) = q;
       pred_.qdot.col(0) = v;
-      level_.rollout(level_.solution(), pred_.q, pred_.qdot, pred_.qddot);
+      detail::rollout(settings_.dt, level_.solution(), pred_.q, pred_.qdot, pred_.qddot);
     }
     finish_step(q, v, level_.solution().head(model_.nv()), reason_of(out.high_status), out);
+    clock.lap(&StepTimings::command);
     return out.status;
   }
 
  private:
-  detail::LevelQp level_;
+  detail::Level level_;
+  detail::Horizon horizon_;
   Prediction pred_;
 };
 

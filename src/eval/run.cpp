@@ -68,6 +68,8 @@ RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const R
   Vector prev_qddot = Vector::Zero(nv);
   TaskSample ref;
   std::vector<double> e_pos[4], e_rot[4], solve_us;
+  std::array<std::vector<double>, 5> stage_us;  // in the order of kStageNames
+  for (auto& v : stage_us) v.reserve(steps);
   for (auto& v : e_pos) v.reserve(steps);
   for (auto& v : e_rot) v.reserve(steps);
   solve_us.reserve(steps);
@@ -198,6 +200,11 @@ RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const R
     e_pos[3].push_back(ep.norm());
     e_rot[3].push_back(eo.norm());
     solve_us.push_back(us);
+    const StepTimings& st = out.timings;
+    for (const auto& [i, x] :
+         {std::pair{0, st.nominal}, std::pair{1, st.linearisation}, std::pair{2, st.priority},
+          std::pair{3, st.low_level}, std::pair{4, st.command}})
+      stage_us[i].push_back(x);
 
     auto row = log.data.row(k);
     int c = 0;
@@ -226,6 +233,7 @@ RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const R
     s.orientation_error[i] = compute_stats(e_rot[i]);
   }
   s.solve_time_us = compute_stats(solve_us);
+  for (std::size_t i = 0; i < stage_us.size(); ++i) s.stage_time_us[i] = compute_stats(stage_us[i]);
   // A phase completed when all of its steps ran (the loop went past it) and
   // stayed in tolerance.
   s.all_phases_completed = nph > 0;
@@ -279,6 +287,10 @@ std::string summary_json(const RunSummary& s, int indent) {
   for (int r = 1; r < static_cast<int>(FallbackReason::Count); ++r)
     if (s.fallback_reasons[r] > 0)
       reasons[to_string(static_cast<FallbackReason>(r))] = s.fallback_reasons[r];
+  nlohmann::json stages = nlohmann::json::object();
+  for (std::size_t i = 0; i < kStageNames.size(); ++i)
+    stages[kStageNames[i]] = {{"median", s.stage_time_us[i].median},
+                              {"p99", s.stage_time_us[i].p99}};
   nlohmann::json j = {
       {"robot", s.robot},
       {"dof", s.dof},
@@ -303,6 +315,7 @@ std::string summary_json(const RunSummary& s, int indent) {
        {{"median", s.solve_time_us.median},
         {"p99", s.solve_time_us.p99},
         {"max", s.solve_time_us.max}}},
+      {"stage_time_us", stages},
       {"fallbacks", s.fallbacks},
       {"fallback_reasons", reasons},
       {"qp_iterations_max", s.qp_iterations_max},

@@ -1,10 +1,24 @@
 #pragma once
 /// \file controller.hpp
-/// The three controllers behind one interface: `hmpc` (paper Algorithm 1),
-/// `mpc` (weighted single-level MPC) and `hqp` (hierarchical QP, horizon 1).
+/// The three controllers behind one interface: `hmpc` (hierarchical MPC:
+/// the paper's Algorithm 1, or with the default settings hmpc's own variant
+/// of it, docs/formulation.md), `mpc` (weighted single-level MPC) and `hqp`
+/// (hierarchical QP, horizon 1).
 ///
 /// setup (constructor: every matrix and QP sized) -> step() per control
 /// period, which allocates nothing and never throws.
+///
+/// One hmpc step runs five stages, in the paper's order:
+///   1. nominal trajectory: the high-level MPC with the model fixed at the
+///      measured state (Algorithm 1), or the last period's refined plan
+///      shifted by one step (ControllerSettings::plan_from_previous);
+///   2. linearisation: J_k, Jdot_k along the nominal trajectory, condensed
+///      into the low level's prediction;
+///   3. priority targets: what the high-priority task achieves in that
+///      model (the refinement QP, ControllerSettings::refine_priority, or the
+///      high level's answer), as bounds of the low level's priority rows;
+///   4. the low level: the secondary task under the priority rows;
+///   5. the command: its first input, projected into the viable box.
 #include <memory>
 
 #include "hmpc/common.hpp"
@@ -33,6 +47,28 @@ enum class FallbackReason {
 };
 const char* to_string(FallbackReason r);
 
+/// Wall-clock time of one step() by stage, microseconds (steady_clock;
+/// about 0.1 us of clock reads per step included). Stages as in the file
+/// comment; work is counted where it runs:
+///  - nominal: hmpc's high level (build, solve, rollout) or the plan shift;
+///    mpc's one QP (build, solve); hqp's high level;
+///  - linearisation: the measured state's validation and kinematics, the
+///    model along the nominal trajectory and its condensed prediction;
+///  - priority: the refinement (build, solve; and the high level when the
+///    refinement failed on a shifted plan), the low level's constraints,
+///    targets and priority rows;
+///  - low_level: the low level's cost and solve;
+///  - command: the fallback logic, the projection and the predictions.
+/// total is the whole call; the stages sum to it within the clock reads.
+struct StepTimings {
+  double nominal = 0.0;
+  double linearisation = 0.0;
+  double priority = 0.0;
+  double low_level = 0.0;
+  double command = 0.0;
+  double total = 0.0;
+};
+
 /// Result of one control step. `qddot` (size nv, rad/s^2) is the joint
 /// acceleration to apply over the next period; it always lies inside
 /// viable_acceleration_bounds() of the measured state.
@@ -43,6 +79,7 @@ struct ControlOutput {
   int qp_iterations = 0;  ///< summed over the levels
   QpStatus high_status = QpStatus::NotSetup;
   QpStatus low_status = QpStatus::NotSetup;  ///< NotSetup for `mpc` (single level)
+  StepTimings timings;                       ///< of this step, us
 };
 
 /// Predicted joint trajectories of the last step (for tests and plots):
@@ -79,11 +116,10 @@ class Controller {
 };
 
 /// The controllers' QP solver unless told otherwise: hmpc's own dual
-/// active-set solver (src/qp/dual_active_set.cpp). Chosen by measurement over
-/// qpOASES, the paper's solver (figures in docs/performance.md, docs/qp.md):
-/// the same optima to rounding, no heap allocation per solve (qpOASES 3.2's
-/// hotstart allocates ~50 times), several times faster, and far fewer
-/// numerical failures on random arms. qpOASES and ProxSuite stay selectable.
+/// active-set solver (src/qp/dual_active_set.cpp), chosen over qpOASES, the
+/// paper's solver: the same optima to rounding, no allocation per solve, and
+/// faster on hmpc's QPs (docs/performance.md, docs/qp.md). qpOASES and
+/// ProxSuite stay selectable.
 inline constexpr QpBackend kDefaultQpBackend = QpBackend::DualActiveSet;
 
 /// Build a controller for `model`; settings are validated (std::invalid_argument).

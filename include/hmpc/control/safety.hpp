@@ -11,7 +11,7 @@
 /// exists. viable_acceleration_bounds() gives, per joint, the interval of
 /// accelerations whose successor after one period dt is viable: the MPC's
 /// first input is boxed by it, and every fallback lands inside it.
-/// (paper-notes.md, note 6: horizon constraints alone cannot do this at
+/// (docs/formulation.md, note 6: horizon constraints alone cannot do this at
 /// 0.5 rad/s^2, where stopping takes 4 s.)
 #include "hmpc/common.hpp"
 #include "hmpc/robot/robot_model.hpp"

@@ -10,7 +10,7 @@
 namespace hmpc {
 
 enum class ControllerKind {
-  Hmpc,  ///< Algorithm 1: high-level MPC + time-varying low-level MPC
+  Hmpc,  ///< hierarchical MPC: high level (or the shifted plan), time-varying low level
   Mpc,   ///< weighted single-level MPC (Minniti et al.), model fixed over the horizon
   Hqp,   ///< hierarchical QP: the two levels with horizon 1
 };
@@ -54,9 +54,8 @@ struct ControllerSettings {
   /// (s): a jerk of a_max / tau (a_max reached from zero in tau) costs per
   /// step as much as a position error of position_tolerance; 0 disables it.
   /// With error_saturation it stops the command from chattering between the
-  /// acceleration bounds when the task is out of reach or singular; 0.003 s
-  /// is the smallest value measured to do so, larger ones cost spiral
-  /// accuracy (docs/formulation.md, "Error saturation").
+  /// acceleration bounds when the task is out of reach or singular (why
+  /// this value: docs/formulation.md, "Why these defaults").
   double regularisation_jerk_time = 0.003;
   /// Pose-error saturation, in tolerances (0 = off). Each step's free-response
   /// pose error (the error if the joint accelerations were zero: y0_k - yref_k,
@@ -83,14 +82,14 @@ struct ControllerSettings {
   PriorityMode priority_mode = PriorityMode::Inequality;
   /// Numerical slack of the priority rows, m or rad. Keep it tiny: it is
   /// granted again at every control step, so the high-priority error can
-  /// ratchet up by it each period (1e-5 gave 40x the error of 1e-8 on D).
+  /// ratchet up by it each period (docs/formulation.md, section 5).
   double priority_tolerance = 1e-8;
   /// Where the priority rows' bounds e* come from. false: the high level's
   /// answer evaluated in the low level's model (the paper's reading, one QP
   /// less). true (default): the high-priority task re-solved in the low
   /// level's time-varying model, so e* is what the better model can achieve,
-  /// not the fixed model's plan with its linearisation error (measured in
-  /// docs/formulation.md: 40x lower position error on morphology D).
+  /// not the fixed model's plan with its linearisation error
+  /// (docs/formulation.md, section 5).
   bool refine_priority = true;
   /// Where hmpc's low level (and the refinement) take their model sequence
   /// J_k, Jdot_k from. false: the paper's Algorithm 1, the high level's
@@ -110,7 +109,9 @@ struct ControllerSettings {
   bool high_level_only = false;
 
   // --- QP ---
-  int qp_max_iterations = 1000;  ///< qpOASES nWSR per solve
+  /// QpSettings::max_iterations of every level's solver (dual active set:
+  /// working-set changes; qpOASES: nWSR; ProxQP: max_iter).
+  int qp_max_iterations = 1000;
   bool qp_hot_start = true;
 
   /// Throws std::invalid_argument naming the field when out of range.

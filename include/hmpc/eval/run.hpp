@@ -75,6 +75,10 @@ struct GripperEventRecord {
   double orientation_error = 0;  ///< norm over the phase's high orientation directions, rad
 };
 
+/// Names of RunSummary::stage_time_us's entries (StepTimings' fields).
+inline constexpr std::array<const char*, 5> kStageNames = {"nominal", "linearisation", "priority",
+                                                           "low_level", "command"};
+
 struct RunSummary {
   std::string robot, task, controller;
   int dof = 0;
@@ -87,6 +91,9 @@ struct RunSummary {
   LimitViolations violations;
   double peak_qdot = 0, peak_qddot = 0, peak_jerk = 0;  ///< max over joints and steps
   Stats solve_time_us;                                  ///< per control step, all levels
+  /// Per control step, by stage of Controller::step (StepTimings, us), in
+  /// the order of kStageNames.
+  std::array<Stats, 5> stage_time_us;
   int fallbacks = 0;
   std::array<int, static_cast<int>(FallbackReason::Count)> fallback_reasons{};
   int qp_iterations_max = 0;

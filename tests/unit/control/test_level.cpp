@@ -1,11 +1,13 @@
-// One level's QP data: the fixed-model fast build against the general one,
-// the acceleration-change penalty and the error saturation against their
-// definitions.
+// One level's QP data: the structured builds (fixed model, own kernel, and
+// the low level on its refinement) against the dense definition
+// H = G' W G + H_reg, the acceleration-change penalty and the error
+// saturation against their definitions.
 #include <gtest/gtest.h>
 
 #include <random>
 
-#include "control/level_qp.hpp"
+#include "control/cost.hpp"
+#include "control/level.hpp"
 #include "hmpc/robot/kinematics.hpp"
 
 using namespace hmpc;
@@ -74,22 +76,48 @@ RandomSequence random_sequence(const RobotModel& model, int N, bool fixed, std::
   }
   return r;
 }
-/// The sequence's model and previous acceleration into a level.
-void load(detail::LevelQp& l, const RandomSequence& r) {
-  for (int k = 0; k < l.N(); ++k) {
-    l.J(k) = r.J[k];
-    l.Jdot(k) = r.Jdot[k];
+/// The sequence's model into a horizon, its prediction built from the state.
+void load(detail::Horizon& h, const RandomSequence& r, double dt) {
+  for (int k = 0; k < h.N; ++k) {
+    h.J[k] = r.J[k];
+    h.Jdot[k] = r.Jdot[k];
   }
-  l.set_previous_acceleration(r.a_prev);
+  detail::build_prediction(h, dt, r.v0, r.kin.p);
+}
+
+/// A horizon with the model fixed at kin's along it, built from (v0, kin.p).
+detail::Horizon fixed_horizon(int N, const KinematicsData& kin, const Vector& v0, double dt) {
+  detail::Horizon h(N, static_cast<int>(v0.size()), true);
+  for (int k = 0; k < N; ++k) {
+    h.J[k] = kin.J;
+    h.Jdot[k] = kin.Jdot;
+  }
+  detail::build_prediction(h, dt, v0, kin.p);
+  return h;
+}
+
+/// The QP cost of a level by its definition, densely from G:
+///   H = G' W G + H_reg,  g = G' W (y0 - yref) + Sv' R_v v_free - [R_j a_prev; 0].
+std::pair<Matrix, Vector> dense_cost(const detail::LevelModel& m, const detail::LevelData& d,
+                                     const detail::Horizon& h, const Vector& a_prev) {
+  const Matrix G = h.G;
+  Matrix H = G.transpose() * d.w.asDiagonal() * G + Matrix(m.H_reg);
+  Vector g = G.transpose() * d.w.asDiagonal() * (h.y0 - d.yref);
+  Vector rv(m.n);
+  for (int k = 0; k < m.N; ++k) rv.segment(k * m.nv, m.nv) = m.rv;
+  g += m.Sv.transpose() * rv.cwiseProduct(d.v_free);
+  g.head(m.nv) -= m.rj.cwiseProduct(a_prev);
+  return {H, g};
 }
 }  // namespace
 
-class LevelQpTest : public ::testing::TestWithParam<std::string> {};
+class LevelTest : public ::testing::TestWithParam<std::string> {};
 
-// The structured builds give the reference (rank-update) build's H, g, A and
-// bounds to rounding, for every role, with a terminal weight and a phase
-// switch inside the horizon: all J_k equal (Toeplitz path) and J_k along a
-// random joint trajectory (own rank-update kernel).
+// The structured builds give the dense definition's H and g to rounding,
+// for every role, with a terminal weight and a phase switch inside the
+// horizon: all J_k equal (Toeplitz path) and J_k along a random joint
+// trajectory (own rank-update kernel); N = 1 (Eigen's rank update). H is
+// exactly symmetric.
 void check_structured_build(const std::string& robot, bool fixed_model) {
   const RobotModel model = RobotModel::from_file(robot);
   const int nv = model.nv();
@@ -103,53 +131,52 @@ void check_structured_build(const std::string& robot, bool fixed_model) {
         s.terminal_weight = terminal;
         s.regularisation_jerk_time = 0.01;
         const bool priority = role == detail::LevelRole::Low;
-        detail::LevelQp fast(model, s, N, role, priority, kQp);
-        detail::LevelQp general(model, s, N, role, priority, kQp);
-        fast.set_structured_build(true, true);
-        general.set_structured_build(false, false);
+        detail::Level level(model, s, N, role, priority, kQp);
+        detail::Horizon h(N, nv, true);
         const RandomSequence rs = random_sequence(model, N, fixed_model, rng);
         const TaskReference ref(two_phase_task(), rs.kin.p, rs.kin.R);
-        for (detail::LevelQp* l : {&fast, &general}) {
-          load(*l, rs);
-          const Vector lb = -0.5 * model.limits().a_max, ub = model.limits().a_max;
-          l->build(0.0, rs.q0, rs.v0, rs.kin.p, rs.kin.R, ref, lb, ub);
-        }
-        ASSERT_EQ(fast.last_build_was_fixed(), fixed_model && N > 1);
-        ASSERT_FALSE(general.last_build_was_fixed());
-        const QpProblem &f = fast.problem(), &g = general.problem();
-        EXPECT_LT(rel_diff(f.H, g.H), 1e-12) << "N " << N << " role " << int(role);
-        EXPECT_LT(rel_diff(f.g, g.g), 1e-12);
-        EXPECT_LT(rel_diff(f.A, g.A), 1e-12);
-        EXPECT_EQ(f.lb, g.lb);
-        EXPECT_EQ(f.ub, g.ub);
-        EXPECT_LT(rel_diff(f.lbA.head(2 * N * nv), g.lbA.head(2 * N * nv)), 1e-12);
-        EXPECT_LT(rel_diff(f.ubA.head(2 * N * nv), g.ubA.head(2 * N * nv)), 1e-12);
+        load(h, rs, s.dt);
+        const Vector lb = -0.5 * model.limits().a_max, ub = model.limits().a_max;
+        level.build(h, 0.0, rs.q0, rs.v0, rs.kin.R, ref, lb, ub, rs.a_prev);
+        ASSERT_EQ(h.fixed, fixed_model && N > 1);
+        const auto [H, g] = dense_cost(level.model(), level.data(), h, rs.a_prev);
+        const QpProblem& f = level.problem();
+        EXPECT_LT(rel_diff(f.H, H), 1e-12) << "N " << N << " role " << int(role);
+        EXPECT_LT(rel_diff(f.g, g), 1e-12) << "N " << N << " role " << int(role);
         EXPECT_TRUE((f.H - f.H.transpose()).cwiseAbs().maxCoeff() <= 0.0) << "H symmetric";
-        // The priority rows' data (pose errors of an input sequence).
+        // The reference kernel (Eigen's rank updates) on the same rows.
+        detail::LevelData ref_data = level.data();
+        detail::gauss_newton_reference(level.model(), ref_data, h, ref_data.w);
+        const Matrix Hgn = ref_data.Hs.selfadjointView<Eigen::Lower>();
+        const Matrix G = h.G;
+        EXPECT_LT(rel_diff(Hgn, G.transpose() * level.data().w.asDiagonal() * G), 1e-12);
+        // The priority rows' data: pose errors of an input sequence.
         if (priority) {
-          Vector a(N * nv), ef(6 * N), eg(6 * N);
+          Vector a(N * nv), e(6 * N);
           for (int i = 0; i < a.size(); ++i) a[i] = u(rng);
-          fast.pose_errors(a, ef);
-          general.pose_errors(a, eg);
-          EXPECT_LT(rel_diff(ef, eg), 1e-12);
+          level.pose_errors(h, a, e);
+          const Vector y = h.y0 + G * a;
+          for (int k = 0; k < N; ++k)
+            EXPECT_LT((e.segment<6>(6 * k) -
+                       (y.segment<6>(12 * k) - level.data().yref.segment<6>(12 * k)))
+                          .norm(),
+                      1e-12 * (1.0 + y.segment<6>(12 * k).norm()));
         }
       }
 }
 
-TEST_P(LevelQpTest, FixedModelFastPathMatchesTheGeneralBuild) {
-  check_structured_build(GetParam(), true);
-}
+TEST_P(LevelTest, FixedModelBuildMatchesTheDefinition) { check_structured_build(GetParam(), true); }
 
-TEST_P(LevelQpTest, TimeVaryingStructuredBuildMatchesTheGeneralBuild) {
+TEST_P(LevelTest, TimeVaryingBuildMatchesTheDefinition) {
   check_structured_build(GetParam(), false);
 }
 
-// hmpc's low level built on its refinement (LevelQp::build_on: H_base +
+// hmpc's low level built on its refinement (build_cost_on: H_base +
 // G'W_add G) is the low level built alone, to rounding, along a random
 // time-varying model with a phase switch and a terminal weight inside the
 // horizon; and where the rows do not nest (the low level without the
 // high-priority cost) it falls back to the full build: the same numbers.
-TEST_P(LevelQpTest, LowLevelBuiltOnTheRefinementMatchesItsOwnBuild) {
+TEST_P(LevelTest, LowLevelBuiltOnTheRefinementMatchesItsOwnBuild) {
   const RobotModel model = RobotModel::from_file(GetParam());
   const int nv = model.nv();
   std::mt19937 rng(5);
@@ -160,18 +187,21 @@ TEST_P(LevelQpTest, LowLevelBuiltOnTheRefinementMatchesItsOwnBuild) {
       ControllerSettings s;
       s.terminal_weight = 4.0;
       s.low_level_keeps_high_cost = keeps_high;
-      detail::LevelQp refine(model, s, N, detail::LevelRole::High, false, kQp);
-      detail::LevelQp alone(model, s, N, detail::LevelRole::Low, true, kQp);
-      detail::LevelQp on(model, s, N, detail::LevelRole::Low, true, kQp);
+      detail::Level refine(model, s, N, detail::LevelRole::High, false, kQp);
+      detail::Level alone(model, s, N, detail::LevelRole::Low, true, kQp);
+      detail::Level on(model, s, N, detail::LevelRole::Low, true, kQp);
+      detail::Horizon h(N, nv, true);
       const RandomSequence rs = random_sequence(model, N, false, rng);
       const Vector &q0 = rs.q0, &v0 = rs.v0;
+      load(h, rs, s.dt);
       // A reference 5 cm off (so the saturation acts on some steps).
       const TaskReference ref(two_phase_task(), rs.kin.p + Vector3(0.05, -0.02, 0.01), rs.kin.R);
       const Vector lb = -0.5 * model.limits().a_max, ub = model.limits().a_max;
-      for (detail::LevelQp* l : {&refine, &alone, &on}) load(*l, rs);
-      refine.build(0.0, q0, v0, rs.kin.p, rs.kin.R, ref, lb, ub);
-      alone.build(0.0, q0, v0, rs.kin.p, rs.kin.R, ref, lb, ub);
-      on.build_on(refine, 0.0, q0, v0, rs.kin.R, ref, lb, ub);
+      refine.build(h, 0.0, q0, v0, rs.kin.R, ref, lb, ub, rs.a_prev);
+      alone.build(h, 0.0, q0, v0, rs.kin.R, ref, lb, ub, rs.a_prev);
+      on.build_constraints(h, q0, v0, lb, ub);
+      on.take_targets(refine, ref);
+      on.build_cost_on(refine, h, rs.a_prev);
       const QpProblem &a = alone.problem(), &b = on.problem();
       EXPECT_LT(rel_diff(b.H, a.H), 1e-12);
       EXPECT_LT(rel_diff(b.g, a.g), 1e-12);
@@ -184,10 +214,10 @@ TEST_P(LevelQpTest, LowLevelBuiltOnTheRefinementMatchesItsOwnBuild) {
       // Same prediction and targets: the priority rows' data agree too.
       Vector x(N * nv), ea(6 * N), eb(6 * N);
       for (int i = 0; i < x.size(); ++i) x[i] = u(rng);
-      alone.pose_errors(x, ea);
-      on.pose_errors(x, eb);
+      alone.pose_errors(h, x, ea);
+      on.pose_errors(h, x, eb);
       EXPECT_EQ(ea, eb);
-      // Rows that do not nest: build_on is the full build, bit for bit.
+      // Rows that do not nest: build_cost_on is the full build, bit for bit.
       if (!keeps_high) {
         EXPECT_EQ(b.H, a.H);
         EXPECT_EQ(b.g, a.g);
@@ -199,14 +229,14 @@ TEST_P(LevelQpTest, LowLevelBuiltOnTheRefinementMatchesItsOwnBuild) {
 // regularisation_jerk_time = tau minus that of the same level without it is
 // 1/2 sum_k R_j (a_k - a_{k-1})^2 (a_{-1} = the previous acceleration), with
 // R_j = (tau / (a_max dt))^2, up to a constant.
-TEST_P(LevelQpTest, AccelerationChangePenaltyIsTheSumOfSquaredChanges) {
+TEST_P(LevelTest, AccelerationChangePenaltyIsTheSumOfSquaredChanges) {
   const RobotModel model = RobotModel::from_file(GetParam());
   const int nv = model.nv(), N = 10;
   ControllerSettings s0, s1;
   s0.regularisation_jerk_time = 0.0;
   s1.regularisation_jerk_time = 0.02;
-  detail::LevelQp l0(model, s0, N, detail::LevelRole::High, false, kQp);
-  detail::LevelQp l1(model, s1, N, detail::LevelRole::High, false, kQp);
+  detail::Level l0(model, s0, N, detail::LevelRole::High, false, kQp);
+  detail::Level l1(model, s1, N, detail::LevelRole::High, false, kQp);
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-1, 1);
   Vector q0 = model.home(), v0 = Vector::Zero(nv), ap(nv);
@@ -214,14 +244,9 @@ TEST_P(LevelQpTest, AccelerationChangePenaltyIsTheSumOfSquaredChanges) {
   KinematicsData kin(model);
   compute_kinematics(model, kin, q0, v0);
   const TaskReference ref(two_phase_task(), kin.p, kin.R);
-  for (detail::LevelQp* l : {&l0, &l1}) {
-    for (int k = 0; k < N; ++k) {
-      l->J(k) = kin.J;
-      l->Jdot(k) = kin.Jdot;
-    }
-    l->set_previous_acceleration(ap);
-    l->build(0.0, q0, v0, kin.p, kin.R, ref, -model.limits().a_max, model.limits().a_max);
-  }
+  const detail::Horizon h = fixed_horizon(N, kin, v0, s0.dt);
+  for (detail::Level* l : {&l0, &l1})
+    l->build(h, 0.0, q0, v0, kin.R, ref, -model.limits().a_max, model.limits().a_max, ap);
   auto qp_cost = [](const QpProblem& p, const Vector& a) {
     return 0.5 * a.dot(p.H * a) + p.g.dot(a);
   };
@@ -248,24 +273,21 @@ TEST_P(LevelQpTest, AccelerationChangePenaltyIsTheSumOfSquaredChanges) {
 
 // With N = 1 (hqp) the acceleration-change penalty is left out: the same H
 // and g as without it.
-TEST_P(LevelQpTest, AccelerationChangePenaltyIsOffForAOneStepHorizon) {
+TEST_P(LevelTest, AccelerationChangePenaltyIsOffForAOneStepHorizon) {
   const RobotModel model = RobotModel::from_file(GetParam());
   const int nv = model.nv();
   ControllerSettings s0, s1;
   s0.regularisation_jerk_time = 0.0;
   s1.regularisation_jerk_time = 0.05;
-  detail::LevelQp l0(model, s0, 1, detail::LevelRole::High, false, kQp);
-  detail::LevelQp l1(model, s1, 1, detail::LevelRole::High, false, kQp);
+  detail::Level l0(model, s0, 1, detail::LevelRole::High, false, kQp);
+  detail::Level l1(model, s1, 1, detail::LevelRole::High, false, kQp);
   KinematicsData kin(model);
   compute_kinematics(model, kin, model.home(), Vector::Zero(nv));
   const TaskReference ref(two_phase_task(), kin.p, kin.R);
-  for (detail::LevelQp* l : {&l0, &l1}) {
-    l->J(0) = kin.J;
-    l->Jdot(0) = kin.Jdot;
-    l->set_previous_acceleration(Vector::Constant(nv, 0.3));
-    l->build(0.0, model.home(), Vector::Zero(nv), kin.p, kin.R, ref, -model.limits().a_max,
-             model.limits().a_max);
-  }
+  const detail::Horizon h = fixed_horizon(1, kin, Vector::Zero(nv), s0.dt);
+  for (detail::Level* l : {&l0, &l1})
+    l->build(h, 0.0, model.home(), Vector::Zero(nv), kin.R, ref, -model.limits().a_max,
+             model.limits().a_max, Vector::Constant(nv, 0.3));
   EXPECT_EQ(l0.problem().H, l1.problem().H);
   EXPECT_EQ(l0.problem().g, l1.problem().g);
 }
@@ -284,7 +306,7 @@ std::pair<double, double> weighted_norms(const Vector& e, int k, const Controlle
 // band nothing changes; H does not depend on it (targets move, weights do
 // not); and the high, low and refinement roles see the same saturated error
 // (hmpc's priority rows compare them).
-TEST_P(LevelQpTest, ErrorSaturationShortensTheFreeResponseErrorOnly) {
+TEST_P(LevelTest, ErrorSaturationShortensTheFreeResponseErrorOnly) {
   const RobotModel model = RobotModel::from_file(GetParam());
   const int nv = model.nv(), N = 10;
   std::mt19937 rng(11);
@@ -293,6 +315,8 @@ TEST_P(LevelQpTest, ErrorSaturationShortensTheFreeResponseErrorOnly) {
   for (int j = 0; j < nv; ++j) v0[j] = 0.2 * u(rng);
   KinematicsData kin(model);
   compute_kinematics(model, kin, q0, v0);
+  const detail::Horizon h = fixed_horizon(N, kin, v0, ControllerSettings{}.dt);
+  const Vector zero_a = Vector::Zero(nv);
   // Reference 0.3 m / 0.3 rad away with a band of 3 tolerances (saturated),
   // and a band wider than every error (1e5 tolerances: nothing changes).
   for (const double c : {3.0, 1e5}) {
@@ -308,22 +332,15 @@ TEST_P(LevelQpTest, ErrorSaturationShortensTheFreeResponseErrorOnly) {
     std::vector<Vector> errs;
     for (const auto role : roles)
       for (const ControllerSettings* st : {&off, &on}) {
-        detail::LevelQp l(model, *st, N, role, false, kQp);
-        for (int k = 0; k < N; ++k) {
-          l.J(k) = kin.J;
-          l.Jdot(k) = kin.Jdot;
-        }
-        l.build(0.0, q0, v0, kin.p, kin.R, ref, -model.limits().a_max, model.limits().a_max);
+        detail::Level l(model, *st, N, role, false, kQp);
+        l.build(h, 0.0, q0, v0, kin.R, ref, -model.limits().a_max, model.limits().a_max, zero_a);
         Vector e(6 * N);
-        l.pose_errors(Vector::Zero(N * nv), e);
+        l.pose_errors(h, Vector::Zero(N * nv), e);
         errs.push_back(e);
         if (st == &off) {
-          detail::LevelQp l_on(model, on, N, role, false, kQp);
-          for (int k = 0; k < N; ++k) {
-            l_on.J(k) = kin.J;
-            l_on.Jdot(k) = kin.Jdot;
-          }
-          l_on.build(0.0, q0, v0, kin.p, kin.R, ref, -model.limits().a_max, model.limits().a_max);
+          detail::Level l_on(model, on, N, role, false, kQp);
+          l_on.build(h, 0.0, q0, v0, kin.R, ref, -model.limits().a_max, model.limits().a_max,
+                     zero_a);
           EXPECT_EQ(l.problem().H, l_on.problem().H) << "weights unchanged";
           if (c > 1e4) {
             EXPECT_EQ(l.problem().g, l_on.problem().g) << "inside the band";
@@ -351,5 +368,5 @@ TEST_P(LevelQpTest, ErrorSaturationShortensTheFreeResponseErrorOnly) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Robots, LevelQpTest,
+INSTANTIATE_TEST_SUITE_P(Robots, LevelTest,
                          ::testing::Values("robots/B.yaml", "robots/D.yaml", "robots/ur5.yaml"));

@@ -4,7 +4,7 @@
 
 #include <random>
 
-#include "control/level_qp.hpp"
+#include "control/level.hpp"
 #include "hmpc/control/safety.hpp"
 #include "hmpc/robot/kinematics.hpp"
 
@@ -39,8 +39,8 @@ TEST_P(PredictionTest, TimeVaryingModelPredictsTheRolloutBetterThanTheFixedOne) 
   s.error_saturation = 0.0;
   const int N = s.N_l;
   const QpSolverFactory qp = [] { return make_qp_solver(QpBackend::QpOases); };
-  detail::LevelQp fixed(model, s, N, detail::LevelRole::High, false, qp);
-  detail::LevelQp varying(model, s, N, detail::LevelRole::High, false, qp);
+  detail::Level level(model, s, N, detail::LevelRole::High, false, qp);
+  detail::Horizon fixed(N, nv, true), varying(N, nv, true);
   KinematicsData kin(model), kk(model);
   std::mt19937 rng(42);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -58,20 +58,21 @@ TEST_P(PredictionTest, TimeVaryingModelPredictsTheRolloutBetterThanTheFixedOne) 
     Matrix Q = Matrix::Zero(nv, N + 1), V = Matrix::Zero(nv, N + 1), Acc(nv, N);
     Q.col(0) = q0;
     V.col(0) = v0;
-    fixed.rollout(a, Q, V, Acc);
+    detail::rollout(s.dt, a, Q, V, Acc);
     for (int k = 0; k < N; ++k) {
-      fixed.J(k) = kin.J;
-      fixed.Jdot(k) = kin.Jdot;
+      fixed.J[k] = kin.J;
+      fixed.Jdot[k] = kin.Jdot;
       compute_kinematics(model, kk, Q.col(k), V.col(k));
-      varying.J(k) = kk.J;
-      varying.Jdot(k) = kk.Jdot;
+      varying.J[k] = kk.J;
+      varying.Jdot[k] = kk.Jdot;
     }
     const Vector lb = -model.limits().a_max, ub = model.limits().a_max;
-    fixed.build(0.0, q0, v0, kin.p, kin.R, ref, lb, ub);
-    varying.build(0.0, q0, v0, kin.p, kin.R, ref, lb, ub);
     Vector ef(6 * N), ev(6 * N);
-    fixed.pose_errors(a, ef);
-    varying.pose_errors(a, ev);
+    for (auto [h, e] : {std::pair{&fixed, &ef}, std::pair{&varying, &ev}}) {
+      detail::build_prediction(*h, s.dt, v0, kin.p);
+      level.build(*h, 0.0, q0, v0, kin.R, ref, lb, ub, Vector::Zero(nv));
+      level.pose_errors(*h, a, *e);
+    }
     // Both errors are against the same reference, so e_model - e_true is the
     // model's prediction error of the position.
     TaskSample rs;

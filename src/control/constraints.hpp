@@ -1,0 +1,30 @@
+#pragma once
+// A level's constraints (private header): the box of the inputs, the joint
+// rows and hmpc's priority rows (level.hpp for the QP's form).
+#include "level.hpp"
+
+namespace hmpc::detail {
+
+/// Box |a_k| <= a_max with a_0 in [a0_lb, a0_ub] (the viable bounds of the
+/// measured state, nv each, rad/s^2); joint rows q_k, v_k (k = 1..N) within
+/// the limits, widened where needed to contain the braking rollout from
+/// (q0, v0), so that the QP is feasible from every state. Also fills
+/// data.q_free, data.v_free and, with priority rows, their A from h.G.
+void build_joint_constraints(const LevelModel& model, LevelData& data, const Horizon& h,
+                             const Eigen::Ref<const Vector>& q0, const Eigen::Ref<const Vector>& v0,
+                             const Eigen::Ref<const Vector>& a0_lb,
+                             const Eigen::Ref<const Vector>& a0_ub);
+
+/// Predicted pose errors e (6 per step, k = 1..N; m, rad) of an input
+/// sequence a (N nv) against the level's targets: G_pose a + y0 - yref.
+/// Needs h.G (a varying model, or h.keep_G).
+void pose_errors(const LevelData& data, const Horizon& h, const Eigen::Ref<const Vector>& a,
+                 Eigen::Ref<Vector> e);
+
+/// Priority rows: keep the high directions' pose errors of every step within
+/// those of e_star (6 N; PriorityMode::Inequality) or equal to them
+/// (Equality), with the slack settings.priority_tolerance. After
+/// build_joint_constraints and the targets.
+void set_priority(const LevelModel& model, LevelData& data, const Eigen::Ref<const Vector>& e_star);
+
+}  // namespace hmpc::detail

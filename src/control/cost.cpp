@@ -1,0 +1,320 @@
+#include "cost.hpp"
+
+#include <cassert>
+#include <cmath>
+
+#include "hmpc/math/so3.hpp"
+
+namespace hmpc::detail {
+namespace {
+
+/// H(c1, c2) += sum_r G(r, c1) G(r, c2) for c2 <= c1 < cols: the lower
+/// triangle of the leading cols x cols block of the column-major H (leading
+/// dimension ldh), G row-major (rows x cols, leading dimension ldg). Four
+/// rows per pass, so each column of H is loaded and stored once per four
+/// rows, its inner loop contiguous in both. At a level's sizes (6 or 12
+/// rows, up to a few tens of columns) a general rank update spends more in
+/// packing and blocking than in arithmetic (docs/performance.md).
+void add_gram_lower(double* H, int ldh, const double* G, int ldg, int rows, int cols) noexcept {
+  int r = 0;
+  for (; r + 4 <= rows; r += 4) {
+    const double* __restrict g0 = G + static_cast<std::ptrdiff_t>(r) * ldg;
+    const double* __restrict g1 = g0 + ldg;
+    const double* __restrict g2 = g1 + ldg;
+    const double* __restrict g3 = g2 + ldg;
+    for (int c2 = 0; c2 < cols; ++c2) {
+      const double s0 = g0[c2], s1 = g1[c2], s2 = g2[c2], s3 = g3[c2];
+      double* __restrict hc = H + static_cast<std::ptrdiff_t>(c2) * ldh;
+      for (int c1 = c2; c1 < cols; ++c1)
+        hc[c1] += (s0 * g0[c1] + s1 * g1[c1]) + (s2 * g2[c1] + s3 * g3[c1]);
+    }
+  }
+  for (; r + 2 <= rows; r += 2) {
+    const double* __restrict g0 = G + static_cast<std::ptrdiff_t>(r) * ldg;
+    const double* __restrict g1 = g0 + ldg;
+    for (int c2 = 0; c2 < cols; ++c2) {
+      const double s0 = g0[c2], s1 = g1[c2];
+      double* __restrict hc = H + static_cast<std::ptrdiff_t>(c2) * ldh;
+      for (int c1 = c2; c1 < cols; ++c1) hc[c1] += s0 * g0[c1] + s1 * g1[c1];
+    }
+  }
+  for (; r < rows; ++r) {
+    const double* __restrict g0 = G + static_cast<std::ptrdiff_t>(r) * ldg;
+    for (int c2 = 0; c2 < cols; ++c2) {
+      const double s0 = g0[c2];
+      double* __restrict hc = H + static_cast<std::ptrdiff_t>(c2) * ldh;
+      for (int c1 = c2; c1 < cols; ++c1) hc[c1] += s0 * g0[c1];
+    }
+  }
+}
+
+/// w of step k (1..N) from the phase's priorities and the level's role.
+void set_step_weights(const LevelModel& model, LevelData& data, int k, const Priorities& pr) {
+  const ControllerSettings& s = model.settings;
+  const double dt = s.dt;
+  const double wp = 1.0 / (s.position_tolerance * s.position_tolerance);
+  const double wo = 1.0 / (s.orientation_tolerance * s.orientation_tolerance);
+  const double wv = s.velocity_weight * dt * dt;
+  const double terminal = (k == model.N) ? s.terminal_weight : 1.0;
+  for (int i = 0; i < 6; ++i) {
+    double level_weight = 0.0;
+    switch (model.role) {
+      case LevelRole::High:
+        level_weight = pr.high[i] ? 1.0 : 0.0;
+        break;
+      case LevelRole::Low:
+        level_weight = pr.low[i] ? 1.0 : ((pr.high[i] && s.low_level_keeps_high_cost) ? 1.0 : 0.0);
+        break;
+      case LevelRole::Weighted:
+        level_weight = pr.high[i] ? 1.0 : (pr.low[i] ? s.mpc_secondary_ratio : 0.0);
+        break;
+    }
+    data.high_mask[k - 1][i] = pr.high[i];
+    const double wdir = (i < 3 ? wp : wo) * level_weight;
+    data.w[12 * (k - 1) + i] = wdir * terminal;
+    data.w[12 * (k - 1) + 6 + i] = wdir * wv;
+  }
+}
+
+/// ControllerSettings::error_saturation on step k's pose targets. The
+/// weights of the saturation are those of the task, not of this level's
+/// cost: every level of a hierarchy (high, refinement, low) then moves the
+/// same target, so the priority rows' e* (measured in the low level against
+/// its target) and the low level's errors agree. Only the weighted mpc
+/// ranks the secondary directions lower, as its cost does.
+void saturate_pose_error(const LevelModel& model, LevelData& data, const Horizon& h, int k,
+                         const DirectionMask& high, const DirectionMask& low, double wp,
+                         double wo) {
+  const auto pose0 = h.y0.segment<6>(12 * (k - 1));
+  auto ref = data.yref.segment<6>(12 * (k - 1));
+  const double c = model.settings.error_saturation;
+  for (int b = 0; b < 2; ++b) {  // position rows, orientation rows
+    const double wb = b == 0 ? wp : wo;
+    double norm2 = 0.0;
+    for (int i = 3 * b; i < 3 * b + 3; ++i) {
+      const double d = model.role == LevelRole::Weighted
+                           ? (high[i] ? 1.0 : (low[i] ? model.settings.mpc_secondary_ratio : 0.0))
+                           : ((high[i] || low[i]) ? 1.0 : 0.0);
+      const double e = pose0[i] - ref[i];
+      norm2 += wb * d * e * e;
+    }
+    if (!(norm2 > c * c)) continue;
+    // Target moved toward the free response: error direction kept, its
+    // weighted size c. Rows of other directions scale alike.
+    const double scale = c / std::sqrt(norm2);
+    for (int i = 3 * b; i < 3 * b + 3; ++i) ref[i] = pose0[i] - scale * (pose0[i] - ref[i]);
+  }
+}
+
+/// sqrt(w)-scaled rows of G of step k (1..N) with w > 0 into `out`'s first
+/// rows (columns 0..k nv), their residuals into rs; returns how many.
+template <class Rows>
+int gather_weighted_rows(const Horizon& h, const Vector& residual, const Vector& w, int k,
+                         Rows& out, Vector& rs) {
+  const int cols = k * h.nv;
+  int rows = 0;
+  for (int i = 0; i < 12; ++i) {
+    const int r = 12 * (k - 1) + i;
+    if (!(w[r] > 0.0)) continue;
+    const double sw = std::sqrt(w[r]);
+    out.row(rows).head(cols) = sw * h.G.row(r).head(cols);
+    rs[rows] = sw * residual[r];
+    ++rows;
+  }
+  return rows;
+}
+
+/// G' W G (lower triangle, data.Hs) and G' W r (data.qp.g) by the own
+/// kernel, one call per step: step k depends on a_0..a_{k-1} only (G is
+/// block lower triangular), so its rows update the leading k nv block.
+void gauss_newton_rows(LevelData& data, const Horizon& h, const Vector& w) {
+  data.Hs.setZero();
+  data.qp.g.setZero();
+  for (int k = 1; k <= h.N; ++k) {
+    const int cols = k * h.nv;
+    const int rows = gather_weighted_rows(h, data.residual, w, k, data.Gr, data.rs);
+    if (rows == 0) continue;
+    add_gram_lower(data.Hs.data(), h.n, data.Gr.data(), h.n, rows, cols);
+    for (int e = 0; e < rows; ++e)
+      data.qp.g.head(cols) += data.rs[e] * data.Gr.row(e).head(cols).transpose();
+  }
+}
+
+/// G' W G and G' W r for any model: the own kernel for N > 1, the reference
+/// (Eigen's rank update) for N = 1.
+void gauss_newton_varying(const LevelModel& model, LevelData& data, const Horizon& h,
+                          const Vector& w) {
+  if (h.N > 1)
+    gauss_newton_rows(data, h, w);
+  else
+    gauss_newton_reference(model, data, h, w);
+}
+
+/// The fixed model (J_k = J, Jdot_k = Jdot): with G_ki = [alpha_{k-i} J;
+/// dt J + beta_{k-i} Jd] (alpha_m = dt^2 (m - 1/2), beta_m = dt^2 (m - 1))
+/// and W_k = diag(Wp_k, Wv_k):
+///   H_ij = sum_{k > max(i,j)} alpha_{k-i} alpha_{k-j} J'Wp_k J + dt^2 J'Wv_k J
+///          + dt beta_{k-j} J'Wv_k Jd + dt beta_{k-i} Jd'Wv_k J
+///          + beta_{k-i} beta_{k-j} Jd'Wv_k Jd
+/// Steps with equal weights (one run, or a few at a phase switch or a
+/// terminal weight) share the four nv x nv products, so a run costs four
+/// small products plus scalar sums (docs/formulation.md, section 3).
+void build_fixed_gauss_newton(const LevelModel& model, LevelData& data, const Horizon& h) {
+  const double dt = model.settings.dt, dt2 = dt * dt;
+  const int N = model.N, nv = model.nv;
+  const Matrix6x& J = h.J[0];
+  const Matrix6x& Jd = h.Jdot[0];
+  const Vector& w = data.w;
+  auto alpha = [dt2](int m) { return dt2 * (m - 0.5); };
+  auto beta = [dt2](int m) { return dt2 * (m - 1.0); };
+  data.Hs.setZero();  // lower block triangle
+  int k0 = 1;
+  while (k0 <= N) {
+    int k1 = k0;  // run [k0, k1] of steps with equal weights
+    while (k1 < N && w.segment<12>(12 * k1) == w.segment<12>(12 * (k1 - 1))) ++k1;
+    const auto wp = w.segment<6>(12 * (k0 - 1));
+    const auto wv = w.segment<6>(12 * (k0 - 1) + 6);
+    const bool has_p = (wp.array() > 0.0).any(), has_v = (wv.array() > 0.0).any();
+    if (has_p) {
+      data.WJ.noalias() = wp.asDiagonal() * J;
+      data.Mp.noalias() = J.transpose() * data.WJ;
+    }
+    if (has_v) {
+      data.WJ.noalias() = wv.asDiagonal() * J;
+      data.Ma.noalias() = J.transpose() * data.WJ;
+      data.Mb.noalias() = data.WJ.transpose() * Jd;  // J' Wv Jd
+      data.WJ.noalias() = wv.asDiagonal() * Jd;
+      data.Mc.noalias() = Jd.transpose() * data.WJ;
+    }
+    if (has_p || has_v)
+      for (int i = 0; i < N; ++i)
+        for (int j = 0; j <= i; ++j) {
+          // Steps k of the run with k > i (>= j).
+          const int ka = std::max(k0, i + 1);
+          if (ka > k1) continue;
+          double cp = 0, ca = 0, cbj = 0, cbi = 0, cc = 0;
+          for (int k = ka; k <= k1; ++k) {
+            cp += alpha(k - i) * alpha(k - j);
+            ca += dt2;
+            cbj += dt * beta(k - j);
+            cbi += dt * beta(k - i);
+            cc += beta(k - i) * beta(k - j);
+          }
+          auto blk = data.Hs.block(i * nv, j * nv, nv, nv);
+          if (has_p) blk += cp * data.Mp;
+          if (has_v) blk += ca * data.Ma + cbj * data.Mb + cbi * data.Mb.transpose() + cc * data.Mc;
+        }
+    k0 = k1 + 1;
+  }
+  // Mirror the lower triangle: H exactly symmetric, as the general path's.
+  data.qp.H = data.Hs.selfadjointView<Eigen::Lower>();
+  // g_j = J' sum_{k>j} (alpha_{k-j} Wp_k r_p,k + dt Wv_k r_v,k)
+  //       + Jd' sum_{k>j} beta_{k-j} Wv_k r_v,k
+  for (int j = 0; j < N; ++j) {
+    Vector6 u = Vector6::Zero(), s = Vector6::Zero();
+    for (int k = j + 1; k <= N; ++k) {
+      const auto r = data.residual.segment<12>(12 * (k - 1));
+      const auto wk = w.segment<12>(12 * (k - 1));
+      const Vector6 zv = wk.tail<6>().cwiseProduct(r.tail<6>());
+      u += alpha(k - j) * wk.head<6>().cwiseProduct(r.head<6>()) + dt * zv;
+      s += beta(k - j) * zv;
+    }
+    data.qp.g.segment(j * nv, nv).noalias() = J.transpose() * u;
+    data.qp.g.segment(j * nv, nv).noalias() += Jd.transpose() * s;
+  }
+}
+
+}  // namespace
+
+void build_targets(const LevelModel& model, LevelData& data, const Horizon& h, double t,
+                   const TaskReference& reference, const Matrix3& R0) {
+  const ControllerSettings& s = model.settings;
+  const double dt = s.dt;
+  const double wp = 1.0 / (s.position_tolerance * s.position_tolerance);
+  const double wo = 1.0 / (s.orientation_tolerance * s.orientation_tolerance);
+  TaskSample sample;
+  for (int k = 1; k <= model.N; ++k) {
+    reference.sample(t + k * dt, sample);
+    const auto& pr = reference.spec().phases[sample.phase].priorities;
+    auto ref = data.yref.segment<12>(12 * (k - 1));
+    ref.segment<3>(0) = sample.p;
+    ref.segment<3>(3) = log3(sample.R * R0.transpose());
+    ref.segment<3>(6) = sample.v;
+    ref.segment<3>(9) = sample.w;
+    data.phase[k - 1] = sample.phase;
+    set_step_weights(model, data, k, pr);
+    if (s.error_saturation > 0.0) saturate_pose_error(model, data, h, k, pr.high, pr.low, wp, wo);
+  }
+  data.residual = h.y0 - data.yref;
+}
+
+void take_targets(const LevelModel& model, LevelData& data, const LevelData& base,
+                  const TaskReference& reference) {
+  data.yref = base.yref;
+  data.residual = base.residual;
+  data.high_mask = base.high_mask;
+  data.phase = base.phase;
+  for (int k = 1; k <= model.N; ++k)
+    set_step_weights(model, data, k, reference.spec().phases[data.phase[k - 1]].priorities);
+}
+
+void build_cost(const LevelModel& model, LevelData& data, const Horizon& h,
+                const Eigen::Ref<const Vector>& a_prev) {
+  const double dt = model.settings.dt;
+  const int N = model.N, nv = model.nv;
+  // H = G' W G + H_reg, g = G' W (y0 - yref) + Sv' R_v v_free - [R_j a_{-1}; 0].
+  // G' W G is summed over the weighted rows only (a level weights 6 to 12
+  // of each step's 12 rows), each row restricted to the columns it can
+  // touch, or, for a fixed model, from J and Jdot directly.
+  if (h.fixed) {
+    build_fixed_gauss_newton(model, data, h);
+  } else {
+    gauss_newton_varying(model, data, h, data.w);
+    data.qp.H = data.Hs.selfadjointView<Eigen::Lower>();
+  }
+  data.qp.H += model.H_reg;
+  // Sv' R_v v_free with v_free = v0 at every step: block j gets dt (N - j) R_v v0.
+  for (int bj = 0; bj < N; ++bj)
+    for (int j = 0; j < nv; ++j)
+      data.qp.g[bj * nv + j] += dt * (N - bj) * model.rv[j] * data.v_free[j];
+  data.qp.g.head(nv) -= model.rj.cwiseProduct(a_prev);
+}
+
+void build_cost_on(const LevelModel& model, LevelData& data, const Horizon& h,
+                   const LevelData& base, const Eigen::Ref<const Vector>& a_prev) {
+  // Rows of base must be rows of this level with the same weight and
+  // residual; the added ones are this level's others.
+  bool nested = !h.fixed;
+  for (int r = 0; r < 12 * model.N && nested; ++r) {
+    if (base.w[r] > 0.0) {
+      nested = data.w[r] == base.w[r] && data.residual[r] == base.residual[r];
+      data.w_add[r] = 0.0;
+    } else {
+      data.w_add[r] = data.w[r];
+    }
+  }
+  if (!nested) {
+    build_cost(model, data, h, a_prev);
+    return;
+  }
+  gauss_newton_varying(model, data, h, data.w_add);
+  data.qp.H = data.Hs.selfadjointView<Eigen::Lower>();
+  data.qp.H += base.qp.H;  // base's G' W G plus the (shared) regularisation
+  data.qp.g += base.qp.g;
+}
+
+void gauss_newton_reference(const LevelModel& /*model*/, LevelData& data, const Horizon& h,
+                            const Vector& w) {
+  data.Hs.setZero();
+  data.qp.g.setZero();
+  for (int k = 1; k <= h.N; ++k) {
+    const int cols = k * h.nv;
+    const int rows = gather_weighted_rows(h, data.residual, w, k, data.Gs, data.rs);
+    if (rows == 0) continue;
+    const auto Gk = data.Gs.topLeftCorner(rows, cols);
+    data.Hs.topLeftCorner(cols, cols).selfadjointView<Eigen::Lower>().rankUpdate(Gk.transpose());
+    data.qp.g.head(cols).noalias() += Gk.transpose() * data.rs.head(rows);
+  }
+}
+
+}  // namespace hmpc::detail
