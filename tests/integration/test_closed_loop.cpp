@@ -92,9 +92,8 @@ INSTANTIATE_TEST_SUITE_P(AllRobots, Hierarchy, ::testing::ValuesIn(kRobots));
 
 // plan_from_previous (default) against Algorithm 1 as written (the fixed-model
 // high level solved every step for the linearisation trajectory): the same
-// tracking on every robot. Measured 2026-12-14: medians within 6 % of each
-// other on A-E (docs/formulation.md, "Where the low level's model comes
-// from"); allowed here: 20 % + 0.5 um on the medians, 20 % + 2 um on the
+// tracking on every robot (figures: docs/results.md; docs/formulation.md
+// section 5); allowed here: 20 % + 0.5 um on the medians, 20 % + 2 um on the
 // maxima, the same orientation median to 5 %, no fallback.
 TEST_P(Hierarchy, PlanFromThePreviousPeriodTracksAsAlgorithm1) {
   const RunSummary& plan = cached_run(GetParam(), ControllerKind::Hmpc);

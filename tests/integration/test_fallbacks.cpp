@@ -397,19 +397,12 @@ TEST(HardTasks, PathThroughTheStretchedOutArmStaysInsideTheLimitsAndComesBack) {
   }
 }
 
-// The smoothness requirement on the same two tasks: bounded jerk
-// (no bang-bang chattering of the acceleration) and a full recovery.
-// Before the fix (measured, Release, 2026-12-13): rms jerk 6-24 rad/s^3,
-// 36-1011 steps whose acceleration jumps by more than a_max in one period
-// (peak jerk = 2 a_max / dt = 100), D/hmpc with 25 fallbacks, final error
-// after the singular path 1.3-2.0 cm. What fixed it (docs/formulation.md,
-// "Error saturation"): the pose error saturated at error_saturation = 3
-// tolerances, the acceleration-change penalty tau = 0.003 s on the levels
-// with N > 1, the priority rows rescaled and a cold retry of a failed level
-// (the remaining fallbacks were qpOASES numerical errors in the low level).
-// With them (2026-12-13): rms jerk 0.3-4.6, 0-18 jumps, 0 fallbacks, final
-// error < 0.1 mm. hmpc's singular path is the tightest (rms 4.6, 18 jumps):
-// the loop is chaotic there, so small numerical changes move it.
+// Smoothness on the same two tasks: bounded jerk (no bang-bang chattering of
+// the acceleration) and a full recovery: rms jerk < 5 rad/s^3, < 20 free
+// jumps > a_max, 0 fallbacks, final error < 1 cm (docs/formulation.md,
+// "Error saturation", "Why these defaults"; the figures before and after
+// the defaults are in CHANGELOG.md). The loop is chaotic on hmpc's singular
+// path, so small numerical changes move its counts.
 TEST(HardTasks, OutOfReachAndSingularPathsAreSmooth) {
   for (ControllerKind kind : kKinds) {
     SCOPED_TRACE(to_string(kind));

@@ -93,7 +93,7 @@ TEST_P(PickPlace, EveryPhaseCompletesWithinTheLimits) {
 
   // Priority switches: no jump in the commanded acceleration. The largest
   // possible jump is 2 a_max / dt = 100 rad/s^3; across every switch it stays
-  // below 10 rad/s^3 (measured: <= 2).
+  // below 10 rad/s^3 (docs/results.md).
   int switches = 0;
   const double jerk = max_jerk_at_switches(r.log, model.nv(), s.dt, 5, &switches);
   EXPECT_EQ(switches, static_cast<int>(task.phases.size()) - 1);

@@ -1,5 +1,5 @@
 // Heap allocations of whole closed-loop runs, step by step, for every
-// controller (issue 5). Counted by replacing the global operator new in this
+// controller. Counted by replacing the global operator new in this
 // binary. With the default (dual active-set) and the ProxSuite backends a
 // control step after the first allocates nothing; with qpOASES 3.2 the solver itself allocates
 // inside every hotstart (docs/performance.md), which the second test pins down so a change in
@@ -111,7 +111,7 @@ TEST(StepAllocations, ProxSuiteBackendEveryControllerAllocatesNothingAfterTheFir
     // The loop really solved QPs (a zero count from a loop that fell back
     // at every step would prove nothing). ProxQP's low level misses its
     // 1e-8 priority rows within the iteration cap on up to ~1/3 of hmpc's
-    // and hqp's steps (measured: D hmpc 2004 / 3000 Ok): those steps take
+    // and hqp's steps (docs/qp.md): those steps take
     // the fallback path (high level's input, reset, cold ProxQP init next
     // step), which must not allocate either.
     EXPECT_GT(c.ok, c.steps / 2);

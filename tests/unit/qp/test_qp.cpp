@@ -248,7 +248,7 @@ TEST_P(QpBackendTest, InfeasibleIsAStatusAndTheNextProblemSolves) {
   const QpStatus first = solver->solve(infeasible_problem(), r);
   if (GetParam() == QpBackend::ProxSuite) {
     // ProxQP's infeasibility certificate needs thousands of ALM iterations on
-    // this problem (9073 measured): within the default cap it stops at the
+    // this problem (docs/qp.md): within the default cap it stops at the
     // cap. Never Solved; with a large cap it proves infeasibility.
     EXPECT_EQ(first, QpStatus::MaxIterations);
     s.max_iterations = 20000;
