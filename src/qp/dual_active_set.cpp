@@ -33,8 +33,9 @@ constexpr double kPrimalTol = 1e-10;
 constexpr double kDependentTol = 1e-12;
 
 // Function multiversioning: an AVX2+FMA clone of the Cholesky kernel chosen
-// at load time where the CPU has it (the default build targets baseline
-// x86-64, SSE2). GCC/Clang on x86-64 only; elsewhere one portable version.
+// at load time where the CPU has it, for builds of this unit for baseline
+// x86-64 (HMPC_ARCH=none, or a machine without AVX2; with x86-64-v3 both
+// clones have AVX2). GCC/Clang on x86-64 only; elsewhere one portable version.
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && \
     !defined(__SANITIZE_ADDRESS__)
 #define HMPC_DAS_CLONES __attribute__((target_clones("arch=haswell", "default")))
@@ -56,12 +57,10 @@ constexpr double kDependentTol = 1e-12;
 /// False when a pivot is not > 0 (not positive definite, or NaN).
 ///
 /// Left-looking, four previous columns per pass over column j (column j is
-/// loaded and stored once per four, the four multipliers stay in registers).
-/// Over the closed loop of D (n = 60) the AVX2+FMA clone costs 64k
-/// instructions per solve against 118k for Eigen's unblocked LLT kernel
-/// (callgrind, test_dual_active_set_loop */D); the SSE2 clone was not
-/// measured separately. Static, not a template: a clone must not share an
-/// instantiation with other translation units.
+/// loaded and stored once per four, the four multipliers stay in registers),
+/// so that it costs fewer instructions than Eigen's LLT kernels at hmpc's
+/// sizes (n = 40..70; figures in CHANGELOG.md). Static, not a template: a
+/// clone must not share an instantiation with other translation units.
 HMPC_DAS_CLONES static bool cholesky_lower(double* a, int n) noexcept {
   for (int j = 0; j < n; ++j) {
     double* cj = a + static_cast<std::ptrdiff_t>(j) * n;
@@ -148,9 +147,8 @@ class DualActiveSetSolver final : public QpSolver {
     if (pre != QpStatus::Solved) return fail(r, pre);
     p_ = &p;
 
-    // Cholesky by the kernel above: Eigen's blocked LLT::compute (packing,
-    // small GEMMs) cost ~170k instructions per solve at n = 60 and its
-    // unblocked kernel 118k, cholesky_lower 64k (AVX2 clone). Only the lower
+    // Cholesky by the kernel above (not Eigen's LLT: at these sizes its
+    // packing and small GEMMs cost more than the arithmetic). Only the lower
     // triangle of H is read.
     Lh_.template triangularView<Eigen::Lower>() = p.H;
     if (!cholesky_lower(Lh_.data(), n_)) return fail(r, QpStatus::NumericalError);
@@ -439,7 +437,7 @@ class DualActiveSetSolver final : public QpSolver {
     double best = 0.0;
     jbest = -1;
     // The row norm (the scale of the violation) only for violated rows: most
-    // rows are satisfied, and the norms were a visible part of a warm solve.
+    // rows are satisfied, so computing every norm would be wasted work.
     auto row_norm = [&](int i) {
       if (i < n_) return 1.0;
       const int row = i - n_;

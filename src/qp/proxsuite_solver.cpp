@@ -52,10 +52,10 @@ class ProxSuiteSolver final : public QpSolver {
       const bool hot = settings_.hot_start && warm_;
       iterations_ = 0;
       status = run(p, hot);
-      // ProxQP's infeasibility test misfires after a warm start: on the
-      // n = 60, m = 120 benchmark 13 of 200 feasible QPs came back
-      // PRIMAL_INFEASIBLE after 2 iterations. A warm-started "infeasible" is
-      // therefore confirmed by a cold solve before it is reported.
+      // ProxQP's infeasibility test can misfire after a warm start (feasible
+      // QPs reported PRIMAL_INFEASIBLE after a few iterations; docs/qp.md).
+      // A warm-started "infeasible" is therefore confirmed by a cold solve
+      // before it is reported.
       if (hot && status == QpStatus::Infeasible) status = run(p, false);
       const auto& res = qp_->results;
       if (status == QpStatus::Solved || status == QpStatus::MaxIterations) {

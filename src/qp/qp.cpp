@@ -107,8 +107,8 @@ bool any_nan(const Vector& v) {
   return false;
 }
 /// True when every entry is finite. x * 0 is 0 for finite x and NaN for +-inf
-/// or NaN, so one vectorised sum decides it; Eigen's allFinite() was ~10
-/// instructions per entry, a quarter of a dual active-set solve on hmpc's QPs.
+/// or NaN, so one vectorised sum decides it (cheaper than Eigen's
+/// allFinite(), which tests entry by entry).
 template <class Derived>
 bool all_finite(const Eigen::DenseBase<Derived>& v) {
   return !std::isnan((v.derived().array() * 0.0).sum());
@@ -151,8 +151,8 @@ bool kkt_acceptable_hx(const QpProblem& p, const Vector& x, const Vector& y, Vec
   const int n = p.n(), m = p.m();
   auto stat = work.head(n);
   stat += p.g - y.head(n);
-  // A' yA over the rows with a nonzero multiplier only (the active ones, ~50
-  // of 180 on hmpc's low level) instead of a full A' y product.
+  // A' yA over the rows with a nonzero multiplier only (the active ones, a
+  // fraction of the rows on hmpc's QPs) instead of a full A' y product.
   for (int i = 0; i < m; ++i)
     if (y[n + i] != 0.0) stat.noalias() -= y[n + i] * p.A.row(i).transpose();
   const double scale = 1.0 + p.g.lpNorm<Eigen::Infinity>() +

@@ -23,16 +23,14 @@ class SqProblem : public qpOASES::SQProblem {
   const qpOASES::real_t* iterate_y() const { return y; }
 };
 
-/// Option sets, chosen by measurement (docs/qp.md, n = 60, m = 120, 200
-/// drifting QPs):
+/// Option sets, chosen by measurement (docs/qp.md, "qpOASES options"):
 ///  - cold init(): setToDefault(). setToMPC()'s init (initial bounds
-///    inactive, no ramping / flipping bounds) returned SUCCESSFUL_RETURN with a
-///    KKT residual of 1.5 on one QP in 200 and failed on another; with
-///    ST_LOWER it cycled to the nWSR cap on a 3-variable QP. setToDefault()
-///    solved all of them (residual 1e-14); setToReliable() was slower still.
-///  - hotstart(): setToMPC(): same iterations as the default set, about 20%
-///    less time per hot start (346 vs 440 us median), no failure seen, and
-///    every answer is still checked by kkt_acceptable().
+///    inactive, no ramping / flipping bounds) can return SUCCESSFUL_RETURN on
+///    a point that is not a KKT point; with ST_LOWER it cycled to the nWSR cap
+///    on a tiny QP. setToDefault() is reliable; setToReliable() is slower.
+///  - hotstart(): setToMPC(): the same iterations as the default set, less
+///    time per hot start, no failure seen, and every answer is still checked
+///    by kkt_acceptable().
 qpOASES::Options cold_options() {
   qpOASES::Options o;
   o.setToDefault();
@@ -73,9 +71,8 @@ class QpOasesSolver final : public QpSolver {
     Hm_ = std::make_unique<qpOASES::SymDenseMat>(n, n, n, H_.data());
     // A as row-compressed sparse: hmpc's constraint rows are mostly zeros
     // (joint rows: k identity entries; priority rows: block lower-triangular),
-    // and qpOASES's A products over the inactive rows were ~19% of an hmpc
-    // step's instructions with the dense wrapper (docs/performance.md). The
-    // arrays have room for a dense A; the pattern is refilled every solve.
+    // so qpOASES's dense A products would be mostly multiplications by zero.
+    // The arrays have room for a dense A; the pattern is refilled every solve.
     a_row_.assign(static_cast<std::size_t>(std::max(m, 1)) + 1, 0);
     a_col_.assign(static_cast<std::size_t>(std::max(m, 1)) * n, 0);
     a_val_.assign(static_cast<std::size_t>(std::max(m, 1)) * n, 0.0);

@@ -1,4 +1,4 @@
-// Module geometry (tables of ../shared/reference/modules.md) and URDF assembly.
+// Module geometry (the tables of docs/modules.md) and URDF assembly.
 #include "hmpc/robot/modules.hpp"
 
 #include <cmath>
@@ -20,8 +20,9 @@ constexpr double kYawOutputZ = 0.02184;
 constexpr double kBendA = 0.1745 - 0.0535;
 const double kBendB = 0.0535 / std::sin(45.0 * kDeg);
 
-// Masses (kg) for the generated URDF's inertias: from modules.md where given;
-// straight links and the end effector are assumptions (docs/modules.md).
+// Masses (kg) for the generated URDF's inertias: the module data of
+// docs/modules.md where given; straight links and the end effector are
+// assumptions (docs/modules.md).
 constexpr double kYawProximalMass = 3.587, kYawDistalMass = 0.578;
 constexpr double kElbowProximalMass = 3.614, kElbowDistalMass = 1.148;
 constexpr double kBendMass = 4.86;
@@ -52,7 +53,7 @@ Eigen::Isometry3d from_table(const double (&m)[3][4]) {
   return T;
 }
 
-// The elbow tables of modules.md (the rotations are exact: entries 0/+-1).
+// The elbow tables of docs/modules.md (the rotations are exact: entries 0/+-1).
 const Eigen::Isometry3d& elbow_joint() {
   static const double m[3][4] = {{1, 0, 0, 0}, {0, 0, 1, 0.13666}, {0, -1, 0, 0.0875}};
   static const Eigen::Isometry3d T = from_table(m);

@@ -16,10 +16,11 @@
 ///
 /// Allocation: hmpc's own code in solve() allocates nothing (buffers are
 /// sized in setup()). The ProxSuite and DualActiveSet backends' solve() are
-/// allocation-free (measured: 0 operator-new calls per solve, tests/unit/qp). qpOASES 3.2 itself is
-/// NOT: SQProblem::hotstart() news 43-51 blocks per call on hmpc's QPs (n = 40..70, m = 2n [+ 6N];
-/// Bounds/Constraints copies and re-inits in setupNewAuxiliaryQP, work vectors), init() ~1800; this
-/// cannot be fixed from outside the library (docs/qp.md, docs/performance.md).
+/// allocation-free (asserted by tests/unit/qp). qpOASES 3.2 itself is NOT:
+/// SQProblem::hotstart() allocates on every call (Bounds/Constraints copies
+/// and re-inits in setupNewAuxiliaryQP, work vectors), init() more; this
+/// cannot be fixed from outside the library (counts in docs/qp.md).
+/// Sizes of hmpc's own QPs: n = N nv, m = 2n joint rows [+ 6N priority rows].
 #include <functional>
 #include <memory>
 #include <string>
@@ -79,9 +80,10 @@ struct QpResult {
 
 /// QP backends:
 ///  - QpOases: qpOASES 3.2 SQProblem (primal active set, hot-started); the
-///    default of the controllers.
+///    paper's solver, kept to compare against.
 ///  - ProxSuite: ProxQP dense (augmented Lagrangian, warm-started).
-///  - DualActiveSet: hmpc's own dual active-set solver (Goldfarb-Idnani family,
+///  - DualActiveSet: hmpc's own dual active-set solver, the controllers'
+///    default (kDefaultQpBackend, control/controller.hpp; Goldfarb-Idnani family,
 ///    DAQP form: Cholesky H = R'R, constraints in u = R x + R^{-T} g, LDL' of
 ///    the working set's Gram matrix updated on every change), warm-started from
 ///    the previous optimal working set; allocation-free after setup().
@@ -111,7 +113,8 @@ class QpSolver {
   /// cold start. Resizes nothing: `result` must have been sized by
   /// setup()/make_result() (else NotSetup). x and y are written for Solved and
   /// MaxIterations (last iterate) only; objective is 1/2 x'Hx + g'x of x.
-  /// iterations: qpOASES working-set changes (nWSR), ProxQP outer iterations.
+  /// iterations: qpOASES working-set changes (nWSR), ProxQP outer iterations,
+  /// DualActiveSet working-set changes after the warm-start re-entry.
   virtual QpStatus solve(const QpProblem& problem, QpResult& result) noexcept = 0;
   /// Forget the warm start (next solve is a cold start).
   virtual void reset() noexcept = 0;

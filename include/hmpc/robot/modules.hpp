@@ -1,7 +1,7 @@
 #pragma once
 /// \file modules.hpp
-/// The module library of modular arms (geometry: docs/modules.md, from
-/// ../shared/reference/modules.md) and their assembly into a URDF.
+/// The module library of modular arms (geometry and module data:
+/// docs/modules.md) and their assembly into a URDF.
 #include <optional>
 #include <string>
 #include <vector>
