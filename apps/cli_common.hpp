@@ -8,6 +8,9 @@
 
 #include "hmpc/control/settings.hpp"
 #include "hmpc/eval/run.hpp"
+#include "hmpc/io/run_files.hpp"
+#include "hmpc/io/settings_file.hpp"
+#include "hmpc/io/task_file.hpp"
 
 namespace hmpc::cli {
 

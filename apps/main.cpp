@@ -5,18 +5,19 @@
 #include <cstdio>
 
 #include "cli_common.hpp"
+#include "hmpc/log.hpp"
 
 int main(int argc, char** argv) {
   using namespace hmpc::cli;
+  // The library's diagnostics (a joint locked at load, ...), one line each.
+  hmpc::set_log_handler([](hmpc::LogLevel, std::string_view message) {
+    std::fprintf(stderr, "hmpc: %.*s\n", static_cast<int>(message.size()), message.data());
+  });
   CLI::App app{"hmpc: hierarchical MPC for modular robot arms of any morphology"};
   app.require_subcommand(1);
   const std::vector<Command> commands = {
-      add_run_command(app),
-      add_compare_command(app),
-      add_robots_command(app),
-      add_urdf_command(app),
-      add_bench_command(app),
-      add_sweep_command(app),
+      add_run_command(app),  add_compare_command(app), add_robots_command(app),
+      add_urdf_command(app), add_bench_command(app),   add_sweep_command(app),
   };
   try {
     app.parse(argc, argv);

@@ -11,8 +11,8 @@
 #include <fstream>
 #include <string>
 
-#include "hmpc/robot/robot_model.hpp"
-#include "hmpc/task/trajectory.hpp"
+#include "hmpc/io/robot_file.hpp"
+#include "hmpc/io/task_file.hpp"
 
 namespace hmpc::fuzz {
 

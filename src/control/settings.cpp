@@ -1,15 +1,10 @@
 #include "hmpc/control/settings.hpp"
 
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <cmath>
-#include <functional>
-#include <map>
 #include <stdexcept>
 
 #include "hmpc/common.hpp"
-#include "yaml_util.hpp"
 
 namespace hmpc {
 
@@ -63,86 +58,6 @@ void ControllerSettings::validate() const {
   positive(terminal_weight, "terminal_weight");
   non_negative(priority_tolerance, "priority_tolerance");
   if (qp_max_iterations < 1) throw std::invalid_argument("qp_max_iterations must be >= 1");
-}
-
-ControllerSettings load_controller_settings(const std::filesystem::path& file,
-                                            ControllerSettings s) {
-  const YAML::Node root = yaml::load_file(file);
-  const std::string f = file.string();
-  if (!root.IsMap())
-    throw InputError(f, "", "expected a mapping of setting: value", yaml::line(root));
-  using Setter = std::function<void(const YAML::Node&, const std::string&)>;
-  auto real = [&](double& dst) -> Setter {
-    return [&dst, &f](const YAML::Node& n, const std::string& key) {
-      dst = yaml::as_finite_double(n, f, key);
-    };
-  };
-  auto integer = [&](int& dst) -> Setter {
-    return
-        [&dst, &f](const YAML::Node& n, const std::string& key) { dst = yaml::as_int(n, f, key); };
-  };
-  auto boolean = [&](bool& dst) -> Setter {
-    return
-        [&dst, &f](const YAML::Node& n, const std::string& key) { dst = yaml::as_bool(n, f, key); };
-  };
-  const std::map<std::string, Setter> setters = {
-      {"dt", real(s.dt)},
-      {"N_h", integer(s.N_h)},
-      {"N_l", integer(s.N_l)},
-      {"position_tolerance", real(s.position_tolerance)},
-      {"orientation_tolerance", real(s.orientation_tolerance)},
-      {"velocity_weight", real(s.velocity_weight)},
-      {"regularisation_accel_fraction", real(s.regularisation_accel_fraction)},
-      {"regularisation_velocity_fraction", real(s.regularisation_velocity_fraction)},
-      {"regularisation_jerk_time", real(s.regularisation_jerk_time)},
-      {"error_saturation", real(s.error_saturation)},
-      {"mpc_secondary_ratio", real(s.mpc_secondary_ratio)},
-      {"terminal_weight", real(s.terminal_weight)},
-      {"priority_tolerance", real(s.priority_tolerance)},
-      {"low_level_keeps_high_cost", boolean(s.low_level_keeps_high_cost)},
-      {"refine_priority", boolean(s.refine_priority)},
-      {"plan_from_previous", boolean(s.plan_from_previous)},
-      {"high_level_only", boolean(s.high_level_only)},
-      {"qp_max_iterations", integer(s.qp_max_iterations)},
-      {"qp_hot_start", boolean(s.qp_hot_start)},
-      {"priority_mode",
-       [&s, &f](const YAML::Node& n, const std::string& key) {
-         const std::string v = yaml::as_string(n, f, key);
-         if (v == "inequality")
-           s.priority_mode = PriorityMode::Inequality;
-         else if (v == "equality")
-           s.priority_mode = PriorityMode::Equality;
-         else
-           throw InputError(f, key, "expected 'inequality' or 'equality', got '" + v + "'",
-                            yaml::line(n));
-       }},
-  };
-  std::vector<std::string> known;
-  for (const auto& [k, _] : setters) known.push_back(k);
-  std::vector<std::string> seen;
-  for (const auto& kv : root) {
-    if (!kv.first.IsScalar())
-      throw InputError(f, "", "expected a setting name", yaml::line(kv.first));
-    const std::string key = kv.first.Scalar();
-    if (std::find(seen.begin(), seen.end(), key) != seen.end())
-      throw InputError(f, key, "duplicate key", yaml::line(kv.first));
-    seen.push_back(key);
-    auto it = setters.find(key);
-    if (it == setters.end())
-      throw InputError(f, key, "unknown setting" + yaml::suggestion(key, known),
-                       yaml::line(kv.first));
-    it->second(kv.second, key);
-  }
-  try {
-    s.validate();
-  } catch (const std::invalid_argument& e) {
-    const std::string msg = e.what();
-    const std::string field = msg.substr(0, msg.find(' '));
-    int line = -1;
-    if (root[field]) line = yaml::line(root[field]);
-    throw InputError(f, field, msg, line);
-  }
-  return s;
 }
 
 }  // namespace hmpc

@@ -2,10 +2,7 @@
 
 #include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <fstream>
 #include <limits>
-#include <nlohmann/json.hpp>
 #include <stdexcept>
 
 #include "hmpc/control/safety.hpp"
@@ -245,106 +242,6 @@ RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const R
   return result;
 }
 
-namespace {
-
-nlohmann::json stats_json(const Stats& st) {
-  return {{"median", st.median},
-          {"p25", st.p25},
-          {"p75", st.p75},
-          {"p95", st.p95},
-          {"max", st.max},
-          {"rms", st.rms},
-          {"whisker_low", st.whisker_low},
-          {"whisker_high", st.whisker_high},
-          {"outliers", st.outliers}};
-}
-
-nlohmann::json axes_json(const std::array<Stats, 4>& a) {
-  return {{"x", stats_json(a[0])},
-          {"y", stats_json(a[1])},
-          {"z", stats_json(a[2])},
-          {"norm", stats_json(a[3])}};
-}
-
-std::vector<double> to_std(const Vector& v) { return {v.data(), v.data() + v.size()}; }
-
-nlohmann::json number_or_null(double x) {
-  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
-}
-
-}  // namespace
-
-std::string summary_json(const RunSummary& s, int indent) {
-  nlohmann::json reasons = nlohmann::json::object();
-  for (int r = 1; r < static_cast<int>(FallbackReason::Count); ++r)
-    if (s.fallback_reasons[r] > 0)
-      reasons[to_string(static_cast<FallbackReason>(r))] = s.fallback_reasons[r];
-  nlohmann::json j = {
-      {"robot", s.robot},
-      {"dof", s.dof},
-      {"controller", s.controller},
-      {"task", s.task},
-      {"completed", s.completed},
-      {"ran_to_end", s.ran_to_end},
-      {"steps", s.steps},
-      {"dt", s.dt},
-      {"position_error_m", axes_json(s.position_error)},
-      {"orientation_error_rad", axes_json(s.orientation_error)},
-      {"joint_limit_violations",
-       {{"position", s.violations.position},
-        {"velocity", s.violations.velocity},
-        {"acceleration", s.violations.acceleration},
-        {"worst_excess",
-         {{"position", s.violations.worst_position},
-          {"velocity", s.violations.worst_velocity},
-          {"acceleration", s.violations.worst_acceleration}}}}},
-      {"peak", {{"qdot", s.peak_qdot}, {"qddot", s.peak_qddot}, {"jerk", s.peak_jerk}}},
-      {"solve_time_us",
-       {{"median", s.solve_time_us.median},
-        {"p99", s.solve_time_us.p99},
-        {"max", s.solve_time_us.max}}},
-      {"fallbacks", s.fallbacks},
-      {"fallback_reasons", reasons},
-      {"qp_iterations_max", s.qp_iterations_max},
-      {"limits",
-       {{"q_min", to_std(s.limits.q_min)},
-        {"q_max", to_std(s.limits.q_max)},
-        {"v_max", to_std(s.limits.v_max)},
-        {"a_max", to_std(s.limits.a_max)}}},
-  };
-  nlohmann::json phases = nlohmann::json::array();
-  for (const PhaseSummary& p : s.phases)
-    phases.push_back(
-        {{"name", p.name},
-         {"t_begin", p.t_begin},
-         {"t_end", p.t_end},
-         {"gripper", p.gripper_event},
-         {"steps", p.steps},
-         {"completed", p.completed},
-         {"max_high_position_error_m", p.max_high_position_error},
-         {"max_high_orientation_error_rad", p.max_high_orientation_error},
-         {"first_out_of_tolerance_t",
-          number_or_null(p.first_violation_t < 0 ? std::nan("") : p.first_violation_t)},
-         {"position_error_m", axes_json(p.position_error)},
-         {"orientation_error_rad", axes_json(p.orientation_error)}});
-  nlohmann::json events = nlohmann::json::array();
-  for (const GripperEventRecord& e : s.gripper_events)
-    events.push_back({{"phase", e.phase},
-                      {"event", e.event},
-                      {"t", e.t},
-                      {"position_error_m", e.position_error},
-                      {"orientation_error_rad", e.orientation_error}});
-  j["phases"] = phases;
-  j["all_phases_completed"] = s.all_phases_completed;
-  j["failed_phase"] =
-      s.failed_phase.empty() ? nlohmann::json(nullptr) : nlohmann::json(s.failed_phase);
-  j["gripper_events"] = events;
-  j["grasp_position_error_m"] = number_or_null(s.grasp_position_error);
-  j["place_position_error_m"] = number_or_null(s.place_position_error);
-  j["object"] = {{"max_tilt_rad", s.max_tilt}, {"held_steps", s.held_steps}};
-  return j.dump(indent);
-}
-
 RunDiagnosis diagnose_run(const RobotModel& model, const RunResult& run, double lost_threshold) {
   const RunLog& log = run.log;
   const int nv = model.nv();
@@ -413,26 +310,6 @@ RunDiagnosis diagnose_run(const RobotModel& model, const RunResult& run, double 
     d.sigma_min = 0;
   }
   return d;
-}
-
-void write_run(const RunResult& run, const std::filesystem::path& dir) {
-  std::filesystem::create_directories(dir);
-  {
-    std::ofstream f(dir / "summary.json");
-    if (!f) throw InputError((dir / "summary.json").string(), "--out", "cannot write file");
-    f << summary_json(run.summary) << "\n";
-  }
-  std::FILE* f = std::fopen((dir / "log.csv").c_str(), "w");
-  if (!f) throw InputError((dir / "log.csv").string(), "--out", "cannot write file");
-  const auto& cols = run.log.columns;
-  for (std::size_t c = 0; c < cols.size(); ++c) std::fprintf(f, c ? ",%s" : "%s", cols[c].c_str());
-  std::fprintf(f, "\n");
-  for (int k = 0; k < run.log.steps; ++k) {
-    for (Eigen::Index c = 0; c < run.log.data.cols(); ++c)
-      std::fprintf(f, c ? ",%.9g" : "%.9g", run.log.data(k, c));
-    std::fprintf(f, "\n");
-  }
-  std::fclose(f);
 }
 
 }  // namespace hmpc

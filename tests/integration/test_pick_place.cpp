@@ -11,6 +11,8 @@
 #include <nlohmann/json.hpp>
 
 #include "hmpc/eval/run.hpp"
+#include "hmpc/io/run_files.hpp"
+#include "hmpc/io/task_file.hpp"
 
 namespace hmpc {
 namespace {

@@ -117,10 +117,7 @@ struct ControllerSettings {
   void validate() const;
 };
 
-/// Defaults overridden by the keys of a YAML file (same names as the fields;
-/// `priority_mode: inequality|equality`). Unknown keys, wrong types and
-/// out-of-range values throw InputError naming file, field and line.
-ControllerSettings load_controller_settings(const std::filesystem::path& yaml_file,
-                                            ControllerSettings base = {});
+/// Settings files (YAML): load_controller_settings, in the io layer
+/// (hmpc/io/settings_file.hpp).
 
 }  // namespace hmpc

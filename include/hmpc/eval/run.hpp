@@ -1,7 +1,8 @@
 #pragma once
 /// \file run.hpp
 /// One closed loop: robot model -> task -> controller -> simulator ->
-/// metrics, with its per-step log and summary, and their files.
+/// metrics, with its per-step log and summary (their files:
+/// hmpc/io/run_files.hpp).
 #include <array>
 #include <filesystem>
 #include <functional>
@@ -147,10 +148,5 @@ struct RunDiagnosis {
 /// Jacobians; allocates (a post-run analysis, not for the control loop).
 RunDiagnosis diagnose_run(const RobotModel& model, const RunResult& run,
                           double lost_threshold = 0.01);
-
-/// Write DIR/summary.json and DIR/log.csv (DIR is created).
-void write_run(const RunResult& run, const std::filesystem::path& dir);
-/// The summary as JSON text.
-std::string summary_json(const RunSummary& s, int indent = 2);
 
 }  // namespace hmpc

@@ -1,7 +1,9 @@
 #pragma once
 /// \file robot_model.hpp
-/// Robot description files (YAML) and the constant kinematic model built from
-/// them. Pinocchio stays behind this header (pimpl): include cost is Eigen only.
+/// The constant kinematic model of a serial arm and the description it is
+/// built from. Robot files (YAML) are read by the io layer
+/// (hmpc/io/robot_file.hpp). Pinocchio stays behind this header (pimpl):
+/// include cost is Eigen only.
 #include <filesystem>
 #include <limits>
 #include <memory>
@@ -28,8 +30,9 @@ struct DefaultLimits {
   static constexpr double acceleration = 0.5;
 };
 
-/// What a robot YAML says, resolved: either form (a) URDF or (b) modules.
-/// Throws InputError naming the file, the field and the line on bad input.
+/// What a robot YAML says, resolved: either form (a) URDF or (b) modules
+/// (io::load_robot_description reads one; describe_modular_robot builds one
+/// in code).
 struct RobotDescription {
   std::string name;
   std::filesystem::path source;     ///< the YAML file (empty when built in code)
@@ -46,14 +49,18 @@ struct RobotDescription {
   // errors found when the model is built (home length, home outside limits,
   // ee_frame missing) can still name the line.
   int home_line = -1;
+  int modules_line = -1;
   int urdf_line = -1;
   int ee_frame_line = -1;
   int limits_line = -1;
 };
 
-/// Parse a robot YAML (either form). `package://` URIs in `urdf:` resolve
-/// against the installed share folders (example-robot-data).
-RobotDescription load_robot_description(const std::filesystem::path& yaml_file);
+/// Form (b): check `d.modules` (not empty, an active module, end_effector
+/// last) and `d.home` (one angle per active module), then set d.ee_frame to
+/// "ee_link" and d.urdf_xml to the chain's URDF (limits: d.limit_position
+/// and d.limit_velocity, else the defaults). Throws InputError naming
+/// d.source, the field and d.modules_line / d.home_line.
+void assemble_modular_description(RobotDescription& d);
 
 /// Build a description of a modular arm in code (no file).
 RobotDescription describe_modular_robot(const std::string& name, const std::vector<Module>& modules,
@@ -61,10 +68,15 @@ RobotDescription describe_modular_robot(const std::string& name, const std::vect
 
 /// The constant model of a serial arm: built once, shared read-only by every
 /// workspace. Joints off the base-to-ee_frame chain are locked at 0 (reported
-/// by locked_joints()).
+/// by locked_joints(), and logged at LogLevel::Info, hmpc/log.hpp).
 class RobotModel {
  public:
+  /// Throws InputError naming description.source, the field and its line on
+  /// a URDF that does not make a serial arm, a missing ee frame, or a home
+  /// of the wrong size or outside the limits.
   explicit RobotModel(const RobotDescription& description);
+  /// load_robot_description(yaml_file) and the constructor. Defined by the
+  /// io layer (src/io/robot_file.cpp), which reads the file.
   static RobotModel from_file(const std::filesystem::path& yaml_file);
   ~RobotModel();
   RobotModel(const RobotModel&);

@@ -1,8 +1,8 @@
 #pragma once
 /// \file trajectory.hpp
 /// Cartesian task trajectories (paper section II-A): position by polynomial
-/// interpolation (eq. 1), orientation by the SO(3) exponential map (eq. 2),
-/// and task files (YAML) that describe them.
+/// interpolation (eq. 1), orientation by the SO(3) exponential map (eq. 2).
+/// Task files (YAML) are read by the io layer (hmpc/io/task_file.hpp).
 #include <array>
 #include <filesystem>
 #include <memory>
@@ -210,7 +210,9 @@ TaskSpec make_phased_task(const std::string& name, const std::vector<PhaseMotion
                           const Waypoint& start = {}, TaskFrame frame = TaskFrame::Start);
 
 /// Parse a task YAML (`spiral:`, `waypoints:` or `phases:` forms). Throws
-/// InputError naming file, field and line.
+/// InputError naming file, field and line. Declared here for the callers of
+/// this header; defined by the io layer (hmpc/io/task_file.hpp, which
+/// declares it too, with parse_task).
 TaskSpec load_task(const std::filesystem::path& yaml_file);
 
 /// The default spiral (SpiralSpec{}: radius 0.08 m, pitch 0.04 m per turn,
@@ -218,9 +220,6 @@ TaskSpec load_task(const std::filesystem::path& yaml_file);
 /// (m, > 0), relative to the start pose, one phase tracking position high
 /// and orientation low: the task of `hmpc sweep` for random arms.
 TaskSpec make_spiral_task_for_reach(double reach_m);
-/// Same, from YAML text; `source` names the text in errors and TaskSpec::source
-/// (and gives the default name, its stem). For tests and fuzzing.
-TaskSpec parse_task(const std::string& yaml_text, const std::filesystem::path& source);
 
 /// Roll-pitch-yaw (rad) to a rotation: R = Rz(yaw) Ry(pitch) Rx(roll), rpy = [roll, pitch, yaw].
 Matrix3 rpy_to_matrix(const Vector3& rpy);

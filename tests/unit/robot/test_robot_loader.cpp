@@ -4,6 +4,8 @@
 
 #include <cstdlib>
 
+#include "hmpc/io/robot_file.hpp"
+#include "hmpc/log.hpp"
 #include "hmpc/robot/kinematics.hpp"
 #include "unit/robot/robot_test_util.hpp"
 
@@ -55,6 +57,31 @@ TEST(RobotLoader, PandaLocksItsFingersAndKeepsUrdfPositionLimits) {
   compute_pose(panda, data, Vector::Zero(7));
   EXPECT_NEAR(data.p.z(), 0.333 + 0.316 + 0.384 - 0.107, 1e-9);
   EXPECT_NEAR(data.p.x(), 0.088, 1e-9);
+}
+
+// The library writes to no stream: the locked joints reach the installed
+// log handler (the CLI prints it), and nothing is sent without one.
+TEST(RobotLoader, LockedJointsGoToTheLogHandlerNotToAStream) {
+  std::vector<std::pair<LogLevel, std::string>> got;
+  const LogHandler before = set_log_handler(
+      [&got](LogLevel level, std::string_view m) { got.emplace_back(level, std::string(m)); });
+  testing::internal::CaptureStderr();
+  const RobotModel panda = RobotModel::from_file(test::robot_file("panda"));
+  const std::string err = testing::internal::GetCapturedStderr();
+  set_log_handler(before);
+  EXPECT_EQ(err, "");
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].first, LogLevel::Info);
+  EXPECT_EQ(got[0].second,
+            panda.name() +
+                ": locked 2 joint(s) off the base-to-panda_hand chain at their neutral position: "
+                "panda_finger_joint1, panda_finger_joint2");
+  // Without a handler the message is dropped, still not printed.
+  const LogHandler none = set_log_handler({});
+  testing::internal::CaptureStderr();
+  (void)RobotModel::from_file(test::robot_file("panda"));
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+  set_log_handler(none);
 }
 
 TEST(RobotLoader, PackagePathContinuousJointAndLockedBranch) {

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <string>
 
+#include "hmpc/io/task_file.hpp"
 #include "hmpc/task/trajectory.hpp"
 
 namespace hmpc {

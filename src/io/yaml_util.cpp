@@ -1,4 +1,4 @@
-#include "yaml_util.hpp"
+#include "io/yaml_util.hpp"
 
 #include <algorithm>
 #include <cmath>

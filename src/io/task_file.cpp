@@ -3,6 +3,8 @@
 // "waypoints[2].rpy") and the YAML line, so a user can fix the file without
 // reading this code. Validation happens here, with lines, before the
 // trajectory constructors (which repeat the checks without lines).
+#include "hmpc/io/task_file.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -12,8 +14,7 @@
 #include <sstream>
 #include <string_view>
 
-#include "hmpc/task/trajectory.hpp"
-#include "yaml_util.hpp"
+#include "io/yaml_util.hpp"
 
 namespace hmpc {
 namespace {

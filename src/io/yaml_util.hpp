@@ -1,5 +1,5 @@
 #pragma once
-// YAML reading helpers shared by every loader (private to the library).
+// YAML reading helpers shared by every loader (private to the io layer).
 // Each throws hmpc::InputError naming the file, the field and the line; the
 // wording of each message is the one docs/errors.md lists, so a loader that
 // needs other words passes them in (KeyRules, the `msg` arguments) instead of

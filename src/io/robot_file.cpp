@@ -1,0 +1,232 @@
+// Robot YAML files: parsing and checks (yaml-cpp), package:// resolution and
+// the URDF text, into a RobotDescription; the model is built by RobotModel.
+#include "hmpc/io/robot_file.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "io/yaml_util.hpp"
+
+namespace fs = std::filesystem;
+
+namespace hmpc {
+namespace {
+
+using Reader = yaml::Reader;
+
+// Robot files list the known words after an unknown one; a key that is not a
+// name reads as "" and is refused as unknown (docs/errors.md, R6-R10).
+yaml::KeyRules robot_key_rules() {
+  yaml::KeyRules k;
+  k.list_label = "known";
+  k.refuse_non_names = false;
+  return k;
+}
+
+const std::vector<std::string> kModuleNames = {"yaw", "elbow", "link", "bend", "end_effector"};
+
+ModuleType module_type_of(const Reader& r, const YAML::Node& n, const std::string& field) {
+  const std::string s = r.non_empty_string(n, field);
+  if (s == "yaw") return ModuleType::Yaw;
+  if (s == "elbow") return ModuleType::Elbow;
+  if (s == "link") return ModuleType::Link;
+  if (s == "bend") return ModuleType::Bend;
+  if (s == "end_effector") return ModuleType::EndEffector;
+  r.fail(field, "unknown module '" + s + "'" + r.suggest_listed(s, kModuleNames), n);
+}
+
+// Defaults of the modules that take a parameter (docs/modules.md).
+constexpr double kDefaultEndEffectorLength = 0.189;
+constexpr double kDefaultBendDeg = 45.0;
+
+// The type, with the defaults of its parameters set.
+Module typed_module(const Reader& r, const YAML::Node& n, const std::string& field) {
+  Module m;
+  m.type = module_type_of(r, n, field);
+  if (m.type == ModuleType::EndEffector) m.length = kDefaultEndEffectorLength;
+  if (m.type == ModuleType::Bend) m.angle_deg = kDefaultBendDeg;
+  return m;
+}
+
+void set_parameter(const Reader& r, Module& m, const YAML::Node& v, const std::string& field) {
+  switch (m.type) {
+    case ModuleType::Link:
+      m.length = r.positive(v, field);
+      break;
+    case ModuleType::EndEffector:
+      m.length = r.number(v, field);
+      if (m.length < 0) r.fail(field, "must be >= 0", v);
+      break;
+    case ModuleType::Bend:
+      m.angle_deg = r.number(v, field);
+      if (std::abs(m.angle_deg) >= 180) r.fail(field, "bend angle must be in (-180, 180) deg", v);
+      break;
+    default:
+      r.fail(field, std::string(to_string(m.type)) + " takes no parameter", v);
+  }
+}
+
+Module parse_module(const Reader& r, const YAML::Node& n, const std::string& field) {
+  Module m;
+  if (n.IsScalar()) {  // short form without parameter: yaw, elbow, bend, end_effector
+    m = typed_module(r, n, field);
+    if (m.type == ModuleType::Link) r.fail(field, "link needs a length: {link: 0.3}", n);
+  } else if (n.IsMap() && n["type"]) {  // long form
+    m = typed_module(r, n["type"], field + ".type");
+    std::vector<std::string> keys = {"type", "twist"};
+    if (m.type == ModuleType::Link || m.type == ModuleType::EndEffector) keys.push_back("length");
+    if (m.type == ModuleType::Bend) keys.push_back("angle");
+    r.check_keys(n, field, keys);
+    if (n["twist"]) m.twist_deg = r.number(n["twist"], field + ".twist");
+    if (n["length"]) set_parameter(r, m, n["length"], field + ".length");
+    if (n["angle"]) set_parameter(r, m, n["angle"], field + ".angle");
+    if (m.type == ModuleType::Link && !n["length"])
+      r.fail(field + ".length", "link needs a length", n);
+  } else if (n.IsMap() && n.size() == 1) {  // short form with parameter: {link: 0.3}
+    const auto kv = *n.begin();
+    m = typed_module(r, kv.first, field);
+    set_parameter(r, m, kv.second, field + "." + kv.first.Scalar());
+  } else {
+    r.fail(field,
+           "expected a module: yaw, elbow, {link: L}, {bend: DEG}, {end_effector: L} or "
+           "{type: ..., twist: DEG, ...}",
+           n);
+  }
+  return m;
+}
+
+std::vector<fs::path> package_roots() {
+  std::vector<fs::path> roots;
+  if (const char* env = std::getenv("HMPC_PACKAGE_PATH")) {
+    std::stringstream ss(env);
+    std::string item;
+    while (std::getline(ss, item, ':'))
+      if (!item.empty()) roots.emplace_back(item);
+  }
+#ifdef HMPC_CMEEL_PREFIX
+  std::stringstream ss(HMPC_CMEEL_PREFIX);  // a CMake list: ';'-separated
+  std::string prefix;
+  while (std::getline(ss, prefix, ';')) {
+    if (prefix.empty()) continue;
+    roots.push_back(fs::path(prefix) / "share" / "example-robot-data" / "robots");
+    roots.push_back(fs::path(prefix) / "share");
+  }
+#endif
+  return roots;
+}
+
+/// fs::is_regular_file without its exception: a name too long or otherwise
+/// unusable (found by fuzz_robot) is "no such file", reported as bad input.
+bool is_file(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_regular_file(p, ec) && !ec;
+}
+
+fs::path resolve_urdf(const Reader& r, const YAML::Node& n, const fs::path& yaml) {
+  const std::string uri = r.non_empty_string(n, "urdf");
+  const std::string scheme = "package://";
+  if (uri.rfind(scheme, 0) == 0) {
+    const std::string rest = uri.substr(scheme.size());
+    const auto slash = rest.find('/');
+    if (slash == std::string::npos || slash == 0)
+      r.fail("urdf", "expected package://PACKAGE/PATH, got '" + uri + "'", n);
+    const std::string pkg = rest.substr(0, slash);
+    const std::string sub = rest.substr(slash + 1);
+    std::string tried;
+    for (const auto& root : package_roots()) {
+      const fs::path p = root / pkg / sub;
+      if (is_file(p)) return p;
+      tried += " " + p.string();
+    }
+    r.fail("urdf", "cannot resolve '" + uri + "'; tried:" + tried + " (set HMPC_PACKAGE_PATH)", n);
+  }
+  fs::path p(uri);
+  if (p.is_relative()) p = yaml.parent_path() / p;
+  return p;
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) return {};
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+Vector parse_home(const Reader& r, const YAML::Node& n) {
+  const std::vector<double> h = r.numbers(n, "home", "expected a list of joint angles (rad)");
+  return Eigen::Map<const Vector>(h.data(), static_cast<Eigen::Index>(h.size()));
+}
+
+}  // namespace
+
+RobotDescription load_robot_description(const fs::path& yaml_file) {
+  const Reader r(yaml_file.string(), robot_key_rules());
+  if (!is_file(yaml_file)) throw InputError(r.file(), "", "cannot read robot file");
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(yaml_file.string());
+  } catch (const YAML::BadFile&) {
+    throw InputError(r.file(), "", "cannot read robot file");
+  } catch (const YAML::Exception& e) {
+    throw InputError(r.file(), "", "malformed YAML: " + e.msg,
+                     e.mark.is_null() ? -1 : e.mark.line + 1);
+  }
+  r.require_map(root, "", "expected a map with name, urdf or modules, home, limits");
+
+  RobotDescription d;
+  d.source = yaml_file;
+  const bool has_urdf = static_cast<bool>(root["urdf"]);
+  const bool has_modules = static_cast<bool>(root["modules"]);
+  if (has_urdf && has_modules) r.fail("modules", "give either urdf: or modules:, not both", root);
+  if (!has_urdf && !has_modules) r.fail("urdf", "missing: give urdf: or modules:", root);
+  if (has_urdf)
+    r.check_keys(root, "", {"name", "urdf", "ee_frame", "home", "limits"});
+  else
+    r.check_keys(root, "", {"name", "modules", "home", "limits"});
+
+  d.name = root["name"] ? r.non_empty_string(root["name"], "name") : yaml_file.stem().string();
+  if (!root["home"]) r.fail("home", "missing (one angle per joint, rad)", root);
+  d.home = parse_home(r, root["home"]);
+  d.home_line = yaml::line(root["home"]);
+
+  if (const YAML::Node lim = root["limits"]) {
+    d.limits_line = yaml::line(lim);
+    r.require_map(lim, "limits", "expected {position, velocity, acceleration}");
+    r.check_keys(lim, "limits", {"position", "velocity", "acceleration"});
+    if (lim["position"]) d.limit_position = r.positive(lim["position"], "limits.position");
+    if (lim["velocity"]) d.limit_velocity = r.positive(lim["velocity"], "limits.velocity");
+    if (lim["acceleration"])
+      d.limit_acceleration = r.positive(lim["acceleration"], "limits.acceleration");
+  }
+
+  if (has_urdf) {
+    const YAML::Node u = root["urdf"];
+    d.urdf_line = yaml::line(u);
+    d.urdf_path = resolve_urdf(r, u, yaml_file);
+    if (!is_file(d.urdf_path)) r.fail("urdf", "URDF file not found: " + d.urdf_path.string(), u);
+    d.urdf_xml = read_text(d.urdf_path);
+    if (d.urdf_xml.empty()) r.fail("urdf", "cannot read URDF " + d.urdf_path.string(), u);
+    if (!root["ee_frame"]) r.fail("ee_frame", "missing (a link or frame of the URDF)", root);
+    d.ee_frame = r.non_empty_string(root["ee_frame"], "ee_frame");
+    d.ee_frame_line = yaml::line(root["ee_frame"]);
+  } else {
+    const YAML::Node ms = root["modules"];
+    if (!ms.IsSequence()) r.fail("modules", "expected a list of modules", ms);
+    for (std::size_t i = 0; i < ms.size(); ++i)
+      d.modules.push_back(parse_module(r, ms[i], "modules[" + std::to_string(i) + "]"));
+    d.modules_line = yaml::line(ms);
+    assemble_modular_description(d);
+  }
+  return d;
+}
+
+RobotModel RobotModel::from_file(const fs::path& yaml_file) {
+  return RobotModel(load_robot_description(yaml_file));
+}
+
+}  // namespace hmpc
