@@ -46,8 +46,12 @@ Eigen::Isometry3d chain_forward_kinematics(const std::vector<Module>& modules, c
 /// The URDF (XML text) of a module chain. Joints are named `joint_1..n`,
 /// links `base_link`, ..., the end-effector frame `ee_link` (a fixed frame
 /// at the output of the `end_effector` module, or of the last module).
-/// Limits are written from `q_max`, `v_max` (symmetric) for every joint.
+/// Limits are written from `q_max`, `v_max` (symmetric) for every joint, and
+/// `effort` (N m, default: the CONCERT modules' peak torque). Every body
+/// carries its module's mass and a solid-cylinder inertia (docs/modules.md,
+/// "Dynamics"); connector frames carry none.
+inline constexpr double kModuleEffortLimit = 314.0;
 std::string modules_to_urdf(const std::string& name, const std::vector<Module>& modules,
-                            double q_max, double v_max, double effort = 100.0);
+                            double q_max, double v_max, double effort = kModuleEffortLimit);
 
 }  // namespace hmpc
