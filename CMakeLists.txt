@@ -31,6 +31,34 @@ if(Eigen3_VERSION VERSION_LESS 3.4.1)
                       "(the one Pinocchio was built with). Is CMAKE_PREFIX_PATH the venv's cmeel.prefix?")
 endif()
 
+# --- MuJoCo (physics plant, src/sim/mujoco_plant.cpp) -------------------------
+# From the pinned `mujoco-core` wheel (requirements.txt): its C headers and
+# libmujoco.so.X.Y.Z in <venv>/lib/python3.11/site-packages/mujoco. Found from
+# CMAKE_PREFIX_PATH (= <venv>/.../site-packages/cmeel.prefix) or HMPC_MUJOCO_DIR.
+# Linked by full path: the build RPATH (and the install RPATH, through
+# CMAKE_INSTALL_RPATH_USE_LINK_PATH) carries its folder. Private to hmpc:
+# no MuJoCo header is in include/.
+set(HMPC_MUJOCO_HINTS "")
+foreach(prefix ${CMAKE_PREFIX_PATH})
+  list(APPEND HMPC_MUJOCO_HINTS "${prefix}/../mujoco")
+endforeach()
+find_path(HMPC_MUJOCO_INCLUDE_DIR mujoco/mujoco.h
+          HINTS ${HMPC_MUJOCO_DIR}/include ${HMPC_MUJOCO_HINTS} PATH_SUFFIXES include NO_DEFAULT_PATH)
+file(GLOB HMPC_MUJOCO_LIBRARIES "${HMPC_MUJOCO_INCLUDE_DIR}/../libmujoco.so.*")
+if(NOT HMPC_MUJOCO_INCLUDE_DIR OR NOT HMPC_MUJOCO_LIBRARIES)
+  message(FATAL_ERROR "hmpc: MuJoCo not found (mujoco/include/mujoco/mujoco.h and libmujoco.so.* of "
+                      "the mujoco-core wheel beside ${CMAKE_PREFIX_PATH}). Run `make setup`, or set HMPC_MUJOCO_DIR.")
+endif()
+list(GET HMPC_MUJOCO_LIBRARIES 0 HMPC_MUJOCO_LIBRARY)
+get_filename_component(HMPC_MUJOCO_LIBRARY ${HMPC_MUJOCO_LIBRARY} ABSOLUTE)
+get_filename_component(HMPC_MUJOCO_SONAME ${HMPC_MUJOCO_LIBRARY} NAME)
+add_library(hmpc_mujoco SHARED IMPORTED)
+set_target_properties(hmpc_mujoco PROPERTIES IMPORTED_LOCATION ${HMPC_MUJOCO_LIBRARY}
+                      IMPORTED_SONAME ${HMPC_MUJOCO_SONAME})
+target_include_directories(hmpc_mujoco SYSTEM INTERFACE ${HMPC_MUJOCO_INCLUDE_DIR})
+message(STATUS "hmpc: MuJoCo ${HMPC_MUJOCO_SONAME} at ${HMPC_MUJOCO_LIBRARY}")
+# --- end MuJoCo -----------------------------------------------------------------
+
 # qpOASES ships a variables-only config: wrap it in an imported target.
 add_library(hmpc_qpoases INTERFACE)
 target_include_directories(hmpc_qpoases SYSTEM INTERFACE ${qpOASES_INCLUDE_DIR})
@@ -68,7 +96,7 @@ target_compile_options(hmpc PRIVATE ${HMPC_WARNINGS})
 target_link_libraries(hmpc
   PUBLIC Eigen3::Eigen
   PRIVATE pinocchio::pinocchio_default pinocchio::pinocchio_parsers hmpc_qpoases
-          proxsuite::proxsuite yaml-cpp nlohmann_json::nlohmann_json)
+          proxsuite::proxsuite yaml-cpp nlohmann_json::nlohmann_json hmpc_mujoco)
 target_compile_definitions(hmpc PRIVATE
   HMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   HMPC_CMEEL_PREFIX="${CMAKE_PREFIX_PATH}")
