@@ -1,0 +1,256 @@
+#pragma once
+/// \file plant.hpp
+/// The plant a closed loop drives: the arm, as the controller does not see
+/// it. One interface, two plants:
+///  - KinematicPlant: the joint double integrator of simulator.hpp (the
+///    controller's own model, integrated exactly);
+///  - MujocoPlant: rigid-body physics (MuJoCo) of the robot's URDF with
+///    gravity, joint damping and dry friction, driven by a joint layer that
+///    turns each period's acceleration command into a joint reference and
+///    tracks it with a 1 kHz servo (inverse-dynamics feed-forward + PD,
+///    torques clamped at the joints' effort limits). docs/plant.md.
+///
+/// Per control period: read measured_q() / measured_v(), compute a command,
+/// step(command). q() / v() are the true state (for errors and limit
+/// checks, never for the controller). Setup (constructors, reset) allocates
+/// and throws std::invalid_argument naming the field on misuse; step()
+/// neither allocates nor throws: what happens in the loop is a PlantStatus.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hmpc/common.hpp"
+#include "hmpc/robot/robot_model.hpp"
+#include "hmpc/sim/simulator.hpp"
+
+namespace hmpc {
+
+enum class PlantKind {
+  Kinematic,  ///< joint double integrator (the default)
+  Mujoco,     ///< MuJoCo physics with the joint layer
+};
+const char* to_string(PlantKind k);
+/// "kinematic" | "mujoco"; throws std::invalid_argument otherwise.
+PlantKind plant_kind_from_string(const std::string& s);
+
+/// Disturbances, combinable. The first four are SimulatorOptions' (same
+/// names, same meaning); model_error and payload need dynamics (MujocoPlant).
+struct PlantOptions {
+  double position_noise = 0.0;  ///< std of Gaussian noise on measured q, rad, >= 0
+  double velocity_noise = 0.0;  ///< std of Gaussian noise on measured qdot, rad/s, >= 0
+  /// One-period delay: the command given to step() at t is applied over
+  /// [t + dt, t + 2 dt] (zero over the first period); equivalently, the
+  /// command applied over each period was computed from the state measured
+  /// one period earlier.
+  bool command_delay = false;
+  unsigned seed = 1;  ///< seeds the noise and, on its own stream, the model error
+  /// F in [0, 0.9]: every body's mass and inertia tensor in the plant is
+  /// scaled by its own factor drawn uniformly in [1 - F, 1 + F] (one factor
+  /// per body, seeded). The feed-forward keeps the controller's model.
+  double model_error = 0.0;
+  /// Point-like mass at the end-effector frame's origin, kg, in [0, 100]
+  /// (a solid sphere of radius 0.05 m); unknown to the feed-forward.
+  double payload = 0.0;
+  void validate() const;  ///< throws std::invalid_argument naming the field
+  /// The part the kinematic simulator knows.
+  SimulatorOptions simulator_options() const;
+};
+
+/// What happened in one step().
+enum class PlantStatus {
+  Ok,               ///< the period ran, no torque clamped
+  Saturated,        ///< the period ran; at least one servo torque was clamped at its limit
+  RejectedCommand,  ///< the command was non-finite or wrong-sized: zero acceleration used
+  Diverged,         ///< the physics produced a non-finite state; the plant must be reset
+};
+const char* to_string(PlantStatus s);
+
+class Plant {
+ public:
+  Plant() = default;
+  Plant(const Plant&) = delete;
+  Plant& operator=(const Plant&) = delete;
+  virtual ~Plant() = default;
+
+  virtual PlantKind kind() const noexcept = 0;
+  virtual int nv() const noexcept = 0;
+  virtual double dt() const noexcept = 0;    ///< control period, s
+  virtual double time() const noexcept = 0;  ///< s since reset
+  /// True joint state (rad, rad/s), size nv.
+  virtual const Vector& q() const noexcept = 0;
+  virtual const Vector& v() const noexcept = 0;
+  /// Measured state: the true state plus noise, refreshed by step() and reset().
+  virtual const Vector& measured_q() const noexcept = 0;
+  virtual const Vector& measured_v() const noexcept = 0;
+  /// Acceleration command (rad/s^2) applied over the last period, after the
+  /// delay; zeros before the first step.
+  virtual const Vector& applied() const noexcept = 0;
+  /// Advance one period with the joint acceleration command `qddot` (size
+  /// nv, rad/s^2). No allocation, no throw.
+  virtual PlantStatus step(const Eigen::Ref<const Vector>& qddot) noexcept = 0;
+  /// Back to time 0 at (q0, v0) (sizes nv), at rest in the servo reference,
+  /// pending command zero, noise (and nothing else) re-seeded. Throws
+  /// std::invalid_argument on wrong sizes or non-finite values.
+  virtual void reset(const Vector& q0, const Vector& v0) = 0;
+
+  // --- joint torques (zeros and 0 on a plant without dynamics) ---
+  virtual bool has_dynamics() const noexcept = 0;
+  /// Joint torques (N m, size nv) applied at the last servo tick of the last
+  /// period, after the clamp.
+  virtual const Vector& torque() const noexcept = 0;
+  /// Effort limits (N m, size nv; +inf without dynamics).
+  virtual const Vector& effort_limit() const noexcept = 0;
+  /// Largest |tau_j| / limit_j over joints and servo ticks of the last
+  /// period: of the applied torque (<= 1) and of the torque the servo asked
+  /// for before the clamp.
+  virtual double torque_ratio() const noexcept = 0;
+  virtual double demanded_torque_ratio() const noexcept = 0;
+  /// Clamped (joint, servo tick) pairs since reset.
+  virtual long clamp_count() const noexcept = 0;
+  /// Periods since reset in which at least one torque was clamped.
+  virtual long saturated_steps() const noexcept = 0;
+
+  virtual const PlantOptions& options() const noexcept = 0;
+};
+
+/// The joint double integrator of Simulator (simulator.hpp), behind Plant:
+/// the same states, measurements and delay, bit for bit. model_error and
+/// payload are refused (std::invalid_argument naming the field): it has no
+/// dynamics.
+class KinematicPlant final : public Plant {
+ public:
+  /// Starts at (q0, v0) (size nv), period dt (s, > 0).
+  KinematicPlant(const Vector& q0, const Vector& v0, double dt, const PlantOptions& options = {});
+  /// Starts at model.home() at rest.
+  KinematicPlant(const RobotModel& model, double dt, const PlantOptions& options = {});
+
+  PlantKind kind() const noexcept override { return PlantKind::Kinematic; }
+  int nv() const noexcept override { return static_cast<int>(zero_.size()); }
+  double dt() const noexcept override { return dt_; }
+  double time() const noexcept override { return sim_->time(); }
+  const Vector& q() const noexcept override { return sim_->q(); }
+  const Vector& v() const noexcept override { return sim_->v(); }
+  const Vector& measured_q() const noexcept override { return sim_->measured_q(); }
+  const Vector& measured_v() const noexcept override { return sim_->measured_v(); }
+  const Vector& applied() const noexcept override { return sim_->applied(); }
+  PlantStatus step(const Eigen::Ref<const Vector>& qddot) noexcept override;
+  void reset(const Vector& q0, const Vector& v0) override;
+
+  bool has_dynamics() const noexcept override { return false; }
+  const Vector& torque() const noexcept override { return zero_; }
+  const Vector& effort_limit() const noexcept override { return inf_; }
+  double torque_ratio() const noexcept override { return 0.0; }
+  double demanded_torque_ratio() const noexcept override { return 0.0; }
+  long clamp_count() const noexcept override { return 0; }
+  long saturated_steps() const noexcept override { return 0; }
+  const PlantOptions& options() const noexcept override { return options_; }
+
+ private:
+  std::unique_ptr<Simulator> sim_;
+  Vector zero_, inf_;
+  double dt_;
+  PlantOptions options_;
+};
+
+/// The joint layer and the physics of MujocoPlant. Gains are a bandwidth:
+/// joint j's PD is Kp_j = I_j w^2, Kd_j = 2 zeta I_j w with I_j = M_jj(home)
+/// + armature, the diagonal of the controller's joint-space inertia matrix
+/// at home plus the drive's rotor inertia, so that every joint of every arm
+/// has about the same error dynamics e'' + 2 zeta w e' + w^2 e = 0.
+/// docs/plant.md has the values and why.
+struct ServoSettings {
+  double rate = 1000.0;     ///< servo rate = physics rate, Hz, in [100, 20000]; dt * rate integer
+  double bandwidth = 50.0;  ///< w, rad/s, > 0, w / rate <= 0.2
+  double damping_ratio = 1.0;  ///< zeta, in (0, 2]
+  /// Reflected rotor inertia of every joint's drive, kg m^2, >= 0: in the
+  /// physics (MuJoCo armature) and known to the feed-forward (armature * a).
+  double armature = 0.1;
+  double joint_damping = 0.5;   ///< viscous damping of every joint in the physics, N m s/rad, >= 0
+  double joint_friction = 0.5;  ///< dry (Coulomb) friction of every joint in the physics, N m, >= 0
+  /// Add the joint damping and friction of the physics to the feed-forward,
+  /// as a drive's friction compensation: joint_damping * v_ref +
+  /// joint_friction * tanh(v_ref / 0.01 rad/s).
+  bool friction_compensation = true;
+  void validate() const;  ///< throws std::invalid_argument naming the field
+};
+
+/// MuJoCo physics of `model`'s URDF (fixed base, gravity -9.81 m/s^2 along
+/// world z, no contacts, no joint-limit stops: the limits are the
+/// controller's to keep, counted on q()). The URDF's visual and collision
+/// geometry (and its meshes) is dropped, joints off the controlled chain are
+/// welded at 0 as in the RobotModel, inertias and masses are the URDF's
+/// (times the model error), effort limits the URDF's.
+///
+/// Joint layer, per period with applied command a (after the delay):
+/// the reference (q_r, v_r) advances exactly as the kinematic plant,
+/// q_r(s) = q_r + v_r s + a s^2 / 2, v_r(s) = v_r + a s, and at each servo
+/// tick s = 0, h, 2h, ... (h = 1 / rate) the torque
+///   tau = RNEA(q_r(s), v_r(s), a) + armature a [+ friction compensation]
+///         + Kp (q_r(s) - q) + Kd (v_r(s) - v),
+/// RNEA with the controller's model (Pinocchio), is clamped at +-effort
+/// limit, counted, and held over one physics step of h. The reference
+/// continues from itself, not from the measured state: a servo tracks its
+/// integrated command, as a real joint interface does.
+class MujocoPlant final : public Plant {
+ public:
+  /// Starts at model.home() at rest. dt: control period, s, a multiple of
+  /// 1 / servo.rate. Throws std::invalid_argument (bad options, dt, a URDF
+  /// MuJoCo cannot compile, a joint without effort limit) naming the field.
+  MujocoPlant(const RobotModel& model, double dt, const PlantOptions& options = {},
+              const ServoSettings& servo = {});
+  ~MujocoPlant() override;
+
+  PlantKind kind() const noexcept override { return PlantKind::Mujoco; }
+  int nv() const noexcept override;
+  double dt() const noexcept override;
+  double time() const noexcept override;
+  const Vector& q() const noexcept override;
+  const Vector& v() const noexcept override;
+  const Vector& measured_q() const noexcept override;
+  const Vector& measured_v() const noexcept override;
+  const Vector& applied() const noexcept override;
+  PlantStatus step(const Eigen::Ref<const Vector>& qddot) noexcept override;
+  void reset(const Vector& q0, const Vector& v0) override;
+
+  bool has_dynamics() const noexcept override { return true; }
+  const Vector& torque() const noexcept override;
+  const Vector& effort_limit() const noexcept override;
+  double torque_ratio() const noexcept override;
+  double demanded_torque_ratio() const noexcept override;
+  long clamp_count() const noexcept override;
+  long saturated_steps() const noexcept override;
+  const PlantOptions& options() const noexcept override;
+
+  const ServoSettings& servo() const noexcept;
+  const Vector& kp() const noexcept;  ///< N m / rad, size nv
+  const Vector& kd() const noexcept;  ///< N m s / rad, size nv
+  /// The servo reference at the end of the last period (rad, rad/s).
+  const Vector& reference_q() const noexcept;
+  const Vector& reference_v() const noexcept;
+  /// Model-error factor of each body of the MuJoCo model that carries mass
+  /// (1 without model error), with the bodies' names (URDF link names).
+  const std::vector<double>& mass_factors() const noexcept;
+  const std::vector<std::string>& mass_factor_bodies() const noexcept;
+  /// Total mass of the physics model (every body, with the model error and
+  /// the payload), kg.
+  double total_mass() const noexcept;
+  /// End-effector pose (world frame) of the MuJoCo model at joint angles q
+  /// (size nv), by MuJoCo's own forward kinematics; the plant's state is
+  /// untouched. No allocation.
+  Eigen::Isometry3d ee_pose(const Eigen::Ref<const Vector>& q) const;
+  /// MuJoCo's version string (e.g. "4.1.0").
+  static std::string mujoco_version();
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+/// A plant of `kind` for `model`, starting at home at rest. `servo` is used
+/// by the MuJoCo plant only.
+std::unique_ptr<Plant> make_plant(PlantKind kind, const RobotModel& model, double dt,
+                                  const PlantOptions& options = {},
+                                  const ServoSettings& servo = {});
+
+}  // namespace hmpc

@@ -1,0 +1,363 @@
+// MujocoPlant: the robot's URDF in MuJoCo, driven by the 1 kHz joint layer
+// (plant.hpp). MuJoCo stays in this file.
+#include <mujoco/mujoco.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <pinocchio/algorithm/crba.hpp>
+#include <pinocchio/algorithm/rnea.hpp>
+#include <random>
+#include <set>
+#include <stdexcept>
+
+#include "hmpc/sim/plant.hpp"
+#include "robot/robot_impl.hpp"
+
+namespace hmpc {
+namespace {
+
+// Friction compensation: tanh(v / kFrictionVelocity) stands in for sign(v).
+constexpr double kFrictionVelocity = 0.01;  // rad/s
+// Payload: a solid sphere of this radius, m.
+constexpr double kPayloadRadius = 0.05;
+
+[[noreturn]] void fail(const std::string& field, const std::string& message) {
+  throw std::invalid_argument(field + ": " + message);
+}
+
+struct SpecDeleter {
+  void operator()(mjSpec* s) const { mj_deleteSpec(s); }
+};
+struct ModelDeleter {
+  void operator()(mjModel* m) const { mj_deleteModel(m); }
+};
+struct DataDeleter {
+  void operator()(mjData* d) const { mj_deleteData(d); }
+};
+
+// Deletes every element of `type` from the spec.
+void delete_all(mjSpec* spec, mjtObj type) {
+  while (mjsElement* e = mjs_firstElement(spec, type)) mjs_delete(spec, e);
+}
+
+std::string name_of(mjsElement* e) { return mjs_getString(mjs_getName(e)); }
+
+// The URDF link whose frame is `frame`: the link itself, or the child link of
+// a URDF joint of that name (a joint's frame is its child link's frame).
+std::string ee_link_name(const std::string& urdf_xml, const std::string& frame) {
+  const std::shared_ptr<urdf::ModelInterface> tree = urdf::parseURDF(urdf_xml);
+  if (!tree) fail("urdf", "malformed URDF");
+  if (tree->getLink(frame)) return frame;
+  if (const auto joint = tree->getJoint(frame)) return joint->child_link_name;
+  fail("ee_frame", "'" + frame + "' is neither a link nor a joint of the URDF");
+}
+
+}  // namespace
+
+void ServoSettings::validate() const {
+  if (!(std::isfinite(rate) && rate >= 100 && rate <= 20000))
+    fail("rate", "servo rate must be in [100, 20000] Hz, got " + std::to_string(rate));
+  if (!(std::isfinite(bandwidth) && bandwidth > 0 && bandwidth / rate <= 0.2))
+    fail("bandwidth", "must be > 0 and <= 0.2 * rate rad/s, got " + std::to_string(bandwidth));
+  if (!(std::isfinite(damping_ratio) && damping_ratio > 0 && damping_ratio <= 2))
+    fail("damping_ratio", "must be in (0, 2], got " + std::to_string(damping_ratio));
+  if (!(std::isfinite(joint_damping) && joint_damping >= 0))
+    fail("joint_damping", "must be finite and >= 0, got " + std::to_string(joint_damping));
+  if (!(std::isfinite(armature) && armature >= 0))
+    fail("armature", "must be finite and >= 0, got " + std::to_string(armature));
+  if (!(std::isfinite(joint_friction) && joint_friction >= 0))
+    fail("joint_friction", "must be finite and >= 0, got " + std::to_string(joint_friction));
+}
+
+struct MujocoPlant::Impl {
+  PlantOptions options;
+  ServoSettings servo;
+  pinocchio::Model pin_model;  // a copy of the controller's model: the feed-forward's
+  pinocchio::Data pin_data;
+  std::unique_ptr<mjModel, ModelDeleter> m;
+  std::unique_ptr<mjData, DataDeleter> d;
+  std::unique_ptr<mjData, DataDeleter> scratch;  // ee_pose()'s kinematics
+  int ee_site_id = -1;
+  std::vector<int> qpos_adr, dof_adr;  // hmpc joint j -> MuJoCo addresses
+  std::vector<double> factors;
+  std::vector<std::string> factor_bodies;
+  double mass = 0;  // kg, every body of the spec (bodies welded to the world included)
+
+  int nv = 0, ticks = 0;  // servo ticks per control period
+  double dt = 0, h = 0, t = 0;
+  Vector q, v, mq, mv, pending, applied, qr, vr;  // true, measured, delay, reference
+  Vector qs, vs, tau, limit, kp, kd;              // per-tick scratch, gains
+  double ratio = 0, demanded = 0;
+  long clamps = 0, saturated = 0;
+  std::mt19937_64 rng;
+  std::normal_distribution<double> normal{0.0, 1.0};
+
+  Impl(const RobotModel& model, double dt_, const PlantOptions& o, const ServoSettings& s)
+      : options(o), servo(s), pin_model(model.impl().model), pin_data(pin_model) {
+    o.validate();
+    s.validate();
+    if (!(std::isfinite(dt_) && dt_ > 0)) fail("dt", "must be finite and > 0");
+    const double n = dt_ * s.rate;
+    if (std::abs(n - std::round(n)) > 1e-9 * std::max(1.0, n) || std::round(n) < 1)
+      fail("dt", "the control period " + std::to_string(dt_) +
+                     " s must be a whole number of servo periods 1/" + std::to_string(s.rate) +
+                     " s");
+    ticks = static_cast<int>(std::round(n));
+    dt = dt_;
+    h = 1.0 / s.rate;
+    nv = model.nv();
+    build(model);
+    size_and_gains(model);
+    reset(model.home(), Vector::Zero(nv));
+  }
+
+  void build(const RobotModel& model) {
+    const RobotDescription& desc = model.description();
+    char err[1024] = "";
+    std::unique_ptr<mjSpec, SpecDeleter> spec(
+        mj_parseXMLString(desc.urdf_xml.c_str(), nullptr, err, sizeof err));
+    if (!spec) fail("urdf", std::string("MuJoCo cannot parse the URDF: ") + err);
+    mjSpec* sp = spec.get();
+    // Kinematics and inertia only: geometry (and its package:// meshes) goes;
+    // bodies without a joint are fused into their parent (fewer bodies per
+    // step), the ee frame survives as a site.
+    sp->compiler.fusestatic = 1;
+    sp->compiler.discardvisual = 1;
+    delete_all(sp, mjOBJ_GEOM);
+    delete_all(sp, mjOBJ_MESH);
+    delete_all(sp, mjOBJ_EQUALITY);  // mimic joints of locked fingers
+    sp->option.timestep = h;
+    sp->option.gravity[0] = 0, sp->option.gravity[1] = 0, sp->option.gravity[2] = -9.81;
+    sp->option.disableflags |= mjDSBL_CONTACT | mjDSBL_AUTORESET;
+
+    // Joints: the controlled chain keeps its joints (no range stops, the
+    // documented damping and friction); every other one is welded at 0.
+    const std::set<std::string> chain(model.joint_names().begin(), model.joint_names().end());
+    std::vector<mjsElement*> off_chain;
+    for (mjsElement* e = mjs_firstElement(sp, mjOBJ_JOINT); e; e = mjs_nextElement(sp, e)) {
+      if (chain.count(name_of(e)) == 0) {
+        off_chain.push_back(e);
+        continue;
+      }
+      mjsJoint* j = mjs_asJoint(e);
+      j->limited = mjLIMITED_FALSE;
+      j->actfrclimited = mjLIMITED_FALSE;
+      for (double& c : j->damping) c = 0.0;
+      j->damping[0] = servo.joint_damping;
+      j->frictionloss = servo.joint_friction;
+      j->armature = servo.armature;
+    }
+    for (mjsElement* e : off_chain) mjs_delete(sp, e);
+
+    // Model error: one factor per body with mass, on its own seeded stream.
+    std::seed_seq seeds{static_cast<unsigned long long>(options.seed), 0x6d6fULL};
+    std::mt19937_64 gen(seeds);
+    std::uniform_real_distribution<double> uni(1.0 - options.model_error,
+                                               1.0 + options.model_error);
+    for (mjsElement* e = mjs_firstElement(sp, mjOBJ_BODY); e; e = mjs_nextElement(sp, e)) {
+      mjsBody* b = mjs_asBody(e);
+      if (!(b->mass > 0)) continue;
+      const double f = options.model_error > 0 ? uni(gen) : 1.0;
+      b->mass *= f;
+      for (double& x : b->inertia) x *= f;
+      if (!std::isnan(b->fullinertia[0]))
+        for (double& x : b->fullinertia) x *= f;
+      factors.push_back(f);
+      factor_bodies.push_back(name_of(e));
+    }
+
+    const std::string ee = ee_link_name(desc.urdf_xml, desc.ee_frame);
+    mjsBody* ee_b = mjs_findBody(sp, ee.c_str());
+    if (!ee_b) fail("ee_frame", "no MuJoCo body '" + ee + "' after importing the URDF");
+    mjsSite* ee_site = mjs_addSite(ee_b, nullptr);
+    mjs_setName(ee_site->element, "hmpc_ee");
+    if (options.payload > 0) {
+      mjsBody* p = mjs_addBody(ee_b, nullptr);
+      mjs_setName(p->element, "hmpc_payload");
+      p->mass = options.payload;
+      const double i = 0.4 * options.payload * kPayloadRadius * kPayloadRadius;
+      p->inertia[0] = p->inertia[1] = p->inertia[2] = i;
+      p->fullinertia[0] = std::numeric_limits<double>::quiet_NaN();
+      p->explicitinertial = 1;
+    }
+
+    for (mjsElement* e = mjs_firstElement(sp, mjOBJ_BODY); e; e = mjs_nextElement(sp, e))
+      mass += mjs_asBody(e)->mass;
+
+    m.reset(mj_compile(sp, nullptr));
+    if (!m) fail("urdf", std::string("MuJoCo cannot compile the URDF: ") + mjs_getError(sp));
+    d.reset(mj_makeData(m.get()));
+    scratch.reset(mj_makeData(m.get()));
+    if (!d || !scratch) fail("urdf", "MuJoCo could not allocate its data");
+    ee_site_id = mj_name2id(m.get(), mjOBJ_SITE, "hmpc_ee");
+    if (m->nv != nv || m->nq != nv)
+      fail("urdf", "MuJoCo model has nq = " + std::to_string(m->nq) + ", nv = " +
+                       std::to_string(m->nv) + "; the controller's has " + std::to_string(nv));
+    for (const std::string& name : model.joint_names()) {
+      const int j = mj_name2id(m.get(), mjOBJ_JOINT, name.c_str());
+      if (j < 0) fail("urdf", "joint '" + name + "' missing from the MuJoCo model");
+      qpos_adr.push_back(m->jnt_qposadr[j]);
+      dof_adr.push_back(m->jnt_dofadr[j]);
+    }
+  }
+
+  void size_and_gains(const RobotModel& model) {
+    for (Vector* x : {&q, &v, &mq, &mv, &pending, &applied, &qr, &vr, &qs, &vs, &tau})
+      *x = Vector::Zero(nv);
+    limit = pin_model.upperEffortLimit;
+    for (int j = 0; j < nv; ++j)
+      if (!(std::isfinite(limit[j]) && limit[j] > 0))
+        fail("effort", "joint '" + model.joint_names()[static_cast<std::size_t>(j)] +
+                           "' has no positive effort limit in the URDF");
+    // Gains from the diagonal of the joint-space inertia at home.
+    pinocchio::crba(pin_model, pin_data, model.home());
+    const double w = servo.bandwidth, z = servo.damping_ratio;
+    kp.resize(nv), kd.resize(nv);
+    for (int j = 0; j < nv; ++j) {
+      const double inertia = pin_data.M(j, j) + servo.armature;
+      kp[j] = inertia * w * w;
+      kd[j] = 2.0 * z * inertia * w;
+    }
+  }
+
+  void reset(const Vector& q0, const Vector& v0) {
+    if (q0.size() != nv || v0.size() != nv)
+      fail("reset", "q0 and v0 must have size nv = " + std::to_string(nv));
+    if (!q0.allFinite() || !v0.allFinite()) fail("reset", "q0 and v0 must be finite");
+    mj_resetData(m.get(), d.get());
+    for (int j = 0; j < nv; ++j) {
+      d->qpos[qpos_adr[j]] = q0[j];
+      d->qvel[dof_adr[j]] = v0[j];
+    }
+    mj_forward(m.get(), d.get());
+    q = q0, v = v0, qr = q0, vr = v0;
+    pending.setZero(), applied.setZero(), tau.setZero();
+    t = 0, ratio = 0, demanded = 0, clamps = 0, saturated = 0;
+    rng.seed(options.seed);
+    normal.reset();
+    measure();
+  }
+
+  void measure() {
+    mq = q;
+    mv = v;
+    if (options.position_noise > 0)
+      for (int j = 0; j < nv; ++j) mq[j] += options.position_noise * normal(rng);
+    if (options.velocity_noise > 0)
+      for (int j = 0; j < nv; ++j) mv[j] += options.velocity_noise * normal(rng);
+  }
+
+  PlantStatus step(const Eigen::Ref<const Vector>& qddot) noexcept {
+    PlantStatus status = PlantStatus::Ok;
+    const bool ok = qddot.size() == nv && qddot.allFinite();
+    if (!ok) status = PlantStatus::RejectedCommand;
+    if (options.command_delay) {
+      applied = pending;
+      if (ok)
+        pending = qddot;
+      else
+        pending.setZero();
+    } else if (ok) {
+      applied = qddot;
+    } else {
+      applied.setZero();
+    }
+    ratio = 0, demanded = 0;
+    bool clamped = false;
+    for (int k = 0; k < ticks; ++k) {
+      const double s = k * h;
+      qs = qr + s * vr + (0.5 * s * s) * applied;
+      vs = vr + s * applied;
+      pinocchio::rnea(pin_model, pin_data, qs, vs, applied);
+      for (int j = 0; j < nv; ++j) {
+        double u = pin_data.tau[j] + servo.armature * applied[j] +
+                   kp[j] * (qs[j] - d->qpos[qpos_adr[j]]) + kd[j] * (vs[j] - d->qvel[dof_adr[j]]);
+        if (servo.friction_compensation)
+          u += servo.joint_damping * vs[j] +
+               servo.joint_friction * std::tanh(vs[j] / kFrictionVelocity);
+        const double r = std::abs(u) / limit[j];
+        demanded = std::max(demanded, r);
+        if (r > 1.0) {
+          u = std::copysign(limit[j], u);
+          ++clamps;
+          clamped = true;
+        }
+        ratio = std::max(ratio, std::min(r, 1.0));
+        tau[j] = u;
+        d->qfrc_applied[dof_adr[j]] = u;
+      }
+      mj_step(m.get(), d.get());
+    }
+    qr += dt * vr + (0.5 * dt * dt) * applied;
+    vr += dt * applied;
+    t += dt;
+    for (int j = 0; j < nv; ++j) {
+      q[j] = d->qpos[qpos_adr[j]];
+      v[j] = d->qvel[dof_adr[j]];
+    }
+    measure();
+    if (clamped) {
+      ++saturated;
+      if (status == PlantStatus::Ok) status = PlantStatus::Saturated;
+    }
+    if (!q.allFinite() || !v.allFinite() || d->warning[mjWARN_BADQACC].number > 0)
+      status = PlantStatus::Diverged;
+    return status;
+  }
+
+  Eigen::Isometry3d ee_pose(const Eigen::Ref<const Vector>& q_in) const {
+    if (q_in.size() != nv) fail("q", "must have size nv = " + std::to_string(nv));
+    mjData* s = scratch.get();
+    for (int j = 0; j < nv; ++j) s->qpos[qpos_adr[j]] = q_in[j];
+    mj_kinematics(m.get(), s);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    for (int r = 0; r < 3; ++r) {
+      T.translation()[r] = s->site_xpos[3 * ee_site_id + r];
+      for (int c = 0; c < 3; ++c) T.linear()(r, c) = s->site_xmat[9 * ee_site_id + 3 * r + c];
+    }
+    return T;
+  }
+};
+
+MujocoPlant::MujocoPlant(const RobotModel& model, double dt, const PlantOptions& options,
+                         const ServoSettings& servo)
+    : impl_(std::make_unique<Impl>(model, dt, options, servo)) {}
+MujocoPlant::~MujocoPlant() = default;
+
+int MujocoPlant::nv() const noexcept { return impl_->nv; }
+double MujocoPlant::dt() const noexcept { return impl_->dt; }
+double MujocoPlant::time() const noexcept { return impl_->t; }
+const Vector& MujocoPlant::q() const noexcept { return impl_->q; }
+const Vector& MujocoPlant::v() const noexcept { return impl_->v; }
+const Vector& MujocoPlant::measured_q() const noexcept { return impl_->mq; }
+const Vector& MujocoPlant::measured_v() const noexcept { return impl_->mv; }
+const Vector& MujocoPlant::applied() const noexcept { return impl_->applied; }
+PlantStatus MujocoPlant::step(const Eigen::Ref<const Vector>& qddot) noexcept {
+  return impl_->step(qddot);
+}
+void MujocoPlant::reset(const Vector& q0, const Vector& v0) { impl_->reset(q0, v0); }
+const Vector& MujocoPlant::torque() const noexcept { return impl_->tau; }
+const Vector& MujocoPlant::effort_limit() const noexcept { return impl_->limit; }
+double MujocoPlant::torque_ratio() const noexcept { return impl_->ratio; }
+double MujocoPlant::demanded_torque_ratio() const noexcept { return impl_->demanded; }
+long MujocoPlant::clamp_count() const noexcept { return impl_->clamps; }
+long MujocoPlant::saturated_steps() const noexcept { return impl_->saturated; }
+const PlantOptions& MujocoPlant::options() const noexcept { return impl_->options; }
+const ServoSettings& MujocoPlant::servo() const noexcept { return impl_->servo; }
+const Vector& MujocoPlant::kp() const noexcept { return impl_->kp; }
+const Vector& MujocoPlant::kd() const noexcept { return impl_->kd; }
+const Vector& MujocoPlant::reference_q() const noexcept { return impl_->qr; }
+const Vector& MujocoPlant::reference_v() const noexcept { return impl_->vr; }
+const std::vector<double>& MujocoPlant::mass_factors() const noexcept { return impl_->factors; }
+const std::vector<std::string>& MujocoPlant::mass_factor_bodies() const noexcept {
+  return impl_->factor_bodies;
+}
+double MujocoPlant::total_mass() const noexcept { return impl_->mass; }
+Eigen::Isometry3d MujocoPlant::ee_pose(const Eigen::Ref<const Vector>& q) const {
+  return impl_->ee_pose(q);
+}
+std::string MujocoPlant::mujoco_version() { return mj_versionString(); }
+
+}  // namespace hmpc
