@@ -34,16 +34,35 @@ void record_violation(double excess, int& count, double& worst, double tol) {
 
 }  // namespace
 
+int run_step_count(const TaskSpec& task, const RunOptions& opt) {
+  const double dt = opt.settings.dt;
+  const double total = task.duration() + opt.settle_time;
+  const double steps = std::ceil(total / dt - 1e-9) + 1;
+  if (!(steps <= static_cast<double>(kMaxRunSteps))) {
+    char msg[200];
+    std::snprintf(msg, sizeof msg,
+                  "the task lasts %g s%s: %.15g control steps of %g s, more than the limit of %lld "
+                  "per run",
+                  task.duration(), opt.settle_time > 0 ? " with the settle time" : "", steps, dt,
+                  kMaxRunSteps);
+    throw InputError(task.source.string(), "duration", msg);
+  }
+  return static_cast<int>(steps);
+}
+
 RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const RunOptions& opt) {
   opt.settings.validate();
   opt.simulator.validate();
+  const int steps = run_step_count(task, opt);
   const int nv = model.nv();
   const double dt = opt.settings.dt;
   KinematicsData kin(model);
   const Vector v0 = Vector::Zero(nv);
   compute_kinematics(model, kin, model.home(), v0);
   const TaskReference reference(task, kin.p, kin.R);
-  auto controller = make_controller(opt.controller, model, opt.settings, opt.backend);
+  auto controller = opt.solver_factory
+                        ? make_controller(opt.controller, model, opt.settings, opt.solver_factory)
+                        : make_controller(opt.controller, model, opt.settings, opt.backend);
   Simulator sim(model.home(), v0, dt, opt.simulator);
 
   RunResult result;
@@ -54,8 +73,6 @@ RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const R
   s.dof = nv;
   s.dt = dt;
   s.limits = model.limits();
-  const int steps =
-      static_cast<int>(std::ceil((task.duration() + opt.settle_time) / dt - 1e-9)) + 1;
   RunLog& log = result.log;
   log.columns = log_columns(nv);
   log.data = Matrix::Zero(steps, static_cast<Eigen::Index>(log.columns.size()));
@@ -95,8 +112,17 @@ RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const R
   Matrix3 R_grasp_T = Matrix3::Identity();  // R_ee^T at the grasp: object = ee * this
   int last_phase = 0;
 
+  // The reference's start, to tell a task that moves from one that holds.
+  TaskSample ref0;
+  reference.sample(0.0, ref0);
+  bool reference_moves = false;
+
   int k = 0;
   for (; k < steps; ++k) {
+    if (opt.stop != nullptr && opt.stop->load(std::memory_order_relaxed) != 0) {
+      s.interrupted = true;
+      break;
+    }
     const double t = k * dt;
     // Errors of the true state at t against the reference at t.
     compute_pose(model, kin, sim.q());
@@ -104,6 +130,10 @@ RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const R
     const Vector3 ep = (kin.p - ref.p).cwiseAbs();
     const Vector3 eo_signed = log3(kin.R * ref.R.transpose());
     const Vector3 eo = eo_signed.cwiseAbs();
+    if (!reference_moves)
+      reference_moves =
+          (ref.p - ref0.p).norm() > opt.completion_position_tolerance ||
+          log3(ref.R * ref0.R.transpose()).norm() > opt.completion_orientation_tolerance;
 
     const auto t0 = std::chrono::steady_clock::now();
     controller->step(t, sim.measured_q(), sim.measured_v(), reference, out);
@@ -217,7 +247,12 @@ RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const R
   log.steps = k;
   s.steps = k;
   s.ran_to_end = (k == steps);
-  s.completed = s.ran_to_end && within_tolerance;
+  // Errors read small when nothing happened (a command always the braking
+  // fallback, an arm so large that the reference is lost in its rounding):
+  // such a run did not complete.
+  const bool all_fallbacks = k > 0 && s.fallbacks == k;
+  const bool stood_still = reference_moves && !(s.peak_qdot > 0);
+  s.completed = s.ran_to_end && within_tolerance && !all_fallbacks && !stood_still;
   for (int i = 0; i < 4; ++i) {
     s.position_error[i] = compute_stats(e_pos[i]);
     s.orientation_error[i] = compute_stats(e_rot[i]);

@@ -2,8 +2,6 @@
 #include "hmpc/io/run_files.hpp"
 
 #include <cmath>
-#include <cstdio>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <vector>
 
@@ -109,24 +107,27 @@ std::string summary_json(const RunSummary& s, int indent) {
   return j.dump(indent);
 }
 
-void write_run(const RunResult& run, const std::filesystem::path& dir) {
-  std::filesystem::create_directories(dir);
-  {
-    std::ofstream f(dir / "summary.json");
-    if (!f) throw InputError((dir / "summary.json").string(), "--out", "cannot write file");
-    f << summary_json(run.summary) << "\n";
+void write_log_csv(const RunLog& log, const std::filesystem::path& file, const StopFlag* stop) {
+  AtomicFile f(file, stop);
+  const auto& cols = log.columns;
+  for (std::size_t c = 0; c < cols.size(); ++c) f.print(c ? ",%s" : "%s", cols[c].c_str());
+  f.print("\n");
+  for (int k = 0; k < log.steps; ++k) {
+    if (k % 1024 == 0) throw_if_stopped(stop);
+    for (Eigen::Index c = 0; c < log.data.cols(); ++c)
+      f.print(c ? ",%.9g" : "%.9g", log.data(k, c));
+    f.print("\n");
   }
-  std::FILE* f = std::fopen((dir / "log.csv").c_str(), "w");
-  if (!f) throw InputError((dir / "log.csv").string(), "--out", "cannot write file");
-  const auto& cols = run.log.columns;
-  for (std::size_t c = 0; c < cols.size(); ++c) std::fprintf(f, c ? ",%s" : "%s", cols[c].c_str());
-  std::fprintf(f, "\n");
-  for (int k = 0; k < run.log.steps; ++k) {
-    for (Eigen::Index c = 0; c < run.log.data.cols(); ++c)
-      std::fprintf(f, c ? ",%.9g" : "%.9g", run.log.data(k, c));
-    std::fprintf(f, "\n");
-  }
-  std::fclose(f);
+  f.commit();
+}
+
+void write_run(const RunResult& run, const std::filesystem::path& dir, const StopFlag* stop) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw WriteError(dir, ec.message());
+  remove_file(dir / "summary.json");
+  write_log_csv(run.log, dir / "log.csv", stop);
+  write_file_atomic(dir / "summary.json", summary_json(run.summary) + "\n", stop);
 }
 
 }  // namespace hmpc

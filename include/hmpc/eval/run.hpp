@@ -4,6 +4,7 @@
 /// metrics, with its per-step log and summary (their files:
 /// hmpc/io/run_files.hpp).
 #include <array>
+#include <atomic>
 #include <filesystem>
 #include <functional>
 #include <limits>
@@ -22,6 +23,9 @@ struct RunOptions {
   ControllerSettings settings;
   SimulatorOptions simulator;
   QpBackend backend = kDefaultQpBackend;
+  /// When set, makes every QP solver of the controller instead of `backend`
+  /// (fault injection in tests, a backend of the user's own).
+  QpSolverFactory solver_factory;
   /// The task is achieved when the high-priority errors stay below these
   /// at every step (position: norm over the high directions, m; orientation: rad).
   double completion_position_tolerance = 0.01;
@@ -30,7 +34,22 @@ struct RunOptions {
   double settle_time = 0.0;
   /// Tolerance above a limit before a step counts as a violation.
   double violation_tolerance = 1e-6;
+  /// Polled once per step when set: a nonzero value (a signal number, the
+  /// CLI's SIGINT / SIGTERM handler) ends the run early with
+  /// RunSummary::interrupted. May be null.
+  const std::atomic<int>* stop = nullptr;
 };
+
+/// Most control steps of one run (run_step_count): the log alone holds
+/// steps x (24 + 3 nv) doubles, about 0.4 GB for a 7-DoF arm at the limit.
+inline constexpr long long kMaxRunSteps = 1000000;
+
+/// Control steps of a run of `task` with `options`:
+/// ceil((duration + settle_time) / dt) + 1. Throws InputError (the task's
+/// file, field "duration") when that is more than kMaxRunSteps or not
+/// finite; run_closed_loop checks it before allocating anything, and the
+/// CLI before it creates an output directory.
+int run_step_count(const TaskSpec& task, const RunOptions& options);
 
 /// Per-step log, preallocated before the loop (row k = step k).
 /// Columns of `data`: see log_columns(): t, phase, q_j, qd_j, qdd_j, p_, pref_,
@@ -81,8 +100,14 @@ struct RunSummary {
   int dof = 0;
   int steps = 0;
   double dt = 0;
-  bool completed = false;   ///< ran to the end and the high-priority errors stayed in tolerance
-  bool ran_to_end = false;  ///< every step executed (no rejected state)
+  /// Ran to the end, the high-priority errors stayed in tolerance, at least
+  /// one step was not a fallback, and the arm moved (unless the reference
+  /// never did): a run whose every command was the braking fallback, or
+  /// that stood still beside a moving reference, did not complete whatever
+  /// its errors read.
+  bool completed = false;
+  bool ran_to_end = false;                 ///< every step executed (no rejected state, no stop)
+  bool interrupted = false;                ///< ended early by RunOptions::stop
   std::array<Stats, 4> position_error;     ///< x, y, z, norm: |p - p_ref|, m
   std::array<Stats, 4> orientation_error;  ///< x, y, z, norm: |log(R R_ref^T)^vee|, rad, world axes
   LimitViolations violations;
@@ -116,7 +141,7 @@ struct RunResult {
 };
 
 /// Run `task` on `model` in closed loop. Throws InputError/invalid_argument
-/// on bad settings, never inside the loop.
+/// on bad settings or a run longer than kMaxRunSteps, never inside the loop.
 RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const RunOptions& options);
 
 /// Smoothness and path diagnosis of a finished run, from its log (the

@@ -1,0 +1,187 @@
+#include "hmpc/io/output.hpp"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <csignal>
+#include <cstdarg>
+#include <cstring>
+#include <string>
+#include <system_error>
+
+#include "hmpc/common.hpp"
+
+namespace fs = std::filesystem;
+
+namespace hmpc {
+
+namespace {
+std::string signal_name(int sig) {
+  if (sig == SIGINT) return "SIGINT";
+  if (sig == SIGTERM) return "SIGTERM";
+  return "signal " + std::to_string(sig);
+}
+}  // namespace
+
+WriteError::WriteError(const fs::path& file, const std::string& reason)
+    : std::runtime_error("cannot write " + file.string() + ": " + reason), file_(file) {}
+
+Interrupted::Interrupted(int sig)
+    : std::runtime_error("interrupted by " + signal_name(sig) + "; no partial output was left"),
+      signal_(sig) {}
+
+void throw_if_stopped(const StopFlag* stop) {
+  if (stop == nullptr) return;
+  if (const int sig = stop->load(std::memory_order_relaxed)) throw Interrupted(sig);
+}
+
+AtomicFile::AtomicFile(fs::path target, const StopFlag* stop)
+    : target_(std::move(target)), stop_(stop) {
+  throw_if_stopped(stop_);
+  // Appended piecewise: GCC 12 warns (-Wrestrict, a false positive) on
+  // chains of operator+ here.
+  std::string name(".");
+  name.append(target_.filename().string()).append(".tmp.").append(std::to_string(::getpid()));
+  tmp_ = target_.parent_path() / name;
+  // O_EXCL: a leftover of this pid is removed first; a symlink is never followed.
+  ::unlink(tmp_.c_str());
+  const int fd = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC | O_NOFOLLOW, 0644);
+  if (fd < 0) {
+    const int e = errno;
+    tmp_.clear();
+    throw WriteError(target_, std::strerror(e));
+  }
+  f_ = ::fdopen(fd, "w");
+  if (f_ == nullptr) {
+    const int e = errno;
+    ::close(fd);
+    ::unlink(tmp_.c_str());
+    tmp_.clear();
+    throw WriteError(target_, std::strerror(e));
+  }
+}
+
+AtomicFile::~AtomicFile() {
+  if (f_ != nullptr) std::fclose(f_);
+  if (!committed_ && !tmp_.empty()) ::unlink(tmp_.c_str());
+}
+
+void AtomicFile::fail(const std::string& reason) {
+  if (f_ != nullptr) std::fclose(f_);
+  f_ = nullptr;
+  if (!tmp_.empty()) ::unlink(tmp_.c_str());
+  tmp_.clear();
+  throw WriteError(target_, reason);
+}
+
+void AtomicFile::write(std::string_view text) {
+  if (f_ == nullptr) fail("the file is closed");
+  if (!text.empty() && std::fwrite(text.data(), 1, text.size(), f_) != text.size())
+    fail(std::strerror(errno));
+}
+
+void AtomicFile::print(const char* format, ...) {
+  if (f_ == nullptr) fail("the file is closed");
+  va_list args;
+  va_start(args, format);
+  const int n = std::vfprintf(f_, format, args);
+  va_end(args);
+  if (n < 0) fail(std::strerror(errno));
+}
+
+void AtomicFile::commit() {
+  if (f_ == nullptr) fail("the file is closed");
+  if (std::fflush(f_) != 0) fail(std::strerror(errno));
+  if (::fsync(::fileno(f_)) != 0) fail(std::strerror(errno));
+  std::FILE* f = f_;
+  f_ = nullptr;
+  if (std::fclose(f) != 0) fail(std::strerror(errno));
+  // The last moment to stop with nothing in place.
+  if (stop_ != nullptr && stop_->load(std::memory_order_relaxed) != 0) {
+    const int sig = stop_->load(std::memory_order_relaxed);
+    ::unlink(tmp_.c_str());
+    tmp_.clear();
+    throw Interrupted(sig);
+  }
+  if (std::rename(tmp_.c_str(), target_.c_str()) != 0) fail(std::strerror(errno));
+  committed_ = true;
+}
+
+void write_file_atomic(const fs::path& target, std::string_view text, const StopFlag* stop) {
+  AtomicFile f(target, stop);
+  f.write(text);
+  f.commit();
+}
+
+void remove_file(const fs::path& file) {
+  if (::unlink(file.c_str()) != 0 && errno != ENOENT) throw WriteError(file, std::strerror(errno));
+}
+
+std::string safe_file_name(std::string_view name) {
+  std::string s;
+  for (const char c : name) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '_' || c == '-' || c == '.';
+    s += ok ? c : '_';
+    if (s.size() == 64) break;
+  }
+  if (s.empty()) s.push_back('_');
+  if (s[0] == '.') s[0] = '_';
+  return s;
+}
+
+OutputDir::OutputDir(fs::path dir) : dir_(std::move(dir)) {
+  const auto refuse = [this](const std::string& why) {
+    throw InputError(dir_.string(), "--out", why);
+  };
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  if (ec || !fs::is_directory(dir_, ec)) refuse("output directory cannot be written");
+  const fs::path lock = dir_ / ".hmpc.lock";
+  fd_ = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
+  if (fd_ < 0) refuse("output directory cannot be written");
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    char buf[32] = {};
+    const ssize_t n = ::pread(fd_, buf, sizeof buf - 1, 0);
+    std::string pid = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : "";
+    while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
+    ::close(fd_);
+    fd_ = -1;
+    refuse("another hmpc process" + (pid.empty() ? std::string() : " (pid " + pid + ")") +
+           " is writing to this directory; wait for it or choose another --out");
+  }
+  // The holder's pid, for the message above; a failed write is a directory
+  // that cannot be written.
+  const std::string pid = std::to_string(::getpid()) + "\n";
+  if (::ftruncate(fd_, 0) != 0 ||
+      ::pwrite(fd_, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
+    ::close(fd_);
+    fd_ = -1;
+    refuse("output directory cannot be written");
+  }
+}
+
+OutputDir::~OutputDir() {
+  if (fd_ >= 0) ::close(fd_);  // releases the flock
+}
+
+fs::path OutputDir::subdir(const fs::path& relative) const {
+  fs::path p = dir_;
+  for (const fs::path& part : relative) {
+    p /= part;
+    struct stat st {};
+    if (::lstat(p.c_str(), &st) == 0) {
+      if (!S_ISDIR(st.st_mode))
+        throw WriteError(p, S_ISLNK(st.st_mode) ? "a symlink is in the way (not followed)"
+                                                : "a file is in the way");
+      continue;
+    }
+    if (::mkdir(p.c_str(), 0755) != 0 && errno != EEXIST) throw WriteError(p, std::strerror(errno));
+  }
+  return p;
+}
+
+}  // namespace hmpc
