@@ -54,13 +54,13 @@ sanitize: setup
 	cmake --build $(ASAN_BUILD) -j$(JOBS)
 	$(SAN_ENV) ctest --test-dir $(ASAN_BUILD) --output-on-failure -j$(JOBS)
 
-# libFuzzer targets of the task and robot loaders (clang-14, ASan+UBSan),
+# libFuzzer targets of the task, robot and settings loaders (clang-14, ASan+UBSan),
 # each run for FUZZ_TIME seconds from the seed corpus in fuzz/corpus/ (new
 # inputs go to $(FUZZ_BUILD)/corpus/). Crashes land in $(FUZZ_BUILD)/crashes/:
 # fix them, then keep the input under tests/fuzz_regressions/.
 FUZZ_BUILD ?= build-fuzz
 FUZZ_TIME  ?= 60
-FUZZ_TARGETS := fuzz_task fuzz_robot
+FUZZ_TARGETS := fuzz_task fuzz_robot fuzz_settings
 fuzz: setup
 	CC=clang-14 CXX=clang++-14 cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DCMAKE_PREFIX_PATH=$(PREFIX) -DHMPC_FUZZ=ON -DHMPC_BUILD_TESTS=OFF -DHMPC_BUILD_BENCH=OFF

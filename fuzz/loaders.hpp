@@ -12,6 +12,7 @@
 #include <string>
 
 #include "hmpc/io/robot_file.hpp"
+#include "hmpc/io/settings_file.hpp"
 #include "hmpc/io/task_file.hpp"
 
 namespace hmpc::fuzz {
@@ -26,6 +27,16 @@ inline void task_input(const std::uint8_t* data, std::size_t size) {
     TaskSample s;
     const double T = spec.duration();
     for (double t : {0.0, 0.5 * T, T, T + 1.0}) spec.path->sample(t, s);
+  } catch (const InputError&) {
+  }
+}
+
+/// Settings YAML text -> parse_controller_settings (the keys, their types
+/// and ControllerSettings::validate()).
+inline void settings_input(const std::uint8_t* data, std::size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  try {
+    (void)parse_controller_settings(text, "fuzz_settings.yaml");
   } catch (const InputError&) {
   }
 }

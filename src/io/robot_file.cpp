@@ -5,10 +5,11 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <sstream>
 
+#include "io/input_file.hpp"
 #include "io/yaml_util.hpp"
 
 namespace fs = std::filesystem;
@@ -52,14 +53,21 @@ Module typed_module(const Reader& r, const YAML::Node& n, const std::string& fie
   return m;
 }
 
+std::string too_long(const YAML::Node& v) {
+  return "must be <= " + std::to_string(static_cast<int>(RobotBounds::max_segment_length)) +
+         " m (the longest segment hmpc takes), got " + v.Scalar();
+}
+
 void set_parameter(const Reader& r, Module& m, const YAML::Node& v, const std::string& field) {
   switch (m.type) {
     case ModuleType::Link:
       m.length = r.positive(v, field);
+      if (m.length > RobotBounds::max_segment_length) r.fail(field, too_long(v), v);
       break;
     case ModuleType::EndEffector:
       m.length = r.number(v, field);
       if (m.length < 0) r.fail(field, "must be >= 0", v);
+      if (m.length > RobotBounds::max_segment_length) r.fail(field, too_long(v), v);
       break;
     case ModuleType::Bend:
       m.angle_deg = r.number(v, field);
@@ -81,7 +89,12 @@ Module parse_module(const Reader& r, const YAML::Node& n, const std::string& fie
     if (m.type == ModuleType::Link || m.type == ModuleType::EndEffector) keys.push_back("length");
     if (m.type == ModuleType::Bend) keys.push_back("angle");
     r.check_keys(n, field, keys);
-    if (n["twist"]) m.twist_deg = r.number(n["twist"], field + ".twist");
+    if (n["twist"]) {
+      m.twist_deg = r.number(n["twist"], field + ".twist");
+      if (std::abs(m.twist_deg) > 360)
+        r.fail(field + ".twist", "must be in [-360, 360] deg, got " + n["twist"].Scalar(),
+               n["twist"]);
+    }
     if (n["length"]) set_parameter(r, m, n["length"], field + ".length");
     if (n["angle"]) set_parameter(r, m, n["angle"], field + ".angle");
     if (m.type == ModuleType::Link && !n["length"])
@@ -149,12 +162,22 @@ fs::path resolve_urdf(const Reader& r, const YAML::Node& n, const fs::path& yaml
   return p;
 }
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) return {};
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+// A robot name is written into URDF text, file names (made safe) and
+// terminals: no control characters (a NUL would cut it short anywhere).
+std::string robot_name(const Reader& r, const YAML::Node& n) {
+  const std::string s = r.non_empty_string(n, "name");
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (c < 0x20 || c == 0x7f) {
+      char what[8];
+      std::snprintf(what, sizeof what, "0x%02x", c);
+      r.fail("name",
+             std::string("must not contain control characters; byte ") + std::to_string(i) +
+                 " is " + what,
+             n);
+    }
+  }
+  return s;
 }
 
 Vector parse_home(const Reader& r, const YAML::Node& n) {
@@ -166,12 +189,26 @@ Vector parse_home(const Reader& r, const YAML::Node& n) {
 
 RobotDescription load_robot_description(const fs::path& yaml_file) {
   const Reader r(yaml_file.string(), robot_key_rules());
-  if (!is_file(yaml_file)) throw InputError(r.file(), "", "cannot read robot file");
+  const io::InputFile in = io::read_input_file(yaml_file, RobotFileLimits::max_bytes);
+  const std::string cannot = "cannot read robot file";
+  switch (in.status) {
+    case io::InputFile::Status::Ok:
+      break;
+    case io::InputFile::Status::Missing:
+    case io::InputFile::Status::Directory:
+      throw InputError(r.file(), "", cannot);
+    case io::InputFile::Status::NotRegular:
+      throw InputError(r.file(), "", cannot + ": it is " + in.error + ", not a regular file");
+    case io::InputFile::Status::TooLarge:
+      throw InputError(r.file(), "",
+                       cannot + ": larger than " + io::byte_size(RobotFileLimits::max_bytes) +
+                           ", the limit of a robot file");
+    case io::InputFile::Status::Unreadable:
+      throw InputError(r.file(), "", cannot + ": " + in.error);
+  }
   YAML::Node root;
   try {
-    root = YAML::LoadFile(yaml_file.string());
-  } catch (const YAML::BadFile&) {
-    throw InputError(r.file(), "", "cannot read robot file");
+    root = yaml::single_document(YAML::LoadAll(in.text), r.file(), "");
   } catch (const YAML::Exception& e) {
     throw InputError(r.file(), "", "malformed YAML: " + e.msg,
                      e.mark.is_null() ? -1 : e.mark.line + 1);
@@ -189,7 +226,8 @@ RobotDescription load_robot_description(const fs::path& yaml_file) {
   else
     r.check_keys(root, "", {"name", "modules", "home", "limits"});
 
-  d.name = root["name"] ? r.non_empty_string(root["name"], "name") : yaml_file.stem().string();
+  d.name = root["name"] ? robot_name(r, root["name"]) : yaml_file.stem().string();
+  if (root["name"]) d.name_line = yaml::line(root["name"]);
   if (!root["home"]) r.fail("home", "missing (one angle per joint, rad)", root);
   d.home = parse_home(r, root["home"]);
   d.home_line = yaml::line(root["home"]);
@@ -208,8 +246,25 @@ RobotDescription load_robot_description(const fs::path& yaml_file) {
     const YAML::Node u = root["urdf"];
     d.urdf_line = yaml::line(u);
     d.urdf_path = resolve_urdf(r, u, yaml_file);
-    if (!is_file(d.urdf_path)) r.fail("urdf", "URDF file not found: " + d.urdf_path.string(), u);
-    d.urdf_xml = read_text(d.urdf_path);
+    const io::InputFile x = io::read_input_file(d.urdf_path, RobotFileLimits::max_urdf_bytes);
+    switch (x.status) {
+      case io::InputFile::Status::Ok:
+        break;
+      case io::InputFile::Status::Missing:
+      case io::InputFile::Status::Directory:
+        r.fail("urdf", "URDF file not found: " + d.urdf_path.string(), u);
+      case io::InputFile::Status::NotRegular:
+        r.fail("urdf", "URDF " + d.urdf_path.string() + " is " + x.error + ", not a regular file",
+               u);
+      case io::InputFile::Status::TooLarge:
+        r.fail("urdf",
+               "URDF " + d.urdf_path.string() + " is larger than " +
+                   io::byte_size(RobotFileLimits::max_urdf_bytes) + ", the limit of a URDF file",
+               u);
+      case io::InputFile::Status::Unreadable:
+        r.fail("urdf", "cannot read URDF " + d.urdf_path.string() + ": " + x.error, u);
+    }
+    d.urdf_xml = x.text;
     if (d.urdf_xml.empty()) r.fail("urdf", "cannot read URDF " + d.urdf_path.string(), u);
     if (!root["ee_frame"]) r.fail("ee_frame", "missing (a link or frame of the URDF)", root);
     d.ee_frame = r.non_empty_string(root["ee_frame"], "ee_frame");
@@ -217,6 +272,11 @@ RobotDescription load_robot_description(const fs::path& yaml_file) {
   } else {
     const YAML::Node ms = root["modules"];
     if (!ms.IsSequence()) r.fail("modules", "expected a list of modules", ms);
+    if (ms.size() > static_cast<std::size_t>(RobotFileLimits::max_modules))
+      r.fail("modules",
+             "has " + std::to_string(ms.size()) + " modules, more than the limit of " +
+                 std::to_string(RobotFileLimits::max_modules),
+             ms);
     for (std::size_t i = 0; i < ms.size(); ++i)
       d.modules.push_back(parse_module(r, ms[i], "modules[" + std::to_string(i) + "]"));
     d.modules_line = yaml::line(ms);

@@ -12,14 +12,39 @@
 #include <vector>
 
 #include "hmpc/common.hpp"
+#include "io/input_file.hpp"
 #include "io/yaml_util.hpp"
 
 namespace hmpc {
 
 ControllerSettings load_controller_settings(const std::filesystem::path& file,
-                                            ControllerSettings s) {
-  const YAML::Node root = yaml::load_file(file);
+                                            ControllerSettings base) {
   const std::string f = file.string();
+  const io::InputFile in = io::read_input_file(file, SettingsFileLimits::max_bytes);
+  switch (in.status) {
+    case io::InputFile::Status::Ok:
+      return parse_controller_settings(in.text, file, base);
+    case io::InputFile::Status::Missing:
+      throw InputError(f, "", "cannot open file for reading");
+    case io::InputFile::Status::Directory:
+      throw InputError(f, "", "is a directory, not a settings file");
+    case io::InputFile::Status::NotRegular:
+      throw InputError(f, "", "is " + in.error + ", not a regular file");
+    case io::InputFile::Status::TooLarge:
+      throw InputError(f, "",
+                       "is larger than " + io::byte_size(SettingsFileLimits::max_bytes) +
+                           ", the limit of a settings file");
+    case io::InputFile::Status::Unreadable:
+      break;
+  }
+  throw InputError(f, "", "cannot open file for reading: " + in.error);
+}
+
+ControllerSettings parse_controller_settings(const std::string& text,
+                                             const std::filesystem::path& source,
+                                             ControllerSettings s) {
+  const std::string f = source.string();
+  const YAML::Node root = yaml::load_text(text, f);
   if (!root.IsMap())
     throw InputError(f, "", "expected a mapping of setting: value", yaml::line(root));
   using Setter = std::function<void(const YAML::Node&, const std::string&)>;

@@ -9,11 +9,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <numeric>
 #include <sstream>
 #include <string_view>
 
+#include "io/input_file.hpp"
 #include "io/yaml_util.hpp"
 
 namespace hmpc {
@@ -125,6 +125,11 @@ std::shared_ptr<const Trajectory> parse_waypoints(const Parser& P, const YAML::N
   if (list.size() == 0) P.fail("waypoints", "is empty; needs at least 2 waypoints", list);
   if (list.size() < 2)
     P.fail("waypoints", "needs at least 2 waypoints, got " + std::to_string(list.size()), list);
+  if (list.size() > TaskFileLimits::max_waypoints)
+    P.fail("waypoints",
+           "has " + std::to_string(list.size()) + " waypoints, more than the limit of " +
+               std::to_string(TaskFileLimits::max_waypoints),
+           list);
 
   std::vector<Waypoint> wps;
   wps.reserve(list.size());
@@ -171,6 +176,12 @@ TaskSpec parse_phases(const Parser& P, const YAML::Node& root, const Priorities&
   const YAML::Node list = root["phases"];
   if (!list.IsSequence()) P.fail("phases", "expected a list of {name: ..., ...} entries", list);
   if (list.size() == 0) P.fail("phases", "is empty; needs at least one phase", list);
+  if (list.size() > TaskFileLimits::max_phases)
+    P.fail("phases",
+           "has " + std::to_string(list.size()) + " phases, more than the limit of " +
+               std::to_string(TaskFileLimits::max_phases),
+           list);
+  std::size_t waypoint_count = 0;  // over every phase, against max_waypoints
   if (frame != TaskFrame::Start)
     P.fail("frame", "a 'phases' task must use 'frame: start' (it starts at the robot's start pose)",
            root["frame"]);
@@ -201,6 +212,12 @@ TaskSpec parse_phases(const Parser& P, const YAML::Node& root, const Priorities&
     } else if (wl) {
       if (!wl.IsSequence())
         P.fail(f + ".waypoints", "expected a list of {position: [...]} entries", wl);
+      waypoint_count += wl.size();
+      if (waypoint_count > TaskFileLimits::max_waypoints)
+        P.fail(f + ".waypoints",
+               "the phases have more than " + std::to_string(TaskFileLimits::max_waypoints) +
+                   " waypoints in all, the limit of a task",
+               wl);
       if (wl.size() == 0)
         P.fail(f + ".waypoints", "is empty; give at least one waypoint or use 'hold'", wl);
       for (std::size_t k = 0; k < wl.size(); ++k)
@@ -262,7 +279,7 @@ TaskSpec parse_task(const std::string& text, const std::filesystem::path& source
   const Parser P(source.string(), task_key_rules());
   YAML::Node root;
   try {
-    root = YAML::Load(text);
+    root = yaml::single_document(YAML::LoadAll(text), P.file(), "yaml");
   } catch (const YAML::ParserException& e) {
     P.fail("yaml", "malformed YAML: " + e.msg, e.mark.is_null() ? -1 : e.mark.line + 1);
   } catch (const YAML::Exception& e) {
@@ -334,16 +351,24 @@ TaskSpec parse_task(const std::string& text, const std::filesystem::path& source
 
 TaskSpec load_task(const std::filesystem::path& yaml_file) {
   const std::string file = yaml_file.string();
-  std::error_code ec;
-  if (!std::filesystem::exists(yaml_file, ec)) throw InputError(file, "file", "does not exist");
-  if (std::filesystem::is_directory(yaml_file, ec))
-    throw InputError(file, "file", "is a directory, not a task file");
-  std::ifstream in(yaml_file, std::ios::binary);
-  if (!in) throw InputError(file, "file", "cannot be opened for reading");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw InputError(file, "file", "read error");
-  return parse_task(ss.str(), yaml_file);
+  const io::InputFile in = io::read_input_file(yaml_file, TaskFileLimits::max_bytes);
+  switch (in.status) {
+    case io::InputFile::Status::Ok:
+      return parse_task(in.text, yaml_file);
+    case io::InputFile::Status::Missing:
+      throw InputError(file, "file", "does not exist");
+    case io::InputFile::Status::Directory:
+      throw InputError(file, "file", "is a directory, not a task file");
+    case io::InputFile::Status::NotRegular:
+      throw InputError(file, "file", "is " + in.error + ", not a regular file");
+    case io::InputFile::Status::TooLarge:
+      throw InputError(file, "file",
+                       "is larger than " + io::byte_size(TaskFileLimits::max_bytes) +
+                           ", the limit of a task file");
+    case io::InputFile::Status::Unreadable:
+      break;
+  }
+  throw InputError(file, "file", "cannot be read: " + in.error);
 }
 
 }  // namespace hmpc

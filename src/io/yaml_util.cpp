@@ -2,25 +2,30 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 #include <utility>
 
 namespace hmpc::yaml {
 
-YAML::Node load_file(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw InputError(file.string(), "", "cannot open file for reading");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  try {
-    YAML::Node n = YAML::Load(ss.str());
-    if (!n || n.IsNull()) throw InputError(file.string(), "", "empty document");
-    return n;
-  } catch (const YAML::Exception& e) {
-    throw InputError(file.string(), "", "malformed YAML: " + e.msg,
-                     e.mark.is_null() ? -1 : e.mark.line + 1);
+YAML::Node single_document(const std::vector<YAML::Node>& documents, const std::string& file,
+                           const std::string& field) {
+  if (documents.size() > 1) {
+    const auto m = documents[1].Mark();
+    throw InputError(file, field,
+                     "a second YAML document ('---') follows the first; the file must hold one",
+                     m.is_null() ? -1 : m.line + 1);
   }
+  return documents.empty() ? YAML::Node() : documents[0];
+}
+
+YAML::Node load_text(const std::string& text, const std::string& file) {
+  YAML::Node n;
+  try {
+    n = single_document(YAML::LoadAll(text), file, "");
+  } catch (const YAML::Exception& e) {
+    throw InputError(file, "", "malformed YAML: " + e.msg, e.mark.is_null() ? -1 : e.mark.line + 1);
+  }
+  if (!n || n.IsNull()) throw InputError(file, "", "empty document");
+  return n;
 }
 
 int line(const YAML::Node& n) {

@@ -14,8 +14,14 @@
 
 namespace hmpc::yaml {
 
-/// Parse a file; unreadable or malformed -> InputError with the line.
-YAML::Node load_file(const std::filesystem::path& file);
+/// The one document of a file's YAML::LoadAll(): a Null node for none, an
+/// InputError (FILE:LINE: FIELD: ...) when a second document follows ("---"):
+/// a file holds one robot, one task, one set of settings.
+YAML::Node single_document(const std::vector<YAML::Node>& documents, const std::string& file,
+                           const std::string& field);
+/// Parse YAML text (a settings file): empty, malformed or more than one
+/// document -> InputError with the line.
+YAML::Node load_text(const std::string& text, const std::string& file);
 /// 1-based line of a node, -1 when unknown.
 int line(const YAML::Node& n);
 /// Typed scalar reads: "expected a number" / "expected a finite number",

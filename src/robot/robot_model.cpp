@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <pinocchio/algorithm/joint-configuration.hpp>
 #include <pinocchio/algorithm/model.hpp>
 #include <pinocchio/parsers/urdf.hpp>
@@ -26,6 +27,12 @@ int count_active(const std::vector<Module>& modules) {
 void check_modules(const std::string& file, const std::vector<Module>& modules, int line) {
   if (modules.empty()) throw InputError(file, "modules", "empty module list", line);
   if (count_active(modules) == 0) throw InputError(file, "modules", "no active module", line);
+  if (count_active(modules) > RobotBounds::max_dof)
+    throw InputError(file, "modules",
+                     "has " + std::to_string(count_active(modules)) +
+                         " active modules, more than the limit of " +
+                         std::to_string(RobotBounds::max_dof) + " joints",
+                     line);
   for (std::size_t i = 0; i + 1 < modules.size(); ++i)
     if (modules[i].type == ModuleType::EndEffector)
       throw InputError(file, "modules[" + std::to_string(i) + "]",
@@ -48,10 +55,118 @@ void check_home_size(const std::string& file, const Vector& home,
   throw InputError(d.source.string(), field, msg, line);
 }
 
+// 1-based line of the first <TAG ... name="NAME" ...> element of `xml`, -1
+// when there is none: URDF errors name the line of the element they are about.
+int xml_line(const std::string& xml, const std::string& tag, const std::string& name) {
+  const std::string open = "<" + tag;
+  for (std::size_t at = xml.find(open); at != std::string::npos; at = xml.find(open, at + 1)) {
+    const std::size_t end = xml.find('>', at);
+    if (end == std::string::npos) break;
+    const std::string element = xml.substr(at, end - at);
+    for (const char q : {'"', '\''})
+      if (element.find(std::string("name=") + q + name + q) != std::string::npos)
+        return 1 +
+               static_cast<int>(std::count(xml.begin(), xml.begin() + static_cast<long>(at), '\n'));
+  }
+  return -1;
+}
+
+// The kinematic tree of a parsed URDF, checked before Pinocchio walks it
+// (its parser recurses once per joint: a chain thousands of joints deep
+// overflows the stack): the link count, one parent joint per link (a
+// closed loop is not a serial arm), joint names distinct from link names
+// (Pinocchio makes a frame of each: a shared name is ambiguous), the depth.
+void check_urdf_tree(const urdf::ModelInterface& tree, const RobotDescription& d,
+                     const std::string& urdf_name) {
+  const auto fail = [&](const std::string& what, const std::string& tag, const std::string& name) {
+    const int l = xml_line(d.urdf_xml, tag, name);
+    model_error(d, "urdf", urdf_name + (l > 0 ? ":" + std::to_string(l) : "") + ": " + what,
+                d.urdf_line);
+  };
+  if (tree.links_.size() > static_cast<std::size_t>(RobotBounds::max_urdf_links))
+    model_error(d, "urdf",
+                urdf_name + ": has " + std::to_string(tree.links_.size()) +
+                    " links, more than the limit of " + std::to_string(RobotBounds::max_urdf_links),
+                d.urdf_line);
+  std::map<std::string, std::string> parent_joint, parent_link;  // of each child link
+  for (const auto& [jname, joint] : tree.joints_) {
+    if (tree.links_.count(jname) != 0)
+      fail("joint '" + jname + "' has the name of a link; give joints and links distinct names",
+           "joint", jname);
+    const auto [it, fresh] = parent_joint.emplace(joint->child_link_name, jname);
+    if (!fresh)
+      fail("joint '" + jname + "': link '" + joint->child_link_name +
+               "' is already the child of joint '" + it->second +
+               "'; a closed loop is not a serial arm",
+           "joint", jname);
+    parent_link[joint->child_link_name] = joint->parent_link_name;
+  }
+  for (const auto& [link, parent] : parent_link) {
+    int depth = 1;
+    for (auto up = parent_link.find(parent); up != parent_link.end();
+         up = parent_link.find(up->second)) {
+      if (++depth > RobotBounds::max_urdf_depth)
+        fail("link '" + link + "' is more than " + std::to_string(RobotBounds::max_urdf_depth) +
+                 " joints from the root, the limit of a URDF tree",
+             "link", link);
+    }
+  }
+}
+
 std::string joined(const std::vector<std::string>& v) {
   std::string s;
   for (const auto& w : v) s += (s.empty() ? "" : ", ") + w;
   return s;
+}
+
+// The Pinocchio model of the URDF tree, reduced to the base-to-ee chain,
+// with the chain's joint names and the ee frame (into impl).
+void build_reduced_model(const RobotDescription& desc,
+                         const std::shared_ptr<urdf::ModelInterface>& tree,
+                         const std::string& urdf_name, RobotModel::Impl& impl) {
+  pinocchio::Model full;
+  pinocchio::urdf::buildModel(tree, full);
+  if (!full.existFrame(desc.ee_frame)) {
+    std::vector<std::string> bodies;
+    for (const auto& f : full.frames)
+      if (f.type == pinocchio::BODY) bodies.push_back(f.name);
+    model_error(desc, "ee_frame",
+                "no frame '" + desc.ee_frame + "' in " + urdf_name + "; links: " + joined(bodies),
+                desc.ee_frame_line);
+  }
+
+  // Joints on the base-to-ee chain stay; every other joint is locked.
+  const pinocchio::JointIndex ee_parent = full.frames[full.getFrameId(desc.ee_frame)].parentJoint;
+  std::set<pinocchio::JointIndex> chain;
+  for (pinocchio::JointIndex j = ee_parent; j != 0; j = full.parents[j]) chain.insert(j);
+  std::vector<pinocchio::JointIndex> lock;
+  for (pinocchio::JointIndex j = 1; j < static_cast<pinocchio::JointIndex>(full.njoints); ++j) {
+    if (chain.count(j) == 0) {
+      lock.push_back(j);
+      impl.locked_joints.push_back(full.names[j]);
+    }
+  }
+  if (lock.empty()) {
+    impl.model = full;
+  } else {
+    pinocchio::buildReducedModel(full, lock, pinocchio::neutral(full), impl.model);
+    log_message(LogLevel::Info,
+                desc.name + ": locked " + std::to_string(lock.size()) +
+                    " joint(s) off the base-to-" + desc.ee_frame +
+                    " chain at their neutral position: " + joined(impl.locked_joints));
+  }
+  pinocchio::Model& model = impl.model;
+  if (model.nv == 0)
+    model_error(desc, "ee_frame", "no joint between the base and '" + desc.ee_frame + "'",
+                desc.ee_frame_line);
+  for (pinocchio::JointIndex j = 1; j < static_cast<pinocchio::JointIndex>(model.njoints); ++j) {
+    if (model.joints[j].nq() != 1 || model.joints[j].nv() != 1)
+      model_error(desc, "urdf",
+                  "joint '" + model.names[j] + "' on the chain is not revolute or prismatic",
+                  desc.urdf_line);
+    impl.joint_names.push_back(model.names[j]);
+  }
+  impl.ee_frame_id = model.getFrameId(desc.ee_frame);
 }
 
 }  // namespace
@@ -88,6 +203,7 @@ RobotModel::RobotModel(const RobotDescription& desc) {
   // them a (cos, sin) pair otherwise).
   const std::shared_ptr<urdf::ModelInterface> tree = urdf::parseURDF(desc.urdf_xml);
   if (!tree) model_error(desc, "urdf", "malformed URDF: " + urdf_name, desc.urdf_line);
+  check_urdf_tree(*tree, desc, urdf_name);
   for (auto& [jname, joint] : tree->joints_) {
     if (joint->type != urdf::Joint::CONTINUOUS) continue;
     joint->type = urdf::Joint::REVOLUTE;
@@ -95,54 +211,41 @@ RobotModel::RobotModel(const RobotDescription& desc) {
     joint->limits->lower = -pos_limit;
     joint->limits->upper = pos_limit;
   }
-  pinocchio::Model full;
+  // Pinocchio's own refusals (here and in the frame lookups and the
+  // reduction below) become errors naming the file, the field and the line.
   try {
-    pinocchio::urdf::buildModel(tree, full);
+    build_reduced_model(desc, tree, urdf_name, *impl);
+  } catch (const InputError&) {
+    throw;
   } catch (const std::exception& e) {
     model_error(desc, "urdf", "cannot build a model from " + urdf_name + ": " + e.what(),
                 desc.urdf_line);
   }
-  if (!full.existFrame(desc.ee_frame)) {
-    std::vector<std::string> bodies;
-    for (const auto& f : full.frames)
-      if (f.type == pinocchio::BODY) bodies.push_back(f.name);
-    model_error(desc, "ee_frame",
-                "no frame '" + desc.ee_frame + "' in " + urdf_name + "; links: " + joined(bodies),
-                desc.ee_frame_line);
-  }
-
-  // Joints on the base-to-ee chain stay; every other joint is locked.
-  const pinocchio::JointIndex ee_parent = full.frames[full.getFrameId(desc.ee_frame)].parentJoint;
-  std::set<pinocchio::JointIndex> chain;
-  for (pinocchio::JointIndex j = ee_parent; j != 0; j = full.parents[j]) chain.insert(j);
-  std::vector<pinocchio::JointIndex> lock;
-  for (pinocchio::JointIndex j = 1; j < static_cast<pinocchio::JointIndex>(full.njoints); ++j) {
-    if (chain.count(j) == 0) {
-      lock.push_back(j);
-      impl->locked_joints.push_back(full.names[j]);
-    }
-  }
-  if (lock.empty()) {
-    impl->model = full;
-  } else {
-    pinocchio::buildReducedModel(full, lock, pinocchio::neutral(full), impl->model);
-    log_message(LogLevel::Info,
-                desc.name + ": locked " + std::to_string(lock.size()) +
-                    " joint(s) off the base-to-" + desc.ee_frame +
-                    " chain at their neutral position: " + joined(impl->locked_joints));
-  }
   pinocchio::Model& model = impl->model;
-  if (model.nv == 0)
-    model_error(desc, "ee_frame", "no joint between the base and '" + desc.ee_frame + "'",
-                desc.ee_frame_line);
-  for (pinocchio::JointIndex j = 1; j < static_cast<pinocchio::JointIndex>(model.njoints); ++j) {
-    if (model.joints[j].nq() != 1 || model.joints[j].nv() != 1)
-      model_error(desc, "urdf",
-                  "joint '" + model.names[j] + "' on the chain is not revolute or prismatic",
-                  desc.urdf_line);
-    impl->joint_names.push_back(model.names[j]);
+  if (model.nv > RobotBounds::max_dof)
+    model_error(desc, "urdf",
+                urdf_name + ": " + std::to_string(model.nv) +
+                    " joints between the base and the ee frame, more than the limit of " +
+                    std::to_string(RobotBounds::max_dof),
+                desc.urdf_line);
+  // Absurd geometry (1e300 m) leaves every error lost in rounding; a URDF
+  // segment is bounded like a module's length (the loader checks those).
+  if (desc.modules.empty()) {
+    for (pinocchio::JointIndex j = 1; j < static_cast<pinocchio::JointIndex>(model.njoints); ++j)
+      if (!(model.jointPlacements[j].translation().norm() <= RobotBounds::max_segment_length))
+        model_error(desc, "urdf",
+                    urdf_name + ": joint '" + model.names[j] + "' is more than " +
+                        std::to_string(static_cast<int>(RobotBounds::max_segment_length)) +
+                        " m from the joint before it (the longest segment hmpc takes)",
+                    desc.urdf_line);
+    if (!(model.frames[impl->ee_frame_id].placement.translation().norm() <=
+          RobotBounds::max_segment_length))
+      model_error(desc, "ee_frame",
+                  "'" + desc.ee_frame + "' is more than " +
+                      std::to_string(static_cast<int>(RobotBounds::max_segment_length)) +
+                      " m from the last joint (the longest segment hmpc takes)",
+                  desc.ee_frame_line);
   }
-  impl->ee_frame_id = model.getFrameId(desc.ee_frame);
 
   // Limits: YAML overrides, else the URDF's, else the defaults (docs/modules.md).
   const int n = model.nv;

@@ -2,6 +2,7 @@
 /// \file settings_file.hpp
 /// Controller settings files (YAML): `setting: value` for any field of
 /// ControllerSettings (include/hmpc/control/settings.hpp).
+#include <cstddef>
 #include <filesystem>
 #include <string>
 
@@ -9,11 +10,23 @@
 
 namespace hmpc {
 
+/// What a settings file may hold (docs/errors.md).
+struct SettingsFileLimits {
+  static constexpr std::size_t max_bytes = std::size_t{64} << 10;
+};
+
 /// `base` overridden by the keys of a YAML file (same names as the fields;
 /// `priority_mode: inequality|equality`), then validated. Unknown keys,
 /// wrong types and out-of-range values throw InputError naming file, field
-/// and line.
+/// and line; so do a file that is not a regular file, is over
+/// SettingsFileLimits::max_bytes or holds more than one YAML document.
 ControllerSettings load_controller_settings(const std::filesystem::path& yaml_file,
                                             ControllerSettings base = {});
+
+/// The same from YAML text; `source` names it in errors. For tests and
+/// fuzzing.
+ControllerSettings parse_controller_settings(const std::string& yaml_text,
+                                             const std::filesystem::path& source,
+                                             ControllerSettings base = {});
 
 }  // namespace hmpc

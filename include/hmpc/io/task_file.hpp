@@ -4,6 +4,7 @@
 /// The io layer parses and checks them, with lines, and builds the TaskSpec
 /// through the task layer's constructors (make_spiral_trajectory,
 /// make_waypoint_trajectory, make_phased_task).
+#include <cstddef>
 #include <filesystem>
 #include <string>
 
@@ -11,7 +12,18 @@
 
 namespace hmpc {
 
-/// Parse a task YAML. Throws InputError naming file, field and line.
+/// What a task file may hold, checked before the lists are parsed
+/// (docs/errors.md). The length of a run is bounded by kMaxRunSteps
+/// (hmpc/eval/run.hpp), which needs the control period as well.
+struct TaskFileLimits {
+  static constexpr std::size_t max_bytes = std::size_t{4} << 20;
+  static constexpr std::size_t max_waypoints = 10000;  ///< in `waypoints:`, or over all phases
+  static constexpr std::size_t max_phases = 1000;
+};
+
+/// Parse a task YAML. Throws InputError naming file, field and line: also
+/// for a file that is not a regular file, is over TaskFileLimits::max_bytes
+/// or holds more than one YAML document.
 TaskSpec load_task(const std::filesystem::path& yaml_file);
 
 /// Same, from YAML text; `source` names the text in errors and

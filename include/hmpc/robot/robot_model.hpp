@@ -30,6 +30,18 @@ struct DefaultLimits {
   static constexpr double acceleration = 0.5;
 };
 
+/// Bounds of the arms RobotModel builds, checked before Pinocchio walks the
+/// URDF (docs/errors.md): the controllers' QPs grow with the DoF, and
+/// Pinocchio's URDF parser recurses once per joint of the tree.
+struct RobotBounds {
+  static constexpr int max_dof = 64;           ///< joints on the base-to-ee chain
+  static constexpr int max_urdf_links = 1000;  ///< links of a URDF
+  static constexpr int max_urdf_depth = 256;   ///< joints from the root to any link
+  /// m: a module's length, and in a URDF each joint's distance from the one
+  /// before it and the ee frame's from the last joint.
+  static constexpr double max_segment_length = 10.0;
+};
+
 /// What a robot YAML says, resolved: either form (a) URDF or (b) modules
 /// (io::load_robot_description reads one; describe_modular_robot builds one
 /// in code).
@@ -48,6 +60,7 @@ struct RobotDescription {
   // 1-based lines of the fields in `source` (-1: unknown or built in code), so
   // errors found when the model is built (home length, home outside limits,
   // ee_frame missing) can still name the line.
+  int name_line = -1;
   int home_line = -1;
   int modules_line = -1;
   int urdf_line = -1;
@@ -72,8 +85,10 @@ RobotDescription describe_modular_robot(const std::string& name, const std::vect
 class RobotModel {
  public:
   /// Throws InputError naming description.source, the field and its line on
-  /// a URDF that does not make a serial arm, a missing ee frame, or a home
-  /// of the wrong size or outside the limits.
+  /// a URDF that does not make a serial arm (malformed, a closed loop, a
+  /// joint named like a link, outside RobotBounds, a joint on the chain
+  /// that is not revolute or prismatic; Pinocchio's own refusals included),
+  /// a missing ee frame, or a home of the wrong size or outside the limits.
   explicit RobotModel(const RobotDescription& description);
   /// load_robot_description(yaml_file) and the constructor. Defined by the
   /// io layer (src/io/robot_file.cpp), which reads the file.

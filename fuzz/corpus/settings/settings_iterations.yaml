@@ -1,0 +1,1 @@
+qp_max_iterations: -3

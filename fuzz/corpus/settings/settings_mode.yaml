@@ -1,0 +1,1 @@
+priority_mode: strict

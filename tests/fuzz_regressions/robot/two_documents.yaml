@@ -1,0 +1,5 @@
+name: a
+modules: [yaw, elbow, {link: 0.3}, elbow]
+home: [0, 0, 0]
+---
+name: b
