@@ -1,25 +1,25 @@
 #include "cli_common.hpp"
 
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
+#include <cstring>
+
+extern char** environ;
 
 namespace hmpc::cli {
 
 fs::path shipped(const fs::path& p) {
-  if (fs::exists(p) || p.is_absolute()) return p;
-  const fs::path alt = fs::path(HMPC_SOURCE_DIR) / p;
-  return fs::exists(alt) ? alt : p;
-}
-
-void check_writable_dir(const fs::path& dir) {
+  // Non-throwing: a symlink loop or a name too long is the loader's message.
   std::error_code ec;
-  fs::create_directories(dir, ec);
-  const fs::path probe = dir / ".hmpc_write_probe";
-  std::ofstream f(probe);
-  if (ec || !f) throw InputError(dir.string(), "--out", "output directory cannot be written");
-  f.close();
-  fs::remove(probe, ec);
+  if (fs::exists(p, ec) || p.is_absolute()) return p;
+  const fs::path alt = fs::path(HMPC_SOURCE_DIR) / p;
+  return fs::exists(alt, ec) ? alt : p;
 }
 
 ControllerSettings settings_from(const std::string& file) {
@@ -30,6 +30,18 @@ void add_qp_backend_option(CLI::App* cmd, std::string& target) {
   target = to_string(RunOptions{}.backend);
   cmd->add_option("--qp-backend", target, "QP solver: dual_active_set | qpoases | proxsuite")
       ->capture_default_str();
+}
+
+void check_noise_bounds(const std::string& command, const SimulatorOptions& sim) {
+  sim.validate();
+  const auto refuse = [&command](const char* flag, const char* range, double got) {
+    char g[32];
+    std::snprintf(g, sizeof g, "%g", got);
+    throw InputError(command, flag, std::string("must be in ") + range + ", got " + g);
+  };
+  if (sim.position_noise > kMaxPositionNoise) refuse("--noise-q", "[0, 1] rad", sim.position_noise);
+  if (sim.velocity_noise > kMaxVelocityNoise)
+    refuse("--noise-v", "[0, 10] rad/s", sim.velocity_noise);
 }
 
 void print_summary_line(const RunSummary& s) {
@@ -54,6 +66,56 @@ void print_summary_line(const RunSummary& s) {
     std::printf("\n");
   }
   std::fflush(stdout);
+}
+
+StopFlag& stop_flag() {
+  static StopFlag flag{0};
+  return flag;
+}
+
+namespace {
+extern "C" void on_stop_signal(int sig) {
+  // Only a lock-free atomic store: async-signal-safe.
+  int expected = 0;
+  stop_flag().compare_exchange_strong(expected, sig);
+}
+}  // namespace
+
+void install_stop_handlers() {
+  static_assert(StopFlag::is_always_lock_free, "the signal handler stores into StopFlag");
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;  // no SA_RESTART: a wait for a helper program returns EINTR
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+int run_program(const std::vector<std::string>& argv, const std::vector<std::string>& env) {
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  std::vector<std::string> env_strings(env);
+  for (char** e = environ; *e != nullptr; ++e) env_strings.emplace_back(*e);
+  std::vector<char*> envp;
+  for (auto& e : env_strings) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  pid_t pid = 0;
+  // posix_spawnp: argv as given (no shell, nothing in it is interpreted).
+  if (posix_spawnp(&pid, args[0], nullptr, nullptr, args.data(), envp.data()) != 0) return -1;
+  int status = 0;
+  bool terminated = false;
+  for (;;) {
+    const pid_t r = waitpid(pid, &status, 0);
+    if (r == pid) break;
+    if (r < 0 && errno != EINTR) return -1;
+    if (stop_flag().load() != 0 && !terminated) {
+      kill(pid, SIGTERM);
+      terminated = true;
+    }
+  }
+  throw_if_stopped(&stop_flag());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 }  // namespace hmpc::cli

@@ -8,6 +8,7 @@
 
 #include "hmpc/control/settings.hpp"
 #include "hmpc/eval/run.hpp"
+#include "hmpc/io/output.hpp"
 #include "hmpc/io/run_files.hpp"
 #include "hmpc/io/settings_file.hpp"
 #include "hmpc/io/task_file.hpp"
@@ -18,9 +19,8 @@ namespace fs = std::filesystem;
 
 /// A shipped file (robots/..., tasks/..., python/...): as given when it
 /// exists, else relative to the source tree the binary was built from.
+/// Never throws (a path the filesystem rejects is returned as given).
 fs::path shipped(const fs::path& p);
-/// Throw InputError (field --out) unless `dir` can be created and written.
-void check_writable_dir(const fs::path& dir);
 /// Defaults, or defaults overridden by a settings YAML.
 ControllerSettings settings_from(const std::string& file);
 /// `--qp-backend NAME` on `cmd` into `target` (default: the library's, RunOptions{}.backend);
@@ -29,8 +29,32 @@ void add_qp_backend_option(CLI::App* cmd, std::string& target);
 /// One line per run, for progress and summaries.
 void print_summary_line(const RunSummary& s);
 
+/// Largest measurement noise the CLI takes (standard deviations): a noise
+/// of a radian swamps any arm's motion, and larger values only make the
+/// measured state non-finite.
+inline constexpr double kMaxPositionNoise = 1.0;   ///< rad
+inline constexpr double kMaxVelocityNoise = 10.0;  ///< rad/s
+/// SimulatorOptions::validate(), then the bounds above (InputError naming
+/// `command` and the flag).
+void check_noise_bounds(const std::string& command, const SimulatorOptions& sim);
+
+/// This process's stop request: 0, or SIGINT / SIGTERM once
+/// install_stop_handlers() ran and one arrived. Passed to the run loops
+/// (RunOptions::stop) and the writers, which end early and leave no
+/// partial file; main() then exits with 128 + the signal.
+StopFlag& stop_flag();
+void install_stop_handlers();
+
+/// Run a helper program with the argument vector `argv` (argv[0] searched
+/// in PATH when it has no '/'; no shell: nothing in the arguments is
+/// interpreted), the environment plus `env` ("NAME=value"). Waits for it; a
+/// stop request terminates it (SIGTERM) and throws Interrupted. Returns its
+/// exit status, -1 when it could not be started or did not exit.
+int run_program(const std::vector<std::string>& argv, const std::vector<std::string>& env);
+
 /// A subcommand: its CLI11 node and what runs when it was chosen (returns
-/// the exit status; may throw InputError / std::invalid_argument = exit 2).
+/// the exit status; may throw InputError / std::invalid_argument = exit 2,
+/// WriteError = exit 1, Interrupted = 128 + signal).
 struct Command {
   CLI::App* app;
   std::function<int()> run;

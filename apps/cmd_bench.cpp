@@ -33,6 +33,7 @@ Stats time_reinit(const RobotModel& model, const TaskSpec& task, const RunResult
   std::vector<double> us;
   Vector q(nv), v(nv);
   for (int k = 0; k < run.log.steps; k += stride) {
+    throw_if_stopped(&stop_flag());
     // Log columns: t, phase, q_0.., qd_0.. (log_columns()).
     const double t = run.log.data(k, 0);
     q = run.log.data.row(k).segment(2, nv).transpose();
@@ -70,10 +71,27 @@ Command add_bench_command(CLI::App& app) {
             const ControllerSettings settings = settings_from(a->settings);
             const QpBackend backend = qp_backend_from_string(a->backend);
             if (a->reinit_stride < 1) throw InputError("", "--reinit-stride", "must be >= 1");
+            {
+              RunOptions o;
+              o.settings = settings;
+              run_step_count(spec, o);
+            }
+            // The target is checked before the runs: its directory must exist
+            // and take a file (a temporary one is created and removed).
             if (!a->json.empty()) {
-              const fs::path parent = fs::absolute(a->json).parent_path();
-              if (!fs::is_directory(parent))
+              std::error_code ec;
+              const fs::path target(a->json);
+              const fs::path parent =
+                  target.has_parent_path() ? target.parent_path() : fs::path(".");
+              if (!fs::is_directory(parent, ec))
                 throw InputError(a->json, "--json", "directory does not exist");
+              if (fs::is_directory(target, ec))
+                throw InputError(a->json, "--json", "is a directory, not a file");
+              try {
+                AtomicFile probe(target);
+              } catch (const WriteError& e) {
+                throw InputError(a->json, "--json", std::string("cannot be written: ") + e.what());
+              }
             }
             std::printf(
                 "%s (%d dof), task %s, dt %g s, N_h %d, N_l %d, QP %s: per-step solve time, us\n",
@@ -98,7 +116,9 @@ Command add_bench_command(CLI::App& app) {
               opt.controller = kind;
               opt.settings = settings;
               opt.backend = backend;
+              opt.stop = &stop_flag();
               RunResult r = run_closed_loop(model, spec, opt);
+              throw_if_stopped(&stop_flag());
               row(to_string(kind), r.summary.solve_time_us, r.summary.fallbacks);
               if (kind == ControllerKind::Hmpc) hmpc_run = std::move(r);
             }
@@ -109,7 +129,9 @@ Command add_bench_command(CLI::App& app) {
               RunOptions opt;
               opt.settings = settings;
               opt.backend = other;
+              opt.stop = &stop_flag();
               const RunResult r = run_closed_loop(model, spec, opt);
+              throw_if_stopped(&stop_flag());
               row(std::string("hmpc_") + to_string(other), r.summary.solve_time_us,
                   r.summary.fallbacks);
             }
@@ -124,9 +146,7 @@ Command add_bench_command(CLI::App& app) {
                                           {"qp_backend", to_string(backend)},
                                           {"reinit_stride", a->reinit_stride},
                                           {"results", results}};
-              std::ofstream f(a->json);
-              f << j.dump(2) << "\n";
-              if (!f) throw InputError(a->json, "--json", "cannot be written");
+              write_file_atomic(a->json, j.dump(2) + "\n", &stop_flag());
             }
             return 0;
           }};

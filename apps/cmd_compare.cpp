@@ -1,31 +1,77 @@
 // hmpc compare: every robot with every controller (paper section IV-A).
-#include <cstdlib>
-#include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
 
 #include "cli_common.hpp"
 
 namespace hmpc::cli {
 
 namespace {
+
+/// The same file given twice (by any path to it), as far as the filesystem
+/// can tell without throwing.
+fs::path identity(const fs::path& p) {
+  std::error_code ec;
+  const fs::path c = fs::weakly_canonical(p, ec);
+  return ec ? p.lexically_normal() : c;
+}
+
 int compare(std::vector<std::string> robots, const std::string& task,
             std::vector<std::string> controllers, const std::string& settings_file,
             const std::string& backend, const std::string& out, bool report) {
+  const std::string me = "hmpc compare";
   if (robots.empty())
     for (const char* r : {"A", "B", "C", "D", "E"})
       robots.push_back(std::string("robots/") + r + ".yaml");
   if (controllers.empty()) controllers = {"hmpc", "mpc", "hqp"};
   // Validate every input before the first run writes anything.
+  std::vector<fs::path> seen_files;
+  for (const auto& r : robots) {
+    const fs::path id = identity(shipped(r));
+    for (std::size_t i = 0; i < seen_files.size(); ++i)
+      if (seen_files[i] == id)
+        throw InputError(
+            me, "--robots",
+            "'" + r + "' is given twice (" + robots[i] + "); each robot runs once per controller");
+    seen_files.push_back(id);
+  }
   std::vector<RobotModel> models;
   for (const auto& r : robots) models.push_back(RobotModel::from_file(shipped(r)));
+  // One directory per robot, named after it: two robots of one name would
+  // write into each other's runs.
+  std::vector<std::string> dirs;
+  for (std::size_t i = 0; i < models.size(); ++i) {
+    const std::string d = safe_file_name(models[i].name());
+    for (std::size_t k = 0; k < i; ++k)
+      if (dirs[k] == d)
+        throw InputError(models[i].description().source.string(), "name",
+                         "'" + models[i].name() + "' gives the run directory '" + d + "', as '" +
+                             models[k].name() + "' of " + models[k].description().source.string() +
+                             " does; give each robot its own name",
+                         models[i].description().name_line);
+    dirs.push_back(d);
+  }
   const TaskSpec spec = load_task(shipped(task));
   std::vector<ControllerKind> kinds;
-  for (const auto& c : controllers) kinds.push_back(controller_kind_from_string(c));
+  for (const auto& c : controllers) {
+    const ControllerKind k = controller_kind_from_string(c);
+    for (const ControllerKind seen : kinds)
+      if (seen == k)
+        throw InputError(me, "--controllers",
+                         "'" + c + "' is given twice; each controller runs once per robot");
+    kinds.push_back(k);
+  }
   RunOptions opt;
   opt.settings = settings_from(settings_file);
   opt.backend = qp_backend_from_string(backend);
-  check_writable_dir(out);
+  run_step_count(spec, opt);
+  const OutputDir dir(out);
+  // The previous top-level summary would list runs this one is replacing:
+  // it goes first, and the new one is written last, once every run is in.
+  remove_file(dir.path() / "summary.json");
+  opt.stop = &stop_flag();
 
   nlohmann::json all = {{"task", spec.name},
                         {"robots", nlohmann::json::array()},
@@ -34,27 +80,35 @@ int compare(std::vector<std::string> robots, const std::string& task,
   for (const auto& m : models) all["robots"].push_back(m.name());
   std::printf("%zu robots x %zu controllers on task '%s'\n", models.size(), kinds.size(),
               spec.name.c_str());
-  for (const auto& m : models)
+  for (std::size_t i = 0; i < models.size(); ++i) {
+    const RobotModel& m = models[i];
+    if (dirs[i] != m.name())
+      std::printf("%s: runs in %s/ (the name made safe as a directory name)\n", m.name().c_str(),
+                  dirs[i].c_str());
     for (auto kind : kinds) {
       opt.controller = kind;
       const RunResult r = run_closed_loop(m, spec, opt);
-      const std::string sub = m.name() + "/" + to_string(kind);
-      write_run(r, fs::path(out) / sub);
+      throw_if_stopped(&stop_flag());
+      const std::string sub = dirs[i] + "/" + to_string(kind);
+      write_run(r, dir.subdir(sub), &stop_flag());
       print_summary_line(r.summary);
       all["runs"].push_back({{"robot", m.name()},
                              {"controller", to_string(kind)},
                              {"dir", sub},
                              {"summary", nlohmann::json::parse(summary_json(r.summary))}});
     }
-  std::ofstream(fs::path(out) / "summary.json") << all.dump(2) << "\n";
+  }
+  write_file_atomic(dir.path() / "summary.json", all.dump(2) + "\n", &stop_flag());
   if (report) {
     const fs::path py = shipped(".venv/bin/python");
     const fs::path script = shipped("python/report.py");
-    if (fs::exists(py) && fs::exists(script)) {
-      const std::string cmd =
-          "MPLBACKEND=Agg '" + py.string() + "' '" + script.string() + "' '" + out + "'";
-      if (std::system(cmd.c_str()) != 0)
-        std::fprintf(stderr, "hmpc compare: the report script failed (%s)\n", cmd.c_str());
+    std::error_code ec;
+    if (fs::exists(py, ec) && fs::exists(script, ec)) {
+      const int rc =
+          run_program({py.string(), script.string(), dir.path().string()}, {"MPLBACKEND=Agg"});
+      if (rc != 0)
+        std::fprintf(stderr, "hmpc compare: the report script failed (exit status %d): %s %s %s\n",
+                     rc, py.c_str(), script.c_str(), dir.path().c_str());
     } else {
       std::fprintf(stderr, "hmpc compare: no .venv or python/report.py: figures skipped\n");
     }

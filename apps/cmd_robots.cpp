@@ -1,8 +1,8 @@
 // hmpc robots / hmpc urdf: what the robot files describe.
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "cli_common.hpp"
 #include "hmpc/io/robot_file.hpp"
@@ -12,10 +12,13 @@ namespace hmpc::cli {
 
 Command add_urdf_command(CLI::App& app) {
   auto robot = std::make_shared<std::string>();
-  auto* u = app.add_subcommand("urdf", "print the URDF of a robot file");
+  auto* u = app.add_subcommand("urdf", "print the URDF of a robot file (after loading its model)");
   u->add_option("robot", *robot, "robot YAML")->required();
   return {u, [robot] {
-            std::cout << load_robot_description(shipped(*robot)).urdf_xml;
+            // The model is built, so what is printed is a robot hmpc accepts
+            // (an ee_frame missing from a URDF is refused here too).
+            const RobotModel model(load_robot_description(shipped(*robot)));
+            std::cout << model.description().urdf_xml << std::flush;
             return 0;
           }};
 }
@@ -37,30 +40,50 @@ Command add_robots_command(CLI::App& app) {
                 robots.push_back(std::string("robots/") + r + ".yaml");
             std::vector<RobotModel> models;
             for (const auto& r : robots) models.push_back(RobotModel::from_file(shipped(r)));
-            if (!a->out.empty()) check_writable_dir(a->out);
+            // NAME.urdf and NAME.json per robot, NAME made safe as a file
+            // name: two robots of one name would overwrite each other.
+            std::vector<std::string> names;
+            for (std::size_t i = 0; i < models.size(); ++i) {
+              const std::string n = safe_file_name(models[i].name());
+              for (std::size_t k = 0; k < i; ++k)
+                if (names[k] == n)
+                  throw InputError(models[i].description().source.string(), "name",
+                                   "'" + models[i].name() + "' gives the file name '" + n +
+                                       "', as '" + models[k].name() + "' of " +
+                                       models[k].description().source.string() +
+                                       " does; give each robot its own name",
+                                   models[i].description().name_line);
+              names.push_back(n);
+            }
+            std::optional<OutputDir> out;
+            if (!a->out.empty()) out.emplace(a->out);
             std::printf("%-12s %4s %28s %8s %14s %10s %10s\n", "robot", "dof",
                         "home ee position [m]", "reach[m]", "manip.(pos)", "smin(pos)", "smin(6D)");
-            for (const auto& m : models) {
+            for (std::size_t i = 0; i < models.size(); ++i) {
+              const RobotModel& m = models[i];
               KinematicsData kin(m);
               compute_kinematics(m, kin, m.home(), Vector::Zero(m.nv()));
               std::printf("%-12s %4d  [%7.3f %7.3f %7.3f] %8.3f %14.4g %10.4g %10.4g\n",
                           m.name().c_str(), m.nv(), kin.p.x(), kin.p.y(), kin.p.z(), m.reach(),
                           manipulability(kin.J, 0, 3), smallest_singular_value(kin.J, 0, 3),
                           smallest_singular_value(kin.J));
-              if (!a->out.empty()) {
-                std::ofstream(fs::path(a->out) / (m.name() + ".urdf")) << m.description().urdf_xml;
+              if (out) {
+                const fs::path base = out->path() / names[i];
+                write_file_atomic(base.string() + ".urdf", m.description().urdf_xml, &stop_flag());
                 // The chain at home, for python/skeleton.py.
                 nlohmann::json pts = nlohmann::json::array();
                 for (const Vector3& pt : chain_points(m, m.home()))
                   pts.push_back({pt.x(), pt.y(), pt.z()});
-                std::ofstream(fs::path(a->out) / (m.name() + ".json"))
-                    << nlohmann::json{{"robot", m.name()},
-                                      {"dof", m.nv()},
-                                      {"home", std::vector<double>(m.home().data(),
-                                                                   m.home().data() + m.nv())},
-                                      {"chain_points", pts}}
-                           .dump(2)
-                    << "\n";
+                write_file_atomic(
+                    base.string() + ".json",
+                    nlohmann::json{
+                        {"robot", m.name()},
+                        {"dof", m.nv()},
+                        {"home", std::vector<double>(m.home().data(), m.home().data() + m.nv())},
+                        {"chain_points", pts}}
+                            .dump(2) +
+                        "\n",
+                    &stop_flag());
               }
             }
             return 0;

@@ -1,5 +1,6 @@
-// hmpc run: one closed loop, summary.json + log.csv.
+// hmpc run: one closed loop, log.csv + summary.json.
 #include <memory>
+#include <optional>
 
 #include "cli_common.hpp"
 
@@ -18,9 +19,10 @@ Command add_run_command(CLI::App& app) {
   run->add_option("--settings", a->settings, "controller settings YAML (overrides defaults)");
   run->add_option("--out", a->out, "directory for summary.json and log.csv");
   add_qp_backend_option(run, a->backend);
-  run->add_option("--noise-q", a->sim.position_noise, "std of measured joint position noise, rad");
+  run->add_option("--noise-q", a->sim.position_noise,
+                  "std of measured joint position noise, rad, in [0, 1]");
   run->add_option("--noise-v", a->sim.velocity_noise,
-                  "std of measured joint velocity noise, rad/s");
+                  "std of measured joint velocity noise, rad/s, in [0, 10]");
   run->add_flag("--delay", a->sim.command_delay, "apply each command one period late");
   run->add_option("--seed", a->sim.seed, "noise seed");
   return {run, [a] {
@@ -32,11 +34,15 @@ Command add_run_command(CLI::App& app) {
             opt.settings = settings_from(a->settings);
             opt.backend = qp_backend_from_string(a->backend);
             opt.simulator = a->sim;
-            opt.simulator.validate();
-            if (!a->out.empty()) check_writable_dir(a->out);
+            check_noise_bounds("hmpc run", opt.simulator);
+            run_step_count(spec, opt);
+            std::optional<OutputDir> out;
+            if (!a->out.empty()) out.emplace(a->out);
+            opt.stop = &stop_flag();
             const RunResult r = run_closed_loop(model, spec, opt);
+            throw_if_stopped(&stop_flag());
             print_summary_line(r.summary);
-            if (!a->out.empty()) write_run(r, a->out);
+            if (out) write_run(r, out->path(), &stop_flag());
             return 0;
           }};
 }

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "cli_common.hpp"
 #include "hmpc/robot/kinematics.hpp"
@@ -58,6 +59,9 @@ class RepeatedTask final : public Trajectory {
   double total_, period_ = 0;
 };
 
+/// The range of `--dof-min` / `--dof-max` (active modules of a random arm).
+constexpr int kMinSweepDof = 3, kMaxSweepDof = 12;
+
 struct SweepArgs {
   int count = 0;
   unsigned long long seed = 1;
@@ -74,7 +78,8 @@ int long_run(const SweepArgs& a) {
   const ControllerKind kind = controller_kind_from_string(a.controller);
   const ControllerSettings settings = settings_from(a.settings);
   const QpBackend backend = qp_backend_from_string(a.backend);
-  if (!a.out.empty()) check_writable_dir(a.out);
+  std::optional<OutputDir> out_dir;
+  if (!a.out.empty()) out_dir.emplace(a.out);
 
   const long long steps = a.long_steps;
   const double dt = settings.dt;
@@ -112,6 +117,7 @@ int long_run(const SweepArgs& a) {
   std::fflush(stdout);
   long long k = 0;
   for (; k < steps; ++k) {
+    throw_if_stopped(&stop_flag());
     const double t = static_cast<double>(k) * dt;
     compute_pose(model, kin, sim.q());
     reference.sample(t, ref);
@@ -159,7 +165,7 @@ int long_run(const SweepArgs& a) {
   std::printf("position error median: first %.3f mm, last %.3f mm; max %.3f mm\n", 1e3 * first_err,
               1e3 * last_err, 1e3 * worst_err);
   std::printf("violations %lld  fallbacks %lld  rejected %lld\n", violations, fallbacks, rejected);
-  if (!a.out.empty()) {
+  if (out_dir) {
     nlohmann::json j = {{"robot", model.name()},
                         {"controller", to_string(kind)},
                         {"steps", k},
@@ -173,7 +179,7 @@ int long_run(const SweepArgs& a) {
                         {"joint_limit_violations", violations},
                         {"fallbacks", fallbacks},
                         {"rejected", rejected}};
-    std::ofstream(fs::path(a.out) / "long.json") << j.dump(2) << "\n";
+    write_file_atomic(out_dir->path() / "long.json", j.dump(2) + "\n", &stop_flag());
   }
   return 0;
 }
@@ -186,10 +192,13 @@ int sweep(const SweepArgs& a) {
   if (a.count < 1 || a.count > 100000)
     throw InputError("hmpc sweep", "--count",
                      "must be between 1 and 100000, got " + std::to_string(a.count));
-  if (a.dof_min < 1 || a.dof_min > 12)
+  // Fewer than 3 joints cannot move the end effector along 3 position
+  // directions: no random arm has a non-singular home to start from.
+  if (a.dof_min < kMinSweepDof || a.dof_min > kMaxSweepDof)
     throw InputError("hmpc sweep", "--dof-min",
-                     "must be between 1 and 12, got " + std::to_string(a.dof_min));
-  if (a.dof_max < a.dof_min || a.dof_max > 12)
+                     "must be between 3 and 12 (the position task needs 3 joints), got " +
+                         std::to_string(a.dof_min));
+  if (a.dof_max < a.dof_min || a.dof_max > kMaxSweepDof)
     throw InputError("hmpc sweep", "--dof-max",
                      "must be between --dof-min (" + std::to_string(a.dof_min) + ") and 12, got " +
                          std::to_string(a.dof_max));
@@ -198,8 +207,13 @@ int sweep(const SweepArgs& a) {
   opt.settings = settings_from(a.settings);
   opt.backend = qp_backend_from_string(a.backend);
   std::optional<TaskSpec> task;
-  if (!a.task.empty()) task = load_task(shipped(a.task));
-  if (!a.out.empty()) check_writable_dir(a.out);
+  if (!a.task.empty()) {
+    task = load_task(shipped(a.task));
+    run_step_count(*task, opt);
+  }
+  std::optional<OutputDir> out_dir;
+  if (!a.out.empty()) out_dir.emplace(a.out);
+  opt.stop = &stop_flag();
   RandomArmOptions ro;
   ro.dof_min = a.dof_min;
   ro.dof_max = a.dof_max;
@@ -222,6 +236,7 @@ int sweep(const SweepArgs& a) {
     const RandomArm arm = make_random_arm(a.seed, static_cast<std::uint64_t>(i), ro, name);
     const TaskSpec spec = task ? *task : make_spiral_task_for_reach(arm.model.reach());
     const RunResult r = run_closed_loop(arm.model, spec, opt);
+    throw_if_stopped(&stop_flag());
     const RunSummary& s = r.summary;
     completed += s.completed;
     ran_to_end += s.ran_to_end;
@@ -316,7 +331,7 @@ int sweep(const SweepArgs& a) {
                 k + 1 < std::min<size_t>(5, slow.size()) ? "," : "\n");
     slowest.push_back({{"index", slow[k].arm}, {"max_us", slow[k].us}});
   }
-  if (!a.out.empty()) {
+  if (out_dir) {
     nlohmann::json j = {
         {"count", a.count},
         {"seed", a.seed},
@@ -337,9 +352,7 @@ int sweep(const SweepArgs& a) {
           {"slowest", slowest},
           {"arms", timing}}},
     };
-    std::ofstream f(fs::path(a.out) / "summary.json");
-    f << j.dump(2) << "\n";
-    if (!f) throw std::runtime_error("cannot write " + (fs::path(a.out) / "summary.json").string());
+    write_file_atomic(out_dir->path() / "summary.json", j.dump(2) + "\n", &stop_flag());
   }
   return 0;
 }

@@ -1,7 +1,10 @@
 // hmpc command-line front end. Thin: every subcommand (apps/cmd_*.cpp)
 // parses its flags, validates all inputs before writing anything, and calls
 // the library. Exit status: 0 ran, 2 bad input (the message names the file
-// and the field), 1 internal error.
+// and the field), 1 internal error or a file that could not be written,
+// 128 + N when stopped by signal N (130 SIGINT, 143 SIGTERM), with no
+// partial output file left.
+#include <csignal>
 #include <cstdio>
 
 #include "cli_common.hpp"
@@ -9,6 +12,7 @@
 
 int main(int argc, char** argv) {
   using namespace hmpc::cli;
+  install_stop_handlers();
   // The library's diagnostics (a joint locked at load, ...), one line each.
   hmpc::set_log_handler([](hmpc::LogLevel, std::string_view message) {
     std::fprintf(stderr, "hmpc: %.*s\n", static_cast<int>(message.size()), message.data());
@@ -24,18 +28,35 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
+  int status = 0;
   try {
     for (const auto& c : commands)
-      if (*c.app) return c.run();
+      if (*c.app) {
+        status = c.run();
+        break;
+      }
+  } catch (const hmpc::Interrupted& e) {
+    std::fprintf(stderr, "hmpc: %s\n", e.what());
+    return 128 + e.signal();
   } catch (const hmpc::InputError& e) {
     std::fprintf(stderr, "hmpc: error: %s\n", e.what());
     return 2;
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "hmpc: error: %s\n", e.what());
     return 2;
+  } catch (const hmpc::WriteError& e) {
+    std::fprintf(stderr, "hmpc: error: %s\n", e.what());
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hmpc: internal error: %s\n", e.what());
     return 1;
   }
-  return 0;
+  // A signal after the last file was in place: the output is complete, the
+  // status still says the process was asked to stop.
+  if (const int sig = stop_flag().load()) {
+    std::fprintf(stderr, "hmpc: %s arrived after the output was complete\n",
+                 sig == SIGINT ? "SIGINT" : "SIGTERM");
+    return 128 + sig;
+  }
+  return status;
 }

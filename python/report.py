@@ -54,6 +54,30 @@ CHECK_RTOL = 0.02
 CHECK_ATOL_M = 1e-6
 
 
+# --------------------------------------------------------------------------- files
+
+
+def _atomic_write_text(path: Path, text: str) -> None:
+    """Write `text` to a temporary file beside `path`, then rename it: an
+    interrupted report leaves the previous file or none, never half of one."""
+    tmp = path.with_name(f".{path.name}.tmp.{os.getpid()}")
+    try:
+        tmp.write_text(text, encoding="utf-8")
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def _atomic_savefig(fig, path: Path, **kwargs) -> None:
+    """fig.savefig into a temporary file beside `path`, then rename it."""
+    tmp = path.with_name(f".{path.name}.tmp.{os.getpid()}")
+    try:
+        fig.savefig(tmp, format=path.suffix.lstrip(".") or "png", **kwargs)
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
 # --------------------------------------------------------------------------- data
 
 
@@ -699,7 +723,7 @@ def fig_box(plt, cmp: Compare, stats: dict, path: Path):
     fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), frameon=False)
     fig.suptitle(f"Per-step |position error| per axis, task {cmp.task}\n"
                  "boxes: quartiles, whiskers: 1.5 IQR, dots: outliers", fontsize=10)
-    fig.savefig(path, dpi=120)
+    _atomic_savefig(fig, path, dpi=120)
     plt.close(fig)
 
 
@@ -762,7 +786,7 @@ def fig_joints(plt, cmp: Compare, robot: str, run: Run, path: Path):
         title += ", run did not complete"
     ax_q.set_title(title, fontsize=10)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    _atomic_savefig(fig, path, dpi=120)
     plt.close(fig)
 
 
@@ -813,7 +837,7 @@ def fig_path(plt, cmp: Compare, robot: str, path: Path) -> bool:
     ax.set_title(title, fontsize=10)
     ax.legend(loc="upper left", fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    _atomic_savefig(fig, path, dpi=120)
     plt.close(fig)
     return True
 
@@ -923,7 +947,7 @@ def write_report(cmp: Compare, with_figures: bool = True) -> Path:
             lines += [f"- {n}" for n in fig_notes]
     lines.append("")
     out = cmp.root / "report.md"
-    out.write_text("\n".join(lines), encoding="utf-8")
+    _atomic_write_text(out, "\n".join(lines))
     return out
 
 

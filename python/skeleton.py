@@ -7,6 +7,7 @@ writes DIR/<robot>.png: the chain as a 3-D polyline, joints as dots, the end
 effector marked, equal axes.
 """
 import json
+import os
 import pathlib
 import sys
 
@@ -36,7 +37,13 @@ def draw(info, png):
     ax.set_title(f"{info['robot']} ({info['dof']} DoF) at home")
     ax.legend(loc="upper left", fontsize=7)
     fig.tight_layout()
-    fig.savefig(png, dpi=110)
+    # A temporary file renamed into place: never half a picture.
+    tmp = png.with_name(f".{png.name}.tmp.{os.getpid()}")
+    try:
+        fig.savefig(tmp, format="png", dpi=110)
+        os.replace(tmp, png)
+    finally:
+        tmp.unlink(missing_ok=True)
     plt.close(fig)
 
 

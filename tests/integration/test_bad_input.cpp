@@ -120,6 +120,9 @@ std::vector<Case> cases() {
        kRob + "urdf_no_ee.yaml:3: ee_frame: no frame 'tool9'"},
       {"U6", "run --robot " + kRob + "home_length_urdf.yaml",
        kRob + "home_length_urdf.yaml:4: home: has 3 values, the robot has 6 joints"},
+      {"U7", "run --robot " + kBad + "robot_urdf_inverted_limits.yaml",
+       kBad + "robot_urdf_inverted_limits.yaml:2: urdf: joint 'j1': lower limit 1.000000 > upper "
+              "limit -1.000000"},
       // --- task YAML ----------------------------------------------------------
       {"T1", "run " + kR + "--task tasks/nope.yaml", "tasks/nope.yaml: file: does not exist"},
       {"T2", "run " + kR + "--task tests/data/bad", "tests/data/bad: file: is a directory"},
@@ -203,6 +206,12 @@ std::vector<Case> cases() {
        kBad + "settings_nl_gt_nh.yaml:2: N_l: N_l must be in [1, N_h]"},
       {"S14", "run " + kR + "--settings " + kBad + "settings_iterations.yaml",
        kBad + "settings_iterations.yaml:1: qp_max_iterations: qp_max_iterations must be >= 1"},
+      {"S15", "run " + kR + "--settings " + kBad + "settings_duplicate.yaml",
+       kBad + "settings_duplicate.yaml:2: dt: duplicate key"},
+      {"S16", "run " + kR + "--settings " + kBad + "settings_key_not_scalar.yaml",
+       kBad + "settings_key_not_scalar.yaml:1: expected a setting name"},
+      {"S17", "run " + kR + "--settings " + kBad + "settings_tiny_dt.yaml",
+       kBad + "settings_tiny_dt.yaml:1: dt: dt must be in [1e-4, 1] s"},
       // --- flags ----------------------------------------------------------------
       // CLI11's own parse errors: the flag and a hint line.
       {"F1", "run", "--robot is required", true, false},
@@ -223,7 +232,7 @@ std::vector<Case> cases() {
       {"F14", "sweep", "hmpc sweep: --count: required (or --long STEPS)"},
       {"F15", "sweep --count -3", "hmpc sweep: --count: must be between 1 and 100000, got -3"},
       {"F16", "sweep --count abc", "Could not convert: --count = abc", true, false},
-      {"F17", "sweep --count 2 --dof-min 0", "hmpc sweep: --dof-min: must be between 1 and 12"},
+      {"F17", "sweep --count 2 --dof-min 0", "hmpc sweep: --dof-min: must be between 3 and 12"},
       {"F18", "sweep --count 2 --dof-min 5 --dof-max 4",
        "hmpc sweep: --dof-max: must be between --dof-min (5) and 12, got 4"},
       {"F19", "sweep --count 2 --seed -4", "--seed", true, false},
@@ -286,28 +295,6 @@ TEST(BadInput, EveryFixtureUnderTestsDataBadIsUsed) {
   for (const auto& e : fs::directory_iterator(kBad)) {
     const std::string name = e.path().filename().string();
     if (name == "empty.urdf" || name == "bad_limits.urdf") continue;  // used through a robot YAML
-    if (name.rfind("known_gap_", 0) == 0) continue;                   // see KnownGaps below
     EXPECT_NE(all.find(name), std::string::npos) << name << " has no case";
-  }
-}
-
-// Inputs the loaders used to accept or mishandle (docs/errors.md, G1-G4),
-// now rejected like every other bad input.
-TEST(BadInput, FormerGapsAreRejected) {
-  for (const Case& c : std::vector<Case>{
-           {"G1", "run --robot " + kBad + "known_gap_urdf_bad_limits.yaml", "limit"},
-           {"G2", "run " + kR + "--settings " + kBad + "known_gap_settings_duplicate.yaml",
-            "dt: duplicate key"},
-           {"G3", "run " + kR + "--settings " + kBad + "known_gap_settings_key_not_scalar.yaml",
-            ":1: "},
-           {"G4", "run " + kR + "--settings " + kBad + "known_gap_settings_tiny_dt.yaml", "dt"},
-       }) {
-    SCOPED_TRACE(c.id + ": hmpc " + c.args);
-    const fs::path out = hmpc::testing::temp_path("bad_input_out_" + c.id);
-    fs::remove_all(out);
-    const Result r = run(c.args + " --out " + out.string());
-    EXPECT_EQ(r.status, 2) << r.err;
-    EXPECT_NE(r.err.find(c.expect), std::string::npos) << r.err;
-    EXPECT_FALSE(fs::exists(out));
   }
 }

@@ -1,0 +1,287 @@
+// Hostile output paths and faults, through the hmpc binary started with an
+// argument vector (no shell between the test and hmpc): no shell in hmpc
+// either (an apostrophe and a command in --out run nothing), nothing written
+// outside --out whatever a robot is named, duplicates refused, one writer
+// per output directory, an interrupted run (SIGINT, SIGTERM) leaves no
+// partial file and no summary.json, a full disk is exit 1 with a message
+// and no partial file. docs/errors.md lists the messages.
+#include <gtest/gtest.h>
+#include <sys/file.h>
+#include <sys/mount.h>
+
+#include <cerrno>
+#include <csignal>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "hmpc/io/output.hpp"
+#include "support/run_cli.hpp"
+
+namespace fs = std::filesystem;
+using hmpc::testing::run_cli_argv;
+using hmpc::testing::spawn_cli;
+using hmpc::testing::wait_cli;
+
+namespace {
+
+fs::path fresh(const std::string& name) { return hmpc::testing::fresh_temp_dir("hostile", name); }
+
+void write(const fs::path& p, const std::string& text) {
+  fs::create_directories(p.parent_path());
+  std::ofstream(p) << text;
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+/// Every regular file under `dir`, relative to it.
+std::vector<std::string> files_under(const fs::path& dir) {
+  std::vector<std::string> v;
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) return v;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) v.push_back(fs::relative(e.path(), dir).string());
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+/// Temporary files left by a writer (AtomicFile's ".NAME.tmp.PID").
+std::vector<std::string> temp_files_under(const fs::path& dir) {
+  std::vector<std::string> v;
+  for (const auto& f : files_under(dir))
+    if (f.find(".tmp.") != std::string::npos) v.push_back(f);
+  return v;
+}
+
+/// A spiral long enough that a run is surely still going when signalled
+/// (1000 s: 100001 steps; a step takes tens of microseconds at least).
+fs::path long_task() {
+  const fs::path t = hmpc::testing::temp_path("hostile_long_task.yaml");
+  write(t, "spiral: {radius: 0.05, pitch: 0.02, turns: 20, duration: 1000}\n");
+  return t;
+}
+
+/// Wait until the hmpc process `pid` holds the lock of `dir` (it writes its
+/// pid into DIR/.hmpc.lock once it has it): it is then past every input
+/// check and running. Polls without touching the lock.
+bool wait_for_lock(const fs::path& dir, pid_t pid, double timeout_s = 60) {
+  const std::string want = std::to_string(pid) + "\n";
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (read(dir / ".hmpc.lock") == want) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return false;
+}
+
+}  // namespace
+
+// Issue class 1: shell injection. The report step runs python with an
+// argument vector: the quote and the command in --out are just characters
+// of a directory name.
+TEST(HostileOutput, ApostropheAndShellCommandInOutRunNothingAndTheReportIsWritten) {
+  const fs::path base = fresh("shell");
+  const fs::path marker = base / "INJECTED";
+  const fs::path out = base / ("it's here'; touch " + marker.string() + "; echo '");
+  std::string o, e;
+  const int rc = run_cli_argv(
+      {"compare", "--robots", "robots/A.yaml", "--controllers", "hqp", "--out", out.string()}, &o,
+      &e, "hostile");
+  EXPECT_EQ(rc, 0) << o << e;
+  EXPECT_FALSE(fs::exists(marker)) << "the command in --out ran";
+  EXPECT_TRUE(fs::exists(out / "summary.json")) << e;
+  if (fs::exists(".venv/bin/python")) {
+    EXPECT_TRUE(fs::exists(out / "report.md")) << e;
+    EXPECT_EQ(e.find("report script failed"), std::string::npos) << e;
+  }
+}
+
+// Issue class 2: writes outside --out. Robot names that are paths become
+// one safe path component inside --out.
+TEST(HostileOutput, RobotNamesThatArePathsStayInsideOut) {
+  const fs::path base = fresh("names");
+  const fs::path victim = base / "victim";
+  fs::create_directories(victim);
+  const fs::path r1 = base / "r1.yaml", r2 = base / "r2.yaml";
+  write(r1,
+        "name: \"" + (victim / "notes").string() +
+            "\"\nmodules: [yaw, elbow, {link: 0.3}, elbow, {link: 0.3}]\nhome: [0, 0.3, 0.3]\n");
+  write(r2,
+        "name: \"../../escape\"\nmodules: [yaw, elbow, {link: 0.3}, elbow, {link: 0.3}]\n"
+        "home: [0, 0.3, 0.3]\n");
+  const fs::path out = base / "out" / "robots", cmp = base / "out" / "compare";
+  std::string o, e;
+  EXPECT_EQ(
+      run_cli_argv({"robots", r1.string(), r2.string(), "--out", out.string()}, &o, &e, "hostile"),
+      0)
+      << e;
+  EXPECT_EQ(run_cli_argv({"compare", "--robots", r1.string(), r2.string(), "--controllers", "hqp",
+                          "--no-report", "--out", cmp.string()},
+                         &o, &e, "hostile"),
+            0)
+      << e;
+  EXPECT_TRUE(files_under(victim).empty()) << "wrote into " << victim;
+  // Nothing beside --out: base holds only the inputs, the victim and out/.
+  std::vector<std::string> top;
+  for (const auto& p : fs::directory_iterator(base)) top.push_back(p.path().filename().string());
+  std::sort(top.begin(), top.end());
+  EXPECT_EQ(top, (std::vector<std::string>{"out", "r1.yaml", "r2.yaml", "victim"}));
+  const std::string safe1 = hmpc::safe_file_name((victim / "notes").string());
+  EXPECT_TRUE(fs::exists(out / (safe1 + ".urdf")));
+  EXPECT_TRUE(fs::exists(out / "_._.._escape.json"));
+  EXPECT_TRUE(fs::exists(cmp / safe1 / "hqp" / "summary.json"));
+  EXPECT_TRUE(fs::exists(cmp / "_._.._escape" / "hqp" / "log.csv"));
+  // The summary names the robots as they are and their directories as written.
+  const auto j = nlohmann::json::parse(read(cmp / "summary.json"));
+  ASSERT_EQ(j["runs"].size(), 2u);
+  EXPECT_EQ(j["runs"][0]["robot"], (victim / "notes").string());
+  EXPECT_EQ(j["runs"][0]["dir"], safe1 + "/hqp");
+}
+
+// Issue class 5: silent overwrites. Repeated entries and two robots of one
+// name are refused before anything is written.
+TEST(HostileOutput, DuplicatesInCompareAreRefused) {
+  const fs::path base = fresh("dups");
+  write(base / "a" / "B.yaml", read("robots/B.yaml"));  // another file, the same name
+  struct Case {
+    std::vector<std::string> args;
+    std::string expect;
+  };
+  const std::vector<Case> cases = {
+      {{"--robots", "robots/A.yaml", "robots/A.yaml"},
+       "hmpc compare: --robots: 'robots/A.yaml' is given twice"},
+      {{"--robots", "robots/A.yaml", "--controllers", "hqp", "mpc", "hqp"},
+       "hmpc compare: --controllers: 'hqp' is given twice"},
+      {{"--robots", "robots/B.yaml", (base / "a" / "B.yaml").string()},
+       "name: 'morphology_B' gives the run directory 'morphology_B', as 'morphology_B' of "},
+  };
+  for (const Case& c : cases) {
+    const fs::path out = base / "out";
+    std::vector<std::string> args = {"compare"};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    args.insert(args.end(), {"--no-report", "--out", out.string()});
+    std::string o, e;
+    EXPECT_EQ(run_cli_argv(args, &o, &e, "hostile"), 2) << e;
+    EXPECT_NE(e.find(c.expect), std::string::npos) << e;
+    EXPECT_FALSE(fs::exists(out));
+  }
+}
+
+// Issue class 4: concurrent writers. The second gets exit 2 and a clear
+// message while the first runs; the first is then stopped (SIGTERM: 143,
+// nothing written).
+TEST(HostileOutput, SecondWriterOfAnOutputDirectoryIsRefused) {
+  const fs::path out = fresh("lock");
+  const auto first = spawn_cli(
+      {"run", "--robot", "robots/A.yaml", "--task", long_task().string(), "--out", out.string()},
+      "hostile_first");
+  ASSERT_TRUE(wait_for_lock(out, first.pid)) << read(first.err);
+  std::string o, e;
+  EXPECT_EQ(run_cli_argv(
+                {"run", "--robot", "robots/A.yaml", "--controller", "hqp", "--out", out.string()},
+                &o, &e, "hostile"),
+            2);
+  EXPECT_NE(e.find(out.string() + ": --out: another hmpc process (pid " +
+                   std::to_string(first.pid) + ") is writing to this directory"),
+            std::string::npos)
+      << e;
+  kill(first.pid, SIGTERM);
+  EXPECT_EQ(wait_cli(first, 60), 143);
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+  EXPECT_FALSE(fs::exists(out / "log.csv"));
+}
+
+// Issue class 3: an interrupted run. Stopped mid-run by SIGINT or SIGTERM,
+// hmpc exits with 130 / 143 and leaves neither summary.json nor log.csv
+// (nor a temporary file).
+TEST(HostileOutput, InterruptedRunExits130Or143AndLeavesNoPartialFile) {
+  for (const int sig : {SIGINT, SIGTERM}) {
+    SCOPED_TRACE(sig == SIGINT ? "SIGINT" : "SIGTERM");
+    const fs::path out = fresh("interrupted_" + std::to_string(sig));
+    const auto p = spawn_cli(
+        {"run", "--robot", "robots/B.yaml", "--task", long_task().string(), "--out", out.string()},
+        "hostile_int");
+    ASSERT_TRUE(wait_for_lock(out, p.pid)) << read(p.err);
+    kill(p.pid, sig);
+    std::string o, e;
+    EXPECT_EQ(wait_cli(p, 60, &o, &e), 128 + sig);
+    EXPECT_NE(e.find("interrupted by"), std::string::npos) << e;
+    EXPECT_EQ(files_under(out), std::vector<std::string>{".hmpc.lock"});
+  }
+}
+
+// An interrupted compare: the previous top-level summary.json goes before
+// the first run, so no summary describes runs that were not all written.
+TEST(HostileOutput, InterruptedCompareLeavesNoTopLevelSummary) {
+  const fs::path out = fresh("interrupted_compare");
+  write(out / "summary.json", "{\"runs\": [\"from an earlier compare\"]}\n");
+  const auto p = spawn_cli({"compare", "--robots", "robots/A.yaml", "robots/B.yaml", "--task",
+                            long_task().string(), "--no-report", "--out", out.string()},
+                           "hostile_cmp");
+  ASSERT_TRUE(wait_for_lock(out, p.pid)) << read(p.err);
+  kill(p.pid, SIGINT);
+  EXPECT_EQ(wait_cli(p, 60), 130);
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+  EXPECT_TRUE(temp_files_under(out).empty());
+}
+
+// Issue class 3: a full disk. A 64 KiB tmpfs cannot hold a run's log: exit
+// status 1 with a message naming the file, no summary.json, no partial log.
+TEST(HostileOutput, FullDiskIsExitOneWithAMessageAndNoPartialFile) {
+  const fs::path mnt = fresh("tmpfs");
+  fs::create_directories(mnt);
+  if (::mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=64k") != 0)
+    GTEST_SKIP() << "cannot mount a tmpfs here (" << std::strerror(errno)
+                 << "); the full-disk case is not exercised";
+  struct Unmount {
+    fs::path p;
+    ~Unmount() { ::umount2(p.c_str(), MNT_DETACH); }
+  } unmount{mnt};
+  const fs::path out = mnt / "run";
+  std::string o, e;
+  EXPECT_EQ(run_cli_argv(
+                {"run", "--robot", "robots/A.yaml", "--controller", "hqp", "--out", out.string()},
+                &o, &e, "hostile"),
+            1)
+      << e;
+  EXPECT_NE(e.find("hmpc: error: cannot write " + (out / "log.csv").string() +
+                   ": No space left on device"),
+            std::string::npos)
+      << e;
+  EXPECT_EQ(files_under(out), std::vector<std::string>{".hmpc.lock"});
+  // bench --json on the full disk: the target is checked before the runs
+  // (an empty file fits), the write fails after them.
+  write(mnt / "filler", std::string(60 * 1024, 'x'));
+  const fs::path task = hmpc::testing::temp_path("hostile_short_task.yaml");
+  write(task, "spiral: {radius: 0.02, pitch: 0.01, turns: 1, duration: 0.5}\n");
+  EXPECT_EQ(run_cli_argv({"bench", "--robot", "robots/A.yaml", "--task", task.string(), "--json",
+                          (mnt / "bench.json").string()},
+                         &o, &e, "hostile"),
+            1)
+      << e;
+  EXPECT_NE(e.find("cannot write " + (mnt / "bench.json").string()), std::string::npos) << e;
+  EXPECT_FALSE(fs::exists(mnt / "bench.json"));
+  EXPECT_TRUE(temp_files_under(mnt).empty());
+}
+
+// bench --json to a target that cannot be written is refused before the runs.
+TEST(HostileOutput, BenchJsonToAnUnwritableTargetIsBadInput) {
+  const fs::path dir = fresh("bench_dir");
+  fs::create_directories(dir);
+  for (const std::string& target : {std::string("/proc/hmpc_bench.json"), dir.string()}) {
+    std::string o, e;
+    EXPECT_EQ(
+        run_cli_argv({"bench", "--robot", "robots/A.yaml", "--json", target}, &o, &e, "hostile"), 2)
+        << target << "\n"
+        << e;
+    EXPECT_NE(e.find(target + ": --json: "), std::string::npos) << e;
+    EXPECT_EQ(o, "") << "ran before refusing";
+  }
+}
