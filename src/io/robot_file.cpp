@@ -208,7 +208,7 @@ RobotDescription load_robot_description(const fs::path& yaml_file) {
   }
   YAML::Node root;
   try {
-    root = yaml::single_document(YAML::LoadAll(in.text), r.file(), "");
+    root = yaml::load_one_document(in.text, r.file(), "");
   } catch (const YAML::Exception& e) {
     throw InputError(r.file(), "", "malformed YAML: " + e.msg,
                      e.mark.is_null() ? -1 : e.mark.line + 1);

@@ -279,7 +279,7 @@ TaskSpec parse_task(const std::string& text, const std::filesystem::path& source
   const Parser P(source.string(), task_key_rules());
   YAML::Node root;
   try {
-    root = yaml::single_document(YAML::LoadAll(text), P.file(), "yaml");
+    root = yaml::load_one_document(text, P.file(), "yaml");
   } catch (const YAML::ParserException& e) {
     P.fail("yaml", "malformed YAML: " + e.msg, e.mark.is_null() ? -1 : e.mark.line + 1);
   } catch (const YAML::Exception& e) {

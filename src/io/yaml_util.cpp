@@ -1,26 +1,64 @@
 #include "io/yaml_util.hpp"
 
+#include <yaml-cpp/eventhandler.h>
+
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <utility>
 
 namespace hmpc::yaml {
 
-YAML::Node single_document(const std::vector<YAML::Node>& documents, const std::string& file,
-                           const std::string& field) {
-  if (documents.size() > 1) {
-    const auto m = documents[1].Mark();
+namespace {
+// The line of the first node of the latest document.
+struct DocumentLines final : YAML::EventHandler {
+  int line = -1;
+  bool seen = false;
+  void at(const YAML::Mark& m) {
+    if (!seen) line = m.is_null() ? -1 : m.line + 1;
+    seen = true;
+  }
+  void OnDocumentStart(const YAML::Mark& m) override {
+    seen = false;
+    line = m.is_null() ? -1 : m.line + 1;
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& m, YAML::anchor_t) override { at(m); }
+  void OnAlias(const YAML::Mark& m, YAML::anchor_t) override { at(m); }
+  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t,
+                const std::string&) override {
+    at(m);
+  }
+  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {
+    at(m);
+  }
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {
+    at(m);
+  }
+  void OnMapEnd() override {}
+};
+}  // namespace
+
+YAML::Node load_one_document(const std::string& text, const std::string& file,
+                             const std::string& field) {
+  YAML::Node root = YAML::Load(text);
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  DocumentLines lines;
+  if (parser.HandleNextDocument(lines) && parser.HandleNextDocument(lines))
     throw InputError(file, field,
                      "a second YAML document ('---') follows the first; the file must hold one",
-                     m.is_null() ? -1 : m.line + 1);
-  }
-  return documents.empty() ? YAML::Node() : documents[0];
+                     lines.line);
+  return root;
 }
 
 YAML::Node load_text(const std::string& text, const std::string& file) {
   YAML::Node n;
   try {
-    n = single_document(YAML::LoadAll(text), file, "");
+    n = load_one_document(text, file, "");
   } catch (const YAML::Exception& e) {
     throw InputError(file, "", "malformed YAML: " + e.msg, e.mark.is_null() ? -1 : e.mark.line + 1);
   }

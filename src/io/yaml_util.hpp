@@ -14,11 +14,13 @@
 
 namespace hmpc::yaml {
 
-/// The one document of a file's YAML::LoadAll(): a Null node for none, an
-/// InputError (FILE:LINE: FIELD: ...) when a second document follows ("---"):
-/// a file holds one robot, one task, one set of settings.
-YAML::Node single_document(const std::vector<YAML::Node>& documents, const std::string& file,
-                           const std::string& field);
+/// The first document of YAML text (YAML::Load; a Null node for none), or
+/// an InputError (FILE:LINE: FIELD: ...) when a second document follows
+/// ("---"): a file holds one robot, one task, one set of settings. At most
+/// two documents are read (yaml-cpp's LoadAll never ends on some malformed
+/// input). yaml-cpp's own exceptions pass through.
+YAML::Node load_one_document(const std::string& text, const std::string& file,
+                             const std::string& field);
 /// Parse YAML text (a settings file): empty, malformed or more than one
 /// document -> InputError with the line.
 YAML::Node load_text(const std::string& text, const std::string& file);

@@ -1,0 +1,3 @@
+,-- 
+modules: [yaw, elbow, {link: 0.3}, elbow]
+home: [0, 0, 0]

@@ -1,0 +1,2 @@
+,-- 
+spiral: {radius: 0.05, pitch: 0, turns: 1, duration: 5}
