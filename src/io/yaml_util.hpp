@@ -14,8 +14,16 @@
 
 namespace hmpc::yaml {
 
-/// Parse a file; unreadable or malformed -> InputError with the line.
-YAML::Node load_file(const std::filesystem::path& file);
+/// The first document of YAML text (YAML::Load; a Null node for none), or
+/// an InputError (FILE:LINE: FIELD: ...) when a second document follows
+/// ("---"): a file holds one robot, one task, one set of settings. At most
+/// two documents are read (yaml-cpp's LoadAll never ends on some malformed
+/// input). yaml-cpp's own exceptions pass through.
+YAML::Node load_one_document(const std::string& text, const std::string& file,
+                             const std::string& field);
+/// Parse YAML text (a settings file): empty, malformed or more than one
+/// document -> InputError with the line.
+YAML::Node load_text(const std::string& text, const std::string& file);
 /// 1-based line of a node, -1 when unknown.
 int line(const YAML::Node& n);
 /// Typed scalar reads: "expected a number" / "expected a finite number",
