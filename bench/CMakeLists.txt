@@ -3,8 +3,8 @@
 find_package(benchmark REQUIRED)
 file(GLOB HMPC_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(hmpc_bench ${HMPC_BENCH_SOURCES})
-# level_qp.hpp (the per-level QP) is a private header of the library: the
-# build/solve benchmarks and the step breakdown time its parts directly.
+# The levels (src/control/level.hpp) are private headers of the library:
+# the build and solve benchmarks time them directly.
 target_include_directories(hmpc_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(hmpc_bench PRIVATE ${HMPC_WARNINGS})
 target_compile_definitions(hmpc_bench PRIVATE HMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -26,8 +26,8 @@
 //   Horizon/<controller>/N        step of morphology D with N_h = N_l = N
 //   Dof/<controller>/dof          step of A (4), B (5), D (6), panda (7)
 //   Floor/cholesky/n              one LLT of an n x n SPD matrix (the floor of a dense solve)
-//   Floor/dense_GtWG/n            the dense 12N x n product G^T W G (what the structured builds
-//   avoid)
+//   Floor/dense_GtWG/n            the dense 12N x n product G^T W G (the structured
+//                                 builds avoid it)
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Cholesky>
@@ -230,7 +230,13 @@ class RecordingSolver final : public QpSolver {
     m_ = m;
   }
   QpStatus solve(const QpProblem& p, QpResult& r) noexcept override {
-    if (p.m() > 2 * p.n() && out_.size() < cap_) out_.push_back(p);
+    if (p.m() > 2 * p.n() && out_.size() < cap_) {
+      try {
+        out_.push_back(p);  // copies the matrices: allocates
+      } catch (...) {
+        cap_ = out_.size();  // out of memory: record no more
+      }
+    }
     return inner_->solve(p, r);
   }
   void reset() noexcept override { inner_->reset(); }
@@ -264,6 +270,10 @@ const std::vector<QpProblem>& low_level_qps(const std::string& robot, std::size_
 /// one variant: every variant sees the same QPs.
 void LevelSolveLow(benchmark::State& state, std::string robot, SolveVariant variant) {
   const std::vector<QpProblem>& qps = low_level_qps(robot, 600);
+  if (qps.empty()) {
+    state.SkipWithError("no low-level QP recorded");
+    return;
+  }
   QpSettings qs;
   qs.max_iterations = ControllerSettings{}.qp_max_iterations;
   qs.hot_start = variant != SolveVariant::QpOasesReinit;

@@ -97,7 +97,7 @@ void set_priority(const LevelModel& model, LevelData& data,
       // whose norm falls far below that, does not sit in the working set
       // next to well-scaled ones (active-set solvers then stop with
       // numerical errors); unit norm would make the KKT check's absolute
-      // tolerance reject answers (docs/qp.md).
+      // tolerance reject answers (docs/formulation.md, section 5).
       const double nrm = qp.A.row(r).norm() / row_scale;
       if (nrm > 0.0) {
         qp.A.row(r) /= nrm;

@@ -169,8 +169,11 @@ void init_prediction(Prediction& p, int nv, int N) {
   p.qddot = Matrix::Zero(nv, N);
 }
 
-/// Times the stages of one step into a StepTimings: lap() charges the time
-/// since the previous lap to one stage, the destructor sets the total.
+/// Times the stages of one step into a StepTimings: begin(stage) charges
+/// the time since the previous mark to the stage in progress and starts
+/// `stage`; the destructor charges the rest to the stage in progress (also
+/// on an early return) and sets the total. The measured state's validation
+/// and kinematics are in progress from construction (linearisation).
 class StageClock {
  public:
   using Clock = std::chrono::steady_clock;
@@ -179,11 +182,16 @@ class StageClock {
   }
   StageClock(const StageClock&) = delete;
   StageClock& operator=(const StageClock&) = delete;
-  ~StageClock() { t_.total = us(Clock::now() - start_); }
-  void lap(double StepTimings::*stage) noexcept {
+  ~StageClock() {
     const auto now = Clock::now();
-    t_.*stage += us(now - last_);
+    t_.*current_ += us(now - last_);
+    t_.total = us(now - start_);
+  }
+  void begin(double StepTimings::*stage) noexcept {
+    const auto now = Clock::now();
+    t_.*current_ += us(now - last_);
     last_ = now;
+    current_ = stage;
   }
 
  private:
@@ -192,6 +200,7 @@ class StageClock {
   }
   StepTimings& t_;
   Clock::time_point start_, last_;
+  double StepTimings::*current_ = &StepTimings::linearisation;
 };
 
 /// hmpc and hqp: the high level on the high-priority rows with the model at
@@ -239,12 +248,13 @@ class HierarchicalController final : public ControllerBase {
     StageClock clock(out.timings);
     if (!begin_step(q, v, out)) return out.status;
     compute_kinematics(model_, kin_, q, v);
-    clock.lap(&StepTimings::linearisation);
 
     // 1. The nominal trajectory.
+    clock.begin(&StepTimings::nominal);
     const bool from_plan =
         refine_ && settings_.plan_from_previous && have_plan_ && !settings_.high_level_only;
     have_plan_ = false;
+    nominal_ = from_plan ? &plan_pred_ : &high_pred_;
     if (from_plan) {
       shift_plan(q, v);
     } else {
@@ -254,26 +264,26 @@ class HierarchicalController final : public ControllerBase {
         return out.status;
       }
     }
-    clock.lap(&StepTimings::nominal);
 
     // 2. The model along it (Algorithm 1, lines 5-7; step 0 is the measured
     // state) and the low level's prediction.
+    clock.begin(&StepTimings::linearisation);
     linearise(v);
-    clock.lap(&StepTimings::linearisation);
 
     // 3. The priority targets e*.
+    clock.begin(&StepTimings::priority);
     if (!priority_targets(t, q, v, reference, from_plan, out)) return out.status;
-    clock.lap(&StepTimings::priority);
 
     // 4. The low level.
+    clock.begin(&StepTimings::low_level);
     if (refine_)
       low_.build_cost_on(*refine_, horizon_, a_applied_);
     else
       low_.build_cost(horizon_, a_applied_);
     out.low_status = solve_level(low_, out.qp_iterations);
-    clock.lap(&StepTimings::low_level);
 
     // 5. The command.
+    clock.begin(&StepTimings::command);
     const int nv = model_.nv();
     if (out.low_status != QpStatus::Solved) {
       // The high-priority answer's first input is a valid command (the high
@@ -290,7 +300,6 @@ class HierarchicalController final : public ControllerBase {
       detail::rollout(settings_.dt, low_.solution(), low_pred_.q, low_pred_.qdot, low_pred_.qddot);
       finish_step(q, v, low_.solution().head(nv), FallbackReason::None, out);
     }
-    clock.lap(&StepTimings::command);
     return out.status;
   }
 
@@ -312,7 +321,6 @@ class HierarchicalController final : public ControllerBase {
     high_pred_.qdot.col(0) = v;
     detail::rollout(settings_.dt, high_.solution(), high_pred_.q, high_pred_.qdot,
                     high_pred_.qddot);
-    nominal_ = &high_pred_;
     return true;
   }
 
@@ -327,7 +335,6 @@ class HierarchicalController final : public ControllerBase {
     plan_pred_.q.col(0) = q;
     plan_pred_.qdot.col(0) = v;
     detail::rollout(settings_.dt, plan_, plan_pred_.q, plan_pred_.qdot, plan_pred_.qddot);
-    nominal_ = &plan_pred_;
   }
 
   /// Stage 2: J_k, Jdot_k at the nominal (q_k, qdot_k), k = 1..N_l - 1, the
@@ -414,17 +421,16 @@ class WeightedMpcController final : public ControllerBase {
     compute_kinematics(model_, kin_, q, v);
     fill_fixed_model(horizon_, kin_);
     detail::build_prediction(horizon_, settings_.dt, v, kin_.p);
-    clock.lap(&StepTimings::linearisation);
+    clock.begin(&StepTimings::nominal);
     level_.build(horizon_, t, q, v, kin_.R, reference, a0_lb_, a0_ub_, a_applied_);
     out.high_status = solve_level(level_, out.qp_iterations);
-    clock.lap(&StepTimings::nominal);
+    clock.begin(&StepTimings::command);
     if (out.high_status == QpStatus::Solved) {
       pred_.q.col(0) = q;
       pred_.qdot.col(0) = v;
       detail::rollout(settings_.dt, level_.solution(), pred_.q, pred_.qdot, pred_.qddot);
     }
     finish_step(q, v, level_.solution().head(model_.nv()), reason_of(out.high_status), out);
-    clock.lap(&StepTimings::command);
     return out.status;
   }
 

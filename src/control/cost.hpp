@@ -39,8 +39,8 @@ void build_cost_on(const LevelModel& model, LevelData& data, const Horizon& h,
 
 /// The reference build of G' W G (lower triangle into data.Hs) and G' W r
 /// (into data.qp.g) over the rows with w > 0, for any model: Eigen rank
-/// updates, one per step. build_cost uses it for N = 1 and the tests compare
-/// the structured builds against it.
+/// updates, one per step. build_cost uses it for N = 1; the tests compare it
+/// with the dense definition G' W G.
 void gauss_newton_reference(const LevelModel& model, LevelData& data, const Horizon& h,
                             const Vector& w);
 

@@ -145,7 +145,9 @@ void Level::build_targets(const Horizon& h, double t, const TaskReference& refer
 }
 
 void Level::take_targets(const Level& base, const TaskReference& reference) {
-  assert(base.model_.N == model_.N);
+  // The saturated targets depend on the role only for the weighted mpc.
+  assert(base.model_.N == model_.N && model_.role != LevelRole::Weighted &&
+         base.model_.role != LevelRole::Weighted);
   detail::take_targets(model_, data_, base.data_, reference);
 }
 

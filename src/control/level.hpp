@@ -50,7 +50,7 @@ struct LevelModel {
   bool priority_rows;
 
   /// Per-joint weights (nv) of |a|^2, |v|^2 and |a_k - a_{k-1}|^2 (each
-  /// 1/scale^2: docs/formulation.md, "Regularisation").
+  /// 1/scale^2: docs/formulation.md, section 3).
   Vector ra, rv, rj;
   Matrix Sq, Sv;    ///< n x n: q_k - q_free_k, v_k - v0 as functions of a (rows k = 1..N)
   RowMatrix H_reg;  ///< n x n: R_a + Sv' R_v Sv + D' R_j D (qp.H's storage order)

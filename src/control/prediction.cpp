@@ -68,7 +68,8 @@ Horizon::Horizon(int N_, int nv_, bool keep_G_) : N(N_), nv(nv_), n(N_ * nv_), k
 
 void build_prediction(Horizon& h, double dt, const Eigen::Ref<const Vector>& v0,
                       const Vector3& p0) {
-  // N = 1 (hqp) is one rank update either way: the general build.
+  // A one-step horizon (hqp) is never `fixed`: its cost is built from G by
+  // the reference rank update.
   h.fixed = h.N > 1 && model_is_fixed(h);
   if (h.fixed)
     build_fixed(h, dt);

@@ -47,9 +47,8 @@ enum class FallbackReason {
 };
 const char* to_string(FallbackReason r);
 
-/// Wall-clock time of one step() by stage, microseconds (steady_clock;
-/// about 0.1 us of clock reads per step included). Stages as in the file
-/// comment; work is counted where it runs:
+/// Wall-clock time of one step() by stage, microseconds (steady_clock).
+/// Stages as in the file comment; work is counted where it runs:
 ///  - nominal: hmpc's high level (build, solve, rollout) or the plan shift;
 ///    mpc's one QP (build, solve); hqp's high level;
 ///  - linearisation: the measured state's validation and kinematics, the
@@ -59,7 +58,9 @@ const char* to_string(FallbackReason r);
 ///    targets and priority rows;
 ///  - low_level: the low level's cost and solve;
 ///  - command: the fallback logic, the projection and the predictions.
-/// total is the whole call; the stages sum to it within the clock reads.
+/// A step that ends early (a rejected state, a failed level: the arm
+/// brakes) charges the rest to the stage it ended in. total is the whole
+/// call; the stages sum to it up to rounding.
 struct StepTimings {
   double nominal = 0.0;
   double linearisation = 0.0;
