@@ -46,15 +46,26 @@ class FailingSolver final : public QpSolver {
   QpBackend backend() const override { return QpBackend::DualActiveSet; }
 };
 
+/// Robot D with the spiral anchored at its home pose.
+struct Fixture {
+  RobotModel model = RobotModel::from_file("robots/D.yaml");
+  int nv = model.nv();
+  TaskReference ref = anchored(model);
+  static TaskReference anchored(const RobotModel& m) {
+    KinematicsData kin(m);
+    compute_kinematics(m, kin, m.home(), Vector::Zero(m.nv()));
+    return TaskReference(spiral(), kin.p, kin.R);
+  }
+};
+
 /// Steps `kind` on the spiral from home for `steps` periods (integrating
 /// the command exactly) and returns the timings of each step.
 std::vector<StepTimings> step_timings(ControllerKind kind, const ControllerSettings& s, int steps,
                                       ControlStatus expected = ControlStatus::Ok) {
-  const RobotModel model = RobotModel::from_file("robots/D.yaml");
-  const int nv = model.nv();
-  KinematicsData kin(model);
-  compute_kinematics(model, kin, model.home(), Vector::Zero(nv));
-  const TaskReference ref(spiral(), kin.p, kin.R);
+  const Fixture f;
+  const RobotModel& model = f.model;
+  const int nv = f.nv;
+  const TaskReference& ref = f.ref;
   auto c = make_controller(kind, model, s);
   ControlOutput out;
   out.qddot = Vector::Zero(nv);
@@ -110,11 +121,10 @@ TEST(StepStages, TheHighLevelAloneIsTheNominalStage) {
 // Every level failing: each step brakes after its first QP, and its time is
 // charged to the stage that QP belongs to (nominal), none lost.
 TEST(StepStages, AFailedStepStillAccountsForItsTime) {
-  const RobotModel model = RobotModel::from_file("robots/D.yaml");
-  const int nv = model.nv();
-  KinematicsData kin(model);
-  compute_kinematics(model, kin, model.home(), Vector::Zero(nv));
-  const TaskReference ref(spiral(), kin.p, kin.R);
+  const Fixture f;
+  const RobotModel& model = f.model;
+  const int nv = f.nv;
+  const TaskReference& ref = f.ref;
   for (ControllerKind kind : {ControllerKind::Hmpc, ControllerKind::Mpc, ControllerKind::Hqp}) {
     SCOPED_TRACE(to_string(kind));
     auto c = make_controller(kind, model, ControllerSettings{},
@@ -135,11 +145,10 @@ TEST(StepStages, AFailedStepStillAccountsForItsTime) {
 // A state the controller must reject: its validation is all the step did
 // (the linearisation stage), and the total accounts for it.
 TEST(StepStages, ARejectedStateIsAccountedFor) {
-  const RobotModel model = RobotModel::from_file("robots/D.yaml");
-  const int nv = model.nv();
-  KinematicsData kin(model);
-  compute_kinematics(model, kin, model.home(), Vector::Zero(nv));
-  const TaskReference ref(spiral(), kin.p, kin.R);
+  const Fixture f;
+  const RobotModel& model = f.model;
+  const int nv = f.nv;
+  const TaskReference& ref = f.ref;
   auto c = make_controller(ControllerKind::Hmpc, model, ControllerSettings{});
   ControlOutput out;
   out.qddot = Vector::Zero(nv);
