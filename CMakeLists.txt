@@ -59,6 +59,19 @@ target_include_directories(hmpc_mujoco SYSTEM INTERFACE ${HMPC_MUJOCO_INCLUDE_DI
 message(STATUS "hmpc: MuJoCo ${HMPC_MUJOCO_SONAME} at ${HMPC_MUJOCO_LIBRARY}")
 # --- end MuJoCo -----------------------------------------------------------------
 
+# console_bridge (urdfdom's logger, a cmeel wheel without a CMake config):
+# the robot loader collects urdfdom's messages instead of letting them print.
+find_library(HMPC_CONSOLE_BRIDGE_LIBRARY console_bridge HINTS ${CMAKE_PREFIX_PATH}
+             PATH_SUFFIXES lib NO_DEFAULT_PATH)
+find_path(HMPC_CONSOLE_BRIDGE_INCLUDE_DIR console_bridge/console.h HINTS ${CMAKE_PREFIX_PATH}
+          PATH_SUFFIXES include NO_DEFAULT_PATH)
+if(NOT HMPC_CONSOLE_BRIDGE_LIBRARY OR NOT HMPC_CONSOLE_BRIDGE_INCLUDE_DIR)
+  message(FATAL_ERROR "hmpc: console_bridge not found beside ${CMAKE_PREFIX_PATH} (cmeel-console-bridge)")
+endif()
+add_library(hmpc_console_bridge INTERFACE)
+target_include_directories(hmpc_console_bridge SYSTEM INTERFACE ${HMPC_CONSOLE_BRIDGE_INCLUDE_DIR})
+target_link_libraries(hmpc_console_bridge INTERFACE ${HMPC_CONSOLE_BRIDGE_LIBRARY})
+
 # qpOASES ships a variables-only config: wrap it in an imported target.
 add_library(hmpc_qpoases INTERFACE)
 target_include_directories(hmpc_qpoases SYSTEM INTERFACE ${qpOASES_INCLUDE_DIR})
@@ -115,7 +128,8 @@ target_link_libraries(hmpc_kernels PUBLIC Eigen3::Eigen)
 target_link_libraries(hmpc
   PUBLIC Eigen3::Eigen
   PRIVATE pinocchio::pinocchio_default pinocchio::pinocchio_parsers hmpc_qpoases
-          proxsuite::proxsuite yaml-cpp nlohmann_json::nlohmann_json hmpc_mujoco)
+          proxsuite::proxsuite yaml-cpp nlohmann_json::nlohmann_json hmpc_mujoco
+          hmpc_console_bridge)
 target_compile_definitions(hmpc PRIVATE
   HMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   HMPC_CMEEL_PREFIX="${CMAKE_PREFIX_PATH}")

@@ -3,6 +3,7 @@
 // Files are read by the io layer (src/io/robot_file.cpp).
 #include "hmpc/robot/robot_model.hpp"
 
+#include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
@@ -18,6 +19,37 @@
 
 namespace hmpc {
 namespace {
+
+/// urdfdom reports through console_bridge, which prints on stderr: its
+/// messages are collected instead (joined by "; " into `messages`) while
+/// the XML is parsed, and the previous console_bridge handler restored.
+class CollectUrdfdomMessages final : public console_bridge::OutputHandler {
+ public:
+  explicit CollectUrdfdomMessages(std::string& out)
+      : out_(out), previous_(console_bridge::getOutputHandler()) {
+    console_bridge::useOutputHandler(this);
+  }
+  ~CollectUrdfdomMessages() override { console_bridge::useOutputHandler(previous_); }
+  CollectUrdfdomMessages(const CollectUrdfdomMessages&) = delete;
+  CollectUrdfdomMessages& operator=(const CollectUrdfdomMessages&) = delete;
+  void log(const std::string& text, console_bridge::LogLevel, const char*, int) override {
+    std::string line = text;
+    while (!line.empty() && (line.back() == '\n' || line.back() == ' ')) line.pop_back();
+    if (line.empty()) return;
+    if (!out_.empty()) out_ += "; ";
+    out_ += line;
+  }
+
+ private:
+  std::string& out_;
+  console_bridge::OutputHandler* previous_;
+};
+
+std::shared_ptr<urdf::ModelInterface> parse_urdf_quietly(const std::string& xml,
+                                                         std::string& messages) {
+  CollectUrdfdomMessages collect(messages);
+  return urdf::parseURDF(xml);
+}
 
 int count_active(const std::vector<Module>& modules) {
   return static_cast<int>(
@@ -201,8 +233,14 @@ RobotModel::RobotModel(const RobotDescription& desc) {
   // urdfdom first: malformed XML is reported here, and continuous joints are
   // turned into limited revolute ones so that nq == nv (Pinocchio would give
   // them a (cos, sin) pair otherwise).
-  const std::shared_ptr<urdf::ModelInterface> tree = urdf::parseURDF(desc.urdf_xml);
-  if (!tree) model_error(desc, "urdf", "malformed URDF: " + urdf_name, desc.urdf_line);
+  std::string parser_says;
+  const std::shared_ptr<urdf::ModelInterface> tree = parse_urdf_quietly(desc.urdf_xml, parser_says);
+  if (!tree)
+    model_error(
+        desc, "urdf",
+        "malformed URDF: " + urdf_name + (parser_says.empty() ? "" : " (" + parser_says + ")"),
+        desc.urdf_line);
+  if (!parser_says.empty()) log_message(LogLevel::Warning, urdf_name + ": " + parser_says);
   check_urdf_tree(*tree, desc, urdf_name);
   for (auto& [jname, joint] : tree->joints_) {
     if (joint->type != urdf::Joint::CONTINUOUS) continue;

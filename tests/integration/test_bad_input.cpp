@@ -113,9 +113,10 @@ std::vector<Case> cases() {
        kBad + "robot_urdf_dir.yaml:2: urdf: URDF file not found"},
       {"U3", "run --robot " + kBad + "robot_urdf_empty.yaml",
        kBad + "robot_urdf_empty.yaml:2: urdf: cannot read URDF"},
-      // urdfdom prints its own parser diagnostics to stderr first.
+      // urdfdom's own diagnostic (with the URDF's line) in the one line.
       {"U4", "run --robot " + kRob + "urdf_malformed.yaml",
-       kRob + "urdf_malformed.yaml:2: urdf: malformed URDF", true, false},
+       kRob + "urdf_malformed.yaml:2: urdf: malformed URDF: " + kRob +
+           "broken.urdf (Error=XML_ERROR_MISMATCHED_ELEMENT ErrorID=14 (0xe) Line number=4"},
       {"U5", "run --robot " + kRob + "urdf_no_ee.yaml",
        kRob + "urdf_no_ee.yaml:3: ee_frame: no frame 'tool9'"},
       {"U6", "run --robot " + kRob + "home_length_urdf.yaml",
