@@ -47,8 +47,11 @@ SAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:d
 # allocates with plain malloc; a pinocchio::Model freed in our code was then
 # a heap-buffer-overflow in handmade_aligned_free (found by
 # test_fuzz_regressions under ASan).
+# Debug information as line tables only (-g1): the reports keep their file
+# and line, and the Pinocchio-heavy units compile faster than with -g.
+SAN_FLAGS := -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG"
 sanitize: setup
-	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_PREFIX_PATH=$(PREFIX) \
+	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_PREFIX_PATH=$(PREFIX) $(SAN_FLAGS) \
 	  -DHMPC_SANITIZE=ON -DHMPC_BUILD_BENCH=OFF \
 	  $(CMAKE_ARGS)
 	cmake --build $(ASAN_BUILD) -j$(JOBS)
@@ -62,7 +65,7 @@ FUZZ_BUILD ?= build-fuzz
 FUZZ_TIME  ?= 60
 FUZZ_TARGETS := fuzz_task fuzz_robot fuzz_settings
 fuzz: setup
-	CC=clang-14 CXX=clang++-14 cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	CC=clang-14 CXX=clang++-14 cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo $(SAN_FLAGS) \
 	  -DCMAKE_PREFIX_PATH=$(PREFIX) -DHMPC_FUZZ=ON -DHMPC_BUILD_TESTS=OFF -DHMPC_BUILD_BENCH=OFF
 	cmake --build $(FUZZ_BUILD) -j$(JOBS) --target $(FUZZ_TARGETS)
 	@set -e; for t in $(FUZZ_TARGETS); do \
