@@ -32,16 +32,56 @@ void add_qp_backend_option(CLI::App* cmd, std::string& target) {
       ->capture_default_str();
 }
 
-void check_noise_bounds(const std::string& command, const SimulatorOptions& sim) {
-  sim.validate();
-  const auto refuse = [&command](const char* flag, const char* range, double got) {
+void add_plant_options(CLI::App* cmd, PlantArgs& a, bool with_seed) {
+  cmd->add_option("--plant", a.plant,
+                  "kinematic (joint double integrator) | mujoco (physics with 1 kHz joint servos)")
+      ->capture_default_str();
+  cmd->add_flag("--delay", a.disturbances.command_delay, "apply each command one period late");
+  cmd->add_option("--noise-q", a.disturbances.position_noise,
+                  "std of measured joint position noise, rad, in [0, 1]");
+  cmd->add_option("--noise-v", a.disturbances.velocity_noise,
+                  "std of measured joint velocity noise, rad/s, in [0, 10]");
+  cmd->add_option("--model-error", a.disturbances.model_error,
+                  "mujoco: scale every body's mass and inertia by a seeded factor in [1-F, 1+F], "
+                  "F in [0, 0.9]");
+  cmd->add_option("--payload", a.disturbances.payload,
+                  "mujoco: extra mass at the end effector, kg, in [0, 100]");
+  if (with_seed)
+    cmd->add_option("--seed", a.disturbances.seed, "seed of the noise and the model error");
+  cmd->add_flag("--uninformed", a.uninformed,
+                "do not tell the controller the delay and noise (no compensation, no margins)");
+}
+
+void apply_plant_options(const std::string& command, const PlantArgs& a, RunOptions& opt) {
+  const auto refuse = [&command](const char* flag, const std::string& what, double got) {
     char g[32];
     std::snprintf(g, sizeof g, "%g", got);
-    throw InputError(command, flag, std::string("must be in ") + range + ", got " + g);
+    throw InputError(command, flag, what + ", got " + g);
   };
-  if (sim.position_noise > kMaxPositionNoise) refuse("--noise-q", "[0, 1] rad", sim.position_noise);
-  if (sim.velocity_noise > kMaxVelocityNoise)
-    refuse("--noise-v", "[0, 10] rad/s", sim.velocity_noise);
+  const PlantOptions& d = a.disturbances;
+  if (!(d.position_noise >= 0 && d.position_noise <= kMaxPositionNoise))
+    refuse("--noise-q", "must be in [0, 1] rad", d.position_noise);
+  if (!(d.velocity_noise >= 0 && d.velocity_noise <= kMaxVelocityNoise))
+    refuse("--noise-v", "must be in [0, 10] rad/s", d.velocity_noise);
+  if (!(d.model_error >= 0 && d.model_error <= 0.9))
+    refuse("--model-error", "must be in [0, 0.9]", d.model_error);
+  if (!(d.payload >= 0 && d.payload <= 100))
+    refuse("--payload", "must be in [0, 100] kg", d.payload);
+  try {
+    opt.plant = plant_kind_from_string(a.plant);
+  } catch (const std::invalid_argument&) {
+    throw InputError(command, "--plant", "expected kinematic or mujoco, got '" + a.plant + "'");
+  }
+  if (opt.plant == PlantKind::Kinematic) {
+    if (d.model_error != 0)
+      throw InputError(command, "--model-error",
+                       "the kinematic plant has no masses to get wrong; add --plant mujoco");
+    if (d.payload != 0)
+      throw InputError(command, "--payload",
+                       "the kinematic plant has no dynamics to carry it; add --plant mujoco");
+  }
+  opt.disturbances = d;
+  opt.inform_controller = !a.uninformed;
 }
 
 void print_summary_line(const RunSummary& s) {

@@ -34,9 +34,19 @@ void print_summary_line(const RunSummary& s);
 /// measured state non-finite.
 inline constexpr double kMaxPositionNoise = 1.0;   ///< rad
 inline constexpr double kMaxVelocityNoise = 10.0;  ///< rad/s
-/// SimulatorOptions::validate(), then the bounds above (InputError naming
-/// `command` and the flag).
-void check_noise_bounds(const std::string& command, const SimulatorOptions& sim);
+/// The plant and its disturbances, as flags: --plant, --delay, --noise-q,
+/// --noise-v, --model-error, --payload, --seed, --uninformed.
+struct PlantArgs {
+  std::string plant = "kinematic";
+  PlantOptions disturbances;
+  bool uninformed = false;
+};
+/// with_seed: also --seed (a command with a seed of its own passes false
+/// and sets disturbances.seed itself).
+void add_plant_options(CLI::App* cmd, PlantArgs& target, bool with_seed = true);
+/// Checks the flags (InputError naming `command` and the flag) and sets
+/// RunOptions::plant, disturbances and inform_controller.
+void apply_plant_options(const std::string& command, const PlantArgs& args, RunOptions& opt);
 
 /// This process's stop request: 0, or SIGINT / SIGTERM once
 /// install_stop_handlers() ran and one arrived. Passed to the run loops

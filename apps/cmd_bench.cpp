@@ -13,40 +13,48 @@
 namespace hmpc::cli {
 namespace {
 
-/// hmpc with qp_hot_start = false (every QP a cold qpOASES init()), stepped
-/// on every `stride`-th state of hmpc's own closed loop `run`. A
-/// re-initialised solver keeps nothing between steps, so its step time
-/// depends on the state alone and a subsample of the states measures it
-/// (it computes the same optimum, so its own loop would visit the same states).
-Stats time_reinit(const RobotModel& model, const TaskSpec& task, const RunResult& run,
-                  const ControllerSettings& base, int stride, int& fallbacks) {
-  ControllerSettings s = base;
-  s.qp_hot_start = false;
-  // qpOASES whatever --qp-backend says: the naive baseline, a cold init()
-  // for every QP.
-  auto c = make_controller(ControllerKind::Hmpc, model, s, QpBackend::QpOases);
-  const int nv = model.nv();
-  KinematicsData kin(model);
-  compute_kinematics(model, kin, model.home(), Vector::Zero(nv));
-  const TaskReference reference(task, kin.p, kin.R);
-  ControlOutput out;
-  out.qddot = Vector::Zero(nv);
-  std::vector<double> us;
-  Vector q(nv), v(nv);
-  for (int k = 0; k < run.log.steps; k += stride) {
-    throw_if_stopped(&stop_flag());
-    // Log columns: t, phase, q_0.., qd_0.. (log_columns()).
-    const double t = run.log.data(k, 0);
-    q = run.log.data.row(k).segment(2, nv).transpose();
-    v = run.log.data.row(k).segment(2 + nv, nv).transpose();
-    const auto t0 = std::chrono::steady_clock::now();
-    c->step(t, q, v, reference, out);
-    const auto t1 = std::chrono::steady_clock::now();
-    fallbacks += out.status != ControlStatus::Ok;
-    us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+/// hmpc with qp_hot_start = false (every QP a cold qpOASES init()),
+/// stepped on every `stride`-th measured state of hmpc's own closed loop, as
+/// an observer of that loop (RunOptions::observer). A re-initialised solver
+/// keeps nothing between steps, so its step time depends on the state alone
+/// and a subsample of the states measures it (it computes the same optimum,
+/// so its own loop would visit the same states).
+class ReinitTimer {
+ public:
+  ReinitTimer(const RobotModel& model, const TaskSpec& task, const ControllerSettings& base,
+              int stride)
+      : stride_(stride), reference_(anchored(model, task)) {
+    ControllerSettings s = base;
+    s.qp_hot_start = false;
+    // qpOASES whatever --qp-backend says: the naive baseline, a cold init()
+    // for every QP.
+    controller_ = make_controller(ControllerKind::Hmpc, model, s, QpBackend::QpOases);
+    out_.qddot = Vector::Zero(model.nv());
   }
-  return compute_stats(us);
-}
+  void operator()(const LoopStep& st) {
+    if (st.k % stride_ != 0) return;
+    const auto t0 = std::chrono::steady_clock::now();
+    controller_->step(st.t, st.measured_q, st.measured_v, reference_, out_);
+    const auto t1 = std::chrono::steady_clock::now();
+    fallbacks_ += out_.status != ControlStatus::Ok;
+    us_.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+  }
+  Stats stats() const { return compute_stats(us_); }
+  int fallbacks() const { return fallbacks_; }
+
+ private:
+  static TaskReference anchored(const RobotModel& model, const TaskSpec& task) {
+    KinematicsData kin(model);
+    compute_kinematics(model, kin, model.home(), Vector::Zero(model.nv()));
+    return TaskReference(task, kin.p, kin.R);
+  }
+  int stride_;
+  TaskReference reference_;
+  std::unique_ptr<Controller> controller_;
+  ControlOutput out_;
+  std::vector<double> us_;
+  int fallbacks_ = 0;
+};
 
 }  // namespace
 
@@ -123,7 +131,7 @@ Command add_bench_command(CLI::App& app) {
               stage_results[name] = j;
             };
             std::vector<std::pair<std::string, RunSummary>> staged;
-            RunResult hmpc_run;
+            auto reinit = std::make_shared<ReinitTimer>(model, spec, settings, a->reinit_stride);
             for (ControllerKind kind :
                  {ControllerKind::Hmpc, ControllerKind::Mpc, ControllerKind::Hqp}) {
               RunOptions opt;
@@ -131,11 +139,12 @@ Command add_bench_command(CLI::App& app) {
               opt.settings = settings;
               opt.backend = backend;
               opt.stop = &stop_flag();
-              RunResult r = run_closed_loop(model, spec, opt);
+              if (kind == ControllerKind::Hmpc)
+                opt.observer = [reinit](const LoopStep& st) { (*reinit)(st); };
+              const RunResult r = run_closed_loop(model, spec, opt);
               throw_if_stopped(&stop_flag());
               row(to_string(kind), r.summary.solve_time_us, r.summary.fallbacks);
               staged.emplace_back(to_string(kind), r.summary);
-              if (kind == ControllerKind::Hmpc) hmpc_run = std::move(r);
             }
             // Side by side: hmpc with each other backend, hot-started, same task.
             for (QpBackend other :
@@ -150,10 +159,7 @@ Command add_bench_command(CLI::App& app) {
               row(std::string("hmpc_") + to_string(other), r.summary.solve_time_us,
                   r.summary.fallbacks);
             }
-            int reinit_fallbacks = 0;
-            const Stats reinit =
-                time_reinit(model, spec, hmpc_run, settings, a->reinit_stride, reinit_fallbacks);
-            row("hmpc_reinit", reinit, reinit_fallbacks);
+            row("hmpc_reinit", reinit->stats(), reinit->fallbacks());
             std::printf("\nmedian time per stage of the step, us\n%-12s", "controller");
             for (const char* n : kStageNames) std::printf(" %13s", n);
             std::printf("\n");

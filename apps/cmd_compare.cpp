@@ -20,7 +20,8 @@ fs::path identity(const fs::path& p) {
 
 int compare(std::vector<std::string> robots, const std::string& task,
             std::vector<std::string> controllers, const std::string& settings_file,
-            const std::string& backend, const std::string& out, bool report) {
+            const std::string& backend, const std::string& out, bool report,
+            const PlantArgs& plant) {
   const std::string me = "hmpc compare";
   if (robots.empty())
     for (const char* r : {"A", "B", "C", "D", "E"})
@@ -66,6 +67,7 @@ int compare(std::vector<std::string> robots, const std::string& task,
   RunOptions opt;
   opt.settings = settings_from(settings_file);
   opt.backend = qp_backend_from_string(backend);
+  apply_plant_options(me, plant, opt);
   run_step_count(spec, opt);
   const OutputDir dir(out);
   // The previous top-level summary would list runs this one is replacing:
@@ -74,12 +76,13 @@ int compare(std::vector<std::string> robots, const std::string& task,
   opt.stop = &stop_flag();
 
   nlohmann::json all = {{"task", spec.name},
+                        {"plant", to_string(opt.plant)},
                         {"robots", nlohmann::json::array()},
                         {"controllers", controllers},
                         {"runs", nlohmann::json::array()}};
   for (const auto& m : models) all["robots"].push_back(m.name());
-  std::printf("%zu robots x %zu controllers on task '%s'\n", models.size(), kinds.size(),
-              spec.name.c_str());
+  std::printf("%zu robots x %zu controllers on task '%s', %s plant\n", models.size(), kinds.size(),
+              spec.name.c_str(), to_string(opt.plant));
   for (std::size_t i = 0; i < models.size(); ++i) {
     const RobotModel& m = models[i];
     if (dirs[i] != m.name())
@@ -122,6 +125,7 @@ Command add_compare_command(CLI::App& app) {
     std::vector<std::string> robots, controllers;
     std::string task = "tasks/spiral.yaml", settings, out = "results/compare", backend;
     bool no_report = false;
+    PlantArgs plant;
   };
   auto a = std::make_shared<Args>();
   auto* c = app.add_subcommand("compare", "every robot with every controller (paper IV-A)");
@@ -132,9 +136,10 @@ Command add_compare_command(CLI::App& app) {
   c->add_option("--out", a->out, "output directory")->capture_default_str();
   add_qp_backend_option(c, a->backend);
   c->add_flag("--no-report", a->no_report, "skip the figures and report.md");
+  add_plant_options(c, a->plant);
   return {c, [a] {
             return compare(a->robots, a->task, a->controllers, a->settings, a->backend, a->out,
-                           !a->no_report);
+                           !a->no_report, a->plant);
           }};
 }
 

@@ -9,7 +9,7 @@ namespace hmpc::cli {
 Command add_run_command(CLI::App& app) {
   struct Args {
     std::string robot, task = "tasks/spiral.yaml", controller = "hmpc", settings, out, backend;
-    SimulatorOptions sim;
+    PlantArgs plant;
   };
   auto a = std::make_shared<Args>();
   auto* run = app.add_subcommand("run", "run one closed loop and summarise it");
@@ -19,12 +19,7 @@ Command add_run_command(CLI::App& app) {
   run->add_option("--settings", a->settings, "controller settings YAML (overrides defaults)");
   run->add_option("--out", a->out, "directory for summary.json and log.csv");
   add_qp_backend_option(run, a->backend);
-  run->add_option("--noise-q", a->sim.position_noise,
-                  "std of measured joint position noise, rad, in [0, 1]");
-  run->add_option("--noise-v", a->sim.velocity_noise,
-                  "std of measured joint velocity noise, rad/s, in [0, 10]");
-  run->add_flag("--delay", a->sim.command_delay, "apply each command one period late");
-  run->add_option("--seed", a->sim.seed, "noise seed");
+  add_plant_options(run, a->plant);
   return {run, [a] {
             // Every input is read and checked before anything is written.
             const RobotModel model = RobotModel::from_file(shipped(a->robot));
@@ -33,8 +28,7 @@ Command add_run_command(CLI::App& app) {
             opt.controller = controller_kind_from_string(a->controller);
             opt.settings = settings_from(a->settings);
             opt.backend = qp_backend_from_string(a->backend);
-            opt.simulator = a->sim;
-            check_noise_bounds("hmpc run", opt.simulator);
+            apply_plant_options("hmpc run", a->plant, opt);
             run_step_count(spec, opt);
             std::optional<OutputDir> out;
             if (!a->out.empty()) out.emplace(a->out);

@@ -68,6 +68,7 @@ struct SweepArgs {
   int dof_min = 4, dof_max = 7;
   std::string task, controller = "hmpc", settings, out, robot = "robots/B.yaml", backend;
   long long long_steps = 0;
+  PlantArgs plant;  ///< its noise and model error seeded by `seed`
 };
 
 int long_run(const SweepArgs& a) {
@@ -94,14 +95,13 @@ int long_run(const SweepArgs& a) {
   spec.phases = {ph};
 
   const int nv = model.nv();
-  KinematicsData kin(model);
-  compute_kinematics(model, kin, model.home(), Vector::Zero(nv));
-  const TaskReference reference(spec, kin.p, kin.R);
-  auto controller = make_controller(kind, model, settings, backend);
-  Simulator sim(model.home(), Vector::Zero(nv), dt);
-  ControlOutput out;
-  out.qddot = Vector::Zero(nv);
-  TaskSample ref;
+  RunOptions opt;
+  opt.controller = kind;
+  opt.settings = settings;
+  opt.backend = backend;
+  apply_plant_options("hmpc sweep", a.plant, opt);
+  ClosedLoop loop(model, spec, opt);
+  const LoopStep& st = loop.last();
 
   // Per-step records, allocated and touched before the first RSS reading.
   std::vector<float> solve_us(static_cast<size_t>(steps), 0.f),
@@ -118,28 +118,27 @@ int long_run(const SweepArgs& a) {
   long long k = 0;
   for (; k < steps; ++k) {
     throw_if_stopped(&stop_flag());
-    const double t = static_cast<double>(k) * dt;
-    compute_pose(model, kin, sim.q());
-    reference.sample(t, ref);
-    const auto t0 = std::chrono::steady_clock::now();
-    controller->step(t, sim.measured_q(), sim.measured_v(), reference, out);
-    const auto t1 = std::chrono::steady_clock::now();
+    const bool go_on = loop.step();
+    const ControlOutput& out = st.out;
     if (out.status == ControlStatus::RejectedState) {
       ++rejected;
       break;
     }
     if (out.status == ControlStatus::Fallback) ++fallbacks;
     for (int j = 0; j < nv; ++j) {
-      const double q = sim.q()[j], v = sim.v()[j], acc = out.qddot[j];
+      const double q = st.q[j], v = st.v[j], acc = out.qddot[j];
       if (q > L.q_max[j] + 1e-6 || q < L.q_min[j] - 1e-6 || std::abs(v) > L.v_max[j] + 1e-6 ||
           std::abs(acc) > L.a_max[j] + 1e-6)
         ++violations;
     }
-    const double e = (kin.p - ref.p).norm();
+    const double e = st.ep.norm();
     worst_err = std::max(worst_err, e);
-    solve_us[k] = static_cast<float>(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    solve_us[k] = static_cast<float>(st.solve_us);
     err[k] = static_cast<float>(e);
-    sim.step(out.qddot);
+    if (!go_on) {
+      ++k;
+      break;
+    }
     if ((k + 1) % block == 0) {
       rss_at.push_back(rss_kib());
       std::vector<double> b(solve_us.begin() + (k + 1 - block), solve_us.begin() + k + 1);
@@ -206,6 +205,11 @@ int sweep(const SweepArgs& a) {
   opt.controller = controller_kind_from_string(a.controller);
   opt.settings = settings_from(a.settings);
   opt.backend = qp_backend_from_string(a.backend);
+  {
+    PlantArgs plant = a.plant;
+    plant.disturbances.seed = static_cast<unsigned>(a.seed);
+    apply_plant_options("hmpc sweep", plant, opt);
+  }
   std::optional<TaskSpec> task;
   if (!a.task.empty()) {
     task = load_task(shipped(a.task));
@@ -381,6 +385,7 @@ Command add_sweep_command(CLI::App& app) {
   c->add_option("--long", a->long_steps,
                 "instead: a soak run of STEPS control steps of --robot on the repeated spiral");
   c->add_option("--robot", a->robot, "robot YAML of the --long run")->capture_default_str();
+  add_plant_options(c, a->plant, false);
   return {c, [a] {
             if (a->long_steps != 0) return long_run(*a);
             if (a->count == 0)

@@ -57,118 +57,6 @@ FallbackReason reason_of(QpStatus s) {
   }
 }
 
-/// What every controller shares: the model, a kinematics workspace, the
-/// viable bounds of the first input, the safety net of the command.
-class ControllerBase : public Controller {
- public:
-  ControllerBase(const RobotModel& model, const ControllerSettings& settings)
-      : model_(model), kin_(model) {
-    settings.validate();
-    settings_ = settings;
-    const int nv = model.nv();
-    a0_lb_ = Vector::Zero(nv);
-    a0_ub_ = Vector::Zero(nv);
-    a_applied_ = Vector::Zero(nv);
-  }
-
-  /// Forget the warm starts and the last applied acceleration (the
-  /// acceleration-change penalty then starts from rest).
-  void reset() noexcept final {
-    a_applied_.setZero();
-    reset_levels();
-  }
-
- protected:
-  /// Validate the measured state and compute the first-input bounds.
-  /// Returns false (and fills `out`) when the state must be rejected.
-  bool begin_step(const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
-                  ControlOutput& out) noexcept {
-    out.status = ControlStatus::Ok;
-    out.reason = FallbackReason::None;
-    out.qp_iterations = 0;
-    out.high_status = out.low_status = QpStatus::NotSetup;
-    const int nv = model_.nv();
-    if (q.size() != model_.nq() || v.size() != nv || out.qddot.size() != nv || !q.allFinite() ||
-        !v.allFinite()) {
-      if (out.qddot.size() == nv) out.qddot.setZero();
-      if (out.qddot.size() == nv) a_applied_.setZero();  // what the arm gets
-      out.status = ControlStatus::RejectedState;
-      return false;
-    }
-    viable_acceleration_bounds(model_.limits(), settings_.dt, q, v, a0_lb_, a0_ub_);
-    state_viable_ = is_viable(model_.limits(), q, v, 1e-7);
-    return true;
-  }
-
-  /// Apply `a0` (first input of a solved level), or brake on failure; the
-  /// result is always projected into the viable bounds.
-  void finish_step(const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
-                   const Eigen::Ref<const Vector>& a0, FallbackReason failure,
-                   ControlOutput& out) noexcept {
-    if (failure == FallbackReason::None && !a0.allFinite())
-      failure = FallbackReason::NonFiniteCommand;
-    if (failure == FallbackReason::None && !state_viable_)
-      failure = FallbackReason::StateOutOfLimits;
-    if (failure == FallbackReason::None || failure == FallbackReason::StateOutOfLimits) {
-      if (a0.allFinite()) {
-        out.qddot = a0.cwiseMax(a0_lb_).cwiseMin(a0_ub_);
-      } else {
-        braking_acceleration(model_.limits(), settings_.dt, q, v, out.qddot);
-      }
-    } else {
-      braking_acceleration(model_.limits(), settings_.dt, q, v, out.qddot);
-      reset_levels();
-    }
-    if (failure != FallbackReason::None) {
-      out.status = ControlStatus::Fallback;
-      out.reason = failure;
-    }
-    // a_{-1} of the next step's acceleration-change penalty: what was
-    // applied, fallbacks included (the arm does not know why).
-    a_applied_ = out.qddot;
-  }
-
-  /// Drop the levels' warm starts (after a failed solve).
-  virtual void reset_levels() noexcept = 0;
-
-  const RobotModel model_;  // shares the constant model (cheap copy)
-  KinematicsData kin_;
-  Vector a0_lb_, a0_ub_;
-  Vector a_applied_;  // nv: acceleration applied over the last period, rad/s^2
-  bool state_viable_ = true;
-};
-
-/// Solve one level, adding its iterations to `iterations`. Every level's QP
-/// is feasible by construction (the braking rollout meets the joint rows,
-/// the priority targets the priority rows), so Infeasible or NumericalError
-/// come from the hot start: a working set carried over from the last period
-/// that has become degenerate (near a singularity, out of reach). Those get
-/// one cold solve of the same QP; what it returns is the answer.
-QpStatus solve_level(detail::Level& level, int& iterations) noexcept {
-  QpStatus st = level.solve();
-  iterations += level.iterations();
-  if (st == QpStatus::NumericalError || st == QpStatus::Infeasible) {
-    level.reset();
-    st = level.solve();
-    iterations += level.iterations();
-  }
-  return st;
-}
-
-/// The model fixed at the measured state along the whole horizon.
-void fill_fixed_model(detail::Horizon& h, const KinematicsData& kin) {
-  for (int k = 0; k < h.N; ++k) {
-    h.J[k] = kin.J;
-    h.Jdot[k] = kin.Jdot;
-  }
-}
-
-void init_prediction(Prediction& p, int nv, int N) {
-  p.q = Matrix::Zero(nv, N + 1);
-  p.qdot = Matrix::Zero(nv, N + 1);
-  p.qddot = Matrix::Zero(nv, N);
-}
-
 /// Times the stages of one step into a StepTimings: begin(stage) charges
 /// the time since the previous mark to the stage in progress and starts
 /// `stage`; the destructor charges the rest to the stage in progress (also
@@ -202,6 +90,172 @@ class StageClock {
   Clock::time_point start_, last_;
   double StepTimings::*current_ = &StepTimings::linearisation;
 };
+
+/// What every controller shares: the model, its limits tightened by the
+/// safety margins, a kinematics workspace, the delay compensation, the
+/// viable bounds of the first input, the safety net of the command.
+class ControllerBase : public Controller {
+ public:
+  ControllerBase(const RobotModel& model, const ControllerSettings& settings)
+      : model_(model), kin_(model) {
+    settings.validate();
+    settings_ = settings;
+    limits_ = controller_limits(model.limits(), settings);
+    dv_ = limit_margins(settings).velocity;
+    const int nv = model.nv();
+    a0_lb_ = Vector::Zero(nv);
+    a0_ub_ = Vector::Zero(nv);
+    a_applied_ = Vector::Zero(nv);
+    pending_ = Vector::Zero(nv);
+    q_pred_ = Vector::Zero(nv);
+    v_pred_ = Vector::Zero(nv);
+  }
+
+  /// Forget the warm starts and the last applied acceleration (the
+  /// acceleration-change penalty then starts from rest). The pending
+  /// command of a delayed arm is a fact of the arm, not a warm start: kept.
+  void reset() noexcept final {
+    a_applied_.setZero();
+    reset_levels();
+  }
+
+  /// Validate the measured state; with command_delay, predict it one period
+  /// ahead under the pending command; bound the first input; run the
+  /// controller's stages on the (predicted) state.
+  ControlStatus step(double t, const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
+                     const TaskReference& reference, ControlOutput& out) noexcept final {
+    StageClock clock(out.timings);
+    if (!begin_step(q, v, out)) {
+      pending_.setZero();
+      return out.status;
+    }
+    if (settings_.command_delay) {
+      const double dt = settings_.dt;
+      q_pred_.noalias() = q + dt * v + (0.5 * dt * dt) * pending_;
+      v_pred_.noalias() = v + dt * pending_;
+      bound_first_input(q_pred_, v_pred_);
+      run_stages(t + dt, q_pred_, v_pred_, reference, out, clock);
+    } else {
+      bound_first_input(q, v);
+      run_stages(t, q, v, reference, out, clock);
+    }
+    pending_ = out.qddot;
+    return out.status;
+  }
+
+ protected:
+  /// The controller's stages from the state (q, v) at time t (the measured
+  /// one, or its prediction under a known delay).
+  virtual void run_stages(double t, const Eigen::Ref<const Vector>& q,
+                          const Eigen::Ref<const Vector>& v, const TaskReference& reference,
+                          ControlOutput& out, StageClock& clock) noexcept = 0;
+
+  /// Validate the measured state. Returns false (and fills `out`) when it
+  /// must be rejected.
+  bool begin_step(const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
+                  ControlOutput& out) noexcept {
+    out.status = ControlStatus::Ok;
+    out.reason = FallbackReason::None;
+    out.qp_iterations = 0;
+    out.high_status = out.low_status = QpStatus::NotSetup;
+    const int nv = model_.nv();
+    if (q.size() != model_.nq() || v.size() != nv || out.qddot.size() != nv || !q.allFinite() ||
+        !v.allFinite()) {
+      if (out.qddot.size() == nv) out.qddot.setZero();
+      if (out.qddot.size() == nv) a_applied_.setZero();  // what the arm gets
+      out.status = ControlStatus::RejectedState;
+      return false;
+    }
+    return true;
+  }
+
+  /// The first input's bounds at (q, v): viable in the tightened limits
+  /// (a joint beyond them, by noise, is brought back). The state counts as
+  /// out of limits (a StateOutOfLimits fallback) only beyond the robot's own.
+  void bound_first_input(const Eigen::Ref<const Vector>& q,
+                         const Eigen::Ref<const Vector>& v) noexcept {
+    viable_acceleration_bounds(limits_, settings_.dt, q, v, a0_lb_, a0_ub_, dv_);
+    state_viable_ = is_viable(model_.limits(), q, v, 1e-7);
+  }
+
+  /// Apply `a0` (first input of a solved level), or brake on failure; the
+  /// result is always projected into the viable bounds.
+  void finish_step(const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
+                   const Eigen::Ref<const Vector>& a0, FallbackReason failure,
+                   ControlOutput& out) noexcept {
+    if (failure == FallbackReason::None && !a0.allFinite())
+      failure = FallbackReason::NonFiniteCommand;
+    if (failure == FallbackReason::None && !state_viable_)
+      failure = FallbackReason::StateOutOfLimits;
+    if (failure == FallbackReason::None || failure == FallbackReason::StateOutOfLimits) {
+      if (a0.allFinite()) {
+        out.qddot = a0.cwiseMax(a0_lb_).cwiseMin(a0_ub_);
+      } else {
+        brake(q, v, out);
+      }
+    } else {
+      brake(q, v, out);
+      reset_levels();
+    }
+    if (failure != FallbackReason::None) {
+      out.status = ControlStatus::Fallback;
+      out.reason = failure;
+    }
+    // a_{-1} of the next step's acceleration-change penalty: what was
+    // applied, fallbacks included (the arm does not know why).
+    a_applied_ = out.qddot;
+  }
+
+  /// The braking command (inside the first input's bounds).
+  void brake(const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
+             ControlOutput& out) noexcept {
+    braking_acceleration(limits_, settings_.dt, q, v, out.qddot, dv_);
+  }
+
+  /// Drop the levels' warm starts (after a failed solve).
+  virtual void reset_levels() noexcept = 0;
+
+  const RobotModel model_;  // shares the constant model (cheap copy)
+  JointLimits limits_;      // the robot's, tightened by the margins (controller_limits)
+  double dv_ = 0.0;         // velocity margin, rad/s: the braking curve's uncertainty
+  KinematicsData kin_;
+  Vector a0_lb_, a0_ub_;
+  Vector a_applied_;  // nv: acceleration applied over the last period, rad/s^2
+  Vector pending_;    // nv: the last command returned (acting over the next period if delayed)
+  Vector q_pred_, v_pred_;  // nv: the state predicted over the delay
+  bool state_viable_ = true;
+};
+
+/// Solve one level, adding its iterations to `iterations`. Every level's QP
+/// is feasible by construction (the braking rollout meets the joint rows,
+/// the priority targets the priority rows), so Infeasible or NumericalError
+/// come from the hot start: a working set carried over from the last period
+/// that has become degenerate (near a singularity, out of reach). Those get
+/// one cold solve of the same QP; what it returns is the answer.
+QpStatus solve_level(detail::Level& level, int& iterations) noexcept {
+  QpStatus st = level.solve();
+  iterations += level.iterations();
+  if (st == QpStatus::NumericalError || st == QpStatus::Infeasible) {
+    level.reset();
+    st = level.solve();
+    iterations += level.iterations();
+  }
+  return st;
+}
+
+/// The model fixed at the measured state along the whole horizon.
+void fill_fixed_model(detail::Horizon& h, const KinematicsData& kin) {
+  for (int k = 0; k < h.N; ++k) {
+    h.J[k] = kin.J;
+    h.Jdot[k] = kin.Jdot;
+  }
+}
+
+void init_prediction(Prediction& p, int nv, int N) {
+  p.q = Matrix::Zero(nv, N + 1);
+  p.qdot = Matrix::Zero(nv, N + 1);
+  p.qddot = Matrix::Zero(nv, N);
+}
 
 /// hmpc and hqp: the high level on the high-priority rows with the model at
 /// the measured state; the low level on the secondary rows under the
@@ -243,10 +297,9 @@ class HierarchicalController final : public ControllerBase {
     have_plan_ = false;
   }
 
-  ControlStatus step(double t, const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
-                     const TaskReference& reference, ControlOutput& out) noexcept override {
-    StageClock clock(out.timings);
-    if (!begin_step(q, v, out)) return out.status;
+  void run_stages(double t, const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
+                  const TaskReference& reference, ControlOutput& out,
+                  StageClock& clock) noexcept override {
     compute_kinematics(model_, kin_, q, v);
 
     // 1. The nominal trajectory.
@@ -258,10 +311,10 @@ class HierarchicalController final : public ControllerBase {
     if (from_plan) {
       shift_plan(q, v);
     } else {
-      if (!solve_high(t, q, v, reference, out)) return out.status;
+      if (!solve_high(t, q, v, reference, out)) return;
       if (settings_.high_level_only) {
         finish_step(q, v, high_.solution().head(model_.nv()), FallbackReason::None, out);
-        return out.status;
+        return;
       }
     }
 
@@ -272,7 +325,7 @@ class HierarchicalController final : public ControllerBase {
 
     // 3. The priority targets e*.
     clock.begin(&StepTimings::priority);
-    if (!priority_targets(t, q, v, reference, from_plan, out)) return out.status;
+    if (!priority_targets(t, q, v, reference, from_plan, out)) return;
 
     // 4. The low level.
     clock.begin(&StepTimings::low_level);
@@ -300,7 +353,7 @@ class HierarchicalController final : public ControllerBase {
       detail::rollout(settings_.dt, low_.solution(), low_pred_.q, low_pred_.qdot, low_pred_.qddot);
       finish_step(q, v, low_.solution().head(nv), FallbackReason::None, out);
     }
-    return out.status;
+    return;
   }
 
  private:
@@ -414,10 +467,9 @@ class WeightedMpcController final : public ControllerBase {
   const Prediction& prediction() const override { return pred_; }
   void reset_levels() noexcept override { level_.reset(); }
 
-  ControlStatus step(double t, const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
-                     const TaskReference& reference, ControlOutput& out) noexcept override {
-    StageClock clock(out.timings);
-    if (!begin_step(q, v, out)) return out.status;
+  void run_stages(double t, const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
+                  const TaskReference& reference, ControlOutput& out,
+                  StageClock& clock) noexcept override {
     compute_kinematics(model_, kin_, q, v);
     fill_fixed_model(horizon_, kin_);
     detail::build_prediction(horizon_, settings_.dt, v, kin_.p);
@@ -431,7 +483,7 @@ class WeightedMpcController final : public ControllerBase {
       detail::rollout(settings_.dt, level_.solution(), pred_.q, pred_.qdot, pred_.qddot);
     }
     finish_step(q, v, level_.solution().head(model_.nv()), reason_of(out.high_status), out);
-    return out.status;
+    return;
   }
 
  private:

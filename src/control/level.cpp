@@ -5,12 +5,13 @@
 
 #include "constraints.hpp"
 #include "cost.hpp"
+#include "hmpc/control/safety.hpp"
 
 namespace hmpc::detail {
 
 LevelModel::LevelModel(const RobotModel& robot, const ControllerSettings& s, int N_,
                        LevelRole role_, bool priority)
-    : limits(robot.limits()),
+    : limits(controller_limits(robot.limits(), s)),
       settings(s),
       N(N_),
       nv(robot.nv()),

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace hmpc {
 namespace {
@@ -29,21 +31,27 @@ double upper_viable(double q, double v, double qmax, double A, double dt) {
   return std::max(root, a_stop);
 }
 
-// Bounds of one joint; see viable_acceleration_bounds.
+// Bounds of one joint; see viable_acceleration_bounds. dv >= 0: the true
+// velocity may exceed v by up to dv either way, so the braking distance is
+// that of |v| + dv: with (q~, v~) = (q - dv dt, v + dv), q~ + v~ dt + a dt^2/2
+// is the successor's position and v~ + a dt its velocity plus dv, and the
+// one-sided solver below applies unchanged (mirrored for the lower limit).
 void joint_viable_bounds(double q, double v, double q_min, double q_max, double vmax, double A,
-                         double dt, double& lo, double& hi) {
+                         double dt, double dv, double& lo, double& hi) {
   // A hair inside the limits so that round-off never reports a violation.
   constexpr double kMargin = 1e-9;
   const double qmax = q_max - kMargin;
   const double qmin = q_min + kMargin;
-  hi = std::min({A, (vmax - v) / dt, upper_viable(q, v, qmax, A, dt)});
+  hi = std::min({A, (vmax - v) / dt, upper_viable(q - dv * dt, v + dv, qmax, A, dt)});
   // Mirror the problem (q -> -q, v -> -v) for the lower limit.
-  lo = std::max({-A, (-vmax - v) / dt, -upper_viable(-q, -v, -qmin, A, dt)});
+  lo = std::max({-A, (-vmax - v) / dt, -upper_viable(-q - dv * dt, -v + dv, -qmin, A, dt)});
   if (!(lo <= hi)) {
-    // Not viable (or NaN): brake toward rest as hard as allowed; the
-    // controller reports StateOutOfLimits.
-    const double brake = std::isfinite(v) ? std::clamp(-v / dt, -A, A) : 0.0;
-    lo = hi = brake;
+    // Not viable (or NaN): the middle of the conflicting bounds, within
+    // [-A, A]: an outward motion brakes at A, a joint at rest beyond a limit
+    // returns inward at A. The controller reports StateOutOfLimits when the
+    // state is beyond the robot's own limits.
+    const double mid = 0.5 * (lo + hi);
+    lo = hi = std::isfinite(mid) ? std::clamp(mid, -A, A) : 0.0;
   }
 }
 
@@ -52,12 +60,46 @@ void joint_viable_bounds(double q, double v, double q_min, double q_max, double 
 void viable_acceleration_bounds(const JointLimits& limits, double dt,
                                 const Eigen::Ref<const Vector>& q,
                                 const Eigen::Ref<const Vector>& v, Eigen::Ref<Vector> lb,
-                                Eigen::Ref<Vector> ub) {
+                                Eigen::Ref<Vector> ub, double dv) {
   assert(q.size() == limits.q_max.size() && v.size() == q.size());
-  assert(lb.size() == q.size() && ub.size() == q.size());
+  assert(lb.size() == q.size() && ub.size() == q.size() && dv >= 0);
   for (Eigen::Index j = 0; j < q.size(); ++j)
     joint_viable_bounds(q[j], v[j], limits.q_min[j], limits.q_max[j], limits.v_max[j],
-                        limits.a_max[j], dt, lb[j], ub[j]);
+                        limits.a_max[j], dt, dv, lb[j], ub[j]);
+}
+
+Margins limit_margins(const ControllerSettings& s) {
+  return {s.margin_sigmas * (s.position_noise + s.dt * s.velocity_noise) + s.servo_position_error,
+          s.margin_sigmas * s.velocity_noise + s.servo_velocity_error};
+}
+
+JointLimits controller_limits(const JointLimits& robot, const ControllerSettings& s) {
+  const Margins m = limit_margins(s);
+  const double mq = m.position, mv = m.velocity;
+  JointLimits L = robot;
+  if (mq == 0 && mv == 0) return L;
+  const char* q_field = s.servo_position_error > 0 ? "servo_position_error" : "position_noise";
+  const char* v_field = s.servo_velocity_error > 0 ? "servo_velocity_error" : "velocity_noise";
+  for (Eigen::Index j = 0; j < L.q_max.size(); ++j) {
+    const double range = robot.q_max[j] - robot.q_min[j];
+    if (std::isfinite(range)) {
+      if (!(2 * mq <= 0.9 * range))
+        throw std::invalid_argument(std::string(q_field) + ": the position margin of " +
+                                    std::to_string(mq) + " rad leaves joint " + std::to_string(j) +
+                                    " less than a tenth of its range of " + std::to_string(range) +
+                                    " rad");
+    }
+    // An unbounded side stays unbounded (inf - m = inf).
+    L.q_max[j] = robot.q_max[j] - mq;
+    L.q_min[j] = robot.q_min[j] + mq;
+    if (!(mv <= 0.9 * robot.v_max[j]))
+      throw std::invalid_argument(std::string(v_field) + ": the velocity margin of " +
+                                  std::to_string(mv) + " rad/s leaves joint " + std::to_string(j) +
+                                  " less than a tenth of its limit of " +
+                                  std::to_string(robot.v_max[j]) + " rad/s");
+    L.v_max[j] = robot.v_max[j] - mv;
+  }
+  return L;
 }
 
 bool is_viable(const JointLimits& limits, const Eigen::Ref<const Vector>& q,
@@ -74,11 +116,11 @@ bool is_viable(const JointLimits& limits, const Eigen::Ref<const Vector>& q,
 }
 
 void braking_acceleration(const JointLimits& limits, double dt, const Eigen::Ref<const Vector>& q,
-                          const Eigen::Ref<const Vector>& v, Eigen::Ref<Vector> qddot) {
+                          const Eigen::Ref<const Vector>& v, Eigen::Ref<Vector> qddot, double dv) {
   for (Eigen::Index j = 0; j < q.size(); ++j) {
     double lo, hi;
     joint_viable_bounds(q[j], v[j], limits.q_min[j], limits.q_max[j], limits.v_max[j],
-                        limits.a_max[j], dt, lo, hi);
+                        limits.a_max[j], dt, dv, lo, hi);
     qddot[j] = std::isfinite(v[j]) ? std::clamp(-v[j] / dt, lo, hi) : 0.0;
   }
 }

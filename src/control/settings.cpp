@@ -57,6 +57,14 @@ void ControllerSettings::validate() const {
   positive(mpc_secondary_ratio, "mpc_secondary_ratio");
   positive(terminal_weight, "terminal_weight");
   non_negative(priority_tolerance, "priority_tolerance");
+  if (!(std::isfinite(position_noise) && position_noise >= 0 && position_noise <= 1))
+    throw std::invalid_argument("position_noise must be in [0, 1] rad");
+  if (!(std::isfinite(velocity_noise) && velocity_noise >= 0 && velocity_noise <= 10))
+    throw std::invalid_argument("velocity_noise must be in [0, 10] rad/s");
+  non_negative(servo_position_error, "servo_position_error");
+  non_negative(servo_velocity_error, "servo_velocity_error");
+  if (!(std::isfinite(margin_sigmas) && margin_sigmas >= 0 && margin_sigmas <= 10))
+    throw std::invalid_argument("margin_sigmas must be in [0, 10]");
   if (qp_max_iterations < 1) throw std::invalid_argument("qp_max_iterations must be >= 1");
 }
 

@@ -1,5 +1,6 @@
 #include "hmpc/eval/run.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -10,7 +11,7 @@
 
 namespace hmpc {
 
-std::vector<std::string> log_columns(int nv) {
+std::vector<std::string> log_columns(int nv, bool torques) {
   std::vector<std::string> c = {"t", "phase"};
   for (const char* base : {"q_", "qd_", "qdd_"})
     for (int j = 0; j < nv; ++j) c.push_back(base + std::to_string(j));
@@ -20,7 +21,86 @@ std::vector<std::string> log_columns(int nv) {
   c.push_back("status");
   c.push_back("held");  // appended after the original columns: readers index by name
   c.push_back("tilt");
+  if (torques)
+    for (int j = 0; j < nv; ++j) c.push_back("tau_" + std::to_string(j));
   return c;
+}
+
+namespace {
+
+ControllerSettings informed(const ControllerSettings& s, const RunOptions& opt) {
+  ControllerSettings r = s;
+  if (!opt.inform_controller) return r;
+  const PlantOptions& d = opt.disturbances;
+  r.command_delay = r.command_delay || d.command_delay;
+  r.position_noise = std::max(r.position_noise, d.position_noise);
+  r.velocity_noise = std::max(r.velocity_noise, d.velocity_noise);
+  return r;
+}
+
+TaskReference anchored_reference(const RobotModel& model, const TaskSpec& task,
+                                 KinematicsData& kin) {
+  compute_kinematics(model, kin, model.home(), Vector::Zero(model.nv()));
+  return TaskReference(task, kin.p, kin.R);
+}
+
+}  // namespace
+
+ClosedLoop::ClosedLoop(const RobotModel& model, const TaskSpec& task, const RunOptions& opt)
+    : model_(model),
+      settings_(informed(opt.settings, opt)),
+      kin_(model),
+      reference_(anchored_reference(model, task, kin_)) {
+  settings_.validate();
+  opt.disturbances.validate();
+  plant_ = make_plant(opt.plant, model, settings_.dt, opt.disturbances, opt.servo);
+  if (opt.inform_controller) {
+    settings_.servo_position_error =
+        std::max(settings_.servo_position_error, plant_->stated_position_error());
+    settings_.servo_velocity_error =
+        std::max(settings_.servo_velocity_error, plant_->stated_velocity_error());
+  }
+  controller_limits_ = hmpc::controller_limits(model.limits(), settings_);
+  controller_ = opt.solver_factory
+                    ? make_controller(opt.controller, model, settings_, opt.solver_factory)
+                    : make_controller(opt.controller, model, settings_, opt.backend);
+  const int nv = model.nv();
+  for (Vector* x : {&step_.q, &step_.v, &step_.measured_q, &step_.measured_v, &step_.tau})
+    *x = Vector::Zero(nv);
+  step_.out.qddot = Vector::Zero(nv);
+}
+
+bool ClosedLoop::step() noexcept {
+  LoopStep& r = step_;
+  Plant& plant = *plant_;
+  r.k = k_;
+  r.t = k_ * settings_.dt;
+  r.q = plant.q();
+  r.v = plant.v();
+  r.measured_q = plant.measured_q();
+  r.measured_v = plant.measured_v();
+  compute_pose(model_, kin_, r.q);
+  r.p = kin_.p;
+  r.R = kin_.R;
+  reference_.sample(r.t, r.ref);
+  r.ep = (r.p - r.ref.p).cwiseAbs();
+  r.eo = log3(r.R * r.ref.R.transpose()).cwiseAbs();
+  const auto t0 = std::chrono::steady_clock::now();
+  controller_->step(r.t, r.measured_q, r.measured_v, reference_, r.out);
+  const auto t1 = std::chrono::steady_clock::now();
+  r.solve_us = std::chrono::duration<double, std::micro>(t1 - t0).count();
+  ++k_;
+  if (r.out.status == ControlStatus::RejectedState) {
+    r.plant_status = PlantStatus::Ok;
+    r.tau.setZero();
+    r.torque_ratio = r.demanded_torque_ratio = 0;
+    return false;
+  }
+  r.plant_status = plant.step(r.out.qddot);
+  r.tau = plant.torque();
+  r.torque_ratio = plant.torque_ratio();
+  r.demanded_torque_ratio = plant.demanded_torque_ratio();
+  return r.plant_status != PlantStatus::Diverged;
 }
 
 namespace {
@@ -52,18 +132,14 @@ int run_step_count(const TaskSpec& task, const RunOptions& opt) {
 
 RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const RunOptions& opt) {
   opt.settings.validate();
-  opt.simulator.validate();
+  opt.disturbances.validate();
   const int steps = run_step_count(task, opt);
   const int nv = model.nv();
   const double dt = opt.settings.dt;
-  KinematicsData kin(model);
-  const Vector v0 = Vector::Zero(nv);
-  compute_kinematics(model, kin, model.home(), v0);
-  const TaskReference reference(task, kin.p, kin.R);
-  auto controller = opt.solver_factory
-                        ? make_controller(opt.controller, model, opt.settings, opt.solver_factory)
-                        : make_controller(opt.controller, model, opt.settings, opt.backend);
-  Simulator sim(model.home(), v0, dt, opt.simulator);
+  ClosedLoop loop(model, task, opt);
+  const Plant& plant = loop.plant();
+  const TaskReference& reference = loop.reference();
+  const LoopStep& st = loop.last();
 
   RunResult result;
   RunSummary& s = result.summary;
@@ -73,14 +149,17 @@ RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const R
   s.dof = nv;
   s.dt = dt;
   s.limits = model.limits();
+  s.controller_limits = loop.controller_limits();
+  s.plant = to_string(plant.kind());
+  s.disturbances = opt.disturbances;
+  s.controller_informed = opt.inform_controller;
+  s.effort_limit = plant.effort_limit();
+  const bool torques = plant.has_dynamics();
   RunLog& log = result.log;
-  log.columns = log_columns(nv);
+  log.columns = log_columns(nv, torques);
   log.data = Matrix::Zero(steps, static_cast<Eigen::Index>(log.columns.size()));
 
-  ControlOutput out;
-  out.qddot = Vector::Zero(nv);
   Vector prev_qddot = Vector::Zero(nv);
-  TaskSample ref;
   std::vector<double> e_pos[4], e_rot[4], solve_us;
   std::array<std::vector<double>, 5> stage_us;  // in the order of kStageNames
   for (auto& v : stage_us) v.reserve(steps);
@@ -125,22 +204,17 @@ RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const R
       s.interrupted = true;
       break;
     }
-    const double t = k * dt;
-    // Errors of the true state at t against the reference at t.
-    compute_pose(model, kin, sim.q());
-    reference.sample(t, ref);
-    const Vector3 ep = (kin.p - ref.p).cwiseAbs();
-    const Vector3 eo_signed = log3(kin.R * ref.R.transpose());
-    const Vector3 eo = eo_signed.cwiseAbs();
+    const bool go_on = loop.step();
+    const double t = st.t;
+    const ControlOutput& out = st.out;
+    const TaskSample& ref = st.ref;
+    const Vector3& ep = st.ep;
+    const Vector3& eo = st.eo;
     if (!reference_moves)
       reference_moves =
           (ref.p - ref0.p).norm() > opt.completion_position_tolerance ||
           log3(ref.R * ref0.R.transpose()).norm() > opt.completion_orientation_tolerance;
-
-    const auto t0 = std::chrono::steady_clock::now();
-    controller->step(t, sim.measured_q(), sim.measured_v(), reference, out);
-    const auto t1 = std::chrono::steady_clock::now();
-    const double us = std::chrono::duration<double, std::micro>(t1 - t0).count();
+    const double us = st.solve_us;
     if (out.status == ControlStatus::RejectedState) break;
     if (out.status == ControlStatus::Fallback) {
       ++s.fallbacks;
@@ -150,7 +224,7 @@ RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const R
 
     // Limits of the state at t and of the command applied over [t, t + dt].
     for (int j = 0; j < nv; ++j) {
-      const double q = sim.q()[j], v = sim.v()[j], a = out.qddot[j];
+      const double q = st.q[j], v = st.v[j], a = out.qddot[j];
       record_violation(std::max(q - L.q_max[j], L.q_min[j] - q), s.violations.position,
                        s.violations.worst_position, tol);
       record_violation(std::abs(v) - L.v_max[j], s.violations.velocity, s.violations.worst_velocity,
@@ -196,7 +270,7 @@ RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const R
     double tilt = 0.0;
     const bool held_now = held;
     if (held) {
-      const Vector3 up = (kin.R * R_grasp_T).col(2);
+      const Vector3 up = (st.R * R_grasp_T).col(2);
       tilt = std::atan2(up.cross(Vector3::UnitZ()).norm(), up.z());
       s.max_tilt = std::max(s.max_tilt, tilt);
       ++s.held_steps;
@@ -211,7 +285,7 @@ RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const R
         if (ph.gripper_event == "close") {
           if (std::isnan(s.grasp_position_error)) s.grasp_position_error = ep.norm();
           held = true;
-          R_grasp_T = kin.R.transpose();
+          R_grasp_T = st.R.transpose();
         } else {
           s.place_position_error = ep.norm();
           held = false;
@@ -227,21 +301,21 @@ RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const R
     e_pos[3].push_back(ep.norm());
     e_rot[3].push_back(eo.norm());
     solve_us.push_back(us);
-    const StepTimings& st = out.timings;
+    const StepTimings& tm = out.timings;
     for (const auto& [i, x] :
-         {std::pair{0, st.nominal}, std::pair{1, st.linearisation}, std::pair{2, st.priority},
-          std::pair{3, st.low_level}, std::pair{4, st.command}})
+         {std::pair{0, tm.nominal}, std::pair{1, tm.linearisation}, std::pair{2, tm.priority},
+          std::pair{3, tm.low_level}, std::pair{4, tm.command}})
       stage_us[i].push_back(x);
 
     auto row = log.data.row(k);
     int c = 0;
     row[c++] = t;
     row[c++] = ref.phase;
-    for (int j = 0; j < nv; ++j) row[c++] = sim.q()[j];
-    for (int j = 0; j < nv; ++j) row[c++] = sim.v()[j];
+    for (int j = 0; j < nv; ++j) row[c++] = st.q[j];
+    for (int j = 0; j < nv; ++j) row[c++] = st.v[j];
     for (int j = 0; j < nv; ++j) row[c++] = out.qddot[j];
-    const Vector3 rv = log3(kin.R), rvref = log3(ref.R);
-    const std::array<const Vector3*, 6> blocks = {&kin.p, &ref.p, &rv, &rvref, &ep, &eo};
+    const Vector3 rv = log3(st.R), rvref = log3(ref.R);
+    const std::array<const Vector3*, 6> blocks = {&st.p, &ref.p, &rv, &rvref, &ep, &eo};
     for (const Vector3* x : blocks)
       for (int i = 0; i < 3; ++i) row[c++] = (*x)[i];
     row[c++] = us;
@@ -249,8 +323,19 @@ RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const R
         static_cast<double>(static_cast<int>(out.status) * 100 + static_cast<int>(out.reason));
     row[c++] = held_now ? 1.0 : 0.0;
     row[c++] = tilt;
-    sim.step(out.qddot);
+    if (torques)
+      for (int j = 0; j < nv; ++j) row[c++] = st.tau[j];
+    s.torque_max_ratio = std::max(s.torque_max_ratio, st.torque_ratio);
+    s.torque_max_demanded_ratio = std::max(s.torque_max_demanded_ratio, st.demanded_torque_ratio);
+    if (opt.observer) opt.observer(st);
+    if (!go_on) {
+      s.plant_diverged = st.plant_status == PlantStatus::Diverged;
+      ++k;
+      break;
+    }
   }
+  s.torque_saturated_steps = plant.saturated_steps();
+  s.torque_clamps = plant.clamp_count();
   log.steps = k;
   s.steps = k;
   s.ran_to_end = (k == steps);

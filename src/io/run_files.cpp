@@ -79,6 +79,27 @@ std::string summary_json(const RunSummary& s, int indent) {
         {"v_max", to_std(s.limits.v_max)},
         {"a_max", to_std(s.limits.a_max)}}},
   };
+  j["controller_limits"] = {{"q_min", to_std(s.controller_limits.q_min)},
+                            {"q_max", to_std(s.controller_limits.q_max)},
+                            {"v_max", to_std(s.controller_limits.v_max)}};
+  j["plant"] = s.plant;
+  const PlantOptions& d = s.disturbances;
+  j["disturbances"] = {{"delay", d.command_delay},
+                       {"noise_q_rad", d.position_noise},
+                       {"noise_v_rad_s", d.velocity_noise},
+                       {"model_error", d.model_error},
+                       {"payload_kg", d.payload},
+                       {"seed", d.seed},
+                       {"controller_informed", s.controller_informed}};
+  j["plant_diverged"] = s.plant_diverged;
+  nlohmann::json effort = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < s.effort_limit.size(); ++i)
+    effort.push_back(number_or_null(s.effort_limit[i]));
+  j["torque"] = {{"max_ratio", s.torque_max_ratio},
+                 {"max_demanded_ratio", s.torque_max_demanded_ratio},
+                 {"saturated_steps", s.torque_saturated_steps},
+                 {"clamps", s.torque_clamps},
+                 {"effort_limit_Nm", effort}};
   nlohmann::json phases = nlohmann::json::array();
   for (const PhaseSummary& p : s.phases)
     phases.push_back(

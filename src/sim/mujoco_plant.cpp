@@ -91,6 +91,7 @@ struct MujocoPlant::Impl {
   Vector qs, vs, tau, limit, kp, kd;              // per-tick scratch, gains
   double ratio = 0, demanded = 0;
   long clamps = 0, saturated = 0;
+  double stated_q = 0, stated_v = 0;  // stated tracking-error bounds (plant.hpp)
   std::mt19937_64 rng;
   std::normal_distribution<double> normal{0.0, 1.0};
 
@@ -219,6 +220,12 @@ struct MujocoPlant::Impl {
       const double inertia = pin_data.M(j, j) + servo.armature;
       kp[j] = inertia * w * w;
       kd[j] = 2.0 * z * inertia * w;
+      const double d_unforeseen =
+          servo.joint_friction +
+          (servo.friction_compensation ? 0.0 : servo.joint_damping * model.limits().v_max[j]);
+      const double wt = w * dt, decay = std::exp(-wt);
+      stated_v = std::max(stated_v, d_unforeseen / inertia * dt * decay);
+      stated_q = std::max(stated_q, d_unforeseen / (inertia * w * w) * (1.0 - (1.0 + wt) * decay));
     }
   }
 
@@ -344,6 +351,8 @@ double MujocoPlant::torque_ratio() const noexcept { return impl_->ratio; }
 double MujocoPlant::demanded_torque_ratio() const noexcept { return impl_->demanded; }
 long MujocoPlant::clamp_count() const noexcept { return impl_->clamps; }
 long MujocoPlant::saturated_steps() const noexcept { return impl_->saturated; }
+double MujocoPlant::stated_position_error() const noexcept { return impl_->stated_q; }
+double MujocoPlant::stated_velocity_error() const noexcept { return impl_->stated_v; }
 const PlantOptions& MujocoPlant::options() const noexcept { return impl_->options; }
 const ServoSettings& MujocoPlant::servo() const noexcept { return impl_->servo; }
 const Vector& MujocoPlant::kp() const noexcept { return impl_->kp; }

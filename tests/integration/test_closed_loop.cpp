@@ -33,9 +33,9 @@ const RunSummary& cached_run(const std::string& robot, ControllerKind kind, bool
 }
 }  // namespace
 
-class ClosedLoop : public ::testing::TestWithParam<std::tuple<std::string, ControllerKind>> {};
+class SpiralLoop : public ::testing::TestWithParam<std::tuple<std::string, ControllerKind>> {};
 
-TEST_P(ClosedLoop, SpiralCompletesWithinEveryJointLimit) {
+TEST_P(SpiralLoop, SpiralCompletesWithinEveryJointLimit) {
   const auto& [robot, kind] = GetParam();
   const RunSummary& s = cached_run(robot, kind);
   EXPECT_TRUE(s.ran_to_end);
@@ -49,7 +49,7 @@ TEST_P(ClosedLoop, SpiralCompletesWithinEveryJointLimit) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(AllRobotsAllControllers, ClosedLoop,
+INSTANTIATE_TEST_SUITE_P(AllRobotsAllControllers, SpiralLoop,
                          ::testing::Combine(::testing::ValuesIn(kRobots),
                                             ::testing::Values(ControllerKind::Hmpc,
                                                               ControllerKind::Mpc,

@@ -71,8 +71,11 @@ struct StepTimings {
 };
 
 /// Result of one control step. `qddot` (size nv, rad/s^2) is the joint
-/// acceleration to apply over the next period; it always lies inside
-/// viable_acceleration_bounds() of the measured state.
+/// acceleration to apply over the next period (over the one after it with
+/// command_delay); it always lies inside viable_acceleration_bounds() of the
+/// measured (or, with command_delay, predicted) state in the controller's
+/// tightened limits, or in the robot's own for a joint beyond those
+/// (safety.hpp).
 struct ControlOutput {
   Vector qddot;
   ControlStatus status = ControlStatus::Ok;
@@ -98,7 +101,10 @@ class Controller {
   virtual ~Controller() = default;
   virtual ControllerKind kind() const = 0;
   /// One control period at time t (s), measured joint state (q, v).
-  /// The reference is sampled at t + k dt for k = 1..N. No allocation, no throw.
+  /// The reference is sampled at t + k dt for k = 1..N; with
+  /// ControllerSettings::command_delay the controller plans from the state
+  /// predicted at t + dt under its pending command, and samples the
+  /// reference at t + dt + k dt. No allocation, no throw.
   virtual ControlStatus step(double t, const Eigen::Ref<const Vector>& q,
                              const Eigen::Ref<const Vector>& v, const TaskReference& reference,
                              ControlOutput& out) noexcept = 0;

@@ -14,27 +14,53 @@
 /// (docs/formulation.md, note 6: horizon constraints alone cannot do this at
 /// 0.5 rad/s^2, where stopping takes 4 s.)
 #include "hmpc/common.hpp"
+#include "hmpc/control/settings.hpp"
 #include "hmpc/robot/robot_model.hpp"
 
 namespace hmpc {
 
 /// Per-joint bounds [lb, ub] (rad/s^2) on the acceleration applied for one
 /// period dt from (q, v) such that the next state is viable and |qddot| <= A,
-/// |qdot_next| <= v_max. When (q, v) is itself not viable the interval is
-/// empty in exact arithmetic; then lb = ub = the braking acceleration
-/// (toward rest, at most A). Sizes nv; no allocation.
+/// |qdot_next| <= v_max. When (q, v) is itself not viable the interval may
+/// be empty; then lb = ub = the recovery acceleration: the middle of the
+/// conflicting bounds clamped to [-A, A], which brakes an outward motion at
+/// A and pushes a joint at rest beyond a limit back inward at up to A (a
+/// measured state beyond a tightened limit, by noise, is brought back, not
+/// left to drift). dv (rad/s, >= 0): how far the true velocity may be from
+/// v; the braking distance is then taken at |v| + dv, so that a state viable
+/// by its measurement is viable in truth (the velocity limit itself is
+/// lowered by the caller, controller_limits()). Sizes nv; no allocation.
 void viable_acceleration_bounds(const JointLimits& limits, double dt,
                                 const Eigen::Ref<const Vector>& q,
                                 const Eigen::Ref<const Vector>& v, Eigen::Ref<Vector> lb,
-                                Eigen::Ref<Vector> ub);
+                                Eigen::Ref<Vector> ub, double dv = 0.0);
+
+/// The safety margins of ControllerSettings (margin_sigmas): position, rad;
+/// velocity, rad/s.
+struct Margins {
+  double position = 0.0;
+  double velocity = 0.0;
+};
+Margins limit_margins(const ControllerSettings& settings);
+
+/// The limits a controller keeps the measured state in: `robot`'s position
+/// limits moved inward by margin_q and velocity limits lowered by margin_v
+/// (ControllerSettings::margin_sigmas has both); acceleration limits
+/// unchanged; unbounded joints stay unbounded. Equal to `robot` bit for bit
+/// with zero margins. Throws std::invalid_argument naming the settings field
+/// and the joint when a margin leaves a joint less than a tenth of its
+/// position range or velocity limit.
+JointLimits controller_limits(const JointLimits& robot, const ControllerSettings& settings);
 
 /// True when (q, v) is viable (see file comment) within `tol`.
 bool is_viable(const JointLimits& limits, const Eigen::Ref<const Vector>& q,
                const Eigen::Ref<const Vector>& v, double tol = 1e-9);
 
 /// The braking command: per joint, the acceleration that brings v toward 0
-/// as fast as the limits allow (clamp(-v/dt, lb, ub) with the viable bounds).
+/// as fast as the limits allow (clamp(-v/dt, lb, ub) with the viable bounds
+/// for the velocity uncertainty dv).
 void braking_acceleration(const JointLimits& limits, double dt, const Eigen::Ref<const Vector>& q,
-                          const Eigen::Ref<const Vector>& v, Eigen::Ref<Vector> qddot);
+                          const Eigen::Ref<const Vector>& v, Eigen::Ref<Vector> qddot,
+                          double dv = 0.0);
 
 }  // namespace hmpc

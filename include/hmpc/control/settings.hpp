@@ -108,6 +108,32 @@ struct ControllerSettings {
   /// low level (the "high level alone" the tests compare hmpc against).
   bool high_level_only = false;
 
+  // --- the arm's joint interface (docs/plant.md, "Delay and margins") ---
+  /// The arm applies each command one period after it was computed (a
+  /// drive's one-sample delay). The controller then plans from the
+  /// measured state predicted one period ahead under the command still
+  /// pending (the last one it returned), for the time t + dt: the command
+  /// it returns is the one that will act over [t + dt, t + 2 dt], and the
+  /// viable box of its first input is that of the predicted state.
+  bool command_delay = false;
+  /// Stated standard deviation of the measured joint positions (rad, in
+  /// [0, 1]) and velocities (rad/s, in [0, 10]): a sensor's datasheet figure.
+  double position_noise = 0.0;
+  double velocity_noise = 0.0;
+  /// Stated bound of the joint servo's tracking-error change over one
+  /// control period, position (rad) and velocity (rad/s), >= 0: how far the
+  /// true state can land from where a perfect servo would put it.
+  double servo_position_error = 0.0;
+  double servo_velocity_error = 0.0;
+  /// Gaussian quantile of the noise margin, >= 0 (4.5: a one-sided tail of
+  /// 3.4e-6 per sample). The controller keeps the measured state inside the
+  /// joint limits tightened by
+  ///   margin_q = margin_sigmas (position_noise + dt velocity_noise) + servo_position_error, rad
+  ///   margin_v = margin_sigmas velocity_noise + servo_velocity_error, rad/s
+  /// so that the true state stays inside the limits themselves
+  /// (controller_limits(), safety.hpp; docs/plant.md has the derivation).
+  double margin_sigmas = 4.5;
+
   // --- QP ---
   /// QpSettings::max_iterations of every level's solver (dual active set:
   /// working-set changes; qpOASES: nWSR; ProxQP: max_iter).

@@ -1,27 +1,73 @@
 #pragma once
 /// \file run.hpp
-/// One closed loop: robot model -> task -> controller -> simulator ->
-/// metrics, with its per-step log and summary (their files:
-/// hmpc/io/run_files.hpp).
+/// The closed loop: robot model -> task -> controller -> plant -> metrics.
+/// ClosedLoop is the one driver (setup, then one step() per control
+/// period); run_closed_loop() records a whole run through it into a per-step
+/// log and a summary (their files: hmpc/io/run_files.hpp). Every command of
+/// the CLI (run, compare, sweep, bench, pick-and-place tasks) goes through it.
 #include <array>
 #include <atomic>
 #include <filesystem>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "hmpc/control/controller.hpp"
 #include "hmpc/eval/metrics.hpp"
-#include "hmpc/sim/simulator.hpp"
+#include "hmpc/robot/kinematics.hpp"
+#include "hmpc/sim/plant.hpp"
 #include "hmpc/task/trajectory.hpp"
 
 namespace hmpc {
 
+/// One control period as ClosedLoop::step() ran it: the true state at t,
+/// its end-effector pose and errors against the reference at t, the command
+/// the controller computed from the measured state at t, and what the plant
+/// did with it over [t, t + dt].
+struct LoopStep {
+  int k = 0;                        ///< period index, t = k dt
+  double t = 0.0;                   ///< s
+  Vector q, v;                      ///< true state at t, rad, rad/s (size nv)
+  Vector measured_q, measured_v;    ///< what the controller was given at t
+  Vector3 p = Vector3::Zero();      ///< ee position (world), m
+  Matrix3 R = Matrix3::Identity();  ///< ee orientation (world)
+  TaskSample ref;                   ///< the reference at t
+  Vector3 ep = Vector3::Zero();     ///< |p - p_ref| per world axis, m
+  Vector3 eo = Vector3::Zero();     ///< |log(R R_ref^T)| per world axis, rad
+  ControlOutput out;                ///< command (rad/s^2), statuses, stage timings
+  double solve_us = 0.0;            ///< wall time of Controller::step, us
+  /// Plant's report of the period; Ok when the state was rejected (the
+  /// plant did not advance).
+  PlantStatus plant_status = PlantStatus::Ok;
+  Vector tau;  ///< joint torques at the period's last servo tick, N m (zeros: kinematic)
+  double torque_ratio = 0.0;           ///< largest |tau| / limit of the period (applied, <= 1)
+  double demanded_torque_ratio = 0.0;  ///< the same before the clamp
+};
+
+/// Called by run_closed_loop after every period with what ClosedLoop::step()
+/// saw (a second controller timed on the same states, a live plot). May be
+/// empty.
+using LoopObserver = std::function<void(const LoopStep&)>;
+
 struct RunOptions {
   ControllerKind controller = ControllerKind::Hmpc;
   ControllerSettings settings;
-  SimulatorOptions simulator;
+  /// The plant (plant.hpp): the joint double integrator (default) or MuJoCo
+  /// physics with the 1 kHz joint layer.
+  PlantKind plant = PlantKind::Kinematic;
+  /// Delay, noise, model error, payload of the plant (combinable; the last
+  /// two need the mujoco plant).
+  PlantOptions disturbances;
+  ServoSettings servo;  ///< the mujoco plant's joint layer
+  /// The controller is told what a datasheet would tell it: the plant's
+  /// command delay, noise levels and stated servo tracking error enter its
+  /// settings (command_delay, position_noise, velocity_noise,
+  /// servo_position_error, servo_velocity_error; each the larger of the
+  /// settings' and the plant's): the delay is compensated, the limits get
+  /// their margins. false: it runs with `settings` as given, unaware.
+  bool inform_controller = true;
   QpBackend backend = kDefaultQpBackend;
   /// When set, makes every QP solver of the controller instead of `backend`
   /// (fault injection in tests, a backend of the user's own).
@@ -38,6 +84,50 @@ struct RunOptions {
   /// CLI's SIGINT / SIGTERM handler) ends the run early with
   /// RunSummary::interrupted. May be null.
   const std::atomic<int>* stop = nullptr;
+  LoopObserver observer;
+};
+
+/// The closed-loop driver. Setup (constructor) builds the controller (told
+/// the plant's delay and noise when RunOptions::inform_controller), the
+/// plant at the robot's home at rest and the task reference anchored at the
+/// home pose; throws on bad settings or options. step() runs one period; it
+/// does not allocate and does not throw.
+class ClosedLoop {
+ public:
+  ClosedLoop(const RobotModel& model, const TaskSpec& task, const RunOptions& options);
+  ClosedLoop(const ClosedLoop&) = delete;
+  ClosedLoop& operator=(const ClosedLoop&) = delete;
+
+  /// One period at t = steps() dt: pose errors of the true state, the
+  /// controller's step on the measured state, the plant's step. Returns
+  /// false when the loop cannot go on: the controller rejected the state
+  /// (the plant did not advance) or the plant diverged.
+  bool step() noexcept;
+  /// The last period step() ran.
+  const LoopStep& last() const noexcept { return step_; }
+  int steps() const noexcept { return k_; }  ///< periods run so far
+  double dt() const noexcept { return settings_.dt; }
+
+  const RobotModel& model() const noexcept { return model_; }
+  Controller& controller() noexcept { return *controller_; }
+  Plant& plant() noexcept { return *plant_; }
+  const Plant& plant() const noexcept { return *plant_; }
+  const TaskReference& reference() const noexcept { return reference_; }
+  /// The controller's settings as it runs them (after inform_controller).
+  const ControllerSettings& settings() const noexcept { return settings_; }
+  /// The limits the controller keeps the measured state in (controller_limits()).
+  const JointLimits& controller_limits() const noexcept { return controller_limits_; }
+
+ private:
+  RobotModel model_;
+  ControllerSettings settings_;
+  JointLimits controller_limits_;
+  KinematicsData kin_;
+  TaskReference reference_;
+  std::unique_ptr<Controller> controller_;
+  std::unique_ptr<Plant> plant_;
+  LoopStep step_;
+  int k_ = 0;
 };
 
 /// Most control steps of one run (run_step_count): the log alone holds
@@ -54,13 +144,15 @@ int run_step_count(const TaskSpec& task, const RunOptions& options);
 /// Per-step log, preallocated before the loop (row k = step k).
 /// Columns of `data`: see log_columns(): t, phase, q_j, qd_j, qdd_j, p_, pref_,
 /// rv_, rvref_, ep_, eo_ (x y z each), solve_us, status, held (1 while the
-/// carried object is held), tilt (its tilt, rad; 0 when not held).
+/// carried object is held), tilt (its tilt, rad; 0 when not held); on a plant
+/// with dynamics also tau_j (N m, at the period's last servo tick).
+/// q_j, qd_j are the true state at t.
 struct RunLog {
   std::vector<std::string> columns;
   Matrix data;  ///< steps x columns
   int steps = 0;
 };
-std::vector<std::string> log_columns(int nv);
+std::vector<std::string> log_columns(int nv, bool torques = false);
 
 struct LimitViolations {
   int position = 0, velocity = 0, acceleration = 0;
@@ -124,6 +216,21 @@ struct RunSummary {
   std::array<int, static_cast<int>(FallbackReason::Count)> fallback_reasons{};
   int qp_iterations_max = 0;
   JointLimits limits;
+  /// The limits the controller kept the measured state in: `limits` minus
+  /// the safety margins (controller_limits()); violations count on `limits`.
+  JointLimits controller_limits;
+
+  // --- the plant ---
+  std::string plant = "kinematic";  ///< to_string(PlantKind)
+  PlantOptions disturbances;        ///< what was on
+  bool controller_informed = true;  ///< RunOptions::inform_controller
+  bool plant_diverged = false;      ///< the physics went non-finite: the run ended there
+  /// Joint torques (zero on the kinematic plant): largest |tau| / limit
+  /// over joints and servo ticks (applied: <= 1; demanded: before the clamp),
+  /// periods with a clamped torque, clamped (joint, tick) pairs.
+  double torque_max_ratio = 0, torque_max_demanded_ratio = 0;
+  long torque_saturated_steps = 0, torque_clamps = 0;
+  Vector effort_limit;  ///< N m, size nv (+inf on the kinematic plant)
 
   // --- multi-phase tasks (one entry per TaskSpec phase; also for single-phase tasks) ---
   std::vector<PhaseSummary> phases;

@@ -110,6 +110,14 @@ class Plant {
   /// Periods since reset in which at least one torque was clamped.
   virtual long saturated_steps() const noexcept = 0;
 
+  /// Stated bound of how far the true state lands, after one period, from
+  /// where the controller's joint double integrator puts it (the joint
+  /// servo's tracking-error change over a period): position (rad) and
+  /// velocity (rad/s); 0 on the kinematic plant. The controller's limit
+  /// margins take it in (ControllerSettings::servo_position_error).
+  virtual double stated_position_error() const noexcept = 0;
+  virtual double stated_velocity_error() const noexcept = 0;
+
   virtual const PlantOptions& options() const noexcept = 0;
 };
 
@@ -143,6 +151,8 @@ class KinematicPlant final : public Plant {
   double demanded_torque_ratio() const noexcept override { return 0.0; }
   long clamp_count() const noexcept override { return 0; }
   long saturated_steps() const noexcept override { return 0; }
+  double stated_position_error() const noexcept override { return 0.0; }
+  double stated_velocity_error() const noexcept override { return 0.0; }
   const PlantOptions& options() const noexcept override { return options_; }
 
  private:
@@ -219,6 +229,17 @@ class MujocoPlant final : public Plant {
   double demanded_torque_ratio() const noexcept override;
   long clamp_count() const noexcept override;
   long saturated_steps() const noexcept override;
+  /// From the servo's response to the torque it cannot foresee: a step of
+  /// d = joint_friction (the dry friction at a velocity reversal, which the
+  /// smooth compensation misses; plus joint_damping * v_max without
+  /// friction_compensation) on the joint of least inertia I = Kp / w^2,
+  /// critically damped: after one period dt,
+  ///   velocity error (d / I) dt exp(-w dt),
+  ///   position error d / (I w^2) (1 - (1 + w dt) exp(-w dt)).
+  /// Model error and payload are not in it (the controller does not know
+  /// them). docs/plant.md.
+  double stated_position_error() const noexcept override;
+  double stated_velocity_error() const noexcept override;
   const PlantOptions& options() const noexcept override;
 
   const ServoSettings& servo() const noexcept;
