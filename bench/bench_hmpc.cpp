@@ -28,10 +28,16 @@
 //   Floor/cholesky/n              one LLT of an n x n SPD matrix (the floor of a dense solve)
 //   Floor/dense_GtWG/n            the dense 12N x n product G^T W G (the structured
 //                                 builds avoid it)
+//   PlantStep/<plant>/D           one control period of the plant alone (mujoco: 10
+//                                 servo ticks of RNEA + PD + mj_step), zero command
+//   Loop/hmpc_spiral/<plant>/D    the whole closed loop, hmpc on the 30 s spiral
+//                                 (run_closed_loop, 3 runs; counter realtime_factor =
+//                                 simulated / wall time)
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Cholesky>
 #include <atomic>
+#include <chrono>
 #include <cstdlib>
 #include <map>
 #include <memory>
@@ -404,7 +410,48 @@ void FloorDenseGtWG(benchmark::State& state) {
   }
 }
 
+// --- closed loop on a plant -------------------------------------------------------
+
+/// One plant period (10 servo ticks of 1 ms on the mujoco plant) at rest
+/// with a zero command: the plant's own cost per control period.
+void PlantStep(benchmark::State& state, std::string robot, PlantKind kind) {
+  const RobotModel model = RobotModel::from_file(source_path("robots/" + robot + ".yaml"));
+  auto plant = make_plant(kind, model, ControllerSettings{}.dt);
+  const Vector a = Vector::Zero(model.nv());
+  for (auto _ : state) benchmark::DoNotOptimize(plant->step(a));
+}
+
+/// The whole closed loop: hmpc on the 30 s shipped spiral through
+/// run_closed_loop on the plant, one run per iteration. Counter
+/// realtime_factor = simulated time / wall time (the target on the mujoco
+/// plant: >= 20).
+void Loop(benchmark::State& state, std::string robot, PlantKind kind) {
+  const RobotModel model = RobotModel::from_file(source_path("robots/" + robot + ".yaml"));
+  const TaskSpec task = load_task(source_path("tasks/spiral.yaml"));
+  RunOptions opt;
+  opt.plant = kind;
+  double simulated = 0, wall = 0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const RunResult r = run_closed_loop(model, task, opt);
+    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    simulated += r.summary.steps * r.summary.dt;
+    benchmark::DoNotOptimize(r.summary.position_error[3].median);
+  }
+  state.counters["realtime_factor"] = simulated / wall;
+}
+
 void register_all() {
+  for (const auto& [name, kind] :
+       {std::pair{"kinematic", PlantKind::Kinematic}, std::pair{"mujoco", PlantKind::Mujoco}}) {
+    benchmark::RegisterBenchmark(("PlantStep/" + std::string(name) + "/D").c_str(), PlantStep,
+                                 std::string("D"), kind)
+        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("Loop/hmpc_spiral/" + std::string(name) + "/D").c_str(), Loop,
+                                 std::string("D"), kind)
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(3);
+  }
   benchmark::RegisterBenchmark("Floor/cholesky", FloorCholesky)
       ->Arg(40)
       ->Arg(60)

@@ -2,6 +2,8 @@ find_package(GTest REQUIRED)
 # Every tests/**/test_*.cpp is one test executable, registered with CTest.
 # Tests run from the source tree so relative paths (robots/, tasks/) resolve.
 file(GLOB_RECURSE HMPC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+# Registered below in two shards.
+set(HMPC_SHARDED_TESTS test_true_limits)
 foreach(src ${HMPC_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
@@ -10,7 +12,9 @@ foreach(src ${HMPC_TEST_SOURCES})
   target_compile_definitions(${name} PRIVATE HMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              HMPC_CLI="$<TARGET_FILE:hmpc_cli>")
   target_link_libraries(${name} PRIVATE hmpc::hmpc GTest::gtest GTest::gtest_main)
-  add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  if(NOT name IN_LIST HMPC_SHARDED_TESTS)
+    add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  endif()
   add_dependencies(${name} hmpc_cli)
 endforeach()
 
@@ -19,3 +23,17 @@ add_test(NAME python_report
          COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m unittest discover -s python/tests
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(python_report PROPERTIES ENVIRONMENT "MPLBACKEND=Agg")
+
+# test_true_limits is a matrix of 252 closed loops: two CTest entries (gtest
+# shards) so that `ctest -j2` runs it on both cores. Labelled `matrix`:
+# `make sanitize` leaves it out (its code paths are the closed loops that the
+# other tests run under the sanitizers; a full matrix there would not fit
+# CI's time).
+if(TARGET test_true_limits)
+  foreach(shard 0 1)
+    add_test(NAME test_true_limits_${shard} COMMAND test_true_limits
+             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties(test_true_limits_${shard} PROPERTIES
+      ENVIRONMENT "GTEST_TOTAL_SHARDS=2;GTEST_SHARD_INDEX=${shard}" LABELS matrix COST 1000)
+  endforeach()
+endif()

@@ -9,7 +9,9 @@
 #include "hmpc/control/controller.hpp"
 #include "hmpc/control/safety.hpp"
 #include "hmpc/eval/run.hpp"
+#include "hmpc/io/task_file.hpp"
 #include "hmpc/robot/kinematics.hpp"
+#include "hmpc/sim/plant.hpp"
 
 using namespace hmpc;
 
@@ -229,4 +231,76 @@ TEST(Safety, OutOfLimitStateBrakesAndSaysSo) {
   EXPECT_EQ(ctrl->step(0.0, q, v, ref, out), ControlStatus::Fallback);
   EXPECT_EQ(out.reason, FallbackReason::StateOutOfLimits);
   EXPECT_NEAR(out.qddot[2], -0.5, 1e-12);
+}
+
+// A known one-period delay, compensated: on the kinematic plant the
+// prediction over the delay is exact, so the delayed loop tracks as the
+// undelayed one does; told nothing, the same controller tracks worse.
+TEST(DelayCompensation, AKnownDelayOnTheKinematicPlantCostsNoTracking) {
+  const RobotModel model = RobotModel::from_file("robots/D.yaml");
+  const TaskSpec task = load_task("tasks/spiral.yaml");
+  for (const ControllerKind kind : {ControllerKind::Hmpc, ControllerKind::Mpc}) {
+    RunOptions opt;
+    opt.controller = kind;
+    const RunSummary base = run_closed_loop(model, task, opt).summary;
+    opt.disturbances.command_delay = true;
+    const RunSummary told = run_closed_loop(model, task, opt).summary;
+    opt.inform_controller = false;
+    const RunSummary blind = run_closed_loop(model, task, opt).summary;
+    SCOPED_TRACE(to_string(kind));
+    EXPECT_TRUE(told.completed);
+    EXPECT_EQ(told.violations.total(), 0);
+    EXPECT_NEAR(told.position_error[3].median, base.position_error[3].median,
+                0.05 * base.position_error[3].median + 1e-9);
+    EXPECT_NEAR(told.position_error[3].max, base.position_error[3].max,
+                0.05 * base.position_error[3].max + 1e-9);
+    // hmpc's plan assumes its command acts at once: blind to the delay it
+    // tracks several times worse (mpc's error is its own lag, and the
+    // delay changes it little).
+    if (kind == ControllerKind::Hmpc) {
+      EXPECT_GT(blind.position_error[3].median, 2.0 * told.position_error[3].median);
+    }
+  }
+}
+
+// The first input lies in the viable box of the tightened limits at the
+// state the controller plans from (the measured one, or its prediction over
+// a known delay).
+TEST(DelayCompensation, TheFirstInputStaysInTheTightenedViableBoxOfThePredictedState) {
+  const RobotModel model = RobotModel::from_file("robots/A.yaml");
+  ControllerSettings s;
+  s.command_delay = true;
+  s.position_noise = 1e-4;
+  s.velocity_noise = 1e-3;
+  const JointLimits L = controller_limits(model.limits(), s);
+  const double dv = limit_margins(s).velocity;
+  auto ctrl = make_controller(ControllerKind::Hmpc, model, s);
+  const TaskSpec task = load_task("tasks/around_base_A.yaml");
+  KinematicsData kin(model);
+  compute_kinematics(model, kin, model.home(), Vector::Zero(model.nv()));
+  const TaskReference ref(task, kin.p, kin.R);
+  PlantOptions po;
+  po.command_delay = true;
+  po.position_noise = 1e-4;
+  po.velocity_noise = 1e-3;
+  KinematicPlant plant(model, s.dt, po);
+  ControlOutput out;
+  out.qddot = Vector::Zero(model.nv());
+  Vector pending = Vector::Zero(model.nv()), lb(model.nv()), ub(model.nv());
+  int checked = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const Vector q = plant.measured_q(), v = plant.measured_v();
+    ctrl->step(k * s.dt, q, v, ref, out);
+    const Vector qp = q + s.dt * v + 0.5 * s.dt * s.dt * pending;
+    const Vector vp = v + s.dt * pending;
+    viable_acceleration_bounds(L, s.dt, qp, vp, lb, ub, dv);
+    for (int j = 0; j < model.nv(); ++j) {
+      ASSERT_GE(out.qddot[j], lb[j] - 1e-12) << "step " << k << " joint " << j;
+      ASSERT_LE(out.qddot[j], ub[j] + 1e-12) << "step " << k << " joint " << j;
+    }
+    ++checked;
+    pending = out.qddot;
+    plant.step(out.qddot);
+  }
+  EXPECT_EQ(checked, 2000);
 }

@@ -2,7 +2,10 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <stdexcept>
+#include <string>
 
+#include "hmpc/control/controller.hpp"
 #include "hmpc/control/safety.hpp"
 
 using namespace hmpc;
@@ -93,4 +96,102 @@ TEST(Safety, NonViableStateBrakes) {
   EXPECT_DOUBLE_EQ(ub[0], -0.5);
   EXPECT_LE(lb[1], 0.0);
   EXPECT_GE(ub[1], 0.0);
+}
+
+TEST(Safety, AJointAtRestBeyondALimitIsPushedBackInward) {
+  // A measured state beyond a (tightened) limit at rest: the recovery
+  // acceleration returns it inward at up to A instead of holding it there.
+  const JointLimits L = paper_limits(2);
+  Vector q(2), v(2), lb(2), ub(2);
+  q << 2.76, -2.76;
+  v << 0.0, 0.0;
+  EXPECT_FALSE(is_viable(L, q, v));
+  viable_acceleration_bounds(L, 0.01, q, v, lb, ub);
+  EXPECT_DOUBLE_EQ(lb[0], -0.5);
+  EXPECT_DOUBLE_EQ(ub[0], -0.5);
+  EXPECT_DOUBLE_EQ(lb[1], 0.5);
+  EXPECT_DOUBLE_EQ(ub[1], 0.5);
+  braking_acceleration(L, 0.01, q, v, lb);
+  EXPECT_DOUBLE_EQ(lb[0], -0.5);
+}
+
+TEST(Safety, WithAVelocityUncertaintyEverySuccessorIsViableForEveryTrueVelocity) {
+  // The bounds for dv keep the successor viable whatever the true velocity
+  // within dv of the measured one: the braking distance is taken at |v| + dv
+  // (and the velocity limit lowered by dv, as controller_limits() does).
+  const JointLimits L = paper_limits(1);
+  const double dt = 0.01, dv = 0.02;
+  JointLimits Lc = L;
+  Lc.v_max.array() -= dv;
+  std::mt19937 gen(7);
+  std::uniform_real_distribution<double> uq(-2.75, 2.75), uv(-2.0, 2.0), u01(0.0, 1.0);
+  Vector q(1), v(1), lb(1), ub(1), lb0(1), ub0(1);
+  int tested = 0, tighter = 0;
+  for (int i = 0; i < 20000; ++i) {
+    q[0] = uq(gen);
+    v[0] = uv(gen);
+    Vector vp = v, vm = v;
+    vp[0] += dv;
+    vm[0] -= dv;
+    if (!is_viable(L, q, vp) || !is_viable(L, q, vm) || !is_viable(Lc, q, v)) continue;
+    viable_acceleration_bounds(Lc, dt, q, v, lb, ub, dv);
+    viable_acceleration_bounds(Lc, dt, q, v, lb0, ub0);
+    if (!(lb[0] <= ub[0])) continue;
+    ASSERT_GE(lb[0], lb0[0] - 1e-12);
+    ASSERT_LE(ub[0], ub0[0] + 1e-12);
+    tighter += ub[0] < ub0[0] - 1e-9 || lb[0] > lb0[0] + 1e-9;
+    for (const double s : {0.0, 0.5, 1.0, u01(gen)}) {
+      const double a = lb[0] + s * (ub[0] - lb[0]);
+      Vector q1(1), v1(1);
+      q1[0] = q[0] + v[0] * dt + 0.5 * a * dt * dt;
+      for (const double d : {-dv, 0.0, dv}) {
+        v1[0] = v[0] + a * dt + d;
+        ASSERT_TRUE(is_viable(L, q1, v1, 1e-9))
+            << "q " << q[0] << " v " << v[0] << " a " << a << " true dv " << d;
+      }
+    }
+    ++tested;
+  }
+  EXPECT_GT(tested, 5000);
+  EXPECT_GT(tighter, 20);  // the uncertainty did change the bounds
+}
+
+TEST(Safety, ControllerLimitsAreTheRobotsMinusTheMarginsAndRefuseMarginsThatEatTheRange) {
+  const JointLimits L = paper_limits(3);
+  ControllerSettings s;
+  const JointLimits same = controller_limits(L, s);
+  EXPECT_EQ(same.q_max, L.q_max);
+  EXPECT_EQ(same.q_min, L.q_min);
+  EXPECT_EQ(same.v_max, L.v_max);
+  s.position_noise = 1e-3;
+  s.velocity_noise = 1e-2;
+  s.servo_position_error = 2e-4;
+  s.servo_velocity_error = 3e-3;
+  const Margins m = limit_margins(s);
+  EXPECT_DOUBLE_EQ(m.position, 4.5 * (1e-3 + 0.01 * 1e-2) + 2e-4);
+  EXPECT_DOUBLE_EQ(m.velocity, 4.5 * 1e-2 + 3e-3);
+  const JointLimits t = controller_limits(L, s);
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_DOUBLE_EQ(t.q_max[j], 2.75 - m.position);
+    EXPECT_DOUBLE_EQ(t.q_min[j], -2.75 + m.position);
+    EXPECT_DOUBLE_EQ(t.v_max[j], 2.0 - m.velocity);
+    EXPECT_DOUBLE_EQ(t.a_max[j], L.a_max[j]);
+  }
+  s = ControllerSettings{};
+  s.position_noise = 0.9;  // 4.05 rad of margin on a 5.5 rad range
+  try {
+    controller_limits(L, s);
+    ADD_FAILURE() << "a margin larger than the range was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("position_noise"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("joint 0"), std::string::npos) << e.what();
+  }
+  s = ControllerSettings{};
+  s.servo_velocity_error = 1.9;
+  EXPECT_THROW(controller_limits(L, s), std::invalid_argument);
+  // A controller refuses such settings at setup.
+  const RobotModel model = RobotModel::from_file("robots/B.yaml");
+  s = ControllerSettings{};
+  s.position_noise = 0.9;
+  EXPECT_THROW(make_controller(ControllerKind::Hmpc, model, s), std::invalid_argument);
 }
