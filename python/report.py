@@ -3,7 +3,8 @@
 
 Usage:
     report.py DIR           write box_position_error.png, joints_<robot>.png,
-                            path_<robot>.png and report.md into DIR
+                            path_<robot>.png, torques_<robot>.png (runs whose
+                            log.csv has tau_j columns) and report.md into DIR
     report.py --table DIR   print only the markdown results table to stdout
 
 DIR is either a compare directory (DIR/summary.json lists "runs", each run in
@@ -14,7 +15,8 @@ directories DIR/<robot>/<controller>/ are discovered on disk.
 All error statistics in the table, the claims section and the box plots are
 computed here from the per-step log.csv (one definition for all three: numpy's
 linear-interpolation percentiles, Tukey 1.5-IQR whiskers). summary.json is used
-for what the log cannot give (dof, completed, limits, violation counts) and as a
+for what the log cannot give (dof, completed, limits, violation counts, plant,
+disturbances, torque ratios and saturation over every servo tick) and as a
 fallback when a log is missing; where both exist they are cross-checked and any
 disagreement is listed in report.md.
 
@@ -52,6 +54,17 @@ UNBOUNDED = 1e6
 # Relative / absolute tolerance of the summary.json vs log.csv cross-check.
 CHECK_RTOL = 0.02
 CHECK_ATOL_M = 1e-6
+# What each `--plant` of `hmpc compare` is, for the report's header.
+PLANT_DESCRIPTIONS = {
+    "kinematic": "joint double integrator: the commanded acceleration integrated exactly, "
+                 "no dynamics and no torques",
+    "mujoco": "MuJoCo rigid-body physics driven by 1 kHz joint servos, torques clamped at "
+              "the joints' effort limits",
+}
+# A torque subplot's y axis is widened to show +-limit only when the peak |tau| of
+# the joint reaches this fraction of its limit; otherwise the limit is off scale
+# (its value and the peak's fraction of it are in the subplot title).
+TORQUE_LIMIT_IN_VIEW = 0.5
 
 
 # --------------------------------------------------------------------------- files
@@ -108,9 +121,15 @@ class Compare:
     controllers: list
     runs: dict  # (robot, controller) -> Run
     notes: list = field(default_factory=list)
+    plant: str | None = None  # "plant" of the top summary.json, None if it has none
 
     def run(self, robot, controller):
         return self.runs.get((robot, controller))
+
+    def run_plant(self, run: Run) -> str | None:
+        """The plant of one run: its own summary's, else the compare summary's."""
+        p = run.summary.get("plant") if isinstance(run.summary, dict) else None
+        return str(p) if p is not None else self.plant
 
 
 def read_json(path: Path):
@@ -197,7 +216,8 @@ def load(root: Path) -> Compare:
     if isinstance(top, dict) and "controller" in top:  # a single `hmpc run`
         robot, ctrl = str(top.get("robot", "robot")), str(top["controller"])
         runs[(robot, ctrl)] = _load_run(robot, ctrl, root, summary=top)
-        return Compare(root, str(top.get("task", "?")), [robot], [ctrl], runs, notes)
+        return Compare(root, str(top.get("task", "?")), [robot], [ctrl], runs, notes,
+                       plant=_plant_name(top))
 
     if isinstance(top, dict):
         task = str(top.get("task", "?"))
@@ -239,7 +259,13 @@ def load(root: Path) -> Compare:
                         task = str(run.summary.get("task", "?"))
         ordered = [c for c in DEFAULT_CONTROLLERS if c in controllers]
         controllers = ordered + [c for c in controllers if c not in ordered]
-    return Compare(root, task, robots, controllers, runs, notes)
+    plant = _plant_name(top) if isinstance(top, dict) else None
+    return Compare(root, task, robots, controllers, runs, notes, plant=plant)
+
+
+def _plant_name(summary: dict) -> str | None:
+    p = summary.get("plant")
+    return str(p) if p is not None else None
 
 
 # --------------------------------------------------------------------- statistics
@@ -324,6 +350,23 @@ def joint_count(log) -> int:
     return n
 
 
+def _finite_peak(x) -> float | None:
+    """Largest |x| over the finite entries of x (None if there are none)."""
+    x = np.asarray(x, dtype=float)
+    x = x[np.isfinite(x)]
+    return float(np.abs(x).max()) if x.size else None
+
+
+def torque_count(log) -> int:
+    """Number of numeric tau_0, tau_1, ... columns (0 on the kinematic plant)."""
+    if not log:
+        return 0
+    n = 0
+    while f"tau_{n}" in log and np.asarray(log[f"tau_{n}"]).dtype.kind == "f":
+        n += 1
+    return n
+
+
 def _summary_get(summary, *keys):
     cur = summary
     for k in keys:
@@ -357,6 +400,10 @@ class RunStats:
     solve_p99_us: float | None
     source: str  # "log" or "summary"
     mismatches: list
+    torque_ratio: float | None = None  # summary torque.max_ratio, None if not recorded
+    torque_unbounded: bool = False  # every effort limit is null: no ratio to show
+    saturated_steps: int | None = None
+    plant_diverged: bool | None = None
 
 
 def _pct(x, q):
@@ -437,9 +484,27 @@ def run_stats(run: Run) -> RunStats:
             solve_med = _pct(run.log["solve_us"], 50.0)
         if solve_p99 is None:
             solve_p99 = _pct(run.log["solve_us"], 99.0)
+    torque = s.get("torque") if isinstance(s.get("torque"), dict) else {}
+    limits = torque.get("effort_limit_Nm")
+    unbounded = isinstance(limits, list) and len(limits) > 0 and all(
+        v is None for v in _finite_limits(limits, len(limits)))
+    ratio = _num(torque.get("max_ratio"))
+    sat = _num(torque.get("saturated_steps"))
+    if run.has_log and ratio is not None and not unbounded:
+        # The log holds the last servo tick of each period, the summary every tick:
+        # the log's largest |tau| / limit can only be at most the summary's.
+        n = torque_count(run.log)
+        lim = _finite_limits(limits, n)
+        seen = [peak / lim[j] for j in range(n)
+                if lim[j] and (peak := _finite_peak(run.log[f"tau_{j}"])) is not None]
+        if seen and max(seen) > ratio * (1.0 + CHECK_RTOL) + 1e-9:
+            mism.append(f"torque.max_ratio: summary {ratio:.6g}, log.csv reaches "
+                        f"{max(seen):.6g} at the last servo tick of a period")
+    diverged = s.get("plant_diverged") if isinstance(s.get("plant_diverged"), bool) else None
     return RunStats(
         dof, completed, steps, pos_norm, axis_median, axis_box, ori, violations, solve_med,
-        solve_p99, source, mism,
+        solve_p99, source, mism, torque_ratio=ratio, torque_unbounded=unbounded,
+        saturated_steps=int(sat) if sat is not None else None, plant_diverged=diverged,
     )
 
 
@@ -530,9 +595,30 @@ TABLE_HEADER = (
 )
 
 
+# Appended to TABLE_HEADER when a run is on a physics plant (see physics_plant).
+TORQUE_HEADER = " max torque / limit | saturated steps | plant diverged |"
+
+
+def physics_plant(cmp: Compare) -> bool:
+    """True when some run is on the mujoco plant or logged joint torques: the
+    results table then has the torque columns."""
+    return any(cmp.run_plant(run) == "mujoco" or (run.has_log and torque_count(run.log) > 0)
+               for run in cmp.runs.values())
+
+
+def torque_cells(cmp: Compare, run: Run, st: RunStats) -> list:
+    """The TORQUE_HEADER cells of one run: "n/a" where the summary has no number,
+    "unbounded" when no joint has an effort limit, "-" on the kinematic plant."""
+    if cmp.run_plant(run) == "kinematic":
+        return ["-", "-", "-"]
+    ratio = "unbounded" if st.torque_unbounded else fmt(st.torque_ratio, 3)
+    return [ratio, fmt(st.saturated_steps), fmt(st.plant_diverged)]
+
+
 def results_table(cmp: Compare, stats: dict) -> str:
-    lines = [TABLE_HEADER, "|" + "---|" * TABLE_HEADER.count(" | ") + "---|"]
-    ncols = TABLE_HEADER.count(" | ") + 1
+    header = TABLE_HEADER + (TORQUE_HEADER if physics_plant(cmp) else "")
+    lines = [header, "|" + "---|" * header.count(" | ") + "---|"]
+    ncols = header.count(" | ") + 1
     for robot in cmp.robots:
         for ctrl in cmp.controllers:
             run = cmp.run(robot, ctrl)
@@ -570,8 +656,82 @@ def results_table(cmp: Compare, stats: dict) -> str:
                 fmt(st.solve_median_us, 3),
                 fmt(st.solve_p99_us, 3),
             ]
+            if ncols > len(cells):
+                cells += torque_cells(cmp, run, st)
             lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
+
+
+def describe_disturbances(d) -> str:
+    """One line for a run summary's "disturbances" object ("none" when every
+    disturbance is off). Keys this function does not know are listed as they are."""
+    if not isinstance(d, dict):
+        return "not recorded"
+    parts = []
+    delay = d.get("delay") is True
+    nq, nv = _num(d.get("noise_q_rad")) or 0.0, _num(d.get("noise_v_rad_s")) or 0.0
+    me, payload = _num(d.get("model_error")) or 0.0, _num(d.get("payload_kg")) or 0.0
+    if delay:
+        parts.append("each command applied one period late")
+    if nq > 0:
+        parts.append(f"measured joint position noise std {nq:g} rad")
+    if nv > 0:
+        parts.append(f"measured joint velocity noise std {nv:g} rad/s")
+    if me > 0:
+        parts.append(f"model error {me:g} (every body's mass and inertia scaled by a seeded "
+                     f"factor in [{1 - me:g}, {1 + me:g}])")
+    if payload > 0:
+        parts.append(f"payload {payload:g} kg at the end effector")
+    known = {"delay", "noise_q_rad", "noise_v_rad_s", "model_error", "payload_kg", "seed",
+             "controller_informed"}
+    for key in sorted(k for k in d if k not in known):
+        if d[key] not in (None, False, 0, 0.0, "", [], {}):
+            parts.append(f"{key} = {json.dumps(d[key])}")
+    if not parts:
+        return "none"
+    if delay or nq > 0 or nv > 0:
+        informed = d.get("controller_informed")
+        if informed is True:
+            parts.append("the controller is told the delay and noise (compensation, margins)")
+        elif informed is False:
+            parts.append("the controller is not told the delay and noise")
+    if (nq > 0 or nv > 0 or me > 0) and d.get("seed") is not None:
+        parts.append(f"seed {d['seed']}")
+    return "; ".join(parts)
+
+
+def _grouped(cmp: Compare, value_of) -> dict:
+    """{value: ["robot/controller", ...]} over the runs that have a summary."""
+    groups = {}
+    for (robot, ctrl), run in cmp.runs.items():
+        if run.summary is None:
+            continue
+        groups.setdefault(value_of(run), []).append(f"{robot}/{ctrl}")
+    return groups
+
+
+def plant_markdown(cmp: Compare) -> list:
+    """Report lines naming the plant and the disturbances of the runs: one line
+    each when all runs agree, else a list of the values with the runs of each."""
+    plants = _grouped(cmp, cmp.run_plant) or {cmp.plant: []}
+
+    def plant_text(p):
+        if p is None:
+            return "not recorded in summary.json"
+        desc = PLANT_DESCRIPTIONS.get(p)
+        return f"**{p}**" + (f" ({desc})" if desc else "")
+
+    dist = _grouped(cmp, lambda r: describe_disturbances(r.summary.get("disturbances")))
+    lines = []
+    for title, groups, text in (("Plant", plants, plant_text),
+                                ("Disturbances", dist, lambda d: d or "not recorded")):
+        if len(groups) <= 1:
+            lines += [f"{title}: {text(next(iter(groups), None))}.", ""]
+        else:
+            lines += [f"{title} (differ between runs):", ""]
+            lines += [f"- {text(v)}: {', '.join(runs)}" for v, runs in groups.items()]
+            lines.append("")
+    return lines
 
 
 def claims_markdown(rows) -> str:
@@ -790,6 +950,95 @@ def fig_joints(plt, cmp: Compare, robot: str, run: Run, path: Path):
     plt.close(fig)
 
 
+def _effort_limits(runs, n) -> list:
+    """Per-joint effort limits [N m] from the first run (reference controller
+    first) whose summary has torque.effort_limit_Nm; None where unbounded (null,
+    non-finite, not positive or beyond UNBOUNDED)."""
+    for r in sorted(runs, key=lambda r: r.controller != REFERENCE_CONTROLLER):
+        limits = _summary_get(r.summary, "torque", "effort_limit_Nm")
+        if isinstance(limits, list):
+            padded = _finite_limits(limits + [None] * max(0, n - len(limits)), n)
+            return [v if v is not None and v > 0 else None for v in padded]
+    return [None] * n
+
+
+def fig_torques(plt, cmp: Compare, robot: str, path: Path) -> bool:
+    """Joint torques over time of every controller on `robot`, one subplot per
+    joint, +-effort limit dashed. False (nothing written) if no run logged tau_j."""
+    from matplotlib.lines import Line2D
+
+    runs = [r for c in cmp.controllers if (r := cmp.run(robot, c)) is not None and r.has_log
+            and torque_count(r.log) > 0]
+    if not runs:
+        return False
+    n = max(torque_count(r.log) for r in runs)
+    limits = _effort_limits(runs, n)
+    ref = next((r for r in runs if r.controller == REFERENCE_CONTROLLER), runs[0])
+    ncols = 1 if n <= 3 else 2
+    nrows = math.ceil(n / ncols)
+    fig, axs = plt.subplots(nrows, ncols, figsize=(6.0 * ncols + 1.0, 1.2 + 2.1 * nrows),
+                            sharex=True, squeeze=False, layout="constrained")
+    phase = ref.log.get("phase")
+    change = []
+    if phase is not None and len(phase) > 1:
+        change = list(np.nonzero(phase[1:] != phase[:-1])[0][:50] + 1)
+    limit_drawn = False
+    for j in range(n):
+        ax = axs[j // ncols][j % ncols]
+        peak = 0.0
+        for r in runs:
+            tau = r.log.get(f"tau_{j}")
+            if tau is None or tau.dtype.kind != "f" or _finite_peak(tau) is None:
+                continue
+            peak = max(peak, _finite_peak(tau))
+            ax.plot(r.log["t"], tau, color=controller_colour(r.controller, cmp.controllers),
+                    lw=1.0, alpha=0.9, zorder=3 if r is ref else 2)
+        for k in change:
+            ax.axvline(ref.log["t"][k], color="0.6", lw=0.6, ls=":")
+        lim = limits[j]
+        if lim is None:
+            ax.set_title(f"joint {j}: peak |tau| {peak:.3g} N m, no effort limit", fontsize=9)
+        else:
+            in_view = peak >= TORQUE_LIMIT_IN_VIEW * lim
+            limit_drawn |= in_view
+            ylim = ax.get_ylim()
+            for v in (-lim, lim):
+                ax.axhline(v, color="0.2", ls="--", lw=0.9)
+            if not in_view:
+                ax.set_ylim(ylim)
+            pct = 100.0 * peak / lim
+            pct_text = f"{pct:.0f}" if pct >= 10.0 else f"{pct:.2g}"
+            ax.set_title(f"joint {j}: peak |tau| {peak:.3g} N m = {pct_text} % of limit "
+                         f"\u00b1{lim:g} N m" + ("" if in_view else " (off scale)"), fontsize=9)
+        ax.set_ylabel("tau [N m]")
+        ax.grid(True, alpha=0.3)
+    for i in range(n, nrows * ncols):
+        axs[i // ncols][i % ncols].set_visible(False)
+        axs[i // ncols - 1][i % ncols].xaxis.set_tick_params(labelbottom=True)
+        axs[i // ncols - 1][i % ncols].set_xlabel("t [s]")
+    for c in range(min(ncols, n)):
+        if (nrows - 1) * ncols + c < n:
+            axs[nrows - 1][c].set_xlabel("t [s]")
+    handles = []
+    for r in runs:
+        label = r.controller
+        if _summary_get(r.summary, "plant_diverged") is True:
+            label += " (plant diverged)"
+        elif _summary_get(r.summary, "completed") is False:
+            label += " (did not complete)"
+        handles.append(Line2D([], [], color=controller_colour(r.controller, cmp.controllers),
+                              lw=1.5, label=label))
+    if limit_drawn:
+        handles.append(Line2D([], [], color="0.2", ls="--", lw=0.9, label="\u00b1effort limit"))
+    fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), frameon=False,
+               fontsize=8)
+    fig.suptitle(f"{robot}: applied joint torques (last 1 kHz servo tick of each control "
+                 f"period), task {cmp.task}", fontsize=10)
+    _atomic_savefig(fig, path, dpi=120)
+    plt.close(fig)
+    return True
+
+
 def fig_path(plt, cmp: Compare, robot: str, path: Path) -> bool:
     runs = [r for c in cmp.controllers if (r := cmp.run(robot, c)) is not None and r.has_log
             and _cols(r.log, "p", AXES) is not None]
@@ -872,6 +1121,12 @@ def make_figures(cmp: Compare, stats: dict):
             figures.append((f"{robot}: end-effector path", fn))
         else:
             notes.append(f"{robot}: no logged end-effector positions, path figure not drawn")
+        fn = f"torques_{name}.png"
+        if fig_torques(plt, cmp, robot, cmp.root / fn):
+            figures.append((f"{robot}: joint torques", fn))
+        elif any(cmp.run_plant(r) == "mujoco" for c in cmp.controllers
+                 if (r := cmp.run(robot, c)) is not None):
+            notes.append(f"{robot}: no tau_j columns in any log, torque figure not drawn")
     return figures, notes
 
 
@@ -889,6 +1144,7 @@ def write_report(cmp: Compare, with_figures: bool = True) -> Path:
     lines.append(f"Robots: {', '.join(cmp.robots) or 'none'}. "
                  f"Controllers: {', '.join(cmp.controllers) or 'none'}.")
     lines.append("")
+    lines += plant_markdown(cmp)
     lines.append("## Results")
     lines.append("")
     lines.append(
@@ -896,6 +1152,14 @@ def write_report(cmp: Compare, with_figures: bool = True) -> Path:
         "per-axis errors), orientation error is |log(R R_ref^T)| in degrees, limit violations "
         "are position + velocity + acceleration counts from summary.json."
     )
+    if physics_plant(cmp):
+        lines[-1] += (
+            " From summary.json, over every 1 kHz servo tick: max torque / limit is the largest "
+            "applied |tau_j| / effort limit_j over the joints with a limit (\"unbounded\": no "
+            "joint has one), saturated steps counts the control periods in which some joint's "
+            "torque was clamped at its limit, plant diverged says whether the physics went "
+            "non-finite (the run ended there)."
+        )
     lines.append("")
     lines.append(results_table(cmp, stats))
     lines.append("")
@@ -909,6 +1173,9 @@ def write_report(cmp: Compare, with_figures: bool = True) -> Path:
                             f"(statistics cover the {fmt(st.steps)} steps that ran)")
         if st and st.source == "summary":
             problems.append(f"- {robot}/{ctrl}: no usable per-step log, numbers from summary.json")
+        if st and st.plant_diverged:
+            problems.append(f"- {robot}/{ctrl}: the plant diverged (the physics went non-finite; "
+                            "the run ended there)")
     for robot in cmp.robots:
         for ctrl in cmp.controllers:
             if (robot, ctrl) not in cmp.runs:
@@ -925,7 +1192,9 @@ def write_report(cmp: Compare, with_figures: bool = True) -> Path:
         lines += mism
     else:
         lines.append("Where both exist, the position-error medians and maxima in summary.json "
-                     "agree with log.csv.")
+                     "agree with log.csv" + (" and no logged torque exceeds the summary's "
+                                             "max torque / limit" if physics_plant(cmp) else "")
+                     + ".")
     lines.append("")
 
     lines += ["## Paper claims (position, per robot and axis)", ""]

@@ -21,6 +21,7 @@ import sys
 import tempfile
 import unittest
 from pathlib import Path
+from unittest import mock
 
 import numpy as np
 
@@ -163,6 +164,89 @@ def make_compare(root: Path):
     return data
 
 
+# Physics-plant fixture: joint j of a run logs tau_j = TAU_PEAKS[j] * scale *
+# cos(2 pi (j + 1) t / T), so |tau_j| peaks at t = 0 at exactly TAU_PEAKS[j] * scale.
+TAU_PEAKS = [40.0, 30.0, 20.0, 10.0, 5.0, 2.0]
+TAU_SCALE = {"hmpc": 1.0, "mpc": 0.8, "hqp": 0.6}
+# armA joint 2 peaks at 80 % of its limit (so its limit is in view), every other joint
+# below half of its limit (off scale); armB has unbounded joints.
+EFFORT = {"armA": [100.0, 100.0, 25.0, 50.0, 20.0, 20.0], "armB": [100.0, None, 50.0, None, 12.0]}
+DISTURBANCES = {"delay": True, "noise_q_rad": 0.002, "noise_v_rad_s": 0.0, "model_error": 0.1,
+                "payload_kg": 0.5, "seed": 7, "controller_informed": False}
+DIVERGED = {("armB", "hqp")}
+TORQUE_COLUMNS = ["max torque / limit", "saturated steps", "plant diverged"]
+
+
+def add_torques(run_dir: Path, dof, scale):
+    """Appends tau_0..tau_{dof-1} to run_dir/log.csv; returns the (STEPS, dof) array."""
+    log = run_dir / "log.csv"
+    lines = log.read_text().splitlines()
+    t = np.arange(STEPS) * DT
+    tau = np.column_stack([TAU_PEAKS[j] * scale * np.cos(2 * np.pi * (j + 1) * t / (STEPS * DT))
+                           for j in range(dof)])
+    out = [lines[0] + "," + ",".join(f"tau_{j}" for j in range(dof))]
+    out += [line + "," + ",".join(repr(float(v)) for v in tau[i])
+            for i, line in enumerate(lines[1:])]
+    log.write_text("\n".join(out) + "\n")
+    return tau
+
+
+def make_physics_compare(root: Path, effort=None):
+    """make_compare on the mujoco plant: tau columns in every log, plant, disturbances,
+    torque and plant_diverged in every summary. Returns {(robot, ctrl): expected}, with
+    the summary's torque object, plant_diverged and the logged tau array."""
+    effort = EFFORT if effort is None else effort
+    make_compare(root)
+    top = json.loads((root / "summary.json").read_text())
+    top["plant"] = "mujoco"
+    expected = {}
+    for k, entry in enumerate(top["runs"]):
+        robot, ctrl = entry["robot"], entry["controller"]
+        dof = DESIGN[robot][0]
+        tau = add_torques(root / robot / ctrl, dof, TAU_SCALE[ctrl])
+        lim = effort[robot]
+        ratios = [np.abs(tau[:, j]).max() / lim[j] for j in range(dof) if lim[j] is not None]
+        # The summary sees every servo tick, the log one per period: its ratio is higher.
+        max_ratio = 1.05 * max(ratios) if ratios else 0.0
+        torque = {"max_ratio": max_ratio, "max_demanded_ratio": 1.3 * max_ratio,
+                  "saturated_steps": 3 * k + 1, "clamps": 7 * k, "effort_limit_Nm": lim}
+        diverged = (robot, ctrl) in DIVERGED
+        summary = entry["summary"]
+        summary.update(plant="mujoco", disturbances=dict(DISTURBANCES), torque=torque,
+                       plant_diverged=diverged,
+                       controller_limits={key: summary["limits"][key]
+                                          for key in ("q_min", "q_max", "v_max")})
+        if diverged:
+            summary["completed"] = False
+        (root / robot / ctrl / "summary.json").write_text(json.dumps(summary, indent=1))
+        expected[(robot, ctrl)] = {"torque": torque, "diverged": diverged, "tau": tau}
+    (root / "summary.json").write_text(json.dumps(top, indent=1))
+    return expected
+
+
+def make_kinematic_compare(root: Path):
+    """make_compare with the fields the kinematic plant writes: plant "kinematic", no
+    disturbances, a torque object with null limits, no tau columns."""
+    make_compare(root)
+    top = json.loads((root / "summary.json").read_text())
+    top["plant"] = "kinematic"
+    for entry in top["runs"]:
+        dof = DESIGN[entry["robot"]][0]
+        entry["summary"].update(
+            plant="kinematic", plant_diverged=False,
+            disturbances={"delay": False, "noise_q_rad": 0.0, "noise_v_rad_s": 0.0,
+                          "model_error": 0.0, "payload_kg": 0.0, "seed": 1,
+                          "controller_informed": True},
+            torque={"max_ratio": 0.0, "max_demanded_ratio": 0.0, "saturated_steps": 0,
+                    "clamps": 0, "effort_limit_Nm": [None] * dof})
+    (root / "summary.json").write_text(json.dumps(top, indent=1))
+
+
+def header_of(md: str) -> str:
+    """report.md up to its "## Results" heading."""
+    return md.split("## Results", 1)[0]
+
+
 def run_report(*args, pre=""):
     env = dict(os.environ, MPLBACKEND="Agg")
     if pre:
@@ -292,6 +376,197 @@ class FullCompare(unittest.TestCase):
         self.assertIn("\n".join(out), self.md)
 
 
+class PhysicsPlant(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = Path(tempfile.mkdtemp(prefix="hmpc_report_mj_"))
+        cls.expected = make_physics_compare(cls.tmp)
+        cls.proc = run_report(str(cls.tmp))
+        cls.md = (cls.tmp / "report.md").read_text() if (cls.tmp / "report.md").exists() else ""
+
+    @classmethod
+    def tearDownClass(cls):
+        if not os.environ.get("KEEP_REPORT_TMP"):
+            shutil.rmtree(cls.tmp, ignore_errors=True)
+        else:
+            print("kept", cls.tmp)
+
+    def test_torque_figures_written_and_linked(self):
+        self.assertEqual(self.proc.returncode, 0, self.proc.stderr)
+        figures = self.md.split("## Figures", 1)[1]
+        for robot in DESIGN:
+            name = f"torques_{robot}.png"
+            self.assertTrue(png_ok(self.tmp / name), f"{name} missing or trivial")
+            self.assertIn(f"]({name})", figures, f"{name} not linked from report.md")
+        # The other figures are still there.
+        for name in ["box_position_error.png"] + [f"{k}_{r}.png" for r in DESIGN
+                                                  for k in ("joints", "path")]:
+            self.assertTrue(png_ok(self.tmp / name), name)
+
+    def test_plant_and_disturbances_in_header(self):
+        head = header_of(self.md)
+        self.assertIn("task spiral", head)
+        self.assertIn("Plant: **mujoco** (MuJoCo rigid-body physics", head)
+        m = re.search(r"^Disturbances: (.*)\.$", head, re.M)
+        self.assertIsNotNone(m, head)
+        dist = m.group(1)
+        for text in ("each command applied one period late",
+                     "measured joint position noise std 0.002 rad",
+                     "model error 0.1", "[0.9, 1.1]", "payload 0.5 kg at the end effector",
+                     "the controller is not told the delay and noise", "seed 7"):
+            self.assertIn(text, dist)
+        self.assertNotIn("velocity noise", dist)  # noise_v_rad_s is 0
+
+    def test_torque_columns_match_summaries(self):
+        header, rows = parse_table(self.md, "robot")
+        self.assertEqual(header[:-3], [c.strip() for c in
+                                       report.TABLE_HEADER.strip().strip("|").split("|")])
+        self.assertEqual(header[-3:], TORQUE_COLUMNS)
+        col = {h: i for i, h in enumerate(header)}
+        self.assertEqual(len(rows), len(self.expected))
+        for row in rows:
+            exp = self.expected[(row[col["robot"]], row[col["controller"]])]
+            ratio = float(row[col["max torque / limit"]])
+            self.assertAlmostEqual(ratio, exp["torque"]["max_ratio"],
+                                   delta=5e-3 * exp["torque"]["max_ratio"])
+            self.assertEqual(row[col["saturated steps"]], str(exp["torque"]["saturated_steps"]))
+            self.assertEqual(row[col["plant diverged"]], "yes" if exp["diverged"] else "no")
+        # armA/hmpc: joint 2 logs 20 N m against 25 N m, the largest ratio of the run.
+        a = next(r for r in rows if r[0] == "armA" and r[2] == "hmpc")
+        self.assertEqual(a[col["max torque / limit"]], "0.84")
+        self.assertIn("max torque / limit is the largest applied |tau_j|", self.md)
+
+    def test_table_mode_has_the_torque_columns(self):
+        proc = run_report("--table", str(self.tmp))
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        out = proc.stdout.strip().splitlines()
+        self.assertTrue(out[0].startswith("| robot | dof | controller |"))
+        self.assertTrue(out[0].endswith("| max torque / limit | saturated steps | "
+                                        "plant diverged |"), out[0])
+        self.assertEqual(len(out), 2 + len(self.expected))
+        self.assertIn("\n".join(out), self.md)
+
+    def test_diverged_run_listed_and_log_consistent(self):
+        self.assertIn("- armB/hqp: the plant diverged", self.md)
+        self.assertNotIn("- armA/hqp: the plant diverged", self.md)
+        self.assertNotIn("torque.max_ratio", self.md)
+        self.assertIn("no logged torque exceeds the summary's max torque / limit", self.md)
+
+
+class TorqueFigure(unittest.TestCase):
+    """The torque figure's content, drawn in-process and inspected before it is closed."""
+
+    def setUp(self):
+        self.tmp = Path(tempfile.mkdtemp(prefix="hmpc_report_tau_"))
+
+    def tearDown(self):
+        shutil.rmtree(self.tmp, ignore_errors=True)
+
+    def draw(self, robot):
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        cmp = report.load(self.tmp)
+        figs = []
+        save = report._atomic_savefig
+
+        def capture(fig, path, **kwargs):
+            figs.append(fig)
+            save(fig, path, **kwargs)
+
+        with mock.patch.object(report, "_atomic_savefig", capture):
+            drawn = report.fig_torques(plt, cmp, robot, self.tmp / f"torques_{robot}.png")
+        return drawn, (figs[0] if figs else None)
+
+    @staticmethod
+    def split_lines(ax):
+        data = [ln for ln in ax.get_lines() if ln.get_linestyle() == "-"]
+        dashed = [ln for ln in ax.get_lines() if ln.get_linestyle() == "--"]
+        return data, dashed
+
+    def test_lines_limits_and_legend(self):
+        expected = make_physics_compare(self.tmp)
+        for robot, (dof, _) in DESIGN.items():
+            drawn, fig = self.draw(robot)
+            self.assertTrue(drawn)
+            axes = [ax for ax in fig.axes if ax.get_visible()]
+            self.assertEqual(len(axes), dof, robot)
+            for j, ax in enumerate(axes):
+                data, dashed = self.split_lines(ax)
+                self.assertEqual([ln.get_color() for ln in data],
+                                 [report.CONTROLLER_COLOURS[c] for c in CONTROLLERS])
+                for ln, ctrl in zip(data, CONTROLLERS):
+                    np.testing.assert_allclose(ln.get_ydata(), expected[(robot, ctrl)]["tau"][:, j])
+                lim = EFFORT[robot][j]
+                if lim is None:
+                    self.assertEqual(dashed, [], f"{robot} joint {j}")
+                    self.assertIn("no effort limit", ax.get_title())
+                    continue
+                self.assertEqual(sorted(ln.get_ydata()[0] for ln in dashed), [-lim, lim])
+                lo, hi = ax.get_ylim()
+                in_view = TAU_PEAKS[j] >= report.TORQUE_LIMIT_IN_VIEW * lim
+                self.assertEqual(lo <= -lim and hi >= lim, in_view, f"{robot} joint {j}")
+                self.assertIn(f"{TAU_PEAKS[j]:.3g} N m", ax.get_title())
+            labels = [t.get_text() for t in fig.legends[0].get_texts()]
+            want = [c + (" (plant diverged)" if (robot, c) in DIVERGED else "")
+                    for c in CONTROLLERS]
+            # Only armA joint 2 is drawn with its limit in view.
+            want += ["\u00b1effort limit"] if robot == "armA" else []
+            self.assertEqual(labels, want)
+
+    def test_all_limits_null(self):
+        make_physics_compare(self.tmp, effort={r: [None] * d for r, (d, _) in DESIGN.items()})
+        drawn, fig = self.draw("armA")
+        self.assertTrue(drawn)
+        for ax in fig.axes:
+            self.assertEqual(self.split_lines(ax)[1], [])
+            self.assertEqual(len(self.split_lines(ax)[0]), len(CONTROLLERS))
+        proc = run_report(str(self.tmp))
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        md = (self.tmp / "report.md").read_text()
+        header, rows = parse_table(md, "robot")
+        col = header.index("max torque / limit")
+        self.assertEqual({r[col] for r in rows}, {"unbounded"})
+        self.assertTrue(png_ok(self.tmp / "torques_armB.png"))
+
+    def test_kinematic_logs_draw_nothing(self):
+        make_kinematic_compare(self.tmp)
+        drawn, fig = self.draw("armA")
+        self.assertFalse(drawn)
+        self.assertIsNone(fig)
+        self.assertFalse((self.tmp / "torques_armA.png").exists())
+
+
+class KinematicPlant(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = Path(tempfile.mkdtemp(prefix="hmpc_report_kin_"))
+        make_kinematic_compare(cls.tmp)
+        cls.proc = run_report(str(cls.tmp))
+        cls.md = (cls.tmp / "report.md").read_text() if (cls.tmp / "report.md").exists() else ""
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp, ignore_errors=True)
+
+    def test_no_torque_figure_and_unchanged_table(self):
+        self.assertEqual(self.proc.returncode, 0, self.proc.stderr)
+        self.assertEqual(list(self.tmp.glob("torques_*.png")), [])
+        self.assertNotIn("torques_", self.md)
+        self.assertNotIn("torque figure", self.md)
+        self.assertTrue(png_ok(self.tmp / "joints_armA.png"))
+        proc = run_report("--table", str(self.tmp))
+        self.assertEqual(proc.stdout.splitlines()[0], report.TABLE_HEADER)
+        self.assertNotIn("max torque / limit", self.md)
+
+    def test_plant_and_disturbances_in_header(self):
+        head = header_of(self.md)
+        self.assertIn("Plant: **kinematic** (joint double integrator", head)
+        self.assertIn("Disturbances: none.", head)
+
+
 class Robustness(unittest.TestCase):
     def setUp(self):
         self.tmp = Path(tempfile.mkdtemp(prefix="hmpc_report_rb_"))
@@ -378,6 +653,37 @@ class Robustness(unittest.TestCase):
         _, rows = parse_table(md, "robot")
         self.assertEqual(len(rows), 6)
 
+    def test_summary_torque_ratio_below_the_log(self):
+        make_physics_compare(self.tmp)
+
+        def edit(top):
+            for run in top["runs"]:
+                if run["robot"] == "armA" and run["controller"] == "mpc":
+                    run["summary"]["torque"]["max_ratio"] = 0.3  # the log reaches 0.64
+
+        self._edit_top(edit)
+        proc = run_report(str(self.tmp))
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        md = (self.tmp / "report.md").read_text()
+        self.assertIn("- armA/mpc: torque.max_ratio: summary 0.3, log.csv reaches 0.64", md)
+        self.assertEqual(md.count("torque.max_ratio:"), 1)
+
+    def test_plant_not_recorded_and_differing_disturbances(self):
+        def edit(top):
+            for run in top["runs"]:
+                if run["robot"] == "armB":
+                    run["summary"]["disturbances"] = {"delay": False, "payload_kg": 2.0}
+
+        self._edit_top(edit)
+        proc = run_report(str(self.tmp))
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        head = header_of((self.tmp / "report.md").read_text())
+        self.assertIn("Plant: not recorded in summary.json.", head)
+        self.assertIn("Disturbances (differ between runs):", head)
+        self.assertIn("- not recorded: armA/hmpc, armA/mpc, armA/hqp", head)
+        self.assertIn("- payload 2 kg at the end effector: armB/hmpc, armB/mpc, armB/hqp", head)
+        self.assertEqual(list(self.tmp.glob("torques_*.png")), [])
+
     def test_single_run_directory(self):
         run_dir = self.tmp / "armA" / "mpc"
         proc = run_report(str(run_dir))
@@ -418,6 +724,19 @@ class Units(unittest.TestCase):
             self.assertEqual(log["ep_x"][2], 3e-3)
             path.write_text("t,ep_x\n")
             self.assertEqual(len(report.read_log(path)["t"]), 0)
+
+    def test_describe_disturbances(self):
+        self.assertEqual(report.describe_disturbances(None), "not recorded")
+        off = {"delay": False, "noise_q_rad": 0.0, "noise_v_rad_s": 0.0, "model_error": 0.0,
+               "payload_kg": 0.0, "seed": 3, "controller_informed": True}
+        self.assertEqual(report.describe_disturbances(off), "none")
+        self.assertEqual(
+            report.describe_disturbances(dict(off, noise_v_rad_s=0.05)),
+            "measured joint velocity noise std 0.05 rad/s; the controller is told the delay "
+            "and noise (compensation, margins); seed 3")
+        # Neither delay nor noise: whether the controller is informed does not matter.
+        self.assertEqual(report.describe_disturbances(dict(off, payload_kg=1.5, friction=0.2)),
+                         "payload 1.5 kg at the end effector; friction = 0.2")
 
     def test_log_scale_rule(self):
         def box(lo, hi):
