@@ -26,11 +26,14 @@ test: build
 
 # The paper's evaluation (section IV-A): robots A-E x {hmpc, mpc, hqp} on the
 # spiral, into results/compare (table, summary.json, figures, report.md);
-# plus the robot table, URDFs and skeleton pictures into results/robots.
+# the same on the MuJoCo physics plant (nominal physics) into
+# results/compare_mujoco, with the torque figures; plus the robot table,
+# URDFs and skeleton pictures into results/robots.
 demo: build
 	$(BUILD)/apps/hmpc robots --out results/robots
 	MPLBACKEND=Agg .venv/bin/python python/skeleton.py results/robots
 	$(BUILD)/apps/hmpc compare --out results/compare
+	$(BUILD)/apps/hmpc compare --plant mujoco --out results/compare_mujoco
 
 bench: build
 	$(BUILD)/bench/hmpc_bench --benchmark_min_time=0.2
