@@ -18,11 +18,28 @@ foreach(src ${HMPC_TEST_SOURCES})
   add_dependencies(${name} hmpc_cli)
 endforeach()
 
-# The Python report scripts' own tests (fabricated compare directories).
+# Under the sanitizers (make sanitize: every test about 5-10 times slower)
+# the closed-loop matrices run on a subset, the same code paths on fewer arms:
+# the full matrices run in the Release build (make test). The allocation
+# counts over whole runs (every arm, the default and ProxSuite backends) are
+# left to the Release build too: what ASan would add there, the other closed
+# loops under it cover.
+if(HMPC_SANITIZE)
+  set_tests_properties(test_step_allocations PROPERTIES ENVIRONMENT
+    "GTEST_FILTER=StepAllocations.QpOasesBackendAllocatesOnlyInsideTheSolver")
+  set_tests_properties(test_dual_active_set_loop PROPERTIES ENVIRONMENT "GTEST_FILTER=*/D")
+  set_tests_properties(test_closed_loop PROPERTIES ENVIRONMENT
+    "GTEST_FILTER=-*SpiralLoop*/A_*:*SpiralLoop*/C_*:*SpiralLoop*/E_*")
+endif()
+
+# The Python report scripts' own tests (fabricated compare directories); not
+# under the sanitizers, which instrument no Python.
+if(NOT HMPC_SANITIZE)
 add_test(NAME python_report
          COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m unittest discover -s python/tests
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(python_report PROPERTIES ENVIRONMENT "MPLBACKEND=Agg")
+endif()
 
 # test_true_limits is a matrix of 252 closed loops: two CTest entries (gtest
 # shards) so that `ctest -j2` runs it on both cores. Labelled `matrix`:
