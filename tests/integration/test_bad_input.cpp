@@ -228,6 +228,8 @@ std::vector<Case> cases() {
       {"F29", "run " + kR + "--model-error 0.2", "hmpc run: --model-error: the kinematic plant has no masses to get wrong; add --plant mujoco"},
       {"F30", "run " + kR + "--plant mujoco --payload -1", "hmpc run: --payload: must be in [0, 100] kg, got -1"},
       {"F31", "run " + kR + "--plant mujoco --model-error 2", "hmpc run: --model-error: must be in [0, 0.9], got 2"},
+      {"F33", "run " + kR + "--noise-q 0.9", "position_noise: the position margin of 4.050000 rad leaves joint 0 less than a tenth of its range of 5.500000 rad"},
+      {"F34", "run " + kR + "--noise-v 9", "velocity_noise: the velocity margin of 40.500000 rad/s leaves joint 0 less than a tenth of its limit of 2.000000 rad/s"},
       {"F32", "compare --payload 1", "hmpc compare: --payload: the kinematic plant has no dynamics to carry it; add --plant mujoco"},
       {"F10", "compare --controllers foo", "unknown controller 'foo'"},
       {"F11", "compare --robots " + kRob + "unknown_key.yaml",
