@@ -133,3 +133,30 @@ TEST(StepAllocations, QpOasesBackendAllocatesOnlyInsideTheSolver) {
     EXPECT_GE(c.allocations, c.steps);
   }
 }
+
+TEST(StepAllocations, TheClosedLoopDriverOnEitherPlantWithDelayAndNoiseAllocatesNothing) {
+  // ClosedLoop::step (controller told the delay and the noise: prediction
+  // over the delay, tightened limits) on both plants, hmpc and mpc on D.
+  const RobotModel model = RobotModel::from_file("robots/D.yaml");
+  const TaskSpec task = load_task("tasks/spiral.yaml");
+  for (const PlantKind plant : {PlantKind::Kinematic, PlantKind::Mujoco})
+    for (const ControllerKind kind : {ControllerKind::Hmpc, ControllerKind::Mpc}) {
+      RunOptions opt;
+      opt.controller = kind;
+      opt.plant = plant;
+      opt.disturbances.command_delay = true;
+      opt.disturbances.position_noise = 1e-4;
+      opt.disturbances.velocity_noise = 1e-3;
+      ClosedLoop loop(model, task, opt);
+      ASSERT_TRUE(loop.settings().command_delay);
+      ASSERT_TRUE(loop.step());
+      g_allocations = 0;
+      g_counting = true;
+      int ran = 0;
+      for (int k = 1; k < 800 && loop.step(); ++k) ++ran;
+      g_counting = false;
+      SCOPED_TRACE(std::string(to_string(plant)) + " " + to_string(kind));
+      EXPECT_EQ(ran, 799);
+      EXPECT_EQ(g_allocations.load(), 0) << "allocations over " << ran << " periods";
+    }
+}
