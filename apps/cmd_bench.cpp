@@ -83,7 +83,7 @@ Command add_bench_command(CLI::App& app) {
             {
               RunOptions o;
               o.settings = settings;
-              run_step_count(spec, o);
+              check_run(model, spec, o);
             }
             // The target is checked before the runs: its directory must exist
             // and take a file (a temporary one is created and removed).

@@ -68,7 +68,11 @@ int compare(std::vector<std::string> robots, const std::string& task,
   opt.settings = settings_from(settings_file);
   opt.backend = qp_backend_from_string(backend);
   apply_plant_options(me, plant, opt);
-  run_step_count(spec, opt);
+  for (const auto& m : models)
+    for (const ControllerKind k : kinds) {
+      opt.controller = k;
+      check_run(m, spec, opt);
+    }
   const OutputDir dir(out);
   // The previous top-level summary would list runs this one is replacing:
   // it goes first, and the new one is written last, once every run is in.

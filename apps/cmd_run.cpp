@@ -29,7 +29,7 @@ Command add_run_command(CLI::App& app) {
             opt.settings = settings_from(a->settings);
             opt.backend = qp_backend_from_string(a->backend);
             apply_plant_options("hmpc run", a->plant, opt);
-            run_step_count(spec, opt);
+            check_run(model, spec, opt);
             std::optional<OutputDir> out;
             if (!a->out.empty()) out.emplace(a->out);
             opt.stop = &stop_flag();

@@ -79,8 +79,6 @@ int long_run(const SweepArgs& a) {
   const ControllerKind kind = controller_kind_from_string(a.controller);
   const ControllerSettings settings = settings_from(a.settings);
   const QpBackend backend = qp_backend_from_string(a.backend);
-  std::optional<OutputDir> out_dir;
-  if (!a.out.empty()) out_dir.emplace(a.out);
 
   const long long steps = a.long_steps;
   const double dt = settings.dt;
@@ -102,6 +100,9 @@ int long_run(const SweepArgs& a) {
   apply_plant_options("hmpc sweep", a.plant, opt);
   ClosedLoop loop(model, spec, opt);
   const LoopStep& st = loop.last();
+  // Written only once the loop is set up (its settings and margins checked).
+  std::optional<OutputDir> out_dir;
+  if (!a.out.empty()) out_dir.emplace(a.out);
 
   // Per-step records, allocated and touched before the first RSS reading.
   std::vector<float> solve_us(static_cast<size_t>(steps), 0.f),
@@ -216,12 +217,18 @@ int sweep(const SweepArgs& a) {
     task = load_task(shipped(a.task));
     run_step_count(*task, opt);
   }
-  std::optional<OutputDir> out_dir;
-  if (!a.out.empty()) out_dir.emplace(a.out);
-  opt.stop = &stop_flag();
   RandomArmOptions ro;
   ro.dof_min = a.dof_min;
   ro.dof_max = a.dof_max;
+  {
+    // The first arm's setup (settings, margins, plant) is checked before
+    // anything is written: the others share its options.
+    const RandomArm first = make_random_arm(a.seed, 0, ro, "arm_0");
+    check_run(first.model, task ? *task : make_spiral_task_for_reach(first.model.reach()), opt);
+  }
+  std::optional<OutputDir> out_dir;
+  if (!a.out.empty()) out_dir.emplace(a.out);
+  opt.stop = &stop_flag();
 
   std::printf("sweep: %d random arms, seed %llu, %d-%d DoF, task %s, controller %s\n", a.count,
               a.seed, a.dof_min, a.dof_max, task ? task->name.c_str() : "spiral scaled to reach",

@@ -130,6 +130,11 @@ int run_step_count(const TaskSpec& task, const RunOptions& opt) {
   return static_cast<int>(steps);
 }
 
+void check_run(const RobotModel& model, const TaskSpec& task, const RunOptions& opt) {
+  run_step_count(task, opt);
+  const ClosedLoop loop(model, task, opt);
+}
+
 RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const RunOptions& opt) {
   opt.settings.validate();
   opt.disturbances.validate();

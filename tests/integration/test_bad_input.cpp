@@ -230,6 +230,8 @@ std::vector<Case> cases() {
       {"F31", "run " + kR + "--plant mujoco --model-error 2", "hmpc run: --model-error: must be in [0, 0.9], got 2"},
       {"F33", "run " + kR + "--noise-q 0.9", "position_noise: the position margin of 4.050000 rad leaves joint 0 less than a tenth of its range of 5.500000 rad"},
       {"F34", "run " + kR + "--noise-v 9", "velocity_noise: the velocity margin of 40.500000 rad/s leaves joint 0 less than a tenth of its limit of 2.000000 rad/s"},
+      {"F35", "sweep --count 1 --noise-q 0.9", "position_noise: the position margin of 4.050000 rad leaves joint 0 less than a tenth of its range of 5.500000 rad"},
+      {"F36", "sweep --long 1000 --noise-v 9", "velocity_noise: the velocity margin of 40.500000 rad/s leaves joint 0 less than a tenth of its limit of 2.000000 rad/s"},
       {"F32", "compare --payload 1", "hmpc compare: --payload: the kinematic plant has no dynamics to carry it; add --plant mujoco"},
       {"F10", "compare --controllers foo", "unknown controller 'foo'"},
       {"F11", "compare --robots " + kRob + "unknown_key.yaml",

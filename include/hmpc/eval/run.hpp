@@ -254,6 +254,13 @@ struct RunResult {
   RunLog log;
 };
 
+/// Throws what run_closed_loop(model, task, options) would throw before its
+/// first step (settings, disturbances, limit margins against the robot's
+/// limits, the plant's model, the step count), without running it: for a
+/// caller that must refuse bad input before it writes anything. Builds the
+/// loop once (a MuJoCo plant compiles its model).
+void check_run(const RobotModel& model, const TaskSpec& task, const RunOptions& options);
+
 /// Run `task` on `model` in closed loop. Throws InputError/invalid_argument
 /// on bad settings or a run longer than kMaxRunSteps, never inside the loop.
 RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const RunOptions& options);
