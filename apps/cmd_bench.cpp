@@ -23,7 +23,7 @@ class ReinitTimer {
  public:
   ReinitTimer(const RobotModel& model, const TaskSpec& task, const ControllerSettings& base,
               int stride)
-      : stride_(stride), reference_(anchored(model, task)) {
+      : stride_(stride), reference_(home_anchored_reference(model, task)) {
     ControllerSettings s = base;
     s.qp_hot_start = false;
     // qpOASES whatever --qp-backend says: the naive baseline, a cold init()
@@ -43,11 +43,6 @@ class ReinitTimer {
   int fallbacks() const { return fallbacks_; }
 
  private:
-  static TaskReference anchored(const RobotModel& model, const TaskSpec& task) {
-    KinematicsData kin(model);
-    compute_kinematics(model, kin, model.home(), Vector::Zero(model.nv()));
-    return TaskReference(task, kin.p, kin.R);
-  }
   int stride_;
   TaskReference reference_;
   std::unique_ptr<Controller> controller_;

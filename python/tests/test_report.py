@@ -278,11 +278,21 @@ def png_ok(path: Path) -> bool:
     return data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000
 
 
-class FullCompare(unittest.TestCase):
+class ReportDirCase(unittest.TestCase):
+    """A fabricated directory made once per class by `make(tmp)` (its return
+    value kept as `data`), report.py run on it; removed afterwards unless
+    KEEP_REPORT_TMP is set."""
+
+    prefix = "hmpc_report_"
+
+    @staticmethod
+    def make(tmp: Path):
+        raise NotImplementedError
+
     @classmethod
     def setUpClass(cls):
-        cls.tmp = Path(tempfile.mkdtemp(prefix="hmpc_report_"))
-        cls.data = make_compare(cls.tmp)
+        cls.tmp = Path(tempfile.mkdtemp(prefix=cls.prefix))
+        cls.data = cls.make(cls.tmp)
         cls.proc = run_report(str(cls.tmp))
         cls.md = (cls.tmp / "report.md").read_text() if (cls.tmp / "report.md").exists() else ""
 
@@ -292,6 +302,10 @@ class FullCompare(unittest.TestCase):
             shutil.rmtree(cls.tmp, ignore_errors=True)
         else:
             print("kept", cls.tmp)
+
+
+class FullCompare(ReportDirCase):
+    make = staticmethod(make_compare)
 
     def test_exit_and_files(self):
         self.assertEqual(self.proc.returncode, 0, self.proc.stderr)
@@ -376,20 +390,9 @@ class FullCompare(unittest.TestCase):
         self.assertIn("\n".join(out), self.md)
 
 
-class PhysicsPlant(unittest.TestCase):
-    @classmethod
-    def setUpClass(cls):
-        cls.tmp = Path(tempfile.mkdtemp(prefix="hmpc_report_mj_"))
-        cls.expected = make_physics_compare(cls.tmp)
-        cls.proc = run_report(str(cls.tmp))
-        cls.md = (cls.tmp / "report.md").read_text() if (cls.tmp / "report.md").exists() else ""
-
-    @classmethod
-    def tearDownClass(cls):
-        if not os.environ.get("KEEP_REPORT_TMP"):
-            shutil.rmtree(cls.tmp, ignore_errors=True)
-        else:
-            print("kept", cls.tmp)
+class PhysicsPlant(ReportDirCase):
+    prefix = "hmpc_report_mj_"
+    make = staticmethod(make_physics_compare)
 
     def test_torque_figures_written_and_linked(self):
         self.assertEqual(self.proc.returncode, 0, self.proc.stderr)
@@ -423,9 +426,9 @@ class PhysicsPlant(unittest.TestCase):
                                        report.TABLE_HEADER.strip().strip("|").split("|")])
         self.assertEqual(header[-3:], TORQUE_COLUMNS)
         col = {h: i for i, h in enumerate(header)}
-        self.assertEqual(len(rows), len(self.expected))
+        self.assertEqual(len(rows), len(self.data))
         for row in rows:
-            exp = self.expected[(row[col["robot"]], row[col["controller"]])]
+            exp = self.data[(row[col["robot"]], row[col["controller"]])]
             ratio = float(row[col["max torque / limit"]])
             self.assertAlmostEqual(ratio, exp["torque"]["max_ratio"],
                                    delta=5e-3 * exp["torque"]["max_ratio"])
@@ -443,7 +446,7 @@ class PhysicsPlant(unittest.TestCase):
         self.assertTrue(out[0].startswith("| robot | dof | controller |"))
         self.assertTrue(out[0].endswith("| max torque / limit | saturated steps | "
                                         "plant diverged |"), out[0])
-        self.assertEqual(len(out), 2 + len(self.expected))
+        self.assertEqual(len(out), 2 + len(self.data))
         self.assertIn("\n".join(out), self.md)
 
     def test_diverged_run_listed_and_log_consistent(self):
@@ -539,17 +542,9 @@ class TorqueFigure(unittest.TestCase):
         self.assertFalse((self.tmp / "torques_armA.png").exists())
 
 
-class KinematicPlant(unittest.TestCase):
-    @classmethod
-    def setUpClass(cls):
-        cls.tmp = Path(tempfile.mkdtemp(prefix="hmpc_report_kin_"))
-        make_kinematic_compare(cls.tmp)
-        cls.proc = run_report(str(cls.tmp))
-        cls.md = (cls.tmp / "report.md").read_text() if (cls.tmp / "report.md").exists() else ""
-
-    @classmethod
-    def tearDownClass(cls):
-        shutil.rmtree(cls.tmp, ignore_errors=True)
+class KinematicPlant(ReportDirCase):
+    prefix = "hmpc_report_kin_"
+    make = staticmethod(make_kinematic_compare)
 
     def test_no_torque_figure_and_unchanged_table(self):
         self.assertEqual(self.proc.returncode, 0, self.proc.stderr)

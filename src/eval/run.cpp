@@ -28,38 +28,40 @@ std::vector<std::string> log_columns(int nv, bool torques) {
 
 namespace {
 
-ControllerSettings informed(const ControllerSettings& s, const RunOptions& opt) {
+/// What the controller is told (RunOptions::inform_controller): the plant's
+/// delay, noise and stated servo error, each the larger of the settings'
+/// and the plant's.
+ControllerSettings informed(const ControllerSettings& s, const RunOptions& opt,
+                            const Plant& plant) {
   ControllerSettings r = s;
   if (!opt.inform_controller) return r;
   const PlantOptions& d = opt.disturbances;
   r.command_delay = r.command_delay || d.command_delay;
   r.position_noise = std::max(r.position_noise, d.position_noise);
   r.velocity_noise = std::max(r.velocity_noise, d.velocity_noise);
+  r.servo_position_error = std::max(r.servo_position_error, plant.stated_position_error());
+  r.servo_velocity_error = std::max(r.servo_velocity_error, plant.stated_velocity_error());
   return r;
-}
-
-TaskReference anchored_reference(const RobotModel& model, const TaskSpec& task,
-                                 KinematicsData& kin) {
-  compute_kinematics(model, kin, model.home(), Vector::Zero(model.nv()));
-  return TaskReference(task, kin.p, kin.R);
 }
 
 }  // namespace
 
+TaskReference home_anchored_reference(const RobotModel& model, const TaskSpec& task) {
+  KinematicsData kin(model);
+  compute_kinematics(model, kin, model.home(), Vector::Zero(model.nv()));
+  return TaskReference(task, kin.p, kin.R);
+}
+
 ClosedLoop::ClosedLoop(const RobotModel& model, const TaskSpec& task, const RunOptions& opt)
     : model_(model),
-      settings_(informed(opt.settings, opt)),
+      settings_(opt.settings),
       kin_(model),
-      reference_(anchored_reference(model, task, kin_)) {
+      reference_(home_anchored_reference(model, task)) {
   settings_.validate();
   opt.disturbances.validate();
   plant_ = make_plant(opt.plant, model, settings_.dt, opt.disturbances, opt.servo);
-  if (opt.inform_controller) {
-    settings_.servo_position_error =
-        std::max(settings_.servo_position_error, plant_->stated_position_error());
-    settings_.servo_velocity_error =
-        std::max(settings_.servo_velocity_error, plant_->stated_velocity_error());
-  }
+  settings_ = informed(opt.settings, opt, *plant_);
+  settings_.validate();
   controller_limits_ = hmpc::controller_limits(model.limits(), settings_);
   controller_ = opt.solver_factory
                     ? make_controller(opt.controller, model, settings_, opt.solver_factory)

@@ -34,7 +34,18 @@ nlohmann::json number_or_null(double x) {
   return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
 }
 
+nlohmann::json disturbances_object(const PlantOptions& d, bool informed) {
+  return {{"delay", d.command_delay},          {"noise_q_rad", d.position_noise},
+          {"noise_v_rad_s", d.velocity_noise}, {"model_error", d.model_error},
+          {"payload_kg", d.payload},           {"seed", d.seed},
+          {"controller_informed", informed}};
+}
+
 }  // namespace
+
+std::string disturbances_json(const PlantOptions& d, bool controller_informed) {
+  return disturbances_object(d, controller_informed).dump();
+}
 
 std::string summary_json(const RunSummary& s, int indent) {
   nlohmann::json reasons = nlohmann::json::object();
@@ -83,14 +94,7 @@ std::string summary_json(const RunSummary& s, int indent) {
                             {"q_max", to_std(s.controller_limits.q_max)},
                             {"v_max", to_std(s.controller_limits.v_max)}};
   j["plant"] = s.plant;
-  const PlantOptions& d = s.disturbances;
-  j["disturbances"] = {{"delay", d.command_delay},
-                       {"noise_q_rad", d.position_noise},
-                       {"noise_v_rad_s", d.velocity_noise},
-                       {"model_error", d.model_error},
-                       {"payload_kg", d.payload},
-                       {"seed", d.seed},
-                       {"controller_informed", s.controller_informed}};
+  j["disturbances"] = disturbances_object(s.disturbances, s.controller_informed);
   j["plant_diverged"] = s.plant_diverged;
   nlohmann::json effort = nlohmann::json::array();
   for (Eigen::Index i = 0; i < s.effort_limit.size(); ++i)

@@ -87,6 +87,10 @@ struct RunOptions {
   LoopObserver observer;
 };
 
+/// `task` anchored at `model`'s home pose (its start frame there), as
+/// ClosedLoop runs it: for a second controller stepped on the same loop.
+TaskReference home_anchored_reference(const RobotModel& model, const TaskSpec& task);
+
 /// The closed-loop driver. Setup (constructor) builds the controller (told
 /// the plant's delay and noise when RunOptions::inform_controller), the
 /// plant at the robot's home at rest and the task reference anchored at the

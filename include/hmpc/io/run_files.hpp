@@ -14,6 +14,9 @@ namespace hmpc {
 
 /// The summary as JSON text.
 std::string summary_json(const RunSummary& s, int indent = 2);
+/// The `disturbances` object of summary.json (delay, noise, model error,
+/// payload, seed, controller_informed), as compact JSON.
+std::string disturbances_json(const PlantOptions& d, bool controller_informed);
 
 /// The log as CSV: a header of column names, one row per step, "%.9g".
 /// Written with an AtomicFile (WriteError, Interrupted).
