@@ -31,7 +31,8 @@
 //   PlantStep/<plant>/D           one control period of the plant alone (mujoco: 10
 //                                 servo ticks of RNEA + PD + mj_step), zero command
 //   Loop/hmpc_spiral/<plant>/D    the whole closed loop, hmpc on the 30 s spiral
-//                                 (run_closed_loop, 3 runs; counter realtime_factor =
+//                                 (run_closed_loop, 5 repetitions of 3 runs, with
+//                                 their median; counter realtime_factor =
 //                                 simulated / wall time)
 #include <benchmark/benchmark.h>
 
@@ -422,7 +423,8 @@ void PlantStep(benchmark::State& state, std::string robot, PlantKind kind) {
 }
 
 /// The whole closed loop: hmpc on the 30 s shipped spiral through
-/// run_closed_loop on the plant, one run per iteration. Counter
+/// run_closed_loop on the plant, one run per iteration, five repetitions
+/// (a shared VM's speed drifts between them; read the median). Counter
 /// realtime_factor = simulated time / wall time (the target on the mujoco
 /// plant: >= 20).
 void Loop(benchmark::State& state, std::string robot, PlantKind kind) {
@@ -450,7 +452,8 @@ void register_all() {
     benchmark::RegisterBenchmark(("Loop/hmpc_spiral/" + std::string(name) + "/D").c_str(), Loop,
                                  std::string("D"), kind)
         ->Unit(benchmark::kMillisecond)
-        ->Iterations(3);
+        ->Iterations(3)
+        ->Repetitions(5);
   }
   benchmark::RegisterBenchmark("Floor/cholesky", FloorCholesky)
       ->Arg(40)
