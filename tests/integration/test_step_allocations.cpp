@@ -1,14 +1,16 @@
 // Heap allocations of whole closed-loop runs, step by step, for every
-// controller. Counted by replacing the global operator new in this
-// binary. With the default (dual active-set) and the ProxSuite backends a
-// control step after the first allocates nothing; with qpOASES 3.2 the solver itself allocates
-// inside every hotstart (docs/performance.md), which the second test pins down so a change in
+// controller. Counted by replacing the global operator new and malloc in
+// this binary (support/counting_new.hpp). With the default (dual
+// active-set) backend a control step after the first allocates nothing;
+// qpOASES 3.2 and ProxSuite 0.8 allocate inside their own solves
+// (docs/qp.md, "Allocations"), which two tests pin down so that a change in
 // either direction is noticed.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <new>
 
@@ -93,10 +95,14 @@ TEST(StepAllocations, DefaultBackendEveryControllerEveryArmAllocatesNothingAfter
     }
 }
 
-TEST(StepAllocations, ProxSuiteBackendEveryControllerAllocatesNothingAfterTheFirstStep) {
+TEST(StepAllocations, ProxSuiteBackendAllocatesInsideProxSuite) {
   // Whole spiral runs (3001 steps) on the 6-DoF morphology D for every
   // controller; the first 600 steps on the 4- and 7-DoF arms (ProxQP's hmpc
-  // step costs milliseconds).
+  // step costs milliseconds). ProxSuite 0.8's dense update() copies its
+  // vector arguments into fresh Eigen vectors (malloc) at every warm solve,
+  // and a cold init() after a failed solve allocates more (docs/qp.md,
+  // "Allocations"): the counter must see them, as it sees qpOASES's below.
+  // If ProxSuite stops allocating, this fails: then the docs should say so.
   struct Run {
     Case c;
     int steps;
@@ -108,15 +114,17 @@ TEST(StepAllocations, ProxSuiteBackendEveryControllerAllocatesNothingAfterTheFir
     const Case& cs = run.c;
     const LoopCount c = run_counted(cs.robot, cs.kind, QpBackend::ProxSuite, run.steps);
     SCOPED_TRACE(std::string(cs.robot) + " " + to_string(cs.kind));
-    // The loop really solved QPs (a zero count from a loop that fell back
-    // at every step would prove nothing). ProxQP's low level misses its
-    // 1e-8 priority rows within the iteration cap on up to ~1/3 of hmpc's
-    // and hqp's steps (docs/qp.md): those steps take
-    // the fallback path (high level's input, reset, cold ProxQP init next
-    // step), which must not allocate either.
+    // The loop really solved QPs. ProxQP's low level misses its 1e-8
+    // priority rows within the iteration cap on up to ~1/3 of hmpc's and
+    // hqp's steps (docs/qp.md): those steps take the fallback path (high
+    // level's input, reset, cold ProxQP init next step).
     EXPECT_GT(c.ok, c.steps / 2);
     EXPECT_GT(c.qp_iterations, c.steps);
-    EXPECT_EQ(c.allocations, 0) << "allocations over " << c.steps << " steps";
+    // At least one warm update (three copies) per step.
+    EXPECT_GE(c.allocations, 3L * c.steps) << "allocations over " << c.steps << " steps";
+    std::printf("ProxSuite %s %s: %ld allocations over %d steps (%.1f per step)\n", cs.robot,
+                to_string(cs.kind), c.allocations, c.steps,
+                static_cast<double>(c.allocations) / std::max(1, c.steps));
   }
 }
 
@@ -131,6 +139,9 @@ TEST(StepAllocations, QpOasesBackendAllocatesOnlyInsideTheSolver) {
     SCOPED_TRACE(std::string(cs.robot) + " " + to_string(cs.kind));
     EXPECT_EQ(c.ok, c.steps);
     EXPECT_GE(c.allocations, c.steps);
+    std::printf("qpOASES %s %s: %ld allocations over %d steps (%.1f per step)\n", cs.robot,
+                to_string(cs.kind), c.allocations, c.steps,
+                static_cast<double>(c.allocations) / std::max(1, c.steps));
   }
 }
 

@@ -3,6 +3,13 @@
 // binary) that includes it, so that tests can count heap allocations.
 // operator new is malloc here, so free() is the matching release; GCC cannot
 // see that through the replacement.
+//
+// malloc, calloc, realloc and the aligned forms are replaced too (defined in
+// the executable, they interpose for every library of the process): Eigen's
+// heap matrices come from malloc, not operator new (EIGEN_MALLOC_ALREADY_ALIGNED),
+// and would otherwise go uncounted. They forward to glibc's __libc_*
+// entry points. Not under AddressSanitizer, whose runtime owns malloc: there
+// only operator new is counted.
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -24,10 +31,71 @@ long count_allocations(F&& f) {
 
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 
+#if defined(__SANITIZE_ADDRESS__)
+#define HMPC_COUNT_MALLOC 0
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define HMPC_COUNT_MALLOC 0
+#endif
+#endif
+#ifndef HMPC_COUNT_MALLOC
+#define HMPC_COUNT_MALLOC 1
+#endif
+
+#if HMPC_COUNT_MALLOC
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* __libc_memalign(std::size_t, std::size_t);
+void __libc_free(void*);
+
+inline void hmpc_count_malloc() {
+  if (hmpc::testing::g_counting.load(std::memory_order_relaxed))
+    hmpc::testing::g_allocations.fetch_add(1);
+}
+void* malloc(std::size_t n) {
+  hmpc_count_malloc();
+  return __libc_malloc(n);
+}
+void* calloc(std::size_t n, std::size_t size) {
+  hmpc_count_malloc();
+  return __libc_calloc(n, size);
+}
+void* realloc(void* p, std::size_t n) {
+  hmpc_count_malloc();
+  return __libc_realloc(p, n);
+}
+void free(void* p) { __libc_free(p); }
+int posix_memalign(void** out, std::size_t alignment, std::size_t n) {
+  hmpc_count_malloc();
+  void* p = __libc_memalign(alignment, n);
+  if (!p) return 12;  // ENOMEM
+  *out = p;
+  return 0;
+}
+void* aligned_alloc(std::size_t alignment, std::size_t n) {
+  hmpc_count_malloc();
+  return __libc_memalign(alignment, n);
+}
+void* memalign(std::size_t alignment, std::size_t n) {
+  hmpc_count_malloc();
+  return __libc_memalign(alignment, n);
+}
+}
+#define HMPC_RAW_MALLOC(n) __libc_malloc(n)
+#define HMPC_RAW_MEMALIGN(a, n) __libc_memalign(a, n)
+#define HMPC_RAW_FREE(p) __libc_free(p)
+#else
+#define HMPC_RAW_MALLOC(n) std::malloc(n)
+#define HMPC_RAW_MEMALIGN(a, n) std::aligned_alloc(a, ((n) + (a)-1) & ~((a)-1))
+#define HMPC_RAW_FREE(p) std::free(p)
+#endif
+
 void* operator new(std::size_t n) {
   if (hmpc::testing::g_counting.load(std::memory_order_relaxed))
     hmpc::testing::g_allocations.fetch_add(1);
-  if (void* p = std::malloc(n ? n : 1)) return p;
+  if (void* p = HMPC_RAW_MALLOC(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
 void* operator new[](std::size_t n) { return operator new(n); }
@@ -35,13 +103,13 @@ void* operator new(std::size_t n, std::align_val_t a) {
   if (hmpc::testing::g_counting.load(std::memory_order_relaxed))
     hmpc::testing::g_allocations.fetch_add(1);
   const auto al = static_cast<std::size_t>(a);
-  if (void* p = std::aligned_alloc(al, (n + al - 1) & ~(al - 1))) return p;
+  if (void* p = HMPC_RAW_MEMALIGN(al, n ? n : 1)) return p;
   throw std::bad_alloc();
 }
 void* operator new[](std::size_t n, std::align_val_t a) { return operator new(n, a); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p) noexcept { HMPC_RAW_FREE(p); }
+void operator delete[](void* p) noexcept { HMPC_RAW_FREE(p); }
+void operator delete(void* p, std::size_t) noexcept { HMPC_RAW_FREE(p); }
+void operator delete[](void* p, std::size_t) noexcept { HMPC_RAW_FREE(p); }
+void operator delete(void* p, std::align_val_t) noexcept { HMPC_RAW_FREE(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { HMPC_RAW_FREE(p); }
