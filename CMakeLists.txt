@@ -14,6 +14,14 @@ option(HMPC_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(HMPC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HMPC_FUZZ "Build the libFuzzer targets in fuzz/ (clang; instruments the library)" OFF)
 
+# Built as a Python package (scikit-build-core, pyproject.toml): the C++
+# wheels are in the building Python's site-packages.
+if(SKBUILD)
+  execute_process(COMMAND "${Python_EXECUTABLE}" -c "import sysconfig; print(sysconfig.get_paths()['purelib'])"
+                  OUTPUT_VARIABLE HMPC_SITE_PACKAGES OUTPUT_STRIP_TRAILING_WHITESPACE)
+  list(PREPEND CMAKE_PREFIX_PATH "${HMPC_SITE_PACKAGES}/cmeel.prefix")
+endif()
+
 set(Boost_NO_WARN_NEW_VERSIONS ON)  # cmeel Boost 1.90 is newer than CMake 3.25 knows
 
 # One Eigen only: the cmeel-eigen that Pinocchio's wheel was built with
@@ -190,4 +198,8 @@ if(HMPC_FUZZ)
 endif()
 if(EXISTS ${PROJECT_SOURCE_DIR}/examples/CMakeLists.txt)
   add_subdirectory(examples)
+endif()
+option(HMPC_BUILD_PYTHON "Build the Python bindings (python/bindings)" OFF)
+if(HMPC_BUILD_PYTHON)
+  add_subdirectory(python/bindings)
 endif()

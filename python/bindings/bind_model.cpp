@@ -1,0 +1,323 @@
+/// \file bind_model.cpp
+/// hmpc._hmpc: input errors, enums, robot models, kinematics and tasks.
+#include <csignal>
+#include <stdexcept>
+
+#include "bindings.hpp"
+#include "hmpc/control/controller.hpp"
+#include "hmpc/eval/run.hpp"
+#include "hmpc/io/output.hpp"
+#include "hmpc/io/robot_file.hpp"
+#include "hmpc/io/task_file.hpp"
+#include "hmpc/robot/kinematics.hpp"
+#include "hmpc/robot/modules.hpp"
+#include "hmpc/robot/robot_model.hpp"
+#include "hmpc/sim/plant.hpp"
+#include "hmpc/task/trajectory.hpp"
+
+namespace hmpc::python {
+namespace {
+
+using ConstRef = Eigen::Ref<const Vector>;
+
+/// The Python classes of the C++ errors (set by bind_errors).
+nb::handle g_input_error, g_write_error;
+
+void bind_errors(nb::module_& m) {
+  // hmpc.InputError(ValueError): misuse at the API boundary, with the
+  // C++ error's file, field, line (-1 when unknown) and message.
+  static nb::object input = nb::steal(PyErr_NewExceptionWithDoc(
+      "hmpc._hmpc.InputError",
+      "Bad input (a file, a field, a size). str() reads 'FILE:LINE: FIELD: MESSAGE'; "
+      "attributes file, field, line (1-based, -1 when unknown) and message.",
+      PyExc_ValueError, nullptr));
+  static nb::object write = nb::steal(PyErr_NewExceptionWithDoc(
+      "hmpc._hmpc.WriteError", "An output file could not be written; attribute file.",
+      PyExc_OSError, nullptr));
+  m.attr("InputError") = input;
+  m.attr("WriteError") = write;
+  g_input_error = input;
+  g_write_error = write;
+  nb::register_exception_translator([](const std::exception_ptr& p, void*) {
+    try {
+      std::rethrow_exception(p);
+    } catch (const InputError& e) {
+      nb::object err = nb::handle(g_input_error)(e.what());
+      err.attr("file") = e.file();
+      err.attr("field") = e.field();
+      err.attr("line") = e.line();
+      err.attr("message") = e.message();
+      PyErr_SetObject(g_input_error.ptr(), err.ptr());
+    } catch (const WriteError& e) {
+      nb::object err = nb::handle(g_write_error)(e.what());
+      err.attr("file") = e.file().string();
+      PyErr_SetObject(g_write_error.ptr(), err.ptr());
+    } catch (const Interrupted&) {
+      PyErr_SetNone(PyExc_KeyboardInterrupt);
+    }
+  });
+}
+
+void bind_enums(nb::module_& m) {
+  nb::enum_<ControllerKind>(m, "ControllerKind", "The three controllers.")
+      .value("hmpc", ControllerKind::Hmpc, "hierarchical MPC")
+      .value("mpc", ControllerKind::Mpc, "weighted single-level MPC")
+      .value("hqp", ControllerKind::Hqp, "hierarchical QP, horizon 1");
+  nb::enum_<PriorityMode>(m, "PriorityMode")
+      .value("inequality", PriorityMode::Inequality)
+      .value("equality", PriorityMode::Equality);
+  nb::enum_<QpBackend>(m, "QpBackend", "QP solver of the controllers' levels.")
+      .value("dual_active_set", QpBackend::DualActiveSet)
+      .value("qpoases", QpBackend::QpOases)
+      .value("proxsuite", QpBackend::ProxSuite);
+  nb::enum_<QpStatus>(m, "QpStatus")
+      .value("solved", QpStatus::Solved)
+      .value("max_iterations", QpStatus::MaxIterations)
+      .value("infeasible", QpStatus::Infeasible)
+      .value("numerical_error", QpStatus::NumericalError)
+      .value("not_setup", QpStatus::NotSetup);
+  nb::enum_<ControlStatus>(m, "ControlStatus", "Outcome of Controller.step().")
+      .value("ok", ControlStatus::Ok, "the QP answer was applied")
+      .value("fallback", ControlStatus::Fallback, "a fallback command was applied")
+      .value("rejected_state", ControlStatus::RejectedState,
+             "the measured state was non-finite or wrong-sized: zero command");
+  nb::enum_<FallbackReason>(m, "FallbackReason")
+      .value("none", FallbackReason::None)
+      .value("qp_max_iterations", FallbackReason::QpMaxIterations)
+      .value("qp_infeasible", FallbackReason::QpInfeasible)
+      .value("qp_numerical_error", FallbackReason::QpNumericalError)
+      .value("non_finite_command", FallbackReason::NonFiniteCommand)
+      .value("state_out_of_limits", FallbackReason::StateOutOfLimits);
+  nb::enum_<PlantKind>(m, "PlantKind")
+      .value("kinematic", PlantKind::Kinematic, "joint double integrator")
+      .value("mujoco", PlantKind::Mujoco, "MuJoCo physics with 1 kHz joint servos");
+  nb::enum_<PlantStatus>(m, "PlantStatus", "Outcome of Plant.step().")
+      .value("ok", PlantStatus::Ok)
+      .value("saturated", PlantStatus::Saturated, "a servo torque was clamped at its limit")
+      .value("rejected_command", PlantStatus::RejectedCommand,
+             "non-finite or wrong-sized command: zero acceleration used")
+      .value("diverged", PlantStatus::Diverged, "non-finite physics: reset the plant");
+  nb::enum_<ModuleType>(m, "ModuleType", "Modules of a modular arm (docs/modules.md).")
+      .value("yaw", ModuleType::Yaw)
+      .value("elbow", ModuleType::Elbow)
+      .value("link", ModuleType::Link)
+      .value("bend", ModuleType::Bend)
+      .value("end_effector", ModuleType::EndEffector);
+}
+
+void check_size(const char* field, Eigen::Index got, int want) {
+  if (got != want)
+    throw std::invalid_argument(std::string(field) + ": expected size " + std::to_string(want) +
+                                ", got " + std::to_string(got));
+}
+
+void bind_robot(nb::module_& m) {
+  nb::class_<Module>(m, "Module", "One module of a modular chain, as in a robot file's modules:.")
+      .def(nb::init<>())
+      .def(
+          "__init__",
+          [](Module* self, ModuleType type, double twist_deg, double length, double angle_deg) {
+            new (self) Module{type, twist_deg, length, angle_deg};
+          },
+          nb::arg("type"), nb::arg("twist_deg") = 0.0, nb::arg("length") = 0.0,
+          nb::arg("angle_deg") = 45.0)
+      .def_rw("type", &Module::type)
+      .def_rw("twist_deg", &Module::twist_deg, "rotation about the chain axis at the input, deg")
+      .def_rw("length", &Module::length, "link / end_effector length, m")
+      .def_rw("angle_deg", &Module::angle_deg, "bend angle, deg")
+      .def_prop_ro("is_active", &Module::is_active)
+      .def("__repr__", [](const Module& mo) {
+        return std::string("Module(") + to_string(mo.type) +
+               ", twist_deg=" + std::to_string(mo.twist_deg) +
+               ", length=" + std::to_string(mo.length) + ")";
+      });
+
+  nb::class_<JointLimits>(m, "JointLimits", "Per-joint limits (size nv each).")
+      .def_prop_ro(
+          "q_min", [](nb::handle s) { return view(nb::cast<JointLimits&>(s).q_min, s); }, "rad")
+      .def_prop_ro(
+          "q_max", [](nb::handle s) { return view(nb::cast<JointLimits&>(s).q_max, s); }, "rad")
+      .def_prop_ro(
+          "v_max", [](nb::handle s) { return view(nb::cast<JointLimits&>(s).v_max, s); },
+          "rad/s, |qdot| <= v_max")
+      .def_prop_ro(
+          "a_max", [](nb::handle s) { return view(nb::cast<JointLimits&>(s).a_max, s); },
+          "rad/s^2, |qddot| <= a_max");
+
+  nb::class_<RobotModel>(m, "RobotModel",
+                         "The constant kinematic model of a serial arm (shared, read-only).")
+      .def_static("from_file", &RobotModel::from_file, nb::arg("path"),
+                  "Load a robot YAML (urdf: + ee_frame:, or modules:). Raises InputError "
+                  "naming the file, field and line.")
+      .def_static(
+          "from_modules",
+          [](const std::string& name, const std::vector<Module>& modules, const ConstRef& home) {
+            return RobotModel(describe_modular_robot(name, modules, home));
+          },
+          nb::arg("name"), nb::arg("modules"), nb::arg("home"),
+          "A modular arm built in code: modules in chain order, home (rad, one per active "
+          "module).")
+      .def_static(
+          "from_urdf",
+          [](const std::string& urdf_xml, const std::string& ee_frame, const ConstRef& home,
+             const std::string& name) {
+            RobotDescription d;
+            d.name = name;
+            d.urdf_xml = urdf_xml;
+            d.ee_frame = ee_frame;
+            d.home = home;
+            return RobotModel(d);
+          },
+          nb::arg("urdf_xml"), nb::arg("ee_frame"), nb::arg("home"), nb::arg("name") = "urdf",
+          "A serial arm from URDF text: the chain from the root to ee_frame, home (rad, size "
+          "nv). Limits come from the URDF.")
+      .def_prop_ro("name", &RobotModel::name)
+      .def_prop_ro("nq", &RobotModel::nq)
+      .def_prop_ro("nv", &RobotModel::nv)
+      .def_prop_ro("limits", &RobotModel::limits, nb::rv_policy::copy)
+      .def_prop_ro(
+          "home", [](const RobotModel& r) { return Vector(r.home()); }, "rad, size nq")
+      .def_prop_ro("ee_frame", &RobotModel::ee_frame)
+      .def_prop_ro("joint_names", &RobotModel::joint_names)
+      .def_prop_ro("locked_joints", &RobotModel::locked_joints)
+      .def_prop_ro("reach", &RobotModel::reach, "m, sum of the chain's segment lengths")
+      .def_prop_ro(
+          "urdf", [](const RobotModel& r) { return r.description().urdf_xml; }, "the URDF text")
+      .def("__repr__", [](const RobotModel& r) {
+        return "RobotModel('" + r.name() + "', nv=" + std::to_string(r.nv()) + ")";
+      });
+
+  nb::class_<KinematicsData>(
+      m, "KinematicsData",
+      "Workspace of compute_kinematics (sized once, written without allocation). Arrays are "
+      "read-only views, updated in place by each compute_* call.")
+      .def(nb::init<const RobotModel&>(), nb::arg("model"))
+      .def_prop_ro(
+          "p", [](nb::handle s) { return view(nb::cast<KinematicsData&>(s).p, s); },
+          "oMee translation, world frame, m (3)")
+      .def_prop_ro(
+          "R", [](nb::handle s) { return view(nb::cast<KinematicsData&>(s).R, s); },
+          "oMee rotation, ee axes in world (3 x 3)")
+      .def_prop_ro(
+          "J", [](nb::handle s) { return view(nb::cast<KinematicsData&>(s).J, s); },
+          "6 x nv, rows [linear; angular], LOCAL_WORLD_ALIGNED at the ee")
+      .def_prop_ro(
+          "Jdot", [](nb::handle s) { return view(nb::cast<KinematicsData&>(s).Jdot, s); },
+          "6 x nv, d/dt J along qdot");
+
+  m.def(
+      "compute_kinematics",
+      [](const RobotModel& model, KinematicsData& data, const ConstRef& q, const ConstRef& v) {
+        check_size("q", q.size(), model.nq());
+        check_size("v", v.size(), model.nv());
+        compute_kinematics(model, data, q, v);
+      },
+      nb::arg("model"), nb::arg("data"), nb::arg("q"), nb::arg("v"),
+      "Pose, J and Jdot at (q, v) into data (no allocation).");
+  m.def(
+      "compute_pose_jacobian",
+      [](const RobotModel& model, KinematicsData& data, const ConstRef& q) {
+        check_size("q", q.size(), model.nq());
+        compute_pose_jacobian(model, data, q);
+      },
+      nb::arg("model"), nb::arg("data"), nb::arg("q"), "Pose and J at q into data.");
+  m.def(
+      "kinematics",
+      [](const RobotModel& model, const ConstRef& q, nb::handle v_in) {
+        check_size("q", q.size(), model.nq());
+        Vector v = Vector::Zero(model.nv());
+        if (!v_in.is_none()) {
+          v = nb::cast<Vector>(v_in);
+          check_size("v", v.size(), model.nv());
+        }
+        KinematicsData d(model);
+        compute_kinematics(model, d, q, v);
+        return nb::make_tuple(Vector3(d.p), Matrix3(d.R), Matrix6x(d.J), Matrix6x(d.Jdot));
+      },
+      nb::arg("model"), nb::arg("q"), nb::arg("v") = nb::none(),
+      "(p, R, J, Jdot) at (q, v) as new arrays (v = 0 when omitted). Allocates: for the "
+      "loop, use KinematicsData and compute_kinematics.");
+}
+
+void bind_tasks(nb::module_& m) {
+  nb::class_<TaskSample>(m, "TaskSample", "A reference sample, world frame.")
+      .def(nb::init<>())
+      .def_prop_ro(
+          "p", [](const TaskSample& s) { return s.p; }, "position, m")
+      .def_prop_ro(
+          "v", [](const TaskSample& s) { return s.v; }, "linear velocity, m/s")
+      .def_prop_ro(
+          "a", [](const TaskSample& s) { return s.a; }, "linear acceleration, m/s^2")
+      .def_prop_ro(
+          "R", [](const TaskSample& s) { return s.R; }, "orientation")
+      .def_prop_ro(
+          "w", [](const TaskSample& s) { return s.w; }, "angular velocity, rad/s")
+      .def_prop_ro(
+          "dw", [](const TaskSample& s) { return s.dw; }, "angular acceleration")
+      .def_ro("phase", &TaskSample::phase, "index into TaskSpec.phases");
+
+  nb::class_<TaskPhase>(m, "TaskPhase", "One phase of a task: a window with its priorities.")
+      .def_ro("name", &TaskPhase::name)
+      .def_ro("t_begin", &TaskPhase::t_begin, "s")
+      .def_ro("t_end", &TaskPhase::t_end, "s")
+      .def_ro("t_motion_end", &TaskPhase::t_motion_end, "s")
+      .def_prop_ro(
+          "high", [](const TaskPhase& p) { return p.priorities.high; },
+          "directions [x y z rx ry rz] of the high level")
+      .def_prop_ro(
+          "low", [](const TaskPhase& p) { return p.priorities.low; }, "directions of the low level")
+      .def_ro("gripper_event", &TaskPhase::gripper_event);
+
+  nb::class_<TaskSpec>(m, "TaskSpec", "A task, parsed (relative to the start pose by default).")
+      .def_ro("name", &TaskSpec::name)
+      .def_prop_ro("source", [](const TaskSpec& t) { return t.source.string(); })
+      .def_prop_ro("duration", &TaskSpec::duration, "s")
+      .def_prop_ro("relative_to_start",
+                   [](const TaskSpec& t) { return t.frame == TaskFrame::Start; })
+      .def_ro("phases", &TaskSpec::phases)
+      .def("__repr__", [](const TaskSpec& t) {
+        return "TaskSpec('" + t.name + "', duration=" + std::to_string(t.duration()) + ")";
+      });
+
+  m.def("load_task", nb::overload_cast<const std::filesystem::path&>(&load_task), nb::arg("path"),
+        "Parse a task YAML (spiral:, waypoints: or phases:). Raises InputError.");
+  m.def("parse_task", &parse_task, nb::arg("yaml_text"), nb::arg("source") = "<string>",
+        "The same from YAML text; source names it in errors.");
+  m.def("make_spiral_task_for_reach", &make_spiral_task_for_reach, nb::arg("reach"),
+        "The default spiral scaled to an arm of reach (m): the task of hmpc sweep.");
+
+  nb::class_<TaskReference>(m, "TaskReference", "A task anchored at a start pose (world frame).")
+      .def(
+          "__init__",
+          [](TaskReference* self, const TaskSpec& spec, const Vector3& p, const Matrix3& R) {
+            new (self) TaskReference(spec, p, R);
+          },
+          nb::arg("task"), nb::arg("p_start"), nb::arg("R_start"))
+      .def_prop_ro("duration", &TaskReference::duration, "s")
+      .def_prop_ro("task", &TaskReference::spec, nb::rv_policy::copy)
+      .def(
+          "sample",
+          [](const TaskReference& r, double t) {
+            TaskSample s;
+            r.sample(t, s);
+            return s;
+          },
+          nb::arg("t"), "World-frame sample at t (s).")
+      .def(
+          "sample_into",
+          [](const TaskReference& r, double t, TaskSample& out) { r.sample(t, out); }, nb::arg("t"),
+          nb::arg("out"), "The same into an existing TaskSample.");
+  m.def("home_anchored_reference", &home_anchored_reference, nb::arg("model"), nb::arg("task"),
+        "The task anchored at the model's home pose, as run_closed_loop runs it.");
+}
+
+}  // namespace
+
+void bind_model(nb::module_& m) {
+  bind_errors(m);
+  bind_enums(m);
+  bind_robot(m);
+  bind_tasks(m);
+}
+
+}  // namespace hmpc::python

@@ -1,0 +1,117 @@
+#pragma once
+/// \file bindings.hpp
+/// Shared by the translation units of the `hmpc._hmpc` extension module:
+/// the nanobind headers it uses and the registration functions of each part.
+#include <nanobind/eigen/dense.h>
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/array.h>
+#include <nanobind/stl/filesystem.h>
+#include <nanobind/stl/shared_ptr.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/tuple.h>
+#include <nanobind/stl/unique_ptr.h>
+#include <nanobind/stl/vector.h>
+
+#include <functional>
+#include <map>
+#include <string>
+
+namespace hmpc::python {
+namespace nb = nanobind;
+
+/// Read-only numpy view (no copy) of an Eigen matrix or vector owned by the
+/// Python object `owner`, which it keeps alive.
+template <class Derived>
+nb::object view(const Eigen::PlainObjectBase<Derived>& m, nb::handle owner) {
+  using Scalar = typename Derived::Scalar;
+  const std::size_t shape[2] = {static_cast<std::size_t>(m.rows()),
+                                static_cast<std::size_t>(m.cols())};
+  if constexpr (Derived::ColsAtCompileTime == 1) {
+    return nb::cast(nb::ndarray<nb::numpy, const Scalar, nb::ndim<1>>(m.data(), 1, shape, owner),
+                    nb::rv_policy::reference);
+  } else {
+    const std::int64_t strides[2] = {static_cast<std::int64_t>(m.rowStride()),
+                                     static_cast<std::int64_t>(m.colStride())};
+    return nb::cast(
+        nb::ndarray<nb::numpy, const Scalar, nb::ndim<2>>(m.data(), 2, shape, owner, strides),
+        nb::rv_policy::reference);
+  }
+}
+
+/// The fields of a settings aggregate, bound as read-write attributes and
+/// settable by keyword in its constructor (`T(**fields)`), with an
+/// `as_dict()` of their values. Unknown keywords raise TypeError.
+template <class T>
+class Fields {
+ public:
+  explicit Fields(nb::class_<T>& cls) : cls_(cls) {}
+
+  template <class M>
+  Fields& rw(const char* name, M T::*member, const char* doc) {
+    cls_.def_rw(name, member, doc);
+    table()[name] = {[member](T& o, nb::handle h) { o.*member = nb::cast<M>(h); },
+                     [member](const T& o) { return nb::cast(o.*member); }};
+    return *this;
+  }
+
+  /// A field set from any value `convert` accepts (an enum from its name).
+  template <class M, class Convert>
+  Fields& rw(const char* name, M T::*member, Convert convert, const char* doc) {
+    cls_.def_prop_rw(
+        name, [member](const T& o) { return o.*member; },
+        [member, convert](T& o, nb::handle h) { o.*member = convert(h); }, doc);
+    table()[name] = {[member, convert](T& o, nb::handle h) { o.*member = convert(h); },
+                     [member](const T& o) { return nb::cast(o.*member); }};
+    return *this;
+  }
+
+  /// `T(**fields)`, `as_dict()`, `__repr__`.
+  void finish(const char* type_name) {
+    cls_.def(
+        "__init__",
+        [](T* self, nb::kwargs kw) {
+          new (self) T();
+          for (auto [key, value] : kw) {
+            const std::string k = nb::cast<std::string>(key);
+            auto it = table().find(k);
+            if (it == table().end()) throw nb::type_error(("unexpected field '" + k + "'").c_str());
+            it->second.set(*self, value);
+          }
+        },
+        "Defaults, overridden by the fields given as keywords.");
+    cls_.def(
+        "as_dict",
+        [](const T& o) {
+          nb::dict d;
+          for (const auto& [k, f] : table()) d[k.c_str()] = f.get(o);
+          return d;
+        },
+        "Every field and its value.");
+    cls_.def("__repr__", [type_name](const T& o) {
+      std::string s = std::string(type_name) + "(";
+      bool first = true;
+      for (const auto& [k, f] : table()) {
+        s += (first ? "" : ", ") + k + "=" + nb::cast<std::string>(nb::repr(f.get(o)));
+        first = false;
+      }
+      return s + ")";
+    });
+  }
+
+ private:
+  struct Field {
+    std::function<void(T&, nb::handle)> set;
+    std::function<nb::object(const T&)> get;
+  };
+  static std::map<std::string, Field>& table() {
+    static std::map<std::string, Field> t;
+    return t;
+  }
+  nb::class_<T>& cls_;
+};
+
+void bind_model(nb::module_& m);    // errors, enums, robots, kinematics, tasks
+void bind_control(nb::module_& m);  // settings, controllers, plants, closed loops
+
+}  // namespace hmpc::python

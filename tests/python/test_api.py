@@ -1,0 +1,147 @@
+"""The bindings' API: models, kinematics against finite differences, tasks,
+settings validation, and how C++ errors map to Python exceptions."""
+
+import numpy as np
+import pytest
+
+import hmpc
+
+
+def test_models_from_file_modules_and_urdf(root, robot_d):
+    assert robot_d.nv == 6 and robot_d.nq == 6
+    assert robot_d.home.shape == (6,)
+    assert robot_d.limits.q_max.shape == (6,)
+    mods = [
+        hmpc.Module(hmpc.ModuleType.yaw),
+        hmpc.Module(hmpc.ModuleType.link, length=0.3),
+        hmpc.Module(hmpc.ModuleType.elbow),
+        hmpc.Module(hmpc.ModuleType.end_effector, length=0.1),
+    ]
+    arm = hmpc.RobotModel.from_modules("two", mods, np.array([0.0, 0.5]))
+    assert arm.nv == 2 and arm.joint_names == ["joint_1", "joint_2"]
+    # The generated URDF, loaded again as URDF text, is the same arm.
+    again = hmpc.RobotModel.from_urdf(arm.urdf, arm.ee_frame, arm.home, "again")
+    q = np.array([0.3, -0.7])
+    p1, R1, J1, _ = hmpc.kinematics(arm, q)
+    p2, R2, J2, _ = hmpc.kinematics(again, q)
+    np.testing.assert_allclose(p1, p2, atol=1e-12)
+    np.testing.assert_allclose(J1, J2, atol=1e-12)
+
+
+def test_jacobian_and_its_derivative_against_finite_differences(robot_d):
+    rng = np.random.default_rng(3)
+    q = robot_d.home + rng.uniform(-0.5, 0.5, robot_d.nv)
+    v = rng.uniform(-1, 1, robot_d.nv)
+    data = hmpc.KinematicsData(robot_d)
+    hmpc.compute_kinematics(robot_d, data, q, v)
+    J, Jdot, p = data.J.copy(), data.Jdot.copy(), data.p.copy()
+    h = 1e-6
+    for j in range(robot_d.nv):
+        dq = np.zeros(robot_d.nv)
+        dq[j] = h
+        pp, _, _, _ = hmpc.kinematics(robot_d, q + dq)
+        pm, _, _, _ = hmpc.kinematics(robot_d, q - dq)
+        np.testing.assert_allclose((pp - pm) / (2 * h), J[:3, j], atol=1e-7)
+    _, _, Jp, _ = hmpc.kinematics(robot_d, q + h * v)
+    _, _, Jm, _ = hmpc.kinematics(robot_d, q - h * v)
+    np.testing.assert_allclose((Jp - Jm) / (2 * h), Jdot, atol=1e-6)
+    # The workspace's arrays are views, updated in place.
+    view = data.p
+    hmpc.compute_kinematics(robot_d, data, robot_d.home, np.zeros(robot_d.nv))
+    assert not np.allclose(view, p)
+    with pytest.raises(ValueError):
+        view[0] = 1.0  # read-only
+
+
+def test_task_reference_samples(robot_d, spiral):
+    ref = hmpc.home_anchored_reference(robot_d, spiral)
+    p0, _, _, _ = hmpc.kinematics(robot_d, robot_d.home)
+    np.testing.assert_allclose(ref.sample(0.0).p, p0, atol=1e-12)
+    assert ref.duration == pytest.approx(30.0)
+    s = hmpc.TaskSample()
+    ref.sample_into(15.0, s)
+    assert np.linalg.norm(s.v) > 0
+    assert spiral.phases[0].high == [True, True, True, False, False, False]
+
+
+def test_input_errors_carry_file_field_and_line(root):
+    bad = str(root / "tests/data/bad/robot_negative_link.yaml")
+    with pytest.raises(hmpc.InputError) as e:
+        hmpc.RobotModel.from_file(bad)
+    assert e.value.file == bad
+    assert e.value.field == "modules[1].link"
+    assert e.value.line == 2
+    assert "must be > 0" in e.value.message
+    assert str(e.value).startswith(bad + ":2: modules[1].link:")
+    assert isinstance(e.value, ValueError)
+    with pytest.raises(hmpc.InputError) as e:
+        hmpc.load_controller_settings(str(root / "tests/data/bad/settings_negative_dt.yaml"))
+    assert (e.value.field, e.value.line) == ("dt", 1)
+    with pytest.raises(hmpc.InputError) as e:
+        hmpc.parse_task("spiral: {radius: -1}", "inline.yaml")
+    assert e.value.file == "inline.yaml" and e.value.line == 1
+
+
+def test_settings_fields_and_validation():
+    s = hmpc.ControllerSettings(N_h=12, N_l=12, priority_mode="equality")
+    assert s.N_h == 12 and s.priority_mode == hmpc.PriorityMode.equality
+    s.validate()
+    assert s.as_dict()["N_h"] == 12
+    with pytest.raises(ValueError, match="dt"):
+        hmpc.ControllerSettings(dt=-1.0).validate()
+    with pytest.raises(TypeError, match="unexpected field 'bogus'"):
+        hmpc.ControllerSettings(bogus=1)
+    with pytest.raises(ValueError, match="priority_mode"):
+        hmpc.ControllerSettings(priority_mode="sideways")
+    text = "N_h: 6\nN_l: 6\n"
+    assert hmpc.parse_controller_settings(text).N_h == 6
+    with pytest.raises(ValueError, match="dt"):
+        hmpc.make_controller("hmpc", hmpc.RobotModel.from_file("robots/D.yaml"),
+                             hmpc.ControllerSettings(dt=0))
+
+
+def test_names_or_enums_everywhere(robot_d):
+    for kind in ("hmpc", "mpc", "hqp", hmpc.ControllerKind.mpc):
+        c = hmpc.make_controller(kind, robot_d)
+        assert c.kind in (hmpc.ControllerKind.hmpc, hmpc.ControllerKind.mpc,
+                          hmpc.ControllerKind.hqp)
+    with pytest.raises(ValueError):
+        hmpc.make_controller("pid", robot_d)
+    with pytest.raises(ValueError):
+        hmpc.make_controller("hmpc", robot_d, backend="cplex")
+    o = hmpc.RunOptions(controller="hqp", plant="mujoco", backend="qpoases")
+    assert (o.controller, o.plant, o.backend) == (
+        hmpc.ControllerKind.hqp, hmpc.PlantKind.mujoco, hmpc.QpBackend.qpoases)
+    with pytest.raises(ValueError):
+        hmpc.make_plant("gazebo", robot_d, 0.01)
+
+
+def test_step_reports_bad_state_as_a_status(robot_d, spiral):
+    c = hmpc.make_controller("hmpc", robot_d)
+    ref = hmpc.home_anchored_reference(robot_d, spiral)
+    a, status = c.step(0.0, np.zeros(3), np.zeros(3), ref)
+    assert status == hmpc.ControlStatus.rejected_state
+    a, status = c.step(0.0, np.full(6, np.nan), np.zeros(6), ref)
+    assert status == hmpc.ControlStatus.rejected_state
+    assert np.all(a == 0)
+    # Integer or strided input is converted, not refused.
+    a, status = c.step(0.0, robot_d.home[::1].astype(np.float32), np.zeros(6, dtype=int), ref)
+    assert status == hmpc.ControlStatus.ok
+
+
+def test_run_options_errors_name_the_field(robot_d, spiral):
+    opt = hmpc.RunOptions(disturbances=hmpc.PlantOptions(payload=1.0))
+    with pytest.raises(ValueError, match="payload"):
+        hmpc.run_closed_loop(robot_d, spiral, opt)
+    with pytest.raises(ValueError, match="payload"):
+        hmpc.check_run(robot_d, spiral, opt)
+
+
+def test_type_stubs_ship_with_the_module():
+    import pathlib
+    stub = pathlib.Path(hmpc._hmpc.__file__).with_name("_hmpc.pyi")
+    text = stub.read_text()
+    for name in ("def make_controller", "class RobotModel", "def run_closed_loop",
+                 "class ControllerSettings", "def step"):
+        assert name in text, name
+    assert pathlib.Path(hmpc.__file__).with_name("py.typed").exists()
