@@ -16,6 +16,7 @@ struct RobotModel::Impl {
   Vector home;
   std::vector<std::string> joint_names;
   std::vector<std::string> locked_joints;
+  std::vector<double> locked_positions;  ///< rad or m, one per locked joint
   double reach = 0.0;
 };
 

@@ -106,8 +106,8 @@ int xml_line(const std::string& xml, const std::string& tag, const std::string& 
 // The kinematic tree of a parsed URDF, checked before Pinocchio walks it
 // (its parser recurses once per joint: a chain thousands of joints deep
 // overflows the stack): the link count, one parent joint per link (a
-// closed loop is not a serial arm), joint names distinct from link names
-// (Pinocchio makes a frame of each: a shared name is ambiguous), the depth.
+// closed loop is not a serial arm), the depth. A joint may share its name
+// with a link (legal URDF): frame lookups resolve such a name to the link.
 void check_urdf_tree(const urdf::ModelInterface& tree, const RobotDescription& d,
                      const std::string& urdf_name) {
   const auto fail = [&](const std::string& what, const std::string& tag, const std::string& name) {
@@ -122,9 +122,6 @@ void check_urdf_tree(const urdf::ModelInterface& tree, const RobotDescription& d
                 d.urdf_line);
   std::map<std::string, std::string> parent_joint, parent_link;  // of each child link
   for (const auto& [jname, joint] : tree.joints_) {
-    if (tree.links_.count(jname) != 0)
-      fail("joint '" + jname + "' has the name of a link; give joints and links distinct names",
-           "joint", jname);
     const auto [it, fresh] = parent_joint.emplace(joint->child_link_name, jname);
     if (!fresh)
       fail("joint '" + jname + "': link '" + joint->child_link_name +
@@ -151,8 +148,18 @@ std::string joined(const std::vector<std::string>& v) {
   return s;
 }
 
+// The frame called `name`: the link's when a joint has the same name
+// (Pinocchio makes a frame of each), else the only one.
+pinocchio::FrameIndex frame_named(const pinocchio::Model& model, const std::string& name) {
+  if (model.existFrame(name, pinocchio::BODY)) return model.getFrameId(name, pinocchio::BODY);
+  return model.getFrameId(name);
+}
+
 // The Pinocchio model of the URDF tree, reduced to the base-to-ee chain,
-// with the chain's joint names and the ee frame (into impl).
+// with the chain's joint names and the ee frame (into impl). Locked: every
+// joint off the chain (at its neutral position) and every chain joint whose
+// URDF range is a single value (lower == upper, at that value). A mimic
+// joint on the chain is refused: hmpc controls independent joints.
 void build_reduced_model(const RobotDescription& desc,
                          const std::shared_ptr<urdf::ModelInterface>& tree,
                          const std::string& urdf_name, RobotModel::Impl& impl) {
@@ -168,24 +175,53 @@ void build_reduced_model(const RobotDescription& desc,
   }
 
   // Joints on the base-to-ee chain stay; every other joint is locked.
-  const pinocchio::JointIndex ee_parent = full.frames[full.getFrameId(desc.ee_frame)].parentJoint;
+  const pinocchio::JointIndex ee_parent = full.frames[frame_named(full, desc.ee_frame)].parentJoint;
   std::set<pinocchio::JointIndex> chain;
   for (pinocchio::JointIndex j = ee_parent; j != 0; j = full.parents[j]) chain.insert(j);
   std::vector<pinocchio::JointIndex> lock;
+  Eigen::VectorXd q_lock = pinocchio::neutral(full);
+  std::vector<std::string> fixed_on_chain;
   for (pinocchio::JointIndex j = 1; j < static_cast<pinocchio::JointIndex>(full.njoints); ++j) {
-    if (chain.count(j) == 0) {
-      lock.push_back(j);
-      impl.locked_joints.push_back(full.names[j]);
+    const std::string& name = full.names[j];
+    const auto joint = tree->getJoint(name);
+    double at = 0.0;
+    bool locked = chain.count(j) == 0;
+    if (!locked && joint && joint->mimic)
+      model_error(desc, "urdf",
+                  urdf_name + ":" + std::to_string(xml_line(desc.urdf_xml, "joint", name)) +
+                      ": joint '" + name + "' on the chain mimics '" + joint->mimic->joint_name +
+                      "'; hmpc controls independent joints (fix it with lower == upper, or "
+                      "remove the mimic)",
+                  desc.urdf_line);
+    if (!locked && joint && joint->limits &&
+        (joint->type == urdf::Joint::REVOLUTE || joint->type == urdf::Joint::PRISMATIC) &&
+        std::isfinite(joint->limits->lower) && joint->limits->lower == joint->limits->upper) {
+      locked = true;
+      at = joint->limits->lower;
+      fixed_on_chain.push_back(name + " at " + std::to_string(at));
     }
+    if (!locked) continue;
+    lock.push_back(j);
+    if (full.joints[j].nq() == 1) q_lock[full.joints[j].idx_q()] = at;
+    impl.locked_joints.push_back(name);
+    impl.locked_positions.push_back(at);
   }
   if (lock.empty()) {
     impl.model = full;
   } else {
-    pinocchio::buildReducedModel(full, lock, pinocchio::neutral(full), impl.model);
-    log_message(LogLevel::Info,
-                desc.name + ": locked " + std::to_string(lock.size()) +
-                    " joint(s) off the base-to-" + desc.ee_frame +
-                    " chain at their neutral position: " + joined(impl.locked_joints));
+    pinocchio::buildReducedModel(full, lock, q_lock, impl.model);
+    std::vector<std::string> off_chain;
+    for (const pinocchio::JointIndex j : lock)
+      if (chain.count(j) == 0) off_chain.push_back(full.names[j]);
+    std::string msg = desc.name + ":";
+    if (!off_chain.empty())
+      msg += " locked " + std::to_string(off_chain.size()) + " joint(s) off the base-to-" +
+             desc.ee_frame + " chain at their neutral position: " + joined(off_chain);
+    if (!fixed_on_chain.empty())
+      msg += std::string(off_chain.empty() ? "" : ";") + " locked " +
+             std::to_string(fixed_on_chain.size()) +
+             " joint(s) on the chain whose URDF range is one value: " + joined(fixed_on_chain);
+    log_message(LogLevel::Info, msg);
   }
   pinocchio::Model& model = impl.model;
   if (model.nv == 0)
@@ -198,7 +234,7 @@ void build_reduced_model(const RobotDescription& desc,
                   desc.urdf_line);
     impl.joint_names.push_back(model.names[j]);
   }
-  impl.ee_frame_id = model.getFrameId(desc.ee_frame);
+  impl.ee_frame_id = frame_named(model, desc.ee_frame);
 }
 
 }  // namespace
@@ -355,6 +391,7 @@ const Vector& RobotModel::home() const { return impl_->home; }
 const std::string& RobotModel::ee_frame() const { return impl_->description.ee_frame; }
 const std::vector<std::string>& RobotModel::joint_names() const { return impl_->joint_names; }
 const std::vector<std::string>& RobotModel::locked_joints() const { return impl_->locked_joints; }
+const std::vector<double>& RobotModel::locked_positions() const { return impl_->locked_positions; }
 const RobotDescription& RobotModel::description() const { return impl_->description; }
 double RobotModel::reach() const { return impl_->reach; }
 

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 #include <random>
@@ -150,7 +151,17 @@ struct MujocoPlant::Impl {
       j->frictionloss = servo.joint_friction;
       j->armature = servo.armature;
     }
-    for (mjsElement* e : off_chain) mjs_delete(sp, e);
+    // A joint the model locks away from 0 (lower == upper in the URDF) is
+    // welded there: its body's frame turns (or slides) by that value about
+    // the joint's axis before the joint goes.
+    std::map<std::string, double> locked_at;
+    for (std::size_t i = 0; i < model.locked_joints().size(); ++i)
+      locked_at[model.locked_joints()[i]] = model.locked_positions()[i];
+    for (mjsElement* e : off_chain) {
+      const auto it = locked_at.find(name_of(e));
+      if (it != locked_at.end() && it->second != 0.0) weld_at(mjs_asJoint(e), it->second);
+      mjs_delete(sp, e);
+    }
 
     // Model error: one factor per body with mass, on its own seeded stream.
     std::seed_seq seeds{static_cast<unsigned long long>(options.seed), 0x6d6fULL};
@@ -202,6 +213,29 @@ struct MujocoPlant::Impl {
       qpos_adr.push_back(m->jnt_qposadr[j]);
       dof_adr.push_back(m->jnt_dofadr[j]);
     }
+  }
+
+  /// Move joint j's body to where the joint at `value` (rad or m, relative
+  /// to the URDF's zero) would put it.
+  void weld_at(mjsJoint* j, double value) {
+    mjsBody* b = mjs_getParent(j->element);
+    if (!b) fail("urdf", "joint '" + name_of(j->element) + "' has no body in the MuJoCo model");
+    Eigen::Quaterniond qb(b->quat[0], b->quat[1], b->quat[2], b->quat[3]);
+    qb.normalize();
+    const Eigen::Vector3d axis = Eigen::Vector3d(j->axis[0], j->axis[1], j->axis[2]).normalized();
+    const Eigen::Vector3d anchor(j->pos[0], j->pos[1], j->pos[2]);
+    Eigen::Vector3d dp = Eigen::Vector3d::Zero();
+    if (j->type == mjJNT_HINGE) {
+      const Eigen::AngleAxisd turn(value, axis);
+      dp = qb * (anchor - turn * anchor);
+      qb = qb * Eigen::Quaterniond(turn);
+    } else if (j->type == mjJNT_SLIDE) {
+      dp = qb * (value * axis);
+    } else {
+      fail("urdf", "joint '" + name_of(j->element) + "' is locked but neither hinge nor slide");
+    }
+    for (int r = 0; r < 3; ++r) b->pos[r] += dp[r];
+    b->quat[0] = qb.w(), b->quat[1] = qb.x(), b->quat[2] = qb.y(), b->quat[3] = qb.z();
   }
 
   void size_and_gains(const RobotModel& model) {

@@ -110,10 +110,11 @@ std::vector<Case> cases() {
                    "  <joint name=\"j9\" type=\"fixed\"><parent link=\"l0\"/>"
                    "<child link=\"l3\"/></joint>\n");
   const fs::path closed = urdf_robot("closed", loop_urdf, "l3", 3);
-  std::string clash_urdf = urdf_chain(4, 3);
-  // Rename joint j2 to l1, the name of a link.
-  clash_urdf.replace(clash_urdf.find("<joint name=\"j2\""), 16, "<joint name=\"l1\"");
-  const fs::path clash = urdf_robot("clash", clash_urdf, "l3", 3);
+  std::string mimic_urdf = urdf_chain(4, 3);
+  // j2, on the chain, mimics j1.
+  const auto j2_end = mimic_urdf.find("</joint>", mimic_urdf.find("<joint name=\"j2\""));
+  mimic_urdf.insert(j2_end, "<mimic joint=\"j1\" multiplier=\"1\"/>");
+  const fs::path mimic = urdf_robot("mimic", mimic_urdf, "l3", 3);
   const fs::path no_ee = urdf_robot("no_ee", urdf_chain(4, 3), "tool9", 3);
 
   const fs::path nul_name = make("nul_name.yaml",
@@ -210,8 +211,8 @@ std::vector<Case> cases() {
        closed.string() + ":2: urdf: " + d + "closed.urdf:9: joint 'j9': link 'l3' is already " +
            "the child of joint 'j3'; a closed loop is not a serial arm"},
       {"H25",
-       {"run", "--robot", clash.string()},
-       clash.string() + ":2: urdf: " + d + "clash.urdf:6: joint 'l1' has the name of a link"},
+       {"run", "--robot", mimic.string()},
+       mimic.string() + ":2: urdf: " + d + "mimic.urdf:6: joint 'j2' on the chain mimics 'j1'"},
       {"H26", {"urdf", no_ee.string()}, no_ee.string() + ":3: ee_frame: no frame 'tool9'", false},
       // --- names, geometry, noise ------------------------------------------------------
       {"H27",

@@ -80,14 +80,17 @@ RobotDescription describe_modular_robot(const std::string& name, const std::vect
                                         const Vector& home);
 
 /// The constant model of a serial arm: built once, shared read-only by every
-/// workspace. Joints off the base-to-ee_frame chain are locked at 0 (reported
-/// by locked_joints(), and logged at LogLevel::Info, hmpc/log.hpp).
+/// workspace. Joints off the base-to-ee_frame chain are locked at 0, and
+/// chain joints whose URDF range is one value at that value (reported by
+/// locked_joints() and locked_positions(), and logged at LogLevel::Info,
+/// hmpc/log.hpp). A frame name shared by a link and a joint (legal URDF)
+/// means the link.
 class RobotModel {
  public:
   /// Throws InputError naming description.source, the field and its line on
-  /// a URDF that does not make a serial arm (malformed, a closed loop, a
-  /// joint named like a link, outside RobotBounds, a joint on the chain
-  /// that is not revolute or prismatic; Pinocchio's own refusals included),
+  /// a URDF that does not make a serial arm (malformed, a closed loop,
+  /// outside RobotBounds, a joint on the chain that is not revolute or
+  /// prismatic or that mimics another; Pinocchio's own refusals included),
   /// a missing ee frame, or a home of the wrong size or outside the limits.
   explicit RobotModel(const RobotDescription& description);
   /// load_robot_description(yaml_file) and the constructor. Defined by the
@@ -105,8 +108,13 @@ class RobotModel {
   const JointLimits& limits() const;
   const Vector& home() const;  ///< rad, size nq
   const std::string& ee_frame() const;
-  const std::vector<std::string>& joint_names() const;    ///< size nv
-  const std::vector<std::string>& locked_joints() const;  ///< joints locked at load
+  const std::vector<std::string>& joint_names() const;  ///< size nv
+  /// Joints locked at load: every joint off the base-to-ee chain (at its
+  /// neutral position, 0), and every chain joint whose URDF range is one
+  /// value (lower == upper: held there), in the URDF's joint order.
+  const std::vector<std::string>& locked_joints() const;
+  /// Where each of locked_joints() is held, rad (revolute) or m (prismatic).
+  const std::vector<double>& locked_positions() const;
   const RobotDescription& description() const;
   /// Upper bound of the distance from the first joint axis to the ee frame,
   /// m: sum of the chain's segment lengths (scale for regularisation, sweeps).

@@ -119,6 +119,102 @@ TEST(RobotLoader, PackagePathContinuousJointAndLockedBranch) {
   EXPECT_LT((data.R - T.linear()).norm(), 1e-12);
 }
 
+// A three-joint URDF chain l0 -j1- l1 -J2- l2 -j3- l3 -fixed- tool, each
+// joint 0.3 m above the last; J2's name, its range and an optional mimic
+// element are the test's.
+std::string three_joint_urdf(const std::string& j2_name, const std::string& j2_limits,
+                             const std::string& j3_extra = "") {
+  const std::string inertial =
+      "<inertial><mass value=\"1\"/><inertia ixx=\"0.01\" iyy=\"0.01\" izz=\"0.01\" "
+      "ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial>";
+  return "<robot name=\"three\">\n<link name=\"l0\"/>\n"
+         "<joint name=\"j1\" type=\"revolute\"><parent link=\"l0\"/><child link=\"l1\"/>"
+         "<axis xyz=\"0 0 1\"/><limit lower=\"-2\" upper=\"2\" effort=\"50\" velocity=\"1\"/>"
+         "</joint>\n<link name=\"l1\">" +
+         inertial +
+         "</link>\n"
+         "<joint name=\"" +
+         j2_name +
+         "\" type=\"revolute\"><parent link=\"l1\"/>"
+         "<child link=\"l2\"/><origin xyz=\"0 0 0.3\"/><axis xyz=\"0 1 0\"/>" +
+         j2_limits + "</joint>\n<link name=\"l2\">" + inertial +
+         "</link>\n"
+         "<joint name=\"j3\" type=\"revolute\"><parent link=\"l2\"/><child link=\"l3\"/>"
+         "<origin xyz=\"0 0 0.3\"/><axis xyz=\"0 1 0\"/>"
+         "<limit lower=\"-2\" upper=\"2\" effort=\"50\" velocity=\"1\"/>" +
+         j3_extra + "</joint>\n<link name=\"l3\">" + inertial +
+         "</link>\n"
+         "<joint name=\"tool_joint\" type=\"fixed\"><parent link=\"l3\"/><child link=\"tool\"/>"
+         "<origin xyz=\"0 0 0.2\"/></joint>\n<link name=\"tool\"/>\n</robot>\n";
+}
+
+RobotDescription urdf_description(const std::string& urdf, const std::string& ee, Vector home) {
+  RobotDescription d;
+  d.name = "three";
+  d.urdf_xml = urdf;
+  d.ee_frame = ee;
+  d.home = std::move(home);
+  return d;
+}
+
+const std::string kFreeRange = "<limit lower=\"-2\" upper=\"2\" effort=\"50\" velocity=\"1\"/>";
+
+TEST(RobotLoader, AJointNamedLikeALinkLoadsAndTheSharedNameMeansTheLink) {
+  // J2 is called "l2", the name of its own child link (legal URDF).
+  const RobotModel clash(
+      urdf_description(three_joint_urdf("l2", kFreeRange), "l2", Vector::Zero(2)));
+  const RobotModel plain(
+      urdf_description(three_joint_urdf("j2", kFreeRange), "l2", Vector::Zero(2)));
+  EXPECT_EQ(clash.joint_names(), (std::vector<std::string>{"j1", "l2"}));
+  // ee_frame "l2" is the link l2 (0.3 m up the chain), as in the plain arm.
+  KinematicsData a(clash), b(plain);
+  compute_pose(clash, a, Eigen::Vector2d(0.4, -0.7));
+  compute_pose(plain, b, Eigen::Vector2d(0.4, -0.7));
+  EXPECT_LT((a.p - b.p).norm(), 1e-12);
+  EXPECT_LT((a.R - b.R).norm(), 1e-12);
+  EXPECT_NEAR(a.p.norm(), 0.3, 1e-12);
+}
+
+TEST(RobotLoader, AChainJointWithLowerEqualUpperIsLockedThere) {
+  const double at = 0.6;
+  const std::string fixed = "<limit lower=\"0.6\" upper=\"0.6\" effort=\"50\" velocity=\"1\"/>";
+  const RobotModel locked(urdf_description(three_joint_urdf("j2", fixed), "tool", Vector::Zero(2)));
+  const RobotModel free(
+      urdf_description(three_joint_urdf("j2", kFreeRange), "tool", Vector::Zero(3)));
+  EXPECT_EQ(locked.nv(), 2);
+  EXPECT_EQ(locked.joint_names(), (std::vector<std::string>{"j1", "j3"}));
+  EXPECT_EQ(locked.locked_joints(), (std::vector<std::string>{"j2"}));
+  EXPECT_EQ(locked.locked_positions(), (std::vector<double>{at}));
+  // Never the invented +-2.75 range: the joint does not move at all, and
+  // the others keep their URDF limits.
+  EXPECT_DOUBLE_EQ(locked.limits().q_max(0), 2.0);
+  EXPECT_DOUBLE_EQ(locked.limits().q_min(1), -2.0);
+  // The locked arm is the free one with j2 held at 0.6 rad.
+  KinematicsData a(locked), b(free);
+  for (const auto& [q1, q3] : {std::pair{0.0, 0.0}, std::pair{0.5, -1.1}, std::pair{-1.9, 1.3}}) {
+    compute_pose(locked, a, Eigen::Vector2d(q1, q3));
+    compute_pose(free, b, Eigen::Vector3d(q1, at, q3));
+    EXPECT_LT((a.p - b.p).norm(), 1e-12);
+    EXPECT_LT((a.R - b.R).norm(), 1e-12);
+  }
+}
+
+TEST(RobotLoader, AMimicJointOnTheChainIsRefusedByName) {
+  const std::string urdf =
+      three_joint_urdf("j2", kFreeRange, "<mimic joint=\"j1\" multiplier=\"2\" offset=\"0\"/>");
+  try {
+    const RobotModel m(urdf_description(urdf, "tool", Vector::Zero(3)));
+    FAIL() << "a mimic joint on the chain was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "urdf");
+    EXPECT_NE(e.message().find("joint 'j3' on the chain mimics 'j1'"), std::string::npos)
+        << e.what();
+  }
+  // Off the chain (the ee frame before j3) it is locked like any other.
+  const RobotModel before(urdf_description(urdf, "l2", Vector::Zero(2)));
+  EXPECT_EQ(before.locked_joints(), (std::vector<std::string>{"j3"}));
+}
+
 TEST(RobotLoader, RelativeUrdfAndLimitOverrides) {
   const RobotModel toy = RobotModel::from_file(fixture("toy_relative.yaml"));
   EXPECT_TRUE(toy.description().urdf_path.string().find("tests/data/robot/packages") !=

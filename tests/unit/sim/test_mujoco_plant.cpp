@@ -102,6 +102,54 @@ TEST(MujocoPlant, EveryShippedRobotLoadsWithPinocchiosKinematics) {
   }
 }
 
+TEST(MujocoPlant, JointsLockedAwayFromZeroAreWeldedWhereTheModelHoldsThem) {
+  // A chain with a revolute (0.6 rad) and a prismatic (0.05 m) joint whose
+  // URDF ranges are one value, under rotated origins, and a joint named
+  // like its child link, which is also the ee frame.
+  const std::string in =
+      "<inertial><mass value=\"1\"/><inertia ixx=\"0.01\" iyy=\"0.02\" izz=\"0.03\" "
+      "ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial>";
+  const auto joint = [](const std::string& name, const std::string& type, const std::string& parent,
+                        const std::string& child, const std::string& origin,
+                        const std::string& axis, double lo, double hi) {
+    return "<joint name=\"" + name + "\" type=\"" + type + "\"><parent link=\"" + parent +
+           "\"/><child link=\"" + child + "\"/><origin " + origin + "/><axis xyz=\"" + axis +
+           "\"/><limit lower=\"" + std::to_string(lo) + "\" upper=\"" + std::to_string(hi) +
+           "\" effort=\"80\" velocity=\"1\"/></joint>\n";
+  };
+  RobotDescription d;
+  d.name = "welded";
+  d.ee_frame = "l5";
+  d.urdf_xml =
+      "<robot name=\"welded\">\n<link name=\"l0\"/>\n" +
+      joint("j1", "revolute", "l0", "l1", "xyz=\"0 0 0.1\"", "0 0 1", -2, 2) +
+      "<link name=\"l1\">" + in + "</link>\n" +
+      joint("j2", "revolute", "l1", "l2", "xyz=\"0.05 0 0.3\" rpy=\"0.3 0 0.2\"", "0 1 0", 0.6,
+            0.6) +
+      "<link name=\"l2\">" + in + "</link>\n" +
+      joint("j3", "revolute", "l2", "l3", "xyz=\"0 0.02 0.3\" rpy=\"0 0.4 0\"", "1 0 0", -2, 2) +
+      "<link name=\"l3\">" + in + "</link>\n" +
+      joint("j4", "prismatic", "l3", "l4", "xyz=\"0 0 0.2\" rpy=\"-0.5 0 0.1\"", "0 0.6 0.8", 0.05,
+            0.05) +
+      "<link name=\"l4\">" + in + "</link>\n" +
+      joint("l5", "revolute", "l4", "l5", "xyz=\"0.1 0 0.1\"", "0 0 1", -2, 2) +
+      "<link name=\"l5\">" + in + "</link>\n</robot>\n";
+  d.home = Vector::Zero(3);
+  const RobotModel model(d);
+  ASSERT_EQ(model.joint_names(), (std::vector<std::string>{"j1", "j3", "l5"}));
+  ASSERT_EQ(model.locked_positions(), (std::vector<double>{0.6, 0.05}));
+  const MujocoPlant plant(model, 0.01);
+  KinematicsData kin(model);
+  std::mt19937 gen(7);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Vector q = random_q(model, gen);
+    compute_pose(model, kin, q);
+    const Eigen::Isometry3d T = plant.ee_pose(q);
+    EXPECT_LT((T.translation() - kin.p).norm(), 1e-9);
+    EXPECT_LT((T.linear() - kin.R).norm(), 1e-9);
+  }
+}
+
 TEST(MujocoPlant, GeneratedArmsCarryTheModuleMassesAndEffort) {
   const RobotModel model = RobotModel::from_file("robots/D.yaml");
   MujocoPlant plant(model, 0.01);
