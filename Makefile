@@ -6,7 +6,7 @@ JOBS      ?= $(shell nproc)
 PREFIX    := $(CURDIR)/.venv/lib/python3.11/site-packages/cmeel.prefix
 CMAKE_ARGS ?=
 
-.PHONY: all setup configure build test demo bench sanitize fuzz format clean
+.PHONY: all setup configure build test demo bench sanitize fuzz format clean python
 
 all: build
 
@@ -14,7 +14,8 @@ setup:
 	@bash scripts/setup.sh
 
 $(BUILD)/CMakeCache.txt: | setup
-	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) -DCMAKE_PREFIX_PATH=$(PREFIX) $(CMAKE_ARGS)
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) -DCMAKE_PREFIX_PATH=$(PREFIX) \
+	  -DHMPC_BUILD_PYTHON=ON -DPython_EXECUTABLE=$(CURDIR)/.venv/bin/python $(CMAKE_ARGS)
 
 configure: setup $(BUILD)/CMakeCache.txt
 
@@ -34,6 +35,12 @@ demo: build
 	MPLBACKEND=Agg .venv/bin/python python/skeleton.py results/robots
 	$(BUILD)/apps/hmpc compare --out results/compare
 	$(BUILD)/apps/hmpc compare --plant mujoco --out results/compare_mujoco
+
+# `import hmpc` in .venv: the package built by scikit-build-core (pyproject.toml)
+# and installed into .venv, as `pip install .` does, without build isolation
+# (the venv has the pinned build requirements), in its own build directory.
+python: setup
+	.venv/bin/python -m pip install --no-build-isolation -Cbuild-dir=$(BUILD)/wheel .
 
 bench: build
 	$(BUILD)/bench/hmpc_bench --benchmark_min_time=0.2
