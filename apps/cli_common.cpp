@@ -14,13 +14,7 @@ extern char** environ;
 
 namespace hmpc::cli {
 
-fs::path shipped(const fs::path& p) {
-  // Non-throwing: a symlink loop or a name too long is the loader's message.
-  std::error_code ec;
-  if (fs::exists(p, ec) || p.is_absolute()) return p;
-  const fs::path alt = fs::path(HMPC_SOURCE_DIR) / p;
-  return fs::exists(alt, ec) ? alt : p;
-}
+fs::path shipped(const fs::path& p) { return shipped_path(p); }
 
 ControllerSettings settings_from(const std::string& file) {
   return file.empty() ? ControllerSettings{} : load_controller_settings(shipped(file));

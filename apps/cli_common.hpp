@@ -8,6 +8,7 @@
 
 #include "hmpc/control/settings.hpp"
 #include "hmpc/eval/run.hpp"
+#include "hmpc/io/data.hpp"
 #include "hmpc/io/output.hpp"
 #include "hmpc/io/run_files.hpp"
 #include "hmpc/io/settings_file.hpp"
@@ -18,8 +19,9 @@ namespace hmpc::cli {
 namespace fs = std::filesystem;
 
 /// A shipped file (robots/..., tasks/..., python/...): as given when it
-/// exists, else relative to the source tree the binary was built from.
-/// Never throws (a path the filesystem rejects is returned as given).
+/// exists, else in the installed (or build tree's) data folder:
+/// hmpc::shipped_path (hmpc/io/data.hpp). Never throws (a path the
+/// filesystem rejects is returned as given).
 fs::path shipped(const fs::path& p);
 /// Defaults, or defaults overridden by a settings YAML.
 ControllerSettings settings_from(const std::string& file);

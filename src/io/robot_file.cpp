@@ -6,9 +6,8 @@
 
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <sstream>
 
+#include "hmpc/io/data.hpp"
 #include "io/input_file.hpp"
 #include "io/yaml_util.hpp"
 
@@ -110,26 +109,6 @@ Module parse_module(const Reader& r, const YAML::Node& n, const std::string& fie
            n);
   }
   return m;
-}
-
-std::vector<fs::path> package_roots() {
-  std::vector<fs::path> roots;
-  if (const char* env = std::getenv("HMPC_PACKAGE_PATH")) {
-    std::stringstream ss(env);
-    std::string item;
-    while (std::getline(ss, item, ':'))
-      if (!item.empty()) roots.emplace_back(item);
-  }
-#ifdef HMPC_CMEEL_PREFIX
-  std::stringstream ss(HMPC_CMEEL_PREFIX);  // a CMake list: ';'-separated
-  std::string prefix;
-  while (std::getline(ss, prefix, ';')) {
-    if (prefix.empty()) continue;
-    roots.push_back(fs::path(prefix) / "share" / "example-robot-data" / "robots");
-    roots.push_back(fs::path(prefix) / "share");
-  }
-#endif
-  return roots;
 }
 
 /// fs::is_regular_file without its exception: a name too long or otherwise
