@@ -9,8 +9,12 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-option(HMPC_BUILD_TESTS "Build the unit and integration tests" ON)
-option(HMPC_BUILD_BENCH "Build the Google Benchmark suite" ON)
+# Tests and benchmarks only when hmpc is the top-level project (not when a
+# consumer pulls it in with add_subdirectory or FetchContent).
+option(HMPC_BUILD_TESTS "Build the unit and integration tests" ${PROJECT_IS_TOP_LEVEL})
+option(HMPC_BUILD_BENCH "Build the Google Benchmark suite" ${PROJECT_IS_TOP_LEVEL})
+option(HMPC_BUILD_APPS "Build the hmpc command-line program (apps/)" ON)
+option(HMPC_BUILD_PYTHON "Build the Python bindings (python/bindings)" OFF)
 option(HMPC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HMPC_FUZZ "Build the libFuzzer targets in fuzz/ (clang; instruments the library)" OFF)
 
@@ -35,9 +39,9 @@ endif()
 # From the pinned `mujoco-core` wheel (requirements.txt): its C headers and
 # libmujoco.so.X.Y.Z in <venv>/lib/python3.11/site-packages/mujoco. Found from
 # CMAKE_PREFIX_PATH (= <venv>/.../site-packages/cmeel.prefix) or HMPC_MUJOCO_DIR.
-# Linked by full path: the build RPATH (and the install RPATH, through
-# CMAKE_INSTALL_RPATH_USE_LINK_PATH) carries its folder. Private to hmpc:
-# no MuJoCo header is in include/.
+# Linked by full path: the build RPATH and the install RPATH
+# (HMPC_DEPENDENCY_RPATH below) carry its folder. Private to hmpc: no MuJoCo
+# header is in include/.
 set(HMPC_MUJOCO_HINTS "")
 foreach(prefix ${CMAKE_PREFIX_PATH})
   list(APPEND HMPC_MUJOCO_HINTS "${prefix}/../mujoco")
@@ -78,6 +82,18 @@ target_include_directories(hmpc_qpoases SYSTEM INTERFACE ${qpOASES_INCLUDE_DIR})
 target_link_libraries(hmpc_qpoases INTERFACE ${qpOASES_LIBRARY})
 
 set(HMPC_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
+# No absolute path in the __FILE__ of what is installed (assertions; the
+# dependencies' headers' diagnostics, e.g. ProxSuite's and Pinocchio's): the
+# source tree and the dependency prefixes, as given and resolved, are mapped
+# to relative paths (docs/install.md). Debug information keeps them.
+set(HMPC_PATH_MAPS "")
+foreach(dir ${PROJECT_SOURCE_DIR} ${CMAKE_PREFIX_PATH} ${HMPC_MUJOCO_INCLUDE_DIR})
+  file(REAL_PATH ${dir} real)
+  foreach(d ${dir} ${real})
+    list(APPEND HMPC_PATH_MAPS "-fmacro-prefix-map=${d}/=")
+  endforeach()
+endforeach()
+list(REMOVE_DUPLICATES HMPC_PATH_MAPS)
 if(HMPC_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -92,11 +108,29 @@ if(HMPC_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# The cmeel shared libraries carry RUNPATH=$ORIGIN only: our binaries must
-# find them through their own RPATH, also once installed.
+include(GNUInstallDirs)
+
+# RPATH (docs/install.md). The cmeel shared libraries carry RUNPATH=$ORIGIN
+# only: our binaries must find them through their own RPATH, also once
+# installed. hmpc's own library is found relative to $ORIGIN (the CLI in
+# <prefix>/bin: $ORIGIN/../lib); its dependencies live outside the install
+# prefix (the venv's cmeel.prefix/lib and site-packages/mujoco), chosen at
+# configure time while the prefix is chosen at install time, so their
+# folders are absolute entries: the dependency prefixes' lib/ and MuJoCo's.
+# CMAKE_INSTALL_RPATH_USE_LINK_PATH skips folders inside the source tree,
+# where .venv usually is: the cmeel and MuJoCo folders are listed explicitly.
 set(CMAKE_BUILD_RPATH_USE_ORIGIN OFF)
-set(CMAKE_INSTALL_RPATH "${CMAKE_PREFIX_PATH}/lib")
 set(CMAKE_INSTALL_RPATH_USE_LINK_PATH ON)
+set(HMPC_DEPENDENCY_RPATH "")
+foreach(prefix ${CMAKE_PREFIX_PATH})
+  if(IS_DIRECTORY ${prefix}/lib)
+    list(APPEND HMPC_DEPENDENCY_RPATH ${prefix}/lib)
+  endif()
+endforeach()
+get_filename_component(dir ${HMPC_MUJOCO_LIBRARY} DIRECTORY)
+list(APPEND HMPC_DEPENDENCY_RPATH ${dir})
+list(REMOVE_DUPLICATES HMPC_DEPENDENCY_RPATH)
+file(RELATIVE_PATH HMPC_BIN_TO_LIB ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR})
 
 # --- the library -------------------------------------------------------------
 # The control loop's numerics (QP builds and solver), listed one by one: they
@@ -115,24 +149,37 @@ list(TRANSFORM HMPC_KERNEL_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/)
 file(GLOB_RECURSE HMPC_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
 list(REMOVE_ITEM HMPC_SOURCES ${HMPC_KERNEL_SOURCES})
 add_library(hmpc_kernels OBJECT ${HMPC_KERNEL_SOURCES})
-add_library(hmpc ${HMPC_SOURCES} $<TARGET_OBJECTS:hmpc_kernels>)
+# SHARED: the private dependencies (Pinocchio, MuJoCo, qpOASES, ProxSuite,
+# yaml-cpp) stay out of a consumer's link line and find_package.
+add_library(hmpc SHARED ${HMPC_SOURCES} $<TARGET_OBJECTS:hmpc_kernels>)
 add_library(hmpc::hmpc ALIAS hmpc)
+# 0.x: every minor version may break the ABI.
+set_target_properties(hmpc PROPERTIES VERSION ${PROJECT_VERSION}
+                      SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
+                      INSTALL_RPATH "${HMPC_DEPENDENCY_RPATH}")
 foreach(t hmpc hmpc_kernels)
   target_include_directories(${t} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
                                   PRIVATE ${PROJECT_SOURCE_DIR}/src)
-  target_compile_options(${t} PRIVATE ${HMPC_WARNINGS})
-  set_target_properties(${t} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_compile_options(${t} PRIVATE ${HMPC_WARNINGS} ${HMPC_PATH_MAPS})
+  # Inline functions (Eigen's, Pinocchio's, ours) stay inside libhmpc: a
+  # consumer's copies, compiled with other flags, cannot interpose them.
+  set_target_properties(${t} PROPERTIES POSITION_INDEPENDENT_CODE ON VISIBILITY_INLINES_HIDDEN ON)
 endforeach()
+# The public headers need C++20 in the consumer too.
+target_compile_features(hmpc PUBLIC cxx_std_20)
 # Eigen is public (it is in our headers); Pinocchio, qpOASES, yaml-cpp stay private.
 target_link_libraries(hmpc_kernels PUBLIC Eigen3::Eigen)
 target_link_libraries(hmpc
   PUBLIC Eigen3::Eigen
   PRIVATE pinocchio::pinocchio_default pinocchio::pinocchio_parsers hmpc_qpoases
           proxsuite::proxsuite yaml-cpp nlohmann_json::nlohmann_json hmpc_mujoco
-          hmpc_console_bridge)
-target_compile_definitions(hmpc PRIVATE
-  HMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  HMPC_CMEEL_PREFIX="${CMAKE_PREFIX_PATH}")
+          hmpc_console_bridge ${CMAKE_DL_LIBS})
+# hmpc::data_dir() (src/io/data.cpp): the shipped data relative to the
+# library, <libdir>/<this>, a relative path (no absolute path is compiled in).
+file(RELATIVE_PATH HMPC_LIB_TO_DATA ${CMAKE_INSTALL_FULL_LIBDIR} ${CMAKE_INSTALL_FULL_DATADIR}/hmpc)
+set_property(SOURCE ${PROJECT_SOURCE_DIR}/src/io/data.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+             HMPC_LIB_TO_DATA="${HMPC_LIB_TO_DATA}")
 
 # Eigen's memory model, fixed for every translation unit and every consumer:
 # 16-byte alignment and plain malloc, as in the Pinocchio wheel (built for
@@ -177,8 +224,51 @@ else()
   message(STATUS "hmpc: control-loop numerics built for baseline x86-64 (HMPC_ARCH=${HMPC_ARCH})")
 endif()
 
-add_subdirectory(apps)
+# --- shipped data in the build tree ---------------------------------------------
+# <build>/share/hmpc/{robots,tasks,python} link to the source folders, so that
+# data_dir() finds them beside the built library as it does when installed.
+if(CMAKE_LIBRARY_OUTPUT_DIRECTORY)
+  set(HMPC_BUILD_DATA_DIR ${CMAKE_LIBRARY_OUTPUT_DIRECTORY}/share/hmpc)
+else()
+  set(HMPC_BUILD_DATA_DIR ${CMAKE_CURRENT_BINARY_DIR}/share/hmpc)
+endif()
+file(MAKE_DIRECTORY ${HMPC_BUILD_DATA_DIR})
+foreach(d robots tasks python)
+  if(NOT EXISTS ${HMPC_BUILD_DATA_DIR}/${d})
+    file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${d} ${HMPC_BUILD_DATA_DIR}/${d} SYMBOLIC)
+  endif()
+endforeach()
+
+# --- install (docs/install.md) -------------------------------------------------
+include(CMakePackageConfigHelpers)
+set(HMPC_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/hmpc)
+install(TARGETS hmpc EXPORT hmpcTargets
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/hmpc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY robots tasks DESTINATION ${CMAKE_INSTALL_DATADIR}/hmpc)
+# The report scripts the CLI runs (not their tests, not the bindings).
+file(GLOB HMPC_PYTHON_SCRIPTS ${PROJECT_SOURCE_DIR}/python/*.py)
+install(FILES ${HMPC_PYTHON_SCRIPTS} DESTINATION ${CMAKE_INSTALL_DATADIR}/hmpc/python)
+install(EXPORT hmpcTargets NAMESPACE hmpc:: DESTINATION ${HMPC_CMAKE_DIR})
+configure_package_config_file(cmake/hmpcConfig.cmake.in ${PROJECT_BINARY_DIR}/hmpcConfig.cmake
+                              INSTALL_DESTINATION ${HMPC_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/hmpcConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/hmpcConfig.cmake ${PROJECT_BINARY_DIR}/hmpcConfigVersion.cmake
+        DESTINATION ${HMPC_CMAKE_DIR})
+
+if(HMPC_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(HMPC_BUILD_PYTHON)
+  add_subdirectory(python/bindings)
+endif()
 if(HMPC_BUILD_TESTS)
+  if(NOT HMPC_BUILD_APPS)
+    message(FATAL_ERROR "hmpc: HMPC_BUILD_TESTS=ON needs HMPC_BUILD_APPS=ON (the tests run the CLI)")
+  endif()
   enable_testing()
   add_subdirectory(tests)
 endif()
@@ -188,6 +278,6 @@ endif()
 if(HMPC_FUZZ)
   add_subdirectory(fuzz)
 endif()
-if(EXISTS ${PROJECT_SOURCE_DIR}/examples/CMakeLists.txt)
+if(PROJECT_IS_TOP_LEVEL AND EXISTS ${PROJECT_SOURCE_DIR}/examples/CMakeLists.txt)
   add_subdirectory(examples)
 endif()
