@@ -54,3 +54,27 @@ if(TARGET test_true_limits)
       ENVIRONMENT "GTEST_TOTAL_SHARDS=2;GTEST_SHARD_INDEX=${shard}" LABELS matrix COST 1000)
   endforeach()
 endif()
+
+# The installed package (tests/install/install_test.cmake): installed into a
+# fresh prefix whose path has a space and a quote, checked for compiled-in
+# absolute paths, used by an outside CMake project (tests/consumer) and run
+# as the installed CLI, both from a folder without robots/. Labelled
+# `install`; the steps share one prefix (the fixture hmpc_installed).
+set(HMPC_INSTALL_WORK_DIR "${PROJECT_BINARY_DIR}/install test/it's here")
+string(REPLACE ";" "|" HMPC_RPATH_DIRS "${HMPC_DEPENDENCY_RPATH}")
+string(REPLACE ";" "|" HMPC_DEP_PREFIXES "${CMAKE_PREFIX_PATH}")
+foreach(step install paths consumer cli)
+  add_test(NAME install_${step}
+           COMMAND ${CMAKE_COMMAND} -DSTEP=${step} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${HMPC_INSTALL_WORK_DIR}
+                   -DDEP_PREFIXES=${HMPC_DEP_PREFIXES} -DRPATH_DIRS=${HMPC_RPATH_DIRS}
+                   -DGENERATOR=${CMAKE_GENERATOR} -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+                   -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.cmake)
+  set_tests_properties(install_${step} PROPERTIES LABELS install TIMEOUT 900)
+  if(step STREQUAL "install")
+    set_tests_properties(install_${step} PROPERTIES FIXTURES_SETUP hmpc_installed)
+  else()
+    set_tests_properties(install_${step} PROPERTIES FIXTURES_REQUIRED hmpc_installed)
+  endif()
+endforeach()
