@@ -125,7 +125,7 @@ class ControllerBase : public Controller {
   ControlStatus step(double t, const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
                      const TaskReference& reference, ControlOutput& out) noexcept final {
     StageClock clock(out.timings);
-    if (!begin_step(q, v, out)) {
+    if (!begin_step(t, q, v, out)) {
       pending_.setZero();
       return out.status;
     }
@@ -152,15 +152,15 @@ class ControllerBase : public Controller {
 
   /// Validate the measured state. Returns false (and fills `out`) when it
   /// must be rejected.
-  bool begin_step(const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
+  bool begin_step(double t, const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
                   ControlOutput& out) noexcept {
     out.status = ControlStatus::Ok;
     out.reason = FallbackReason::None;
     out.qp_iterations = 0;
     out.high_status = out.low_status = QpStatus::NotSetup;
     const int nv = model_.nv();
-    if (q.size() != model_.nq() || v.size() != nv || out.qddot.size() != nv || !q.allFinite() ||
-        !v.allFinite()) {
+    if (!std::isfinite(t) || q.size() != model_.nq() || v.size() != nv || out.qddot.size() != nv ||
+        !q.allFinite() || !v.allFinite()) {
       if (out.qddot.size() == nv) out.qddot.setZero();
       if (out.qddot.size() == nv) a_applied_.setZero();  // what the arm gets
       out.status = ControlStatus::RejectedState;

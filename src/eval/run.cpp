@@ -57,8 +57,7 @@ ClosedLoop::ClosedLoop(const RobotModel& model, const TaskSpec& task, const RunO
       settings_(opt.settings),
       kin_(model),
       reference_(home_anchored_reference(model, task)) {
-  settings_.validate();
-  opt.disturbances.validate();
+  opt.validate();
   plant_ = make_plant(opt.plant, model, settings_.dt, opt.disturbances, opt.servo);
   settings_ = informed(opt.settings, opt, *plant_);
   settings_.validate();
@@ -116,7 +115,26 @@ void record_violation(double excess, int& count, double& worst, double tol) {
 
 }  // namespace
 
+void RunOptions::validate() const {
+  settings.validate();
+  disturbances.validate();
+  servo.validate();
+  const auto need = [](bool ok, const std::string& field, const std::string& what, double x) {
+    if (!ok)
+      throw std::invalid_argument(field + ": must be " + what + ", got " + std::to_string(x));
+  };
+  need(std::isfinite(settle_time) && settle_time >= 0, "settle_time", "finite and >= 0 s",
+       settle_time);
+  need(std::isfinite(completion_position_tolerance) && completion_position_tolerance > 0,
+       "completion_position_tolerance", "finite and > 0 m", completion_position_tolerance);
+  need(std::isfinite(completion_orientation_tolerance) && completion_orientation_tolerance > 0,
+       "completion_orientation_tolerance", "finite and > 0 rad", completion_orientation_tolerance);
+  need(std::isfinite(violation_tolerance) && violation_tolerance >= 0, "violation_tolerance",
+       "finite and >= 0", violation_tolerance);
+}
+
 int run_step_count(const TaskSpec& task, const RunOptions& opt) {
+  opt.validate();
   const double dt = opt.settings.dt;
   const double total = task.duration() + opt.settle_time;
   const double steps = std::ceil(total / dt - 1e-9) + 1;
@@ -138,8 +156,6 @@ void check_run(const RobotModel& model, const TaskSpec& task, const RunOptions& 
 }
 
 RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const RunOptions& opt) {
-  opt.settings.validate();
-  opt.disturbances.validate();
   const int steps = run_step_count(task, opt);
   const int nv = model.nv();
   const double dt = opt.settings.dt;

@@ -69,6 +69,24 @@ void check_modules(const std::string& file, const std::vector<Module>& modules, 
     if (modules[i].type == ModuleType::EndEffector)
       throw InputError(file, "modules[" + std::to_string(i) + "]",
                        "end_effector must be the last module", line);
+  // The bounds the robot-file loader checks with their lines, again for
+  // modules built in code (describe_modular_robot).
+  for (std::size_t i = 0; i < modules.size(); ++i) {
+    const Module& m = modules[i];
+    const std::string field = "modules[" + std::to_string(i) + "]";
+    const auto bad = [&](const std::string& what, const std::string& why, double x) {
+      throw InputError(file, field + "." + what, why + ", got " + std::to_string(x), line);
+    };
+    if (!(std::isfinite(m.twist_deg) && std::abs(m.twist_deg) <= 360))
+      bad("twist", "must be finite and in [-360, 360] deg", m.twist_deg);
+    const double max_len = RobotBounds::max_segment_length;
+    if (m.type == ModuleType::Link && !(m.length > 0 && m.length <= max_len))
+      bad("length", "a link's length must be in (0, 10] m", m.length);
+    if (m.type == ModuleType::EndEffector && !(m.length >= 0 && m.length <= max_len))
+      bad("length", "an end_effector's length must be in [0, 10] m", m.length);
+    if (m.type == ModuleType::Bend && !(std::abs(m.angle_deg) < 180))
+      bad("angle", "a bend angle must be in (-180, 180) deg", m.angle_deg);
+  }
 }
 
 // One home angle per active module.

@@ -7,12 +7,14 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 #include <random>
 #include <set>
 #include <stdexcept>
 
+#include "hmpc/log.hpp"
 #include "hmpc/sim/plant.hpp"
 #include "robot/robot_impl.hpp"
 
@@ -47,6 +49,19 @@ std::string name_of(mjsElement* e) { return mjs_getString(mjs_getName(e)); }
 
 // The URDF link whose frame is `frame`: the link itself, or the child link of
 // a URDF joint of that name (a joint's frame is its child link's frame).
+/// MuJoCo's warnings (a URDF quirk, an unstable simulation) go to hmpc's log
+/// instead of MuJoCo's default, a MUJOCO_LOG.TXT in the working directory;
+/// an application's own handler, when it set one, is kept.
+void log_mujoco_warning(const char* msg) {
+  log_message(LogLevel::Warning, std::string("MuJoCo: ") + msg);
+}
+void route_mujoco_warnings() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    if (mju_user_warning == nullptr) mju_user_warning = log_mujoco_warning;
+  });
+}
+
 std::string ee_link_name(const std::string& urdf_xml, const std::string& frame) {
   const std::shared_ptr<urdf::ModelInterface> tree = urdf::parseURDF(urdf_xml);
   if (!tree) fail("urdf", "malformed URDF");
@@ -100,7 +115,8 @@ struct MujocoPlant::Impl {
       : options(o), servo(s), pin_model(model.impl().model), pin_data(pin_model) {
     o.validate();
     s.validate();
-    if (!(std::isfinite(dt_) && dt_ > 0)) fail("dt", "must be finite and > 0");
+    if (!(std::isfinite(dt_) && dt_ > 0 && dt_ <= 1e3))
+      fail("dt", "must be finite, > 0 and <= 1000 s");
     const double n = dt_ * s.rate;
     if (std::abs(n - std::round(n)) > 1e-9 * std::max(1.0, n) || std::round(n) < 1)
       fail("dt", "the control period " + std::to_string(dt_) +
@@ -116,6 +132,7 @@ struct MujocoPlant::Impl {
   }
 
   void build(const RobotModel& model) {
+    route_mujoco_warnings();
     const RobotDescription& desc = model.description();
     char err[1024] = "";
     std::unique_ptr<mjSpec, SpecDeleter> spec(

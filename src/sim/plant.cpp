@@ -76,6 +76,9 @@ KinematicPlant::KinematicPlant(const Vector& q0, const Vector& v0, double dt,
       dt_(dt),
       options_(options) {
   check_kinematic_options(options);
+  if (!(std::isfinite(dt) && dt > 0 && dt <= 1e3))
+    throw std::invalid_argument("dt: the control period must be finite, > 0 and <= 1000 s, got " +
+                                std::to_string(dt));
   sim_ = std::make_unique<Simulator>(q0, v0, dt, options.simulator_options());
 }
 
@@ -97,7 +100,10 @@ void KinematicPlant::reset(const Vector& q0, const Vector& v0) {
                                 std::to_string(zero_.size()));
   if (!q0.allFinite() || !v0.allFinite())
     throw std::invalid_argument("reset: q0 and v0 must be finite");
-  sim_ = std::make_unique<Simulator>(q0, v0, dt_, options_.simulator_options());
+  // Copy-assigned, not replaced: q(), v() and the other references stay valid
+  // (same sizes, so no buffer moves).
+  const Simulator fresh(q0, v0, dt_, options_.simulator_options());
+  *sim_ = fresh;
 }
 
 std::unique_ptr<Plant> make_plant(PlantKind kind, const RobotModel& model, double dt,

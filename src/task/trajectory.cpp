@@ -311,6 +311,8 @@ TaskReference::TaskReference(TaskSpec spec, const Vector3& p_start, const Matrix
   if (spec_.phases.empty()) throw InputError(file, "phases", "task has no phase");
   if (!p0_.allFinite() || !R0_.allFinite())
     throw InputError(file, "start pose", "non-finite start pose");
+  if (!((R0_.transpose() * R0_ - Matrix3::Identity()).norm() < 1e-6 && R0_.determinant() > 0))
+    throw InputError(file, "start pose", "the start orientation is not a rotation matrix");
   for (std::size_t i = 0; i < spec_.phases.size(); ++i) {
     const TaskPhase& ph = spec_.phases[i];
     const double expected_begin = i == 0 ? 0.0 : spec_.phases[i - 1].t_end;

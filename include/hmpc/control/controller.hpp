@@ -32,7 +32,8 @@ namespace hmpc {
 enum class ControlStatus {
   Ok,             ///< the controller's QP answer was applied
   Fallback,       ///< a fallback command was applied (see FallbackReason)
-  RejectedState,  ///< the measured state was non-finite or wrong-sized: zero command
+  RejectedState,  ///< t or the measured state was non-finite, or the state wrong-sized: zero
+                  ///< command
 };
 const char* to_string(ControlStatus s);
 

@@ -85,6 +85,12 @@ struct RunOptions {
   /// RunSummary::interrupted. May be null.
   const std::atomic<int>* stop = nullptr;
   LoopObserver observer;
+  /// Throws std::invalid_argument naming the field: the settings', the
+  /// disturbances' and the servo's validate(), settle_time finite and >= 0,
+  /// the completion tolerances finite and > 0, violation_tolerance finite
+  /// and >= 0. ClosedLoop, run_step_count (so check_run and
+  /// run_closed_loop) call it first.
+  void validate() const;
 };
 
 /// `task` anchored at `model`'s home pose (its start frame there), as

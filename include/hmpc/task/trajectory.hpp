@@ -227,6 +227,9 @@ Matrix3 rpy_to_matrix(const Vector3& rpy);
 /// A task anchored at the robot's start pose: samples in the world frame.
 class TaskReference {
  public:
+  /// p_start (m) and R_start (a rotation: orthonormal to 1e-6, det > 0), in
+  /// the world frame. Throws InputError naming the task's file on a spec
+  /// without path or phase, or a start pose that is not finite or not a pose.
   TaskReference(TaskSpec spec, const Vector3& p_start, const Matrix3& R_start);
   double duration() const { return spec_.duration(); }
   const TaskSpec& spec() const { return spec_; }

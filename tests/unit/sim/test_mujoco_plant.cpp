@@ -2,6 +2,7 @@
 // kinematics; the joint layer tracks its reference, clamps and counts
 // torques; the disturbances do what plant.hpp says.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -10,6 +11,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "hmpc/log.hpp"
 #include "hmpc/robot/kinematics.hpp"
 #include "hmpc/robot/robot_model.hpp"
 #include "hmpc/sim/plant.hpp"
@@ -138,7 +140,26 @@ TEST(MujocoPlant, JointsLockedAwayFromZeroAreWeldedWhereTheModelHoldsThem) {
   const RobotModel model(d);
   ASSERT_EQ(model.joint_names(), (std::vector<std::string>{"j1", "j3", "l5"}));
   ASSERT_EQ(model.locked_positions(), (std::vector<double>{0.6, 0.05}));
+  // MuJoCo's URDF import warns about j4's equal limits: the warning goes to
+  // hmpc's log handler, not to a MUJOCO_LOG.TXT in the working directory.
+  std::vector<std::string> warnings;
+  const LogHandler before = set_log_handler([&warnings](LogLevel level, std::string_view m) {
+    if (level == LogLevel::Warning) warnings.emplace_back(m);
+  });
+  const std::filesystem::path cwd = std::filesystem::current_path();
+  const std::filesystem::path tmp =
+      std::filesystem::temp_directory_path() / ("hmpc_mujoco_log_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(tmp);
+  std::filesystem::current_path(tmp);
   const MujocoPlant plant(model, 0.01);
+  std::filesystem::current_path(cwd);
+  set_log_handler(before);
+  EXPECT_FALSE(std::filesystem::exists(tmp / "MUJOCO_LOG.TXT"));
+  std::filesystem::remove_all(tmp);
+  ASSERT_FALSE(warnings.empty());
+  EXPECT_NE(warnings[0].find("MuJoCo: joint 'j2' has equal lower and upper limits"),
+            std::string::npos)
+      << warnings[0];
   KinematicsData kin(model);
   std::mt19937 gen(7);
   for (int trial = 0; trial < 20; ++trial) {
