@@ -37,9 +37,9 @@ nanobind_add_stub(hmpc_stub MODULE hmpc._hmpc OUTPUT ${HMPC_PY_STAGE}/_hmpc.pyi
                   PYTHON_PATH ${CMAKE_BINARY_DIR}/python DEPENDS _hmpc hmpc_python_files)
 
 if(SKBUILD)
-  # The wheel: hmpc/_hmpc.so finds the cmeel libraries and libmujoco of the
-  # same site-packages, relative to itself.
-  set_target_properties(_hmpc PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib;$ORIGIN/../mujoco")
+  # The wheel: hmpc/_hmpc.so finds libhmpc beside it, and the cmeel
+  # libraries and libmujoco of the same site-packages, relative to itself.
+  set_target_properties(_hmpc PROPERTIES INSTALL_RPATH "$ORIGIN;$ORIGIN/../cmeel.prefix/lib;$ORIGIN/../mujoco")
   install(TARGETS _hmpc LIBRARY DESTINATION hmpc)
   install(FILES ${HMPC_PY_STAGE}/_hmpc.pyi DESTINATION hmpc)
 endif()
@@ -50,6 +50,7 @@ endif()
 if(HMPC_BUILD_TESTS AND NOT SKBUILD)
   add_library(hmpc_alloc_counter SHARED ${PROJECT_SOURCE_DIR}/tests/python/alloc_counter.cpp)
   target_compile_options(hmpc_alloc_counter PRIVATE ${HMPC_WARNINGS})
+  target_include_directories(hmpc_alloc_counter PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   add_test(NAME python_bindings
            COMMAND "${Python_EXECUTABLE}" -m pytest -q -p no:cacheprovider tests/python
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

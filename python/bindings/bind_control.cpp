@@ -29,15 +29,16 @@ struct PyController {
 
 ControllerKind kind_of(nb::handle h) {
   if (nb::isinstance<nb::str>(h)) return controller_kind_from_string(nb::cast<std::string>(h));
-  return nb::cast<ControllerKind>(h);
+  return cast_field<ControllerKind>(h, "controller", "'hmpc' | 'mpc' | 'hqp' or a ControllerKind");
 }
 QpBackend backend_of(nb::handle h) {
   if (nb::isinstance<nb::str>(h)) return qp_backend_from_string(nb::cast<std::string>(h));
-  return nb::cast<QpBackend>(h);
+  return cast_field<QpBackend>(h, "backend",
+                               "'dual_active_set' | 'qpoases' | 'proxsuite' or a QpBackend");
 }
 PlantKind plant_of(nb::handle h) {
   if (nb::isinstance<nb::str>(h)) return plant_kind_from_string(nb::cast<std::string>(h));
-  return nb::cast<PlantKind>(h);
+  return cast_field<PlantKind>(h, "plant", "'kinematic' | 'mujoco' or a PlantKind");
 }
 
 PriorityMode mode_of(nb::handle h) {
@@ -48,7 +49,8 @@ PriorityMode mode_of(nb::handle h) {
     throw std::invalid_argument("priority_mode: expected 'inequality' or 'equality', got '" + s +
                                 "'");
   }
-  return nb::cast<PriorityMode>(h);
+  return cast_field<PriorityMode>(h, "priority_mode",
+                                  "'inequality' | 'equality' or a PriorityMode");
 }
 
 void bind_settings(nb::module_& m) {
@@ -264,10 +266,9 @@ extern "C" void on_sigint(int sig) {
 class SigintToStop {
  public:
   explicit SigintToStop(std::atomic<int>* stop) {
-    if (!nb::cast<bool>(nb::module_::import_("threading")
-                            .attr("current_thread")()
-                            .is(nb::module_::import_("threading").attr("main_thread")())))
-      return;
+    const nb::module_ threading = nb::module_::import_("threading");
+    if (!threading.attr("current_thread")().is(threading.attr("main_thread")())) return;
+    if (g_stop != nullptr) return;  // a run of this thread is already stopping on SIGINT
     g_stop = stop;
     struct sigaction sa {};
     sa.sa_handler = on_sigint;

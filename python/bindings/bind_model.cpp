@@ -6,6 +6,7 @@
 #include "bindings.hpp"
 #include "hmpc/control/controller.hpp"
 #include "hmpc/eval/run.hpp"
+#include "hmpc/io/data.hpp"
 #include "hmpc/io/output.hpp"
 #include "hmpc/io/robot_file.hpp"
 #include "hmpc/io/task_file.hpp"
@@ -105,6 +106,22 @@ void bind_enums(nb::module_& m) {
       .value("end_effector", ModuleType::EndEffector);
 }
 
+/// A kinematics workspace with the model it was sized for: compute_* refuse
+/// another model (Pinocchio's Data of one model used with another corrupts
+/// memory).
+struct PyKinematicsData {
+  explicit PyKinematicsData(const RobotModel& m) : model(m), data(m) {}
+  RobotModel model;
+  KinematicsData data;
+};
+
+void check_model(const RobotModel& model, const PyKinematicsData& d) {
+  if (&model.impl() != &d.model.impl())
+    throw std::invalid_argument("data: this KinematicsData was built for robot '" + d.model.name() +
+                                "', not for '" + model.name() +
+                                "'; make one per model: KinematicsData(model)");
+}
+
 void check_size(const char* field, Eigen::Index got, int want) {
   if (got != want)
     throw std::invalid_argument(std::string(field) + ": expected size " + std::to_string(want) +
@@ -160,17 +177,19 @@ void bind_robot(nb::module_& m) {
       .def_static(
           "from_urdf",
           [](const std::string& urdf_xml, const std::string& ee_frame, const ConstRef& home,
-             const std::string& name) {
+             const std::string& name, const std::string& source) {
             RobotDescription d;
             d.name = name;
+            d.urdf_path = source;
             d.urdf_xml = urdf_xml;
             d.ee_frame = ee_frame;
             d.home = home;
             return RobotModel(d);
           },
           nb::arg("urdf_xml"), nb::arg("ee_frame"), nb::arg("home"), nb::arg("name") = "urdf",
+          nb::arg("source") = "<urdf text>",
           "A serial arm from URDF text: the chain from the root to ee_frame, home (rad, size "
-          "nv). Limits come from the URDF.")
+          "nv). Limits come from the URDF; source names the text in errors.")
       .def_prop_ro("name", &RobotModel::name)
       .def_prop_ro("nq", &RobotModel::nq)
       .def_prop_ro("nv", &RobotModel::nv)
@@ -187,38 +206,41 @@ void bind_robot(nb::module_& m) {
         return "RobotModel('" + r.name() + "', nv=" + std::to_string(r.nv()) + ")";
       });
 
-  nb::class_<KinematicsData>(
+  nb::class_<PyKinematicsData>(
       m, "KinematicsData",
-      "Workspace of compute_kinematics (sized once, written without allocation). Arrays are "
-      "read-only views, updated in place by each compute_* call.")
+      "Workspace of compute_kinematics for one model (sized once, written without "
+      "allocation). Arrays are read-only views, updated in place by each compute_* call.")
       .def(nb::init<const RobotModel&>(), nb::arg("model"))
+      .def_prop_ro("model", [](const PyKinematicsData& d) { return d.model; })
       .def_prop_ro(
-          "p", [](nb::handle s) { return view(nb::cast<KinematicsData&>(s).p, s); },
+          "p", [](nb::handle s) { return view(nb::cast<PyKinematicsData&>(s).data.p, s); },
           "oMee translation, world frame, m (3)")
       .def_prop_ro(
-          "R", [](nb::handle s) { return view(nb::cast<KinematicsData&>(s).R, s); },
+          "R", [](nb::handle s) { return view(nb::cast<PyKinematicsData&>(s).data.R, s); },
           "oMee rotation, ee axes in world (3 x 3)")
       .def_prop_ro(
-          "J", [](nb::handle s) { return view(nb::cast<KinematicsData&>(s).J, s); },
+          "J", [](nb::handle s) { return view(nb::cast<PyKinematicsData&>(s).data.J, s); },
           "6 x nv, rows [linear; angular], LOCAL_WORLD_ALIGNED at the ee")
       .def_prop_ro(
-          "Jdot", [](nb::handle s) { return view(nb::cast<KinematicsData&>(s).Jdot, s); },
+          "Jdot", [](nb::handle s) { return view(nb::cast<PyKinematicsData&>(s).data.Jdot, s); },
           "6 x nv, d/dt J along qdot");
 
   m.def(
       "compute_kinematics",
-      [](const RobotModel& model, KinematicsData& data, const ConstRef& q, const ConstRef& v) {
+      [](const RobotModel& model, PyKinematicsData& data, const ConstRef& q, const ConstRef& v) {
+        check_model(model, data);
         check_size("q", q.size(), model.nq());
         check_size("v", v.size(), model.nv());
-        compute_kinematics(model, data, q, v);
+        compute_kinematics(model, data.data, q, v);
       },
       nb::arg("model"), nb::arg("data"), nb::arg("q"), nb::arg("v"),
       "Pose, J and Jdot at (q, v) into data (no allocation).");
   m.def(
       "compute_pose_jacobian",
-      [](const RobotModel& model, KinematicsData& data, const ConstRef& q) {
+      [](const RobotModel& model, PyKinematicsData& data, const ConstRef& q) {
+        check_model(model, data);
         check_size("q", q.size(), model.nq());
-        compute_pose_jacobian(model, data, q);
+        compute_pose_jacobian(model, data.data, q);
       },
       nb::arg("model"), nb::arg("data"), nb::arg("q"), "Pose and J at q into data.");
   m.def(
@@ -237,6 +259,15 @@ void bind_robot(nb::module_& m) {
       nb::arg("model"), nb::arg("q"), nb::arg("v") = nb::none(),
       "(p, R, J, Jdot) at (q, v) as new arrays (v = 0 when omitted). Allocates: for the "
       "loop, use KinematicsData and compute_kinematics.");
+}
+
+void bind_data(nb::module_& m) {
+  m.def("data_dir", &data_dir,
+        "The folder of the shipped robots/ and tasks/: $HMPC_DATA_DIR, else beside the "
+        "library (in the wheel: hmpc/share/hmpc). docs/install.md.");
+  m.def("shipped_path", &shipped_path, nb::arg("rel"),
+        "A shipped file such as 'robots/D.yaml': the path itself when it exists (relative to "
+        "the working directory), else data_dir() / rel.");
 }
 
 void bind_tasks(nb::module_& m) {
@@ -318,6 +349,7 @@ void bind_model(nb::module_& m) {
   bind_enums(m);
   bind_robot(m);
   bind_tasks(m);
+  bind_data(m);
 }
 
 }  // namespace hmpc::python

@@ -16,27 +16,52 @@
 #include <functional>
 #include <map>
 #include <string>
+#include <type_traits>
 
 namespace hmpc::python {
 namespace nb = nanobind;
 
-/// Read-only numpy view (no copy) of an Eigen matrix or vector owned by the
+/// Read-only numpy view (no copy) of an Eigen vector or matrix owned by the
 /// Python object `owner`, which it keeps alive.
+using VectorView = nb::ndarray<nb::numpy, const double, nb::ndim<1>>;
+using MatrixView = nb::ndarray<nb::numpy, const double, nb::ndim<2>>;
+
 template <class Derived>
-nb::object view(const Eigen::PlainObjectBase<Derived>& m, nb::handle owner) {
-  using Scalar = typename Derived::Scalar;
-  const std::size_t shape[2] = {static_cast<std::size_t>(m.rows()),
-                                static_cast<std::size_t>(m.cols())};
+auto view(const Eigen::PlainObjectBase<Derived>& m, nb::handle owner) {
+  static_assert(std::is_same_v<typename Derived::Scalar, double>);
   if constexpr (Derived::ColsAtCompileTime == 1) {
-    return nb::cast(nb::ndarray<nb::numpy, const Scalar, nb::ndim<1>>(m.data(), 1, shape, owner),
-                    nb::rv_policy::reference);
+    const std::size_t shape[1] = {static_cast<std::size_t>(m.rows())};
+    return VectorView(m.data(), 1, shape, owner);
   } else {
+    const std::size_t shape[2] = {static_cast<std::size_t>(m.rows()),
+                                  static_cast<std::size_t>(m.cols())};
     const std::int64_t strides[2] = {static_cast<std::int64_t>(m.rowStride()),
                                      static_cast<std::int64_t>(m.colStride())};
-    return nb::cast(
-        nb::ndarray<nb::numpy, const Scalar, nb::ndim<2>>(m.data(), 2, shape, owner, strides),
-        nb::rv_policy::reference);
+    return MatrixView(m.data(), 2, shape, owner, strides);
   }
+}
+
+/// `h` as T, or TypeError naming `field` and what it expects.
+template <class T>
+T cast_field(nb::handle h, const std::string& field, const char* expected) {
+  try {
+    return nb::cast<T>(h);
+  } catch (const nb::cast_error&) {
+    const std::string got = nb::cast<std::string>(nb::str(nb::handle(h.type()).attr("__name__")));
+    throw nb::type_error((field + ": expected " + expected + ", got " + got).c_str());
+  }
+}
+
+template <class M>
+const char* type_name() {
+  if constexpr (std::is_same_v<M, bool>)
+    return "bool";
+  else if constexpr (std::is_integral_v<M>)
+    return "int";
+  else if constexpr (std::is_floating_point_v<M>)
+    return "float";
+  else
+    return "the field's type";
 }
 
 /// The fields of a settings aggregate, bound as read-write attributes and
@@ -49,9 +74,13 @@ class Fields {
 
   template <class M>
   Fields& rw(const char* name, M T::*member, const char* doc) {
-    cls_.def_rw(name, member, doc);
-    table()[name] = {[member](T& o, nb::handle h) { o.*member = nb::cast<M>(h); },
-                     [member](const T& o) { return nb::cast(o.*member); }};
+    const std::string field = name;
+    const auto set = [member, field](T& o, nb::handle h) {
+      o.*member = cast_field<M>(h, field, type_name<M>());
+    };
+    cls_.def_prop_rw(
+        name, [member](const T& o) { return o.*member; }, set, doc);
+    table()[name] = {set, [member](const T& o) { return nb::cast(o.*member); }};
     return *this;
   }
 
@@ -67,7 +96,7 @@ class Fields {
   }
 
   /// `T(**fields)`, `as_dict()`, `__repr__`.
-  void finish(const char* type_name) {
+  void finish(const char* cls_name) {
     cls_.def(
         "__init__",
         [](T* self, nb::kwargs kw) {
@@ -88,8 +117,24 @@ class Fields {
           return d;
         },
         "Every field and its value.");
-    cls_.def("__repr__", [type_name](const T& o) {
-      std::string s = std::string(type_name) + "(";
+    // Plain aggregates: copy, deepcopy and pickle through their fields.
+    cls_.def("__copy__", [](const T& o) { return T(o); });
+    cls_.def(
+        "__deepcopy__", [](const T& o, nb::handle) { return T(o); }, nb::arg("memo"));
+    cls_.def("__getstate__", [](const T& o) {
+      nb::dict d;
+      for (const auto& [k, f] : table()) d[k.c_str()] = f.get(o);
+      return d;
+    });
+    cls_.def("__setstate__", [](T& o, const nb::dict& d) {
+      new (&o) T();
+      for (auto [key, value] : d) {
+        auto it = table().find(nb::cast<std::string>(key));
+        if (it != table().end()) it->second.set(o, value);
+      }
+    });
+    cls_.def("__repr__", [cls_name](const T& o) {
+      std::string s = std::string(cls_name) + "(";
       bool first = true;
       for (const auto& [k, f] : table()) {
         s += (first ? "" : ", ") + k + "=" + nb::cast<std::string>(nb::repr(f.get(o)));

@@ -145,3 +145,124 @@ def test_type_stubs_ship_with_the_module():
                  "class ControllerSettings", "def step"):
         assert name in text, name
     assert pathlib.Path(hmpc.__file__).with_name("py.typed").exists()
+
+
+def test_a_workspace_refuses_another_model(root, robot_d):
+    other = hmpc.RobotModel.from_file(str(root / "robots/E.yaml"))
+    data = hmpc.KinematicsData(robot_d)
+    with pytest.raises(ValueError, match="built for robot 'morphology_D'"):
+        hmpc.compute_kinematics(other, data, other.home, np.zeros(other.nv))
+    with pytest.raises(ValueError, match="built for robot"):
+        hmpc.compute_pose_jacobian(other, data, other.home)
+    # A copy of the model is the same model.
+    hmpc.compute_pose_jacobian(data.model, data, robot_d.home)
+
+
+@pytest.mark.parametrize("plant", ["kinematic", "mujoco"])
+def test_plant_views_survive_reset(robot_d, plant):
+    p = hmpc.make_plant(plant, robot_d, 0.01)
+    q, v, mq = p.q, p.v, p.measured_q
+    p.step(np.full(robot_d.nv, 0.1))
+    target = robot_d.home + 0.05
+    p.reset(target, np.zeros(robot_d.nv))
+    np.testing.assert_array_equal(q, target)
+    np.testing.assert_array_equal(mq, target)
+    np.testing.assert_array_equal(v, np.zeros(robot_d.nv))
+
+
+def test_wrong_types_name_the_field(robot_d):
+    with pytest.raises(TypeError, match="dt: expected float, got str"):
+        hmpc.ControllerSettings(dt="x")
+    with pytest.raises(TypeError, match="N_h: expected int, got float"):
+        hmpc.ControllerSettings(N_h=1.5)
+    s = hmpc.ControllerSettings()
+    with pytest.raises(TypeError, match="dt: expected float"):
+        s.dt = "fast"
+    with pytest.raises(TypeError):
+        s.dt = None
+    with pytest.raises(TypeError, match="controller: expected"):
+        hmpc.make_controller(3, robot_d)
+    with pytest.raises(TypeError, match="backend: expected"):
+        hmpc.make_controller("hmpc", robot_d, backend=5)
+    with pytest.raises(TypeError, match="settle_time"):
+        hmpc.RunOptions(settle_time="1")
+
+
+def test_run_options_are_validated_before_anything_runs(robot_d, spiral):
+    for field, value in [("settle_time", -0.5), ("settle_time", float("inf")),
+                         ("completion_position_tolerance", float("nan")),
+                         ("completion_orientation_tolerance", -1.0),
+                         ("violation_tolerance", float("nan"))]:
+        opt = hmpc.RunOptions(**{field: value})
+        with pytest.raises(ValueError, match=field):
+            hmpc.check_run(robot_d, spiral, opt)
+        with pytest.raises(ValueError, match=field):
+            hmpc.run_closed_loop(robot_d, spiral, opt)
+    nan_dt = hmpc.RunOptions(settings=hmpc.ControllerSettings(dt=float("nan")))
+    with pytest.raises(ValueError, match="dt"):
+        hmpc.check_run(robot_d, spiral, nan_dt)
+
+
+def test_numbers_out_of_their_domain(robot_d, spiral):
+    c = hmpc.make_controller("hmpc", robot_d)
+    ref = hmpc.home_anchored_reference(robot_d, spiral)
+    for t in (float("nan"), float("inf")):
+        _, status = c.step(t, robot_d.home, np.zeros(6), ref)
+        assert status == hmpc.ControlStatus.rejected_state
+    for dt in (float("inf"), 0.0, -0.01, 1e300):
+        with pytest.raises(ValueError, match="dt"):
+            hmpc.make_plant("kinematic", robot_d, dt)
+        with pytest.raises(ValueError, match="dt"):
+            hmpc.make_plant("mujoco", robot_d, dt)
+    p0, R0, _, _ = hmpc.kinematics(robot_d, robot_d.home)
+    with pytest.raises(hmpc.InputError, match="not a rotation"):
+        hmpc.TaskReference(spiral, p0, 5 * R0)
+
+
+def test_modules_in_code_are_checked_like_a_file():
+    yaw, elbow = hmpc.Module(hmpc.ModuleType.yaw), hmpc.Module(hmpc.ModuleType.elbow)
+    for bad, field in [(hmpc.Module(hmpc.ModuleType.link, length=-1), "modules[1].length"),
+                       (hmpc.Module(hmpc.ModuleType.link, length=1e6), "modules[1].length"),
+                       (hmpc.Module(hmpc.ModuleType.link, twist_deg=float("nan"), length=0.3),
+                        "modules[1].twist"),
+                       (hmpc.Module(hmpc.ModuleType.bend, angle_deg=1e300), "modules[1].angle")]:
+        with pytest.raises(hmpc.InputError) as e:
+            hmpc.RobotModel.from_modules("bad", [yaw, bad, elbow], np.zeros(2))
+        assert e.value.field == field
+
+
+def test_urdf_text_errors_name_its_source(robot_d):
+    with pytest.raises(hmpc.InputError, match="my_arm.urdf"):
+        hmpc.RobotModel.from_urdf(robot_d.urdf, "nope", robot_d.home, source="my_arm.urdf")
+
+
+def test_settings_copy_and_pickle():
+    import copy
+    import pickle
+    s = hmpc.ControllerSettings(N_h=7, N_l=7, priority_mode="equality")
+    for t in (copy.copy(s), copy.deepcopy(s), pickle.loads(pickle.dumps(s))):
+        assert t.as_dict() == s.as_dict()
+    o = hmpc.RunOptions(plant="mujoco", settings=s, disturbances=hmpc.PlantOptions(payload=1.0))
+    o2 = pickle.loads(pickle.dumps(o))
+    assert o2.plant == hmpc.PlantKind.mujoco and o2.settings.N_h == 7
+    assert o2.disturbances.payload == 1.0
+
+
+def test_the_command_is_a_view_of_the_controller(robot_d, spiral):
+    c = hmpc.make_controller("hmpc", robot_d)
+    ref = hmpc.home_anchored_reference(robot_d, spiral)
+    a, _ = c.step(0.0, robot_d.home, np.zeros(6), ref)
+    assert np.shares_memory(a, c.command)
+    first = a.copy()
+    c.step(0.5, robot_d.home + 0.01, np.zeros(6), ref)
+    assert not np.array_equal(a, first)  # overwritten in place, as documented
+
+
+def test_shipped_data_is_found_from_anywhere(tmp_path, monkeypatch):
+    import os
+    monkeypatch.chdir(tmp_path)
+    assert (hmpc.data_dir() / "robots" / "D.yaml").exists()
+    robot = hmpc.RobotModel.from_file(hmpc.shipped_path("robots/D.yaml"))
+    assert robot.nv == 6
+    monkeypatch.setenv("HMPC_DATA_DIR", str(tmp_path))
+    assert os.fspath(hmpc.data_dir()) == str(tmp_path)

@@ -20,7 +20,6 @@ COUNT_STEPS = textwrap.dedent("""
     import hmpc
     counter = ctypes.CDLL(os.environ["HMPC_ALLOC_COUNTER"])
     counter.hmpc_alloc_counter_stop.restype = ctypes.c_long
-    counter.hmpc_alloc_counter_mallocs.restype = ctypes.c_long
     robot = hmpc.RobotModel.from_file("robots/" + sys.argv[1] + ".yaml")
     task = hmpc.load_task("tasks/spiral.yaml")
     ref = hmpc.home_anchored_reference(robot, task)
@@ -34,17 +33,15 @@ COUNT_STEPS = textwrap.dedent("""
         a, status = c.step(k * 0.01, q, v, ref)
         p.step(a)
     n = counter.hmpc_alloc_counter_stop()
-    m = counter.hmpc_alloc_counter_mallocs()
     # The counter works: operator new (a controller's setup) and malloc
     # (Eigen copies of the prediction) made through the module are seen.
     counter.hmpc_alloc_counter_start()
     hmpc.make_controller("hmpc", robot)
-    seen = counter.hmpc_alloc_counter_stop()
+    seen_new = counter.hmpc_alloc_counter_stop()
     counter.hmpc_alloc_counter_start()
     c.prediction
-    counter.hmpc_alloc_counter_stop()
-    seen_malloc = counter.hmpc_alloc_counter_mallocs()
-    print(n, m, seen, seen_malloc)
+    seen_malloc = counter.hmpc_alloc_counter_stop()
+    print(n, seen_new, seen_malloc)
 """)
 
 
@@ -57,11 +54,11 @@ def test_step_allocates_nothing_after_the_first_call(root, robot, kind, plant):
     env = dict(os.environ, LD_PRELOAD=lib)
     out = subprocess.run([sys.executable, "-c", COUNT_STEPS, robot, kind, plant], cwd=root,
                          env=env, capture_output=True, text=True, check=True).stdout.split()
-    news, mallocs, seen_new, seen_malloc = map(int, out)
+    allocations, seen_new, seen_malloc = map(int, out)
     assert seen_new > 0 and seen_malloc > 0, "the counter sees nothing"
-    # operator new and malloc of the whole process (the interpreter's too)
-    # over 399 controller and plant steps.
-    assert (news, mallocs) == (0, 0)
+    # operator new of the whole process and malloc of the C++ side over 399
+    # controller and plant steps.
+    assert allocations == 0
 
 
 def test_run_releases_the_gil(robot_d, spiral):
@@ -95,4 +92,22 @@ def test_ctrl_c_stops_a_run(robot_d, spiral):
     assert time.monotonic() - t0 < 30
     timer.join()
     # Python's own SIGINT handling is back.
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def test_ctrl_c_during_a_run_in_another_thread_goes_to_the_main_thread(robot_d, spiral):
+    result = {}
+
+    def worker():
+        result["run"] = hmpc.run_closed_loop(robot_d, spiral)
+
+    t = threading.Thread(target=worker)
+    with pytest.raises(KeyboardInterrupt):
+        t.start()
+        time.sleep(0.3)
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(5)
+    t.join()
+    # The worker's run was not the one interrupted.
+    assert result["run"].summary["ran_to_end"] is True
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler

@@ -17,6 +17,10 @@
 namespace hmpc::testing {
 inline std::atomic<long> g_allocations{0};
 inline std::atomic<bool> g_counting{false};
+/// When set, a malloc-family call counts only if this returns true for its
+/// caller's address (a process that hosts an interpreter counts the C++
+/// side alone); operator new always counts.
+inline bool (*g_malloc_filter)(const void* caller) = nullptr;
 
 /// Heap allocations made by f().
 template <class F>
@@ -50,36 +54,37 @@ void* __libc_realloc(void*, std::size_t);
 void* __libc_memalign(std::size_t, std::size_t);
 void __libc_free(void*);
 
-inline void hmpc_count_malloc() {
-  if (hmpc::testing::g_counting.load(std::memory_order_relaxed))
+inline void hmpc_count_malloc(const void* caller) {
+  if (hmpc::testing::g_counting.load(std::memory_order_relaxed) &&
+      (!hmpc::testing::g_malloc_filter || hmpc::testing::g_malloc_filter(caller)))
     hmpc::testing::g_allocations.fetch_add(1);
 }
 void* malloc(std::size_t n) {
-  hmpc_count_malloc();
+  hmpc_count_malloc(__builtin_return_address(0));
   return __libc_malloc(n);
 }
 void* calloc(std::size_t n, std::size_t size) {
-  hmpc_count_malloc();
+  hmpc_count_malloc(__builtin_return_address(0));
   return __libc_calloc(n, size);
 }
 void* realloc(void* p, std::size_t n) {
-  hmpc_count_malloc();
+  hmpc_count_malloc(__builtin_return_address(0));
   return __libc_realloc(p, n);
 }
 void free(void* p) { __libc_free(p); }
 int posix_memalign(void** out, std::size_t alignment, std::size_t n) {
-  hmpc_count_malloc();
+  hmpc_count_malloc(__builtin_return_address(0));
   void* p = __libc_memalign(alignment, n);
   if (!p) return 12;  // ENOMEM
   *out = p;
   return 0;
 }
 void* aligned_alloc(std::size_t alignment, std::size_t n) {
-  hmpc_count_malloc();
+  hmpc_count_malloc(__builtin_return_address(0));
   return __libc_memalign(alignment, n);
 }
 void* memalign(std::size_t alignment, std::size_t n) {
-  hmpc_count_malloc();
+  hmpc_count_malloc(__builtin_return_address(0));
   return __libc_memalign(alignment, n);
 }
 }
