@@ -186,6 +186,9 @@ target_link_libraries(hmpc
 # hmpc::data_dir() (src/io/data.cpp): the shipped data relative to the
 # library, <libdir>/<this>, a relative path (no absolute path is compiled in).
 file(RELATIVE_PATH HMPC_LIB_TO_DATA ${CMAKE_INSTALL_FULL_LIBDIR} ${CMAKE_INSTALL_FULL_DATADIR}/hmpc)
+if(SKBUILD)
+  set(HMPC_LIB_TO_DATA share/hmpc)  # the wheel: hmpc/libhmpc.so, hmpc/share/hmpc
+endif()
 set_property(SOURCE ${PROJECT_SOURCE_DIR}/src/io/data.cpp APPEND PROPERTY COMPILE_DEFINITIONS
              HMPC_LIB_TO_DATA="${HMPC_LIB_TO_DATA}")
 
@@ -248,6 +251,17 @@ foreach(d robots tasks python)
 endforeach()
 
 # --- install (docs/install.md) -------------------------------------------------
+if(SKBUILD)
+  # The Python wheel (pyproject.toml): site-packages/hmpc/ holds libhmpc, the
+  # extension (python/bindings) and the shipped data; the C++ wheels'
+  # libraries are found relative to it, in the same site-packages.
+  # One file, no version symlinks (a wheel is a zip: they would be copies).
+  set_target_properties(hmpc PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib;$ORIGIN/../mujoco")
+  set_property(TARGET hmpc PROPERTY VERSION)
+  set_property(TARGET hmpc PROPERTY SOVERSION)
+  install(TARGETS hmpc LIBRARY DESTINATION hmpc)
+  install(DIRECTORY robots tasks DESTINATION hmpc/share/hmpc)
+else()
 include(CMakePackageConfigHelpers)
 set(HMPC_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/hmpc)
 install(TARGETS hmpc EXPORT hmpcTargets
@@ -266,6 +280,7 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/hmpcConfigVersion.cmake
                                  COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/hmpcConfig.cmake ${PROJECT_BINARY_DIR}/hmpcConfigVersion.cmake
         DESTINATION ${HMPC_CMAKE_DIR})
+endif()
 
 if(HMPC_BUILD_APPS)
   add_subdirectory(apps)
@@ -286,10 +301,6 @@ endif()
 if(HMPC_FUZZ)
   add_subdirectory(fuzz)
 endif()
-if(PROJECT_IS_TOP_LEVEL AND EXISTS ${PROJECT_SOURCE_DIR}/examples/CMakeLists.txt)
+if(PROJECT_IS_TOP_LEVEL AND NOT SKBUILD AND EXISTS ${PROJECT_SOURCE_DIR}/examples/CMakeLists.txt)
   add_subdirectory(examples)
-endif()
-option(HMPC_BUILD_PYTHON "Build the Python bindings (python/bindings)" OFF)
-if(HMPC_BUILD_PYTHON)
-  add_subdirectory(python/bindings)
 endif()

@@ -48,7 +48,9 @@ bench: build
 # The test suite under AddressSanitizer + UndefinedBehaviorSanitizer
 # (RelWithDebInfo: optimised enough for the closed-loop tests, with lines in
 # the reports), in its own build directory. Left out there: the `matrix`
-# label (test_true_limits' 252 closed loops) and python_report; the largest
+# label (test_true_limits' 252 closed loops), the `install` label (an outside
+# project cannot link the instrumented library without ASan's runtime first)
+# and python_report; the largest
 # closed-loop matrices run on a subset of arms (tests/CMakeLists.txt).
 ASAN_BUILD ?= build-asan
 SAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1 \
@@ -67,7 +69,7 @@ sanitize: setup
 	  -DHMPC_SANITIZE=ON -DHMPC_BUILD_BENCH=OFF \
 	  $(CMAKE_ARGS)
 	cmake --build $(ASAN_BUILD) -j$(JOBS)
-	$(SAN_ENV) ctest --test-dir $(ASAN_BUILD) --output-on-failure -j$(JOBS) -LE matrix
+	$(SAN_ENV) ctest --test-dir $(ASAN_BUILD) --output-on-failure -j$(JOBS) -LE 'matrix|install'
 
 # libFuzzer targets of the task, robot and settings loaders (clang-14, ASan+UBSan),
 # each run for FUZZ_TIME seconds from the seed corpus in fuzz/corpus/ (new
