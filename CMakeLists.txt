@@ -20,10 +20,18 @@ option(HMPC_FUZZ "Build the libFuzzer targets in fuzz/ (clang; instruments the l
 
 # Built as a Python package (scikit-build-core, pyproject.toml): the C++
 # wheels are in the building Python's site-packages.
+# Every cmeel.prefix on the building Python's path: the venv's with
+# --no-build-isolation (make python), pip's isolated build environment's
+# with `pip install .`.
 if(SKBUILD)
-  execute_process(COMMAND "${Python_EXECUTABLE}" -c "import sysconfig; print(sysconfig.get_paths()['purelib'])"
-                  OUTPUT_VARIABLE HMPC_SITE_PACKAGES OUTPUT_STRIP_TRAILING_WHITESPACE)
-  list(PREPEND CMAKE_PREFIX_PATH "${HMPC_SITE_PACKAGES}/cmeel.prefix")
+  execute_process(
+    COMMAND "${Python_EXECUTABLE}" -c
+            "import os, sys; print(';'.join(p + '/cmeel.prefix' for p in sys.path if os.path.isdir(p + '/cmeel.prefix')))"
+    OUTPUT_VARIABLE HMPC_CMEEL_PREFIXES OUTPUT_STRIP_TRAILING_WHITESPACE)
+  if(NOT HMPC_CMEEL_PREFIXES)
+    message(FATAL_ERROR "hmpc: no cmeel.prefix on ${Python_EXECUTABLE}'s path (the pinned C++ wheels of pyproject.toml)")
+  endif()
+  list(PREPEND CMAKE_PREFIX_PATH ${HMPC_CMEEL_PREFIXES})
 endif()
 
 set(Boost_NO_WARN_NEW_VERSIONS ON)  # cmeel Boost 1.90 is newer than CMake 3.25 knows
@@ -285,15 +293,16 @@ endif()
 if(HMPC_BUILD_APPS)
   add_subdirectory(apps)
 endif()
-if(HMPC_BUILD_PYTHON)
-  add_subdirectory(python/bindings)
-endif()
 if(HMPC_BUILD_TESTS)
   if(NOT HMPC_BUILD_APPS)
     message(FATAL_ERROR "hmpc: HMPC_BUILD_TESTS=ON needs HMPC_BUILD_APPS=ON (the tests run the CLI)")
   endif()
   enable_testing()
   add_subdirectory(tests)
+endif()
+# After enable_testing(): python/bindings registers the pytest suite.
+if(HMPC_BUILD_PYTHON)
+  add_subdirectory(python/bindings)
 endif()
 if(HMPC_BUILD_BENCH AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
