@@ -14,10 +14,8 @@ extern char** environ;
 
 namespace hmpc::cli {
 
-fs::path shipped(const fs::path& p) { return shipped_path(p); }
-
 ControllerSettings settings_from(const std::string& file) {
-  return file.empty() ? ControllerSettings{} : load_controller_settings(shipped(file));
+  return file.empty() ? ControllerSettings{} : load_controller_settings(shipped_path(file));
 }
 
 void add_qp_backend_option(CLI::App* cmd, std::string& target) {

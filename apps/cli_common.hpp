@@ -18,11 +18,6 @@ namespace hmpc::cli {
 
 namespace fs = std::filesystem;
 
-/// A shipped file (robots/..., tasks/..., python/...): as given when it
-/// exists, else in the installed (or build tree's) data folder:
-/// hmpc::shipped_path (hmpc/io/data.hpp). Never throws (a path the
-/// filesystem rejects is returned as given).
-fs::path shipped(const fs::path& p);
 /// Defaults, or defaults overridden by a settings YAML.
 ControllerSettings settings_from(const std::string& file);
 /// `--qp-backend NAME` on `cmd` into `target` (default: the library's, RunOptions{}.backend);

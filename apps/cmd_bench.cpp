@@ -70,8 +70,8 @@ Command add_bench_command(CLI::App& app) {
                   "hmpc_reinit is timed on every k-th state of hmpc's loop")
       ->capture_default_str();
   return {cmd, [a] {
-            const RobotModel model = RobotModel::from_file(shipped(a->robot));
-            const TaskSpec spec = load_task(shipped(a->task));
+            const RobotModel model = RobotModel::from_file(shipped_path(a->robot));
+            const TaskSpec spec = load_task(shipped_path(a->task));
             const ControllerSettings settings = settings_from(a->settings);
             const QpBackend backend = qp_backend_from_string(a->backend);
             if (a->reinit_stride < 1) throw InputError("", "--reinit-stride", "must be >= 1");

@@ -30,7 +30,7 @@ int compare(std::vector<std::string> robots, const std::string& task,
   // Validate every input before the first run writes anything.
   std::vector<fs::path> seen_files;
   for (const auto& r : robots) {
-    const fs::path id = identity(shipped(r));
+    const fs::path id = identity(shipped_path(r));
     for (std::size_t i = 0; i < seen_files.size(); ++i)
       if (seen_files[i] == id)
         throw InputError(
@@ -39,7 +39,7 @@ int compare(std::vector<std::string> robots, const std::string& task,
     seen_files.push_back(id);
   }
   std::vector<RobotModel> models;
-  for (const auto& r : robots) models.push_back(RobotModel::from_file(shipped(r)));
+  for (const auto& r : robots) models.push_back(RobotModel::from_file(shipped_path(r)));
   // One directory per robot, named after it: two robots of one name would
   // write into each other's runs.
   std::vector<std::string> dirs;
@@ -54,7 +54,7 @@ int compare(std::vector<std::string> robots, const std::string& task,
                          models[i].description().name_line);
     dirs.push_back(d);
   }
-  const TaskSpec spec = load_task(shipped(task));
+  const TaskSpec spec = load_task(shipped_path(task));
   std::vector<ControllerKind> kinds;
   for (const auto& c : controllers) {
     const ControllerKind k = controller_kind_from_string(c);
@@ -107,8 +107,8 @@ int compare(std::vector<std::string> robots, const std::string& task,
   }
   write_file_atomic(dir.path() / "summary.json", all.dump(2) + "\n", &stop_flag());
   if (report) {
-    const fs::path py = shipped(".venv/bin/python");
-    const fs::path script = shipped("python/report.py");
+    const fs::path py = shipped_path(".venv/bin/python");
+    const fs::path script = shipped_path("python/report.py");
     std::error_code ec;
     if (fs::exists(py, ec) && fs::exists(script, ec)) {
       const int rc =

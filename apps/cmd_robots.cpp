@@ -17,7 +17,7 @@ Command add_urdf_command(CLI::App& app) {
   return {u, [robot] {
             // The model is built, so what is printed is a robot hmpc accepts
             // (an ee_frame missing from a URDF is refused here too).
-            const RobotModel model(load_robot_description(shipped(*robot)));
+            const RobotModel model(load_robot_description(shipped_path(*robot)));
             std::cout << model.description().urdf_xml << std::flush;
             return 0;
           }};
@@ -39,7 +39,7 @@ Command add_robots_command(CLI::App& app) {
               for (const char* r : {"A", "B", "C", "D", "E", "ur5", "panda"})
                 robots.push_back(std::string("robots/") + r + ".yaml");
             std::vector<RobotModel> models;
-            for (const auto& r : robots) models.push_back(RobotModel::from_file(shipped(r)));
+            for (const auto& r : robots) models.push_back(RobotModel::from_file(shipped_path(r)));
             // NAME.urdf and NAME.json per robot, NAME made safe as a file
             // name: two robots of one name would overwrite each other.
             std::vector<std::string> names;

@@ -22,8 +22,8 @@ Command add_run_command(CLI::App& app) {
   add_plant_options(run, a->plant);
   return {run, [a] {
             // Every input is read and checked before anything is written.
-            const RobotModel model = RobotModel::from_file(shipped(a->robot));
-            const TaskSpec spec = load_task(shipped(a->task));
+            const RobotModel model = RobotModel::from_file(shipped_path(a->robot));
+            const TaskSpec spec = load_task(shipped_path(a->task));
             RunOptions opt;
             opt.controller = controller_kind_from_string(a->controller);
             opt.settings = settings_from(a->settings);

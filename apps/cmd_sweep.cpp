@@ -75,7 +75,7 @@ int long_run(const SweepArgs& a) {
   if (a.long_steps < 1000 || a.long_steps > 100000000)
     throw InputError("hmpc sweep", "--long",
                      "must be between 1000 and 1e8 steps, got " + std::to_string(a.long_steps));
-  const RobotModel model = RobotModel::from_file(shipped(a.robot));
+  const RobotModel model = RobotModel::from_file(shipped_path(a.robot));
   const ControllerKind kind = controller_kind_from_string(a.controller);
   const ControllerSettings settings = settings_from(a.settings);
   const QpBackend backend = qp_backend_from_string(a.backend);
@@ -214,7 +214,7 @@ int sweep(const SweepArgs& a) {
   }
   std::optional<TaskSpec> task;
   if (!a.task.empty()) {
-    task = load_task(shipped(a.task));
+    task = load_task(shipped_path(a.task));
     run_step_count(*task, opt);
   }
   RandomArmOptions ro;
