@@ -24,7 +24,6 @@ using ConstRef = Eigen::Ref<const Vector>;
 struct PyController {
   std::unique_ptr<Controller> controller;
   ControlOutput out;
-  int nq = 0, nv = 0;
 };
 
 ControllerKind kind_of(nb::handle h) {
@@ -170,8 +169,6 @@ void bind_controller(nb::module_& m) {
         auto c = std::make_unique<PyController>();
         c->controller = make_controller(kind_of(kind), model, settings, backend_of(backend));
         c->out.qddot = Vector::Zero(model.nv());
-        c->nq = model.nq();
-        c->nv = model.nv();
         return c;
       },
       nb::arg("kind"), nb::arg("model"), nb::arg("settings") = ControllerSettings{},

@@ -18,7 +18,6 @@ line and message); settings out of range raise ValueError naming the field.
 """
 
 from ._hmpc import *  # noqa: F401,F403
-from ._hmpc import __doc__ as _native_doc  # noqa: F401
 from . import _hmpc
 
 __all__ = [name for name in dir(_hmpc) if not name.startswith("_")]

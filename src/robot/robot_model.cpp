@@ -80,10 +80,11 @@ void check_modules(const std::string& file, const std::vector<Module>& modules, 
     if (!(std::isfinite(m.twist_deg) && std::abs(m.twist_deg) <= 360))
       bad("twist", "must be finite and in [-360, 360] deg", m.twist_deg);
     const double max_len = RobotBounds::max_segment_length;
+    const std::string max = std::to_string(static_cast<int>(max_len));
     if (m.type == ModuleType::Link && !(m.length > 0 && m.length <= max_len))
-      bad("length", "a link's length must be in (0, 10] m", m.length);
+      bad("length", "a link's length must be in (0, " + max + "] m", m.length);
     if (m.type == ModuleType::EndEffector && !(m.length >= 0 && m.length <= max_len))
-      bad("length", "an end_effector's length must be in [0, 10] m", m.length);
+      bad("length", "an end_effector's length must be in [0, " + max + "] m", m.length);
     if (m.type == ModuleType::Bend && !(std::abs(m.angle_deg) < 180))
       bad("angle", "a bend angle must be in (-180, 180) deg", m.angle_deg);
   }
