@@ -250,10 +250,12 @@ TEST(DelayCompensation, AKnownDelayOnTheKinematicPlantCostsNoTracking) {
     SCOPED_TRACE(to_string(kind));
     EXPECT_TRUE(told.completed);
     EXPECT_EQ(told.violations.total(), 0);
-    EXPECT_NEAR(told.position_error[3].median, base.position_error[3].median,
-                0.05 * base.position_error[3].median + 1e-9);
-    EXPECT_NEAR(told.position_error[3].max, base.position_error[3].max,
-                0.05 * base.position_error[3].max + 1e-9);
+    // No worse than without the delay, by more than 5 %. One-sided: the two
+    // loops differ by rounding from the first delayed step on, and which of
+    // them ends a few per cent better depends on the build (under ASan the
+    // delayed hmpc loop's median was 8 % lower).
+    EXPECT_LE(told.position_error[3].median, 1.05 * base.position_error[3].median + 1e-9);
+    EXPECT_LE(told.position_error[3].max, 1.05 * base.position_error[3].max + 1e-9);
     // hmpc's plan assumes its command acts at once: blind to the delay it
     // tracks several times worse (mpc's error is its own lag, and the
     // delay changes it little).
