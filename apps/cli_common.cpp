@@ -14,8 +14,30 @@ extern char** environ;
 
 namespace hmpc::cli {
 
-ControllerSettings settings_from(const std::string& file) {
-  return file.empty() ? ControllerSettings{} : load_controller_settings(shipped_path(file));
+ControllerSettings settings_from(const std::string& file, const std::string& preset) {
+  Preset p = Preset::Default;
+  if (!preset.empty()) {
+    try {
+      p = preset_from_string(preset);
+    } catch (const std::invalid_argument& e) {
+      throw InputError("hmpc", "--preset", e.what());
+    }
+  }
+  const ControllerSettings base = preset_settings(p);
+  if (file.empty()) return base;
+  const fs::path path = shipped_path(file);
+  ControllerSettings s = load_controller_settings(path, base);
+  if (!preset.empty() && s.preset != p)
+    throw InputError(path.string(), "preset",
+                     std::string("the file's preset '") + to_string(s.preset) +
+                         "' contradicts --preset " + preset);
+  return s;
+}
+
+void add_preset_option(CLI::App* cmd, std::string& target) {
+  cmd->add_option("--preset", target,
+                  "settings preset: default (hmpc's own variant) | paper (Algorithm 1 as "
+                  "written; docs/formulation.md); --settings overrides it");
 }
 
 void add_qp_backend_option(CLI::App* cmd, std::string& target) {

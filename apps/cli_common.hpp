@@ -18,8 +18,12 @@ namespace hmpc::cli {
 
 namespace fs = std::filesystem;
 
-/// Defaults, or defaults overridden by a settings YAML.
-ControllerSettings settings_from(const std::string& file);
+/// The settings of `preset` ("" = default), overridden by a settings YAML
+/// (`file`, "" = none). A file whose own `preset:` differs from a given
+/// `--preset` is an InputError naming both.
+ControllerSettings settings_from(const std::string& file, const std::string& preset = "");
+/// `--preset NAME` (default | paper) on `cmd` into `target`.
+void add_preset_option(CLI::App* cmd, std::string& target);
 /// `--qp-backend NAME` on `cmd` into `target` (default: the library's, RunOptions{}.backend);
 /// parse it with qp_backend_from_string (std::invalid_argument = exit 2).
 void add_qp_backend_option(CLI::App* cmd, std::string& target);

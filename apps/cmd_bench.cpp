@@ -55,7 +55,8 @@ class ReinitTimer {
 
 Command add_bench_command(CLI::App& app) {
   struct Args {
-    std::string robot = "robots/D.yaml", task = "tasks/spiral.yaml", settings, json, backend;
+    std::string robot = "robots/D.yaml", task = "tasks/spiral.yaml", settings, preset, json,
+                backend;
     int reinit_stride = 10;
   };
   auto a = std::make_shared<Args>();
@@ -64,6 +65,7 @@ Command add_bench_command(CLI::App& app) {
   cmd->add_option("--robot", a->robot, "robot YAML")->capture_default_str();
   cmd->add_option("--task", a->task, "task YAML")->capture_default_str();
   cmd->add_option("--settings", a->settings, "controller settings YAML (overrides defaults)");
+  add_preset_option(cmd, a->preset);
   cmd->add_option("--json", a->json, "write the table as JSON to this file");
   add_qp_backend_option(cmd, a->backend);
   cmd->add_option("--reinit-stride", a->reinit_stride,
@@ -72,7 +74,7 @@ Command add_bench_command(CLI::App& app) {
   return {cmd, [a] {
             const RobotModel model = RobotModel::from_file(shipped_path(a->robot));
             const TaskSpec spec = load_task(shipped_path(a->task));
-            const ControllerSettings settings = settings_from(a->settings);
+            const ControllerSettings settings = settings_from(a->settings, a->preset);
             const QpBackend backend = qp_backend_from_string(a->backend);
             if (a->reinit_stride < 1) throw InputError("", "--reinit-stride", "must be >= 1");
             {

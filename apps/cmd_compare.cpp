@@ -20,8 +20,8 @@ fs::path identity(const fs::path& p) {
 
 int compare(std::vector<std::string> robots, const std::string& task,
             std::vector<std::string> controllers, const std::string& settings_file,
-            const std::string& backend, const std::string& out, bool report,
-            const PlantArgs& plant) {
+            const std::string& preset, const std::string& backend, const std::string& out,
+            bool report, const PlantArgs& plant) {
   const std::string me = "hmpc compare";
   if (robots.empty())
     for (const char* r : {"A", "B", "C", "D", "E"})
@@ -65,7 +65,7 @@ int compare(std::vector<std::string> robots, const std::string& task,
     kinds.push_back(k);
   }
   RunOptions opt;
-  opt.settings = settings_from(settings_file);
+  opt.settings = settings_from(settings_file, preset);
   opt.backend = qp_backend_from_string(backend);
   apply_plant_options(me, plant, opt);
   for (const auto& m : models)
@@ -127,7 +127,7 @@ int compare(std::vector<std::string> robots, const std::string& task,
 Command add_compare_command(CLI::App& app) {
   struct Args {
     std::vector<std::string> robots, controllers;
-    std::string task = "tasks/spiral.yaml", settings, out = "results/compare", backend;
+    std::string task = "tasks/spiral.yaml", settings, preset, out = "results/compare", backend;
     bool no_report = false;
     PlantArgs plant;
   };
@@ -137,13 +137,14 @@ Command add_compare_command(CLI::App& app) {
   c->add_option("--task", a->task, "task YAML")->capture_default_str();
   c->add_option("--controllers", a->controllers, "subset of hmpc mpc hqp");
   c->add_option("--settings", a->settings, "controller settings YAML");
+  add_preset_option(c, a->preset);
   c->add_option("--out", a->out, "output directory")->capture_default_str();
   add_qp_backend_option(c, a->backend);
   c->add_flag("--no-report", a->no_report, "skip the figures and report.md");
   add_plant_options(c, a->plant);
   return {c, [a] {
-            return compare(a->robots, a->task, a->controllers, a->settings, a->backend, a->out,
-                           !a->no_report, a->plant);
+            return compare(a->robots, a->task, a->controllers, a->settings, a->preset, a->backend,
+                           a->out, !a->no_report, a->plant);
           }};
 }
 

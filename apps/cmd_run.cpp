@@ -8,7 +8,8 @@ namespace hmpc::cli {
 
 Command add_run_command(CLI::App& app) {
   struct Args {
-    std::string robot, task = "tasks/spiral.yaml", controller = "hmpc", settings, out, backend;
+    std::string robot, task = "tasks/spiral.yaml", controller = "hmpc", settings, preset, out,
+                       backend;
     PlantArgs plant;
   };
   auto a = std::make_shared<Args>();
@@ -17,6 +18,7 @@ Command add_run_command(CLI::App& app) {
   run->add_option("--task", a->task, "task YAML")->capture_default_str();
   run->add_option("--controller", a->controller, "hmpc | mpc | hqp")->capture_default_str();
   run->add_option("--settings", a->settings, "controller settings YAML (overrides defaults)");
+  add_preset_option(run, a->preset);
   run->add_option("--out", a->out, "directory for summary.json and log.csv");
   add_qp_backend_option(run, a->backend);
   add_plant_options(run, a->plant);
@@ -26,7 +28,7 @@ Command add_run_command(CLI::App& app) {
             const TaskSpec spec = load_task(shipped_path(a->task));
             RunOptions opt;
             opt.controller = controller_kind_from_string(a->controller);
-            opt.settings = settings_from(a->settings);
+            opt.settings = settings_from(a->settings, a->preset);
             opt.backend = qp_backend_from_string(a->backend);
             apply_plant_options("hmpc run", a->plant, opt);
             check_run(model, spec, opt);

@@ -66,7 +66,7 @@ struct SweepArgs {
   int count = 0;
   unsigned long long seed = 1;
   int dof_min = 4, dof_max = 7;
-  std::string task, controller = "hmpc", settings, out, robot = "robots/B.yaml", backend;
+  std::string task, controller = "hmpc", settings, preset, out, robot = "robots/B.yaml", backend;
   long long long_steps = 0;
   PlantArgs plant;  ///< its noise and model error seeded by `seed`
 };
@@ -77,7 +77,7 @@ int long_run(const SweepArgs& a) {
                      "must be between 1000 and 1e8 steps, got " + std::to_string(a.long_steps));
   const RobotModel model = RobotModel::from_file(shipped_path(a.robot));
   const ControllerKind kind = controller_kind_from_string(a.controller);
-  const ControllerSettings settings = settings_from(a.settings);
+  const ControllerSettings settings = settings_from(a.settings, a.preset);
   const QpBackend backend = qp_backend_from_string(a.backend);
 
   const long long steps = a.long_steps;
@@ -205,7 +205,7 @@ int sweep(const SweepArgs& a) {
                          std::to_string(a.dof_max));
   RunOptions opt;
   opt.controller = controller_kind_from_string(a.controller);
-  opt.settings = settings_from(a.settings);
+  opt.settings = settings_from(a.settings, a.preset);
   opt.backend = qp_backend_from_string(a.backend);
   {
     PlantArgs plant = a.plant;
@@ -391,6 +391,7 @@ Command add_sweep_command(CLI::App& app) {
   c->add_option("--task", a->task, "task YAML instead of the scaled spiral");
   c->add_option("--controller", a->controller, "hmpc | mpc | hqp")->capture_default_str();
   c->add_option("--settings", a->settings, "controller settings YAML");
+  add_preset_option(c, a->preset);
   c->add_option("--out", a->out, "directory for summary.json (long.json with --long)");
   add_qp_backend_option(c, a->backend);
   c->add_option("--long", a->long_steps,

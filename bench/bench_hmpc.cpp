@@ -18,8 +18,9 @@
 //   Step/<controller>/<robot>     the whole Controller::step (counters: allocs/step,
 //                                 heap allocations per step after the first; and the
 //                                 mean time of each stage, from ControlOutput::timings)
-//   Step/hmpc_paper/<robot>       hmpc with plan_from_previous off (the fixed-model
-//                                 high level every step, as Algorithm 1)
+//   Step/hmpc_refined/<robot>     hmpc, hierarchy_mode refined (the fixed-model
+//                                 high level every step, and the refinement)
+//   Step/hmpc_paper/<robot>       hmpc with the paper preset (Algorithm 1)
 //   Step/<controller>_reinit/D    the same with qpOASES re-initialised every solve
 //   Step/<controller>_proxsuite/D the same with the ProxSuite dense backend
 //   Step/<controller>_dual_active_set/D  the same with hmpc's dual active-set backend
@@ -355,10 +356,9 @@ void Step(benchmark::State& state, std::string robot, ControllerKind kind) {
   run_steps(state, replay(robot, kind), kind, ControllerSettings{});
 }
 
-/// hmpc with plan_from_previous off: the fixed-model high level every step.
-void StepPaper(benchmark::State& state, std::string robot) {
-  ControllerSettings s;
-  s.plan_from_previous = false;
+/// hmpc with other settings: hierarchy_mode refined (the fixed-model high
+/// level every step) or the paper preset.
+void StepWith(benchmark::State& state, std::string robot, ControllerSettings s) {
   run_steps(state, replay(robot, ControllerKind::Hmpc), ControllerKind::Hmpc, s);
 }
 
@@ -527,9 +527,15 @@ void register_all() {
         ->DenseRange(4, 7)
         ->Unit(benchmark::kMicrosecond);
   }
-  for (const auto& rb : kRobots)
-    benchmark::RegisterBenchmark(("Step/hmpc_paper/" + rb).c_str(), StepPaper, rb)
+  ControllerSettings refined;
+  refined.hierarchy_mode = HierarchyMode::Refined;
+  for (const auto& rb : kRobots) {
+    benchmark::RegisterBenchmark(("Step/hmpc_refined/" + rb).c_str(), StepWith, rb, refined)
         ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("Step/hmpc_paper/" + rb).c_str(), StepWith, rb,
+                                 preset_settings(Preset::Paper))
+        ->Unit(benchmark::kMicrosecond);
+  }
 }
 
 }  // namespace

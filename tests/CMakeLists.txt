@@ -30,6 +30,8 @@ if(HMPC_SANITIZE)
   set_tests_properties(test_dual_active_set_loop PROPERTIES ENVIRONMENT "GTEST_FILTER=*/D")
   set_tests_properties(test_closed_loop PROPERTIES ENVIRONMENT
     "GTEST_FILTER=-*SpiralLoop*/A_*:*SpiralLoop*/C_*:*SpiralLoop*/E_*")
+  set_tests_properties(test_presets PROPERTIES ENVIRONMENT
+    "GTEST_FILTER=-*PaperPresetLoop*/B_*:*PaperPresetLoop*/C_*:*PaperPresetLoop*/E_*")
 endif()
 
 # The Python report scripts' own tests (fabricated compare directories); not

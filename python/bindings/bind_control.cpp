@@ -40,16 +40,30 @@ PlantKind plant_of(nb::handle h) {
   return cast_field<PlantKind>(h, "plant", "'kinematic' | 'mujoco' or a PlantKind");
 }
 
-PriorityMode mode_of(nb::handle h) {
+// An enum field given as its name or as the enum; from_string's refusal
+// names the expected values.
+template <class E>
+E enum_of(nb::handle h, const char* field, E (*from_string)(const std::string&),
+          const char* expected) {
   if (nb::isinstance<nb::str>(h)) {
-    const std::string s = nb::cast<std::string>(h);
-    if (s == "inequality") return PriorityMode::Inequality;
-    if (s == "equality") return PriorityMode::Equality;
-    throw std::invalid_argument("priority_mode: expected 'inequality' or 'equality', got '" + s +
-                                "'");
+    try {
+      return from_string(nb::cast<std::string>(h));
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string(field) + ": " + e.what());
+    }
   }
-  return cast_field<PriorityMode>(h, "priority_mode",
-                                  "'inequality' | 'equality' or a PriorityMode");
+  return cast_field<E>(h, field, expected);
+}
+PriorityMode mode_of(nb::handle h) {
+  return enum_of(h, "priority_mode", priority_mode_from_string,
+                 "'inequality' | 'equality' or a PriorityMode");
+}
+HierarchyMode hierarchy_of(nb::handle h) {
+  return enum_of(h, "hierarchy_mode", hierarchy_mode_from_string,
+                 "'shifted_plan' | 'refined' | 'paper' | 'high_level_only' or a HierarchyMode");
+}
+Preset preset_of(nb::handle h) {
+  return enum_of(h, "preset", preset_from_string, "'default' | 'paper' or a Preset");
 }
 
 void bind_settings(nb::module_& m) {
@@ -58,6 +72,8 @@ void bind_settings(nb::module_& m) {
       "The controller parameters shared by every robot (include/hmpc/control/settings.hpp "
       "documents each field, its unit and range). ControllerSettings(**fields).");
   Fields<ControllerSettings>(cls)
+      .rw("preset", &ControllerSettings::preset, preset_of,
+          "Preset these settings started from; paper: validate() checks its forced fields")
       .rw("dt", &ControllerSettings::dt, "control period and prediction step, s")
       .rw("N_h", &ControllerSettings::N_h, "high-level horizon, steps (also mpc's)")
       .rw("N_l", &ControllerSettings::N_l, "low-level horizon, steps")
@@ -76,11 +92,9 @@ void bind_settings(nb::module_& m) {
       .rw("terminal_weight", &ControllerSettings::terminal_weight, "terminal pose weight factor")
       .rw("priority_mode", &ControllerSettings::priority_mode, mode_of, "PriorityMode or its name")
       .rw("priority_tolerance", &ControllerSettings::priority_tolerance, "m or rad")
-      .rw("refine_priority", &ControllerSettings::refine_priority, "re-solve the high task")
-      .rw("plan_from_previous", &ControllerSettings::plan_from_previous,
-          "shift the last refined plan (needs refine_priority)")
+      .rw("hierarchy_mode", &ControllerSettings::hierarchy_mode, hierarchy_of,
+          "HierarchyMode or its name: model sequence and priority bounds")
       .rw("low_level_keeps_high_cost", &ControllerSettings::low_level_keeps_high_cost, "")
-      .rw("high_level_only", &ControllerSettings::high_level_only, "diagnostic")
       .rw("command_delay", &ControllerSettings::command_delay, "compensate a one-period delay")
       .rw("position_noise", &ControllerSettings::position_noise, "stated std, rad")
       .rw("velocity_noise", &ControllerSettings::velocity_noise, "stated std, rad/s")
@@ -91,7 +105,22 @@ void bind_settings(nb::module_& m) {
       .rw("qp_hot_start", &ControllerSettings::qp_hot_start, "")
       .finish("ControllerSettings");
   cls.def("validate", &ControllerSettings::validate,
-          "Raises ValueError naming the field when one is out of range.");
+          "Raises ValueError naming the field when one is out of range or contradicts the "
+          "paper preset.");
+  m.def(
+      "preset_settings", [](nb::handle p) { return preset_settings(preset_of(p)); },
+      nb::arg("preset"),
+      "The settings of a preset ('default' | 'paper' or a Preset): the defaults, or the "
+      "defaults with the paper preset's forced fields.");
+  m.def(
+      "paper_preset_fields",
+      [] {
+        nb::list out;
+        for (const PresetField& f : paper_preset_fields())
+          out.append(nb::make_tuple(f.name, f.value, f.why));
+        return out;
+      },
+      "The fields the paper preset forces: a list of (name, value, why).");
 
   m.def(
       "load_controller_settings",

@@ -67,6 +67,12 @@ void bind_enums(nb::module_& m) {
   nb::enum_<PriorityMode>(m, "PriorityMode")
       .value("inequality", PriorityMode::Inequality)
       .value("equality", PriorityMode::Equality);
+  nb::enum_<HierarchyMode>(m, "HierarchyMode")
+      .value("shifted_plan", HierarchyMode::ShiftedPlan)
+      .value("refined", HierarchyMode::Refined)
+      .value("paper", HierarchyMode::Paper)
+      .value("high_level_only", HierarchyMode::HighLevelOnly);
+  nb::enum_<Preset>(m, "Preset").value("default", Preset::Default).value("paper", Preset::Paper);
   nb::enum_<QpBackend>(m, "QpBackend", "QP solver of the controllers' levels.")
       .value("dual_active_set", QpBackend::DualActiveSet)
       .value("qpoases", QpBackend::QpOases)

@@ -271,7 +271,8 @@ class HierarchicalController final : public ControllerBase {
               backend),
         low_(model, s, kind == ControllerKind::Hqp ? 1 : s.N_l, detail::LevelRole::Low, true,
              backend),
-        refine_(kind == ControllerKind::Hmpc && s.refine_priority
+        refine_(kind == ControllerKind::Hmpc && (s.hierarchy_mode == HierarchyMode::ShiftedPlan ||
+                                                 s.hierarchy_mode == HierarchyMode::Refined)
                     ? std::make_unique<detail::Level>(model, s, s.N_l, detail::LevelRole::High,
                                                       false, backend)
                     : nullptr),
@@ -304,15 +305,16 @@ class HierarchicalController final : public ControllerBase {
 
     // 1. The nominal trajectory.
     clock.begin(&StepTimings::nominal);
+    const bool high_only = settings_.hierarchy_mode == HierarchyMode::HighLevelOnly;
     const bool from_plan =
-        refine_ && settings_.plan_from_previous && have_plan_ && !settings_.high_level_only;
+        refine_ && settings_.hierarchy_mode == HierarchyMode::ShiftedPlan && have_plan_;
     have_plan_ = false;
     nominal_ = from_plan ? &plan_pred_ : &high_pred_;
     if (from_plan) {
       shift_plan(q, v);
     } else {
       if (!solve_high(t, q, v, reference, out)) return;
-      if (settings_.high_level_only) {
+      if (high_only) {
         finish_step(q, v, high_.solution().head(model_.nv()), FallbackReason::None, out);
         return;
       }
@@ -377,7 +379,7 @@ class HierarchicalController final : public ControllerBase {
     return true;
   }
 
-  /// Stage 1 with plan_from_previous: the refinement's plan of the last
+  /// Stage 1 with HierarchyMode::ShiftedPlan: the refinement's plan of the last
   /// period shifted by one step (its last input held), rolled out from the
   /// measured state into plan_pred_.
   void shift_plan(const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v) noexcept {
@@ -439,13 +441,13 @@ class HierarchicalController final : public ControllerBase {
 
   ControllerKind kind_;
   detail::Level high_, low_;
-  std::unique_ptr<detail::Level> refine_;  // hmpc with refine_priority only
+  std::unique_ptr<detail::Level> refine_;  // hmpc with ShiftedPlan or Refined only
   detail::Horizon high_horizon_;           // the high level's fixed model
   detail::Horizon horizon_;                // along the nominal: refinement and low level
   KinematicsData nominal_kin_;
   Vector a_star_, e_star_;  // N_l nv, 6 N_l: the priority targets
   Prediction high_pred_, low_pred_;
-  // plan_from_previous: the shifted plan (N_l nv) and its rollout.
+  // ShiftedPlan: the shifted plan (N_l nv) and its rollout.
   Vector plan_;
   Prediction plan_pred_;
   bool have_plan_ = false;                   // refine_'s solution is this period's plan
@@ -508,6 +510,9 @@ std::unique_ptr<Controller> make_controller(ControllerKind kind, const RobotMode
     case ControllerKind::Hqp:
       return std::make_unique<HierarchicalController>(kind, model, settings, backend);
     case ControllerKind::Mpc:
+      if (settings.hierarchy_mode == HierarchyMode::HighLevelOnly)
+        throw std::invalid_argument(
+            "hierarchy_mode high_level_only needs a hierarchy: mpc has a single level");
       return std::make_unique<WeightedMpcController>(model, settings, backend);
   }
   throw std::invalid_argument("make_controller: unknown controller kind");

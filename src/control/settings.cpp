@@ -27,6 +27,100 @@ ControllerKind controller_kind_from_string(const std::string& s) {
   throw std::invalid_argument("unknown controller '" + s + "' (expected hmpc, mpc or hqp)");
 }
 
+PriorityMode priority_mode_from_string(const std::string& s) {
+  if (s == "inequality") return PriorityMode::Inequality;
+  if (s == "equality") return PriorityMode::Equality;
+  throw std::invalid_argument("expected 'inequality' or 'equality', got '" + s + "'");
+}
+const char* to_string(PriorityMode m) {
+  return m == PriorityMode::Equality ? "equality" : "inequality";
+}
+
+HierarchyMode hierarchy_mode_from_string(const std::string& s) {
+  if (s == "shifted_plan") return HierarchyMode::ShiftedPlan;
+  if (s == "refined") return HierarchyMode::Refined;
+  if (s == "paper") return HierarchyMode::Paper;
+  if (s == "high_level_only") return HierarchyMode::HighLevelOnly;
+  throw std::invalid_argument(
+      "expected 'shifted_plan', 'refined', 'paper' or 'high_level_only', got '" + s + "'");
+}
+const char* to_string(HierarchyMode m) {
+  switch (m) {
+    case HierarchyMode::ShiftedPlan:
+      return "shifted_plan";
+    case HierarchyMode::Refined:
+      return "refined";
+    case HierarchyMode::Paper:
+      return "paper";
+    case HierarchyMode::HighLevelOnly:
+      return "high_level_only";
+  }
+  return "?";
+}
+
+Preset preset_from_string(const std::string& s) {
+  if (s == "default") return Preset::Default;
+  if (s == "paper") return Preset::Paper;
+  throw std::invalid_argument("expected 'default' or 'paper', got '" + s + "'");
+}
+const char* to_string(Preset p) { return p == Preset::Paper ? "paper" : "default"; }
+
+namespace {
+
+// The paper preset's forced fields: the table (names, values as text, why)
+// and, in the same order, the check and the assignment of each.
+struct ForcedField {
+  PresetField doc;
+  bool (*holds)(const ControllerSettings&);
+  void (*force)(ControllerSettings&);
+};
+
+const std::vector<ForcedField>& forced_fields() {
+  static const std::vector<ForcedField> fields = {
+      {{"hierarchy_mode", "paper",
+        "Algorithm 1: the fixed-model high level every step, e* its answer"},
+       [](const ControllerSettings& s) { return s.hierarchy_mode == HierarchyMode::Paper; },
+       [](ControllerSettings& s) { s.hierarchy_mode = HierarchyMode::Paper; }},
+      {{"priority_mode", "equality",
+        "the low level's printed equality B2 u2 = B1 (eq. 10), read as e_H(a) = e_H(a*)"},
+       [](const ControllerSettings& s) { return s.priority_mode == PriorityMode::Equality; },
+       [](ControllerSettings& s) { s.priority_mode = PriorityMode::Equality; }},
+      {{"error_saturation", "0", "the paper's cost (eq. 5-7) has no error saturation"},
+       [](const ControllerSettings& s) { return s.error_saturation == 0.0; },
+       [](ControllerSettings& s) { s.error_saturation = 0.0; }},
+      {{"regularisation_jerk_time", "0", "the paper's R has no acceleration-change term"},
+       [](const ControllerSettings& s) { return s.regularisation_jerk_time == 0.0; },
+       [](ControllerSettings& s) { s.regularisation_jerk_time = 0.0; }},
+      {{"low_level_keeps_high_cost", "false",
+        "the low level's cost is Q^(2) (secondary directions) and R only"},
+       [](const ControllerSettings& s) { return !s.low_level_keeps_high_cost; },
+       [](ControllerSettings& s) { s.low_level_keeps_high_cost = false; }},
+      {{"terminal_weight", "1", "the paper's Q_k is the same at every step"},
+       [](const ControllerSettings& s) { return s.terminal_weight == 1.0; },
+       [](ControllerSettings& s) { s.terminal_weight = 1.0; }},
+  };
+  return fields;
+}
+
+}  // namespace
+
+const std::vector<PresetField>& paper_preset_fields() {
+  static const std::vector<PresetField> docs = [] {
+    std::vector<PresetField> d;
+    for (const auto& f : forced_fields()) d.push_back(f.doc);
+    return d;
+  }();
+  return docs;
+}
+
+ControllerSettings preset_settings(Preset p) {
+  ControllerSettings s;
+  s.preset = p;
+  if (p == Preset::Paper)
+    for (const auto& f : forced_fields()) f.force(s);
+  return s;
+}
+
 void ControllerSettings::validate() const {
   auto positive = [](double x, const char* name) {
     if (!(std::isfinite(x) && x > 0))
@@ -66,6 +160,12 @@ void ControllerSettings::validate() const {
   if (!(std::isfinite(margin_sigmas) && margin_sigmas >= 0 && margin_sigmas <= 10))
     throw std::invalid_argument("margin_sigmas must be in [0, 10]");
   if (qp_max_iterations < 1) throw std::invalid_argument("qp_max_iterations must be >= 1");
+  if (preset == Preset::Paper)
+    for (const auto& f : forced_fields())
+      if (!f.holds(*this))
+        throw std::invalid_argument(std::string(f.doc.name) +
+                                    " contradicts preset paper, which forces it to " + f.doc.value +
+                                    " (" + f.doc.why + "); drop the preset or the override");
 }
 
 }  // namespace hmpc

@@ -169,6 +169,9 @@ RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const R
   s.robot = model.name();
   s.task = task.name;
   s.controller = to_string(opt.controller);
+  s.preset = to_string(opt.settings.preset);
+  s.hierarchy_mode = to_string(opt.settings.hierarchy_mode);
+  s.priority_mode = to_string(opt.settings.priority_mode);
   s.dof = nv;
   s.dt = dt;
   s.limits = model.limits();

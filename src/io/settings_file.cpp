@@ -57,6 +57,18 @@ ControllerSettings parse_controller_settings(const std::string& text,
     return
         [&dst, &f](const YAML::Node& n, const std::string& key) { dst = yaml::as_int(n, f, key); };
   };
+  // An enum field read from its name by from_string (which throws
+  // std::invalid_argument with the expected names).
+  auto named = [&](auto& dst, auto from_string) -> Setter {
+    return [&dst, from_string, &f](const YAML::Node& n, const std::string& key) {
+      const std::string v = yaml::as_string(n, f, key);
+      try {
+        dst = from_string(v);
+      } catch (const std::invalid_argument& e) {
+        throw InputError(f, key, e.what(), yaml::line(n));
+      }
+    };
+  };
   auto boolean = [&](bool& dst) -> Setter {
     return
         [&dst, &f](const YAML::Node& n, const std::string& key) { dst = yaml::as_bool(n, f, key); };
@@ -76,9 +88,6 @@ ControllerSettings parse_controller_settings(const std::string& text,
       {"terminal_weight", real(s.terminal_weight)},
       {"priority_tolerance", real(s.priority_tolerance)},
       {"low_level_keeps_high_cost", boolean(s.low_level_keeps_high_cost)},
-      {"refine_priority", boolean(s.refine_priority)},
-      {"plan_from_previous", boolean(s.plan_from_previous)},
-      {"high_level_only", boolean(s.high_level_only)},
       {"command_delay", boolean(s.command_delay)},
       {"position_noise", real(s.position_noise)},
       {"velocity_noise", real(s.velocity_noise)},
@@ -87,18 +96,29 @@ ControllerSettings parse_controller_settings(const std::string& text,
       {"margin_sigmas", real(s.margin_sigmas)},
       {"qp_max_iterations", integer(s.qp_max_iterations)},
       {"qp_hot_start", boolean(s.qp_hot_start)},
-      {"priority_mode",
-       [&s, &f](const YAML::Node& n, const std::string& key) {
-         const std::string v = yaml::as_string(n, f, key);
-         if (v == "inequality")
-           s.priority_mode = PriorityMode::Inequality;
-         else if (v == "equality")
-           s.priority_mode = PriorityMode::Equality;
-         else
-           throw InputError(f, key, "expected 'inequality' or 'equality', got '" + v + "'",
-                            yaml::line(n));
-       }},
+      {"priority_mode", named(s.priority_mode, priority_mode_from_string)},
+      {"hierarchy_mode", named(s.hierarchy_mode, hierarchy_mode_from_string)},
+      // Applied before every other key (below); listed for the key check.
+      {"preset", [](const YAML::Node&, const std::string&) {}},
   };
+  // The keys replaced by hierarchy_mode: refused with the replacement named,
+  // not silently read as something else.
+  static const std::map<std::string, std::string> replaced = {
+      {"refine_priority",
+       "replaced by hierarchy_mode: 'refined' or 'shifted_plan' (true), 'paper' (false)"},
+      {"plan_from_previous",
+       "replaced by hierarchy_mode: 'shifted_plan' (true), 'refined' or 'paper' (false)"},
+      {"high_level_only", "replaced by hierarchy_mode: 'high_level_only'"},
+  };
+  // A preset is the base the other keys override, whatever the key order.
+  if (const YAML::Node p = root["preset"]) {
+    const std::string v = yaml::as_string(p, f, "preset");
+    try {
+      s = preset_settings(preset_from_string(v));
+    } catch (const std::invalid_argument& e) {
+      throw InputError(f, "preset", e.what(), yaml::line(p));
+    }
+  }
   std::vector<std::string> known;
   for (const auto& [k, _] : setters) known.push_back(k);
   std::vector<std::string> seen;
@@ -109,6 +129,8 @@ ControllerSettings parse_controller_settings(const std::string& text,
     if (std::find(seen.begin(), seen.end(), key) != seen.end())
       throw InputError(f, key, "duplicate key", yaml::line(kv.first));
     seen.push_back(key);
+    if (auto r = replaced.find(key); r != replaced.end())
+      throw InputError(f, key, r->second, yaml::line(kv.first));
     auto it = setters.find(key);
     if (it == setters.end())
       throw InputError(f, key, "unknown setting" + yaml::suggestion(key, known),

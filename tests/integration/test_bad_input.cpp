@@ -192,7 +192,7 @@ std::vector<Case> cases() {
       {"S6", "run " + kR + "--settings " + kBad + "settings_type.yaml",
        kBad + "settings_type.yaml:1: N_h: expected an integer"},
       {"S7", "run " + kR + "--settings " + kBad + "settings_bool.yaml",
-       kBad + "settings_bool.yaml:1: refine_priority: expected true or false"},
+       kBad + "settings_bool.yaml:1: low_level_keeps_high_cost: expected true or false"},
       {"S8", "run " + kR + "--settings " + kBad + "settings_mode.yaml",
        kBad + "settings_mode.yaml:1: priority_mode: expected 'inequality' or 'equality'"},
       {"S9", "run " + kR + "--settings " + kBad + "settings_nan.yaml",
@@ -213,6 +213,17 @@ std::vector<Case> cases() {
        kBad + "settings_key_not_scalar.yaml:1: expected a setting name"},
       {"S17", "run " + kR + "--settings " + kBad + "settings_tiny_dt.yaml",
        kBad + "settings_tiny_dt.yaml:1: dt: dt must be in [1e-4, 1] s"},
+      {"S18", "run " + kR + "--settings " + kBad + "settings_replaced_key.yaml",
+       kBad + "settings_replaced_key.yaml:1: refine_priority: replaced by hierarchy_mode"},
+      {"S19", "run " + kR + "--settings " + kBad + "settings_preset_contradiction.yaml",
+       kBad + "settings_preset_contradiction.yaml:2: error_saturation: error_saturation "
+              "contradicts preset paper, which forces it to 0"},
+      {"S20", "run " + kR + "--settings " + kBad + "settings_hierarchy_mode.yaml",
+       kBad + "settings_hierarchy_mode.yaml:1: hierarchy_mode: expected 'shifted_plan'"},
+      {"S21", "run " + kR + "--preset default --settings tests/data/settings_paper.yaml",
+       "tests/data/settings_paper.yaml: preset: the file's preset 'paper' contradicts --preset "
+       "default"},
+      {"S22", "run " + kR + "--preset Paper", "hmpc: --preset: expected 'default' or 'paper'"},
       // --- flags ----------------------------------------------------------------
       // CLI11's own parse errors: the flag and a hint line.
       {"F1", "run", "--robot is required", true, false},
@@ -224,15 +235,30 @@ std::vector<Case> cases() {
       {"F7", "run " + kR + "--controller pid", "unknown controller 'pid'"},
       {"F8", "run " + kR + "--noise-q -1", "hmpc run: --noise-q: must be in [0, 1] rad, got -1"},
       {"F9", "run " + kR + "--noise-q nan", "hmpc run: --noise-q: must be in [0, 1] rad, got nan"},
-      {"F28", "run " + kR + "--plant bullet", "hmpc run: --plant: expected kinematic or mujoco, got 'bullet'"},
-      {"F29", "run " + kR + "--model-error 0.2", "hmpc run: --model-error: the kinematic plant has no masses to get wrong; add --plant mujoco"},
-      {"F30", "run " + kR + "--plant mujoco --payload -1", "hmpc run: --payload: must be in [0, 100] kg, got -1"},
-      {"F31", "run " + kR + "--plant mujoco --model-error 2", "hmpc run: --model-error: must be in [0, 0.9], got 2"},
-      {"F33", "run " + kR + "--noise-q 0.9", "position_noise: the position margin of 4.050000 rad leaves joint 0 less than a tenth of its range of 5.500000 rad"},
-      {"F34", "run " + kR + "--noise-v 9", "velocity_noise: the velocity margin of 40.500000 rad/s leaves joint 0 less than a tenth of its limit of 2.000000 rad/s"},
-      {"F35", "sweep --count 1 --noise-q 0.9", "position_noise: the position margin of 4.050000 rad leaves joint 0 less than a tenth of its range of 5.500000 rad"},
-      {"F36", "sweep --long 1000 --noise-v 9", "velocity_noise: the velocity margin of 40.500000 rad/s leaves joint 0 less than a tenth of its limit of 2.000000 rad/s"},
-      {"F32", "compare --payload 1", "hmpc compare: --payload: the kinematic plant has no dynamics to carry it; add --plant mujoco"},
+      {"F28", "run " + kR + "--plant bullet",
+       "hmpc run: --plant: expected kinematic or mujoco, got 'bullet'"},
+      {"F29", "run " + kR + "--model-error 0.2",
+       "hmpc run: --model-error: the kinematic plant has no masses to get wrong; add --plant "
+       "mujoco"},
+      {"F30", "run " + kR + "--plant mujoco --payload -1",
+       "hmpc run: --payload: must be in [0, 100] kg, got -1"},
+      {"F31", "run " + kR + "--plant mujoco --model-error 2",
+       "hmpc run: --model-error: must be in [0, 0.9], got 2"},
+      {"F33", "run " + kR + "--noise-q 0.9",
+       "position_noise: the position margin of 4.050000 rad leaves joint 0 less than a tenth of "
+       "its range of 5.500000 rad"},
+      {"F34", "run " + kR + "--noise-v 9",
+       "velocity_noise: the velocity margin of 40.500000 rad/s leaves joint 0 less than a tenth of "
+       "its limit of 2.000000 rad/s"},
+      {"F35", "sweep --count 1 --noise-q 0.9",
+       "position_noise: the position margin of 4.050000 rad leaves joint 0 less than a tenth of "
+       "its range of 5.500000 rad"},
+      {"F36", "sweep --long 1000 --noise-v 9",
+       "velocity_noise: the velocity margin of 40.500000 rad/s leaves joint 0 less than a tenth of "
+       "its limit of 2.000000 rad/s"},
+      {"F32", "compare --payload 1",
+       "hmpc compare: --payload: the kinematic plant has no dynamics to carry it; add --plant "
+       "mujoco"},
       {"F10", "compare --controllers foo", "unknown controller 'foo'"},
       {"F11", "compare --robots " + kRob + "unknown_key.yaml",
        kRob + "unknown_key.yaml:4: limts: unknown key"},

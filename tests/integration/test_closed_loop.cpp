@@ -18,19 +18,17 @@ using namespace hmpc;
 namespace {
 const std::vector<std::string> kRobots = {"A", "B", "C", "D", "E", "ur5", "panda"};
 
-const RunSummary& cached_run(const std::string& robot, ControllerKind kind, bool high_only = false,
-                             bool paper_plan = false) {
+const RunSummary& cached_run(const std::string& robot, ControllerKind kind,
+                             HierarchyMode mode = HierarchyMode::ShiftedPlan) {
   static std::map<std::string, RunSummary> cache;
-  const std::string key =
-      robot + to_string(kind) + (high_only ? "-high" : "") + (paper_plan ? "-paper" : "");
+  const std::string key = robot + to_string(kind) + "-" + to_string(mode);
   auto it = cache.find(key);
   if (it != cache.end()) return it->second;
   const RobotModel model = RobotModel::from_file("robots/" + robot + ".yaml");
   const TaskSpec task = load_task("tasks/spiral.yaml");
   RunOptions opt;
   opt.controller = kind;
-  opt.settings.high_level_only = high_only;
-  if (paper_plan) opt.settings.plan_from_previous = false;
+  opt.settings.hierarchy_mode = mode;
   return cache[key] = run_closed_loop(model, task, opt).summary;
 }
 }  // namespace
@@ -65,7 +63,8 @@ class Hierarchy : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(Hierarchy, HmpcIsNoWorseOnTheHighPriorityThanItsHighLevelAlone) {
   const RunSummary& full = cached_run(GetParam(), ControllerKind::Hmpc);
-  const RunSummary& high = cached_run(GetParam(), ControllerKind::Hmpc, true);
+  const RunSummary& high =
+      cached_run(GetParam(), ControllerKind::Hmpc, HierarchyMode::HighLevelOnly);
   // The low level only moves inside the high level's achieved errors; allow
   // 10 % + 1 um for the closed loop's different path.
   for (int i = 0; i < 4; ++i)
@@ -92,14 +91,14 @@ TEST_P(PaperClaim, HmpcHasTheLowestMedianHighPriorityErrorOnEveryAxis) {
 
 INSTANTIATE_TEST_SUITE_P(AllRobots, Hierarchy, ::testing::ValuesIn(kRobots));
 
-// plan_from_previous (default) against Algorithm 1 as written (the fixed-model
-// high level solved every step for the linearisation trajectory): the same
+// The shifted plan (default) against the fixed-model high level solved every
+// step for the linearisation trajectory (HierarchyMode::Refined): the same
 // tracking on every robot (figures: docs/results.md; docs/formulation.md
 // section 5); allowed here: 20 % + 0.5 um on the medians, 20 % + 2 um on the
 // maxima, the same orientation median to 5 %, no fallback.
 TEST_P(Hierarchy, PlanFromThePreviousPeriodTracksAsAlgorithm1) {
   const RunSummary& plan = cached_run(GetParam(), ControllerKind::Hmpc);
-  const RunSummary& paper = cached_run(GetParam(), ControllerKind::Hmpc, false, true);
+  const RunSummary& paper = cached_run(GetParam(), ControllerKind::Hmpc, HierarchyMode::Refined);
   EXPECT_TRUE(plan.completed);
   EXPECT_EQ(plan.fallbacks, 0);
   for (int i = 0; i < 4; ++i) {
@@ -140,14 +139,14 @@ class CountingSolver final : public QpSolver {
 };
 }  // namespace
 
-// With plan_from_previous the fixed-model high level runs once (the first
+// With the shifted plan the fixed-model high level runs once (the first
 // step has no plan) and the refinement and the low level every step; with
 // it off all three run every step. Both controllers on the same states.
 TEST(Hierarchy, PlanFromPreviousSolvesTheHighLevelOnlyWithoutAPlan) {
   const RobotModel model = RobotModel::from_file("robots/D.yaml");
   const TaskSpec task = load_task("tasks/spiral.yaml");
   for (const bool from_plan : {true, false}) {
-    SCOPED_TRACE(from_plan ? "plan_from_previous" : "Algorithm 1");
+    SCOPED_TRACE(from_plan ? "shifted_plan" : "refined");
     auto counts = std::make_shared<SolveCounts>();
     counts->solves.assign(3, 0);
     auto created = std::make_shared<int>(0);
@@ -155,7 +154,7 @@ TEST(Hierarchy, PlanFromPreviousSolvesTheHighLevelOnlyWithoutAPlan) {
       return std::make_unique<CountingSolver>(counts, (*created)++);
     };
     ControllerSettings s;
-    s.plan_from_previous = from_plan;
+    s.hierarchy_mode = from_plan ? HierarchyMode::ShiftedPlan : HierarchyMode::Refined;
     auto ctrl = make_controller(ControllerKind::Hmpc, model, s, factory);
     ASSERT_EQ(*created, 3);
     KinematicsData kin(model);

@@ -82,6 +82,30 @@ def test_input_errors_carry_file_field_and_line(root):
     assert e.value.file == "inline.yaml" and e.value.line == 1
 
 
+def test_presets_and_hierarchy_mode():
+    p = hmpc.preset_settings("paper")
+    assert p.preset == hmpc.Preset.paper
+    assert p.hierarchy_mode == hmpc.HierarchyMode.paper
+    assert p.priority_mode == hmpc.PriorityMode.equality
+    p.validate()
+    forced = {name for name, _value, _why in hmpc.paper_preset_fields()}
+    assert {"hierarchy_mode", "priority_mode", "error_saturation"} <= forced
+    p.error_saturation = 3.0
+    with pytest.raises(ValueError, match="error_saturation contradicts preset paper"):
+        p.validate()
+    s = hmpc.ControllerSettings(hierarchy_mode="refined")
+    assert s.hierarchy_mode == hmpc.HierarchyMode.refined
+    with pytest.raises(ValueError, match="hierarchy_mode"):
+        hmpc.ControllerSettings(hierarchy_mode="sideways")
+    with pytest.raises(ValueError, match="preset"):
+        hmpc.preset_settings("papr")
+    with pytest.raises(TypeError, match="plan_from_previous"):
+        hmpc.ControllerSettings(plan_from_previous=False)
+    with pytest.raises(hmpc.InputError) as e:
+        hmpc.parse_controller_settings("refine_priority: false\n", "old.yaml")
+    assert e.value.field == "refine_priority" and "hierarchy_mode" in e.value.message
+
+
 def test_settings_fields_and_validation():
     s = hmpc.ControllerSettings(N_h=12, N_l=12, priority_mode="equality")
     assert s.N_h == 12 and s.priority_mode == hmpc.PriorityMode.equality

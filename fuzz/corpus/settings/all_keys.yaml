@@ -1,3 +1,4 @@
+preset: default
 dt: 0.01
 N_h: 10
 N_l: 10
@@ -12,9 +13,7 @@ mpc_secondary_ratio: 1e-2
 terminal_weight: 1.0
 priority_mode: inequality
 priority_tolerance: 1e-8
-refine_priority: true
-plan_from_previous: true
+hierarchy_mode: shifted_plan
 low_level_keeps_high_cost: true
-high_level_only: false
 qp_max_iterations: 1000
 qp_hot_start: true

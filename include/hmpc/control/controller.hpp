@@ -11,12 +11,12 @@
 /// One hmpc step runs five stages, in the paper's order:
 ///   1. nominal trajectory: the high-level MPC with the model fixed at the
 ///      measured state (Algorithm 1), or the last period's refined plan
-///      shifted by one step (ControllerSettings::plan_from_previous);
+///      shifted by one step (HierarchyMode::ShiftedPlan);
 ///   2. linearisation: J_k, Jdot_k along the nominal trajectory, condensed
 ///      into the low level's prediction;
 ///   3. priority targets: what the high-priority task achieves in that
-///      model (the refinement QP, ControllerSettings::refine_priority, or the
-///      high level's answer), as bounds of the low level's priority rows;
+///      model (the refinement QP, HierarchyMode ShiftedPlan and Refined, or
+///      the high level's answer, Paper), as bounds of the low level's priority rows;
 ///   4. the low level: the secondary task under the priority rows;
 ///   5. the command: its first input, projected into the viable box.
 #include <memory>
@@ -112,7 +112,7 @@ class Controller {
   /// Forget warm starts (e.g. after a jump in the state).
   virtual void reset() noexcept = 0;
   /// The trajectory the last step's model was linearised along: hmpc's high
-  /// level's prediction (N_h + 1 columns) or, with plan_from_previous, the
+  /// level's prediction (N_h + 1 columns) or, with HierarchyMode::ShiftedPlan, the
   /// refinement's shifted plan (N_l + 1 columns); mpc's and hqp's own.
   virtual const Prediction& high_prediction() const = 0;
   /// The applied level's last predicted trajectory (the low level for hmpc/hqp).

@@ -6,6 +6,7 @@
 /// it; see docs/formulation.md for the cost each term enters.
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace hmpc {
 
@@ -24,8 +25,59 @@ enum class PriorityMode {
   Inequality,  ///< |e_H,k,i| <= |e*_H,k,i| + tol for every step k and high direction i
   Equality,    ///< e_H,k,i = e*_H,k,i: the high level's predicted task rows are kept exactly
 };
+/// "inequality" | "equality"; throws std::invalid_argument otherwise.
+PriorityMode priority_mode_from_string(const std::string& s);
+const char* to_string(PriorityMode m);
+
+/// What hmpc's step solves, and where its low level takes the model sequence
+/// J_k, Jdot_k and the priority bounds e* from (docs/formulation.md,
+/// section 5). One value instead of interacting booleans: every value is a
+/// consistent controller. For hqp (N = 1, no refinement and no plan to
+/// shift) ShiftedPlan, Refined and Paper are the same controller; mpc has a
+/// single level, ignores the mode and refuses HighLevelOnly (make_controller
+/// throws std::invalid_argument).
+enum class HierarchyMode {
+  /// Default. The refinement's plan of the previous period, shifted by one
+  /// step and rolled out from the measured state, is the model sequence; the
+  /// high-priority task re-solved in that time-varying model (the
+  /// refinement QP) gives e* and the next plan. The fixed-model high level
+  /// is solved only without a plan (first step, after a reset or a failed
+  /// refinement) or when the refinement fails. Real-time-iteration style.
+  ShiftedPlan,
+  /// The fixed-model high level every step gives the model sequence; the
+  /// refinement QP gives e*.
+  Refined,
+  /// Algorithm 1 as written: the fixed-model high level every step gives
+  /// the model sequence, and e* is its answer evaluated in the low level's
+  /// model (no refinement QP).
+  Paper,
+  /// Diagnostic: the high level's first input is applied, no low level.
+  HighLevelOnly,
+};
+/// "shifted_plan" | "refined" | "paper" | "high_level_only"; throws
+/// std::invalid_argument otherwise.
+HierarchyMode hierarchy_mode_from_string(const std::string& s);
+const char* to_string(HierarchyMode m);
+
+/// A named starting point for ControllerSettings (preset_settings()).
+enum class Preset {
+  Default,  ///< hmpc's own variant: the defaults of the fields below
+  /// The paper's Algorithm 1 as written: forces the fields listed by
+  /// paper_preset_fields() (validate() refuses settings that carry this
+  /// preset and differ from it in one of them).
+  Paper,
+};
+/// "default" | "paper"; throws std::invalid_argument otherwise.
+Preset preset_from_string(const std::string& s);
+const char* to_string(Preset p);
 
 struct ControllerSettings {
+  /// The preset these settings were started from (preset_settings()). Not a
+  /// switch by itself: with Preset::Paper, validate() checks that every field
+  /// the paper preset forces still holds its value, so a run reported as
+  /// "paper" is Algorithm 1.
+  Preset preset = Preset::Default;
+
   double dt = 0.01;  ///< control period and prediction step, s, in [1e-4, 1]
   int N_h = 10;      ///< high-level horizon (steps); also the `mpc` horizon
   int N_l = 10;      ///< low-level horizon (steps)
@@ -84,29 +136,11 @@ struct ControllerSettings {
   /// granted again at every control step, so the high-priority error can
   /// ratchet up by it each period (docs/formulation.md, section 5).
   double priority_tolerance = 1e-8;
-  /// Where the priority rows' bounds e* come from. false: the high level's
-  /// answer evaluated in the low level's model (the paper's reading, one QP
-  /// less). true (default): the high-priority task re-solved in the low
-  /// level's time-varying model, so e* is what the better model can achieve,
-  /// not the fixed model's plan with its linearisation error
-  /// (docs/formulation.md, section 5).
-  bool refine_priority = true;
-  /// Where hmpc's low level (and the refinement) take their model sequence
-  /// J_k, Jdot_k from. false: the paper's Algorithm 1, the high level's
-  /// prediction (a QP with the model fixed at the current state, solved every
-  /// step). true: the refinement's plan of the previous period, shifted by
-  /// one step and rolled out from the measured state (real-time-iteration
-  /// style); the fixed-model high level is then solved only when there is no
-  /// such plan (first step, after a reset or a failed refinement) or the
-  /// refinement fails. Needs refine_priority; hmpc only.
-  bool plan_from_previous = true;
+  /// What hmpc's step solves: the model sequence and e* (HierarchyMode).
+  HierarchyMode hierarchy_mode = HierarchyMode::ShiftedPlan;
   /// The low level also keeps the high-priority cost terms (it then improves
   /// them with its better model, inside the priority constraint).
   bool low_level_keeps_high_cost = true;
-
-  /// Diagnostic: hmpc/hqp apply the high level's first input and skip the
-  /// low level (the "high level alone" the tests compare hmpc against).
-  bool high_level_only = false;
 
   // --- the arm's joint interface (docs/plant.md, "Delay and margins") ---
   /// The arm applies each command one period after it was computed (a
@@ -140,9 +174,25 @@ struct ControllerSettings {
   int qp_max_iterations = 1000;
   bool qp_hot_start = true;
 
-  /// Throws std::invalid_argument naming the field when out of range.
+  /// Throws std::invalid_argument naming the field when out of range, or
+  /// when preset is Paper and a field it forces differs from its value; the
+  /// message starts with the field's name.
   void validate() const;
 };
+
+/// The settings of a preset: Default is ControllerSettings{}; Paper is the
+/// defaults with every field of paper_preset_fields() at its paper value.
+ControllerSettings preset_settings(Preset p);
+
+/// One field the paper preset forces: its name (the settings-file key), the
+/// value as text, and why (docs/formulation.md, "The paper preset").
+struct PresetField {
+  const char* name;
+  const char* value;
+  const char* why;
+};
+/// The fields forced by Preset::Paper, in the order validate() checks them.
+const std::vector<PresetField>& paper_preset_fields();
 
 /// Settings files (YAML): load_controller_settings, in the io layer
 /// (hmpc/io/settings_file.hpp).

@@ -203,6 +203,9 @@ inline constexpr std::array<const char*, 5> kStageNames = {"nominal", "linearisa
 
 struct RunSummary {
   std::string robot, task, controller;
+  /// The controller's settings preset and modes, by name (to_string of
+  /// ControllerSettings::preset, hierarchy_mode, priority_mode).
+  std::string preset, hierarchy_mode, priority_mode;
   int dof = 0;
   int steps = 0;
   double dt = 0;

@@ -16,7 +16,13 @@ struct SettingsFileLimits {
 };
 
 /// `base` overridden by the keys of a YAML file (same names as the fields;
-/// `priority_mode: inequality|equality`), then validated. Unknown keys,
+/// enums by name: `priority_mode: inequality|equality`, `hierarchy_mode:
+/// shifted_plan|refined|paper|high_level_only`), then validated. A
+/// `preset: default|paper` key replaces `base` by preset_settings() before
+/// the other keys apply, wherever it stands in the file; a key that
+/// contradicts the paper preset is then refused by validate(). The keys
+/// `refine_priority`, `plan_from_previous` and `high_level_only` are
+/// refused with their hierarchy_mode replacement named. Unknown keys,
 /// wrong types and out-of-range values throw InputError naming file, field
 /// and line; so do a file that is not a regular file, is over
 /// SettingsFileLimits::max_bytes or holds more than one YAML document.

@@ -1,1 +1,1 @@
-refine_priority: maybe
+low_level_keeps_high_cost: maybe

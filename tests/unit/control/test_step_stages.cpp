@@ -105,11 +105,11 @@ TEST(StepStages, StagesAreNonNegativeAndSumToAtMostTheTotal) {
   }
 }
 
-// hmpc's high level alone (high_level_only): the nominal stage is the step,
+// hmpc's high level alone (HierarchyMode::HighLevelOnly): the nominal stage is the step,
 // no priority targets, no low level.
 TEST(StepStages, TheHighLevelAloneIsTheNominalStage) {
   ControllerSettings s;
-  s.high_level_only = true;
+  s.hierarchy_mode = HierarchyMode::HighLevelOnly;
   for (const StepTimings& t : step_timings(ControllerKind::Hmpc, s, 20)) {
     expect_accounted(t);
     EXPECT_GT(t.nominal, 0.0);

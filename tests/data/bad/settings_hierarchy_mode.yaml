@@ -1,0 +1,1 @@
+hierarchy_mode: shifted

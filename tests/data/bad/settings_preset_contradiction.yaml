@@ -1,0 +1,2 @@
+preset: paper
+error_saturation: 3
