@@ -213,12 +213,52 @@ RobotDescription load_robot_description(const fs::path& yaml_file) {
 
   if (const YAML::Node lim = root["limits"]) {
     d.limits_line = yaml::line(lim);
-    r.require_map(lim, "limits", "expected {position, velocity, acceleration}");
-    r.check_keys(lim, "limits", {"position", "velocity", "acceleration"});
-    if (lim["position"]) d.limit_position = r.positive(lim["position"], "limits.position");
-    if (lim["velocity"]) d.limit_velocity = r.positive(lim["velocity"], "limits.velocity");
-    if (lim["acceleration"])
-      d.limit_acceleration = r.positive(lim["acceleration"], "limits.acceleration");
+    r.require_map(lim, "limits", "expected {position, velocity, acceleration, effort}");
+    r.check_keys(lim, "limits", {"position", "velocity", "acceleration", "effort"});
+    // Each limit: one number for every joint, or a list with one entry per joint.
+    const char* keys[] = {"position", "velocity", "acceleration", "effort"};
+    for (int k = 0; k < 4; ++k)
+      if (const YAML::Node n = lim[keys[k]])
+        d.limit_lines[static_cast<std::size_t>(k)] = yaml::line(n);
+    auto each = [&](const char* key, double& all, std::vector<double>& per_joint) {
+      const YAML::Node n = lim[key];
+      if (!n) return;
+      const std::string field = std::string("limits.") + key;
+      if (!n.IsSequence()) {
+        all = r.positive(n, field);
+        return;
+      }
+      if (n.size() == 0 || n.size() > static_cast<std::size_t>(RobotBounds::max_dof))
+        r.fail(field,
+               "expected one value per joint (1 to " + std::to_string(RobotBounds::max_dof) +
+                   " values)",
+               n);
+      for (std::size_t i = 0; i < n.size(); ++i)
+        per_joint.push_back(r.positive(n[i], field + "[" + std::to_string(i) + "]"));
+    };
+    if (const YAML::Node p = lim["position"]; p && p.IsSequence()) {
+      if (p.size() == 0 || p.size() > static_cast<std::size_t>(RobotBounds::max_dof))
+        r.fail("limits.position",
+               "expected one [lower, upper] pair per joint (1 to " +
+                   std::to_string(RobotBounds::max_dof) + " pairs), or one number (+-rad)",
+               p);
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        const std::string field = "limits.position[" + std::to_string(i) + "]";
+        const std::vector<double> lh = r.numbers(p[i], field, "expected [lower, upper] (rad)", 2);
+        if (!(lh[0] < lh[1]))
+          r.fail(field,
+                 "lower " + p[i][0].Scalar() + " must be below upper " + p[i][1].Scalar() +
+                     " (a joint held at one value is locked in the URDF: lower == upper there)",
+                 p[i]);
+        d.limit_position_each.push_back({lh[0], lh[1]});
+      }
+    } else {
+      std::vector<double> unused;
+      each("position", d.limit_position, unused);
+    }
+    each("velocity", d.limit_velocity, d.limit_velocity_each);
+    each("acceleration", d.limit_acceleration, d.limit_acceleration_each);
+    each("effort", d.limit_effort, d.limit_effort_each);
   }
 
   if (has_urdf) {

@@ -340,13 +340,28 @@ RobotModel::RobotModel(const RobotDescription& desc) {
                   desc.ee_frame_line);
   }
 
-  // Limits: YAML overrides, else the URDF's, else the defaults (docs/modules.md).
+  // Limits: the YAML's per-joint lists, else its single values, else the
+  // URDF's, else the defaults (docs/modules.md).
   const int n = model.nv;
+  auto check_count = [&](std::size_t given, const char* key, int k) {
+    if (given != 0 && given != static_cast<std::size_t>(n))
+      model_error(desc, std::string("limits.") + key,
+                  "has " + std::to_string(given) + " entries, the robot has " + std::to_string(n) +
+                      " joints (" + joined(impl->joint_names) + ")",
+                  desc.limit_lines[static_cast<std::size_t>(k)]);
+  };
+  check_count(desc.limit_position_each.size(), "position", 0);
+  check_count(desc.limit_velocity_each.size(), "velocity", 1);
+  check_count(desc.limit_acceleration_each.size(), "acceleration", 2);
+  check_count(desc.limit_effort_each.size(), "effort", 3);
   JointLimits& L = impl->limits;
   L.q_min.resize(n), L.q_max.resize(n), L.v_max.resize(n), L.a_max.resize(n);
   for (int i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
     double lo = model.lowerPositionLimit(i), hi = model.upperPositionLimit(i);
-    if (!std::isnan(desc.limit_position)) {
+    if (!desc.limit_position_each.empty()) {
+      lo = desc.limit_position_each[k][0], hi = desc.limit_position_each[k][1];
+    } else if (!std::isnan(desc.limit_position)) {
       lo = -desc.limit_position, hi = desc.limit_position;
     } else if (std::isfinite(lo) && std::isfinite(hi) && lo > hi) {
       // An inverted range is a broken URDF, not a missing limit: never invent one.
@@ -358,13 +373,22 @@ RobotModel::RobotModel(const RobotDescription& desc) {
       lo = -DefaultLimits::position, hi = DefaultLimits::position;
     }
     double v = model.upperVelocityLimit(i);
-    if (!std::isnan(desc.limit_velocity))
+    if (!desc.limit_velocity_each.empty())
+      v = desc.limit_velocity_each[k];
+    else if (!std::isnan(desc.limit_velocity))
       v = desc.limit_velocity;
     else if (!std::isfinite(v) || !(v > 0))
       v = DefaultLimits::velocity;
     L.q_min(i) = lo, L.q_max(i) = hi, L.v_max(i) = v;
-    L.a_max(i) =
-        std::isnan(desc.limit_acceleration) ? DefaultLimits::acceleration : desc.limit_acceleration;
+    L.a_max(i) = !desc.limit_acceleration_each.empty() ? desc.limit_acceleration_each[k]
+                 : std::isnan(desc.limit_acceleration) ? DefaultLimits::acceleration
+                                                       : desc.limit_acceleration;
+    // Effort (N m): only the physics plant reads it; the URDF's unless overridden.
+    if (!desc.limit_effort_each.empty())
+      model.upperEffortLimit(i) = desc.limit_effort_each[k];
+    else if (!std::isnan(desc.limit_effort))
+      model.upperEffortLimit(i) = desc.limit_effort;
+    model.lowerEffortLimit(i) = -model.upperEffortLimit(i);
   }
   model.lowerPositionLimit = L.q_min;
   model.upperPositionLimit = L.q_max;

@@ -4,6 +4,7 @@
 /// built from. Robot files (YAML) are read by the io layer
 /// (hmpc/io/robot_file.hpp). Pinocchio stays behind this header (pimpl):
 /// include cost is Eigen only.
+#include <array>
 #include <filesystem>
 #include <limits>
 #include <memory>
@@ -53,10 +54,21 @@ struct RobotDescription {
   std::string ee_frame;             ///< frame name in the URDF
   std::vector<Module> modules;      ///< form (b) only
   Vector home;                      ///< rad, one per controlled joint
-  // Overrides from `limits:` (NaN = not given: URDF values, else the defaults).
+  // Overrides from `limits:`, every joint alike (NaN = not given: the URDF's
+  // values, else the defaults): position +-rad, velocity rad/s,
+  // acceleration rad/s^2, effort N m.
   double limit_position = std::numeric_limits<double>::quiet_NaN();
   double limit_velocity = std::numeric_limits<double>::quiet_NaN();
   double limit_acceleration = std::numeric_limits<double>::quiet_NaN();
+  double limit_effort = std::numeric_limits<double>::quiet_NaN();
+  // Per-joint overrides from `limits:` lists (empty = not given; else one
+  // entry per controlled joint, locked joints excluded, in the order of
+  // RobotModel::joint_names(); the count is checked against nv when the
+  // model is built). They take precedence over the URDF's values.
+  std::vector<std::array<double, 2>> limit_position_each;  ///< [lower, upper], rad, lower < upper
+  std::vector<double> limit_velocity_each;                 ///< rad/s, > 0
+  std::vector<double> limit_acceleration_each;             ///< rad/s^2, > 0
+  std::vector<double> limit_effort_each;                   ///< N m, > 0
   // 1-based lines of the fields in `source` (-1: unknown or built in code), so
   // errors found when the model is built (home length, home outside limits,
   // ee_frame missing) can still name the line.
@@ -66,6 +78,8 @@ struct RobotDescription {
   int urdf_line = -1;
   int ee_frame_line = -1;
   int limits_line = -1;
+  /// Lines of limits.position, .velocity, .acceleration, .effort.
+  std::array<int, 4> limit_lines = {-1, -1, -1, -1};
 };
 
 /// Form (b): check `d.modules` (not empty, an active module, end_effector

@@ -7,6 +7,7 @@
 #include "hmpc/io/robot_file.hpp"
 #include "hmpc/log.hpp"
 #include "hmpc/robot/kinematics.hpp"
+#include "hmpc/sim/plant.hpp"
 #include "unit/robot/robot_test_util.hpp"
 
 namespace hmpc {
@@ -225,6 +226,39 @@ TEST(RobotLoader, RelativeUrdfAndLimitOverrides) {
   EXPECT_DOUBLE_EQ(toy.limits().a_max(1), 0.25);
 }
 
+// Without overrides every limit the URDF gives is kept: toy.urdf's `bend`
+// is [-1, 1] rad, `spin` 1.5 rad/s, both 10 N m (spin is continuous and
+// bend's velocity 0: those two get the defaults).
+TEST(RobotLoader, UrdfLimitsAreKeptWhereTheUrdfGivesThem) {
+  const RobotModel toy = RobotModel::from_file(fixture("toy_urdf_limits.yaml"));
+  EXPECT_DOUBLE_EQ(toy.limits().q_min(1), -1.0);
+  EXPECT_DOUBLE_EQ(toy.limits().q_max(1), 1.0);
+  EXPECT_DOUBLE_EQ(toy.limits().v_max(0), 1.5);
+  const auto plant = make_plant(PlantKind::Mujoco, toy, 0.01);
+  EXPECT_DOUBLE_EQ(plant->effort_limit()(0), 10.0);
+  EXPECT_DOUBLE_EQ(plant->effort_limit()(1), 10.0);
+}
+
+// `limits:` lists, one entry per joint, replace the URDF's values joint by
+// joint: asymmetric and one-sided position ranges, velocity, acceleration
+// and effort (the effort reaches the physics plant).
+TEST(RobotLoader, PerJointLimitOverrides) {
+  const RobotModel toy = RobotModel::from_file(fixture("toy_per_joint.yaml"));
+  const RobotDescription& d = toy.description();
+  ASSERT_EQ(d.limit_position_each.size(), 2u);
+  EXPECT_DOUBLE_EQ(toy.limits().q_min(0), -0.5);
+  EXPECT_DOUBLE_EQ(toy.limits().q_max(0), 2.0);  // the continuous joint too
+  EXPECT_DOUBLE_EQ(toy.limits().q_min(1), 0.0);
+  EXPECT_DOUBLE_EQ(toy.limits().q_max(1), 0.9);
+  EXPECT_DOUBLE_EQ(toy.limits().v_max(0), 0.7);
+  EXPECT_DOUBLE_EQ(toy.limits().v_max(1), 1.1);
+  EXPECT_DOUBLE_EQ(toy.limits().a_max(0), 0.3);
+  EXPECT_DOUBLE_EQ(toy.limits().a_max(1), 0.6);
+  const auto plant = make_plant(PlantKind::Mujoco, toy, 0.01);
+  EXPECT_DOUBLE_EQ(plant->effort_limit()(0), 4.0);
+  EXPECT_DOUBLE_EQ(plant->effort_limit()(1), 6.0);
+}
+
 TEST(RobotLoader, ShortAndLongModuleFormsAgree) {
   const RobotDescription s = load_robot_description(fixture("forms_short.yaml"));
   const RobotDescription l = load_robot_description(fixture("forms_long.yaml"));
@@ -278,25 +312,34 @@ TEST_P(RobotBadInput, ThrowsInputErrorNamingFileFieldAndLine) {
 
 INSTANTIATE_TEST_SUITE_P(
     Fixtures, RobotBadInput,
-    ::testing::Values(BadInput{"does_not_exist.yaml", "", -1, "cannot read"},
-                      BadInput{"malformed.yaml", "", 3, "malformed YAML"},
-                      BadInput{"unknown_module.yaml", "modules[1]", 4, "did you mean 'elbow'"},
-                      BadInput{"unknown_key.yaml", "limts", 4, "did you mean 'limits'"},
-                      BadInput{"unknown_module_key.yaml", "modules[1].lenght", 4,
-                               "did you mean 'length'"},
-                      BadInput{"link_no_length.yaml", "modules[1]", 2, "needs a length"},
-                      BadInput{"both_forms.yaml", "modules", -1, "not both"},
-                      BadInput{"home_length.yaml", "home", 3, "has 2 values"},
-                      BadInput{"home_length_urdf.yaml", "home", 4, "has 3 values"},
-                      BadInput{"home_outside.yaml", "home[1]", 3, "outside the limits"},
-                      BadInput{"urdf_missing.yaml", "urdf", 2, "not found"},
-                      BadInput{"urdf_malformed.yaml", "urdf", 2, "malformed URDF"},
-                      BadInput{"urdf_no_ee.yaml", "ee_frame", 3, "no frame 'tool9'"},
-                      BadInput{"limits_nan.yaml", "limits.velocity", 4, "finite"},
-                      BadInput{"limits_inf.yaml", "limits.position", 4, "finite"},
-                      BadInput{"limits_inverted.yaml", "limits.acceleration", 7, "> 0"},
-                      BadInput{"limits_zero.yaml", "limits.position", 4, "> 0"},
-                      BadInput{"duplicate_key.yaml", "home", 4, "duplicate key"}));
+    ::testing::Values(
+        BadInput{"does_not_exist.yaml", "", -1, "cannot read"},
+        BadInput{"malformed.yaml", "", 3, "malformed YAML"},
+        BadInput{"unknown_module.yaml", "modules[1]", 4, "did you mean 'elbow'"},
+        BadInput{"unknown_key.yaml", "limts", 4, "did you mean 'limits'"},
+        BadInput{"unknown_module_key.yaml", "modules[1].lenght", 4, "did you mean 'length'"},
+        BadInput{"link_no_length.yaml", "modules[1]", 2, "needs a length"},
+        BadInput{"both_forms.yaml", "modules", -1, "not both"},
+        BadInput{"home_length.yaml", "home", 3, "has 2 values"},
+        BadInput{"home_length_urdf.yaml", "home", 4, "has 3 values"},
+        BadInput{"home_outside.yaml", "home[1]", 3, "outside the limits"},
+        BadInput{"urdf_missing.yaml", "urdf", 2, "not found"},
+        BadInput{"urdf_malformed.yaml", "urdf", 2, "malformed URDF"},
+        BadInput{"urdf_no_ee.yaml", "ee_frame", 3, "no frame 'tool9'"},
+        BadInput{"limits_nan.yaml", "limits.velocity", 4, "finite"},
+        BadInput{"limits_inf.yaml", "limits.position", 4, "finite"},
+        BadInput{"limits_inverted.yaml", "limits.acceleration", 7, "> 0"},
+        BadInput{"limits_zero.yaml", "limits.position", 4, "> 0"},
+        BadInput{"duplicate_key.yaml", "home", 4, "duplicate key"},
+        BadInput{"limits_count.yaml", "limits.velocity", 6,
+                 "has 3 entries, the robot has 2 joints (spin, bend)"},
+        BadInput{"limits_pair_empty.yaml", "limits.position[1]", 8,
+                 "lower 0.5 must be below upper 0.5"},
+        BadInput{"limits_pair_short.yaml", "limits.position[1]", 6, "expected [lower, upper]"},
+        BadInput{"limits_each_negative.yaml", "limits.effort[1]", 5, "must be > 0, got -2"},
+        BadInput{"limits_each_empty.yaml", "limits.acceleration", 5, "one value per joint"},
+        BadInput{"limits_home_outside_each.yaml", "home[1]", 4,
+                 "outside the limits [0.400000, 0.900000]"}));
 
 TEST(RobotLoader, DescribeModularRobotChecksHome) {
   Module yaw;

@@ -1,0 +1,5 @@
+name: each
+modules: [yaw, elbow]
+home: [0, 0]
+limits:
+  effort: [5, -2]
