@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
 
 #include "hmpc/io/data.hpp"
 #include "io/input_file.hpp"
@@ -215,50 +216,44 @@ RobotDescription load_robot_description(const fs::path& yaml_file) {
     d.limits_line = yaml::line(lim);
     r.require_map(lim, "limits", "expected {position, velocity, acceleration, effort}");
     r.check_keys(lim, "limits", {"position", "velocity", "acceleration", "effort"});
-    // Each limit: one number for every joint, or a list with one entry per joint.
-    const char* keys[] = {"position", "velocity", "acceleration", "effort"};
-    for (int k = 0; k < 4; ++k)
-      if (const YAML::Node n = lim[keys[k]])
-        d.limit_lines[static_cast<std::size_t>(k)] = yaml::line(n);
-    auto each = [&](const char* key, double& all, std::vector<double>& per_joint) {
+    // Each limit (key k of limit_lines' order): one number for every joint,
+    // read into `all`, or a list with one entry per joint, each read by `entry`.
+    const std::string max_dof = std::to_string(RobotBounds::max_dof);
+    auto read = [&](int k, const char* key, double& all, const std::string& list_msg,
+                    const std::function<void(const YAML::Node&, const std::string&)>& entry) {
       const YAML::Node n = lim[key];
       if (!n) return;
+      d.limit_lines[static_cast<std::size_t>(k)] = yaml::line(n);
       const std::string field = std::string("limits.") + key;
       if (!n.IsSequence()) {
         all = r.positive(n, field);
         return;
       }
       if (n.size() == 0 || n.size() > static_cast<std::size_t>(RobotBounds::max_dof))
-        r.fail(field,
-               "expected one value per joint (1 to " + std::to_string(RobotBounds::max_dof) +
-                   " values)",
-               n);
-      for (std::size_t i = 0; i < n.size(); ++i)
-        per_joint.push_back(r.positive(n[i], field + "[" + std::to_string(i) + "]"));
+        r.fail(field, list_msg, n);
+      for (std::size_t i = 0; i < n.size(); ++i) entry(n[i], field + "[" + std::to_string(i) + "]");
     };
-    if (const YAML::Node p = lim["position"]; p && p.IsSequence()) {
-      if (p.size() == 0 || p.size() > static_cast<std::size_t>(RobotBounds::max_dof))
-        r.fail("limits.position",
-               "expected one [lower, upper] pair per joint (1 to " +
-                   std::to_string(RobotBounds::max_dof) + " pairs), or one number (+-rad)",
-               p);
-      for (std::size_t i = 0; i < p.size(); ++i) {
-        const std::string field = "limits.position[" + std::to_string(i) + "]";
-        const std::vector<double> lh = r.numbers(p[i], field, "expected [lower, upper] (rad)", 2);
-        if (!(lh[0] < lh[1]))
-          r.fail(field,
-                 "lower " + p[i][0].Scalar() + " must be below upper " + p[i][1].Scalar() +
-                     " (a joint held at one value is locked in the URDF: lower == upper there)",
-                 p[i]);
-        d.limit_position_each.push_back({lh[0], lh[1]});
-      }
-    } else {
-      std::vector<double> unused;
-      each("position", d.limit_position, unused);
-    }
-    each("velocity", d.limit_velocity, d.limit_velocity_each);
-    each("acceleration", d.limit_acceleration, d.limit_acceleration_each);
-    each("effort", d.limit_effort, d.limit_effort_each);
+    auto positive_into = [&](std::vector<double>& per_joint) {
+      return [&r, &per_joint](const YAML::Node& n, const std::string& field) {
+        per_joint.push_back(r.positive(n, field));
+      };
+    };
+    const std::string values = "expected one value per joint (1 to " + max_dof + " values)";
+    read(0, "position", d.limit_position,
+         "expected one [lower, upper] pair per joint (1 to " + max_dof +
+             " pairs), or one number (+-rad)",
+         [&](const YAML::Node& n, const std::string& field) {
+           const std::vector<double> lh = r.numbers(n, field, "expected [lower, upper] (rad)", 2);
+           if (!(lh[0] < lh[1]))
+             r.fail(field,
+                    "lower " + n[0].Scalar() + " must be below upper " + n[1].Scalar() +
+                        " (a joint held at one value is locked in the URDF: lower == upper there)",
+                    n);
+           d.limit_position_each.push_back({lh[0], lh[1]});
+         });
+    read(1, "velocity", d.limit_velocity, values, positive_into(d.limit_velocity_each));
+    read(2, "acceleration", d.limit_acceleration, values, positive_into(d.limit_acceleration_each));
+    read(3, "effort", d.limit_effort, values, positive_into(d.limit_effort_each));
   }
 
   if (has_urdf) {

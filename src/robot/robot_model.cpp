@@ -56,6 +56,12 @@ int count_active(const std::vector<Module>& modules) {
       std::count_if(modules.begin(), modules.end(), [](const Module& m) { return m.is_active(); }));
 }
 
+// A robot file's override of one limit for joint k: its per-joint list's
+// entry, else its value for every joint (NaN when neither is given).
+double given(const std::vector<double>& each, double all, std::size_t k) {
+  return each.empty() ? all : each[k];
+}
+
 void check_modules(const std::string& file, const std::vector<Module>& modules, int line) {
   if (modules.empty()) throw InputError(file, "modules", "empty module list", line);
   if (count_active(modules) == 0) throw InputError(file, "modules", "no active module", line);
@@ -372,22 +378,17 @@ RobotModel::RobotModel(const RobotDescription& desc) {
     } else if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo < hi)) {
       lo = -DefaultLimits::position, hi = DefaultLimits::position;
     }
-    double v = model.upperVelocityLimit(i);
-    if (!desc.limit_velocity_each.empty())
-      v = desc.limit_velocity_each[k];
-    else if (!std::isnan(desc.limit_velocity))
-      v = desc.limit_velocity;
-    else if (!std::isfinite(v) || !(v > 0))
-      v = DefaultLimits::velocity;
+    double v = given(desc.limit_velocity_each, desc.limit_velocity, k);
+    if (std::isnan(v)) {
+      v = model.upperVelocityLimit(i);
+      if (!std::isfinite(v) || !(v > 0)) v = DefaultLimits::velocity;
+    }
+    const double a = given(desc.limit_acceleration_each, desc.limit_acceleration, k);
     L.q_min(i) = lo, L.q_max(i) = hi, L.v_max(i) = v;
-    L.a_max(i) = !desc.limit_acceleration_each.empty() ? desc.limit_acceleration_each[k]
-                 : std::isnan(desc.limit_acceleration) ? DefaultLimits::acceleration
-                                                       : desc.limit_acceleration;
+    L.a_max(i) = std::isnan(a) ? DefaultLimits::acceleration : a;
     // Effort (N m): only the physics plant reads it; the URDF's unless overridden.
-    if (!desc.limit_effort_each.empty())
-      model.upperEffortLimit(i) = desc.limit_effort_each[k];
-    else if (!std::isnan(desc.limit_effort))
-      model.upperEffortLimit(i) = desc.limit_effort;
+    if (const double e = given(desc.limit_effort_each, desc.limit_effort, k); !std::isnan(e))
+      model.upperEffortLimit(i) = e;
     model.lowerEffortLimit(i) = -model.upperEffortLimit(i);
   }
   model.lowerPositionLimit = L.q_min;
