@@ -167,6 +167,7 @@ list(REMOVE_ITEM HMPC_SOURCES ${HMPC_KERNEL_SOURCES})
 add_library(hmpc_kernels OBJECT ${HMPC_KERNEL_SOURCES})
 # SHARED: the private dependencies (Pinocchio, MuJoCo, qpOASES, ProxSuite,
 # yaml-cpp) stay out of a consumer's link line and find_package.
+find_package(Threads REQUIRED)  # hmpc tune's workers (src/eval/tune.cpp)
 add_library(hmpc SHARED ${HMPC_SOURCES} $<TARGET_OBJECTS:hmpc_kernels>)
 add_library(hmpc::hmpc ALIAS hmpc)
 # 0.x: every minor version may break the ABI.
@@ -190,7 +191,7 @@ target_link_libraries(hmpc
   PUBLIC Eigen3::Eigen
   PRIVATE pinocchio::pinocchio_default pinocchio::pinocchio_parsers hmpc_qpoases
           proxsuite::proxsuite yaml-cpp nlohmann_json::nlohmann_json hmpc_mujoco
-          hmpc_console_bridge ${CMAKE_DL_LIBS})
+          hmpc_console_bridge Threads::Threads ${CMAKE_DL_LIBS})
 # hmpc::data_dir() (src/io/data.cpp): the shipped data relative to the
 # library, <libdir>/<this>, a relative path (no absolute path is compiled in).
 file(RELATIVE_PATH HMPC_LIB_TO_DATA ${CMAKE_INSTALL_FULL_LIBDIR} ${CMAKE_INSTALL_FULL_DATADIR}/hmpc)
@@ -252,7 +253,7 @@ else()
   set(HMPC_BUILD_DATA_DIR ${CMAKE_CURRENT_BINARY_DIR}/share/hmpc)
 endif()
 file(MAKE_DIRECTORY ${HMPC_BUILD_DATA_DIR})
-foreach(d robots tasks python)
+foreach(d robots tasks settings python)
   if(NOT EXISTS ${HMPC_BUILD_DATA_DIR}/${d})
     file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${d} ${HMPC_BUILD_DATA_DIR}/${d} SYMBOLIC)
   endif()
@@ -268,7 +269,7 @@ if(SKBUILD)
   set_property(TARGET hmpc PROPERTY VERSION)
   set_property(TARGET hmpc PROPERTY SOVERSION)
   install(TARGETS hmpc LIBRARY DESTINATION hmpc)
-  install(DIRECTORY robots tasks DESTINATION hmpc/share/hmpc)
+  install(DIRECTORY robots tasks settings DESTINATION hmpc/share/hmpc)
 else()
 include(CMakePackageConfigHelpers)
 set(HMPC_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/hmpc)
@@ -277,7 +278,7 @@ install(TARGETS hmpc EXPORT hmpcTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/hmpc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY robots tasks DESTINATION ${CMAKE_INSTALL_DATADIR}/hmpc)
+install(DIRECTORY robots tasks settings DESTINATION ${CMAKE_INSTALL_DATADIR}/hmpc)
 # The report scripts the CLI runs (not their tests, not the bindings).
 file(GLOB HMPC_PYTHON_SCRIPTS ${PROJECT_SOURCE_DIR}/python/*.py)
 install(FILES ${HMPC_PYTHON_SCRIPTS} DESTINATION ${CMAKE_INSTALL_DATADIR}/hmpc/python)

@@ -6,7 +6,7 @@ JOBS      ?= $(shell nproc)
 PREFIX    := $(CURDIR)/.venv/lib/python3.11/site-packages/cmeel.prefix
 CMAKE_ARGS ?=
 
-.PHONY: all setup configure build test demo bench sanitize fuzz format clean python
+.PHONY: all setup configure build test demo bench sanitize fuzz format clean python tune
 
 all: build
 
@@ -26,15 +26,32 @@ test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
 
 # The paper's evaluation (section IV-A): robots A-E x {hmpc, mpc, hqp} on the
-# spiral, into results/compare (table, summary.json, figures, report.md);
-# the same on the MuJoCo physics plant (nominal physics) into
-# results/compare_mujoco, with the torque figures; plus the robot table,
-# URDFs and skeleton pictures into results/robots.
+# spiral, every controller with its shipped tuned settings (settings/tuned/),
+# into results/compare (table, summary.json, figures, report.md); the same on
+# the MuJoCo physics plant (nominal physics) into results/compare_mujoco,
+# with the torque figures; both again with hmpc running the paper's
+# Algorithm 1 (--preset paper) against the same tuned baselines, into
+# results/compare_paper and results/compare_paper_mujoco; plus the robot
+# table, URDFs and skeleton pictures into results/robots.
 demo: build
 	$(BUILD)/apps/hmpc robots --out results/robots
 	MPLBACKEND=Agg .venv/bin/python python/skeleton.py results/robots
 	$(BUILD)/apps/hmpc compare --out results/compare
 	$(BUILD)/apps/hmpc compare --plant mujoco --out results/compare_mujoco
+	$(BUILD)/apps/hmpc compare --preset paper --out results/compare_paper
+	$(BUILD)/apps/hmpc compare --preset paper --plant mujoco --out results/compare_paper_mujoco
+
+# The shipped tuned settings (settings/tuned/, docs/tuning.md): every
+# controller through the same procedure on A-E x {spiral, square}, scored
+# also on the held-out arms and tasks; results in results/tune/CONTROLLER/.
+# About 15 minutes on two cores. Copy results/tune/*/settings.yaml to
+# settings/tuned/CONTROLLER.yaml to ship a new tuning.
+TUNE_HOLDOUT := --holdout-robots robots/P1.yaml robots/P2.yaml robots/ur5.yaml robots/panda.yaml \
+                --holdout-tasks tasks/tilted_circle.yaml tasks/zigzag.yaml --holdout-random 10
+tune: build
+	@set -e; for c in hqp mpc hmpc; do \
+	  $(BUILD)/apps/hmpc tune --controller $$c --budget 120 --seed 1 $(TUNE_HOLDOUT) --out results/tune/$$c; \
+	done
 
 # `import hmpc` in .venv: the package built by scikit-build-core (pyproject.toml)
 # and installed into .venv, as `pip install .` does, without build isolation

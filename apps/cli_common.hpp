@@ -78,5 +78,6 @@ Command add_urdf_command(CLI::App& app);
 Command add_robots_command(CLI::App& app);
 Command add_bench_command(CLI::App& app);
 Command add_sweep_command(CLI::App& app);
+Command add_tune_command(CLI::App& app);
 
 }  // namespace hmpc::cli

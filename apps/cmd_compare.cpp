@@ -10,6 +10,10 @@ namespace hmpc::cli {
 
 namespace {
 
+/// Where compare finds the shipped tuned settings (relative to the working
+/// directory, then the installed data).
+constexpr const char* kDefaultTunedDir = "settings/tuned";
+
 /// The same file given twice (by any path to it), as far as the filesystem
 /// can tell without throwing.
 fs::path identity(const fs::path& p) {
@@ -20,8 +24,8 @@ fs::path identity(const fs::path& p) {
 
 int compare(std::vector<std::string> robots, const std::string& task,
             std::vector<std::string> controllers, const std::string& settings_file,
-            const std::string& preset, const std::string& backend, const std::string& out,
-            bool report, const PlantArgs& plant) {
+            const std::string& preset, const std::string& tuned, const std::string& backend,
+            const std::string& out, bool report, const PlantArgs& plant) {
   const std::string me = "hmpc compare";
   if (robots.empty())
     for (const char* r : {"A", "B", "C", "D", "E"})
@@ -65,12 +69,37 @@ int compare(std::vector<std::string> robots, const std::string& task,
     kinds.push_back(k);
   }
   RunOptions opt;
-  opt.settings = settings_from(settings_file, preset);
+  const ControllerSettings base = settings_from(settings_file, preset);
   opt.backend = qp_backend_from_string(backend);
   apply_plant_options(me, plant, opt);
+  // Each controller's settings: the base, then its tuned file's fields
+  // (hmpc tune, docs/tuning.md) unless --tuned none; hmpc runs a preset or
+  // a settings file it was given as it is.
+  std::vector<ControllerSettings> settings;
+  std::vector<std::string> tuned_files;
+  for (const ControllerKind k : kinds) {
+    ControllerSettings s = base;
+    std::string used;
+    const fs::path f = fs::path(tuned) / (std::string(to_string(k)) + ".yaml");
+    std::error_code ec;
+    const bool applies = tuned != "none" && !(k == ControllerKind::Hmpc &&
+                                              (!preset.empty() || !settings_file.empty()));
+    if (applies && fs::exists(shipped_path(f), ec)) {
+      // The tuned fields are the default variant's: a baseline under the
+      // paper preset runs them as its own, not as the paper's.
+      if (k != ControllerKind::Hmpc) s.preset = Preset::Default;
+      s = load_controller_settings(shipped_path(f), s);
+      used = shipped_path(f).string();
+    } else if (applies && tuned != kDefaultTunedDir) {
+      throw InputError(me, "--tuned", "no " + f.string() + " for controller " + to_string(k));
+    }
+    settings.push_back(s);
+    tuned_files.push_back(used);
+  }
   for (const auto& m : models)
-    for (const ControllerKind k : kinds) {
-      opt.controller = k;
+    for (std::size_t c = 0; c < kinds.size(); ++c) {
+      opt.controller = kinds[c];
+      opt.settings = settings[c];
       check_run(m, spec, opt);
     }
   const OutputDir dir(out);
@@ -83,8 +112,16 @@ int compare(std::vector<std::string> robots, const std::string& task,
                         {"plant", to_string(opt.plant)},
                         {"robots", nlohmann::json::array()},
                         {"controllers", controllers},
+                        {"tuned_settings", nlohmann::json::object()},
                         {"runs", nlohmann::json::array()}};
   for (const auto& m : models) all["robots"].push_back(m.name());
+  for (std::size_t c = 0; c < kinds.size(); ++c) {
+    all["tuned_settings"][to_string(kinds[c])] =
+        tuned_files[c].empty() ? nlohmann::json(nullptr) : nlohmann::json(tuned_files[c]);
+    std::printf("%s: %s\n", to_string(kinds[c]),
+                tuned_files[c].empty() ? "untuned settings"
+                                       : ("tuned settings from " + tuned_files[c]).c_str());
+  }
   std::printf("%zu robots x %zu controllers on task '%s', %s plant\n", models.size(), kinds.size(),
               spec.name.c_str(), to_string(opt.plant));
   for (std::size_t i = 0; i < models.size(); ++i) {
@@ -92,8 +129,10 @@ int compare(std::vector<std::string> robots, const std::string& task,
     if (dirs[i] != m.name())
       std::printf("%s: runs in %s/ (the name made safe as a directory name)\n", m.name().c_str(),
                   dirs[i].c_str());
-    for (auto kind : kinds) {
+    for (std::size_t c = 0; c < kinds.size(); ++c) {
+      const ControllerKind kind = kinds[c];
       opt.controller = kind;
+      opt.settings = settings[c];
       const RunResult r = run_closed_loop(m, spec, opt);
       throw_if_stopped(&stop_flag());
       const std::string sub = dirs[i] + "/" + to_string(kind);
@@ -127,7 +166,8 @@ int compare(std::vector<std::string> robots, const std::string& task,
 Command add_compare_command(CLI::App& app) {
   struct Args {
     std::vector<std::string> robots, controllers;
-    std::string task = "tasks/spiral.yaml", settings, preset, out = "results/compare", backend;
+    std::string task = "tasks/spiral.yaml", settings, preset, out = "results/compare", backend,
+                tuned = kDefaultTunedDir;
     bool no_report = false;
     PlantArgs plant;
   };
@@ -138,13 +178,17 @@ Command add_compare_command(CLI::App& app) {
   c->add_option("--controllers", a->controllers, "subset of hmpc mpc hqp");
   c->add_option("--settings", a->settings, "controller settings YAML");
   add_preset_option(c, a->preset);
+  c->add_option("--tuned", a->tuned,
+                "directory of each controller's tuned settings (CONTROLLER.yaml, from hmpc tune), "
+                "applied over the base settings; none: untuned")
+      ->capture_default_str();
   c->add_option("--out", a->out, "output directory")->capture_default_str();
   add_qp_backend_option(c, a->backend);
   c->add_flag("--no-report", a->no_report, "skip the figures and report.md");
   add_plant_options(c, a->plant);
   return {c, [a] {
-            return compare(a->robots, a->task, a->controllers, a->settings, a->preset, a->backend,
-                           a->out, !a->no_report, a->plant);
+            return compare(a->robots, a->task, a->controllers, a->settings, a->preset, a->tuned,
+                           a->backend, a->out, !a->no_report, a->plant);
           }};
 }
 

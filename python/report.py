@@ -122,6 +122,9 @@ class Compare:
     runs: dict  # (robot, controller) -> Run
     notes: list = field(default_factory=list)
     plant: str | None = None  # "plant" of the top summary.json, None if it has none
+    # "tuned_settings" of the top summary.json: controller -> the tuned settings
+    # file it ran with (None: untuned); empty when the summary has none.
+    tuned: dict = field(default_factory=dict)
 
     def run(self, robot, controller):
         return self.runs.get((robot, controller))
@@ -260,7 +263,10 @@ def load(root: Path) -> Compare:
         ordered = [c for c in DEFAULT_CONTROLLERS if c in controllers]
         controllers = ordered + [c for c in controllers if c not in ordered]
     plant = _plant_name(top) if isinstance(top, dict) else None
-    return Compare(root, task, robots, controllers, runs, notes, plant=plant)
+    tuned = top.get("tuned_settings") if isinstance(top, dict) else None
+    tuned = {str(k): (str(v) if v is not None else None)
+             for k, v in tuned.items()} if isinstance(tuned, dict) else {}
+    return Compare(root, task, robots, controllers, runs, notes, plant=plant, tuned=tuned)
 
 
 def _plant_name(summary: dict) -> str | None:
@@ -734,6 +740,29 @@ def plant_markdown(cmp: Compare) -> list:
     return lines
 
 
+def settings_markdown(cmp: Compare) -> list:
+    """Report lines saying, per controller, which settings its runs used: the
+    preset and hierarchy mode of its summaries and the tuned file, if any."""
+    lines = ["Settings:", ""]
+    for ctrl in cmp.controllers:
+        presets = sorted({str(r.summary.get("preset", "not recorded")) for (_, c), r in
+                          cmp.runs.items() if c == ctrl and isinstance(r.summary, dict)})
+        modes = sorted({str(r.summary.get("hierarchy_mode", "not recorded")) for (_, c), r in
+                        cmp.runs.items() if c == ctrl and isinstance(r.summary, dict)})
+        if ctrl not in cmp.tuned:
+            tuned = "tuned settings not recorded"
+        elif cmp.tuned[ctrl] is None:
+            tuned = "untuned"
+        else:
+            tuned = f"tuned fields from `{Path(cmp.tuned[ctrl]).name}` (hmpc tune, docs/tuning.md)"
+        text = f"- {ctrl}: preset {', '.join(presets) or 'not recorded'}, {tuned}"
+        if ctrl == REFERENCE_CONTROLLER:
+            text += f", hierarchy mode {', '.join(modes) or 'not recorded'}"
+        lines.append(text + ".")
+    lines.append("")
+    return lines
+
+
 def claims_markdown(rows) -> str:
     out = []
     out.append(
@@ -1145,6 +1174,7 @@ def write_report(cmp: Compare, with_figures: bool = True) -> Path:
                  f"Controllers: {', '.join(cmp.controllers) or 'none'}.")
     lines.append("")
     lines += plant_markdown(cmp)
+    lines += settings_markdown(cmp)
     lines.append("## Results")
     lines.append("")
     lines.append(

@@ -34,6 +34,13 @@ if(HMPC_SANITIZE)
     "GTEST_FILTER=-*PaperPresetLoop*/B_*:*PaperPresetLoop*/C_*:*PaperPresetLoop*/E_*")
 endif()
 
+# The shipped tuned settings against the settings they must beat: 100
+# closed loops of the training set, a measurement rather than a code path;
+# labelled `matrix` (left out of make sanitize).
+if(TARGET test_tuned_settings)
+  set_tests_properties(test_tuned_settings PROPERTIES LABELS matrix)
+endif()
+
 # The Python report scripts' own tests (fabricated compare directories); not
 # under the sanitizers, which instrument no Python.
 if(NOT HMPC_SANITIZE)

@@ -134,6 +134,7 @@ def make_run(run_dir: Path, robot, dof, ctrl, axes_design, seed, completed=True)
 
     summary = {
         "robot": robot, "dof": dof, "controller": ctrl, "task": "spiral",
+        "preset": "paper" if ctrl == "hmpc" else "default", "hierarchy_mode": "paper",
         "completed": completed, "steps": STEPS, "dt": DT,
         "position_error_m": errs(ep), "orientation_error_rad": errs(eo),
         "joint_limit_violations": {"position": 0, "velocity": 3, "acceleration": 1,
@@ -159,7 +160,9 @@ def make_compare(root: Path):
             runs.append({"robot": robot, "controller": ctrl, "dir": f"{robot}/{ctrl}",
                          "summary": summary})
             data[(robot, ctrl)] = (ep, eo)
-    top = {"task": "spiral", "robots": list(DESIGN), "controllers": CONTROLLERS, "runs": runs}
+    top = {"task": "spiral", "robots": list(DESIGN), "controllers": CONTROLLERS, "runs": runs,
+           "tuned_settings": {"hmpc": None, "mpc": "/x/settings/tuned/mpc.yaml",
+                              "hqp": "/x/settings/tuned/hqp.yaml"}}
     (root / "summary.json").write_text(json.dumps(top, indent=1))
     return data
 
@@ -306,6 +309,12 @@ class ReportDirCase(unittest.TestCase):
 
 class FullCompare(ReportDirCase):
     make = staticmethod(make_compare)
+
+    def test_settings_of_each_controller_in_header(self):
+        head = header_of(self.md)
+        self.assertIn("- hmpc: preset paper, untuned, hierarchy mode paper.", head)
+        self.assertIn("- mpc: preset default, tuned fields from `mpc.yaml`", head)
+        self.assertIn("- hqp: preset default, tuned fields from `hqp.yaml`", head)
 
     def test_exit_and_files(self):
         self.assertEqual(self.proc.returncode, 0, self.proc.stderr)

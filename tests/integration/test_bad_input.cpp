@@ -256,6 +256,19 @@ std::vector<Case> cases() {
       {"F36", "sweep --long 1000 --noise-v 9",
        "velocity_noise: the velocity margin of 40.500000 rad/s leaves joint 0 less than a tenth of "
        "its limit of 2.000000 rad/s"},
+      {"F37", "tune --controller hqp --budget -1",
+       "hmpc tune: --budget: must be in [0, 100000], got -1"},
+      {"F38", "tune --controller hqp --threads 0",
+       "hmpc tune: --threads: must be in [1, 256], got 0"},
+      {"F39", "tune --controller hqp --secondary-slack nan",
+       "hmpc tune: --secondary-slack: must be in [0, 10], got nan"},
+      {"F40", "tune --controller hqp --holdout-random 5000",
+       "hmpc tune: --holdout-random: must be in [0, 1000], got 5000"},
+      {"F41", "tune --controller hqp --tasks tests/data/task/orientation_high.yaml",
+       "tests/data/task/orientation_high.yaml: priorities: hmpc tune scores the position as the "
+       "high priority"},
+      {"F42", "compare --tuned /nonexistent/dir",
+       "hmpc compare: --tuned: no /nonexistent/dir/hmpc.yaml for controller hmpc"},
       {"F32", "compare --payload 1",
        "hmpc compare: --payload: the kinematic plant has no dynamics to carry it; add --plant "
        "mujoco"},

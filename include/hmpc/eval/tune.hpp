@@ -1,0 +1,132 @@
+#pragma once
+/// \file tune.hpp
+/// One tuning procedure for every controller (docs/tuning.md): CMA-ES over
+/// the controller's free settings within documented ranges, every candidate
+/// scored by the same objective on a set of (robot, task) cases run on the
+/// kinematic plant, the cases of a generation spread over worker threads.
+/// The result depends on the seed and the inputs only, not on the number of
+/// threads or their timing.
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "hmpc/eval/run.hpp"
+
+namespace hmpc {
+
+/// One searched setting: a field of ControllerSettings, its range and
+/// whether the search is on log(value) (every range here spans decades).
+struct TuneParameter {
+  std::string name;  ///< the settings-file key (ControllerSettings field)
+  double lo = 0, hi = 0;
+  bool log_scale = true;
+  std::string why;  ///< what the field trades, for docs/tuning.md and tune.json
+};
+
+/// The free settings of `kind` and their ranges. Shared by all three:
+/// regularisation_accel_fraction, regularisation_velocity_fraction,
+/// error_saturation; hmpc and mpc (horizon N > 1) add
+/// regularisation_jerk_time; mpc adds mpc_secondary_ratio. Horizon, dt,
+/// tolerances and the limits are not free: they are the problem, not the
+/// controller's tuning.
+const std::vector<TuneParameter>& tune_parameters(ControllerKind kind);
+
+/// `base` with `name` set to `value` (a TuneParameter name); throws
+/// std::invalid_argument on an unknown name.
+void set_tuned_field(ControllerSettings& base, const std::string& name, double value);
+double get_tuned_field(const ControllerSettings& s, const std::string& name);
+
+/// One closed loop of a candidate: what the objective reads.
+struct CaseScore {
+  bool completed = false;
+  long violations = 0;       ///< position + velocity + acceleration steps
+  double high_median = 0.0;  ///< median position error norm, m (the high priority)
+  double high_max = 0.0;     ///< m
+  double low_median = 0.0;   ///< median orientation error norm, rad (the low priority)
+};
+
+/// The objective's constants (docs/tuning.md, "Objective").
+struct TuneObjective {
+  /// A case's secondary median may be at most (1 + secondary_slack) times
+  /// the same controller's at its untuned settings on the same case.
+  double secondary_slack = 0.1;
+  /// Per case not completed, with a violation, or over its secondary bound:
+  /// more than any error a completed run can have (its high-priority error
+  /// stays under 1 cm, a few decades), so a feasible candidate always ranks
+  /// first; the bound is a constraint, not a price.
+  double failure_penalty = 100.0;
+  /// Per decade over the secondary bound, on top of failure_penalty: among
+  /// candidates over it, the nearer ranks better.
+  double secondary_penalty = 10.0;
+  double floor = 1e-9;    ///< m: errors below it count as it (log of 0)
+  void validate() const;  ///< throws std::invalid_argument naming the field
+};
+
+/// f = mean over cases of
+///   log10(max(high_median, floor))
+///   + failure_penalty [not completed or violations > 0]
+///   + (failure_penalty + secondary_penalty log10(low_median / bound)) [low_median > bound].
+/// Lower is better; with every case feasible, 10^f is the geometric mean of
+/// the high-priority medians (m). `bounds` (rad, one per case) as above.
+double tune_objective(const std::vector<CaseScore>& scores, const std::vector<double>& bounds,
+                      const TuneObjective& objective);
+
+/// A case: robot and task (the caller keeps the model alive).
+struct TuneCase {
+  const RobotModel* robot = nullptr;
+  TaskSpec task;
+  std::string label;  ///< "robot/task", for reports
+};
+
+/// Runs `cases` with `settings` (one list per candidate, each case with its
+/// candidate's settings) on `threads` workers; scores[candidate][case].
+/// `stop`: polled, the runs end early when it is set (the scores are then
+/// meaningless; the caller checks the flag).
+std::vector<std::vector<CaseScore>> score_cases(const std::vector<TuneCase>& cases,
+                                                const std::vector<ControllerSettings>& settings,
+                                                const RunOptions& options, int threads,
+                                                const std::atomic<int>* stop = nullptr);
+
+struct TuneSettings {
+  int budget = 48;             ///< candidates evaluated after the start point, >= 0
+  std::uint64_t seed = 1;      ///< CMA-ES's sampling
+  double initial_step = 0.25;  ///< CMA-ES sigma_0, in the unit cube of the ranges
+  int threads = 2;             ///< worker threads, >= 1
+  /// Digits kept of every candidate value: what is evaluated is what a
+  /// settings file can hold, so a written result reproduces exactly.
+  int significant_digits = 4;
+  TuneObjective objective;
+  void validate() const;  ///< throws std::invalid_argument naming the field
+};
+
+struct TuneCandidate {
+  ControllerSettings settings;
+  std::vector<double> values;  ///< one per tune_parameters(kind) entry
+  std::vector<CaseScore> scores;
+  double objective = 0.0;
+  int generation = 0;  ///< 0: the start point
+};
+
+struct TuneResult {
+  ControllerKind controller = ControllerKind::Hmpc;
+  std::vector<TuneParameter> parameters;
+  std::vector<double> bounds;          ///< rad, per case: the secondary bounds
+  std::vector<TuneCandidate> history;  ///< in evaluation order, the start first
+  int best = 0;                        ///< index into history
+  bool interrupted = false;
+};
+
+/// Progress: called on the calling thread after each generation with the
+/// candidates evaluated so far.
+using TuneProgress = std::function<void(const TuneResult&)>;
+
+/// CMA-ES from `options.settings` (the start point and the bounds' source),
+/// minimising tune_objective on `cases` with `options.controller`. Runs
+/// 1 + settings.budget candidates. Throws std::invalid_argument on bad
+/// settings or options, a case with a null robot, or no case.
+TuneResult tune(const std::vector<TuneCase>& cases, const RunOptions& options,
+                const TuneSettings& settings, const TuneProgress& progress = {});
+
+}  // namespace hmpc

@@ -1,0 +1,251 @@
+#include "hmpc/eval/tune.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <stdexcept>
+#include <thread>
+
+#include "eval/cma_es.hpp"
+
+namespace hmpc {
+namespace {
+
+double* field(ControllerSettings& s, const std::string& name) {
+  if (name == "regularisation_accel_fraction") return &s.regularisation_accel_fraction;
+  if (name == "regularisation_velocity_fraction") return &s.regularisation_velocity_fraction;
+  if (name == "regularisation_jerk_time") return &s.regularisation_jerk_time;
+  if (name == "error_saturation") return &s.error_saturation;
+  if (name == "mpc_secondary_ratio") return &s.mpc_secondary_ratio;
+  throw std::invalid_argument("tune: '" + name + "' is not a tuned setting");
+}
+
+/// `x` rounded to `digits` significant decimal digits.
+double round_significant(double x, int digits) {
+  if (x == 0.0 || !std::isfinite(x)) return x;
+  const double e = std::floor(std::log10(std::fabs(x))) - (digits - 1);
+  // Divide or multiply by an exact power of ten: the result is then the
+  // double nearest the decimal, the one a settings file's "%.{digits}g" reads back.
+  if (e >= 0) {
+    const double p = std::pow(10.0, e);
+    return std::round(x / p) * p;
+  }
+  const double p = std::pow(10.0, -e);
+  return std::round(x * p) / p;
+}
+
+double to_unit(const TuneParameter& p, double v) {
+  const double u = p.log_scale ? (std::log(v) - std::log(p.lo)) / (std::log(p.hi) - std::log(p.lo))
+                               : (v - p.lo) / (p.hi - p.lo);
+  return std::clamp(u, 0.0, 1.0);
+}
+
+double from_unit(const TuneParameter& p, double u) {
+  u = std::clamp(u, 0.0, 1.0);
+  const double v = p.log_scale ? std::exp(std::log(p.lo) + u * (std::log(p.hi) - std::log(p.lo)))
+                               : p.lo + u * (p.hi - p.lo);
+  return std::clamp(v, p.lo, p.hi);
+}
+
+CaseScore score_of(const RunSummary& s) {
+  CaseScore c;
+  c.completed = s.completed;
+  c.violations = s.violations.total();
+  c.high_median = s.position_error[3].median;
+  c.high_max = s.position_error[3].max;
+  c.low_median = s.orientation_error[3].median;
+  return c;
+}
+
+}  // namespace
+
+const std::vector<TuneParameter>& tune_parameters(ControllerKind kind) {
+  static const TuneParameter accel{"regularisation_accel_fraction", 0.3, 1e5, true,
+                                   "joint-acceleration damping against tracking"};
+  static const TuneParameter vel{"regularisation_velocity_fraction", 0.03, 1e3, true,
+                                 "joint-velocity damping (singularities) against tracking"};
+  static const TuneParameter sat{"error_saturation", 0.1, 100.0, true,
+                                 "how hard a far reference pulls, in tolerances"};
+  static const TuneParameter jerk{"regularisation_jerk_time", 1e-5, 0.03, true,
+                                  "smoothness of the planned accelerations (N > 1)"};
+  static const TuneParameter ratio{"mpc_secondary_ratio", 1e-5, 1.0, true,
+                                   "mpc's secondary weight against its primary"};
+  static const std::vector<TuneParameter> hmpc{accel, vel, sat, jerk};
+  static const std::vector<TuneParameter> mpc{accel, vel, sat, jerk, ratio};
+  static const std::vector<TuneParameter> hqp{accel, vel, sat};
+  switch (kind) {
+    case ControllerKind::Hmpc:
+      return hmpc;
+    case ControllerKind::Mpc:
+      return mpc;
+    case ControllerKind::Hqp:
+      return hqp;
+  }
+  return hmpc;
+}
+
+void set_tuned_field(ControllerSettings& base, const std::string& name, double value) {
+  *field(base, name) = value;
+}
+
+double get_tuned_field(const ControllerSettings& s, const std::string& name) {
+  return *field(const_cast<ControllerSettings&>(s), name);
+}
+
+void TuneObjective::validate() const {
+  auto check = [](double v, const char* name, bool positive) {
+    if (!std::isfinite(v) || v < 0.0 || (positive && v == 0.0))
+      throw std::invalid_argument(std::string("TuneObjective::") + name + ": must be finite and " +
+                                  (positive ? "> 0" : ">= 0"));
+  };
+  check(secondary_slack, "secondary_slack", false);
+  check(failure_penalty, "failure_penalty", false);
+  check(secondary_penalty, "secondary_penalty", false);
+  check(floor, "floor", true);
+}
+
+void TuneSettings::validate() const {
+  if (budget < 0 || budget > 100000)
+    throw std::invalid_argument("TuneSettings::budget: must be in [0, 100000]");
+  if (!(initial_step > 0.0 && initial_step <= 1.0))
+    throw std::invalid_argument("TuneSettings::initial_step: must be in (0, 1]");
+  if (threads < 1 || threads > 256)
+    throw std::invalid_argument("TuneSettings::threads: must be in [1, 256]");
+  if (significant_digits < 1 || significant_digits > 17)
+    throw std::invalid_argument("TuneSettings::significant_digits: must be in [1, 17]");
+  objective.validate();
+}
+
+double tune_objective(const std::vector<CaseScore>& scores, const std::vector<double>& bounds,
+                      const TuneObjective& o) {
+  assert(scores.size() == bounds.size());
+  if (scores.empty()) return 0.0;
+  double f = 0.0;
+  for (std::size_t c = 0; c < scores.size(); ++c) {
+    const CaseScore& s = scores[c];
+    const double high = std::isfinite(s.high_median) ? s.high_median : 1e3;
+    f += std::log10(std::max(high, o.floor));
+    if (!s.completed || s.violations > 0) f += o.failure_penalty;
+    const double low = std::isfinite(s.low_median) ? s.low_median : 1e3;
+    if (bounds[c] > 0.0 && low > bounds[c])
+      f += o.failure_penalty + o.secondary_penalty * std::log10(low / bounds[c]);
+  }
+  return f / static_cast<double>(scores.size());
+}
+
+std::vector<std::vector<CaseScore>> score_cases(const std::vector<TuneCase>& cases,
+                                                const std::vector<ControllerSettings>& settings,
+                                                const RunOptions& options, int threads,
+                                                const std::atomic<int>* stop) {
+  const std::size_t jobs = cases.size() * settings.size();
+  std::vector<std::vector<CaseScore>> out(settings.size(), std::vector<CaseScore>(cases.size()));
+  std::vector<std::string> errors(jobs);
+  std::atomic<std::size_t> next{0};
+  auto worker = [&] {
+    for (std::size_t j; (j = next.fetch_add(1)) < jobs;) {
+      if (stop && stop->load()) return;
+      const std::size_t cand = j / cases.size(), c = j % cases.size();
+      RunOptions opt = options;
+      opt.settings = settings[cand];
+      opt.stop = stop;
+      opt.observer = nullptr;
+      try {
+        out[cand][c] = score_of(run_closed_loop(*cases[c].robot, cases[c].task, opt).summary);
+      } catch (const std::exception& e) {
+        errors[j] = cases[c].label + ": " + e.what();
+      }
+    }
+  };
+  const int n = std::max(1, std::min<int>(threads, static_cast<int>(jobs)));
+  std::vector<std::thread> pool;
+  for (int i = 1; i < n; ++i) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  for (const auto& e : errors)
+    if (!e.empty()) throw std::invalid_argument(e);
+  return out;
+}
+
+TuneResult tune(const std::vector<TuneCase>& cases, const RunOptions& options,
+                const TuneSettings& ts, const TuneProgress& progress) {
+  ts.validate();
+  options.validate();
+  if (cases.empty()) throw std::invalid_argument("tune: no case to tune on");
+  for (const auto& c : cases) {
+    if (!c.robot) throw std::invalid_argument("tune: case '" + c.label + "' has no robot");
+    RunOptions o = options;
+    check_run(*c.robot, c.task, o);
+  }
+  TuneResult r;
+  r.controller = options.controller;
+  r.parameters = tune_parameters(options.controller);
+  const int d = static_cast<int>(r.parameters.size());
+  auto candidate = [&](const Eigen::VectorXd& u, int generation) {
+    TuneCandidate c;
+    c.settings = options.settings;
+    c.generation = generation;
+    for (int j = 0; j < d; ++j) {
+      const double v = round_significant(from_unit(r.parameters[j], u[j]), ts.significant_digits);
+      set_tuned_field(c.settings, r.parameters[j].name, v);
+      c.values.push_back(v);
+    }
+    c.settings.validate();
+    return c;
+  };
+  // The start point: the given settings as they are (their values may lie
+  // outside the ranges; the search starts from their projection).
+  TuneCandidate start;
+  start.settings = options.settings;
+  for (const auto& p : r.parameters)
+    start.values.push_back(get_tuned_field(options.settings, p.name));
+  start.scores = score_cases(cases, {start.settings}, options, ts.threads, options.stop)[0];
+  if (options.stop && options.stop->load()) {
+    r.interrupted = true;
+    return r;
+  }
+  for (const auto& s : start.scores)
+    r.bounds.push_back((1.0 + ts.objective.secondary_slack) * s.low_median);
+  start.objective = tune_objective(start.scores, r.bounds, ts.objective);
+  r.history.push_back(start);
+  if (progress) progress(r);
+
+  Eigen::VectorXd mean(d);
+  for (int j = 0; j < d; ++j) mean[j] = to_unit(r.parameters[j], start.values[j]);
+  detail::CmaEs es(mean, ts.initial_step, ts.seed);
+  int left = ts.budget, generation = 0;
+  while (left > 0) {
+    ++generation;
+    std::vector<Eigen::VectorXd> x = es.ask();
+    const int take = std::min<int>(left, static_cast<int>(x.size()));
+    std::vector<TuneCandidate> gen;
+    std::vector<ControllerSettings> settings;
+    for (int i = 0; i < take; ++i) {
+      gen.push_back(candidate(x[i], generation));
+      settings.push_back(gen.back().settings);
+    }
+    const auto scores = score_cases(cases, settings, options, ts.threads, options.stop);
+    if (options.stop && options.stop->load()) {
+      r.interrupted = true;
+      break;
+    }
+    std::vector<double> f(x.size(), std::numeric_limits<double>::infinity());
+    for (int i = 0; i < take; ++i) {
+      gen[i].scores = scores[i];
+      gen[i].objective = tune_objective(gen[i].scores, r.bounds, ts.objective);
+      const Eigen::VectorXd clamped = x[i].cwiseMax(0.0).cwiseMin(1.0);
+      f[i] = gen[i].objective + 10.0 * (x[i] - clamped).squaredNorm();
+      r.history.push_back(gen[i]);
+    }
+    left -= take;
+    if (take == static_cast<int>(x.size())) es.tell(x, f);
+    if (progress) progress(r);
+  }
+  for (std::size_t i = 1; i < r.history.size(); ++i)
+    if (r.history[i].objective < r.history[r.best].objective) r.best = static_cast<int>(i);
+  return r;
+}
+
+}  // namespace hmpc

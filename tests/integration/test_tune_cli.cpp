@@ -1,0 +1,124 @@
+// hmpc tune from the command line (its files reproduce what it evaluated,
+// the same seed gives the same file, bad input writes nothing) and compare's
+// use of the shipped tuned settings.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "hmpc/eval/tune.hpp"
+#include "hmpc/io/settings_file.hpp"
+#include "support/run_cli.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+int run(const std::string& args, std::string* output = nullptr) {
+  return hmpc::testing::run_cli(args, output, "tune_cli");
+}
+fs::path fresh_dir(const std::string& name) {
+  return hmpc::testing::fresh_temp_dir("tune_cli", name);
+}
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+const std::string kSmall =
+    "tune --controller hqp --robots robots/E.yaml --tasks tasks/square.yaml --budget 7 --seed 3 ";
+}  // namespace
+
+TEST(TuneCli, WritesSettingsThatReproduceTheBestCandidateExactly) {
+  const fs::path out = fresh_dir("small");
+  std::string text;
+  ASSERT_EQ(run(kSmall + "--out " + out.string(), &text), 0) << text;
+  const auto j = nlohmann::json::parse(slurp(out / "tune.json"));
+  ASSERT_EQ(j["history"].size(), 8u);
+  const hmpc::ControllerSettings s = hmpc::load_controller_settings(out / "settings.yaml");
+  for (const auto& p : hmpc::tune_parameters(hmpc::ControllerKind::Hqp))
+    EXPECT_EQ(hmpc::get_tuned_field(s, p.name), j["tuned"][p.name].get<double>()) << p.name;
+  // The best is the lowest objective of the history, and no worse than the start.
+  const int best = j["best"];
+  for (const auto& h : j["history"])
+    EXPECT_LE(j["history"][best]["objective"].get<double>(), h["objective"].get<double>());
+  // Only the searched fields are in the file.
+  EXPECT_EQ(slurp(out / "settings.yaml").find("dt:"), std::string::npos);
+}
+
+TEST(TuneCli, TheSameSeedWritesTheSameFile) {
+  const fs::path a = fresh_dir("seed_a"), b = fresh_dir("seed_b");
+  ASSERT_EQ(run(kSmall + "--threads 1 --out " + a.string()), 0);
+  ASSERT_EQ(run(kSmall + "--threads 2 --out " + b.string()), 0);
+  EXPECT_EQ(slurp(a / "settings.yaml"), slurp(b / "settings.yaml"));
+  auto ja = nlohmann::json::parse(slurp(a / "tune.json"));
+  auto jb = nlohmann::json::parse(slurp(b / "tune.json"));
+  EXPECT_EQ(ja["history"], jb["history"]);
+}
+
+TEST(TuneCli, HeldOutCasesAreEveryNewPair) {
+  const fs::path out = fresh_dir("holdout");
+  std::string text;
+  ASSERT_EQ(run("tune --controller hqp --robots robots/E.yaml --tasks tasks/square.yaml --budget 0 "
+                "--holdout-robots robots/B.yaml --holdout-tasks tasks/zigzag.yaml --out " +
+                    out.string(),
+                &text),
+            0)
+      << text;
+  const auto j = nlohmann::json::parse(slurp(out / "tune.json"));
+  std::vector<std::string> cases;
+  for (const auto& c : j["holdout"]["start_cases"]) cases.push_back(c["case"]);
+  EXPECT_EQ(cases, (std::vector<std::string>{"morphology_B/square", "morphology_B/zigzag",
+                                             "morphology_E/zigzag"}));
+}
+
+TEST(TuneCli, BadInputExitsWithTwoAndWritesNothing) {
+  const fs::path out = fresh_dir("bad");
+  std::string text;
+  EXPECT_EQ(run(kSmall + "--budget -1 --out " + out.string(), &text), 2);
+  EXPECT_NE(text.find("budget"), std::string::npos) << text;
+  EXPECT_EQ(run(kSmall + "--threads 0 --out " + out.string(), &text), 2);
+  EXPECT_NE(text.find("threads"), std::string::npos) << text;
+  EXPECT_EQ(run("tune --controller pid --out " + out.string(), &text), 2);
+  EXPECT_EQ(run("tune --controller hqp --tasks tests/data/task/orientation_high.yaml --out " +
+                    out.string(),
+                &text),
+            2);
+  EXPECT_NE(text.find("priorities"), std::string::npos) << text;
+  EXPECT_NE(text.find("orientation_high.yaml"), std::string::npos) << text;
+  EXPECT_EQ(run(kSmall + "--holdout-robots robots/nope.yaml --out " + out.string(), &text), 2);
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(CompareCli, BaselinesRunTheirShippedTunedSettingsUnlessTold) {
+  const std::string base =
+      "compare --robots robots/E.yaml --task tasks/square.yaml --controllers hmpc hqp --no-report ";
+  auto tuned_of = [](const fs::path& dir) {
+    return nlohmann::json::parse(slurp(dir / "summary.json"))["tuned_settings"];
+  };
+  const fs::path d1 = fresh_dir("cmp_tuned"), d2 = fresh_dir("cmp_none"),
+                 d3 = fresh_dir("cmp_paper");
+  std::string text;
+  ASSERT_EQ(run(base + "--out " + d1.string(), &text), 0) << text;
+  auto t = tuned_of(d1);
+  ASSERT_TRUE(t["hqp"].is_string()) << t;
+  EXPECT_NE(t["hqp"].get<std::string>().find("settings/tuned/hqp.yaml"), std::string::npos);
+  ASSERT_TRUE(t["hmpc"].is_string()) << t;
+  ASSERT_EQ(run(base + "--tuned none --out " + d2.string(), &text), 0) << text;
+  EXPECT_TRUE(tuned_of(d2)["hqp"].is_null());
+  // A preset is run as it is; the baselines keep their tuned fields.
+  ASSERT_EQ(run(base + "--preset paper --out " + d3.string(), &text), 0) << text;
+  EXPECT_TRUE(tuned_of(d3)["hmpc"].is_null());
+  EXPECT_TRUE(tuned_of(d3)["hqp"].is_string());
+  // The tuned run differs from the untuned one (the file is really applied).
+  auto med = [](const fs::path& dir) {
+    const auto j = nlohmann::json::parse(slurp(dir / "morphology_E/hqp/summary.json"));
+    return j["position_error_m"]["norm"]["median"].get<double>();
+  };
+  EXPECT_NE(med(d1), med(d2));
+  const fs::path d4 = fresh_dir("cmp_missing");
+  EXPECT_EQ(run(base + "--tuned /nonexistent/dir --out " + d4.string(), &text), 2);
+  EXPECT_NE(text.find("--tuned"), std::string::npos) << text;
+}
