@@ -90,7 +90,10 @@ int compare(std::vector<std::string> robots, const std::string& task,
       if (k != ControllerKind::Hmpc) s.preset = Preset::Default;
       s = load_controller_settings(shipped_path(f), s);
       used = shipped_path(f).string();
-    } else if (applies && tuned != kDefaultTunedDir) {
+    } else if (applies && fs::path(tuned).lexically_normal() != fs::path(kDefaultTunedDir)) {
+      // Only the default directory may be absent (an installed copy
+      // without it runs untuned, and says so below); a directory named
+      // on the command line must hold every controller's file.
       throw InputError(me, "--tuned", "no " + f.string() + " for controller " + to_string(k));
     }
     settings.push_back(s);

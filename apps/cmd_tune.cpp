@@ -1,4 +1,5 @@
 // hmpc tune: one tuning procedure for every controller (docs/tuning.md).
+#include <algorithm>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
@@ -44,7 +45,7 @@ SetSummary summarise(const std::vector<CaseScore>& s, const std::vector<double>&
     logsum_low += std::log10(std::max(s[c].low_median, o.floor));
     r.completed += s[c].completed;
     r.clean += s[c].violations == 0;
-    r.within_bound += !(s[c].low_median > bounds[c]);
+    r.within_bound += !over_secondary_bound(s[c], bounds[c]);
   }
   r.geomean_high = s.empty() ? 0 : std::pow(10.0, logsum / static_cast<double>(s.size()));
   r.geomean_low = s.empty() ? 0 : std::pow(10.0, logsum_low / static_cast<double>(s.size()));
@@ -119,6 +120,8 @@ std::string command_line(const TuneArgs& a) {
   list("--holdout-robots", a.holdout_robots);
   list("--holdout-tasks", a.holdout_tasks);
   if (a.holdout_random > 0) s += " --holdout-random " + std::to_string(a.holdout_random);
+  if (a.tune.objective.secondary_slack != TuneObjective{}.secondary_slack)
+    s += " --secondary-slack " + format_number(a.tune.objective.secondary_slack);
   return s;
 }
 
@@ -138,6 +141,11 @@ int tune_command(const TuneArgs& a, const std::string& command) {
   in_range("--secondary-slack", a.tune.objective.secondary_slack, 0, 10);
   in_range("--holdout-random", a.holdout_random, 0, 1000);
   a.tune.validate();
+  if (a.tune.budget > 0 && opt.settings.preset == Preset::Paper)
+    throw InputError(me, a.preset.empty() ? "--settings" : "--preset",
+                     "the paper preset forces error_saturation and regularisation_jerk_time to 0, "
+                     "which tune searches: tune the default variant, or score the preset alone "
+                     "with --budget 0");
   // Every input loaded and checked before anything is written.
   std::vector<std::unique_ptr<RobotModel>> models;
   auto load_robots = [&](const std::vector<std::string>& files) {
@@ -152,12 +160,11 @@ int tune_command(const TuneArgs& a, const std::string& command) {
     std::vector<TaskSpec> out;
     for (const auto& f : files) {
       TaskSpec t = load_task(shipped_path(f));
-      for (const auto& ph : t.phases) {
-        const auto& pr = ph.priorities;
-        if (!(pr.high[0] && pr.high[1] && pr.high[2]) || pr.high[3] || pr.high[4] || pr.high[5])
-          throw InputError(f, "priorities",
-                           "hmpc tune scores the position as the high priority: every phase "
-                           "needs high: [x, y, z] and no rotation among them");
+      try {
+        check_tune_task(t);
+      } catch (const std::invalid_argument& e) {
+        const std::string m = e.what(), prefix = "priorities: ";
+        throw InputError(f, "priorities", m.rfind(prefix, 0) == 0 ? m.substr(prefix.size()) : m);
       }
       out.push_back(std::move(t));
     }
@@ -174,17 +181,25 @@ int tune_command(const TuneArgs& a, const std::string& command) {
     models.push_back(std::make_unique<RobotModel>(std::move(arm.model)));
     hold_robots.push_back(models.back().get());
   }
+  // A pair is named robot/task; a held-out pair named like a training one
+  // (the same robot or task given in both lists) is left out.
   auto make_cases = [](const std::vector<const RobotModel*>& rs, const std::vector<TaskSpec>& ts,
-                       std::vector<TuneCase>& out) {
+                       std::vector<TuneCase>& out, const std::vector<TuneCase>* exclude) {
     for (const auto* r : rs)
-      for (const auto& t : ts) out.push_back({r, t, r->name() + "/" + t.name});
+      for (const auto& t : ts) {
+        TuneCase c{r, t, r->name() + "/" + t.name};
+        const auto same = [&c](const TuneCase& o) { return o.label == c.label; };
+        if (std::any_of(out.begin(), out.end(), same)) continue;
+        if (exclude && std::any_of(exclude->begin(), exclude->end(), same)) continue;
+        out.push_back(std::move(c));
+      }
   };
   std::vector<TuneCase> train, hold;
-  make_cases(train_robots, train_tasks, train);
+  make_cases(train_robots, train_tasks, train, nullptr);
   // Held out: every (robot, task) pair of the union that is not a training pair.
-  make_cases(hold_robots, train_tasks, hold);
-  make_cases(hold_robots, hold_tasks, hold);
-  make_cases(train_robots, hold_tasks, hold);
+  make_cases(hold_robots, train_tasks, hold, &train);
+  make_cases(hold_robots, hold_tasks, hold, &train);
+  make_cases(train_robots, hold_tasks, hold, &train);
   for (const auto& c : train) check_run(*c.robot, c.task, opt);
   for (const auto& c : hold) check_run(*c.robot, c.task, opt);
   const OutputDir dir(a.out);
@@ -268,7 +283,7 @@ Command add_tune_command(CLI::App& app) {
   auto a = std::make_shared<TuneArgs>();
   a->robots = {"robots/A.yaml", "robots/B.yaml", "robots/C.yaml", "robots/D.yaml", "robots/E.yaml"};
   a->tasks = {"tasks/spiral.yaml", "tasks/square.yaml"};
-  a->tune.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  a->tune.threads = static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 256u));
   auto* c = app.add_subcommand("tune", "tune a controller's free settings (docs/tuning.md)");
   c->add_option("--controller", a->controller, "hmpc | mpc | hqp")->required();
   c->add_option("--robots", a->robots, "training robot YAMLs")->capture_default_str();

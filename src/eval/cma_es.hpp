@@ -27,7 +27,7 @@ class CmaEs {
     lambda_ = 4 + static_cast<int>(std::floor(3.0 * std::log(d_)));
     mu_ = lambda_ / 2;
     w_.resize(mu_);
-    for (int i = 0; i < mu_; ++i) w_[i] = std::log(mu_ + 0.5) - std::log(i + 1.0);
+    for (int i = 0; i < mu_; ++i) w_[i] = std::log((lambda_ + 1) / 2.0) - std::log(i + 1.0);
     w_ /= w_.sum();
     mueff_ = 1.0 / w_.squaredNorm();
     cc_ = (4.0 + mueff_ / d_) / (d_ + 4.0 + 2.0 * mueff_ / d_);

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <exception>
 #include <numeric>
 #include <random>
 #include <stdexcept>
@@ -23,9 +24,15 @@ double* field(ControllerSettings& s, const std::string& name) {
   throw std::invalid_argument("tune: '" + name + "' is not a tuned setting");
 }
 
-/// `x` rounded to `digits` significant decimal digits.
+/// Ranking penalty per squared unit-cube distance of a CMA-ES point outside
+/// the cube (it is evaluated at its projection): large enough that the mean
+/// drifts back inside, small next to the objective's failure penalties.
+constexpr double kOutsidePenalty = 10.0;
+
+/// `x` rounded to `digits` significant decimal digits (|x| >= 1e-280: the
+/// settings' ranges; smaller values are returned as they are).
 double round_significant(double x, int digits) {
-  if (x == 0.0 || !std::isfinite(x)) return x;
+  if (x == 0.0 || !std::isfinite(x) || std::fabs(x) < 1e-280) return x;
   const double e = std::floor(std::log10(std::fabs(x))) - (digits - 1);
   // Divide or multiply by an exact power of ten: the result is then the
   // double nearest the decimal, the one a settings file's "%.{digits}g" reads back.
@@ -119,43 +126,73 @@ void TuneSettings::validate() const {
   objective.validate();
 }
 
+namespace {
+/// A non-finite error counts as a large one (1 km, rad).
+double finite_or_large(double e) { return std::isfinite(e) ? e : 1e3; }
+}  // namespace
+
+double secondary_bound(const CaseScore& start, const TuneObjective& o) {
+  return (1.0 + o.secondary_slack) * std::max(finite_or_large(start.low_median), o.floor);
+}
+
+bool over_secondary_bound(const CaseScore& s, double bound) {
+  return finite_or_large(s.low_median) > bound;
+}
+
 double tune_objective(const std::vector<CaseScore>& scores, const std::vector<double>& bounds,
                       const TuneObjective& o) {
-  assert(scores.size() == bounds.size());
-  if (scores.empty()) return 0.0;
-  double f = 0.0;
+  if (scores.size() != bounds.size())
+    throw std::invalid_argument("tune_objective: " + std::to_string(scores.size()) +
+                                " scores but " + std::to_string(bounds.size()) + " bounds");
+  if (scores.empty()) throw std::invalid_argument("tune_objective: no case scored");
+  double logs = 0.0, penalties = 0.0;
   for (std::size_t c = 0; c < scores.size(); ++c) {
     const CaseScore& s = scores[c];
-    const double high = std::isfinite(s.high_median) ? s.high_median : 1e3;
-    f += std::log10(std::max(high, o.floor));
-    if (!s.completed || s.violations > 0) f += o.failure_penalty;
-    const double low = std::isfinite(s.low_median) ? s.low_median : 1e3;
-    if (bounds[c] > 0.0 && low > bounds[c])
-      f += o.failure_penalty + o.secondary_penalty * std::log10(low / bounds[c]);
+    logs += std::log10(std::max(finite_or_large(s.high_median), o.floor));
+    if (!s.completed || s.violations > 0) penalties += o.failure_penalty;
+    if (over_secondary_bound(s, bounds[c]))
+      penalties += o.failure_penalty +
+                   o.secondary_penalty * std::log10(finite_or_large(s.low_median) / bounds[c]);
   }
-  return f / static_cast<double>(scores.size());
+  return logs / static_cast<double>(scores.size()) + penalties;
+}
+
+void check_tune_task(const TaskSpec& task) {
+  for (const auto& ph : task.phases) {
+    const auto& pr = ph.priorities;
+    if (!(pr.high[0] && pr.high[1] && pr.high[2]) || pr.high[3] || pr.high[4] || pr.high[5])
+      throw std::invalid_argument(
+          "priorities: hmpc tune scores the position as the high priority: every phase needs "
+          "high: [x, y, z] and no rotation among them (phase '" +
+          ph.name + "' of task '" + task.name + "')");
+  }
 }
 
 std::vector<std::vector<CaseScore>> score_cases(const std::vector<TuneCase>& cases,
                                                 const std::vector<ControllerSettings>& settings,
                                                 const RunOptions& options, int threads,
                                                 const std::atomic<int>* stop) {
+  if (threads < 1) throw std::invalid_argument("score_cases: threads must be >= 1");
+  for (const auto& c : cases)
+    if (!c.robot) throw std::invalid_argument("score_cases: case '" + c.label + "' has no robot");
   const std::size_t jobs = cases.size() * settings.size();
   std::vector<std::vector<CaseScore>> out(settings.size(), std::vector<CaseScore>(cases.size()));
-  std::vector<std::string> errors(jobs);
+  // One slot per job: no two threads write the same memory, and the error
+  // rethrown is the first by job index, whatever thread met it first.
+  std::vector<std::exception_ptr> errors(jobs);
   std::atomic<std::size_t> next{0};
-  auto worker = [&] {
+  auto worker = [&]() noexcept {
     for (std::size_t j; (j = next.fetch_add(1)) < jobs;) {
       if (stop && stop->load()) return;
       const std::size_t cand = j / cases.size(), c = j % cases.size();
-      RunOptions opt = options;
-      opt.settings = settings[cand];
-      opt.stop = stop;
-      opt.observer = nullptr;
       try {
+        RunOptions opt = options;
+        opt.settings = settings[cand];
+        opt.stop = stop;
+        opt.observer = nullptr;
         out[cand][c] = score_of(run_closed_loop(*cases[c].robot, cases[c].task, opt).summary);
-      } catch (const std::exception& e) {
-        errors[j] = cases[c].label + ": " + e.what();
+      } catch (...) {
+        errors[j] = std::current_exception();
       }
     }
   };
@@ -165,7 +202,7 @@ std::vector<std::vector<CaseScore>> score_cases(const std::vector<TuneCase>& cas
   worker();
   for (auto& t : pool) t.join();
   for (const auto& e : errors)
-    if (!e.empty()) throw std::invalid_argument(e);
+    if (e) std::rethrow_exception(e);
   return out;
 }
 
@@ -174,10 +211,14 @@ TuneResult tune(const std::vector<TuneCase>& cases, const RunOptions& options,
   ts.validate();
   options.validate();
   if (cases.empty()) throw std::invalid_argument("tune: no case to tune on");
+  if (ts.budget > 0 && options.settings.preset == Preset::Paper)
+    throw std::invalid_argument(
+        "preset: the paper preset forces error_saturation and regularisation_jerk_time to 0, "
+        "which tune searches; tune the default variant (budget 0 only scores the preset)");
   for (const auto& c : cases) {
     if (!c.robot) throw std::invalid_argument("tune: case '" + c.label + "' has no robot");
-    RunOptions o = options;
-    check_run(*c.robot, c.task, o);
+    check_tune_task(c.task);
+    check_run(*c.robot, c.task, options);
   }
   TuneResult r;
   r.controller = options.controller;
@@ -195,19 +236,23 @@ TuneResult tune(const std::vector<TuneCase>& cases, const RunOptions& options,
     c.settings.validate();
     return c;
   };
-  // The start point: the given settings as they are (their values may lie
-  // outside the ranges; the search starts from their projection).
+  // The start point: the given settings, rounded as every candidate is (their
+  // values may lie outside the ranges; the search starts from their projection).
   TuneCandidate start;
   start.settings = options.settings;
-  for (const auto& p : r.parameters)
-    start.values.push_back(get_tuned_field(options.settings, p.name));
+  for (const auto& p : r.parameters) {
+    const double v =
+        round_significant(get_tuned_field(options.settings, p.name), ts.significant_digits);
+    set_tuned_field(start.settings, p.name, v);
+    start.values.push_back(v);
+  }
+  start.settings.validate();
   start.scores = score_cases(cases, {start.settings}, options, ts.threads, options.stop)[0];
   if (options.stop && options.stop->load()) {
     r.interrupted = true;
     return r;
   }
-  for (const auto& s : start.scores)
-    r.bounds.push_back((1.0 + ts.objective.secondary_slack) * s.low_median);
+  for (const auto& s : start.scores) r.bounds.push_back(secondary_bound(s, ts.objective));
   start.objective = tune_objective(start.scores, r.bounds, ts.objective);
   r.history.push_back(start);
   if (progress) progress(r);
@@ -236,7 +281,7 @@ TuneResult tune(const std::vector<TuneCase>& cases, const RunOptions& options,
       gen[i].scores = scores[i];
       gen[i].objective = tune_objective(gen[i].scores, r.bounds, ts.objective);
       const Eigen::VectorXd clamped = x[i].cwiseMax(0.0).cwiseMin(1.0);
-      f[i] = gen[i].objective + 10.0 * (x[i] - clamped).squaredNorm();
+      f[i] = gen[i].objective + kOutsidePenalty * (x[i] - clamped).squaredNorm();
       r.history.push_back(gen[i]);
     }
     left -= take;

@@ -89,6 +89,8 @@ TEST(TuneCli, BadInputExitsWithTwoAndWritesNothing) {
   EXPECT_NE(text.find("priorities"), std::string::npos) << text;
   EXPECT_NE(text.find("orientation_high.yaml"), std::string::npos) << text;
   EXPECT_EQ(run(kSmall + "--holdout-robots robots/nope.yaml --out " + out.string(), &text), 2);
+  EXPECT_EQ(run(kSmall + "--preset paper --out " + out.string(), &text), 2);
+  EXPECT_NE(text.find("hmpc tune: --preset: the paper preset forces"), std::string::npos) << text;
   EXPECT_FALSE(fs::exists(out));
 }
 
@@ -118,6 +120,19 @@ TEST(CompareCli, BaselinesRunTheirShippedTunedSettingsUnlessTold) {
     return j["position_error_m"]["norm"]["median"].get<double>();
   };
   EXPECT_NE(med(d1), med(d2));
+  // Under the paper preset a baseline runs its tuned fields labelled default.
+  const auto hqp_paper =
+      nlohmann::json::parse(slurp(d3 / "morphology_E/hqp/summary.json"))["preset"];
+  const auto hmpc_paper =
+      nlohmann::json::parse(slurp(d3 / "morphology_E/hmpc/summary.json"))["preset"];
+  EXPECT_EQ(hqp_paper, "default");
+  EXPECT_EQ(hmpc_paper, "paper");
+  // A settings file given: hmpc runs it as it is, the baselines keep theirs.
+  const fs::path d5 = fresh_dir("cmp_settings");
+  ASSERT_EQ(run(base + "--settings tests/data/settings_paper.yaml --out " + d5.string(), &text), 0)
+      << text;
+  EXPECT_TRUE(tuned_of(d5)["hmpc"].is_null());
+  EXPECT_TRUE(tuned_of(d5)["hqp"].is_string());
   const fs::path d4 = fresh_dir("cmp_missing");
   EXPECT_EQ(run(base + "--tuned /nonexistent/dir --out " + d4.string(), &text), 2);
   EXPECT_NE(text.find("--tuned"), std::string::npos) << text;

@@ -8,6 +8,7 @@
 /// threads or their timing.
 #include <atomic>
 #include <cstdint>
+#include <exception>
 #include <functional>
 #include <string>
 #include <vector>
@@ -27,7 +28,7 @@ struct TuneParameter {
 
 /// The free settings of `kind` and their ranges. Shared by all three:
 /// regularisation_accel_fraction, regularisation_velocity_fraction,
-/// error_saturation; hmpc and mpc (horizon N > 1) add
+/// error_saturation; hmpc and mpc add (the term acts on levels with N > 1)
 /// regularisation_jerk_time; mpc adds mpc_secondary_ratio. Horizon, dt,
 /// tolerances and the limits are not free: they are the problem, not the
 /// controller's tuning.
@@ -64,14 +65,29 @@ struct TuneObjective {
   void validate() const;  ///< throws std::invalid_argument naming the field
 };
 
-/// f = mean over cases of
-///   log10(max(high_median, floor))
-///   + failure_penalty [not completed or violations > 0]
-///   + (failure_penalty + secondary_penalty log10(low_median / bound)) [low_median > bound].
-/// Lower is better; with every case feasible, 10^f is the geometric mean of
-/// the high-priority medians (m). `bounds` (rad, one per case) as above.
+/// f = mean over cases of log10(max(high_median, floor))
+///   + sum over cases of
+///       failure_penalty [not completed or violations > 0]
+///     + (failure_penalty + secondary_penalty log10(low_median / bound)) [low_median > bound].
+/// The penalties are summed, not averaged: one infeasible case costs more
+/// than any spread of feasible errors, whatever the number of cases. Lower
+/// is better; with every case feasible, 10^f is the geometric mean of the
+/// high-priority medians (m). A non-finite error counts as 1e3. `bounds`
+/// (rad, one per case, secondary_bound()). Throws std::invalid_argument when
+/// the sizes differ or there is no case.
 double tune_objective(const std::vector<CaseScore>& scores, const std::vector<double>& bounds,
                       const TuneObjective& objective);
+
+/// A case's secondary bound from the start point's run of it, rad:
+/// (1 + secondary_slack) max(low_median, floor) (a non-finite median counts as 1e3).
+double secondary_bound(const CaseScore& start, const TuneObjective& objective);
+/// Whether `s` is over `bound` (the same rule as tune_objective's).
+bool over_secondary_bound(const CaseScore& s, double bound);
+
+/// Throws std::invalid_argument (field "priorities") unless every phase of
+/// `task` has exactly the position as its high priority, which the
+/// objective scores as the high-priority error.
+void check_tune_task(const TaskSpec& task);
 
 /// A case: robot and task (the caller keeps the model alive).
 struct TuneCase {
@@ -83,7 +99,10 @@ struct TuneCase {
 /// Runs `cases` with `settings` (one list per candidate, each case with its
 /// candidate's settings) on `threads` workers; scores[candidate][case].
 /// `stop`: polled, the runs end early when it is set (the scores are then
-/// meaningless; the caller checks the flag).
+/// meaningless; the caller checks the flag). A run that throws: the first
+/// such exception by (candidate, case) order is rethrown after every worker
+/// has ended. Throws std::invalid_argument on a case without a robot or
+/// threads < 1.
 std::vector<std::vector<CaseScore>> score_cases(const std::vector<TuneCase>& cases,
                                                 const std::vector<ControllerSettings>& settings,
                                                 const RunOptions& options, int threads,
@@ -122,10 +141,14 @@ struct TuneResult {
 /// candidates evaluated so far.
 using TuneProgress = std::function<void(const TuneResult&)>;
 
-/// CMA-ES from `options.settings` (the start point and the bounds' source),
-/// minimising tune_objective on `cases` with `options.controller`. Runs
-/// 1 + settings.budget candidates. Throws std::invalid_argument on bad
-/// settings or options, a case with a null robot, or no case.
+/// CMA-ES from `options.settings` (the start point, rounded like every
+/// candidate, and the bounds' source), minimising tune_objective on `cases`
+/// with `options.controller`. Runs 1 + settings.budget candidates. Throws
+/// std::invalid_argument on bad settings or options, no case, a case with a
+/// null robot or a task check_tune_task() refuses, and a start labelled
+/// Preset::Paper with budget > 0 (the preset forces fields tune searches).
+/// When `options.stop` ends it early, `interrupted` is set and `history`
+/// holds what finished (empty if the start point did not).
 TuneResult tune(const std::vector<TuneCase>& cases, const RunOptions& options,
                 const TuneSettings& settings, const TuneProgress& progress = {});
 

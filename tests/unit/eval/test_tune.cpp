@@ -172,3 +172,81 @@ TEST(Tune, TheSameSeedGivesTheSameSettingsWhateverTheThreads) {
   const TuneResult c = tune(cases, opt, ts);
   EXPECT_NE(a.history[1].values, c.history[1].values);
 }
+
+TEST(TuneObjective, OneInfeasibleCaseRanksLastWhateverTheNumberOfCases) {
+  const TuneObjective o;
+  // 40 cases: a feasible candidate at the completion tolerance everywhere
+  // against one with 1e-9 m everywhere but a single failed case.
+  const CaseScore worst_feasible{true, 0, 0.0099, 0.0099, 0.05};
+  const CaseScore best{true, 0, 1e-9, 1e-9, 0.05};
+  CaseScore failed = best;
+  failed.completed = false;
+  std::vector<CaseScore> a(40, worst_feasible), b(40, best);
+  b[17] = failed;
+  const std::vector<double> bounds(40, 0.06);
+  EXPECT_LT(tune_objective(a, bounds, o), tune_objective(b, bounds, o));
+  EXPECT_THROW(tune_objective(a, std::vector<double>(39, 0.06), o), std::invalid_argument);
+  EXPECT_THROW(tune_objective({}, {}, o), std::invalid_argument);
+  // A non-finite secondary error is over any bound; the bound of a zero
+  // start error is the floor's, not "no bound".
+  CaseScore nan_low = best;
+  nan_low.low_median = std::nan("");
+  EXPECT_TRUE(over_secondary_bound(nan_low, 1.0));
+  CaseScore zero = best;
+  zero.low_median = 0.0;
+  EXPECT_GT(secondary_bound(zero, o), 0.0);
+  EXPECT_TRUE(over_secondary_bound(best, secondary_bound(zero, o)) ==
+              (best.low_median > secondary_bound(zero, o)));
+}
+
+TEST(Tune, MisuseIsRefusedBeforeAnyRun) {
+  const RobotModel e = RobotModel::from_file(shipped_path("robots/E.yaml"));
+  const TaskSpec square = load_task(shipped_path("tasks/square.yaml"));
+  RunOptions opt;
+  opt.controller = ControllerKind::Hqp;
+  TuneSettings ts;
+  EXPECT_THROW(tune({}, opt, ts), std::invalid_argument);
+  EXPECT_THROW(tune({{nullptr, square, "none"}}, opt, ts), std::invalid_argument);
+  EXPECT_THROW(score_cases({{nullptr, square, "none"}}, {ControllerSettings{}}, opt, 1),
+               std::invalid_argument);
+  TaskSpec orientation = square;
+  orientation.phases[0].priorities.high[5] = true;
+  EXPECT_THROW(tune({{&e, orientation, "E/o"}}, opt, ts), std::invalid_argument);
+  RunOptions paper = opt;
+  paper.settings = preset_settings(Preset::Paper);
+  try {
+    tune({{&e, square, "E/square"}}, paper, ts);
+    FAIL();
+  } catch (const std::invalid_argument& x) {
+    EXPECT_EQ(std::string(x.what()).rfind("preset:", 0), 0u) << x.what();
+  }
+  // Budget 0 scores the preset as it is.
+  ts.budget = 0;
+  EXPECT_EQ(tune({{&e, square, "E/square"}}, paper, ts).history.size(), 1u);
+}
+
+TEST(Tune, TheStartPointIsRoundedLikeEveryCandidate) {
+  const RobotModel e = RobotModel::from_file(shipped_path("robots/E.yaml"));
+  RunOptions opt;
+  opt.controller = ControllerKind::Hqp;
+  opt.settings.regularisation_accel_fraction = 10.123456;
+  TuneSettings ts;
+  ts.budget = 0;
+  const TuneResult r =
+      tune({{&e, load_task(shipped_path("tasks/square.yaml")), "E/square"}}, opt, ts);
+  EXPECT_EQ(r.history[0].values[0], 10.12);
+  EXPECT_EQ(r.history[0].settings.regularisation_accel_fraction, 10.12);
+}
+
+TEST(ScoreCases, ARunThatThrowsIsRethrownAfterEveryWorkerEnded) {
+  const RobotModel e = RobotModel::from_file(shipped_path("robots/E.yaml"));
+  const TaskSpec square = load_task(shipped_path("tasks/square.yaml"));
+  RunOptions opt;
+  opt.controller = ControllerKind::Hqp;
+  ControllerSettings bad;
+  bad.dt = -1.0;  // refused by the run's validate()
+  for (int threads : {1, 2, 4})
+    EXPECT_THROW(score_cases({{&e, square, "E/square"}}, {ControllerSettings{}, bad}, opt, threads),
+                 std::invalid_argument)
+        << threads;
+}
