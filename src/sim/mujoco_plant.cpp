@@ -3,6 +3,7 @@
 #include <mujoco/mujoco.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -178,6 +179,39 @@ struct MujocoPlant::Impl {
       const auto it = locked_at.find(name_of(e));
       if (it != locked_at.end() && it->second != 0.0) weld_at(mjs_asJoint(e), it->second);
       mjs_delete(sp, e);
+    }
+
+    // A URDF inertia that is not positive definite (TIAGo's antenna links)
+    // MuJoCo refuses: its eigenvalues are raised to 1e-6 of the largest
+    // (at least 1e-9 kg m^2), axes kept, and the body named in a warning.
+    sp->compiler.balanceinertia = 1;
+    for (mjsElement* e = mjs_firstElement(sp, mjOBJ_BODY); e; e = mjs_nextElement(sp, e)) {
+      mjsBody* b = mjs_asBody(e);
+      if (std::isnan(b->fullinertia[0])) {  // diagonal: principal moments
+        const double top = std::max({b->inertia[0], b->inertia[1], b->inertia[2]});
+        const double floor = std::max(1e-9, 1e-6 * top);
+        if (b->mass > 0 && std::min({b->inertia[0], b->inertia[1], b->inertia[2]}) < floor) {
+          for (double& x : b->inertia) x = std::max(x, floor);
+          log_message(LogLevel::Warning, "MuJoCo plant: body '" + name_of(e) +
+                                             "' has a principal inertia below " +
+                                             std::to_string(floor) + " kg m^2; raised to it");
+        }
+        continue;
+      }
+      const double* f = b->fullinertia;  // ixx iyy izz ixy ixz iyz
+      Eigen::Matrix3d I;
+      I << f[0], f[3], f[4], f[3], f[1], f[5], f[4], f[5], f[2];
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(I);
+      const double floor = std::max(1e-9, 1e-6 * eig.eigenvalues().maxCoeff());
+      if (!(b->mass > 0) || eig.eigenvalues().minCoeff() >= floor) continue;
+      const Eigen::Matrix3d R = eig.eigenvectors();
+      const Eigen::Matrix3d J = R * eig.eigenvalues().cwiseMax(floor).asDiagonal() * R.transpose();
+      b->fullinertia[0] = J(0, 0), b->fullinertia[1] = J(1, 1), b->fullinertia[2] = J(2, 2);
+      b->fullinertia[3] = J(0, 1), b->fullinertia[4] = J(0, 2), b->fullinertia[5] = J(1, 2);
+      log_message(LogLevel::Warning, "MuJoCo plant: body '" + name_of(e) +
+                                         "' has an inertia that is not positive definite in the "
+                                         "URDF; its eigenvalues are raised to " +
+                                         std::to_string(floor) + " kg m^2");
     }
 
     // Model error: one factor per body with mass, on its own seeded stream.

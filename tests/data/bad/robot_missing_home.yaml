@@ -1,2 +1,0 @@
-name: no_home
-modules: [yaw, elbow]
