@@ -36,7 +36,8 @@ Command add_robots_command(CLI::App& app) {
   return {t, [a] {
             std::vector<std::string> robots = a->robots;
             if (robots.empty())
-              for (const char* r : {"A", "B", "C", "D", "E", "ur5", "panda"})
+              for (const char* r : {"A", "B", "C", "D", "E", "ur3", "ur5", "ur10", "panda", "so100",
+                                    "tiago_arm", "baxter_left", "kinova_j2s6s200"})
                 robots.push_back(std::string("robots/") + r + ".yaml");
             std::vector<RobotModel> models;
             for (const auto& r : robots) models.push_back(RobotModel::from_file(shipped_path(r)));
@@ -67,6 +68,12 @@ Command add_robots_command(CLI::App& app) {
                           m.name().c_str(), m.nv(), kin.p.x(), kin.p.y(), kin.p.z(), m.reach(),
                           manipulability(kin.J, 0, 3), smallest_singular_value(kin.J, 0, 3),
                           smallest_singular_value(kin.J));
+              if (m.home_chosen()) {
+                std::printf("%-12s home chosen by the rule (rad): [", "");
+                for (int j = 0; j < m.nv(); ++j)
+                  std::printf("%s%.4f", j == 0 ? "" : ", ", m.home()[j]);
+                std::printf("]\n");
+              }
               if (out) {
                 const fs::path base = out->path() / names[i];
                 write_file_atomic(base.string() + ".urdf", m.description().urdf_xml, &stop_flag());

@@ -161,7 +161,8 @@ std::string robot_name(const Reader& r, const YAML::Node& n) {
 }
 
 Vector parse_home(const Reader& r, const YAML::Node& n) {
-  const std::vector<double> h = r.numbers(n, "home", "expected a list of joint angles (rad)");
+  const std::vector<double> h =
+      r.numbers(n, "home", "expected a list of joint angles (rad), or auto");
   return Eigen::Map<const Vector>(h.data(), static_cast<Eigen::Index>(h.size()));
 }
 
@@ -193,7 +194,7 @@ RobotDescription load_robot_description(const fs::path& yaml_file) {
     throw InputError(r.file(), "", "malformed YAML: " + e.msg,
                      e.mark.is_null() ? -1 : e.mark.line + 1);
   }
-  r.require_map(root, "", "expected a map with name, urdf or modules, home, limits");
+  r.require_map(root, "", "expected a map with name, urdf or modules, home, limits, lock");
 
   RobotDescription d;
   d.source = yaml_file;
@@ -202,15 +203,34 @@ RobotDescription load_robot_description(const fs::path& yaml_file) {
   if (has_urdf && has_modules) r.fail("modules", "give either urdf: or modules:, not both", root);
   if (!has_urdf && !has_modules) r.fail("urdf", "missing: give urdf: or modules:", root);
   if (has_urdf)
-    r.check_keys(root, "", {"name", "urdf", "ee_frame", "home", "limits"});
+    r.check_keys(root, "", {"name", "urdf", "ee_frame", "home", "limits", "lock"});
   else
     r.check_keys(root, "", {"name", "modules", "home", "limits"});
 
   d.name = root["name"] ? robot_name(r, root["name"]) : yaml_file.stem().string();
   if (root["name"]) d.name_line = yaml::line(root["name"]);
-  if (!root["home"]) r.fail("home", "missing (one angle per joint, rad)", root);
-  d.home = parse_home(r, root["home"]);
-  d.home_line = yaml::line(root["home"]);
+  // No home, or `home: auto`: the model chooses one (HomeRule).
+  if (const YAML::Node h = root["home"]) {
+    d.home_line = yaml::line(h);
+    if (h.IsScalar() && h.Scalar() == "auto")
+      d.home_auto = true;
+    else
+      d.home = parse_home(r, h);
+  } else {
+    d.home_auto = true;
+  }
+
+  if (const YAML::Node lk = root["lock"]) {
+    d.lock_line = yaml::line(lk);
+    r.require_map(lk, "lock", "expected a map {joint: value (rad or m)}");
+    if (lk.size() > static_cast<std::size_t>(RobotBounds::max_urdf_links))
+      r.fail("lock",
+             "more entries than the limit of " + std::to_string(RobotBounds::max_urdf_links), lk);
+    for (const auto& kv : lk) {
+      const std::string joint = r.non_empty_string(kv.first, "lock");
+      d.lock.emplace_back(joint, r.number(kv.second, "lock." + joint));
+    }
+  }
 
   if (const YAML::Node lim = root["limits"]) {
     d.limits_line = yaml::line(lim);

@@ -14,6 +14,7 @@ struct RobotModel::Impl {
   pinocchio::FrameIndex ee_frame_id = 0;
   JointLimits limits;
   Vector home;
+  bool home_chosen = false;
   std::vector<std::string> joint_names;
   std::vector<std::string> locked_joints;
   std::vector<double> locked_positions;  ///< rad or m, one per locked joint

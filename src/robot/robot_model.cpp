@@ -6,15 +6,20 @@
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/joint-configuration.hpp>
 #include <pinocchio/algorithm/model.hpp>
 #include <pinocchio/parsers/urdf.hpp>
+#include <random>
 #include <set>
+#include <tuple>
 
 #include "hmpc/log.hpp"
+#include "hmpc/robot/kinematics.hpp"
 #include "robot/robot_impl.hpp"
 
 namespace hmpc {
@@ -203,14 +208,43 @@ void build_reduced_model(const RobotDescription& desc,
   const pinocchio::JointIndex ee_parent = full.frames[frame_named(full, desc.ee_frame)].parentJoint;
   std::set<pinocchio::JointIndex> chain;
   for (pinocchio::JointIndex j = ee_parent; j != 0; j = full.parents[j]) chain.insert(j);
+  // The file's `lock:` entries: joints of the URDF with one DoF, each value
+  // inside the joint's URDF range.
+  std::map<std::string, double> by_file;
+  for (const auto& [name, value] : desc.lock) {
+    const std::string field = "lock." + name;
+    if (!full.existJointName(name)) {
+      std::vector<std::string> names(full.names.begin() + 1, full.names.end());
+      model_error(desc, field,
+                  "no joint '" + name + "' in " + urdf_name + "; joints: " + joined(names),
+                  desc.lock_line);
+    }
+    const pinocchio::JointIndex j = full.getJointId(name);
+    if (full.joints[j].nq() != 1 || full.joints[j].nv() != 1)
+      model_error(desc, field, "joint '" + name + "' is not revolute or prismatic", desc.lock_line);
+    const double lo = full.lowerPositionLimit(full.joints[j].idx_q());
+    const double hi = full.upperPositionLimit(full.joints[j].idx_q());
+    if (!std::isfinite(value) || (std::isfinite(lo) && std::isfinite(hi) && lo <= hi &&
+                                  (value < lo - 1e-12 || value > hi + 1e-12)))
+      model_error(desc, field,
+                  std::to_string(value) + " is outside the URDF's range [" + std::to_string(lo) +
+                      ", " + std::to_string(hi) + "] of '" + name + "'",
+                  desc.lock_line);
+    by_file[name] = value;
+  }
   std::vector<pinocchio::JointIndex> lock;
   Eigen::VectorXd q_lock = pinocchio::neutral(full);
-  std::vector<std::string> fixed_on_chain;
+  std::vector<std::string> fixed_on_chain, fixed_by_file;
   for (pinocchio::JointIndex j = 1; j < static_cast<pinocchio::JointIndex>(full.njoints); ++j) {
     const std::string& name = full.names[j];
     const auto joint = tree->getJoint(name);
     double at = 0.0;
     bool locked = chain.count(j) == 0;
+    if (const auto f = by_file.find(name); f != by_file.end()) {
+      locked = true;
+      at = f->second;
+      fixed_by_file.push_back(name + " at " + std::to_string(at));
+    }
     if (!locked && joint && joint->mimic)
       model_error(desc, "urdf",
                   urdf_name + ":" + std::to_string(xml_line(desc.urdf_xml, "joint", name)) +
@@ -234,10 +268,20 @@ void build_reduced_model(const RobotDescription& desc,
   if (lock.empty()) {
     impl.model = full;
   } else {
+    // buildReducedModel looks frames up by name alone and refuses a name
+    // that a link and a joint share: such link frames carry a '\x01' (which
+    // no XML name holds) through the reduction.
+    std::map<std::string, int> uses;
+    for (const auto& f : full.frames) ++uses[f.name];
+    for (auto& f : full.frames)
+      if (f.type == pinocchio::BODY && uses[f.name] > 1) f.name += '\x01';
     pinocchio::buildReducedModel(full, lock, q_lock, impl.model);
+    for (auto& f : impl.model.frames)
+      if (!f.name.empty() && f.name.back() == '\x01') f.name.pop_back();
     std::vector<std::string> off_chain;
     for (const pinocchio::JointIndex j : lock)
-      if (chain.count(j) == 0) off_chain.push_back(full.names[j]);
+      if (chain.count(j) == 0 && by_file.count(full.names[j]) == 0)
+        off_chain.push_back(full.names[j]);
     std::string msg = desc.name + ":";
     if (!off_chain.empty())
       msg += " locked " + std::to_string(off_chain.size()) + " joint(s) off the base-to-" +
@@ -246,6 +290,10 @@ void build_reduced_model(const RobotDescription& desc,
       msg += std::string(off_chain.empty() ? "" : ";") + " locked " +
              std::to_string(fixed_on_chain.size()) +
              " joint(s) on the chain whose URDF range is one value: " + joined(fixed_on_chain);
+    if (!fixed_by_file.empty())
+      msg += std::string(off_chain.empty() && fixed_on_chain.empty() ? "" : ";") + " locked " +
+             std::to_string(fixed_by_file.size()) +
+             " joint(s) by the file's lock: " + joined(fixed_by_file);
     log_message(LogLevel::Info, msg);
   }
   pinocchio::Model& model = impl.model;
@@ -262,12 +310,83 @@ void build_reduced_model(const RobotDescription& desc,
   impl.ee_frame_id = frame_named(model, desc.ee_frame);
 }
 
+// HomeRule (robot_model.hpp). Uniform draws from the raw 64-bit output of
+// std::mt19937_64 (specified by the standard), not from a distribution
+// (implementation-defined), so the choice is the same on every platform.
+Vector choose_home(const pinocchio::Model& model, pinocchio::FrameIndex ee, const JointLimits& L,
+                   const HomeRule& rule) {
+  const int n = model.nv;
+  std::mt19937_64 rng(rule.seed);
+  const auto uniform = [&rng] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  pinocchio::Data data(model);
+  Matrix6x J = Matrix6x::Zero(6, n);
+  const Vector mid = 0.5 * (L.q_min + L.q_max);
+  const Vector span = rule.central_fraction * (L.q_max - L.q_min);
+  const auto samples = static_cast<std::size_t>(rule.samples);
+  std::vector<Vector> q(samples, Vector(n));
+  std::vector<double> sigma(samples), dist(samples);
+  std::vector<Vector3> pos(samples);
+  std::vector<Eigen::MatrixXd> Js(samples);
+  std::vector<bool> above(samples);
+  double farthest = 0;
+  for (std::size_t s = 0; s < samples; ++s) {
+    for (int j = 0; j < n; ++j) q[s](j) = mid(j) + (uniform() - 0.5) * span(j);
+    pinocchio::computeFrameJacobian(model, data, q[s], ee, pinocchio::LOCAL_WORLD_ALIGNED, J);
+    const Vector3 p = pinocchio::updateFramePlacement(model, data, ee).translation();
+    above[s] = p.z() >= 0;
+    pos[s] = p;
+    dist[s] = (p - data.oMi[1].translation()).norm();
+    farthest = std::max(farthest, dist[s]);
+    Js[s] = J;
+  }
+  // Dexterity: the smallest singular value of J with its position rows per
+  // `farthest` metres (unit-free), over min(6, nv) directions.
+  for (std::size_t s = 0; s < samples; ++s) {
+    Js[s].topRows(3) /= std::max(farthest, 1e-9);
+    sigma[s] =
+        n >= 6 ? Eigen::JacobiSVD<Eigen::MatrixXd>(Js[s]).singularValues().minCoeff()
+               : Eigen::JacobiSVD<Eigen::MatrixXd>(Js[s].topRows(3)).singularValues().minCoeff();
+  }
+  // Room around the ee: of the 26 points at room_fraction * farthest from
+  // it along the axes, the face and the body diagonals, how many lie within
+  // 0.05 * farthest of an ee position of some sample (the sampled
+  // workspace), for the `finalists` candidates of largest sigma.
+  std::vector<std::size_t> order(samples);
+  for (std::size_t s = 0; s < samples; ++s) order[s] = s;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return std::make_tuple(above[a], sigma[a]) > std::make_tuple(above[b], sigma[b]);
+  });
+  const std::size_t finalists = std::min<std::size_t>(samples, 64);
+  const double r = rule.room_fraction * farthest, tol2 = std::pow(0.05 * farthest, 2);
+  const double dexterous = 0.25 * sigma[order[0]];
+  std::size_t best = order[0];
+  int best_room = -1;
+  for (std::size_t f = 0; f < finalists; ++f) {
+    const std::size_t c = order[f];
+    if (above[c] != above[order[0]]) break;
+    int room = 0;
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          if (dx == 0 && dy == 0 && dz == 0) continue;
+          const Vector3 probe = pos[c] + r * Vector3(dx, dy, dz).normalized();
+          for (std::size_t s = 0; s < samples; ++s)
+            if (sigma[s] >= dexterous && (pos[s] - probe).squaredNorm() <= tol2) {
+              ++room;
+              break;
+            }
+        }
+    if (room > best_room) best = c, best_room = room;
+  }
+  return q[best];
+}
+
 }  // namespace
 
 void assemble_modular_description(RobotDescription& d) {
   const std::string file = d.source.string();
   check_modules(file, d.modules, d.modules_line);
-  check_home_size(file, d.home, d.modules, d.home_line);
+  if (!d.home_auto) check_home_size(file, d.home, d.modules, d.home_line);
   d.ee_frame = "ee_link";
   d.urdf_xml = modules_to_urdf(
       d.name, d.modules, std::isnan(d.limit_position) ? DefaultLimits::position : d.limit_position,
@@ -396,22 +515,27 @@ RobotModel::RobotModel(const RobotDescription& desc) {
   model.upperVelocityLimit = L.v_max;
   model.lowerVelocityLimit = -L.v_max;
 
-  if (desc.home.size() != n)
-    model_error(desc, "home",
-                "has " + std::to_string(desc.home.size()) + " values, the robot has " +
-                    std::to_string(n) + " joints (" + joined(impl->joint_names) + ")",
-                desc.home_line);
-  for (int i = 0; i < n; ++i) {
-    if (!std::isfinite(desc.home(i)))
-      model_error(desc, "home[" + std::to_string(i) + "]", "not finite", desc.home_line);
-    if (desc.home(i) < L.q_min(i) - 1e-12 || desc.home(i) > L.q_max(i) + 1e-12)
-      model_error(desc, "home[" + std::to_string(i) + "]",
-                  std::to_string(desc.home(i)) + " rad is outside the limits [" +
-                      std::to_string(L.q_min(i)) + ", " + std::to_string(L.q_max(i)) + "] of " +
-                      impl->joint_names[static_cast<std::size_t>(i)],
+  if (desc.home_auto) {
+    impl->home = choose_home(model, impl->ee_frame_id, L, HomeRule{});
+    impl->home_chosen = true;
+  } else {
+    if (desc.home.size() != n)
+      model_error(desc, "home",
+                  "has " + std::to_string(desc.home.size()) + " values, the robot has " +
+                      std::to_string(n) + " joints (" + joined(impl->joint_names) + ")",
                   desc.home_line);
+    for (int i = 0; i < n; ++i) {
+      if (!std::isfinite(desc.home(i)))
+        model_error(desc, "home[" + std::to_string(i) + "]", "not finite", desc.home_line);
+      if (desc.home(i) < L.q_min(i) - 1e-12 || desc.home(i) > L.q_max(i) + 1e-12)
+        model_error(desc, "home[" + std::to_string(i) + "]",
+                    std::to_string(desc.home(i)) + " rad is outside the limits [" +
+                        std::to_string(L.q_min(i)) + ", " + std::to_string(L.q_max(i)) + "] of " +
+                        impl->joint_names[static_cast<std::size_t>(i)],
+                    desc.home_line);
+    }
+    impl->home = desc.home;
   }
-  impl->home = desc.home;
 
   // reach: segment lengths between consecutive joints, then to the ee frame.
   double reach = 0.0;
@@ -432,6 +556,7 @@ int RobotModel::nq() const { return impl_->model.nq; }
 int RobotModel::nv() const { return impl_->model.nv; }
 const JointLimits& RobotModel::limits() const { return impl_->limits; }
 const Vector& RobotModel::home() const { return impl_->home; }
+bool RobotModel::home_chosen() const { return impl_->home_chosen; }
 const std::string& RobotModel::ee_frame() const { return impl_->description.ee_frame; }
 const std::vector<std::string>& RobotModel::joint_names() const { return impl_->joint_names; }
 const std::vector<std::string>& RobotModel::locked_joints() const { return impl_->locked_joints; }

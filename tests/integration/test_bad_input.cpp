@@ -76,8 +76,8 @@ std::vector<Case> cases() {
        kRob + "unknown_module_key.yaml:4: modules[1].lenght: unknown key (did you mean 'length'?)"},
       {"R10", "run --robot " + kRob + "duplicate_key.yaml",
        kRob + "duplicate_key.yaml:4: home: duplicate key"},
-      {"R11", "run --robot " + kBad + "robot_missing_home.yaml",
-       kBad + "robot_missing_home.yaml:1: home: missing"},
+      {"R11", "run --robot " + kBad + "robot_home_word.yaml",
+       kBad + "robot_home_word.yaml:3: home: expected a list of joint angles (rad), or auto"},
       {"R12", "run --robot " + kBad + "robot_home_type.yaml",
        kBad + "robot_home_type.yaml:3: home[1]: expected a number, got 'abc'"},
       {"R13", "run --robot " + kRob + "home_length.yaml",
@@ -106,6 +106,8 @@ std::vector<Case> cases() {
        kBad + "robot_velocity_negative.yaml:4: limits.velocity: must be > 0, got -2.0"},
       {"R25", "run --robot " + kRob + "both_forms.yaml",
        kRob + "both_forms.yaml:1: modules: give either urdf: or modules:, not both"},
+      {"R26", "run --robot " + kBad + "robot_lock_modules.yaml",
+       kBad + "robot_lock_modules.yaml:3: lock: unknown key"},
       // --- URDF (form (a)) --------------------------------------------------
       {"U1", "run --robot " + kRob + "urdf_missing.yaml",
        kRob + "urdf_missing.yaml:2: urdf: URDF file not found"},
@@ -121,6 +123,13 @@ std::vector<Case> cases() {
        kRob + "urdf_no_ee.yaml:3: ee_frame: no frame 'tool9'"},
       {"U6", "run --robot " + kRob + "home_length_urdf.yaml",
        kRob + "home_length_urdf.yaml:4: home: has 3 values, the robot has 6 joints"},
+      {"U9", "run --robot " + kBad + "robot_lock_unknown.yaml",
+       kBad + "robot_lock_unknown.yaml:4: lock.elbow: no joint 'elbow' in "},
+      {"U10", "run --robot " + kBad + "robot_lock_outside.yaml",
+       kBad + "robot_lock_outside.yaml:4: lock.elbow_joint: 4.000000 is outside the URDF's range "
+              "[-3.141593, 3.141593] of 'elbow_joint'"},
+      {"U11", "run --robot " + kBad + "robot_lock_list.yaml",
+       kBad + "robot_lock_list.yaml:4: lock: expected a map {joint: value (rad or m)}"},
       {"U7", "run --robot " + kBad + "robot_urdf_inverted_limits.yaml",
        kBad + "robot_urdf_inverted_limits.yaml:2: urdf: joint 'j1': lower limit 1.000000 > upper "
               "limit -1.000000"},

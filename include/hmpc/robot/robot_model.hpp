@@ -5,10 +5,12 @@
 /// (hmpc/io/robot_file.hpp). Pinocchio stays behind this header (pimpl):
 /// include cost is Eigen only.
 #include <array>
+#include <cstdint>
 #include <filesystem>
 #include <limits>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hmpc/common.hpp"
@@ -43,6 +45,21 @@ struct RobotBounds {
   static constexpr double max_segment_length = 10.0;
 };
 
+/// The rule that picks a home when a robot file gives none (docs/modules.md,
+/// "Home pose"): among `samples` poses drawn uniformly (seeded, the same on
+/// every platform) in the middle `central_fraction` of each joint's range,
+/// the one whose position Jacobian (3 x nv, world axes) has the largest
+/// smallest singular value, among those with the end effector at or above
+/// the base's z = 0 plane (every pose when none is).
+struct HomeRule {
+  int samples = 4096;             ///< candidate poses, >= 1
+  double central_fraction = 0.5;  ///< in (0, 1]: 0.5 keeps a quarter of the range on each side
+  /// The room the ee needs around the home, as a fraction of the farthest
+  /// sampled ee distance from the first joint.
+  double room_fraction = 0.25;
+  std::uint64_t seed = 1;
+};
+
 /// What a robot YAML says, resolved: either form (a) URDF or (b) modules
 /// (io::load_robot_description reads one; describe_modular_robot builds one
 /// in code).
@@ -53,7 +70,12 @@ struct RobotDescription {
   std::string urdf_xml;             ///< the URDF text (read, or generated from modules)
   std::string ee_frame;             ///< frame name in the URDF
   std::vector<Module> modules;      ///< form (b) only
-  Vector home;                      ///< rad, one per controlled joint
+  Vector home;                      ///< rad, one per controlled joint (unused when home_auto)
+  /// No `home:` in the file, or `home: auto`: the model picks one by HomeRule.
+  bool home_auto = false;
+  /// Form (a): chain joints the file locks (`lock: {joint: value}`), in the
+  /// file's order; rad (revolute) or m (prismatic), inside the URDF's range.
+  std::vector<std::pair<std::string, double>> lock;
   // Overrides from `limits:`, every joint alike (NaN = not given: the URDF's
   // values, else the defaults): position +-rad, velocity rad/s,
   // acceleration rad/s^2, effort N m.
@@ -78,6 +100,7 @@ struct RobotDescription {
   int urdf_line = -1;
   int ee_frame_line = -1;
   int limits_line = -1;
+  int lock_line = -1;
   /// Lines of limits.position, .velocity, .acceleration, .effort.
   std::array<int, 4> limit_lines = {-1, -1, -1, -1};
 };
@@ -94,8 +117,9 @@ RobotDescription describe_modular_robot(const std::string& name, const std::vect
                                         const Vector& home);
 
 /// The constant model of a serial arm: built once, shared read-only by every
-/// workspace. Joints off the base-to-ee_frame chain are locked at 0, and
-/// chain joints whose URDF range is one value at that value (reported by
+/// workspace. Joints off the base-to-ee_frame chain are locked at 0, chain
+/// joints whose URDF range is one value at that value, and the joints of
+/// RobotDescription::lock at theirs (reported by
 /// locked_joints() and locked_positions(), and logged at LogLevel::Info,
 /// hmpc/log.hpp). A frame name shared by a link and a joint (legal URDF)
 /// means the link.
@@ -105,7 +129,9 @@ class RobotModel {
   /// a URDF that does not make a serial arm (malformed, a closed loop,
   /// outside RobotBounds, a joint on the chain that is not revolute or
   /// prismatic or that mimics another; Pinocchio's own refusals included),
-  /// a missing ee frame, or a home of the wrong size or outside the limits.
+  /// a missing ee frame, a `lock:` entry that names no joint of the URDF or
+  /// lies outside its range, or a home of the wrong size or outside the
+  /// limits.
   explicit RobotModel(const RobotDescription& description);
   /// load_robot_description(yaml_file) and the constructor. Defined by the
   /// io layer (src/io/robot_file.cpp), which reads the file.
@@ -120,12 +146,16 @@ class RobotModel {
   int nq() const;
   int nv() const;
   const JointLimits& limits() const;
-  const Vector& home() const;  ///< rad, size nq
+  /// rad, size nq: the file's, or HomeRule's choice when it gives none.
+  const Vector& home() const;
+  /// True when home() was chosen by HomeRule{} (the file gave no home).
+  bool home_chosen() const;
   const std::string& ee_frame() const;
   const std::vector<std::string>& joint_names() const;  ///< size nv
   /// Joints locked at load: every joint off the base-to-ee chain (at its
-  /// neutral position, 0), and every chain joint whose URDF range is one
-  /// value (lower == upper: held there), in the URDF's joint order.
+  /// neutral position, 0), every chain joint whose URDF range is one value
+  /// (lower == upper: held there) and every joint of the file's `lock:` (at
+  /// its value), in the URDF's joint order.
   const std::vector<std::string>& locked_joints() const;
   /// Where each of locked_joints() is held, rad (revolute) or m (prismatic).
   const std::vector<double>& locked_positions() const;

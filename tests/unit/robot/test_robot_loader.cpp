@@ -200,6 +200,95 @@ TEST(RobotLoader, AChainJointWithLowerEqualUpperIsLockedThere) {
   }
 }
 
+TEST(RobotLoader, LockHoldsAChainJointAtTheFilesValue) {
+  RobotDescription d =
+      urdf_description(three_joint_urdf("j2", kFreeRange), "tool", Vector::Zero(2));
+  d.lock = {{"j2", -0.7}};
+  const RobotModel locked(d);
+  const RobotModel free(
+      urdf_description(three_joint_urdf("j2", kFreeRange), "tool", Vector::Zero(3)));
+  EXPECT_EQ(locked.joint_names(), (std::vector<std::string>{"j1", "j3"}));
+  EXPECT_EQ(locked.locked_joints(), (std::vector<std::string>{"j2"}));
+  EXPECT_EQ(locked.locked_positions(), (std::vector<double>{-0.7}));
+  KinematicsData a(locked), b(free);
+  compute_pose(locked, a, Eigen::Vector2d(0.3, 1.1));
+  compute_pose(free, b, Eigen::Vector3d(0.3, -0.7, 1.1));
+  EXPECT_LT((a.p - b.p).norm(), 1e-12);
+  EXPECT_LT((a.R - b.R).norm(), 1e-12);
+  // Off the chain (ee frame l2: j3 is off it) the file's value wins over
+  // the neutral position.
+  RobotDescription off =
+      urdf_description(three_joint_urdf("j2", kFreeRange), "l2", Vector::Zero(2));
+  off.lock = {{"j3", 0.4}};
+  const RobotModel m(off);
+  EXPECT_EQ(m.locked_joints(), (std::vector<std::string>{"j3"}));
+  EXPECT_EQ(m.locked_positions(), (std::vector<double>{0.4}));
+}
+
+TEST(RobotLoader, LockRefusesAJointThatIsNotThereOrAValueOutsideItsRange) {
+  RobotDescription d =
+      urdf_description(three_joint_urdf("j2", kFreeRange), "tool", Vector::Zero(2));
+  d.lock = {{"j9", 0.0}};
+  try {
+    const RobotModel m(d);
+    FAIL() << "lock of a missing joint accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "lock.j9");
+    EXPECT_NE(e.message().find("joints: j1, j2, j3"), std::string::npos) << e.what();
+  }
+  d.lock = {{"j2", 2.5}};
+  try {
+    const RobotModel m(d);
+    FAIL() << "lock outside the range accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "lock.j2");
+    EXPECT_NE(e.message().find("outside the URDF's range [-2.000000, 2.000000]"), std::string::npos)
+        << e.what();
+  }
+}
+
+// A joint off the chain that shares its name with a link (the SO-100's
+// "gripper") is locked; Pinocchio's reduction alone refuses the name.
+TEST(RobotLoader, AnOffChainJointNamedLikeALinkIsLocked) {
+  const RobotModel m(
+      urdf_description(three_joint_urdf("j2", kFreeRange, ""), "l2", Vector::Zero(2)));
+  std::string urdf = three_joint_urdf("j2", kFreeRange);
+  const std::string from = "<joint name=\"j3\"";
+  urdf.replace(urdf.find(from), from.size(), "<joint name=\"l3\"");
+  const RobotModel clash(urdf_description(urdf, "l2", Vector::Zero(2)));
+  EXPECT_EQ(clash.locked_joints(), (std::vector<std::string>{"l3"}));
+  EXPECT_EQ(clash.joint_names(), m.joint_names());
+  KinematicsData a(clash), b(m);
+  compute_pose(clash, a, Eigen::Vector2d(0.2, -0.9));
+  compute_pose(m, b, Eigen::Vector2d(0.2, -0.9));
+  EXPECT_LT((a.p - b.p).norm(), 1e-12);
+}
+
+// No home in the file: the rule's choice, inside the middle half of every
+// range, the same on every load, above the base plane, and at least as
+// dexterous (position rows) as the middle of the ranges.
+TEST(RobotLoader, WithoutAHomeTheRuleChoosesOne) {
+  RobotDescription d = urdf_description(three_joint_urdf("j2", kFreeRange), "tool", Vector());
+  d.home_auto = true;
+  const RobotModel a(d), b(d);
+  ASSERT_TRUE(a.home_chosen());
+  EXPECT_EQ(a.home(), b.home());
+  const JointLimits& L = a.limits();
+  for (int i = 0; i < a.nv(); ++i) {
+    const double quarter = 0.25 * (L.q_max[i] - L.q_min[i]);
+    EXPECT_GE(a.home()[i], L.q_min[i] + quarter);
+    EXPECT_LE(a.home()[i], L.q_max[i] - quarter);
+  }
+  KinematicsData kin(a);
+  compute_pose_jacobian(a, kin, a.home());
+  EXPECT_GE(kin.p.z(), 0.0);
+  const double chosen = smallest_singular_value(kin.J, 0, 3);
+  compute_pose_jacobian(a, kin, 0.5 * (L.q_min + L.q_max));
+  EXPECT_GT(chosen, smallest_singular_value(kin.J, 0, 3));
+  const RobotModel given(urdf_description(three_joint_urdf("j2", kFreeRange), "tool", a.home()));
+  EXPECT_FALSE(given.home_chosen());
+}
+
 TEST(RobotLoader, AMimicJointOnTheChainIsRefusedByName) {
   const std::string urdf =
       three_joint_urdf("j2", kFreeRange, "<mimic joint=\"j1\" multiplier=\"2\" offset=\"0\"/>");

@@ -1,0 +1,7 @@
+# Universal Robots UR3 from example-robot-data, as its URDF gives it: limits
+# (+-2 pi rad on five joints, +-pi on the elbow; 2.16-3.2 rad/s) and efforts
+# are the URDF's, acceleration the default 0.5 rad/s^2. No home: the model
+# chooses one by the home rule (docs/modules.md, "Home pose").
+name: ur3
+urdf: package://ur_description/urdf/ur3_robot.urdf
+ee_frame: tool0

@@ -1,0 +1,3 @@
+name: home_word
+modules: [yaw, elbow]
+home: automatic

@@ -1,0 +1,3 @@
+name: lock_modules
+modules: [yaw, elbow]
+lock: {joint_1: 0}
