@@ -90,6 +90,10 @@ void bind_settings(nb::module_& m) {
       .rw("mpc_secondary_ratio", &ControllerSettings::mpc_secondary_ratio,
           "mpc: weight of the secondary directions")
       .rw("terminal_weight", &ControllerSettings::terminal_weight, "terminal pose weight factor")
+      .rw("limit_margin_fraction", &ControllerSettings::limit_margin_fraction,
+          "joint-limit margin band, fraction of each joint's range (0 = off)")
+      .rw("limit_margin_tolerance", &ControllerSettings::limit_margin_tolerance,
+          "depth into the margin band that costs like one orientation tolerance, rad")
       .rw("priority_mode", &ControllerSettings::priority_mode, mode_of, "PriorityMode or its name")
       .rw("priority_tolerance", &ControllerSettings::priority_tolerance, "m or rad")
       .rw("hierarchy_mode", &ControllerSettings::hierarchy_mode, hierarchy_of,

@@ -1,5 +1,6 @@
 #include "cost.hpp"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 
@@ -258,6 +259,35 @@ void take_targets(const LevelModel& model, LevelData& data, const LevelData& bas
     set_step_weights(model, data, k, reference.spec().phases[data.phase[k - 1]].priorities);
 }
 
+namespace {
+/// The limit-margin term (LevelModel::wm) into data.qp.H and g: for each
+/// joint i and step k whose free response q_free_k,i lies d deep in the
+/// band, 1/2 w (q_k,i - edge)^2 with q_k,i = q_free_k,i + sum_{j<k} dt^2
+/// (k - j - 1/2) a_j,i and w = wm min(1, d / ramp_i): the weight grows from
+/// 0 at the band's edge, so H and g are continuous in the state (a weight
+/// that jumped on entry would make the command jump).
+void add_limit_margin(const LevelModel& model, LevelData& data) {
+  if (model.wm == 0.0) return;
+  const int N = model.N, nv = model.nv;
+  const double dt2 = model.settings.dt * model.settings.dt;
+  for (int k = 1; k <= N; ++k)
+    for (int i = 0; i < nv; ++i) {
+      const double qf = data.q_free[(k - 1) * nv + i];
+      const double edge = std::clamp(qf, model.band_lo[i], model.band_hi[i]);
+      if (qf == edge) continue;
+      const double w = model.wm * std::min(1.0, std::abs(qf - edge) / model.band_ramp[i]);
+      const double r = w * (qf - edge);
+      for (int j = 0; j < k; ++j) {
+        const double sj = dt2 * (k - j - 0.5);
+        data.qp.g[j * nv + i] += sj * r;
+        // w (sj sl): the same product for (j, l) and (l, j), H stays exactly symmetric.
+        for (int l = 0; l < k; ++l)
+          data.qp.H(j * nv + i, l * nv + i) += w * (sj * (dt2 * (k - l - 0.5)));
+      }
+    }
+}
+}  // namespace
+
 void build_cost(const LevelModel& model, LevelData& data, const Horizon& h,
                 const Eigen::Ref<const Vector>& a_prev) {
   const double dt = model.settings.dt;
@@ -278,6 +308,7 @@ void build_cost(const LevelModel& model, LevelData& data, const Horizon& h,
     for (int j = 0; j < nv; ++j)
       data.qp.g[bj * nv + j] += dt * (N - bj) * model.rv[j] * data.v_free[j];
   data.qp.g.head(nv) -= model.rj.cwiseProduct(a_prev);
+  add_limit_margin(model, data);
 }
 
 void build_cost_on(const LevelModel& model, LevelData& data, const Horizon& h,
@@ -301,6 +332,8 @@ void build_cost_on(const LevelModel& model, LevelData& data, const Horizon& h,
   data.qp.H = data.Hs.selfadjointView<Eigen::Lower>();
   data.qp.H += base.qp.H;  // base's G' W G plus the (shared) regularisation
   data.qp.g += base.qp.g;
+  // base is a High level (the refinement), which has no margin term.
+  add_limit_margin(model, data);
 }
 
 void gauss_newton_reference(const LevelModel& /*model*/, LevelData& data, const Horizon& h,

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <limits>
 
 #include "constraints.hpp"
 #include "cost.hpp"
@@ -43,6 +44,18 @@ LevelModel::LevelModel(const RobotModel& robot, const ControllerSettings& s, int
     rv[j] = 1.0 / (sv * sv);
     rj[j] = tau * tau / (sj * sj);
   }
+
+  // The limit margin ranks with the secondary directions: their weight
+  // (times mpc_secondary_ratio on the weighted level), none on High levels.
+  const double wtol = 1.0 / (settings.limit_margin_tolerance * settings.limit_margin_tolerance);
+  const double margin_weight = role == LevelRole::Low        ? wtol
+                               : role == LevelRole::Weighted ? wtol * settings.mpc_secondary_ratio
+                                                             : 0.0;
+  wm = settings.limit_margin_fraction > 0 ? margin_weight : 0.0;
+  band_lo = limits.q_min + settings.limit_margin_fraction * (limits.q_max - limits.q_min);
+  band_hi = limits.q_max - settings.limit_margin_fraction * (limits.q_max - limits.q_min);
+  band_ramp = (0.5 * settings.limit_margin_fraction * (limits.q_max - limits.q_min))
+                  .cwiseMax(std::numeric_limits<double>::min());
 
   // Joint maps of the double integrator, rows k = 1..N:
   //   q_k = q_0 + k dt v_0 + dt^2 sum_{j<k} (k - j - 1/2) a_j

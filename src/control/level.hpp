@@ -54,6 +54,13 @@ struct LevelModel {
   Vector ra, rv, rj;
   Matrix Sq, Sv;    ///< n x n: q_k - q_free_k, v_k - v0 as functions of a (rows k = 1..N)
   RowMatrix H_reg;  ///< n x n: R_a + Sv' R_v Sv + D' R_j D (qp.H's storage order)
+  /// Limit margin (ControllerSettings::limit_margin_fraction): the full
+  /// weight of the term (1/rad^2, 0 on High levels and when off), the band
+  /// edges (nv, rad: a joint below band_lo or above band_hi is in the band)
+  /// and the depth over which the weight ramps up from 0 (nv, rad: half the
+  /// band's width).
+  double wm = 0.0;
+  Vector band_lo, band_hi, band_ramp;
 };
 
 /// What a step writes; sized from a LevelModel.

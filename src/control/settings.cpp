@@ -98,6 +98,9 @@ const std::vector<ForcedField>& forced_fields() {
       {{"terminal_weight", "1", "the paper's Q_k is the same at every step"},
        [](const ControllerSettings& s) { return s.terminal_weight == 1.0; },
        [](ControllerSettings& s) { s.terminal_weight = 1.0; }},
+      {{"limit_margin_fraction", "0", "the paper's costs have no joint-limit margin term"},
+       [](const ControllerSettings& s) { return s.limit_margin_fraction == 0.0; },
+       [](ControllerSettings& s) { s.limit_margin_fraction = 0.0; }},
   };
   return fields;
 }
@@ -150,6 +153,10 @@ void ControllerSettings::validate() const {
     throw std::invalid_argument("error_saturation must be in [0, 1e6] tolerances (0 = off)");
   positive(mpc_secondary_ratio, "mpc_secondary_ratio");
   positive(terminal_weight, "terminal_weight");
+  if (!(std::isfinite(limit_margin_fraction) && limit_margin_fraction >= 0 &&
+        limit_margin_fraction < 0.5))
+    throw std::invalid_argument("limit_margin_fraction must be in [0, 0.5) (0 = off)");
+  positive(limit_margin_tolerance, "limit_margin_tolerance");
   non_negative(priority_tolerance, "priority_tolerance");
   if (!(std::isfinite(position_noise) && position_noise >= 0 && position_noise <= 1))
     throw std::invalid_argument("position_noise must be in [0, 1] rad");

@@ -35,6 +35,7 @@ const std::map<std::string, std::function<void(ControllerSettings&)>>& contradic
       {"low_level_keeps_high_cost",
        [](ControllerSettings& s) { s.low_level_keeps_high_cost = true; }},
       {"terminal_weight", [](ControllerSettings& s) { s.terminal_weight = 2.0; }},
+      {"limit_margin_fraction", [](ControllerSettings& s) { s.limit_margin_fraction = 0.1; }},
   };
   return m;
 }

@@ -129,6 +129,21 @@ struct ControllerSettings {
   double mpc_secondary_ratio = 1e-2;
   /// Terminal-step weight multiplier on the pose rows (1 = none).
   double terminal_weight = 1.0;
+  /// Joint-limit margin (docs/formulation.md, "Limit margin"): on every level
+  /// that tracks secondary directions (hmpc's and hqp's low levels, mpc), a
+  /// joint whose predicted position (free response, steps k = 1..N) lies
+  /// within limit_margin_fraction of its range from a position limit costs
+  /// (d / limit_margin_tolerance)^2 per step, d (rad) its depth into that
+  /// band, weighted like a secondary direction (mpc: times
+  /// mpc_secondary_ratio). So the secondary task gives way before it drives
+  /// a joint into a limit that the high-priority task may need; the high
+  /// level is untouched, and hmpc's priority rows still bound the low
+  /// level. In [0, 0.5); 0 = off, the default (docs/formulation.md, "Limit
+  /// margin": why it is not on by default).
+  double limit_margin_fraction = 0.0;
+  /// Depth into the margin band (rad, > 0) that costs as much as a
+  /// secondary orientation error of orientation_tolerance.
+  double limit_margin_tolerance = 1e-2;
 
   // --- hierarchy ---
   PriorityMode priority_mode = PriorityMode::Inequality;

@@ -51,7 +51,10 @@ struct RandomSequence {
   KinematicsData kin;
   std::vector<Matrix6x> J, Jdot;
 };
-RandomSequence random_sequence(const RobotModel& model, int N, bool fixed, std::mt19937& rng) {
+/// near_limit: the first joint starts 2 % of its range below its upper
+/// limit and the last 3 % above its lower one (inside the limit-margin band).
+RandomSequence random_sequence(const RobotModel& model, int N, bool fixed, std::mt19937& rng,
+                               bool near_limit = false) {
   std::uniform_real_distribution<double> u(-1, 1);
   const int nv = model.nv();
   RandomSequence r{model.home(), Vector(nv), Vector(nv), KinematicsData(model), {}, {}};
@@ -59,6 +62,11 @@ RandomSequence random_sequence(const RobotModel& model, int N, bool fixed, std::
     r.q0[j] += 0.3 * u(rng);
     r.v0[j] = 0.5 * u(rng);
     r.a_prev[j] = 0.3 * u(rng);
+  }
+  if (near_limit) {
+    const JointLimits& L = model.limits();
+    r.q0[0] = L.q_max[0] - 0.02 * (L.q_max[0] - L.q_min[0]);
+    r.q0[nv - 1] = L.q_min[nv - 1] + 0.03 * (L.q_max[nv - 1] - L.q_min[nv - 1]);
   }
   compute_kinematics(model, r.kin, r.q0, r.v0);
   r.J.assign(N, r.kin.J);
@@ -96,8 +104,11 @@ detail::Horizon fixed_horizon(int N, const KinematicsData& kin, const Vector& v0
   return h;
 }
 
-/// The QP cost of a level by its definition, densely from G:
-///   H = G' W G + H_reg,  g = G' W (y0 - yref) + Sv' R_v v_free - [R_j a_prev; 0].
+/// The QP cost of a level by its definition, densely from G and Sq:
+///   H = G' W G + H_reg + Sq' M Sq,
+///   g = G' W (y0 - yref) + Sv' R_v v_free - [R_j a_prev; 0] + Sq' M (q_free - edge),
+/// M = wm min(1, d / ramp) on the rows (k, i) whose free response lies d
+/// deep in the limit-margin band (0 elsewhere), edge the band's edge there.
 std::pair<Matrix, Vector> dense_cost(const detail::LevelModel& m, const detail::LevelData& d,
                                      const detail::Horizon& h, const Vector& a_prev) {
   const Matrix G = h.G;
@@ -107,6 +118,15 @@ std::pair<Matrix, Vector> dense_cost(const detail::LevelModel& m, const detail::
   for (int k = 0; k < m.N; ++k) rv.segment(k * m.nv, m.nv) = m.rv;
   g += m.Sv.transpose() * rv.cwiseProduct(d.v_free);
   g.head(m.nv) -= m.rj.cwiseProduct(a_prev);
+  Vector M = Vector::Zero(m.n), edge = d.q_free;
+  for (int r = 0; r < m.n; ++r) {
+    const int i = r % m.nv;
+    if (d.q_free[r] < m.band_lo[i]) edge[r] = m.band_lo[i];
+    if (d.q_free[r] > m.band_hi[i]) edge[r] = m.band_hi[i];
+    M[r] = m.wm * std::min(1.0, std::abs(d.q_free[r] - edge[r]) / m.band_ramp[i]);
+  }
+  H += m.Sq.transpose() * M.asDiagonal() * m.Sq;
+  g += m.Sq.transpose() * M.cwiseProduct(d.q_free - edge);
   return {H, g};
 }
 }  // namespace
@@ -123,46 +143,48 @@ void check_structured_build(const std::string& robot, bool fixed_model) {
   const int nv = model.nv();
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1, 1);
-  for (const double terminal : {1.0, 5.0})
-    for (const auto role :
-         {detail::LevelRole::High, detail::LevelRole::Low, detail::LevelRole::Weighted})
-      for (const int N : {1, 2, 10}) {
-        ControllerSettings s;
-        s.terminal_weight = terminal;
-        s.regularisation_jerk_time = 0.01;
-        const bool priority = role == detail::LevelRole::Low;
-        detail::Level level(model, s, N, role, priority, kQp);
-        detail::Horizon h(N, nv, true);
-        const RandomSequence rs = random_sequence(model, N, fixed_model, rng);
-        const TaskReference ref(two_phase_task(), rs.kin.p, rs.kin.R);
-        load(h, rs, s.dt);
-        const Vector lb = -0.5 * model.limits().a_max, ub = model.limits().a_max;
-        level.build(h, 0.0, rs.q0, rs.v0, rs.kin.R, ref, lb, ub, rs.a_prev);
-        ASSERT_EQ(h.fixed, fixed_model && N > 1);
-        const auto [H, g] = dense_cost(level.model(), level.data(), h, rs.a_prev);
-        const QpProblem& f = level.problem();
-        EXPECT_LT(rel_diff(f.H, H), 1e-12) << "N " << N << " role " << int(role);
-        EXPECT_LT(rel_diff(f.g, g), 1e-12) << "N " << N << " role " << int(role);
-        EXPECT_TRUE((f.H - f.H.transpose()).cwiseAbs().maxCoeff() <= 0.0) << "H symmetric";
-        // The reference kernel (Eigen's rank updates) on the same rows.
-        detail::LevelData ref_data = level.data();
-        detail::gauss_newton_reference(level.model(), ref_data, h, ref_data.w);
-        const Matrix Hgn = ref_data.Hs.selfadjointView<Eigen::Lower>();
-        const Matrix G = h.G;
-        EXPECT_LT(rel_diff(Hgn, G.transpose() * level.data().w.asDiagonal() * G), 1e-12);
-        // The priority rows' data: pose errors of an input sequence.
-        if (priority) {
-          Vector a(N * nv), e(6 * N);
-          for (int i = 0; i < a.size(); ++i) a[i] = u(rng);
-          level.pose_errors(h, a, e);
-          const Vector y = h.y0 + G * a;
-          for (int k = 0; k < N; ++k)
-            EXPECT_LT((e.segment<6>(6 * k) -
-                       (y.segment<6>(12 * k) - level.data().yref.segment<6>(12 * k)))
-                          .norm(),
-                      1e-12 * (1.0 + y.segment<6>(12 * k).norm()));
+  for (const bool near_limit : {false, true})
+    for (const double terminal : {1.0, 5.0})
+      for (const auto role :
+           {detail::LevelRole::High, detail::LevelRole::Low, detail::LevelRole::Weighted})
+        for (const int N : {1, 2, 10}) {
+          ControllerSettings s;
+          s.terminal_weight = terminal;
+          s.regularisation_jerk_time = 0.01;
+          s.limit_margin_fraction = near_limit ? 0.1 : 0.0;
+          const bool priority = role == detail::LevelRole::Low;
+          detail::Level level(model, s, N, role, priority, kQp);
+          detail::Horizon h(N, nv, true);
+          const RandomSequence rs = random_sequence(model, N, fixed_model, rng, near_limit);
+          const TaskReference ref(two_phase_task(), rs.kin.p, rs.kin.R);
+          load(h, rs, s.dt);
+          const Vector lb = -0.5 * model.limits().a_max, ub = model.limits().a_max;
+          level.build(h, 0.0, rs.q0, rs.v0, rs.kin.R, ref, lb, ub, rs.a_prev);
+          ASSERT_EQ(h.fixed, fixed_model && N > 1);
+          const auto [H, g] = dense_cost(level.model(), level.data(), h, rs.a_prev);
+          const QpProblem& f = level.problem();
+          EXPECT_LT(rel_diff(f.H, H), 1e-12) << "N " << N << " role " << int(role);
+          EXPECT_LT(rel_diff(f.g, g), 1e-12) << "N " << N << " role " << int(role);
+          EXPECT_TRUE((f.H - f.H.transpose()).cwiseAbs().maxCoeff() <= 0.0) << "H symmetric";
+          // The reference kernel (Eigen's rank updates) on the same rows.
+          detail::LevelData ref_data = level.data();
+          detail::gauss_newton_reference(level.model(), ref_data, h, ref_data.w);
+          const Matrix Hgn = ref_data.Hs.selfadjointView<Eigen::Lower>();
+          const Matrix G = h.G;
+          EXPECT_LT(rel_diff(Hgn, G.transpose() * level.data().w.asDiagonal() * G), 1e-12);
+          // The priority rows' data: pose errors of an input sequence.
+          if (priority) {
+            Vector a(N * nv), e(6 * N);
+            for (int i = 0; i < a.size(); ++i) a[i] = u(rng);
+            level.pose_errors(h, a, e);
+            const Vector y = h.y0 + G * a;
+            for (int k = 0; k < N; ++k)
+              EXPECT_LT((e.segment<6>(6 * k) -
+                         (y.segment<6>(12 * k) - level.data().yref.segment<6>(12 * k)))
+                            .norm(),
+                        1e-12 * (1.0 + y.segment<6>(12 * k).norm()));
+          }
         }
-      }
 }
 
 TEST_P(LevelTest, FixedModelBuildMatchesTheDefinition) { check_structured_build(GetParam(), true); }
@@ -187,11 +209,12 @@ TEST_P(LevelTest, LowLevelBuiltOnTheRefinementMatchesItsOwnBuild) {
       ControllerSettings s;
       s.terminal_weight = 4.0;
       s.low_level_keeps_high_cost = keeps_high;
+      s.limit_margin_fraction = N == 10 ? 0.1 : 0.0;
       detail::Level refine(model, s, N, detail::LevelRole::High, false, kQp);
       detail::Level alone(model, s, N, detail::LevelRole::Low, true, kQp);
       detail::Level on(model, s, N, detail::LevelRole::Low, true, kQp);
       detail::Horizon h(N, nv, true);
-      const RandomSequence rs = random_sequence(model, N, false, rng);
+      const RandomSequence rs = random_sequence(model, N, false, rng, N == 10);
       const Vector &q0 = rs.q0, &v0 = rs.v0;
       load(h, rs, s.dt);
       // A reference 5 cm off (so the saturation acts on some steps).
@@ -223,6 +246,73 @@ TEST_P(LevelTest, LowLevelBuiltOnTheRefinementMatchesItsOwnBuild) {
         EXPECT_EQ(b.g, a.g);
       }
     }
+}
+
+// The limit margin: with limit_margin_fraction = f the QP's quadratic form
+// of a level minus that of the same level without it is
+// 1/2 sum w (q_k,i - edge_i)^2 over the joints and steps whose free
+// response lies d deep in the band (up to a constant), w = wm min(1, d /
+// (f range / 2)), wm = 1/tol^2 on a Low level, times mpc_secondary_ratio
+// on the Weighted one, none on a High level.
+TEST_P(LevelTest, LimitMarginIsHalfItsWeightTimesTheSquaredDepthIntoTheBand) {
+  const RobotModel model = RobotModel::from_file(GetParam());
+  const int nv = model.nv(), N = 10;
+  const JointLimits& L = model.limits();
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (const auto role :
+       {detail::LevelRole::High, detail::LevelRole::Low, detail::LevelRole::Weighted}) {
+    ControllerSettings s0, s1;
+    s0.limit_margin_fraction = 0.0;
+    s1.limit_margin_fraction = 0.15;
+    s1.limit_margin_tolerance = 0.02;
+    const bool priority = role == detail::LevelRole::Low;
+    detail::Level l0(model, s0, N, role, priority, kQp), l1(model, s1, N, role, priority, kQp);
+    const double wm = role == detail::LevelRole::High  ? 0.0
+                      : role == detail::LevelRole::Low ? 1.0 / (0.02 * 0.02)
+                                                       : s1.mpc_secondary_ratio / (0.02 * 0.02);
+    EXPECT_DOUBLE_EQ(l1.model().wm, wm);
+    EXPECT_EQ(l0.model().wm, 0.0);
+    const RandomSequence rs = random_sequence(model, N, false, rng, true);
+    detail::Horizon h(N, nv, true);
+    load(h, rs, s0.dt);
+    const TaskReference ref(two_phase_task(), rs.kin.p, rs.kin.R);
+    const Vector lb = -L.a_max, ub = L.a_max;
+    l0.build(h, 0.0, rs.q0, rs.v0, rs.kin.R, ref, lb, ub, rs.a_prev);
+    l1.build(h, 0.0, rs.q0, rs.v0, rs.kin.R, ref, lb, ub, rs.a_prev);
+    const Vector& qf = l1.data().q_free;
+    int in_band = 0;
+    auto margin = [&](const Vector& a) {
+      const Vector q = qf + l1.model().Sq * a;
+      double c = 0;
+      for (int r = 0; r < N * nv; ++r) {
+        const int i = r % nv;
+        const double f = 0.15 * (L.q_max[i] - L.q_min[i]);
+        const double lo = L.q_min[i] + f, hi = L.q_max[i] - f;
+        const auto w = [&](double depth) { return wm * std::min(1.0, depth / (0.5 * f)); };
+        if (qf[r] < lo) c += 0.5 * w(lo - qf[r]) * (q[r] - lo) * (q[r] - lo);
+        if (qf[r] > hi) c += 0.5 * w(qf[r] - hi) * (q[r] - hi) * (q[r] - hi);
+      }
+      return c;
+    };
+    for (int r = 0; r < N * nv; ++r) {
+      const int i = r % nv;
+      const double f = 0.15 * (L.q_max[i] - L.q_min[i]);
+      in_band += (qf[r] < L.q_min[i] + f || qf[r] > L.q_max[i] - f) ? 1 : 0;
+    }
+    EXPECT_GE(in_band, 2 * N) << "the near-limit state puts two joints in the band";
+    auto form = [](const QpProblem& p, const Vector& a) {
+      return 0.5 * a.dot(p.H * a) + p.g.dot(a);
+    };
+    const Vector zero = Vector::Zero(N * nv);
+    for (int trial = 0; trial < 5; ++trial) {
+      Vector a(N * nv);
+      for (int i = 0; i < a.size(); ++i) a[i] = L.a_max[i % nv] * u(rng);
+      const double got = form(l1.problem(), a) - form(l0.problem(), a);
+      const double want = margin(a) - margin(zero);
+      EXPECT_NEAR(got, want, 1e-9 * (1.0 + std::abs(want))) << "role " << int(role);
+    }
+  }
 }
 
 // The acceleration-change penalty: the QP's quadratic form of a level with
