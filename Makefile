@@ -31,8 +31,11 @@ test: build
 # the MuJoCo physics plant (nominal physics) into results/compare_mujoco,
 # with the torque figures; both again with hmpc running the paper's
 # Algorithm 1 (--preset paper) against the same tuned baselines, into
-# results/compare_paper and results/compare_paper_mujoco; plus the robot
-# table, URDFs and skeleton pictures into results/robots.
+# results/compare_paper and results/compare_paper_mujoco; the eight real
+# arms (UR3, UR5, UR10, Panda, SO-100, TIAGo, Baxter, Kinova) x {spiral,
+# square}, default settings, with and without the limit margin, into
+# results/real_arms (scripts/real_arms.sh); plus the robot table, URDFs and
+# skeleton pictures into results/robots.
 demo: build
 	$(BUILD)/apps/hmpc robots --out results/robots
 	MPLBACKEND=Agg .venv/bin/python python/skeleton.py results/robots
@@ -40,6 +43,7 @@ demo: build
 	$(BUILD)/apps/hmpc compare --plant mujoco --out results/compare_mujoco
 	$(BUILD)/apps/hmpc compare --preset paper --out results/compare_paper
 	$(BUILD)/apps/hmpc compare --preset paper --plant mujoco --out results/compare_paper_mujoco
+	HMPC=$(BUILD)/apps/hmpc OUT=results/real_arms bash scripts/real_arms.sh
 
 # The shipped tuned settings (settings/tuned/, docs/tuning.md): every
 # controller through the same procedure on A-E x {spiral, square}, scored

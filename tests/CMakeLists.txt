@@ -29,7 +29,9 @@ if(HMPC_SANITIZE)
     "GTEST_FILTER=StepAllocations.QpOasesBackendAllocatesOnlyInsideTheSolver")
   set_tests_properties(test_dual_active_set_loop PROPERTIES ENVIRONMENT "GTEST_FILTER=*/D")
   set_tests_properties(test_closed_loop PROPERTIES ENVIRONMENT
-    "GTEST_FILTER=-*SpiralLoop*/A_*:*SpiralLoop*/C_*:*SpiralLoop*/E_*")
+    "GTEST_FILTER=Hierarchy.*:Safety.*:DelayCompensation.*:*SpiralLoop*/D_*:*SpiralLoop*/panda_*:*Hierarchy.*/3")
+  set_tests_properties(test_real_arms PROPERTIES ENVIRONMENT
+    "GTEST_FILTER=RealArms.*:*RealArmLoop*/so100_*:*RealArmLoop*/kinova_j2s6s200_square_*")
   set_tests_properties(test_presets PROPERTIES ENVIRONMENT
     "GTEST_FILTER=-*PaperPresetLoop*/B_*:*PaperPresetLoop*/C_*:*PaperPresetLoop*/E_*")
 endif()

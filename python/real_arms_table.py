@@ -1,0 +1,60 @@
+"""The real-arm table of scripts/real_arms.sh: for each arm, task and
+controller, whether the run completed, its median and max high-priority
+position error and its position-limit violations, with the joint-limit
+margin off (as shipped) and on (limit_margin_fraction 0.1).
+
+Usage: real_arms_table.py OUT   (OUT/TASK and OUT/TASK_margin hold the
+summary.json of one `hmpc compare` each); prints Markdown.
+"""
+import json
+import sys
+from pathlib import Path
+
+
+def runs(path):
+    """{(robot, controller): summary} of one compare directory."""
+    top = json.loads((path / "summary.json").read_text())
+    return {(r["robot"], r["controller"]): r["summary"] for r in top["runs"]}
+
+
+def cell(s):
+    """'yes 0.012 / 0.345' (completed, median / max position error in mm), or 'no ...'."""
+    if s is None:
+        return "-"
+    p = s["position_error_m"]["norm"]
+    done = "yes" if s["completed"] else "**no**"
+    v = s["joint_limit_violations"]["position"] + s["joint_limit_violations"]["velocity"]
+    viol = "" if v == 0 else f", {v} violations"
+    return f"{done} {1e3 * p['median']:.3f} / {1e3 * p['max']:.3f}{viol}"
+
+
+def table(out, task):
+    without = runs(out / task)
+    with_margin = runs(out / f"{task}_margin")
+    robots = list(dict.fromkeys(r for r, _ in with_margin))
+    controllers = list(dict.fromkeys(c for _, c in with_margin))
+    lines = [f"### {task}", "",
+             "| arm | " + " | ".join(f"{c} | {c} (margin 0.1)" for c in controllers) + " |",
+             "|---|" + "---|" * (2 * len(controllers))]
+    for r in robots:
+        cells = []
+        for c in controllers:
+            cells += [cell(without.get((r, c))), cell(with_margin.get((r, c)))]
+        lines.append(f"| {r} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def main(argv):
+    if len(argv) != 2:
+        sys.stderr.write(__doc__)
+        return 2
+    out = Path(argv[1])
+    print("Cells: completed, median / max high-priority position error (mm).\n")
+    for task in ("spiral", "square"):
+        print(table(out, task))
+        print()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
