@@ -31,8 +31,9 @@ def cell(s):
 def table(out, task):
     without = runs(out / task)
     with_margin = runs(out / f"{task}_margin")
-    robots = list(dict.fromkeys(r for r, _ in with_margin))
-    controllers = list(dict.fromkeys(c for _, c in with_margin))
+    keys = list(without) + list(with_margin)  # every run of either, shipped order first
+    robots = list(dict.fromkeys(r for r, _ in keys))
+    controllers = list(dict.fromkeys(c for _, c in keys))
     lines = [f"### {task}", "",
              "| arm | " + " | ".join(f"{c} | {c} (margin 0.1)" for c in controllers) + " |",
              "|---|" + "---|" * (2 * len(controllers))]
