@@ -46,11 +46,15 @@ struct RobotBounds {
 };
 
 /// The rule that picks a home when a robot file gives none (docs/modules.md,
-/// "Home pose"): among `samples` poses drawn uniformly (seeded, the same on
-/// every platform) in the middle `central_fraction` of each joint's range,
-/// the one whose position Jacobian (3 x nv, world axes) has the largest
-/// smallest singular value, among those with the end effector at or above
-/// the base's z = 0 plane (every pose when none is).
+/// "Home pose"), the same on every platform: `samples` poses drawn uniformly
+/// (seeded) in the middle `central_fraction` of each joint's range, each
+/// scored by its dexterity (the smallest singular value of the 6 x nv
+/// Jacobian, world axes, position rows divided by the farthest sampled ee
+/// distance from the first joint; the 3 position rows alone when nv < 6).
+/// Of the 64 most dexterous (those with the ee at or above the base's
+/// z = 0 plane first), the one with the most room: of 26 points at
+/// room_fraction x that farthest distance around its ee, how many lie within
+/// 0.05 x it of the ee of a sample at least a quarter as dexterous as the best.
 struct HomeRule {
   int samples = 4096;             ///< candidate poses, >= 1
   double central_fraction = 0.5;  ///< in (0, 1]: 0.5 keeps a quarter of the range on each side
