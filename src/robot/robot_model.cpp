@@ -353,8 +353,11 @@ Vector choose_home(const pinocchio::Model& model, pinocchio::FrameIndex ee, cons
   // workspace), for the `finalists` candidates of largest sigma.
   std::vector<std::size_t> order(samples);
   for (std::size_t s = 0; s < samples; ++s) order[s] = s;
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return std::make_tuple(above[a], sigma[a]) > std::make_tuple(above[b], sigma[b]);
+  // Ties keep the sample order (a total order: the same choice everywhere;
+  // std::sort, as std::stable_sort's temporary buffer trips ASan's
+  // new/free pairing when MuJoCo is linked in).
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return std::make_tuple(above[a], sigma[a], b) > std::make_tuple(above[b], sigma[b], a);
   });
   const std::size_t finalists = std::min<std::size_t>(samples, 64);
   const double r = rule.room_fraction * farthest, tol2 = std::pow(0.05 * farthest, 2);
