@@ -19,7 +19,6 @@
 #include <tuple>
 
 #include "hmpc/log.hpp"
-#include "hmpc/robot/kinematics.hpp"
 #include "robot/robot_impl.hpp"
 
 namespace hmpc {
@@ -324,7 +323,7 @@ Vector choose_home(const pinocchio::Model& model, pinocchio::FrameIndex ee, cons
   const Vector span = rule.central_fraction * (L.q_max - L.q_min);
   const auto samples = static_cast<std::size_t>(rule.samples);
   std::vector<Vector> q(samples, Vector(n));
-  std::vector<double> sigma(samples), dist(samples);
+  std::vector<double> sigma(samples);
   std::vector<Vector3> pos(samples);
   std::vector<Eigen::MatrixXd> Js(samples);
   std::vector<bool> above(samples);
@@ -335,8 +334,7 @@ Vector choose_home(const pinocchio::Model& model, pinocchio::FrameIndex ee, cons
     const Vector3 p = pinocchio::updateFramePlacement(model, data, ee).translation();
     above[s] = p.z() >= 0;
     pos[s] = p;
-    dist[s] = (p - data.oMi[1].translation()).norm();
-    farthest = std::max(farthest, dist[s]);
+    farthest = std::max(farthest, (p - data.oMi[1].translation()).norm());
     Js[s] = J;
   }
   // Dexterity: the smallest singular value of J with its position rows per
