@@ -110,18 +110,15 @@ foreach(dir ${PROJECT_SOURCE_DIR} ${CMAKE_PREFIX_PATH} ${HMPC_MUJOCO_INCLUDE_DIR
   endforeach()
 endforeach()
 list(REMOVE_DUPLICATES HMPC_PATH_MAPS)
-if(HMPC_SANITIZE)
+# ASan + UBSan in every target (make sanitize). HMPC_FUZZ (clang) adds
+# libFuzzer's coverage instrumentation to the loaders' sources (below) and
+# builds fuzz/: one instrumented build serves the suite and the fuzzers.
+if(HMPC_SANITIZE OR HMPC_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
-if(HMPC_FUZZ)
-  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-    message(FATAL_ERROR "hmpc: HMPC_FUZZ needs clang (CXX=clang++-14), not ${CMAKE_CXX_COMPILER_ID}")
-  endif()
-  # Coverage instrumentation for libFuzzer in every target; fuzz/ links the driver.
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
-                      -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
+if(HMPC_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "hmpc: HMPC_FUZZ needs clang (CXX=clang++-14), not ${CMAKE_CXX_COMPILER_ID}")
 endif()
 
 include(GNUInstallDirs)
@@ -183,6 +180,18 @@ foreach(t hmpc hmpc_kernels)
   # consumer's copies, compiled with other flags, cannot interpose them.
   set_target_properties(${t} PROPERTIES POSITION_INDEPENDENT_CODE ON VISIBILITY_INLINES_HIDDEN ON)
 endforeach()
+# libFuzzer's coverage (HMPC_FUZZ) on what the fuzz targets reach: the file
+# readers, the module library, the robot and task models. The control
+# kernels and the plants stay without it: the closed-loop tests that run in
+# the same build would pay for its comparison hooks.
+if(HMPC_FUZZ)
+  file(GLOB HMPC_FUZZED_SOURCES ${PROJECT_SOURCE_DIR}/src/io/*.cpp ${PROJECT_SOURCE_DIR}/src/task/*.cpp)
+  list(APPEND HMPC_FUZZED_SOURCES ${PROJECT_SOURCE_DIR}/src/common.cpp
+       ${PROJECT_SOURCE_DIR}/src/control/settings.cpp ${PROJECT_SOURCE_DIR}/src/robot/modules.cpp
+       ${PROJECT_SOURCE_DIR}/src/robot/robot_model.cpp)
+  set_source_files_properties(${HMPC_FUZZED_SOURCES} TARGET_DIRECTORY hmpc PROPERTIES
+                              COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
+endif()
 # The public headers need C++20 in the consumer too.
 target_compile_features(hmpc PUBLIC cxx_std_20)
 # Eigen is public (it is in our headers); Pinocchio, qpOASES, yaml-cpp stay private.

@@ -6,7 +6,7 @@ JOBS      ?= $(shell nproc)
 PREFIX    := $(CURDIR)/.venv/lib/python3.11/site-packages/cmeel.prefix
 CMAKE_ARGS ?=
 
-.PHONY: all setup configure build test demo bench sanitize fuzz format clean python tune
+.PHONY: all setup configure build test demo bench san-configure sanitize fuzz format clean python tune
 
 all: build
 
@@ -66,47 +66,48 @@ python: setup
 bench: build
 	$(BUILD)/bench/hmpc_bench --benchmark_min_time=0.2
 
-# The test suite under AddressSanitizer + UndefinedBehaviorSanitizer
-# (RelWithDebInfo: optimised enough for the closed-loop tests, with lines in
-# the reports), in its own build directory. Left out there: the `matrix`
-# label (test_true_limits' 252 closed loops), the `install` label (an outside
-# project cannot link the instrumented library without ASan's runtime first)
-# and python_report; the largest
-# closed-loop matrices run on a subset of arms (tests/CMakeLists.txt).
+# The test suite under AddressSanitizer + UndefinedBehaviorSanitizer, and
+# the libFuzzer targets, from one instrumented build (clang-14, $(ASAN_BUILD)):
+# RelWithDebInfo, optimised enough for the closed-loop tests, with lines in
+# the reports. Left out there: the `matrix` tests (not compiled: hundreds of
+# closed loops, measurements rather than code paths), the `install` label (an
+# outside project cannot link the instrumented library without ASan's
+# runtime first) and python_report; the largest closed-loop matrices run on
+# a subset of arms (tests/CMakeLists.txt).
 ASAN_BUILD ?= build-asan
 SAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1 \
            UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # EIGEN_MALLOC_ALREADY_ALIGNED=1 (a public definition of the hmpc target,
-# CMakeLists.txt): under GCC's ASan (__SANITIZE_ADDRESS__) Eigen would switch
-# to its own aligned malloc/free, while the uninstrumented libpinocchio
+# CMakeLists.txt): under ASan (__SANITIZE_ADDRESS__) Eigen would switch to
+# its own aligned malloc/free, while the uninstrumented libpinocchio
 # allocates with plain malloc; a pinocchio::Model freed in our code was then
 # a heap-buffer-overflow in handmade_aligned_free (found by
 # test_fuzz_regressions under ASan).
 # Debug information as line tables only (-g1): the reports keep their file
 # and line, and the Pinocchio-heavy units compile faster than with -g.
 SAN_FLAGS := -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG"
-sanitize: setup
-	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_PREFIX_PATH=$(PREFIX) $(SAN_FLAGS) \
-	  -DHMPC_SANITIZE=ON -DHMPC_BUILD_BENCH=OFF \
+FUZZ_TARGETS := fuzz_task fuzz_robot fuzz_settings
+san-configure: setup
+	CC=clang-14 CXX=clang++-14 cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DCMAKE_PREFIX_PATH=$(PREFIX) $(SAN_FLAGS) -DHMPC_SANITIZE=ON -DHMPC_FUZZ=ON -DHMPC_BUILD_BENCH=OFF \
 	  $(CMAKE_ARGS)
+
+sanitize: san-configure
 	cmake --build $(ASAN_BUILD) -j$(JOBS)
 	$(SAN_ENV) ctest --test-dir $(ASAN_BUILD) --output-on-failure -j$(JOBS) -LE 'matrix|install'
 
-# libFuzzer targets of the task, robot and settings loaders (clang-14, ASan+UBSan),
-# each run for FUZZ_TIME seconds from the seed corpus in fuzz/corpus/ (new
-# inputs go to $(FUZZ_BUILD)/corpus/). Crashes land in $(FUZZ_BUILD)/crashes/:
-# fix them, then keep the input under tests/fuzz_regressions/.
-FUZZ_BUILD ?= build-fuzz
+# The fuzz targets of the task, robot and settings loaders (in $(ASAN_BUILD),
+# beside the sanitized suite), each run for FUZZ_TIME seconds from the seed
+# corpus in fuzz/corpus/ (new inputs go to $(ASAN_BUILD)/corpus/). Crashes
+# land in $(ASAN_BUILD)/crashes/: fix them, then keep the input under
+# tests/fuzz_regressions/.
 FUZZ_TIME  ?= 60
-FUZZ_TARGETS := fuzz_task fuzz_robot fuzz_settings
-fuzz: setup
-	CC=clang-14 CXX=clang++-14 cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo $(SAN_FLAGS) \
-	  -DCMAKE_PREFIX_PATH=$(PREFIX) -DHMPC_FUZZ=ON -DHMPC_BUILD_TESTS=OFF -DHMPC_BUILD_BENCH=OFF
-	cmake --build $(FUZZ_BUILD) -j$(JOBS) --target $(FUZZ_TARGETS)
+fuzz: san-configure
+	cmake --build $(ASAN_BUILD) -j$(JOBS) --target $(FUZZ_TARGETS)
 	@set -e; for t in $(FUZZ_TARGETS); do \
-	  c=$${t#fuzz_}; mkdir -p $(FUZZ_BUILD)/corpus/$$c $(FUZZ_BUILD)/crashes/$$c; \
+	  c=$${t#fuzz_}; mkdir -p $(ASAN_BUILD)/corpus/$$c $(ASAN_BUILD)/crashes/$$c; \
 	  echo "== $$t: $(FUZZ_TIME) s"; \
-	  (cd $(FUZZ_BUILD) && UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ./fuzz/$$t \
+	  (cd $(ASAN_BUILD) && UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ./fuzz/$$t \
 	    -max_total_time=$(FUZZ_TIME) -timeout=10 -rss_limit_mb=2048 -max_len=4096 \
 	    -artifact_prefix=crashes/$$c/ -dict=$(CURDIR)/fuzz/yaml.dict \
 	    corpus/$$c $(CURDIR)/fuzz/corpus/$$c $(CURDIR)/tests/fuzz_regressions/$$c); \

@@ -4,8 +4,14 @@ find_package(GTest REQUIRED)
 file(GLOB_RECURSE HMPC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 # Registered below in two shards.
 set(HMPC_SHARDED_TESTS test_true_limits)
+# The `matrix` tests (below) are measurements over hundreds of closed loops,
+# never run under the sanitizers: the sanitizer build does not compile them.
+set(HMPC_MATRIX_TESTS test_true_limits test_tuned_settings)
 foreach(src ${HMPC_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
+  if(HMPC_SANITIZE AND name IN_LIST HMPC_MATRIX_TESTS)
+    continue()
+  endif()
   add_executable(${name} ${src})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
   target_compile_options(${name} PRIVATE ${HMPC_WARNINGS})
