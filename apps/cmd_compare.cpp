@@ -82,8 +82,10 @@ int compare(std::vector<std::string> robots, const std::string& task,
     std::string used;
     const fs::path f = fs::path(tuned) / (std::string(to_string(k)) + ".yaml");
     std::error_code ec;
-    const bool applies = tuned != "none" && !(k == ControllerKind::Hmpc &&
-                                              (!preset.empty() || !settings_file.empty()));
+    // The oracle has no tuned settings: it reads dt and the limits only.
+    const bool applies =
+        tuned != "none" && k != ControllerKind::Oracle &&
+        !(k == ControllerKind::Hmpc && (!preset.empty() || !settings_file.empty()));
     if (applies && fs::exists(shipped_path(f), ec)) {
       // The tuned fields are the default variant's: a baseline under the
       // paper preset runs them as its own, not as the paper's.
@@ -178,7 +180,9 @@ Command add_compare_command(CLI::App& app) {
   auto* c = app.add_subcommand("compare", "every robot with every controller (paper IV-A)");
   c->add_option("--robots", a->robots, "robot YAMLs (default robots/A..E.yaml)");
   c->add_option("--task", a->task, "task YAML")->capture_default_str();
-  c->add_option("--controllers", a->controllers, "subset of hmpc mpc hqp");
+  c->add_option("--controllers", a->controllers,
+                "subset of hmpc mpc hqp oracle (default: the three controllers; oracle adds the "
+                "offline bound, docs/oracle.md, and the report's gap to it)");
   c->add_option("--settings", a->settings, "controller settings YAML");
   add_preset_option(c, a->preset);
   c->add_option("--tuned", a->tuned,

@@ -16,7 +16,9 @@ Command add_run_command(CLI::App& app) {
   auto* run = app.add_subcommand("run", "run one closed loop and summarise it");
   run->add_option("--robot", a->robot, "robot YAML")->required();
   run->add_option("--task", a->task, "task YAML")->capture_default_str();
-  run->add_option("--controller", a->controller, "hmpc | mpc | hqp")->capture_default_str();
+  run->add_option("--controller", a->controller,
+                  "hmpc | mpc | hqp | oracle (the offline bound, docs/oracle.md)")
+      ->capture_default_str();
   run->add_option("--settings", a->settings, "controller settings YAML (overrides defaults)");
   add_preset_option(run, a->preset);
   run->add_option("--out", a->out, "directory for summary.json and log.csv");

@@ -1,7 +1,9 @@
 """The real-arm table of scripts/real_arms.sh: for each arm, task and
 controller, whether the run completed, its median and max high-priority
 position error and its position-limit violations, with the joint-limit
-margin off (as shipped) and on (limit_margin_fraction 0.1).
+margin off (as shipped) and on (limit_margin_fraction 0.1). When the shipped
+run has the oracle (docs/oracle.md), its column is given once, followed by
+whether hmpc meets the bar: a median within 2x the oracle's or under 0.1 mm.
 
 Usage: real_arms_table.py OUT   (OUT/TASK and OUT/TASK_margin hold the
 summary.json of one `hmpc compare` each); prints Markdown.
@@ -28,19 +30,43 @@ def cell(s):
     return f"{done} {1e3 * p['median']:.3f} / {1e3 * p['max']:.3f}{viol}"
 
 
+def oracle_cell(s):
+    """The oracle's 'yes 3e-06 / 0.00262' (medians in mm to 3 significant digits)."""
+    if s is None:
+        return "-"
+    p = s["position_error_m"]["norm"]
+    done = "yes" if s["completed"] else "**no**"
+    return f"{done} {1e3 * p['median']:.3g} / {1e3 * p['max']:.3g}"
+
+
+def meets(hmpc, oracle):
+    """hmpc's median within 2x the oracle's or under 0.1 mm: 'yes' / '**no**' / '-'."""
+    if hmpc is None or oracle is None:
+        return "-"
+    m = hmpc["position_error_m"]["norm"]["median"]
+    o = oracle["position_error_m"]["norm"]["median"]
+    return "yes" if (m <= 2 * o or m < 1e-4) else "**no**"
+
+
 def table(out, task):
     without = runs(out / task)
     with_margin = runs(out / f"{task}_margin")
     keys = list(without) + list(with_margin)  # every run of either, shipped order first
     robots = list(dict.fromkeys(r for r, _ in keys))
-    controllers = list(dict.fromkeys(c for _, c in keys))
-    lines = [f"### {task}", "",
-             "| arm | " + " | ".join(f"{c} | {c} (margin 0.1)" for c in controllers) + " |",
-             "|---|" + "---|" * (2 * len(controllers))]
+    controllers = [c for c in dict.fromkeys(c for _, c in keys) if c != "oracle"]
+    oracle = any(c == "oracle" for _, c in keys)
+    head = " | ".join(f"{c} | {c} (margin 0.1)" for c in controllers)
+    if oracle:
+        head += " | oracle | hmpc meets"
+    lines = [f"### {task}", "", "| arm | " + head + " |",
+             "|---|" + "---|" * (2 * len(controllers) + (2 if oracle else 0))]
     for r in robots:
         cells = []
         for c in controllers:
             cells += [cell(without.get((r, c))), cell(with_margin.get((r, c)))]
+        if oracle:
+            o = without.get((r, "oracle"))
+            cells += [oracle_cell(o), meets(without.get((r, "hmpc")), o)]
         lines.append(f"| {r} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 

@@ -41,6 +41,14 @@ import numpy as np
 AXES = ("x", "y", "z")
 DEFAULT_CONTROLLERS = ("hmpc", "mpc", "hqp")
 REFERENCE_CONTROLLER = "hmpc"
+# The offline bound (`--controllers ... oracle`, docs/oracle.md): not a
+# controller, so never one of the claims' "others"; the report gives every
+# controller's gap to it.
+ORACLE = "oracle"
+# The bar of docs/oracle.md: a median high-priority position error within
+# this factor of the oracle's, or under ORACLE_ABS_MM.
+ORACLE_FACTOR = 2.0
+ORACLE_ABS_MM = 0.1
 # Fixed colours per controller so every figure reads the same way. Green and red
 # are kept free for the start/end markers of the path plots.
 CONTROLLER_COLOURS = {"hmpc": "#1f77b4", "mpc": "#ff7f0e", "hqp": "#9467bd"}
@@ -532,7 +540,7 @@ def claims(cmp: Compare, stats: dict):
     strictly below every other controller, "tie" that it equals the best other
     one, "no" that some other controller is strictly below it."""
     rows = []
-    others = [c for c in cmp.controllers if c != REFERENCE_CONTROLLER]
+    others = [c for c in cmp.controllers if c not in (REFERENCE_CONTROLLER, ORACLE)]
     for robot in cmp.robots:
         ref = stats.get((robot, REFERENCE_CONTROLLER))
         for axis in AXES:
@@ -761,6 +769,59 @@ def settings_markdown(cmp: Compare) -> list:
         lines.append(text + ".")
     lines.append("")
     return lines
+
+
+def oracle_gap(cmp: Compare, stats: dict) -> list:
+    """Per robot and controller, the gap to the oracle's run of that robot.
+
+    Rows {"robot","controller","median","oracle_median","ratio","max","oracle_max",
+    "completed","oracle_completed","meets"}; errors in mm (position norm), ratio =
+    median / oracle median (None when the oracle's is 0 or missing), meets = median
+    <= ORACLE_FACTOR x the oracle's or < ORACLE_ABS_MM (None without data)."""
+    rows = []
+    for robot in cmp.robots:
+        o = stats.get((robot, ORACLE))
+        on = o.pos_norm if o else None
+        for c in cmp.controllers:
+            if c == ORACLE:
+                continue
+            st = stats.get((robot, c))
+            pn = st.pos_norm if st else None
+            med = pn.get("median") if pn else None
+            omed = on.get("median") if on else None
+            ratio = med / omed if med is not None and omed else None
+            meets = None
+            if med is not None and omed is not None:
+                meets = med <= ORACLE_FACTOR * omed or med < ORACLE_ABS_MM
+            rows.append({
+                "robot": robot, "controller": c, "median": med, "oracle_median": omed,
+                "ratio": ratio, "max": pn.get("max") if pn else None,
+                "oracle_max": on.get("max") if on else None,
+                "completed": st.completed if st else None,
+                "oracle_completed": o.completed if o else None, "meets": meets,
+            })
+    return rows
+
+
+def oracle_markdown(rows) -> str:
+    out = [
+        "The oracle (docs/oracle.md) is the best high-priority tracking found offline, with "
+        "the whole reference known, under the same limits and dt on the kinematic plant: "
+        "a local optimum of the summed squared error, so a lower bound only in practice. "
+        f"**meets** = the controller's median position error is within {ORACLE_FACTOR:g}x "
+        f"the oracle's or under {ORACLE_ABS_MM:g} mm. Errors are position-error norms in mm.",
+        "",
+        "| robot | controller | median [mm] | oracle median [mm] | median / oracle | max [mm] "
+        "| oracle max [mm] | completed | oracle completed | meets |",
+        "|" + "---|" * 10,
+    ]
+    yn = {True: "yes", False: "no", None: "n/a"}
+    for r in rows:
+        out.append(
+            f"| {r['robot']} | {r['controller']} | {fmt(r['median'])} | {fmt(r['oracle_median'])} "
+            f"| {fmt(r['ratio'], 3)} | {fmt(r['max'])} | {fmt(r['oracle_max'])} "
+            f"| {yn[r['completed']]} | {yn[r['oracle_completed']]} | {yn[r['meets']]} |")
+    return "\n".join(out)
 
 
 def claims_markdown(rows) -> str:
@@ -1227,8 +1288,11 @@ def write_report(cmp: Compare, with_figures: bool = True) -> Path:
                      + ".")
     lines.append("")
 
+    if ORACLE in cmp.controllers:
+        lines += ["## Gap to the oracle", "", oracle_markdown(oracle_gap(cmp, stats)), ""]
+
     lines += ["## Paper claims (position, per robot and axis)", ""]
-    if REFERENCE_CONTROLLER in cmp.controllers and len(cmp.controllers) > 1:
+    if REFERENCE_CONTROLLER in cmp.controllers and len(set(cmp.controllers) - {ORACLE}) > 1:
         lines.append(claims_markdown(claims(cmp, stats)))
         lines += ["", "Per-controller box statistics behind these cells:", ""]
         lines.append(detail_markdown(cmp, stats))

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The real arms of example-robot-data (robots/ur3 ... kinova_j2s6s200, beside
 # ur5 and panda) x {spiral, square} x {hmpc, mpc, hqp}, default settings
-# (--tuned none), kinematic plant; once as shipped (limit margin off) and
-# once with the joint-limit margin on (limit_margin_fraction: 0.1), into OUT
+# (--tuned none), kinematic plant; once as shipped (limit margin off, with
+# the oracle beside them: docs/oracle.md) and once with the joint-limit
+# margin on (limit_margin_fraction: 0.1), into OUT
 # (default results/real_arms): OUT/TASK[_margin]/summary.json per compare,
 # and OUT/table.md (python/real_arms_table.py).
 set -euo pipefail
@@ -16,7 +17,7 @@ mkdir -p "$OUT"
 printf 'limit_margin_fraction: 0.1\n' > "$OUT/margin.yaml"
 for task in spiral square; do
   "$HMPC" compare --robots "${robots[@]}" --task "tasks/$task.yaml" --tuned none --no-report \
-    --out "$OUT/$task"
+    --controllers hmpc mpc hqp oracle --out "$OUT/$task"
   "$HMPC" compare --robots "${robots[@]}" --task "tasks/$task.yaml" --tuned none --no-report \
     --settings "$OUT/margin.yaml" --out "$OUT/${task}_margin"
 done

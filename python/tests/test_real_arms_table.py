@@ -39,6 +39,25 @@ class RealArmsTable(unittest.TestCase):
         self.assertEqual(cells[3], "**no** 0.500 / 50.000, 3 violations")
         self.assertEqual(cells[4], "-")
 
+    def test_oracle_column_and_the_bar(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            out = Path(tmp)
+            write(out / "spiral", [("ur3", "hmpc", summary(True, 3e-4, 2e-3)),
+                                   ("ur3", "oracle", summary(True, 1e-4, 1e-3)),
+                                   ("so100", "hmpc", summary(True, 5e-4, 2e-3)),
+                                   ("so100", "oracle", summary(True, 1e-9, 1e-3)),
+                                   ("ur5", "hmpc", summary(True, 5e-5, 2e-3))])
+            write(out / "spiral_margin", [])
+            md = real_arms_table.table(out, "spiral").splitlines()
+        self.assertIn("hmpc | hmpc (margin 0.1) | oracle | hmpc meets", md[2])
+        rows = {l.split("|")[1].strip(): [c.strip() for c in l.strip("|").split("|")]
+                for l in md[4:]}
+        self.assertEqual(rows["ur3"][3], "yes 0.1 / 1")
+        self.assertEqual(rows["ur3"][4], "**no**")   # 0.3 mm: above 2x 0.1 mm and above 0.1 mm
+        self.assertEqual(rows["so100"][4], "**no**")
+        self.assertEqual(rows["ur5"][3], "-")        # no oracle run
+        self.assertEqual(rows["ur5"][4], "-")
+
     def test_usage_without_arguments(self):
         self.assertEqual(real_arms_table.main(["real_arms_table.py"]), 2)
 

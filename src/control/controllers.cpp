@@ -514,6 +514,10 @@ std::unique_ptr<Controller> make_controller(ControllerKind kind, const RobotMode
         throw std::invalid_argument(
             "hierarchy_mode high_level_only needs a hierarchy: mpc has a single level");
       return std::make_unique<WeightedMpcController>(model, settings, backend);
+    case ControllerKind::Oracle:
+      throw std::invalid_argument(
+          "controller oracle: not a feedback controller; it is planned from the whole reference "
+          "by ClosedLoop (run_closed_loop, hmpc/eval/oracle.hpp)");
   }
   throw std::invalid_argument("make_controller: unknown controller kind");
 }

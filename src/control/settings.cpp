@@ -16,6 +16,8 @@ const char* to_string(ControllerKind k) {
       return "mpc";
     case ControllerKind::Hqp:
       return "hqp";
+    case ControllerKind::Oracle:
+      return "oracle";
   }
   return "?";
 }
@@ -24,7 +26,8 @@ ControllerKind controller_kind_from_string(const std::string& s) {
   if (s == "hmpc") return ControllerKind::Hmpc;
   if (s == "mpc") return ControllerKind::Mpc;
   if (s == "hqp") return ControllerKind::Hqp;
-  throw std::invalid_argument("unknown controller '" + s + "' (expected hmpc, mpc or hqp)");
+  if (s == "oracle") return ControllerKind::Oracle;
+  throw std::invalid_argument("unknown controller '" + s + "' (expected hmpc, mpc, hqp or oracle)");
 }
 
 PriorityMode priority_mode_from_string(const std::string& s) {

@@ -62,9 +62,19 @@ ClosedLoop::ClosedLoop(const RobotModel& model, const TaskSpec& task, const RunO
   settings_ = informed(opt.settings, opt, *plant_);
   settings_.validate();
   controller_limits_ = hmpc::controller_limits(model.limits(), settings_);
-  controller_ = opt.solver_factory
-                    ? make_controller(opt.controller, model, settings_, opt.solver_factory)
-                    : make_controller(opt.controller, model, settings_, opt.backend);
+  if (opt.controller == ControllerKind::Oracle) {
+    OracleSettings os = opt.oracle;
+    os.position_scale = opt.completion_position_tolerance;
+    os.orientation_scale = opt.completion_orientation_tolerance;
+    OraclePlan plan = plan_oracle(model, reference_, controller_limits_, settings_.dt,
+                                  run_step_count(task, opt), os, opt.stop);
+    oracle_ = plan.info;
+    controller_ = make_oracle_controller(std::move(plan), settings_);
+  } else {
+    controller_ = opt.solver_factory
+                      ? make_controller(opt.controller, model, settings_, opt.solver_factory)
+                      : make_controller(opt.controller, model, settings_, opt.backend);
+  }
   const int nv = model.nv();
   for (Vector* x : {&step_.q, &step_.v, &step_.measured_q, &step_.measured_v, &step_.tau})
     *x = Vector::Zero(nv);
@@ -131,6 +141,15 @@ void RunOptions::validate() const {
        "completion_orientation_tolerance", "finite and > 0 rad", completion_orientation_tolerance);
   need(std::isfinite(violation_tolerance) && violation_tolerance >= 0, "violation_tolerance",
        "finite and >= 0", violation_tolerance);
+  oracle.validate();
+  if (controller == ControllerKind::Oracle) {
+    const PlantOptions& d = disturbances;
+    if (plant != PlantKind::Kinematic || d.command_delay || d.position_noise > 0 ||
+        d.velocity_noise > 0 || d.model_error > 0 || d.payload > 0)
+      throw std::invalid_argument(
+          "controller: the oracle plans on the kinematic plant without delay, noise, model "
+          "error or payload (it replays its plan open loop)");
+  }
 }
 
 int run_step_count(const TaskSpec& task, const RunOptions& opt) {
@@ -152,6 +171,14 @@ int run_step_count(const TaskSpec& task, const RunOptions& opt) {
 
 void check_run(const RobotModel& model, const TaskSpec& task, const RunOptions& opt) {
   run_step_count(task, opt);
+  if (opt.controller == ControllerKind::Oracle) {
+    // Planning is the run's work, not a check: the loop is built around a
+    // controller instead, which checks the settings, plant and limits.
+    RunOptions o = opt;
+    o.controller = ControllerKind::Hmpc;
+    const ClosedLoop loop(model, task, o);
+    return;
+  }
   const ClosedLoop loop(model, task, opt);
 }
 
@@ -180,6 +207,7 @@ RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const R
   s.disturbances = opt.disturbances;
   s.controller_informed = opt.inform_controller;
   s.effort_limit = plant.effort_limit();
+  if (loop.oracle_info()) s.oracle = *loop.oracle_info();
   const bool torques = plant.has_dynamics();
   RunLog& log = result.log;
   log.columns = log_columns(nv, torques);

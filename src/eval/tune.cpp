@@ -90,6 +90,8 @@ const std::vector<TuneParameter>& tune_parameters(ControllerKind kind) {
       return mpc;
     case ControllerKind::Hqp:
       return hqp;
+    case ControllerKind::Oracle:
+      throw std::invalid_argument("tune: the oracle has no settings to tune");
   }
   return hmpc;
 }

@@ -96,6 +96,17 @@ std::string summary_json(const RunSummary& s, int indent) {
   j["controller_limits"] = {{"q_min", to_std(s.controller_limits.q_min)},
                             {"q_max", to_std(s.controller_limits.q_max)},
                             {"v_max", to_std(s.controller_limits.v_max)}};
+  if (s.oracle) {
+    const OracleInfo& o = *s.oracle;
+    j["oracle"] = {{"status", to_string(o.status)},
+                   {"iterations", o.iterations},
+                   {"accepted", o.accepted},
+                   {"qp_failures", o.qp_failures},
+                   {"qp_inexact", o.qp_inexact},
+                   {"initial_cost", o.initial_cost},
+                   {"cost", o.cost},
+                   {"plan_seconds", o.plan_seconds}};
+  }
   j["plant"] = s.plant;
   j["disturbances"] = disturbances_object(s.disturbances, s.controller_informed);
   j["plant_diverged"] = s.plant_diverged;

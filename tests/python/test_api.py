@@ -205,7 +205,7 @@ def test_wrong_types_name_the_field(robot_d):
     with pytest.raises(TypeError):
         s.dt = None
     with pytest.raises(TypeError, match="controller: expected"):
-        hmpc.make_controller(3, robot_d)
+        hmpc.make_controller(99, robot_d)
     with pytest.raises(TypeError, match="backend: expected"):
         hmpc.make_controller("hmpc", robot_d, backend=5)
     with pytest.raises(TypeError, match="settle_time"):
@@ -290,3 +290,8 @@ def test_shipped_data_is_found_from_anywhere(tmp_path, monkeypatch):
     assert robot.nv == 6
     monkeypatch.setenv("HMPC_DATA_DIR", str(tmp_path))
     assert os.fspath(hmpc.data_dir()) == str(tmp_path)
+
+
+def test_oracle_is_a_run_not_a_controller(robot_d):
+    with pytest.raises(ValueError, match="not a feedback controller"):
+        hmpc.make_controller("oracle", robot_d)

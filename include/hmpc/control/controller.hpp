@@ -131,6 +131,8 @@ class Controller {
 inline constexpr QpBackend kDefaultQpBackend = QpBackend::DualActiveSet;
 
 /// Build a controller for `model`; settings are validated (std::invalid_argument).
+/// ControllerKind::Oracle throws std::invalid_argument: it is no feedback
+/// controller (make_oracle_controller, hmpc/eval/oracle.hpp).
 /// `backend` selects the QP solver (kDefaultQpBackend unless given).
 std::unique_ptr<Controller> make_controller(ControllerKind kind, const RobotModel& model,
                                             const ControllerSettings& settings,

@@ -14,9 +14,13 @@ enum class ControllerKind {
   Hmpc,  ///< hierarchical MPC: high level (or the shifted plan), time-varying low level
   Mpc,   ///< weighted single-level MPC (Minniti et al.), model fixed over the horizon
   Hqp,   ///< hierarchical QP: the two levels with horizon 1
+  /// Not a feedback controller: the best high-priority tracking any
+  /// controller could achieve, planned offline over the whole reference
+  /// and replayed by ClosedLoop (hmpc/eval/oracle.hpp); kinematic plant only.
+  Oracle,
 };
 const char* to_string(ControllerKind k);
-/// "hmpc" | "mpc" | "hqp"; throws std::invalid_argument otherwise.
+/// "hmpc" | "mpc" | "hqp" | "oracle"; throws std::invalid_argument otherwise.
 ControllerKind controller_kind_from_string(const std::string& s);
 
 /// How the low level keeps what the high level achieved (paper's eq. for the

@@ -11,11 +11,13 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "hmpc/control/controller.hpp"
 #include "hmpc/eval/metrics.hpp"
+#include "hmpc/eval/oracle.hpp"
 #include "hmpc/robot/kinematics.hpp"
 #include "hmpc/sim/plant.hpp"
 #include "hmpc/task/trajectory.hpp"
@@ -54,6 +56,9 @@ using LoopObserver = std::function<void(const LoopStep&)>;
 struct RunOptions {
   ControllerKind controller = ControllerKind::Hmpc;
   ControllerSettings settings;
+  /// ControllerKind::Oracle's planner (oracle.hpp). Its scales are set from
+  /// the completion tolerances below when the loop plans.
+  OracleSettings oracle;
   /// The plant (plant.hpp): the joint double integrator (default) or MuJoCo
   /// physics with the 1 kHz joint layer.
   PlantKind plant = PlantKind::Kinematic;
@@ -88,7 +93,9 @@ struct RunOptions {
   /// Throws std::invalid_argument naming the field: the settings', the
   /// disturbances' and the servo's validate(), settle_time finite and >= 0,
   /// the completion tolerances finite and > 0, violation_tolerance finite
-  /// and >= 0. ClosedLoop, run_step_count (so check_run and
+  /// and >= 0; the oracle's settings, and for ControllerKind::Oracle the
+  /// kinematic plant without delay, noise, model error or payload (field
+  /// "controller"). ClosedLoop, run_step_count (so check_run and
   /// run_closed_loop) call it first.
   void validate() const;
 };
@@ -100,7 +107,9 @@ TaskReference home_anchored_reference(const RobotModel& model, const TaskSpec& t
 /// The closed-loop driver. Setup (constructor) builds the controller (told
 /// the plant's delay and noise when RunOptions::inform_controller), the
 /// plant at the robot's home at rest and the task reference anchored at the
-/// home pose; throws on bad settings or options. step() runs one period; it
+/// home pose; throws on bad settings or options. For ControllerKind::Oracle
+/// the setup plans the whole run (plan_oracle over run_step_count steps,
+/// within controller_limits()) and the controller replays the plan. step() runs one period; it
 /// does not allocate and does not throw.
 class ClosedLoop {
  public:
@@ -127,11 +136,14 @@ class ClosedLoop {
   const ControllerSettings& settings() const noexcept { return settings_; }
   /// The limits the controller keeps the measured state in (controller_limits()).
   const JointLimits& controller_limits() const noexcept { return controller_limits_; }
+  /// How the oracle's plan was found; null unless ControllerKind::Oracle.
+  const OracleInfo* oracle_info() const noexcept { return oracle_ ? &*oracle_ : nullptr; }
 
  private:
   RobotModel model_;
   ControllerSettings settings_;
   JointLimits controller_limits_;
+  std::optional<OracleInfo> oracle_;
   KinematicsData kin_;
   TaskReference reference_;
   std::unique_ptr<Controller> controller_;
@@ -227,6 +239,8 @@ struct RunSummary {
   std::array<Stats, 5> stage_time_us;
   int fallbacks = 0;
   std::array<int, static_cast<int>(FallbackReason::Count)> fallback_reasons{};
+  /// ControllerKind::Oracle: how its plan was found (summary.json "oracle").
+  std::optional<OracleInfo> oracle;
   int qp_iterations_max = 0;
   JointLimits limits;
   /// The limits the controller kept the measured state in: `limits` minus

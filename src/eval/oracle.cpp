@@ -1,0 +1,610 @@
+// The oracle (oracle.hpp, docs/oracle.md): sequential convex programming
+// over the whole run; each convex subproblem is a box-constrained linear-
+// quadratic problem over the K periods, solved by a primal-dual interior-
+// point method whose Newton steps are Riccati recursions (O(K nv^3) each).
+//
+// Stage k = 0..K-1: state x_k = [q_k; v_k] (2 nv), input u_k = a_k (nv),
+//   x_{k+1} = A x_k + B u_k,  A = [I dt I; 0 I],  B = [dt^2/2 I; dt I],
+// x_0 the home at rest. Boxes: q_k within the position limits and the trust
+// region, v_k within the velocity limits, a_k within the acceleration
+// limits. The cost of x_k (k = 1..K) is the Gauss-Newton model of the pose
+// residuals at q_k; the cost of u_k is rho |a_k / a_max|^2. Every iterate of
+// the interior-point method meets the dynamics exactly; the accepted plan
+// is re-integrated from its (clipped) accelerations as the kinematic plant
+// integrates them, so the plan the closed loop replays is the one whose
+// cost was measured.
+#include "hmpc/eval/oracle.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <vector>
+
+#include "hmpc/robot/kinematics.hpp"
+
+namespace hmpc {
+
+const char* to_string(OracleStatus s) {
+  switch (s) {
+    case OracleStatus::Converged:
+      return "converged";
+    case OracleStatus::TrustRegion:
+      return "trust_region";
+    case OracleStatus::MaxIterations:
+      return "max_iterations";
+    case OracleStatus::QpFailed:
+      return "qp_failed";
+    case OracleStatus::Interrupted:
+      return "interrupted";
+  }
+  return "?";
+}
+
+void OracleSettings::validate() const {
+  const auto need = [](bool ok, const char* field, const char* what, double x) {
+    if (!ok)
+      throw std::invalid_argument(std::string("oracle.") + field + ": must be " + what + ", got " +
+                                  std::to_string(x));
+  };
+  need(max_iterations >= 1 && max_iterations <= 100000, "max_iterations", "in [1, 100000]",
+       max_iterations);
+  need(std::isfinite(trust_region) && trust_region > 0, "trust_region", "finite and > 0 rad",
+       trust_region);
+  need(std::isfinite(min_trust_region) && min_trust_region > 0 && min_trust_region <= trust_region,
+       "min_trust_region", "finite, > 0 and <= trust_region", min_trust_region);
+  need(std::isfinite(relative_tolerance) && relative_tolerance >= 0, "relative_tolerance",
+       "finite and >= 0", relative_tolerance);
+  need(std::isfinite(absolute_tolerance) && absolute_tolerance >= 0, "absolute_tolerance",
+       "finite and >= 0", absolute_tolerance);
+  need(std::isfinite(acceleration_weight) && acceleration_weight > 0, "acceleration_weight",
+       "finite and > 0", acceleration_weight);
+  need(std::isfinite(position_scale) && position_scale > 0, "position_scale", "finite and > 0 m",
+       position_scale);
+  need(std::isfinite(orientation_scale) && orientation_scale > 0, "orientation_scale",
+       "finite and > 0 rad", orientation_scale);
+  need(std::isfinite(qp_tolerance) && qp_tolerance > 0, "qp_tolerance", "finite and > 0",
+       qp_tolerance);
+}
+
+namespace {
+
+/// The limits are kept with this much room in the subproblems (rad, rad/s,
+/// rad/s^2): the interior-point answer is re-integrated from its clipped
+/// accelerations, and rounding must not carry the plan past a limit.
+constexpr double kLimitRoom = 1e-9;
+
+/// min sum_{k=1..K} 1/2 x_k^T Q_k x_k + c_k^T x_k + sum_{k=0..K-1} 1/2 u_k^T R_k u_k
+/// s.t. x_{k+1} = A x_k + B u_k (x_0 given), xlo_k <= x_k <= xhi_k,
+/// ulo <= u_k <= uhi; Q_k = blkdiag(Qq_k, 0) (nv x nv on the positions),
+/// R_k diagonal > 0. Primal-dual interior point (Mehrotra's predictor-
+/// corrector) from a start that meets the dynamics; the boxes may be
+/// violated at the start (slacks carry the residual).
+class BoxLq {
+ public:
+  BoxLq(int nv, int K, double dt) : nv_(nv), nx_(2 * nv), K_(K), dt_(dt) {
+    A_ = Matrix::Identity(nx_, nx_);
+    A_.topRightCorner(nv, nv) = dt * Matrix::Identity(nv, nv);
+    B_ = Matrix::Zero(nx_, nv);
+    B_.topRows(nv) = 0.5 * dt * dt * Matrix::Identity(nv, nv);
+    B_.bottomRows(nv) = dt * Matrix::Identity(nv, nv);
+    Qq.assign(K + 1, Matrix::Zero(nv, nv));
+    c.assign(K + 1, Vector::Zero(nx_));
+    R = Vector::Ones(nv);
+    xlo.assign(K + 1, Vector::Zero(nx_));
+    xhi.assign(K + 1, Vector::Zero(nx_));
+    ulo = Vector::Zero(nv);
+    uhi = Vector::Zero(nv);
+    P_.assign(K + 1, Matrix::Zero(nx_, nx_));
+    p_.assign(K + 1, Vector::Zero(nx_));
+    Kf_.assign(K, Matrix::Zero(nv, nx_));
+    kf_.assign(K, Vector::Zero(nv));
+    Hu_.resize(K);
+    Hxu_.assign(K, Matrix::Zero(nx_, nv));
+  }
+
+  // The problem (index k of Qq, c, xlo, xhi: the state x_k, k = 1..K).
+  std::vector<Matrix> Qq;
+  std::vector<Vector> c;
+  Vector R;
+  std::vector<Vector> xlo, xhi;
+  Vector ulo, uhi;
+
+  /// Solve from (x, u) (x: nx x (K+1), column 0 fixed; u: nv x K, meeting
+  /// the dynamics). Returns false when it did not converge within
+  /// max_iterations (x, u then hold the last iterate, which meets the
+  /// dynamics and the boxes strictly).
+  bool solve(Matrix& x, Matrix& u, double tol, int max_iterations, int* iterations) {
+    const int m = K_ * (nx_ + nv_);  // boxed components (two sides each)
+    // Slacks and duals in one flat layout: per stage k = 0..K-1 [u_k (nv); x_{k+1} (nx)].
+    const int n = m;
+    Vector w(n), lo(n), hi(n);
+    pack(x, u, w);
+    for (int k = 0; k < K_; ++k) {
+      const int o = k * (nx_ + nv_);
+      lo.segment(o, nv_) = ulo;
+      hi.segment(o, nv_) = uhi;
+      lo.segment(o + nv_, nx_) = xlo[k + 1];
+      hi.segment(o + nv_, nx_) = xhi[k + 1];
+    }
+    if (((hi - lo).array() <= 0).any()) return false;
+    // Start: slacks at least a small fraction of the box inside.
+    const Vector width = hi - lo;
+    Vector sl = (w - lo).cwiseMax(1e-3 * width);
+    Vector su = (hi - w).cwiseMax(1e-3 * width);
+    Vector g(n);
+    gradient(w, g);
+    const double gscale = std::max(1.0, g.lpNorm<Eigen::Infinity>());
+    double mu0 = 1e-2 * gscale * width.minCoeff();
+    Vector ll = (mu0 * sl.cwiseInverse()), lu = (mu0 * su.cwiseInverse());
+    Vector dw(n), dsl(n), dsu(n), dll(n), dlu(n), rl(n), ru(n), rhs(n), D(n);
+    Vector dw_aff(n), dsl_aff(n), dsu_aff(n), dll_aff(n), dlu_aff(n);
+    int it = 0;
+    bool converged = false;
+    for (; it < max_iterations; ++it) {
+      gradient(w, g);
+      rl = w - lo - sl;  // primal residuals of the boxes
+      ru = hi - w - su;
+      const double mu = (sl.dot(ll) + su.dot(lu)) / (2.0 * n);
+      const double primal = std::max(rl.lpNorm<Eigen::Infinity>(), ru.lpNorm<Eigen::Infinity>());
+      const double dual = reduced_gradient_norm(g - ll + lu);
+      if (mu <= tol * gscale && primal <= tol && dual <= tol * gscale) {
+        converged = true;
+        break;
+      }
+      D = ll.cwiseQuotient(sl) + lu.cwiseQuotient(su);
+      if (!factor(D)) return false;
+      // Predictor (sigma = 0).
+      direction(g, D, rl, ru, sl, su, ll, lu, 0.0, nullptr, nullptr, dw_aff, dsl_aff, dsu_aff,
+                dll_aff, dlu_aff);
+      const double a_aff =
+          std::min(max_step(sl, dsl_aff, ll, dll_aff), max_step(su, dsu_aff, lu, dlu_aff));
+      const double mu_aff = ((sl + a_aff * dsl_aff).dot(ll + a_aff * dll_aff) +
+                             (su + a_aff * dsu_aff).dot(lu + a_aff * dlu_aff)) /
+                            (2.0 * n);
+      const double sigma = std::pow(std::clamp(mu_aff / mu, 0.0, 1.0), 3);
+      // Corrector: sigma mu and the second-order term of the predictor.
+      rl = dsl_aff.cwiseProduct(dll_aff);  // reused as the correction terms
+      ru = dsu_aff.cwiseProduct(dlu_aff);
+      const Vector corr_l = rl, corr_u = ru;
+      rl = w - lo - sl;
+      ru = hi - w - su;
+      direction(g, D, rl, ru, sl, su, ll, lu, sigma * mu, &corr_l, &corr_u, dw, dsl, dsu, dll, dlu);
+      const double step = 0.995 * std::min(max_step(sl, dsl, ll, dll), max_step(su, dsu, lu, dlu));
+      const double alpha = std::min(1.0, step);
+      w += alpha * dw;
+      sl += alpha * dsl;
+      su += alpha * dsu;
+      ll += alpha * dll;
+      lu += alpha * dlu;
+    }
+    if (iterations) *iterations = it;
+    unpack(w, x, u);
+    return converged;
+  }
+
+ private:
+  void pack(const Matrix& x, const Matrix& u, Vector& w) const {
+    for (int k = 0; k < K_; ++k) {
+      const int o = k * (nx_ + nv_);
+      w.segment(o, nv_) = u.col(k);
+      w.segment(o + nv_, nx_) = x.col(k + 1);
+    }
+  }
+  void unpack(const Vector& w, Matrix& x, Matrix& u) const {
+    for (int k = 0; k < K_; ++k) {
+      const int o = k * (nx_ + nv_);
+      u.col(k) = w.segment(o, nv_);
+      x.col(k + 1) = w.segment(o + nv_, nx_);
+    }
+  }
+  /// Gradient of the cost at w (flat layout).
+  void gradient(const Vector& w, Vector& g) const {
+    for (int k = 0; k < K_; ++k) {
+      const int o = k * (nx_ + nv_);
+      g.segment(o, nv_) = R.cwiseProduct(w.segment(o, nv_));
+      g.segment(o + nv_, nx_) = c[k + 1];
+      g.segment(o + nv_, nv_) += Qq[k + 1] * w.segment(o + nv_, nv_);
+    }
+  }
+  /// |reduced gradient|_inf of the Lagrangian gradient h (flat layout) on
+  /// the dynamics' tangent space: the adjoint recursion.
+  double reduced_gradient_norm(const Vector& h) const {
+    Vector lam = Vector::Zero(nx_);
+    double r = 0;
+    for (int k = K_ - 1; k >= 0; --k) {
+      const int o = k * (nx_ + nv_);
+      lam =
+          h.segment(o + nv_, nx_) + (k + 1 < K_ ? Vector(A_.transpose() * lam) : Vector::Zero(nx_));
+      // lam now is the costate of x_{k+1}: d/dx_{k+1} of everything after.
+      r = std::max(r, (h.segment(o, nv_) + B_.transpose() * lam).lpNorm<Eigen::Infinity>());
+    }
+    return r;
+  }
+  /// The Riccati factorisation of the Newton matrix (cost Hessian + D).
+  bool factor(const Vector& D) {
+    P_[K_].setZero();
+    P_[K_].topLeftCorner(nv_, nv_) = Qq[K_];
+    P_[K_].diagonal() += D.segment((K_ - 1) * (nx_ + nv_) + nv_, nx_);
+    for (int k = K_ - 1; k >= 0; --k) {
+      const int o = k * (nx_ + nv_);
+      Matrix Hu = B_.transpose() * P_[k + 1] * B_;
+      Hu.diagonal() += R + D.segment(o, nv_);
+      Hu_[k].compute(Hu);
+      if (Hu_[k].info() != Eigen::Success) return false;
+      if (k == 0) break;
+      Hxu_[k] = A_.transpose() * P_[k + 1] * B_;
+      Kf_[k] = -Hu_[k].solve(Hxu_[k].transpose());
+      Matrix Pk = A_.transpose() * P_[k + 1] * A_ + Hxu_[k] * Kf_[k];
+      Pk.topLeftCorner(nv_, nv_) += Qq[k];
+      Pk.diagonal() += D.segment((k - 1) * (nx_ + nv_) + nv_, nx_);
+      P_[k] = 0.5 * (Pk + Pk.transpose());
+    }
+    return true;
+  }
+  /// Newton direction for the linear term rhs (flat layout): min 1/2 d^T
+  /// (H + D) d + rhs^T d on the dynamics' tangent space (d x_0 = 0).
+  void newton(const Vector& rhs, Vector& d) {
+    p_[K_] = rhs.segment((K_ - 1) * (nx_ + nv_) + nv_, nx_);
+    for (int k = K_ - 1; k >= 0; --k) {
+      const int o = k * (nx_ + nv_);
+      const Vector gu = rhs.segment(o, nv_) + B_.transpose() * p_[k + 1];
+      kf_[k] = -Hu_[k].solve(gu);
+      if (k == 0) break;
+      p_[k] = rhs.segment((k - 1) * (nx_ + nv_) + nv_, nx_) + A_.transpose() * p_[k + 1] +
+              Hxu_[k] * kf_[k];
+    }
+    Vector dx = Vector::Zero(nx_);
+    for (int k = 0; k < K_; ++k) {
+      const int o = k * (nx_ + nv_);
+      const Vector du = k == 0 ? Vector(kf_[0]) : Vector(Kf_[k] * dx + kf_[k]);
+      dx = A_ * dx + B_ * du;
+      d.segment(o, nv_) = du;
+      d.segment(o + nv_, nx_) = dx;
+    }
+  }
+  /// The search direction (slacks s = w - lo, hi - w; duals l >= 0):
+  /// complementarity target target_mu, optional second-order corrections.
+  void direction(const Vector& g, const Vector& D, const Vector& rl, const Vector& ru,
+                 const Vector& sl, const Vector& su, const Vector& ll, const Vector& lu,
+                 double target_mu, const Vector* cl, const Vector* cu, Vector& dw, Vector& dsl,
+                 Vector& dsu, Vector& dll, Vector& dlu) {
+    // Complementarity rows: s l + s dl + l ds = target - corr.
+    Vector tl = Vector::Constant(sl.size(), target_mu) - sl.cwiseProduct(ll);
+    Vector tu = Vector::Constant(su.size(), target_mu) - su.cwiseProduct(lu);
+    if (cl) tl -= *cl;
+    if (cu) tu -= *cu;
+    // ds_l = dw + rl, ds_u = -dw + ru; dl = (t - l ds) / s.
+    // Stationarity: (H + D) dw = -(g - ll + lu) + tl / sl - (ll / sl) rl - tu / su + (lu / su) ru.
+    const Vector rhs = g - ll + lu - tl.cwiseQuotient(sl) + ll.cwiseQuotient(sl).cwiseProduct(rl) +
+                       tu.cwiseQuotient(su) - lu.cwiseQuotient(su).cwiseProduct(ru);
+    (void)D;
+    newton(rhs, dw);
+    dsl = dw + rl;
+    dsu = -dw + ru;
+    dll = (tl - ll.cwiseProduct(dsl)).cwiseQuotient(sl);
+    dlu = (tu - lu.cwiseProduct(dsu)).cwiseQuotient(su);
+  }
+  static double max_step(const Vector& s, const Vector& ds, const Vector& l, const Vector& dl) {
+    double a = 1.0 / 0.995;
+    for (Eigen::Index i = 0; i < s.size(); ++i) {
+      if (ds[i] < 0) a = std::min(a, -s[i] / ds[i]);
+      if (dl[i] < 0) a = std::min(a, -l[i] / dl[i]);
+    }
+    return a;
+  }
+
+  int nv_, nx_, K_;
+  double dt_;
+  Matrix A_, B_;
+  std::vector<Matrix> P_;
+  std::vector<Vector> p_;
+  std::vector<Matrix> Kf_;
+  std::vector<Vector> kf_;
+  std::vector<Eigen::LLT<Matrix>> Hu_;
+  std::vector<Matrix> Hxu_;
+};
+
+/// The pose residuals of the high-priority directions along a trajectory.
+class Residuals {
+ public:
+  Residuals(const RobotModel& model, const TaskReference& reference, double dt, int K,
+            const OracleSettings& s)
+      : model_(model), s_(s), K_(K), kin_(model) {
+    refs_.resize(K + 1);
+    masks_.resize(K + 1);
+    for (int k = 0; k <= K; ++k) {
+      reference.sample(k * dt, refs_[k]);
+      masks_[k] =
+          reference.spec().phases.at(static_cast<std::size_t>(refs_[k].phase)).priorities.high;
+    }
+    r.resize(K + 1);
+    G.resize(K + 1);
+  }
+
+  /// sum_k |r_k|^2 over k = 1..K at q (nv x (K+1)); r and G (rows x nv,
+  /// the residual's Jacobian in q_k) when jacobians.
+  double evaluate(const Matrix& q, bool jacobians) {
+    double F = 0;
+    for (int k = 1; k <= K_; ++k) {
+      const DirectionMask& m = masks_[k];
+      if (jacobians)
+        compute_pose_jacobian(model_, kin_, q.col(k));
+      else
+        compute_pose(model_, kin_, q.col(k));
+      const Vector3 ep = kin_.p - refs_[k].p;
+      const Matrix3 E = kin_.R * refs_[k].R.transpose();
+      const Vector3 eo = log3(E);
+      int rows = 0;
+      for (bool b : m) rows += b ? 1 : 0;
+      Vector rk(rows);
+      Matrix Gk(rows, model_.nv());
+      // d log(E) for E -> exp(dtheta) E = E exp(E^T dtheta): jlog3(E) E^T dtheta,
+      // dtheta = J_angular dq (world axes).
+      const Matrix3 Lo = jacobians ? Matrix3(jlog3(E) * E.transpose()) : Matrix3::Identity();
+      int row = 0;
+      for (int i = 0; i < 3; ++i)
+        if (m[i]) {
+          rk[row] = ep[i] / s_.position_scale;
+          if (jacobians) Gk.row(row) = kin_.J.row(i) / s_.position_scale;
+          ++row;
+        }
+      for (int i = 0; i < 3; ++i)
+        if (m[3 + i]) {
+          rk[row] = eo[i] / s_.orientation_scale;
+          if (jacobians) Gk.row(row) = (Lo.row(i) * kin_.J.bottomRows(3)) / s_.orientation_scale;
+          ++row;
+        }
+      F += rk.squaredNorm();
+      if (jacobians) {
+        r[k] = std::move(rk);
+        G[k] = std::move(Gk);
+      }
+    }
+    return F;
+  }
+
+  std::vector<Vector> r;  ///< index k = 1..K
+  std::vector<Matrix> G;
+
+ private:
+  const RobotModel& model_;
+  const OracleSettings& s_;
+  int K_;
+  KinematicsData kin_;
+  std::vector<TaskSample> refs_;
+  std::vector<DirectionMask> masks_;
+};
+
+/// q, v (nv x (K+1)) from a (nv x (K+1), the last column unused) as the
+/// kinematic plant integrates them (hmpc/sim/simulator.hpp).
+void integrate(const Vector& q0, double dt, const Matrix& a, Matrix& q, Matrix& v) {
+  const Eigen::Index K = a.cols() - 1;
+  q.resize(a.rows(), K + 1);
+  v.resize(a.rows(), K + 1);
+  q.col(0) = q0;
+  v.col(0).setZero();
+  for (Eigen::Index k = 0; k < K; ++k) {
+    q.col(k + 1) = q.col(k) + dt * v.col(k) + (0.5 * dt * dt) * a.col(k);
+    v.col(k + 1) = v.col(k) + dt * a.col(k);
+  }
+}
+
+bool within_limits(const Matrix& q, const Matrix& v, const JointLimits& L) {
+  for (Eigen::Index k = 0; k < q.cols(); ++k)
+    for (Eigen::Index j = 0; j < q.rows(); ++j)
+      if (!(q(j, k) >= L.q_min[j] && q(j, k) <= L.q_max[j] && std::abs(v(j, k)) <= L.v_max[j]))
+        return false;
+  return true;
+}
+
+}  // namespace
+
+OraclePlan plan_oracle(const RobotModel& model, const TaskReference& reference,
+                       const JointLimits& limits, double dt, int steps,
+                       const OracleSettings& settings, const std::atomic<int>* stop) {
+  settings.validate();
+  const auto t_begin = std::chrono::steady_clock::now();
+  const int nv = model.nv();
+  if (steps < 2)
+    throw std::invalid_argument("oracle: steps must be >= 2, got " + std::to_string(steps));
+  if (!(std::isfinite(dt) && dt > 0))
+    throw std::invalid_argument("oracle: dt must be finite and > 0");
+  for (const Vector* x : {&limits.q_min, &limits.q_max, &limits.v_max, &limits.a_max})
+    if (x->size() != nv || !x->allFinite())
+      throw std::invalid_argument("oracle: limits must be finite, of size nv = " +
+                                  std::to_string(nv));
+  if ((limits.q_max - limits.q_min).minCoeff() <= 4 * kLimitRoom ||
+      limits.v_max.minCoeff() <= 2 * kLimitRoom || limits.a_max.minCoeff() <= 2 * kLimitRoom)
+    throw std::invalid_argument("oracle: every limit range must be positive");
+  const Vector& q0 = model.home();
+  if ((q0.array() < limits.q_min.array()).any() || (q0.array() > limits.q_max.array()).any())
+    throw std::invalid_argument("oracle: the home pose lies outside the position limits");
+
+  const int K = steps - 1;
+  OraclePlan plan;
+  OracleInfo& info = plan.info;
+  plan.a = Matrix::Zero(nv, steps);
+  integrate(q0, dt, plan.a, plan.q, plan.v);  // the start: home held
+  Residuals res(model, reference, dt, K, settings);
+  const auto a_cost = [&](const Matrix& a) {
+    double c = 0;
+    for (int k = 0; k < K; ++k) c += a.col(k).cwiseQuotient(limits.a_max).squaredNorm();
+    return settings.acceleration_weight * c;
+  };
+  double F = res.evaluate(plan.q, true) + a_cost(plan.a);
+  info.initial_cost = F;
+
+  BoxLq lq(nv, K, dt);
+  lq.R = (2.0 * settings.acceleration_weight) * limits.a_max.array().square().inverse().matrix();
+  lq.uhi = (limits.a_max.array() - kLimitRoom).matrix();
+  lq.ulo = -lq.uhi;
+  Matrix x(2 * nv, K + 1), u(nv, K), qn, vn;
+  double delta = settings.trust_region;
+  info.status = OracleStatus::MaxIterations;
+  while (info.iterations < settings.max_iterations) {
+    if (stop && stop->load() != 0) {
+      info.status = OracleStatus::Interrupted;
+      break;
+    }
+    if (F <= settings.absolute_tolerance * K) {
+      info.status = OracleStatus::Converged;
+      break;
+    }
+    // The Gauss-Newton model: |r_k + G_k (q_k - qbar_k)|^2 = q_k^T G^T G q_k
+    // + 2 (r_k - G_k qbar_k)^T G_k q_k + const; 1/2 x^T Q x + c^T x with Q = 2 G^T G.
+    for (int k = 1; k <= K; ++k) {
+      const Matrix& G = res.G[k];
+      lq.Qq[k] = 2.0 * G.transpose() * G;
+      lq.c[k].setZero();
+      lq.c[k].head(nv) = 2.0 * G.transpose() * (res.r[k] - G * plan.q.col(k));
+      for (int j = 0; j < nv; ++j) {
+        const double lo = limits.q_min[j] + kLimitRoom, hi = limits.q_max[j] - kLimitRoom;
+        lq.xlo[k][j] = std::min(std::max(lo, plan.q(j, k) - delta), hi - kLimitRoom);
+        lq.xhi[k][j] = std::max(std::min(hi, plan.q(j, k) + delta), lq.xlo[k][j] + kLimitRoom);
+        lq.xhi[k][nv + j] = limits.v_max[j] - kLimitRoom;
+        lq.xlo[k][nv + j] = -lq.xhi[k][nv + j];
+      }
+    }
+    x.topRows(nv) = plan.q;
+    x.bottomRows(nv) = plan.v;
+    u = plan.a.leftCols(K);
+    int qp_iterations = 0;
+    // An answer short of the tolerance is still tried: it meets the dynamics,
+    // and the true cost decides whether it is kept.
+    const bool converged = lq.solve(x, u, settings.qp_tolerance, 200, &qp_iterations);
+    ++info.iterations;
+    if (!converged) ++info.qp_inexact;
+    if (!u.allFinite() || !x.allFinite()) {
+      ++info.qp_failures;
+      if (info.accepted == 0 && info.qp_failures >= 3) {
+        info.status = OracleStatus::QpFailed;
+        break;
+      }
+      delta *= 0.25;
+      if (delta < settings.min_trust_region) {
+        info.status = OracleStatus::TrustRegion;
+        break;
+      }
+      continue;
+    }
+    Matrix an = Matrix::Zero(nv, steps);
+    an.leftCols(K) =
+        u.cwiseMax(-limits.a_max.replicate(1, K)).cwiseMin(limits.a_max.replicate(1, K));
+    // The model's cost at the answer, for the predicted gain.
+    double model_F = a_cost(an);
+    for (int k = 1; k <= K; ++k)
+      model_F += (res.r[k] + res.G[k] * (x.col(k).head(nv) - plan.q.col(k))).squaredNorm();
+    const double predicted = F - model_F;
+    if (predicted <= settings.relative_tolerance * F) {
+      info.status = OracleStatus::Converged;  // the model promises nothing more here
+      break;
+    }
+    integrate(q0, dt, an, qn, vn);
+    const double Fn = within_limits(qn, vn, limits) ? res.evaluate(qn, false) + a_cost(an)
+                                                    : std::numeric_limits<double>::infinity();
+    const double gain = F - Fn;
+    if (gain > 0) {
+      const double ratio = gain / predicted;
+      const double step = (qn - plan.q).cwiseAbs().maxCoeff();
+      plan.q = qn;
+      plan.v = vn;
+      plan.a = an;
+      ++info.accepted;
+      const bool small = gain <= settings.relative_tolerance * F;
+      F = Fn;
+      if (small) {
+        info.status = OracleStatus::Converged;
+        break;
+      }
+      res.evaluate(plan.q, true);
+      if (ratio > 0.75 && step > 0.5 * delta) delta = std::min(4.0 * delta, 10.0);
+      if (ratio < 0.25) delta *= 0.5;
+    } else {
+      delta *= 0.25;
+    }
+    if (delta < settings.min_trust_region) {
+      info.status = OracleStatus::TrustRegion;
+      break;
+    }
+  }
+  info.cost = F;
+  info.plan_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+  return plan;
+}
+
+}  // namespace hmpc
+
+namespace hmpc {
+namespace {
+
+class OracleController final : public Controller {
+ public:
+  OracleController(OraclePlan plan, const ControllerSettings& s) : plan_(std::move(plan)) {
+    s.validate();
+    settings_ = s;
+    const int nv = static_cast<int>(plan_.a.rows());
+    for (auto [p, N] : {std::pair{&high_, s.N_h}, std::pair{&low_, s.N_l}}) {
+      p->q = Matrix::Zero(nv, N + 1);
+      p->qdot = Matrix::Zero(nv, N + 1);
+      p->qddot = Matrix::Zero(nv, N);
+    }
+  }
+  ControllerKind kind() const override { return ControllerKind::Oracle; }
+
+  ControlStatus step(double t, const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
+                     const TaskReference&, ControlOutput& out) noexcept override {
+    const Eigen::Index nv = plan_.a.rows();
+    out.qp_iterations = 0;
+    out.timings = StepTimings{};
+    out.reason = FallbackReason::None;
+    out.high_status = out.low_status = QpStatus::Solved;
+    if (out.qddot.size() != nv) out.qddot = Vector::Zero(nv);  // only on a caller's fresh output
+    if (!std::isfinite(t) || q.size() != nv || v.size() != nv || !q.allFinite() || !v.allFinite()) {
+      out.qddot.setZero();
+      out.high_status = out.low_status = QpStatus::NotSetup;
+      return out.status = ControlStatus::RejectedState;
+    }
+    const Eigen::Index last = plan_.a.cols() - 1;
+    const double kd = std::round(t / settings_.dt);
+    const Eigen::Index k = kd <= 0                           ? 0
+                           : kd >= static_cast<double>(last) ? last
+                                                             : static_cast<Eigen::Index>(kd);
+    out.qddot = plan_.a.col(k);
+    for (Prediction* p : {&high_, &low_}) {
+      const Eigen::Index N = p->qddot.cols();
+      for (Eigen::Index i = 0; i <= N; ++i) {
+        const Eigen::Index c = std::min(k + i, last);
+        p->q.col(i) = plan_.q.col(c);
+        p->qdot.col(i) = plan_.v.col(c);
+        if (i < N) p->qddot.col(i) = plan_.a.col(c);
+      }
+    }
+    return out.status = ControlStatus::Ok;
+  }
+  void reset() noexcept override {}
+  const Prediction& high_prediction() const override { return high_; }
+  const Prediction& prediction() const override { return low_; }
+  const OraclePlan& plan() const { return plan_; }
+
+ private:
+  OraclePlan plan_;
+  Prediction high_, low_;
+};
+
+}  // namespace
+
+std::unique_ptr<Controller> make_oracle_controller(OraclePlan plan,
+                                                   const ControllerSettings& settings) {
+  const Eigen::Index nv = plan.a.rows();
+  if (nv < 1 || plan.a.cols() < 1 || plan.q.rows() != nv || plan.v.rows() != nv ||
+      plan.q.cols() != plan.a.cols() || plan.v.cols() != plan.a.cols() || !plan.a.allFinite())
+    throw std::invalid_argument(
+        "make_oracle_controller: plan.q, plan.v, plan.a must be finite nv x steps matrices");
+  return std::make_unique<OracleController>(std::move(plan), settings);
+}
+
+}  // namespace hmpc
