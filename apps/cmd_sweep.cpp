@@ -68,7 +68,9 @@ struct SweepArgs {
   int dof_min = 4, dof_max = 7;
   std::string task, controller = "hmpc", settings, preset, out, robot = "robots/B.yaml", backend;
   long long long_steps = 0;
-  PlantArgs plant;  ///< its noise and model error seeded by `seed`
+  bool oracle = false;            ///< classify every arm that does not complete
+  bool symmetric_limits = false;  ///< +-2.75 rad on every joint instead of random limits
+  PlantArgs plant;                ///< its noise and model error seeded by `seed`
 };
 
 int long_run(const SweepArgs& a) {
@@ -220,19 +222,36 @@ int sweep(const SweepArgs& a) {
   RandomArmOptions ro;
   ro.dof_min = a.dof_min;
   ro.dof_max = a.dof_max;
+  ro.random_limits = !a.symmetric_limits;
+  RunOptions oracle_opt = opt;
+  oracle_opt.controller = ControllerKind::Oracle;
   {
     // The first arm's setup (settings, margins, plant) is checked before
     // anything is written: the others share its options.
     const RandomArm first = make_random_arm(a.seed, 0, ro, "arm_0");
-    check_run(first.model, task ? *task : make_spiral_task_for_reach(first.model.reach()), opt);
+    const TaskSpec t0 = task ? *task : make_spiral_task_for_reach(first.model.reach());
+    check_run(first.model, t0, opt);
+    if (a.oracle) {
+      if (opt.controller == ControllerKind::Oracle)
+        throw InputError("hmpc sweep", "--oracle",
+                         "classifies a controller's arms: give --controller hmpc, mpc or hqp");
+      try {
+        check_run(first.model, t0, oracle_opt);
+      } catch (const std::invalid_argument& e) {
+        throw InputError("hmpc sweep", "--oracle", e.what());
+      }
+    }
   }
   std::optional<OutputDir> out_dir;
   if (!a.out.empty()) out_dir.emplace(a.out);
   opt.stop = &stop_flag();
 
-  std::printf("sweep: %d random arms, seed %llu, %d-%d DoF, task %s, controller %s\n", a.count,
-              a.seed, a.dof_min, a.dof_max, task ? task->name.c_str() : "spiral scaled to reach",
-              a.controller.c_str());
+  oracle_opt.stop = opt.stop;
+  std::printf("sweep: %d random arms, seed %llu, %d-%d DoF, %s limits, task %s, controller %s%s\n",
+              a.count, a.seed, a.dof_min, a.dof_max, a.symmetric_limits ? "+-2.75 rad" : "random",
+              task ? task->name.c_str() : "spiral scaled to reach", a.controller.c_str(),
+              a.oracle ? ", oracle on the arms it does not complete" : "");
+  int lost = 0, infeasible = 0;
   nlohmann::json arms = nlohmann::json::array(), timing = nlohmann::json::array();
   int completed = 0, ran_to_end = 0, fallbacks = 0;
   long long violations = 0;
@@ -298,6 +317,31 @@ int sweep(const SweepArgs& a) {
     for (int k = 1; k < static_cast<int>(FallbackReason::Count); ++k)
       if (s.fallback_reasons[k] > 0)
         fr[to_string(static_cast<FallbackReason>(k))] = s.fallback_reasons[k];
+    // --oracle: an arm the controller does not complete is "lost" when the
+    // oracle completes it (a better controller could have), "infeasible"
+    // when the oracle fails too (docs/oracle.md).
+    nlohmann::json oracle_json = nullptr;
+    std::string cls = s.completed ? "completed" : "not_completed";
+    if (a.oracle && !s.completed) {
+      const RunResult o = run_closed_loop(arm.model, spec, oracle_opt);
+      throw_if_stopped(&stop_flag());
+      const RunSummary& os = o.summary;
+      cls = os.completed ? "lost" : "infeasible";
+      (os.completed ? lost : infeasible) += 1;
+      oracle_json = {{"completed", os.completed},
+                     {"position_m", stats3(os.position_error[3])},
+                     {"status", to_string(os.oracle->status)},
+                     {"iterations", os.oracle->iterations},
+                     {"joint_limit_violations", os.violations.total()}};
+      std::printf(
+          "      oracle: completed=%s |ep| median %.3f max %.3f mm (%s, %d iterations): %s\n",
+          os.completed ? "yes" : "no", 1e3 * os.position_error[3].median,
+          1e3 * os.position_error[3].max, to_string(os.oracle->status), os.oracle->iterations,
+          cls.c_str());
+      std::fflush(stdout);
+    }
+    nlohmann::json plim = nlohmann::json::array();
+    for (const auto& l : arm.position_limits) plim.push_back({l[0], l[1]});
     arms.push_back(
         {{"index", i},
          {"name", name},
@@ -307,7 +351,10 @@ int sweep(const SweepArgs& a) {
          {"home", std::vector<double>(arm.home.data(), arm.home.data() + arm.home.size())},
          {"reach_m", arm.model.reach()},
          {"sigma_min_home", arm.sigma_min},
+         {"position_limits", plim},
          {"completed", s.completed},
+         {"class", cls},
+         {"oracle", oracle_json},
          {"ran_to_end", s.ran_to_end},
          {"errors",
           {{"position_m", stats3(s.position_error[3])},
@@ -332,6 +379,9 @@ int sweep(const SweepArgs& a) {
     if (reasons[k] > 0) fr[to_string(static_cast<FallbackReason>(k))] = reasons[k];
   std::printf("\n%d arms: completed %d, ran to end %d, joint-limit violations %lld, fallbacks %d\n",
               a.count, completed, ran_to_end, violations, fallbacks);
+  if (a.oracle)
+    std::printf("not completed: %d lost (the oracle completes them), %d infeasible (it does not)\n",
+                lost, infeasible);
   std::printf("per-arm median |ep| (mm): median %.3f p95 %.3f max %.3f\n", 1e3 * med.median,
               1e3 * med.p95, 1e3 * med.max);
   std::printf("per-arm max |ep| (mm):    median %.3f p95 %.3f max %.3f\n", 1e3 * mx.median,
@@ -354,6 +404,7 @@ int sweep(const SweepArgs& a) {
         {"plant", to_string(opt.plant)},
         {"disturbances",
          nlohmann::json::parse(disturbances_json(opt.disturbances, opt.inform_controller))},
+        {"limits", a.symmetric_limits ? "symmetric" : "random"},
         {"completed", completed},
         {"ran_to_end", ran_to_end},
         {"joint_limit_violations", violations},
@@ -361,6 +412,10 @@ int sweep(const SweepArgs& a) {
         {"fallback_reasons", fr},
         {"position_error_m", {{"per_arm_median", stats3(med)}, {"per_arm_max", stats3(mx)}}},
         {"arms", arms},
+        {"classes",
+         a.oracle
+             ? nlohmann::json{{"completed", completed}, {"lost", lost}, {"infeasible", infeasible}}
+             : nlohmann::json(nullptr)},
         {"timing",
          {{"per_arm_p99_us", stats3(p99)},
           {"per_arm_max_us", stats3(smax)},
@@ -390,6 +445,11 @@ Command add_sweep_command(CLI::App& app) {
   c->add_option("--dof-max", a->dof_max, "most active modules")->capture_default_str();
   c->add_option("--task", a->task, "task YAML instead of the scaled spiral");
   c->add_option("--controller", a->controller, "hmpc | mpc | hqp")->capture_default_str();
+  c->add_flag("--oracle", a->oracle,
+              "run the oracle (docs/oracle.md) on every arm not completed: lost if it completes, "
+              "infeasible if not (kinematic plant only)");
+  c->add_flag("--symmetric-limits", a->symmetric_limits,
+              "+-2.75 rad on every joint instead of random asymmetric limits");
   c->add_option("--settings", a->settings, "controller settings YAML");
   add_preset_option(c, a->preset);
   c->add_option("--out", a->out, "directory for summary.json (long.json with --long)");

@@ -59,6 +59,9 @@ void validate(const RandomArmOptions& o) {
     throw std::invalid_argument("random arm: need 0 < link_min <= link_max");
   if (!(o.home_range > 0 && o.home_range < DefaultLimits::position))
     throw std::invalid_argument("random arm: home_range must be in (0, 2.75)");
+  if (o.random_limits &&
+      !(o.limit_width_min > 0 && o.limit_width_min <= 2 * DefaultLimits::position))
+    throw std::invalid_argument("random arm: limit_width_min must be in (0, 5.5] rad");
   if (o.home_samples < 1 || o.max_attempts < 1 || !(o.min_sigma >= 0))
     throw std::invalid_argument("random arm: home_samples, max_attempts >= 1, min_sigma >= 0");
 }
@@ -76,13 +79,33 @@ RandomArm make_random_arm(std::uint64_t seed, std::uint64_t index, const RandomA
     const std::vector<Module> chain = draw_chain(rng, o);
     int n = 0;
     for (const auto& m : chain) n += m.is_active() ? 1 : 0;
-    // Model at a zero home (always inside the limits) to search homes on.
-    RobotModel probe(describe_modular_robot(name, chain, Vector::Zero(n)));
+    std::vector<std::array<double, 2>> limits;
+    Vector lo = Vector::Constant(n, -o.home_range), hi = Vector::Constant(n, o.home_range);
+    if (o.random_limits) {
+      constexpr double P = DefaultLimits::position;
+      std::uniform_real_distribution<double> width(o.limit_width_min, 2 * P), unit(0.0, 1.0);
+      for (int j = 0; j < n; ++j) {
+        const double w = width(rng);
+        const double lower = -P + unit(rng) * (2 * P - w);
+        limits.push_back({lower, lower + w});
+        lo[j] = lower + 0.25 * w;  // homes in the middle half of the range
+        hi[j] = lower + 0.75 * w;
+      }
+    }
+    const auto describe = [&](const Vector& home) {
+      RobotDescription d = describe_modular_robot(name, chain, home);
+      d.limit_position_each = limits;
+      return d;
+    };
+    // Model at the middle of the home box (inside the limits) to search homes on.
+    RobotModel probe(describe(0.5 * (lo + hi)));
     KinematicsData kin(probe);
-    Vector best = Vector::Zero(n), q(n);
+    Vector best = 0.5 * (lo + hi), q(n);
     double best_sigma = -1;
     for (int s = 0; s < o.home_samples; ++s) {
-      for (int j = 0; j < n; ++j) q[j] = angle(rng);
+      for (int j = 0; j < n; ++j)
+        q[j] = o.random_limits ? lo[j] + (hi[j] - lo[j]) * (0.5 + angle(rng) / (2 * o.home_range))
+                               : angle(rng);
       compute_pose_jacobian(probe, kin, q);
       const double sigma = smallest_singular_value(kin.J, 0, 3);
       if (sigma > best_sigma) {
@@ -91,8 +114,7 @@ RandomArm make_random_arm(std::uint64_t seed, std::uint64_t index, const RandomA
       }
     }
     if (best_sigma / (probe.reach() / 1.3) < o.min_sigma) continue;
-    return RandomArm{chain, best, best_sigma, attempt,
-                     RobotModel(describe_modular_robot(name, chain, best))};
+    return RandomArm{chain, best, best_sigma, attempt, limits, RobotModel(describe(best))};
   }
   throw std::runtime_error("random arm: no arm with a non-singular home in " +
                            std::to_string(o.max_attempts) + " attempts");

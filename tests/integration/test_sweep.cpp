@@ -96,6 +96,72 @@ TEST(RandomArm, ArmsAreValidNonSingularAndReproducible) {
                 describe_modules(make_random_arm(11, 1, o, "x").modules));
 }
 
+TEST(RandomArm, RandomLimitsAreAsymmetricReproducibleAndHoldTheHome) {
+  RandomArmOptions o;
+  o.random_limits = true;
+  int asymmetric = 0, joints = 0;
+  for (std::uint64_t i = 0; i < 20; ++i) {
+    const RandomArm a = make_random_arm(3, i, o, "arm");
+    const RandomArm b = make_random_arm(3, i, o, "arm");
+    ASSERT_EQ(a.position_limits, b.position_limits) << i;
+    EXPECT_EQ(a.home, b.home) << i;
+    const int n = a.model.nv();
+    ASSERT_EQ(a.position_limits.size(), static_cast<std::size_t>(n));
+    const auto& L = a.model.limits();
+    for (int j = 0; j < n; ++j) {
+      const auto [lo, hi] = a.position_limits[static_cast<std::size_t>(j)];
+      EXPECT_EQ(L.q_min[j], lo);  // the model runs with the drawn limits
+      EXPECT_EQ(L.q_max[j], hi);
+      EXPECT_GE(lo, -DefaultLimits::position);
+      EXPECT_LE(hi, DefaultLimits::position);
+      EXPECT_GE(hi - lo, o.limit_width_min - 1e-12);
+      // The home lies in the middle half of the range.
+      EXPECT_GE(a.home[j], lo + 0.25 * (hi - lo) - 1e-12);
+      EXPECT_LE(a.home[j], lo + 0.75 * (hi - lo) + 1e-12);
+      asymmetric += std::abs(lo + hi) > 0.1;
+      ++joints;
+    }
+  }
+  EXPECT_GT(asymmetric, joints / 2);
+  o.limit_width_min = 0;
+  EXPECT_THROW(make_random_arm(1, 0, o, "x"), std::invalid_argument);
+}
+
+TEST(Sweep, OracleClassifiesEveryArmNotCompleted) {
+  // A task no 4-DoF arm can follow (3 m away in 2 s): nothing completes,
+  // and the oracle cannot either: every arm is infeasible.
+  const fs::path d = fresh_dir("oracle");
+  const fs::path task = d.parent_path() / "far_task.yaml";
+  {
+    std::ofstream f(task);
+    f << "waypoints:\n  - {position: [0, 0, 0]}\n  - {position: [3, 0, 0]}\n"
+         "max_velocity: 2\nmax_acceleration: 4\n";
+  }
+  std::string text;
+  ASSERT_EQ(run("sweep --count 2 --dof-min 4 --dof-max 4 --seed 2 --oracle --task " +
+                    task.string() + " --out " + d.string(),
+                &text),
+            0)
+      << text;
+  const auto j = read_json(d / "summary.json");
+  EXPECT_EQ(j["limits"], "random");
+  ASSERT_TRUE(j["classes"].is_object());
+  EXPECT_EQ(j["classes"]["completed"], 0);
+  EXPECT_EQ(j["classes"]["infeasible"], 2);
+  for (const auto& arm : j["arms"]) {
+    EXPECT_EQ(arm["class"], "infeasible");
+    EXPECT_FALSE(arm["oracle"]["completed"].get<bool>());
+    EXPECT_EQ(arm["oracle"]["joint_limit_violations"], 0);
+    EXPECT_EQ(arm["position_limits"].size(), 4u);
+  }
+  // The oracle needs the kinematic plant.
+  EXPECT_EQ(run("sweep --count 1 --oracle --plant mujoco --out " + fresh_dir("oracle_mj").string(),
+                &text),
+            2)
+      << text;
+  EXPECT_NE(text.find("--oracle"), std::string::npos) << text;
+}
+
 TEST(RandomArm, BadOptionsAreRefused) {
   RandomArmOptions o;
   o.dof_min = 5;

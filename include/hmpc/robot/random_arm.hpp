@@ -3,6 +3,7 @@
 /// Random valid modular arms (for sweeps over morphologies): random module
 /// orders, twists and link lengths drawn from the module library
 /// (modules.hpp, docs/modules.md), each with a reachable, non-singular home.
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -27,6 +28,13 @@ struct RandomArmOptions {
   /// this (m/rad). The shipped arms score 0.2-0.5.
   double min_sigma = 0.15;
   int max_attempts = 100;  ///< arms drawn before giving up (std::runtime_error)
+  /// Random asymmetric position limits (hmpc sweep's default): each joint's
+  /// range has a width uniform in [limit_width_min, 2 x 2.75] rad and lies
+  /// uniformly inside +-2.75 rad; homes are then sampled in the middle half
+  /// of each joint's range instead of +-home_range. false: every joint
+  /// +-2.75 rad.
+  bool random_limits = false;
+  double limit_width_min = 1.5;  ///< rad, in (0, 5.5]
 };
 
 struct RandomArm {
@@ -34,6 +42,8 @@ struct RandomArm {
   Vector home;           ///< rad, one per active module
   double sigma_min = 0;  ///< smallest singular value of the position rows at home, m/rad
   int attempts = 0;      ///< arms drawn until this one was accepted
+  /// [lower, upper] per active module, rad, when RandomArmOptions::random_limits; else empty.
+  std::vector<std::array<double, 2>> position_limits;
   RobotModel model;
 };
 
