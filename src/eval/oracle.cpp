@@ -225,20 +225,38 @@ class BoxLq {
   }
   /// The Riccati factorisation of the Newton matrix (cost Hessian + D).
   bool factor(const Vector& D) {
+    // A = [I dt I; 0 I], B = [h I; dt I] (h = dt^2 / 2): every product with
+    // them is a sum of nv x nv blocks of P, O(nv^2); only the input
+    // Hessian's factorisation and the gain update are O(nv^3).
+    const int n = nv_;
+    const double h = 0.5 * dt_ * dt_, dt = dt_;
     P_[K_].setZero();
-    P_[K_].topLeftCorner(nv_, nv_) = Qq[K_];
+    P_[K_].topLeftCorner(n, n) = Qq[K_];
     P_[K_].diagonal() += D.segment((K_ - 1) * (nx_ + nv_) + nv_, nx_);
+    Matrix PB(nx_, n), Hu(n, n), Pk(nx_, nx_);
     for (int k = K_ - 1; k >= 0; --k) {
       const int o = k * (nx_ + nv_);
-      Matrix Hu = B_.transpose() * P_[k + 1] * B_;
+      const Matrix& P = P_[k + 1];
+      PB.topRows(n) = h * P.topLeftCorner(n, n) + dt * P.topRightCorner(n, n);
+      PB.bottomRows(n) = h * P.bottomLeftCorner(n, n) + dt * P.bottomRightCorner(n, n);
+      Hu = h * PB.topRows(n) + dt * PB.bottomRows(n);  // B^T P B
       Hu.diagonal() += R + D.segment(o, nv_);
       Hu_[k].compute(Hu);
       if (Hu_[k].info() != Eigen::Success) return false;
       if (k == 0) break;
-      Hxu_[k] = A_.transpose() * P_[k + 1] * B_;
-      Kf_[k] = -Hu_[k].solve(Hxu_[k].transpose());
-      Matrix Pk = A_.transpose() * P_[k + 1] * A_ + Hxu_[k] * Kf_[k];
-      Pk.topLeftCorner(nv_, nv_) += Qq[k];
+      Matrix& Hxu = Hxu_[k];  // A^T P B
+      Hxu.topRows(n) = PB.topRows(n);
+      Hxu.bottomRows(n) = dt * PB.topRows(n) + PB.bottomRows(n);
+      Kf_[k] = -Hu_[k].solve(Hxu.transpose());
+      // A^T P A
+      const auto P11 = P.topLeftCorner(n, n), P12 = P.topRightCorner(n, n),
+                 P21 = P.bottomLeftCorner(n, n), P22 = P.bottomRightCorner(n, n);
+      Pk.topLeftCorner(n, n) = P11;
+      Pk.topRightCorner(n, n) = dt * P11 + P12;
+      Pk.bottomLeftCorner(n, n) = dt * P11 + P21;
+      Pk.bottomRightCorner(n, n) = (dt * dt) * P11 + dt * (P12 + P21) + P22;
+      Pk.noalias() += Hxu * Kf_[k];
+      Pk.topLeftCorner(n, n) += Qq[k];
       Pk.diagonal() += D.segment((k - 1) * (nx_ + nv_) + nv_, nx_);
       P_[k] = 0.5 * (Pk + Pk.transpose());
     }
@@ -247,21 +265,30 @@ class BoxLq {
   /// Newton direction for the linear term rhs (flat layout): min 1/2 d^T
   /// (H + D) d + rhs^T d on the dynamics' tangent space (d x_0 = 0).
   void newton(const Vector& rhs, Vector& d) {
+    const int n = nv_;
+    const double h = 0.5 * dt_ * dt_, dt = dt_;
     p_[K_] = rhs.segment((K_ - 1) * (nx_ + nv_) + nv_, nx_);
+    Vector gu(n), pk(nx_);
     for (int k = K_ - 1; k >= 0; --k) {
       const int o = k * (nx_ + nv_);
-      const Vector gu = rhs.segment(o, nv_) + B_.transpose() * p_[k + 1];
+      const Vector& p = p_[k + 1];
+      gu = rhs.segment(o, n) + h * p.head(n) + dt * p.tail(n);  // + B^T p
       kf_[k] = -Hu_[k].solve(gu);
       if (k == 0) break;
-      p_[k] = rhs.segment((k - 1) * (nx_ + nv_) + nv_, nx_) + A_.transpose() * p_[k + 1] +
-              Hxu_[k] * kf_[k];
+      pk = rhs.segment((k - 1) * (nx_ + nv_) + nv_, nx_);
+      pk.head(n) += p.head(n);  // + A^T p
+      pk.tail(n) += dt * p.head(n) + p.tail(n);
+      pk.noalias() += Hxu_[k] * kf_[k];
+      p_[k] = pk;
     }
     Vector dx = Vector::Zero(nx_);
     for (int k = 0; k < K_; ++k) {
       const int o = k * (nx_ + nv_);
-      const Vector du = k == 0 ? Vector(kf_[0]) : Vector(Kf_[k] * dx + kf_[k]);
-      dx = A_ * dx + B_ * du;
-      d.segment(o, nv_) = du;
+      auto du = d.segment(o, n);  // written in place (d is sized by the caller)
+      du = kf_[k];
+      if (k > 0) du.noalias() += Kf_[k] * dx;
+      dx.head(n) += dt * dx.tail(n) + h * du;  // A dx + B du
+      dx.tail(n) += dt * du;
       d.segment(o + nv_, nx_) = dx;
     }
   }
@@ -282,10 +309,12 @@ class BoxLq {
                        tu.cwiseQuotient(su) - lu.cwiseQuotient(su).cwiseProduct(ru);
     (void)D;
     newton(rhs, dw);
-    dsl = dw + rl;
-    dsu = -dw + ru;
-    dll = (tl - ll.cwiseProduct(dsl)).cwiseQuotient(sl);
-    dlu = (tu - lu.cwiseProduct(dsu)).cwiseQuotient(su);
+    // Into the callers' vectors as blocks: every one is already of size n.
+    const Eigen::Index n = dw.size();
+    dsl.head(n) = dw + rl;
+    dsu.head(n) = -dw + ru;
+    dll.head(n) = (tl - ll.cwiseProduct(dsl)).cwiseQuotient(sl);
+    dlu.head(n) = (tu - lu.cwiseProduct(dsu)).cwiseQuotient(su);
   }
   static double max_step(const Vector& s, const Vector& ds, const Vector& l, const Vector& dl) {
     double a = 1.0 / 0.995;

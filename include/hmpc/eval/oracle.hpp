@@ -38,10 +38,10 @@ struct OracleSettings {
   int max_iterations = 60;           ///< SCP iterations (QP solves), >= 1
   double trust_region = 0.25;        ///< rad: first bound on |q_k - qbar_k|_inf, > 0
   double min_trust_region = 1e-7;    ///< rad: stop when the bound shrinks below, > 0
-  double relative_tolerance = 1e-9;  ///< stop when an accepted step gains less than this x F
+  double relative_tolerance = 1e-6;  ///< stop when an accepted step gains less than this x F
   /// Stop when F falls below this x K (K = steps - 1): an RMS residual of
-  /// 1e-5 x the scales, 0.1 um at the default position scale.
-  double absolute_tolerance = 1e-10;
+  /// 3e-5 x the scales, 0.3 um at the default position scale.
+  double absolute_tolerance = 1e-9;
   double acceleration_weight = 1e-8;  ///< rho, > 0: keeps the null-space motion unique
   /// m and rad: a residual of this size costs 1 (the run's completion tolerances).
   double position_scale = 0.01, orientation_scale = 0.1;

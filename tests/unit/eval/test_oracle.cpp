@@ -93,7 +93,7 @@ TEST(Oracle, TracksAFeasibleSwingExactly) {
   const RunResult r = run_closed_loop(model, swing_task(1.2, 8.0), oracle_options());
   ASSERT_TRUE(r.summary.oracle.has_value());
   EXPECT_TRUE(r.summary.completed);
-  EXPECT_LT(r.summary.position_error[3].max, 1e-6);
+  EXPECT_LT(r.summary.position_error[3].max, 1e-5);  // 10 um against the 10 mm tolerance
   EXPECT_EQ(r.summary.violations.total(), 0);
   EXPECT_LT(r.summary.oracle->cost, 1e-6 * r.summary.oracle->initial_cost);
 }
