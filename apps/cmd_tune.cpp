@@ -129,6 +129,8 @@ int tune_command(const TuneArgs& a, const std::string& command) {
   const std::string me = "hmpc tune";
   RunOptions opt;
   opt.controller = controller_kind_from_string(a.controller);
+  if (opt.controller == ControllerKind::Oracle)
+    throw InputError(me, "--controller", "the oracle has no settings to tune (hmpc, mpc or hqp)");
   opt.settings = settings_from(a.settings, a.preset);
   auto in_range = [&me](const char* flag, double v, double lo, double hi) {
     if (!(v >= lo && v <= hi))

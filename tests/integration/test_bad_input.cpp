@@ -259,7 +259,7 @@ std::vector<Case> cases() {
       {"F34", "run " + kR + "--noise-v 9",
        "velocity_noise: the velocity margin of 40.500000 rad/s leaves joint 0 less than a tenth of "
        "its limit of 2.000000 rad/s"},
-      {"F35", "sweep --count 1 --noise-q 0.9",
+      {"F35", "sweep --count 1 --symmetric-limits --noise-q 0.9",
        "position_noise: the position margin of 4.050000 rad leaves joint 0 less than a tenth of "
        "its range of 5.500000 rad"},
       {"F36", "sweep --long 1000 --noise-v 9",
@@ -278,6 +278,13 @@ std::vector<Case> cases() {
        "high priority"},
       {"F42", "compare --tuned /nonexistent/dir",
        "hmpc compare: --tuned: no /nonexistent/dir/hmpc.yaml for controller hmpc"},
+      {"F43", "run " + kR + "--controller oracle --plant mujoco",
+       "controller: the oracle plans on the kinematic plant without delay, noise, model error or "
+       "payload"},
+      {"F44", "sweep --count 1 --oracle --delay",
+       "hmpc sweep: --oracle: controller: the oracle plans on the kinematic plant"},
+      {"F45", "tune --controller oracle",
+       "hmpc tune: --controller: the oracle has no settings to tune"},
       {"F32", "compare --payload 1",
        "hmpc compare: --payload: the kinematic plant has no dynamics to carry it; add --plant "
        "mujoco"},
