@@ -71,6 +71,10 @@ void OracleSettings::validate() const {
 
 namespace {
 
+/// Most memory plan_oracle may use, bytes (docs/oracle.md): the Riccati
+/// factorisation keeps O(steps nv^2) doubles.
+constexpr double kMaxPlanBytes = 4.0 * (1ull << 30);
+
 /// The limits are kept with this much room in the subproblems (rad, rad/s,
 /// rad/s^2): the interior-point answer is re-integrated from its clipped
 /// accelerations, and rounding must not carry the plan past a limit.
@@ -448,6 +452,15 @@ OraclePlan plan_oracle(const RobotModel& model, const TaskReference& reference,
   if ((limits.q_max - limits.q_min).minCoeff() <= 4 * kLimitRoom ||
       limits.v_max.minCoeff() <= 2 * kLimitRoom || limits.a_max.minCoeff() <= 2 * kLimitRoom)
     throw std::invalid_argument("oracle: every limit range must be positive");
+  // The Riccati factorisation keeps P (2nv x 2nv), the gain and the cross
+  // term (2nv x nv each) and the input Hessian (nv x nv) for every step.
+  const double bytes = 8.0 * steps * (14.0 * nv * nv + 40.0 * nv);
+  if (bytes > kMaxPlanBytes)
+    throw std::invalid_argument(
+        "oracle: planning " + std::to_string(steps) + " steps of a " + std::to_string(nv) +
+        "-joint arm needs about " + std::to_string(static_cast<long long>(bytes / (1 << 20))) +
+        " MiB, more than the " + std::to_string(static_cast<long long>(kMaxPlanBytes / (1 << 20))) +
+        " MiB allowed: shorten the task");
   const Vector& q0 = model.home();
   if ((q0.array() < limits.q_min.array()).any() || (q0.array() > limits.q_max.array()).any())
     throw std::invalid_argument("oracle: the home pose lies outside the position limits");

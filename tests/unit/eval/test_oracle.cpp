@@ -203,6 +203,8 @@ TEST(Oracle, RefusesWhatItCannotPlan) {
                std::invalid_argument);
   const TaskReference ref = home_anchored_reference(model, task);
   EXPECT_THROW(plan_oracle(model, ref, model.limits(), 0.01, 1), std::invalid_argument);
+  // 1e6 steps of a 6-joint arm: about 5.5 GiB of factorisation, refused before allocating.
+  EXPECT_THROW(plan_oracle(model, ref, model.limits(), 0.01, 1000000), std::invalid_argument);
   JointLimits shifted = model.limits();
   shifted.q_min = model.home().array() + 0.1;
   shifted.q_max = model.home().array() + 0.2;
