@@ -15,7 +15,6 @@ using namespace hmpc;
 namespace {
 
 constexpr double kLink = 0.5;  // m, the one-joint arm's link
-constexpr double kHeight = 0.1;
 
 /// One revolute joint about world z, its ee kLink m out along the link.
 RobotModel one_joint_arm(double q_lo, double q_hi) {
