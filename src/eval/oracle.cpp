@@ -23,6 +23,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "eval/oracle_internal.hpp"
 #include "hmpc/robot/kinematics.hpp"
 
 namespace hmpc {
@@ -89,11 +90,6 @@ constexpr double kLimitRoom = 1e-9;
 class BoxLq {
  public:
   BoxLq(int nv, int K, double dt) : nv_(nv), nx_(2 * nv), K_(K), dt_(dt) {
-    A_ = Matrix::Identity(nx_, nx_);
-    A_.topRightCorner(nv, nv) = dt * Matrix::Identity(nv, nv);
-    B_ = Matrix::Zero(nx_, nv);
-    B_.topRows(nv) = 0.5 * dt * dt * Matrix::Identity(nv, nv);
-    B_.bottomRows(nv) = dt * Matrix::Identity(nv, nv);
     Qq.assign(K + 1, Matrix::Zero(nv, nv));
     c.assign(K + 1, Vector::Zero(nx_));
     R = Vector::Ones(nv);
@@ -120,10 +116,10 @@ class BoxLq {
   /// the dynamics). Returns false when it did not converge within
   /// max_iterations (x, u then hold the last iterate, which meets the
   /// dynamics and the boxes strictly).
-  bool solve(Matrix& x, Matrix& u, double tol, int max_iterations, int* iterations) {
-    const int m = K_ * (nx_ + nv_);  // boxed components (two sides each)
-    // Slacks and duals in one flat layout: per stage k = 0..K-1 [u_k (nv); x_{k+1} (nx)].
-    const int n = m;
+  bool solve(Matrix& x, Matrix& u, double tol, int max_iterations) {
+    // Every component is boxed (two sides); variables, slacks and duals in
+    // one flat layout: per stage k = 0..K-1 [u_k (nv); x_{k+1} (nx)].
+    const int n = K_ * (nx_ + nv_);
     Vector w(n), lo(n), hi(n);
     pack(x, u, w);
     for (int k = 0; k < K_; ++k) {
@@ -143,11 +139,10 @@ class BoxLq {
     const double gscale = std::max(1.0, g.lpNorm<Eigen::Infinity>());
     double mu0 = 1e-2 * gscale * width.minCoeff();
     Vector ll = (mu0 * sl.cwiseInverse()), lu = (mu0 * su.cwiseInverse());
-    Vector dw(n), dsl(n), dsu(n), dll(n), dlu(n), rl(n), ru(n), rhs(n), D(n);
+    Vector dw(n), dsl(n), dsu(n), dll(n), dlu(n), rl(n), ru(n), D(n), corr_l(n), corr_u(n);
     Vector dw_aff(n), dsl_aff(n), dsu_aff(n), dll_aff(n), dlu_aff(n);
-    int it = 0;
     bool converged = false;
-    for (; it < max_iterations; ++it) {
+    for (int it = 0; it < max_iterations; ++it) {
       gradient(w, g);
       rl = w - lo - sl;  // primal residuals of the boxes
       ru = hi - w - su;
@@ -161,8 +156,8 @@ class BoxLq {
       D = ll.cwiseQuotient(sl) + lu.cwiseQuotient(su);
       if (!factor(D)) return false;
       // Predictor (sigma = 0).
-      direction(g, D, rl, ru, sl, su, ll, lu, 0.0, nullptr, nullptr, dw_aff, dsl_aff, dsu_aff,
-                dll_aff, dlu_aff);
+      direction(g, rl, ru, sl, su, ll, lu, 0.0, nullptr, nullptr, dw_aff, dsl_aff, dsu_aff, dll_aff,
+                dlu_aff);
       const double a_aff =
           std::min(max_step(sl, dsl_aff, ll, dll_aff), max_step(su, dsu_aff, lu, dlu_aff));
       const double mu_aff = ((sl + a_aff * dsl_aff).dot(ll + a_aff * dll_aff) +
@@ -170,12 +165,9 @@ class BoxLq {
                             (2.0 * n);
       const double sigma = std::pow(std::clamp(mu_aff / mu, 0.0, 1.0), 3);
       // Corrector: sigma mu and the second-order term of the predictor.
-      rl = dsl_aff.cwiseProduct(dll_aff);  // reused as the correction terms
-      ru = dsu_aff.cwiseProduct(dlu_aff);
-      const Vector corr_l = rl, corr_u = ru;
-      rl = w - lo - sl;
-      ru = hi - w - su;
-      direction(g, D, rl, ru, sl, su, ll, lu, sigma * mu, &corr_l, &corr_u, dw, dsl, dsu, dll, dlu);
+      corr_l = dsl_aff.cwiseProduct(dll_aff);
+      corr_u = dsu_aff.cwiseProduct(dlu_aff);
+      direction(g, rl, ru, sl, su, ll, lu, sigma * mu, &corr_l, &corr_u, dw, dsl, dsu, dll, dlu);
       const double step = 0.995 * std::min(max_step(sl, dsl, ll, dll), max_step(su, dsu, lu, dlu));
       const double alpha = std::min(1.0, step);
       w += alpha * dw;
@@ -184,7 +176,6 @@ class BoxLq {
       ll += alpha * dll;
       lu += alpha * dlu;
     }
-    if (iterations) *iterations = it;
     unpack(w, x, u);
     return converged;
   }
@@ -213,17 +204,24 @@ class BoxLq {
       g.segment(o + nv_, nv_) += Qq[k + 1] * w.segment(o + nv_, nv_);
     }
   }
+  /// A^T p and B^T p for a costate p (size nx): sums of its halves.
+  void add_At(const Vector& p, Eigen::Ref<Vector> out) const {
+    out.head(nv_) += p.head(nv_);
+    out.tail(nv_) += dt_ * p.head(nv_) + p.tail(nv_);
+  }
+  Vector Bt(const Vector& p) const { return (0.5 * dt_ * dt_) * p.head(nv_) + dt_ * p.tail(nv_); }
   /// |reduced gradient|_inf of the Lagrangian gradient h (flat layout) on
   /// the dynamics' tangent space: the adjoint recursion.
   double reduced_gradient_norm(const Vector& h) const {
-    Vector lam = Vector::Zero(nx_);
+    Vector lam = Vector::Zero(nx_), next(nx_);
     double r = 0;
     for (int k = K_ - 1; k >= 0; --k) {
       const int o = k * (nx_ + nv_);
-      lam =
-          h.segment(o + nv_, nx_) + (k + 1 < K_ ? Vector(A_.transpose() * lam) : Vector::Zero(nx_));
-      // lam now is the costate of x_{k+1}: d/dx_{k+1} of everything after.
-      r = std::max(r, (h.segment(o, nv_) + B_.transpose() * lam).lpNorm<Eigen::Infinity>());
+      // The costate of x_{k+1}: d/dx_{k+1} of everything after.
+      next = h.segment(o + nv_, nx_);
+      if (k + 1 < K_) add_At(lam, next);
+      lam = next;
+      r = std::max(r, (h.segment(o, nv_) + Bt(lam)).lpNorm<Eigen::Infinity>());
     }
     return r;
   }
@@ -276,12 +274,11 @@ class BoxLq {
     for (int k = K_ - 1; k >= 0; --k) {
       const int o = k * (nx_ + nv_);
       const Vector& p = p_[k + 1];
-      gu = rhs.segment(o, n) + h * p.head(n) + dt * p.tail(n);  // + B^T p
+      gu = rhs.segment(o, n) + Bt(p);
       kf_[k] = -Hu_[k].solve(gu);
       if (k == 0) break;
       pk = rhs.segment((k - 1) * (nx_ + nv_) + nv_, nx_);
-      pk.head(n) += p.head(n);  // + A^T p
-      pk.tail(n) += dt * p.head(n) + p.tail(n);
+      add_At(p, pk);
       pk.noalias() += Hxu_[k] * kf_[k];
       p_[k] = pk;
     }
@@ -298,10 +295,10 @@ class BoxLq {
   }
   /// The search direction (slacks s = w - lo, hi - w; duals l >= 0):
   /// complementarity target target_mu, optional second-order corrections.
-  void direction(const Vector& g, const Vector& D, const Vector& rl, const Vector& ru,
-                 const Vector& sl, const Vector& su, const Vector& ll, const Vector& lu,
-                 double target_mu, const Vector* cl, const Vector* cu, Vector& dw, Vector& dsl,
-                 Vector& dsu, Vector& dll, Vector& dlu) {
+  void direction(const Vector& g, const Vector& rl, const Vector& ru, const Vector& sl,
+                 const Vector& su, const Vector& ll, const Vector& lu, double target_mu,
+                 const Vector* cl, const Vector* cu, Vector& dw, Vector& dsl, Vector& dsu,
+                 Vector& dll, Vector& dlu) {
     // Complementarity rows: s l + s dl + l ds = target - corr.
     Vector tl = Vector::Constant(sl.size(), target_mu) - sl.cwiseProduct(ll);
     Vector tu = Vector::Constant(su.size(), target_mu) - su.cwiseProduct(lu);
@@ -311,7 +308,6 @@ class BoxLq {
     // Stationarity: (H + D) dw = -(g - ll + lu) + tl / sl - (ll / sl) rl - tu / su + (lu / su) ru.
     const Vector rhs = g - ll + lu - tl.cwiseQuotient(sl) + ll.cwiseQuotient(sl).cwiseProduct(rl) +
                        tu.cwiseQuotient(su) - lu.cwiseQuotient(su).cwiseProduct(ru);
-    (void)D;
     newton(rhs, dw);
     // Into the callers' vectors as blocks: every one is already of size n.
     const Eigen::Index n = dw.size();
@@ -331,7 +327,6 @@ class BoxLq {
 
   int nv_, nx_, K_;
   double dt_;
-  Matrix A_, B_;
   std::vector<Matrix> P_;
   std::vector<Vector> p_;
   std::vector<Matrix> Kf_;
@@ -435,11 +430,9 @@ bool within_limits(const Matrix& q, const Matrix& v, const JointLimits& L) {
 
 }  // namespace
 
-OraclePlan plan_oracle(const RobotModel& model, const TaskReference& reference,
-                       const JointLimits& limits, double dt, int steps,
-                       const OracleSettings& settings, const std::atomic<int>* stop) {
+void check_oracle_plan(const RobotModel& model, const JointLimits& limits, double dt, int steps,
+                       const OracleSettings& settings) {
   settings.validate();
-  const auto t_begin = std::chrono::steady_clock::now();
   const int nv = model.nv();
   if (steps < 2)
     throw std::invalid_argument("oracle: steps must be >= 2, got " + std::to_string(steps));
@@ -464,7 +457,15 @@ OraclePlan plan_oracle(const RobotModel& model, const TaskReference& reference,
   const Vector& q0 = model.home();
   if ((q0.array() < limits.q_min.array()).any() || (q0.array() > limits.q_max.array()).any())
     throw std::invalid_argument("oracle: the home pose lies outside the position limits");
+}
 
+OraclePlan plan_oracle(const RobotModel& model, const TaskReference& reference,
+                       const JointLimits& limits, double dt, int steps,
+                       const OracleSettings& settings, const std::atomic<int>* stop) {
+  check_oracle_plan(model, limits, dt, steps, settings);
+  const auto t_begin = std::chrono::steady_clock::now();
+  const int nv = model.nv();
+  const Vector& q0 = model.home();
   const int K = steps - 1;
   OraclePlan plan;
   OracleInfo& info = plan.info;
@@ -483,6 +484,10 @@ OraclePlan plan_oracle(const RobotModel& model, const TaskReference& reference,
   lq.R = (2.0 * settings.acceleration_weight) * limits.a_max.array().square().inverse().matrix();
   lq.uhi = (limits.a_max.array() - kLimitRoom).matrix();
   lq.ulo = -lq.uhi;
+  for (int k = 1; k <= K; ++k) {
+    lq.xhi[k].tail(nv) = (limits.v_max.array() - kLimitRoom).matrix();
+    lq.xlo[k].tail(nv) = -lq.xhi[k].tail(nv);
+  }
   Matrix x(2 * nv, K + 1), u(nv, K), qn, vn;
   double delta = settings.trust_region;
   info.status = OracleStatus::MaxIterations;
@@ -506,17 +511,14 @@ OraclePlan plan_oracle(const RobotModel& model, const TaskReference& reference,
         const double lo = limits.q_min[j] + kLimitRoom, hi = limits.q_max[j] - kLimitRoom;
         lq.xlo[k][j] = std::min(std::max(lo, plan.q(j, k) - delta), hi - kLimitRoom);
         lq.xhi[k][j] = std::max(std::min(hi, plan.q(j, k) + delta), lq.xlo[k][j] + kLimitRoom);
-        lq.xhi[k][nv + j] = limits.v_max[j] - kLimitRoom;
-        lq.xlo[k][nv + j] = -lq.xhi[k][nv + j];
       }
     }
     x.topRows(nv) = plan.q;
     x.bottomRows(nv) = plan.v;
     u = plan.a.leftCols(K);
-    int qp_iterations = 0;
     // An answer short of the tolerance is still tried: it meets the dynamics,
     // and the true cost decides whether it is kept.
-    const bool converged = lq.solve(x, u, settings.qp_tolerance, 200, &qp_iterations);
+    const bool converged = lq.solve(x, u, settings.qp_tolerance, 200);
     ++info.iterations;
     if (!converged) ++info.qp_inexact;
     if (!u.allFinite() || !x.allFinite()) {
@@ -578,9 +580,6 @@ OraclePlan plan_oracle(const RobotModel& model, const TaskReference& reference,
   return plan;
 }
 
-}  // namespace hmpc
-
-namespace hmpc {
 namespace {
 
 class OracleController final : public Controller {
@@ -630,7 +629,6 @@ class OracleController final : public Controller {
   void reset() noexcept override {}
   const Prediction& high_prediction() const override { return high_; }
   const Prediction& prediction() const override { return low_; }
-  const OraclePlan& plan() const { return plan_; }
 
  private:
   OraclePlan plan_;
