@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "eval/oracle_internal.hpp"
 #include "hmpc/control/safety.hpp"
 #include "hmpc/robot/kinematics.hpp"
 
@@ -177,6 +178,10 @@ void check_run(const RobotModel& model, const TaskSpec& task, const RunOptions& 
     RunOptions o = opt;
     o.controller = ControllerKind::Hmpc;
     const ClosedLoop loop(model, task, o);
+    OracleSettings os = opt.oracle;  // as ClosedLoop plans it
+    os.position_scale = opt.completion_position_tolerance;
+    os.orientation_scale = opt.completion_orientation_tolerance;
+    check_oracle_plan(model, loop.controller_limits(), loop.dt(), run_step_count(task, opt), os);
     return;
   }
   const ClosedLoop loop(model, task, opt);

@@ -285,6 +285,9 @@ std::vector<Case> cases() {
        "hmpc sweep: --oracle: controller: the oracle plans on the kinematic plant"},
       {"F45", "tune --controller oracle",
        "hmpc tune: --controller: the oracle has no settings to tune"},
+      {"F46",
+       "run --robot robots/panda.yaml --task tests/data/task/very_long.yaml --controller oracle",
+       "oracle: planning 937501 steps of a 7-joint arm needs about"},
       {"F32", "compare --payload 1",
        "hmpc compare: --payload: the kinematic plant has no dynamics to carry it; add --plant "
        "mujoco"},
