@@ -286,8 +286,8 @@ std::vector<Case> cases() {
       {"F45", "tune --controller oracle",
        "hmpc tune: --controller: the oracle has no settings to tune"},
       {"F46",
-       "run --robot robots/panda.yaml --task tests/data/task/very_long.yaml --controller oracle",
-       "oracle: planning 937501 steps of a 7-joint arm needs about"},
+       "run --robot robots/ur5.yaml --task tests/data/task/very_long.yaml --controller oracle",
+       "oracle: planning 937501 steps of a 6-joint arm needs about"},
       {"F32", "compare --payload 1",
        "hmpc compare: --payload: the kinematic plant has no dynamics to carry it; add --plant "
        "mujoco"},

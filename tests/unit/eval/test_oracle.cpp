@@ -77,6 +77,14 @@ TaskSpec swing_task(double amplitude, double T) {
   return t;
 }
 
+/// A quarter of the shipped spiral's length: 601 steps.
+TaskSpec short_spiral() {
+  return parse_task(
+      "priorities: {high: [x, y, z], low: [rx, ry, rz]}\n"
+      "spiral: {radius: 0.08, pitch: 0.04, turns: 0.5, axis: [0, 0, 1], duration: 6}\n",
+      "short_spiral.yaml");
+}
+
 RunOptions oracle_options() {
   RunOptions opt;
   opt.controller = ControllerKind::Oracle;
@@ -131,10 +139,7 @@ TEST(Oracle, SitsAtAOneSidedLimitAtTheNearestReachablePoint) {
 
 TEST(Oracle, ThePlanKeepsEveryLimitAndTheReplayIsThePlan) {
   const RobotModel model = RobotModel::from_file("robots/D.yaml");
-  TaskSpec task = parse_task(
-      "priorities: {high: [x, y, z], low: [rx, ry, rz]}\n"
-      "spiral: {radius: 0.08, pitch: 0.04, turns: 0.5, axis: [0, 0, 1], duration: 6}\n",
-      "short_spiral.yaml");
+  const TaskSpec task = short_spiral();
   const TaskReference ref = home_anchored_reference(model, task);
   const int steps = 601;
   const OraclePlan plan = plan_oracle(model, ref, model.limits(), 0.01, steps);
@@ -166,10 +171,7 @@ TEST(Oracle, NoControllerTracksBetterThanTheOracle) {
   // error (in units of the completion tolerance) and a vanishing
   // acceleration term: every controller's run is a feasible candidate.
   const RobotModel model = RobotModel::from_file("robots/D.yaml");
-  TaskSpec task = parse_task(
-      "priorities: {high: [x, y, z], low: [rx, ry, rz]}\n"
-      "spiral: {radius: 0.08, pitch: 0.04, turns: 0.5, axis: [0, 0, 1], duration: 6}\n",
-      "short_spiral.yaml");
+  const TaskSpec task = short_spiral();
   RunOptions opt = oracle_options();
   const RunResult o = run_closed_loop(model, task, opt);
   const auto sum_sq = [](const RunResult& r) {
