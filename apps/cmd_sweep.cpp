@@ -8,6 +8,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <vector>
 
 #include "cli_common.hpp"
 #include "hmpc/robot/kinematics.hpp"
@@ -64,6 +65,7 @@ constexpr int kMinSweepDof = 3, kMaxSweepDof = 12;
 
 struct SweepArgs {
   int count = 0;
+  std::vector<int> arms;  ///< --arms: only these arm indices of the seed (instead of --count)
   unsigned long long seed = 1;
   int dof_min = 4, dof_max = 7;
   std::string task, controller = "hmpc", settings, preset, out, robot = "robots/B.yaml", backend;
@@ -192,9 +194,20 @@ nlohmann::json stats3(const Stats& s) {
 }
 
 int sweep(const SweepArgs& a) {
-  if (a.count < 1 || a.count > 100000)
-    throw InputError("hmpc sweep", "--count",
-                     "must be between 1 and 100000, got " + std::to_string(a.count));
+  // Arm i depends only on (seed, i), so --arms re-runs chosen arms of a
+  // --count sweep exactly.
+  std::vector<int> indices = a.arms;
+  if (indices.empty()) {
+    if (a.count < 1 || a.count > 100000)
+      throw InputError("hmpc sweep", "--count",
+                       "must be between 1 and 100000, got " + std::to_string(a.count));
+    for (int i = 0; i < a.count; ++i) indices.push_back(i);
+  }
+  for (const int i : indices)
+    if (i < 0 || i >= 100000)
+      throw InputError("hmpc sweep", "--arms",
+                       "every index must be between 0 and 99999, got " + std::to_string(i));
+  const int count = static_cast<int>(indices.size());
   // Fewer than 3 joints cannot move the end effector along 3 position
   // directions: no random arm has a non-singular home to start from.
   if (a.dof_min < kMinSweepDof || a.dof_min > kMaxSweepDof)
@@ -228,7 +241,8 @@ int sweep(const SweepArgs& a) {
   {
     // The first arm's setup (settings, margins, plant) is checked before
     // anything is written: the others share its options.
-    const RandomArm first = make_random_arm(a.seed, 0, ro, "arm_0");
+    const RandomArm first = make_random_arm(a.seed, static_cast<std::uint64_t>(indices[0]), ro,
+                                            "arm_" + std::to_string(indices[0]));
     const TaskSpec t0 = task ? *task : make_spiral_task_for_reach(first.model.reach());
     check_run(first.model, t0, opt);
     if (a.oracle) {
@@ -248,7 +262,7 @@ int sweep(const SweepArgs& a) {
 
   oracle_opt.stop = opt.stop;
   std::printf("sweep: %d random arms, seed %llu, %d-%d DoF, %s limits, task %s, controller %s%s\n",
-              a.count, a.seed, a.dof_min, a.dof_max, a.symmetric_limits ? "+-2.75 rad" : "random",
+              count, a.seed, a.dof_min, a.dof_max, a.symmetric_limits ? "+-2.75 rad" : "random",
               task ? task->name.c_str() : "spiral scaled to reach", a.controller.c_str(),
               a.oracle ? ", oracle on the arms it does not complete" : "");
   int lost = 0, infeasible = 0;
@@ -262,7 +276,7 @@ int sweep(const SweepArgs& a) {
     int arm;
   };
   std::vector<Slow> slow;
-  for (int i = 0; i < a.count; ++i) {
+  for (const int i : indices) {
     const std::string name = "arm_" + std::to_string(i);
     const RandomArm arm = make_random_arm(a.seed, static_cast<std::uint64_t>(i), ro, name);
     const TaskSpec spec = task ? *task : make_spiral_task_for_reach(arm.model.reach());
@@ -378,7 +392,7 @@ int sweep(const SweepArgs& a) {
   for (int k = 1; k < static_cast<int>(FallbackReason::Count); ++k)
     if (reasons[k] > 0) fr[to_string(static_cast<FallbackReason>(k))] = reasons[k];
   std::printf("\n%d arms: completed %d, ran to end %d, joint-limit violations %lld, fallbacks %d\n",
-              a.count, completed, ran_to_end, violations, fallbacks);
+              count, completed, ran_to_end, violations, fallbacks);
   if (a.oracle)
     std::printf("not completed: %d lost (the oracle completes them), %d infeasible (it does not)\n",
                 lost, infeasible);
@@ -395,7 +409,8 @@ int sweep(const SweepArgs& a) {
   }
   if (out_dir) {
     nlohmann::json j = {
-        {"count", a.count},
+        {"count", count},
+        {"indices", a.arms.empty() ? nlohmann::json(nullptr) : nlohmann::json(a.arms)},
         {"seed", a.seed},
         {"dof_min", a.dof_min},
         {"dof_max", a.dof_max},
@@ -432,7 +447,13 @@ int sweep(const SweepArgs& a) {
 Command add_sweep_command(CLI::App& app) {
   auto a = std::make_shared<SweepArgs>();
   auto* c = app.add_subcommand("sweep", "random modular arms on the spiral scaled to their reach");
-  c->add_option("--count", a->count, "number of random arms (required unless --long)");
+  auto* count_opt = c->add_option("--count", a->count,
+                                  "number of random arms (required unless --arms or --long)");
+  c->add_option("--arms", a->arms,
+                "instead of --count: only these arm indices, e.g. 22,39 (the same arms as in a "
+                "--count sweep of the same seed)")
+      ->delimiter(',')
+      ->excludes(count_opt);
   c->add_option("--seed", a->seed, "seed: the same seed gives the same arms and results")
       ->check(
           [](const std::string& v) {
@@ -460,8 +481,8 @@ Command add_sweep_command(CLI::App& app) {
   add_plant_options(c, a->plant, false);
   return {c, [a] {
             if (a->long_steps != 0) return long_run(*a);
-            if (a->count == 0)
-              throw InputError("hmpc sweep", "--count", "required (or --long STEPS)");
+            if (a->count == 0 && a->arms.empty())
+              throw InputError("hmpc sweep", "--count", "required (or --arms, or --long STEPS)");
             return sweep(*a);
           }};
 }

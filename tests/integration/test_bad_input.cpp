@@ -297,7 +297,7 @@ std::vector<Case> cases() {
       {"F12", "urdf " + kRob + "unknown_module.yaml",
        kRob + "unknown_module.yaml:4: modules[1]: unknown module 'elbw'", false},
       {"F13", "urdf", "robot is required", false, false},
-      {"F14", "sweep", "hmpc sweep: --count: required (or --long STEPS)"},
+      {"F14", "sweep", "hmpc sweep: --count: required (or --arms, or --long STEPS)"},
       {"F15", "sweep --count -3", "hmpc sweep: --count: must be between 1 and 100000, got -3"},
       {"F16", "sweep --count abc", "Could not convert: --count = abc", true, false},
       {"F17", "sweep --count 2 --dof-min 0", "hmpc sweep: --dof-min: must be between 3 and 12"},

@@ -195,6 +195,22 @@ TEST(Sweep, SameSeedSameSummaryAndNoLimitViolations) {
   }
   EXPECT_EQ(j1["completed"], completed);
   EXPECT_EQ(deterministic(j1), deterministic(j2));
+  EXPECT_TRUE(j1["indices"].is_null());
+  // --arms re-runs chosen arms of the same seed: the same arm, the same result.
+  const fs::path d4 = fresh_dir("arms");
+  ASSERT_EQ(run("sweep --arms 1 --dof-min 4 --dof-max 6 --seed 5 --out " + d4.string(), &text), 0)
+      << text;
+  const auto j4 = read_json(d4 / "summary.json");
+  EXPECT_EQ(j4["count"], 1);
+  EXPECT_EQ(j4["indices"], nlohmann::json::array({1}));
+  ASSERT_EQ(j4["arms"].size(), 1u);
+  EXPECT_EQ(j4["arms"][0], j1["arms"][1]);
+  EXPECT_EQ(run("sweep --arms 1,100000 --out " + fresh_dir("arms_bad").string(), &text), 2) << text;
+  EXPECT_NE(text.find("hmpc sweep: --arms: every index must be between 0 and 99999, got 100000"),
+            std::string::npos)
+      << text;
+  EXPECT_EQ(run("sweep --arms 1 --count 2", &text), 2) << text;
+  EXPECT_NE(text.find("excludes"), std::string::npos) << text;
   // Another seed gives other arms.
   ASSERT_EQ(run("sweep --count 2 --dof-min 4 --dof-max 6 --seed 6 --out " + d3.string(), &text), 0)
       << text;
