@@ -94,6 +94,8 @@ void bind_settings(nb::module_& m) {
           "joint-limit margin band, fraction of each joint's range (0 = off)")
       .rw("limit_margin_tolerance", &ControllerSettings::limit_margin_tolerance,
           "depth into the margin band that costs like one orientation tolerance, rad")
+      .rw("limit_margin_lookahead", &ControllerSettings::limit_margin_lookahead,
+          "braking times v_max / a_max: the band is tested on q + T v")
       .rw("priority_mode", &ControllerSettings::priority_mode, mode_of, "PriorityMode or its name")
       .rw("priority_tolerance", &ControllerSettings::priority_tolerance, "m or rad")
       .rw("hierarchy_mode", &ControllerSettings::hierarchy_mode, hierarchy_of,

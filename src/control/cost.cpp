@@ -261,28 +261,30 @@ void take_targets(const LevelModel& model, LevelData& data, const LevelData& bas
 
 namespace {
 /// The limit-margin term (LevelModel::wm) into data.qp.H and g: for each
-/// joint i and step k whose free response q_free_k,i lies d deep in the
-/// band, 1/2 w (q_k,i - edge)^2 with q_k,i = q_free_k,i + sum_{j<k} dt^2
-/// (k - j - 1/2) a_j,i and w = wm min(1, d / ramp_i): the weight grows from
+/// joint i and step k whose free look-ahead position p_free_k,i = q_free_k,i
+/// + T v_free_k,i (T = LevelModel::lookahead_i, s) lies d deep in the band,
+/// 1/2 w (p_k,i - edge)^2 with p_k,i = p_free_k,i + sum_{j<k} (dt^2 (k - j -
+/// 1/2) + T dt) a_j,i and w = wm min(1, d / ramp_i): the weight grows from
 /// 0 at the band's edge, so H and g are continuous in the state (a weight
 /// that jumped on entry would make the command jump).
 void add_limit_margin(const LevelModel& model, LevelData& data) {
   if (model.wm == 0.0) return;
   const int N = model.N, nv = model.nv;
-  const double dt2 = model.settings.dt * model.settings.dt;
+  const double dt = model.settings.dt, dt2 = dt * dt;
   for (int k = 1; k <= N; ++k)
     for (int i = 0; i < nv; ++i) {
-      const double qf = data.q_free[(k - 1) * nv + i];
+      const double T = model.lookahead[i], Tdt = T * dt;
+      const double qf = data.q_free[(k - 1) * nv + i] + T * data.v_free[(k - 1) * nv + i];
       const double edge = std::clamp(qf, model.band_lo[i], model.band_hi[i]);
       if (qf == edge) continue;
       const double w = model.wm * std::min(1.0, std::abs(qf - edge) / model.band_ramp[i]);
       const double r = w * (qf - edge);
       for (int j = 0; j < k; ++j) {
-        const double sj = dt2 * (k - j - 0.5);
+        const double sj = dt2 * (k - j - 0.5) + Tdt;
         data.qp.g[j * nv + i] += sj * r;
         // w (sj sl): the same product for (j, l) and (l, j), H stays exactly symmetric.
         for (int l = 0; l < k; ++l)
-          data.qp.H(j * nv + i, l * nv + i) += w * (sj * (dt2 * (k - l - 0.5)));
+          data.qp.H(j * nv + i, l * nv + i) += w * (sj * (dt2 * (k - l - 0.5) + Tdt));
       }
     }
 }

@@ -52,6 +52,7 @@ LevelModel::LevelModel(const RobotModel& robot, const ControllerSettings& s, int
                                : role == LevelRole::Weighted ? wtol * settings.mpc_secondary_ratio
                                                              : 0.0;
   wm = settings.limit_margin_fraction > 0 ? margin_weight : 0.0;
+  lookahead = settings.limit_margin_lookahead * limits.v_max.cwiseQuotient(limits.a_max);
   band_lo = limits.q_min + settings.limit_margin_fraction * (limits.q_max - limits.q_min);
   band_hi = limits.q_max - settings.limit_margin_fraction * (limits.q_max - limits.q_min);
   band_ramp = (0.5 * settings.limit_margin_fraction * (limits.q_max - limits.q_min))

@@ -60,6 +60,7 @@ struct LevelModel {
   /// and the depth over which the weight ramps up from 0 (nv, rad: half the
   /// band's width).
   double wm = 0.0;
+  Vector lookahead;  ///< nv, s: the term is on q_k,i + lookahead_i v_k,i
   Vector band_lo, band_hi, band_ramp;
 };
 

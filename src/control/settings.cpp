@@ -160,6 +160,9 @@ void ControllerSettings::validate() const {
         limit_margin_fraction < 0.5))
     throw std::invalid_argument("limit_margin_fraction must be in [0, 0.5) (0 = off)");
   positive(limit_margin_tolerance, "limit_margin_tolerance");
+  if (!(std::isfinite(limit_margin_lookahead) && limit_margin_lookahead >= 0 &&
+        limit_margin_lookahead <= 10))
+    throw std::invalid_argument("limit_margin_lookahead must be in [0, 10] braking times");
   non_negative(priority_tolerance, "priority_tolerance");
   if (!(std::isfinite(position_noise) && position_noise >= 0 && position_noise <= 1))
     throw std::invalid_argument("position_noise must be in [0, 1] rad");

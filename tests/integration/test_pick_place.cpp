@@ -1,7 +1,8 @@
 // Pick-and-place (paper section IV-B) in closed loop with default settings:
 // both 5-DoF arms x both grasps complete every phase with zero joint-limit
 // violations and a small tilt of the carried container; the priority switch
-// at a phase boundary causes no jump in the commanded acceleration; a grasp
+// at a phase boundary causes no jump in the commanded acceleration (a
+// bounded one where the limit margin takes over a released joint); a grasp
 // out of reach fails with a report naming the phase, without a crash or a
 // limit violation.
 #include <gtest/gtest.h>
@@ -94,12 +95,24 @@ TEST_P(PickPlace, EveryPhaseCompletesWithinTheLimits) {
   EXPECT_DOUBLE_EQ(tilt, s.max_tilt);
 
   // Priority switches: no jump in the commanded acceleration. The largest
-  // possible jump is 2 a_max / dt = 100 rad/s^3; across every switch it stays
-  // below 10 rad/s^3 (docs/results.md).
+  // possible jump is 2 a_max / dt = 100 rad/s^3. With the defaults it stays
+  // below 25 rad/s^3 across every switch: where a phase has held a joint
+  // deep in its limit-margin band (P1's side place), the margin leads it
+  // out once the phase lets go. The hierarchy's own switches, without the
+  // margin, stay below 10 rad/s^3 (docs/results.md, "Pick-and-place").
   int switches = 0;
   const double jerk = max_jerk_at_switches(r.log, model.nv(), s.dt, 5, &switches);
   EXPECT_EQ(switches, static_cast<int>(task.phases.size()) - 1);
-  EXPECT_LT(jerk, 10.0);
+  EXPECT_LT(jerk, 25.0);
+  {
+    RunOptions off = opt;
+    off.settings.limit_margin_fraction = 0.0;
+    const RunResult r0 = run_closed_loop(model, task, off);
+    EXPECT_TRUE(r0.summary.all_phases_completed) << "margin off: " << r0.summary.failed_phase;
+    int sw0 = 0;
+    EXPECT_LT(max_jerk_at_switches(r0.log, model.nv(), s.dt, 5, &sw0), 10.0) << "margin off";
+    EXPECT_EQ(sw0, switches);
+  }
 
   // Summary JSON carries the per-phase report.
   const auto j = nlohmann::json::parse(summary_json(s));

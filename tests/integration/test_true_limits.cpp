@@ -112,6 +112,11 @@ TEST_P(TrueLimits, HoldOnTheTrueStateWithNoTorqueAboveItsLimit) {
   opt.disturbances.position_noise = d.noise_q;
   opt.disturbances.velocity_noise = d.noise_v;
   if (into_limit) opt.settle_time = 1.0;  // hold at the limit while the task pulls
+  // hqp with the limit margin off (horizon 1, no margin) follows the task
+  // greedily into the limit, so the limit itself is tested under every
+  // disturbance; with the default margin hqp too keeps clear of it through
+  // the arm's redundancy (by 0.27-0.69 rad on A-D, docs/results.md).
+  if (into_limit && kind == ControllerKind::Hqp) opt.settings.limit_margin_fraction = 0.0;
   const RunResult r = run_closed_loop(model, task, opt);
   const RunSummary& s = r.summary;
 
@@ -143,9 +148,9 @@ TEST_P(TrueLimits, HoldOnTheTrueStateWithNoTorqueAboveItsLimit) {
         closest_joint = j;
       }
     }
-  // hqp (horizon 1) follows the task greedily into the limit: the task does
-  // test the limit. hmpc and mpc may keep away from it through redundancy
-  // (on A, D and UR5 they do, by 0.04-0.6 rad), which is allowed.
+  // hqp without the margin does reach the limit: the task does test it.
+  // hmpc and mpc (and hqp with its default margin) may keep away from it
+  // through redundancy, which is allowed.
   if (into_limit && kind == ControllerKind::Hqp) {
     EXPECT_LT(closest, 0.02) << "no joint neared its limit (the task aims at joint " << joint
                              << ")";

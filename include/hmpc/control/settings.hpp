@@ -135,19 +135,26 @@ struct ControllerSettings {
   double terminal_weight = 1.0;
   /// Joint-limit margin (docs/formulation.md, "Limit margin"): on every level
   /// that tracks secondary directions (hmpc's and hqp's low levels, mpc), a
-  /// joint whose predicted position (free response, steps k = 1..N) lies
-  /// within limit_margin_fraction of its range from a position limit costs
-  /// (d / limit_margin_tolerance)^2 per step, d (rad) its depth into that
-  /// band, weighted like a secondary direction (mpc: times
-  /// mpc_secondary_ratio). So the secondary task gives way before it drives
-  /// a joint into a limit that the high-priority task may need; the high
-  /// level is untouched, and hmpc's priority rows still bound the low
-  /// level. In [0, 0.5); 0 = off, the default (docs/formulation.md, "Limit
-  /// margin": why it is not on by default).
-  double limit_margin_fraction = 0.0;
+  /// joint whose predicted look-ahead position (free response, steps k =
+  /// 1..N, see limit_margin_lookahead) lies within limit_margin_fraction of
+  /// its range from a position limit costs (d / limit_margin_tolerance)^2
+  /// per step, d (rad) its depth into that band, weighted like a secondary
+  /// direction (mpc: times mpc_secondary_ratio). So the secondary task gives
+  /// way before it drives a joint into a limit that the high-priority task
+  /// may need later; the high level is untouched, and hmpc's priority rows
+  /// still bound the low level. In [0, 0.5); 0 = off.
+  double limit_margin_fraction = 0.1;
   /// Depth into the margin band (rad, > 0) that costs as much as a
   /// secondary orientation error of orientation_tolerance.
-  double limit_margin_tolerance = 1e-2;
+  double limit_margin_tolerance = 0.3;
+  /// Look-ahead of the limit margin, in braking times, in [0, 10]: the band
+  /// is tested and penalised on q_k,i + T_i v_k,i instead of q_k,i, with
+  /// T_i = limit_margin_lookahead v_max,i / a_max,i (s; v_max / a_max is the
+  /// time joint i needs to stop from full speed). So a joint that moves
+  /// toward a limit is slowed before it enters the band, and one already in
+  /// the band is led out at a velocity of about depth / T_i instead of
+  /// within the 0.1 s horizon (docs/formulation.md, "Limit margin").
+  double limit_margin_lookahead = 1.0;
 
   // --- hierarchy ---
   PriorityMode priority_mode = PriorityMode::Inequality;

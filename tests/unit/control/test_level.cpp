@@ -105,10 +105,12 @@ detail::Horizon fixed_horizon(int N, const KinematicsData& kin, const Vector& v0
 }
 
 /// The QP cost of a level by its definition, densely from G and Sq:
-///   H = G' W G + H_reg + Sq' M Sq,
-///   g = G' W (y0 - yref) + Sv' R_v v_free - [R_j a_prev; 0] + Sq' M (q_free - edge),
-/// M = wm min(1, d / ramp) on the rows (k, i) whose free response lies d
-/// deep in the limit-margin band (0 elsewhere), edge the band's edge there.
+///   H = G' W G + H_reg + Sp' M Sp,
+///   g = G' W (y0 - yref) + Sv' R_v v_free - [R_j a_prev; 0] + Sp' M (p_free - edge),
+/// with the look-ahead position p = q + T v (T = the level's per-joint
+/// look-ahead, s): p_free = q_free + T v_free, Sp = Sq + T Sv; M = wm min(1,
+/// d / ramp) on the rows (k, i) whose p_free lies d deep in the
+/// limit-margin band (0 elsewhere), edge the band's edge there.
 std::pair<Matrix, Vector> dense_cost(const detail::LevelModel& m, const detail::LevelData& d,
                                      const detail::Horizon& h, const Vector& a_prev) {
   const Matrix G = h.G;
@@ -118,15 +120,19 @@ std::pair<Matrix, Vector> dense_cost(const detail::LevelModel& m, const detail::
   for (int k = 0; k < m.N; ++k) rv.segment(k * m.nv, m.nv) = m.rv;
   g += m.Sv.transpose() * rv.cwiseProduct(d.v_free);
   g.head(m.nv) -= m.rj.cwiseProduct(a_prev);
-  Vector M = Vector::Zero(m.n), edge = d.q_free;
+  Vector T(m.n);
+  for (int r = 0; r < m.n; ++r) T[r] = m.lookahead[r % m.nv];
+  const Vector p_free = d.q_free + T.cwiseProduct(d.v_free);
+  const Matrix Sp = m.Sq + T.asDiagonal() * m.Sv;
+  Vector M = Vector::Zero(m.n), edge = p_free;
   for (int r = 0; r < m.n; ++r) {
     const int i = r % m.nv;
-    if (d.q_free[r] < m.band_lo[i]) edge[r] = m.band_lo[i];
-    if (d.q_free[r] > m.band_hi[i]) edge[r] = m.band_hi[i];
-    M[r] = m.wm * std::min(1.0, std::abs(d.q_free[r] - edge[r]) / m.band_ramp[i]);
+    if (p_free[r] < m.band_lo[i]) edge[r] = m.band_lo[i];
+    if (p_free[r] > m.band_hi[i]) edge[r] = m.band_hi[i];
+    M[r] = m.wm * std::min(1.0, std::abs(p_free[r] - edge[r]) / m.band_ramp[i]);
   }
-  H += m.Sq.transpose() * M.asDiagonal() * m.Sq;
-  g += m.Sq.transpose() * M.cwiseProduct(d.q_free - edge);
+  H += Sp.transpose() * M.asDiagonal() * Sp;
+  g += Sp.transpose() * M.cwiseProduct(p_free - edge);
   return {H, g};
 }
 }  // namespace
@@ -248,71 +254,81 @@ TEST_P(LevelTest, LowLevelBuiltOnTheRefinementMatchesItsOwnBuild) {
     }
 }
 
-// The limit margin: with limit_margin_fraction = f the QP's quadratic form
-// of a level minus that of the same level without it is
-// 1/2 sum w (q_k,i - edge_i)^2 over the joints and steps whose free
-// response lies d deep in the band (up to a constant), w = wm min(1, d /
-// (f range / 2)), wm = 1/tol^2 on a Low level, times mpc_secondary_ratio
-// on the Weighted one, none on a High level.
+// The limit margin: with limit_margin_fraction = f and look-ahead T braking
+// times the QP's quadratic form of a level minus that of the same level
+// without it is 1/2 sum w (p_k,i - edge_i)^2, p_k,i = q_k,i + T (v_max,i /
+// a_max,i) v_k,i, over the joints and
+// steps whose free p lies d deep in the band (up to a constant), w = wm
+// min(1, d / (f range / 2)), wm = 1/tol^2 on a Low level, times
+// mpc_secondary_ratio on the Weighted one, none on a High level.
 TEST_P(LevelTest, LimitMarginIsHalfItsWeightTimesTheSquaredDepthIntoTheBand) {
   const RobotModel model = RobotModel::from_file(GetParam());
   const int nv = model.nv(), N = 10;
   const JointLimits& L = model.limits();
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-1, 1);
-  for (const auto role :
-       {detail::LevelRole::High, detail::LevelRole::Low, detail::LevelRole::Weighted}) {
-    ControllerSettings s0, s1;
-    s0.limit_margin_fraction = 0.0;
-    s1.limit_margin_fraction = 0.15;
-    s1.limit_margin_tolerance = 0.02;
-    const bool priority = role == detail::LevelRole::Low;
-    detail::Level l0(model, s0, N, role, priority, kQp), l1(model, s1, N, role, priority, kQp);
-    const double wm = role == detail::LevelRole::High  ? 0.0
-                      : role == detail::LevelRole::Low ? 1.0 / (0.02 * 0.02)
-                                                       : s1.mpc_secondary_ratio / (0.02 * 0.02);
-    EXPECT_DOUBLE_EQ(l1.model().wm, wm);
-    EXPECT_EQ(l0.model().wm, 0.0);
-    const RandomSequence rs = random_sequence(model, N, false, rng, true);
-    detail::Horizon h(N, nv, true);
-    load(h, rs, s0.dt);
-    const TaskReference ref(two_phase_task(), rs.kin.p, rs.kin.R);
-    const Vector lb = -L.a_max, ub = L.a_max;
-    l0.build(h, 0.0, rs.q0, rs.v0, rs.kin.R, ref, lb, ub, rs.a_prev);
-    l1.build(h, 0.0, rs.q0, rs.v0, rs.kin.R, ref, lb, ub, rs.a_prev);
-    const Vector& qf = l1.data().q_free;
-    int in_band = 0;
-    auto margin = [&](const Vector& a) {
-      const Vector q = qf + l1.model().Sq * a;
-      double c = 0;
+  for (const double T : {0.0, 0.7})
+    for (const auto role :
+         {detail::LevelRole::High, detail::LevelRole::Low, detail::LevelRole::Weighted}) {
+      ControllerSettings s0, s1;
+      s0.limit_margin_fraction = 0.0;
+      s1.limit_margin_fraction = 0.15;
+      s1.limit_margin_tolerance = 0.02;
+      s1.limit_margin_lookahead = T;
+      const bool priority = role == detail::LevelRole::Low;
+      detail::Level l0(model, s0, N, role, priority, kQp), l1(model, s1, N, role, priority, kQp);
+      const double wm = role == detail::LevelRole::High  ? 0.0
+                        : role == detail::LevelRole::Low ? 1.0 / (0.02 * 0.02)
+                                                         : s1.mpc_secondary_ratio / (0.02 * 0.02);
+      EXPECT_DOUBLE_EQ(l1.model().wm, wm);
+      EXPECT_EQ(l0.model().wm, 0.0);
+      const RandomSequence rs = random_sequence(model, N, false, rng, true);
+      detail::Horizon h(N, nv, true);
+      load(h, rs, s0.dt);
+      const TaskReference ref(two_phase_task(), rs.kin.p, rs.kin.R);
+      const Vector lb = -L.a_max, ub = L.a_max;
+      l0.build(h, 0.0, rs.q0, rs.v0, rs.kin.R, ref, lb, ub, rs.a_prev);
+      l1.build(h, 0.0, rs.q0, rs.v0, rs.kin.R, ref, lb, ub, rs.a_prev);
+      // T braking times: T_i = T v_max,i / a_max,i seconds, per joint.
+      const JointLimits& Lc = l1.model().limits;
+      Vector Ti(N * nv);
+      for (int r = 0; r < N * nv; ++r) Ti[r] = T * Lc.v_max[r % nv] / Lc.a_max[r % nv];
+      const Vector qf = l1.data().q_free + Ti.cwiseProduct(l1.data().v_free);
+      int in_band = 0;
+      auto margin = [&](const Vector& a) {
+        const Vector q = qf + (l1.model().Sq + Ti.asDiagonal() * l1.model().Sv) * a;
+        double c = 0;
+        for (int r = 0; r < N * nv; ++r) {
+          const int i = r % nv;
+          const double f = 0.15 * (L.q_max[i] - L.q_min[i]);
+          const double lo = L.q_min[i] + f, hi = L.q_max[i] - f;
+          const auto w = [&](double depth) { return wm * std::min(1.0, depth / (0.5 * f)); };
+          if (qf[r] < lo) c += 0.5 * w(lo - qf[r]) * (q[r] - lo) * (q[r] - lo);
+          if (qf[r] > hi) c += 0.5 * w(qf[r] - hi) * (q[r] - hi) * (q[r] - hi);
+        }
+        return c;
+      };
       for (int r = 0; r < N * nv; ++r) {
         const int i = r % nv;
         const double f = 0.15 * (L.q_max[i] - L.q_min[i]);
-        const double lo = L.q_min[i] + f, hi = L.q_max[i] - f;
-        const auto w = [&](double depth) { return wm * std::min(1.0, depth / (0.5 * f)); };
-        if (qf[r] < lo) c += 0.5 * w(lo - qf[r]) * (q[r] - lo) * (q[r] - lo);
-        if (qf[r] > hi) c += 0.5 * w(qf[r] - hi) * (q[r] - hi) * (q[r] - hi);
+        in_band += (qf[r] < L.q_min[i] + f || qf[r] > L.q_max[i] - f) ? 1 : 0;
       }
-      return c;
-    };
-    for (int r = 0; r < N * nv; ++r) {
-      const int i = r % nv;
-      const double f = 0.15 * (L.q_max[i] - L.q_min[i]);
-      in_band += (qf[r] < L.q_min[i] + f || qf[r] > L.q_max[i] - f) ? 1 : 0;
+      // The near-limit state puts two joints' positions in the band; with the
+      // look-ahead, the velocity may carry one of them out of it.
+      EXPECT_GE(in_band, T == 0.0 ? 2 * N : N) << "joints in the band, T " << T;
+      EXPECT_LT(in_band, N * nv) << "some joints outside the band, T " << T;
+      auto form = [](const QpProblem& p, const Vector& a) {
+        return 0.5 * a.dot(p.H * a) + p.g.dot(a);
+      };
+      const Vector zero = Vector::Zero(N * nv);
+      for (int trial = 0; trial < 5; ++trial) {
+        Vector a(N * nv);
+        for (int i = 0; i < a.size(); ++i) a[i] = L.a_max[i % nv] * u(rng);
+        const double got = form(l1.problem(), a) - form(l0.problem(), a);
+        const double want = margin(a) - margin(zero);
+        EXPECT_NEAR(got, want, 1e-9 * (1.0 + std::abs(want))) << "role " << int(role) << " T " << T;
+      }
     }
-    EXPECT_GE(in_band, 2 * N) << "the near-limit state puts two joints in the band";
-    auto form = [](const QpProblem& p, const Vector& a) {
-      return 0.5 * a.dot(p.H * a) + p.g.dot(a);
-    };
-    const Vector zero = Vector::Zero(N * nv);
-    for (int trial = 0; trial < 5; ++trial) {
-      Vector a(N * nv);
-      for (int i = 0; i < a.size(); ++i) a[i] = L.a_max[i % nv] * u(rng);
-      const double got = form(l1.problem(), a) - form(l0.problem(), a);
-      const double want = margin(a) - margin(zero);
-      EXPECT_NEAR(got, want, 1e-9 * (1.0 + std::abs(want))) << "role " << int(role);
-    }
-  }
 }
 
 // The acceleration-change penalty: the QP's quadratic form of a level with
