@@ -1,7 +1,8 @@
 """The joint-limit margin measured on homes nobody chose: each real arm from
 several seeded random homes (uniform in the middle 80 % of every joint's
 range), spiral and square, default hmpc, kinematic plant, once as shipped
-(limit margin off) and once with limit_margin_fraction: 0.1. Prints a Markdown table of
+(look-ahead limit margin on) and once with limit_margin_fraction: 0 (off).
+Prints a Markdown table of
 completed runs per arm and writes OUT/runs.json.
 
 Usage: margin_study.py HMPC OUT [--homes K] [--seed S] [--jobs J]
@@ -42,8 +43,8 @@ def main():
     ap.add_argument("--jobs", type=int, default=2)
     a = ap.parse_args()
     a.out.mkdir(parents=True, exist_ok=True)
-    on = a.out / "margin.yaml"
-    on.write_text("limit_margin_fraction: 0.1\n")
+    off = a.out / "off.yaml"
+    off.write_text("limit_margin_fraction: 0\n")
     rng = random.Random(a.seed)
     jobs = []
     for arm in ARMS:
@@ -55,7 +56,7 @@ def main():
             robot.parent.mkdir(parents=True, exist_ok=True)
             robot_with_home(arm, home, robot)
             for task in TASKS:
-                for label, settings in (("margin", on), ("off", None)):
+                for label, settings in (("margin", None), ("off", off)):
                     jobs.append((arm, h, task, label, robot, settings,
                                  a.out / "runs" / f"{arm}_{h}_{task}_{label}"))
     results = []
@@ -73,7 +74,7 @@ def main():
     results.sort(key=lambda r: (ARMS.index(r["arm"]), r["home"], r["task"], r["margin"]))
     (a.out / "runs.json").write_text(json.dumps(results, indent=1))
     print(f"Completed runs of {a.homes} random homes per arm (seed {a.seed}), default hmpc, "
-          "kinematic plant; margin = limit_margin_fraction: 0.1, off = as shipped.\n")
+          "kinematic plant; margin = as shipped, off = limit_margin_fraction: 0.\n")
     print("| arm | spiral, margin | spiral, off | square, margin | square, off |")
     print("|---|---|---|---|---|")
     total = {}

@@ -1,11 +1,11 @@
 """The real-arm table of scripts/real_arms.sh: for each arm, task and
 controller, whether the run completed, its median and max high-priority
-position error and its position-limit violations, with the joint-limit
-margin off (as shipped) and on (limit_margin_fraction 0.1). When the shipped
+position error and its position-limit violations, as shipped and with the
+joint-limit margin off (limit_margin_fraction 0). When the shipped
 run has the oracle (docs/oracle.md), its column is given once, followed by
 whether hmpc meets the bar: a median within 2x the oracle's or under 0.1 mm.
 
-Usage: real_arms_table.py OUT   (OUT/TASK and OUT/TASK_margin hold the
+Usage: real_arms_table.py OUT   (OUT/TASK and OUT/TASK_off hold the
 summary.json of one `hmpc compare` each); prints Markdown.
 """
 import json
@@ -49,13 +49,13 @@ def meets(hmpc, oracle):
 
 
 def table(out, task):
-    without = runs(out / task)
-    with_margin = runs(out / f"{task}_margin")
-    keys = list(without) + list(with_margin)  # every run of either, shipped order first
+    shipped = runs(out / task)
+    off = runs(out / f"{task}_off")
+    keys = list(shipped) + list(off)  # every run of either, shipped order first
     robots = list(dict.fromkeys(r for r, _ in keys))
     controllers = [c for c in dict.fromkeys(c for _, c in keys) if c != "oracle"]
     oracle = any(c == "oracle" for _, c in keys)
-    head = " | ".join(f"{c} | {c} (margin 0.1)" for c in controllers)
+    head = " | ".join(f"{c} | {c} (margin off)" for c in controllers)
     if oracle:
         head += " | oracle | hmpc meets"
     lines = [f"### {task}", "", "| arm | " + head + " |",
@@ -63,10 +63,10 @@ def table(out, task):
     for r in robots:
         cells = []
         for c in controllers:
-            cells += [cell(without.get((r, c))), cell(with_margin.get((r, c)))]
+            cells += [cell(shipped.get((r, c))), cell(off.get((r, c)))]
         if oracle:
-            o = without.get((r, "oracle"))
-            cells += [oracle_cell(o), meets(without.get((r, "hmpc")), o)]
+            o = shipped.get((r, "oracle"))
+            cells += [oracle_cell(o), meets(shipped.get((r, "hmpc")), o)]
         lines.append(f"| {r} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 

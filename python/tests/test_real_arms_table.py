@@ -1,5 +1,5 @@
 """python/real_arms_table.py on fabricated compare directories: cells, the
-column order (shipped settings first, then the margin), a missing run."""
+column order (shipped settings first, then the margin off), a missing run."""
 import json
 import sys
 import tempfile
@@ -29,9 +29,9 @@ class RealArmsTable(unittest.TestCase):
             for task in ("spiral", "square"):
                 write(out / task, [("ur3", "hmpc", summary(True, 1e-5, 2e-3)),
                                    ("ur3", "hqp", summary(False, 5e-4, 5e-2, pos=3))])
-                write(out / f"{task}_margin", [("ur3", "hmpc", summary(True, 2e-5, 1e-3))])
+                write(out / f"{task}_off", [("ur3", "hmpc", summary(True, 2e-5, 1e-3))])
             md = real_arms_table.table(out, "spiral").splitlines()
-        self.assertIn("hmpc | hmpc (margin 0.1) | hqp | hqp (margin 0.1)", md[2])
+        self.assertIn("hmpc | hmpc (margin off) | hqp | hqp (margin off)", md[2])
         cells = [c.strip() for c in md[4].strip("|").split("|")]
         self.assertEqual(cells[0], "ur3")
         self.assertEqual(cells[1], "yes 0.010 / 2.000")
@@ -47,9 +47,9 @@ class RealArmsTable(unittest.TestCase):
                                    ("so100", "hmpc", summary(True, 5e-4, 2e-3)),
                                    ("so100", "oracle", summary(True, 1e-9, 1e-3)),
                                    ("ur5", "hmpc", summary(True, 5e-5, 2e-3))])
-            write(out / "spiral_margin", [])
+            write(out / "spiral_off", [])
             md = real_arms_table.table(out, "spiral").splitlines()
-        self.assertIn("hmpc | hmpc (margin 0.1) | oracle | hmpc meets", md[2])
+        self.assertIn("hmpc | hmpc (margin off) | oracle | hmpc meets", md[2])
         rows = {l.split("|")[1].strip(): [c.strip() for c in l.strip("|").split("|")]
                 for l in md[4:]}
         self.assertEqual(rows["ur3"][3], "yes 0.1 / 1")
