@@ -1,7 +1,8 @@
 // hmpc sweep: random modular arms are valid and reproducible from the seed;
 // the sweep's summary.json has the promised fields, zero limit violations,
-// and the same seed gives the same summary; the soak run (--long) keeps its
-// memory flat over 10^4 steps.
+// and the same seed gives the same summary; the limit margin keeps arms the
+// margin-off controller loses at a joint limit; the soak run (--long) keeps
+// its memory flat over 10^4 steps.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -11,8 +12,10 @@
 #include <set>
 #include <sstream>
 
+#include "hmpc/eval/run.hpp"
 #include "hmpc/robot/kinematics.hpp"
 #include "hmpc/robot/random_arm.hpp"
+#include "hmpc/task/trajectory.hpp"
 #include "support/run_cli.hpp"
 
 namespace fs = std::filesystem;
@@ -160,6 +163,32 @@ TEST(Sweep, OracleClassifiesEveryArmNotCompleted) {
             2)
       << text;
   EXPECT_NE(text.find("--oracle"), std::string::npos) << text;
+}
+
+// The look-ahead limit margin (docs/formulation.md, "Limit margin") keeps
+// the path on arms where, without it, the secondary task drives a joint into
+// a position limit the spiral needs later: arms 39 and 136 of the seed-1
+// sweep, which the oracle completes. With the defaults they complete; with
+// limit_margin_fraction 0 they are lost, a joint at its limit at the worst
+// error.
+TEST(Sweep, LimitMarginKeepsArmsThatLoseThePathAtAJointLimitWithoutIt) {
+  RandomArmOptions ro;  // the sweep's default arms: 4-7 DoF, random limits
+  ro.random_limits = true;
+  for (const int index : {39, 136}) {
+    SCOPED_TRACE("arm " + std::to_string(index));
+    const RandomArm arm = make_random_arm(1, static_cast<std::uint64_t>(index), ro, "arm");
+    const TaskSpec task = make_spiral_task_for_reach(arm.model.reach());
+    RunOptions opt;
+    const RunResult on = run_closed_loop(arm.model, task, opt);
+    EXPECT_TRUE(on.summary.completed) << "max error " << on.summary.position_error[3].max << " m";
+    EXPECT_EQ(on.summary.violations.total(), 0);
+    opt.settings.limit_margin_fraction = 0.0;
+    const RunResult off = run_closed_loop(arm.model, task, opt);
+    EXPECT_FALSE(off.summary.completed);
+    EXPECT_EQ(off.summary.violations.total(), 0);
+    const RunDiagnosis d = diagnose_run(arm.model, off);
+    EXPECT_LT(d.worst_limit_distance, 1e-3) << "joint " << d.worst_limit_joint;
+  }
 }
 
 TEST(RandomArm, BadOptionsAreRefused) {
