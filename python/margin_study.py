@@ -2,10 +2,13 @@
 several seeded random homes (uniform in the middle 80 % of every joint's
 range), spiral and square, default hmpc, kinematic plant, once as shipped
 (look-ahead limit margin on) and once with limit_margin_fraction: 0 (off).
-Prints a Markdown table of
-completed runs per arm and writes OUT/runs.json.
+Prints a Markdown table of completed runs per arm and writes OUT/runs.json.
+With --oracle, every (arm, home, task) that either setting did not complete
+is also given to the oracle (docs/oracle.md): the runs not completed are
+counted as lost (the oracle completes them) or infeasible (it does not),
+listed, and written to OUT/oracle.json.
 
-Usage: margin_study.py HMPC OUT [--homes K] [--seed S] [--jobs J]
+Usage: margin_study.py HMPC OUT [--homes K] [--seed S] [--jobs J] [--oracle]
 """
 import argparse
 import concurrent.futures as cf
@@ -18,10 +21,12 @@ ARMS = ["ur3", "ur5", "ur10", "panda", "so100", "tiago_arm", "baxter_left", "kin
 TASKS = ["spiral", "square"]
 
 
-def run(hmpc, robot, task, settings, out):
+def run(hmpc, robot, task, settings, out, controller=None):
     cmd = [hmpc, "run", "--robot", str(robot), "--task", f"tasks/{task}.yaml", "--out", str(out)]
     if settings:
         cmd += ["--settings", str(settings)]
+    if controller:
+        cmd += ["--controller", controller]
     subprocess.run(cmd, check=True, capture_output=True)
     return json.loads((out / "summary.json").read_text())
 
@@ -41,6 +46,8 @@ def main():
     ap.add_argument("--homes", type=int, default=10)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--oracle", action="store_true",
+                    help="classify the runs not completed as lost or infeasible")
     a = ap.parse_args()
     a.out.mkdir(parents=True, exist_ok=True)
     off = a.out / "off.yaml"
@@ -92,6 +99,29 @@ def main():
     n = a.homes * len(ARMS)
     print("| all | " + " | ".join(f"{total[(t, l)]}/{n}" for t in TASKS
                                  for l in ("margin", "off")) + " |")
+    if a.oracle:
+        classify(a, results)
+
+
+def classify(a, results):
+    """The oracle on every (arm, home, task) either setting did not complete."""
+    todo = sorted({(r["arm"], r["home"], r["task"]) for r in results if not r["completed"]},
+                  key=lambda k: (ARMS.index(k[0]), k[1], k[2]))
+    with cf.ThreadPoolExecutor(max_workers=a.jobs) as ex:
+        futs = {k: ex.submit(run, a.hmpc, a.out / "robots" / f"{k[0]}_{k[1]}.yaml", k[2], None,
+                             a.out / "oracle" / f"{k[0]}_{k[1]}_{k[2]}", "oracle") for k in todo}
+        oracle = {k: f.result()["completed"] for k, f in futs.items()}
+    (a.out / "oracle.json").write_text(json.dumps(
+        [{"arm": k[0], "home": k[1], "task": k[2], "oracle_completed": v}
+         for k, v in oracle.items()], indent=1))
+    done = {(r["arm"], r["home"], r["task"], r["margin"]): r["completed"] for r in results}
+    print("\nNot completed, put to the oracle: lost = the oracle completes it.\n")
+    for label in ("margin", "off"):
+        missed = [k for k in todo if not done[k + (label,)]]
+        lost = [k for k in missed if oracle[k]]
+        print(f"- {label}: {len(missed)} not completed, {len(lost)} lost, "
+              f"{len(missed) - len(lost)} infeasible; lost: "
+              + (", ".join(f"{arm} home {h} {task}" for arm, h, task in lost) or "none"))
 
 
 if __name__ == "__main__":
