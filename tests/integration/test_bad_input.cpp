@@ -233,6 +233,9 @@ std::vector<Case> cases() {
        "tests/data/settings_paper.yaml: preset: the file's preset 'paper' contradicts --preset "
        "default"},
       {"S22", "run " + kR + "--preset Paper", "hmpc: --preset: expected 'default' or 'paper'"},
+      {"S23", "run " + kR + "--settings " + kBad + "settings_lookahead.yaml",
+       kBad + "settings_lookahead.yaml:1: limit_margin_lookahead: limit_margin_lookahead must be "
+              "in [0, 10] braking times"},
       // --- flags ----------------------------------------------------------------
       // CLI11's own parse errors: the flag and a hint line.
       {"F1", "run", "--robot is required", true, false},

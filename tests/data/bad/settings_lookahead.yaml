@@ -1,0 +1,1 @@
+limit_margin_lookahead: 11
