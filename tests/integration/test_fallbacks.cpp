@@ -403,10 +403,8 @@ TEST(HardTasks, PathThroughTheStretchedOutArmStaysInsideTheLimits) {
 // without a limit violation, and the arm must end within 1 cm of its start
 // on at least 6 of them: the loop is chaotic there (which branch
 // the arm folds back on, and whether it then thrashes between joint limits,
-// depends on small differences), so one run decides nothing. Measured on
-// hmpc: with the limit margin off, the 0.05 m overshoot ends 51 mm away;
-// with the default margin, the 0.1 m one ends 57 mm away; every other run of
-// either ends within 6 mm.
+// depends on small differences), so one run decides nothing (the runs that
+// motivated this, with and without the limit margin: CHANGELOG.md).
 TEST(HardTasks, OutOfReachAndSingularPathsAreSmooth) {
   for (ControllerKind kind : kKinds) {
     SCOPED_TRACE(to_string(kind));

@@ -115,7 +115,7 @@ TEST_P(TrueLimits, HoldOnTheTrueStateWithNoTorqueAboveItsLimit) {
   // hqp with the limit margin off (horizon 1, no margin) follows the task
   // greedily into the limit, so the limit itself is tested under every
   // disturbance; with the default margin hqp too keeps clear of it through
-  // the arm's redundancy (by 0.27-0.69 rad on A-D, docs/results.md).
+  // the arm's redundancy, and the limit would go untested.
   if (into_limit && kind == ControllerKind::Hqp) opt.settings.limit_margin_fraction = 0.0;
   const RunResult r = run_closed_loop(model, task, opt);
   const RunSummary& s = r.summary;
