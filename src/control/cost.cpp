@@ -274,11 +274,11 @@ void add_limit_margin(const LevelModel& model, LevelData& data) {
   for (int k = 1; k <= N; ++k)
     for (int i = 0; i < nv; ++i) {
       const double T = model.lookahead[i], Tdt = T * dt;
-      const double qf = data.q_free[(k - 1) * nv + i] + T * data.v_free[(k - 1) * nv + i];
-      const double edge = std::clamp(qf, model.band_lo[i], model.band_hi[i]);
-      if (qf == edge) continue;
-      const double w = model.wm * std::min(1.0, std::abs(qf - edge) / model.band_ramp[i]);
-      const double r = w * (qf - edge);
+      const double pf = data.q_free[(k - 1) * nv + i] + T * data.v_free[(k - 1) * nv + i];
+      const double edge = std::clamp(pf, model.band_lo[i], model.band_hi[i]);
+      if (pf == edge) continue;
+      const double w = model.wm * std::min(1.0, std::abs(pf - edge) / model.band_ramp[i]);
+      const double r = w * (pf - edge);
       for (int j = 0; j < k; ++j) {
         const double sj = dt2 * (k - j - 0.5) + Tdt;
         data.qp.g[j * nv + i] += sj * r;
