@@ -1,6 +1,7 @@
 // hmpc sweep: random modular arms on the spiral scaled to their reach, and
 // the long-run soak test (--long STEPS) of one arm on a repeated closed task.
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -65,7 +66,8 @@ constexpr int kMinSweepDof = 3, kMaxSweepDof = 12;
 
 struct SweepArgs {
   int count = 0;
-  std::vector<int> arms;  ///< --arms: only these arm indices of the seed (instead of --count)
+  std::vector<std::string>
+      arms;  ///< --arms: only these arm indices of the seed (instead of --count)
   unsigned long long seed = 1;
   int dof_min = 4, dof_max = 7;
   std::string task, controller = "hmpc", settings, preset, out, robot = "robots/B.yaml", backend;
@@ -196,17 +198,25 @@ nlohmann::json stats3(const Stats& s) {
 int sweep(const SweepArgs& a) {
   // Arm i depends only on (seed, i), so --arms re-runs chosen arms of a
   // --count sweep exactly.
-  std::vector<int> indices = a.arms;
+  // The indices are parsed here, not by CLI11, which reads "" as 0.
+  std::vector<int> indices;
+  for (const std::string& t : a.arms) {
+    int i = -1;
+    const char* end = t.data() + t.size();
+    const auto [last, ec] = std::from_chars(t.data(), end, i);
+    if (t.empty() || ec != std::errc() || last != end || i < 0 || i >= 100000)
+      throw InputError("hmpc sweep", "--arms",
+                       "every index must be between 0 and 99999, got '" + t + "'");
+    if (std::find(indices.begin(), indices.end(), i) != indices.end())
+      throw InputError("hmpc sweep", "--arms", "index " + t + " is given twice");
+    indices.push_back(i);
+  }
   if (indices.empty()) {
     if (a.count < 1 || a.count > 100000)
       throw InputError("hmpc sweep", "--count",
                        "must be between 1 and 100000, got " + std::to_string(a.count));
     for (int i = 0; i < a.count; ++i) indices.push_back(i);
   }
-  for (const int i : indices)
-    if (i < 0 || i >= 100000)
-      throw InputError("hmpc sweep", "--arms",
-                       "every index must be between 0 and 99999, got " + std::to_string(i));
   const int count = static_cast<int>(indices.size());
   // Fewer than 3 joints cannot move the end effector along 3 position
   // directions: no random arm has a non-singular home to start from.
@@ -410,7 +420,7 @@ int sweep(const SweepArgs& a) {
   if (out_dir) {
     nlohmann::json j = {
         {"count", count},
-        {"indices", a.arms.empty() ? nlohmann::json(nullptr) : nlohmann::json(a.arms)},
+        {"indices", a.arms.empty() ? nlohmann::json(nullptr) : nlohmann::json(indices)},
         {"seed", a.seed},
         {"dof_min", a.dof_min},
         {"dof_max", a.dof_max},
