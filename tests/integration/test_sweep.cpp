@@ -234,19 +234,7 @@ TEST(Sweep, SameSeedSameSummaryAndNoLimitViolations) {
   EXPECT_EQ(j4["indices"], nlohmann::json::array({1}));
   ASSERT_EQ(j4["arms"].size(), 1u);
   EXPECT_EQ(j4["arms"][0], j1["arms"][1]);
-  EXPECT_EQ(run("sweep --arms 1,100000 --out " + fresh_dir("arms_bad").string(), &text), 2) << text;
-  EXPECT_NE(text.find("hmpc sweep: --arms: every index must be between 0 and 99999, got '100000'"),
-            std::string::npos)
-      << text;
-  // Hostile lists: an empty index (CLI11 alone would read "" as arm 0), a
-  // word, a repeat. (An empty item between commas, "1,,2", CLI11 drops.)
-  for (const std::string bad : {"\"\"", "abc", "3,3"}) {
-    EXPECT_EQ(run("sweep --arms " + bad + " --out " + fresh_dir("arms_bad").string(), &text), 2)
-        << bad << ": " << text;
-    EXPECT_NE(text.find("hmpc sweep: --arms: "), std::string::npos) << bad << ": " << text;
-  }
-  EXPECT_EQ(run("sweep --arms 1 --count 2", &text), 2) << text;
-  EXPECT_NE(text.find("excludes"), std::string::npos) << text;
+  // The refusals of --arms are docs/errors.md F47-F49 (test_bad_input).
   // Another seed gives other arms.
   ASSERT_EQ(run("sweep --count 2 --dof-min 4 --dof-max 6 --seed 6 --out " + d3.string(), &text), 0)
       << text;
