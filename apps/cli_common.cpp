@@ -37,7 +37,14 @@ ControllerSettings settings_from(const std::string& file, const std::string& pre
 void add_preset_option(CLI::App* cmd, std::string& target) {
   cmd->add_option("--preset", target,
                   "settings preset: default (hmpc's own variant) | paper (Algorithm 1 as "
-                  "written; docs/formulation.md); --settings overrides it");
+                  "written; docs/formulation.md); --settings overrides it")
+      // An empty value would read as "not given": refuse it here, where it
+      // still can be told apart from an absent flag.
+      ->check(
+          [](const std::string& v) {
+            return v.empty() ? std::string("expected 'default' or 'paper', got ''") : std::string();
+          },
+          "PRESET");
 }
 
 void add_qp_backend_option(CLI::App* cmd, std::string& target) {

@@ -299,6 +299,11 @@ std::vector<Case> cases() {
        "hmpc sweep: --arms: every index must be between 0 and 99999, got 'abc'"},
       {"F48", "sweep --arms 3,3", "hmpc sweep: --arms: index 3 is given twice"},
       {"F49", "sweep --arms 1 --count 2", "--count excludes --arms", true, false},
+      // An explicit empty preset is refused, not read as "no preset".
+      {"F50", "run " + kR + "--preset \"\"", "--preset: expected 'default' or 'paper', got ''",
+       true, false},
+      {"F50", "compare --preset \"\"", "--preset: expected 'default' or 'paper', got ''", true,
+       false},
       {"F32", "compare --payload 1",
        "hmpc compare: --payload: the kinematic plant has no dynamics to carry it; add --plant "
        "mujoco"},
