@@ -198,9 +198,17 @@ nlohmann::json stats3(const Stats& s) {
 int sweep(const SweepArgs& a) {
   // Arm i depends only on (seed, i), so --arms re-runs chosen arms of a
   // --count sweep exactly.
-  // The indices are parsed here, not by CLI11, which reads "" as 0.
+  // The indices are parsed and split at commas here, not by CLI11, which
+  // reads "" as 0 and drops the empty item of "1,,2".
+  std::vector<std::string> items;
+  for (const std::string& arg : a.arms) {
+    std::size_t from = 0;
+    for (std::size_t comma; (comma = arg.find(',', from)) != std::string::npos; from = comma + 1)
+      items.push_back(arg.substr(from, comma - from));
+    items.push_back(arg.substr(from));
+  }
   std::vector<int> indices;
-  for (const std::string& t : a.arms) {
+  for (const std::string& t : items) {
     int i = -1;
     const char* end = t.data() + t.size();
     const auto [last, ec] = std::from_chars(t.data(), end, i);
@@ -462,7 +470,6 @@ Command add_sweep_command(CLI::App& app) {
   c->add_option("--arms", a->arms,
                 "instead of --count: only these arm indices, e.g. 22,39 (the same arms as in a "
                 "--count sweep of the same seed)")
-      ->delimiter(',')
       ->excludes(count_opt);
   c->add_option("--seed", a->seed, "seed: the same seed gives the same arms and results")
       ->check(

@@ -297,6 +297,10 @@ std::vector<Case> cases() {
        "hmpc sweep: --arms: every index must be between 0 and 99999, got ''"},
       {"F47", "sweep --arms abc",
        "hmpc sweep: --arms: every index must be between 0 and 99999, got 'abc'"},
+      {"F47", "sweep --arms 1,,2",
+       "hmpc sweep: --arms: every index must be between 0 and 99999, got ''"},
+      {"F47", "sweep --arms 1,",
+       "hmpc sweep: --arms: every index must be between 0 and 99999, got ''"},
       {"F48", "sweep --arms 3,3", "hmpc sweep: --arms: index 3 is given twice"},
       {"F49", "sweep --arms 1 --count 2", "--count excludes --arms", true, false},
       // An explicit empty preset is refused, not read as "no preset".
