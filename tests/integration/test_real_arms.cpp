@@ -6,13 +6,13 @@
 // not promised).
 #include <gtest/gtest.h>
 
-#include <map>
 #include <string>
 #include <tuple>
 #include <vector>
 
 #include "hmpc/eval/run.hpp"
 #include "hmpc/io/task_file.hpp"
+#include "support/shipped_robot.hpp"
 
 using namespace hmpc;
 
@@ -23,13 +23,7 @@ const std::vector<std::string> kRealArms = {"ur3",   "ur5",       "ur10",       
 const std::vector<std::string> kRuleHomes = {"ur3",       "ur10",        "so100",
                                              "tiago_arm", "baxter_left", "kinova_j2s6s200"};
 
-const RobotModel& robot(const std::string& name) {
-  static std::map<std::string, RobotModel> cache;
-  auto it = cache.find(name);
-  if (it == cache.end())
-    it = cache.emplace(name, RobotModel::from_file("robots/" + name + ".yaml")).first;
-  return it->second;
-}
+const RobotModel& robot(const std::string& name) { return hmpc::testing::shipped_robot(name); }
 
 RunSummary run(const std::string& arm, const std::string& task, ControllerKind kind,
                const ControllerSettings& settings = {}) {

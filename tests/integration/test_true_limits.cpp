@@ -12,7 +12,6 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <map>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -20,6 +19,7 @@
 #include "hmpc/eval/run.hpp"
 #include "hmpc/io/task_file.hpp"
 #include "hmpc/robot/kinematics.hpp"
+#include "support/shipped_robot.hpp"
 
 using namespace hmpc;
 
@@ -35,13 +35,7 @@ struct Disturbance {
 const std::vector<Disturbance> kDisturbances = {
     {"delay", true, 0.0, 0.0}, {"noise", false, 1e-4, 1e-3}, {"delay_noise", true, 1e-4, 1e-3}};
 
-const RobotModel& robot(const std::string& name) {
-  static std::map<std::string, RobotModel> cache;
-  auto it = cache.find(name);
-  if (it == cache.end())
-    it = cache.emplace(name, RobotModel::from_file("robots/" + name + ".yaml")).first;
-  return it->second;
-}
+const RobotModel& robot(const std::string& name) { return hmpc::testing::shipped_robot(name); }
 
 /// The ee path of one joint turning alone from home to 0.3 rad past its
 /// nearest finite position limit (of the joints whose turn moves the ee by
