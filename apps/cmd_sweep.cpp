@@ -200,15 +200,8 @@ int sweep(const SweepArgs& a) {
   // --count sweep exactly.
   // The indices are parsed and split at commas here, not by CLI11, which
   // reads "" as 0 and drops the empty item of "1,,2".
-  std::vector<std::string> items;
-  for (const std::string& arg : a.arms) {
-    std::size_t from = 0;
-    for (std::size_t comma; (comma = arg.find(',', from)) != std::string::npos; from = comma + 1)
-      items.push_back(arg.substr(from, comma - from));
-    items.push_back(arg.substr(from));
-  }
   std::vector<int> indices;
-  for (const std::string& t : items) {
+  auto add_index = [&indices](const std::string& t) {
     int i = -1;
     const char* end = t.data() + t.size();
     const auto [last, ec] = std::from_chars(t.data(), end, i);
@@ -218,6 +211,14 @@ int sweep(const SweepArgs& a) {
     if (std::find(indices.begin(), indices.end(), i) != indices.end())
       throw InputError("hmpc sweep", "--arms", "index " + t + " is given twice");
     indices.push_back(i);
+  };
+  for (const std::string& arg : a.arms) {
+    std::size_t from = 0, comma;
+    while ((comma = arg.find(',', from)) != std::string::npos) {
+      add_index(arg.substr(from, comma - from));
+      from = comma + 1;
+    }
+    add_index(arg.substr(from));
   }
   if (indices.empty()) {
     if (a.count < 1 || a.count > 100000)
