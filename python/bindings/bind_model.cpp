@@ -33,7 +33,9 @@ void bind_errors(nb::module_& m) {
       "attributes file, field, line (1-based, -1 when unknown) and message.",
       PyExc_ValueError, nullptr));
   static nb::object write = nb::steal(PyErr_NewExceptionWithDoc(
-      "hmpc._hmpc.WriteError", "An output file could not be written; attribute file.",
+      "hmpc._hmpc.WriteError",
+      "An output file could not be written; attributes file, and errno and strerror "
+      "(the system error, e.g. errno.ENOSPC; None when no system call failed).",
       PyExc_OSError, nullptr));
   m.attr("InputError") = input;
   m.attr("WriteError") = write;
@@ -52,6 +54,11 @@ void bind_errors(nb::module_& m) {
     } catch (const WriteError& e) {
       nb::object err = nb::handle(g_write_error)(e.what());
       err.attr("file") = e.file().string();
+      err.attr("filename") = e.file().string();
+      if (e.code()) {
+        err.attr("errno") = e.code().value();
+        err.attr("strerror") = e.code().message();
+      }
       PyErr_SetObject(g_write_error.ptr(), err.ptr());
     } catch (const Interrupted&) {
       PyErr_SetNone(PyExc_KeyboardInterrupt);

@@ -29,6 +29,11 @@ std::string signal_name(int sig) {
 WriteError::WriteError(const fs::path& file, const std::string& reason)
     : std::runtime_error("cannot write " + file.string() + ": " + reason), file_(file) {}
 
+WriteError::WriteError(const fs::path& file, std::error_code code)
+    : std::runtime_error("cannot write " + file.string() + ": " + code.message()),
+      file_(file),
+      code_(code) {}
+
 Interrupted::Interrupted(int sig)
     : std::runtime_error("interrupted by " + signal_name(sig) + "; no partial output was left"),
       signal_(sig) {}
@@ -52,7 +57,7 @@ AtomicFile::AtomicFile(fs::path target, const StopFlag* stop)
   if (fd < 0) {
     const int e = errno;
     tmp_.clear();
-    throw WriteError(target_, std::strerror(e));
+    throw WriteError(target_, std::error_code(e, std::generic_category()));
   }
   f_ = ::fdopen(fd, "w");
   if (f_ == nullptr) {
@@ -60,7 +65,7 @@ AtomicFile::AtomicFile(fs::path target, const StopFlag* stop)
     ::close(fd);
     ::unlink(tmp_.c_str());
     tmp_.clear();
-    throw WriteError(target_, std::strerror(e));
+    throw WriteError(target_, std::error_code(e, std::generic_category()));
   }
 }
 
@@ -77,10 +82,20 @@ void AtomicFile::fail(const std::string& reason) {
   throw WriteError(target_, reason);
 }
 
+void AtomicFile::fail(int errnum) {
+  // Captured before the clean-up, which may set errno again. A call that
+  // failed without setting errno still has a code: EIO.
+  const std::error_code code(errnum != 0 ? errnum : EIO, std::generic_category());
+  if (f_ != nullptr) std::fclose(f_);
+  f_ = nullptr;
+  if (!tmp_.empty()) ::unlink(tmp_.c_str());
+  tmp_.clear();
+  throw WriteError(target_, code);
+}
+
 void AtomicFile::write(std::string_view text) {
   if (f_ == nullptr) fail("the file is closed");
-  if (!text.empty() && std::fwrite(text.data(), 1, text.size(), f_) != text.size())
-    fail(std::strerror(errno));
+  if (!text.empty() && std::fwrite(text.data(), 1, text.size(), f_) != text.size()) fail(errno);
 }
 
 void AtomicFile::print(const char* format, ...) {
@@ -89,16 +104,16 @@ void AtomicFile::print(const char* format, ...) {
   va_start(args, format);
   const int n = std::vfprintf(f_, format, args);
   va_end(args);
-  if (n < 0) fail(std::strerror(errno));
+  if (n < 0) fail(errno);
 }
 
 void AtomicFile::commit() {
   if (f_ == nullptr) fail("the file is closed");
-  if (std::fflush(f_) != 0) fail(std::strerror(errno));
-  if (::fsync(::fileno(f_)) != 0) fail(std::strerror(errno));
+  if (std::fflush(f_) != 0) fail(errno);
+  if (::fsync(::fileno(f_)) != 0) fail(errno);
   std::FILE* f = f_;
   f_ = nullptr;
-  if (std::fclose(f) != 0) fail(std::strerror(errno));
+  if (std::fclose(f) != 0) fail(errno);
   // The last moment to stop with nothing in place.
   if (stop_ != nullptr && stop_->load(std::memory_order_relaxed) != 0) {
     const int sig = stop_->load(std::memory_order_relaxed);
@@ -106,7 +121,7 @@ void AtomicFile::commit() {
     tmp_.clear();
     throw Interrupted(sig);
   }
-  if (std::rename(tmp_.c_str(), target_.c_str()) != 0) fail(std::strerror(errno));
+  if (std::rename(tmp_.c_str(), target_.c_str()) != 0) fail(errno);
   committed_ = true;
 }
 
@@ -117,7 +132,8 @@ void write_file_atomic(const fs::path& target, std::string_view text, const Stop
 }
 
 void remove_file(const fs::path& file) {
-  if (::unlink(file.c_str()) != 0 && errno != ENOENT) throw WriteError(file, std::strerror(errno));
+  if (::unlink(file.c_str()) != 0 && errno != ENOENT)
+    throw WriteError(file, std::error_code(errno, std::generic_category()));
 }
 
 std::string safe_file_name(std::string_view name) {
@@ -179,7 +195,8 @@ fs::path OutputDir::subdir(const fs::path& relative) const {
                                                 : "a file is in the way");
       continue;
     }
-    if (::mkdir(p.c_str(), 0755) != 0 && errno != EEXIST) throw WriteError(p, std::strerror(errno));
+    if (::mkdir(p.c_str(), 0755) != 0 && errno != EEXIST)
+      throw WriteError(p, std::error_code(errno, std::generic_category()));
   }
   return p;
 }

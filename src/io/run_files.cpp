@@ -168,7 +168,7 @@ void write_log_csv(const RunLog& log, const std::filesystem::path& file, const S
 void write_run(const RunResult& run, const std::filesystem::path& dir, const StopFlag* stop) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  if (ec) throw WriteError(dir, ec.message());
+  if (ec) throw WriteError(dir, ec);
   remove_file(dir / "summary.json");
   write_log_csv(run.log, dir / "log.csv", stop);
   write_file_atomic(dir / "summary.json", summary_json(run.summary) + "\n", stop);

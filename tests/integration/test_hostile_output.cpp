@@ -271,6 +271,53 @@ TEST(HostileOutput, FullDiskIsExitOneWithAMessageAndNoPartialFile) {
   EXPECT_TRUE(temp_files_under(mnt).empty());
 }
 
+// WriteError carries the system error: a full disk is
+// std::errc::no_space_on_device through write_file_atomic (library, no CLI),
+// a missing directory no_such_file_or_directory, and a failure no system
+// call reported (a file in the way of a subdirectory) has an empty code.
+TEST(HostileOutput, WriteErrorCarriesTheSystemErrorCode) {
+  const fs::path missing = fresh("missing_parent") / "no" / "such" / "file.json";
+  try {
+    hmpc::write_file_atomic(missing, "{}\n");
+    ADD_FAILURE() << "wrote into a missing directory";
+  } catch (const hmpc::WriteError& e) {
+    EXPECT_EQ(e.code(), std::errc::no_such_file_or_directory) << e.what();
+    EXPECT_EQ(e.file(), missing);
+    EXPECT_NE(std::string(e.what()).find(std::generic_category().message(ENOENT)),
+              std::string::npos)
+        << e.what();
+  }
+
+  const fs::path base = fresh("in_the_way");
+  write(base / "sub", "a file where a directory should be\n");
+  try {
+    hmpc::OutputDir dir(base);
+    (void)dir.subdir("sub/deeper");
+    ADD_FAILURE() << "made a directory through a file";
+  } catch (const hmpc::WriteError& e) {
+    EXPECT_FALSE(e.code()) << e.code().message();
+    EXPECT_NE(std::string(e.what()).find("a file is in the way"), std::string::npos) << e.what();
+  }
+
+  const fs::path mnt = fresh("tmpfs_code");
+  fs::create_directories(mnt);
+  if (::mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=64k") != 0)
+    GTEST_SKIP() << "cannot mount a tmpfs here (" << std::strerror(errno)
+                 << "); the full-disk code is not exercised";
+  struct Unmount {
+    fs::path p;
+    ~Unmount() { ::umount2(p.c_str(), MNT_DETACH); }
+  } unmount{mnt};
+  try {
+    hmpc::write_file_atomic(mnt / "big.bin", std::string(256 * 1024, 'x'));
+    ADD_FAILURE() << "256 KiB fit in a 64 KiB tmpfs";
+  } catch (const hmpc::WriteError& e) {
+    EXPECT_EQ(e.code(), std::errc::no_space_on_device) << e.what();
+  }
+  EXPECT_TRUE(temp_files_under(mnt).empty());
+  EXPECT_FALSE(fs::exists(mnt / "big.bin"));
+}
+
 // bench --json to a target that cannot be written is refused before the runs.
 TEST(HostileOutput, BenchJsonToAnUnwritableTargetIsBadInput) {
   const fs::path dir = fresh("bench_dir");

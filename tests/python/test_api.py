@@ -1,6 +1,8 @@
 """The bindings' API: models, kinematics against finite differences, tasks,
 settings validation, and how C++ errors map to Python exceptions."""
 
+import errno
+
 import numpy as np
 import pytest
 
@@ -295,3 +297,21 @@ def test_shipped_data_is_found_from_anywhere(tmp_path, monkeypatch):
 def test_oracle_is_a_run_not_a_controller(robot_d):
     with pytest.raises(ValueError, match="not a feedback controller"):
         hmpc.make_controller("oracle", robot_d)
+
+
+def test_write_errors_carry_the_file_and_errno(robot_d, tmp_path):
+    task_file = tmp_path / "short.yaml"
+    task_file.write_text("spiral: {radius: 0.02, pitch: 0.01, turns: 1, duration: 0.5}\n")
+    run = hmpc.run_closed_loop(robot_d, hmpc.load_task(str(task_file)),
+                               hmpc.RunOptions(controller="hqp"))
+    blocker = tmp_path / "a_file"
+    blocker.write_text("in the way\n")
+    target = blocker / "run"
+    with pytest.raises(hmpc.WriteError) as info:
+        run.write(str(target))
+    e = info.value
+    assert isinstance(e, OSError)
+    assert e.file == str(target) and e.filename == str(target)
+    assert e.errno == errno.ENOTDIR
+    assert e.strerror and e.strerror in str(e)
+    assert not target.exists()

@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <system_error>
 
 namespace hmpc {
 
@@ -24,11 +25,20 @@ using StopFlag = std::atomic<int>;
 /// "cannot write FILE: REASON".
 class WriteError : public std::runtime_error {
  public:
+  /// A failure that no system call reported (a file or symlink in the way):
+  /// code() is empty.
   WriteError(const std::filesystem::path& file, const std::string& reason);
+  /// A failed system call: REASON is the message of `code`, which code()
+  /// returns (errno values are in std::generic_category()).
+  WriteError(const std::filesystem::path& file, std::error_code code);
   const std::filesystem::path& file() const { return file_; }
+  /// The system error behind the failure, e.g. std::errc::no_space_on_device
+  /// for a full disk; empty (false) when there is none.
+  const std::error_code& code() const { return code_; }
 
  private:
   std::filesystem::path file_;
+  std::error_code code_;
 };
 
 /// A stop was requested (StopFlag set) before the output was complete;
@@ -67,6 +77,7 @@ class AtomicFile {
 
  private:
   [[noreturn]] void fail(const std::string& reason);
+  [[noreturn]] void fail(int errnum);  ///< fail() with std::generic_category()'s errnum
   std::filesystem::path target_, tmp_;
   std::FILE* f_ = nullptr;
   const StopFlag* stop_;
