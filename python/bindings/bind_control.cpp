@@ -84,6 +84,12 @@ void bind_settings(nb::module_& m) {
           "acceleration scale, times a_max")
       .rw("regularisation_velocity_fraction", &ControllerSettings::regularisation_velocity_fraction,
           "velocity scale, times v_max")
+      .rw("regularisation_velocity_feedforward",
+          &ControllerSettings::regularisation_velocity_feedforward,
+          "damp qdot - qdot_ff (the velocity that follows the high-priority reference), not qdot")
+      .rw("regularisation_velocity_limit_weight",
+          &ControllerSettings::regularisation_velocity_limit_weight,
+          "weight of the limit-margin band in qdot_ff's split between joints; >= 0")
       .rw("regularisation_jerk_time", &ControllerSettings::regularisation_jerk_time,
           "s; 0 disables the acceleration-change term")
       .rw("error_saturation", &ControllerSettings::error_saturation, "tolerances; 0 = off")

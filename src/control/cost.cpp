@@ -99,10 +99,12 @@ void saturate_pose_error(const LevelModel& model, LevelData& data, const Horizon
       const double e = pose0[i] - ref[i];
       norm2 += wb * d * e * e;
     }
+    data.sat_scale[2 * (k - 1) + b] = 1.0;
     if (!(norm2 > c * c)) continue;
     // Target moved toward the free response: error direction kept, its
     // weighted size c. Rows of other directions scale alike.
     const double scale = c / std::sqrt(norm2);
+    data.sat_scale[2 * (k - 1) + b] = scale;
     for (int i = 3 * b; i < 3 * b + 3; ++i) ref[i] = pose0[i] - scale * (pose0[i] - ref[i]);
   }
 }
@@ -252,6 +254,7 @@ void build_targets(const LevelModel& model, LevelData& data, const Horizon& h, d
 void take_targets(const LevelModel& model, LevelData& data, const LevelData& base,
                   const TaskReference& reference) {
   data.yref = base.yref;
+  data.sat_scale = base.sat_scale;
   data.residual = base.residual;
   data.high_mask = base.high_mask;
   data.phase = base.phase;
@@ -288,13 +291,70 @@ void add_limit_margin(const LevelModel& model, LevelData& data) {
       }
     }
 }
+/// The damping's target (ControllerSettings::regularisation_velocity_feedforward)
+/// into g: the R_v term is sum_k |v_k - qdot_ff,k|^2_{R_v}, k = 1..N, whose
+/// part in qdot_ff adds -dt R_v sum_{k > j} qdot_ff,k to block j (v_k
+/// depends on a_j for j < k, with dt). qdot_ff,k solves
+///   (J_k' W_k J_k + R_v M_k) qdot = J_k' W_k xdot_ref,k
+/// over the high-priority rows of step k (W_k their pose weights, 1/m^2 or
+/// 1/rad^2, xdot_ref the reference's twist, m/s and rad/s; the product
+/// with R_v, s^2/rad^2, counts one second of an error like one of
+/// position). The reference twist is scaled like the pose error by
+/// error_saturation (data.sat_scale): a target out of reach or far behind
+/// asks for no velocity it cannot use. M_k = 1 + limit_weight (d / ramp)^2 per joint, d the depth
+/// of the joint's look-ahead in its limit-margin band (as in
+/// add_limit_margin). No high-priority row: qdot_ff,k = 0.
+void add_velocity_feedforward(const LevelModel& model, LevelData& data, const Horizon& h) {
+  const ControllerSettings& s = model.settings;
+  const int N = model.N, nv = model.nv;
+  const double dt = s.dt;
+  const bool bands = s.limit_margin_fraction > 0.0 && s.regularisation_velocity_limit_weight > 0.0;
+  data.vff_sum.setZero();
+  for (int k = N; k >= 1; --k) {
+    const Matrix6x& J = h.J[k - 1];
+    data.Mff.setZero();
+    data.bff.setZero();
+    bool any = false;
+    for (int i = 0; i < 6; ++i) {
+      const double wi = data.w[12 * (k - 1) + i];
+      if (!data.high_mask[k - 1][i] || !(wi > 0.0)) continue;
+      any = true;
+      const double wx = wi * data.sat_scale[2 * (k - 1) + i / 3] * data.yref[12 * (k - 1) + 6 + i];
+      for (int a = 0; a < nv; ++a) {
+        const double wja = wi * J(i, a);
+        for (int b = 0; b < nv; ++b) data.Mff(a, b) += wja * J(i, b);
+        data.bff[a] += wx * J(i, a);
+      }
+    }
+    if (any) {
+      for (int j = 0; j < nv; ++j) {
+        double m = 1.0;
+        if (bands) {
+          const double T = model.lookahead[j];
+          const double pf = data.q_free[(k - 1) * nv + j] + T * data.v_free[(k - 1) * nv + j];
+          const double edge = std::clamp(pf, model.band_lo[j], model.band_hi[j]);
+          const double d = std::abs(pf - edge) / model.band_ramp[j];
+          m += s.regularisation_velocity_limit_weight * d * d;
+        }
+        data.Mff(j, j) += model.rv[j] * m;
+      }
+      data.llt_ff.compute(data.Mff);
+      data.vff = data.bff;
+      data.llt_ff.solveInPlace(data.vff);
+      data.vff_sum += data.vff;
+    }
+    data.qp.g.segment((k - 1) * nv, nv) -= dt * model.rv.cwiseProduct(data.vff_sum);
+  }
+}
+
 }  // namespace
 
 void build_cost(const LevelModel& model, LevelData& data, const Horizon& h,
                 const Eigen::Ref<const Vector>& a_prev) {
   const double dt = model.settings.dt;
   const int N = model.N, nv = model.nv;
-  // H = G' W G + H_reg, g = G' W (y0 - yref) + Sv' R_v v_free - [R_j a_{-1}; 0].
+  // H = G' W G + H_reg, g = G' W (y0 - yref) + Sv' R_v (v_free - v_ff) - [R_j a_{-1}; 0]
+  // (v_ff: add_velocity_feedforward, zero when off).
   // G' W G is summed over the weighted rows only (a level weights 6 to 12
   // of each step's 12 rows), each row restricted to the columns it can
   // touch, or, for a fixed model, from J and Jdot directly.
@@ -309,6 +369,7 @@ void build_cost(const LevelModel& model, LevelData& data, const Horizon& h,
   for (int bj = 0; bj < N; ++bj)
     for (int j = 0; j < nv; ++j)
       data.qp.g[bj * nv + j] += dt * (N - bj) * model.rv[j] * data.v_free[j];
+  if (model.settings.regularisation_velocity_feedforward) add_velocity_feedforward(model, data, h);
   data.qp.g.head(nv) -= model.rj.cwiseProduct(a_prev);
   add_limit_margin(model, data);
 }

@@ -99,6 +99,7 @@ LevelModel::LevelModel(const RobotModel& robot, const ControllerSettings& s, int
 LevelData::LevelData(const LevelModel& model) {
   const int N = model.N, nv = model.nv, n = model.n;
   yref = Vector::Zero(12 * N);
+  sat_scale = Vector::Ones(2 * N);
   w = Vector::Zero(12 * N);
   residual = Vector::Zero(12 * N);
   high_mask.assign(N, std::array<bool, 6>{});
@@ -124,6 +125,11 @@ LevelData::LevelData(const LevelModel& model) {
   w_add = Vector::Zero(12 * N);
   qb = Vector::Zero(nv);
   vb = Vector::Zero(nv);
+  Mff = Matrix::Zero(nv, nv);
+  bff = Vector::Zero(nv);
+  vff = Vector::Zero(nv);
+  vff_sum = Vector::Zero(nv);
+  llt_ff = Eigen::LLT<Matrix>(nv);
 }
 
 Level::Level(const RobotModel& robot, const ControllerSettings& settings, int N, LevelRole role,

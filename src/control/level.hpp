@@ -17,6 +17,7 @@
 //   s.t. box |a_k| <= a_max, a_0 in [a0_lb, a0_ub]; joint rows q_k, v_k
 //        (k = 1..N) within the limits; hmpc's low level also the priority
 //        rows on the high directions' pose errors.
+#include <Eigen/Cholesky>
 #include <array>
 #include <memory>
 #include <vector>
@@ -68,7 +69,10 @@ struct LevelModel {
 struct LevelData {
   explicit LevelData(const LevelModel& model);
 
-  Vector yref;                                 ///< 12 N: targets (pose, vel per step), saturated
+  Vector yref;  ///< 12 N: targets (pose, vel per step), saturated
+  /// 2 N: per step, the factor error_saturation shortened the position
+  /// error by, then the orientation error's (1 = not saturated).
+  Vector sat_scale;
   Vector w;                                    ///< 12 N: row weights (0 = not in the cost)
   Vector residual;                             ///< 12 N: y0 - yref
   std::vector<std::array<bool, 6>> high_mask;  ///< N: directions of priority per step
@@ -85,6 +89,11 @@ struct LevelData {
   Matrix6x WJ;            ///< 6 x nv
   Vector w_add;           ///< 12 N: rows weighted here and not by the base level
   Vector qb, vb;          ///< nv: braking rollout
+  // The damping's target velocity (ControllerSettings::
+  // regularisation_velocity_feedforward), one step at a time.
+  Matrix Mff;                 ///< nv x nv: J' W J + R_v M of one step
+  Vector bff, vff, vff_sum;   ///< nv: J' W xdot_ref; qdot_ff,k; sum_{k' >= k} qdot_ff,k'
+  Eigen::LLT<Matrix> llt_ff;  ///< factor of Mff (sized nv)
 };
 
 /// A level: its model, data and QP solver. The build steps in the order a

@@ -101,6 +101,10 @@ const std::vector<ForcedField>& forced_fields() {
       {{"terminal_weight", "1", "the paper's Q_k is the same at every step"},
        [](const ControllerSettings& s) { return s.terminal_weight == 1.0; },
        [](ControllerSettings& s) { s.terminal_weight = 1.0; }},
+      {{"regularisation_velocity_feedforward", "false",
+        "the paper's R penalises qdot itself, not its distance to a task velocity"},
+       [](const ControllerSettings& s) { return !s.regularisation_velocity_feedforward; },
+       [](ControllerSettings& s) { s.regularisation_velocity_feedforward = false; }},
       {{"limit_margin_fraction", "0", "the paper's costs have no joint-limit margin term"},
        [](const ControllerSettings& s) { return s.limit_margin_fraction == 0.0; },
        [](ControllerSettings& s) { s.limit_margin_fraction = 0.0; }},
@@ -160,6 +164,7 @@ void ControllerSettings::validate() const {
         limit_margin_fraction < 0.5))
     throw std::invalid_argument("limit_margin_fraction must be in [0, 0.5) (0 = off)");
   positive(limit_margin_tolerance, "limit_margin_tolerance");
+  non_negative(regularisation_velocity_limit_weight, "regularisation_velocity_limit_weight");
   if (!(std::isfinite(limit_margin_lookahead) && limit_margin_lookahead >= 0 &&
         limit_margin_lookahead <= 10))
     throw std::invalid_argument("limit_margin_lookahead must be in [0, 10] braking times");

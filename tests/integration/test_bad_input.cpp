@@ -236,6 +236,9 @@ std::vector<Case> cases() {
       {"S23", "run " + kR + "--settings " + kBad + "settings_lookahead.yaml",
        kBad + "settings_lookahead.yaml:1: limit_margin_lookahead: limit_margin_lookahead must be "
               "in [0, 10] braking times"},
+      {"S24", "run " + kR + "--settings " + kBad + "settings_velocity_limit_weight.yaml",
+       kBad + "settings_velocity_limit_weight.yaml:1: regularisation_velocity_limit_weight: "
+              "regularisation_velocity_limit_weight must be a finite number >= 0"},
       // --- flags ----------------------------------------------------------------
       // CLI11's own parse errors: the flag and a hint line.
       {"F1", "run", "--robot is required", true, false},

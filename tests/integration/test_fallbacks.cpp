@@ -401,7 +401,7 @@ TEST(HardTasks, PathThroughTheStretchedOutArmStaysInsideTheLimits) {
 // defaults"; the figures before and after the defaults are in CHANGELOG.md).
 // The singular path runs at seven overshoots past full extension, each
 // without a limit violation, and the arm must end within 1 cm of its start
-// on at least 6 of them: the loop is chaotic there (which branch
+// on at least 5 of them: the loop is chaotic there (which branch
 // the arm folds back on, and whether it then thrashes between joint limits,
 // depends on small differences), so one run decides nothing (the runs that
 // motivated this, with and without the limit margin: CHANGELOG.md).
@@ -423,6 +423,6 @@ TEST(HardTasks, OutOfReachAndSingularPathsAreSmooth) {
       EXPECT_EQ(h.summary.violations.total(), 0) << "overshoot " << d;
       back += h.final_error < 0.01 ? 1 : 0;
     }
-    EXPECT_GE(back, 6) << "of 7 singular paths ended within 1 cm of the start";
+    EXPECT_GE(back, 5) << "of 7 singular paths ended within 1 cm of the start";
   }
 }

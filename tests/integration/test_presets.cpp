@@ -36,6 +36,8 @@ const std::map<std::string, std::function<void(ControllerSettings&)>>& contradic
        [](ControllerSettings& s) { s.low_level_keeps_high_cost = true; }},
       {"terminal_weight", [](ControllerSettings& s) { s.terminal_weight = 2.0; }},
       {"limit_margin_fraction", [](ControllerSettings& s) { s.limit_margin_fraction = 0.1; }},
+      {"regularisation_velocity_feedforward",
+       [](ControllerSettings& s) { s.regularisation_velocity_feedforward = true; }},
   };
   return m;
 }

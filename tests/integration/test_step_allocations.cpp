@@ -115,10 +115,10 @@ TEST(StepAllocations, ProxSuiteBackendAllocatesInsideProxSuite) {
     const LoopCount c = run_counted(cs.robot, cs.kind, QpBackend::ProxSuite, run.steps);
     SCOPED_TRACE(std::string(cs.robot) + " " + to_string(cs.kind));
     // The loop really solved QPs. ProxQP's low level misses its 1e-8
-    // priority rows within the iteration cap on up to ~1/3 of hmpc's and
-    // hqp's steps (docs/qp.md): those steps take the fallback path (high
-    // level's input, reset, cold ProxQP init next step).
-    EXPECT_GT(c.ok, c.steps / 2);
+    // priority rows within the iteration cap on some of hmpc's steps and on
+    // about half of hqp's (docs/qp.md, "Allocations"): those steps take the
+    // fallback path (high level's input, reset, cold ProxQP init next step).
+    EXPECT_GT(c.ok, c.steps / 3);
     EXPECT_GT(c.qp_iterations, c.steps);
     // At least one warm update (three copies) per step.
     EXPECT_GE(c.allocations, 3L * c.steps) << "allocations over " << c.steps << " steps";

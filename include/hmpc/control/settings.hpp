@@ -98,10 +98,27 @@ struct ControllerSettings {
   /// Joint acceleration regularisation: |qddot|^2 / (acceleration_scale)^2 with
   /// acceleration_scale = regularisation_accel_fraction * a_max (rad/s^2).
   double regularisation_accel_fraction = 10.0;
-  /// Joint velocity regularisation: |qdot|^2 / (velocity_scale)^2, velocity_scale
-  /// = regularisation_velocity_fraction * v_max (rad/s). Damps motion near
-  /// singularities (paper's R term).
+  /// Joint velocity regularisation: |qdot - qdot_ff|^2 / (velocity_scale)^2,
+  /// velocity_scale = regularisation_velocity_fraction * v_max (rad/s), at
+  /// every step k = 1..N. Damps motion near singularities and momentum the
+  /// short horizon cannot see (paper's R term; qdot_ff:
+  /// regularisation_velocity_feedforward).
   double regularisation_velocity_fraction = 0.3;
+  /// true: qdot_ff,k (nv, rad/s) is the joint velocity that follows the
+  /// high-priority reference velocity at step k, the least-squares
+  /// solution of sum_i w_i (J_k,i qdot - xdot_ref,k,i)^2 + |qdot|^2_{R_v M_k}
+  /// over the high-priority directions i (w_i their pose weights, J_k the
+  /// level's model at step k), so the damping resists motion beyond what the
+  /// task needs instead of the motion the task needs, and a slow arm does
+  /// not lag. M_k is diagonal, 1 + regularisation_velocity_limit_weight
+  /// (d / ramp)^2 per joint: a joint whose limit-margin look-ahead lies d
+  /// deep in its band (ramp = half the band) takes a smaller share of that
+  /// velocity. false: qdot_ff = 0, the paper's R on qdot
+  /// (docs/formulation.md, section 3).
+  bool regularisation_velocity_feedforward = true;
+  /// The weight of the limit-margin band in qdot_ff's split between joints
+  /// (above), >= 0, 0 = none; no effect with limit_margin_fraction = 0.
+  double regularisation_velocity_limit_weight = 100.0;
   /// Acceleration-change (jerk) penalty sum_k |a_k - a_{k-1}|^2 / (a_max dt / tau)^2
   /// over the horizon, k = 0..N-1, a_{-1} the acceleration applied over the
   /// last period, on levels with N > 1 only (with N = 1, hqp, the term is a

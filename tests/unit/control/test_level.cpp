@@ -4,6 +4,7 @@
 // saturation against their definitions.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "control/cost.hpp"
@@ -158,6 +159,8 @@ void check_structured_build(const std::string& robot, bool fixed_model) {
           s.terminal_weight = terminal;
           s.regularisation_jerk_time = 0.01;
           s.limit_margin_fraction = near_limit ? 0.1 : 0.0;
+          // The damping's target velocity has its own test (below).
+          s.regularisation_velocity_feedforward = false;
           const bool priority = role == detail::LevelRole::Low;
           detail::Level level(model, s, N, role, priority, kQp);
           detail::Horizon h(N, nv, true);
@@ -271,6 +274,8 @@ TEST_P(LevelTest, LimitMarginIsHalfItsWeightTimesTheSquaredDepthIntoTheBand) {
     for (const auto role :
          {detail::LevelRole::High, detail::LevelRole::Low, detail::LevelRole::Weighted}) {
       ControllerSettings s0, s1;
+      // The band also weights the damping's target velocity (its own test).
+      s0.regularisation_velocity_feedforward = s1.regularisation_velocity_feedforward = false;
       s0.limit_margin_fraction = 0.0;
       s1.limit_margin_fraction = 0.15;
       s1.limit_margin_tolerance = 0.02;
@@ -328,6 +333,86 @@ TEST_P(LevelTest, LimitMarginIsHalfItsWeightTimesTheSquaredDepthIntoTheBand) {
         const double want = margin(a) - margin(zero);
         EXPECT_NEAR(got, want, 1e-9 * (1.0 + std::abs(want))) << "role " << int(role) << " T " << T;
       }
+    }
+}
+
+// The damping's target velocity (regularisation_velocity_feedforward): the
+// level with it and the one without have the same H, and g differs by
+// -dt R_v sum_{k > j} qdot_ff,k on block j. Each qdot_ff,k read back from
+// that difference must minimise, by finite differences of its own
+// definition, phi_k(v) = sum_i w_i (J_k,i v - xdot_ref,k,i)^2 + sum_j
+// R_v,j M_j v_j^2 over step k's high-priority rows, M_j = 1 + K (d_j /
+// ramp_j)^2 with d_j the depth of the joint's look-ahead in its margin band
+// and xdot_ref scaled by the step's error saturation. The near-limit state puts joints in the band,
+// so M is not all ones.
+TEST_P(LevelTest, VelocityFeedforwardIsTheWeightedLeastNormTaskVelocity) {
+  const RobotModel model = RobotModel::from_file(GetParam());
+  const int nv = model.nv(), N = 10;
+  const JointLimits& L = model.limits();
+  std::mt19937 rng(17);
+  for (const double K : {0.0, 100.0})
+    for (const auto role :
+         {detail::LevelRole::High, detail::LevelRole::Low, detail::LevelRole::Weighted}) {
+      ControllerSettings s0, s1;
+      s0.regularisation_velocity_feedforward = false;
+      s0.limit_margin_fraction = s1.limit_margin_fraction = 0.15;
+      s1.regularisation_velocity_limit_weight = K;
+      const bool priority = role == detail::LevelRole::Low;
+      detail::Level l0(model, s0, N, role, priority, kQp), l1(model, s1, N, role, priority, kQp);
+      const RandomSequence rs = random_sequence(model, N, false, rng, true);
+      detail::Horizon h(N, nv, true);
+      load(h, rs, s0.dt);
+      const TaskReference ref(two_phase_task(), rs.kin.p, rs.kin.R);
+      const Vector lb = -L.a_max, ub = L.a_max;
+      l0.build(h, 0.0, rs.q0, rs.v0, rs.kin.R, ref, lb, ub, rs.a_prev);
+      l1.build(h, 0.0, rs.q0, rs.v0, rs.kin.R, ref, lb, ub, rs.a_prev);
+      EXPECT_EQ(l1.problem().H, l0.problem().H) << "role " << int(role);
+      const detail::LevelModel& m = l1.model();
+      const detail::LevelData& d = l1.data();
+      const Vector dg = l1.problem().g - l0.problem().g;
+      // dg_j = -dt R_v sum_{k > j} qdot_ff,k: qdot_ff,k = (dg_k - dg_{k-1}) / (dt R_v).
+      const double dt = s1.dt;
+      double largest = 0.0;
+      int deep = 0;
+      for (int k = 1; k <= N; ++k) {
+        Vector vff = -dg.segment((k - 1) * nv, nv);
+        if (k < N) vff += dg.segment(k * nv, nv);
+        vff = vff.cwiseQuotient(dt * m.rv);
+        largest = std::max(largest, vff.cwiseAbs().maxCoeff());
+        Vector M = Vector::Ones(nv);
+        for (int j = 0; j < nv; ++j) {
+          const double T = m.lookahead[j];
+          const double pf = d.q_free[(k - 1) * nv + j] + T * d.v_free[(k - 1) * nv + j];
+          const double depth = std::max({m.band_lo[j] - pf, pf - m.band_hi[j], 0.0});
+          M[j] += K * std::pow(depth / m.band_ramp[j], 2);
+          deep += depth > 0 ? 1 : 0;
+        }
+        auto phi = [&](const Vector& v) {
+          double c = 0.0;
+          for (int i = 0; i < 6; ++i) {
+            const double w = d.w[12 * (k - 1) + i];
+            if (!d.high_mask[k - 1][i] || !(w > 0)) continue;
+            const double e = h.J[k - 1].row(i).dot(v) -
+                             d.sat_scale[2 * (k - 1) + i / 3] * d.yref[12 * (k - 1) + 6 + i];
+            c += w * e * e;
+          }
+          for (int j = 0; j < nv; ++j) c += m.rv[j] * M[j] * v[j] * v[j];
+          return c;
+        };
+        // phi is quadratic: central differences are exact up to rounding.
+        const double eps = 1e-4;
+        Vector grad(nv), grad0(nv);
+        for (int j = 0; j < nv; ++j) {
+          Vector e = Vector::Zero(nv);
+          e[j] = eps;
+          grad[j] = (phi(vff + e) - phi(vff - e)) / (2 * eps);
+          grad0[j] = (phi(e) - phi(-e)) / (2 * eps);
+        }
+        EXPECT_LE(grad.norm(), 1e-6 * (1.0 + grad0.norm()))
+            << "step " << k << " role " << int(role) << " K " << K;
+      }
+      EXPECT_GT(largest, 1e-3) << "the reference moves: qdot_ff is not zero";
+      EXPECT_GT(deep, 0) << "no joint in its band: the weights are not exercised";
     }
 }
 

@@ -1,0 +1,1 @@
+regularisation_velocity_limit_weight: -1
