@@ -294,21 +294,27 @@ void add_limit_margin(const LevelModel& model, LevelData& data) {
 /// The damping's target (ControllerSettings::regularisation_velocity_feedforward)
 /// into g: the R_v term is sum_k |v_k - qdot_ff,k|^2_{R_v}, k = 1..N, whose
 /// part in qdot_ff adds -dt R_v sum_{k > j} qdot_ff,k to block j (v_k
-/// depends on a_j for j < k, with dt). qdot_ff,k solves
-///   (J_k' W_k J_k + R_v M_k) qdot = J_k' W_k xdot_ref,k
-/// over the high-priority rows of step k (W_k their pose weights, 1/m^2 or
-/// 1/rad^2, xdot_ref the reference's twist, m/s and rad/s; the product
-/// with R_v, s^2/rad^2, counts one second of an error like one of
-/// position). The reference twist is scaled like the pose error by
-/// error_saturation (data.sat_scale): a target out of reach or far behind
-/// asks for no velocity it cannot use. M_k = 1 + limit_weight (d / ramp)^2 per joint, d the depth
-/// of the joint's look-ahead in its limit-margin band (as in
-/// add_limit_margin). No high-priority row: qdot_ff,k = 0.
+/// depends on a_j for j < k, with dt). qdot_ff,k (nv, rad/s) solves
+///   (J' W J + R_v M_k) qdot = J' W xdot_ref,k
+/// over the task's high-priority rows at step k, with J = h.J[k - 1] (the
+/// model the prediction uses over step k; 6 x nv, world-aligned), W their
+/// task weights 1/position_tolerance^2 or 1/orientation_tolerance^2 (the
+/// same on every level and step, whatever the level's own cost weighs),
+/// xdot_ref the reference's twist (m/s, rad/s) scaled like the pose error
+/// by error_saturation (data.sat_scale: a target out of reach or far
+/// behind asks for no velocity it cannot use); the two sums are added as
+/// if the first were times one second squared. M_k = 1 + limit_weight
+/// (d / ramp)^2 per joint, d the depth of the joint's free look-ahead
+/// q_free + T v_free in its limit-margin band (as in add_limit_margin).
+/// No high-priority row, or a factor that fails (a non-finite J):
+/// qdot_ff,k = 0.
 void add_velocity_feedforward(const LevelModel& model, LevelData& data, const Horizon& h) {
   const ControllerSettings& s = model.settings;
   const int N = model.N, nv = model.nv;
   const double dt = s.dt;
   const bool bands = s.limit_margin_fraction > 0.0 && s.regularisation_velocity_limit_weight > 0.0;
+  const double wp = 1.0 / (s.position_tolerance * s.position_tolerance);
+  const double wo = 1.0 / (s.orientation_tolerance * s.orientation_tolerance);
   data.vff_sum.setZero();
   for (int k = N; k >= 1; --k) {
     const Matrix6x& J = h.J[k - 1];
@@ -316,8 +322,8 @@ void add_velocity_feedforward(const LevelModel& model, LevelData& data, const Ho
     data.bff.setZero();
     bool any = false;
     for (int i = 0; i < 6; ++i) {
-      const double wi = data.w[12 * (k - 1) + i];
-      if (!data.high_mask[k - 1][i] || !(wi > 0.0)) continue;
+      if (!data.high_mask[k - 1][i]) continue;
+      const double wi = i < 3 ? wp : wo;
       any = true;
       const double wx = wi * data.sat_scale[2 * (k - 1) + i / 3] * data.yref[12 * (k - 1) + 6 + i];
       for (int a = 0; a < nv; ++a) {
@@ -339,9 +345,11 @@ void add_velocity_feedforward(const LevelModel& model, LevelData& data, const Ho
         data.Mff(j, j) += model.rv[j] * m;
       }
       data.llt_ff.compute(data.Mff);
-      data.vff = data.bff;
-      data.llt_ff.solveInPlace(data.vff);
-      data.vff_sum += data.vff;
+      if (data.llt_ff.info() == Eigen::Success) {
+        data.vff = data.bff;
+        data.llt_ff.solveInPlace(data.vff);
+        if (data.vff.allFinite()) data.vff_sum += data.vff;
+      }
     }
     data.qp.g.segment((k - 1) * nv, nv) -= dt * model.rv.cwiseProduct(data.vff_sum);
   }

@@ -116,7 +116,7 @@ TEST(StepAllocations, ProxSuiteBackendAllocatesInsideProxSuite) {
     SCOPED_TRACE(std::string(cs.robot) + " " + to_string(cs.kind));
     // The loop really solved QPs. ProxQP's low level misses its 1e-8
     // priority rows within the iteration cap on some of hmpc's steps and on
-    // about half of hqp's (docs/qp.md, "Allocations"): those steps take the
+    // many of hqp's (docs/qp.md, "Allocations"): those steps take the
     // fallback path (high level's input, reset, cold ProxQP init next step).
     EXPECT_GT(c.ok, c.steps / 3);
     EXPECT_GT(c.qp_iterations, c.steps);

@@ -106,9 +106,10 @@ struct ControllerSettings {
   double regularisation_velocity_fraction = 0.3;
   /// true: qdot_ff,k (nv, rad/s) is the joint velocity that follows the
   /// high-priority reference velocity at step k, the least-squares
-  /// solution of sum_i w_i (J_k,i qdot - xdot_ref,k,i)^2 + |qdot|^2_{R_v M_k}
-  /// over the high-priority directions i (w_i their pose weights, J_k the
-  /// level's model at step k), so the damping resists motion beyond what the
+  /// solution of sum_i w_i (J_i qdot - xdot_ref,k,i)^2 + |qdot|^2_{R_v M_k}
+  /// over the high-priority directions i (w_i = 1/position_tolerance^2 or
+  /// 1/orientation_tolerance^2, J the model the level's prediction uses
+  /// over step k), so the damping resists motion beyond what the
   /// task needs instead of the motion the task needs, and a slow arm does
   /// not lag. M_k is diagonal, 1 + regularisation_velocity_limit_weight
   /// (d / ramp)^2 per joint: a joint whose limit-margin look-ahead lies d

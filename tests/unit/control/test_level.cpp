@@ -390,8 +390,10 @@ TEST_P(LevelTest, VelocityFeedforwardIsTheWeightedLeastNormTaskVelocity) {
         auto phi = [&](const Vector& v) {
           double c = 0.0;
           for (int i = 0; i < 6; ++i) {
-            const double w = d.w[12 * (k - 1) + i];
-            if (!d.high_mask[k - 1][i] || !(w > 0)) continue;
+            // The task's weights, not the level's (which may weigh 0).
+            const double w = i < 3 ? 1.0 / std::pow(s1.position_tolerance, 2)
+                                   : 1.0 / std::pow(s1.orientation_tolerance, 2);
+            if (!d.high_mask[k - 1][i]) continue;
             const double e = h.J[k - 1].row(i).dot(v) -
                              d.sat_scale[2 * (k - 1) + i / 3] * d.yref[12 * (k - 1) + 6 + i];
             c += w * e * e;
