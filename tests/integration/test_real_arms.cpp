@@ -1,9 +1,11 @@
 // The real arms of example-robot-data, loaded as their URDFs give them (no
 // hand-picked home: the home rule chooses it), through the same closed-loop
 // fixture on the spiral and the square with the same default settings:
-// hmpc completes both with no violation and no fallback; mpc and hqp keep
-// every joint limit (whether they complete is measured, docs/results.md,
-// not promised).
+// hmpc completes both with no violation and no fallback, with a median
+// high-priority position error under 0.1 mm (the oracle bar's absolute
+// form; the oracle itself is compared in docs/results.md, "Real arms");
+// mpc and hqp keep every joint limit (whether they complete is measured,
+// docs/results.md, not promised).
 #include <gtest/gtest.h>
 
 #include <string>
@@ -63,6 +65,7 @@ TEST_P(RealArmLoop, KeepsEveryLimitAndHmpcCompletes) {
     EXPECT_TRUE(s.completed) << arm << " " << task << ": max position error "
                              << s.position_error[3].max << " m";
     EXPECT_EQ(s.fallbacks, 0);
+    EXPECT_LT(s.position_error[3].median, 1e-4) << arm << " " << task << ": median, m";
   }
 }
 
