@@ -263,6 +263,16 @@ void take_targets(const LevelModel& model, LevelData& data, const LevelData& bas
 }
 
 namespace {
+/// How far joint i's free look-ahead position at step k, p_free_k,i =
+/// q_free_k,i + T_i v_free_k,i (T_i = LevelModel::lookahead_i, s), lies
+/// past its limit-margin band's edge (rad: negative below band_lo, positive
+/// above band_hi, 0 outside the band).
+double band_offset(const LevelModel& model, const LevelData& data, int k, int i) {
+  const int r = (k - 1) * model.nv + i;
+  const double pf = data.q_free[r] + model.lookahead[i] * data.v_free[r];
+  return pf - std::clamp(pf, model.band_lo[i], model.band_hi[i]);
+}
+
 /// The limit-margin term (LevelModel::wm) into data.qp.H and g: for each
 /// joint i and step k whose free look-ahead position p_free_k,i = q_free_k,i
 /// + T v_free_k,i (T = LevelModel::lookahead_i, s) lies d deep in the band,
@@ -276,12 +286,11 @@ void add_limit_margin(const LevelModel& model, LevelData& data) {
   const double dt = model.settings.dt, dt2 = dt * dt;
   for (int k = 1; k <= N; ++k)
     for (int i = 0; i < nv; ++i) {
-      const double T = model.lookahead[i], Tdt = T * dt;
-      const double pf = data.q_free[(k - 1) * nv + i] + T * data.v_free[(k - 1) * nv + i];
-      const double edge = std::clamp(pf, model.band_lo[i], model.band_hi[i]);
-      if (pf == edge) continue;
-      const double w = model.wm * std::min(1.0, std::abs(pf - edge) / model.band_ramp[i]);
-      const double r = w * (pf - edge);
+      const double off = band_offset(model, data, k, i);
+      if (off == 0.0) continue;
+      const double Tdt = model.lookahead[i] * dt;
+      const double w = model.wm * std::min(1.0, std::abs(off) / model.band_ramp[i]);
+      const double r = w * off;
       for (int j = 0; j < k; ++j) {
         const double sj = dt2 * (k - j - 0.5) + Tdt;
         data.qp.g[j * nv + i] += sj * r;
@@ -304,8 +313,8 @@ void add_limit_margin(const LevelModel& model, LevelData& data) {
 /// by error_saturation (data.sat_scale: a target out of reach or far
 /// behind asks for no velocity it cannot use); the two sums are added as
 /// if the first were times one second squared. M_k = 1 + limit_weight
-/// (d / ramp)^2 per joint, d the depth of the joint's free look-ahead
-/// q_free + T v_free in its limit-margin band (as in add_limit_margin).
+/// (d / ramp)^2 per joint, d = band_offset(), the depth of the joint's
+/// free look-ahead in its limit-margin band.
 /// No high-priority row, or a factor that fails (a non-finite J):
 /// qdot_ff,k = 0.
 void add_velocity_feedforward(const LevelModel& model, LevelData& data, const Horizon& h) {
@@ -336,10 +345,7 @@ void add_velocity_feedforward(const LevelModel& model, LevelData& data, const Ho
       for (int j = 0; j < nv; ++j) {
         double m = 1.0;
         if (bands) {
-          const double T = model.lookahead[j];
-          const double pf = data.q_free[(k - 1) * nv + j] + T * data.v_free[(k - 1) * nv + j];
-          const double edge = std::clamp(pf, model.band_lo[j], model.band_hi[j]);
-          const double d = std::abs(pf - edge) / model.band_ramp[j];
+          const double d = band_offset(model, data, k, j) / model.band_ramp[j];
           m += s.regularisation_velocity_limit_weight * d * d;
         }
         data.Mff(j, j) += model.rv[j] * m;
