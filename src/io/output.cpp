@@ -24,6 +24,10 @@ std::string signal_name(int sig) {
   if (sig == SIGTERM) return "SIGTERM";
   return "signal " + std::to_string(sig);
 }
+
+/// A failed system call's errno as an error code; a call that failed
+/// without setting errno still has one: EIO.
+std::error_code errno_code(int e) { return {e != 0 ? e : EIO, std::generic_category()}; }
 }  // namespace
 
 WriteError::WriteError(const fs::path& file, const std::string& reason)
@@ -57,7 +61,7 @@ AtomicFile::AtomicFile(fs::path target, const StopFlag* stop)
   if (fd < 0) {
     const int e = errno;
     tmp_.clear();
-    throw WriteError(target_, std::error_code(e, std::generic_category()));
+    throw WriteError(target_, errno_code(e));
   }
   f_ = ::fdopen(fd, "w");
   if (f_ == nullptr) {
@@ -65,7 +69,7 @@ AtomicFile::AtomicFile(fs::path target, const StopFlag* stop)
     ::close(fd);
     ::unlink(tmp_.c_str());
     tmp_.clear();
-    throw WriteError(target_, std::error_code(e, std::generic_category()));
+    throw WriteError(target_, errno_code(e));
   }
 }
 
@@ -74,22 +78,21 @@ AtomicFile::~AtomicFile() {
   if (!committed_ && !tmp_.empty()) ::unlink(tmp_.c_str());
 }
 
-void AtomicFile::fail(const std::string& reason) {
+void AtomicFile::discard() noexcept {
   if (f_ != nullptr) std::fclose(f_);
   f_ = nullptr;
   if (!tmp_.empty()) ::unlink(tmp_.c_str());
   tmp_.clear();
+}
+
+void AtomicFile::fail(const std::string& reason) {
+  discard();
   throw WriteError(target_, reason);
 }
 
 void AtomicFile::fail(int errnum) {
-  // Captured before the clean-up, which may set errno again. A call that
-  // failed without setting errno still has a code: EIO.
-  const std::error_code code(errnum != 0 ? errnum : EIO, std::generic_category());
-  if (f_ != nullptr) std::fclose(f_);
-  f_ = nullptr;
-  if (!tmp_.empty()) ::unlink(tmp_.c_str());
-  tmp_.clear();
+  const std::error_code code = errno_code(errnum);  // before discard() sets errno again
+  discard();
   throw WriteError(target_, code);
 }
 
@@ -132,8 +135,7 @@ void write_file_atomic(const fs::path& target, std::string_view text, const Stop
 }
 
 void remove_file(const fs::path& file) {
-  if (::unlink(file.c_str()) != 0 && errno != ENOENT)
-    throw WriteError(file, std::error_code(errno, std::generic_category()));
+  if (::unlink(file.c_str()) != 0 && errno != ENOENT) throw WriteError(file, errno_code(errno));
 }
 
 std::string safe_file_name(std::string_view name) {
@@ -195,8 +197,7 @@ fs::path OutputDir::subdir(const fs::path& relative) const {
                                                 : "a file is in the way");
       continue;
     }
-    if (::mkdir(p.c_str(), 0755) != 0 && errno != EEXIST)
-      throw WriteError(p, std::error_code(errno, std::generic_category()));
+    if (::mkdir(p.c_str(), 0755) != 0 && errno != EEXIST) throw WriteError(p, errno_code(errno));
   }
   return p;
 }

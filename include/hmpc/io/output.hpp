@@ -78,6 +78,7 @@ class AtomicFile {
  private:
   [[noreturn]] void fail(const std::string& reason);
   [[noreturn]] void fail(int errnum);  ///< fail() with std::generic_category()'s errnum
+  void discard() noexcept;             ///< close and remove the temporary file
   std::filesystem::path target_, tmp_;
   std::FILE* f_ = nullptr;
   const StopFlag* stop_;
