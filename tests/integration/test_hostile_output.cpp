@@ -29,6 +29,25 @@ namespace {
 
 fs::path fresh(const std::string& name) { return hmpc::testing::fresh_temp_dir("hostile", name); }
 
+/// A 64 KiB tmpfs mounted on `dir` (created) for the object's lifetime: a
+/// disk that fills up. mounted is false, with strerror in error, where
+/// mounting is not allowed (not root, no CAP_SYS_ADMIN).
+struct SmallTmpfs {
+  explicit SmallTmpfs(const fs::path& dir) : path(dir) {
+    fs::create_directories(dir);
+    mounted = ::mount("tmpfs", dir.c_str(), "tmpfs", 0, "size=64k") == 0;
+    if (!mounted) error = std::strerror(errno);
+  }
+  ~SmallTmpfs() {
+    if (mounted) ::umount2(path.c_str(), MNT_DETACH);
+  }
+  SmallTmpfs(const SmallTmpfs&) = delete;
+  SmallTmpfs& operator=(const SmallTmpfs&) = delete;
+  fs::path path;
+  bool mounted = false;
+  std::string error;
+};
+
 void write(const fs::path& p, const std::string& text) {
   fs::create_directories(p.parent_path());
   std::ofstream(p) << text;
@@ -236,14 +255,10 @@ TEST(HostileOutput, InterruptedCompareLeavesNoTopLevelSummary) {
 // status 1 with a message naming the file, no summary.json, no partial log.
 TEST(HostileOutput, FullDiskIsExitOneWithAMessageAndNoPartialFile) {
   const fs::path mnt = fresh("tmpfs");
-  fs::create_directories(mnt);
-  if (::mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=64k") != 0)
-    GTEST_SKIP() << "cannot mount a tmpfs here (" << std::strerror(errno)
+  const SmallTmpfs disk(mnt);
+  if (!disk.mounted)
+    GTEST_SKIP() << "cannot mount a tmpfs here (" << disk.error
                  << "); the full-disk case is not exercised";
-  struct Unmount {
-    fs::path p;
-    ~Unmount() { ::umount2(p.c_str(), MNT_DETACH); }
-  } unmount{mnt};
   const fs::path out = mnt / "run";
   std::string o, e;
   EXPECT_EQ(run_cli_argv(
@@ -300,14 +315,10 @@ TEST(HostileOutput, WriteErrorCarriesTheSystemErrorCode) {
   }
 
   const fs::path mnt = fresh("tmpfs_code");
-  fs::create_directories(mnt);
-  if (::mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=64k") != 0)
-    GTEST_SKIP() << "cannot mount a tmpfs here (" << std::strerror(errno)
+  const SmallTmpfs disk(mnt);
+  if (!disk.mounted)
+    GTEST_SKIP() << "cannot mount a tmpfs here (" << disk.error
                  << "); the full-disk code is not exercised";
-  struct Unmount {
-    fs::path p;
-    ~Unmount() { ::umount2(p.c_str(), MNT_DETACH); }
-  } unmount{mnt};
   try {
     hmpc::write_file_atomic(mnt / "big.bin", std::string(256 * 1024, 'x'));
     ADD_FAILURE() << "256 KiB fit in a 64 KiB tmpfs";

@@ -140,6 +140,27 @@ std::pair<Matrix, Vector> dense_cost(const detail::LevelModel& m, const detail::
 
 class LevelTest : public ::testing::TestWithParam<std::string> {};
 
+/// Two levels of one role that differ only in their settings, both built
+/// along one horizon from one near-limit random state (rng): what one term
+/// adds is the difference of their QPs.
+struct LevelPair {
+  LevelPair(const RobotModel& model, const ControllerSettings& s0, const ControllerSettings& s1,
+            int N, detail::LevelRole role, std::mt19937& rng)
+      : l0(model, s0, N, role, role == detail::LevelRole::Low, kQp),
+        l1(model, s1, N, role, role == detail::LevelRole::Low, kQp),
+        rs(random_sequence(model, N, false, rng, true)),
+        h(N, model.nv(), true) {
+    load(h, rs, s0.dt);
+    const TaskReference ref(two_phase_task(), rs.kin.p, rs.kin.R);
+    const Vector lb = -model.limits().a_max, ub = model.limits().a_max;
+    l0.build(h, 0.0, rs.q0, rs.v0, rs.kin.R, ref, lb, ub, rs.a_prev);
+    l1.build(h, 0.0, rs.q0, rs.v0, rs.kin.R, ref, lb, ub, rs.a_prev);
+  }
+  detail::Level l0, l1;
+  RandomSequence rs;
+  detail::Horizon h;
+};
+
 // The structured builds give the dense definition's H and g to rounding,
 // for every role, with a terminal weight and a phase switch inside the
 // horizon: all J_k equal (Toeplitz path) and J_k along a random joint
@@ -280,20 +301,13 @@ TEST_P(LevelTest, LimitMarginIsHalfItsWeightTimesTheSquaredDepthIntoTheBand) {
       s1.limit_margin_fraction = 0.15;
       s1.limit_margin_tolerance = 0.02;
       s1.limit_margin_lookahead = T;
-      const bool priority = role == detail::LevelRole::Low;
-      detail::Level l0(model, s0, N, role, priority, kQp), l1(model, s1, N, role, priority, kQp);
+      const LevelPair pair(model, s0, s1, N, role, rng);
+      const detail::Level &l0 = pair.l0, &l1 = pair.l1;
       const double wm = role == detail::LevelRole::High  ? 0.0
                         : role == detail::LevelRole::Low ? 1.0 / (0.02 * 0.02)
                                                          : s1.mpc_secondary_ratio / (0.02 * 0.02);
       EXPECT_DOUBLE_EQ(l1.model().wm, wm);
       EXPECT_EQ(l0.model().wm, 0.0);
-      const RandomSequence rs = random_sequence(model, N, false, rng, true);
-      detail::Horizon h(N, nv, true);
-      load(h, rs, s0.dt);
-      const TaskReference ref(two_phase_task(), rs.kin.p, rs.kin.R);
-      const Vector lb = -L.a_max, ub = L.a_max;
-      l0.build(h, 0.0, rs.q0, rs.v0, rs.kin.R, ref, lb, ub, rs.a_prev);
-      l1.build(h, 0.0, rs.q0, rs.v0, rs.kin.R, ref, lb, ub, rs.a_prev);
       // T braking times: T_i = T v_max,i / a_max,i seconds, per joint.
       const JointLimits& Lc = l1.model().limits;
       Vector Ti(N * nv);
@@ -348,7 +362,6 @@ TEST_P(LevelTest, LimitMarginIsHalfItsWeightTimesTheSquaredDepthIntoTheBand) {
 TEST_P(LevelTest, VelocityFeedforwardIsTheWeightedLeastNormTaskVelocity) {
   const RobotModel model = RobotModel::from_file(GetParam());
   const int nv = model.nv(), N = 10;
-  const JointLimits& L = model.limits();
   std::mt19937 rng(17);
   for (const double K : {0.0, 100.0})
     for (const auto role :
@@ -357,15 +370,9 @@ TEST_P(LevelTest, VelocityFeedforwardIsTheWeightedLeastNormTaskVelocity) {
       s0.regularisation_velocity_feedforward = false;
       s0.limit_margin_fraction = s1.limit_margin_fraction = 0.15;
       s1.regularisation_velocity_limit_weight = K;
-      const bool priority = role == detail::LevelRole::Low;
-      detail::Level l0(model, s0, N, role, priority, kQp), l1(model, s1, N, role, priority, kQp);
-      const RandomSequence rs = random_sequence(model, N, false, rng, true);
-      detail::Horizon h(N, nv, true);
-      load(h, rs, s0.dt);
-      const TaskReference ref(two_phase_task(), rs.kin.p, rs.kin.R);
-      const Vector lb = -L.a_max, ub = L.a_max;
-      l0.build(h, 0.0, rs.q0, rs.v0, rs.kin.R, ref, lb, ub, rs.a_prev);
-      l1.build(h, 0.0, rs.q0, rs.v0, rs.kin.R, ref, lb, ub, rs.a_prev);
+      const LevelPair pair(model, s0, s1, N, role, rng);
+      const detail::Level &l0 = pair.l0, &l1 = pair.l1;
+      const detail::Horizon& h = pair.h;
       EXPECT_EQ(l1.problem().H, l0.problem().H) << "role " << int(role);
       const detail::LevelModel& m = l1.model();
       const detail::LevelData& d = l1.data();
