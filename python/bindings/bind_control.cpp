@@ -102,6 +102,14 @@ void bind_settings(nb::module_& m) {
           "depth into the margin band that costs like one orientation tolerance, rad")
       .rw("limit_margin_lookahead", &ControllerSettings::limit_margin_lookahead,
           "braking times v_max / a_max: the band is tested on q + T v")
+      .rw("planner_horizon", &ControllerSettings::planner_horizon, "planner look-ahead, s; 0 = off")
+      .rw("planner_dt", &ControllerSettings::planner_dt, "planner knot spacing, s")
+      .rw("planner_period", &ControllerSettings::planner_period, "replanning period, s")
+      .rw("planner_iterations", &ControllerSettings::planner_iterations,
+          "SCP subproblems per replanning")
+      .rw("planner_weight", &ControllerSettings::planner_weight, "pull toward the plan, x R_v")
+      .rw("planner_secondary_weight", &ControllerSettings::planner_secondary_weight,
+          "secondary directions in the planner's cost, relative")
       .rw("priority_mode", &ControllerSettings::priority_mode, mode_of, "PriorityMode or its name")
       .rw("priority_tolerance", &ControllerSettings::priority_tolerance, "m or rad")
       .rw("hierarchy_mode", &ControllerSettings::hierarchy_mode, hierarchy_of,
@@ -152,6 +160,7 @@ void bind_settings(nb::module_& m) {
 
 void bind_controller(nb::module_& m) {
   nb::class_<StepTimings>(m, "StepTimings", "Wall time of one step by stage, us.")
+      .def_ro("planning", &StepTimings::planning)
       .def_ro("nominal", &StepTimings::nominal)
       .def_ro("linearisation", &StepTimings::linearisation)
       .def_ro("priority", &StepTimings::priority)

@@ -1,12 +1,15 @@
 // The three controllers: hmpc (hierarchical MPC), mpc (weighted), hqp (horizon 1).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 
 #include "hmpc/control/controller.hpp"
 #include "hmpc/control/safety.hpp"
 #include "hmpc/robot/kinematics.hpp"
 #include "level.hpp"
+#include "planner.hpp"
 
 namespace hmpc {
 
@@ -109,6 +112,8 @@ class ControllerBase : public Controller {
     pending_ = Vector::Zero(nv);
     q_pred_ = Vector::Zero(nv);
     v_pred_ = Vector::Zero(nv);
+    planner_ = std::make_unique<detail::Planner>(model, limits_, settings,
+                                                 std::max(settings.N_h, settings.N_l));
   }
 
   /// Forget the warm starts and the last applied acceleration (the
@@ -116,6 +121,7 @@ class ControllerBase : public Controller {
   /// command of a delayed arm is a fact of the arm, not a warm start: kept.
   void reset() noexcept final {
     a_applied_.setZero();
+    planner_->reset();
     reset_levels();
   }
 
@@ -134,9 +140,11 @@ class ControllerBase : public Controller {
       q_pred_.noalias() = q + dt * v + (0.5 * dt * dt) * pending_;
       v_pred_.noalias() = v + dt * pending_;
       bound_first_input(q_pred_, v_pred_);
+      plan(t + dt, q_pred_, v_pred_, reference, clock);
       run_stages(t + dt, q_pred_, v_pred_, reference, out, clock);
     } else {
       bound_first_input(q, v);
+      plan(t, q, v, reference, clock);
       run_stages(t, q, v, reference, out, clock);
     }
     pending_ = out.qddot;
@@ -149,6 +157,21 @@ class ControllerBase : public Controller {
   virtual void run_stages(double t, const Eigen::Ref<const Vector>& q,
                           const Eigen::Ref<const Vector>& v, const TaskReference& reference,
                           ControlOutput& out, StageClock& clock) noexcept = 0;
+
+  /// The planner's update from the state the stages start from (timed as
+  /// planning), then back to the linearisation stage.
+  void plan(double t, const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
+            const TaskReference& reference, StageClock& clock) noexcept {
+    if (!planner_->enabled()) return;
+    clock.begin(&StepTimings::planning);
+    planner_->update(t, q, v, reference);
+    clock.begin(&StepTimings::linearisation);
+  }
+
+  /// Every level's cost pulls toward the planner's plan (when it is on).
+  void attach_plan(detail::Level& level) const noexcept {
+    if (planner_->enabled()) level.set_plan(&planner_->targets());
+  }
 
   /// Validate the measured state. Returns false (and fills `out`) when it
   /// must be rejected.
@@ -224,6 +247,7 @@ class ControllerBase : public Controller {
   Vector pending_;    // nv: the last command returned (acting over the next period if delayed)
   Vector q_pred_, v_pred_;  // nv: the state predicted over the delay
   bool state_viable_ = true;
+  std::unique_ptr<detail::Planner> planner_;  // off unless planner_horizon > 0
 };
 
 /// Solve one level, adding its iterations to `iterations`. Every level's QP
@@ -286,6 +310,9 @@ class HierarchicalController final : public ControllerBase {
     init_prediction(low_pred_, nv, low_.N());
     init_prediction(plan_pred_, nv, low_.N());
     plan_ = Vector::Zero(low_.N() * nv);
+    attach_plan(high_);
+    attach_plan(low_);
+    if (refine_) attach_plan(*refine_);
   }
 
   ControllerKind kind() const override { return kind_; }
@@ -463,6 +490,7 @@ class WeightedMpcController final : public ControllerBase {
         level_(model, s, s.N_h, detail::LevelRole::Weighted, false, backend),
         horizon_(level_.N(), model.nv(), false) {
     init_prediction(pred_, model.nv(), level_.N());
+    attach_plan(level_);
   }
   ControllerKind kind() const override { return ControllerKind::Mpc; }
   const Prediction& high_prediction() const override { return pred_; }

@@ -361,6 +361,26 @@ void add_velocity_feedforward(const LevelModel& model, LevelData& data, const Ho
   }
 }
 
+/// The pull toward the plan into g (its Hessian C' W C is in H_reg): the
+/// term 1/2 sum_k |s_k|^2_W, s = s_free + C a, s_free,k = (v_free,k -
+/// v_plan,k) + (q_free,k - q_plan,k) / planner_dt (rad/s), adds C' W s_free.
+/// Without a valid plan, nothing: s_free is then taken as 0 (the term only
+/// damps a).
+void add_plan_pull(const LevelModel& model, LevelData& data) {
+  if (model.w_plan.size() == 0 || data.plan == nullptr || !data.plan->valid) return;
+  const int N = model.N, nv = model.nv;
+  assert(data.plan->q.cols() >= N && data.plan->q.rows() == nv);
+  const double inv_tau = 1.0 / model.settings.planner_dt;
+  for (int k = 1; k <= N; ++k)
+    for (int i = 0; i < nv; ++i) {
+      const int r = (k - 1) * nv + i;
+      const double s = (data.v_free[r] - data.plan->v(i, k - 1)) +
+                       (data.q_free[r] - data.plan->q(i, k - 1)) * inv_tau;
+      data.s_plan[r] = model.w_plan[i] * s;
+    }
+  data.qp.g.noalias() += model.C_plan.transpose() * data.s_plan;
+}
+
 }  // namespace
 
 void build_cost(const LevelModel& model, LevelData& data, const Horizon& h,
@@ -386,6 +406,7 @@ void build_cost(const LevelModel& model, LevelData& data, const Horizon& h,
   if (model.settings.regularisation_velocity_feedforward) add_velocity_feedforward(model, data, h);
   data.qp.g.head(nv) -= model.rj.cwiseProduct(a_prev);
   add_limit_margin(model, data);
+  add_plan_pull(model, data);
 }
 
 void build_cost_on(const LevelModel& model, LevelData& data, const Horizon& h,
@@ -409,7 +430,8 @@ void build_cost_on(const LevelModel& model, LevelData& data, const Horizon& h,
   data.qp.H = data.Hs.selfadjointView<Eigen::Lower>();
   data.qp.H += base.qp.H;  // base's G' W G plus the (shared) regularisation
   data.qp.g += base.qp.g;
-  // base is a High level (the refinement), which has no margin term.
+  // base is a High level (the refinement), which has no margin term; its
+  // g holds the pull toward the plan (the same free response).
   add_limit_margin(model, data);
 }
 

@@ -81,6 +81,14 @@ LevelModel::LevelModel(const RobotModel& robot, const ControllerSettings& s, int
       const double c = dt * dt * (N - std::max(bi, bj));
       for (int j = 0; j < nv; ++j) H_reg(bi * nv + j, bj * nv + j) += c * rv[j];
     }
+  // The pull toward the plan: C' W C with C = Sv + Sq / planner_dt.
+  if (settings.planner_horizon > 0.0 && settings.planner_weight > 0.0) {
+    w_plan = settings.planner_weight * rv;
+    C_plan = Sv + Sq / settings.planner_dt;
+    Vector wr(n);
+    for (int k = 0; k < N; ++k) wr.segment(k * nv, nv) = w_plan;
+    H_reg += C_plan.transpose() * wr.asDiagonal() * C_plan;
+  }
   // D' R_j D of sum_{k=0..N-1} |a_k - a_{k-1}|^2_{R_j}: block tridiagonal,
   // diagonal 2 R_j except R_j on the last block (a_{N-1} enters one
   // difference only), off-diagonal -R_j. The a_{-1} part is the gradient
@@ -130,6 +138,7 @@ LevelData::LevelData(const LevelModel& model) {
   vff = Vector::Zero(nv);
   vff_sum = Vector::Zero(nv);
   llt_ff = Eigen::LLT<Matrix>(nv);
+  s_plan = Vector::Zero(n);
 }
 
 Level::Level(const RobotModel& robot, const ControllerSettings& settings, int N, LevelRole role,

@@ -26,6 +26,7 @@
 #include "hmpc/qp/qp.hpp"
 #include "hmpc/robot/robot_model.hpp"
 #include "hmpc/task/trajectory.hpp"
+#include "planner.hpp"
 #include "prediction.hpp"
 
 namespace hmpc::detail {
@@ -63,6 +64,12 @@ struct LevelModel {
   double wm = 0.0;
   Vector lookahead;  ///< nv, s: the term is on q_k,i + lookahead_i v_k,i
   Vector band_lo, band_hi, band_ramp;
+  /// The pull toward the planner's plan (ControllerSettings::planner_horizon;
+  /// empty when off): per joint the weight planner_weight R_v (nv), and
+  /// C = Sv + Sq / planner_dt (n x n), the map from a to the pull's residual
+  /// s_k = (v_k - v_plan,k) + (q_k - q_plan,k) / planner_dt; C' W C is in H_reg.
+  Vector w_plan;
+  Matrix C_plan;
 };
 
 /// What a step writes; sized from a LevelModel.
@@ -94,6 +101,10 @@ struct LevelData {
   Matrix Mff;                 ///< nv x nv: J' W J + R_v M of one step
   Vector bff, vff, vff_sum;   ///< nv: J' W xdot_ref; qdot_ff,k; sum_{k' >= k} qdot_ff,k'
   Eigen::LLT<Matrix> llt_ff;  ///< factor of Mff (sized nv)
+  /// The plan the pull aims at (the controller's planner; null: none), and
+  /// W s_free (n), the weighted residual of the free response.
+  const PlanTargets* plan = nullptr;
+  Vector s_plan;
 };
 
 /// A level: its model, data and QP solver. The build steps in the order a
@@ -132,6 +143,9 @@ class Level {
   const Vector& solution() const { return result_.x; }
   int iterations() const { return result_.iterations; }
   void reset() noexcept { solver_->reset(); }
+  /// The planner's targets this level's cost pulls toward (null: none;
+  /// the pointee must outlive the level and hold >= N columns).
+  void set_plan(const PlanTargets* plan) noexcept { data_.plan = plan; }
 
  private:
   LevelModel model_;

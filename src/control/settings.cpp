@@ -108,6 +108,9 @@ const std::vector<ForcedField>& forced_fields() {
       {{"limit_margin_fraction", "0", "the paper's costs have no joint-limit margin term"},
        [](const ControllerSettings& s) { return s.limit_margin_fraction == 0.0; },
        [](ControllerSettings& s) { s.limit_margin_fraction = 0.0; }},
+      {{"planner_horizon", "0", "the paper's levels see their own horizons only"},
+       [](const ControllerSettings& s) { return s.planner_horizon == 0.0; },
+       [](ControllerSettings& s) { s.planner_horizon = 0.0; }},
   };
   return fields;
 }
@@ -168,6 +171,24 @@ void ControllerSettings::validate() const {
   if (!(std::isfinite(limit_margin_lookahead) && limit_margin_lookahead >= 0 &&
         limit_margin_lookahead <= 10))
     throw std::invalid_argument("limit_margin_lookahead must be in [0, 10] braking times");
+  if (!(std::isfinite(planner_horizon) && planner_horizon >= 0 && planner_horizon <= 60))
+    throw std::invalid_argument("planner_horizon must be in [0, 60] s (0 = off)");
+  if (planner_horizon > 0) {
+    if (!(std::isfinite(planner_dt) && planner_dt >= dt && planner_dt <= 1))
+      throw std::invalid_argument("planner_dt must be in [dt, 1] s");
+    if (planner_horizon < 2 * planner_dt || planner_horizon > 1000 * planner_dt)
+      throw std::invalid_argument(
+          "planner_horizon must span 2 to 1000 knots of planner_dt (or be 0 = off)");
+    if (!(std::isfinite(planner_period) && planner_period >= dt &&
+          planner_period <= planner_horizon))
+      throw std::invalid_argument("planner_period must be in [dt, planner_horizon] s");
+  }
+  if (planner_iterations < 1 || planner_iterations > 100)
+    throw std::invalid_argument("planner_iterations must be in [1, 100]");
+  non_negative(planner_weight, "planner_weight");
+  if (!(std::isfinite(planner_secondary_weight) && planner_secondary_weight >= 0 &&
+        planner_secondary_weight <= 1))
+    throw std::invalid_argument("planner_secondary_weight must be in [0, 1]");
   non_negative(priority_tolerance, "priority_tolerance");
   if (!(std::isfinite(position_noise) && position_noise >= 0 && position_noise <= 1))
     throw std::invalid_argument("position_noise must be in [0, 1] rad");

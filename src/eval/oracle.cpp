@@ -338,15 +338,21 @@ class BoxLq {
 /// The pose residuals of the high-priority directions along a trajectory.
 class Residuals {
  public:
+  /// Steps k = 0..K at t0 + k dt; the secondary directions (those of a
+  /// phase's low mask that are not high) weigh secondary_weight relative to
+  /// the high ones (0: left out).
   Residuals(const RobotModel& model, const TaskReference& reference, double dt, int K,
-            const OracleSettings& s)
-      : model_(model), s_(s), K_(K), kin_(model) {
+            const OracleSettings& s, double t0, double secondary_weight)
+      : model_(model), s_(s), K_(K), kin_(model), sw_(std::sqrt(secondary_weight)) {
     refs_.resize(K + 1);
     masks_.resize(K + 1);
+    lows_.resize(K + 1);
     for (int k = 0; k <= K; ++k) {
-      reference.sample(k * dt, refs_[k]);
-      masks_[k] =
-          reference.spec().phases.at(static_cast<std::size_t>(refs_[k].phase)).priorities.high;
+      reference.sample(t0 + k * dt, refs_[k]);
+      const Priorities& p =
+          reference.spec().phases.at(static_cast<std::size_t>(refs_[k].phase)).priorities;
+      masks_[k] = p.high;
+      for (int i = 0; i < 6; ++i) lows_[k][i] = sw_ > 0 && p.low[i] && !p.high[i];
     }
     r.resize(K + 1);
     G.resize(K + 1);
@@ -358,6 +364,7 @@ class Residuals {
     double F = 0;
     for (int k = 1; k <= K_; ++k) {
       const DirectionMask& m = masks_[k];
+      const DirectionMask& lo = lows_[k];
       if (jacobians)
         compute_pose_jacobian(model_, kin_, q.col(k));
       else
@@ -366,7 +373,7 @@ class Residuals {
       const Matrix3 E = kin_.R * refs_[k].R.transpose();
       const Vector3 eo = log3(E);
       int rows = 0;
-      for (bool b : m) rows += b ? 1 : 0;
+      for (int i = 0; i < 6; ++i) rows += (m[i] || lo[i]) ? 1 : 0;
       Vector rk(rows);
       Matrix Gk(rows, model_.nv());
       // d log(E) for E -> exp(dtheta) E = E exp(E^T dtheta): jlog3(E) E^T dtheta,
@@ -374,15 +381,17 @@ class Residuals {
       const Matrix3 Lo = jacobians ? Matrix3(jlog3(E) * E.transpose()) : Matrix3::Identity();
       int row = 0;
       for (int i = 0; i < 3; ++i)
-        if (m[i]) {
-          rk[row] = ep[i] / s_.position_scale;
-          if (jacobians) Gk.row(row) = kin_.J.row(i) / s_.position_scale;
+        if (m[i] || lo[i]) {
+          const double f = (m[i] ? 1.0 : sw_) / s_.position_scale;
+          rk[row] = f * ep[i];
+          if (jacobians) Gk.row(row) = f * kin_.J.row(i);
           ++row;
         }
       for (int i = 0; i < 3; ++i)
-        if (m[3 + i]) {
-          rk[row] = eo[i] / s_.orientation_scale;
-          if (jacobians) Gk.row(row) = (Lo.row(i) * kin_.J.bottomRows(3)) / s_.orientation_scale;
+        if (m[3 + i] || lo[3 + i]) {
+          const double f = (m[3 + i] ? 1.0 : sw_) / s_.orientation_scale;
+          rk[row] = f * eo[i];
+          if (jacobians) Gk.row(row) = f * (Lo.row(i) * kin_.J.bottomRows(3));
           ++row;
         }
       F += rk.squaredNorm();
@@ -402,18 +411,21 @@ class Residuals {
   const OracleSettings& s_;
   int K_;
   KinematicsData kin_;
+  double sw_;  ///< sqrt of the secondary directions' relative weight
   std::vector<TaskSample> refs_;
-  std::vector<DirectionMask> masks_;
+  std::vector<DirectionMask> masks_, lows_;  ///< high; secondary (weighed sw_)
 };
 
-/// q, v (nv x (K+1)) from a (nv x (K+1), the last column unused) as the
-/// kinematic plant integrates them (hmpc/sim/simulator.hpp).
-void integrate(const Vector& q0, double dt, const Matrix& a, Matrix& q, Matrix& v) {
+/// q, v (nv x (K+1)) from a (nv x (K+1), the last column unused) and the
+/// start (q0, v0) as the kinematic plant integrates them
+/// (hmpc/sim/simulator.hpp).
+void integrate(const Vector& q0, const Vector& v0, double dt, const Matrix& a, Matrix& q,
+               Matrix& v) {
   const Eigen::Index K = a.cols() - 1;
   q.resize(a.rows(), K + 1);
   v.resize(a.rows(), K + 1);
   q.col(0) = q0;
-  v.col(0).setZero();
+  v.col(0) = v0;
   for (Eigen::Index k = 0; k < K; ++k) {
     q.col(k + 1) = q.col(k) + dt * v.col(k) + (0.5 * dt * dt) * a.col(k);
     v.col(k + 1) = v.col(k) + dt * a.col(k);
@@ -463,15 +475,36 @@ OraclePlan plan_oracle(const RobotModel& model, const TaskReference& reference,
                        const JointLimits& limits, double dt, int steps,
                        const OracleSettings& settings, const std::atomic<int>* stop) {
   check_oracle_plan(model, limits, dt, steps, settings);
+  PlanStart start;
+  start.q0 = model.home();
+  start.v0 = Vector::Zero(model.nv());
+  return plan_from(model, reference, limits, dt, steps, settings, start, stop);
+}
+
+OraclePlan plan_from(const RobotModel& model, const TaskReference& reference,
+                     const JointLimits& limits, double dt, int steps,
+                     const OracleSettings& settings, const PlanStart& start,
+                     const std::atomic<int>* stop) {
   const auto t_begin = std::chrono::steady_clock::now();
   const int nv = model.nv();
-  const Vector& q0 = model.home();
+  const Vector& q0 = start.q0;
+  const Vector& v0 = start.v0;
   const int K = steps - 1;
   OraclePlan plan;
   OracleInfo& info = plan.info;
   plan.a = Matrix::Zero(nv, steps);
-  integrate(q0, dt, plan.a, plan.q, plan.v);  // the start: home held
-  Residuals res(model, reference, dt, K, settings);
+  if (start.a_guess && start.a_guess->rows() == nv && start.a_guess->cols() == steps)
+    plan.a = start.a_guess->cwiseMax(-limits.a_max.replicate(1, steps))
+                 .cwiseMin(limits.a_max.replicate(1, steps));
+  plan.a.col(K).setZero();
+  integrate(q0, v0, dt, plan.a, plan.q, plan.v);
+  // A guess that leaves the limits is no start: the joints held at zero
+  // acceleration instead (within the limits if the start can be kept).
+  if (start.a_guess && !within_limits(plan.q, plan.v, limits)) {
+    plan.a.setZero();
+    integrate(q0, v0, dt, plan.a, plan.q, plan.v);
+  }
+  Residuals res(model, reference, dt, K, settings, start.t0, start.secondary_weight);
   const auto a_cost = [&](const Matrix& a) {
     double c = 0;
     for (int k = 0; k < K; ++k) c += a.col(k).cwiseQuotient(limits.a_max).squaredNorm();
@@ -546,7 +579,7 @@ OraclePlan plan_oracle(const RobotModel& model, const TaskReference& reference,
       info.status = OracleStatus::Converged;  // the model promises nothing more here
       break;
     }
-    integrate(q0, dt, an, qn, vn);
+    integrate(q0, v0, dt, an, qn, vn);
     const double Fn = within_limits(qn, vn, limits) ? res.evaluate(qn, false) + a_cost(an)
                                                     : std::numeric_limits<double>::infinity();
     const double gain = F - Fn;

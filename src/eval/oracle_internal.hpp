@@ -1,6 +1,8 @@
 #pragma once
 // What plan_oracle checks before it allocates anything (oracle.hpp): for
-// check_run, which must refuse bad input before a caller writes a file.
+// check_run, which must refuse bad input before a caller writes a file;
+// and plan_oracle's method from any start, for the controllers' planner
+// (src/control/planner.hpp).
 #include "hmpc/eval/oracle.hpp"
 
 namespace hmpc {
@@ -11,5 +13,24 @@ namespace hmpc {
 /// bound, a home outside the position limits.
 void check_oracle_plan(const RobotModel& model, const JointLimits& limits, double dt, int steps,
                        const OracleSettings& settings);
+
+/// Where a plan starts: time t0 (s; step k samples the reference at t0 + k
+/// dt), state (q0, v0) (nv, rad and rad/s, inside the limits), an optional
+/// first guess of the accelerations (nv x steps, rad/s^2; clipped to a_max,
+/// dropped if it leaves the limits) and the secondary directions' weight
+/// relative to the high ones (0: the oracle's cost).
+struct PlanStart {
+  double t0 = 0.0;
+  Vector q0, v0;
+  const Matrix* a_guess = nullptr;
+  double secondary_weight = 0.0;
+};
+
+/// plan_oracle's method from `start` instead of the home at rest, without
+/// plan_oracle's checks (the caller's: sizes, limits, memory). Allocates.
+OraclePlan plan_from(const RobotModel& model, const TaskReference& reference,
+                     const JointLimits& limits, double dt, int steps,
+                     const OracleSettings& settings, const PlanStart& start,
+                     const std::atomic<int>* stop = nullptr);
 
 }  // namespace hmpc

@@ -220,7 +220,7 @@ RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const R
 
   Vector prev_qddot = Vector::Zero(nv);
   std::vector<double> e_pos[4], e_rot[4], solve_us;
-  std::array<std::vector<double>, 5> stage_us;  // in the order of kStageNames
+  std::array<std::vector<double>, 6> stage_us;  // in the order of kStageNames
   for (auto& v : stage_us) v.reserve(steps);
   for (auto& v : e_pos) v.reserve(steps);
   for (auto& v : e_rot) v.reserve(steps);
@@ -363,7 +363,7 @@ RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const R
     const StepTimings& tm = out.timings;
     for (const auto& [i, x] :
          {std::pair{0, tm.nominal}, std::pair{1, tm.linearisation}, std::pair{2, tm.priority},
-          std::pair{3, tm.low_level}, std::pair{4, tm.command}})
+          std::pair{3, tm.low_level}, std::pair{4, tm.command}, std::pair{5, tm.planning}})
       stage_us[i].push_back(x);
 
     auto row = log.data.row(k);

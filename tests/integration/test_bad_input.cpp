@@ -239,6 +239,26 @@ std::vector<Case> cases() {
       {"S24", "run " + kR + "--settings " + kBad + "settings_velocity_limit_weight.yaml",
        kBad + "settings_velocity_limit_weight.yaml:1: regularisation_velocity_limit_weight: "
               "regularisation_velocity_limit_weight must be a finite number >= 0"},
+      {"S25", "run " + kR + "--settings " + kBad + "settings_planner_horizon.yaml",
+       kBad + "settings_planner_horizon.yaml:1: planner_horizon: planner_horizon must be in "
+              "[0, 60] s (0 = off)"},
+      {"S26", "run " + kR + "--settings " + kBad + "settings_planner_dt.yaml",
+       kBad + "settings_planner_dt.yaml:2: planner_dt: planner_dt must be in [dt, 1] s"},
+      {"S27", "run " + kR + "--settings " + kBad + "settings_planner_knots.yaml",
+       kBad + "settings_planner_knots.yaml:1: planner_horizon: planner_horizon must span 2 to "
+              "1000 knots of planner_dt (or be 0 = off)"},
+      {"S28", "run " + kR + "--settings " + kBad + "settings_planner_period.yaml",
+       kBad + "settings_planner_period.yaml:2: planner_period: planner_period must be in [dt, "
+              "planner_horizon] s"},
+      {"S29", "run " + kR + "--settings " + kBad + "settings_planner_iterations.yaml",
+       kBad + "settings_planner_iterations.yaml:1: planner_iterations: planner_iterations must "
+              "be in [1, 100]"},
+      {"S30", "run " + kR + "--settings " + kBad + "settings_planner_weight.yaml",
+       kBad + "settings_planner_weight.yaml:1: planner_weight: planner_weight must be a finite "
+              "number >= 0"},
+      {"S31", "run " + kR + "--settings " + kBad + "settings_planner_secondary_weight.yaml",
+       kBad + "settings_planner_secondary_weight.yaml:1: planner_secondary_weight: "
+              "planner_secondary_weight must be in [0, 1]"},
       // --- flags ----------------------------------------------------------------
       // CLI11's own parse errors: the flag and a hint line.
       {"F1", "run", "--robot is required", true, false},

@@ -38,6 +38,7 @@ const std::map<std::string, std::function<void(ControllerSettings&)>>& contradic
       {"limit_margin_fraction", [](ControllerSettings& s) { s.limit_margin_fraction = 0.1; }},
       {"regularisation_velocity_feedforward",
        [](ControllerSettings& s) { s.regularisation_velocity_feedforward = true; }},
+      {"planner_horizon", [](ControllerSettings& s) { s.planner_horizon = 3.0; }},
   };
   return m;
 }

@@ -191,6 +191,30 @@ TEST(Sweep, LimitMarginKeepsArmsThatLoseThePathAtAJointLimitWithoutIt) {
   }
 }
 
+// The planner (planner_horizon, docs/formulation.md, "Planner") keeps the
+// path on arms whose 0.1 s horizon does not see a slow joint's long
+// acceleration coming: arms 96 and 173 of the seed-1 sweep, lost with the
+// defaults by hmpc's high level alone too, which the oracle completes. With
+// a 3 s planner both complete, within the limits; mpc takes the same
+// settings, and its plan is the same problem's.
+TEST(Sweep, PlannerKeepsArmsThatTheShortHorizonLoses) {
+  RandomArmOptions ro;
+  ro.random_limits = true;
+  for (const int index : {96, 173}) {
+    SCOPED_TRACE("arm " + std::to_string(index));
+    const RandomArm arm = make_random_arm(1, static_cast<std::uint64_t>(index), ro, "arm");
+    const TaskSpec task = make_spiral_task_for_reach(arm.model.reach());
+    RunOptions opt;
+    const RunResult off = run_closed_loop(arm.model, task, opt);
+    EXPECT_FALSE(off.summary.completed);
+    opt.settings.planner_horizon = 3.0;
+    const RunResult on = run_closed_loop(arm.model, task, opt);
+    EXPECT_TRUE(on.summary.completed) << "max error " << on.summary.position_error[3].max << " m";
+    EXPECT_EQ(on.summary.violations.total(), 0);
+    EXPECT_EQ(on.summary.fallbacks, 0);
+  }
+}
+
 TEST(RandomArm, BadOptionsAreRefused) {
   RandomArmOptions o;
   o.dof_min = 5;

@@ -52,6 +52,8 @@ const char* to_string(FallbackReason r);
 /// Stages as in the file comment; work is counted where it runs:
 ///  - nominal: hmpc's high level (build, solve, rollout) or the plan shift;
 ///    mpc's one QP (build, solve); hqp's high level;
+///  - planning: the planner's update (a replanning every planner_period;
+///    0 when the planner is off);
 ///  - linearisation: the measured state's validation and kinematics, the
 ///    model along the nominal trajectory and its condensed prediction;
 ///  - priority: the refinement (build, solve; and the high level when the
@@ -63,6 +65,7 @@ const char* to_string(FallbackReason r);
 /// brakes) charges the rest to the stage it ended in. total is the whole
 /// call; the stages sum to it up to rounding.
 struct StepTimings {
+  double planning = 0.0;  ///< the planner's update (ControllerSettings::planner_horizon)
   double nominal = 0.0;
   double linearisation = 0.0;
   double priority = 0.0;

@@ -174,6 +174,35 @@ struct ControllerSettings {
   /// within the 0.1 s horizon (docs/formulation.md, "Limit margin").
   double limit_margin_lookahead = 1.0;
 
+  // --- planner (docs/formulation.md, "Planner") ---
+  /// Look-ahead of the planner, s, in [0, 60]; 0 = off (the default). When
+  /// on, every planner_period the controller plans the joint motion over
+  /// the next planner_horizon seconds from the state it controls: the
+  /// oracle's sequential convex programming (docs/oracle.md) on knots
+  /// planner_dt apart, under the controller's joint limits, with the
+  /// kinematics re-linearised along the plan, warm-started from the last
+  /// plan. Its cost is the high-priority pose error over the tolerances,
+  /// plus planner_secondary_weight times the secondary one. Every level
+  /// then pulls its predicted motion toward the plan (planner_weight). It
+  /// sees what a 0.1 s horizon cannot: a slow joint that must start a long
+  /// acceleration early, a limit the path will need later. It allocates in
+  /// the control step (the controllers allocate nothing without it).
+  double planner_horizon = 0.0;
+  /// Knot spacing of the plan, s, in [dt, 1]; at most 1000 knots over
+  /// planner_horizon. Also the time constant of the pull's position part.
+  double planner_dt = 0.05;
+  /// Replanning period, s, in [dt, planner_horizon].
+  double planner_period = 0.1;
+  /// Subproblems (QP solves) of one replanning, in [1, 100].
+  int planner_iterations = 5;
+  /// Weight of the pull toward the plan, times the velocity regularisation
+  /// R_v, >= 0 (finite): each level's cost gets
+  ///   sum_k |(v_k - v_plan,k) + (q_k - q_plan,k) / planner_dt|^2_{planner_weight R_v}.
+  double planner_weight = 100.0;
+  /// Weight of the secondary directions in the planner's cost, relative to
+  /// the high-priority ones (weights squared ratio), in [0, 1].
+  double planner_secondary_weight = 1e-3;
+
   // --- hierarchy ---
   PriorityMode priority_mode = PriorityMode::Inequality;
   /// Numerical slack of the priority rows, m or rad. Keep it tiny: it is

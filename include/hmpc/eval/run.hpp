@@ -210,8 +210,8 @@ struct GripperEventRecord {
 };
 
 /// Names of RunSummary::stage_time_us's entries (StepTimings' fields).
-inline constexpr std::array<const char*, 5> kStageNames = {"nominal", "linearisation", "priority",
-                                                           "low_level", "command"};
+inline constexpr std::array<const char*, 6> kStageNames = {
+    "nominal", "linearisation", "priority", "low_level", "command", "planning"};
 
 struct RunSummary {
   std::string robot, task, controller;
@@ -236,7 +236,7 @@ struct RunSummary {
   Stats solve_time_us;                                  ///< per control step, all levels
   /// Per control step, by stage of Controller::step (StepTimings, us), in
   /// the order of kStageNames.
-  std::array<Stats, 5> stage_time_us;
+  std::array<Stats, 6> stage_time_us;
   int fallbacks = 0;
   std::array<int, static_cast<int>(FallbackReason::Count)> fallback_reasons{};
   /// ControllerKind::Oracle: how its plan was found (summary.json "oracle").

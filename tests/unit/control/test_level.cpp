@@ -429,6 +429,68 @@ TEST_P(LevelTest, VelocityFeedforwardIsTheWeightedLeastNormTaskVelocity) {
 // regularisation_jerk_time = tau minus that of the same level without it is
 // 1/2 sum_k R_j (a_k - a_{k-1})^2 (a_{-1} = the previous acceleration), with
 // R_j = (tau / (a_max dt))^2, up to a constant.
+// The pull toward the planner's plan is, in the QP's terms, the sum over
+// the horizon of |(v_k - v_plan,k) + (q_k - q_plan,k) / planner_dt|^2 times
+// planner_weight R_v / 2, q_k and v_k rolled out from the state: for random
+// input sequences a, 1/2 a' dH a + dg' a (the QPs' difference with and
+// without the plan) equals f(a) - f(0) of that sum, on every role.
+TEST_P(LevelTest, PlanPullIsTheWeightedDistanceOfTheRolloutToThePlan) {
+  const RobotModel model = RobotModel::from_file(GetParam());
+  const int nv = model.nv(), N = 10;
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (const auto role :
+       {detail::LevelRole::High, detail::LevelRole::Low, detail::LevelRole::Weighted}) {
+    ControllerSettings s0, s1;
+    s1.planner_horizon = 3.0;
+    s1.planner_weight = 37.0;
+    detail::Level l0(model, s0, N, role, role == detail::LevelRole::Low, kQp);
+    detail::Level l1(model, s1, N, role, role == detail::LevelRole::Low, kQp);
+    detail::PlanTargets plan;
+    plan.q = Matrix::NullaryExpr(nv, N, [&] { return u(rng); });
+    plan.v = Matrix::NullaryExpr(nv, N, [&] { return u(rng); });
+    plan.valid = true;
+    l1.set_plan(&plan);
+    const RandomSequence rs = random_sequence(model, N, false, rng, false);
+    detail::Horizon h(N, nv, true);
+    load(h, rs, s0.dt);
+    const TaskReference ref(two_phase_task(), rs.kin.p, rs.kin.R);
+    const Vector lb = -model.limits().a_max, ub = model.limits().a_max;
+    l0.build(h, 0.0, rs.q0, rs.v0, rs.kin.R, ref, lb, ub, rs.a_prev);
+    l1.build(h, 0.0, rs.q0, rs.v0, rs.kin.R, ref, lb, ub, rs.a_prev);
+    const Matrix dH = l1.problem().H - l0.problem().H;
+    const Vector dg = l1.problem().g - l0.problem().g;
+    const Vector& rv = l1.model().rv;
+    const auto f = [&](const Vector& a) {
+      Matrix Q(nv, N + 1), V(nv, N + 1), A(nv, N);
+      Q.col(0) = rs.q0;
+      V.col(0) = rs.v0;
+      detail::rollout(s1.dt, a, Q, V, A);
+      double c = 0.0;
+      for (int k = 1; k <= N; ++k)
+        for (int i = 0; i < nv; ++i) {
+          const double r =
+              (V(i, k) - plan.v(i, k - 1)) + (Q(i, k) - plan.q(i, k - 1)) / s1.planner_dt;
+          c += 0.5 * s1.planner_weight * rv[i] * r * r;
+        }
+      return c;
+    };
+    const Vector zero = Vector::Zero(N * nv);
+    for (int trial = 0; trial < 3; ++trial) {
+      const Vector a = Vector::NullaryExpr(N * nv, [&] { return u(rng); });
+      const double qp = 0.5 * a.dot(dH * a) + dg.dot(a);
+      const double want = f(a) - f(zero);
+      EXPECT_NEAR(qp, want, 1e-9 * (1.0 + std::abs(want))) << "role " << int(role);
+    }
+    // Without a valid plan the pull adds no gradient (its Hessian stays).
+    plan.valid = false;
+    l1.build(h, 0.0, rs.q0, rs.v0, rs.kin.R, ref, lb, ub, rs.a_prev);
+    EXPECT_LT((l1.problem().g - l0.problem().g).cwiseAbs().maxCoeff(),
+              1e-12 * (1.0 + l0.problem().g.cwiseAbs().maxCoeff()))
+        << "role " << int(role);
+  }
+}
+
 TEST_P(LevelTest, AccelerationChangePenaltyIsTheSumOfSquaredChanges) {
   const RobotModel model = RobotModel::from_file(GetParam());
   const int nv = model.nv(), N = 10;

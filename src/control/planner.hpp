@@ -1,0 +1,78 @@
+#pragma once
+// The controllers' planner (private header; ControllerSettings::
+// planner_horizon, docs/formulation.md, "Planner"): a receding plan of the
+// joint motion over seconds, which the levels' costs pull toward
+// (cost.hpp, build_cost).
+//
+// Every planner_period it solves, from the state the controller plans
+// from, the oracle's problem (docs/oracle.md) over the next
+// planner_horizon seconds on knots planner_dt apart: the kinematic plant's
+// double integrator under the controller's joint limits, the pose residuals
+// re-linearised along the plan, the secondary directions weighed
+// planner_secondary_weight. It runs at most planner_iterations subproblems,
+// warm-started from the last plan shifted to the new start. Between
+// replannings the same plan is sampled at the control steps.
+//
+// Unlike the levels, the planner allocates in update().
+#include "hmpc/control/settings.hpp"
+#include "hmpc/eval/oracle.hpp"
+#include "hmpc/robot/robot_model.hpp"
+#include "hmpc/task/trajectory.hpp"
+
+namespace hmpc::detail {
+
+/// The plan sampled along a level's horizon: column k - 1 is the planned
+/// joint position (rad) and velocity (rad/s) at t + k dt, k = 1..N_max.
+/// valid is false while there is no plan (planner off, or the last
+/// replanning threw): the levels then add no pull.
+struct PlanTargets {
+  Matrix q, v;  ///< nv x N_max
+  bool valid = false;
+};
+
+class Planner {
+ public:
+  /// Off (enabled() false) when settings.planner_horizon is 0. `limits`:
+  /// the controller's (tightened) limits; N_max: the longest level horizon.
+  Planner(const RobotModel& model, const JointLimits& limits, const ControllerSettings& settings,
+          int N_max);
+
+  bool enabled() const { return enabled_; }
+
+  /// Replan when due (the first call, planner_period after the last
+  /// replanning, or t earlier than it), then sample the plan at t + k dt
+  /// into targets(). (q, v): the state the controller plans from at time t
+  /// (s), sizes nv; clipped into the limits as the plan's start. Never
+  /// throws: a replanning that fails leaves targets() invalid.
+  void update(double t, const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
+              const TaskReference& reference) noexcept;
+
+  /// Forget the plan: the next update() replans from rest of the guess.
+  void reset() noexcept;
+
+  const PlanTargets& targets() const { return targets_; }
+  /// What the last replanning did (OracleInfo of its SCP), and how many ran.
+  const OracleInfo& last_info() const { return plan_.info; }
+  int replannings() const { return replannings_; }
+
+ private:
+  void replan(double t, const TaskReference& reference);
+  void sample(double t);
+
+  RobotModel model_;
+  JointLimits limits_;
+  ControllerSettings settings_;
+  bool enabled_ = false;
+  int knots_ = 0;      ///< K + 1 knots of the plan
+  double step_ = 0.0;  ///< planner_dt, s
+  OracleSettings oracle_;
+  OraclePlan plan_;  ///< knots t_plan_ + i step_, i = 0..K
+  double t_plan_ = 0.0;
+  bool have_plan_ = false;
+  int replannings_ = 0;
+  Matrix guess_;    ///< nv x knots_: the last plan's accelerations shifted
+  Vector q0_, v0_;  ///< nv: the start, inside the limits
+  PlanTargets targets_;
+};
+
+}  // namespace hmpc::detail

@@ -1,0 +1,1 @@
+planner_horizon: 0.05

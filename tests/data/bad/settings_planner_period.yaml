@@ -1,0 +1,2 @@
+planner_horizon: 3
+planner_period: 4

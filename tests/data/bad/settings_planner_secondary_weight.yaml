@@ -1,0 +1,1 @@
+planner_secondary_weight: 2
