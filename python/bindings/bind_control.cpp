@@ -110,6 +110,8 @@ void bind_settings(nb::module_& m) {
       .rw("planner_weight", &ControllerSettings::planner_weight, "pull toward the plan, x R_v")
       .rw("planner_secondary_weight", &ControllerSettings::planner_secondary_weight,
           "secondary directions in the planner's cost, relative")
+      .rw("planner_margin_weight", &ControllerSettings::planner_margin_weight,
+          "the limit-margin band in the planner's cost")
       .rw("priority_mode", &ControllerSettings::priority_mode, mode_of, "PriorityMode or its name")
       .rw("priority_tolerance", &ControllerSettings::priority_tolerance, "m or rad")
       .rw("hierarchy_mode", &ControllerSettings::hierarchy_mode, hierarchy_of,

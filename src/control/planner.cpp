@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "../eval/oracle_internal.hpp"
+#include "hmpc/control/safety.hpp"
 
 namespace hmpc::detail {
 
@@ -21,6 +22,10 @@ Planner::Planner(const RobotModel& model, const JointLimits& limits,
   guess_ = Matrix::Zero(nv, knots_);
   q0_ = Vector::Zero(nv);
   v0_ = Vector::Zero(nv);
+  qi_ = Vector::Zero(nv);
+  vi_ = Vector::Zero(nv);
+  lb_ = Vector::Zero(nv);
+  ub_ = Vector::Zero(nv);
 }
 
 void Planner::reset() noexcept {
@@ -59,12 +64,34 @@ void Planner::replan(double t, const TaskReference& reference) {
       const int j = static_cast<int>(std::floor(s / step_ + 1e-9));
       if (j >= 0 && j < K) guess_.col(i) = plan_.a.col(j);
     }
+  // The guess rolled out from the new start, each knot's acceleration
+  // clipped into the viable box (safety.hpp): from a viable start the whole
+  // guess keeps the limits, so the SCP starts from a feasible plan (a guess
+  // past a limit would leave it nothing to accept).
+  qi_ = q0_;
+  vi_ = v0_;
+  for (int i = 0; i < K; ++i) {
+    viable_acceleration_bounds(limits_, step_, qi_, vi_, lb_, ub_, 0.0);
+    auto a = guess_.col(i);
+    a = a.cwiseMax(lb_).cwiseMin(ub_);
+    qi_ += step_ * vi_ + (0.5 * step_ * step_) * a;
+    vi_ += step_ * a;
+  }
   PlanStart start;
   start.t0 = t;
   start.q0 = q0_;
   start.v0 = v0_;
-  start.a_guess = have_plan_ ? &guess_ : nullptr;
+  start.a_guess = &guess_;
   start.secondary_weight = settings_.planner_secondary_weight;
+  // The limit margin's band (ControllerSettings::limit_margin_fraction): a
+  // depth of limit_margin_tolerance costs planner_margin_weight.
+  if (settings_.limit_margin_fraction > 0.0) {
+    const Vector range = limits_.q_max - limits_.q_min;
+    start.band_lo = limits_.q_min + settings_.limit_margin_fraction * range;
+    start.band_hi = limits_.q_max - settings_.limit_margin_fraction * range;
+    start.band_weight = settings_.planner_margin_weight /
+                        (settings_.limit_margin_tolerance * settings_.limit_margin_tolerance);
+  }
   plan_ = plan_from(model_, reference, limits_, step_, knots_, oracle_, start);
   t_plan_ = t;
   have_plan_ = plan_.q.allFinite() && plan_.v.allFinite() && plan_.a.allFinite();

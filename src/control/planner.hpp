@@ -70,8 +70,11 @@ class Planner {
   double t_plan_ = 0.0;
   bool have_plan_ = false;
   int replannings_ = 0;
-  Matrix guess_;    ///< nv x knots_: the last plan's accelerations shifted
-  Vector q0_, v0_;  ///< nv: the start, inside the limits
+  /// nv x knots_: the last plan's accelerations shifted to the new start
+  /// (zero without one), then clipped into the viable box along its rollout.
+  Matrix guess_;
+  Vector q0_, v0_;            ///< nv: the start, inside the limits
+  Vector qi_, vi_, lb_, ub_;  ///< nv: the guess's rollout and its viable box
   PlanTargets targets_;
 };
 

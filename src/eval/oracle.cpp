@@ -341,9 +341,21 @@ class Residuals {
   /// Steps k = 0..K at t0 + k dt; the secondary directions (those of a
   /// phase's low mask that are not high) weigh secondary_weight relative to
   /// the high ones (0: left out).
+  /// With a band (start.band_lo/hi, nv): a joint q_k,j outside
+  /// [band_lo_j, band_hi_j] adds the residual sqrt(band_weight) times its
+  /// distance to the band (rad), per step.
   Residuals(const RobotModel& model, const TaskReference& reference, double dt, int K,
-            const OracleSettings& s, double t0, double secondary_weight)
-      : model_(model), s_(s), K_(K), kin_(model), sw_(std::sqrt(secondary_weight)) {
+            const OracleSettings& s, const PlanStart& start)
+      : model_(model),
+        s_(s),
+        K_(K),
+        kin_(model),
+        sw_(std::sqrt(start.secondary_weight)),
+        bw_(std::sqrt(start.band_weight)),
+        band_lo_(start.band_lo),
+        band_hi_(start.band_hi) {
+    const double t0 = start.t0;
+    if (band_lo_.size() != model.nv() || band_hi_.size() != model.nv()) bw_ = 0.0;
     refs_.resize(K + 1);
     masks_.resize(K + 1);
     lows_.resize(K + 1);
@@ -374,6 +386,10 @@ class Residuals {
       const Vector3 eo = log3(E);
       int rows = 0;
       for (int i = 0; i < 6; ++i) rows += (m[i] || lo[i]) ? 1 : 0;
+      const int task_rows = rows;
+      if (bw_ > 0)
+        for (int j = 0; j < model_.nv(); ++j)
+          rows += (q(j, k) < band_lo_[j] || q(j, k) > band_hi_[j]) ? 1 : 0;
       Vector rk(rows);
       Matrix Gk(rows, model_.nv());
       // d log(E) for E -> exp(dtheta) E = E exp(E^T dtheta): jlog3(E) E^T dtheta,
@@ -394,6 +410,17 @@ class Residuals {
           if (jacobians) Gk.row(row) = f * (Lo.row(i) * kin_.J.bottomRows(3));
           ++row;
         }
+      if (rows > task_rows)
+        for (int j = 0; j < model_.nv(); ++j) {
+          const double d = q(j, k) - std::clamp(q(j, k), band_lo_[j], band_hi_[j]);
+          if (d == 0.0) continue;
+          rk[row] = bw_ * d;
+          if (jacobians) {
+            Gk.row(row).setZero();
+            Gk(row, j) = bw_;
+          }
+          ++row;
+        }
       F += rk.squaredNorm();
       if (jacobians) {
         r[k] = std::move(rk);
@@ -412,6 +439,8 @@ class Residuals {
   int K_;
   KinematicsData kin_;
   double sw_;  ///< sqrt of the secondary directions' relative weight
+  double bw_;  ///< sqrt of the band's weight, 1/rad (0: no band)
+  Vector band_lo_, band_hi_;
   std::vector<TaskSample> refs_;
   std::vector<DirectionMask> masks_, lows_;  ///< high; secondary (weighed sw_)
 };
@@ -504,7 +533,7 @@ OraclePlan plan_from(const RobotModel& model, const TaskReference& reference,
     plan.a.setZero();
     integrate(q0, v0, dt, plan.a, plan.q, plan.v);
   }
-  Residuals res(model, reference, dt, K, settings, start.t0, start.secondary_weight);
+  Residuals res(model, reference, dt, K, settings, start);
   const auto a_cost = [&](const Matrix& a) {
     double c = 0;
     for (int k = 0; k < K; ++k) c += a.col(k).cwiseQuotient(limits.a_max).squaredNorm();

@@ -18,12 +18,16 @@ void check_oracle_plan(const RobotModel& model, const JointLimits& limits, doubl
 /// dt), state (q0, v0) (nv, rad and rad/s, inside the limits), an optional
 /// first guess of the accelerations (nv x steps, rad/s^2; clipped to a_max,
 /// dropped if it leaves the limits) and the secondary directions' weight
-/// relative to the high ones (0: the oracle's cost).
+/// relative to the high ones (0: the oracle's cost); and a band (nv, rad)
+/// whose outside costs band_weight (1/rad^2) times the squared distance to
+/// it, per joint and step (empty or 0: none).
 struct PlanStart {
   double t0 = 0.0;
   Vector q0, v0;
   const Matrix* a_guess = nullptr;
   double secondary_weight = 0.0;
+  Vector band_lo, band_hi;
+  double band_weight = 0.0;
 };
 
 /// plan_oracle's method from `start` instead of the home at rest, without

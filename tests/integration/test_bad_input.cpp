@@ -259,6 +259,9 @@ std::vector<Case> cases() {
       {"S31", "run " + kR + "--settings " + kBad + "settings_planner_secondary_weight.yaml",
        kBad + "settings_planner_secondary_weight.yaml:1: planner_secondary_weight: "
               "planner_secondary_weight must be in [0, 1]"},
+      {"S32", "run " + kR + "--settings " + kBad + "settings_planner_margin_weight.yaml",
+       kBad + "settings_planner_margin_weight.yaml:1: planner_margin_weight: "
+              "planner_margin_weight must be a finite number >= 0"},
       // --- flags ----------------------------------------------------------------
       // CLI11's own parse errors: the flag and a hint line.
       {"F1", "run", "--robot is required", true, false},

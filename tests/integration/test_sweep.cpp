@@ -215,6 +215,26 @@ TEST(Sweep, PlannerKeepsArmsThatTheShortHorizonLoses) {
   }
 }
 
+// The planner's limit-margin band (planner_margin_weight): seed-1 arm 181,
+// kept by the defaults, is lost with the planner when its plans may touch a
+// limit (weight 0: a joint at its limit at the loss) and kept with the band.
+TEST(Sweep, PlannerBandKeepsThePlanOffTheLimits) {
+  RandomArmOptions ro;
+  ro.random_limits = true;
+  const RandomArm arm = make_random_arm(1, 181, ro, "arm");
+  const TaskSpec task = make_spiral_task_for_reach(arm.model.reach());
+  RunOptions opt;
+  opt.settings.planner_horizon = 3.0;
+  const RunResult on = run_closed_loop(arm.model, task, opt);
+  EXPECT_TRUE(on.summary.completed) << "max error " << on.summary.position_error[3].max << " m";
+  EXPECT_EQ(on.summary.violations.total(), 0);
+  opt.settings.planner_margin_weight = 0.0;
+  const RunResult off = run_closed_loop(arm.model, task, opt);
+  EXPECT_FALSE(off.summary.completed);
+  const RunDiagnosis d = diagnose_run(arm.model, off);
+  EXPECT_LT(d.worst_limit_distance, 1e-3) << "joint " << d.worst_limit_joint;
+}
+
 TEST(RandomArm, BadOptionsAreRefused) {
   RandomArmOptions o;
   o.dof_min = 5;

@@ -202,6 +202,11 @@ struct ControllerSettings {
   /// Weight of the secondary directions in the planner's cost, relative to
   /// the high-priority ones (weights squared ratio), in [0, 1].
   double planner_secondary_weight = 1e-3;
+  /// Weight of the limit margin's band (limit_margin_fraction) in the
+  /// planner's cost, >= 0 (finite): a joint limit_margin_tolerance deep in
+  /// it costs this times a high-priority error of one completion tolerance
+  /// (0.01 m). So the plan, too, keeps off the limits where the task allows.
+  double planner_margin_weight = 0.1;
 
   // --- hierarchy ---
   PriorityMode priority_mode = PriorityMode::Inequality;

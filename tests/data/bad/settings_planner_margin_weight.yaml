@@ -1,0 +1,1 @@
+planner_margin_weight: -1
