@@ -53,8 +53,7 @@ LevelModel::LevelModel(const RobotModel& robot, const ControllerSettings& s, int
                                                              : 0.0;
   wm = settings.limit_margin_fraction > 0 ? margin_weight : 0.0;
   lookahead = settings.limit_margin_lookahead * limits.v_max.cwiseQuotient(limits.a_max);
-  band_lo = limits.q_min + settings.limit_margin_fraction * (limits.q_max - limits.q_min);
-  band_hi = limits.q_max - settings.limit_margin_fraction * (limits.q_max - limits.q_min);
+  limit_margin_band(limits, settings.limit_margin_fraction, band_lo, band_hi);
   band_ramp = (0.5 * settings.limit_margin_fraction * (limits.q_max - limits.q_min))
                   .cwiseMax(std::numeric_limits<double>::min());
 
@@ -102,6 +101,11 @@ LevelModel::LevelModel(const RobotModel& robot, const ControllerSettings& s, int
         H_reg(r + nv, r) -= rj[j];
       }
     }
+}
+
+void limit_margin_band(const JointLimits& limits, double fraction, Vector& lo, Vector& hi) {
+  lo = limits.q_min + fraction * (limits.q_max - limits.q_min);
+  hi = limits.q_max - fraction * (limits.q_max - limits.q_min);
 }
 
 LevelData::LevelData(const LevelModel& model) {

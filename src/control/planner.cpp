@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "../eval/oracle_internal.hpp"
 #include "hmpc/control/safety.hpp"
+#include "level.hpp"
 
 namespace hmpc::detail {
 
@@ -20,8 +20,17 @@ Planner::Planner(const RobotModel& model, const JointLimits& limits,
   knots_ = static_cast<int>(std::lround(settings.planner_horizon / step_)) + 1;
   oracle_.max_iterations = settings.planner_iterations;
   guess_ = Matrix::Zero(nv, knots_);
-  q0_ = Vector::Zero(nv);
-  v0_ = Vector::Zero(nv);
+  start_.q0 = Vector::Zero(nv);
+  start_.v0 = Vector::Zero(nv);
+  start_.a_guess = &guess_;
+  start_.secondary_weight = settings.planner_secondary_weight;
+  // The limit margin's band: a depth of limit_margin_tolerance costs
+  // planner_margin_weight.
+  if (settings.limit_margin_fraction > 0.0) {
+    limit_margin_band(limits_, settings.limit_margin_fraction, start_.band_lo, start_.band_hi);
+    start_.band_weight = settings.planner_margin_weight /
+                         (settings.limit_margin_tolerance * settings.limit_margin_tolerance);
+  }
   qi_ = Vector::Zero(nv);
   vi_ = Vector::Zero(nv);
   lb_ = Vector::Zero(nv);
@@ -40,8 +49,8 @@ void Planner::update(double t, const Eigen::Ref<const Vector>& q, const Eigen::R
   const bool due =
       !have_plan_ || t < t_plan_ - 0.5 * dt || t - t_plan_ >= settings_.planner_period - 0.5 * dt;
   if (due) {
-    q0_ = q.cwiseMax(limits_.q_min).cwiseMin(limits_.q_max);
-    v0_ = v.cwiseMax(-limits_.v_max).cwiseMin(limits_.v_max);
+    start_.q0 = q.cwiseMax(limits_.q_min).cwiseMin(limits_.q_max);
+    start_.v0 = v.cwiseMax(-limits_.v_max).cwiseMin(limits_.v_max);
     try {
       replan(t, reference);
     } catch (...) {  // bad_alloc, or a reference that cannot be sampled
@@ -68,8 +77,8 @@ void Planner::replan(double t, const TaskReference& reference) {
   // clipped into the viable box (safety.hpp): from a viable start the whole
   // guess keeps the limits, so the SCP starts from a feasible plan (a guess
   // past a limit would leave it nothing to accept).
-  qi_ = q0_;
-  vi_ = v0_;
+  qi_ = start_.q0;
+  vi_ = start_.v0;
   for (int i = 0; i < K; ++i) {
     viable_acceleration_bounds(limits_, step_, qi_, vi_, lb_, ub_, 0.0);
     auto a = guess_.col(i);
@@ -77,25 +86,10 @@ void Planner::replan(double t, const TaskReference& reference) {
     qi_ += step_ * vi_ + (0.5 * step_ * step_) * a;
     vi_ += step_ * a;
   }
-  PlanStart start;
-  start.t0 = t;
-  start.q0 = q0_;
-  start.v0 = v0_;
-  start.a_guess = &guess_;
-  start.secondary_weight = settings_.planner_secondary_weight;
-  // The limit margin's band (ControllerSettings::limit_margin_fraction): a
-  // depth of limit_margin_tolerance costs planner_margin_weight.
-  if (settings_.limit_margin_fraction > 0.0) {
-    const Vector range = limits_.q_max - limits_.q_min;
-    start.band_lo = limits_.q_min + settings_.limit_margin_fraction * range;
-    start.band_hi = limits_.q_max - settings_.limit_margin_fraction * range;
-    start.band_weight = settings_.planner_margin_weight /
-                        (settings_.limit_margin_tolerance * settings_.limit_margin_tolerance);
-  }
-  plan_ = plan_from(model_, reference, limits_, step_, knots_, oracle_, start);
+  start_.t0 = t;
+  plan_ = plan_from(model_, reference, limits_, step_, knots_, oracle_, start_);
   t_plan_ = t;
   have_plan_ = plan_.q.allFinite() && plan_.v.allFinite() && plan_.a.allFinite();
-  ++replannings_;
 }
 
 void Planner::sample(double t) {

@@ -14,6 +14,7 @@
 // replannings the same plan is sampled at the control steps.
 //
 // Unlike the levels, the planner allocates in update().
+#include "../eval/oracle_internal.hpp"
 #include "hmpc/control/settings.hpp"
 #include "hmpc/eval/oracle.hpp"
 #include "hmpc/robot/robot_model.hpp"
@@ -37,6 +38,10 @@ class Planner {
   Planner(const RobotModel& model, const JointLimits& limits, const ControllerSettings& settings,
           int N_max);
 
+  // start_ points into guess_: not copyable.
+  Planner(const Planner&) = delete;
+  Planner& operator=(const Planner&) = delete;
+
   bool enabled() const { return enabled_; }
 
   /// Replan when due (the first call, planner_period after the last
@@ -51,9 +56,6 @@ class Planner {
   void reset() noexcept;
 
   const PlanTargets& targets() const { return targets_; }
-  /// What the last replanning did (OracleInfo of its SCP), and how many ran.
-  const OracleInfo& last_info() const { return plan_.info; }
-  int replannings() const { return replannings_; }
 
  private:
   void replan(double t, const TaskReference& reference);
@@ -69,11 +71,12 @@ class Planner {
   OraclePlan plan_;  ///< knots t_plan_ + i step_, i = 0..K
   double t_plan_ = 0.0;
   bool have_plan_ = false;
-  int replannings_ = 0;
+  /// The replanning's start: the secondary weight and the band are set once
+  /// (at construction), t0, q0, v0 (inside the limits) at each replanning.
+  PlanStart start_;
   /// nv x knots_: the last plan's accelerations shifted to the new start
   /// (zero without one), then clipped into the viable box along its rollout.
   Matrix guess_;
-  Vector q0_, v0_;            ///< nv: the start, inside the limits
   Vector qi_, vi_, lb_, ub_;  ///< nv: the guess's rollout and its viable box
   PlanTargets targets_;
 };
