@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "hmpc/control/safety.hpp"
 #include "level.hpp"
 
 namespace hmpc::detail {
@@ -31,10 +30,6 @@ Planner::Planner(const RobotModel& model, const JointLimits& limits,
     start_.band_weight = settings.planner_margin_weight /
                          (settings.limit_margin_tolerance * settings.limit_margin_tolerance);
   }
-  qi_ = Vector::Zero(nv);
-  vi_ = Vector::Zero(nv);
-  lb_ = Vector::Zero(nv);
-  ub_ = Vector::Zero(nv);
 }
 
 void Planner::reset() noexcept {
@@ -73,19 +68,6 @@ void Planner::replan(double t, const TaskReference& reference) {
       const int j = static_cast<int>(std::floor(s / step_ + 1e-9));
       if (j >= 0 && j < K) guess_.col(i) = plan_.a.col(j);
     }
-  // The guess rolled out from the new start, each knot's acceleration
-  // clipped into the viable box (safety.hpp): from a viable start the whole
-  // guess keeps the limits, so the SCP starts from a feasible plan (a guess
-  // past a limit would leave it nothing to accept).
-  qi_ = start_.q0;
-  vi_ = start_.v0;
-  for (int i = 0; i < K; ++i) {
-    viable_acceleration_bounds(limits_, step_, qi_, vi_, lb_, ub_, 0.0);
-    auto a = guess_.col(i);
-    a = a.cwiseMax(lb_).cwiseMin(ub_);
-    qi_ += step_ * vi_ + (0.5 * step_ * step_) * a;
-    vi_ += step_ * a;
-  }
   start_.t0 = t;
   plan_ = plan_from(model_, reference, limits_, step_, knots_, oracle_, start_);
   t_plan_ = t;

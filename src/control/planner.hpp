@@ -75,9 +75,8 @@ class Planner {
   /// (at construction), t0, q0, v0 (inside the limits) at each replanning.
   PlanStart start_;
   /// nv x knots_: the last plan's accelerations shifted to the new start
-  /// (zero without one), then clipped into the viable box along its rollout.
+  /// (zero without one); plan_from clips it into the viable box.
   Matrix guess_;
-  Vector qi_, vi_, lb_, ub_;  ///< nv: the guess's rollout and its viable box
   PlanTargets targets_;
 };
 

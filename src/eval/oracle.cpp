@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "eval/oracle_internal.hpp"
+#include "hmpc/control/safety.hpp"
 #include "hmpc/robot/kinematics.hpp"
 
 namespace hmpc {
@@ -461,6 +462,22 @@ void integrate(const Vector& q0, const Vector& v0, double dt, const Matrix& a, M
   }
 }
 
+/// a (nv x steps, rad/s^2) clipped, knot by knot along its rollout from
+/// (q0, v0) with step dt, into the viable box (hmpc/control/safety.hpp):
+/// from a viable start the rollout then keeps the limits. The last column
+/// (unused) is left as it is.
+void clip_viable(const JointLimits& limits, double dt, const Vector& q0, const Vector& v0,
+                 Matrix& a) {
+  Vector q = q0, v = v0, lb(q0.size()), ub(q0.size());
+  for (Eigen::Index i = 0; i + 1 < a.cols(); ++i) {
+    viable_acceleration_bounds(limits, dt, q, v, lb, ub, 0.0);
+    auto ai = a.col(i);
+    ai = ai.cwiseMax(lb).cwiseMin(ub);
+    q += dt * v + (0.5 * dt * dt) * ai;
+    v += dt * ai;
+  }
+}
+
 bool within_limits(const Matrix& q, const Matrix& v, const JointLimits& L) {
   for (Eigen::Index k = 0; k < q.cols(); ++k)
     for (Eigen::Index j = 0; j < q.rows(); ++j)
@@ -522,9 +539,10 @@ OraclePlan plan_from(const RobotModel& model, const TaskReference& reference,
   OraclePlan plan;
   OracleInfo& info = plan.info;
   plan.a = Matrix::Zero(nv, steps);
-  if (start.a_guess && start.a_guess->rows() == nv && start.a_guess->cols() == steps)
-    plan.a = start.a_guess->cwiseMax(-limits.a_max.replicate(1, steps))
-                 .cwiseMin(limits.a_max.replicate(1, steps));
+  if (start.a_guess && start.a_guess->rows() == nv && start.a_guess->cols() == steps) {
+    plan.a = *start.a_guess;
+    clip_viable(limits, dt, q0, v0, plan.a);
+  }
   plan.a.col(K).setZero();
   integrate(q0, v0, dt, plan.a, plan.q, plan.v);
   // A guess that leaves the limits is no start: the joints held at zero

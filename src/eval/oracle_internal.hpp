@@ -16,8 +16,12 @@ void check_oracle_plan(const RobotModel& model, const JointLimits& limits, doubl
 
 /// Where a plan starts: time t0 (s; step k samples the reference at t0 + k
 /// dt), state (q0, v0) (nv, rad and rad/s, inside the limits), an optional
-/// first guess of the accelerations (nv x steps, rad/s^2; clipped to a_max,
-/// dropped if it leaves the limits) and the secondary directions' weight
+/// first guess of the accelerations (nv x steps, rad/s^2; clipped, knot by
+/// knot along its rollout, into the viable box of hmpc/control/safety.hpp,
+/// so that from a viable start it keeps the limits: a plan that touches a
+/// limit, shifted to a start a little off it, would otherwise leave them and
+/// give the SCP nothing to accept; dropped if it still leaves them) and the
+/// secondary directions' weight
 /// relative to the high ones (0: the oracle's cost); and a band (nv, rad)
 /// whose outside costs band_weight (1/rad^2) times the squared distance to
 /// it, per joint and step (empty or 0: none).
