@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+#include <utility>
 
 #include "hmpc/eval/run.hpp"
 #include "hmpc/robot/kinematics.hpp"
@@ -49,6 +50,20 @@ bool built_with_asan() {
 #endif
   return false;
 }
+/// Arm `index` of the seed-1 sweep (its default arms: 4-7 DoF, random
+/// limits) and the spiral scaled to its reach, as `hmpc sweep` runs them.
+struct SweepArm {
+  RandomArm arm;
+  TaskSpec task;
+};
+SweepArm seed1_arm(int index) {
+  RandomArmOptions ro;
+  ro.random_limits = true;
+  RandomArm arm = make_random_arm(1, static_cast<std::uint64_t>(index), ro, "arm");
+  TaskSpec task = make_spiral_task_for_reach(arm.model.reach());
+  return {std::move(arm), std::move(task)};
+}
+
 }  // namespace
 
 TEST(RandomArm, ArmsAreValidNonSingularAndReproducible) {
@@ -172,12 +187,9 @@ TEST(Sweep, OracleClassifiesEveryArmNotCompleted) {
 // limit_margin_fraction 0 they are lost, a joint at its limit at the worst
 // error.
 TEST(Sweep, LimitMarginKeepsArmsThatLoseThePathAtAJointLimitWithoutIt) {
-  RandomArmOptions ro;  // the sweep's default arms: 4-7 DoF, random limits
-  ro.random_limits = true;
   for (const int index : {39, 136}) {
     SCOPED_TRACE("arm " + std::to_string(index));
-    const RandomArm arm = make_random_arm(1, static_cast<std::uint64_t>(index), ro, "arm");
-    const TaskSpec task = make_spiral_task_for_reach(arm.model.reach());
+    const auto [arm, task] = seed1_arm(index);
     RunOptions opt;
     const RunResult on = run_closed_loop(arm.model, task, opt);
     EXPECT_TRUE(on.summary.completed) << "max error " << on.summary.position_error[3].max << " m";
@@ -198,12 +210,9 @@ TEST(Sweep, LimitMarginKeepsArmsThatLoseThePathAtAJointLimitWithoutIt) {
 // a 3 s planner both complete, within the limits; mpc takes the same
 // settings, and its plan is the same problem's.
 TEST(Sweep, PlannerKeepsArmsThatTheShortHorizonLoses) {
-  RandomArmOptions ro;
-  ro.random_limits = true;
   for (const int index : {96, 173}) {
     SCOPED_TRACE("arm " + std::to_string(index));
-    const RandomArm arm = make_random_arm(1, static_cast<std::uint64_t>(index), ro, "arm");
-    const TaskSpec task = make_spiral_task_for_reach(arm.model.reach());
+    const auto [arm, task] = seed1_arm(index);
     RunOptions opt;
     const RunResult off = run_closed_loop(arm.model, task, opt);
     EXPECT_FALSE(off.summary.completed);
@@ -219,10 +228,7 @@ TEST(Sweep, PlannerKeepsArmsThatTheShortHorizonLoses) {
 // kept by the defaults, is lost with the planner when its plans may touch a
 // limit (weight 0: a joint at its limit at the loss) and kept with the band.
 TEST(Sweep, PlannerBandKeepsThePlanOffTheLimits) {
-  RandomArmOptions ro;
-  ro.random_limits = true;
-  const RandomArm arm = make_random_arm(1, 181, ro, "arm");
-  const TaskSpec task = make_spiral_task_for_reach(arm.model.reach());
+  const auto [arm, task] = seed1_arm(181);
   RunOptions opt;
   opt.settings.planner_horizon = 3.0;
   const RunResult on = run_closed_loop(arm.model, task, opt);

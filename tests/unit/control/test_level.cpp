@@ -140,25 +140,34 @@ std::pair<Matrix, Vector> dense_cost(const detail::LevelModel& m, const detail::
 
 class LevelTest : public ::testing::TestWithParam<std::string> {};
 
-/// Two levels of one role that differ only in their settings, both built
-/// along one horizon from one near-limit random state (rng): what one term
-/// adds is the difference of their QPs.
+/// Two levels of one role that differ only in their settings (and l1 may
+/// pull toward `plan`), both built along one horizon from one near-limit
+/// random state (rng): what one term adds is the difference of their QPs.
 struct LevelPair {
   LevelPair(const RobotModel& model, const ControllerSettings& s0, const ControllerSettings& s1,
-            int N, detail::LevelRole role, std::mt19937& rng)
+            int N, detail::LevelRole role, std::mt19937& rng,
+            const detail::PlanTargets* plan = nullptr)
       : l0(model, s0, N, role, role == detail::LevelRole::Low, kQp),
         l1(model, s1, N, role, role == detail::LevelRole::Low, kQp),
         rs(random_sequence(model, N, false, rng, true)),
-        h(N, model.nv(), true) {
+        h(N, model.nv(), true),
+        ref(two_phase_task(), rs.kin.p, rs.kin.R),
+        lb(-model.limits().a_max),
+        ub(model.limits().a_max) {
+    l1.set_plan(plan);
     load(h, rs, s0.dt);
-    const TaskReference ref(two_phase_task(), rs.kin.p, rs.kin.R);
-    const Vector lb = -model.limits().a_max, ub = model.limits().a_max;
+    build();
+  }
+  /// Both levels' build steps from the pair's state.
+  void build() {
     l0.build(h, 0.0, rs.q0, rs.v0, rs.kin.R, ref, lb, ub, rs.a_prev);
     l1.build(h, 0.0, rs.q0, rs.v0, rs.kin.R, ref, lb, ub, rs.a_prev);
   }
   detail::Level l0, l1;
   RandomSequence rs;
   detail::Horizon h;
+  TaskReference ref;
+  Vector lb, ub;  ///< the first input's box: +-a_max
 };
 
 // The structured builds give the dense definition's H and g to rounding,
@@ -444,23 +453,15 @@ TEST_P(LevelTest, PlanPullIsTheWeightedDistanceOfTheRolloutToThePlan) {
     ControllerSettings s0, s1;
     s1.planner_horizon = 3.0;
     s1.planner_weight = 37.0;
-    detail::Level l0(model, s0, N, role, role == detail::LevelRole::Low, kQp);
-    detail::Level l1(model, s1, N, role, role == detail::LevelRole::Low, kQp);
     detail::PlanTargets plan;
     plan.q = Matrix::NullaryExpr(nv, N, [&] { return u(rng); });
     plan.v = Matrix::NullaryExpr(nv, N, [&] { return u(rng); });
     plan.valid = true;
-    l1.set_plan(&plan);
-    const RandomSequence rs = random_sequence(model, N, false, rng, false);
-    detail::Horizon h(N, nv, true);
-    load(h, rs, s0.dt);
-    const TaskReference ref(two_phase_task(), rs.kin.p, rs.kin.R);
-    const Vector lb = -model.limits().a_max, ub = model.limits().a_max;
-    l0.build(h, 0.0, rs.q0, rs.v0, rs.kin.R, ref, lb, ub, rs.a_prev);
-    l1.build(h, 0.0, rs.q0, rs.v0, rs.kin.R, ref, lb, ub, rs.a_prev);
-    const Matrix dH = l1.problem().H - l0.problem().H;
-    const Vector dg = l1.problem().g - l0.problem().g;
-    const Vector& rv = l1.model().rv;
+    LevelPair pair(model, s0, s1, N, role, rng, &plan);
+    const RandomSequence& rs = pair.rs;
+    const Matrix dH = pair.l1.problem().H - pair.l0.problem().H;
+    const Vector dg = pair.l1.problem().g - pair.l0.problem().g;
+    const Vector& rv = pair.l1.model().rv;
     const auto f = [&](const Vector& a) {
       Matrix Q(nv, N + 1), V(nv, N + 1), A(nv, N);
       Q.col(0) = rs.q0;
@@ -484,9 +485,9 @@ TEST_P(LevelTest, PlanPullIsTheWeightedDistanceOfTheRolloutToThePlan) {
     }
     // Without a valid plan the pull adds no gradient (its Hessian stays).
     plan.valid = false;
-    l1.build(h, 0.0, rs.q0, rs.v0, rs.kin.R, ref, lb, ub, rs.a_prev);
-    EXPECT_LT((l1.problem().g - l0.problem().g).cwiseAbs().maxCoeff(),
-              1e-12 * (1.0 + l0.problem().g.cwiseAbs().maxCoeff()))
+    pair.build();
+    EXPECT_LT((pair.l1.problem().g - pair.l0.problem().g).cwiseAbs().maxCoeff(),
+              1e-12 * (1.0 + pair.l0.problem().g.cwiseAbs().maxCoeff()))
         << "role " << int(role);
   }
 }
