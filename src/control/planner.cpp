@@ -19,6 +19,10 @@ Planner::Planner(const RobotModel& model, const JointLimits& limits,
   knots_ = static_cast<int>(std::lround(settings.planner_horizon / step_)) + 1;
   oracle_.max_iterations = settings.planner_iterations;
   guess_ = Matrix::Zero(nv, knots_);
+  workspace_ = std::make_unique<PlanWorkspace>(model_, knots_);
+  plan_.q = Matrix::Zero(nv, knots_);
+  plan_.v = Matrix::Zero(nv, knots_);
+  plan_.a = Matrix::Zero(nv, knots_);
   start_.q0 = Vector::Zero(nv);
   start_.v0 = Vector::Zero(nv);
   start_.a_guess = &guess_;
@@ -46,9 +50,10 @@ void Planner::update(double t, const Eigen::Ref<const Vector>& q, const Eigen::R
   if (due) {
     start_.q0 = q.cwiseMax(limits_.q_min).cwiseMin(limits_.q_max);
     start_.v0 = v.cwiseMax(-limits_.v_max).cwiseMin(limits_.v_max);
+    ++replannings_;
     try {
       replan(t, reference);
-    } catch (...) {  // bad_alloc, or a reference that cannot be sampled
+    } catch (...) {  // a reference whose phase cannot be looked up
       have_plan_ = false;
       targets_.valid = false;
       return;
@@ -69,7 +74,7 @@ void Planner::replan(double t, const TaskReference& reference) {
       if (j >= 0 && j < K) guess_.col(i) = plan_.a.col(j);
     }
   start_.t0 = t;
-  plan_ = plan_from(model_, reference, limits_, step_, knots_, oracle_, start_);
+  plan_from(model_, reference, limits_, step_, oracle_, start_, *workspace_, plan_);
   t_plan_ = t;
   have_plan_ = plan_.q.allFinite() && plan_.v.allFinite() && plan_.a.allFinite();
 }

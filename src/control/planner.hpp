@@ -13,7 +13,8 @@
 // warm-started from the last plan shifted to the new start. Between
 // replannings the same plan is sampled at the control steps.
 //
-// Unlike the levels, the planner allocates in update().
+// Everything it writes into is sized at construction: update() does not
+// allocate.
 #include "../eval/oracle_internal.hpp"
 #include "hmpc/control/settings.hpp"
 #include "hmpc/eval/oracle.hpp"
@@ -57,6 +58,9 @@ class Planner {
 
   const PlanTargets& targets() const { return targets_; }
 
+  /// Replannings since construction (those that threw included).
+  long replannings() const { return replannings_; }
+
  private:
   void replan(double t, const TaskReference& reference);
   void sample(double t);
@@ -68,7 +72,8 @@ class Planner {
   int knots_ = 0;      ///< K + 1 knots of the plan
   double step_ = 0.0;  ///< planner_dt, s
   OracleSettings oracle_;
-  OraclePlan plan_;  ///< knots t_plan_ + i step_, i = 0..K
+  std::unique_ptr<PlanWorkspace> workspace_;  ///< null while disabled
+  OraclePlan plan_;                           ///< nv x knots_: t_plan_ + i step_, i = 0..K
   double t_plan_ = 0.0;
   bool have_plan_ = false;
   /// The replanning's start: the secondary weight and the band are set once
@@ -78,6 +83,7 @@ class Planner {
   /// (zero without one); plan_from clips it into the viable box.
   Matrix guess_;
   PlanTargets targets_;
+  long replannings_ = 0;
 };
 
 }  // namespace hmpc::detail

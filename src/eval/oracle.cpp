@@ -17,6 +17,7 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -102,9 +103,28 @@ class BoxLq {
     p_.assign(K + 1, Vector::Zero(nx_));
     Kf_.assign(K, Matrix::Zero(nv, nx_));
     kf_.assign(K, Vector::Zero(nv));
-    Hu_.resize(K);
+    Hu_.assign(K, Eigen::LLT<Matrix>(nv));
     Hxu_.assign(K, Matrix::Zero(nx_, nv));
+    const int n = K * (nx_ + nv_);
+    for (Vector* b : {&w_,       &lo_,      &hi_,      &width_,   &sl_,     &su_,     &g_,
+                      &h_,       &ll_,      &lu_,      &dw_,      &dsl_,    &dsu_,    &dll_,
+                      &dlu_,     &rl_,      &ru_,      &D_,       &corr_l_, &corr_u_, &dw_aff_,
+                      &dsl_aff_, &dsu_aff_, &dll_aff_, &dlu_aff_, &tl_,     &tu_,     &rhs_})
+      *b = Vector::Zero(n);
+    PB_ = Matrix::Zero(nx_, nv);
+    Hu_tmp_ = Matrix::Zero(nv, nv);
+    Pk_ = Matrix::Zero(nx_, nx_);
+    gu_ = Vector::Zero(nv);
+    bt_ = Vector::Zero(nv);
+    pk_ = Vector::Zero(nx_);
+    dx_ = Vector::Zero(nx_);
+    lam_ = Vector::Zero(nx_);
+    next_ = Vector::Zero(nx_);
   }
+
+  /// The period dt (s) of the dynamics; the sizes stay those of the
+  /// construction.
+  void set_dt(double dt) { dt_ = dt; }
 
   // The problem (index k of Qq, c, xlo, xhi: the state x_k, k = 1..K).
   std::vector<Matrix> Qq;
@@ -116,12 +136,16 @@ class BoxLq {
   /// Solve from (x, u) (x: nx x (K+1), column 0 fixed; u: nv x K, meeting
   /// the dynamics). Returns false when it did not converge within
   /// max_iterations (x, u then hold the last iterate, which meets the
-  /// dynamics and the boxes strictly).
+  /// dynamics and the boxes strictly). Does not allocate.
   bool solve(Matrix& x, Matrix& u, double tol, int max_iterations) {
     // Every component is boxed (two sides); variables, slacks and duals in
     // one flat layout: per stage k = 0..K-1 [u_k (nv); x_{k+1} (nx)].
     const int n = K_ * (nx_ + nv_);
-    Vector w(n), lo(n), hi(n);
+    Vector &w = w_, &lo = lo_, &hi = hi_, &width = width_, &sl = sl_, &su = su_, &g = g_;
+    Vector &ll = ll_, &lu = lu_, &dw = dw_, &dsl = dsl_, &dsu = dsu_, &dll = dll_, &dlu = dlu_;
+    Vector &rl = rl_, &ru = ru_, &D = D_, &corr_l = corr_l_, &corr_u = corr_u_;
+    Vector &dw_aff = dw_aff_, &dsl_aff = dsl_aff_, &dsu_aff = dsu_aff_, &dll_aff = dll_aff_,
+           &dlu_aff = dlu_aff_;
     pack(x, u, w);
     for (int k = 0; k < K_; ++k) {
       const int o = k * (nx_ + nv_);
@@ -132,16 +156,14 @@ class BoxLq {
     }
     if (((hi - lo).array() <= 0).any()) return false;
     // Start: slacks at least a small fraction of the box inside.
-    const Vector width = hi - lo;
-    Vector sl = (w - lo).cwiseMax(1e-3 * width);
-    Vector su = (hi - w).cwiseMax(1e-3 * width);
-    Vector g(n);
+    width = hi - lo;
+    sl = (w - lo).cwiseMax(1e-3 * width);
+    su = (hi - w).cwiseMax(1e-3 * width);
     gradient(w, g);
     const double gscale = std::max(1.0, g.lpNorm<Eigen::Infinity>());
     double mu0 = 1e-2 * gscale * width.minCoeff();
-    Vector ll = (mu0 * sl.cwiseInverse()), lu = (mu0 * su.cwiseInverse());
-    Vector dw(n), dsl(n), dsu(n), dll(n), dlu(n), rl(n), ru(n), D(n), corr_l(n), corr_u(n);
-    Vector dw_aff(n), dsl_aff(n), dsu_aff(n), dll_aff(n), dlu_aff(n);
+    ll = mu0 * sl.cwiseInverse();
+    lu = mu0 * su.cwiseInverse();
     bool converged = false;
     for (int it = 0; it < max_iterations; ++it) {
       gradient(w, g);
@@ -149,7 +171,8 @@ class BoxLq {
       ru = hi - w - su;
       const double mu = (sl.dot(ll) + su.dot(lu)) / (2.0 * n);
       const double primal = std::max(rl.lpNorm<Eigen::Infinity>(), ru.lpNorm<Eigen::Infinity>());
-      const double dual = reduced_gradient_norm(g - ll + lu);
+      h_ = g - ll + lu;
+      const double dual = reduced_gradient_norm(h_);
       if (mu <= tol * gscale && primal <= tol && dual <= tol * gscale) {
         converged = true;
         break;
@@ -202,7 +225,7 @@ class BoxLq {
       const int o = k * (nx_ + nv_);
       g.segment(o, nv_) = R.cwiseProduct(w.segment(o, nv_));
       g.segment(o + nv_, nx_) = c[k + 1];
-      g.segment(o + nv_, nv_) += Qq[k + 1] * w.segment(o + nv_, nv_);
+      g.segment(o + nv_, nv_).noalias() += Qq[k + 1] * w.segment(o + nv_, nv_);
     }
   }
   /// A^T p and B^T p for a costate p (size nx): sums of its halves.
@@ -210,11 +233,15 @@ class BoxLq {
     out.head(nv_) += p.head(nv_);
     out.tail(nv_) += dt_ * p.head(nv_) + p.tail(nv_);
   }
-  Vector Bt(const Vector& p) const { return (0.5 * dt_ * dt_) * p.head(nv_) + dt_ * p.tail(nv_); }
+  const Vector& Bt(const Vector& p) {
+    bt_ = (0.5 * dt_ * dt_) * p.head(nv_) + dt_ * p.tail(nv_);
+    return bt_;
+  }
   /// |reduced gradient|_inf of the Lagrangian gradient h (flat layout) on
   /// the dynamics' tangent space: the adjoint recursion.
-  double reduced_gradient_norm(const Vector& h) const {
-    Vector lam = Vector::Zero(nx_), next(nx_);
+  double reduced_gradient_norm(const Vector& h) {
+    Vector &lam = lam_, &next = next_;
+    lam.setZero();
     double r = 0;
     for (int k = K_ - 1; k >= 0; --k) {
       const int o = k * (nx_ + nv_);
@@ -236,7 +263,7 @@ class BoxLq {
     P_[K_].setZero();
     P_[K_].topLeftCorner(n, n) = Qq[K_];
     P_[K_].diagonal() += D.segment((K_ - 1) * (nx_ + nv_) + nv_, nx_);
-    Matrix PB(nx_, n), Hu(n, n), Pk(nx_, nx_);
+    Matrix &PB = PB_, &Hu = Hu_tmp_, &Pk = Pk_;
     for (int k = K_ - 1; k >= 0; --k) {
       const int o = k * (nx_ + nv_);
       const Matrix& P = P_[k + 1];
@@ -250,7 +277,9 @@ class BoxLq {
       Matrix& Hxu = Hxu_[k];  // A^T P B
       Hxu.topRows(n) = PB.topRows(n);
       Hxu.bottomRows(n) = dt * PB.topRows(n) + PB.bottomRows(n);
-      Kf_[k] = -Hu_[k].solve(Hxu.transpose());
+      Kf_[k] = Hxu.transpose();
+      Hu_[k].solveInPlace(Kf_[k]);
+      Kf_[k] *= -1.0;
       // A^T P A
       const auto P11 = P.topLeftCorner(n, n), P12 = P.topRightCorner(n, n),
                  P21 = P.bottomLeftCorner(n, n), P22 = P.bottomRightCorner(n, n);
@@ -271,19 +300,22 @@ class BoxLq {
     const int n = nv_;
     const double h = 0.5 * dt_ * dt_, dt = dt_;
     p_[K_] = rhs.segment((K_ - 1) * (nx_ + nv_) + nv_, nx_);
-    Vector gu(n), pk(nx_);
+    Vector &gu = gu_, &pk = pk_;
     for (int k = K_ - 1; k >= 0; --k) {
       const int o = k * (nx_ + nv_);
       const Vector& p = p_[k + 1];
       gu = rhs.segment(o, n) + Bt(p);
-      kf_[k] = -Hu_[k].solve(gu);
+      kf_[k] = gu;
+      Hu_[k].solveInPlace(kf_[k]);
+      kf_[k] *= -1.0;
       if (k == 0) break;
       pk = rhs.segment((k - 1) * (nx_ + nv_) + nv_, nx_);
       add_At(p, pk);
       pk.noalias() += Hxu_[k] * kf_[k];
       p_[k] = pk;
     }
-    Vector dx = Vector::Zero(nx_);
+    Vector& dx = dx_;
+    dx.setZero();
     for (int k = 0; k < K_; ++k) {
       const int o = k * (nx_ + nv_);
       auto du = d.segment(o, n);  // written in place (d is sized by the caller)
@@ -301,14 +333,16 @@ class BoxLq {
                  const Vector* cl, const Vector* cu, Vector& dw, Vector& dsl, Vector& dsu,
                  Vector& dll, Vector& dlu) {
     // Complementarity rows: s l + s dl + l ds = target - corr.
-    Vector tl = Vector::Constant(sl.size(), target_mu) - sl.cwiseProduct(ll);
-    Vector tu = Vector::Constant(su.size(), target_mu) - su.cwiseProduct(lu);
+    Vector &tl = tl_, &tu = tu_;
+    tl = Vector::Constant(sl.size(), target_mu) - sl.cwiseProduct(ll);
+    tu = Vector::Constant(su.size(), target_mu) - su.cwiseProduct(lu);
     if (cl) tl -= *cl;
     if (cu) tu -= *cu;
     // ds_l = dw + rl, ds_u = -dw + ru; dl = (t - l ds) / s.
     // Stationarity: (H + D) dw = -(g - ll + lu) + tl / sl - (ll / sl) rl - tu / su + (lu / su) ru.
-    const Vector rhs = g - ll + lu - tl.cwiseQuotient(sl) + ll.cwiseQuotient(sl).cwiseProduct(rl) +
-                       tu.cwiseQuotient(su) - lu.cwiseQuotient(su).cwiseProduct(ru);
+    Vector& rhs = rhs_;
+    rhs = g - ll + lu - tl.cwiseQuotient(sl) + ll.cwiseQuotient(sl).cwiseProduct(rl) +
+          tu.cwiseQuotient(su) - lu.cwiseQuotient(su).cwiseProduct(ru);
     newton(rhs, dw);
     // Into the callers' vectors as blocks: every one is already of size n.
     const Eigen::Index n = dw.size();
@@ -334,47 +368,65 @@ class BoxLq {
   std::vector<Vector> kf_;
   std::vector<Eigen::LLT<Matrix>> Hu_;
   std::vector<Matrix> Hxu_;
+  // solve()'s iterates and directions (size K (nx + nv)) and the
+  // recursions' scratch, sized at construction.
+  Vector w_, lo_, hi_, width_, sl_, su_, g_, h_, ll_, lu_, dw_, dsl_, dsu_, dll_, dlu_, rl_, ru_,
+      D_, corr_l_, corr_u_, dw_aff_, dsl_aff_, dsu_aff_, dll_aff_, dlu_aff_, tl_, tu_, rhs_;
+  Matrix PB_, Hu_tmp_, Pk_;
+  Vector gu_, bt_, pk_, dx_, lam_, next_;
 };
 
 /// The pose residuals of the high-priority directions along a trajectory.
+/// Sized at construction for K + 1 steps of an nv-joint model; reset() and
+/// evaluate() do not allocate.
 class Residuals {
  public:
-  /// Steps k = 0..K at t0 + k dt; the secondary directions (those of a
-  /// phase's low mask that are not high) weigh secondary_weight relative to
-  /// the high ones (0: left out).
-  /// With a band (start.band_lo/hi, nv): a joint q_k,j outside
-  /// [band_lo_j, band_hi_j] adds the residual sqrt(band_weight) times its
-  /// distance to the band (rad), per step.
-  Residuals(const RobotModel& model, const TaskReference& reference, double dt, int K,
-            const OracleSettings& s, const PlanStart& start)
-      : model_(model),
-        s_(s),
-        K_(K),
-        kin_(model),
-        sw_(std::sqrt(start.secondary_weight)),
-        bw_(std::sqrt(start.band_weight)),
-        band_lo_(start.band_lo),
-        band_hi_(start.band_hi) {
-    const double t0 = start.t0;
-    if (band_lo_.size() != model.nv() || band_hi_.size() != model.nv()) bw_ = 0.0;
-    refs_.resize(K + 1);
-    masks_.resize(K + 1);
-    lows_.resize(K + 1);
-    for (int k = 0; k <= K; ++k) {
-      reference.sample(t0 + k * dt, refs_[k]);
+  /// Step k = 0..K's residual holds at most 6 + nv rows (the task's
+  /// directions and one per joint outside the band).
+  Residuals(const RobotModel& model, int K)
+      : model_(model), K_(K), kin_(model), refs_(K + 1), masks_(K + 1), lows_(K + 1) {
+    const int nv = model.nv();
+    band_lo_ = Vector::Zero(nv);
+    band_hi_ = Vector::Zero(nv);
+    r_.assign(K + 1, Vector::Zero(6 + nv));
+    G_.assign(K + 1, Vector::Zero((6 + nv) * nv));
+    rows_.assign(K + 1, 0);
+    scratch_ = Vector::Zero(6 + nv);
+    scratch_G_ = Vector::Zero((6 + nv) * nv);
+  }
+
+  /// Steps k = 0..K at start.t0 + k dt; the secondary directions (those of
+  /// a phase's low mask that are not high) weigh start.secondary_weight
+  /// relative to the high ones (0: left out). With a band
+  /// (start.band_lo/hi, nv): a joint q_k,j outside [band_lo_j, band_hi_j]
+  /// adds the residual sqrt(band_weight) times its distance to the band
+  /// (rad), per step. `s` must outlive the evaluations.
+  void reset(const TaskReference& reference, double dt, const OracleSettings& s,
+             const PlanStart& start) {
+    s_ = &s;
+    sw_ = std::sqrt(start.secondary_weight);
+    bw_ = std::sqrt(start.band_weight);
+    if (start.band_lo.size() == model_.nv() && start.band_hi.size() == model_.nv()) {
+      band_lo_ = start.band_lo;
+      band_hi_ = start.band_hi;
+    } else {
+      bw_ = 0.0;
+    }
+    for (int k = 0; k <= K_; ++k) {
+      reference.sample(start.t0 + k * dt, refs_[k]);
       const Priorities& p =
           reference.spec().phases.at(static_cast<std::size_t>(refs_[k].phase)).priorities;
       masks_[k] = p.high;
       for (int i = 0; i < 6; ++i) lows_[k][i] = sw_ > 0 && p.low[i] && !p.high[i];
     }
-    r.resize(K + 1);
-    G.resize(K + 1);
   }
 
-  /// sum_k |r_k|^2 over k = 1..K at q (nv x (K+1)); r and G (rows x nv,
-  /// the residual's Jacobian in q_k) when jacobians.
+  /// sum_k |r_k|^2 over k = 1..K at q (nv x (K+1)). With jacobians, also
+  /// the residuals r(k) and their Jacobians in q_k, G(k); without, r and G
+  /// keep what they held.
   double evaluate(const Matrix& q, bool jacobians) {
     double F = 0;
+    const int nv = model_.nv();
     for (int k = 1; k <= K_; ++k) {
       const DirectionMask& m = masks_[k];
       const DirectionMask& lo = lows_[k];
@@ -387,32 +439,32 @@ class Residuals {
       const Vector3 eo = log3(E);
       int rows = 0;
       for (int i = 0; i < 6; ++i) rows += (m[i] || lo[i]) ? 1 : 0;
-      const int task_rows = rows;
       if (bw_ > 0)
-        for (int j = 0; j < model_.nv(); ++j)
+        for (int j = 0; j < nv; ++j)
           rows += (q(j, k) < band_lo_[j] || q(j, k) > band_hi_[j]) ? 1 : 0;
-      Vector rk(rows);
-      Matrix Gk(rows, model_.nv());
+      // Views of exactly rows x nv on buffers of capacity 6 + nv rows.
+      Eigen::Map<Vector> rk(jacobians ? r_[k].data() : scratch_.data(), rows);
+      Eigen::Map<Matrix> Gk(jacobians ? G_[k].data() : scratch_G_.data(), rows, nv);
       // d log(E) for E -> exp(dtheta) E = E exp(E^T dtheta): jlog3(E) E^T dtheta,
       // dtheta = J_angular dq (world axes).
       const Matrix3 Lo = jacobians ? Matrix3(jlog3(E) * E.transpose()) : Matrix3::Identity();
       int row = 0;
       for (int i = 0; i < 3; ++i)
         if (m[i] || lo[i]) {
-          const double f = (m[i] ? 1.0 : sw_) / s_.position_scale;
+          const double f = (m[i] ? 1.0 : sw_) / s_->position_scale;
           rk[row] = f * ep[i];
           if (jacobians) Gk.row(row) = f * kin_.J.row(i);
           ++row;
         }
       for (int i = 0; i < 3; ++i)
         if (m[3 + i] || lo[3 + i]) {
-          const double f = (m[3 + i] ? 1.0 : sw_) / s_.orientation_scale;
+          const double f = (m[3 + i] ? 1.0 : sw_) / s_->orientation_scale;
           rk[row] = f * eo[i];
-          if (jacobians) Gk.row(row) = f * (Lo.row(i) * kin_.J.bottomRows(3));
+          if (jacobians) Gk.row(row).noalias() = f * (Lo.row(i) * kin_.J.bottomRows(3));
           ++row;
         }
-      if (rows > task_rows)
-        for (int j = 0; j < model_.nv(); ++j) {
+      if (bw_ > 0)
+        for (int j = 0; j < nv; ++j) {
           const double d = q(j, k) - std::clamp(q(j, k), band_lo_[j], band_hi_[j]);
           if (d == 0.0) continue;
           rk[row] = bw_ * d;
@@ -422,28 +474,31 @@ class Residuals {
           }
           ++row;
         }
+      assert(row == rows);
       F += rk.squaredNorm();
-      if (jacobians) {
-        r[k] = std::move(rk);
-        G[k] = std::move(Gk);
-      }
+      if (jacobians) rows_[k] = rows;
     }
     return F;
   }
 
-  std::vector<Vector> r;  ///< index k = 1..K
-  std::vector<Matrix> G;
+  /// Step k = 1..K's residual (rows) and its Jacobian in q_k (rows x nv)
+  /// at the last evaluation with jacobians.
+  Eigen::Map<const Vector> r(int k) const { return {r_[k].data(), rows_[k]}; }
+  Eigen::Map<const Matrix> G(int k) const { return {G_[k].data(), rows_[k], model_.nv()}; }
 
  private:
   const RobotModel& model_;
-  const OracleSettings& s_;
+  const OracleSettings* s_ = nullptr;
   int K_;
   KinematicsData kin_;
-  double sw_;  ///< sqrt of the secondary directions' relative weight
-  double bw_;  ///< sqrt of the band's weight, 1/rad (0: no band)
+  double sw_ = 0.0;  ///< sqrt of the secondary directions' relative weight
+  double bw_ = 0.0;  ///< sqrt of the band's weight, 1/rad (0: no band)
   Vector band_lo_, band_hi_;
   std::vector<TaskSample> refs_;
   std::vector<DirectionMask> masks_, lows_;  ///< high; secondary (weighed sw_)
+  std::vector<Vector> r_, G_;                ///< per step: capacity 6 + nv rows (G_: column-major)
+  std::vector<int> rows_;
+  Vector scratch_, scratch_G_;  ///< r and G when !jacobians
 };
 
 /// q, v (nv x (K+1)) from a (nv x (K+1), the last column unused) and the
@@ -465,10 +520,11 @@ void integrate(const Vector& q0, const Vector& v0, double dt, const Matrix& a, M
 /// a (nv x steps, rad/s^2) clipped, knot by knot along its rollout from
 /// (q0, v0) with step dt, into the viable box (hmpc/control/safety.hpp):
 /// from a viable start the rollout then keeps the limits. The last column
-/// (unused) is left as it is.
+/// (unused) is left as it is. q, v, lb, ub: scratch of size nv.
 void clip_viable(const JointLimits& limits, double dt, const Vector& q0, const Vector& v0,
-                 Matrix& a) {
-  Vector q = q0, v = v0, lb(q0.size()), ub(q0.size());
+                 Matrix& a, Vector& q, Vector& v, Vector& lb, Vector& ub) {
+  q = q0;
+  v = v0;
   for (Eigen::Index i = 0; i + 1 < a.cols(); ++i) {
     viable_acceleration_bounds(limits, dt, q, v, lb, ub, 0.0);
     auto ai = a.col(i);
@@ -487,6 +543,33 @@ bool within_limits(const Matrix& q, const Matrix& v, const JointLimits& L) {
 }
 
 }  // namespace
+
+/// Everything plan_from writes into besides the plan.
+struct PlanWorkspace::Impl {
+  Impl(const RobotModel& model, int steps)
+      : res(model, steps - 1),
+        lq(model.nv(), steps - 1, 1.0),
+        x(Matrix::Zero(2 * model.nv(), steps)),
+        u(Matrix::Zero(model.nv(), steps - 1)),
+        qn(Matrix::Zero(model.nv(), steps)),
+        vn(Matrix::Zero(model.nv(), steps)),
+        an(Matrix::Zero(model.nv(), steps)),
+        r(Vector::Zero(6 + model.nv())),
+        Gq(Vector::Zero(6 + model.nv())),
+        dq(Vector::Zero(model.nv())),
+        qc(Vector::Zero(model.nv())),
+        vc(Vector::Zero(model.nv())),
+        lb(Vector::Zero(model.nv())),
+        ub(Vector::Zero(model.nv())) {}
+  Residuals res;
+  BoxLq lq;
+  Matrix x, u, qn, vn, an;
+  Vector r, Gq, dq, qc, vc, lb, ub;  ///< r, Gq: 6 + nv; the others nv
+};
+
+PlanWorkspace::PlanWorkspace(const RobotModel& model, int steps)
+    : nv_(model.nv()), steps_(steps), impl_(std::make_unique<Impl>(model, steps)) {}
+PlanWorkspace::~PlanWorkspace() = default;
 
 void check_oracle_plan(const RobotModel& model, const JointLimits& limits, double dt, int steps,
                        const OracleSettings& settings) {
@@ -531,17 +614,29 @@ OraclePlan plan_from(const RobotModel& model, const TaskReference& reference,
                      const JointLimits& limits, double dt, int steps,
                      const OracleSettings& settings, const PlanStart& start,
                      const std::atomic<int>* stop) {
+  PlanWorkspace ws(model, steps);
+  OraclePlan plan;
+  plan_from(model, reference, limits, dt, settings, start, ws, plan, stop);
+  return plan;
+}
+
+void plan_from(const RobotModel& model, const TaskReference& reference, const JointLimits& limits,
+               double dt, const OracleSettings& settings, const PlanStart& start,
+               PlanWorkspace& workspace, OraclePlan& plan, const std::atomic<int>* stop) {
   const auto t_begin = std::chrono::steady_clock::now();
   const int nv = model.nv();
+  const int steps = workspace.steps();
+  assert(workspace.nv() == nv);
+  PlanWorkspace::Impl& ws = *workspace.impl_;
   const Vector& q0 = start.q0;
   const Vector& v0 = start.v0;
   const int K = steps - 1;
-  OraclePlan plan;
+  plan.info = OracleInfo{};
   OracleInfo& info = plan.info;
-  plan.a = Matrix::Zero(nv, steps);
+  plan.a.setZero(nv, steps);
   if (start.a_guess && start.a_guess->rows() == nv && start.a_guess->cols() == steps) {
     plan.a = *start.a_guess;
-    clip_viable(limits, dt, q0, v0, plan.a);
+    clip_viable(limits, dt, q0, v0, plan.a, ws.qc, ws.vc, ws.lb, ws.ub);
   }
   plan.a.col(K).setZero();
   integrate(q0, v0, dt, plan.a, plan.q, plan.v);
@@ -551,7 +646,8 @@ OraclePlan plan_from(const RobotModel& model, const TaskReference& reference,
     plan.a.setZero();
     integrate(q0, v0, dt, plan.a, plan.q, plan.v);
   }
-  Residuals res(model, reference, dt, K, settings, start);
+  Residuals& res = ws.res;
+  res.reset(reference, dt, settings, start);
   const auto a_cost = [&](const Matrix& a) {
     double c = 0;
     for (int k = 0; k < K; ++k) c += a.col(k).cwiseQuotient(limits.a_max).squaredNorm();
@@ -560,7 +656,8 @@ OraclePlan plan_from(const RobotModel& model, const TaskReference& reference,
   double F = res.evaluate(plan.q, true) + a_cost(plan.a);
   info.initial_cost = F;
 
-  BoxLq lq(nv, K, dt);
+  BoxLq& lq = ws.lq;
+  lq.set_dt(dt);
   lq.R = (2.0 * settings.acceleration_weight) * limits.a_max.array().square().inverse().matrix();
   lq.uhi = (limits.a_max.array() - kLimitRoom).matrix();
   lq.ulo = -lq.uhi;
@@ -568,7 +665,7 @@ OraclePlan plan_from(const RobotModel& model, const TaskReference& reference,
     lq.xhi[k].tail(nv) = (limits.v_max.array() - kLimitRoom).matrix();
     lq.xlo[k].tail(nv) = -lq.xhi[k].tail(nv);
   }
-  Matrix x(2 * nv, K + 1), u(nv, K), qn, vn;
+  Matrix &x = ws.x, &u = ws.u, &qn = ws.qn, &vn = ws.vn, &an = ws.an;
   double delta = settings.trust_region;
   info.status = OracleStatus::MaxIterations;
   while (info.iterations < settings.max_iterations) {
@@ -583,10 +680,14 @@ OraclePlan plan_from(const RobotModel& model, const TaskReference& reference,
     // The Gauss-Newton model: |r_k + G_k (q_k - qbar_k)|^2 = q_k^T G^T G q_k
     // + 2 (r_k - G_k qbar_k)^T G_k q_k + const; 1/2 x^T Q x + c^T x with Q = 2 G^T G.
     for (int k = 1; k <= K; ++k) {
-      const Matrix& G = res.G[k];
-      lq.Qq[k] = 2.0 * G.transpose() * G;
+      const auto G = res.G(k);
+      const Eigen::Index rows = G.rows();
+      auto Gq = ws.Gq.head(rows), r = ws.r.head(rows);
+      lq.Qq[k].noalias() = 2.0 * G.transpose() * G;
+      Gq.noalias() = G * plan.q.col(k);
+      r = res.r(k) - Gq;
       lq.c[k].setZero();
-      lq.c[k].head(nv) = 2.0 * G.transpose() * (res.r[k] - G * plan.q.col(k));
+      lq.c[k].head(nv).noalias() = 2.0 * G.transpose() * r;
       for (int j = 0; j < nv; ++j) {
         const double lo = limits.q_min[j] + kLimitRoom, hi = limits.q_max[j] - kLimitRoom;
         lq.xlo[k][j] = std::min(std::max(lo, plan.q(j, k) - delta), hi - kLimitRoom);
@@ -614,13 +715,19 @@ OraclePlan plan_from(const RobotModel& model, const TaskReference& reference,
       }
       continue;
     }
-    Matrix an = Matrix::Zero(nv, steps);
+    an.setZero();
     an.leftCols(K) =
         u.cwiseMax(-limits.a_max.replicate(1, K)).cwiseMin(limits.a_max.replicate(1, K));
     // The model's cost at the answer, for the predicted gain.
     double model_F = a_cost(an);
-    for (int k = 1; k <= K; ++k)
-      model_F += (res.r[k] + res.G[k] * (x.col(k).head(nv) - plan.q.col(k))).squaredNorm();
+    for (int k = 1; k <= K; ++k) {
+      const auto G = res.G(k);
+      auto Gq = ws.Gq.head(G.rows()), r = ws.r.head(G.rows());
+      ws.dq = x.col(k).head(nv) - plan.q.col(k);
+      Gq.noalias() = G * ws.dq;
+      r = res.r(k) + Gq;
+      model_F += r.squaredNorm();
+    }
     const double predicted = F - model_F;
     if (predicted <= settings.relative_tolerance * F) {
       info.status = OracleStatus::Converged;  // the model promises nothing more here
@@ -657,7 +764,6 @@ OraclePlan plan_from(const RobotModel& model, const TaskReference& reference,
   info.cost = F;
   info.plan_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
-  return plan;
 }
 
 namespace {

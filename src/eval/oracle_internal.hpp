@@ -3,6 +3,9 @@
 // check_run, which must refuse bad input before a caller writes a file;
 // and plan_oracle's method from any start, for the controllers' planner
 // (src/control/planner.hpp).
+#include <atomic>
+#include <memory>
+
 #include "hmpc/eval/oracle.hpp"
 
 namespace hmpc {
@@ -34,8 +37,41 @@ struct PlanStart {
   double band_weight = 0.0;
 };
 
+/// The scratch of plan_from for plans of `steps` knots (>= 2) of an
+/// nv-joint model, sized at construction (which allocates about 8 steps
+/// (14 nv^2 + 40 nv) bytes, as check_oracle_plan counts). Keeps a reference
+/// to `model`, which must outlive it.
+class PlanWorkspace {
+ public:
+  PlanWorkspace(const RobotModel& model, int steps);
+  ~PlanWorkspace();
+  PlanWorkspace(const PlanWorkspace&) = delete;
+  PlanWorkspace& operator=(const PlanWorkspace&) = delete;
+
+  int nv() const { return nv_; }
+  int steps() const { return steps_; }
+
+  struct Impl;  // oracle.cpp
+
+ private:
+  friend void plan_from(const RobotModel&, const TaskReference&, const JointLimits&, double,
+                        const OracleSettings&, const PlanStart&, PlanWorkspace&, OraclePlan&,
+                        const std::atomic<int>*);
+  int nv_, steps_;
+  std::unique_ptr<Impl> impl_;
+};
+
 /// plan_oracle's method from `start` instead of the home at rest, without
-/// plan_oracle's checks (the caller's: sizes, limits, memory). Allocates.
+/// plan_oracle's checks (the caller's: sizes, limits, memory), over
+/// workspace.steps() knots of dt s, into `plan` (q, v, a: nv x steps, rad,
+/// rad/s, rad/s^2; resized only if their sizes differ). workspace.nv() must
+/// be model.nv(). With `plan` already of those sizes, and a reference whose
+/// sample() does not allocate, it allocates nothing.
+void plan_from(const RobotModel& model, const TaskReference& reference, const JointLimits& limits,
+               double dt, const OracleSettings& settings, const PlanStart& start,
+               PlanWorkspace& workspace, OraclePlan& plan, const std::atomic<int>* stop = nullptr);
+
+/// The same with a workspace of its own and a fresh plan: allocates.
 OraclePlan plan_from(const RobotModel& model, const TaskReference& reference,
                      const JointLimits& limits, double dt, int steps,
                      const OracleSettings& settings, const PlanStart& start,

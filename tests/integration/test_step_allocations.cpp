@@ -14,7 +14,9 @@
 #include <cstdlib>
 #include <new>
 
+#include "control/planner.hpp"
 #include "hmpc/control/controller.hpp"
+#include "hmpc/control/safety.hpp"
 #include "hmpc/eval/run.hpp"
 #include "hmpc/robot/kinematics.hpp"
 #include "hmpc/sim/simulator.hpp"
@@ -38,10 +40,10 @@ struct LoopCount {
 /// 3001 steps), or its first `max_steps`; counts the allocations of every
 /// step after the first.
 LoopCount run_counted(const char* robot, ControllerKind kind, QpBackend backend,
-                      int max_steps = 1 << 30) {
+                      int max_steps = 1 << 30,
+                      const ControllerSettings& settings = ControllerSettings{}) {
   const RobotModel model = RobotModel::from_file(std::string("robots/") + robot + ".yaml");
   const int nv = model.nv();
-  const ControllerSettings settings;
   KinematicsData kin(model);
   compute_kinematics(model, kin, model.home(), Vector::Zero(nv));
   const TaskReference reference(load_task("tasks/spiral.yaml"), kin.p, kin.R);
@@ -90,6 +92,56 @@ TEST(StepAllocations, DefaultBackendEveryControllerEveryArmAllocatesNothingAfter
       EXPECT_EQ(c.steps, 3000);  // steps 1..3000 are counted
       // Every step solved (Ok = every level's QP Solved; a warm-started mpc
       // QP may need no working-set change at all, so iterations prove nothing).
+      EXPECT_EQ(c.ok, c.steps);
+      EXPECT_EQ(c.allocations, 0) << "allocations over " << c.steps << " steps";
+    }
+}
+
+TEST(StepAllocations, ThePlannerReplansWithoutAllocatingFromItsFirstUpdate) {
+  // The planner alone (planner_horizon 3 s, its other settings the
+  // defaults), counted from its first update(): 301 replannings (every
+  // planner_period of the 30 s spiral, each an SCP of up to
+  // planner_iterations interior-point subproblems), the state moved along
+  // the plan between them, on 4- to 7-DoF arms.
+  ControllerSettings settings;
+  settings.planner_horizon = 3.0;
+  for (const char* robot : {"A", "D", "panda"}) {
+    const RobotModel model = RobotModel::from_file(std::string("robots/") + robot + ".yaml");
+    const JointLimits limits = controller_limits(model.limits(), settings);
+    KinematicsData kin(model);
+    compute_kinematics(model, kin, model.home(), Vector::Zero(model.nv()));
+    const TaskReference reference(load_task("tasks/spiral.yaml"), kin.p, kin.R);
+    detail::Planner planner(model, limits, settings, std::max(settings.N_h, settings.N_l));
+    ASSERT_TRUE(planner.enabled());
+    Vector q = model.home(), v = Vector::Zero(model.nv());
+    int valid = 0;
+    g_allocations = 0;
+    g_counting = true;
+    for (int k = 0; k <= 3000; ++k) {
+      planner.update(k * settings.dt, q, v, reference);
+      if (planner.targets().valid) {
+        ++valid;
+        q = planner.targets().q.col(0);
+        v = planner.targets().v.col(0);
+      }
+    }
+    g_counting = false;
+    SCOPED_TRACE(robot);
+    EXPECT_EQ(planner.replannings(), 301);
+    EXPECT_EQ(valid, 3001);
+    EXPECT_EQ(g_allocations.load(), 0) << "allocations over 3001 updates";
+  }
+}
+
+TEST(StepAllocations, ControllersWithThePlannerAllocateNothingAfterTheFirstStep) {
+  // The same with the planner inside every controller, whole spiral runs.
+  ControllerSettings settings;
+  settings.planner_horizon = 3.0;
+  for (const char* robot : {"A", "D", "panda"})
+    for (ControllerKind kind : {ControllerKind::Hmpc, ControllerKind::Mpc, ControllerKind::Hqp}) {
+      const LoopCount c = run_counted(robot, kind, kDefaultQpBackend, 1 << 30, settings);
+      SCOPED_TRACE(std::string(robot) + " " + to_string(kind));
+      EXPECT_EQ(c.steps, 3000);
       EXPECT_EQ(c.ok, c.steps);
       EXPECT_EQ(c.allocations, 0) << "allocations over " << c.steps << " steps";
     }
