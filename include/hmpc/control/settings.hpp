@@ -185,8 +185,9 @@ struct ControllerSettings {
   /// plus planner_secondary_weight times the secondary one. Every level
   /// then pulls its predicted motion toward the plan (planner_weight). It
   /// sees what a 0.1 s horizon cannot: a slow joint that must start a long
-  /// acceleration early, a limit the path will need later. It allocates in
-  /// the control step (the controllers allocate nothing without it).
+  /// acceleration early, a limit the path will need later. Its storage is
+  /// sized when the controller is built: a replanning allocates nothing,
+  /// but takes milliseconds (docs/performance.md, "The planner").
   double planner_horizon = 0.0;
   /// Knot spacing of the plan, s, in [dt, 1]; at most 1000 knots over
   /// planner_horizon. Also the time constant of the pull's position part.
