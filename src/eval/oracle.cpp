@@ -386,13 +386,10 @@ class Residuals {
   Residuals(const RobotModel& model, int K)
       : model_(model), K_(K), kin_(model), refs_(K + 1), masks_(K + 1), lows_(K + 1) {
     const int nv = model.nv();
-    band_lo_ = Vector::Zero(nv);
-    band_hi_ = Vector::Zero(nv);
     r_.assign(K + 1, Vector::Zero(6 + nv));
     G_.assign(K + 1, Vector::Zero((6 + nv) * nv));
     rows_.assign(K + 1, 0);
     scratch_ = Vector::Zero(6 + nv);
-    scratch_G_ = Vector::Zero((6 + nv) * nv);
   }
 
   /// Steps k = 0..K at start.t0 + k dt; the secondary directions (those of
@@ -400,18 +397,15 @@ class Residuals {
   /// relative to the high ones (0: left out). With a band
   /// (start.band_lo/hi, nv): a joint q_k,j outside [band_lo_j, band_hi_j]
   /// adds the residual sqrt(band_weight) times its distance to the band
-  /// (rad), per step. `s` must outlive the evaluations.
+  /// (rad), per step. `s` and `start` must outlive the evaluations.
   void reset(const TaskReference& reference, double dt, const OracleSettings& s,
              const PlanStart& start) {
     s_ = &s;
     sw_ = std::sqrt(start.secondary_weight);
-    bw_ = std::sqrt(start.band_weight);
-    if (start.band_lo.size() == model_.nv() && start.band_hi.size() == model_.nv()) {
-      band_lo_ = start.band_lo;
-      band_hi_ = start.band_hi;
-    } else {
-      bw_ = 0.0;
-    }
+    const bool band = start.band_lo.size() == model_.nv() && start.band_hi.size() == model_.nv();
+    bw_ = band ? std::sqrt(start.band_weight) : 0.0;
+    band_lo_ = &start.band_lo;
+    band_hi_ = &start.band_hi;
     for (int k = 0; k <= K_; ++k) {
       reference.sample(start.t0 + k * dt, refs_[k]);
       const Priorities& p =
@@ -441,10 +435,11 @@ class Residuals {
       for (int i = 0; i < 6; ++i) rows += (m[i] || lo[i]) ? 1 : 0;
       if (bw_ > 0)
         for (int j = 0; j < nv; ++j)
-          rows += (q(j, k) < band_lo_[j] || q(j, k) > band_hi_[j]) ? 1 : 0;
-      // Views of exactly rows x nv on buffers of capacity 6 + nv rows.
+          rows += (q(j, k) < (*band_lo_)[j] || q(j, k) > (*band_hi_)[j]) ? 1 : 0;
+      // Views of exactly rows x nv on buffers of capacity 6 + nv rows; Gk
+      // is written only with jacobians.
       Eigen::Map<Vector> rk(jacobians ? r_[k].data() : scratch_.data(), rows);
-      Eigen::Map<Matrix> Gk(jacobians ? G_[k].data() : scratch_G_.data(), rows, nv);
+      Eigen::Map<Matrix> Gk(G_[k].data(), rows, nv);
       // d log(E) for E -> exp(dtheta) E = E exp(E^T dtheta): jlog3(E) E^T dtheta,
       // dtheta = J_angular dq (world axes).
       const Matrix3 Lo = jacobians ? Matrix3(jlog3(E) * E.transpose()) : Matrix3::Identity();
@@ -465,7 +460,7 @@ class Residuals {
         }
       if (bw_ > 0)
         for (int j = 0; j < nv; ++j) {
-          const double d = q(j, k) - std::clamp(q(j, k), band_lo_[j], band_hi_[j]);
+          const double d = q(j, k) - std::clamp(q(j, k), (*band_lo_)[j], (*band_hi_)[j]);
           if (d == 0.0) continue;
           rk[row] = bw_ * d;
           if (jacobians) {
@@ -493,12 +488,12 @@ class Residuals {
   KinematicsData kin_;
   double sw_ = 0.0;  ///< sqrt of the secondary directions' relative weight
   double bw_ = 0.0;  ///< sqrt of the band's weight, 1/rad (0: no band)
-  Vector band_lo_, band_hi_;
+  const Vector *band_lo_ = nullptr, *band_hi_ = nullptr;  ///< the start's, nv (rad)
   std::vector<TaskSample> refs_;
   std::vector<DirectionMask> masks_, lows_;  ///< high; secondary (weighed sw_)
   std::vector<Vector> r_, G_;                ///< per step: capacity 6 + nv rows (G_: column-major)
   std::vector<int> rows_;
-  Vector scratch_, scratch_G_;  ///< r and G when !jacobians
+  Vector scratch_;  ///< r when !jacobians
 };
 
 /// q, v (nv x (K+1)) from a (nv x (K+1), the last column unused) and the
