@@ -361,13 +361,16 @@ void add_velocity_feedforward(const LevelModel& model, LevelData& data, const Ho
   }
 }
 
-/// The pull toward the plan into g (its Hessian C' W C is in H_reg): the
-/// term 1/2 sum_k |s_k|^2_W, s = s_free + C a, s_free,k = (v_free,k -
-/// v_plan,k) + (q_free,k - q_plan,k) / planner_dt (rad/s), adds C' W s_free.
-/// Without a valid plan, nothing: s_free is then taken as 0 (the term only
-/// damps a).
+/// The pull toward the plan, weighted by the plan's weight f in [0, 1]
+/// (PlanTargets::weight): the term f/2 sum_k |s_k|^2_W, s = s_free + C a,
+/// s_free,k = (v_free,k - v_plan,k) + (q_free,k - q_plan,k) / planner_dt
+/// (rad/s), adds f C' W C to H and f C' W s_free to g. Without a valid plan,
+/// or at f = 0, nothing: the level is then the level without a planner.
 void add_plan_pull(const LevelModel& model, LevelData& data) {
   if (model.w_plan.size() == 0 || data.plan == nullptr || !data.plan->valid) return;
+  const double f = data.plan->weight;
+  if (!(f > 0.0)) return;
+  data.qp.H.noalias() += f * model.H_plan;
   const int N = model.N, nv = model.nv;
   assert(data.plan->q.cols() >= N && data.plan->q.rows() == nv);
   const double inv_tau = 1.0 / model.settings.planner_dt;
@@ -376,7 +379,7 @@ void add_plan_pull(const LevelModel& model, LevelData& data) {
       const int r = (k - 1) * nv + i;
       const double s = (data.v_free[r] - data.plan->v(i, k - 1)) +
                        (data.q_free[r] - data.plan->q(i, k - 1)) * inv_tau;
-      data.s_plan[r] = model.w_plan[i] * s;
+      data.s_plan[r] = f * model.w_plan[i] * s;
     }
   data.qp.g.noalias() += model.C_plan.transpose() * data.s_plan;
 }

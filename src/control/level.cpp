@@ -86,7 +86,7 @@ LevelModel::LevelModel(const RobotModel& robot, const ControllerSettings& s, int
     C_plan = Sv + Sq / settings.planner_dt;
     Vector wr(n);
     for (int k = 0; k < N; ++k) wr.segment(k * nv, nv) = w_plan;
-    H_reg += C_plan.transpose() * wr.asDiagonal() * C_plan;
+    H_plan = C_plan.transpose() * wr.asDiagonal() * C_plan;
   }
   // D' R_j D of sum_{k=0..N-1} |a_k - a_{k-1}|^2_{R_j}: block tridiagonal,
   // diagonal 2 R_j except R_j on the last block (a_{N-1} enters one

@@ -67,9 +67,12 @@ struct LevelModel {
   /// The pull toward the planner's plan (ControllerSettings::planner_horizon;
   /// empty when off): per joint the weight planner_weight R_v (nv), and
   /// C = Sv + Sq / planner_dt (n x n), the map from a to the pull's residual
-  /// s_k = (v_k - v_plan,k) + (q_k - q_plan,k) / planner_dt; C' W C is in H_reg.
+  /// s_k = (v_k - v_plan,k) + (q_k - q_plan,k) / planner_dt, and H_plan =
+  /// C' W C (n x n, qp.H's storage order), which build_cost scales by the
+  /// plan's weight (PlanTargets::weight) at each step.
   Vector w_plan;
   Matrix C_plan;
+  RowMatrix H_plan;
 };
 
 /// The limit margin's band (ControllerSettings::limit_margin_fraction) of

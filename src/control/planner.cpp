@@ -23,6 +23,9 @@ Planner::Planner(const RobotModel& model, const JointLimits& limits,
   plan_.q = Matrix::Zero(nv, knots_);
   plan_.v = Matrix::Zero(nv, knots_);
   plan_.a = Matrix::Zero(nv, knots_);
+  old_plan_ = plan_;
+  q_old_ = Vector::Zero(nv);
+  v_old_ = Vector::Zero(nv);
   start_.q0 = Vector::Zero(nv);
   start_.v0 = Vector::Zero(nv);
   start_.a_guess = &guess_;
@@ -38,6 +41,7 @@ Planner::Planner(const RobotModel& model, const JointLimits& limits,
 
 void Planner::reset() noexcept {
   have_plan_ = false;
+  have_old_ = false;
   targets_.valid = false;
 }
 
@@ -74,31 +78,71 @@ void Planner::replan(double t, const TaskReference& reference) {
       if (j >= 0 && j < K) guess_.col(i) = plan_.a.col(j);
     }
   start_.t0 = t;
+  // The pull's weight in effect now (the old plan's ramp, 0 without one).
+  const double from = have_plan_ ? weight_at(t) : 0.0;
+  // The last plan, which the targets leave over planner_period.
+  std::swap(plan_, old_plan_);
+  t_old_ = t_plan_;
+  have_old_ = have_plan_;
   plan_from(model_, reference, limits_, step_, oracle_, start_, *workspace_, plan_);
   t_plan_ = t;
   have_plan_ = plan_.q.allFinite() && plan_.v.allFinite() && plan_.a.allFinite();
+  // How well the plan keeps the task: its mean cost per knot rho (1: an
+  // error of the completion tolerances, OracleSettings' scales, at every
+  // knot). A plan that cannot keep it (out of reach, past a singularity)
+  // is not worth pulling toward: the weight falls as 1 / rho^2 beyond it.
+  const double rho = plan_.info.cost / K;
+  weight_from_ = from;
+  weight_to_ = rho <= 1.0 ? 1.0 : 1.0 / (rho * rho);
+  if (replannings_ == 1) weight_from_ = weight_to_;
+}
+
+double Planner::weight_at(double t) const {
+  const double s = std::clamp((t - t_plan_) / settings_.planner_period, 0.0, 1.0);
+  return weight_from_ + s * (weight_to_ - weight_from_);
 }
 
 void Planner::sample(double t) {
   if (!have_plan_) {
     targets_.valid = false;
+    targets_.weight = 0.0;
     return;
   }
-  const int K = knots_ - 1;
+  targets_.weight = weight_at(t);
   const double dt = settings_.dt;
+  // From the last plan to the new one over planner_period, along a
+  // smoothstep (no jump, and no kink at either end): the targets do not
+  // jump where the new plan, starting from the state, differs from the
+  // last one.
+  double s = have_old_ ? std::clamp((t - t_plan_) / settings_.planner_period, 0.0, 1.0) : 1.0;
+  s = s * s * (3.0 - 2.0 * s);
   for (Eigen::Index k = 1; k <= targets_.q.cols(); ++k) {
-    const double s = std::max(0.0, t + static_cast<double>(k) * dt - t_plan_);
-    const int i = static_cast<int>(std::floor(s / step_ + 1e-9));
-    if (i >= K) {
-      targets_.q.col(k - 1) = plan_.q.col(K);
-      targets_.v.col(k - 1) = plan_.v.col(K);
-      continue;
+    const double tk = t + static_cast<double>(k) * dt;
+    auto q = targets_.q.col(k - 1);
+    auto v = targets_.v.col(k - 1);
+    at(plan_, t_plan_, tk, q, v);
+    if (s < 1.0) {
+      at(old_plan_, t_old_, tk, q_old_, v_old_);
+      q = s * q + (1.0 - s) * q_old_;
+      v = s * v + (1.0 - s) * v_old_;
     }
-    const double r = s - i * step_;
-    targets_.q.col(k - 1) = plan_.q.col(i) + r * plan_.v.col(i) + (0.5 * r * r) * plan_.a.col(i);
-    targets_.v.col(k - 1) = plan_.v.col(i) + r * plan_.a.col(i);
   }
   targets_.valid = true;
+}
+
+void Planner::at(const OraclePlan& plan, double t0, double t, Eigen::Ref<Vector> q,
+                 Eigen::Ref<Vector> v) const {
+  const int K = knots_ - 1;
+  const double s = std::max(0.0, t - t0);
+  const int i = static_cast<int>(std::floor(s / step_ + 1e-9));
+  if (i >= K) {
+    q = plan.q.col(K);
+    v = plan.v.col(K);
+    return;
+  }
+  const double r = s - i * step_;
+  q = plan.q.col(i) + r * plan.v.col(i) + (0.5 * r * r) * plan.a.col(i);
+  v = plan.v.col(i) + r * plan.a.col(i);
 }
 
 }  // namespace hmpc::detail

@@ -11,7 +11,11 @@
 // re-linearised along the plan, the secondary directions weighed
 // planner_secondary_weight. It runs at most planner_iterations subproblems,
 // warm-started from the last plan shifted to the new start. Between
-// replannings the same plan is sampled at the control steps.
+// replannings the plans are sampled at the control steps: over
+// planner_period after a replanning the targets move from the last plan to
+// the new one along a smoothstep, and the pull's weight linearly from the
+// last plan's to the new one's (ControllerSettings::planner_weight: how well
+// the plan keeps the task).
 //
 // Everything it writes into is sized at construction: update() does not
 // allocate.
@@ -26,10 +30,13 @@ namespace hmpc::detail {
 /// The plan sampled along a level's horizon: column k - 1 is the planned
 /// joint position (rad) and velocity (rad/s) at t + k dt, k = 1..N_max.
 /// valid is false while there is no plan (planner off, or the last
-/// replanning threw): the levels then add no pull.
+/// replanning threw): the levels then add no pull. weight in [0, 1]: the
+/// factor of the pull (planner_weight) at this step, from how well the plan
+/// keeps the task (Planner::update).
 struct PlanTargets {
   Matrix q, v;  ///< nv x N_max
   bool valid = false;
+  double weight = 0.0;
 };
 
 class Planner {
@@ -64,6 +71,12 @@ class Planner {
  private:
   void replan(double t, const TaskReference& reference);
   void sample(double t);
+  /// The pull's weight at t: from weight_from_ at the last replanning to
+  /// weight_to_ over planner_period, linearly.
+  double weight_at(double t) const;
+  /// `plan` (knots from t0, s) at time t: q, v (nv).
+  void at(const OraclePlan& plan, double t0, double t, Eigen::Ref<Vector> q,
+          Eigen::Ref<Vector> v) const;
 
   RobotModel model_;
   JointLimits limits_;
@@ -84,6 +97,13 @@ class Planner {
   Matrix guess_;
   PlanTargets targets_;
   long replannings_ = 0;
+  double weight_from_ = 0.0, weight_to_ = 0.0;
+  /// The plan before the last replanning (from t_old_), which the targets
+  /// leave over planner_period; q_old_, v_old_: nv scratch.
+  OraclePlan old_plan_;
+  double t_old_ = 0.0;
+  bool have_old_ = false;
+  Vector q_old_, v_old_;
 };
 
 }  // namespace hmpc::detail

@@ -315,13 +315,15 @@ Vector last_q(const RunResult& r) {
 }
 
 /// A target 3 m away along the horizontal direction of the home ee position.
-HardRun out_of_reach(const std::string& robot, ControllerKind kind) {
+HardRun out_of_reach(const std::string& robot, ControllerKind kind,
+                     const ControllerSettings& settings = {}) {
   const RobotModel model = RobotModel::from_file("robots/" + robot + ".yaml");
   KinematicsData kin(model);
   compute_pose(model, kin, model.home());
   const Vector3 p0 = kin.p;
   const Vector3 out_dir = Vector3(p0.x(), p0.y(), 0).normalized();
   RunOptions opt;
+  opt.settings = settings;
   opt.controller = kind;
   opt.settle_time = 5.0;
   const RunResult r =
@@ -339,7 +341,8 @@ HardRun out_of_reach(const std::string& robot, ControllerKind kind) {
 
 /// Out along the line from the base through the ee, `overshoot` m past full
 /// extension (singular there), and back to the start, then 10 s at rest.
-HardRun through_singularity(ControllerKind kind, double overshoot = 0.1) {
+HardRun through_singularity(ControllerKind kind, double overshoot = 0.1,
+                            const ControllerSettings& settings = {}) {
   const RobotModel model = RobotModel::from_file("robots/B.yaml");
   KinematicsData kin(model);
   compute_pose(model, kin, model.home());
@@ -347,6 +350,7 @@ HardRun through_singularity(ControllerKind kind, double overshoot = 0.1) {
   const Vector3 dir = p0.normalized();
   const double d = model.reach() - p0.norm() + overshoot;
   RunOptions opt;
+  opt.settings = settings;
   opt.controller = kind;
   opt.settle_time = 10.0;
   const RunResult r =
@@ -424,5 +428,42 @@ TEST(HardTasks, OutOfReachAndSingularPathsAreSmooth) {
       back += h.final_error < 0.01 ? 1 : 0;
     }
     EXPECT_GE(back, 5) << "of 7 singular paths ended within 1 cm of the start";
+  }
+}
+
+// The same two tasks with the planner on (planner_horizon 2 s, knots 0.1 s
+// apart, 3 iterations): out of reach the plan cannot keep the task, so its
+// pull fades (planner_weight, "how well the plan keeps the task") and the
+// command is as smooth as without a planner, on every controller; on the
+// singular paths the targets move from plan to plan over planner_period
+// instead of jumping at each replanning, and hmpc's and mpc's commands stay
+// below 5.5 rad/s^3 rms. hqp's one-step horizon follows each plan-to-plan
+// move almost rigidly, and its rms jerk there is not bounded here (it is
+// in docs/results.md, "Smoother planner"). Without the fade and the move,
+// hmpc's rms jerk was 11.8 (B) and 10.2 (D) rad/s^3 out of reach and 9 to
+// 16 on the singular paths.
+TEST(HardTasks, WithThePlannerOutOfReachAndSingularPathsStaySmooth) {
+  ControllerSettings s;
+  s.planner_horizon = 2.0;
+  s.planner_dt = 0.1;
+  s.planner_iterations = 3;
+  for (ControllerKind kind : kKinds) {
+    SCOPED_TRACE(to_string(kind));
+    for (const char* robot : {"B", "D"}) {
+      const HardRun h = out_of_reach(robot, kind, s);
+      EXPECT_LT(h.jerk.rms_jerk, 5.0) << robot << " rad/s^3";
+      EXPECT_LT(h.jerk.jumps_free, 20) << robot;
+      EXPECT_EQ(h.summary.fallbacks, 0) << robot;
+      EXPECT_EQ(h.summary.violations.total(), 0) << robot;
+      EXPECT_GT(h.progress, 0.2) << robot << ": it should go as far as it can";
+    }
+    for (const double d : {0.05, 0.1, 0.15}) {
+      const HardRun h = through_singularity(kind, d, s);
+      EXPECT_EQ(h.summary.violations.total(), 0) << "overshoot " << d;
+      EXPECT_EQ(h.summary.fallbacks, 0) << "overshoot " << d;
+      if (kind == ControllerKind::Hqp) continue;
+      EXPECT_LT(h.jerk.rms_jerk, 5.5) << "overshoot " << d;
+      EXPECT_LT(h.jerk.jumps_free, 20) << "overshoot " << d;
+    }
   }
 }

@@ -130,6 +130,29 @@ TEST_P(PickPlace, EveryPhaseCompletesWithinTheLimits) {
   EXPECT_TRUE(j.contains("joint_limit_violations"));
 }
 
+// The same with the planner on (planner_horizon 2 s, knots 0.1 s apart, 3
+// iterations): every phase completes, and the switches stay below the same
+// 25 rad/s^3. P1's side grasp is the hard case: its place phase holds joint
+// 2 deep in its limit-margin band, which the plan's band term
+// (planner_margin_weight) pulls it out of; at the former weight 0.1 the
+// retreat's switch jerked at 31.2 rad/s^3 (docs/results.md, "Smoother
+// planner").
+TEST_P(PickPlace, WithThePlannerEveryPhaseCompletesAndSwitchesSmoothly) {
+  const Case c = GetParam();
+  const RobotModel model = RobotModel::from_file(kRoot / c.robot);
+  const TaskSpec task = load_task(kRoot / c.task);
+  RunOptions opt;
+  opt.settings.planner_horizon = 2.0;
+  opt.settings.planner_dt = 0.1;
+  opt.settings.planner_iterations = 3;
+  const RunResult r = run_closed_loop(model, task, opt);
+  EXPECT_TRUE(r.summary.all_phases_completed) << r.summary.failed_phase;
+  EXPECT_EQ(r.summary.violations.total(), 0);
+  int switches = 0;
+  EXPECT_LT(max_jerk_at_switches(r.log, model.nv(), r.summary.dt, 5, &switches), 25.0);
+  EXPECT_EQ(switches, static_cast<int>(task.phases.size()) - 1);
+}
+
 INSTANTIATE_TEST_SUITE_P(ArmsAndGrasps, PickPlace,
                          ::testing::Values(Case{"robots/P1.yaml", "tasks/pick_place_top.yaml"},
                                            Case{"robots/P1.yaml", "tasks/pick_place_side.yaml"},

@@ -198,7 +198,15 @@ struct ControllerSettings {
   int planner_iterations = 5;
   /// Weight of the pull toward the plan, times the velocity regularisation
   /// R_v, >= 0 (finite): each level's cost gets
-  ///   sum_k |(v_k - v_plan,k) + (q_k - q_plan,k) / planner_dt|^2_{planner_weight R_v}.
+  ///   f sum_k |(v_k - v_plan,k) + (q_k - q_plan,k) / planner_dt|^2_{planner_weight R_v}.
+  /// f in [0, 1] is how well the plan keeps the task: 1 while its mean cost
+  /// per knot rho is at most 1 (an error of one completion tolerance at
+  /// every knot), 1 / rho^2 beyond, so that a plan that cannot keep the task
+  /// (a target out of reach, a path past a singularity) no longer steers;
+  /// at f = 0 the levels are those without a planner. f (linearly), and the
+  /// plan the targets follow (along a smoothstep), move from the last
+  /// replanning's to the new one's over planner_period (docs/formulation.md,
+  /// "Planner").
   double planner_weight = 100.0;
   /// Weight of the secondary directions in the planner's cost, relative to
   /// the high-priority ones (weights squared ratio), in [0, 1].
@@ -206,8 +214,10 @@ struct ControllerSettings {
   /// Weight of the limit margin's band (limit_margin_fraction) in the
   /// planner's cost, >= 0 (finite): a joint limit_margin_tolerance deep in
   /// it costs this times a high-priority error of one completion tolerance
-  /// (0.01 m). So the plan, too, keeps off the limits where the task allows.
-  double planner_margin_weight = 0.1;
+  /// (0.01 m). So the plan, too, keeps off the limits where the task allows;
+  /// it trades the high-priority error for the band at this rate, which is
+  /// why it stays small (docs/formulation.md, "Planner").
+  double planner_margin_weight = 0.01;
 
   // --- hierarchy ---
   PriorityMode priority_mode = PriorityMode::Inequality;

@@ -440,9 +440,11 @@ TEST_P(LevelTest, VelocityFeedforwardIsTheWeightedLeastNormTaskVelocity) {
 // R_j = (tau / (a_max dt))^2, up to a constant.
 // The pull toward the planner's plan is, in the QP's terms, the sum over
 // the horizon of |(v_k - v_plan,k) + (q_k - q_plan,k) / planner_dt|^2 times
-// planner_weight R_v / 2, q_k and v_k rolled out from the state: for random
-// input sequences a, 1/2 a' dH a + dg' a (the QPs' difference with and
-// without the plan) equals f(a) - f(0) of that sum, on every role.
+// the plan's weight f and planner_weight R_v / 2, q_k and v_k rolled out
+// from the state: for random input sequences a, 1/2 a' dH a + dg' a (the
+// QPs' difference with and without the plan) equals f(a) - f(0) of that
+// sum, on every role. Without a valid plan, or at f = 0, the QP is that of
+// the level without a planner.
 TEST_P(LevelTest, PlanPullIsTheWeightedDistanceOfTheRolloutToThePlan) {
   const RobotModel model = RobotModel::from_file(GetParam());
   const int nv = model.nv(), N = 10;
@@ -457,6 +459,7 @@ TEST_P(LevelTest, PlanPullIsTheWeightedDistanceOfTheRolloutToThePlan) {
     plan.q = Matrix::NullaryExpr(nv, N, [&] { return u(rng); });
     plan.v = Matrix::NullaryExpr(nv, N, [&] { return u(rng); });
     plan.valid = true;
+    plan.weight = 0.6;
     LevelPair pair(model, s0, s1, N, role, rng, &plan);
     const RandomSequence& rs = pair.rs;
     const Matrix dH = pair.l1.problem().H - pair.l0.problem().H;
@@ -472,7 +475,7 @@ TEST_P(LevelTest, PlanPullIsTheWeightedDistanceOfTheRolloutToThePlan) {
         for (int i = 0; i < nv; ++i) {
           const double r =
               (V(i, k) - plan.v(i, k - 1)) + (Q(i, k) - plan.q(i, k - 1)) / s1.planner_dt;
-          c += 0.5 * s1.planner_weight * rv[i] * r * r;
+          c += 0.5 * plan.weight * s1.planner_weight * rv[i] * r * r;
         }
       return c;
     };
@@ -483,12 +486,17 @@ TEST_P(LevelTest, PlanPullIsTheWeightedDistanceOfTheRolloutToThePlan) {
       const double want = f(a) - f(zero);
       EXPECT_NEAR(qp, want, 1e-9 * (1.0 + std::abs(want))) << "role " << int(role);
     }
-    // Without a valid plan the pull adds no gradient (its Hessian stays).
-    plan.valid = false;
-    pair.build();
-    EXPECT_LT((pair.l1.problem().g - pair.l0.problem().g).cwiseAbs().maxCoeff(),
-              1e-12 * (1.0 + pair.l0.problem().g.cwiseAbs().maxCoeff()))
-        << "role " << int(role);
+    for (const bool valid : {false, true}) {
+      plan.valid = valid;
+      plan.weight = valid ? 0.0 : 1.0;
+      pair.build();
+      EXPECT_LT((pair.l1.problem().g - pair.l0.problem().g).cwiseAbs().maxCoeff(),
+                1e-12 * (1.0 + pair.l0.problem().g.cwiseAbs().maxCoeff()))
+          << "role " << int(role) << " valid " << valid;
+      EXPECT_LT((pair.l1.problem().H - pair.l0.problem().H).cwiseAbs().maxCoeff(),
+                1e-12 * (1.0 + pair.l0.problem().H.cwiseAbs().maxCoeff()))
+          << "role " << int(role) << " valid " << valid;
+    }
   }
 }
 
