@@ -135,7 +135,7 @@ TEST_P(PickPlace, EveryPhaseCompletesWithinTheLimits) {
 // 25 rad/s^3. P1's side grasp is the hard case: its place phase holds joint
 // 2 deep in its limit-margin band, which the plan's band term
 // (planner_margin_weight) pulls it out of; at the former weight 0.1 the
-// retreat's switch jerked at 31.2 rad/s^3 (docs/results.md, "Smoother
+// retreat's switch jerks at 33.6 rad/s^3 (docs/results.md, "Smoother
 // planner").
 TEST_P(PickPlace, WithThePlannerEveryPhaseCompletesAndSwitchesSmoothly) {
   const Case c = GetParam();

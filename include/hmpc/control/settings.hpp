@@ -217,7 +217,7 @@ struct ControllerSettings {
   /// (0.01 m). So the plan, too, keeps off the limits where the task allows;
   /// it trades the high-priority error for the band at this rate, which is
   /// why it stays small (docs/formulation.md, "Planner").
-  double planner_margin_weight = 0.01;
+  double planner_margin_weight = 0.02;
 
   // --- hierarchy ---
   PriorityMode priority_mode = PriorityMode::Inequality;
