@@ -112,6 +112,8 @@ void bind_settings(nb::module_& m) {
           "secondary directions in the planner's cost, relative")
       .rw("planner_margin_weight", &ControllerSettings::planner_margin_weight,
           "the limit-margin band in the planner's cost")
+      .rw("planner_acceleration_weight", &ControllerSettings::planner_acceleration_weight,
+          "the accelerations |a / a_max|^2 in the planner's cost")
       .rw("priority_mode", &ControllerSettings::priority_mode, mode_of, "PriorityMode or its name")
       .rw("priority_tolerance", &ControllerSettings::priority_tolerance, "m or rad")
       .rw("hierarchy_mode", &ControllerSettings::hierarchy_mode, hierarchy_of,

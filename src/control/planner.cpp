@@ -18,6 +18,7 @@ Planner::Planner(const RobotModel& model, const JointLimits& limits,
   step_ = settings.planner_dt;
   knots_ = static_cast<int>(std::lround(settings.planner_horizon / step_)) + 1;
   oracle_.max_iterations = settings.planner_iterations;
+  oracle_.acceleration_weight = settings.planner_acceleration_weight;
   guess_ = Matrix::Zero(nv, knots_);
   workspace_ = std::make_unique<PlanWorkspace>(model_, knots_);
   plan_.q = Matrix::Zero(nv, knots_);
@@ -87,13 +88,13 @@ void Planner::replan(double t, const TaskReference& reference) {
   plan_from(model_, reference, limits_, step_, oracle_, start_, *workspace_, plan_);
   t_plan_ = t;
   have_plan_ = plan_.q.allFinite() && plan_.v.allFinite() && plan_.a.allFinite();
-  // How well the plan keeps the task: its mean cost per knot rho (1: an
+  // How well the plan keeps the task: its mean cost per knot c (1: an
   // error of the completion tolerances, OracleSettings' scales, at every
   // knot). A plan that cannot keep it (out of reach, past a singularity)
-  // is not worth pulling toward: the weight falls as 1 / rho^2 beyond it.
-  const double rho = plan_.info.cost / K;
+  // is not worth pulling toward: the weight falls as 1 / c^2 beyond it.
+  const double c = plan_.info.cost / K;
   weight_from_ = from;
-  weight_to_ = rho <= 1.0 ? 1.0 : 1.0 / (rho * rho);
+  weight_to_ = c <= 1.0 ? 1.0 : 1.0 / (c * c);
   if (replannings_ == 1) weight_from_ = weight_to_;
 }
 

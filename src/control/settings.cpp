@@ -187,6 +187,7 @@ void ControllerSettings::validate() const {
     throw std::invalid_argument("planner_iterations must be in [1, 100]");
   non_negative(planner_weight, "planner_weight");
   non_negative(planner_margin_weight, "planner_margin_weight");
+  positive(planner_acceleration_weight, "planner_acceleration_weight");
   if (!(std::isfinite(planner_secondary_weight) && planner_secondary_weight >= 0 &&
         planner_secondary_weight <= 1))
     throw std::invalid_argument("planner_secondary_weight must be in [0, 1]");

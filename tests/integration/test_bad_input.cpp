@@ -262,6 +262,9 @@ std::vector<Case> cases() {
       {"S32", "run " + kR + "--settings " + kBad + "settings_planner_margin_weight.yaml",
        kBad + "settings_planner_margin_weight.yaml:1: planner_margin_weight: "
               "planner_margin_weight must be a finite number >= 0"},
+      {"S33", "run " + kR + "--settings " + kBad + "settings_planner_acceleration_weight.yaml",
+       kBad + "settings_planner_acceleration_weight.yaml:1: planner_acceleration_weight: "
+              "planner_acceleration_weight must be a finite number > 0"},
       // --- flags ----------------------------------------------------------------
       // CLI11's own parse errors: the flag and a hint line.
       {"F1", "run", "--robot is required", true, false},

@@ -224,21 +224,54 @@ TEST(Sweep, PlannerKeepsArmsThatTheShortHorizonLoses) {
   }
 }
 
-// The planner's limit-margin band (planner_margin_weight): seed-1 arm 181,
-// kept by the defaults, is lost with the planner when its plans may touch a
-// limit (weight 0: a joint at its limit at the loss) and kept with the band.
-TEST(Sweep, PlannerBandKeepsThePlanOffTheLimits) {
+// Two terms of the planner's cost keep its plans off the limits: the
+// limit-margin band (planner_margin_weight) and the acceleration weight
+// (planner_acceleration_weight), which leaves the plan no free null-space
+// motion. Seed-1 arm 181, kept by the defaults, is lost with a 3 s planner
+// without both (the band at 0, the oracle's acceleration weight 1e-8: a
+// joint at its limit at the loss) and kept with either.
+TEST(Sweep, PlannerBandOrAccelerationWeightKeepsThePlanOffTheLimits) {
   const auto [arm, task] = seed1_arm(181);
   RunOptions opt;
   opt.settings.planner_horizon = 3.0;
   const RunResult on = run_closed_loop(arm.model, task, opt);
   EXPECT_TRUE(on.summary.completed) << "max error " << on.summary.position_error[3].max << " m";
   EXPECT_EQ(on.summary.violations.total(), 0);
-  opt.settings.planner_margin_weight = 0.0;
-  const RunResult off = run_closed_loop(arm.model, task, opt);
+  RunOptions bare = opt;
+  bare.settings.planner_margin_weight = 0.0;
+  bare.settings.planner_acceleration_weight = 1e-8;
+  const RunResult off = run_closed_loop(arm.model, task, bare);
   EXPECT_FALSE(off.summary.completed);
   const RunDiagnosis d = diagnose_run(arm.model, off);
   EXPECT_LT(d.worst_limit_distance, 1e-3) << "joint " << d.worst_limit_joint;
+  for (const bool band : {true, false}) {
+    RunOptions one = bare;
+    if (band)
+      one.settings.planner_margin_weight = ControllerSettings{}.planner_margin_weight;
+    else
+      one.settings.planner_acceleration_weight = ControllerSettings{}.planner_acceleration_weight;
+    const RunResult r = run_closed_loop(arm.model, task, one);
+    EXPECT_TRUE(r.summary.completed) << (band ? "band only" : "acceleration weight only");
+  }
+}
+
+// The acceleration weight also keeps the plan's null-space accelerations
+// from zig-zagging between knots, which the pull passes to the arm: on
+// seed-1 arm 0 with the cheaper planner (2 s, knots 0.1 s apart, 3
+// iterations) the spiral's rms jerk is under 1 rad/s^3 with it and over 4
+// with the oracle's weight 1e-8 (docs/results.md, "Smoother planner").
+TEST(Sweep, PlannerAccelerationWeightKeepsTheSpiralSmooth) {
+  const auto [arm, task] = seed1_arm(0);
+  RunOptions opt;
+  opt.settings.planner_horizon = 2.0;
+  opt.settings.planner_dt = 0.1;
+  opt.settings.planner_iterations = 3;
+  const RunResult with = run_closed_loop(arm.model, task, opt);
+  EXPECT_TRUE(with.summary.completed);
+  EXPECT_LT(diagnose_run(arm.model, with).rms_jerk, 1.0);
+  opt.settings.planner_acceleration_weight = 1e-8;
+  const RunResult without = run_closed_loop(arm.model, task, opt);
+  EXPECT_GT(diagnose_run(arm.model, without).rms_jerk, 4.0);
 }
 
 TEST(RandomArm, BadOptionsAreRefused) {

@@ -200,8 +200,8 @@ struct ControllerSettings {
   /// R_v, >= 0 (finite): each level's cost gets
   ///   f sum_k |(v_k - v_plan,k) + (q_k - q_plan,k) / planner_dt|^2_{planner_weight R_v}.
   /// f in [0, 1] is how well the plan keeps the task: 1 while its mean cost
-  /// per knot rho is at most 1 (an error of one completion tolerance at
-  /// every knot), 1 / rho^2 beyond, so that a plan that cannot keep the task
+  /// per knot c is at most 1 (an error of one completion tolerance at
+  /// every knot), 1 / c^2 beyond, so that a plan that cannot keep the task
   /// (a target out of reach, a path past a singularity) no longer steers;
   /// at f = 0 the levels are those without a planner. f (linearly), and the
   /// plan the targets follow (along a smoothstep), move from the last
@@ -218,6 +218,14 @@ struct ControllerSettings {
   /// it trades the high-priority error for the band at this rate, which is
   /// why it stays small (docs/formulation.md, "Planner").
   double planner_margin_weight = 0.02;
+  /// Weight rho of the accelerations in the planner's cost, finite and > 0:
+  /// each knot adds rho |a / a_max|^2, so one joint at full acceleration costs
+  /// rho times a high-priority error of one completion tolerance. The
+  /// task's residuals do not see the null space, so without it the few
+  /// subproblems of a replanning leave the plan's null-space accelerations
+  /// arbitrary, and the pull passes them to the arm (docs/formulation.md,
+  /// "Planner"). The oracle's own weight (OracleSettings) is far smaller.
+  double planner_acceleration_weight = 1e-3;
 
   // --- hierarchy ---
   PriorityMode priority_mode = PriorityMode::Inequality;

@@ -1,0 +1,1 @@
+planner_acceleration_weight: 0
