@@ -98,9 +98,12 @@ void Planner::replan(double t, const TaskReference& reference) {
   if (replannings_ == 1) weight_from_ = weight_to_;
 }
 
+double Planner::progress(double t) const {
+  return std::clamp((t - t_plan_) / settings_.planner_period, 0.0, 1.0);
+}
+
 double Planner::weight_at(double t) const {
-  const double s = std::clamp((t - t_plan_) / settings_.planner_period, 0.0, 1.0);
-  return weight_from_ + s * (weight_to_ - weight_from_);
+  return weight_from_ + progress(t) * (weight_to_ - weight_from_);
 }
 
 void Planner::sample(double t) {
@@ -115,8 +118,8 @@ void Planner::sample(double t) {
   // smoothstep (no jump, and no kink at either end): the targets do not
   // jump where the new plan, starting from the state, differs from the
   // last one.
-  double s = have_old_ ? std::clamp((t - t_plan_) / settings_.planner_period, 0.0, 1.0) : 1.0;
-  s = s * s * (3.0 - 2.0 * s);
+  const double u = have_old_ ? progress(t) : 1.0;
+  const double s = u * u * (3.0 - 2.0 * u);
   for (Eigen::Index k = 1; k <= targets_.q.cols(); ++k) {
     const double tk = t + static_cast<double>(k) * dt;
     auto q = targets_.q.col(k - 1);

@@ -71,6 +71,9 @@ class Planner {
  private:
   void replan(double t, const TaskReference& reference);
   void sample(double t);
+  /// How far t is into the move from the last plan to the new one: (t -
+  /// t_plan_) / planner_period, clamped to [0, 1].
+  double progress(double t) const;
   /// The pull's weight at t: from weight_from_ at the last replanning to
   /// weight_to_ over planner_period, linearly.
   double weight_at(double t) const;

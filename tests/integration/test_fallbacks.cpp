@@ -438,10 +438,9 @@ TEST(HardTasks, OutOfReachAndSingularPathsAreSmooth) {
 // singular paths the targets move from plan to plan over planner_period
 // instead of jumping at each replanning, and hmpc's and mpc's commands stay
 // below 5.5 rad/s^3 rms. hqp's one-step horizon follows each plan-to-plan
-// move almost rigidly, and its rms jerk there is not bounded here (it is
-// in docs/results.md, "Smoother planner"). Without the fade and the move,
-// hmpc's rms jerk was 11.8 (B) and 10.2 (D) rad/s^3 out of reach and 9.1 to
-// 11.6 on the singular paths.
+// move almost rigidly, and its rms jerk there is not bounded here. The
+// figures, and those of the planner before the fade and the move, which
+// broke these bounds: docs/results.md, "Smoother planner".
 TEST(HardTasks, WithThePlannerOutOfReachAndSingularPathsStaySmooth) {
   ControllerSettings s;
   s.planner_horizon = 2.0;

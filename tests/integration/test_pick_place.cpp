@@ -134,9 +134,9 @@ TEST_P(PickPlace, EveryPhaseCompletesWithinTheLimits) {
 // iterations): every phase completes, and the switches stay below the same
 // 25 rad/s^3. P1's side grasp is the hard case: its place phase holds joint
 // 2 deep in its limit-margin band, which the plan's band term
-// (planner_margin_weight) pulls it out of; at the former weight 0.1 the
-// retreat's switch jerks at 33.6 rad/s^3 (docs/results.md, "Smoother
-// planner").
+// (planner_margin_weight) pulls it out of; at the former weight 0.1, before
+// the plan's acceleration weight, the retreat's switch broke this bound
+// (docs/results.md, "Smoother planner").
 TEST_P(PickPlace, WithThePlannerEveryPhaseCompletesAndSwitchesSmoothly) {
   const Case c = GetParam();
   const RobotModel model = RobotModel::from_file(kRoot / c.robot);
