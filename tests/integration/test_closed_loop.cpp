@@ -18,10 +18,13 @@ using namespace hmpc;
 namespace {
 const std::vector<std::string> kRobots = {"A", "B", "C", "D", "E", "ur5", "panda"};
 
+/// One spiral run, cached. `planner`: the default planner on (or off,
+/// planner_horizon 0).
 const RunSummary& cached_run(const std::string& robot, ControllerKind kind,
-                             HierarchyMode mode = HierarchyMode::ShiftedPlan) {
+                             HierarchyMode mode = HierarchyMode::ShiftedPlan, bool planner = true) {
   static std::map<std::string, RunSummary> cache;
-  const std::string key = robot + to_string(kind) + "-" + to_string(mode);
+  const std::string key =
+      robot + to_string(kind) + "-" + to_string(mode) + (planner ? "" : "-no-planner");
   auto it = cache.find(key);
   if (it != cache.end()) return it->second;
   const RobotModel model = RobotModel::from_file("robots/" + robot + ".yaml");
@@ -29,6 +32,7 @@ const RunSummary& cached_run(const std::string& robot, ControllerKind kind,
   RunOptions opt;
   opt.controller = kind;
   opt.settings.hierarchy_mode = mode;
+  if (!planner) opt.settings.planner_horizon = 0.0;
   return cache[key] = run_closed_loop(model, task, opt).summary;
 }
 }  // namespace
@@ -70,8 +74,19 @@ TEST_P(Hierarchy, HmpcIsNoWorseOnTheHighPriorityThanItsHighLevelAlone) {
   for (int i = 0; i < 4; ++i)
     EXPECT_LE(full.position_error[i].median, 1.1 * high.position_error[i].median + 1e-6)
         << "axis " << i;
-  // ... and it does track the secondary task better than the high level alone.
-  EXPECT_LT(full.orientation_error[3].median, high.orientation_error[3].median);
+  // The secondary task: the high level alone also pulls toward the
+  // planner's plan, which holds the orientation where the position allows,
+  // so with the planner the low level tracks it no worse than the high level
+  // alone (to 5 % + 1e-4 rad; the figures: docs/results.md, "The defaults
+  // with the planner")...
+  EXPECT_LE(full.orientation_error[3].median, 1.05 * high.orientation_error[3].median + 1e-4);
+  // ... and without the planner it is the low level alone that tracks it:
+  // better than the high level alone on every arm.
+  const RunSummary& full_off =
+      cached_run(GetParam(), ControllerKind::Hmpc, HierarchyMode::ShiftedPlan, false);
+  const RunSummary& high_off =
+      cached_run(GetParam(), ControllerKind::Hmpc, HierarchyMode::HighLevelOnly, false);
+  EXPECT_LT(full_off.orientation_error[3].median, high_off.orientation_error[3].median);
 }
 
 // The paper's claim (section IV-A) is about its morphologies A-E; on the UR5

@@ -183,14 +183,16 @@ TEST(Sweep, OracleClassifiesEveryArmNotCompleted) {
 // The look-ahead limit margin (docs/formulation.md, "Limit margin") keeps
 // the path on arms where, without it, the secondary task drives a joint into
 // a position limit the spiral needs later: arms 39 and 136 of the seed-1
-// sweep, which the oracle completes. With the defaults they complete; with
-// limit_margin_fraction 0 they are lost, a joint at its limit at the worst
-// error.
+// sweep, which the oracle completes. The planner (on by default) keeps them
+// too, so the margin is tested alone, with the planner off: with it they
+// complete; with limit_margin_fraction 0 they are lost, a joint at its limit
+// at the worst error.
 TEST(Sweep, LimitMarginKeepsArmsThatLoseThePathAtAJointLimitWithoutIt) {
   for (const int index : {39, 136}) {
     SCOPED_TRACE("arm " + std::to_string(index));
     const auto [arm, task] = seed1_arm(index);
     RunOptions opt;
+    opt.settings.planner_horizon = 0.0;
     const RunResult on = run_closed_loop(arm.model, task, opt);
     EXPECT_TRUE(on.summary.completed) << "max error " << on.summary.position_error[3].max << " m";
     EXPECT_EQ(on.summary.violations.total(), 0);
@@ -206,17 +208,18 @@ TEST(Sweep, LimitMarginKeepsArmsThatLoseThePathAtAJointLimitWithoutIt) {
 // The planner (planner_horizon, docs/formulation.md, "Planner") keeps the
 // path on arms whose 0.1 s horizon does not see a slow joint's long
 // acceleration coming: arms 96 and 173 of the seed-1 sweep, lost with the
-// defaults by hmpc's high level alone too, which the oracle completes. With
-// a 3 s planner both complete, within the limits; mpc takes the same
-// settings, and its plan is the same problem's.
+// planner off (by hmpc's high level alone too), which the oracle completes.
+// With the default planner both complete, within the limits; mpc takes the
+// same settings, and its plan is the same problem's.
 TEST(Sweep, PlannerKeepsArmsThatTheShortHorizonLoses) {
   for (const int index : {96, 173}) {
     SCOPED_TRACE("arm " + std::to_string(index));
     const auto [arm, task] = seed1_arm(index);
     RunOptions opt;
+    opt.settings.planner_horizon = 0.0;
     const RunResult off = run_closed_loop(arm.model, task, opt);
     EXPECT_FALSE(off.summary.completed);
-    opt.settings.planner_horizon = 3.0;
+    opt.settings.planner_horizon = ControllerSettings{}.planner_horizon;
     const RunResult on = run_closed_loop(arm.model, task, opt);
     EXPECT_TRUE(on.summary.completed) << "max error " << on.summary.position_error[3].max << " m";
     EXPECT_EQ(on.summary.violations.total(), 0);
@@ -259,15 +262,12 @@ TEST(Sweep, PlannerBandOrAccelerationWeightKeepsThePlanOffTheLimits) {
 
 // The acceleration weight also keeps the plan's null-space accelerations
 // from zig-zagging between knots, which the pull passes to the arm: on
-// seed-1 arm 0 with the cheaper planner (2 s, knots 0.1 s apart, 3
-// iterations) the spiral's rms jerk is under 1 rad/s^3 with it and over 4
-// with the oracle's weight 1e-8 (docs/results.md, "Smoother planner").
+// seed-1 arm 0 with the default planner the spiral's rms jerk is under
+// 1 rad/s^3 with it and over 4 with the oracle's weight 1e-8
+// (docs/results.md, "Smoother planner").
 TEST(Sweep, PlannerAccelerationWeightKeepsTheSpiralSmooth) {
   const auto [arm, task] = seed1_arm(0);
   RunOptions opt;
-  opt.settings.planner_horizon = 2.0;
-  opt.settings.planner_dt = 0.1;
-  opt.settings.planner_iterations = 3;
   const RunResult with = run_closed_loop(arm.model, task, opt);
   EXPECT_TRUE(with.summary.completed);
   EXPECT_LT(diagnose_run(arm.model, with).rms_jerk, 1.0);

@@ -175,7 +175,7 @@ struct ControllerSettings {
   double limit_margin_lookahead = 1.0;
 
   // --- planner (docs/formulation.md, "Planner") ---
-  /// Look-ahead of the planner, s, in [0, 60]; 0 = off (the default). When
+  /// Look-ahead of the planner, s, in [0, 60]; 0 = off. When
   /// on, every planner_period the controller plans the joint motion over
   /// the next planner_horizon seconds from the state it controls: the
   /// oracle's sequential convex programming (docs/oracle.md) on knots
@@ -188,14 +188,14 @@ struct ControllerSettings {
   /// acceleration early, a limit the path will need later. Its storage is
   /// sized when the controller is built: a replanning allocates nothing,
   /// but takes milliseconds (docs/performance.md, "The planner").
-  double planner_horizon = 0.0;
+  double planner_horizon = 2.0;
   /// Knot spacing of the plan, s, in [dt, 1]; at most 1000 knots over
   /// planner_horizon. Also the time constant of the pull's position part.
-  double planner_dt = 0.05;
+  double planner_dt = 0.1;
   /// Replanning period, s, in [dt, planner_horizon].
   double planner_period = 0.1;
   /// Subproblems (QP solves) of one replanning, in [1, 100].
-  int planner_iterations = 5;
+  int planner_iterations = 3;
   /// Weight of the pull toward the plan, times the velocity regularisation
   /// R_v, >= 0 (finite): each level's cost gets
   ///   f sum_k |(v_k - v_plan,k) + (q_k - q_plan,k) / planner_dt|^2_{planner_weight R_v}.

@@ -25,7 +25,7 @@ TaskSpec spiral() {
 }
 
 double sum(const StepTimings& s) {
-  return s.nominal + s.linearisation + s.priority + s.low_level + s.command;
+  return s.planning + s.nominal + s.linearisation + s.priority + s.low_level + s.command;
 }
 
 /// The stages sum to the total, up to rounding of the summed durations.
@@ -87,9 +87,10 @@ TEST(StepStages, StagesAreNonNegativeAndSumToAtMostTheTotal) {
   for (ControllerKind kind : {ControllerKind::Hmpc, ControllerKind::Mpc, ControllerKind::Hqp}) {
     SCOPED_TRACE(to_string(kind));
     for (const StepTimings& t : step_timings(kind, ControllerSettings{}, 50)) {
-      for (double x : {t.nominal, t.linearisation, t.priority, t.low_level, t.command})
+      for (double x : {t.planning, t.nominal, t.linearisation, t.priority, t.low_level, t.command})
         EXPECT_GE(x, 0.0);
       expect_accounted(t);
+      EXPECT_GT(t.planning, 0.0);  // the planner is on by default and samples its plan every step
       EXPECT_GT(t.linearisation, 0.0);  // every controller evaluates the kinematics
       EXPECT_GT(t.command, 0.0);
       if (kind == ControllerKind::Mpc) {
@@ -101,6 +102,19 @@ TEST(StepStages, StagesAreNonNegativeAndSumToAtMostTheTotal) {
         EXPECT_GT(t.priority, 0.0);
         EXPECT_GT(t.low_level, 0.0);
       }
+    }
+  }
+}
+
+// With the planner off, no step is charged to it.
+TEST(StepStages, WithThePlannerOffNothingIsChargedToPlanning) {
+  ControllerSettings s;
+  s.planner_horizon = 0.0;
+  for (ControllerKind kind : {ControllerKind::Hmpc, ControllerKind::Mpc, ControllerKind::Hqp}) {
+    SCOPED_TRACE(to_string(kind));
+    for (const StepTimings& t : step_timings(kind, s, 20)) {
+      expect_accounted(t);
+      EXPECT_EQ(t.planning, 0.0);
     }
   }
 }
