@@ -48,7 +48,8 @@ demo: build
 # The shipped tuned settings (settings/tuned/, docs/tuning.md): every
 # controller through the same procedure on A-E x {spiral, square}, scored
 # also on the held-out arms and tasks; results in results/tune/CONTROLLER/.
-# About 15 minutes on two cores. Copy results/tune/*/settings.yaml to
+# About 15 minutes on two cores with the planner off (the default when the
+# shipped files were made; with it, not measured). Copy results/tune/*/settings.yaml to
 # settings/tuned/CONTROLLER.yaml to ship a new tuning.
 TUNE_HOLDOUT := --holdout-robots robots/P1.yaml robots/P2.yaml robots/ur5.yaml robots/panda.yaml \
                 --holdout-tasks tasks/tilted_circle.yaml tasks/zigzag.yaml --holdout-random 10

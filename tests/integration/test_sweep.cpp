@@ -207,12 +207,15 @@ TEST(Sweep, LimitMarginKeepsArmsThatLoseThePathAtAJointLimitWithoutIt) {
 
 // The planner (planner_horizon, docs/formulation.md, "Planner") keeps the
 // path on arms whose 0.1 s horizon does not see a slow joint's long
-// acceleration coming: arms 96 and 173 of the seed-1 sweep, lost with the
-// planner off (by hmpc's high level alone too), which the oracle completes.
-// With the default planner both complete, within the limits; mpc takes the
-// same settings, and its plan is the same problem's.
+// acceleration coming: arms 64, 96, 150 and 173 of the seed-1 sweep, the
+// arms lost with the planner off (96, 150 and 173 by hmpc's high level
+// alone too), which the oracle completes. With the default planner all
+// four complete, within the limits and without a fallback; mpc takes the
+// same settings, and its plan is the same problem's. The whole sweep's bar
+// (no arm lost that the oracle completes) is scripts/check_oracle_bar.sh,
+// run by CI.
 TEST(Sweep, PlannerKeepsArmsThatTheShortHorizonLoses) {
-  for (const int index : {96, 173}) {
+  for (const int index : {64, 96, 150, 173}) {
     SCOPED_TRACE("arm " + std::to_string(index));
     const auto [arm, task] = seed1_arm(index);
     RunOptions opt;
