@@ -399,71 +399,62 @@ TEST(HardTasks, PathThroughTheStretchedOutArmStaysInsideTheLimits) {
   }
 }
 
-// Smoothness on the same two tasks with the defaults (the planner on):
-// bounded jerk (no bang-bang chattering of the acceleration) and no
-// fallback. Out of reach the plan cannot keep the task, so its pull fades
-// (planner_weight, "how well the plan keeps the task"): rms jerk < 5
-// rad/s^3 and < 20 free jumps > a_max on every controller. The singular
-// path runs at seven overshoots past full extension, each without a limit
-// violation; the targets move from plan to plan over planner_period
-// instead of jumping at each replanning, and hmpc's and mpc's commands stay
-// below 5 rad/s^3 rms. hqp's one-step horizon follows each plan-to-plan
-// move almost rigidly: it is held to 10 rad/s^3. The loop is chaotic
-// there (which branch the arm folds back on, and whether it then thrashes
-// between joint limits, depends on small differences), so one run decides
-// nothing: each controller must end within 1 cm of its start on at least 3
-// of the 7 (hmpc's worst; 5 without the planner, below). The figures:
-// docs/results.md, "The defaults with the planner" and "Smoother planner".
-TEST(HardTasks, OutOfReachAndSingularPathsAreSmooth) {
+namespace {
+/// Smoothness on the two hard tasks under `settings`, for every controller:
+/// out of reach, rms jerk < 5 rad/s^3, < 20 free jumps > a_max, no fallback,
+/// no violation and some progress; on the singular path at seven overshoots
+/// past full extension, rms jerk < 5 rad/s^3 (hqp: < `hqp_singular_jerk`),
+/// < 20 free jumps, no violation, no fallback, and the arm ends within 1 cm
+/// of its start on at least `min_back` of the 7. The loop is chaotic there
+/// (which branch the arm folds back on, and whether it then thrashes
+/// between joint limits, depends on small differences), so one run decides
+/// nothing.
+void expect_smooth_on_hard_tasks(const ControllerSettings& settings, double hqp_singular_jerk,
+                                 int min_back) {
   for (ControllerKind kind : kKinds) {
     SCOPED_TRACE(to_string(kind));
     for (const char* robot : {"B", "D"}) {
-      const HardRun h = out_of_reach(robot, kind);
+      const HardRun h = out_of_reach(robot, kind, settings);
       EXPECT_LT(h.jerk.rms_jerk, 5.0) << robot << " rad/s^3";
       EXPECT_LT(h.jerk.jumps_free, 20) << robot;
       EXPECT_EQ(h.summary.fallbacks, 0) << robot;
       EXPECT_EQ(h.summary.violations.total(), 0) << robot;
-    }
-    int back = 0;
-    const double overshoots[] = {0.05, 0.07, 0.09, 0.1, 0.11, 0.13, 0.15};
-    for (const double d : overshoots) {
-      const HardRun h = through_singularity(kind, d);
-      EXPECT_LT(h.jerk.rms_jerk, kind == ControllerKind::Hqp ? 10.0 : 5.0) << "overshoot " << d;
-      EXPECT_LT(h.jerk.jumps_free, 20) << "overshoot " << d;
-      EXPECT_EQ(h.summary.violations.total(), 0) << "overshoot " << d;
-      EXPECT_EQ(h.summary.fallbacks, 0) << "overshoot " << d;
-      back += h.final_error < 0.01 ? 1 : 0;
-    }
-    EXPECT_GE(back, 3) << "of 7 singular paths ended within 1 cm of the start";
-  }
-}
-
-// The same without the planner (planner_horizon 0): rms jerk < 5 rad/s^3 and
-// < 20 free jumps on every controller and path, and each ends back at its
-// start on at least 5 of the 7 singular paths (docs/formulation.md, "Error
-// saturation", "Why these defaults"; the runs that motivated this, with and
-// without the limit margin: CHANGELOG.md).
-TEST(HardTasks, WithThePlannerOffOutOfReachAndSingularPathsAreSmooth) {
-  ControllerSettings s;
-  s.planner_horizon = 0.0;
-  for (ControllerKind kind : kKinds) {
-    SCOPED_TRACE(to_string(kind));
-    for (const char* robot : {"B", "D"}) {
-      const HardRun h = out_of_reach(robot, kind, s);
-      EXPECT_LT(h.jerk.rms_jerk, 5.0) << robot << " rad/s^3";
-      EXPECT_LT(h.jerk.jumps_free, 20) << robot;
-      EXPECT_EQ(h.summary.fallbacks, 0) << robot;
       EXPECT_GT(h.progress, 0.2) << robot << ": it should go as far as it can";
     }
     int back = 0;
     const double overshoots[] = {0.05, 0.07, 0.09, 0.1, 0.11, 0.13, 0.15};
     for (const double d : overshoots) {
-      const HardRun h = through_singularity(kind, d, s);
-      EXPECT_LT(h.jerk.rms_jerk, 5.0) << "overshoot " << d;
+      const HardRun h = through_singularity(kind, d, settings);
+      EXPECT_LT(h.jerk.rms_jerk, kind == ControllerKind::Hqp ? hqp_singular_jerk : 5.0)
+          << "overshoot " << d;
       EXPECT_LT(h.jerk.jumps_free, 20) << "overshoot " << d;
       EXPECT_EQ(h.summary.violations.total(), 0) << "overshoot " << d;
+      EXPECT_EQ(h.summary.fallbacks, 0) << "overshoot " << d;
       back += h.final_error < 0.01 ? 1 : 0;
     }
-    EXPECT_GE(back, 5) << "of 7 singular paths ended within 1 cm of the start";
+    EXPECT_GE(back, min_back) << "of 7 singular paths ended within 1 cm of the start";
   }
+}
+}  // namespace
+
+// With the defaults (the planner on): out of reach the plan cannot keep the
+// task, so its pull fades (planner_weight, "how well the plan keeps the
+// task"); on the singular paths the targets move from plan to plan over
+// planner_period instead of jumping at each replanning. hqp's one-step
+// horizon follows each plan-to-plan move almost rigidly: its singular-path
+// jerk is held to 10 rad/s^3, and every controller to 3 of 7 returns
+// (hmpc's worst; 5 without the planner, below). The figures:
+// docs/results.md, "The defaults with the planner" and "Smoother planner".
+TEST(HardTasks, OutOfReachAndSingularPathsAreSmooth) {
+  expect_smooth_on_hard_tasks(ControllerSettings{}, 10.0, 3);
+}
+
+// The same without the planner (planner_horizon 0): every controller under
+// 5 rad/s^3 on every path, and back at the start on at least 5 of 7
+// (docs/formulation.md, "Error saturation", "Why these defaults"; the runs
+// that motivated this, with and without the limit margin: CHANGELOG.md).
+TEST(HardTasks, WithThePlannerOffOutOfReachAndSingularPathsAreSmooth) {
+  ControllerSettings s;
+  s.planner_horizon = 0.0;
+  expect_smooth_on_hard_tasks(s, 5.0, 5);
 }

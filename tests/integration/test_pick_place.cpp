@@ -97,9 +97,12 @@ TEST_P(PickPlace, EveryPhaseCompletesWithinTheLimits) {
   // Priority switches: no jump in the commanded acceleration. The largest
   // possible jump is 2 a_max / dt = 100 rad/s^3. With the defaults it stays
   // below 25 rad/s^3 across every switch: where a phase has held a joint
-  // deep in its limit-margin band (P1's side place), the margin leads it
-  // out once the phase lets go. The hierarchy's own switches, without the
-  // margin, stay below 10 rad/s^3 (docs/results.md, "Pick-and-place").
+  // deep in its limit-margin band (P1's side place), the margin, and the
+  // planner's band term (planner_margin_weight), lead it out once the phase
+  // lets go; at the former band weight 0.1, before the plan's acceleration
+  // weight, the retreat's switch broke this bound (docs/results.md,
+  // "Smoother planner"). The hierarchy's own switches, without the margin,
+  // stay below 10 rad/s^3 (docs/results.md, "Pick-and-place").
   int switches = 0;
   const double jerk = max_jerk_at_switches(r.log, model.nv(), s.dt, 5, &switches);
   EXPECT_EQ(switches, static_cast<int>(task.phases.size()) - 1);
@@ -128,29 +131,6 @@ TEST_P(PickPlace, EveryPhaseCompletesWithinTheLimits) {
   EXPECT_TRUE(j["place_position_error_m"].is_number());
   EXPECT_TRUE(j.contains("position_error_m"));  // the existing keys stay
   EXPECT_TRUE(j.contains("joint_limit_violations"));
-}
-
-// The same with the planner on (planner_horizon 2 s, knots 0.1 s apart, 3
-// iterations): every phase completes, and the switches stay below the same
-// 25 rad/s^3. P1's side grasp is the hard case: its place phase holds joint
-// 2 deep in its limit-margin band, which the plan's band term
-// (planner_margin_weight) pulls it out of; at the former weight 0.1, before
-// the plan's acceleration weight, the retreat's switch broke this bound
-// (docs/results.md, "Smoother planner").
-TEST_P(PickPlace, WithThePlannerEveryPhaseCompletesAndSwitchesSmoothly) {
-  const Case c = GetParam();
-  const RobotModel model = RobotModel::from_file(kRoot / c.robot);
-  const TaskSpec task = load_task(kRoot / c.task);
-  RunOptions opt;
-  opt.settings.planner_horizon = 2.0;
-  opt.settings.planner_dt = 0.1;
-  opt.settings.planner_iterations = 3;
-  const RunResult r = run_closed_loop(model, task, opt);
-  EXPECT_TRUE(r.summary.all_phases_completed) << r.summary.failed_phase;
-  EXPECT_EQ(r.summary.violations.total(), 0);
-  int switches = 0;
-  EXPECT_LT(max_jerk_at_switches(r.log, model.nv(), r.summary.dt, 5, &switches), 25.0);
-  EXPECT_EQ(switches, static_cast<int>(task.phases.size()) - 1);
 }
 
 INSTANTIATE_TEST_SUITE_P(ArmsAndGrasps, PickPlace,
