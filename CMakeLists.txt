@@ -146,40 +146,23 @@ list(REMOVE_DUPLICATES HMPC_DEPENDENCY_RPATH)
 file(RELATIVE_PATH HMPC_BIN_TO_LIB ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR})
 
 # --- the library -------------------------------------------------------------
-# The control loop's numerics (QP builds and solver), listed one by one: they
-# are compiled for HMPC_KERNEL_ARCH below, so none of them may include
-# Pinocchio (whose inline code must match the wheel's baseline build).
-set(HMPC_KERNEL_SOURCES
-  src/control/constraints.cpp
-  src/control/controllers.cpp
-  src/control/cost.cpp
-  src/control/level.cpp
-  src/control/prediction.cpp
-  src/control/safety.cpp
-  src/qp/dual_active_set.cpp
-  src/qp/qp.cpp)
-list(TRANSFORM HMPC_KERNEL_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/)
 file(GLOB_RECURSE HMPC_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
-list(REMOVE_ITEM HMPC_SOURCES ${HMPC_KERNEL_SOURCES})
-add_library(hmpc_kernels OBJECT ${HMPC_KERNEL_SOURCES})
 # SHARED: the private dependencies (Pinocchio, MuJoCo, qpOASES, ProxSuite,
 # yaml-cpp) stay out of a consumer's link line and find_package.
 find_package(Threads REQUIRED)  # hmpc tune's workers (src/eval/tune.cpp)
-add_library(hmpc SHARED ${HMPC_SOURCES} $<TARGET_OBJECTS:hmpc_kernels>)
+add_library(hmpc SHARED ${HMPC_SOURCES})
 add_library(hmpc::hmpc ALIAS hmpc)
 # 0.x: every minor version may break the ABI.
 set_target_properties(hmpc PROPERTIES VERSION ${PROJECT_VERSION}
                       SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
                       INSTALL_RPATH "${HMPC_DEPENDENCY_RPATH}")
-foreach(t hmpc hmpc_kernels)
-  target_include_directories(${t} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-                                  PRIVATE ${PROJECT_SOURCE_DIR}/src)
-  target_compile_options(${t} PRIVATE ${HMPC_WARNINGS} ${HMPC_PATH_MAPS})
-  # Inline functions (Eigen's, Pinocchio's, ours) stay inside libhmpc: a
-  # consumer's copies, compiled with other flags, cannot interpose them.
-  set_target_properties(${t} PROPERTIES POSITION_INDEPENDENT_CODE ON VISIBILITY_INLINES_HIDDEN ON)
-endforeach()
+target_include_directories(hmpc PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                                       $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+                                PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_compile_options(hmpc PRIVATE ${HMPC_WARNINGS} ${HMPC_PATH_MAPS})
+# Inline functions (Eigen's, Pinocchio's, ours) stay inside libhmpc: a
+# consumer's copies, compiled with other flags, cannot interpose them.
+set_target_properties(hmpc PROPERTIES POSITION_INDEPENDENT_CODE ON VISIBILITY_INLINES_HIDDEN ON)
 # libFuzzer's coverage (HMPC_FUZZ) on what the fuzz targets reach: the file
 # readers, the module library, the robot and task models. The control
 # kernels and the plants stay without it: the closed-loop tests that run in
@@ -195,7 +178,6 @@ endif()
 # The public headers need C++20 in the consumer too.
 target_compile_features(hmpc PUBLIC cxx_std_20)
 # Eigen is public (it is in our headers); Pinocchio, qpOASES, yaml-cpp stay private.
-target_link_libraries(hmpc_kernels PUBLIC Eigen3::Eigen)
 target_link_libraries(hmpc
   PUBLIC Eigen3::Eigen
   PRIVATE pinocchio::pinocchio_default pinocchio::pinocchio_parsers hmpc_qpoases
@@ -210,48 +192,19 @@ endif()
 set_property(SOURCE ${PROJECT_SOURCE_DIR}/src/io/data.cpp APPEND PROPERTY COMPILE_DEFINITIONS
              HMPC_LIB_TO_DATA="${HMPC_LIB_TO_DATA}")
 
-# Eigen's memory model, fixed for every translation unit and every consumer:
-# 16-byte alignment and plain malloc, as in the Pinocchio wheel (built for
-# baseline x86-64). Without these, a unit compiled with AVX (below, or a
-# user's -march=native) switches Eigen to 32-byte handmade aligned
-# allocation, and memory allocated on one side and freed on the other
-# crashes (e.g. a double free in ~HierarchicalController). GCC's ASan
-# (__SANITIZE_ADDRESS__) makes the same switch: this also covers make sanitize.
+# Eigen's memory model, one and the same in every translation unit of hmpc,
+# of the Pinocchio wheel (built for baseline x86-64) and of every consumer
+# (public definitions): 16-byte alignment, and plain malloc, which returns
+# 16-byte-aligned blocks. A unit compiled with AVX (-mavx, -march=native)
+# would assume 32 bytes: its Eigen either switches to handmade aligned
+# allocation (memory allocated on one side and freed on the other crashes)
+# or, told that malloc aligns, packs its products into 16-byte-aligned
+# buffers with 32-byte stores (a crash once a buffer is large enough to be
+# on the heap). So no unit that includes Eigen is built with AVX; hmpc's own
+# kernels that need AVX2 + FMA choose a clone at load time (target_clones,
+# raw loops, no Eigen packets). include/hmpc/common.hpp checks this at
+# compile time, in hmpc and in every consumer (docs/install.md).
 target_compile_definitions(hmpc PUBLIC EIGEN_MAX_ALIGN_BYTES=16 EIGEN_MALLOC_ALREADY_ALIGNED=1)
-target_compile_definitions(hmpc_kernels PUBLIC EIGEN_MAX_ALIGN_BYTES=16 EIGEN_MALLOC_ALREADY_ALIGNED=1)
-
-# Instruction set of hmpc_kernels: x86-64-v3 (AVX2 + FMA) when this machine
-# has it ("auto"), baseline otherwise (docs/performance.md has the gain). A
-# library built with x86-64-v3 needs a CPU with AVX2 and FMA, as
-# -march=native does; set HMPC_ARCH=none for others.
-set(HMPC_ARCH "auto" CACHE STRING "ISA of the QP kernels: auto | x86-64-v3 | none")
-set_property(CACHE HMPC_ARCH PROPERTY STRINGS auto x86-64-v3 none)
-set(HMPC_KERNEL_ARCH "")
-if(HMPC_ARCH STREQUAL "auto")
-  include(CheckCXXCompilerFlag)
-  include(CheckCXXSourceRuns)
-  check_cxx_compiler_flag(-march=x86-64-v3 HMPC_COMPILER_HAS_V3)
-  if(HMPC_COMPILER_HAS_V3)
-    check_cxx_source_runs([=[
-      int main() {
-        __builtin_cpu_init();
-        return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") ? 0 : 1;
-      }]=] HMPC_HOST_HAS_V3)
-  endif()
-  if(HMPC_COMPILER_HAS_V3 AND HMPC_HOST_HAS_V3)
-    set(HMPC_KERNEL_ARCH x86-64-v3)
-  endif()
-elseif(HMPC_ARCH STREQUAL "x86-64-v3")
-  set(HMPC_KERNEL_ARCH x86-64-v3)
-elseif(NOT HMPC_ARCH STREQUAL "none")
-  message(FATAL_ERROR "hmpc: HMPC_ARCH=${HMPC_ARCH}; expected auto, x86-64-v3 or none")
-endif()
-if(HMPC_KERNEL_ARCH)
-  target_compile_options(hmpc_kernels PRIVATE -march=${HMPC_KERNEL_ARCH})
-  message(STATUS "hmpc: control-loop numerics built for ${HMPC_KERNEL_ARCH} (HMPC_ARCH=${HMPC_ARCH})")
-else()
-  message(STATUS "hmpc: control-loop numerics built for baseline x86-64 (HMPC_ARCH=${HMPC_ARCH})")
-endif()
 
 # --- shipped data in the build tree ---------------------------------------------
 # <build>/share/hmpc/{robots,tasks,python} link to the source folders, so that

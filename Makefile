@@ -87,7 +87,7 @@ SAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:d
 # Debug information as line tables only (-g1): the reports keep their file
 # and line, and the Pinocchio-heavy units compile faster than with -g.
 SAN_FLAGS := -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG"
-FUZZ_TARGETS := fuzz_task fuzz_robot fuzz_settings
+FUZZ_TARGETS := fuzz_task fuzz_robot fuzz_settings fuzz_step
 san-configure: setup
 	CC=clang-14 CXX=clang++-14 cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DCMAKE_PREFIX_PATH=$(PREFIX) $(SAN_FLAGS) -DHMPC_SANITIZE=ON -DHMPC_FUZZ=ON -DHMPC_BUILD_BENCH=OFF \

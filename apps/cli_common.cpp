@@ -47,6 +47,20 @@ void add_preset_option(CLI::App* cmd, std::string& target) {
           "PRESET");
 }
 
+CLI::Option* add_out_option(CLI::App* cmd, std::string& target, const std::string& help,
+                            const std::string& name) {
+  return cmd->add_option(name, target, help)
+      ->check(
+          [](const std::string& v) {
+            return v.empty() ? std::string("must name a path, got ''") : std::string();
+          },
+          "PATH");
+}
+
+void check_outputs(const std::vector<fs::path>& files, const std::string& flag) {
+  for (const fs::path& f : files) check_output_file(f, flag);
+}
+
 void add_qp_backend_option(CLI::App* cmd, std::string& target) {
   target = to_string(RunOptions{}.backend);
   cmd->add_option("--qp-backend", target, "QP solver: dual_active_set | qpoases | proxsuite")
@@ -103,6 +117,22 @@ void apply_plant_options(const std::string& command, const PlantArgs& a, RunOpti
   }
   opt.disturbances = d;
   opt.inform_controller = !a.uninformed;
+}
+
+void add_speed_option(CLI::App* cmd, double& target) {
+  cmd->add_option("--speed", target,
+                  "run the task this many times faster than its file, in (0, 100] (time-scaled: "
+                  "velocities x S, accelerations x S^2)")
+      ->capture_default_str();
+}
+
+TaskSpec at_speed(const std::string& command, const TaskSpec& task, double speed) {
+  if (speed == 1.0) return task;
+  try {
+    return time_scaled(task, speed);
+  } catch (const InputError& e) {
+    throw InputError(command, "--speed", e.message());
+  }
 }
 
 void print_summary_line(const RunSummary& s) {

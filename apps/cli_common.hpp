@@ -24,9 +24,23 @@ namespace fs = std::filesystem;
 ControllerSettings settings_from(const std::string& file, const std::string& preset = "");
 /// `--preset NAME` (default | paper) on `cmd` into `target`.
 void add_preset_option(CLI::App* cmd, std::string& target);
+/// `--out DIR` (or another output flag, `name`) on `cmd` into `target`. An
+/// empty value is refused at parsing (exit 2): it would read as "no
+/// output", which a command with an optional --out takes when the flag is
+/// absent, not when it is given empty.
+CLI::Option* add_out_option(CLI::App* cmd, std::string& target, const std::string& help,
+                            const std::string& name = "--out");
+/// Refuse (InputError, exit 2) before any work when one of `files` may not
+/// be written (check_output_file: a special file or an input is there).
+void check_outputs(const std::vector<fs::path>& files, const std::string& flag = "--out");
 /// `--qp-backend NAME` on `cmd` into `target` (default: the library's, RunOptions{}.backend);
 /// parse it with qp_backend_from_string (std::invalid_argument = exit 2).
 void add_qp_backend_option(CLI::App* cmd, std::string& target);
+/// `--speed S` on `cmd` into `target`: the task runs S times faster than
+/// its file (time_scaled); 1 = as written.
+void add_speed_option(CLI::App* cmd, double& target);
+/// `task` at `speed` (time_scaled); a refusal names `command` and --speed.
+TaskSpec at_speed(const std::string& command, const TaskSpec& task, double speed);
 /// One line per run, for progress and summaries.
 void print_summary_line(const RunSummary& s);
 
@@ -79,5 +93,6 @@ Command add_robots_command(CLI::App& app);
 Command add_bench_command(CLI::App& app);
 Command add_sweep_command(CLI::App& app);
 Command add_tune_command(CLI::App& app);
+Command add_settings_command(CLI::App& app);
 
 }  // namespace hmpc::cli

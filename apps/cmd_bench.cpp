@@ -25,7 +25,7 @@ class ReinitTimer {
               int stride)
       : stride_(stride), reference_(home_anchored_reference(model, task)) {
     ControllerSettings s = base;
-    s.qp_hot_start = false;
+    s.qp.hot_start = false;
     // qpOASES whatever --qp-backend says: the naive baseline, a cold init()
     // for every QP.
     controller_ = make_controller(ControllerKind::Hmpc, model, s, QpBackend::QpOases);
@@ -58,6 +58,7 @@ Command add_bench_command(CLI::App& app) {
     std::string robot = "robots/D.yaml", task = "tasks/spiral.yaml", settings, preset, json,
                 backend;
     int reinit_stride = 10;
+    double speed = 1.0;
   };
   auto a = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
@@ -66,113 +67,115 @@ Command add_bench_command(CLI::App& app) {
   cmd->add_option("--task", a->task, "task YAML")->capture_default_str();
   cmd->add_option("--settings", a->settings, "controller settings YAML (overrides defaults)");
   add_preset_option(cmd, a->preset);
-  cmd->add_option("--json", a->json, "write the table as JSON to this file");
+  add_out_option(cmd, a->json, "write the table as JSON to this file", "--json");
   add_qp_backend_option(cmd, a->backend);
+  add_speed_option(cmd, a->speed);
   cmd->add_option("--reinit-stride", a->reinit_stride,
                   "hmpc_reinit is timed on every k-th state of hmpc's loop")
       ->capture_default_str();
-  return {cmd, [a] {
-            const RobotModel model = RobotModel::from_file(shipped_path(a->robot));
-            const TaskSpec spec = load_task(shipped_path(a->task));
-            const ControllerSettings settings = settings_from(a->settings, a->preset);
-            const QpBackend backend = qp_backend_from_string(a->backend);
-            if (a->reinit_stride < 1) throw InputError("", "--reinit-stride", "must be >= 1");
-            {
-              RunOptions o;
-              o.settings = settings;
-              check_run(model, spec, o);
-            }
-            // The target is checked before the runs: its directory must exist
-            // and take a file (a temporary one is created and removed).
-            if (!a->json.empty()) {
-              std::error_code ec;
-              const fs::path target(a->json);
-              const fs::path parent =
-                  target.has_parent_path() ? target.parent_path() : fs::path(".");
-              if (!fs::is_directory(parent, ec))
-                throw InputError(a->json, "--json", "directory does not exist");
-              if (fs::is_directory(target, ec))
-                throw InputError(a->json, "--json", "is a directory, not a file");
-              try {
-                AtomicFile probe(target);
-              } catch (const WriteError& e) {
-                throw InputError(a->json, "--json", std::string("cannot be written: ") + e.what());
-              }
-            }
-            std::printf(
-                "%s (%d dof), task %s, dt %g s, N_h %d, N_l %d, QP %s: per-step solve time, us\n",
-                model.name().c_str(), model.nv(), spec.name.c_str(), settings.dt, settings.N_h,
-                settings.N_l, to_string(backend));
-            std::printf("%-12s %7s %10s %10s %10s %10s\n", "controller", "steps", "median", "p99",
-                        "max", "fallbacks");
-            nlohmann::ordered_json results;
-            nlohmann::ordered_json stage_results;
-            auto row = [&](const std::string& name, const Stats& st, int fallbacks) {
-              std::printf("%-12s %7d %10.1f %10.1f %10.1f %10d\n", name.c_str(), st.count,
-                          st.median, st.p99, st.max, fallbacks);
-              std::fflush(stdout);
-              results[name] = {{"median_us", st.median},
-                               {"p99_us", st.p99},
-                               {"max_us", st.max},
-                               {"steps", st.count}};
-            };
-            // Median time of each stage of Controller::step (StepTimings).
-            auto stage_row = [&](const std::string& name, const RunSummary& s) {
-              std::printf("%-12s", name.c_str());
-              nlohmann::ordered_json j;
-              for (std::size_t i = 0; i < kStageNames.size(); ++i) {
-                std::printf(" %13.1f", s.stage_time_us[i].median);
-                j[std::string(kStageNames[i]) + "_us"] = s.stage_time_us[i].median;
-              }
-              std::printf("\n");
-              stage_results[name] = j;
-            };
-            std::vector<std::pair<std::string, RunSummary>> staged;
-            auto reinit = std::make_shared<ReinitTimer>(model, spec, settings, a->reinit_stride);
-            for (ControllerKind kind :
-                 {ControllerKind::Hmpc, ControllerKind::Mpc, ControllerKind::Hqp}) {
-              RunOptions opt;
-              opt.controller = kind;
-              opt.settings = settings;
-              opt.backend = backend;
-              opt.stop = &stop_flag();
-              if (kind == ControllerKind::Hmpc)
-                opt.observer = [reinit](const LoopStep& st) { (*reinit)(st); };
-              const RunResult r = run_closed_loop(model, spec, opt);
-              throw_if_stopped(&stop_flag());
-              row(to_string(kind), r.summary.solve_time_us, r.summary.fallbacks);
-              staged.emplace_back(to_string(kind), r.summary);
-            }
-            // Side by side: hmpc with each other backend, hot-started, same task.
-            for (QpBackend other :
-                 {QpBackend::DualActiveSet, QpBackend::QpOases, QpBackend::ProxSuite}) {
-              if (other == backend) continue;
-              RunOptions opt;
-              opt.settings = settings;
-              opt.backend = other;
-              opt.stop = &stop_flag();
-              const RunResult r = run_closed_loop(model, spec, opt);
-              throw_if_stopped(&stop_flag());
-              row(std::string("hmpc_") + to_string(other), r.summary.solve_time_us,
-                  r.summary.fallbacks);
-            }
-            row("hmpc_reinit", reinit->stats(), reinit->fallbacks());
-            std::printf("\nmedian time per stage of the step, us\n%-12s", "controller");
-            for (const char* n : kStageNames) std::printf(" %13s", n);
-            std::printf("\n");
-            for (const auto& [name, s] : staged) stage_row(name, s);
-            if (!a->json.empty()) {
-              nlohmann::ordered_json j = {{"robot", model.name()},
-                                          {"dof", model.nv()},
-                                          {"task", spec.name},
-                                          {"qp_backend", to_string(backend)},
-                                          {"reinit_stride", a->reinit_stride},
-                                          {"results", results},
-                                          {"stage_median_us", stage_results}};
-              write_file_atomic(a->json, j.dump(2) + "\n", &stop_flag());
-            }
-            return 0;
-          }};
+  return {
+      cmd, [a] {
+        const RobotModel model = RobotModel::from_file(shipped_path(a->robot));
+        const TaskSpec spec = at_speed("hmpc bench", load_task(shipped_path(a->task)), a->speed);
+        const ControllerSettings settings = settings_from(a->settings, a->preset);
+        const QpBackend backend = qp_backend_from_string(a->backend);
+        if (a->reinit_stride < 1) throw InputError("", "--reinit-stride", "must be >= 1");
+        {
+          RunOptions o;
+          o.settings = settings;
+          check_run(model, spec, o);
+        }
+        // The target is checked before the runs: its directory must exist
+        // and take a file (a temporary one is created and removed).
+        if (!a->json.empty()) {
+          std::error_code ec;
+          const fs::path target(a->json);
+          check_output_file(target, "--json");
+          const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
+          if (!fs::is_directory(parent, ec))
+            throw InputError(a->json, "--json", "directory does not exist");
+          if (fs::is_directory(target, ec))
+            throw InputError(a->json, "--json", "is a directory, not a file");
+          try {
+            AtomicFile probe(target);
+          } catch (const WriteError& e) {
+            throw InputError(a->json, "--json", std::string("cannot be written: ") + e.what());
+          }
+        }
+        std::printf(
+            "%s (%d dof), task %s, dt %g s, N_h %d, N_l %d, QP %s: per-step solve time, us\n",
+            model.name().c_str(), model.nv(), spec.name.c_str(), settings.dt, settings.N_h,
+            settings.N_l, to_string(backend));
+        std::printf("%-12s %7s %10s %10s %10s %10s\n", "controller", "steps", "median", "p99",
+                    "max", "fallbacks");
+        nlohmann::ordered_json results;
+        nlohmann::ordered_json stage_results;
+        auto row = [&](const std::string& name, const Stats& st, int fallbacks) {
+          std::printf("%-12s %7d %10.1f %10.1f %10.1f %10d\n", name.c_str(), st.count, st.median,
+                      st.p99, st.max, fallbacks);
+          std::fflush(stdout);
+          results[name] = {{"median_us", st.median},
+                           {"p99_us", st.p99},
+                           {"max_us", st.max},
+                           {"steps", st.count}};
+        };
+        // Median time of each stage of Controller::step (StepTimings).
+        auto stage_row = [&](const std::string& name, const RunSummary& s) {
+          std::printf("%-12s", name.c_str());
+          nlohmann::ordered_json j;
+          for (std::size_t i = 0; i < kStageNames.size(); ++i) {
+            std::printf(" %13.1f", s.stage_time_us[i].median);
+            j[std::string(kStageNames[i]) + "_us"] = s.stage_time_us[i].median;
+          }
+          std::printf("\n");
+          stage_results[name] = j;
+        };
+        std::vector<std::pair<std::string, RunSummary>> staged;
+        auto reinit = std::make_shared<ReinitTimer>(model, spec, settings, a->reinit_stride);
+        for (ControllerKind kind :
+             {ControllerKind::Hmpc, ControllerKind::Mpc, ControllerKind::Hqp}) {
+          RunOptions opt;
+          opt.controller = kind;
+          opt.settings = settings;
+          opt.backend = backend;
+          opt.stop = &stop_flag();
+          if (kind == ControllerKind::Hmpc)
+            opt.observer = [reinit](const LoopStep& st) { (*reinit)(st); };
+          const RunResult r = run_closed_loop(model, spec, opt);
+          throw_if_stopped(&stop_flag());
+          row(to_string(kind), r.summary.solve_time_us, r.summary.fallbacks);
+          staged.emplace_back(to_string(kind), r.summary);
+        }
+        // Side by side: hmpc with each other backend, hot-started, same task.
+        for (QpBackend other :
+             {QpBackend::DualActiveSet, QpBackend::QpOases, QpBackend::ProxSuite}) {
+          if (other == backend) continue;
+          RunOptions opt;
+          opt.settings = settings;
+          opt.backend = other;
+          opt.stop = &stop_flag();
+          const RunResult r = run_closed_loop(model, spec, opt);
+          throw_if_stopped(&stop_flag());
+          row(std::string("hmpc_") + to_string(other), r.summary.solve_time_us,
+              r.summary.fallbacks);
+        }
+        row("hmpc_reinit", reinit->stats(), reinit->fallbacks());
+        std::printf("\nmedian time per stage of the step, us\n%-12s", "controller");
+        for (const char* n : kStageNames) std::printf(" %13s", n);
+        std::printf("\n");
+        for (const auto& [name, s] : staged) stage_row(name, s);
+        if (!a->json.empty()) {
+          nlohmann::ordered_json j = {{"robot", model.name()},
+                                      {"dof", model.nv()},
+                                      {"task", spec.name},
+                                      {"qp_backend", to_string(backend)},
+                                      {"reinit_stride", a->reinit_stride},
+                                      {"results", results},
+                                      {"stage_median_us", stage_results}};
+          write_file_atomic(a->json, j.dump(2) + "\n", &stop_flag());
+        }
+        return 0;
+      }};
 }
 
 }  // namespace hmpc::cli

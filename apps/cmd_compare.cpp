@@ -108,6 +108,14 @@ int compare(std::vector<std::string> robots, const std::string& task,
       check_run(m, spec, opt);
     }
   const OutputDir dir(out);
+  {
+    std::vector<fs::path> targets = {dir.path() / "summary.json"};
+    for (const auto& d : dirs)
+      for (const ControllerKind k : kinds)
+        for (const char* f : {"summary.json", "log.csv"})
+          targets.push_back(dir.path() / d / to_string(k) / f);
+    check_outputs(targets);
+  }
   // The previous top-level summary would list runs this one is replacing:
   // it goes first, and the new one is written last, once every run is in.
   remove_file(dir.path() / "summary.json");
@@ -189,7 +197,7 @@ Command add_compare_command(CLI::App& app) {
                 "directory of each controller's tuned settings (CONTROLLER.yaml, from hmpc tune), "
                 "applied over the base settings; none: untuned")
       ->capture_default_str();
-  c->add_option("--out", a->out, "output directory")->capture_default_str();
+  add_out_option(c, a->out, "output directory")->capture_default_str();
   add_qp_backend_option(c, a->backend);
   c->add_flag("--no-report", a->no_report, "skip the figures and report.md");
   add_plant_options(c, a->plant);

@@ -31,8 +31,8 @@ Command add_robots_command(CLI::App& app) {
   auto a = std::make_shared<Args>();
   auto* t = app.add_subcommand("robots", "table of robots (DoF, home pose, reach, conditioning)");
   t->add_option("robots", a->robots, "robot YAMLs (default: the shipped ones)");
-  t->add_option("--out", a->out,
-                "write each robot's URDF, and its chain at home (JSON, for python/skeleton.py)");
+  add_out_option(t, a->out,
+                 "write each robot's URDF, and its chain at home (JSON, for python/skeleton.py)");
   return {t, [a] {
             std::vector<std::string> robots = a->robots;
             if (robots.empty())
@@ -57,7 +57,16 @@ Command add_robots_command(CLI::App& app) {
               names.push_back(n);
             }
             std::optional<OutputDir> out;
-            if (!a->out.empty()) out.emplace(a->out);
+            if (!a->out.empty()) {
+              out.emplace(a->out);
+              // Every target before the first write: none replaces a special
+              // file or a URDF another of these robots was loaded from.
+              std::vector<fs::path> targets;
+              for (const auto& n : names)
+                for (const char* ext : {".urdf", ".json"})
+                  targets.push_back(out->path() / (n + ext));
+              check_outputs(targets);
+            }
             std::printf("%-12s %4s %28s %8s %14s %10s %10s\n", "robot", "dof",
                         "home ee position [m]", "reach[m]", "manip.(pos)", "smin(pos)", "smin(6D)");
             for (std::size_t i = 0; i < models.size(); ++i) {

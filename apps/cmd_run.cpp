@@ -11,6 +11,7 @@ Command add_run_command(CLI::App& app) {
     std::string robot, task = "tasks/spiral.yaml", controller = "hmpc", settings, preset, out,
                        backend;
     PlantArgs plant;
+    double speed = 1.0;
   };
   auto a = std::make_shared<Args>();
   auto* run = app.add_subcommand("run", "run one closed loop and summarise it");
@@ -21,13 +22,14 @@ Command add_run_command(CLI::App& app) {
       ->capture_default_str();
   run->add_option("--settings", a->settings, "controller settings YAML (overrides defaults)");
   add_preset_option(run, a->preset);
-  run->add_option("--out", a->out, "directory for summary.json and log.csv");
+  add_out_option(run, a->out, "directory for summary.json and log.csv");
   add_qp_backend_option(run, a->backend);
   add_plant_options(run, a->plant);
+  add_speed_option(run, a->speed);
   return {run, [a] {
             // Every input is read and checked before anything is written.
             const RobotModel model = RobotModel::from_file(shipped_path(a->robot));
-            const TaskSpec spec = load_task(shipped_path(a->task));
+            const TaskSpec spec = at_speed("hmpc run", load_task(shipped_path(a->task)), a->speed);
             RunOptions opt;
             opt.controller = controller_kind_from_string(a->controller);
             opt.settings = settings_from(a->settings, a->preset);
@@ -35,7 +37,10 @@ Command add_run_command(CLI::App& app) {
             apply_plant_options("hmpc run", a->plant, opt);
             check_run(model, spec, opt);
             std::optional<OutputDir> out;
-            if (!a->out.empty()) out.emplace(a->out);
+            if (!a->out.empty()) {
+              out.emplace(a->out);
+              check_outputs({out->path() / "summary.json", out->path() / "log.csv"});
+            }
             opt.stop = &stop_flag();
             const RunResult r = run_closed_loop(model, spec, opt);
             throw_if_stopped(&stop_flag());

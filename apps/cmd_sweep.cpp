@@ -108,7 +108,10 @@ int long_run(const SweepArgs& a) {
   const LoopStep& st = loop.last();
   // Written only once the loop is set up (its settings and margins checked).
   std::optional<OutputDir> out_dir;
-  if (!a.out.empty()) out_dir.emplace(a.out);
+  if (!a.out.empty()) {
+    out_dir.emplace(a.out);
+    check_outputs({out_dir->path() / "long.json"});
+  }
 
   // Per-step records, allocated and touched before the first RSS reading.
   std::vector<float> solve_us(static_cast<size_t>(steps), 0.f),
@@ -276,7 +279,10 @@ int sweep(const SweepArgs& a) {
     }
   }
   std::optional<OutputDir> out_dir;
-  if (!a.out.empty()) out_dir.emplace(a.out);
+  if (!a.out.empty()) {
+    out_dir.emplace(a.out);
+    check_outputs({out_dir->path() / "summary.json"});
+  }
   opt.stop = &stop_flag();
 
   oracle_opt.stop = opt.stop;
@@ -491,7 +497,7 @@ Command add_sweep_command(CLI::App& app) {
               "+-2.75 rad on every joint instead of random asymmetric limits");
   c->add_option("--settings", a->settings, "controller settings YAML");
   add_preset_option(c, a->preset);
-  c->add_option("--out", a->out, "directory for summary.json (long.json with --long)");
+  add_out_option(c, a->out, "directory for summary.json (long.json with --long)");
   add_qp_backend_option(c, a->backend);
   c->add_option("--long", a->long_steps,
                 "instead: a soak run of STEPS control steps of --robot on the repeated spiral");

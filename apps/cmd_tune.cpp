@@ -205,6 +205,7 @@ int tune_command(const TuneArgs& a, const std::string& command) {
   for (const auto& c : train) check_run(*c.robot, c.task, opt);
   for (const auto& c : hold) check_run(*c.robot, c.task, opt);
   const OutputDir dir(a.out);
+  check_outputs({dir.path() / "tune.json", dir.path() / "settings.yaml"});
   opt.stop = &stop_flag();
 
   std::printf("hmpc tune: %s on %zu training cases, budget %d, seed %" PRIu64 ", %d threads\n",
@@ -305,7 +306,7 @@ Command add_tune_command(CLI::App& app) {
   c->add_option("--holdout-tasks", a->holdout_tasks, "held-out task YAMLs");
   c->add_option("--holdout-random", a->holdout_random, "held-out random arms (seeded by --seed)")
       ->capture_default_str();
-  c->add_option("--out", a->out, "output directory (settings.yaml, tune.json)")->required();
+  add_out_option(c, a->out, "output directory (settings.yaml, tune.json)")->required();
   return {c, [a] { return tune_command(*a, command_line(*a)); }};
 }
 

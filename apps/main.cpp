@@ -6,6 +6,7 @@
 // partial output file left.
 #include <csignal>
 #include <cstdio>
+#include <string>
 
 #include "cli_common.hpp"
 #include "hmpc/log.hpp"
@@ -20,16 +21,25 @@ int main(int argc, char** argv) {
   CLI::App app{"hmpc: hierarchical MPC for modular robot arms of any morphology"};
   app.require_subcommand(1);
   const std::vector<Command> commands = {
-      add_run_command(app),  add_compare_command(app), add_robots_command(app),
-      add_urdf_command(app), add_bench_command(app),   add_sweep_command(app),
-      add_tune_command(app),
+      add_run_command(app),  add_compare_command(app),  add_robots_command(app),
+      add_urdf_command(app), add_bench_command(app),    add_sweep_command(app),
+      add_tune_command(app), add_settings_command(app),
   };
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    // The refusal names the command it was given to ("hmpc run: error: ...").
+    std::string command = "hmpc";
+    for (const auto& c : commands)
+      if (argc > 1 && c.app->get_name() == argv[1]) command += " " + c.app->get_name();
+    std::fprintf(stderr, "%s: error: %s\nRun with --help for more information.\n", command.c_str(),
+                 e.what());
+    return 2;
   }
   int status = 0;
+  // No output of the command overwrites one of its inputs (check_output_file).
+  const hmpc::InputGuard inputs;
   try {
     for (const auto& c : commands)
       if (*c.app) {

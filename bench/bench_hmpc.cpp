@@ -201,7 +201,7 @@ struct SolveCounters {
 void LevelSolve(benchmark::State& state, std::string robot, SolveVariant variant) {
   const Replay& r = replay(robot, ControllerKind::Hmpc);
   ControllerSettings s;
-  if (variant == SolveVariant::QpOasesReinit) s.qp_hot_start = false;
+  if (variant == SolveVariant::QpOasesReinit) s.qp.hot_start = false;
   const QpBackend b = backend_of(variant);
   detail::Level level(*r.model, s, s.N_h, detail::LevelRole::High, false, factory(b));
   detail::Horizon h(level.N(), r.model->nv(), false);
@@ -283,7 +283,7 @@ void LevelSolveLow(benchmark::State& state, std::string robot, SolveVariant vari
     return;
   }
   QpSettings qs;
-  qs.max_iterations = ControllerSettings{}.qp_max_iterations;
+  qs.max_iterations = ControllerSettings{}.qp.max_iterations;
   qs.hot_start = variant != SolveVariant::QpOasesReinit;
   auto solver = make_qp_solver(backend_of(variant));
   solver->setup(qps[0].n(), qps[0].m(), qs);
@@ -366,7 +366,7 @@ void StepWith(benchmark::State& state, std::string robot, ControllerSettings s) 
 void StepVariant(benchmark::State& state, std::string robot, ControllerKind kind,
                  SolveVariant variant) {
   ControllerSettings s;
-  if (variant == SolveVariant::QpOasesReinit) s.qp_hot_start = false;
+  if (variant == SolveVariant::QpOasesReinit) s.qp.hot_start = false;
   run_steps(state, replay(robot, kind), kind, s, backend_of(variant));
 }
 
@@ -528,7 +528,7 @@ void register_all() {
         ->Unit(benchmark::kMicrosecond);
   }
   ControllerSettings refined;
-  refined.hierarchy_mode = HierarchyMode::Refined;
+  refined.hierarchy.mode = HierarchyMode::Refined;
   for (const auto& rb : kRobots) {
     benchmark::RegisterBenchmark(("Step/hmpc_refined/" + rb).c_str(), StepWith, rb, refined)
         ->Unit(benchmark::kMicrosecond);

@@ -3,17 +3,24 @@
 // the regression test that replays tests/fuzz_regressions/ in every build.
 // Contract checked: on any input a loader either returns a valid object or
 // throws hmpc::InputError; any other exception, crash, hang or sanitizer
-// report is a bug.
+// report is a bug (a broken contract traps). The step target's contract is
+// at step_input.
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <string>
+#include <vector>
 
+#include "hmpc/control/controller.hpp"
 #include "hmpc/io/robot_file.hpp"
 #include "hmpc/io/settings_file.hpp"
 #include "hmpc/io/task_file.hpp"
+#include "hmpc/robot/kinematics.hpp"
 
 namespace hmpc::fuzz {
 
@@ -32,12 +39,124 @@ inline void task_input(const std::uint8_t* data, std::size_t size) {
 }
 
 /// Settings YAML text -> parse_controller_settings (the keys, their types
-/// and ControllerSettings::validate()).
+/// and ControllerSettings::validate()); settings it accepts are validated by
+/// effect: every controller is built on robot A with them and steps twice
+/// from home with a finite command that is never a rejected state (the
+/// ranges keep the QPs well scaled). Horizons are capped for speed here (the
+/// extremes have their own test, test_extremes).
 inline void settings_input(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
+  ControllerSettings s;
   try {
-    (void)parse_controller_settings(text, "fuzz_settings.yaml");
+    s = parse_controller_settings(text, "fuzz_settings.yaml");
   } catch (const InputError&) {
+    return;
+  }
+  if (s.N_h > 20 || s.planner.horizon > 2 || s.planner.horizon / s.planner.dt > 50) return;
+  static const RobotModel model =
+      RobotModel::from_file(std::string(HMPC_SOURCE_DIR) + "/robots/A.yaml");
+  static const TaskReference reference = [] {
+    KinematicsData kin(model);
+    compute_kinematics(model, kin, model.home(), Vector::Zero(model.nv()));
+    return TaskReference(load_task(std::string(HMPC_SOURCE_DIR) + "/tasks/spiral.yaml"), kin.p,
+                         kin.R);
+  }();
+  for (const ControllerKind kind :
+       {ControllerKind::Hmpc, ControllerKind::Mpc, ControllerKind::Hqp}) {
+    std::unique_ptr<Controller> c;
+    try {
+      c = make_controller(kind, model, s);
+    } catch (const std::invalid_argument&) {
+      continue;  // documented: e.g. a margin that eats the range, mpc's HighLevelOnly
+    }
+    ControlOutput out;
+    out.qddot = Vector::Zero(model.nv());
+    Vector q = model.home(), v = Vector::Zero(model.nv());
+    for (int k = 0; k < 2; ++k) {
+      if (c->step(k * s.dt, q, v, reference, out) == ControlStatus::RejectedState ||
+          !out.qddot.allFinite())
+        __builtin_trap();
+      v += s.dt * out.qddot;
+      q += s.dt * v;
+    }
+  }
+}
+
+/// Bytes -> a run of Controller::step calls on robot D with hostile times
+/// and states (the entry point the Python bindings' step() calls): each
+/// record is a time, q and v (nv doubles each), read from the bytes, with
+/// some bytes picking special values (NaN, +-inf, +-1e308, the last time,
+/// a jump). Contract: no crash; the command is finite; a rejected state has
+/// a zero command; any other step's command lies within the joint
+/// acceleration limits.
+inline void step_input(const std::uint8_t* data, std::size_t size) {
+  static const RobotModel model =
+      RobotModel::from_file(std::string(HMPC_SOURCE_DIR) + "/robots/D.yaml");
+  static const std::vector<TaskReference> references = [] {
+    KinematicsData kin(model);
+    compute_kinematics(model, kin, model.home(), Vector::Zero(model.nv()));
+    std::vector<TaskReference> r;
+    for (const char* t : {"spiral", "square", "pick_place_side"})
+      r.emplace_back(load_task(std::string(HMPC_SOURCE_DIR) + "/tasks/" + t + ".yaml"), kin.p,
+                     kin.R);
+    return r;
+  }();
+  static std::vector<std::unique_ptr<Controller>> controllers = [] {
+    std::vector<std::unique_ptr<Controller>> c;
+    for (const ControllerKind kind :
+         {ControllerKind::Hmpc, ControllerKind::Mpc, ControllerKind::Hqp})
+      c.push_back(make_controller(kind, model, ControllerSettings{}));
+    return c;
+  }();
+  std::size_t at = 0;
+  const auto byte = [&]() -> std::uint8_t { return at < size ? data[at++] : 0; };
+  const auto real = [&](double last) -> double {
+    switch (byte() % 12) {
+      case 0:
+        return std::nan("");
+      case 1:
+        return HUGE_VAL;
+      case 2:
+        return -HUGE_VAL;
+      case 3:
+        return 1e308;
+      case 4:
+        return -1e308;
+      case 5:
+        return last;
+      case 6:
+        return last + 0.01;
+      case 7:
+        return last + 1e10;
+      default: {
+        double x = 0;
+        std::uint8_t b[8];
+        for (auto& c : b) c = byte();
+        std::memcpy(&x, b, sizeof x);
+        return x;
+      }
+    }
+  };
+  Controller& c = *controllers[byte() % controllers.size()];
+  const TaskReference& reference = references[byte() % references.size()];
+  c.reset();
+  const int nv = model.nv();
+  Vector q = model.home(), v = Vector::Zero(nv);
+  ControlOutput out;
+  out.qddot = Vector::Zero(nv);
+  double t = 0.0;
+  for (int k = 0; k < 8 && at < size; ++k) {
+    t = real(t);
+    for (int i = 0; i < nv; ++i)
+      if (byte() & 1) q[i] = real(q[i]);
+    for (int i = 0; i < nv; ++i)
+      if (byte() & 1) v[i] = real(v[i]);
+    const ControlStatus st = c.step(t, q, v, reference, out);
+    if (!out.qddot.allFinite()) __builtin_trap();
+    if (st == ControlStatus::RejectedState && !out.qddot.isZero()) __builtin_trap();
+    if (st != ControlStatus::RejectedState &&
+        !((out.qddot.array().abs() <= model.limits().a_max.array() * (1 + 1e-9) + 1e-12).all()))
+      __builtin_trap();
   }
 }
 

@@ -4,6 +4,8 @@
 #include <signal.h>
 
 #include <atomic>
+#include <functional>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 
@@ -40,6 +42,11 @@ PlantKind plant_of(nb::handle h) {
   return cast_field<PlantKind>(h, "plant", "'kinematic' | 'mujoco' or a PlantKind");
 }
 
+/// The Python type name of `h`, for messages.
+std::string type_of(nb::handle h) {
+  return nb::cast<std::string>(nb::str(nb::handle(h.type()).attr("__name__")));
+}
+
 // An enum field given as its name or as the enum; from_string's refusal
 // names the expected values.
 template <class E>
@@ -71,63 +78,66 @@ void bind_settings(nb::module_& m) {
       m, "ControllerSettings",
       "The controller parameters shared by every robot (include/hmpc/control/settings.hpp "
       "documents each field, its unit and range). ControllerSettings(**fields).");
-  Fields<ControllerSettings>(cls)
-      .rw("preset", &ControllerSettings::preset, preset_of,
-          "Preset these settings started from; paper: validate() checks its forced fields")
-      .rw("dt", &ControllerSettings::dt, "control period and prediction step, s")
-      .rw("N_h", &ControllerSettings::N_h, "high-level horizon, steps (also mpc's)")
-      .rw("N_l", &ControllerSettings::N_l, "low-level horizon, steps")
-      .rw("position_tolerance", &ControllerSettings::position_tolerance, "m")
-      .rw("orientation_tolerance", &ControllerSettings::orientation_tolerance, "rad")
-      .rw("velocity_weight", &ControllerSettings::velocity_weight, "relative to the pose terms")
-      .rw("regularisation_accel_fraction", &ControllerSettings::regularisation_accel_fraction,
-          "acceleration scale, times a_max")
-      .rw("regularisation_velocity_fraction", &ControllerSettings::regularisation_velocity_fraction,
-          "velocity scale, times v_max")
-      .rw("regularisation_velocity_feedforward",
-          &ControllerSettings::regularisation_velocity_feedforward,
-          "damp qdot - qdot_ff (the velocity that follows the high-priority reference), not qdot")
-      .rw("regularisation_velocity_limit_weight",
-          &ControllerSettings::regularisation_velocity_limit_weight,
-          "weight of the limit-margin band in qdot_ff's split between joints; >= 0")
-      .rw("regularisation_jerk_time", &ControllerSettings::regularisation_jerk_time,
-          "s; 0 disables the acceleration-change term")
-      .rw("error_saturation", &ControllerSettings::error_saturation, "tolerances; 0 = off")
-      .rw("mpc_secondary_ratio", &ControllerSettings::mpc_secondary_ratio,
-          "mpc: weight of the secondary directions")
-      .rw("terminal_weight", &ControllerSettings::terminal_weight, "terminal pose weight factor")
-      .rw("limit_margin_fraction", &ControllerSettings::limit_margin_fraction,
-          "joint-limit margin band, fraction of each joint's range (0 = off)")
-      .rw("limit_margin_tolerance", &ControllerSettings::limit_margin_tolerance,
-          "depth into the margin band that costs like one orientation tolerance, rad")
-      .rw("limit_margin_lookahead", &ControllerSettings::limit_margin_lookahead,
-          "braking times v_max / a_max: the band is tested on q + T v")
-      .rw("planner_horizon", &ControllerSettings::planner_horizon, "planner look-ahead, s; 0 = off")
-      .rw("planner_dt", &ControllerSettings::planner_dt, "planner knot spacing, s")
-      .rw("planner_period", &ControllerSettings::planner_period, "replanning period, s")
-      .rw("planner_iterations", &ControllerSettings::planner_iterations,
-          "SCP subproblems per replanning")
-      .rw("planner_weight", &ControllerSettings::planner_weight, "pull toward the plan, x R_v")
-      .rw("planner_secondary_weight", &ControllerSettings::planner_secondary_weight,
-          "secondary directions in the planner's cost, relative")
-      .rw("planner_margin_weight", &ControllerSettings::planner_margin_weight,
-          "the limit-margin band in the planner's cost")
-      .rw("planner_acceleration_weight", &ControllerSettings::planner_acceleration_weight,
-          "the accelerations |a / a_max|^2 in the planner's cost")
-      .rw("priority_mode", &ControllerSettings::priority_mode, mode_of, "PriorityMode or its name")
-      .rw("priority_tolerance", &ControllerSettings::priority_tolerance, "m or rad")
-      .rw("hierarchy_mode", &ControllerSettings::hierarchy_mode, hierarchy_of,
-          "HierarchyMode or its name: model sequence and priority bounds")
-      .rw("low_level_keeps_high_cost", &ControllerSettings::low_level_keeps_high_cost, "")
-      .rw("command_delay", &ControllerSettings::command_delay, "compensate a one-period delay")
-      .rw("position_noise", &ControllerSettings::position_noise, "stated std, rad")
-      .rw("velocity_noise", &ControllerSettings::velocity_noise, "stated std, rad/s")
-      .rw("servo_position_error", &ControllerSettings::servo_position_error, "rad")
-      .rw("servo_velocity_error", &ControllerSettings::servo_velocity_error, "rad/s")
-      .rw("margin_sigmas", &ControllerSettings::margin_sigmas, "Gaussian quantile of the margin")
-      .rw("qp_max_iterations", &ControllerSettings::qp_max_iterations, "per level")
-      .rw("qp_hot_start", &ControllerSettings::qp_hot_start, "")
-      .finish("ControllerSettings");
+  // Every field from the one description of them (setting_fields()): the
+  // settings-file keys are the attribute names.
+  Fields<ControllerSettings> fields(cls);
+  fields.rw_fn(
+      "preset", [](const ControllerSettings& o) { return nb::cast(o.preset); },
+      [](ControllerSettings& o, nb::handle h) { o.preset = preset_of(h); },
+      "Preset these settings started from; paper: validate() checks its forced fields");
+  for (const SettingField& f : setting_fields()) {
+    const std::string key = f.key;
+    const SettingField* field = &f;
+    const std::string doc = std::string(f.summary) + "; " + f.range_text();
+    using T = SettingField::Type;
+    std::function<nb::object(const ControllerSettings&)> get;
+    std::function<void(ControllerSettings&, nb::handle)> set;
+    switch (f.type) {
+      case T::Real:
+        get = [field](const ControllerSettings& o) { return nb::cast(field->number(o)); };
+        set = [field, key](ControllerSettings& o, nb::handle h) {
+          if (nb::isinstance<nb::bool_>(h) ||
+              !(nb::isinstance<nb::float_>(h) || nb::isinstance<nb::int_>(h)))
+            throw nb::type_error((key + ": expected float, got " + type_of(h)).c_str());
+          field->set_number(o, nb::cast<double>(h));
+        };
+        break;
+      case T::Integer:
+        get = [field](const ControllerSettings& o) {
+          return nb::cast(static_cast<int>(field->number(o)));
+        };
+        set = [field, key](ControllerSettings& o, nb::handle h) {
+          if (nb::isinstance<nb::bool_>(h) || !nb::isinstance<nb::int_>(h))
+            throw nb::type_error((key + ": expected int, got " + type_of(h)).c_str());
+          long long v = 0;
+          if (!nb::try_cast<long long>(h, v) || v < std::numeric_limits<int>::min() ||
+              v > std::numeric_limits<int>::max())
+            throw std::invalid_argument(key + " must be in " + field->range_text() + ", got " +
+                                        nb::cast<std::string>(nb::str(h)));
+          field->set_number(o, static_cast<double>(v));
+        };
+        break;
+      case T::Boolean:
+        get = [field](const ControllerSettings& o) { return nb::cast(field->number(o) != 0); };
+        set = [field, key](ControllerSettings& o, nb::handle h) {
+          if (!nb::isinstance<nb::bool_>(h))
+            throw nb::type_error((key + ": expected bool, got " + type_of(h)).c_str());
+          field->set_number(o, nb::cast<bool>(h) ? 1.0 : 0.0);
+        };
+        break;
+      case T::Choice:
+        if (key == "hierarchy_mode") {
+          get = [](const ControllerSettings& o) { return nb::cast(o.hierarchy.mode); };
+          set = [](ControllerSettings& o, nb::handle h) { o.hierarchy.mode = hierarchy_of(h); };
+        } else {
+          get = [](const ControllerSettings& o) { return nb::cast(o.hierarchy.priority); };
+          set = [](ControllerSettings& o, nb::handle h) { o.hierarchy.priority = mode_of(h); };
+        }
+        break;
+    }
+    fields.rw_fn(key, get, set, doc);
+  }
+  fields.finish("ControllerSettings");
   cls.def("validate", &ControllerSettings::validate,
           "Raises ValueError naming the field when one is out of range or contradicts the "
           "paper preset.");

@@ -195,6 +195,7 @@ void bind_robot(nb::module_& m) {
              const std::string& name, const std::string& source) {
             RobotDescription d;
             d.name = name;
+            d.source = source;  // errors name the text's source, not "<input>"
             d.urdf_path = source;
             d.urdf_xml = urdf_xml;
             d.ee_frame = ee_frame;

@@ -95,6 +95,17 @@ class Fields {
     return *this;
   }
 
+  /// A field read and written by functions (a field described by a table,
+  /// not a member pointer).
+  Fields& rw_fn(const std::string& name, std::function<nb::object(const T&)> get,
+                std::function<void(T&, nb::handle)> set, const std::string& doc) {
+    cls_.def_prop_rw(
+        name.c_str(), [get](const T& o) { return get(o); },
+        [set](T& o, nb::handle h) { set(o, h); }, doc.c_str());
+    table()[name] = {set, get};
+    return *this;
+  }
+
   /// `T(**fields)`, `as_dict()`, `__repr__`.
   void finish(const char* cls_name) {
     cls_.def(

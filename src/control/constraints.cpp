@@ -67,8 +67,8 @@ void pose_errors(const LevelData& data, const Horizon& h, const Eigen::Ref<const
 void set_priority(const LevelModel& model, LevelData& data,
                   const Eigen::Ref<const Vector>& e_star) {
   assert(model.priority_rows && e_star.size() == 6 * model.N);
-  const double tol = model.settings.priority_tolerance;
-  const bool inequality = model.settings.priority_mode == PriorityMode::Inequality;
+  const double tol = model.settings.hierarchy.priority_tolerance;
+  const bool inequality = model.settings.hierarchy.priority == PriorityMode::Inequality;
   const double row_scale = model.settings.dt * model.settings.dt;
   QpProblem& qp = data.qp;
   for (int k = 0; k < model.N; ++k)

@@ -23,7 +23,7 @@ void pose_errors(const LevelData& data, const Horizon& h, const Eigen::Ref<const
 
 /// Priority rows: keep the high directions' pose errors of every step within
 /// those of e_star (6 N; PriorityMode::Inequality) or equal to them
-/// (Equality), with the slack settings.priority_tolerance. After
+/// (Equality), with the slack settings.hierarchy.priority_tolerance. After
 /// build_joint_constraints and the targets.
 void set_priority(const LevelModel& model, LevelData& data, const Eigen::Ref<const Vector>& e_star);
 

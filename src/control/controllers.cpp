@@ -121,6 +121,7 @@ class ControllerBase : public Controller {
   /// command of a delayed arm is a fact of the arm, not a warm start: kept.
   void reset() noexcept final {
     a_applied_.setZero();
+    have_time_ = false;
     planner_->reset();
     reset_levels();
   }
@@ -135,7 +136,7 @@ class ControllerBase : public Controller {
       pending_.setZero();
       return out.status;
     }
-    if (settings_.command_delay) {
+    if (settings_.arm.command_delay) {
       const double dt = settings_.dt;
       q_pred_.noalias() = q + dt * v + (0.5 * dt * dt) * pending_;
       v_pred_.noalias() = v + dt * pending_;
@@ -182,13 +183,15 @@ class ControllerBase : public Controller {
     out.qp_iterations = 0;
     out.high_status = out.low_status = QpStatus::NotSetup;
     const int nv = model_.nv();
-    if (!std::isfinite(t) || q.size() != model_.nq() || v.size() != nv || out.qddot.size() != nv ||
-        !q.allFinite() || !v.allFinite()) {
+    if (!accepts_step_time(t, t_last_, !have_time_) || q.size() != model_.nq() || v.size() != nv ||
+        out.qddot.size() != nv || !q.allFinite() || !v.allFinite()) {
       if (out.qddot.size() == nv) out.qddot.setZero();
       if (out.qddot.size() == nv) a_applied_.setZero();  // what the arm gets
       out.status = ControlStatus::RejectedState;
       return false;
     }
+    t_last_ = t;
+    have_time_ = true;
     return true;
   }
 
@@ -247,6 +250,8 @@ class ControllerBase : public Controller {
   Vector pending_;    // nv: the last command returned (acting over the next period if delayed)
   Vector q_pred_, v_pred_;  // nv: the state predicted over the delay
   bool state_viable_ = true;
+  double t_last_ = 0.0;     // s: the last accepted step's time (accepts_step_time)
+  bool have_time_ = false;  // a step was accepted since construction or reset()
   std::unique_ptr<detail::Planner> planner_;  // off unless planner_horizon > 0
 };
 
@@ -295,8 +300,8 @@ class HierarchicalController final : public ControllerBase {
               backend),
         low_(model, s, kind == ControllerKind::Hqp ? 1 : s.N_l, detail::LevelRole::Low, true,
              backend),
-        refine_(kind == ControllerKind::Hmpc && (s.hierarchy_mode == HierarchyMode::ShiftedPlan ||
-                                                 s.hierarchy_mode == HierarchyMode::Refined)
+        refine_(kind == ControllerKind::Hmpc && (s.hierarchy.mode == HierarchyMode::ShiftedPlan ||
+                                                 s.hierarchy.mode == HierarchyMode::Refined)
                     ? std::make_unique<detail::Level>(model, s, s.N_l, detail::LevelRole::High,
                                                       false, backend)
                     : nullptr),
@@ -332,9 +337,9 @@ class HierarchicalController final : public ControllerBase {
 
     // 1. The nominal trajectory.
     clock.begin(&StepTimings::nominal);
-    const bool high_only = settings_.hierarchy_mode == HierarchyMode::HighLevelOnly;
+    const bool high_only = settings_.hierarchy.mode == HierarchyMode::HighLevelOnly;
     const bool from_plan =
-        refine_ && settings_.hierarchy_mode == HierarchyMode::ShiftedPlan && have_plan_;
+        refine_ && settings_.hierarchy.mode == HierarchyMode::ShiftedPlan && have_plan_;
     have_plan_ = false;
     nominal_ = from_plan ? &plan_pred_ : &high_pred_;
     if (from_plan) {
@@ -538,7 +543,7 @@ std::unique_ptr<Controller> make_controller(ControllerKind kind, const RobotMode
     case ControllerKind::Hqp:
       return std::make_unique<HierarchicalController>(kind, model, settings, backend);
     case ControllerKind::Mpc:
-      if (settings.hierarchy_mode == HierarchyMode::HighLevelOnly)
+      if (settings.hierarchy.mode == HierarchyMode::HighLevelOnly)
         throw std::invalid_argument(
             "hierarchy_mode high_level_only needs a hierarchy: mpc has a single level");
       return std::make_unique<WeightedMpcController>(model, settings, backend);

@@ -53,10 +53,10 @@ void add_gram_lower(double* H, int ldh, const double* G, int ldg, int rows, int 
 void set_step_weights(const LevelModel& model, LevelData& data, int k, const Priorities& pr) {
   const ControllerSettings& s = model.settings;
   const double dt = s.dt;
-  const double wp = 1.0 / (s.position_tolerance * s.position_tolerance);
-  const double wo = 1.0 / (s.orientation_tolerance * s.orientation_tolerance);
-  const double wv = s.velocity_weight * dt * dt;
-  const double terminal = (k == model.N) ? s.terminal_weight : 1.0;
+  const double wp = 1.0 / (s.task.position_tolerance * s.task.position_tolerance);
+  const double wo = 1.0 / (s.task.orientation_tolerance * s.task.orientation_tolerance);
+  const double wv = s.task.velocity_weight * dt * dt;
+  const double terminal = (k == model.N) ? s.task.terminal_weight : 1.0;
   for (int i = 0; i < 6; ++i) {
     double level_weight = 0.0;
     switch (model.role) {
@@ -64,10 +64,11 @@ void set_step_weights(const LevelModel& model, LevelData& data, int k, const Pri
         level_weight = pr.high[i] ? 1.0 : 0.0;
         break;
       case LevelRole::Low:
-        level_weight = pr.low[i] ? 1.0 : ((pr.high[i] && s.low_level_keeps_high_cost) ? 1.0 : 0.0);
+        level_weight =
+            pr.low[i] ? 1.0 : ((pr.high[i] && s.hierarchy.low_level_keeps_high_cost) ? 1.0 : 0.0);
         break;
       case LevelRole::Weighted:
-        level_weight = pr.high[i] ? 1.0 : (pr.low[i] ? s.mpc_secondary_ratio : 0.0);
+        level_weight = pr.high[i] ? 1.0 : (pr.low[i] ? s.task.mpc_secondary_ratio : 0.0);
         break;
     }
     data.high_mask[k - 1][i] = pr.high[i];
@@ -77,7 +78,7 @@ void set_step_weights(const LevelModel& model, LevelData& data, int k, const Pri
   }
 }
 
-/// ControllerSettings::error_saturation on step k's pose targets. The
+/// TaskCostSettings::error_saturation on step k's pose targets. The
 /// weights of the saturation are those of the task, not of this level's
 /// cost: every level of a hierarchy (high, refinement, low) then moves the
 /// same target, so the priority rows' e* (measured in the low level against
@@ -88,14 +89,15 @@ void saturate_pose_error(const LevelModel& model, LevelData& data, const Horizon
                          double wo) {
   const auto pose0 = h.y0.segment<6>(12 * (k - 1));
   auto ref = data.yref.segment<6>(12 * (k - 1));
-  const double c = model.settings.error_saturation;
+  const double c = model.settings.task.error_saturation;
   for (int b = 0; b < 2; ++b) {  // position rows, orientation rows
     const double wb = b == 0 ? wp : wo;
     double norm2 = 0.0;
     for (int i = 3 * b; i < 3 * b + 3; ++i) {
-      const double d = model.role == LevelRole::Weighted
-                           ? (high[i] ? 1.0 : (low[i] ? model.settings.mpc_secondary_ratio : 0.0))
-                           : ((high[i] || low[i]) ? 1.0 : 0.0);
+      const double d =
+          model.role == LevelRole::Weighted
+              ? (high[i] ? 1.0 : (low[i] ? model.settings.task.mpc_secondary_ratio : 0.0))
+              : ((high[i] || low[i]) ? 1.0 : 0.0);
       const double e = pose0[i] - ref[i];
       norm2 += wb * d * e * e;
     }
@@ -233,8 +235,8 @@ void build_targets(const LevelModel& model, LevelData& data, const Horizon& h, d
                    const TaskReference& reference, const Matrix3& R0) {
   const ControllerSettings& s = model.settings;
   const double dt = s.dt;
-  const double wp = 1.0 / (s.position_tolerance * s.position_tolerance);
-  const double wo = 1.0 / (s.orientation_tolerance * s.orientation_tolerance);
+  const double wp = 1.0 / (s.task.position_tolerance * s.task.position_tolerance);
+  const double wo = 1.0 / (s.task.orientation_tolerance * s.task.orientation_tolerance);
   TaskSample sample;
   for (int k = 1; k <= model.N; ++k) {
     reference.sample(t + k * dt, sample);
@@ -246,7 +248,8 @@ void build_targets(const LevelModel& model, LevelData& data, const Horizon& h, d
     ref.segment<3>(9) = sample.w;
     data.phase[k - 1] = sample.phase;
     set_step_weights(model, data, k, pr);
-    if (s.error_saturation > 0.0) saturate_pose_error(model, data, h, k, pr.high, pr.low, wp, wo);
+    if (s.task.error_saturation > 0.0)
+      saturate_pose_error(model, data, h, k, pr.high, pr.low, wp, wo);
   }
   data.residual = h.y0 - data.yref;
 }
@@ -300,7 +303,7 @@ void add_limit_margin(const LevelModel& model, LevelData& data) {
       }
     }
 }
-/// The damping's target (ControllerSettings::regularisation_velocity_feedforward)
+/// The damping's target (RegularisationSettings::velocity_feedforward)
 /// into g: the R_v term is sum_k |v_k - qdot_ff,k|^2_{R_v}, k = 1..N, whose
 /// part in qdot_ff adds -dt R_v sum_{k > j} qdot_ff,k to block j (v_k
 /// depends on a_j for j < k, with dt). qdot_ff,k (nv, rad/s) solves
@@ -321,9 +324,9 @@ void add_velocity_feedforward(const LevelModel& model, LevelData& data, const Ho
   const ControllerSettings& s = model.settings;
   const int N = model.N, nv = model.nv;
   const double dt = s.dt;
-  const bool bands = s.limit_margin_fraction > 0.0 && s.regularisation_velocity_limit_weight > 0.0;
-  const double wp = 1.0 / (s.position_tolerance * s.position_tolerance);
-  const double wo = 1.0 / (s.orientation_tolerance * s.orientation_tolerance);
+  const bool bands = s.limit_margin.fraction > 0.0 && s.regularisation.velocity_limit_weight > 0.0;
+  const double wp = 1.0 / (s.task.position_tolerance * s.task.position_tolerance);
+  const double wo = 1.0 / (s.task.orientation_tolerance * s.task.orientation_tolerance);
   data.vff_sum.setZero();
   for (int k = N; k >= 1; --k) {
     const Matrix6x& J = h.J[k - 1];
@@ -346,7 +349,7 @@ void add_velocity_feedforward(const LevelModel& model, LevelData& data, const Ho
         double m = 1.0;
         if (bands) {
           const double d = band_offset(model, data, k, j) / model.band_ramp[j];
-          m += s.regularisation_velocity_limit_weight * d * d;
+          m += s.regularisation.velocity_limit_weight * d * d;
         }
         data.Mff(j, j) += model.rv[j] * m;
       }
@@ -373,7 +376,7 @@ void add_plan_pull(const LevelModel& model, LevelData& data) {
   data.qp.H.noalias() += f * model.H_plan;
   const int N = model.N, nv = model.nv;
   assert(data.plan->q.cols() >= N && data.plan->q.rows() == nv);
-  const double inv_tau = 1.0 / model.settings.planner_dt;
+  const double inv_tau = 1.0 / model.settings.planner.dt;
   for (int k = 1; k <= N; ++k)
     for (int i = 0; i < nv; ++i) {
       const int r = (k - 1) * nv + i;
@@ -406,7 +409,7 @@ void build_cost(const LevelModel& model, LevelData& data, const Horizon& h,
   for (int bj = 0; bj < N; ++bj)
     for (int j = 0; j < nv; ++j)
       data.qp.g[bj * nv + j] += dt * (N - bj) * model.rv[j] * data.v_free[j];
-  if (model.settings.regularisation_velocity_feedforward) add_velocity_feedforward(model, data, h);
+  if (model.settings.regularisation.velocity_feedforward) add_velocity_feedforward(model, data, h);
   data.qp.g.head(nv) -= model.rj.cwiseProduct(a_prev);
   add_limit_margin(model, data);
   add_plan_pull(model, data);

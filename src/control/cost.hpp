@@ -9,7 +9,7 @@ namespace hmpc::detail {
 /// t + k dt (pose targets in the tangent space at R0, the measured ee
 /// rotation), weights by the sample's phase priorities and the level's role,
 /// pose targets moved toward the free response where
-/// ControllerSettings::error_saturation clips the error. Reads h.y0.
+/// TaskCostSettings::error_saturation clips the error. Reads h.y0.
 void build_targets(const LevelModel& model, LevelData& data, const Horizon& h, double t,
                    const TaskReference& reference, const Matrix3& R0);
 

@@ -35,10 +35,10 @@ LevelModel::LevelModel(const RobotModel& robot, const ControllerSettings& s, int
   ra.resize(nv);
   rv.resize(nv);
   rj.resize(nv);
-  const double tau = N > 1 ? settings.regularisation_jerk_time : 0.0;
+  const double tau = N > 1 ? settings.regularisation.jerk_time : 0.0;
   for (int j = 0; j < nv; ++j) {
-    const double sa = settings.regularisation_accel_fraction * limits.a_max[j];
-    const double sv = settings.regularisation_velocity_fraction * limits.v_max[j];
+    const double sa = settings.regularisation.accel_fraction * limits.a_max[j];
+    const double sv = settings.regularisation.velocity_fraction * limits.v_max[j];
     const double sj = limits.a_max[j] * settings.dt;
     ra[j] = 1.0 / (sa * sa);
     rv[j] = 1.0 / (sv * sv);
@@ -47,14 +47,15 @@ LevelModel::LevelModel(const RobotModel& robot, const ControllerSettings& s, int
 
   // The limit margin ranks with the secondary directions: their weight
   // (times mpc_secondary_ratio on the weighted level), none on High levels.
-  const double wtol = 1.0 / (settings.limit_margin_tolerance * settings.limit_margin_tolerance);
-  const double margin_weight = role == LevelRole::Low        ? wtol
-                               : role == LevelRole::Weighted ? wtol * settings.mpc_secondary_ratio
-                                                             : 0.0;
-  wm = settings.limit_margin_fraction > 0 ? margin_weight : 0.0;
-  lookahead = settings.limit_margin_lookahead * limits.v_max.cwiseQuotient(limits.a_max);
-  limit_margin_band(limits, settings.limit_margin_fraction, band_lo, band_hi);
-  band_ramp = (0.5 * settings.limit_margin_fraction * (limits.q_max - limits.q_min))
+  const double wtol = 1.0 / (settings.limit_margin.tolerance * settings.limit_margin.tolerance);
+  const double margin_weight = role == LevelRole::Low ? wtol
+                               : role == LevelRole::Weighted
+                                   ? wtol * settings.task.mpc_secondary_ratio
+                                   : 0.0;
+  wm = settings.limit_margin.fraction > 0 ? margin_weight : 0.0;
+  lookahead = settings.limit_margin.lookahead * limits.v_max.cwiseQuotient(limits.a_max);
+  limit_margin_band(limits, settings.limit_margin.fraction, band_lo, band_hi);
+  band_ramp = (0.5 * settings.limit_margin.fraction * (limits.q_max - limits.q_min))
                   .cwiseMax(std::numeric_limits<double>::min());
 
   // Joint maps of the double integrator, rows k = 1..N:
@@ -81,9 +82,9 @@ LevelModel::LevelModel(const RobotModel& robot, const ControllerSettings& s, int
       for (int j = 0; j < nv; ++j) H_reg(bi * nv + j, bj * nv + j) += c * rv[j];
     }
   // The pull toward the plan: C' W C with C = Sv + Sq / planner_dt.
-  if (settings.planner_horizon > 0.0 && settings.planner_weight > 0.0) {
-    w_plan = settings.planner_weight * rv;
-    C_plan = Sv + Sq / settings.planner_dt;
+  if (settings.planner.horizon > 0.0 && settings.planner.weight > 0.0) {
+    w_plan = settings.planner.weight * rv;
+    C_plan = Sv + Sq / settings.planner.dt;
     Vector wr(n);
     for (int k = 0; k < N; ++k) wr.segment(k * nv, nv) = w_plan;
     H_plan = C_plan.transpose() * wr.asDiagonal() * C_plan;
@@ -149,8 +150,8 @@ Level::Level(const RobotModel& robot, const ControllerSettings& settings, int N,
              bool priority_rows, const QpSolverFactory& make_solver)
     : model_(robot, settings, N, role, priority_rows), data_(model_) {
   QpSettings qs;
-  qs.max_iterations = settings.qp_max_iterations;
-  qs.hot_start = settings.qp_hot_start;
+  qs.max_iterations = settings.qp.max_iterations;
+  qs.hot_start = settings.qp.hot_start;
   solver_ = make_solver();
   solver_->setup(model_.n, model_.m, qs);
   result_ = solver_->make_result();

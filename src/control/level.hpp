@@ -56,7 +56,7 @@ struct LevelModel {
   Vector ra, rv, rj;
   Matrix Sq, Sv;    ///< n x n: q_k - q_free_k, v_k - v0 as functions of a (rows k = 1..N)
   RowMatrix H_reg;  ///< n x n: R_a + Sv' R_v Sv + D' R_j D (qp.H's storage order)
-  /// Limit margin (ControllerSettings::limit_margin_fraction): the full
+  /// Limit margin (LimitMarginSettings::fraction): the full
   /// weight of the term (1/rad^2, 0 on High levels and when off), the band
   /// edges (nv, rad: a joint below band_lo or above band_hi is in the band)
   /// and the depth over which the weight ramps up from 0 (nv, rad: half the
@@ -64,7 +64,7 @@ struct LevelModel {
   double wm = 0.0;
   Vector lookahead;  ///< nv, s: the term is on q_k,i + lookahead_i v_k,i
   Vector band_lo, band_hi, band_ramp;
-  /// The pull toward the planner's plan (ControllerSettings::planner_horizon;
+  /// The pull toward the planner's plan (PlannerSettings::horizon;
   /// empty when off): per joint the weight planner_weight R_v (nv), and
   /// C = Sv + Sq / planner_dt (n x n), the map from a to the pull's residual
   /// s_k = (v_k - v_plan,k) + (q_k - q_plan,k) / planner_dt, and H_plan =
@@ -75,7 +75,7 @@ struct LevelModel {
   RowMatrix H_plan;
 };
 
-/// The limit margin's band (ControllerSettings::limit_margin_fraction) of
+/// The limit margin's band (LimitMarginSettings::fraction) of
 /// `limits`: joint i is in it below lo_i or above hi_i (nv, rad), the outer
 /// `fraction` of its position range on each side.
 void limit_margin_band(const JointLimits& limits, double fraction, Vector& lo, Vector& hi);

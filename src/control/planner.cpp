@@ -13,12 +13,12 @@ Planner::Planner(const RobotModel& model, const JointLimits& limits,
   const int nv = model.nv();
   targets_.q = Matrix::Zero(nv, N_max);
   targets_.v = Matrix::Zero(nv, N_max);
-  enabled_ = settings.planner_horizon > 0.0;
+  enabled_ = settings.planner.horizon > 0.0;
   if (!enabled_) return;
-  step_ = settings.planner_dt;
-  knots_ = static_cast<int>(std::lround(settings.planner_horizon / step_)) + 1;
-  oracle_.max_iterations = settings.planner_iterations;
-  oracle_.acceleration_weight = settings.planner_acceleration_weight;
+  step_ = settings.planner.dt;
+  knots_ = static_cast<int>(std::lround(settings.planner.horizon / step_)) + 1;
+  oracle_.max_iterations = settings.planner.iterations;
+  oracle_.acceleration_weight = settings.planner.acceleration_weight;
   guess_ = Matrix::Zero(nv, knots_);
   workspace_ = std::make_unique<PlanWorkspace>(model_, knots_);
   plan_.q = Matrix::Zero(nv, knots_);
@@ -30,13 +30,13 @@ Planner::Planner(const RobotModel& model, const JointLimits& limits,
   start_.q0 = Vector::Zero(nv);
   start_.v0 = Vector::Zero(nv);
   start_.a_guess = &guess_;
-  start_.secondary_weight = settings.planner_secondary_weight;
+  start_.secondary_weight = settings.planner.secondary_weight;
   // The limit margin's band: a depth of limit_margin_tolerance costs
   // planner_margin_weight.
-  if (settings.limit_margin_fraction > 0.0) {
-    limit_margin_band(limits_, settings.limit_margin_fraction, start_.band_lo, start_.band_hi);
-    start_.band_weight = settings.planner_margin_weight /
-                         (settings.limit_margin_tolerance * settings.limit_margin_tolerance);
+  if (settings.limit_margin.fraction > 0.0) {
+    limit_margin_band(limits_, settings.limit_margin.fraction, start_.band_lo, start_.band_hi);
+    start_.band_weight = settings.planner.margin_weight /
+                         (settings.limit_margin.tolerance * settings.limit_margin.tolerance);
   }
 }
 
@@ -51,7 +51,7 @@ void Planner::update(double t, const Eigen::Ref<const Vector>& q, const Eigen::R
   if (!enabled_) return;
   const double dt = settings_.dt;
   const bool due =
-      !have_plan_ || t < t_plan_ - 0.5 * dt || t - t_plan_ >= settings_.planner_period - 0.5 * dt;
+      !have_plan_ || t < t_plan_ - 0.5 * dt || t - t_plan_ >= settings_.planner.period - 0.5 * dt;
   if (due) {
     start_.q0 = q.cwiseMax(limits_.q_min).cwiseMin(limits_.q_max);
     start_.v0 = v.cwiseMax(-limits_.v_max).cwiseMin(limits_.v_max);
@@ -75,8 +75,9 @@ void Planner::replan(double t, const TaskReference& reference) {
   if (have_plan_)
     for (int i = 0; i < K; ++i) {
       const double s = t + i * step_ - t_plan_;
-      const int j = static_cast<int>(std::floor(s / step_ + 1e-9));
-      if (j >= 0 && j < K) guess_.col(i) = plan_.a.col(j);
+      // The knot index in double, checked before it becomes an int.
+      const double j = std::floor(s / step_ + 1e-9);
+      if (j >= 0 && j < K) guess_.col(i) = plan_.a.col(static_cast<Eigen::Index>(j));
     }
   start_.t0 = t;
   // The pull's weight in effect now (the old plan's ramp, 0 without one).
@@ -99,7 +100,7 @@ void Planner::replan(double t, const TaskReference& reference) {
 }
 
 double Planner::progress(double t) const {
-  return std::clamp((t - t_plan_) / settings_.planner_period, 0.0, 1.0);
+  return std::clamp((t - t_plan_) / settings_.planner.period, 0.0, 1.0);
 }
 
 double Planner::weight_at(double t) const {
@@ -138,12 +139,15 @@ void Planner::at(const OraclePlan& plan, double t0, double t, Eigen::Ref<Vector>
                  Eigen::Ref<Vector> v) const {
   const int K = knots_ - 1;
   const double s = std::max(0.0, t - t0);
-  const int i = static_cast<int>(std::floor(s / step_ + 1e-9));
-  if (i >= K) {
+  // The knot index in double, checked before it becomes an int (NaN and a
+  // time far past the plan give its last knot).
+  const double knot = std::floor(s / step_ + 1e-9);
+  if (!(knot < K)) {
     q = plan.q.col(K);
     v = plan.v.col(K);
     return;
   }
+  const int i = static_cast<int>(knot);
   const double r = s - i * step_;
   q = plan.q.col(i) + r * plan.v.col(i) + (0.5 * r * r) * plan.a.col(i);
   v = plan.v.col(i) + r * plan.a.col(i);

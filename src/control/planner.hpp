@@ -14,7 +14,7 @@
 // replannings the plans are sampled at the control steps: over
 // planner_period after a replanning the targets move from the last plan to
 // the new one along a smoothstep, and the pull's weight linearly from the
-// last plan's to the new one's (ControllerSettings::planner_weight: how well
+// last plan's to the new one's (PlannerSettings::weight: how well
 // the plan keeps the task).
 //
 // Everything it writes into is sized at construction: update() does not
@@ -41,7 +41,7 @@ struct PlanTargets {
 
 class Planner {
  public:
-  /// Off (enabled() false) when settings.planner_horizon is 0. `limits`:
+  /// Off (enabled() false) when settings.planner.horizon is 0. `limits`:
   /// the controller's (tightened) limits; N_max: the longest level horizon.
   Planner(const RobotModel& model, const JointLimits& limits, const ControllerSettings& settings,
           int N_max);

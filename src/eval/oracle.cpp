@@ -50,7 +50,7 @@ void OracleSettings::validate() const {
   const auto need = [](bool ok, const char* field, const char* what, double x) {
     if (!ok)
       throw std::invalid_argument(std::string("oracle.") + field + ": must be " + what + ", got " +
-                                  std::to_string(x));
+                                  number_text(x));
   };
   need(max_iterations >= 1 && max_iterations <= 100000, "max_iterations", "in [1, 100000]",
        max_iterations);
@@ -785,11 +785,14 @@ class OracleController final : public Controller {
     out.reason = FallbackReason::None;
     out.high_status = out.low_status = QpStatus::Solved;
     if (out.qddot.size() != nv) out.qddot = Vector::Zero(nv);  // only on a caller's fresh output
-    if (!std::isfinite(t) || q.size() != nv || v.size() != nv || !q.allFinite() || !v.allFinite()) {
+    if (!accepts_step_time(t, t_last_, !have_time_) || q.size() != nv || v.size() != nv ||
+        !q.allFinite() || !v.allFinite()) {
       out.qddot.setZero();
       out.high_status = out.low_status = QpStatus::NotSetup;
       return out.status = ControlStatus::RejectedState;
     }
+    t_last_ = t;
+    have_time_ = true;
     const Eigen::Index last = plan_.a.cols() - 1;
     const double kd = std::round(t / settings_.dt);
     const Eigen::Index k = kd <= 0                           ? 0
@@ -807,12 +810,14 @@ class OracleController final : public Controller {
     }
     return out.status = ControlStatus::Ok;
   }
-  void reset() noexcept override {}
+  void reset() noexcept override { have_time_ = false; }
   const Prediction& high_prediction() const override { return high_; }
   const Prediction& prediction() const override { return low_; }
 
  private:
   OraclePlan plan_;
+  double t_last_ = 0.0;  // s: the last accepted step's time
+  bool have_time_ = false;
   Prediction high_, low_;
 };
 

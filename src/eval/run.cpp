@@ -37,11 +37,11 @@ ControllerSettings informed(const ControllerSettings& s, const RunOptions& opt,
   ControllerSettings r = s;
   if (!opt.inform_controller) return r;
   const PlantOptions& d = opt.disturbances;
-  r.command_delay = r.command_delay || d.command_delay;
-  r.position_noise = std::max(r.position_noise, d.position_noise);
-  r.velocity_noise = std::max(r.velocity_noise, d.velocity_noise);
-  r.servo_position_error = std::max(r.servo_position_error, plant.stated_position_error());
-  r.servo_velocity_error = std::max(r.servo_velocity_error, plant.stated_velocity_error());
+  r.arm.command_delay = r.arm.command_delay || d.command_delay;
+  r.arm.position_noise = std::max(r.arm.position_noise, d.position_noise);
+  r.arm.velocity_noise = std::max(r.arm.velocity_noise, d.velocity_noise);
+  r.arm.servo_position_error = std::max(r.arm.servo_position_error, plant.stated_position_error());
+  r.arm.servo_velocity_error = std::max(r.arm.servo_velocity_error, plant.stated_velocity_error());
   return r;
 }
 
@@ -131,8 +131,7 @@ void RunOptions::validate() const {
   disturbances.validate();
   servo.validate();
   const auto need = [](bool ok, const std::string& field, const std::string& what, double x) {
-    if (!ok)
-      throw std::invalid_argument(field + ": must be " + what + ", got " + std::to_string(x));
+    if (!ok) throw std::invalid_argument(field + ": must be " + what + ", got " + number_text(x));
   };
   need(std::isfinite(settle_time) && settle_time >= 0, "settle_time", "finite and >= 0 s",
        settle_time);
@@ -200,10 +199,11 @@ RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const R
   RunSummary& s = result.summary;
   s.robot = model.name();
   s.task = task.name;
+  s.task_speed = task.speed;
   s.controller = to_string(opt.controller);
   s.preset = to_string(opt.settings.preset);
-  s.hierarchy_mode = to_string(opt.settings.hierarchy_mode);
-  s.priority_mode = to_string(opt.settings.priority_mode);
+  s.hierarchy_mode = to_string(opt.settings.hierarchy.mode);
+  s.priority_mode = to_string(opt.settings.hierarchy.priority);
   s.dof = nv;
   s.dt = dt;
   s.limits = model.limits();

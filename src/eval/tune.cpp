@@ -15,12 +15,12 @@
 namespace hmpc {
 namespace {
 
-double* field(ControllerSettings& s, const std::string& name) {
-  if (name == "regularisation_accel_fraction") return &s.regularisation_accel_fraction;
-  if (name == "regularisation_velocity_fraction") return &s.regularisation_velocity_fraction;
-  if (name == "regularisation_jerk_time") return &s.regularisation_jerk_time;
-  if (name == "error_saturation") return &s.error_saturation;
-  if (name == "mpc_secondary_ratio") return &s.mpc_secondary_ratio;
+/// The settings field of a tuned parameter's name (its settings-file key).
+const SettingField& field(const std::string& name) {
+  for (const ControllerKind k : {ControllerKind::Hmpc, ControllerKind::Mpc, ControllerKind::Hqp})
+    for (const TuneParameter& p : tune_parameters(k))
+      if (p.name == name)
+        if (const SettingField* f = find_setting_field(name)) return *f;
   throw std::invalid_argument("tune: '" + name + "' is not a tuned setting");
 }
 
@@ -97,11 +97,11 @@ const std::vector<TuneParameter>& tune_parameters(ControllerKind kind) {
 }
 
 void set_tuned_field(ControllerSettings& base, const std::string& name, double value) {
-  *field(base, name) = value;
+  field(name).set_number(base, value);
 }
 
 double get_tuned_field(const ControllerSettings& s, const std::string& name) {
-  return *field(const_cast<ControllerSettings&>(s), name);
+  return field(name).number(s);
 }
 
 void TuneObjective::validate() const {

@@ -7,6 +7,8 @@
 #include <cerrno>
 #include <cstring>
 
+#include "hmpc/io/output.hpp"
+
 namespace hmpc::io {
 
 namespace {
@@ -42,6 +44,8 @@ InputFile read_input_file(const std::filesystem::path& file, std::size_t max_byt
   } else if (static_cast<unsigned long long>(st.st_size) > max_bytes) {
     r.status = InputFile::Status::TooLarge;
   } else {
+    note_input(file, static_cast<unsigned long long>(st.st_dev),
+               static_cast<unsigned long long>(st.st_ino));
     // The file may grow while it is read: stop once past the limit.
     r.text.reserve(static_cast<std::size_t>(st.st_size));
     r.status = InputFile::Status::Ok;

@@ -9,8 +9,10 @@
 #include <csignal>
 #include <cstdarg>
 #include <cstring>
+#include <mutex>
 #include <string>
 #include <system_error>
+#include <vector>
 
 #include "hmpc/common.hpp"
 
@@ -31,10 +33,11 @@ std::error_code errno_code(int e) { return {e != 0 ? e : EIO, std::generic_categ
 }  // namespace
 
 WriteError::WriteError(const fs::path& file, const std::string& reason)
-    : std::runtime_error("cannot write " + file.string() + ": " + reason), file_(file) {}
+    : std::runtime_error("cannot write " + one_line(file.string()) + ": " + one_line(reason)),
+      file_(file) {}
 
 WriteError::WriteError(const fs::path& file, std::error_code code)
-    : std::runtime_error("cannot write " + file.string() + ": " + code.message()),
+    : std::runtime_error("cannot write " + one_line(file.string()) + ": " + code.message()),
       file_(file),
       code_(code) {}
 
@@ -47,9 +50,79 @@ void throw_if_stopped(const StopFlag* stop) {
   if (const int sig = stop->load(std::memory_order_relaxed)) throw Interrupted(sig);
 }
 
+namespace {
+struct NotedInputs {
+  std::mutex mutex;
+  int guards = 0;
+  struct Entry {
+    unsigned long long device, inode;
+    fs::path path;
+  };
+  std::vector<Entry> files;
+};
+NotedInputs& noted_inputs() {
+  static NotedInputs n;
+  return n;
+}
+
+/// What is at `p` when it is not a regular file, for the message; "" for a
+/// regular file.
+const char* special_kind(mode_t m) {
+  if (S_ISREG(m)) return "";
+  if (S_ISLNK(m)) return "a symbolic link";
+  if (S_ISDIR(m)) return "a directory";
+  if (S_ISFIFO(m)) return "a FIFO";
+  if (S_ISCHR(m)) return "a character device";
+  if (S_ISBLK(m)) return "a block device";
+  if (S_ISSOCK(m)) return "a socket";
+  return "not a regular file";
+}
+}  // namespace
+
+InputGuard::InputGuard() {
+  NotedInputs& n = noted_inputs();
+  const std::lock_guard<std::mutex> lock(n.mutex);
+  ++n.guards;
+}
+
+InputGuard::~InputGuard() {
+  NotedInputs& n = noted_inputs();
+  const std::lock_guard<std::mutex> lock(n.mutex);
+  if (--n.guards == 0) n.files.clear();
+}
+
+void note_input(const fs::path& file, unsigned long long device, unsigned long long inode) {
+  NotedInputs& n = noted_inputs();
+  const std::lock_guard<std::mutex> lock(n.mutex);
+  if (n.guards == 0) return;
+  for (const auto& e : n.files)
+    if (e.device == device && e.inode == inode) return;
+  n.files.push_back({device, inode, file});
+}
+
+void check_output_file(const fs::path& target, const std::string& field) {
+  struct stat st {};
+  if (::lstat(target.c_str(), &st) != 0) return;  // absent (or unreachable: the open says why)
+  if (const char* kind = special_kind(st.st_mode); *kind != '\0')
+    throw InputError(target.string(), field,
+                     std::string("is ") + kind +
+                         ", not a regular file: an output never replaces one; remove it or "
+                         "choose another path");
+  NotedInputs& n = noted_inputs();
+  const std::lock_guard<std::mutex> lock(n.mutex);
+  for (const auto& e : n.files)
+    if (e.device == static_cast<unsigned long long>(st.st_dev) &&
+        e.inode == static_cast<unsigned long long>(st.st_ino))
+      throw InputError(target.string(), field,
+                       "is the input file " + e.path.string() +
+                           " of this command: an output never overwrites an input; choose "
+                           "another output path");
+}
+
 AtomicFile::AtomicFile(fs::path target, const StopFlag* stop)
     : target_(std::move(target)), stop_(stop) {
   throw_if_stopped(stop_);
+  check_output_file(target_);
   // Appended piecewise: GCC 12 warns (-Wrestrict, a false positive) on
   // chains of operator+ here.
   std::string name(".");
@@ -123,6 +196,14 @@ void AtomicFile::commit() {
     ::unlink(tmp_.c_str());
     tmp_.clear();
     throw Interrupted(sig);
+  }
+  // Again just before the rename: what appeared at NAME since the
+  // constructor is not replaced either.
+  try {
+    check_output_file(target_);
+  } catch (...) {
+    discard();
+    throw;
   }
   if (std::rename(tmp_.c_str(), target_.c_str()) != 0) fail(errno);
   committed_ = true;

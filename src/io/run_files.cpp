@@ -64,6 +64,7 @@ std::string summary_json(const RunSummary& s, int indent) {
       {"hierarchy_mode", s.hierarchy_mode},
       {"priority_mode", s.priority_mode},
       {"task", s.task},
+      {"task_speed", s.task_speed},
       {"completed", s.completed},
       {"ran_to_end", s.ran_to_end},
       {"steps", s.steps},

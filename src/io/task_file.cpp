@@ -41,6 +41,22 @@ Vector3 vec3(const Parser& P, const YAML::Node& n, const std::string& field) {
   return Vector3(v[0], v[1], v[2]);
 }
 
+// A 3-vector whose entries lie within +-bound (`unit` for the message).
+Vector3 bounded_vec3(const Parser& P, const YAML::Node& n, const std::string& field, double bound,
+                     const std::string& unit) {
+  const Vector3 v = vec3(P, n, field);
+  for (int i = 0; i < 3; ++i)
+    if (!(std::abs(v[i]) <= bound))
+      P.in_range(n[i], field + "[" + std::to_string(i) + "]", -bound, bound, unit);
+  return v;
+}
+
+// A speed or acceleration limit: in [TaskBounds::min_rate, max].
+double rate(const Parser& P, const YAML::Node& n, const std::string& field, double max,
+            const char* unit) {
+  return P.in_range(n, field, TaskBounds::min_rate, max, unit);
+}
+
 DirectionMask directions(const Parser& P, const YAML::Node& n, const std::string& field) {
   if (!n.IsSequence()) P.fail(field, "expected a list of directions (x, y, z, rx, ry, rz)", n);
   const std::vector<std::string> names(std::begin(kDirectionNames), std::end(kDirectionNames));
@@ -82,10 +98,15 @@ std::shared_ptr<const Trajectory> parse_spiral(const Parser& P, const YAML::Node
   P.require_map(n, "spiral");
   P.check_keys(n, "spiral", {"radius", "pitch", "turns", "axis", "duration"});
   SpiralSpec s;
-  s.radius = P.positive(P.require(n, "radius", "spiral.radius"), "spiral.radius");
-  s.pitch = P.number(P.require(n, "pitch", "spiral.pitch"), "spiral.pitch");
-  s.turns = P.positive(P.require(n, "turns", "spiral.turns"), "spiral.turns");
-  s.duration = P.positive(P.require(n, "duration", "spiral.duration"), "spiral.duration");
+  using B = TaskBounds;
+  s.radius = P.in_range(P.require(n, "radius", "spiral.radius"), "spiral.radius", 0, B::max_length,
+                        "m", true);
+  s.pitch = P.in_range(P.require(n, "pitch", "spiral.pitch"), "spiral.pitch", -B::max_length,
+                       B::max_length, "m");
+  s.turns =
+      P.in_range(P.require(n, "turns", "spiral.turns"), "spiral.turns", 0, B::max_turns, "", true);
+  s.duration = P.in_range(P.require(n, "duration", "spiral.duration"), "spiral.duration",
+                          B::min_duration, B::max_duration, "s");
   if (const YAML::Node ax = n["axis"]) {
     s.axis = vec3(P, ax, "spiral.axis");
     if (s.axis.norm() < 1e-9) P.fail("spiral.axis", "must not be the zero vector", ax);
@@ -103,23 +124,30 @@ Waypoint parse_pose(const Parser& P, const YAML::Node& w, const std::string& f,
   P.require_map(w, f);
   P.check_keys(w, f, {"position", "rpy"});
   Waypoint wp;
-  wp.p = vec3(P, P.require(w, "position", f + ".position"), f + ".position");
+  wp.p = bounded_vec3(P, P.require(w, "position", f + ".position"), f + ".position",
+                      TaskBounds::max_coordinate, "m");
   wp.R = held;
-  if (const YAML::Node rpy = w["rpy"]) wp.R = rpy_to_matrix(vec3(P, rpy, f + ".rpy"));
+  if (const YAML::Node rpy = w["rpy"])
+    wp.R = rpy_to_matrix(bounded_vec3(P, rpy, f + ".rpy", TaskBounds::max_angle, "rad"));
   return wp;
 }
 
 std::shared_ptr<const Trajectory> parse_waypoints(const Parser& P, const YAML::Node& root) {
   const YAML::Node list = root["waypoints"];
   WaypointLimits lim;
-  lim.max_velocity = P.positive(P.require(root, "max_velocity", "max_velocity"), "max_velocity");
-  lim.max_acceleration =
-      P.positive(P.require(root, "max_acceleration", "max_acceleration"), "max_acceleration");
+  using B = TaskBounds;
+  lim.max_velocity = rate(P, P.require(root, "max_velocity", "max_velocity"), "max_velocity",
+                          B::max_velocity, "m/s");
+  lim.max_acceleration = rate(P, P.require(root, "max_acceleration", "max_acceleration"),
+                              "max_acceleration", B::max_acceleration, "m/s^2");
   const WaypointLimits def = WaypointLimits::from_linear(lim.max_velocity, lim.max_acceleration);
   const YAML::Node av = root["max_angular_velocity"], aa = root["max_angular_acceleration"];
-  lim.max_angular_velocity = av ? P.positive(av, "max_angular_velocity") : def.max_angular_velocity;
+  lim.max_angular_velocity =
+      av ? rate(P, av, "max_angular_velocity", B::max_angular_velocity, "rad/s")
+         : def.max_angular_velocity;
   lim.max_angular_acceleration =
-      aa ? P.positive(aa, "max_angular_acceleration") : def.max_angular_acceleration;
+      aa ? rate(P, aa, "max_angular_acceleration", B::max_angular_acceleration, "rad/s^2")
+         : def.max_angular_acceleration;
 
   if (!list.IsSequence()) P.fail("waypoints", "expected a list of {position: [...]} entries", list);
   if (list.size() == 0) P.fail("waypoints", "is empty; needs at least 2 waypoints", list);
@@ -152,9 +180,16 @@ std::shared_ptr<const Trajectory> parse_waypoints(const Parser& P, const YAML::N
 // Timing limits of a phase: its own keys, else the top-level ones.
 WaypointLimits phase_limits(const Parser& P, const YAML::Node& root, const YAML::Node& ph,
                             const std::string& f) {
+  using B = TaskBounds;
   auto value = [&](const char* key, bool required, double fallback) {
-    if (const YAML::Node n = ph[key]) return P.positive(n, f + "." + key);
-    if (const YAML::Node n = root[key]) return P.positive(n, key);
+    const std::string k = key;
+    const bool angular = k.find("angular") != std::string::npos;
+    const bool accel = k.find("acceleration") != std::string::npos;
+    const double max = angular ? (accel ? B::max_angular_acceleration : B::max_angular_velocity)
+                               : (accel ? B::max_acceleration : B::max_velocity);
+    const char* unit = angular ? (accel ? "rad/s^2" : "rad/s") : (accel ? "m/s^2" : "m/s");
+    if (const YAML::Node n = ph[key]) return rate(P, n, f + "." + key, max, unit);
+    if (const YAML::Node n = root[key]) return rate(P, n, key, max, unit);
     if (required)
       P.fail(f + "." + key,
              std::string("missing: give '") + key + "' in the phase or at the top level", ph);
@@ -253,8 +288,7 @@ TaskSpec parse_phases(const Parser& P, const YAML::Node& root, const Priorities&
                n);
     }
     if (const YAML::Node n = ph["hold"]) {
-      m.hold = P.number(n, f + ".hold");
-      if (m.hold < 0) P.fail(f + ".hold", "must be >= 0 s, got " + n.Scalar(), n);
+      m.hold = P.in_range(n, f + ".hold", 0, TaskBounds::max_duration, "s");
     }
     if (m.waypoints.empty() && !(m.hold > 0))
       P.fail(f, "has no motion and no hold: give 'waypoints', 'target' or 'hold' > 0", ph);
@@ -287,9 +321,10 @@ TaskSpec parse_task(const std::string& text, const std::filesystem::path& source
   }
   if (!root || root.IsNull()) P.fail("yaml", "empty file; expected a task mapping", 1);
   P.require_map(root, "yaml", "expected a task mapping (name:, waypoints: or spiral:)");
-  P.check_keys(root, "",
-               {"name", "frame", "priorities", "spiral", "max_velocity", "max_acceleration",
-                "max_angular_velocity", "max_angular_acceleration", "waypoints", "phases"});
+  P.check_keys(
+      root, "",
+      {"name", "frame", "priorities", "speed", "spiral", "max_velocity", "max_acceleration",
+       "max_angular_velocity", "max_angular_acceleration", "waypoints", "phases"});
 
   TaskSpec spec;
   spec.source = source;
@@ -319,10 +354,21 @@ TaskSpec parse_task(const std::string& text, const std::filesystem::path& source
            std::string("give either 'phases' or '") + (spiral ? "spiral" : "waypoints") +
                "', not both (a phase has its own waypoints)",
            phases);
+  // `speed: S` runs the path S times faster (time_scaled), as --speed does.
+  const YAML::Node speed_node = root["speed"];
+  const double speed =
+      speed_node ? P.in_range(speed_node, "speed", 0, kMaxTaskSpeed, "", true) : 1.0;
+  const auto scaled = [&](const TaskSpec& t) {
+    try {
+      return time_scaled(t, speed);
+    } catch (const InputError& e) {
+      P.fail("speed", e.message(), speed_node);
+    }
+  };
   if (phases) {
     TaskSpec ph = parse_phases(P, root, pr, spec.name, spec.frame);
     ph.source = spec.source;
-    return ph;
+    return scaled(ph);
   }
   if (spiral) {
     for (const char* k :
@@ -346,7 +392,7 @@ TaskSpec parse_task(const std::string& text, const std::filesystem::path& source
   ph.t_motion_end = ph.t_end;
   ph.priorities = pr;
   spec.phases.push_back(ph);
-  return spec;
+  return scaled(spec);
 }
 
 TaskSpec load_task(const std::filesystem::path& yaml_file) {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 #include <utility>
 
@@ -207,6 +208,18 @@ double Reader::number(const YAML::Node& n, const std::string& field) const {
 double Reader::positive(const YAML::Node& n, const std::string& field) const {
   const double x = number(n, field);
   if (!(x > 0)) fail(field, "must be > 0, got " + n.Scalar(), n);
+  return x;
+}
+
+double Reader::in_range(const YAML::Node& n, const std::string& field, double lo, double hi,
+                        const std::string& unit, bool lo_open) const {
+  const double x = number(n, field);
+  if (!((lo_open ? x > lo : x >= lo) && x <= hi)) {
+    char msg[160];
+    std::snprintf(msg, sizeof msg, "must be in %c%g, %g]%s%s, got %g", lo_open ? '(' : '[', lo, hi,
+                  unit.empty() ? "" : " ", unit.c_str(), x);
+    fail(field, msg, n);
+  }
   return x;
 }
 

@@ -91,6 +91,10 @@ class Reader {
   double number(const YAML::Node& n, const std::string& field) const;
   /// number() > 0, else "must be > 0, got X".
   double positive(const YAML::Node& n, const std::string& field) const;
+  /// number() in [lo, hi] (in (lo, hi] when lo_open), else "must be in
+  /// [LO, HI] UNIT, got X" (numbers as %g); `unit` may be empty.
+  double in_range(const YAML::Node& n, const std::string& field, double lo, double hi,
+                  const std::string& unit, bool lo_open = false) const;
   /// A scalar, else "expected a string".
   std::string string(const YAML::Node& n, const std::string& field) const;
   /// A non-empty scalar, else "expected a non-empty string".

@@ -33,9 +33,10 @@ constexpr double kPrimalTol = 1e-10;
 constexpr double kDependentTol = 1e-12;
 
 // Function multiversioning: an AVX2+FMA clone of the Cholesky kernel chosen
-// at load time where the CPU has it, for builds of this unit for baseline
-// x86-64 (HMPC_ARCH=none, or a machine without AVX2; with x86-64-v3 both
-// clones have AVX2). GCC/Clang on x86-64 only; elsewhere one portable version.
+// at load time where the CPU has it. The unit itself is built for baseline
+// x86-64, as every unit that includes Eigen (CMakeLists.txt, Eigen's memory
+// model); the kernel reads raw columns, no Eigen packets. GCC/Clang on
+// x86-64 only; elsewhere one portable version.
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && \
     !defined(__SANITIZE_ADDRESS__)
 #define HMPC_DAS_CLONES __attribute__((target_clones("arch=haswell", "default")))

@@ -57,10 +57,10 @@ void QpSettings::validate() const {
                                 std::to_string(max_iterations));
   if (!std::isfinite(max_time_s) || max_time_s < 0.0)
     throw std::invalid_argument("QpSettings.max_time_s must be finite and >= 0, got " +
-                                std::to_string(max_time_s));
+                                number_text(max_time_s));
   if (!std::isfinite(tolerance) || tolerance <= 0.0)
     throw std::invalid_argument("QpSettings.tolerance must be finite and > 0, got " +
-                                std::to_string(tolerance));
+                                number_text(tolerance));
 }
 
 QpProblem::QpProblem(int n, int m) {

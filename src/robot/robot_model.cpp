@@ -66,6 +66,53 @@ double given(const std::vector<double>& each, double all, std::size_t k) {
   return each.empty() ? all : each[k];
 }
 
+/// The limits by effect (RobotBounds): each joint's final range, rates and
+/// effort. A refusal names the robot file's field when the value came from
+/// it (limits.KEY, or limits.KEY[i] for a per-joint list), else the URDF's
+/// joint.
+void check_limit_ranges(const RobotDescription& d, const std::vector<std::string>& names,
+                        const JointLimits& L, const Vector& effort) {
+  const bool from_urdf = d.modules.empty();
+  for (int j = 0; j < static_cast<int>(names.size()); ++j) {
+    // k: the limit's index in limit_lines' order; each / all: the robot file
+    // gave it per joint / for every joint (else the URDF's or the default).
+    const auto fail = [&](int k, const char* key, bool each, bool all, const std::string& what) {
+      std::string field = std::string("limits.") + key;
+      if (each) field += "[" + std::to_string(j) + "]";
+      int line = d.limit_lines[static_cast<std::size_t>(k)];
+      if (!each && !all && from_urdf) field = "urdf", line = d.urdf_line;
+      throw InputError(d.source.string(), field,
+                       "joint '" + names[static_cast<std::size_t>(j)] + "': " + what, line);
+    };
+    const bool pe = !d.limit_position_each.empty(), pa = !std::isnan(d.limit_position);
+    const double lo = L.q_min(j), hi = L.q_max(j);
+    if (!(std::abs(lo) <= RobotBounds::max_position && std::abs(hi) <= RobotBounds::max_position))
+      fail(0, "position", pe, pa,
+           "position limits [" + number_text(lo) + ", " + number_text(hi) + "] must lie within +-" +
+               number_text(RobotBounds::max_position) + " (rad, or m)");
+    if (!(hi - lo >= RobotBounds::min_range))
+      fail(0, "position", pe, pa,
+           "position range [" + number_text(lo) + ", " + number_text(hi) + "] must span at least " +
+               number_text(RobotBounds::min_range) +
+               " (a joint held at one value is locked: lower == upper in the URDF)");
+    const double v = L.v_max(j), a = L.a_max(j), e = effort(j);
+    if (!(v >= RobotBounds::min_rate && v <= RobotBounds::max_velocity))
+      fail(1, "velocity", !d.limit_velocity_each.empty(), !std::isnan(d.limit_velocity),
+           "velocity limit " + number_text(v) + " must be in [" +
+               number_text(RobotBounds::min_rate) + ", " + number_text(RobotBounds::max_velocity) +
+               "] rad/s");
+    if (!(a >= RobotBounds::min_rate && a <= RobotBounds::max_acceleration))
+      fail(2, "acceleration", !d.limit_acceleration_each.empty(), !std::isnan(d.limit_acceleration),
+           "acceleration limit " + number_text(a) + " must be in [" +
+               number_text(RobotBounds::min_rate) + ", " +
+               number_text(RobotBounds::max_acceleration) + "] rad/s^2");
+    if (!(e >= 0 && e <= RobotBounds::max_effort))
+      fail(3, "effort", !d.limit_effort_each.empty(), !std::isnan(d.limit_effort),
+           "effort limit " + number_text(e) + " must be in [0, " +
+               number_text(RobotBounds::max_effort) + "] N m");
+  }
+}
+
 void check_modules(const std::string& file, const std::vector<Module>& modules, int line) {
   if (modules.empty()) throw InputError(file, "modules", "empty module list", line);
   if (count_active(modules) == 0) throw InputError(file, "modules", "no active module", line);
@@ -226,8 +273,8 @@ void build_reduced_model(const RobotDescription& desc,
     if (!std::isfinite(value) || (std::isfinite(lo) && std::isfinite(hi) && lo <= hi &&
                                   (value < lo - 1e-12 || value > hi + 1e-12)))
       model_error(desc, field,
-                  std::to_string(value) + " is outside the URDF's range [" + std::to_string(lo) +
-                      ", " + std::to_string(hi) + "] of '" + name + "'",
+                  number_text(value) + " is outside the URDF's range [" + number_text(lo) + ", " +
+                      number_text(hi) + "] of '" + name + "'",
                   desc.lock_line);
     by_file[name] = value;
   }
@@ -242,7 +289,7 @@ void build_reduced_model(const RobotDescription& desc,
     if (const auto f = by_file.find(name); f != by_file.end()) {
       locked = true;
       at = f->second;
-      fixed_by_file.push_back(name + " at " + std::to_string(at));
+      fixed_by_file.push_back(name + " at " + number_text(at));
     }
     if (!locked && joint && joint->mimic)
       model_error(desc, "urdf",
@@ -256,7 +303,7 @@ void build_reduced_model(const RobotDescription& desc,
         std::isfinite(joint->limits->lower) && joint->limits->lower == joint->limits->upper) {
       locked = true;
       at = joint->limits->lower;
-      fixed_on_chain.push_back(name + " at " + std::to_string(at));
+      fixed_on_chain.push_back(name + " at " + number_text(at));
     }
     if (!locked) continue;
     lock.push_back(j);
@@ -492,8 +539,8 @@ RobotModel::RobotModel(const RobotDescription& desc) {
     } else if (std::isfinite(lo) && std::isfinite(hi) && lo > hi) {
       // An inverted range is a broken URDF, not a missing limit: never invent one.
       model_error(desc, "urdf",
-                  "joint '" + impl->joint_names[i] + "': lower limit " + std::to_string(lo) +
-                      " > upper limit " + std::to_string(hi),
+                  "joint '" + impl->joint_names[i] + "': lower limit " + number_text(lo) +
+                      " > upper limit " + number_text(hi),
                   desc.urdf_line);
     } else if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo < hi)) {
       lo = -DefaultLimits::position, hi = DefaultLimits::position;
@@ -511,6 +558,7 @@ RobotModel::RobotModel(const RobotDescription& desc) {
       model.upperEffortLimit(i) = e;
     model.lowerEffortLimit(i) = -model.upperEffortLimit(i);
   }
+  check_limit_ranges(desc, impl->joint_names, L, model.upperEffortLimit);
   model.lowerPositionLimit = L.q_min;
   model.upperPositionLimit = L.q_max;
   model.upperVelocityLimit = L.v_max;
@@ -519,6 +567,9 @@ RobotModel::RobotModel(const RobotDescription& desc) {
   if (desc.home_auto) {
     impl->home = choose_home(model, impl->ee_frame_id, L, HomeRule{});
     impl->home_chosen = true;
+    if (!impl->home
+             .allFinite())  // the limits are bounded (RobotBounds): a broken URDF's kinematics
+      model_error(desc, "home", "the home chosen from the limits is not finite", desc.home_line);
   } else {
     if (desc.home.size() != n)
       model_error(desc, "home",
@@ -530,8 +581,8 @@ RobotModel::RobotModel(const RobotDescription& desc) {
         model_error(desc, "home[" + std::to_string(i) + "]", "not finite", desc.home_line);
       if (desc.home(i) < L.q_min(i) - 1e-12 || desc.home(i) > L.q_max(i) + 1e-12)
         model_error(desc, "home[" + std::to_string(i) + "]",
-                    std::to_string(desc.home(i)) + " rad is outside the limits [" +
-                        std::to_string(L.q_min(i)) + ", " + std::to_string(L.q_max(i)) + "] of " +
+                    number_text(desc.home(i)) + " rad is outside the limits [" +
+                        number_text(L.q_min(i)) + ", " + number_text(L.q_max(i)) + "] of " +
                         impl->joint_names[static_cast<std::size_t>(i)],
                     desc.home_line);
     }
@@ -564,5 +615,25 @@ const std::vector<std::string>& RobotModel::locked_joints() const { return impl_
 const std::vector<double>& RobotModel::locked_positions() const { return impl_->locked_positions; }
 const RobotDescription& RobotModel::description() const { return impl_->description; }
 double RobotModel::reach() const { return impl_->reach; }
+
+std::vector<BodyInertia> RobotModel::moving_bodies() const {
+  const pinocchio::Model& m = impl_->model;
+  std::vector<BodyInertia> v;
+  for (pinocchio::JointIndex j = 1; j < static_cast<pinocchio::JointIndex>(m.njoints); ++j) {
+    BodyInertia b;
+    // The joint's child link: the first body frame it carries.
+    for (const auto& f : m.frames)
+      if (f.parentJoint == j && f.type == pinocchio::BODY) {
+        b.link = f.name;
+        break;
+      }
+    const pinocchio::Inertia& I = m.inertias[j];
+    b.mass = I.mass();
+    b.com = I.lever();
+    b.inertia = I.inertia().matrix();
+    v.push_back(std::move(b));
+  }
+  return v;
+}
 
 }  // namespace hmpc

@@ -1,5 +1,6 @@
 // MujocoPlant: the robot's URDF in MuJoCo, driven by the 1 kHz joint layer
 // (plant.hpp). MuJoCo stays in this file.
+#include <console_bridge/console.h>
 #include <mujoco/mujoco.h>
 #include <urdf_parser/urdf_parser.h>
 
@@ -29,6 +30,71 @@ constexpr double kPayloadRadius = 0.05;
 
 [[noreturn]] void fail(const std::string& field, const std::string& message) {
   throw std::invalid_argument(field + ": " + message);
+}
+
+/// MuJoCo's multi-line messages on one line: each line trimmed, joined by
+/// "; " (InputError escapes what control bytes remain).
+std::string flatten(const std::string& text) {
+  std::string out, line;
+  const auto flush = [&] {
+    const auto b = line.find_first_not_of(" \t\r");
+    const auto e = line.find_last_not_of(" \t\r");
+    if (b != std::string::npos) {
+      if (!out.empty()) out += "; ";
+      out += line.substr(b, e - b + 1);
+    }
+    line.clear();
+  };
+  for (const char c : text) {
+    if (c == '\n')
+      flush();
+    else
+      line += c;
+  }
+  flush();
+  return out;
+}
+
+/// A refusal of the robot itself (its URDF, its ee frame, its effort
+/// limits): an InputError naming the robot file, the field and its line.
+[[noreturn]] void robot_fail(const RobotModel& model, const std::string& field,
+                             const std::string& message) {
+  const RobotDescription& d = model.description();
+  const int line = field == "ee_frame"              ? d.ee_frame_line
+                   : field.rfind("limits.", 0) == 0 ? d.limit_lines[3]
+                                                    : d.urdf_line;
+  throw InputError(d.source.string(), field, flatten(message), line);
+}
+
+/// The bodies the plant simulates (RobotModel::moving_bodies) within
+/// PhysicsBounds, before MuJoCo sees them: a moving body without mass (no
+/// <inertial>, or one urdfdom could not read) or with an absurd one is
+/// refused with its link and joint named, not left to MuJoCo's compiler or
+/// to a simulation that diverges at its first tick.
+void check_bodies(const RobotModel& model) {
+  const std::vector<BodyInertia> bodies = model.moving_bodies();
+  for (std::size_t j = 0; j < bodies.size(); ++j) {
+    const BodyInertia& b = bodies[j];
+    const std::string who = "link '" + b.link + "' (moved by joint '" + model.joint_names()[j] +
+                            "', with the links fixed to it)";
+    using B = PhysicsBounds;
+    if (!(b.mass >= B::min_mass && b.mass <= B::max_mass))
+      robot_fail(model, "urdf",
+                 who + " has a mass of " + number_text(b.mass) + " kg" +
+                     (b.mass > 0 ? std::string()
+                                 : std::string(" (a link without <inertial>, or with one whose "
+                                               "values cannot be read, has none)")) +
+                     "; the physics plant needs each moving body's mass in [" +
+                     number_text(B::min_mass) + ", " + number_text(B::max_mass) + "] kg");
+    if (!(b.inertia.allFinite() && b.inertia.cwiseAbs().maxCoeff() <= B::max_inertia))
+      robot_fail(model, "urdf",
+                 who + " has an inertia entry outside [-" + number_text(B::max_inertia) + ", " +
+                     number_text(B::max_inertia) + "] kg m^2 (or not finite)");
+    if (!(b.com.allFinite() && b.com.norm() <= RobotBounds::max_segment_length))
+      robot_fail(model, "urdf",
+                 who + " has its centre of mass more than " +
+                     number_text(RobotBounds::max_segment_length) + " m from its joint");
+  }
 }
 
 struct SpecDeleter {
@@ -63,29 +129,38 @@ void route_mujoco_warnings() {
   });
 }
 
-std::string ee_link_name(const std::string& urdf_xml, const std::string& frame) {
-  const std::shared_ptr<urdf::ModelInterface> tree = urdf::parseURDF(urdf_xml);
-  if (!tree) fail("urdf", "malformed URDF");
+std::string ee_link_name(const RobotModel& model) {
+  const std::string& frame = model.description().ee_frame;
+  std::shared_ptr<urdf::ModelInterface> tree;
+  {
+    // The robot loader has reported urdfdom's messages on this URDF once;
+    // a second parse says nothing (console_bridge would print them raw).
+    console_bridge::OutputHandler* previous = console_bridge::getOutputHandler();
+    console_bridge::noOutputHandler();
+    tree = urdf::parseURDF(model.description().urdf_xml);
+    console_bridge::useOutputHandler(previous);
+  }
+  if (!tree) robot_fail(model, "urdf", "malformed URDF");
   if (tree->getLink(frame)) return frame;
   if (const auto joint = tree->getJoint(frame)) return joint->child_link_name;
-  fail("ee_frame", "'" + frame + "' is neither a link nor a joint of the URDF");
+  robot_fail(model, "ee_frame", "'" + frame + "' is neither a link nor a joint of the URDF");
 }
 
 }  // namespace
 
 void ServoSettings::validate() const {
   if (!(std::isfinite(rate) && rate >= 100 && rate <= 20000))
-    fail("rate", "servo rate must be in [100, 20000] Hz, got " + std::to_string(rate));
+    fail("rate", "servo rate must be in [100, 20000] Hz, got " + number_text(rate));
   if (!(std::isfinite(bandwidth) && bandwidth > 0 && bandwidth / rate <= 0.2))
-    fail("bandwidth", "must be > 0 and <= 0.2 * rate rad/s, got " + std::to_string(bandwidth));
+    fail("bandwidth", "must be > 0 and <= 0.2 * rate rad/s, got " + number_text(bandwidth));
   if (!(std::isfinite(damping_ratio) && damping_ratio > 0 && damping_ratio <= 2))
-    fail("damping_ratio", "must be in (0, 2], got " + std::to_string(damping_ratio));
+    fail("damping_ratio", "must be in (0, 2], got " + number_text(damping_ratio));
   if (!(std::isfinite(joint_damping) && joint_damping >= 0))
-    fail("joint_damping", "must be finite and >= 0, got " + std::to_string(joint_damping));
+    fail("joint_damping", "must be finite and >= 0, got " + number_text(joint_damping));
   if (!(std::isfinite(armature) && armature >= 0))
-    fail("armature", "must be finite and >= 0, got " + std::to_string(armature));
+    fail("armature", "must be finite and >= 0, got " + number_text(armature));
   if (!(std::isfinite(joint_friction) && joint_friction >= 0))
-    fail("joint_friction", "must be finite and >= 0, got " + std::to_string(joint_friction));
+    fail("joint_friction", "must be finite and >= 0, got " + number_text(joint_friction));
 }
 
 struct MujocoPlant::Impl {
@@ -120,9 +195,8 @@ struct MujocoPlant::Impl {
       fail("dt", "must be finite, > 0 and <= 1000 s");
     const double n = dt_ * s.rate;
     if (std::abs(n - std::round(n)) > 1e-9 * std::max(1.0, n) || std::round(n) < 1)
-      fail("dt", "the control period " + std::to_string(dt_) +
-                     " s must be a whole number of servo periods 1/" + std::to_string(s.rate) +
-                     " s");
+      fail("dt", "the control period " + number_text(dt_) +
+                     " s must be a whole number of servo periods 1/" + number_text(s.rate) + " s");
     ticks = static_cast<int>(std::round(n));
     dt = dt_;
     h = 1.0 / s.rate;
@@ -134,11 +208,12 @@ struct MujocoPlant::Impl {
 
   void build(const RobotModel& model) {
     route_mujoco_warnings();
+    check_bodies(model);
     const RobotDescription& desc = model.description();
     char err[1024] = "";
     std::unique_ptr<mjSpec, SpecDeleter> spec(
         mj_parseXMLString(desc.urdf_xml.c_str(), nullptr, err, sizeof err));
-    if (!spec) fail("urdf", std::string("MuJoCo cannot parse the URDF: ") + err);
+    if (!spec) robot_fail(model, "urdf", std::string("MuJoCo cannot parse the URDF: ") + err);
     mjSpec* sp = spec.get();
     // Kinematics and inertia only: geometry (and its package:// meshes) goes;
     // bodies without a joint are fused into their parent (fewer bodies per
@@ -194,7 +269,7 @@ struct MujocoPlant::Impl {
           for (double& x : b->inertia) x = std::max(x, floor);
           log_message(LogLevel::Warning, "MuJoCo plant: body '" + name_of(e) +
                                              "' has a principal inertia below " +
-                                             std::to_string(floor) + " kg m^2; raised to it");
+                                             number_text(floor) + " kg m^2; raised to it");
         }
         continue;
       }
@@ -211,7 +286,7 @@ struct MujocoPlant::Impl {
       log_message(LogLevel::Warning, "MuJoCo plant: body '" + name_of(e) +
                                          "' has an inertia that is not positive definite in the "
                                          "URDF; its eigenvalues are raised to " +
-                                         std::to_string(floor) + " kg m^2");
+                                         number_text(floor) + " kg m^2");
     }
 
     // Model error: one factor per body with mass, on its own seeded stream.
@@ -231,9 +306,10 @@ struct MujocoPlant::Impl {
       factor_bodies.push_back(name_of(e));
     }
 
-    const std::string ee = ee_link_name(desc.urdf_xml, desc.ee_frame);
+    const std::string ee = ee_link_name(model);
     mjsBody* ee_b = mjs_findBody(sp, ee.c_str());
-    if (!ee_b) fail("ee_frame", "no MuJoCo body '" + ee + "' after importing the URDF");
+    if (!ee_b)
+      robot_fail(model, "ee_frame", "no MuJoCo body '" + ee + "' after importing the URDF");
     mjsSite* ee_site = mjs_addSite(ee_b, nullptr);
     mjs_setName(ee_site->element, "hmpc_ee");
     if (options.payload > 0) {
@@ -250,7 +326,8 @@ struct MujocoPlant::Impl {
       mass += mjs_asBody(e)->mass;
 
     m.reset(mj_compile(sp, nullptr));
-    if (!m) fail("urdf", std::string("MuJoCo cannot compile the URDF: ") + mjs_getError(sp));
+    if (!m)
+      robot_fail(model, "urdf", std::string("MuJoCo cannot compile the URDF: ") + mjs_getError(sp));
     d.reset(mj_makeData(m.get()));
     scratch.reset(mj_makeData(m.get()));
     if (!d || !scratch) fail("urdf", "MuJoCo could not allocate its data");
@@ -295,8 +372,9 @@ struct MujocoPlant::Impl {
     limit = pin_model.upperEffortLimit;
     for (int j = 0; j < nv; ++j)
       if (!(std::isfinite(limit[j]) && limit[j] > 0))
-        fail("effort", "joint '" + model.joint_names()[static_cast<std::size_t>(j)] +
-                           "' has no positive effort limit in the URDF");
+        robot_fail(model, "limits.effort",
+                   "joint '" + model.joint_names()[static_cast<std::size_t>(j)] +
+                       "' has no positive effort limit in the URDF; give limits.effort");
     // Gains from the diagonal of the joint-space inertia at home.
     pinocchio::crba(pin_model, pin_data, model.home());
     const double w = servo.bandwidth, z = servo.damping_ratio;

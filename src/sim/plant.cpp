@@ -43,7 +43,7 @@ void PlantOptions::validate() const {
     throw std::invalid_argument("model_error must be in [0, 0.9], got " +
                                 std::to_string(model_error));
   if (!(std::isfinite(payload) && payload >= 0 && payload <= 100))
-    throw std::invalid_argument("payload must be in [0, 100] kg, got " + std::to_string(payload));
+    throw std::invalid_argument("payload must be in [0, 100] kg, got " + number_text(payload));
 }
 
 SimulatorOptions PlantOptions::simulator_options() const {
@@ -78,7 +78,7 @@ KinematicPlant::KinematicPlant(const Vector& q0, const Vector& v0, double dt,
   check_kinematic_options(options);
   if (!(std::isfinite(dt) && dt > 0 && dt <= 1e3))
     throw std::invalid_argument("dt: the control period must be finite, > 0 and <= 1000 s, got " +
-                                std::to_string(dt));
+                                number_text(dt));
   sim_ = std::make_unique<Simulator>(q0, v0, dt, options.simulator_options());
 }
 

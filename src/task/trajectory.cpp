@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <sstream>
 
@@ -267,6 +268,58 @@ void PhasedTrajectory::sample(double t, TaskSample& out) const {
     rest_at(pc.start.p, pc.start.R, out);
   }
   out.phase = static_cast<int>(i);
+}
+
+namespace {
+
+/// base(speed t): the same path `speed` times faster.
+class TimeScaledTrajectory final : public Trajectory {
+ public:
+  TimeScaledTrajectory(std::shared_ptr<const Trajectory> base, double speed)
+      : base_(std::move(base)), k_(speed) {}
+  double duration() const override { return base_->duration() / k_; }
+  void sample(double t, TaskSample& out) const override {
+    base_->sample(k_ * t, out);
+    out.v *= k_;
+    out.w *= k_;
+    out.a *= k_ * k_;
+    out.dw *= k_ * k_;
+  }
+
+ private:
+  std::shared_ptr<const Trajectory> base_;
+  double k_;
+};
+
+}  // namespace
+
+TaskSpec time_scaled(const TaskSpec& spec, double speed) {
+  if (!(speed > 0 && spec.speed * speed <= kMaxTaskSpeed)) {
+    char m[128];
+    if (spec.speed == 1.0)
+      std::snprintf(m, sizeof m, "must be in (0, %g], got %g", kMaxTaskSpeed, speed);
+    else
+      std::snprintf(m, sizeof m, "must be in (0, %g] with the task's own speed %g, got %g",
+                    kMaxTaskSpeed / spec.speed, spec.speed, speed);
+    throw InputError(spec.source.string(), "speed", m);
+  }
+  if (!spec.path) throw InputError(spec.source.string(), "speed", "the task has no path");
+  if (spec.duration() / speed < TaskBounds::min_duration) {
+    char m[160];
+    std::snprintf(m, sizeof m, "%g makes the task last %g s, less than the %g s a task takes",
+                  speed, spec.duration() / speed, TaskBounds::min_duration);
+    throw InputError(spec.source.string(), "speed", m);
+  }
+  TaskSpec out = spec;
+  if (speed == 1.0) return out;
+  out.path = std::make_shared<TimeScaledTrajectory>(spec.path, speed);
+  for (TaskPhase& ph : out.phases) {
+    ph.t_begin /= speed;
+    ph.t_end /= speed;
+    ph.t_motion_end /= speed;
+  }
+  out.speed = spec.speed * speed;
+  return out;
 }
 
 TaskSpec make_phased_task(const std::string& name, const std::vector<PhaseMotion>& phases,

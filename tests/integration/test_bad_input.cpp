@@ -83,7 +83,7 @@ std::vector<Case> cases() {
       {"R13", "run --robot " + kRob + "home_length.yaml",
        kRob + "home_length.yaml:3: home: has 2 values, the arm has 3 active modules"},
       {"R14", "run --robot " + kRob + "home_outside.yaml",
-       kRob + "home_outside.yaml:3: home[1]: 3.000000 rad is outside the limits"},
+       kRob + "home_outside.yaml:3: home[1]: 3 rad is outside the limits"},
       {"R15", "run --robot " + kBad + "robot_modules_not_list.yaml",
        kBad + "robot_modules_not_list.yaml:2: modules: expected a list of modules"},
       {"R16", "run --robot " + kBad + "robot_no_active.yaml",
@@ -126,13 +126,13 @@ std::vector<Case> cases() {
       {"U9", "run --robot " + kBad + "robot_lock_unknown.yaml",
        kBad + "robot_lock_unknown.yaml:4: lock.elbow: no joint 'elbow' in "},
       {"U10", "run --robot " + kBad + "robot_lock_outside.yaml",
-       kBad + "robot_lock_outside.yaml:4: lock.elbow_joint: 4.000000 is outside the URDF's range "
-              "[-3.141593, 3.141593] of 'elbow_joint'"},
+       kBad + "robot_lock_outside.yaml:4: lock.elbow_joint: 4 is outside the URDF's range "
+              "[-3.14159, 3.14159] of 'elbow_joint'"},
       {"U11", "run --robot " + kBad + "robot_lock_list.yaml",
        kBad + "robot_lock_list.yaml:4: lock: expected a map {joint: value (rad or m)}"},
       {"U7", "run --robot " + kBad + "robot_urdf_inverted_limits.yaml",
-       kBad + "robot_urdf_inverted_limits.yaml:2: urdf: joint 'j1': lower limit 1.000000 > upper "
-              "limit -1.000000"},
+       kBad +
+           "robot_urdf_inverted_limits.yaml:2: urdf: joint 'j1': lower limit 1 > upper limit -1"},
       // --- task YAML ----------------------------------------------------------
       {"T1", "run " + kR + "--task tasks/nope.yaml", "tasks/nope.yaml: file: does not exist"},
       {"T2", "run " + kR + "--task tests/data/bad", "tests/data/bad: file: is a directory"},
@@ -163,17 +163,18 @@ std::vector<Case> cases() {
       {"T15", "run " + kR + "--task " + kBad + "task_turns_inf.yaml",
        kBad + "task_turns_inf.yaml:1: spiral.turns: must be finite"},
       {"T16", "run " + kR + "--task " + kTask + "overflow_spiral.yaml",
-       kTask + "overflow_spiral.yaml:1: spiral: radius, pitch, turns and duration overflow"},
+       kTask + "overflow_spiral.yaml:1: spiral.radius: must be in (0, 10] m, got 1e+300"},
       {"T17", "run " + kR + "--task " + kBad + "task_zero_duration.yaml",
-       kBad + "task_zero_duration.yaml:3: spiral.duration: must be > 0, got 0"},
+       kBad + "task_zero_duration.yaml:3: spiral.duration: must be in [0.001, 1e+06] s, got 0"},
       {"T18", "run " + kR + "--task " + kBad + "task_negative_duration.yaml",
-       kBad + "task_negative_duration.yaml:3: spiral.duration: must be > 0, got -5"},
+       kBad +
+           "task_negative_duration.yaml:3: spiral.duration: must be in [0.001, 1e+06] s, got -5"},
       {"T19", "run " + kR + "--task " + kTask + "negative_radius.yaml",
-       kTask + "negative_radius.yaml:1: spiral.radius: must be > 0"},
+       kTask + "negative_radius.yaml:1: spiral.radius: must be in (0, 10] m, got -0.08"},
       {"T20", "run " + kR + "--task " + kBad + "task_zero_axis.yaml",
        kBad + "task_zero_axis.yaml:2: spiral.axis: must not be the zero vector"},
       {"T21", "run " + kR + "--task " + kBad + "task_zero_velocity.yaml",
-       kBad + "task_zero_velocity.yaml:1: max_velocity: must be > 0, got 0"},
+       kBad + "task_zero_velocity.yaml:1: max_velocity: must be in [0.0001, 10] m/s, got 0"},
       {"T22", "run " + kR + "--task " + kTask + "empty_waypoints.yaml",
        kTask + "empty_waypoints.yaml:3: waypoints: is empty"},
       {"T23", "run " + kR + "--task " + kTask + "one_waypoint.yaml",
@@ -207,26 +208,28 @@ std::vector<Case> cases() {
       {"S9", "run " + kR + "--settings " + kBad + "settings_nan.yaml",
        kBad + "settings_nan.yaml:1: position_tolerance: expected a finite number"},
       {"S10", "run " + kR + "--settings " + kBad + "settings_negative_dt.yaml",
-       kBad + "settings_negative_dt.yaml:1: dt: dt must be in [1e-4, 1] s"},
+       kBad + "settings_negative_dt.yaml:1: dt: must be in [0.0001, 1] s, got -0.01"},
       {"S11", "run " + kR + "--settings " + kBad + "settings_zero_horizon.yaml",
-       kBad + "settings_zero_horizon.yaml:2: N_h: N_h must be in [1, 200]"},
+       kBad + "settings_zero_horizon.yaml:2: N_h: must be in [1, 200], got 0"},
       {"S12", "run " + kR + "--settings " + kBad + "settings_huge_horizon.yaml",
-       kBad + "settings_huge_horizon.yaml:1: N_h: N_h must be in [1, 200]"},
+       kBad + "settings_huge_horizon.yaml:1: N_h: must be in [1, 200], got 100000"},
       {"S13", "run " + kR + "--settings " + kBad + "settings_nl_gt_nh.yaml",
-       kBad + "settings_nl_gt_nh.yaml:2: N_l: N_l must be in [1, N_h]"},
+       kBad + "settings_nl_gt_nh.yaml:2: N_l: must be in [1, N_h]: the low level is linearised "
+              "along the high level's prediction; got N_l 10 > N_h 5"},
       {"S14", "run " + kR + "--settings " + kBad + "settings_iterations.yaml",
-       kBad + "settings_iterations.yaml:1: qp_max_iterations: qp_max_iterations must be >= 1"},
+       kBad + "settings_iterations.yaml:1: qp_max_iterations: must be in [1, 1e+06], got -3"},
       {"S15", "run " + kR + "--settings " + kBad + "settings_duplicate.yaml",
        kBad + "settings_duplicate.yaml:2: dt: duplicate key"},
       {"S16", "run " + kR + "--settings " + kBad + "settings_key_not_scalar.yaml",
        kBad + "settings_key_not_scalar.yaml:1: expected a setting name"},
       {"S17", "run " + kR + "--settings " + kBad + "settings_tiny_dt.yaml",
-       kBad + "settings_tiny_dt.yaml:1: dt: dt must be in [1e-4, 1] s"},
+       kBad + "settings_tiny_dt.yaml:1: dt: must be in [0.0001, 1] s, got 1e-09"},
       {"S18", "run " + kR + "--settings " + kBad + "settings_replaced_key.yaml",
        kBad + "settings_replaced_key.yaml:1: refine_priority: replaced by hierarchy_mode"},
       {"S19", "run " + kR + "--settings " + kBad + "settings_preset_contradiction.yaml",
-       kBad + "settings_preset_contradiction.yaml:2: error_saturation: error_saturation "
-              "contradicts preset paper, which forces it to 0"},
+       kBad + "settings_preset_contradiction.yaml:2: error_saturation: contradicts preset paper, "
+              "which forces it to 0 (the paper's cost (eq. 5-7) has no error saturation); drop the "
+              "preset or the override"},
       {"S20", "run " + kR + "--settings " + kBad + "settings_hierarchy_mode.yaml",
        kBad + "settings_hierarchy_mode.yaml:1: hierarchy_mode: expected 'shifted_plan'"},
       {"S21", "run " + kR + "--preset default --settings tests/data/settings_paper.yaml",
@@ -234,37 +237,34 @@ std::vector<Case> cases() {
        "default"},
       {"S22", "run " + kR + "--preset Paper", "hmpc: --preset: expected 'default' or 'paper'"},
       {"S23", "run " + kR + "--settings " + kBad + "settings_lookahead.yaml",
-       kBad + "settings_lookahead.yaml:1: limit_margin_lookahead: limit_margin_lookahead must be "
-              "in [0, 10] braking times"},
+       kBad + "settings_lookahead.yaml:1: limit_margin_lookahead: must be in [0, 10] braking "
+              "times, got 11"},
       {"S24", "run " + kR + "--settings " + kBad + "settings_velocity_limit_weight.yaml",
-       kBad + "settings_velocity_limit_weight.yaml:1: regularisation_velocity_limit_weight: "
-              "regularisation_velocity_limit_weight must be a finite number >= 0"},
+       kBad + "settings_velocity_limit_weight.yaml:1: regularisation_velocity_limit_weight: must "
+              "be in [0, 1e+06], got -1"},
       {"S25", "run " + kR + "--settings " + kBad + "settings_planner_horizon.yaml",
-       kBad + "settings_planner_horizon.yaml:1: planner_horizon: planner_horizon must be in "
-              "[0, 60] s (0 = off)"},
+       kBad + "settings_planner_horizon.yaml:1: planner_horizon: must be in [0, 60] s, got 61"},
       {"S26", "run " + kR + "--settings " + kBad + "settings_planner_dt.yaml",
-       kBad + "settings_planner_dt.yaml:2: planner_dt: planner_dt must be in [dt, 1] s"},
+       kBad + "settings_planner_dt.yaml:2: planner_dt: must be in [dt, 1] s, got 0.001 < dt 0.01"},
       {"S27", "run " + kR + "--settings " + kBad + "settings_planner_knots.yaml",
-       kBad + "settings_planner_knots.yaml:1: planner_horizon: planner_horizon must span 2 to "
-              "1000 knots of planner_dt (or be 0 = off)"},
+       kBad + "settings_planner_knots.yaml:1: planner_horizon: must span 2 to 1000 knots of "
+              "planner_dt (or be 0 = off), got 0.05 s of 0.1 s knots"},
       {"S28", "run " + kR + "--settings " + kBad + "settings_planner_period.yaml",
-       kBad + "settings_planner_period.yaml:2: planner_period: planner_period must be in [dt, "
-              "planner_horizon] s"},
+       kBad + "settings_planner_period.yaml:2: planner_period: must be in [dt, planner_horizon] s, "
+              "got 4"},
       {"S29", "run " + kR + "--settings " + kBad + "settings_planner_iterations.yaml",
-       kBad + "settings_planner_iterations.yaml:1: planner_iterations: planner_iterations must "
-              "be in [1, 100]"},
+       kBad + "settings_planner_iterations.yaml:1: planner_iterations: must be in [1, 100], got 0"},
       {"S30", "run " + kR + "--settings " + kBad + "settings_planner_weight.yaml",
-       kBad + "settings_planner_weight.yaml:1: planner_weight: planner_weight must be a finite "
-              "number >= 0"},
+       kBad + "settings_planner_weight.yaml:1: planner_weight: must be in [0, 1e+06], got -1"},
       {"S31", "run " + kR + "--settings " + kBad + "settings_planner_secondary_weight.yaml",
-       kBad + "settings_planner_secondary_weight.yaml:1: planner_secondary_weight: "
-              "planner_secondary_weight must be in [0, 1]"},
+       kBad + "settings_planner_secondary_weight.yaml:1: planner_secondary_weight: must be in [0, "
+              "1], got 2"},
       {"S32", "run " + kR + "--settings " + kBad + "settings_planner_margin_weight.yaml",
-       kBad + "settings_planner_margin_weight.yaml:1: planner_margin_weight: "
-              "planner_margin_weight must be a finite number >= 0"},
+       kBad + "settings_planner_margin_weight.yaml:1: planner_margin_weight: must be in [0, "
+              "1e+06], got -1"},
       {"S33", "run " + kR + "--settings " + kBad + "settings_planner_acceleration_weight.yaml",
-       kBad + "settings_planner_acceleration_weight.yaml:1: planner_acceleration_weight: "
-              "planner_acceleration_weight must be a finite number > 0"},
+       kBad + "settings_planner_acceleration_weight.yaml:1: planner_acceleration_weight: must be "
+              "in [1e-09, 1e+06], got 0"},
       // --- flags ----------------------------------------------------------------
       // CLI11's own parse errors: the flag and a hint line.
       {"F1", "run", "--robot is required", true, false},
@@ -286,17 +286,17 @@ std::vector<Case> cases() {
       {"F31", "run " + kR + "--plant mujoco --model-error 2",
        "hmpc run: --model-error: must be in [0, 0.9], got 2"},
       {"F33", "run " + kR + "--noise-q 0.9",
-       "position_noise: the position margin of 4.050000 rad leaves joint 0 less than a tenth of "
-       "its range of 5.500000 rad"},
+       "position_noise: the position margin of 4.05 rad leaves joint 0 less than a tenth of its "
+       "range of 5.5 rad"},
       {"F34", "run " + kR + "--noise-v 9",
-       "velocity_noise: the velocity margin of 40.500000 rad/s leaves joint 0 less than a tenth of "
-       "its limit of 2.000000 rad/s"},
+       "velocity_noise: the velocity margin of 40.5 rad/s leaves joint 0 less than a tenth of its "
+       "limit of 2 rad/s"},
       {"F35", "sweep --count 1 --symmetric-limits --noise-q 0.9",
-       "position_noise: the position margin of 4.050000 rad leaves joint 0 less than a tenth of "
-       "its range of 5.500000 rad"},
+       "position_noise: the position margin of 4.05 rad leaves joint 0 less than a tenth of its "
+       "range of 5.5 rad"},
       {"F36", "sweep --long 1000 --noise-v 9",
-       "velocity_noise: the velocity margin of 40.500000 rad/s leaves joint 0 less than a tenth of "
-       "its limit of 2.000000 rad/s"},
+       "velocity_noise: the velocity margin of 40.5 rad/s leaves joint 0 less than a tenth of its "
+       "limit of 2 rad/s"},
       {"F37", "tune --controller hqp --budget -1",
        "hmpc tune: --budget: must be in [0, 100000], got -1"},
       {"F38", "tune --controller hqp --threads 0",

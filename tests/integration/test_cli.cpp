@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "hmpc/io/settings_file.hpp"
 #include "support/run_cli.hpp"
 
 namespace fs = std::filesystem;
@@ -79,4 +80,34 @@ TEST(Cli, UrdfPrintsTheGeneratedUrdf) {
   ASSERT_EQ(run("urdf robots/A.yaml", &text), 0) << text;
   EXPECT_NE(text.find("<robot"), std::string::npos);
   EXPECT_NE(text.find("joint_1"), std::string::npos);
+}
+
+// docs/settings.md's table is what `hmpc settings --markdown` prints: the
+// docs are made from the one description of the settings, never typed.
+TEST(Cli, SettingsDocIsTheGeneratedTable) {
+  std::string table, err;
+  ASSERT_EQ(hmpc::testing::run_cli_argv({"settings", "--markdown"}, &table, &err, "cli"), 0) << err;
+  std::ifstream f("docs/settings.md");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string doc = ss.str();
+  const std::string begin = "<!-- table: hmpc settings --markdown -->\n",
+                    end = "<!-- end of table -->";
+  const auto b = doc.find(begin), e = doc.find(end);
+  ASSERT_NE(b, std::string::npos);
+  ASSERT_NE(e, std::string::npos);
+  EXPECT_EQ(doc.substr(b + begin.size(), e - b - begin.size()), table)
+      << "regenerate the table of docs/settings.md with `hmpc settings --markdown`";
+}
+
+// `hmpc settings` prints a settings file that loads back to the defaults
+// (and the paper preset's, with --preset paper).
+TEST(Cli, SettingsTemplateLoadsBackToTheDefaults) {
+  for (const std::string preset : {"default", "paper"}) {
+    std::string text, err;
+    ASSERT_EQ(hmpc::testing::run_cli_argv({"settings", "--preset", preset}, &text, &err, "cli"), 0);
+    const hmpc::ControllerSettings s = hmpc::parse_controller_settings(text, "template.yaml");
+    const hmpc::ControllerSettings want = hmpc::preset_settings(hmpc::preset_from_string(preset));
+    EXPECT_EQ(hmpc::to_settings_yaml(s, want), "") << preset;
+  }
 }

@@ -31,8 +31,8 @@ const RunSummary& cached_run(const std::string& robot, ControllerKind kind,
   const TaskSpec task = load_task("tasks/spiral.yaml");
   RunOptions opt;
   opt.controller = kind;
-  opt.settings.hierarchy_mode = mode;
-  if (!planner) opt.settings.planner_horizon = 0.0;
+  opt.settings.hierarchy.mode = mode;
+  if (!planner) opt.settings.planner.horizon = 0.0;
   return cache[key] = run_closed_loop(model, task, opt).summary;
 }
 }  // namespace
@@ -169,7 +169,7 @@ TEST(Hierarchy, PlanFromPreviousSolvesTheHighLevelOnlyWithoutAPlan) {
       return std::make_unique<CountingSolver>(counts, (*created)++);
     };
     ControllerSettings s;
-    s.hierarchy_mode = from_plan ? HierarchyMode::ShiftedPlan : HierarchyMode::Refined;
+    s.hierarchy.mode = from_plan ? HierarchyMode::ShiftedPlan : HierarchyMode::Refined;
     auto ctrl = make_controller(ControllerKind::Hmpc, model, s, factory);
     ASSERT_EQ(*created, 3);
     KinematicsData kin(model);
@@ -285,9 +285,9 @@ TEST(DelayCompensation, AKnownDelayOnTheKinematicPlantCostsNoTracking) {
 TEST(DelayCompensation, TheFirstInputStaysInTheTightenedViableBoxOfThePredictedState) {
   const RobotModel model = RobotModel::from_file("robots/A.yaml");
   ControllerSettings s;
-  s.command_delay = true;
-  s.position_noise = 1e-4;
-  s.velocity_noise = 1e-3;
+  s.arm.command_delay = true;
+  s.arm.position_noise = 1e-4;
+  s.arm.velocity_noise = 1e-3;
   const JointLimits L = controller_limits(model.limits(), s);
   const double dv = limit_margins(s).velocity;
   auto ctrl = make_controller(ControllerKind::Hmpc, model, s);

@@ -455,6 +455,6 @@ TEST(HardTasks, OutOfReachAndSingularPathsAreSmooth) {
 // that motivated this, with and without the limit margin: CHANGELOG.md).
 TEST(HardTasks, WithThePlannerOffOutOfReachAndSingularPathsAreSmooth) {
   ControllerSettings s;
-  s.planner_horizon = 0.0;
+  s.planner.horizon = 0.0;
   expect_smooth_on_hard_tasks(s, 5.0, 5);
 }

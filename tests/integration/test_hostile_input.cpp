@@ -117,6 +117,35 @@ std::vector<Case> cases() {
   const fs::path mimic = urdf_robot("mimic", mimic_urdf, "l3", 3);
   const fs::path no_ee = urdf_robot("no_ee", urdf_chain(4, 3), "tool9", 3);
 
+  // Absurd magnitudes that used to pass validation (every QP then failed).
+  const fs::path huge_position =
+      make("huge_position.yaml",
+           "name: hp\nmodules: [yaw, elbow, elbow, {end_effector: 0.1}]\nhome: auto\n"
+           "limits: {position: 1e308}\n");
+  const fs::path huge_velocity =
+      make("huge_velocity.yaml",
+           "name: hv\nmodules: [yaw, elbow, elbow, {end_effector: 0.1}]\nhome: [0, 0.5, 0.5]\n"
+           "limits:\n  velocity: 1e308\n");
+  const fs::path huge_pitch =
+      make("huge_pitch.yaml", "spiral: {radius: 0.05, pitch: 1e300, turns: 1, duration: 5}\n");
+  const fs::path huge_speed = make("huge_speed.yaml",
+                                   "max_velocity: 1e308\nmax_acceleration: 0.1\nwaypoints:\n"
+                                   "  - {position: [0, 0, 0]}\n  - {position: [0.1, 0, 0]}\n");
+  std::string fast_urdf = urdf_chain(4, 3);
+  for (std::size_t at = 0; (at = fast_urdf.find("velocity=\"1\"", at)) != std::string::npos;)
+    fast_urdf.replace(at, 12, "velocity=\"1e9\"");
+  const fs::path fast = urdf_robot("fast", fast_urdf, "l3", 3);
+
+  const auto settings = [](const std::string& name, const std::string& text) {
+    return make(name + ".yaml", text + "\n");
+  };
+  const fs::path huge_velocity_weight = settings("huge_vw", "velocity_weight: 1e308");
+  const fs::path huge_terminal = settings("huge_tw", "terminal_weight: 1e308");
+  const fs::path huge_planner_weight = settings("huge_pw", "planner_weight: 1e308");
+  const fs::path tiny_accel = settings("tiny_accel", "regularisation_accel_fraction: 1e-300");
+  const fs::path tiny_tolerance = settings("tiny_tol", "position_tolerance: 1e-300");
+  const fs::path huge_servo = settings("huge_servo", "servo_position_error: 1e308");
+
   const fs::path nul_name = make("nul_name.yaml",
                                  "name: \"ab\\0c\"\nmodules: [yaw, elbow, {link: 0.3}, elbow]\n"
                                  "home: [0, 0, 0]\n");
@@ -126,7 +155,7 @@ std::vector<Case> cases() {
       make("long_task.yaml", "spiral: {radius: 0.05, pitch: 0, turns: 1, duration: 20000}\n");
   const fs::path long_hold = make("long_hold.yaml",
                                   "max_velocity: 0.05\nmax_acceleration: 0.1\nphases:\n"
-                                  "  - {name: wait, hold: 1e9}\n");
+                                  "  - {name: wait, hold: 1e5}\n");
   std::string wps = "max_velocity: 0.05\nmax_acceleration: 0.1\nwaypoints:\n";
   for (int i = 0; i < 10001; ++i)
     wps += "  - {position: [" + std::to_string(i * 1e-4) + ", 0, 0]}\n";
@@ -236,7 +265,7 @@ std::vector<Case> cases() {
        long_task.string() + ": duration: the task lasts 20000 s: 2000001 control steps of 0.01 s"},
       {"H33",
        {"run", "--robot", kRobot, "--task", long_hold.string()},
-       long_hold.string() + ": duration: the task lasts 1e+09 s"},
+       long_hold.string() + ": duration: the task lasts 100000 s"},
       {"H34",
        {"compare", "--robots", kRobot, "--task", long_task.string()},
        long_task.string() + ": duration: the task lasts 20000 s"},
@@ -250,6 +279,49 @@ std::vector<Case> cases() {
       {"H37",
        {"sweep", "--count", "1", "--dof-min", "1", "--dof-max", "1"},
        "hmpc sweep: --dof-min: must be between 3 and 12 (the position task needs 3 joints), got 1"},
+      // --- absurd magnitudes, refused by effect at load ------------------------------
+      {"H38",
+       {"run", "--robot", huge_position.string()},
+       huge_position.string() +
+           ":4: limits.position: joint 'joint_1': position limits [-1e+308, 1e+308] must lie "
+           "within +-100 (rad, or m)"},
+      {"H39",
+       {"robots", huge_position.string()},
+       huge_position.string() + ":4: limits.position: joint 'joint_1'",
+       false},
+      {"H40",
+       {"run", "--robot", huge_velocity.string()},
+       huge_velocity.string() +
+           ":5: limits.velocity: joint 'joint_1': velocity limit 1e+308 must be in [0.001, 1000] "
+           "rad/s"},
+      {"H41",
+       {"run", "--robot", kRobot, "--task", huge_pitch.string()},
+       huge_pitch.string() + ":1: spiral.pitch: must be in [-10, 10] m, got 1e+300"},
+      {"H42",
+       {"run", "--robot", kRobot, "--task", huge_speed.string()},
+       huge_speed.string() + ":1: max_velocity: must be in [0.0001, 10] m/s, got 1e+308"},
+      {"H44",
+       {"run", "--robot", kRobot, "--settings", huge_velocity_weight.string()},
+       huge_velocity_weight.string() + ":1: velocity_weight: must be in [0, 1e+06], got 1e+308"},
+      {"H45",
+       {"run", "--robot", kRobot, "--settings", huge_terminal.string()},
+       huge_terminal.string() + ":1: terminal_weight: must be in [1e-06, 1e+06], got 1e+308"},
+      {"H46",
+       {"run", "--robot", kRobot, "--settings", huge_planner_weight.string()},
+       huge_planner_weight.string() + ":1: planner_weight: must be in [0, 1e+06], got 1e+308"},
+      {"H47",
+       {"run", "--robot", kRobot, "--settings", tiny_accel.string()},
+       tiny_accel.string() +
+           ":1: regularisation_accel_fraction: must be in [0.001, 1e+06], got 1e-300"},
+      {"H48",
+       {"run", "--robot", kRobot, "--settings", tiny_tolerance.string()},
+       tiny_tolerance.string() + ":1: position_tolerance: must be in [1e-06, 1] m, got 1e-300"},
+      {"H49",
+       {"run", "--robot", kRobot, "--settings", huge_servo.string()},
+       huge_servo.string() + ":1: servo_position_error: must be in [0, 1] rad, got 1e+308"},
+      {"H43",
+       {"run", "--robot", fast.string()},
+       fast.string() + ":2: urdf: joint 'j1': velocity limit 1e+09 must be in [0.001, 1000] rad/s"},
   };
 }
 

@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 #include <sys/file.h>
 #include <sys/mount.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
 
 #include <cerrno>
 #include <csignal>
@@ -341,5 +343,153 @@ TEST(HostileOutput, BenchJsonToAnUnwritableTargetIsBadInput) {
         << e;
     EXPECT_NE(e.find(target + ": --json: "), std::string::npos) << e;
     EXPECT_EQ(o, "") << "ran before refusing";
+  }
+}
+
+namespace {
+
+/// What is at `p` without following a symlink: 'l', 'p' (FIFO), 'c'
+/// (character device), 'f' (regular file), '-' (nothing).
+char kind_at(const fs::path& p) {
+  struct stat st {};
+  if (::lstat(p.c_str(), &st) != 0) return '-';
+  if (S_ISLNK(st.st_mode)) return 'l';
+  if (S_ISFIFO(st.st_mode)) return 'p';
+  if (S_ISCHR(st.st_mode)) return 'c';
+  return S_ISREG(st.st_mode) ? 'f' : '?';
+}
+
+/// A symlink (to a file that must stay as it is), a FIFO and, as root, a
+/// private character device node (the null device's numbers, made in the
+/// test's own folder, never under /dev) at dir/name.<kind>. Returns the
+/// paths made.
+std::vector<fs::path> special_files(const fs::path& dir, const std::string& name) {
+  fs::create_directories(dir);
+  std::vector<fs::path> v;
+  write(dir / "kept.txt", "kept\n");
+  fs::create_symlink(dir / "kept.txt", dir / (name + ".symlink"));
+  v.push_back(dir / (name + ".symlink"));
+  if (::mkfifo((dir / (name + ".fifo")).c_str(), 0644) == 0) v.push_back(dir / (name + ".fifo"));
+  if (::mknod((dir / (name + ".device")).c_str(), S_IFCHR | 0600, makedev(1, 3)) == 0)
+    v.push_back(dir / (name + ".device"));
+  return v;
+}
+
+}  // namespace
+
+// An output path that exists and is not a regular file (a symlink, a FIFO,
+// a device node) is refused with exit 2 before the runs and left as it is:
+// never renamed over (bench --json replaced /dev/full with a regular file).
+TEST(HostileOutput, BenchJsonNeverReplacesASpecialFile) {
+  const fs::path dir = fresh("bench_special");
+  for (const fs::path& target : special_files(dir, "bench.json")) {
+    SCOPED_TRACE(target.string());
+    const char before = kind_at(target);
+    std::string o, e;
+    EXPECT_EQ(run_cli_argv({"bench", "--robot", "robots/A.yaml", "--json", target.string()}, &o, &e,
+                           "hostile"),
+              2)
+        << e;
+    EXPECT_NE(e.find(target.string() + ": --json: is a"), std::string::npos) << e;
+    EXPECT_EQ(o, "") << "ran before refusing";
+    EXPECT_EQ(kind_at(target), before);
+  }
+  EXPECT_EQ(read(dir / "kept.txt"), "kept\n");
+}
+
+// The same for the files a run writes inside --out: summary.json and
+// log.csv as a symlink, a FIFO or a device are refused before the run.
+TEST(HostileOutput, RunNeverReplacesASpecialFileInsideOut) {
+  for (const char* name : {"summary.json", "log.csv"}) {
+    const fs::path dir = fresh(std::string("run_special_") + name);
+    for (const fs::path& special : special_files(dir / "aside", name)) {
+      SCOPED_TRACE(special.string());
+      const fs::path out = dir / ("out_" + special.extension().string().substr(1));
+      fs::create_directories(out);
+      fs::rename(special, out / name);
+      const char before = kind_at(out / name);
+      std::string o, e;
+      EXPECT_EQ(run_cli_argv({"run", "--robot", "robots/A.yaml", "--out", out.string()}, &o, &e,
+                             "hostile"),
+                2)
+          << e;
+      EXPECT_NE(e.find((out / name).string() + ": --out: is a"), std::string::npos) << e;
+      EXPECT_EQ(kind_at(out / name), before);
+    }
+    EXPECT_EQ(read(dir / "aside" / "kept.txt"), "kept\n");
+  }
+}
+
+// An output that is the same file as an input is refused with exit 2 and
+// the input is left as it was: a robot file and a task file inside --out
+// under the names a run writes.
+TEST(HostileOutput, AnOutputNeverOverwritesAnInput) {
+  const fs::path out = fresh("input_in_out");
+  fs::create_directories(out);
+  const std::string robot = read("robots/A.yaml"), task = read("tasks/spiral.yaml");
+  write(out / "log.csv", robot);
+  write(out / "summary.json", task);
+  std::string o, e;
+  EXPECT_EQ(run_cli_argv({"run", "--robot", (out / "log.csv").string(), "--task",
+                          (out / "summary.json").string(), "--out", out.string()},
+                         &o, &e, "hostile"),
+            2)
+      << e;
+  EXPECT_NE(e.find("is the input file"), std::string::npos) << e;
+  EXPECT_EQ(read(out / "log.csv"), robot);
+  EXPECT_EQ(read(out / "summary.json"), task);
+  // A hard link to an input is the same file too.
+  fs::create_directories(out / "linked");
+  fs::create_hard_link(out / "log.csv", out / "linked" / "summary.json");
+  EXPECT_EQ(run_cli_argv(
+                {"run", "--robot", (out / "log.csv").string(), "--out", (out / "linked").string()},
+                &o, &e, "hostile"),
+            2)
+      << e;
+  EXPECT_EQ(read(out / "log.csv"), robot);
+}
+
+// hmpc robots --out DIR never replaces a URDF in DIR that one of the robots
+// was loaded from (a 4-joint arm silently became 5 joints): exit 2, every
+// file as it was, nothing written.
+TEST(HostileOutput, RobotsNeverReplacesTheUrdfOfAnotherRobot) {
+  const fs::path dir = fresh("robots_urdf");
+  fs::create_directories(dir / "out");
+  std::string o, e;
+  // A 4-joint arm's URDF, written by `hmpc urdf`, used by a URDF robot file.
+  ASSERT_EQ(run_cli_argv({"urdf", "robots/A.yaml"}, &o, &e, "hostile"), 0) << e;
+  write(dir / "out" / "five.urdf", o);
+  write(dir / "four.yaml",
+        "name: four\nurdf: out/five.urdf\nee_frame: ee_link\nhome: [0, 1.0, -1.25, 1.5]\n");
+  write(dir / "five.yaml",
+        "name: five\nmodules: [yaw, elbow, yaw, elbow, yaw, {end_effector: 0.1}]\n");
+  const std::string urdf = read(dir / "out" / "five.urdf");
+  EXPECT_EQ(run_cli_argv({"robots", (dir / "four.yaml").string(), (dir / "five.yaml").string(),
+                          "--out", (dir / "out").string()},
+                         &o, &e, "hostile"),
+            2)
+      << e;
+  EXPECT_NE(e.find("five.urdf: --out: is the input file"), std::string::npos) << e;
+  EXPECT_EQ(read(dir / "out" / "five.urdf"), urdf);
+  EXPECT_FALSE(fs::exists(dir / "out" / "four.urdf")) << "wrote before refusing";
+}
+
+// --out "" (and bench --json "") is refused at parsing with the command's
+// name, not read as "no output".
+TEST(HostileOutput, EmptyOutIsRefusedWithTheCommandsName) {
+  const std::vector<std::vector<std::string>> commands = {
+      {"run", "--robot", "robots/A.yaml", "--out", ""},
+      {"robots", "robots/A.yaml", "--out", ""},
+      {"bench", "--robot", "robots/A.yaml", "--json", ""},
+      {"compare", "--robots", "robots/A.yaml", "--out", ""},
+      {"sweep", "--count", "1", "--out", ""},
+      {"tune", "--controller", "hqp", "--out", ""}};
+  for (const auto& args : commands) {
+    SCOPED_TRACE(args[0]);
+    std::string o, e;
+    EXPECT_EQ(run_cli_argv(args, &o, &e, "hostile"), 2) << e;
+    EXPECT_EQ(e.rfind("hmpc " + args[0] + ": error: ", 0), 0u) << e;
+    EXPECT_NE(e.find("must name a path, got ''"), std::string::npos) << e;
+    EXPECT_EQ(o, "");
   }
 }

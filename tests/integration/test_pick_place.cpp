@@ -109,7 +109,7 @@ TEST_P(PickPlace, EveryPhaseCompletesWithinTheLimits) {
   EXPECT_LT(jerk, 25.0);
   {
     RunOptions off = opt;
-    off.settings.limit_margin_fraction = 0.0;
+    off.settings.limit_margin.fraction = 0.0;
     const RunResult r0 = run_closed_loop(model, task, off);
     EXPECT_TRUE(r0.summary.all_phases_completed) << "margin off: " << r0.summary.failed_phase;
     int sw0 = 0;

@@ -27,18 +27,19 @@ namespace {
 /// For each field the paper preset forces: a change that contradicts it.
 const std::map<std::string, std::function<void(ControllerSettings&)>>& contradictions() {
   static const std::map<std::string, std::function<void(ControllerSettings&)>> m = {
-      {"hierarchy_mode", [](ControllerSettings& s) { s.hierarchy_mode = HierarchyMode::Refined; }},
-      {"priority_mode", [](ControllerSettings& s) { s.priority_mode = PriorityMode::Inequality; }},
-      {"error_saturation", [](ControllerSettings& s) { s.error_saturation = 3.0; }},
+      {"hierarchy_mode", [](ControllerSettings& s) { s.hierarchy.mode = HierarchyMode::Refined; }},
+      {"priority_mode",
+       [](ControllerSettings& s) { s.hierarchy.priority = PriorityMode::Inequality; }},
+      {"error_saturation", [](ControllerSettings& s) { s.task.error_saturation = 3.0; }},
       {"regularisation_jerk_time",
-       [](ControllerSettings& s) { s.regularisation_jerk_time = 1e-3; }},
+       [](ControllerSettings& s) { s.regularisation.jerk_time = 1e-3; }},
       {"low_level_keeps_high_cost",
-       [](ControllerSettings& s) { s.low_level_keeps_high_cost = true; }},
-      {"terminal_weight", [](ControllerSettings& s) { s.terminal_weight = 2.0; }},
-      {"limit_margin_fraction", [](ControllerSettings& s) { s.limit_margin_fraction = 0.1; }},
+       [](ControllerSettings& s) { s.hierarchy.low_level_keeps_high_cost = true; }},
+      {"terminal_weight", [](ControllerSettings& s) { s.task.terminal_weight = 2.0; }},
+      {"limit_margin_fraction", [](ControllerSettings& s) { s.limit_margin.fraction = 0.1; }},
       {"regularisation_velocity_feedforward",
-       [](ControllerSettings& s) { s.regularisation_velocity_feedforward = true; }},
-      {"planner_horizon", [](ControllerSettings& s) { s.planner_horizon = 3.0; }},
+       [](ControllerSettings& s) { s.regularisation.velocity_feedforward = true; }},
+      {"planner_horizon", [](ControllerSettings& s) { s.planner.horizon = 3.0; }},
   };
   return m;
 }
@@ -76,20 +77,20 @@ TEST(Presets, ThePresetsValidateAndTheDefaultIsTheDefaults) {
   EXPECT_EQ(refusal(preset_settings(Preset::Paper)), "");
   EXPECT_EQ(refusal(preset_settings(Preset::Default)), "");
   const ControllerSettings d = preset_settings(Preset::Default), plain;
-  EXPECT_EQ(d.hierarchy_mode, plain.hierarchy_mode);
-  EXPECT_EQ(d.priority_mode, plain.priority_mode);
-  EXPECT_EQ(d.error_saturation, plain.error_saturation);
-  EXPECT_EQ(d.regularisation_jerk_time, plain.regularisation_jerk_time);
+  EXPECT_EQ(d.hierarchy.mode, plain.hierarchy.mode);
+  EXPECT_EQ(d.hierarchy.priority, plain.hierarchy.priority);
+  EXPECT_EQ(d.task.error_saturation, plain.task.error_saturation);
+  EXPECT_EQ(d.regularisation.jerk_time, plain.regularisation.jerk_time);
   const ControllerSettings p = preset_settings(Preset::Paper);
   EXPECT_EQ(p.preset, Preset::Paper);
-  EXPECT_EQ(p.hierarchy_mode, HierarchyMode::Paper);
-  EXPECT_EQ(p.priority_mode, PriorityMode::Equality);
-  EXPECT_EQ(p.error_saturation, 0.0);
-  EXPECT_EQ(p.regularisation_jerk_time, 0.0);
-  EXPECT_FALSE(p.low_level_keeps_high_cost);
+  EXPECT_EQ(p.hierarchy.mode, HierarchyMode::Paper);
+  EXPECT_EQ(p.hierarchy.priority, PriorityMode::Equality);
+  EXPECT_EQ(p.task.error_saturation, 0.0);
+  EXPECT_EQ(p.regularisation.jerk_time, 0.0);
+  EXPECT_FALSE(p.hierarchy.low_level_keeps_high_cost);
   // What it does not force stays at the defaults.
   EXPECT_EQ(p.N_h, plain.N_h);
-  EXPECT_EQ(p.regularisation_accel_fraction, plain.regularisation_accel_fraction);
+  EXPECT_EQ(p.regularisation.accel_fraction, plain.regularisation.accel_fraction);
 }
 
 // One refusal per contradictory combination, naming the field first.
@@ -110,8 +111,8 @@ TEST(Presets, AFilePresetAppliesWhereverItStands) {
   for (const std::string yaml : {"preset: paper\nN_h: 12\n", "N_h: 12\npreset: paper\n"}) {
     const ControllerSettings s = parse_controller_settings(yaml, "s.yaml");
     EXPECT_EQ(s.preset, Preset::Paper);
-    EXPECT_EQ(s.hierarchy_mode, HierarchyMode::Paper);
-    EXPECT_EQ(s.error_saturation, 0.0);
+    EXPECT_EQ(s.hierarchy.mode, HierarchyMode::Paper);
+    EXPECT_EQ(s.task.error_saturation, 0.0);
     EXPECT_EQ(s.N_h, 12);
   }
   // A preset replaces the base it is loaded onto.
@@ -153,7 +154,7 @@ TEST(Presets, UnknownPresetAndModeNamesAreRefused) {
 TEST(Presets, MpcRefusesTheHighLevelOnlyMode) {
   const RobotModel model = RobotModel::from_file("robots/D.yaml");
   ControllerSettings s;
-  s.hierarchy_mode = HierarchyMode::HighLevelOnly;
+  s.hierarchy.mode = HierarchyMode::HighLevelOnly;
   EXPECT_THROW(make_controller(ControllerKind::Mpc, model, s), std::invalid_argument);
   EXPECT_NO_THROW(make_controller(ControllerKind::Hqp, model, s));
 }
@@ -188,7 +189,7 @@ const RunSummary& paper_run(const std::string& robot, ControllerKind kind,
   if (mode != HierarchyMode::Paper) {
     // The paper's fields with another mode: no longer the preset itself.
     opt.settings.preset = Preset::Default;
-    opt.settings.hierarchy_mode = mode;
+    opt.settings.hierarchy.mode = mode;
   }
   return cache[key] = run_closed_loop(model, load_task("tasks/spiral.yaml"), opt).summary;
 }

@@ -104,7 +104,7 @@ TEST(StepAllocations, ThePlannerReplansWithoutAllocatingFromItsFirstUpdate) {
   // planner_iterations interior-point subproblems), the state moved along
   // the plan between them, on 4- to 7-DoF arms.
   ControllerSettings settings;
-  settings.planner_horizon = 3.0;
+  settings.planner.horizon = 3.0;
   for (const char* robot : {"A", "D", "panda"}) {
     const RobotModel model = RobotModel::from_file(std::string("robots/") + robot + ".yaml");
     const JointLimits limits = controller_limits(model.limits(), settings);
@@ -136,7 +136,7 @@ TEST(StepAllocations, ThePlannerReplansWithoutAllocatingFromItsFirstUpdate) {
 TEST(StepAllocations, ControllersWithThePlannerAllocateNothingAfterTheFirstStep) {
   // The same with the planner inside every controller, whole spiral runs.
   ControllerSettings settings;
-  settings.planner_horizon = 3.0;
+  settings.planner.horizon = 3.0;
   for (const char* robot : {"A", "D", "panda"})
     for (ControllerKind kind : {ControllerKind::Hmpc, ControllerKind::Mpc, ControllerKind::Hqp}) {
       const LoopCount c = run_counted(robot, kind, kDefaultQpBackend, 1 << 30, settings);
@@ -211,7 +211,7 @@ TEST(StepAllocations, TheClosedLoopDriverOnEitherPlantWithDelayAndNoiseAllocates
       opt.disturbances.position_noise = 1e-4;
       opt.disturbances.velocity_noise = 1e-3;
       ClosedLoop loop(model, task, opt);
-      ASSERT_TRUE(loop.settings().command_delay);
+      ASSERT_TRUE(loop.settings().arm.command_delay);
       ASSERT_TRUE(loop.step());
       g_allocations = 0;
       g_counting = true;

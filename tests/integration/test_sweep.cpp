@@ -192,11 +192,11 @@ TEST(Sweep, LimitMarginKeepsArmsThatLoseThePathAtAJointLimitWithoutIt) {
     SCOPED_TRACE("arm " + std::to_string(index));
     const auto [arm, task] = seed1_arm(index);
     RunOptions opt;
-    opt.settings.planner_horizon = 0.0;
+    opt.settings.planner.horizon = 0.0;
     const RunResult on = run_closed_loop(arm.model, task, opt);
     EXPECT_TRUE(on.summary.completed) << "max error " << on.summary.position_error[3].max << " m";
     EXPECT_EQ(on.summary.violations.total(), 0);
-    opt.settings.limit_margin_fraction = 0.0;
+    opt.settings.limit_margin.fraction = 0.0;
     const RunResult off = run_closed_loop(arm.model, task, opt);
     EXPECT_FALSE(off.summary.completed);
     EXPECT_EQ(off.summary.violations.total(), 0);
@@ -219,10 +219,10 @@ TEST(Sweep, PlannerKeepsArmsThatTheShortHorizonLoses) {
     SCOPED_TRACE("arm " + std::to_string(index));
     const auto [arm, task] = seed1_arm(index);
     RunOptions opt;
-    opt.settings.planner_horizon = 0.0;
+    opt.settings.planner.horizon = 0.0;
     const RunResult off = run_closed_loop(arm.model, task, opt);
     EXPECT_FALSE(off.summary.completed);
-    opt.settings.planner_horizon = ControllerSettings{}.planner_horizon;
+    opt.settings.planner.horizon = ControllerSettings{}.planner.horizon;
     const RunResult on = run_closed_loop(arm.model, task, opt);
     EXPECT_TRUE(on.summary.completed) << "max error " << on.summary.position_error[3].max << " m";
     EXPECT_EQ(on.summary.violations.total(), 0);
@@ -242,21 +242,21 @@ TEST(Sweep, PlannerKeepsArmsThatTheShortHorizonLoses) {
 TEST(Sweep, PlannerBandOrAccelerationWeightKeepsThePlanOffTheLimits) {
   const auto [arm, task] = seed1_arm(181);
   RunOptions opt;
-  opt.settings.planner_horizon = 3.0;
+  opt.settings.planner.horizon = 3.0;
   const RunResult on = run_closed_loop(arm.model, task, opt);
   EXPECT_TRUE(on.summary.completed) << "max error " << on.summary.position_error[3].max << " m";
   EXPECT_EQ(on.summary.violations.total(), 0);
   RunOptions bare = opt;
-  bare.settings.planner_margin_weight = 0.0;
-  bare.settings.planner_acceleration_weight = 1e-8;
+  bare.settings.planner.margin_weight = 0.0;
+  bare.settings.planner.acceleration_weight = 1e-8;
   const RunResult off = run_closed_loop(arm.model, task, bare);
   EXPECT_EQ(off.summary.violations.total(), 0);
   for (const bool band : {true, false}) {
     RunOptions one = bare;
     if (band)
-      one.settings.planner_margin_weight = ControllerSettings{}.planner_margin_weight;
+      one.settings.planner.margin_weight = ControllerSettings{}.planner.margin_weight;
     else
-      one.settings.planner_acceleration_weight = ControllerSettings{}.planner_acceleration_weight;
+      one.settings.planner.acceleration_weight = ControllerSettings{}.planner.acceleration_weight;
     const RunResult r = run_closed_loop(arm.model, task, one);
     EXPECT_TRUE(r.summary.completed) << (band ? "band only" : "acceleration weight only");
     EXPECT_EQ(r.summary.violations.total(), 0);
@@ -274,7 +274,7 @@ TEST(Sweep, PlannerAccelerationWeightKeepsTheSpiralSmooth) {
   const RunResult with = run_closed_loop(arm.model, task, opt);
   EXPECT_TRUE(with.summary.completed);
   EXPECT_LT(diagnose_run(arm.model, with).rms_jerk, 1.0);
-  opt.settings.planner_acceleration_weight = 1e-8;
+  opt.settings.planner.acceleration_weight = 1e-8;
   const RunResult without = run_closed_loop(arm.model, task, opt);
   EXPECT_GT(diagnose_run(arm.model, without).rms_jerk, 4.0);
 }

@@ -110,7 +110,7 @@ TEST_P(TrueLimits, HoldOnTheTrueStateWithNoTorqueAboveItsLimit) {
   // greedily into the limit, so the limit itself is tested under every
   // disturbance; with the default margin hqp too keeps clear of it through
   // the arm's redundancy, and the limit would go untested.
-  if (into_limit && kind == ControllerKind::Hqp) opt.settings.limit_margin_fraction = 0.0;
+  if (into_limit && kind == ControllerKind::Hqp) opt.settings.limit_margin.fraction = 0.0;
   const RunResult r = run_closed_loop(model, task, opt);
   const RunSummary& s = r.summary;
 

@@ -70,8 +70,8 @@ void expect_feasible(const std::vector<CaseScore>& s) {
 
 TEST(TunedSettings, HqpBeatsItsDefaultsAndTheQuotedRelaxedRegularisation) {
   ControllerSettings relaxed;
-  relaxed.regularisation_accel_fraction = 1000;
-  relaxed.regularisation_velocity_fraction = 3;
+  relaxed.regularisation.accel_fraction = 1000;
+  relaxed.regularisation.velocity_fraction = 3;
   std::vector<std::vector<CaseScore>> s;
   const auto f = objectives(ControllerKind::Hqp, {shipped(ControllerKind::Hqp), relaxed}, &s);
   EXPECT_LE(f[1], f[0]);
@@ -83,7 +83,7 @@ TEST(TunedSettings, MpcBeatsItsDefaultsAndEverySecondaryRatioFromTenthToTenThous
   std::vector<ControllerSettings> c{shipped(ControllerKind::Mpc)};
   for (double r : {1e-1, 1e-2, 1e-3, 1e-4}) {
     ControllerSettings s;
-    s.mpc_secondary_ratio = r;
+    s.task.mpc_secondary_ratio = r;
     c.push_back(s);
   }
   std::vector<std::vector<CaseScore>> s;

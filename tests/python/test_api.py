@@ -260,6 +260,37 @@ def test_modules_in_code_are_checked_like_a_file():
 def test_urdf_text_errors_name_its_source(robot_d):
     with pytest.raises(hmpc.InputError, match="my_arm.urdf"):
         hmpc.RobotModel.from_urdf(robot_d.urdf, "nope", robot_d.home, source="my_arm.urdf")
+    # A refusal of the model itself (here the home's size) names it too.
+    with pytest.raises(hmpc.InputError, match=r"^my_arm.urdf: home: has 2 values"):
+        hmpc.RobotModel.from_urdf(robot_d.urdf, robot_d.ee_frame, np.zeros(2),
+                                  source="my_arm.urdf")
+
+
+def test_absurd_settings_are_refused_naming_the_field():
+    # An int too large for the field is a range error, not "expected int, got int".
+    with pytest.raises(ValueError, match=r"^N_h must be in \[1, 200\], got 10{20}$"):
+        hmpc.ControllerSettings(N_h=10**20)
+    with pytest.raises(TypeError, match="N_h: expected int, got bool"):
+        hmpc.ControllerSettings(N_h=True)
+    for field, value, message in [
+        ("velocity_weight", 1e308, r"velocity_weight must be in \[0, 1e\+06\], got 1e\+308"),
+        ("position_tolerance", 1e-300, r"position_tolerance must be in \[1e-06, 1\] m"),
+        ("regularisation_accel_fraction", 1e-300, r"regularisation_accel_fraction must be in"),
+        ("servo_position_error", 1e308, r"servo_position_error must be in \[0, 1\] rad"),
+    ]:
+        s = hmpc.ControllerSettings(**{field: value})
+        with pytest.raises(ValueError, match=message):
+            s.validate()
+
+
+def test_settings_fields_are_the_settings_file_keys():
+    s = hmpc.ControllerSettings(planner_horizon=3.0, hierarchy_mode="refined", qp_hot_start=False)
+    d = s.as_dict()
+    assert d["planner_horizon"] == 3.0 and d["qp_hot_start"] is False
+    assert d["hierarchy_mode"] == hmpc.HierarchyMode.refined
+    again = hmpc.parse_controller_settings(
+        "planner_horizon: 3\nhierarchy_mode: refined\nqp_hot_start: false\n")
+    assert again.as_dict() == d
 
 
 def test_settings_copy_and_pickle():

@@ -32,8 +32,8 @@ namespace hmpc {
 enum class ControlStatus {
   Ok,             ///< the controller's QP answer was applied
   Fallback,       ///< a fallback command was applied (see FallbackReason)
-  RejectedState,  ///< t or the measured state was non-finite, or the state wrong-sized: zero
-                  ///< command
+  RejectedState,  ///< t outside the accepted span (accepts_step_time), or the measured
+                  ///< state non-finite or wrong-sized: zero command
 };
 const char* to_string(ControlStatus s);
 
@@ -65,7 +65,7 @@ const char* to_string(FallbackReason r);
 /// brakes) charges the rest to the stage it ended in. total is the whole
 /// call; the stages sum to it up to rounding.
 struct StepTimings {
-  double planning = 0.0;  ///< the planner's update (ControllerSettings::planner_horizon)
+  double planning = 0.0;  ///< the planner's update (PlannerSettings::horizon)
   double nominal = 0.0;
   double linearisation = 0.0;
   double priority = 0.0;
@@ -90,6 +90,20 @@ struct ControlOutput {
   StepTimings timings;                       ///< of this step, us
 };
 
+/// The times step() accepts, s. |t| <= kMaxStepTime, so that t + k dt keeps
+/// a resolution far below any control period; and, after an accepted step
+/// at t_last, t_last <= t <= t_last + kMaxTimeAdvance: time does not run
+/// backwards, and a jump longer than the longest planner horizon is no
+/// longer a control loop. reset() forgets t_last (a new time base).
+inline constexpr double kMaxStepTime = 1e9;
+inline constexpr double kMaxTimeAdvance = 60.0;
+/// Whether step() accepts time t after an accepted step at t_last (`first`:
+/// no step accepted since construction or reset()).
+constexpr bool accepts_step_time(double t, double t_last, bool first) noexcept {
+  if (!(t >= -kMaxStepTime && t <= kMaxStepTime)) return false;  // NaN too
+  return first || (t >= t_last && t - t_last <= kMaxTimeAdvance);
+}
+
 /// Predicted joint trajectories of the last step (for tests and plots):
 /// q, qdot at steps 0..N (column k), qddot at steps 0..N-1.
 struct Prediction {
@@ -105,14 +119,15 @@ class Controller {
   virtual ~Controller() = default;
   virtual ControllerKind kind() const = 0;
   /// One control period at time t (s), measured joint state (q, v).
-  /// The reference is sampled at t + k dt for k = 1..N; with
-  /// ControllerSettings::command_delay the controller plans from the state
+  /// A time outside accepts_step_time() is RejectedState. The reference is sampled at t + k dt for
+  /// k = 1..N; with ArmInterfaceSettings::command_delay the controller plans from the state
   /// predicted at t + dt under its pending command, and samples the
   /// reference at t + dt + k dt. No allocation, no throw.
   virtual ControlStatus step(double t, const Eigen::Ref<const Vector>& q,
                              const Eigen::Ref<const Vector>& v, const TaskReference& reference,
                              ControlOutput& out) noexcept = 0;
-  /// Forget warm starts (e.g. after a jump in the state).
+  /// Forget warm starts (e.g. after a jump in the state) and the last step's
+  /// time: the next step may start a new time base.
   virtual void reset() noexcept = 0;
   /// The trajectory the last step's model was linearised along: hmpc's high
   /// level's prediction (N_h + 1 columns) or, with HierarchyMode::ShiftedPlan, the

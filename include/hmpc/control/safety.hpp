@@ -45,7 +45,7 @@ Margins limit_margins(const ControllerSettings& settings);
 
 /// The limits a controller keeps the measured state in: `robot`'s position
 /// limits moved inward by margin_q and velocity limits lowered by margin_v
-/// (ControllerSettings::margin_sigmas has both); acceleration limits
+/// (ArmInterfaceSettings::margin_sigmas has both); acceleration limits
 /// unchanged; unbounded joints stay unbounded. Equal to `robot` bit for bit
 /// with zero margins. Throws std::invalid_argument naming the settings field
 /// and the joint when a margin leaves a joint less than a tenth of its

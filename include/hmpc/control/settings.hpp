@@ -75,18 +75,9 @@ enum class Preset {
 Preset preset_from_string(const std::string& s);
 const char* to_string(Preset p);
 
-struct ControllerSettings {
-  /// The preset these settings were started from (preset_settings()). Not a
-  /// switch by itself: with Preset::Paper, validate() checks that every field
-  /// the paper preset forces still holds its value, so a run reported as
-  /// "paper" is Algorithm 1.
-  Preset preset = Preset::Default;
-
-  double dt = 0.01;  ///< control period and prediction step, s, in [1e-4, 1]
-  int N_h = 10;      ///< high-level horizon (steps); also the `mpc` horizon
-  int N_l = 10;      ///< low-level horizon (steps)
-
-  // --- cost weights (each term is a squared error divided by a tolerance^2) ---
+/// The task rows' costs (docs/formulation.md, section 3): every term is a
+/// squared error divided by a tolerance^2.
+struct TaskCostSettings {
   /// Position error that costs as much as one unit of regularisation, m.
   double position_tolerance = 1e-3;
   /// Orientation error that costs the same, rad.
@@ -95,42 +86,8 @@ struct ControllerSettings {
   /// |v - v_ref|^2 is velocity_weight * dt^2 / position_tolerance^2
   /// (a velocity error held for one step counts like the pose error it makes).
   double velocity_weight = 1.0;
-  /// Joint acceleration regularisation: |qddot|^2 / (acceleration_scale)^2 with
-  /// acceleration_scale = regularisation_accel_fraction * a_max (rad/s^2).
-  double regularisation_accel_fraction = 10.0;
-  /// Joint velocity regularisation: |qdot - qdot_ff|^2 / (velocity_scale)^2,
-  /// velocity_scale = regularisation_velocity_fraction * v_max (rad/s), at
-  /// every step k = 1..N. Damps motion near singularities and momentum the
-  /// short horizon cannot see (paper's R term; qdot_ff:
-  /// regularisation_velocity_feedforward).
-  double regularisation_velocity_fraction = 0.3;
-  /// true: qdot_ff,k (nv, rad/s) is the joint velocity that follows the
-  /// high-priority reference velocity at step k, the least-squares
-  /// solution of sum_i w_i (J_i qdot - xdot_ref,k,i)^2 + |qdot|^2_{R_v M_k}
-  /// over the high-priority directions i (w_i = 1/position_tolerance^2 or
-  /// 1/orientation_tolerance^2, J the model the level's prediction uses
-  /// over step k), so the damping resists motion beyond what the
-  /// task needs instead of the motion the task needs, and a slow arm does
-  /// not lag. M_k is diagonal, 1 + regularisation_velocity_limit_weight
-  /// (d / ramp)^2 per joint: a joint whose limit-margin look-ahead lies d
-  /// deep in its band (ramp = half the band) takes a smaller share of that
-  /// velocity. false: qdot_ff = 0, the paper's R on qdot
-  /// (docs/formulation.md, section 3).
-  bool regularisation_velocity_feedforward = true;
-  /// The weight of the limit-margin band in qdot_ff's split between joints
-  /// (above), >= 0, 0 = none; no effect with limit_margin_fraction = 0.
-  double regularisation_velocity_limit_weight = 100.0;
-  /// Acceleration-change (jerk) penalty sum_k |a_k - a_{k-1}|^2 / (a_max dt / tau)^2
-  /// over the horizon, k = 0..N-1, a_{-1} the acceleration applied over the
-  /// last period, on levels with N > 1 only (with N = 1, hqp, the term is a
-  /// low-pass filter on the command, not a smoothness cost of a planned
-  /// trajectory, and it destabilises the loop). tau = regularisation_jerk_time
-  /// (s): a jerk of a_max / tau (a_max reached from zero in tau) costs per
-  /// step as much as a position error of position_tolerance; 0 disables it.
-  /// With error_saturation it stops the command from chattering between the
-  /// acceleration bounds when the task is out of reach or singular (why
-  /// this value: docs/formulation.md, "Why these defaults").
-  double regularisation_jerk_time = 0.003;
+  /// Terminal-step weight multiplier on the pose rows (1 = none).
+  double terminal_weight = 1.0;
   /// Pose-error saturation, in tolerances (0 = off). Each step's free-response
   /// pose error (the error if the joint accelerations were zero: y0_k - yref_k,
   /// k = 1..N) is shortened, direction kept, so that its weighted norm over
@@ -149,97 +106,143 @@ struct ControllerSettings {
   /// The weighted baseline `mpc`: secondary directions weighted by this
   /// factor relative to the high-priority ones (weights squared ratio).
   double mpc_secondary_ratio = 1e-2;
-  /// Terminal-step weight multiplier on the pose rows (1 = none).
-  double terminal_weight = 1.0;
-  /// Joint-limit margin (docs/formulation.md, "Limit margin"): on every level
-  /// that tracks secondary directions (hmpc's and hqp's low levels, mpc), a
-  /// joint whose predicted look-ahead position (free response, steps k =
-  /// 1..N, see limit_margin_lookahead) lies within limit_margin_fraction of
-  /// its range from a position limit costs (d / limit_margin_tolerance)^2
-  /// per step, d (rad) its depth into that band, weighted like a secondary
-  /// direction (mpc: times mpc_secondary_ratio). So the secondary task gives
-  /// way before it drives a joint into a limit that the high-priority task
-  /// may need later; the high level is untouched, and hmpc's priority rows
-  /// still bound the low level. In [0, 0.5); 0 = off.
-  double limit_margin_fraction = 0.1;
-  /// Depth into the margin band (rad, > 0) that costs as much as a
-  /// secondary orientation error of orientation_tolerance.
-  double limit_margin_tolerance = 0.3;
-  /// Look-ahead of the limit margin, in braking times, in [0, 10]: the band
-  /// is tested and penalised on q_k,i + T_i v_k,i instead of q_k,i, with
-  /// T_i = limit_margin_lookahead v_max,i / a_max,i (s; v_max / a_max is the
-  /// time joint i needs to stop from full speed). So a joint that moves
-  /// toward a limit is slowed before it enters the band, and one already in
-  /// the band is led out at a velocity of about depth / T_i instead of
-  /// within the 0.1 s horizon (docs/formulation.md, "Limit margin").
-  double limit_margin_lookahead = 1.0;
+};
 
-  // --- planner (docs/formulation.md, "Planner") ---
-  /// Look-ahead of the planner, s, in [0, 60]; 0 = off. When
-  /// on, every planner_period the controller plans the joint motion over
-  /// the next planner_horizon seconds from the state it controls: the
-  /// oracle's sequential convex programming (docs/oracle.md) on knots
-  /// planner_dt apart, under the controller's joint limits, with the
-  /// kinematics re-linearised along the plan, warm-started from the last
-  /// plan. Its cost is the high-priority pose error over the tolerances,
-  /// plus planner_secondary_weight times the secondary one. Every level
-  /// then pulls its predicted motion toward the plan (planner_weight). It
-  /// sees what a 0.1 s horizon cannot: a slow joint that must start a long
-  /// acceleration early, a limit the path will need later. Its storage is
-  /// sized when the controller is built: a replanning allocates nothing,
-  /// but takes milliseconds (docs/performance.md, "The planner").
-  double planner_horizon = 2.0;
-  /// Knot spacing of the plan, s, in [dt, 1]; at most 1000 knots over
-  /// planner_horizon. Also the time constant of the pull's position part.
-  double planner_dt = 0.1;
-  /// Replanning period, s, in [dt, planner_horizon].
-  double planner_period = 0.1;
+/// The joint-space regularisation of every level (docs/formulation.md,
+/// section 3).
+struct RegularisationSettings {
+  /// Joint acceleration regularisation: |qddot|^2 / (acceleration_scale)^2 with
+  /// acceleration_scale = accel_fraction * a_max (rad/s^2).
+  double accel_fraction = 10.0;
+  /// Joint velocity regularisation: |qdot - qdot_ff|^2 / (velocity_scale)^2,
+  /// velocity_scale = velocity_fraction * v_max (rad/s), at every step k =
+  /// 1..N. Damps motion near singularities and momentum the short horizon
+  /// cannot see (paper's R term; qdot_ff: velocity_feedforward).
+  double velocity_fraction = 0.3;
+  /// true: qdot_ff,k (nv, rad/s) is the joint velocity that follows the
+  /// high-priority reference velocity at step k, the least-squares
+  /// solution of sum_i w_i (J_i qdot - xdot_ref,k,i)^2 + |qdot|^2_{R_v M_k}
+  /// over the high-priority directions i (w_i = 1/position_tolerance^2 or
+  /// 1/orientation_tolerance^2, J the model the level's prediction uses
+  /// over step k), so the damping resists motion beyond what the task needs
+  /// instead of the motion the task needs, and a slow arm does not lag. M_k
+  /// is diagonal, 1 + velocity_limit_weight (d / ramp)^2 per joint: a joint
+  /// whose limit-margin look-ahead lies d deep in its band (ramp = half the
+  /// band) takes a smaller share of that velocity. false: qdot_ff = 0, the
+  /// paper's R on qdot (docs/formulation.md, section 3).
+  bool velocity_feedforward = true;
+  /// The weight of the limit-margin band in qdot_ff's split between joints
+  /// (above), >= 0, 0 = none; no effect with LimitMarginSettings::fraction = 0.
+  double velocity_limit_weight = 100.0;
+  /// Acceleration-change (jerk) penalty sum_k |a_k - a_{k-1}|^2 / (a_max dt / tau)^2
+  /// over the horizon, k = 0..N-1, a_{-1} the acceleration applied over the
+  /// last period, on levels with N > 1 only (with N = 1, hqp, the term is a
+  /// low-pass filter on the command, not a smoothness cost of a planned
+  /// trajectory, and it destabilises the loop). tau = jerk_time (s): a jerk
+  /// of a_max / tau (a_max reached from zero in tau) costs per step as much
+  /// as a position error of position_tolerance; 0 disables it. With
+  /// error_saturation it stops the command from chattering between the
+  /// acceleration bounds when the task is out of reach or singular (why
+  /// this value: docs/formulation.md, "Why these defaults").
+  double jerk_time = 0.003;
+};
+
+/// The joint-limit margin (docs/formulation.md, "Limit margin"): on every
+/// level that tracks secondary directions (hmpc's and hqp's low levels,
+/// mpc), a joint whose predicted look-ahead position (free response, steps
+/// k = 1..N) lies within `fraction` of its range from a position limit costs
+/// (d / tolerance)^2 per step, d (rad) its depth into that band, weighted
+/// like a secondary direction (mpc: times mpc_secondary_ratio). So the
+/// secondary task gives way before it drives a joint into a limit that the
+/// high-priority task may need later; the high level is untouched, and
+/// hmpc's priority rows still bound the low level.
+struct LimitMarginSettings {
+  /// The band, a fraction of each joint's range, in [0, 0.5); 0 = off.
+  double fraction = 0.1;
+  /// Depth into the band (rad, > 0) that costs as much as a secondary
+  /// orientation error of orientation_tolerance.
+  double tolerance = 0.3;
+  /// Look-ahead in braking times, in [0, 10]: the band is tested and
+  /// penalised on q_k,i + T_i v_k,i instead of q_k,i, with T_i = lookahead
+  /// v_max,i / a_max,i (s; v_max / a_max is the time joint i needs to stop
+  /// from full speed). So a joint that moves toward a limit is slowed before
+  /// it enters the band, and one already in the band is led out at a
+  /// velocity of about depth / T_i instead of within the 0.1 s horizon.
+  double lookahead = 1.0;
+};
+
+/// The planner (docs/formulation.md, "Planner"). When on (horizon > 0),
+/// every `period` the controller plans the joint motion over the next
+/// `horizon` seconds from the state it controls: sequential convex
+/// programming (the oracle's, docs/oracle.md) on knots `dt` apart, under the
+/// controller's joint limits, with the kinematics re-linearised along the
+/// plan, warm-started from the last plan. Its cost is the high-priority pose
+/// error over the tolerances, plus `secondary_weight` times the secondary
+/// one. Every level then pulls its predicted motion toward the plan
+/// (`weight`). It sees what a 0.1 s horizon cannot: a slow joint that must
+/// start a long acceleration early, a limit the path will need later. Its
+/// storage is sized when the controller is built: a replanning allocates
+/// nothing, but takes milliseconds (docs/performance.md, "The planner").
+struct PlannerSettings {
+  /// Look-ahead, s, in [0, 60]; 0 = off.
+  double horizon = 2.0;
+  /// Knot spacing, s, in [ControllerSettings::dt, 1]; 2 to 1000 knots over
+  /// `horizon`. Also the time constant of the pull's position part.
+  double dt = 0.1;
+  /// Replanning period, s, in [ControllerSettings::dt, horizon].
+  double period = 0.1;
   /// Subproblems (QP solves) of one replanning, in [1, 100].
-  int planner_iterations = 3;
+  int iterations = 3;
   /// Weight of the pull toward the plan, times the velocity regularisation
-  /// R_v, >= 0 (finite): each level's cost gets
-  ///   f sum_k |(v_k - v_plan,k) + (q_k - q_plan,k) / planner_dt|^2_{planner_weight R_v}.
+  /// R_v: each level's cost gets
+  ///   f sum_k |(v_k - v_plan,k) + (q_k - q_plan,k) / dt|^2_{weight R_v}.
   /// f in [0, 1] is how well the plan keeps the task: 1 while its mean cost
   /// per knot c is at most 1 (an error of one completion tolerance at
   /// every knot), 1 / c^2 beyond, so that a plan that cannot keep the task
   /// (a target out of reach, a path past a singularity) no longer steers;
   /// at f = 0 the levels are those without a planner. f (linearly), and the
   /// plan the targets follow (along a smoothstep), move from the last
-  /// replanning's to the new one's over planner_period (docs/formulation.md,
-  /// "Planner").
-  double planner_weight = 100.0;
+  /// replanning's to the new one's over `period`.
+  double weight = 100.0;
   /// Weight of the secondary directions in the planner's cost, relative to
   /// the high-priority ones (weights squared ratio), in [0, 1].
-  double planner_secondary_weight = 1e-3;
-  /// Weight of the limit margin's band (limit_margin_fraction) in the
-  /// planner's cost, >= 0 (finite): a joint limit_margin_tolerance deep in
-  /// it costs this times a high-priority error of one completion tolerance
+  double secondary_weight = 1e-3;
+  /// Weight of the limit margin's band (LimitMarginSettings::fraction) in
+  /// the planner's cost: a joint LimitMarginSettings::tolerance deep in it
+  /// costs this times a high-priority error of one completion tolerance
   /// (0.01 m). So the plan, too, keeps off the limits where the task allows;
   /// it trades the high-priority error for the band at this rate, which is
-  /// why it stays small (docs/formulation.md, "Planner").
-  double planner_margin_weight = 0.02;
-  /// Weight rho of the accelerations in the planner's cost, finite and > 0:
-  /// each knot adds rho |a / a_max|^2, so one joint at full acceleration costs
-  /// rho times a high-priority error of one completion tolerance. The
-  /// task's residuals do not see the null space, so without it the few
-  /// subproblems of a replanning leave the plan's null-space accelerations
-  /// arbitrary, and the pull passes them to the arm (docs/formulation.md,
-  /// "Planner"). The oracle's own weight (OracleSettings) is far smaller.
-  double planner_acceleration_weight = 1e-3;
+  /// why it stays small.
+  double margin_weight = 0.02;
+  /// Weight rho of the accelerations in the planner's cost, > 0: each knot
+  /// adds rho |a / a_max|^2, so one joint at full acceleration costs rho
+  /// times a high-priority error of one completion tolerance. The task's
+  /// residuals do not see the null space, so without it the few subproblems
+  /// of a replanning leave the plan's null-space accelerations arbitrary,
+  /// and the pull passes them to the arm. The oracle's own weight
+  /// (OracleSettings) is far smaller.
+  double acceleration_weight = 1e-3;
+};
 
-  // --- hierarchy ---
-  PriorityMode priority_mode = PriorityMode::Inequality;
+/// How the levels are ordered and how the low level keeps the high level's
+/// result (docs/formulation.md, section 5).
+struct HierarchySettings {
+  /// What hmpc's step solves: the model sequence and e* (HierarchyMode).
+  HierarchyMode mode = HierarchyMode::ShiftedPlan;
+  /// How the low level keeps what the high level achieved (PriorityMode).
+  PriorityMode priority = PriorityMode::Inequality;
   /// Numerical slack of the priority rows, m or rad. Keep it tiny: it is
   /// granted again at every control step, so the high-priority error can
-  /// ratchet up by it each period (docs/formulation.md, section 5).
+  /// ratchet up by it each period.
   double priority_tolerance = 1e-8;
-  /// What hmpc's step solves: the model sequence and e* (HierarchyMode).
-  HierarchyMode hierarchy_mode = HierarchyMode::ShiftedPlan;
   /// The low level also keeps the high-priority cost terms (it then improves
   /// them with its better model, inside the priority constraint).
   bool low_level_keeps_high_cost = true;
+};
 
-  // --- the arm's joint interface (docs/plant.md, "Delay and margins") ---
+/// What the controller is told about the arm's joint interface
+/// (docs/plant.md, "Delay and margins"): a datasheet's figures.
+struct ArmInterfaceSettings {
   /// The arm applies each command one period after it was computed (a
   /// drive's one-sample delay). The controller then plans from the
   /// measured state predicted one period ahead under the command still
@@ -248,7 +251,7 @@ struct ControllerSettings {
   /// viable box of its first input is that of the predicted state.
   bool command_delay = false;
   /// Stated standard deviation of the measured joint positions (rad, in
-  /// [0, 1]) and velocities (rad/s, in [0, 10]): a sensor's datasheet figure.
+  /// [0, 1]) and velocities (rad/s, in [0, 10]).
   double position_noise = 0.0;
   double velocity_noise = 0.0;
   /// Stated bound of the joint servo's tracking-error change over one
@@ -256,26 +259,119 @@ struct ControllerSettings {
   /// true state can land from where a perfect servo would put it.
   double servo_position_error = 0.0;
   double servo_velocity_error = 0.0;
-  /// Gaussian quantile of the noise margin, >= 0 (4.5: a one-sided tail of
-  /// 3.4e-6 per sample). The controller keeps the measured state inside the
-  /// joint limits tightened by
+  /// Gaussian quantile of the noise margin, in [0, 10] (4.5: a one-sided
+  /// tail of 3.4e-6 per sample). The controller keeps the measured state
+  /// inside the joint limits tightened by
   ///   margin_q = margin_sigmas (position_noise + dt velocity_noise) + servo_position_error, rad
   ///   margin_v = margin_sigmas velocity_noise + servo_velocity_error, rad/s
   /// so that the true state stays inside the limits themselves
   /// (controller_limits(), safety.hpp; docs/plant.md has the derivation).
   double margin_sigmas = 4.5;
+};
 
-  // --- QP ---
+/// Every level's QP solver.
+struct QpLoopSettings {
   /// QpSettings::max_iterations of every level's solver (dual active set:
   /// working-set changes; qpOASES: nWSR; ProxQP: max_iter).
-  int qp_max_iterations = 1000;
-  bool qp_hot_start = true;
+  int max_iterations = 1000;
+  bool hot_start = true;
+};
 
-  /// Throws std::invalid_argument naming the field when out of range, or
-  /// when preset is Paper and a field it forces differs from its value; the
-  /// message starts with the field's name.
+/// The one set of controller parameters, in components that each part of
+/// the controller reads on its own. setting_fields() describes every field
+/// (its settings-file key, range, unit); docs/settings.md lists them, and
+/// docs/formulation.md opens with the few a user normally changes.
+struct ControllerSettings {
+  /// The preset these settings were started from (preset_settings()). Not a
+  /// switch by itself: with Preset::Paper, validate() checks that every field
+  /// the paper preset forces still holds its value, so a run reported as
+  /// "paper" is Algorithm 1.
+  Preset preset = Preset::Default;
+
+  double dt = 0.01;  ///< control period and prediction step, s, in [1e-4, 1]
+  int N_h = 10;      ///< high-level horizon (steps), in [1, 200]; also the `mpc` horizon
+  int N_l = 10;      ///< low-level horizon (steps), in [1, N_h]
+
+  TaskCostSettings task;
+  RegularisationSettings regularisation;
+  LimitMarginSettings limit_margin;
+  PlannerSettings planner;
+  HierarchySettings hierarchy;
+  ArmInterfaceSettings arm;
+  QpLoopSettings qp;
+
+  /// Throws std::invalid_argument when a field is out of its range
+  /// (setting_fields()), breaks a rule between fields (N_l <= N_h, the
+  /// planner's knots and period), or, with preset Paper, differs from a
+  /// field the preset forces. The message starts with the field's
+  /// settings-file key.
   void validate() const;
 };
+
+/// One field of ControllerSettings as a settings file, the Python bindings
+/// and docs/settings.md name it: the single description from which the
+/// range checks of validate(), the YAML reader and writer
+/// (hmpc/io/settings_file.hpp), the bindings and the docs table are made.
+class SettingField {
+ public:
+  enum class Type { Real, Integer, Boolean, Choice };
+
+  const char* key = "";  ///< settings-file key and Python name, e.g. "planner_horizon"
+  const char* component =
+      "";                   ///< ControllerSettings member holding it ("planner"), "" at top level
+  const char* member = "";  ///< its name in the component ("horizon")
+  Type type = Type::Real;
+  /// Real and Integer: the range [min, max] (an open end where min_open,
+  /// max_open); rules between fields (planner_dt >= dt, ...) are validate()'s.
+  double min = 0.0, max = 0.0;
+  bool min_open = false, max_open = false;
+  const char* unit = "";     ///< "s", "m", "rad", "rad/s", "" for none
+  const char* summary = "";  ///< one line: what it does (docs, --help, Python)
+  /// One of the few settings a user normally changes (docs/formulation.md).
+  bool common = false;
+  /// Choice: the names it takes, "|"-separated.
+  const char* choices = "";
+
+  /// The value as text: "%.17g" for Real (so that it reads back exactly),
+  /// the integer, "true"/"false", the choice's name.
+  std::string text(const ControllerSettings& s) const;
+  /// Real, Integer, Boolean (0 or 1): the value as a number.
+  double number(const ControllerSettings& s) const;
+  /// Set a Real, Integer (value must be integral and in int's range) or
+  /// Boolean (0 or 1) field; throws std::invalid_argument "KEY: ..." on a
+  /// type it does not take. Not range-checked (check() does).
+  void set_number(ControllerSettings& s, double value) const;
+  /// Set a Choice field by name (std::invalid_argument listing the names).
+  void set_choice(ControllerSettings& s, const std::string& name) const;
+  /// Throws std::invalid_argument "KEY must be in [MIN, MAX] UNIT, got X"
+  /// when a Real or Integer field is outside its range (not finite, too).
+  void check(const ControllerSettings& s) const;
+  /// "[MIN, MAX] UNIT", or the choices, for messages and docs.
+  std::string range_text() const;
+
+ private:
+  friend struct SettingFieldTable;  // setting_fields() (src/control/settings.cpp)
+  // The field's storage: the one of these its type needs.
+  double& (*real_ref_)(ControllerSettings&) = nullptr;
+  int& (*int_ref_)(ControllerSettings&) = nullptr;
+  bool& (*bool_ref_)(ControllerSettings&) = nullptr;
+  std::string (*choice_get_)(const ControllerSettings&) = nullptr;
+  void (*choice_set_)(ControllerSettings&, const std::string&) = nullptr;
+};
+
+/// Every field of ControllerSettings but `preset`, in the order of the
+/// struct and its components.
+const std::vector<SettingField>& setting_fields();
+/// The field of that settings-file key, or nullptr.
+const SettingField* find_setting_field(const std::string& key);
+/// The settings that differ from `base`, as a settings file (`key: value`
+/// lines, a `preset:` line first when it differs), so that
+/// parse_controller_settings(to_settings_yaml(s, base), ..., base) == s.
+std::string to_settings_yaml(const ControllerSettings& s,
+                             const ControllerSettings& base = ControllerSettings{});
+/// docs/settings.md's table (markdown): every field with its key, default,
+/// range and unit, and summary; the common ones first.
+std::string settings_markdown();
 
 /// The settings of a preset: Default is ControllerSettings{}; Paper is the
 /// defaults with every field of paper_preset_fields() at its paper value.

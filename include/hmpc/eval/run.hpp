@@ -218,6 +218,8 @@ struct RunSummary {
   /// The controller's settings preset and modes, by name (to_string of
   /// ControllerSettings::preset, hierarchy_mode, priority_mode).
   std::string preset, hierarchy_mode, priority_mode;
+  /// TaskSpec::speed: how much faster than its file the task ran.
+  double task_speed = 1.0;
   int dof = 0;
   int steps = 0;
   double dt = 0;

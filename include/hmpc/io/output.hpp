@@ -55,13 +55,41 @@ class Interrupted : public std::runtime_error {
 /// Throw Interrupted if `stop` (may be null) is set.
 void throw_if_stopped(const StopFlag* stop);
 
+/// While one exists (the CLI holds one for the whole command), every file
+/// the loaders read (robot, task and settings files, URDFs) is noted by its
+/// device and inode, and check_output_file() refuses to write over any of
+/// them. Without one, nothing is noted (a library user's process may well
+/// read a file and later write it on purpose). Guards nest; thread-safe.
+class InputGuard {
+ public:
+  InputGuard();
+  ~InputGuard();
+  InputGuard(const InputGuard&) = delete;
+  InputGuard& operator=(const InputGuard&) = delete;
+};
+
+/// Note `file` (an input just opened, its fstat's device and inode) while
+/// an InputGuard exists; a no-op otherwise.
+void note_input(const std::filesystem::path& file, unsigned long long device,
+                unsigned long long inode);
+
+/// Whether `target` may be written by an AtomicFile: absent, or a regular
+/// file that is not an input noted under an InputGuard. An existing
+/// symlink, FIFO, device, socket or directory is never renamed over, and no
+/// input is overwritten: each throws InputError(target, field, ...) (exit
+/// status 2) saying what is there. Called by AtomicFile's constructor and
+/// its commit, and by commands before their work starts.
+void check_output_file(const std::filesystem::path& target, const std::string& field = "");
+
 /// One output file, written atomically. The text goes to ".NAME.tmp.PID" in
 /// the target's directory (created with O_EXCL: never through a symlink);
 /// every write is checked; commit() flushes, fsyncs and closes it (each
-/// checked) and renames it to NAME, replacing any file (or symlink) of that
-/// name. Destroyed without a commit (an exception, a stop), the temporary
-/// file is removed and NAME is left as it was. Throws WriteError on any
-/// failure, Interrupted when `stop` is set at a write or at the commit.
+/// checked) and renames it to NAME, replacing a regular file of that name.
+/// NAME must pass check_output_file(), at construction and again just
+/// before the rename. Destroyed without a commit (an exception, a stop),
+/// the temporary file is removed and NAME is left as it was. Throws
+/// WriteError on any failure, InputError when check_output_file() refuses
+/// NAME, Interrupted when `stop` is set at a write or at the commit.
 class AtomicFile {
  public:
   explicit AtomicFile(std::filesystem::path target, const StopFlag* stop = nullptr);

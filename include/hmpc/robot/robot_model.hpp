@@ -26,6 +26,18 @@ struct JointLimits {
   Vector a_max;  ///< rad/s^2, > 0; |qddot| <= a_max
 };
 
+/// The rigid body one chain joint moves: its child link with every link
+/// fixed to it or locked below it (before the next chain joint), as the
+/// physics plant simulates it. Mass in kg, the centre of mass in the
+/// joint's frame (m), the rotational inertia about the centre of mass in
+/// the joint's frame (kg m^2).
+struct BodyInertia {
+  std::string link;  ///< the URDF link the joint moves (its child link)
+  double mass = 0.0;
+  Vector3 com = Vector3::Zero();
+  Matrix3 inertia = Matrix3::Zero();
+};
+
 /// Paper's evaluation limits (section IV): +-2.75 rad, 2.0 rad/s, 0.5 rad/s^2.
 struct DefaultLimits {
   static constexpr double position = 2.75;
@@ -43,6 +55,20 @@ struct RobotBounds {
   /// m: a module's length, and in a URDF each joint's distance from the one
   /// before it and the ee frame's from the last joint.
   static constexpr double max_segment_length = 10.0;
+  /// Each joint's limits as the model ends up with them (from the robot
+  /// file, else the URDF, else DefaultLimits), checked by effect: a range
+  /// outside these makes the controllers' QPs ill-scaled or overflows what
+  /// is computed from it (the home rule, the margins). Position: |lower|,
+  /// |upper| <= max_position (rad, or m for a prismatic joint) and upper -
+  /// lower >= min_range; velocity in [min_rate, max_velocity] rad/s;
+  /// acceleration in [min_rate, max_acceleration] rad/s^2; effort in
+  /// [0, max_effort] N m (0: none given; only the physics plant reads it).
+  static constexpr double max_position = 100.0;
+  static constexpr double min_range = 1e-3;
+  static constexpr double min_rate = 1e-3;
+  static constexpr double max_velocity = 1e3;
+  static constexpr double max_acceleration = 1e4;
+  static constexpr double max_effort = 1e5;
 };
 
 /// The rule that picks a home when a robot file gives none (docs/modules.md,
@@ -167,6 +193,10 @@ class RobotModel {
   /// Upper bound of the distance from the first joint axis to the ee frame,
   /// m: sum of the chain's segment lengths (scale for regularisation, sweeps).
   double reach() const;
+  /// The body each chain joint moves, in chain order (size nv): what the
+  /// URDF's <inertial> elements give (a link without one, or with one that
+  /// urdfdom cannot read, adds nothing: mass 0).
+  std::vector<BodyInertia> moving_bodies() const;
 
   struct Impl;
   const Impl& impl() const { return *impl_; }

@@ -114,7 +114,7 @@ class Plant {
   /// where the controller's joint double integrator puts it (the joint
   /// servo's tracking-error change over a period): position (rad) and
   /// velocity (rad/s); 0 on the kinematic plant. The controller's limit
-  /// margins take it in (ControllerSettings::servo_position_error).
+  /// margins take it in (ArmInterfaceSettings::servo_position_error).
   virtual double stated_position_error() const noexcept = 0;
   virtual double stated_velocity_error() const noexcept = 0;
 
@@ -168,6 +168,18 @@ class KinematicPlant final : public Plant {
 /// at home plus the drive's rotor inertia, so that every joint of every arm
 /// has about the same error dynamics e'' + 2 zeta w e' + w^2 e = 0.
 /// docs/plant.md has the values and why.
+/// The rigid bodies the physics plant takes (RobotModel::moving_bodies(),
+/// checked when a MujocoPlant is built; InputError naming the robot file):
+/// each moving body's mass in [min_mass, max_mass] kg, every entry of its
+/// inertia within +-max_inertia kg m^2, its centre of mass within
+/// RobotBounds::max_segment_length of its joint. Outside them MuJoCo
+/// refuses the model or the simulation diverges at its first tick.
+struct PhysicsBounds {
+  static constexpr double min_mass = 1e-6;
+  static constexpr double max_mass = 1e4;
+  static constexpr double max_inertia = 1e4;
+};
+
 struct ServoSettings {
   double rate = 1000.0;     ///< servo rate = physics rate, Hz, in [100, 20000]; dt * rate integer
   double bandwidth = 50.0;  ///< w, rad/s, > 0, w / rate <= 0.2

@@ -62,6 +62,23 @@ inline constexpr double kAngularLimitRadius = 0.1;
 /// Timing limits of a waypoint trajectory. Every segment is timed by all four:
 /// the linear ones bound |v|, |a| of the position, the angular ones bound
 /// |w|, |dw| of the orientation (needed for segments that only rotate).
+/// The ranges a task file's numbers must lie in (checked by the loader,
+/// FILE:LINE: FIELD; docs/tasks.md): beyond them a path overflows, or its
+/// speeds leave the QPs ill-scaled. Lengths in m, angles in rad, times in s.
+struct TaskBounds {
+  static constexpr double max_length = 10.0;               ///< spiral radius and |pitch|
+  static constexpr double max_turns = 1000.0;              ///< spiral turns, > 0
+  static constexpr double min_duration = 1e-3;             ///< spiral duration
+  static constexpr double max_duration = 1e6;              ///< spiral duration, phase hold
+  static constexpr double max_coordinate = 100.0;          ///< |each waypoint coordinate|, m
+  static constexpr double max_angle = 100.0;               ///< |each rpy angle|, rad
+  static constexpr double min_rate = 1e-4;                 ///< every speed and acceleration limit
+  static constexpr double max_velocity = 10.0;             ///< m/s
+  static constexpr double max_acceleration = 1e3;          ///< m/s^2
+  static constexpr double max_angular_velocity = 100.0;    ///< rad/s
+  static constexpr double max_angular_acceleration = 1e4;  ///< rad/s^2
+};
+
 struct WaypointLimits {
   double max_velocity = 0.05;             ///< m/s, > 0
   double max_acceleration = 0.1;          ///< m/s^2, > 0
@@ -199,8 +216,23 @@ struct TaskSpec {
   TaskFrame frame = TaskFrame::Start;
   std::vector<TaskPhase> phases;  ///< at least one, contiguous, covering [0, duration]
   std::shared_ptr<const Trajectory> path;
+  /// How much faster than written the path runs (time_scaled(); the task
+  /// file's `speed:`): 1 as written, 2 in half the time.
+  double speed = 1.0;
   double duration() const { return path ? path->duration() : 0.0; }
 };
+
+/// The speeds a task may be run at (TaskSpec::speed): (0, max_speed]; and
+/// the scaled duration must stay at least TaskBounds::min_duration.
+inline constexpr double kMaxTaskSpeed = 100.0;
+
+/// `spec` run `speed` times faster: the same path in time duration / speed,
+/// every phase's window divided by `speed`, velocities times speed,
+/// accelerations times speed^2 (p_s(t) = p(speed t)). Scales compose
+/// (TaskSpec::speed is the product). Throws InputError (field "speed",
+/// the task's file) when the product leaves (0, kMaxTaskSpeed] or is not
+/// finite, or the scaled duration is below TaskBounds::min_duration.
+TaskSpec time_scaled(const TaskSpec& spec, double speed);
 
 /// A multi-phase task: path = PhasedTrajectory(start, phases), one TaskPhase
 /// per PhaseMotion with its window, priorities and gripper event. Phase names

@@ -186,11 +186,11 @@ void check_structured_build(const std::string& robot, bool fixed_model) {
            {detail::LevelRole::High, detail::LevelRole::Low, detail::LevelRole::Weighted})
         for (const int N : {1, 2, 10}) {
           ControllerSettings s;
-          s.terminal_weight = terminal;
-          s.regularisation_jerk_time = 0.01;
-          s.limit_margin_fraction = near_limit ? 0.1 : 0.0;
+          s.task.terminal_weight = terminal;
+          s.regularisation.jerk_time = 0.01;
+          s.limit_margin.fraction = near_limit ? 0.1 : 0.0;
           // The damping's target velocity has its own test (below).
-          s.regularisation_velocity_feedforward = false;
+          s.regularisation.velocity_feedforward = false;
           const bool priority = role == detail::LevelRole::Low;
           detail::Level level(model, s, N, role, priority, kQp);
           detail::Horizon h(N, nv, true);
@@ -246,9 +246,9 @@ TEST_P(LevelTest, LowLevelBuiltOnTheRefinementMatchesItsOwnBuild) {
     for (const int N : {1, 3, 10}) {
       SCOPED_TRACE("N " + std::to_string(N) + (keeps_high ? " nested" : " not nested"));
       ControllerSettings s;
-      s.terminal_weight = 4.0;
-      s.low_level_keeps_high_cost = keeps_high;
-      s.limit_margin_fraction = N == 10 ? 0.1 : 0.0;
+      s.task.terminal_weight = 4.0;
+      s.hierarchy.low_level_keeps_high_cost = keeps_high;
+      s.limit_margin.fraction = N == 10 ? 0.1 : 0.0;
       detail::Level refine(model, s, N, detail::LevelRole::High, false, kQp);
       detail::Level alone(model, s, N, detail::LevelRole::Low, true, kQp);
       detail::Level on(model, s, N, detail::LevelRole::Low, true, kQp);
@@ -305,16 +305,17 @@ TEST_P(LevelTest, LimitMarginIsHalfItsWeightTimesTheSquaredDepthIntoTheBand) {
          {detail::LevelRole::High, detail::LevelRole::Low, detail::LevelRole::Weighted}) {
       ControllerSettings s0, s1;
       // The band also weights the damping's target velocity (its own test).
-      s0.regularisation_velocity_feedforward = s1.regularisation_velocity_feedforward = false;
-      s0.limit_margin_fraction = 0.0;
-      s1.limit_margin_fraction = 0.15;
-      s1.limit_margin_tolerance = 0.02;
-      s1.limit_margin_lookahead = T;
+      s0.regularisation.velocity_feedforward = s1.regularisation.velocity_feedforward = false;
+      s0.limit_margin.fraction = 0.0;
+      s1.limit_margin.fraction = 0.15;
+      s1.limit_margin.tolerance = 0.02;
+      s1.limit_margin.lookahead = T;
       const LevelPair pair(model, s0, s1, N, role, rng);
       const detail::Level &l0 = pair.l0, &l1 = pair.l1;
-      const double wm = role == detail::LevelRole::High  ? 0.0
-                        : role == detail::LevelRole::Low ? 1.0 / (0.02 * 0.02)
-                                                         : s1.mpc_secondary_ratio / (0.02 * 0.02);
+      const double wm = role == detail::LevelRole::High ? 0.0
+                        : role == detail::LevelRole::Low
+                            ? 1.0 / (0.02 * 0.02)
+                            : s1.task.mpc_secondary_ratio / (0.02 * 0.02);
       EXPECT_DOUBLE_EQ(l1.model().wm, wm);
       EXPECT_EQ(l0.model().wm, 0.0);
       // T braking times: T_i = T v_max,i / a_max,i seconds, per joint.
@@ -376,9 +377,9 @@ TEST_P(LevelTest, VelocityFeedforwardIsTheWeightedLeastNormTaskVelocity) {
     for (const auto role :
          {detail::LevelRole::High, detail::LevelRole::Low, detail::LevelRole::Weighted}) {
       ControllerSettings s0, s1;
-      s0.regularisation_velocity_feedforward = false;
-      s0.limit_margin_fraction = s1.limit_margin_fraction = 0.15;
-      s1.regularisation_velocity_limit_weight = K;
+      s0.regularisation.velocity_feedforward = false;
+      s0.limit_margin.fraction = s1.limit_margin.fraction = 0.15;
+      s1.regularisation.velocity_limit_weight = K;
       const LevelPair pair(model, s0, s1, N, role, rng);
       const detail::Level &l0 = pair.l0, &l1 = pair.l1;
       const detail::Horizon& h = pair.h;
@@ -407,8 +408,8 @@ TEST_P(LevelTest, VelocityFeedforwardIsTheWeightedLeastNormTaskVelocity) {
           double c = 0.0;
           for (int i = 0; i < 6; ++i) {
             // The task's weights, not the level's (which may weigh 0).
-            const double w = i < 3 ? 1.0 / std::pow(s1.position_tolerance, 2)
-                                   : 1.0 / std::pow(s1.orientation_tolerance, 2);
+            const double w = i < 3 ? 1.0 / std::pow(s1.task.position_tolerance, 2)
+                                   : 1.0 / std::pow(s1.task.orientation_tolerance, 2);
             if (!d.high_mask[k - 1][i]) continue;
             const double e = h.J[k - 1].row(i).dot(v) -
                              d.sat_scale[2 * (k - 1) + i / 3] * d.yref[12 * (k - 1) + 6 + i];
@@ -453,8 +454,8 @@ TEST_P(LevelTest, PlanPullIsTheWeightedDistanceOfTheRolloutToThePlan) {
   for (const auto role :
        {detail::LevelRole::High, detail::LevelRole::Low, detail::LevelRole::Weighted}) {
     ControllerSettings s0, s1;
-    s1.planner_horizon = 3.0;
-    s1.planner_weight = 37.0;
+    s1.planner.horizon = 3.0;
+    s1.planner.weight = 37.0;
     detail::PlanTargets plan;
     plan.q = Matrix::NullaryExpr(nv, N, [&] { return u(rng); });
     plan.v = Matrix::NullaryExpr(nv, N, [&] { return u(rng); });
@@ -474,8 +475,8 @@ TEST_P(LevelTest, PlanPullIsTheWeightedDistanceOfTheRolloutToThePlan) {
       for (int k = 1; k <= N; ++k)
         for (int i = 0; i < nv; ++i) {
           const double r =
-              (V(i, k) - plan.v(i, k - 1)) + (Q(i, k) - plan.q(i, k - 1)) / s1.planner_dt;
-          c += 0.5 * plan.weight * s1.planner_weight * rv[i] * r * r;
+              (V(i, k) - plan.v(i, k - 1)) + (Q(i, k) - plan.q(i, k - 1)) / s1.planner.dt;
+          c += 0.5 * plan.weight * s1.planner.weight * rv[i] * r * r;
         }
       return c;
     };
@@ -504,8 +505,8 @@ TEST_P(LevelTest, AccelerationChangePenaltyIsTheSumOfSquaredChanges) {
   const RobotModel model = RobotModel::from_file(GetParam());
   const int nv = model.nv(), N = 10;
   ControllerSettings s0, s1;
-  s0.regularisation_jerk_time = 0.0;
-  s1.regularisation_jerk_time = 0.02;
+  s0.regularisation.jerk_time = 0.0;
+  s1.regularisation.jerk_time = 0.02;
   detail::Level l0(model, s0, N, detail::LevelRole::High, false, kQp);
   detail::Level l1(model, s1, N, detail::LevelRole::High, false, kQp);
   std::mt19937 rng(3);
@@ -527,7 +528,7 @@ TEST_P(LevelTest, AccelerationChangePenaltyIsTheSumOfSquaredChanges) {
       for (int j = 0; j < nv; ++j) {
         const double prev = k == 0 ? ap[j] : a[(k - 1) * nv + j];
         const double rj =
-            std::pow(s1.regularisation_jerk_time / (model.limits().a_max[j] * s1.dt), 2);
+            std::pow(s1.regularisation.jerk_time / (model.limits().a_max[j] * s1.dt), 2);
         c += 0.5 * rj * std::pow(a[k * nv + j] - prev, 2);
       }
     return c;
@@ -548,8 +549,8 @@ TEST_P(LevelTest, AccelerationChangePenaltyIsOffForAOneStepHorizon) {
   const RobotModel model = RobotModel::from_file(GetParam());
   const int nv = model.nv();
   ControllerSettings s0, s1;
-  s0.regularisation_jerk_time = 0.0;
-  s1.regularisation_jerk_time = 0.05;
+  s0.regularisation.jerk_time = 0.0;
+  s1.regularisation.jerk_time = 0.05;
   detail::Level l0(model, s0, 1, detail::LevelRole::High, false, kQp);
   detail::Level l1(model, s1, 1, detail::LevelRole::High, false, kQp);
   KinematicsData kin(model);
@@ -566,8 +567,8 @@ TEST_P(LevelTest, AccelerationChangePenaltyIsOffForAOneStepHorizon) {
 namespace {
 /// Weighted norms of the position and orientation parts of step k's error.
 std::pair<double, double> weighted_norms(const Vector& e, int k, const ControllerSettings& s) {
-  return {e.segment<3>(6 * k).norm() / s.position_tolerance,
-          e.segment<3>(6 * k + 3).norm() / s.orientation_tolerance};
+  return {e.segment<3>(6 * k).norm() / s.task.position_tolerance,
+          e.segment<3>(6 * k + 3).norm() / s.task.orientation_tolerance};
 }
 }  // namespace
 
@@ -597,8 +598,8 @@ TEST_P(LevelTest, ErrorSaturationShortensTheFreeResponseErrorOnly) {
     const Matrix3 R_start = exp3(Vector3(-0.8, 0.0, 0.6) * offset) * kin.R;
     const TaskReference ref(two_phase_task(), p_start, R_start);
     ControllerSettings off, on;
-    off.error_saturation = 0.0;
-    on.error_saturation = c;
+    off.task.error_saturation = 0.0;
+    on.task.error_saturation = c;
     const auto roles = {detail::LevelRole::High, detail::LevelRole::Low};
     std::vector<Vector> errs;
     for (const auto role : roles)

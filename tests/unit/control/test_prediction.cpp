@@ -36,7 +36,7 @@ TEST_P(PredictionTest, TimeVaryingModelPredictsTheRolloutBetterThanTheFixedOne) 
   // pose_errors measure against the level's targets; with the error
   // saturation those are moved toward the free response when the random
   // motion runs far from the still reference, which is no prediction error.
-  s.error_saturation = 0.0;
+  s.task.error_saturation = 0.0;
   const int N = s.N_l;
   const QpSolverFactory qp = [] { return make_qp_solver(QpBackend::QpOases); };
   detail::Level level(model, s, N, detail::LevelRole::High, false, qp);

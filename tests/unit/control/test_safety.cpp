@@ -163,10 +163,10 @@ TEST(Safety, ControllerLimitsAreTheRobotsMinusTheMarginsAndRefuseMarginsThatEatT
   EXPECT_EQ(same.q_max, L.q_max);
   EXPECT_EQ(same.q_min, L.q_min);
   EXPECT_EQ(same.v_max, L.v_max);
-  s.position_noise = 1e-3;
-  s.velocity_noise = 1e-2;
-  s.servo_position_error = 2e-4;
-  s.servo_velocity_error = 3e-3;
+  s.arm.position_noise = 1e-3;
+  s.arm.velocity_noise = 1e-2;
+  s.arm.servo_position_error = 2e-4;
+  s.arm.servo_velocity_error = 3e-3;
   const Margins m = limit_margins(s);
   EXPECT_DOUBLE_EQ(m.position, 4.5 * (1e-3 + 0.01 * 1e-2) + 2e-4);
   EXPECT_DOUBLE_EQ(m.velocity, 4.5 * 1e-2 + 3e-3);
@@ -178,7 +178,7 @@ TEST(Safety, ControllerLimitsAreTheRobotsMinusTheMarginsAndRefuseMarginsThatEatT
     EXPECT_DOUBLE_EQ(t.a_max[j], L.a_max[j]);
   }
   s = ControllerSettings{};
-  s.position_noise = 0.9;  // 4.05 rad of margin on a 5.5 rad range
+  s.arm.position_noise = 0.9;  // 4.05 rad of margin on a 5.5 rad range
   try {
     controller_limits(L, s);
     ADD_FAILURE() << "a margin larger than the range was accepted";
@@ -187,11 +187,11 @@ TEST(Safety, ControllerLimitsAreTheRobotsMinusTheMarginsAndRefuseMarginsThatEatT
     EXPECT_NE(std::string(e.what()).find("joint 0"), std::string::npos) << e.what();
   }
   s = ControllerSettings{};
-  s.servo_velocity_error = 1.9;
+  s.arm.servo_velocity_error = 1.9;
   EXPECT_THROW(controller_limits(L, s), std::invalid_argument);
   // A controller refuses such settings at setup.
   const RobotModel model = RobotModel::from_file("robots/B.yaml");
   s = ControllerSettings{};
-  s.position_noise = 0.9;
+  s.arm.position_noise = 0.9;
   EXPECT_THROW(make_controller(ControllerKind::Hmpc, model, s), std::invalid_argument);
 }

@@ -109,7 +109,7 @@ TEST(StepStages, StagesAreNonNegativeAndSumToAtMostTheTotal) {
 // With the planner off, no step is charged to it.
 TEST(StepStages, WithThePlannerOffNothingIsChargedToPlanning) {
   ControllerSettings s;
-  s.planner_horizon = 0.0;
+  s.planner.horizon = 0.0;
   for (ControllerKind kind : {ControllerKind::Hmpc, ControllerKind::Mpc, ControllerKind::Hqp}) {
     SCOPED_TRACE(to_string(kind));
     for (const StepTimings& t : step_timings(kind, s, 20)) {
@@ -123,7 +123,7 @@ TEST(StepStages, WithThePlannerOffNothingIsChargedToPlanning) {
 // no priority targets, no low level.
 TEST(StepStages, TheHighLevelAloneIsTheNominalStage) {
   ControllerSettings s;
-  s.hierarchy_mode = HierarchyMode::HighLevelOnly;
+  s.hierarchy.mode = HierarchyMode::HighLevelOnly;
   for (const StepTimings& t : step_timings(ControllerKind::Hmpc, s, 20)) {
     expect_accounted(t);
     EXPECT_GT(t.nominal, 0.0);

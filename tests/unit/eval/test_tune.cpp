@@ -229,13 +229,13 @@ TEST(Tune, TheStartPointIsRoundedLikeEveryCandidate) {
   const RobotModel e = RobotModel::from_file(shipped_path("robots/E.yaml"));
   RunOptions opt;
   opt.controller = ControllerKind::Hqp;
-  opt.settings.regularisation_accel_fraction = 10.123456;
+  opt.settings.regularisation.accel_fraction = 10.123456;
   TuneSettings ts;
   ts.budget = 0;
   const TuneResult r =
       tune({{&e, load_task(shipped_path("tasks/square.yaml")), "E/square"}}, opt, ts);
   EXPECT_EQ(r.history[0].values[0], 10.12);
-  EXPECT_EQ(r.history[0].settings.regularisation_accel_fraction, 10.12);
+  EXPECT_EQ(r.history[0].settings.regularisation.accel_fraction, 10.12);
 }
 
 TEST(ScoreCases, ARunThatThrowsIsRethrownAfterEveryWorkerEnded) {

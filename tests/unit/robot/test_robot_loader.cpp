@@ -242,8 +242,7 @@ TEST(RobotLoader, LockRefusesAJointThatIsNotThereOrAValueOutsideItsRange) {
     FAIL() << "lock outside the range accepted";
   } catch (const InputError& e) {
     EXPECT_EQ(e.field(), "lock.j2");
-    EXPECT_NE(e.message().find("outside the URDF's range [-2.000000, 2.000000]"), std::string::npos)
-        << e.what();
+    EXPECT_NE(e.message().find("outside the URDF's range [-2, 2]"), std::string::npos) << e.what();
   }
 }
 
@@ -427,8 +426,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"limits_pair_short.yaml", "limits.position[1]", 6, "expected [lower, upper]"},
         BadInput{"limits_each_negative.yaml", "limits.effort[1]", 5, "must be > 0, got -2"},
         BadInput{"limits_each_empty.yaml", "limits.acceleration", 5, "one value per joint"},
-        BadInput{"limits_home_outside_each.yaml", "home[1]", 4,
-                 "outside the limits [0.400000, 0.900000]"}));
+        BadInput{"limits_home_outside_each.yaml", "home[1]", 4, "outside the limits [0.4, 0.9]"}));
 
 TEST(RobotLoader, DescribeModularRobotChecksHome) {
   Module yaw;

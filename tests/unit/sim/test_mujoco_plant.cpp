@@ -371,3 +371,40 @@ TEST(MujocoPlant, StepDoesNotAllocate) {
   });
   EXPECT_EQ(n, 0);
 }
+
+// The bodies the physics plant simulates are checked before MuJoCo sees
+// them (PhysicsBounds): a moving body without mass (none given, or one
+// urdfdom cannot read), an absurd mass, inertia or centre of mass is an
+// InputError naming the robot file, `urdf`, its line and the link, on one
+// line (MuJoCo's own refusal was three lines without FILE:LINE, a NaN mass
+// 24 lines with urdfdom's raw output; 1e308 kg diverged at the first tick).
+TEST(Physics, AbsurdBodiesAreRefusedNamingTheRobotFileAndTheLink) {
+  const std::string dir = "tests/data/robot/physics/";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"zero_mass",
+       "link 'l1' (moved by joint 'j1', with the links fixed to it) has a mass of 0 kg"},
+      {"no_inertial", "has a mass of 0 kg (a link without <inertial>"},
+      {"nan_mass", "has a mass of 0 kg (a link without <inertial>"},
+      {"huge_mass",
+       "has a mass of 1e+308 kg; the physics plant needs each moving body's mass in "
+       "[1e-06, 10000] kg"},
+      {"huge_inertia", "has an inertia entry outside [-10000, 10000] kg m^2"},
+      {"far_com", "has its centre of mass more than 10 m from its joint"},
+  };
+  hmpc::set_log_handler([](hmpc::LogLevel, std::string_view) {});  // urdfdom's NaN warning
+  for (const auto& [name, expect] : cases) {
+    SCOPED_TRACE(name);
+    const RobotModel model = RobotModel::from_file(dir + name + ".yaml");  // kinematics load
+    try {
+      MujocoPlant plant(model, 0.01);
+      ADD_FAILURE() << "built";
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(what.rfind(dir + name + ".yaml:3: urdf: ", 0), 0u) << what;
+      EXPECT_NE(what.find(expect), std::string::npos) << what;
+      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    }
+  }
+  hmpc::set_log_handler(nullptr);
+  EXPECT_NO_THROW(MujocoPlant(RobotModel::from_file(dir + "good.yaml"), 0.01));
+}

@@ -464,4 +464,57 @@ TEST(SpiralForReach, ScalesTheDefaultSpiralLinearlyWithTheReach) {
 }
 
 }  // namespace
+// time_scaled: p_s(t) = p(S t), so the scaled velocity and acceleration are
+// the base's times S and S^2, checked against finite differences of the
+// scaled path itself; phases shrink with it; speeds compose; out-of-range
+// speeds are refused naming `speed`.
+TEST(TimeScaled, DerivativesMatchFiniteDifferencesAndPhasesShrink) {
+  const TaskSpec base = load_task("tasks/pick_place_side.yaml");
+  for (const double speed : {0.5, 2.0, 3.7}) {
+    SCOPED_TRACE(speed);
+    const TaskSpec s = time_scaled(base, speed);
+    EXPECT_DOUBLE_EQ(s.duration(), base.duration() / speed);
+    EXPECT_DOUBLE_EQ(s.speed, speed);
+    ASSERT_EQ(s.phases.size(), base.phases.size());
+    for (std::size_t i = 0; i < s.phases.size(); ++i) {
+      EXPECT_DOUBLE_EQ(s.phases[i].t_begin, base.phases[i].t_begin / speed);
+      EXPECT_DOUBLE_EQ(s.phases[i].t_end, base.phases[i].t_end / speed);
+    }
+    const double h = 1e-6;
+    for (double t = 0.01; t < s.duration(); t += s.duration() / 37) {
+      TaskSample a, b, c, ref;
+      s.path->sample(t - h, a);
+      s.path->sample(t, b);
+      s.path->sample(t + h, c);
+      base.path->sample(speed * t, ref);
+      EXPECT_LT((b.p - ref.p).norm(), 1e-12);
+      EXPECT_LT(((c.p - a.p) / (2 * h) - b.v).norm(), 1e-5 * (1 + b.v.norm()));
+      EXPECT_LT(((c.v - a.v) / (2 * h) - b.a).norm(), 1e-4 * (1 + b.a.norm()));
+      EXPECT_LT((b.v - speed * ref.v).norm(), 1e-12);
+      EXPECT_LT((b.w - speed * ref.w).norm(), 1e-12);
+      EXPECT_LT((b.dw - speed * speed * ref.dw).norm(), 1e-9);
+      EXPECT_EQ(b.phase, ref.phase);
+    }
+  }
+  EXPECT_DOUBLE_EQ(time_scaled(time_scaled(base, 2.0), 1.5).speed, 3.0);
+  for (const double bad : {0.0, -1.0, 101.0, std::nan(""), HUGE_VAL}) {
+    try {
+      time_scaled(base, bad);
+      ADD_FAILURE() << bad;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.field(), "speed");
+    }
+  }
+  // The product of the speeds stays in (0, kMaxTaskSpeed].
+  EXPECT_THROW(time_scaled(time_scaled(base, 10.0), 11.0), InputError);
+  // A speed that leaves less than TaskBounds::min_duration is refused.
+  SpiralSpec short_spiral;
+  short_spiral.duration = 0.05;
+  TaskSpec quick;
+  quick.path = make_spiral_trajectory(short_spiral);
+  quick.phases.resize(1);
+  EXPECT_NO_THROW(time_scaled(quick, 50.0));
+  EXPECT_THROW(time_scaled(quick, 51.0), InputError);
+}
+
 }  // namespace hmpc

@@ -1,0 +1,1 @@
+regularisation_accel_fraction: 1e-300
