@@ -7,8 +7,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+# chromium + chromium-driver: the replay pages' browser tests (tests/viewer).
 DEB_PACKAGES="cmake g++ make pkg-config libyaml-cpp-dev libcli11-dev nlohmann-json3-dev \
-libgtest-dev libgmock-dev libbenchmark-dev python3-venv clang libclang-rt-14-dev"
+libgtest-dev libgmock-dev libbenchmark-dev python3-venv clang libclang-rt-14-dev \
+chromium chromium-driver"
 
 missing=""
 for p in $DEB_PACKAGES; do
