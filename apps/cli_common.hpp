@@ -79,5 +79,19 @@ Command add_robots_command(CLI::App& app);
 Command add_bench_command(CLI::App& app);
 Command add_sweep_command(CLI::App& app);
 Command add_tune_command(CLI::App& app);
+Command add_view_command(CLI::App& app);
+
+/// The robot manifest of python/view.py (JSON text): hmpc::package_roots()
+/// and, per model, its name, robot file, URDF text and path, ee frame,
+/// controlled joints (log order) and locked joints with their positions.
+std::string robot_manifest(const std::vector<RobotModel>& models);
+/// The 3-D replay page(s) of the run or compare directory `dir`
+/// (python/view.py; docs/viewer.md), the runs' robots found among `models`
+/// by name; `robot` picks one robot of a compare directory, `out` names the
+/// page ("" = the defaults: DIR/view.html, DIR/view_ROBOT.html). Returns 0
+/// when written, 2 when a run cannot be replayed (the script printed which
+/// file), 1 when there is no .venv or the script failed.
+int write_views(const fs::path& dir, const std::vector<RobotModel>& models,
+                const std::string& robot, const std::string& out);
 
 }  // namespace hmpc::cli

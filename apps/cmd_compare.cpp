@@ -155,6 +155,9 @@ int compare(std::vector<std::string> robots, const std::string& task,
     const fs::path script = shipped_path("python/report.py");
     std::error_code ec;
     if (fs::exists(py, ec) && fs::exists(script, ec)) {
+      // The 3-D replays first (DIR/view_ROBOT.html): report.html links them.
+      if (write_views(dir.path(), models, "", "") != 0)
+        std::fprintf(stderr, "hmpc compare: not every robot has a 3-D replay (above)\n");
       const int rc =
           run_program({py.string(), script.string(), dir.path().string()}, {"MPLBACKEND=Agg"});
       if (rc != 0)

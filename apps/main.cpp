@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
   const std::vector<Command> commands = {
       add_run_command(app),  add_compare_command(app), add_robots_command(app),
       add_urdf_command(app), add_bench_command(app),   add_sweep_command(app),
-      add_tune_command(app),
+      add_tune_command(app), add_view_command(app),
   };
   try {
     app.parse(argc, argv);
