@@ -214,6 +214,14 @@ void bind_robot(nb::module_& m) {
       .def_prop_ro("ee_frame", &RobotModel::ee_frame)
       .def_prop_ro("joint_names", &RobotModel::joint_names)
       .def_prop_ro("locked_joints", &RobotModel::locked_joints)
+      .def_prop_ro("locked_positions", &RobotModel::locked_positions,
+                   "where each of locked_joints is held, rad or m")
+      .def_prop_ro(
+          "source", [](const RobotModel& r) { return r.description().source.string(); },
+          "the robot file it was loaded from ('' when built in code)")
+      .def_prop_ro(
+          "urdf_path", [](const RobotModel& r) { return r.description().urdf_path.string(); },
+          "the URDF file read ('' when generated from modules)")
       .def_prop_ro("reach", &RobotModel::reach, "m, sum of the chain's segment lengths")
       .def_prop_ro(
           "urdf", [](const RobotModel& r) { return r.description().urdf_xml; }, "the URDF text")
@@ -283,6 +291,9 @@ void bind_data(nb::module_& m) {
   m.def("shipped_path", &shipped_path, nb::arg("rel"),
         "A shipped file such as 'robots/D.yaml': the path itself when it exists (relative to "
         "the working directory), else data_dir() / rel.");
+  m.def("package_roots", &package_roots,
+        "The folders a package://PKG/PATH URI is looked up in, as ROOT/PKG/PATH, in order: "
+        "$HMPC_PACKAGE_PATH's, then the share/ folders beside the loaded Pinocchio.");
 }
 
 void bind_tasks(nb::module_& m) {
