@@ -4,7 +4,8 @@
 Usage:
     report.py DIR           write box_position_error.png, joints_<robot>.png,
                             path_<robot>.png, torques_<robot>.png (runs whose
-                            log.csv has tau_j columns) and report.md into DIR
+                            log.csv has tau_j columns), report.md and
+                            report.html (report_html.py) into DIR
     report.py --table DIR   print only the markdown results table to stdout
 
 DIR is either a compare directory (DIR/summary.json lists "runs", each run in
@@ -1311,6 +1312,13 @@ def write_report(cmp: Compare, with_figures: bool = True) -> Path:
     lines.append("")
     out = cmp.root / "report.md"
     _atomic_write_text(out, "\n".join(lines))
+    # The same text as a web page, with links to the 3-D replays (report_html.py).
+    if str(Path(__file__).resolve().parent) not in sys.path:
+        sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from report_html import write_report_html
+
+    single = len(cmp.runs) == 1 and next(iter(cmp.runs.values())).path == cmp.root
+    write_report_html(cmp.root, "\n".join(lines), lines[0].lstrip("# "), cmp.robots, single)
     return out
 
 
