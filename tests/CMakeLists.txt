@@ -56,6 +56,19 @@ add_test(NAME python_report
          COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m unittest discover -s python/tests
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(python_report PROPERTIES ENVIRONMENT "MPLBACKEND=Agg")
+
+# The 3-D replay (hmpc view, report.html; docs/viewer.md), on real runs of
+# the CLI in temporary folders: the pages' contents and the refusal of
+# corrupt run directories (viewer_files), and the pages in Debian's headless
+# Chromium through selenium (viewer_browser; it fails, not skips, when
+# chromium or chromium-driver is missing: scripts/setup.sh installs them).
+foreach(t files browser)
+  add_test(NAME viewer_${t}
+           COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m unittest -v tests/viewer/test_viewer_${t}.py
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(viewer_${t} PROPERTIES TIMEOUT 600
+    ENVIRONMENT "MPLBACKEND=Agg;HMPC_CLI=$<TARGET_FILE:hmpc_cli>")
+endforeach()
 endif()
 
 # test_true_limits is a matrix of 252 closed loops: two CTest entries (gtest
