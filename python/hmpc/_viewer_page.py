@@ -373,9 +373,10 @@ class Pane {
     const shift = new T.Matrix4().makeTranslation(-c.x, -c.y, -c.z).toArray();
     for (const path of [["hmpc"], ["Axes"]]) v.set_transform(path, shift);
     // A floor grid of 0.1 m cells around the arm, in place of MeshCat's 20 m
-    // one (whose lines reach behind the camera).
+    // one (whose lines reach behind the camera, which SwiftShader's WebGL
+    // then leaves out).
     v.set_property(["Grid"], "visible", false);
-    const cells = 2 * Math.ceil((1.5 * r) / 0.1);
+    const cells = 2 * Math.ceil((1.2 * r) / 0.1);
     const grid = new T.GridHelper(cells * 0.1, cells, 0x8a939c, 0xb3bac1);
     grid.rotation.x = Math.PI / 2;
     grid.position.set(Math.round(c.x * 10) / 10, Math.round(c.y * 10) / 10, 0);
@@ -383,7 +384,7 @@ class Pane {
     // Far enough for a sphere of radius r to fit the pane's narrower side
     // (the vertical field of view is 75 deg).
     const el = v.dom_element, aspect = el.clientWidth / Math.max(1, el.clientHeight);
-    const dist = (1.1 * r) / (Math.tan((37.5 * Math.PI) / 180) * Math.min(1, aspect));
+    const dist = (1.1 * r) / (Math.sin((37.5 * Math.PI) / 180) * Math.min(1, aspect));
     const d = new T.Vector3(1.0, 0.75, 0.45).normalize().multiplyScalar(dist);
     // The camera's parent is turned by +90 deg about x (MeshCat: z up): (x, y, z) -> (x, z, -y).
     v.camera.position.set(d.x, d.z, -d.y);

@@ -487,6 +487,15 @@ class Mesh:
 
 
 def _load_dae(path: Path) -> Mesh:
+    import warnings
+
+    with warnings.catch_warnings():
+        # pycollada builds numpy.matrix objects, which numpy warns about.
+        warnings.simplefilter("ignore", PendingDeprecationWarning)
+        return _read_dae(path)
+
+
+def _read_dae(path: Path) -> Mesh:
     import collada  # pycollada
 
     try:
