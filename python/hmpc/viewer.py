@@ -510,7 +510,7 @@ def _read_dae(path: Path) -> Mesh:
         raise ViewError(path, "has no scene")
     for bg in c.scene.objects("geometry"):
         for prim in bg.primitives():
-            if hasattr(prim, "triangleset") and not hasattr(prim, "vertex_index"):
+            if hasattr(prim, "triangleset"):  # polylists and polygons: triangulated
                 prim = prim.triangleset()
             vi = getattr(prim, "vertex_index", None)
             if vi is None or prim.vertex is None or np.ndim(vi) != 2 or np.shape(vi)[1] != 3:

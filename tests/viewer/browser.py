@@ -3,10 +3,12 @@ for the replay page's browser tests (tests/viewer/test_viewer_browser.py)
 and the README's screenshot.
 
     browser.py PAGE.html SHOT.png [--time T] [--size 1280x800] [--no-ready]
+               [--repeat N]
 
-opens PAGE at time T (its #t= hash), waits until the page says it is ready,
-saves a screenshot and prints the browser console's messages; exit status 1
-when the console has an error.
+opens PAGE at time T (its #t= hash) N times, waits until the page says it
+is ready and prints when that was (ms after the navigation started), saves a
+screenshot and prints the browser console's messages; exit status 1 when
+the console has an error.
 """
 
 from __future__ import annotations
@@ -110,6 +112,11 @@ def main(argv=None) -> int:
     ap.add_argument("--size", default="1280x800")
     ap.add_argument("--no-ready", action="store_true",
                     help="a page that is not a replay: do not wait for its ready flag")
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="open the replay this many times and print each open time")
+    ap.add_argument("--warm-up", action="store_true",
+                    help="first open a small local page, as a browser that is already running "
+                         "has (its process for local pages started)")
     args = ap.parse_args(argv)
     missing = available()
     if missing:
@@ -117,7 +124,21 @@ def main(argv=None) -> int:
         return 1
     w, h = (int(x) for x in args.size.split("x"))
     with Browser(w, h) as b:
-        b.open(args.page, args.time, ready=not args.no_ready)
+        if args.warm_up:
+            import tempfile
+
+            with tempfile.TemporaryDirectory() as d:
+                blank = Path(d) / "blank.html"
+                blank.write_text("<!DOCTYPE html><title>blank</title><p>blank</p>\n")
+                b.open(blank, ready=False)
+        for i in range(args.repeat):
+            if i:
+                b.driver.get("about:blank")
+            b.open(args.page, args.time, ready=not args.no_ready)
+            if not args.no_ready:
+                # From the start of the navigation to the first drawn frame.
+                ms = b.js("return window.hmpcView.readyMs")
+                print(f"open {i + 1}: ready {ms:.0f} ms after the navigation started")
         b.screenshot(args.shot)
         log = b.console()
     for e in log:

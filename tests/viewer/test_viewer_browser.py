@@ -32,8 +32,12 @@ ARM_MIN_SATURATION, ARM_MIN_VALUE = 0.45, 0.2
 # (the D arm covers tens of thousands at 1280 x 800).
 MIN_ARM_PIXELS = 3000
 # Two screenshots "differ in the arm's region" when this fraction of the
-# pixels in the box around both arms changed by more than PIXEL_DIFF (0-255).
+# pixels in the box around both arms changed by more than PIXEL_DIFF (0-255),
+# and the arm itself moved: the pixels that are arm in one screenshot and not
+# in the other are at least MIN_ARM_MOVED of the larger arm (the joint rings,
+# which change colour with time, and the paths are not arm pixels).
 MIN_CHANGED_FRACTION, PIXEL_DIFF = 0.05, 40
+MIN_ARM_MOVED = 0.2
 
 
 def load_png(path: Path) -> np.ndarray:
@@ -104,6 +108,8 @@ class Replay(unittest.TestCase):
         box = (slice(ys.min(), ys.max() + 1), slice(xs.min(), xs.max() + 1))
         changed = np.abs(a[box] - b[box]).max(axis=2) > PIXEL_DIFF
         self.assertGreater(changed.mean(), MIN_CHANGED_FRACTION)
+        moved = int((m1 ^ m2).sum()) / max(int(m1.sum()), int(m2.sum()))
+        self.assertGreater(moved, MIN_ARM_MOVED, "the arm did not move")
         self.assertIn("t 7.00 s", B.js("return document.querySelector('.hud').textContent"))
         log = B.console()
         self.assertEqual(severe(log), [])
