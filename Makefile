@@ -35,7 +35,9 @@ test: build
 # arms (UR3, UR5, UR10, Panda, SO-100, TIAGo, Baxter, Kinova) x {spiral,
 # square}, default settings, with and without the limit margin, into
 # results/real_arms (scripts/real_arms.sh); plus the robot table, URDFs and
-# skeleton pictures into results/robots.
+# skeleton pictures into results/robots. Every compare directory also gets
+# report.html and a 3-D replay per robot (view_<robot>.html, docs/viewer.md),
+# and the real arms' compares get the replays too.
 demo: build
 	$(BUILD)/apps/hmpc robots --out results/robots
 	MPLBACKEND=Agg .venv/bin/python python/skeleton.py results/robots
@@ -44,6 +46,9 @@ demo: build
 	$(BUILD)/apps/hmpc compare --preset paper --out results/compare_paper
 	$(BUILD)/apps/hmpc compare --preset paper --plant mujoco --out results/compare_paper_mujoco
 	HMPC=$(BUILD)/apps/hmpc OUT=results/real_arms bash scripts/real_arms.sh
+	@set -e; for d in spiral square spiral_off square_off; do \
+	  $(BUILD)/apps/hmpc view results/real_arms/$$d; \
+	done
 
 # The shipped tuned settings (settings/tuned/, docs/tuning.md): every
 # controller through the same procedure on A-E x {spiral, square}, scored
