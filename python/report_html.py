@@ -45,9 +45,12 @@ def _view_name(robot: str | None) -> str:
 
 def replays_html(root: Path, robots: list, single: bool) -> str:
     rows = []
-    for robot in robots:
-        name = _view_name(None if single else robot)
-        if (root / name).is_file():
+    try:
+        names = [_view_name(None if single else robot) for robot in robots]
+    except (ImportError, OSError):  # no viewer beside this script: no replays to link
+        names = [None] * len(robots)
+    for robot, name in zip(robots, names):
+        if name is not None and (root / name).is_file():
             cell = f'<a href="{html.escape(name)}">{html.escape(name)}</a>'
         else:
             cmd = f"hmpc view {root}" + ("" if single else f" --robot {robot}")

@@ -3,7 +3,7 @@ for the replay page's browser tests (tests/viewer/test_viewer_browser.py)
 and the README's screenshot.
 
     browser.py PAGE.html SHOT.png [--time T] [--size 1280x800] [--no-ready]
-               [--repeat N]
+               [--repeat N] [--warm-up page|webgl]
 
 opens PAGE at time T (its #t= hash) N times, waits until the page says it
 is ready and prints when that was (ms after the navigation started), saves a
@@ -116,9 +116,10 @@ def main(argv=None) -> int:
                     help="a page that is not a replay: do not wait for its ready flag")
     ap.add_argument("--repeat", type=int, default=1,
                     help="open the replay this many times and print each open time")
-    ap.add_argument("--warm-up", action="store_true",
-                    help="first open a small local page, as a browser that is already running "
-                         "has (its process for local pages started)")
+    ap.add_argument("--warm-up", choices=("page", "webgl"),
+                    help="first open a small local page (page: as in a browser that is already "
+                         "running; webgl: one that also made a WebGL context, as a browser that "
+                         "has drawn 3-D before has its GPU side started)")
     args = ap.parse_args(argv)
     missing = available()
     if missing:
@@ -131,7 +132,9 @@ def main(argv=None) -> int:
 
             with tempfile.TemporaryDirectory() as d:
                 blank = Path(d) / "blank.html"
-                blank.write_text("<!DOCTYPE html><title>blank</title><p>blank</p>\n")
+                gl = ("<canvas id=c></canvas><script>document.getElementById('c')"
+                      ".getContext('webgl2').clear(16384)</script>" if args.warm_up == "webgl" else "")
+                blank.write_text(f"<!DOCTYPE html><title>blank</title><p>blank</p>{gl}\n")
                 b.open(blank, ready=False)
         for i in range(args.repeat):
             if i:
