@@ -63,6 +63,9 @@ def main(argv=None) -> int:
                                         package_roots=roots)
     except viewer.ViewError as e:
         written, errors = [], [e]
+    except Exception as e:  # a bug, not the input: exit 1 with what it was
+        print(f"hmpc view: internal error: {type(e).__name__}: {e}", file=sys.stderr)
+        return 1
     for path, meta in written:
         for w in meta["warnings"] + meta["notes"]:
             print(f"hmpc view: {meta['robot']}: {w}", file=sys.stderr)

@@ -66,9 +66,6 @@ STATUS_NAMES = {0: "ok", 1: "fallback", 2: "rejected_state"}
 REASON_NAMES = ["none", "qp_max_iterations", "qp_infeasible", "qp_numerical_error",
                 "non_finite_command", "state_out_of_limits"]
 
-_DIR = Path(__file__).resolve().parent
-
-
 class ViewError(ValueError):
     """A run directory or robot description that cannot be replayed: `file`
     names the file, `message` says what is wrong (one line)."""
@@ -981,12 +978,17 @@ def build_page_data(vs: ViewSet, scene: RobotScene) -> tuple:
         hi = pts.max(axis=0) if hi is None else np.maximum(hi, pts.max(axis=0))
         eo = run.eo[fr] if run.eo is not None else None
         reasons = run.summary.get("fallback_reasons")
+        reasons = {str(k): v for k, v in reasons.items() if isinstance(v, int)} if isinstance(
+            reasons, dict) else {}
+        completed = run.summary.get("completed")
+        fallbacks = run.summary.get("fallbacks")
         runs.append({
             "controller": run.controller, "colour": _colour(run.controller, i),
             "dir": str(run.dir), "steps": int(len(run.t)), "frames": int(len(fr)),
-            "t_end": float(run.t[-1]), "completed": run.summary.get("completed"),
-            "fallbacks": run.summary.get("fallbacks"),
-            "fallback_reasons": reasons if isinstance(reasons, dict) else {},
+            "t_end": float(run.t[-1]),
+            "completed": completed if isinstance(completed, bool) else None,
+            "fallbacks": fallbacks if isinstance(fallbacks, int) else None,
+            "fallback_reasons": reasons,
             "phases": phases, "events": _events(run, phases), "fk_error_m": fk_err,
             "q_min": [x if math.isfinite(x) else None for x in run.summary["_q_min"]],
             "q_max": [x if math.isfinite(x) else None for x in run.summary["_q_max"]],
