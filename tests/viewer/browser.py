@@ -42,11 +42,18 @@ class Browser:
     """One headless Chromium: open(), screenshot(), console()."""
 
     def __init__(self, width=1280, height=800):
+        import os
+        import tempfile
+
         from selenium import webdriver
         from selenium.webdriver.chrome.service import Service
 
+        # The profile and Chromium's temporary files (its singleton socket
+        # folder) in one folder of ours, removed by close().
+        self.tmp = tempfile.mkdtemp(prefix="hmpc_chromium_")
         opts = webdriver.ChromeOptions()
         opts.binary_location = CHROMIUM
+        opts.add_argument(f"--user-data-dir={self.tmp}/profile")
         for a in ("--headless=new", "--no-sandbox", "--disable-dev-shm-usage",
                   f"--window-size={width},{height}", "--hide-scrollbars",
                   "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
@@ -54,13 +61,17 @@ class Browser:
                   "--disable-background-networking", "--disable-component-update"):
             opts.add_argument(a)
         opts.set_capability("goog:loggingPrefs", {"browser": "ALL"})
-        self.driver = webdriver.Chrome(service=Service(CHROMEDRIVER), options=opts)
+        service = Service(CHROMEDRIVER, env={**os.environ, "TMPDIR": self.tmp})
+        self.driver = webdriver.Chrome(service=service, options=opts)
         # The page's viewport itself is width x height (the window is larger).
         self.driver.execute_cdp_cmd("Emulation.setDeviceMetricsOverride", {
             "width": width, "height": height, "deviceScaleFactor": 1, "mobile": False})
 
     def close(self):
-        self.driver.quit()
+        try:
+            self.driver.quit()
+        finally:
+            shutil.rmtree(self.tmp, ignore_errors=True)
 
     def __enter__(self):
         return self
