@@ -31,7 +31,7 @@ Command add_run_command(CLI::App& app) {
             const RobotModel model = RobotModel::from_file(shipped_path(a->robot));
             const TaskSpec spec = at_speed("hmpc run", load_task(shipped_path(a->task)), a->speed);
             RunOptions opt;
-            opt.controller = controller_kind_from_string(a->controller);
+            set_runner(opt, a->controller);
             opt.settings = settings_from(a->settings, a->preset);
             opt.backend = qp_backend_from_string(a->backend);
             apply_plant_options("hmpc run", a->plant, opt);

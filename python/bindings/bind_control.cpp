@@ -25,6 +25,7 @@ using ConstRef = Eigen::Ref<const Vector>;
 /// command the caller reads through a view (no copy, no allocation).
 struct PyController {
   std::unique_ptr<Controller> controller;
+  ControllerKind kind = ControllerKind::Hmpc;  ///< what make_controller built
   ControlOutput out;
 };
 
@@ -213,7 +214,7 @@ void bind_controller(nb::module_& m) {
       .def_prop_ro(
           "timings", [](const PyController& c) { return c.out.timings; },
           "StepTimings of the last step")
-      .def_prop_ro("kind", [](const PyController& c) { return c.controller->kind(); })
+      .def_prop_ro("kind", [](const PyController& c) { return c.kind; })
       .def_prop_ro("settings", [](const PyController& c) { return c.controller->settings(); })
       .def(
           "reset", [](PyController& c) { c.controller->reset(); }, "Forget the warm starts.")
@@ -231,7 +232,8 @@ void bind_controller(nb::module_& m) {
       [](nb::handle kind, const RobotModel& model, const ControllerSettings& settings,
          nb::handle backend) {
         auto c = std::make_unique<PyController>();
-        c->controller = make_controller(kind_of(kind), model, settings, backend_of(backend));
+        c->kind = kind_of(kind);
+        c->controller = make_controller(c->kind, model, settings, backend_of(backend));
         c->out.qddot = Vector::Zero(model.nv());
         return c;
       },
@@ -360,7 +362,19 @@ void bind_run(nb::module_& m) {
       .rw("completion_orientation_tolerance", &RunOptions::completion_orientation_tolerance, "rad")
       .rw("settle_time", &RunOptions::settle_time, "s after the task's end")
       .rw("violation_tolerance", &RunOptions::violation_tolerance, "")
-      .rw("controller", &RunOptions::controller, kind_of, "ControllerKind or its name")
+      .rw_fn(
+          "controller", [](const RunOptions& o) { return nb::cast(o.controller); },
+          [](RunOptions& o, nb::handle h) {
+            if (nb::isinstance<nb::str>(h)) {
+              set_runner(o, nb::cast<std::string>(h));  // "oracle": replay_oracle
+            } else {
+              o.controller = kind_of(h);
+              o.replay_oracle = false;
+            }
+          },
+          "ControllerKind or its name; 'oracle' sets replay_oracle")
+      .rw("replay_oracle", &RunOptions::replay_oracle,
+          "replay the oracle's plan (docs/oracle.md) instead of running the controller")
       .rw("plant", &RunOptions::plant, plant_of, "PlantKind or its name")
       .rw("backend", &RunOptions::backend, backend_of, "QpBackend or its name")
       .finish("RunOptions");

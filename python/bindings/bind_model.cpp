@@ -70,9 +70,7 @@ void bind_enums(nb::module_& m) {
   nb::enum_<ControllerKind>(m, "ControllerKind", "The three controllers.")
       .value("hmpc", ControllerKind::Hmpc, "hierarchical MPC")
       .value("mpc", ControllerKind::Mpc, "weighted single-level MPC")
-      .value("hqp", ControllerKind::Hqp, "hierarchical QP, horizon 1")
-      .value("oracle", ControllerKind::Oracle,
-             "the offline bound: planned over the whole reference, replayed (docs/oracle.md)");
+      .value("hqp", ControllerKind::Hqp, "hierarchical QP, horizon 1");
   nb::enum_<PriorityMode>(m, "PriorityMode")
       .value("inequality", PriorityMode::Inequality)
       .value("equality", PriorityMode::Equality);

@@ -320,7 +320,7 @@ class HierarchicalController final : public ControllerBase {
     if (refine_) attach_plan(*refine_);
   }
 
-  ControllerKind kind() const override { return kind_; }
+  const char* name() const override { return to_string(kind_); }
   const Prediction& high_prediction() const override { return *nominal_; }
   const Prediction& prediction() const override { return low_pred_; }
   void reset_levels() noexcept override {
@@ -497,7 +497,7 @@ class WeightedMpcController final : public ControllerBase {
     init_prediction(pred_, model.nv(), level_.N());
     attach_plan(level_);
   }
-  ControllerKind kind() const override { return ControllerKind::Mpc; }
+  const char* name() const override { return "mpc"; }
   const Prediction& high_prediction() const override { return pred_; }
   const Prediction& prediction() const override { return pred_; }
   void reset_levels() noexcept override { level_.reset(); }
@@ -547,10 +547,6 @@ std::unique_ptr<Controller> make_controller(ControllerKind kind, const RobotMode
         throw std::invalid_argument(
             "hierarchy_mode high_level_only needs a hierarchy: mpc has a single level");
       return std::make_unique<WeightedMpcController>(model, settings, backend);
-    case ControllerKind::Oracle:
-      throw std::invalid_argument(
-          "controller oracle: not a feedback controller; it is planned from the whole reference "
-          "by ClosedLoop (run_closed_loop, hmpc/eval/oracle.hpp)");
   }
   throw std::invalid_argument("make_controller: unknown controller kind");
 }

@@ -104,11 +104,6 @@ LevelModel::LevelModel(const RobotModel& robot, const ControllerSettings& s, int
     }
 }
 
-void limit_margin_band(const JointLimits& limits, double fraction, Vector& lo, Vector& hi) {
-  lo = limits.q_min + fraction * (limits.q_max - limits.q_min);
-  hi = limits.q_max - fraction * (limits.q_max - limits.q_min);
-}
-
 LevelData::LevelData(const LevelModel& model) {
   const int N = model.N, nv = model.nv, n = model.n;
   yref = Vector::Zero(12 * N);

@@ -75,11 +75,6 @@ struct LevelModel {
   RowMatrix H_plan;
 };
 
-/// The limit margin's band (LimitMarginSettings::fraction) of
-/// `limits`: joint i is in it below lo_i or above hi_i (nv, rad), the outer
-/// `fraction` of its position range on each side.
-void limit_margin_band(const JointLimits& limits, double fraction, Vector& lo, Vector& hi);
-
 /// What a step writes; sized from a LevelModel.
 struct LevelData {
   explicit LevelData(const LevelModel& model);

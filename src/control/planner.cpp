@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "level.hpp"
+#include "hmpc/planning/viability.hpp"
 
 namespace hmpc::detail {
 
@@ -17,8 +17,8 @@ Planner::Planner(const RobotModel& model, const JointLimits& limits,
   if (!enabled_) return;
   step_ = settings.planner.dt;
   knots_ = static_cast<int>(std::lround(settings.planner.horizon / step_)) + 1;
-  oracle_.max_iterations = settings.planner.iterations;
-  oracle_.acceleration_weight = settings.planner.acceleration_weight;
+  optimizer_.max_iterations = settings.planner.iterations;
+  optimizer_.acceleration_weight = settings.planner.acceleration_weight;
   guess_ = Matrix::Zero(nv, knots_);
   workspace_ = std::make_unique<PlanWorkspace>(model_, knots_);
   plan_.q = Matrix::Zero(nv, knots_);
@@ -86,11 +86,11 @@ void Planner::replan(double t, const TaskReference& reference) {
   std::swap(plan_, old_plan_);
   t_old_ = t_plan_;
   have_old_ = have_plan_;
-  plan_from(model_, reference, limits_, step_, oracle_, start_, *workspace_, plan_);
+  plan_from(model_, reference, limits_, step_, optimizer_, start_, *workspace_, plan_);
   t_plan_ = t;
   have_plan_ = plan_.q.allFinite() && plan_.v.allFinite() && plan_.a.allFinite();
   // How well the plan keeps the task: its mean cost per knot c (1: an
-  // error of the completion tolerances, OracleSettings' scales, at every
+  // error of the completion tolerances, PlanSettings' scales, at every
   // knot). A plan that cannot keep it (out of reach, past a singularity)
   // is not worth pulling toward: the weight falls as 1 / c^2 beyond it.
   const double c = plan_.info.cost / K;
@@ -135,7 +135,7 @@ void Planner::sample(double t) {
   targets_.valid = true;
 }
 
-void Planner::at(const OraclePlan& plan, double t0, double t, Eigen::Ref<Vector> q,
+void Planner::at(const TrajectoryPlan& plan, double t0, double t, Eigen::Ref<Vector> q,
                  Eigen::Ref<Vector> v) const {
   const int K = knots_ - 1;
   const double s = std::max(0.0, t - t0);

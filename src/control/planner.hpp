@@ -5,7 +5,8 @@
 // (cost.hpp, build_cost).
 //
 // Every planner_period it solves, from the state the controller plans
-// from, the oracle's problem (docs/oracle.md) over the next
+// from, the trajectory optimiser's problem (hmpc/planning/
+// trajectory_optimizer.hpp, as the oracle's, docs/oracle.md) over the next
 // planner_horizon seconds on knots planner_dt apart: the kinematic plant's
 // double integrator under the controller's joint limits, the pose residuals
 // re-linearised along the plan, the secondary directions weighed
@@ -19,9 +20,8 @@
 //
 // Everything it writes into is sized at construction: update() does not
 // allocate.
-#include "../eval/oracle_internal.hpp"
 #include "hmpc/control/settings.hpp"
-#include "hmpc/eval/oracle.hpp"
+#include "hmpc/planning/trajectory_optimizer.hpp"
 #include "hmpc/robot/robot_model.hpp"
 #include "hmpc/task/trajectory.hpp"
 
@@ -78,7 +78,7 @@ class Planner {
   /// weight_to_ over planner_period, linearly.
   double weight_at(double t) const;
   /// `plan` (knots from t0, s) at time t: q, v (nv).
-  void at(const OraclePlan& plan, double t0, double t, Eigen::Ref<Vector> q,
+  void at(const TrajectoryPlan& plan, double t0, double t, Eigen::Ref<Vector> q,
           Eigen::Ref<Vector> v) const;
 
   RobotModel model_;
@@ -87,9 +87,9 @@ class Planner {
   bool enabled_ = false;
   int knots_ = 0;      ///< K + 1 knots of the plan
   double step_ = 0.0;  ///< planner_dt, s
-  OracleSettings oracle_;
+  PlanSettings optimizer_;
   std::unique_ptr<PlanWorkspace> workspace_;  ///< null while disabled
-  OraclePlan plan_;                           ///< nv x knots_: t_plan_ + i step_, i = 0..K
+  TrajectoryPlan plan_;                       ///< nv x knots_: t_plan_ + i step_, i = 0..K
   double t_plan_ = 0.0;
   bool have_plan_ = false;
   /// The replanning's start: the secondary weight and the band are set once
@@ -103,7 +103,7 @@ class Planner {
   double weight_from_ = 0.0, weight_to_ = 0.0;
   /// The plan before the last replanning (from t_old_), which the targets
   /// leave over planner_period; q_old_, v_old_: nv scratch.
-  OraclePlan old_plan_;
+  TrajectoryPlan old_plan_;
   double t_old_ = 0.0;
   bool have_old_ = false;
   Vector q_old_, v_old_;

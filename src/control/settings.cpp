@@ -18,8 +18,6 @@ const char* to_string(ControllerKind k) {
       return "mpc";
     case ControllerKind::Hqp:
       return "hqp";
-    case ControllerKind::Oracle:
-      return "oracle";
   }
   return "?";
 }
@@ -28,8 +26,11 @@ ControllerKind controller_kind_from_string(const std::string& s) {
   if (s == "hmpc") return ControllerKind::Hmpc;
   if (s == "mpc") return ControllerKind::Mpc;
   if (s == "hqp") return ControllerKind::Hqp;
-  if (s == "oracle") return ControllerKind::Oracle;
-  throw std::invalid_argument("unknown controller '" + s + "' (expected hmpc, mpc, hqp or oracle)");
+  if (s == "oracle")
+    throw std::invalid_argument(
+        "'oracle' is the offline bound, not a feedback controller: replay it with "
+        "RunOptions::replay_oracle (hmpc/eval/run.hpp; the CLI's --controller oracle)");
+  throw std::invalid_argument("unknown controller '" + s + "' (expected hmpc, mpc or hqp)");
 }
 
 PriorityMode priority_mode_from_string(const std::string& s) {

@@ -6,8 +6,8 @@
 #include <limits>
 #include <stdexcept>
 
-#include "eval/oracle_internal.hpp"
 #include "hmpc/control/safety.hpp"
+#include "hmpc/planning/trajectory_optimizer.hpp"
 #include "hmpc/robot/kinematics.hpp"
 
 namespace hmpc {
@@ -63,12 +63,12 @@ ClosedLoop::ClosedLoop(const RobotModel& model, const TaskSpec& task, const RunO
   settings_ = informed(opt.settings, opt, *plant_);
   settings_.validate();
   controller_limits_ = hmpc::controller_limits(model.limits(), settings_);
-  if (opt.controller == ControllerKind::Oracle) {
-    OracleSettings os = opt.oracle;
+  if (opt.replay_oracle) {
+    PlanSettings os = opt.oracle;
     os.position_scale = opt.completion_position_tolerance;
     os.orientation_scale = opt.completion_orientation_tolerance;
-    OraclePlan plan = plan_oracle(model, reference_, controller_limits_, settings_.dt,
-                                  run_step_count(task, opt), os, opt.stop);
+    TrajectoryPlan plan = plan_oracle(model, reference_, controller_limits_, settings_.dt,
+                                      run_step_count(task, opt), os, opt.stop);
     oracle_ = plan.info;
     controller_ = make_oracle_controller(std::move(plan), settings_);
   } else {
@@ -142,7 +142,7 @@ void RunOptions::validate() const {
   need(std::isfinite(violation_tolerance) && violation_tolerance >= 0, "violation_tolerance",
        "finite and >= 0", violation_tolerance);
   oracle.validate();
-  if (controller == ControllerKind::Oracle) {
+  if (replay_oracle) {
     const PlantOptions& d = disturbances;
     if (plant != PlantKind::Kinematic || d.command_delay || d.position_noise > 0 ||
         d.velocity_noise > 0 || d.model_error > 0 || d.payload > 0)
@@ -150,6 +150,24 @@ void RunOptions::validate() const {
           "controller: the oracle plans on the kinematic plant without delay, noise, model "
           "error or payload (it replays its plan open loop)");
   }
+}
+
+void set_runner(RunOptions& options, const std::string& name) {
+  if (name == "oracle") {
+    options.replay_oracle = true;
+    return;
+  }
+  try {
+    options.controller = controller_kind_from_string(name);
+  } catch (const std::invalid_argument&) {
+    throw std::invalid_argument("unknown controller '" + name +
+                                "' (expected hmpc, mpc, hqp or oracle)");
+  }
+  options.replay_oracle = false;
+}
+
+std::string runner_name(const RunOptions& options) {
+  return options.replay_oracle ? "oracle" : to_string(options.controller);
 }
 
 int run_step_count(const TaskSpec& task, const RunOptions& opt) {
@@ -171,16 +189,22 @@ int run_step_count(const TaskSpec& task, const RunOptions& opt) {
 
 void check_run(const RobotModel& model, const TaskSpec& task, const RunOptions& opt) {
   run_step_count(task, opt);
-  if (opt.controller == ControllerKind::Oracle) {
+  if (opt.replay_oracle) {
     // Planning is the run's work, not a check: the loop is built around a
     // controller instead, which checks the settings, plant and limits.
     RunOptions o = opt;
-    o.controller = ControllerKind::Hmpc;
+    o.replay_oracle = false;
     const ClosedLoop loop(model, task, o);
-    OracleSettings os = opt.oracle;  // as ClosedLoop plans it
+    PlanSettings os = opt.oracle;  // as ClosedLoop plans it
     os.position_scale = opt.completion_position_tolerance;
     os.orientation_scale = opt.completion_orientation_tolerance;
-    check_oracle_plan(model, loop.controller_limits(), loop.dt(), run_step_count(task, opt), os);
+    try {
+      check_plan(model, loop.controller_limits(), loop.dt(), run_step_count(task, opt), os);
+    } catch (const std::invalid_argument& e) {
+      // The optimiser's "plan: ..." is the oracle's plan here.
+      const std::string m = e.what();
+      throw std::invalid_argument("oracle: " + (m.rfind("plan: ", 0) == 0 ? m.substr(6) : m));
+    }
     return;
   }
   const ClosedLoop loop(model, task, opt);
@@ -200,7 +224,7 @@ RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const R
   s.robot = model.name();
   s.task = task.name;
   s.task_speed = task.speed;
-  s.controller = to_string(opt.controller);
+  s.controller = runner_name(opt);
   s.preset = to_string(opt.settings.preset);
   s.hierarchy_mode = to_string(opt.settings.hierarchy.mode);
   s.priority_mode = to_string(opt.settings.hierarchy.priority);

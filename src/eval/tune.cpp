@@ -90,8 +90,6 @@ const std::vector<TuneParameter>& tune_parameters(ControllerKind kind) {
       return mpc;
     case ControllerKind::Hqp:
       return hqp;
-    case ControllerKind::Oracle:
-      throw std::invalid_argument("tune: the oracle has no settings to tune");
   }
   return hmpc;
 }
@@ -293,6 +291,59 @@ TuneResult tune(const std::vector<TuneCase>& cases, const RunOptions& options,
   for (std::size_t i = 1; i < r.history.size(); ++i)
     if (r.history[i].objective < r.history[r.best].objective) r.best = static_cast<int>(i);
   return r;
+}
+
+void make_tune_cases(const std::vector<const RobotModel*>& train_robots,
+                     const std::vector<TaskSpec>& train_tasks,
+                     const std::vector<const RobotModel*>& holdout_robots,
+                     const std::vector<TaskSpec>& holdout_tasks, std::vector<TuneCase>& train,
+                     std::vector<TuneCase>& holdout) {
+  const auto add = [](const std::vector<const RobotModel*>& rs, const std::vector<TaskSpec>& ts,
+                      std::vector<TuneCase>& out, const std::vector<TuneCase>* exclude) {
+    for (const RobotModel* r : rs)
+      for (const TaskSpec& t : ts) {
+        TuneCase c{r, t, r->name() + "/" + t.name};
+        const auto same = [&c](const TuneCase& o) { return o.label == c.label; };
+        if (std::any_of(out.begin(), out.end(), same)) continue;
+        if (exclude && std::any_of(exclude->begin(), exclude->end(), same)) continue;
+        out.push_back(std::move(c));
+      }
+  };
+  add(train_robots, train_tasks, train, nullptr);
+  add(holdout_robots, train_tasks, holdout, &train);
+  add(holdout_robots, holdout_tasks, holdout, &train);
+  add(train_robots, holdout_tasks, holdout, &train);
+}
+
+TuneSetSummary summarise_scores(const std::vector<CaseScore>& s, const std::vector<double>& bounds,
+                                const TuneObjective& o) {
+  TuneSetSummary r;
+  r.cases = static_cast<int>(s.size());
+  double logsum = 0, logsum_low = 0;
+  for (std::size_t c = 0; c < s.size(); ++c) {
+    logsum += std::log10(std::max(s[c].high_median, o.floor));
+    logsum_low += std::log10(std::max(s[c].low_median, o.floor));
+    r.completed += s[c].completed;
+    r.clean += s[c].violations == 0;
+    r.within_bound += !over_secondary_bound(s[c], bounds[c]);
+  }
+  r.geomean_high = s.empty() ? 0 : std::pow(10.0, logsum / static_cast<double>(s.size()));
+  r.geomean_low = s.empty() ? 0 : std::pow(10.0, logsum_low / static_cast<double>(s.size()));
+  if (!s.empty()) r.objective = tune_objective(s, bounds, o);
+  return r;
+}
+
+HoldoutScores score_holdout(const std::vector<TuneCase>& cases, const TuneResult& result,
+                            const RunOptions& options, const TuneSettings& settings) {
+  HoldoutScores h;
+  if (cases.empty() || result.history.empty()) return h;
+  const auto scores =
+      score_cases(cases, {result.history[0].settings, result.history[result.best].settings},
+                  options, settings.threads, options.stop);
+  h.start = scores[0];
+  h.tuned = scores[1];
+  for (const CaseScore& s : h.start) h.bounds.push_back(secondary_bound(s, settings.objective));
+  return h;
 }
 
 }  // namespace hmpc

@@ -98,7 +98,7 @@ std::string summary_json(const RunSummary& s, int indent) {
                             {"q_max", to_std(s.controller_limits.q_max)},
                             {"v_max", to_std(s.controller_limits.v_max)}};
   if (s.oracle) {
-    const OracleInfo& o = *s.oracle;
+    const PlanInfo& o = *s.oracle;
     j["oracle"] = {{"status", to_string(o.status)},
                    {"iterations", o.iterations},
                    {"accepted", o.accepted},

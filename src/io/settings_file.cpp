@@ -12,8 +12,11 @@
 #include <vector>
 
 #include "hmpc/common.hpp"
+#include "hmpc/io/data.hpp"
 #include "io/input_file.hpp"
 #include "io/yaml_util.hpp"
+
+namespace fs = std::filesystem;
 
 namespace hmpc {
 
@@ -123,6 +126,29 @@ ControllerSettings parse_controller_settings(const std::string& text,
     throw InputError(f, field, msg.substr(std::min(msg.size(), field.size() + 1)), line);
   }
   return s;
+}
+
+RunnerSettings tuned_runner_settings(const std::string& runner, const ControllerSettings& base,
+                                     const fs::path& tuned_dir, bool hmpc_as_given,
+                                     const std::string& who) {
+  RunnerSettings r{base, ""};
+  const bool applies =
+      tuned_dir != "none" && runner != "oracle" && !(runner == "hmpc" && hmpc_as_given);
+  if (!applies) return r;
+  const fs::path f = shipped_path(tuned_dir / (runner + ".yaml"));
+  std::error_code ec;
+  if (fs::exists(f, ec)) {
+    // The tuned fields are the default variant's: a baseline under the
+    // paper preset runs them as its own, not as the paper's.
+    if (runner != "hmpc") r.settings.preset = Preset::Default;
+    r.settings = load_controller_settings(f, r.settings);
+    r.tuned_file = f.string();
+  } else if (tuned_dir.lexically_normal() != fs::path(kDefaultTunedDir)) {
+    throw InputError(
+        who, "--tuned",
+        "no " + (tuned_dir / (runner + ".yaml")).string() + " for controller " + runner);
+  }
+  return r;
 }
 
 }  // namespace hmpc

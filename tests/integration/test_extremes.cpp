@@ -106,7 +106,7 @@ std::vector<std::unique_ptr<Controller>> every_controller(const RobotModel& mode
   std::vector<std::unique_ptr<Controller>> v;
   for (const ControllerKind kind : {ControllerKind::Hmpc, ControllerKind::Mpc, ControllerKind::Hqp})
     v.push_back(make_controller(kind, model, ControllerSettings{}));
-  OraclePlan plan = plan_oracle(model, reference, model.limits(), 0.01, 20);
+  TrajectoryPlan plan = plan_oracle(model, reference, model.limits(), 0.01, 20);
   v.push_back(make_oracle_controller(std::move(plan), ControllerSettings{}));
   return v;
 }
@@ -122,7 +122,7 @@ TEST(Extremes, StepTimeOutsideTheAcceptedSpanIsRejected) {
   const Vector q = model.home(), v = Vector::Zero(model.nv());
   const double inf = std::numeric_limits<double>::infinity();
   for (auto& c : every_controller(model, reference)) {
-    SCOPED_TRACE(to_string(c->kind()));
+    SCOPED_TRACE(c->name());
     ControlOutput out;
     out.qddot = Vector::Constant(model.nv(), 1.0);
     const auto step = [&](double t) { return c->step(t, q, v, reference, out); };

@@ -117,7 +117,9 @@ class Controller {
   Controller(const Controller&) = delete;
   Controller& operator=(const Controller&) = delete;
   virtual ~Controller() = default;
-  virtual ControllerKind kind() const = 0;
+  /// "hmpc", "mpc", "hqp" (to_string of its ControllerKind), or another
+  /// source of commands' name (the oracle's replay: "oracle").
+  virtual const char* name() const = 0;
   /// One control period at time t (s), measured joint state (q, v).
   /// A time outside accepts_step_time() is RejectedState. The reference is sampled at t + k dt for
   /// k = 1..N; with ArmInterfaceSettings::command_delay the controller plans from the state
@@ -149,8 +151,6 @@ class Controller {
 inline constexpr QpBackend kDefaultQpBackend = QpBackend::DualActiveSet;
 
 /// Build a controller for `model`; settings are validated (std::invalid_argument).
-/// ControllerKind::Oracle throws std::invalid_argument: it is no feedback
-/// controller (make_oracle_controller, hmpc/eval/oracle.hpp).
 /// `backend` selects the QP solver (kDefaultQpBackend unless given).
 std::unique_ptr<Controller> make_controller(ControllerKind kind, const RobotModel& model,
                                             const ControllerSettings& settings,

@@ -14,13 +14,10 @@ enum class ControllerKind {
   Hmpc,  ///< hierarchical MPC: high level (or the shifted plan), time-varying low level
   Mpc,   ///< weighted single-level MPC (Minniti et al.), model fixed over the horizon
   Hqp,   ///< hierarchical QP: the two levels with horizon 1
-  /// Not a feedback controller: the best high-priority tracking any
-  /// controller could achieve, planned offline over the whole reference
-  /// and replayed by ClosedLoop (hmpc/eval/oracle.hpp); kinematic plant only.
-  Oracle,
 };
 const char* to_string(ControllerKind k);
-/// "hmpc" | "mpc" | "hqp" | "oracle"; throws std::invalid_argument otherwise.
+/// "hmpc" | "mpc" | "hqp"; throws std::invalid_argument otherwise ("oracle"
+/// too: the offline bound is an evaluation, RunOptions::replay_oracle).
 ControllerKind controller_kind_from_string(const std::string& s);
 
 /// How the low level keeps what the high level achieved (paper's eq. for the
@@ -220,7 +217,7 @@ struct PlannerSettings {
   /// residuals do not see the null space, so without it the few subproblems
   /// of a replanning leave the plan's null-space accelerations arbitrary,
   /// and the pull passes them to the arm. The oracle's own weight
-  /// (OracleSettings) is far smaller.
+  /// (PlanSettings) is far smaller.
   double acceleration_weight = 1e-3;
 };
 

@@ -55,10 +55,16 @@ using LoopObserver = std::function<void(const LoopStep&)>;
 
 struct RunOptions {
   ControllerKind controller = ControllerKind::Hmpc;
+  /// Replay the oracle instead of running `controller`: the setup plans the
+  /// whole run offline (plan_oracle, hmpc/eval/oracle.hpp; the best
+  /// high-priority tracking any controller could achieve), and the loop
+  /// replays the plan open loop. Kinematic plant only; RunSummary::controller
+  /// is then "oracle".
+  bool replay_oracle = false;
   ControllerSettings settings;
-  /// ControllerKind::Oracle's planner (oracle.hpp). Its scales are set from
+  /// The oracle's planner (replay_oracle). Its scales are set from
   /// the completion tolerances below when the loop plans.
-  OracleSettings oracle;
+  PlanSettings oracle;
   /// The plant (plant.hpp): the joint double integrator (default) or MuJoCo
   /// physics with the 1 kHz joint layer.
   PlantKind plant = PlantKind::Kinematic;
@@ -93,12 +99,18 @@ struct RunOptions {
   /// Throws std::invalid_argument naming the field: the settings', the
   /// disturbances' and the servo's validate(), settle_time finite and >= 0,
   /// the completion tolerances finite and > 0, violation_tolerance finite
-  /// and >= 0; the oracle's settings, and for ControllerKind::Oracle the
+  /// and >= 0; the oracle's settings, and with replay_oracle the
   /// kinematic plant without delay, noise, model error or payload (field
   /// "controller"). ClosedLoop, run_step_count (so check_run and
   /// run_closed_loop) call it first.
   void validate() const;
 };
+
+/// What runs: "hmpc" | "mpc" | "hqp" (RunOptions::controller) or "oracle"
+/// (RunOptions::replay_oracle). Throws std::invalid_argument listing them.
+void set_runner(RunOptions& options, const std::string& name);
+/// The name set_runner() takes for what `options` runs.
+std::string runner_name(const RunOptions& options);
 
 /// `task` anchored at `model`'s home pose (its start frame there), as
 /// ClosedLoop runs it: for a second controller stepped on the same loop.
@@ -107,7 +119,7 @@ TaskReference home_anchored_reference(const RobotModel& model, const TaskSpec& t
 /// The closed-loop driver. Setup (constructor) builds the controller (told
 /// the plant's delay and noise when RunOptions::inform_controller), the
 /// plant at the robot's home at rest and the task reference anchored at the
-/// home pose; throws on bad settings or options. For ControllerKind::Oracle
+/// home pose; throws on bad settings or options. With RunOptions::replay_oracle
 /// the setup plans the whole run (plan_oracle over run_step_count steps,
 /// within controller_limits()) and the controller replays the plan. step() runs one period; it
 /// does not allocate and does not throw.
@@ -136,14 +148,14 @@ class ClosedLoop {
   const ControllerSettings& settings() const noexcept { return settings_; }
   /// The limits the controller keeps the measured state in (controller_limits()).
   const JointLimits& controller_limits() const noexcept { return controller_limits_; }
-  /// How the oracle's plan was found; null unless ControllerKind::Oracle.
-  const OracleInfo* oracle_info() const noexcept { return oracle_ ? &*oracle_ : nullptr; }
+  /// How the oracle's plan was found; null unless RunOptions::replay_oracle.
+  const PlanInfo* oracle_info() const noexcept { return oracle_ ? &*oracle_ : nullptr; }
 
  private:
   RobotModel model_;
   ControllerSettings settings_;
   JointLimits controller_limits_;
-  std::optional<OracleInfo> oracle_;
+  std::optional<PlanInfo> oracle_;
   KinematicsData kin_;
   TaskReference reference_;
   std::unique_ptr<Controller> controller_;
@@ -241,8 +253,8 @@ struct RunSummary {
   std::array<Stats, 6> stage_time_us;
   int fallbacks = 0;
   std::array<int, static_cast<int>(FallbackReason::Count)> fallback_reasons{};
-  /// ControllerKind::Oracle: how its plan was found (summary.json "oracle").
-  std::optional<OracleInfo> oracle;
+  /// RunOptions::replay_oracle: how its plan was found (summary.json "oracle").
+  std::optional<PlanInfo> oracle;
   int qp_iterations_max = 0;
   JointLimits limits;
   /// The limits the controller kept the measured state in: `limits` minus

@@ -108,6 +108,28 @@ std::vector<std::vector<CaseScore>> score_cases(const std::vector<TuneCase>& cas
                                                 const RunOptions& options, int threads,
                                                 const std::atomic<int>* stop = nullptr);
 
+/// The training and held-out cases of a tuning: every training robot x
+/// training task; held out, every pair of the union of the robots and of
+/// the tasks that is not a training pair. A pair is named "robot/task"
+/// (TuneCase::label); a pair named like one already listed (a robot or a
+/// task given in both lists) is left out.
+void make_tune_cases(const std::vector<const RobotModel*>& train_robots,
+                     const std::vector<TaskSpec>& train_tasks,
+                     const std::vector<const RobotModel*>& holdout_robots,
+                     const std::vector<TaskSpec>& holdout_tasks, std::vector<TuneCase>& train,
+                     std::vector<TuneCase>& holdout);
+
+/// One candidate on a set of cases, summed up (tune.json): the objective,
+/// the geometric means of the high medians (m) and of the secondary medians
+/// (rad), and how many cases completed, had no violation, and kept their
+/// secondary bound.
+struct TuneSetSummary {
+  double objective = 0, geomean_high = 0, geomean_low = 0;
+  int cases = 0, completed = 0, clean = 0, within_bound = 0;
+};
+TuneSetSummary summarise_scores(const std::vector<CaseScore>& scores,
+                                const std::vector<double>& bounds, const TuneObjective& objective);
+
 struct TuneSettings {
   int budget = 48;             ///< candidates evaluated after the start point, >= 0
   std::uint64_t seed = 1;      ///< CMA-ES's sampling
@@ -136,6 +158,16 @@ struct TuneResult {
   int best = 0;                        ///< index into history
   bool interrupted = false;
 };
+
+/// A tuning's start point and best candidate on cases it did not see: their
+/// scores, and each case's secondary bound from the start point's run
+/// (secondary_bound(), as for the training cases).
+struct HoldoutScores {
+  std::vector<CaseScore> start, tuned;
+  std::vector<double> bounds;  ///< rad, per case
+};
+HoldoutScores score_holdout(const std::vector<TuneCase>& cases, const TuneResult& result,
+                            const RunOptions& options, const TuneSettings& settings);
 
 /// Progress: called on the calling thread after each generation with the
 /// candidates evaluated so far.

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "hmpc/control/settings.hpp"
+#include "hmpc/eval/compare.hpp"
 
 namespace hmpc {
 
@@ -34,5 +35,25 @@ ControllerSettings load_controller_settings(const std::filesystem::path& yaml_fi
 ControllerSettings parse_controller_settings(const std::string& yaml_text,
                                              const std::filesystem::path& source,
                                              ControllerSettings base = {});
+
+/// Where the shipped tuned settings are (settings/tuned/CONTROLLER.yaml,
+/// relative to the working directory, else the installed data).
+inline constexpr const char* kDefaultTunedDir = "settings/tuned";
+
+/// One runner's settings in a comparison (hmpc/eval/compare.hpp), by the
+/// tuned-settings policy: `base`, overridden by the fields of
+/// TUNED_DIR/RUNNER.yaml (hmpc tune's output, docs/tuning.md), except
+///  - for the oracle, which has no settings to tune (it reads dt and the
+///    limits);
+///  - for hmpc when `hmpc_as_given` (the caller gave a preset or a settings
+///    file: hmpc runs them as they are);
+///  - when `tuned_dir` is "none".
+/// A baseline under the paper preset runs its tuned fields as the default
+/// variant's. Only kDefaultTunedDir may lack a runner's file (an installed
+/// copy without it runs untuned); another directory must hold every
+/// runner's: InputError(`who`, "--tuned", ...) otherwise.
+RunnerSettings tuned_runner_settings(const std::string& runner, const ControllerSettings& base,
+                                     const std::filesystem::path& tuned_dir, bool hmpc_as_given,
+                                     const std::string& who = "hmpc compare");
 
 }  // namespace hmpc

@@ -87,7 +87,7 @@ TaskSpec short_spiral() {
 
 RunOptions oracle_options() {
   RunOptions opt;
-  opt.controller = ControllerKind::Oracle;
+  opt.replay_oracle = true;
   return opt;
 }
 
@@ -142,7 +142,7 @@ TEST(Oracle, ThePlanKeepsEveryLimitAndTheReplayIsThePlan) {
   const TaskSpec task = short_spiral();
   const TaskReference ref = home_anchored_reference(model, task);
   const int steps = 601;
-  const OraclePlan plan = plan_oracle(model, ref, model.limits(), 0.01, steps);
+  const TrajectoryPlan plan = plan_oracle(model, ref, model.limits(), 0.01, steps);
   ASSERT_EQ(plan.q.cols(), steps);
   const JointLimits& L = model.limits();
   for (int k = 0; k < steps; ++k) {
@@ -200,8 +200,8 @@ TEST(Oracle, RefusesWhatItCannotPlan) {
   opt.oracle = {};
   opt.oracle.acceleration_weight = 0;
   EXPECT_THROW(opt.validate(), std::invalid_argument);
-  EXPECT_THROW(make_controller(ControllerKind::Oracle, model, ControllerSettings{}),
-               std::invalid_argument);
+  // The oracle is an evaluation, not a controller kind.
+  EXPECT_THROW(controller_kind_from_string("oracle"), std::invalid_argument);
   const TaskReference ref = home_anchored_reference(model, task);
   EXPECT_THROW(plan_oracle(model, ref, model.limits(), 0.01, 1), std::invalid_argument);
   // 1e6 steps of a 6-joint arm: about 5.5 GiB of factorisation, refused before allocating.

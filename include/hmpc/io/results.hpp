@@ -1,0 +1,57 @@
+#pragma once
+/// \file results.hpp
+/// The files of the commands that run many closed loops: a comparison's
+/// top-level summary.json (hmpc/eval/compare.hpp), a sweep's summary.json
+/// and the soak test's long.json (hmpc/eval/sweep.hpp), as JSON text; and
+/// the run directories of a comparison. Every run's own files are
+/// run_files.hpp's.
+#include <string>
+#include <vector>
+
+#include "hmpc/eval/compare.hpp"
+#include "hmpc/eval/sweep.hpp"
+#include "hmpc/eval/tune.hpp"
+
+namespace hmpc {
+
+/// The run directory of each robot of a comparison (safe_file_name of its
+/// name), in order. Throws InputError naming the robot file's `name` line
+/// when two robots would share one.
+std::vector<std::string> robot_dirs(const std::vector<RobotModel>& robots);
+
+/// A comparison's summary.json: the task, plant, robots, controllers, each
+/// runner's tuned file (null: untuned) and every run (robot, controller,
+/// dir DIRS[robot]/RUNNER, its summary), in run order.
+std::string compare_summary_json(const CompareOptions& options, const CompareResult& result,
+                                 const std::vector<std::string>& dirs);
+
+/// What a sweep's summary.json says of how it was run (the CLI's flags).
+struct SweepEcho {
+  bool indices_given = false;  ///< --arms (the indices are listed) rather than --count
+  bool symmetric_limits = false;
+};
+/// A sweep's summary.json: its options, the counts, the per-arm statistics,
+/// every arm (modules, home, limits, class, errors, diagnosis, the
+/// oracle's run) and the wall-clock timing apart.
+std::string sweep_summary_json(const SweepOptions& options, const SweepResult& result,
+                               const SweepEcho& echo);
+
+/// The soak test's long.json.
+std::string long_run_json(const LongRunResult& result);
+
+/// hmpc tune's tune.json: the controller, `command` (the line that
+/// reproduces it), seed, budget, objective, parameters, the best
+/// candidate's values, the start and tuned summaries and case scores on the
+/// training cases and, when there are held-out cases, on them, and the
+/// whole history.
+std::string tune_json(const TuneResult& result, const TuneSettings& settings,
+                      const std::vector<TuneCase>& train, const std::vector<TuneCase>& holdout,
+                      const HoldoutScores& holdout_scores, const std::string& command);
+
+/// hmpc tune's settings.yaml: the searched fields of the best candidate
+/// (settings.significant_digits), applied over the base settings by
+/// load_controller_settings; a comment header names `command`.
+std::string tuned_settings_yaml(const TuneResult& result, const TuneSettings& settings,
+                                const std::string& command);
+
+}  // namespace hmpc
