@@ -8,6 +8,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
+#include "hmpc/io/robot_file.hpp"
+#include "hmpc/io/task_file.hpp"
 #include "hmpc/robot/kinematics.hpp"
 
 namespace hmpc::cli {
@@ -75,7 +77,7 @@ Command add_bench_command(CLI::App& app) {
       ->capture_default_str();
   return {
       cmd, [a] {
-        const RobotModel model = RobotModel::from_file(shipped_path(a->robot));
+        const RobotModel model = load_robot(shipped_path(a->robot));
         const TaskSpec spec = at_speed("hmpc bench", load_task(shipped_path(a->task)), a->speed);
         const ControllerSettings settings = settings_from(a->settings, a->preset);
         const QpBackend backend = qp_backend_from_string(a->backend);

@@ -8,6 +8,8 @@
 #include "cli_common.hpp"
 #include "hmpc/eval/compare.hpp"
 #include "hmpc/io/results.hpp"
+#include "hmpc/io/robot_file.hpp"
+#include "hmpc/io/task_file.hpp"
 
 namespace hmpc::cli {
 
@@ -49,7 +51,7 @@ CompareOptions compare_options(const CompareArgs& a) {
   }
   CompareOptions o;
   o.who = me;
-  for (const auto& r : robots) o.robots.push_back(RobotModel::from_file(shipped_path(r)));
+  for (const auto& r : robots) o.robots.push_back(load_robot(shipped_path(r)));
   robot_dirs(o.robots);
   o.task = at_speed(me, load_task(shipped_path(a.task)), a.speed);
   if (!a.controllers.empty()) o.runners = a.controllers;

@@ -40,7 +40,7 @@ Command add_robots_command(CLI::App& app) {
                                     "tiago_arm", "baxter_left", "kinova_j2s6s200"})
                 robots.push_back(std::string("robots/") + r + ".yaml");
             std::vector<RobotModel> models;
-            for (const auto& r : robots) models.push_back(RobotModel::from_file(shipped_path(r)));
+            for (const auto& r : robots) models.push_back(load_robot(shipped_path(r)));
             // NAME.urdf and NAME.json per robot, NAME made safe as a file
             // name: two robots of one name would overwrite each other.
             std::vector<std::string> names;

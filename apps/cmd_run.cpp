@@ -3,6 +3,8 @@
 #include <optional>
 
 #include "cli_common.hpp"
+#include "hmpc/io/robot_file.hpp"
+#include "hmpc/io/task_file.hpp"
 
 namespace hmpc::cli {
 
@@ -28,7 +30,7 @@ Command add_run_command(CLI::App& app) {
   add_speed_option(run, a->speed);
   return {run, [a] {
             // Every input is read and checked before anything is written.
-            const RobotModel model = RobotModel::from_file(shipped_path(a->robot));
+            const RobotModel model = load_robot(shipped_path(a->robot));
             const TaskSpec spec = at_speed("hmpc run", load_task(shipped_path(a->task)), a->speed);
             RunOptions opt;
             set_runner(opt, a->controller);

@@ -12,6 +12,8 @@
 #include "cli_common.hpp"
 #include "hmpc/eval/sweep.hpp"
 #include "hmpc/io/results.hpp"
+#include "hmpc/io/robot_file.hpp"
+#include "hmpc/io/task_file.hpp"
 
 namespace hmpc::cli {
 
@@ -44,7 +46,7 @@ RunOptions run_options(const SweepArgs& a) {
 }
 
 int long_run(const SweepArgs& a) {
-  const RobotModel model = RobotModel::from_file(shipped_path(a.robot));
+  const RobotModel model = load_robot(shipped_path(a.robot));
   LongRunOptions o;
   o.steps = a.long_steps;
   o.run = run_options(a);

@@ -10,6 +10,8 @@
 #include "cli_common.hpp"
 #include "hmpc/eval/tune.hpp"
 #include "hmpc/io/results.hpp"
+#include "hmpc/io/robot_file.hpp"
+#include "hmpc/io/task_file.hpp"
 #include "hmpc/robot/random_arm.hpp"
 
 namespace hmpc::cli {
@@ -86,7 +88,7 @@ int tune_command(const TuneArgs& a, const std::string& command) {
   auto load_robots = [&](const std::vector<std::string>& files) {
     std::vector<const RobotModel*> out;
     for (const auto& f : files) {
-      models.push_back(std::make_unique<RobotModel>(RobotModel::from_file(shipped_path(f))));
+      models.push_back(std::make_unique<RobotModel>(load_robot(shipped_path(f))));
       out.push_back(models.back().get());
     }
     return out;

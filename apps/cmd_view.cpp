@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
+#include "hmpc/io/robot_file.hpp"
 #include "hmpc/log.hpp"
 
 namespace hmpc::cli {
@@ -130,7 +131,7 @@ Command add_view_command(CLI::App& app) {
               if (quiet) previous = set_log_handler({});
               try {
                 for (const fs::path& f : robot_files(a->robot_files))
-                  models.push_back(RobotModel::from_file(f));
+                  models.push_back(load_robot(f));
               } catch (...) {
                 if (quiet) set_log_handler(previous);
                 throw;

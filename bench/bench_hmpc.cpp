@@ -57,6 +57,8 @@
 // switched on for the whole run in main(): a relaxed atomic, a few ns), so the
 // step benchmarks report allocations per step beside the time.
 #include "../tests/support/counting_new.hpp"
+#include "hmpc/io/robot_file.hpp"
+#include "hmpc/io/task_file.hpp"
 
 using hmpc::testing::g_allocations;
 
@@ -83,8 +85,7 @@ const Replay& replay(const std::string& robot, ControllerKind kind) {
   auto it = cache.find(key);
   if (it != cache.end()) return *it->second;
   auto r = std::make_unique<Replay>();
-  r->model =
-      std::make_unique<RobotModel>(RobotModel::from_file(source_path("robots/" + robot + ".yaml")));
+  r->model = std::make_unique<RobotModel>(load_robot(source_path("robots/" + robot + ".yaml")));
   const TaskSpec task = load_task(source_path("tasks/spiral.yaml"));
   RunOptions opt;
   opt.controller = kind;
@@ -416,7 +417,7 @@ void FloorDenseGtWG(benchmark::State& state) {
 /// One plant period (10 servo ticks of 1 ms on the mujoco plant) at rest
 /// with a zero command: the plant's own cost per control period.
 void PlantStep(benchmark::State& state, std::string robot, PlantKind kind) {
-  const RobotModel model = RobotModel::from_file(source_path("robots/" + robot + ".yaml"));
+  const RobotModel model = load_robot(source_path("robots/" + robot + ".yaml"));
   auto plant = make_plant(kind, model, ControllerSettings{}.dt);
   const Vector a = Vector::Zero(model.nv());
   for (auto _ : state) benchmark::DoNotOptimize(plant->step(a));
@@ -428,7 +429,7 @@ void PlantStep(benchmark::State& state, std::string robot, PlantKind kind) {
 /// realtime_factor = simulated time / wall time (the target on the mujoco
 /// plant: >= 20).
 void Loop(benchmark::State& state, std::string robot, PlantKind kind) {
-  const RobotModel model = RobotModel::from_file(source_path("robots/" + robot + ".yaml"));
+  const RobotModel model = load_robot(source_path("robots/" + robot + ".yaml"));
   const TaskSpec task = load_task(source_path("tasks/spiral.yaml"));
   RunOptions opt;
   opt.plant = kind;

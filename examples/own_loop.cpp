@@ -20,6 +20,7 @@
 
 #include "hmpc/control/controller.hpp"
 #include "hmpc/io/data.hpp"
+#include "hmpc/io/robot_file.hpp"
 #include "hmpc/io/task_file.hpp"
 #include "hmpc/robot/kinematics.hpp"
 #include "hmpc/robot/robot_model.hpp"
@@ -45,7 +46,7 @@ int main(int argc, char** argv) {
   try {
     // 1. The robot and the task. The task is anchored at the end effector's
     //    pose at the robot's home configuration.
-    const hmpc::RobotModel model = hmpc::RobotModel::from_file(hmpc::shipped_path(robot_file));
+    const hmpc::RobotModel model = hmpc::load_robot(hmpc::shipped_path(robot_file));
     const hmpc::TaskSpec task = hmpc::load_task(hmpc::shipped_path(task_file));
     const int nv = model.nv();  // hmpc's arms have revolute joints only: nq == nv
     hmpc::KinematicsData kin(model);

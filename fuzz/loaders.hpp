@@ -53,8 +53,7 @@ inline void settings_input(const std::uint8_t* data, std::size_t size) {
     return;
   }
   if (s.N_h > 20 || s.planner.horizon > 2 || s.planner.horizon / s.planner.dt > 50) return;
-  static const RobotModel model =
-      RobotModel::from_file(std::string(HMPC_SOURCE_DIR) + "/robots/A.yaml");
+  static const RobotModel model = load_robot(std::string(HMPC_SOURCE_DIR) + "/robots/A.yaml");
   static const TaskReference reference = [] {
     KinematicsData kin(model);
     compute_kinematics(model, kin, model.home(), Vector::Zero(model.nv()));
@@ -90,8 +89,7 @@ inline void settings_input(const std::uint8_t* data, std::size_t size) {
 /// a zero command; any other step's command lies within the joint
 /// acceleration limits.
 inline void step_input(const std::uint8_t* data, std::size_t size) {
-  static const RobotModel model =
-      RobotModel::from_file(std::string(HMPC_SOURCE_DIR) + "/robots/D.yaml");
+  static const RobotModel model = load_robot(std::string(HMPC_SOURCE_DIR) + "/robots/D.yaml");
   static const std::vector<TaskReference> references = [] {
     KinematicsData kin(model);
     compute_kinematics(model, kin, model.home(), Vector::Zero(model.nv()));

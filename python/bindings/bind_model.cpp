@@ -176,7 +176,7 @@ void bind_robot(nb::module_& m) {
 
   nb::class_<RobotModel>(m, "RobotModel",
                          "The constant kinematic model of a serial arm (shared, read-only).")
-      .def_static("from_file", &RobotModel::from_file, nb::arg("path"),
+      .def_static("from_file", &load_robot, nb::arg("path"),
                   "Load a robot YAML (urdf: + ee_frame:, or modules:). Raises InputError "
                   "naming the file, field and line.")
       .def_static(
@@ -335,6 +335,9 @@ void bind_tasks(nb::module_& m) {
         return "TaskSpec('" + t.name + "', duration=" + std::to_string(t.duration()) + ")";
       });
 
+  m.def("load_robot", &load_robot, nb::arg("path"),
+        "Load a robot YAML (urdf: + ee_frame:, or modules:), as RobotModel.from_file. Raises "
+        "InputError naming the file, field and line.");
   m.def("load_task", nb::overload_cast<const std::filesystem::path&>(&load_task), nb::arg("path"),
         "Parse a task YAML (spiral:, waypoints: or phases:). Raises InputError.");
   m.def("parse_task", &parse_task, nb::arg("yaml_text"), nb::arg("source") = "<string>",

@@ -14,7 +14,7 @@ void build_joint_constraints(const LevelModel& model, LevelData& data, const Hor
                              const Eigen::Ref<const Vector>& q0, const Eigen::Ref<const Vector>& v0,
                              const Eigen::Ref<const Vector>& a0_lb,
                              const Eigen::Ref<const Vector>& a0_ub) {
-  const double dt = model.settings.dt;
+  const double dt = model.dt;
   const int N = model.N, nv = model.nv, n = model.n;
   const JointLimits& L = model.limits;
   QpProblem& qp = data.qp;
@@ -67,9 +67,9 @@ void pose_errors(const LevelData& data, const Horizon& h, const Eigen::Ref<const
 void set_priority(const LevelModel& model, LevelData& data,
                   const Eigen::Ref<const Vector>& e_star) {
   assert(model.priority_rows && e_star.size() == 6 * model.N);
-  const double tol = model.settings.hierarchy.priority_tolerance;
-  const bool inequality = model.settings.hierarchy.priority == PriorityMode::Inequality;
-  const double row_scale = model.settings.dt * model.settings.dt;
+  const double tol = model.hierarchy.priority_tolerance;
+  const bool inequality = model.hierarchy.priority == PriorityMode::Inequality;
+  const double row_scale = model.dt * model.dt;
   QpProblem& qp = data.qp;
   for (int k = 0; k < model.N; ++k)
     for (int i = 0; i < 6; ++i) {

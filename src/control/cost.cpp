@@ -51,7 +51,7 @@ void add_gram_lower(double* H, int ldh, const double* G, int ldg, int rows, int 
 
 /// w of step k (1..N) from the phase's priorities and the level's role.
 void set_step_weights(const LevelModel& model, LevelData& data, int k, const Priorities& pr) {
-  const ControllerSettings& s = model.settings;
+  const LevelModel& s = model;
   const double dt = s.dt;
   const double wp = 1.0 / (s.task.position_tolerance * s.task.position_tolerance);
   const double wo = 1.0 / (s.task.orientation_tolerance * s.task.orientation_tolerance);
@@ -89,15 +89,14 @@ void saturate_pose_error(const LevelModel& model, LevelData& data, const Horizon
                          double wo) {
   const auto pose0 = h.y0.segment<6>(12 * (k - 1));
   auto ref = data.yref.segment<6>(12 * (k - 1));
-  const double c = model.settings.task.error_saturation;
+  const double c = model.task.error_saturation;
   for (int b = 0; b < 2; ++b) {  // position rows, orientation rows
     const double wb = b == 0 ? wp : wo;
     double norm2 = 0.0;
     for (int i = 3 * b; i < 3 * b + 3; ++i) {
-      const double d =
-          model.role == LevelRole::Weighted
-              ? (high[i] ? 1.0 : (low[i] ? model.settings.task.mpc_secondary_ratio : 0.0))
-              : ((high[i] || low[i]) ? 1.0 : 0.0);
+      const double d = model.role == LevelRole::Weighted
+                           ? (high[i] ? 1.0 : (low[i] ? model.task.mpc_secondary_ratio : 0.0))
+                           : ((high[i] || low[i]) ? 1.0 : 0.0);
       const double e = pose0[i] - ref[i];
       norm2 += wb * d * e * e;
     }
@@ -165,7 +164,7 @@ void gauss_newton_varying(const LevelModel& model, LevelData& data, const Horizo
 /// terminal weight) share the four nv x nv products, so a run costs four
 /// small products plus scalar sums (docs/formulation.md, section 3).
 void build_fixed_gauss_newton(const LevelModel& model, LevelData& data, const Horizon& h) {
-  const double dt = model.settings.dt, dt2 = dt * dt;
+  const double dt = model.dt, dt2 = dt * dt;
   const int N = model.N, nv = model.nv;
   const Matrix6x& J = h.J[0];
   const Matrix6x& Jd = h.Jdot[0];
@@ -233,7 +232,7 @@ void build_fixed_gauss_newton(const LevelModel& model, LevelData& data, const Ho
 
 void build_targets(const LevelModel& model, LevelData& data, const Horizon& h, double t,
                    const TaskReference& reference, const Matrix3& R0) {
-  const ControllerSettings& s = model.settings;
+  const LevelModel& s = model;
   const double dt = s.dt;
   const double wp = 1.0 / (s.task.position_tolerance * s.task.position_tolerance);
   const double wo = 1.0 / (s.task.orientation_tolerance * s.task.orientation_tolerance);
@@ -286,7 +285,7 @@ double band_offset(const LevelModel& model, const LevelData& data, int k, int i)
 void add_limit_margin(const LevelModel& model, LevelData& data) {
   if (model.wm == 0.0) return;
   const int N = model.N, nv = model.nv;
-  const double dt = model.settings.dt, dt2 = dt * dt;
+  const double dt = model.dt, dt2 = dt * dt;
   for (int k = 1; k <= N; ++k)
     for (int i = 0; i < nv; ++i) {
       const double off = band_offset(model, data, k, i);
@@ -321,7 +320,7 @@ void add_limit_margin(const LevelModel& model, LevelData& data) {
 /// No high-priority row, or a factor that fails (a non-finite J):
 /// qdot_ff,k = 0.
 void add_velocity_feedforward(const LevelModel& model, LevelData& data, const Horizon& h) {
-  const ControllerSettings& s = model.settings;
+  const LevelModel& s = model;
   const int N = model.N, nv = model.nv;
   const double dt = s.dt;
   const bool bands = s.limit_margin.fraction > 0.0 && s.regularisation.velocity_limit_weight > 0.0;
@@ -376,7 +375,7 @@ void add_plan_pull(const LevelModel& model, LevelData& data) {
   data.qp.H.noalias() += f * model.H_plan;
   const int N = model.N, nv = model.nv;
   assert(data.plan->q.cols() >= N && data.plan->q.rows() == nv);
-  const double inv_tau = 1.0 / model.settings.planner.dt;
+  const double inv_tau = 1.0 / model.planner_dt;
   for (int k = 1; k <= N; ++k)
     for (int i = 0; i < nv; ++i) {
       const int r = (k - 1) * nv + i;
@@ -391,7 +390,7 @@ void add_plan_pull(const LevelModel& model, LevelData& data) {
 
 void build_cost(const LevelModel& model, LevelData& data, const Horizon& h,
                 const Eigen::Ref<const Vector>& a_prev) {
-  const double dt = model.settings.dt;
+  const double dt = model.dt;
   const int N = model.N, nv = model.nv;
   // H = G' W G + H_reg, g = G' W (y0 - yref) + Sv' R_v (v_free - v_ff) - [R_j a_{-1}; 0]
   // (v_ff: add_velocity_feedforward, zero when off).
@@ -409,7 +408,7 @@ void build_cost(const LevelModel& model, LevelData& data, const Horizon& h,
   for (int bj = 0; bj < N; ++bj)
     for (int j = 0; j < nv; ++j)
       data.qp.g[bj * nv + j] += dt * (N - bj) * model.rv[j] * data.v_free[j];
-  if (model.settings.regularisation.velocity_feedforward) add_velocity_feedforward(model, data, h);
+  if (model.regularisation.velocity_feedforward) add_velocity_feedforward(model, data, h);
   data.qp.g.head(nv) -= model.rj.cwiseProduct(a_prev);
   add_limit_margin(model, data);
   add_plan_pull(model, data);

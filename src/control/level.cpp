@@ -13,7 +13,12 @@ namespace hmpc::detail {
 LevelModel::LevelModel(const RobotModel& robot, const ControllerSettings& s, int N_,
                        LevelRole role_, bool priority)
     : limits(controller_limits(robot.limits(), s)),
-      settings(s),
+      dt(s.dt),
+      task(s.task),
+      regularisation(s.regularisation),
+      limit_margin(s.limit_margin),
+      hierarchy(s.hierarchy),
+      planner_dt(s.planner.dt),
       N(N_),
       nv(robot.nv()),
       n(N_ * robot.nv()),
@@ -35,11 +40,11 @@ LevelModel::LevelModel(const RobotModel& robot, const ControllerSettings& s, int
   ra.resize(nv);
   rv.resize(nv);
   rj.resize(nv);
-  const double tau = N > 1 ? settings.regularisation.jerk_time : 0.0;
+  const double tau = N > 1 ? regularisation.jerk_time : 0.0;
   for (int j = 0; j < nv; ++j) {
-    const double sa = settings.regularisation.accel_fraction * limits.a_max[j];
-    const double sv = settings.regularisation.velocity_fraction * limits.v_max[j];
-    const double sj = limits.a_max[j] * settings.dt;
+    const double sa = regularisation.accel_fraction * limits.a_max[j];
+    const double sv = regularisation.velocity_fraction * limits.v_max[j];
+    const double sj = limits.a_max[j] * dt;
     ra[j] = 1.0 / (sa * sa);
     rv[j] = 1.0 / (sv * sv);
     rj[j] = tau * tau / (sj * sj);
@@ -47,21 +52,20 @@ LevelModel::LevelModel(const RobotModel& robot, const ControllerSettings& s, int
 
   // The limit margin ranks with the secondary directions: their weight
   // (times mpc_secondary_ratio on the weighted level), none on High levels.
-  const double wtol = 1.0 / (settings.limit_margin.tolerance * settings.limit_margin.tolerance);
-  const double margin_weight = role == LevelRole::Low ? wtol
-                               : role == LevelRole::Weighted
-                                   ? wtol * settings.task.mpc_secondary_ratio
-                                   : 0.0;
-  wm = settings.limit_margin.fraction > 0 ? margin_weight : 0.0;
-  lookahead = settings.limit_margin.lookahead * limits.v_max.cwiseQuotient(limits.a_max);
-  limit_margin_band(limits, settings.limit_margin.fraction, band_lo, band_hi);
-  band_ramp = (0.5 * settings.limit_margin.fraction * (limits.q_max - limits.q_min))
+  const double wtol = 1.0 / (limit_margin.tolerance * limit_margin.tolerance);
+  const double margin_weight = role == LevelRole::Low        ? wtol
+                               : role == LevelRole::Weighted ? wtol * task.mpc_secondary_ratio
+                                                             : 0.0;
+  wm = limit_margin.fraction > 0 ? margin_weight : 0.0;
+  lookahead = limit_margin.lookahead * limits.v_max.cwiseQuotient(limits.a_max);
+  limit_margin_band(limits, limit_margin.fraction, band_lo, band_hi);
+  band_ramp = (0.5 * limit_margin.fraction * (limits.q_max - limits.q_min))
                   .cwiseMax(std::numeric_limits<double>::min());
 
   // Joint maps of the double integrator, rows k = 1..N:
   //   q_k = q_0 + k dt v_0 + dt^2 sum_{j<k} (k - j - 1/2) a_j
   //   v_k = v_0 + dt sum_{j<k} a_j
-  const double dt = settings.dt;
+
   Sq = Matrix::Zero(n, n);
   Sv = Matrix::Zero(n, n);
   for (int k = 1; k <= N; ++k)
@@ -82,9 +86,9 @@ LevelModel::LevelModel(const RobotModel& robot, const ControllerSettings& s, int
       for (int j = 0; j < nv; ++j) H_reg(bi * nv + j, bj * nv + j) += c * rv[j];
     }
   // The pull toward the plan: C' W C with C = Sv + Sq / planner_dt.
-  if (settings.planner.horizon > 0.0 && settings.planner.weight > 0.0) {
-    w_plan = settings.planner.weight * rv;
-    C_plan = Sv + Sq / settings.planner.dt;
+  if (s.planner.horizon > 0.0 && s.planner.weight > 0.0) {
+    w_plan = s.planner.weight * rv;
+    C_plan = Sv + Sq / s.planner.dt;
     Vector wr(n);
     for (int k = 0; k < N; ++k) wr.segment(k * nv, nv) = w_plan;
     H_plan = C_plan.transpose() * wr.asDiagonal() * C_plan;

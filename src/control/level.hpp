@@ -44,7 +44,16 @@ struct LevelModel {
              bool priority_rows);
 
   JointLimits limits;
-  ControllerSettings settings;
+  /// The settings a level reads (ControllerSettings' components of the same
+  /// names): the period (s), the task rows' costs, the regularisation, the
+  /// limit margin, the hierarchy's priority rows; the pull's time constant
+  /// (PlannerSettings::dt, s).
+  double dt;
+  TaskCostSettings task;
+  RegularisationSettings regularisation;
+  LimitMarginSettings limit_margin;
+  HierarchySettings hierarchy;
+  double planner_dt;
   int N, nv, n;  ///< horizon (steps), joints, decision size N nv
   int m_joint;   ///< joint rows: 2 N nv (positions, then velocities)
   int m;         ///< all rows: m_joint, plus 6 N priority rows

@@ -9,7 +9,7 @@ namespace hmpc::detail {
 
 Planner::Planner(const RobotModel& model, const JointLimits& limits,
                  const ControllerSettings& settings, int N_max)
-    : model_(model), limits_(limits), settings_(settings) {
+    : model_(model), limits_(limits), dt_(settings.dt), planner_(settings.planner) {
   const int nv = model.nv();
   targets_.q = Matrix::Zero(nv, N_max);
   targets_.v = Matrix::Zero(nv, N_max);
@@ -49,9 +49,9 @@ void Planner::reset() noexcept {
 void Planner::update(double t, const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
                      const TaskReference& reference) noexcept {
   if (!enabled_) return;
-  const double dt = settings_.dt;
+  const double dt = dt_;
   const bool due =
-      !have_plan_ || t < t_plan_ - 0.5 * dt || t - t_plan_ >= settings_.planner.period - 0.5 * dt;
+      !have_plan_ || t < t_plan_ - 0.5 * dt || t - t_plan_ >= planner_.period - 0.5 * dt;
   if (due) {
     start_.q0 = q.cwiseMax(limits_.q_min).cwiseMin(limits_.q_max);
     start_.v0 = v.cwiseMax(-limits_.v_max).cwiseMin(limits_.v_max);
@@ -100,7 +100,7 @@ void Planner::replan(double t, const TaskReference& reference) {
 }
 
 double Planner::progress(double t) const {
-  return std::clamp((t - t_plan_) / settings_.planner.period, 0.0, 1.0);
+  return std::clamp((t - t_plan_) / planner_.period, 0.0, 1.0);
 }
 
 double Planner::weight_at(double t) const {
@@ -114,7 +114,7 @@ void Planner::sample(double t) {
     return;
   }
   targets_.weight = weight_at(t);
-  const double dt = settings_.dt;
+  const double dt = dt_;
   // From the last plan to the new one over planner_period, along a
   // smoothstep (no jump, and no kink at either end): the targets do not
   // jump where the new plan, starting from the state, differs from the

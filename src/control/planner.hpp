@@ -83,7 +83,8 @@ class Planner {
 
   RobotModel model_;
   JointLimits limits_;
-  ControllerSettings settings_;
+  double dt_ = 0.0;          ///< the control period, s
+  PlannerSettings planner_;  ///< the controller's planner settings
   bool enabled_ = false;
   int knots_ = 0;      ///< K + 1 knots of the plan
   double step_ = 0.0;  ///< planner_dt, s

@@ -319,7 +319,7 @@ RobotDescription load_robot_description(const fs::path& yaml_file) {
   return d;
 }
 
-RobotModel RobotModel::from_file(const fs::path& yaml_file) {
+RobotModel load_robot(const fs::path& yaml_file) {
   return RobotModel(load_robot_description(yaml_file));
 }
 

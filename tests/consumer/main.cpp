@@ -8,6 +8,7 @@
 
 #include "hmpc/control/controller.hpp"
 #include "hmpc/io/data.hpp"
+#include "hmpc/io/robot_file.hpp"
 #include "hmpc/io/task_file.hpp"
 #include "hmpc/robot/kinematics.hpp"
 #include "hmpc/robot/robot_model.hpp"
@@ -20,7 +21,7 @@ int main() try {
   const std::filesystem::path task_file = hmpc::shipped_path("tasks/spiral.yaml");
   std::printf("robot: %s\ntask: %s\n", robot_file.c_str(), task_file.c_str());
 
-  const hmpc::RobotModel model = hmpc::RobotModel::from_file(robot_file);
+  const hmpc::RobotModel model = hmpc::load_robot(robot_file);
   const hmpc::TaskSpec task = hmpc::load_task(task_file);
   hmpc::KinematicsData kin(model);
   hmpc::compute_pose(model, kin, model.home());

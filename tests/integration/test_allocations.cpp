@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include "hmpc/control/controller.hpp"
+#include "hmpc/io/robot_file.hpp"
+#include "hmpc/io/task_file.hpp"
 #include "hmpc/qp/qp.hpp"
 #include "hmpc/robot/kinematics.hpp"
 #include "hmpc/sim/simulator.hpp"
@@ -12,7 +14,7 @@ using hmpc::testing::count_allocations;
 using namespace hmpc;
 
 TEST(AllocationsOfParts, KinematicsAndReferenceSamplingAllocateNothing) {
-  const RobotModel model = RobotModel::from_file("robots/D.yaml");
+  const RobotModel model = load_robot("robots/D.yaml");
   KinematicsData kin(model);
   const Vector q = model.home(), v = Vector::Constant(model.nv(), 0.1);
   compute_kinematics(model, kin, q, v);

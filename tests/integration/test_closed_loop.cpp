@@ -9,6 +9,7 @@
 #include "hmpc/control/controller.hpp"
 #include "hmpc/control/safety.hpp"
 #include "hmpc/eval/run.hpp"
+#include "hmpc/io/robot_file.hpp"
 #include "hmpc/io/task_file.hpp"
 #include "hmpc/robot/kinematics.hpp"
 #include "hmpc/sim/plant.hpp"
@@ -27,7 +28,7 @@ const RunSummary& cached_run(const std::string& robot, ControllerKind kind,
       robot + to_string(kind) + "-" + to_string(mode) + (planner ? "" : "-no-planner");
   auto it = cache.find(key);
   if (it != cache.end()) return it->second;
-  const RobotModel model = RobotModel::from_file("robots/" + robot + ".yaml");
+  const RobotModel model = load_robot("robots/" + robot + ".yaml");
   const TaskSpec task = load_task("tasks/spiral.yaml");
   RunOptions opt;
   opt.controller = kind;
@@ -158,7 +159,7 @@ class CountingSolver final : public QpSolver {
 // step has no plan) and the refinement and the low level every step; with
 // it off all three run every step. Both controllers on the same states.
 TEST(Hierarchy, PlanFromPreviousSolvesTheHighLevelOnlyWithoutAPlan) {
-  const RobotModel model = RobotModel::from_file("robots/D.yaml");
+  const RobotModel model = load_robot("robots/D.yaml");
   const TaskSpec task = load_task("tasks/spiral.yaml");
   for (const bool from_plan : {true, false}) {
     SCOPED_TRACE(from_plan ? "shifted_plan" : "refined");
@@ -195,7 +196,7 @@ TEST(Hierarchy, PlanFromPreviousSolvesTheHighLevelOnlyWithoutAPlan) {
 TEST(Safety, ArmLaunchedAtALimitStopsInsideItAndNeverLeavesTheViableSet) {
   // Joint 0 starts 1.2 rad from its upper limit at full speed toward it: the
   // horizon (0.1 s) cannot see the 4 s stop, the viability box must.
-  const RobotModel model = RobotModel::from_file("robots/D.yaml");
+  const RobotModel model = load_robot("robots/D.yaml");
   const int nv = model.nv();
   const TaskSpec task = load_task("tasks/spiral.yaml");
   auto ctrl = make_controller(ControllerKind::Hmpc, model, ControllerSettings{});
@@ -220,7 +221,7 @@ TEST(Safety, ArmLaunchedAtALimitStopsInsideItAndNeverLeavesTheViableSet) {
 }
 
 TEST(Safety, NonFiniteStateIsRejectedWithAZeroCommand) {
-  const RobotModel model = RobotModel::from_file("robots/B.yaml");
+  const RobotModel model = load_robot("robots/B.yaml");
   const TaskSpec task = load_task("tasks/spiral.yaml");
   auto ctrl = make_controller(ControllerKind::Hmpc, model, ControllerSettings{});
   const TaskReference ref(task, Vector3::Zero(), Matrix3::Identity());
@@ -233,7 +234,7 @@ TEST(Safety, NonFiniteStateIsRejectedWithAZeroCommand) {
 }
 
 TEST(Safety, OutOfLimitStateBrakesAndSaysSo) {
-  const RobotModel model = RobotModel::from_file("robots/B.yaml");
+  const RobotModel model = load_robot("robots/B.yaml");
   const TaskSpec task = load_task("tasks/spiral.yaml");
   auto ctrl = make_controller(ControllerKind::Mpc, model, ControllerSettings{});
   const TaskReference ref(task, Vector3::Zero(), Matrix3::Identity());
@@ -251,7 +252,7 @@ TEST(Safety, OutOfLimitStateBrakesAndSaysSo) {
 // prediction over the delay is exact, so the delayed loop tracks as the
 // undelayed one does; told nothing, the same controller tracks worse.
 TEST(DelayCompensation, AKnownDelayOnTheKinematicPlantCostsNoTracking) {
-  const RobotModel model = RobotModel::from_file("robots/D.yaml");
+  const RobotModel model = load_robot("robots/D.yaml");
   const TaskSpec task = load_task("tasks/spiral.yaml");
   for (const ControllerKind kind : {ControllerKind::Hmpc, ControllerKind::Mpc}) {
     RunOptions opt;
@@ -283,7 +284,7 @@ TEST(DelayCompensation, AKnownDelayOnTheKinematicPlantCostsNoTracking) {
 // state the controller plans from (the measured one, or its prediction over
 // a known delay).
 TEST(DelayCompensation, TheFirstInputStaysInTheTightenedViableBoxOfThePredictedState) {
-  const RobotModel model = RobotModel::from_file("robots/A.yaml");
+  const RobotModel model = load_robot("robots/A.yaml");
   ControllerSettings s;
   s.arm.command_delay = true;
   s.arm.position_noise = 1e-4;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "hmpc/eval/run.hpp"
+#include "hmpc/io/robot_file.hpp"
 #include "hmpc/io/task_file.hpp"
 
 using namespace hmpc;
@@ -39,7 +40,7 @@ TaskSpec tiny_task() {
 }  // namespace
 
 TEST(Completion, AllFallbackRunIsNotCompletedEvenWithinTolerance) {
-  const RobotModel model = RobotModel::from_file("robots/B.yaml");
+  const RobotModel model = load_robot("robots/B.yaml");
   const TaskSpec task = tiny_task();
   for (ControllerKind kind : {ControllerKind::Hmpc, ControllerKind::Mpc, ControllerKind::Hqp}) {
     SCOPED_TRACE(to_string(kind));
@@ -60,7 +61,7 @@ TEST(Completion, AllFallbackRunIsNotCompletedEvenWithinTolerance) {
 }
 
 TEST(Completion, StopFlagEndsTheRunEarlyAndSaysSo) {
-  const RobotModel model = RobotModel::from_file("robots/B.yaml");
+  const RobotModel model = load_robot("robots/B.yaml");
   const TaskSpec task = tiny_task();
   std::atomic<int> stop{15};
   RunOptions opt;
@@ -89,6 +90,6 @@ TEST(Completion, RunStepCountIsBoundedAndCheckedBeforeTheRun) {
               std::string::npos)
         << e.message();
   }
-  const RobotModel model = RobotModel::from_file("robots/B.yaml");
+  const RobotModel model = load_robot("robots/B.yaml");
   EXPECT_THROW(run_closed_loop(model, long_task, opt), InputError);
 }

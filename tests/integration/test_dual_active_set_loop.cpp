@@ -8,6 +8,8 @@
 #include <cstdlib>
 
 #include "hmpc/eval/run.hpp"
+#include "hmpc/io/robot_file.hpp"
+#include "hmpc/io/task_file.hpp"
 #include "hmpc/robot/random_arm.hpp"
 #include "hmpc/task/trajectory.hpp"
 
@@ -16,7 +18,7 @@ using namespace hmpc;
 namespace {
 
 RunSummary run(const std::string& robot, QpBackend backend) {
-  const RobotModel model = RobotModel::from_file("robots/" + robot + ".yaml");
+  const RobotModel model = load_robot("robots/" + robot + ".yaml");
   const TaskSpec task = load_task("tasks/spiral.yaml");
   RunOptions opt;
   opt.controller = ControllerKind::Hmpc;

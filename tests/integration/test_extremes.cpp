@@ -13,6 +13,7 @@
 
 #include "hmpc/control/controller.hpp"
 #include "hmpc/eval/oracle.hpp"
+#include "hmpc/io/robot_file.hpp"
 #include "hmpc/robot/kinematics.hpp"
 #include "hmpc/robot/robot_model.hpp"
 #include "hmpc/sim/simulator.hpp"
@@ -80,7 +81,7 @@ TEST(Extremes, LargestDofWithDefaultSettings) {
 
 // The horizons at their maxima (ControllerSettings::validate's ranges).
 TEST(Extremes, HorizonsAtTheirMaxima) {
-  const RobotModel model = RobotModel::from_file("robots/A.yaml");
+  const RobotModel model = load_robot("robots/A.yaml");
   ControllerSettings s;
   s.N_h = 200;
   s.N_l = 200;
@@ -90,7 +91,7 @@ TEST(Extremes, HorizonsAtTheirMaxima) {
 
 // The planner's look-ahead at its maximum (60 s on 600 knots).
 TEST(Extremes, PlannerHorizonAtItsMaximum) {
-  const RobotModel model = RobotModel::from_file("robots/D.yaml");
+  const RobotModel model = load_robot("robots/D.yaml");
   ControllerSettings s;
   s.planner.horizon = 60.0;
   s.planner.dt = 0.1;
@@ -117,7 +118,7 @@ std::vector<std::unique_ptr<Controller>> every_controller(const RobotModel& mode
 // +-kMaxStepTime; anything else is RejectedState with a zero command, and
 // reset() starts a new time base.
 TEST(Extremes, StepTimeOutsideTheAcceptedSpanIsRejected) {
-  const RobotModel model = RobotModel::from_file("robots/D.yaml");
+  const RobotModel model = load_robot("robots/D.yaml");
   const TaskReference reference = spiral_from_home(model);
   const Vector q = model.home(), v = Vector::Zero(model.nv());
   const double inf = std::numeric_limits<double>::infinity();

@@ -13,6 +13,8 @@
 #include "hmpc/control/controller.hpp"
 #include "hmpc/control/safety.hpp"
 #include "hmpc/eval/run.hpp"
+#include "hmpc/io/robot_file.hpp"
+#include "hmpc/io/task_file.hpp"
 #include "hmpc/robot/kinematics.hpp"
 #include "hmpc/sim/simulator.hpp"
 
@@ -164,7 +166,7 @@ TaskSpec line_task(const std::vector<Vector3>& points, double v_max, double a_ma
 // Drive the arm into motion with healthy solves, then inject each cause on
 // one step, on every solver (so whichever level runs first fails).
 TEST(FallbackInjection, EveryCauseUnderEveryControllerBrakesInsideTheLimitsAndSaysWhy) {
-  const RobotModel model = RobotModel::from_file("robots/B.yaml");
+  const RobotModel model = load_robot("robots/B.yaml");
   const ControllerSettings settings;
   const double dt = settings.dt;
   for (ControllerKind kind : kKinds)
@@ -207,7 +209,7 @@ TEST(FallbackInjection, EveryCauseUnderEveryControllerBrakesInsideTheLimitsAndSa
 // still a valid command, so the primary task is kept; the status says which
 // cause hit the low level.
 TEST(FallbackInjection, LowLevelFailureKeepsTheHighLevelsCommand) {
-  const RobotModel model = RobotModel::from_file("robots/B.yaml");
+  const RobotModel model = load_robot("robots/B.yaml");
   const ControllerSettings settings;
   const double dt = settings.dt;
   for (ControllerKind kind : {ControllerKind::Hmpc, ControllerKind::Hqp})
@@ -242,7 +244,7 @@ TEST(FallbackInjection, LowLevelFailureKeepsTheHighLevelsCommand) {
 // command is safe, every fault is reported, and once the faults stop the
 // arm catches the task up again.
 TEST(FallbackInjection, ClosedLoopWithRandomFaultsNeverViolatesALimitAndRecovers) {
-  const RobotModel model = RobotModel::from_file("robots/B.yaml");
+  const RobotModel model = load_robot("robots/B.yaml");
   const ControllerSettings settings;
   const double dt = settings.dt;
   const TaskSpec task = spiral_task();
@@ -317,7 +319,7 @@ Vector last_q(const RunResult& r) {
 /// A target 3 m away along the horizontal direction of the home ee position.
 HardRun out_of_reach(const std::string& robot, ControllerKind kind,
                      const ControllerSettings& settings = {}) {
-  const RobotModel model = RobotModel::from_file("robots/" + robot + ".yaml");
+  const RobotModel model = load_robot("robots/" + robot + ".yaml");
   KinematicsData kin(model);
   compute_pose(model, kin, model.home());
   const Vector3 p0 = kin.p;
@@ -343,7 +345,7 @@ HardRun out_of_reach(const std::string& robot, ControllerKind kind,
 /// extension (singular there), and back to the start, then 10 s at rest.
 HardRun through_singularity(ControllerKind kind, double overshoot = 0.1,
                             const ControllerSettings& settings = {}) {
-  const RobotModel model = RobotModel::from_file("robots/B.yaml");
+  const RobotModel model = load_robot("robots/B.yaml");
   KinematicsData kin(model);
   compute_pose(model, kin, model.home());
   const Vector3 p0 = kin.p;

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "hmpc/eval/run.hpp"
+#include "hmpc/io/robot_file.hpp"
 #include "hmpc/io/task_file.hpp"
 
 using namespace hmpc;
@@ -17,7 +18,7 @@ using namespace hmpc;
 namespace {
 
 RunResult run(const char* robot, PlantKind plant, const PlantOptions& disturbances = {}) {
-  const RobotModel model = RobotModel::from_file(robot);
+  const RobotModel model = load_robot(robot);
   RunOptions opt;
   opt.plant = plant;
   opt.disturbances = disturbances;

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "hmpc/eval/run.hpp"
+#include "hmpc/io/robot_file.hpp"
 #include "hmpc/io/run_files.hpp"
 #include "hmpc/io/task_file.hpp"
 
@@ -51,7 +52,7 @@ class PickPlace : public ::testing::TestWithParam<Case> {};
 
 TEST_P(PickPlace, EveryPhaseCompletesWithinTheLimits) {
   const Case c = GetParam();
-  const RobotModel model = RobotModel::from_file(kRoot / c.robot);
+  const RobotModel model = load_robot(kRoot / c.robot);
   ASSERT_EQ(model.nv(), 5);  // non-redundant: the point of the experiment
   const TaskSpec task = load_task(kRoot / c.task);
   const RunOptions opt;  // hmpc, default settings
@@ -145,7 +146,7 @@ INSTANTIATE_TEST_SUITE_P(ArmsAndGrasps, PickPlace,
                          });
 
 TEST(PickPlace, GraspOutOfReachFailsWithAReport) {
-  const RobotModel model = RobotModel::from_file(kRoot / "robots/P1.yaml");
+  const RobotModel model = load_robot(kRoot / "robots/P1.yaml");
   const TaskSpec task = parse_task(
       "name: unreachable\n"
       "max_velocity: 0.5\n"

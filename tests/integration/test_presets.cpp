@@ -15,6 +15,7 @@
 #include "hmpc/control/controller.hpp"
 #include "hmpc/control/settings.hpp"
 #include "hmpc/eval/run.hpp"
+#include "hmpc/io/robot_file.hpp"
 #include "hmpc/io/settings_file.hpp"
 #include "hmpc/io/task_file.hpp"
 #include "hmpc/robot/robot_model.hpp"
@@ -152,7 +153,7 @@ TEST(Presets, UnknownPresetAndModeNamesAreRefused) {
 }
 
 TEST(Presets, MpcRefusesTheHighLevelOnlyMode) {
-  const RobotModel model = RobotModel::from_file("robots/D.yaml");
+  const RobotModel model = load_robot("robots/D.yaml");
   ControllerSettings s;
   s.hierarchy.mode = HierarchyMode::HighLevelOnly;
   EXPECT_THROW(make_controller(ControllerKind::Mpc, model, s), std::invalid_argument);
@@ -182,7 +183,7 @@ const RunSummary& paper_run(const std::string& robot, ControllerKind kind,
   static std::map<std::string, RunSummary> cache;
   const std::string key = robot + to_string(kind) + to_string(mode);
   if (auto it = cache.find(key); it != cache.end()) return it->second;
-  const RobotModel model = RobotModel::from_file("robots/" + robot + ".yaml");
+  const RobotModel model = load_robot("robots/" + robot + ".yaml");
   RunOptions opt;
   opt.controller = kind;
   opt.settings = preset_settings(Preset::Paper);

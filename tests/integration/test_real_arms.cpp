@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "hmpc/eval/run.hpp"
+#include "hmpc/io/robot_file.hpp"
 #include "hmpc/io/task_file.hpp"
 #include "support/shipped_robot.hpp"
 
@@ -39,7 +40,7 @@ RunSummary run(const std::string& arm, const std::string& task, ControllerKind k
 TEST(RealArms, EveryRobotFileWithoutAHomeGetsTheRulesOne) {
   for (const std::string& arm : kRuleHomes) {
     EXPECT_TRUE(robot(arm).home_chosen()) << arm;
-    EXPECT_EQ(robot(arm).home(), RobotModel::from_file("robots/" + arm + ".yaml").home()) << arm;
+    EXPECT_EQ(robot(arm).home(), load_robot("robots/" + arm + ".yaml").home()) << arm;
   }
   EXPECT_FALSE(robot("ur5").home_chosen());
   // The SO-100's joint "gripper" shares its name with a link, and is off

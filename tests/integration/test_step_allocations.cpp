@@ -18,6 +18,8 @@
 #include "hmpc/control/controller.hpp"
 #include "hmpc/control/safety.hpp"
 #include "hmpc/eval/run.hpp"
+#include "hmpc/io/robot_file.hpp"
+#include "hmpc/io/task_file.hpp"
 #include "hmpc/robot/kinematics.hpp"
 #include "hmpc/sim/simulator.hpp"
 #include "hmpc/task/trajectory.hpp"
@@ -42,7 +44,7 @@ struct LoopCount {
 LoopCount run_counted(const char* robot, ControllerKind kind, QpBackend backend,
                       int max_steps = 1 << 30,
                       const ControllerSettings& settings = ControllerSettings{}) {
-  const RobotModel model = RobotModel::from_file(std::string("robots/") + robot + ".yaml");
+  const RobotModel model = load_robot(std::string("robots/") + robot + ".yaml");
   const int nv = model.nv();
   KinematicsData kin(model);
   compute_kinematics(model, kin, model.home(), Vector::Zero(nv));
@@ -106,7 +108,7 @@ TEST(StepAllocations, ThePlannerReplansWithoutAllocatingFromItsFirstUpdate) {
   ControllerSettings settings;
   settings.planner.horizon = 3.0;
   for (const char* robot : {"A", "D", "panda"}) {
-    const RobotModel model = RobotModel::from_file(std::string("robots/") + robot + ".yaml");
+    const RobotModel model = load_robot(std::string("robots/") + robot + ".yaml");
     const JointLimits limits = controller_limits(model.limits(), settings);
     KinematicsData kin(model);
     compute_kinematics(model, kin, model.home(), Vector::Zero(model.nv()));
@@ -200,7 +202,7 @@ TEST(StepAllocations, QpOasesBackendAllocatesOnlyInsideTheSolver) {
 TEST(StepAllocations, TheClosedLoopDriverOnEitherPlantWithDelayAndNoiseAllocatesNothing) {
   // ClosedLoop::step (controller told the delay and the noise: prediction
   // over the delay, tightened limits) on both plants, hmpc and mpc on D.
-  const RobotModel model = RobotModel::from_file("robots/D.yaml");
+  const RobotModel model = load_robot("robots/D.yaml");
   const TaskSpec task = load_task("tasks/spiral.yaml");
   for (const PlantKind plant : {PlantKind::Kinematic, PlantKind::Mujoco})
     for (const ControllerKind kind : {ControllerKind::Hmpc, ControllerKind::Mpc}) {

@@ -10,6 +10,7 @@
 
 #include "hmpc/eval/tune.hpp"
 #include "hmpc/io/data.hpp"
+#include "hmpc/io/robot_file.hpp"
 #include "hmpc/io/settings_file.hpp"
 #include "hmpc/io/task_file.hpp"
 
@@ -22,7 +23,7 @@ struct Training {
   std::vector<TuneCase> cases;
   Training() {
     for (const char* r : {"A", "B", "C", "D", "E"})
-      robots.push_back(RobotModel::from_file(shipped_path(std::string("robots/") + r + ".yaml")));
+      robots.push_back(load_robot(shipped_path(std::string("robots/") + r + ".yaml")));
     for (const auto& m : robots)
       for (const char* t : {"spiral", "square"})
         cases.push_back(

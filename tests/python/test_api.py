@@ -13,6 +13,9 @@ def test_models_from_file_modules_and_urdf(root, robot_d):
     assert robot_d.nv == 6 and robot_d.nq == 6
     assert robot_d.home.shape == (6,)
     assert robot_d.limits.q_max.shape == (6,)
+    same = hmpc.load_robot(str(root / "robots/D.yaml"))
+    np.testing.assert_array_equal(same.home, robot_d.home)
+    assert same.joint_names == robot_d.joint_names
     mods = [
         hmpc.Module(hmpc.ModuleType.yaw),
         hmpc.Module(hmpc.ModuleType.link, length=0.3),

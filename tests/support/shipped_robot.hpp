@@ -3,6 +3,7 @@
 #include <map>
 #include <string>
 
+#include "hmpc/io/robot_file.hpp"
 #include "hmpc/robot/robot_model.hpp"
 
 namespace hmpc::testing {
@@ -14,8 +15,7 @@ namespace hmpc::testing {
 inline const RobotModel& shipped_robot(const std::string& name) {
   static std::map<std::string, RobotModel> cache;
   auto it = cache.find(name);
-  if (it == cache.end())
-    it = cache.emplace(name, RobotModel::from_file("robots/" + name + ".yaml")).first;
+  if (it == cache.end()) it = cache.emplace(name, load_robot("robots/" + name + ".yaml")).first;
   return it->second;
 }
 

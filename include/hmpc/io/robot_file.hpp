@@ -30,4 +30,7 @@ struct RobotFileLimits {
 /// RobotBounds::max_segment_length, a twist outside [-360, 360] deg.
 RobotDescription load_robot_description(const std::filesystem::path& yaml_file);
 
+/// The robot of a robot YAML: RobotModel(load_robot_description(yaml_file)).
+RobotModel load_robot(const std::filesystem::path& yaml_file);
+
 }  // namespace hmpc

@@ -163,9 +163,6 @@ class RobotModel {
   /// lies outside its range, or a home of the wrong size or outside the
   /// limits.
   explicit RobotModel(const RobotDescription& description);
-  /// load_robot_description(yaml_file) and the constructor. Defined by the
-  /// io layer (src/io/robot_file.cpp), which reads the file.
-  static RobotModel from_file(const std::filesystem::path& yaml_file);
   ~RobotModel();
   RobotModel(const RobotModel&);
   RobotModel& operator=(const RobotModel&);

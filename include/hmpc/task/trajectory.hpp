@@ -241,12 +241,6 @@ TaskSpec time_scaled(const TaskSpec& spec, double speed);
 TaskSpec make_phased_task(const std::string& name, const std::vector<PhaseMotion>& phases,
                           const Waypoint& start = {}, TaskFrame frame = TaskFrame::Start);
 
-/// Parse a task YAML (`spiral:`, `waypoints:` or `phases:` forms). Throws
-/// InputError naming file, field and line. Declared here for the callers of
-/// this header; defined by the io layer (hmpc/io/task_file.hpp, which
-/// declares it too, with parse_task).
-TaskSpec load_task(const std::filesystem::path& yaml_file);
-
 /// The default spiral (SpiralSpec{}: radius 0.08 m, pitch 0.04 m per turn,
 /// designed for a reach of about 1.3 m) scaled to an arm of reach `reach_m`
 /// (m, > 0), relative to the start pose, one phase tracking position high

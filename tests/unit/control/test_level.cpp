@@ -9,6 +9,7 @@
 
 #include "control/cost.hpp"
 #include "control/level.hpp"
+#include "hmpc/io/robot_file.hpp"
 #include "hmpc/robot/kinematics.hpp"
 
 using namespace hmpc;
@@ -176,7 +177,7 @@ struct LevelPair {
 // trajectory (own rank-update kernel); N = 1 (Eigen's rank update). H is
 // exactly symmetric.
 void check_structured_build(const std::string& robot, bool fixed_model) {
-  const RobotModel model = RobotModel::from_file(robot);
+  const RobotModel model = load_robot(robot);
   const int nv = model.nv();
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -238,7 +239,7 @@ TEST_P(LevelTest, TimeVaryingBuildMatchesTheDefinition) {
 // horizon; and where the rows do not nest (the low level without the
 // high-priority cost) it falls back to the full build: the same numbers.
 TEST_P(LevelTest, LowLevelBuiltOnTheRefinementMatchesItsOwnBuild) {
-  const RobotModel model = RobotModel::from_file(GetParam());
+  const RobotModel model = load_robot(GetParam());
   const int nv = model.nv();
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -295,7 +296,7 @@ TEST_P(LevelTest, LowLevelBuiltOnTheRefinementMatchesItsOwnBuild) {
 // min(1, d / (f range / 2)), wm = 1/tol^2 on a Low level, times
 // mpc_secondary_ratio on the Weighted one, none on a High level.
 TEST_P(LevelTest, LimitMarginIsHalfItsWeightTimesTheSquaredDepthIntoTheBand) {
-  const RobotModel model = RobotModel::from_file(GetParam());
+  const RobotModel model = load_robot(GetParam());
   const int nv = model.nv(), N = 10;
   const JointLimits& L = model.limits();
   std::mt19937 rng(11);
@@ -370,7 +371,7 @@ TEST_P(LevelTest, LimitMarginIsHalfItsWeightTimesTheSquaredDepthIntoTheBand) {
 // and xdot_ref scaled by the step's error saturation. The near-limit state puts joints in the band,
 // so M is not all ones.
 TEST_P(LevelTest, VelocityFeedforwardIsTheWeightedLeastNormTaskVelocity) {
-  const RobotModel model = RobotModel::from_file(GetParam());
+  const RobotModel model = load_robot(GetParam());
   const int nv = model.nv(), N = 10;
   std::mt19937 rng(17);
   for (const double K : {0.0, 100.0})
@@ -447,7 +448,7 @@ TEST_P(LevelTest, VelocityFeedforwardIsTheWeightedLeastNormTaskVelocity) {
 // sum, on every role. Without a valid plan, or at f = 0, the QP is that of
 // the level without a planner.
 TEST_P(LevelTest, PlanPullIsTheWeightedDistanceOfTheRolloutToThePlan) {
-  const RobotModel model = RobotModel::from_file(GetParam());
+  const RobotModel model = load_robot(GetParam());
   const int nv = model.nv(), N = 10;
   std::mt19937 rng(23);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -502,7 +503,7 @@ TEST_P(LevelTest, PlanPullIsTheWeightedDistanceOfTheRolloutToThePlan) {
 }
 
 TEST_P(LevelTest, AccelerationChangePenaltyIsTheSumOfSquaredChanges) {
-  const RobotModel model = RobotModel::from_file(GetParam());
+  const RobotModel model = load_robot(GetParam());
   const int nv = model.nv(), N = 10;
   ControllerSettings s0, s1;
   s0.regularisation.jerk_time = 0.0;
@@ -546,7 +547,7 @@ TEST_P(LevelTest, AccelerationChangePenaltyIsTheSumOfSquaredChanges) {
 // With N = 1 (hqp) the acceleration-change penalty is left out: the same H
 // and g as without it.
 TEST_P(LevelTest, AccelerationChangePenaltyIsOffForAOneStepHorizon) {
-  const RobotModel model = RobotModel::from_file(GetParam());
+  const RobotModel model = load_robot(GetParam());
   const int nv = model.nv();
   ControllerSettings s0, s1;
   s0.regularisation.jerk_time = 0.0;
@@ -579,7 +580,7 @@ std::pair<double, double> weighted_norms(const Vector& e, int k, const Controlle
 // not); and the high, low and refinement roles see the same saturated error
 // (hmpc's priority rows compare them).
 TEST_P(LevelTest, ErrorSaturationShortensTheFreeResponseErrorOnly) {
-  const RobotModel model = RobotModel::from_file(GetParam());
+  const RobotModel model = load_robot(GetParam());
   const int nv = model.nv(), N = 10;
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-1, 1);

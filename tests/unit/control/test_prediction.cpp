@@ -6,6 +6,7 @@
 
 #include "control/level.hpp"
 #include "hmpc/control/safety.hpp"
+#include "hmpc/io/robot_file.hpp"
 #include "hmpc/robot/kinematics.hpp"
 
 using namespace hmpc;
@@ -30,7 +31,7 @@ TaskSpec still_task() {
 class PredictionTest : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(PredictionTest, TimeVaryingModelPredictsTheRolloutBetterThanTheFixedOne) {
-  const RobotModel model = RobotModel::from_file(GetParam());
+  const RobotModel model = load_robot(GetParam());
   const int nv = model.nv();
   ControllerSettings s;
   // pose_errors measure against the level's targets; with the error

@@ -7,6 +7,7 @@
 
 #include "hmpc/control/controller.hpp"
 #include "hmpc/control/safety.hpp"
+#include "hmpc/io/robot_file.hpp"
 
 using namespace hmpc;
 
@@ -190,7 +191,7 @@ TEST(Safety, ControllerLimitsAreTheRobotsMinusTheMarginsAndRefuseMarginsThatEatT
   s.arm.servo_velocity_error = 1.9;
   EXPECT_THROW(controller_limits(L, s), std::invalid_argument);
   // A controller refuses such settings at setup.
-  const RobotModel model = RobotModel::from_file("robots/B.yaml");
+  const RobotModel model = load_robot("robots/B.yaml");
   s = ControllerSettings{};
   s.arm.position_noise = 0.9;
   EXPECT_THROW(make_controller(ControllerKind::Hmpc, model, s), std::invalid_argument);

@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "hmpc/control/controller.hpp"
+#include "hmpc/io/robot_file.hpp"
 #include "hmpc/robot/kinematics.hpp"
 
 using namespace hmpc;
@@ -48,7 +49,7 @@ class FailingSolver final : public QpSolver {
 
 /// Robot D with the spiral anchored at its home pose.
 struct Fixture {
-  RobotModel model = RobotModel::from_file("robots/D.yaml");
+  RobotModel model = load_robot("robots/D.yaml");
   int nv = model.nv();
   TaskReference ref = anchored(model);
   static TaskReference anchored(const RobotModel& m) {

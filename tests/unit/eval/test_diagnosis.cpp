@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "hmpc/eval/run.hpp"
+#include "hmpc/io/robot_file.hpp"
 
 using namespace hmpc;
 
@@ -18,7 +19,7 @@ int column(const RunLog& log, const std::string& name) {
 }  // namespace
 
 TEST(Diagnosis, JumpsAreSplitByTheViabilityBoxAndTheWorstStepIsFound) {
-  const RobotModel model = RobotModel::from_file("robots/B.yaml");
+  const RobotModel model = load_robot("robots/B.yaml");
   const int nv = model.nv();
   const JointLimits& L = model.limits();
   RunResult r;
@@ -79,7 +80,7 @@ TEST(Diagnosis, JumpsAreSplitByTheViabilityBoxAndTheWorstStepIsFound) {
 }
 
 TEST(Diagnosis, ALogWithoutTheColumnsIsAClearError) {
-  const RobotModel model = RobotModel::from_file("robots/B.yaml");
+  const RobotModel model = load_robot("robots/B.yaml");
   RunResult r;
   r.log.columns = {"t"};
   EXPECT_THROW(diagnose_run(model, r), std::invalid_argument);

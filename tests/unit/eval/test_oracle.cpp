@@ -7,6 +7,7 @@
 
 #include "hmpc/eval/oracle.hpp"
 #include "hmpc/eval/run.hpp"
+#include "hmpc/io/robot_file.hpp"
 #include "hmpc/io/task_file.hpp"
 #include "hmpc/robot/kinematics.hpp"
 
@@ -138,7 +139,7 @@ TEST(Oracle, SitsAtAOneSidedLimitAtTheNearestReachablePoint) {
 }
 
 TEST(Oracle, ThePlanKeepsEveryLimitAndTheReplayIsThePlan) {
-  const RobotModel model = RobotModel::from_file("robots/D.yaml");
+  const RobotModel model = load_robot("robots/D.yaml");
   const TaskSpec task = short_spiral();
   const TaskReference ref = home_anchored_reference(model, task);
   const int steps = 601;
@@ -170,7 +171,7 @@ TEST(Oracle, NoControllerTracksBetterThanTheOracle) {
   // The oracle's cost is the sum over steps of the squared high-priority
   // error (in units of the completion tolerance) and a vanishing
   // acceleration term: every controller's run is a feasible candidate.
-  const RobotModel model = RobotModel::from_file("robots/D.yaml");
+  const RobotModel model = load_robot("robots/D.yaml");
   const TaskSpec task = short_spiral();
   RunOptions opt = oracle_options();
   const RunResult o = run_closed_loop(model, task, opt);
@@ -186,7 +187,7 @@ TEST(Oracle, NoControllerTracksBetterThanTheOracle) {
 }
 
 TEST(Oracle, RefusesWhatItCannotPlan) {
-  const RobotModel model = RobotModel::from_file("robots/D.yaml");
+  const RobotModel model = load_robot("robots/D.yaml");
   const TaskSpec task = load_task("tasks/spiral.yaml");
   RunOptions opt = oracle_options();
   opt.plant = PlantKind::Mujoco;

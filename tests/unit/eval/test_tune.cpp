@@ -7,6 +7,7 @@
 #include "eval/cma_es.hpp"
 #include "hmpc/eval/tune.hpp"
 #include "hmpc/io/data.hpp"
+#include "hmpc/io/robot_file.hpp"
 #include "hmpc/io/task_file.hpp"
 
 using namespace hmpc;
@@ -148,7 +149,7 @@ TEST(TuneParameters, EveryRangeHoldsTheDefaultAndIsValid) {
 }
 
 TEST(Tune, TheSameSeedGivesTheSameSettingsWhateverTheThreads) {
-  const RobotModel e = RobotModel::from_file(shipped_path("robots/E.yaml"));
+  const RobotModel e = load_robot(shipped_path("robots/E.yaml"));
   const std::vector<TuneCase> cases{{&e, load_task(shipped_path("tasks/square.yaml")), "E/square"}};
   RunOptions opt;
   opt.controller = ControllerKind::Hqp;
@@ -200,7 +201,7 @@ TEST(TuneObjective, OneInfeasibleCaseRanksLastWhateverTheNumberOfCases) {
 }
 
 TEST(Tune, MisuseIsRefusedBeforeAnyRun) {
-  const RobotModel e = RobotModel::from_file(shipped_path("robots/E.yaml"));
+  const RobotModel e = load_robot(shipped_path("robots/E.yaml"));
   const TaskSpec square = load_task(shipped_path("tasks/square.yaml"));
   RunOptions opt;
   opt.controller = ControllerKind::Hqp;
@@ -226,7 +227,7 @@ TEST(Tune, MisuseIsRefusedBeforeAnyRun) {
 }
 
 TEST(Tune, TheStartPointIsRoundedLikeEveryCandidate) {
-  const RobotModel e = RobotModel::from_file(shipped_path("robots/E.yaml"));
+  const RobotModel e = load_robot(shipped_path("robots/E.yaml"));
   RunOptions opt;
   opt.controller = ControllerKind::Hqp;
   opt.settings.regularisation.accel_fraction = 10.123456;
@@ -239,7 +240,7 @@ TEST(Tune, TheStartPointIsRoundedLikeEveryCandidate) {
 }
 
 TEST(ScoreCases, ARunThatThrowsIsRethrownAfterEveryWorkerEnded) {
-  const RobotModel e = RobotModel::from_file(shipped_path("robots/E.yaml"));
+  const RobotModel e = load_robot(shipped_path("robots/E.yaml"));
   const TaskSpec square = load_task(shipped_path("tasks/square.yaml"));
   RunOptions opt;
   opt.controller = ControllerKind::Hqp;

@@ -1,12 +1,13 @@
 #include <gtest/gtest.h>
 
+#include "hmpc/io/robot_file.hpp"
 #include "hmpc/robot/kinematics.hpp"
 
 using namespace hmpc;
 
 TEST(ChainPoints, StartAtTheBaseEndAtTheEndEffectorOnePointPerJoint) {
   for (const char* r : {"robots/A.yaml", "robots/D.yaml", "robots/panda.yaml"}) {
-    const RobotModel model = RobotModel::from_file(r);
+    const RobotModel model = load_robot(r);
     KinematicsData kin(model);
     Vector q = model.home();
     q[0] += 0.3;

@@ -6,6 +6,7 @@
 #include <Eigen/SVD>
 #include <cmath>
 
+#include "hmpc/io/robot_file.hpp"
 #include "hmpc/robot/kinematics.hpp"
 #include "unit/robot/robot_test_util.hpp"
 
@@ -18,7 +19,7 @@ using test::robot_file;
 class ShippedRobot : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(ShippedRobot, JacobianMatchesCentralDifferencesOfFk) {
-  const RobotModel model = RobotModel::from_file(robot_file(GetParam()));
+  const RobotModel model = load_robot(robot_file(GetParam()));
   KinematicsData data(model), probe(model);
   std::mt19937 gen(1234);
   const double h = 1e-6;
@@ -45,7 +46,7 @@ TEST_P(ShippedRobot, JacobianMatchesCentralDifferencesOfFk) {
 }
 
 TEST_P(ShippedRobot, JdotMatchesDifferencesOfJAlongQdot) {
-  const RobotModel model = RobotModel::from_file(robot_file(GetParam()));
+  const RobotModel model = load_robot(robot_file(GetParam()));
   KinematicsData data(model), probe(model);
   std::mt19937 gen(99);
   const double h = 1e-6;
@@ -68,7 +69,7 @@ TEST_P(ShippedRobot, JdotMatchesDifferencesOfJAlongQdot) {
 }
 
 TEST_P(ShippedRobot, QuaternionMatchesRotationWithNonNegativeW) {
-  const RobotModel model = RobotModel::from_file(robot_file(GetParam()));
+  const RobotModel model = load_robot(robot_file(GetParam()));
   KinematicsData data(model);
   std::mt19937 gen(7);
   for (int trial = 0; trial < 20; ++trial) {
@@ -81,7 +82,7 @@ TEST_P(ShippedRobot, QuaternionMatchesRotationWithNonNegativeW) {
 }
 
 TEST_P(ShippedRobot, HomeIsNonSingular) {
-  const RobotModel model = RobotModel::from_file(robot_file(GetParam()));
+  const RobotModel model = load_robot(robot_file(GetParam()));
   KinematicsData data(model);
   compute_pose_jacobian(model, data, model.home());
   EXPECT_GT(smallest_singular_value(data.J, 0, 3), 0.1) << GetParam();
@@ -92,7 +93,7 @@ TEST_P(ShippedRobot, HomeIsNonSingular) {
 }
 
 TEST_P(ShippedRobot, WrongSizesThrow) {
-  const RobotModel model = RobotModel::from_file(robot_file(GetParam()));
+  const RobotModel model = load_robot(robot_file(GetParam()));
   KinematicsData data(model);
   EXPECT_THROW(compute_pose(model, data, Vector::Zero(model.nq() + 1)), InputError);
   EXPECT_THROW(compute_kinematics(model, data, model.home(), Vector::Zero(model.nv() - 1)),
@@ -108,7 +109,7 @@ INSTANTIATE_TEST_SUITE_P(Robots, ShippedRobot, ::testing::ValuesIn(test::shipped
 class Morphology : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(Morphology, SpiralAroundHomeIsReachable) {
-  const RobotModel model = RobotModel::from_file(robot_file(GetParam()));
+  const RobotModel model = load_robot(robot_file(GetParam()));
   KinematicsData data(model);
   compute_pose(model, data, model.home());
   const Vector3 p0 = data.p;

@@ -18,7 +18,7 @@ std::string fixture(const std::string& name) {
 }
 
 TEST(RobotLoader, Ur5LoadsFromTheInstalledPackage) {
-  const RobotModel ur5 = RobotModel::from_file(test::robot_file("ur5"));
+  const RobotModel ur5 = load_robot(test::robot_file("ur5"));
   EXPECT_EQ(ur5.name(), "ur5");
   EXPECT_EQ(ur5.nq(), 6);
   EXPECT_EQ(ur5.nv(), 6);
@@ -41,7 +41,7 @@ TEST(RobotLoader, Ur5LoadsFromTheInstalledPackage) {
 }
 
 TEST(RobotLoader, PandaLocksItsFingersAndKeepsUrdfPositionLimits) {
-  const RobotModel panda = RobotModel::from_file(test::robot_file("panda"));
+  const RobotModel panda = load_robot(test::robot_file("panda"));
   EXPECT_EQ(panda.nq(), 7);
   EXPECT_EQ(panda.nv(), 7);
   EXPECT_EQ(panda.ee_frame(), "panda_hand");
@@ -67,7 +67,7 @@ TEST(RobotLoader, LockedJointsGoToTheLogHandlerNotToAStream) {
   const LogHandler before = set_log_handler(
       [&got](LogLevel level, std::string_view m) { got.emplace_back(level, std::string(m)); });
   testing::internal::CaptureStderr();
-  const RobotModel panda = RobotModel::from_file(test::robot_file("panda"));
+  const RobotModel panda = load_robot(test::robot_file("panda"));
   const std::string err = testing::internal::GetCapturedStderr();
   set_log_handler(before);
   EXPECT_EQ(err, "");
@@ -80,7 +80,7 @@ TEST(RobotLoader, LockedJointsGoToTheLogHandlerNotToAStream) {
   // Without a handler the message is dropped, still not printed.
   const LogHandler none = set_log_handler({});
   testing::internal::CaptureStderr();
-  (void)RobotModel::from_file(test::robot_file("panda"));
+  (void)load_robot(test::robot_file("panda"));
   EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
   set_log_handler(none);
 }
@@ -88,7 +88,7 @@ TEST(RobotLoader, LockedJointsGoToTheLogHandlerNotToAStream) {
 TEST(RobotLoader, PackagePathContinuousJointAndLockedBranch) {
   const std::string pkgs = fixture("packages");
   ASSERT_EQ(setenv("HMPC_PACKAGE_PATH", ("/nonexistent:" + pkgs).c_str(), 1), 0);
-  const RobotModel toy = RobotModel::from_file(fixture("toy.yaml"));
+  const RobotModel toy = load_robot(fixture("toy.yaml"));
   unsetenv("HMPC_PACKAGE_PATH");
   EXPECT_EQ(toy.description().urdf_path,
             std::filesystem::path(pkgs) / "toy_description/urdf/toy.urdf");
@@ -305,7 +305,7 @@ TEST(RobotLoader, AMimicJointOnTheChainIsRefusedByName) {
 }
 
 TEST(RobotLoader, RelativeUrdfAndLimitOverrides) {
-  const RobotModel toy = RobotModel::from_file(fixture("toy_relative.yaml"));
+  const RobotModel toy = load_robot(fixture("toy_relative.yaml"));
   EXPECT_TRUE(toy.description().urdf_path.string().find("tests/data/robot/packages") !=
               std::string::npos);
   EXPECT_DOUBLE_EQ(toy.limits().q_max(0), 0.8);
@@ -318,7 +318,7 @@ TEST(RobotLoader, RelativeUrdfAndLimitOverrides) {
 // is [-1, 1] rad, `spin` 1.5 rad/s, both 10 N m (spin is continuous and
 // bend's velocity 0: those two get the defaults).
 TEST(RobotLoader, UrdfLimitsAreKeptWhereTheUrdfGivesThem) {
-  const RobotModel toy = RobotModel::from_file(fixture("toy_urdf_limits.yaml"));
+  const RobotModel toy = load_robot(fixture("toy_urdf_limits.yaml"));
   EXPECT_DOUBLE_EQ(toy.limits().q_min(1), -1.0);
   EXPECT_DOUBLE_EQ(toy.limits().q_max(1), 1.0);
   EXPECT_DOUBLE_EQ(toy.limits().v_max(0), 1.5);
@@ -331,7 +331,7 @@ TEST(RobotLoader, UrdfLimitsAreKeptWhereTheUrdfGivesThem) {
 // joint: asymmetric and one-sided position ranges, velocity, acceleration
 // and effort (the effort reaches the physics plant).
 TEST(RobotLoader, PerJointLimitOverrides) {
-  const RobotModel toy = RobotModel::from_file(fixture("toy_per_joint.yaml"));
+  const RobotModel toy = load_robot(fixture("toy_per_joint.yaml"));
   const RobotDescription& d = toy.description();
   ASSERT_EQ(d.limit_position_each.size(), 2u);
   EXPECT_DOUBLE_EQ(toy.limits().q_min(0), -0.5);
@@ -385,7 +385,7 @@ TEST_P(RobotBadInput, ThrowsInputErrorNamingFileFieldAndLine) {
   const BadInput& b = GetParam();
   const std::string path = fixture(b.file);
   try {
-    const RobotModel model = RobotModel::from_file(path);
+    const RobotModel model = load_robot(path);
     FAIL() << b.file << " loaded";
   } catch (const InputError& e) {
     EXPECT_EQ(e.file(), path);

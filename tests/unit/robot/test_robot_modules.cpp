@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "hmpc/io/robot_file.hpp"
 #include "hmpc/robot/kinematics.hpp"
 #include "hmpc/robot/modules.hpp"
 #include "unit/robot/robot_test_util.hpp"
@@ -117,7 +118,7 @@ void expect_urdf_matches_chain(const RobotModel& model, const std::vector<Module
 class ModularRobot : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(ModularRobot, GeneratedUrdfMatchesModuleProductFk) {
-  const RobotModel model = RobotModel::from_file(test::robot_file(GetParam()));
+  const RobotModel model = load_robot(test::robot_file(GetParam()));
   const auto& modules = model.description().modules;
   ASSERT_FALSE(modules.empty());
   int active = 0;

@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "hmpc/io/robot_file.hpp"
 #include "hmpc/log.hpp"
 #include "hmpc/robot/kinematics.hpp"
 #include "hmpc/robot/robot_model.hpp"
@@ -80,7 +81,7 @@ TEST(MujocoPlant, EveryShippedRobotLoadsWithPinocchiosKinematics) {
   ASSERT_GE(robots.size(), 9u);
   for (const auto& file : robots) {
     SCOPED_TRACE(file.string());
-    const RobotModel model = RobotModel::from_file(file);
+    const RobotModel model = load_robot(file);
     MujocoPlant plant(model, 0.01);
     ASSERT_EQ(plant.nv(), model.nv());
     EXPECT_EQ(plant.q(), model.home());
@@ -172,7 +173,7 @@ TEST(MujocoPlant, JointsLockedAwayFromZeroAreWeldedWhereTheModelHoldsThem) {
 }
 
 TEST(MujocoPlant, GeneratedArmsCarryTheModuleMassesAndEffort) {
-  const RobotModel model = RobotModel::from_file("robots/D.yaml");
+  const RobotModel model = load_robot("robots/D.yaml");
   MujocoPlant plant(model, 0.01);
   // (yaw + elbow) x 3 + end effector 0.5 kg (docs/modules.md, "Dynamics").
   EXPECT_NEAR(plant.total_mass(), 3 * (3.587 + 0.567 + 3.614 + 1.148) + 0.5, 1e-9);
@@ -182,7 +183,7 @@ TEST(MujocoPlant, GeneratedArmsCarryTheModuleMassesAndEffort) {
 TEST(MujocoPlant, HoldsStillAgainstGravityAtHome) {
   for (const char* robot : {"robots/D.yaml", "robots/ur5.yaml", "robots/panda.yaml"}) {
     SCOPED_TRACE(robot);
-    const RobotModel model = RobotModel::from_file(robot);
+    const RobotModel model = load_robot(robot);
     MujocoPlant plant(model, 0.01);
     const Vector zero = Vector::Zero(model.nv());
     for (int k = 0; k < 200; ++k) ASSERT_NE(plant.step(zero), PlantStatus::Diverged);
@@ -195,7 +196,7 @@ TEST(MujocoPlant, HoldsStillAgainstGravityAtHome) {
 TEST(MujocoPlant, ServoTracksASinusoidOnEveryShippedRobot) {
   for (const auto& file : shipped_robots()) {
     SCOPED_TRACE(file.string());
-    const RobotModel model = RobotModel::from_file(file);
+    const RobotModel model = load_robot(file);
     MujocoPlant plant(model, 0.01);
     const Tracking r = track_sinusoid(plant, 0.2, 1.5, 6.0);
     EXPECT_TRUE(r.all_finite);
@@ -208,7 +209,7 @@ TEST(MujocoPlant, ServoTracksASinusoidOnEveryShippedRobot) {
 }
 
 TEST(MujocoPlant, ModelErrorAndPayloadGrowTheErrorNeverTheTorque) {
-  const RobotModel model = RobotModel::from_file("robots/D.yaml");
+  const RobotModel model = load_robot("robots/D.yaml");
   MujocoPlant exact(model, 0.01);
   const Tracking e = track_sinusoid(exact, 0.4, 2.0, 6.0);
   PlantOptions o;
@@ -227,7 +228,7 @@ TEST(MujocoPlant, ModelErrorAndPayloadGrowTheErrorNeverTheTorque) {
 }
 
 TEST(MujocoPlant, ClampsAtTheEffortLimitAndCountsEveryClamp) {
-  const RobotModel model = RobotModel::from_file("robots/ur5.yaml");
+  const RobotModel model = load_robot("robots/ur5.yaml");
   PlantOptions o;
   o.payload = 40.0;  // beyond what the UR5's wrists can carry
   MujocoPlant plant(model, 0.01, o);
@@ -249,7 +250,7 @@ TEST(MujocoPlant, ClampsAtTheEffortLimitAndCountsEveryClamp) {
 }
 
 TEST(MujocoPlant, ModelErrorFactorsAreSeededAndBounded) {
-  const RobotModel model = RobotModel::from_file("robots/B.yaml");
+  const RobotModel model = load_robot("robots/B.yaml");
   PlantOptions o;
   o.model_error = 0.3;
   o.seed = 11;
@@ -273,7 +274,7 @@ TEST(MujocoPlant, ModelErrorFactorsAreSeededAndBounded) {
 }
 
 TEST(MujocoPlant, DelayAndNoiseAsTheKinematicPlant) {
-  const RobotModel model = RobotModel::from_file("robots/A.yaml");
+  const RobotModel model = load_robot("robots/A.yaml");
   PlantOptions o;
   o.command_delay = true;
   o.position_noise = 1e-4;
@@ -308,7 +309,7 @@ TEST(MujocoPlant, DelayAndNoiseAsTheKinematicPlant) {
 }
 
 TEST(MujocoPlant, BadSettingsNameTheField) {
-  const RobotModel model = RobotModel::from_file("robots/A.yaml");
+  const RobotModel model = load_robot("robots/A.yaml");
   auto names = [&](auto make, const std::string& field) {
     try {
       make();
@@ -343,7 +344,7 @@ TEST(MujocoPlant, BadSettingsNameTheField) {
 }
 
 TEST(MujocoPlant, ResetRestartsTheRun) {
-  const RobotModel model = RobotModel::from_file("robots/B.yaml");
+  const RobotModel model = load_robot("robots/B.yaml");
   MujocoPlant plant(model, 0.01);
   const Vector a = Vector::Constant(model.nv(), 0.2);
   for (int k = 0; k < 50; ++k) plant.step(a);
@@ -356,7 +357,7 @@ TEST(MujocoPlant, ResetRestartsTheRun) {
 }
 
 TEST(MujocoPlant, StepDoesNotAllocate) {
-  const RobotModel model = RobotModel::from_file("robots/panda.yaml");
+  const RobotModel model = load_robot("robots/panda.yaml");
   PlantOptions o;
   o.command_delay = true;
   o.position_noise = 1e-4;
@@ -394,7 +395,7 @@ TEST(Physics, AbsurdBodiesAreRefusedNamingTheRobotFileAndTheLink) {
   hmpc::set_log_handler([](hmpc::LogLevel, std::string_view) {});  // urdfdom's NaN warning
   for (const auto& [name, expect] : cases) {
     SCOPED_TRACE(name);
-    const RobotModel model = RobotModel::from_file(dir + name + ".yaml");  // kinematics load
+    const RobotModel model = load_robot(dir + name + ".yaml");  // kinematics load
     try {
       MujocoPlant plant(model, 0.01);
       ADD_FAILURE() << "built";
@@ -406,5 +407,5 @@ TEST(Physics, AbsurdBodiesAreRefusedNamingTheRobotFileAndTheLink) {
     }
   }
   hmpc::set_log_handler(nullptr);
-  EXPECT_NO_THROW(MujocoPlant(RobotModel::from_file(dir + "good.yaml"), 0.01));
+  EXPECT_NO_THROW(MujocoPlant(load_robot(dir + "good.yaml"), 0.01));
 }

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "hmpc/io/robot_file.hpp"
 #include "hmpc/robot/robot_model.hpp"
 #include "hmpc/sim/plant.hpp"
 #include "hmpc/sim/simulator.hpp"
@@ -122,7 +123,7 @@ TEST(PlantKind, Strings) {
 }
 
 TEST(MakePlant, KinematicByDefault) {
-  const RobotModel model = RobotModel::from_file("robots/A.yaml");
+  const RobotModel model = load_robot("robots/A.yaml");
   const auto plant = make_plant(PlantKind::Kinematic, model, 0.01);
   EXPECT_EQ(plant->kind(), PlantKind::Kinematic);
   EXPECT_EQ(plant->q(), model.home());

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <new>
 
+#include "hmpc/io/task_file.hpp"
 #include "hmpc/task/trajectory.hpp"
 
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"

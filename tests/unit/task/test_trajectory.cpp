@@ -11,6 +11,7 @@
 #include <numbers>
 #include <random>
 
+#include "hmpc/io/task_file.hpp"
 #include "hmpc/task/trajectory.hpp"
 
 // Count heap allocations to prove sample() allocates nothing. GCC flags the
