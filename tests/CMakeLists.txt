@@ -42,6 +42,12 @@ if(HMPC_SANITIZE)
     "GTEST_FILTER=-*PaperPresetLoop*/B_*:*PaperPresetLoop*/C_*:*PaperPresetLoop*/E_*")
 endif()
 
+# The robot layer's dynamics (dynamics.hpp) against Pinocchio itself, which
+# libhmpc keeps private: this test links it.
+if(TARGET test_robot_dynamics)
+  target_link_libraries(test_robot_dynamics PRIVATE pinocchio::pinocchio_default)
+endif()
+
 # The shipped tuned settings against the settings they must beat: 100
 # closed loops of the training set, a measurement rather than a code path;
 # labelled `matrix` (left out of make sanitize).
