@@ -10,15 +10,13 @@
 #include <limits>
 #include <map>
 #include <mutex>
-#include <pinocchio/algorithm/crba.hpp>
-#include <pinocchio/algorithm/rnea.hpp>
 #include <random>
 #include <set>
 #include <stdexcept>
 
 #include "hmpc/log.hpp"
+#include "hmpc/robot/dynamics.hpp"
 #include "hmpc/sim/plant.hpp"
-#include "robot/robot_impl.hpp"
 
 namespace hmpc {
 namespace {
@@ -148,7 +146,46 @@ std::string ee_link_name(const RobotModel& model) {
 
 }  // namespace
 
+const char* to_string(ServoProfile p) {
+  switch (p) {
+    case ServoProfile::Ideal:
+      return "ideal";
+    case ServoProfile::Module:
+      return "module";
+  }
+  return "?";
+}
+
+ServoProfile servo_profile_from_string(const std::string& s) {
+  if (s == "ideal") return ServoProfile::Ideal;
+  if (s == "module") return ServoProfile::Module;
+  throw std::invalid_argument("servo: unknown servo profile '" + s + "'; expected ideal or module");
+}
+
+const char* servo_name(PlantKind plant, const ServoSettings& servo) {
+  return plant == PlantKind::Kinematic ? "none" : to_string(servo.profile);
+}
+
+void ModuleServoSettings::validate() const {
+  if (!(std::isfinite(kp) && kp > 0))
+    fail("module.kp", "must be finite and > 0 N m/rad, got " + number_text(kp));
+  if (!(std::isfinite(kd) && kd > 0))
+    fail("module.kd", "must be finite and > 0 N m s/rad, got " + number_text(kd));
+  if (!(std::isfinite(rated_effort) && rated_effort > 0))
+    fail("module.rated_effort", "must be finite and > 0 N m, got " + number_text(rated_effort));
+  if (!(encoder_bits >= 8 && encoder_bits <= 32))
+    fail("module.encoder_bits", "must be in [8, 32], got " + std::to_string(encoder_bits));
+  if (!(std::isfinite(velocity_filter) && velocity_filter > 0))
+    fail("module.velocity_filter",
+         "must be finite and > 0 Hz, got " + number_text(velocity_filter));
+  if (comm_delay_ticks < 1)
+    fail("module.comm_delay_ticks",
+         "the bus delay must be at least one servo tick, got " + std::to_string(comm_delay_ticks));
+}
+
 void ServoSettings::validate() const {
+  if (!(profile == ServoProfile::Ideal || profile == ServoProfile::Module))
+    fail("profile", "must be ideal or module");
   if (!(std::isfinite(rate) && rate >= 100 && rate <= 20000))
     fail("rate", "servo rate must be in [100, 20000] Hz, got " + number_text(rate));
   if (!(std::isfinite(bandwidth) && bandwidth > 0 && bandwidth / rate <= 0.2))
@@ -161,13 +198,17 @@ void ServoSettings::validate() const {
     fail("armature", "must be finite and >= 0, got " + number_text(armature));
   if (!(std::isfinite(joint_friction) && joint_friction >= 0))
     fail("joint_friction", "must be finite and >= 0, got " + number_text(joint_friction));
+  module.validate();
+  if (!(module.velocity_filter <= rate / 2))
+    fail("module.velocity_filter", "must be <= rate / 2 = " + number_text(rate / 2) + " Hz, got " +
+                                       number_text(module.velocity_filter));
 }
 
 struct MujocoPlant::Impl {
   PlantOptions options;
   ServoSettings servo;
-  pinocchio::Model pin_model;  // a copy of the controller's model: the feed-forward's
-  pinocchio::Data pin_data;
+  RobotModel nominal;  // the controller's model: the feed-forward's
+  DynamicsData dyn;
   std::unique_ptr<mjModel, ModelDeleter> m;
   std::unique_ptr<mjData, DataDeleter> d;
   std::unique_ptr<mjData, DataDeleter> scratch;  // ee_pose()'s kinematics
@@ -181,6 +222,16 @@ struct MujocoPlant::Impl {
   double dt = 0, h = 0, t = 0;
   Vector q, v, mq, mv, pending, applied, qr, vr;  // true, measured, delay, reference
   Vector qs, vs, tau, limit, kp, kd;              // per-tick scratch, gains
+  // Module profile: the encoder's position and the estimated velocity (the
+  // servo's, refreshed each tick), the last tick's encoder position, and the
+  // bus: references (position, velocity, feed-forward) due over the last n
+  // ticks, column (tick mod n).
+  bool module = false;
+  int delay_ticks = 0;  // n
+  long tick = 0;        // servo ticks since reset
+  double resolution = 0, alpha = 0;
+  Vector q_enc, v_est, q_enc_last;
+  Matrix bus_q, bus_v, bus_tau;
   double ratio = 0, demanded = 0;
   long clamps = 0, saturated = 0;
   double stated_q = 0, stated_v = 0;  // stated tracking-error bounds (plant.hpp)
@@ -188,7 +239,7 @@ struct MujocoPlant::Impl {
   std::normal_distribution<double> normal{0.0, 1.0};
 
   Impl(const RobotModel& model, double dt_, const PlantOptions& o, const ServoSettings& s)
-      : options(o), servo(s), pin_model(model.impl().model), pin_data(pin_model) {
+      : options(o), servo(s), nominal(model), dyn(model) {
     o.validate();
     s.validate();
     if (!(std::isfinite(dt_) && dt_ > 0 && dt_ <= 1e3))
@@ -201,6 +252,12 @@ struct MujocoPlant::Impl {
     dt = dt_;
     h = 1.0 / s.rate;
     nv = model.nv();
+    module = s.profile == ServoProfile::Module;
+    if (module && s.module.comm_delay_ticks > ticks)
+      fail("module.comm_delay_ticks", "the bus delay of " +
+                                          std::to_string(s.module.comm_delay_ticks) +
+                                          " servo ticks must be at most the " +
+                                          std::to_string(ticks) + " ticks of a control period");
     build(model);
     size_and_gains(model);
     reset(model.home(), Vector::Zero(nv));
@@ -367,20 +424,25 @@ struct MujocoPlant::Impl {
   }
 
   void size_and_gains(const RobotModel& model) {
-    for (Vector* x : {&q, &v, &mq, &mv, &pending, &applied, &qr, &vr, &qs, &vs, &tau})
+    for (Vector* x : {&q, &v, &mq, &mv, &pending, &applied, &qr, &vr, &qs, &vs, &tau, &q_enc,
+                      &v_est, &q_enc_last})
       *x = Vector::Zero(nv);
-    limit = pin_model.upperEffortLimit;
+    limit = effort_limits(model);
     for (int j = 0; j < nv; ++j)
       if (!(std::isfinite(limit[j]) && limit[j] > 0))
         robot_fail(model, "limits.effort",
                    "joint '" + model.joint_names()[static_cast<std::size_t>(j)] +
                        "' has no positive effort limit in the URDF; give limits.effort");
     // Gains from the diagonal of the joint-space inertia at home.
-    pinocchio::crba(pin_model, pin_data, model.home());
-    const double w = servo.bandwidth, z = servo.damping_ratio;
+    const Matrix& M = mass_matrix(model, dyn, model.home());
     kp.resize(nv), kd.resize(nv);
+    if (module) {
+      module_gains(model, M);
+      return;
+    }
+    const double w = servo.bandwidth, z = servo.damping_ratio;
     for (int j = 0; j < nv; ++j) {
-      const double inertia = pin_data.M(j, j) + servo.armature;
+      const double inertia = M(j, j) + servo.armature;
       kp[j] = inertia * w * w;
       kd[j] = 2.0 * z * inertia * w;
       const double d_unforeseen =
@@ -389,6 +451,54 @@ struct MujocoPlant::Impl {
       const double wt = w * dt, decay = std::exp(-wt);
       stated_v = std::max(stated_v, d_unforeseen / inertia * dt * decay);
       stated_q = std::max(stated_q, d_unforeseen / (inertia * w * w) * (1.0 - (1.0 + wt) * decay));
+    }
+  }
+
+  /// The module's gains per joint (scaled by its effort limit), the encoder,
+  /// the estimator, the bus, and the stated tracking error (plant.hpp,
+  /// docs/plant.md "The module servo"): from the settings, the robot's
+  /// limits, its nominal inertia and the drive's rotor inertia alone.
+  void module_gains(const RobotModel& model, const Matrix& M) {
+    const ModuleServoSettings& ms = servo.module;
+    delay_ticks = ms.comm_delay_ticks;
+    resolution = 2.0 * M_PI / std::ldexp(1.0, ms.encoder_bits);
+    alpha = 1.0 - std::exp(-2.0 * M_PI * ms.velocity_filter * h);
+    bus_q = Matrix::Zero(nv, delay_ticks);
+    bus_v = Matrix::Zero(nv, delay_ticks);
+    bus_tau = Matrix::Zero(nv, delay_ticks);
+    const double n_h = delay_ticks * h;
+    // The estimate's lag behind the true velocity, s: the difference
+    // quotient's half tick, the low-pass's (1 - alpha) / alpha ticks, and the
+    // sample's age of n ticks.
+    const double lag = h * (0.5 + (1.0 - alpha) / alpha) + n_h;
+    for (int j = 0; j < nv; ++j) {
+      const double scale = limit[j] / ms.rated_effort;
+      kp[j] = ms.kp * scale;
+      kd[j] = ms.kd * scale;
+      const double v_max = model.limits().v_max[j], a_max = model.limits().a_max[j];
+      // Unforeseen torque: the module compensates neither friction nor
+      // damping. Its response after one period, e'' = (d - kp e - kd e') / I
+      // from rest (semi-implicit Euler in 1000 steps: a setup computation).
+      const double unforeseen = servo.joint_friction + servo.joint_damping * v_max;
+      const double inertia = M(j, j) + servo.armature;
+      double e = 0, ev = 0;
+      const int sub = 1000;
+      const double ds = dt / sub;
+      for (int i = 0; i < sub; ++i) {
+        ev += ds * (unforeseen - kp[j] * e - kd[j] * ev) / inertia;
+        e += ds * ev;
+      }
+      // Plus the measurement: half a count and the sample's age (position),
+      // the estimate's quantisation (at most alpha counts per tick) and lag
+      // (velocity, and over the period the position); plus the bus: the
+      // first n ticks of a period follow the previous command (|a - a_prev|
+      // <= 2 a_max).
+      const double estimate_v = alpha * resolution / h + a_max * lag;
+      const double err_v = std::abs(ev) + estimate_v + 2.0 * a_max * n_h;
+      const double err_q =
+          std::abs(e) + 0.5 * resolution + v_max * n_h + estimate_v * dt + 2.0 * a_max * n_h * dt;
+      stated_v = std::max(stated_v, err_v);
+      stated_q = std::max(stated_q, err_q);
     }
   }
 
@@ -407,12 +517,47 @@ struct MujocoPlant::Impl {
     t = 0, ratio = 0, demanded = 0, clamps = 0, saturated = 0;
     rng.seed(options.seed);
     normal.reset();
-    measure();
+    if (module) {
+      // The encoder reads q0; the estimator starts at v0, as if the last
+      // tick's sample had been at q0 - v0 h; the bus holds the reference at
+      // rest there with its feed-forward.
+      tick = 0;
+      for (int j = 0; j < nv; ++j) {
+        q_enc[j] = quantise(q0[j]);
+        q_enc_last[j] = quantise(q0[j] - v0[j] * h);
+      }
+      v_est = v0;
+      const Vector& ff = inverse_dynamics(nominal, dyn, q0, v0, applied);
+      for (int c = 0; c < delay_ticks; ++c)
+        bus_q.col(c) = q0, bus_v.col(c) = v0, bus_tau.col(c) = ff;
+      mq = q_enc;
+      mv = v_est;
+    } else {
+      mq = q;
+      mv = v;
+    }
+    add_noise();
   }
 
-  void measure() {
-    mq = q;
-    mv = v;
+  double quantise(double x) const { return std::round(x / resolution) * resolution; }
+
+  /// Clamps joint j's torque u at its limit, counts the clamp, records the
+  /// torque ratios, applies it for the next physics step.
+  void apply_torque(int j, double u, bool& clamped) noexcept {
+    const double r = std::abs(u) / limit[j];
+    demanded = std::max(demanded, r);
+    if (r > 1.0) {
+      u = std::copysign(limit[j], u);
+      ++clamps;
+      clamped = true;
+    }
+    ratio = std::max(ratio, std::min(r, 1.0));
+    tau[j] = u;
+    d->qfrc_applied[dof_adr[j]] = u;
+  }
+
+  /// The noise of PlantOptions on the measurement in mq, mv.
+  void add_noise() {
     if (options.position_noise > 0)
       for (int j = 0; j < nv; ++j) mq[j] += options.position_noise * normal(rng);
     if (options.velocity_noise > 0)
@@ -436,30 +581,10 @@ struct MujocoPlant::Impl {
     }
     ratio = 0, demanded = 0;
     bool clamped = false;
-    for (int k = 0; k < ticks; ++k) {
-      const double s = k * h;
-      qs = qr + s * vr + (0.5 * s * s) * applied;
-      vs = vr + s * applied;
-      pinocchio::rnea(pin_model, pin_data, qs, vs, applied);
-      for (int j = 0; j < nv; ++j) {
-        double u = pin_data.tau[j] + servo.armature * applied[j] +
-                   kp[j] * (qs[j] - d->qpos[qpos_adr[j]]) + kd[j] * (vs[j] - d->qvel[dof_adr[j]]);
-        if (servo.friction_compensation)
-          u += servo.joint_damping * vs[j] +
-               servo.joint_friction * std::tanh(vs[j] / kFrictionVelocity);
-        const double r = std::abs(u) / limit[j];
-        demanded = std::max(demanded, r);
-        if (r > 1.0) {
-          u = std::copysign(limit[j], u);
-          ++clamps;
-          clamped = true;
-        }
-        ratio = std::max(ratio, std::min(r, 1.0));
-        tau[j] = u;
-        d->qfrc_applied[dof_adr[j]] = u;
-      }
-      mj_step(m.get(), d.get());
-    }
+    if (module)
+      module_ticks(clamped);
+    else
+      ideal_ticks(clamped);
     qr += dt * vr + (0.5 * dt * dt) * applied;
     vr += dt * applied;
     t += dt;
@@ -467,7 +592,11 @@ struct MujocoPlant::Impl {
       q[j] = d->qpos[qpos_adr[j]];
       v[j] = d->qvel[dof_adr[j]];
     }
-    measure();
+    if (!module) {  // the module's measurement was sampled in module_ticks()
+      mq = q;
+      mv = v;
+    }
+    add_noise();
     if (clamped) {
       ++saturated;
       if (status == PlantStatus::Ok) status = PlantStatus::Saturated;
@@ -475,6 +604,61 @@ struct MujocoPlant::Impl {
     if (!q.allFinite() || !v.allFinite() || d->warning[mjWARN_BADQACC].number > 0)
       status = PlantStatus::Diverged;
     return status;
+  }
+
+  /// The ideal servo over one period: it reads the true state.
+  void ideal_ticks(bool& clamped) noexcept {
+    for (int k = 0; k < ticks; ++k) {
+      const double s = k * h;
+      qs = qr + s * vr + (0.5 * s * s) * applied;
+      vs = vr + s * applied;
+      const Vector& ff = inverse_dynamics(nominal, dyn, qs, vs, applied);
+      for (int j = 0; j < nv; ++j) {
+        double u = ff[j] + servo.armature * applied[j] + kp[j] * (qs[j] - d->qpos[qpos_adr[j]]) +
+                   kd[j] * (vs[j] - d->qvel[dof_adr[j]]);
+        if (servo.friction_compensation)
+          u += servo.joint_damping * vs[j] +
+               servo.joint_friction * std::tanh(vs[j] / kFrictionVelocity);
+        apply_torque(j, u, clamped);
+      }
+      mj_step(m.get(), d.get());
+    }
+  }
+
+  /// The module servo over one period: at each tick the encoder sample and
+  /// the velocity estimate (the only state it reads), the reference due n
+  /// ticks ago off the bus, the PD on them; the controller's measurement is
+  /// the sample n ticks before the period's end.
+  void module_ticks(bool& clamped) noexcept {
+    const int n = delay_ticks;
+    for (int k = 0; k < ticks; ++k) {
+      for (int j = 0; j < nv; ++j) {
+        const double qe = quantise(d->qpos[qpos_adr[j]]);
+        v_est[j] += alpha * ((qe - q_enc_last[j]) / h - v_est[j]);
+        q_enc_last[j] = qe;
+        q_enc[j] = qe;
+      }
+      if (k == ticks - n) {
+        mq = q_enc;
+        mv = v_est;
+      }
+      // The reference due now goes on the bus; the one due n ticks ago
+      // (the same column) arrives.
+      const double s = k * h;
+      qs = qr + s * vr + (0.5 * s * s) * applied;
+      vs = vr + s * applied;
+      const Vector& ff = inverse_dynamics(nominal, dyn, qs, vs, applied);
+      const Eigen::Index c = static_cast<Eigen::Index>(tick % n);
+      for (int j = 0; j < nv; ++j)
+        apply_torque(
+            j, bus_tau(j, c) + kp[j] * (bus_q(j, c) - q_enc[j]) + kd[j] * (bus_v(j, c) - v_est[j]),
+            clamped);
+      bus_q.col(c) = qs;
+      bus_v.col(c) = vs;
+      bus_tau.col(c) = ff;
+      mj_step(m.get(), d.get());
+      ++tick;
+    }
   }
 
   Eigen::Isometry3d ee_pose(const Eigen::Ref<const Vector>& q_in) const {
@@ -520,6 +704,7 @@ const PlantOptions& MujocoPlant::options() const noexcept { return impl_->option
 const ServoSettings& MujocoPlant::servo() const noexcept { return impl_->servo; }
 const Vector& MujocoPlant::kp() const noexcept { return impl_->kp; }
 const Vector& MujocoPlant::kd() const noexcept { return impl_->kd; }
+double MujocoPlant::encoder_resolution() const noexcept { return impl_->resolution; }
 const Vector& MujocoPlant::reference_q() const noexcept { return impl_->qr; }
 const Vector& MujocoPlant::reference_v() const noexcept { return impl_->vr; }
 const std::vector<double>& MujocoPlant::mass_factors() const noexcept { return impl_->factors; }

@@ -162,12 +162,6 @@ class KinematicPlant final : public Plant {
   PlantOptions options_;
 };
 
-/// The joint layer and the physics of MujocoPlant. Gains are a bandwidth:
-/// joint j's PD is Kp_j = I_j w^2, Kd_j = 2 zeta I_j w with I_j = M_jj(home)
-/// + armature, the diagonal of the controller's joint-space inertia matrix
-/// at home plus the drive's rotor inertia, so that every joint of every arm
-/// has about the same error dynamics e'' + 2 zeta w e' + w^2 e = 0.
-/// docs/plant.md has the values and why.
 /// The rigid bodies the physics plant takes (RobotModel::moving_bodies(),
 /// checked when a MujocoPlant is built; InputError naming the robot file):
 /// each moving body's mass in [min_mass, max_mass] kg, every entry of its
@@ -180,21 +174,83 @@ struct PhysicsBounds {
   static constexpr double max_inertia = 1e4;
 };
 
+/// The joint layer of MujocoPlant. docs/plant.md, "The joint layer" and
+/// "The module servo", has both with the source of every parameter.
+enum class ServoProfile {
+  /// An ideal servo (the default): it reads the true joint state, its PD
+  /// gains are a bandwidth on each joint's inertia, its feed-forward has the
+  /// rotor inertia and (friction_compensation) the friction of the physics,
+  /// the controller gets the true state (plus noise).
+  Ideal,
+  /// A position-controlled modular joint as the hardware is: the module's
+  /// own position-loop gains, a feed-forward from the controller's nominal
+  /// model alone (no rotor inertia, friction or damping), the joint position
+  /// from a quantising encoder, the velocity estimated from it, a bus delay
+  /// of whole servo ticks each way; the controller gets the same encoder
+  /// position and estimated velocity (plus noise). ModuleServoSettings.
+  Module,
+};
+const char* to_string(ServoProfile p);
+/// "ideal" | "module"; throws std::invalid_argument otherwise.
+ServoProfile servo_profile_from_string(const std::string& s);
+
+/// The module profile (ServoProfile::Module). Defaults: docs/plant.md, "The
+/// module servo" (a source for each, or marked as an assumption).
+struct ModuleServoSettings {
+  /// Position-loop gains of the module the data is of, at its peak torque
+  /// `rated_effort`: tau = kp (q_ref - q_enc) + kd (v_ref - v_est) + tau_ff.
+  /// Joint j with effort limit E_j gets kp E_j / rated_effort and kd E_j /
+  /// rated_effort (the same fraction of its peak torque per radian of
+  /// error): exactly kp and kd on the generated modular arms (314 N m).
+  double kp = 1000.0;           ///< N m/rad, finite, > 0
+  double kd = 30.0;             ///< N m s/rad, finite, > 0
+  double rated_effort = 314.0;  ///< N m, finite, > 0
+  /// Link-side absolute encoder: 2^encoder_bits counts per turn, the
+  /// measured position is the true one rounded to a count. In [8, 32].
+  int encoder_bits = 19;
+  /// Cutoff of the first-order low-pass on the encoder's difference
+  /// quotient (q_enc,k - q_enc,k-1) / h that estimates the velocity, Hz, in
+  /// (0, rate / 2].
+  double velocity_filter = 100.0;
+  /// Bus delay, servo ticks, >= 1 and at most the ticks of a control
+  /// period: a reference (and its feed-forward) reaches the joint this many
+  /// ticks after it was due, and the measurement the controller reads at
+  /// the end of a period was sampled this many ticks before it.
+  int comm_delay_ticks = 1;
+  void validate() const;  ///< throws std::invalid_argument naming the field (module.*)
+};
+
+/// The joint layer and the physics of MujocoPlant. The ideal profile's
+/// gains are a bandwidth: joint j's PD is Kp_j = I_j w^2, Kd_j = 2 zeta I_j w
+/// with I_j = M_jj(home) + armature, the diagonal of the controller's
+/// joint-space inertia matrix at home plus the drive's rotor inertia, so
+/// that every joint of every arm has about the same error dynamics e'' + 2
+/// zeta w e' + w^2 e = 0. The module profile's are the module's
+/// (ModuleServoSettings). docs/plant.md has the values and why.
 struct ServoSettings {
-  double rate = 1000.0;     ///< servo rate = physics rate, Hz, in [100, 20000]; dt * rate integer
-  double bandwidth = 50.0;  ///< w, rad/s, > 0, w / rate <= 0.2
-  double damping_ratio = 1.0;  ///< zeta, in (0, 2]
+  ServoProfile profile = ServoProfile::Ideal;
+  double rate = 1000.0;  ///< servo rate = physics rate, Hz, in [100, 20000]; dt * rate integer
+  /// Ideal profile: w, rad/s, > 0, w / rate <= 0.2
+  double bandwidth = 50.0;
+  double damping_ratio = 1.0;  ///< Ideal profile: zeta, in (0, 2]
   /// Reflected rotor inertia of every joint's drive, kg m^2, >= 0: in the
-  /// physics (MuJoCo armature) and known to the feed-forward (armature * a).
+  /// physics (MuJoCo armature); known to the ideal profile's feed-forward
+  /// (armature * a), not to the module's.
   double armature = 0.1;
   double joint_damping = 0.5;   ///< viscous damping of every joint in the physics, N m s/rad, >= 0
   double joint_friction = 0.5;  ///< dry (Coulomb) friction of every joint in the physics, N m, >= 0
-  /// Add the joint damping and friction of the physics to the feed-forward,
-  /// as a drive's friction compensation: joint_damping * v_ref +
-  /// joint_friction * tanh(v_ref / 0.01 rad/s).
+  /// Ideal profile: add the joint damping and friction of the physics to the
+  /// feed-forward, as a drive's friction compensation: joint_damping * v_ref
+  /// + joint_friction * tanh(v_ref / 0.01 rad/s). The module profile
+  /// compensates neither.
   bool friction_compensation = true;
-  void validate() const;  ///< throws std::invalid_argument naming the field
+  ModuleServoSettings module;  ///< Module profile only
+  void validate() const;       ///< throws std::invalid_argument naming the field
 };
+
+/// What summary.json records as "servo": "none" on the kinematic plant,
+/// else to_string(servo.profile).
+const char* servo_name(PlantKind plant, const ServoSettings& servo);
 
 /// MuJoCo physics of `model`'s URDF (fixed base, gravity -9.81 m/s^2 along
 /// world z, no contacts, no joint-limit stops: the limits are the
@@ -207,12 +263,18 @@ struct ServoSettings {
 /// the reference (q_r, v_r) advances exactly as the kinematic plant,
 /// q_r(s) = q_r + v_r s + a s^2 / 2, v_r(s) = v_r + a s, and at each servo
 /// tick s = 0, h, 2h, ... (h = 1 / rate) the torque
-///   tau = RNEA(q_r(s), v_r(s), a) + armature a [+ friction compensation]
-///         + Kp (q_r(s) - q) + Kd (v_r(s) - v),
-/// RNEA with the controller's model (Pinocchio), is clamped at +-effort
-/// limit, counted, and held over one physics step of h. The reference
-/// continues from itself, not from the measured state: a servo tracks its
-/// integrated command, as a real joint interface does.
+///   ideal:  tau = ID(q_r(s), v_r(s), a) + armature a [+ friction compensation]
+///                 + Kp (q_r(s) - q) + Kd (v_r(s) - v),
+///   module: tau = ID(q_r(s - n h), v_r(s - n h), a(s - n h))
+///                 + Kp (q_r(s - n h) - q_enc) + Kd (v_r(s - n h) - v_est),
+/// ID the inverse dynamics of the controller's model (dynamics.hpp; model
+/// error and payload unknown to it), q_enc the encoder's position, v_est the
+/// velocity estimated from it, n the bus delay in ticks, is clamped at
+/// +-effort limit, counted, and held over one physics step of h. The
+/// reference continues from itself, not from the measured state: a servo
+/// tracks its integrated command, as a real joint interface does. The
+/// module profile's controller measurement is (q_enc, v_est) sampled n ticks
+/// before the period's end, plus the noise.
 class MujocoPlant final : public Plant {
  public:
   /// Starts at model.home() at rest. dt: control period, s, a multiple of
@@ -249,7 +311,9 @@ class MujocoPlant final : public Plant {
   ///   velocity error (d / I) dt exp(-w dt),
   ///   position error d / (I w^2) (1 - (1 + w dt) exp(-w dt)).
   /// Model error and payload are not in it (the controller does not know
-  /// them). docs/plant.md.
+  /// them). The module profile adds what its encoder, estimator and bus
+  /// delay cost, from their settings and the robot's limits alone.
+  /// docs/plant.md.
   double stated_position_error() const noexcept override;
   double stated_velocity_error() const noexcept override;
   const PlantOptions& options() const noexcept override;
@@ -257,6 +321,8 @@ class MujocoPlant final : public Plant {
   const ServoSettings& servo() const noexcept;
   const Vector& kp() const noexcept;  ///< N m / rad, size nv
   const Vector& kd() const noexcept;  ///< N m s / rad, size nv
+  /// Module profile: one encoder count, rad (0 on the ideal profile).
+  double encoder_resolution() const noexcept;
   /// The servo reference at the end of the last period (rad, rad/s).
   const Vector& reference_q() const noexcept;
   const Vector& reference_v() const noexcept;

@@ -1,0 +1,312 @@
+// The MuJoCo plant's two joint servos (plant.hpp, docs/plant.md): the ideal
+// one is the base build's, bit for bit; the module one has the module's
+// gains and effort, measures through its encoder and estimates the
+// velocity, feeds forward the controller's nominal model, delays by its bus
+// ticks, clamps at the effort limits, does not allocate, refuses bad
+// settings naming the field.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+
+#include "hmpc/robot/dynamics.hpp"
+#include "hmpc/robot/robot_model.hpp"
+#include "hmpc/sim/plant.hpp"
+#include "support/counting_new.hpp"
+
+using namespace hmpc;
+
+namespace {
+
+ServoSettings module_servo() {
+  ServoSettings s;
+  s.profile = ServoProfile::Module;
+  return s;
+}
+
+// The command of the golden runs: a_j = +-1.2 cos(2 t + 0.3 j) rad/s^2 at
+// the period's midpoint t, sign alternating over joints.
+void drive(Plant& p, int periods) {
+  Vector a(p.nv());
+  for (int k = 0; k < periods; ++k) {
+    const double t = (k + 0.5) * 0.01;
+    for (int j = 0; j < p.nv(); ++j)
+      a[j] = (j % 2 == 0 ? 1 : -1) * 0.3 * 4.0 * std::cos(2.0 * t + 0.3 * j);
+    p.step(a);
+  }
+}
+
+void expect_bits(const Vector& got, const std::vector<double>& want, const char* what) {
+  ASSERT_EQ(got.size(), static_cast<Eigen::Index>(want.size())) << what;
+  for (Eigen::Index j = 0; j < got.size(); ++j)
+    EXPECT_EQ(got[j], want[static_cast<std::size_t>(j)]) << what << " " << j;
+}
+
+}  // namespace
+
+// The state after 150 periods of the golden command, as the ideal servo of
+// the tree before the module servo (and the robot layer's dynamics API)
+// made it: every bit. On D nominal, and on the Panda with every
+// disturbance.
+TEST(IdealServo, IsTheServoOfBeforeBitForBit) {
+  {
+    const RobotModel model = RobotModel::from_file("robots/D.yaml");
+    MujocoPlant p(model, 0.01);
+    drive(p, 150);
+    expect_bits(p.q(),
+                {0x1.31a548ea3285dp-1, 0x1.771d62af19c3dp-3, 0x1.139a35151303ep-7,
+                 0x1.4cff254eabbcfp+0, -0x1.2a898c666c89dp-1, 0x1.281a7cb5a984cp+1},
+                "D q");
+    expect_bits(p.v(),
+                {0x1.5d3939fc85571p-4, 0x1.15e15ad2f3abap-2, -0x1.351efcbd421abp-1,
+                 0x1.c3b0b4145beedp-1, -0x1.14f4242647c39p+0, 0x1.2f53348f48462p+0},
+                "D v");
+    expect_bits(p.torque(),
+                {-0x1.806fa72a9ab74p+0, 0x1.0d8cfd576c645p+4, -0x1.2e11d3e4adab4p+2,
+                 -0x1.7d584e929441ep+4, -0x1.03488e49ea4ddp+2, 0x1.74ceeabade520p-5},
+                "D torque");
+    EXPECT_EQ(p.measured_q(), p.q());
+    EXPECT_EQ(p.measured_v(), p.v());
+    EXPECT_EQ(p.stated_position_error(), 0x1.34d21117067e0p-13);
+    EXPECT_EQ(p.stated_velocity_error(), 0x1.9591498eedf77p-6);
+  }
+  {
+    const RobotModel model = RobotModel::from_file("robots/panda.yaml");
+    PlantOptions o;
+    o.command_delay = true;
+    o.position_noise = 1e-4;
+    o.velocity_noise = 1e-3;
+    o.model_error = 0.2;
+    o.payload = 1.0;
+    o.seed = 4;
+    MujocoPlant p(model, 0.01, o);
+    drive(p, 150);
+    expect_bits(
+        p.q(),
+        {0x1.313b9ab8ab4d4p-1, -0x1.1aac6b9a252f4p+0, 0x1.debcb301a49f2p-7, -0x1.086b1bb3166cep+1,
+         -0x1.24e0aa1d04f05p-1, 0x1.2f515bf51afa4p+1, -0x1.64854fc45500cp-3},
+        "panda q");
+    expect_bits(
+        p.v(),
+        {0x1.8ce8655a38e37p-4, 0x1.08cfdaadb44f8p-2, -0x1.3030cf1552cfap-1, 0x1.c0171c531ff01p-1,
+         -0x1.14135757d5d34p+0, 0x1.2fd22b3a06d48p+0, -0x1.2ed3dce0ec7bep+0},
+        "panda v");
+    expect_bits(
+        p.measured_q(),
+        {0x1.313f1e755c0efp-1, -0x1.1aa8a5f9d420cp+0, 0x1.e3612546edbbcp-7, -0x1.086eba922dd53p+1,
+         -0x1.24e20920f2e65p-1, 0x1.2f4ada7de5982p+1, -0x1.64ce1b6e40b89p-3},
+        "panda measured q");
+    expect_bits(
+        p.measured_v(),
+        {0x1.887ff2059ece6p-4, 0x1.08cab336d7a78p-2, -0x1.2fd698bb640c8p-1, 0x1.c03a4d1299c68p-1,
+         -0x1.141b93a7b459fp+0, 0x1.2ff5a863c1616p+0, -0x1.2e9357a4b29bcp+0},
+        "panda measured v");
+    expect_bits(
+        p.torque(),
+        {-0x1.8259895b0786ap-2, 0x1.79c064267c7fdp+3, -0x1.23202314155dep+2, 0x1.405648940bd54p+4,
+         -0x1.05160dd3164e3p-1, 0x1.c4d388d673ba0p+1, -0x1.1313424de5b73p+0},
+        "panda torque");
+    EXPECT_EQ(p.clamp_count(), 0);
+    EXPECT_EQ(p.stated_position_error(), 0x1.62a3729dbe9d0p-13);
+    EXPECT_EQ(p.stated_velocity_error(), 0x1.d1bd3c3e832b7p-6);
+  }
+}
+
+TEST(ServoProfile, NamesRoundTripAndUnknownOnesAreRefused) {
+  for (const ServoProfile p : {ServoProfile::Ideal, ServoProfile::Module})
+    EXPECT_EQ(servo_profile_from_string(to_string(p)), p);
+  EXPECT_THROW(servo_profile_from_string("perfect"), std::invalid_argument);
+  EXPECT_STREQ(servo_name(PlantKind::Kinematic, module_servo()), "none");
+  EXPECT_STREQ(servo_name(PlantKind::Mujoco, ServoSettings{}), "ideal");
+  EXPECT_STREQ(servo_name(PlantKind::Mujoco, module_servo()), "module");
+}
+
+TEST(ModuleServo, HasTheModulesGainsAndEffortScaledForOtherJoints) {
+  const RobotModel d = RobotModel::from_file("robots/D.yaml");
+  MujocoPlant pd(d, 0.01, {}, module_servo());
+  for (int j = 0; j < d.nv(); ++j) {
+    EXPECT_EQ(pd.kp()[j], 1000.0) << j;
+    EXPECT_EQ(pd.kd()[j], 30.0) << j;
+    EXPECT_EQ(pd.effort_limit()[j], 314.0) << j;
+  }
+  EXPECT_DOUBLE_EQ(pd.encoder_resolution(), 2 * M_PI / 524288);
+  const RobotModel panda = RobotModel::from_file("robots/panda.yaml");
+  MujocoPlant pp(panda, 0.01, {}, module_servo());
+  const Vector e = effort_limits(panda);
+  for (int j = 0; j < panda.nv(); ++j) {
+    EXPECT_DOUBLE_EQ(pp.kp()[j], 1000.0 * e[j] / 314.0) << j;
+    EXPECT_DOUBLE_EQ(pp.kd()[j], 30.0 * e[j] / 314.0) << j;
+  }
+  // The stated error covers at least half a count and the measurement's age.
+  EXPECT_GE(pd.stated_position_error(), 0.5 * pd.encoder_resolution() + 1e-3 * 2.0);
+  EXPECT_TRUE(std::isfinite(pd.stated_velocity_error()));
+  EXPECT_GT(pd.stated_velocity_error(), MujocoPlant(d, 0.01).stated_velocity_error());
+}
+
+// The controller's measurement is the encoder's (on its grid, not the true
+// position) and the estimated velocity (not the simulator's, but close to
+// it once the motion is steady).
+TEST(ModuleServo, MeasuresThroughTheEncoderAndEstimatesTheVelocity) {
+  const RobotModel model = RobotModel::from_file("robots/D.yaml");
+  MujocoPlant p(model, 0.01, {}, module_servo());
+  const int nv = model.nv();
+  const double res = p.encoder_resolution();
+  const Vector a = Vector::Constant(nv, 0.5);
+  double max_v_error = 0;
+  for (int k = 0; k < 60; ++k) {
+    p.step(k < 40 ? a : Vector::Zero(nv));  // 0.4 s up to 0.2 rad/s, then steady
+    for (int j = 0; j < nv; ++j) {
+      const double counts = p.measured_q()[j] / res;
+      ASSERT_LT(std::abs(counts - std::round(counts)), 1e-6)
+          << "on the encoder's grid: period " << k << " joint " << j;
+    }
+    ASSERT_NE(p.measured_q(), p.q()) << k;
+    ASSERT_NE(p.measured_v(), p.v()) << k;
+    if (k >= 50)
+      max_v_error = std::max(max_v_error, (p.measured_v() - p.v()).cwiseAbs().maxCoeff());
+  }
+  // Steady 0.2 rad/s: the estimate is within the stated error of the truth.
+  EXPECT_LT(max_v_error, p.stated_velocity_error());
+  std::printf("[ module   ] D steady 0.2 rad/s: max |v_est - v| %.2e rad/s (stated %.2e)\n",
+              max_v_error, p.stated_velocity_error());
+}
+
+// Held at home, the torque of the last tick is the controller's nominal
+// gravity (not the plant's, with 30 % model error) plus the PD on the
+// encoder's position and the estimated velocity, which the measurement is
+// (no noise, one tick of bus delay: the sample of the last tick).
+TEST(ModuleServo, FeedsForwardTheNominalModelAndServoesOnTheMeasurement) {
+  const RobotModel model = RobotModel::from_file("robots/D.yaml");
+  const int nv = model.nv();
+  DynamicsData dyn(model);
+  const Vector zero = Vector::Zero(nv);
+  const Vector g = inverse_dynamics(model, dyn, model.home(), zero, zero);
+  for (const double error : {0.0, 0.3}) {
+    SCOPED_TRACE(error);
+    PlantOptions o;
+    o.model_error = error;
+    o.seed = 2;
+    MujocoPlant p(model, 0.01, o, module_servo());
+    for (int k = 0; k < 100; ++k) p.step(zero);
+    const Vector expect = g + p.kp().cwiseProduct(model.home() - p.measured_q()) -
+                          p.kd().cwiseProduct(p.measured_v());
+    EXPECT_LT((p.torque() - expect).cwiseAbs().maxCoeff(), 1e-9);
+    if (error > 0) {  // the PD carries what the nominal model gets wrong
+      EXPECT_GT((p.torque() - g).cwiseAbs().maxCoeff(), 0.1);
+    }
+  }
+  // The ideal servo also feeds forward the nominal model, on the true state
+  // (of the last tick's start: within a tick's motion of the period's end).
+  PlantOptions o;
+  o.model_error = 0.3;
+  o.seed = 2;
+  MujocoPlant ideal(model, 0.01, o);
+  for (int k = 0; k < 100; ++k) ideal.step(zero);
+  const Vector expect =
+      g + ideal.kp().cwiseProduct(model.home() - ideal.q()) - ideal.kd().cwiseProduct(ideal.v());
+  EXPECT_LT((ideal.torque() - expect).cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_GT((ideal.torque() - g).cwiseAbs().maxCoeff(), 0.1);
+}
+
+// With a bus delay of a whole period (10 ticks) the first period's command
+// reaches no joint: the arm holds (within the creep of MuJoCo's soft dry
+// friction, < 1e-6 rad) and the controller reads the state at the period's
+// start; with one tick it moves (about a (9 h)^2 / 2 = 8e-5 rad).
+TEST(ModuleServo, TheBusDelaysTheReferenceByItsTicks) {
+  const RobotModel model = RobotModel::from_file("robots/D.yaml");
+  const Vector a = Vector::Constant(model.nv(), 2.0);
+  ServoSettings s = module_servo();
+  s.module.comm_delay_ticks = 10;
+  MujocoPlant late(model, 0.01, {}, s);
+  late.step(a);
+  EXPECT_LT((late.q() - model.home()).cwiseAbs().maxCoeff(), 1e-6);
+  MujocoPlant soon(model, 0.01, {}, module_servo());
+  soon.step(a);
+  EXPECT_GT((soon.q() - model.home()).cwiseAbs().maxCoeff(), 1e-5);
+  // The second period: `late` moves now, its measurement is still the
+  // sample of the period's start (the state after period 1, at home).
+  const Vector q1 = late.q();
+  late.step(a);
+  EXPECT_GT((late.q() - q1).cwiseAbs().maxCoeff(), 1e-5);
+  EXPECT_LT((late.measured_q() - q1).cwiseAbs().maxCoeff(), late.encoder_resolution());
+}
+
+TEST(ModuleServo, ClampsAtTheEffortLimitsAndDoesNotAllocate) {
+  const RobotModel model = RobotModel::from_file("robots/ur5.yaml");
+  PlantOptions o;
+  o.payload = 40.0;  // beyond what the UR5's wrists can carry
+  MujocoPlant p(model, 0.01, o, module_servo());
+  double over = 0;
+  for (int k = 0; k < 100; ++k) {
+    ASSERT_NE(p.step(Vector::Zero(model.nv())), PlantStatus::Diverged);
+    over = std::max(over, (p.torque().cwiseAbs() - p.effort_limit()).maxCoeff());
+  }
+  EXPECT_GT(p.clamp_count(), 0);
+  EXPECT_LE(over, 1e-12);
+
+  const RobotModel panda = RobotModel::from_file("robots/panda.yaml");
+  PlantOptions n;
+  n.command_delay = true;
+  n.position_noise = 1e-4;
+  n.velocity_noise = 1e-3;
+  n.model_error = 0.2;
+  n.payload = 1.0;
+  ServoSettings s = module_servo();
+  s.module.comm_delay_ticks = 3;
+  MujocoPlant q(panda, 0.01, n, s);
+  const Vector a = Vector::Constant(panda.nv(), 0.1);
+  q.step(a);
+  const long allocations = hmpc::testing::count_allocations([&] {
+    for (int k = 0; k < 100; ++k) q.step(a);
+  });
+  EXPECT_EQ(allocations, 0);
+}
+
+TEST(ModuleServo, ResetRestartsTheRun) {
+  const RobotModel model = RobotModel::from_file("robots/B.yaml");
+  PlantOptions o;
+  o.position_noise = 1e-4;
+  MujocoPlant p(model, 0.01, o, module_servo());
+  const Vector a = Vector::Constant(model.nv(), 0.2);
+  for (int k = 0; k < 50; ++k) p.step(a);
+  const Vector q50 = p.q(), m50 = p.measured_q();
+  p.reset(model.home(), Vector::Zero(model.nv()));
+  for (int k = 0; k < 50; ++k) p.step(a);
+  EXPECT_EQ(p.q(), q50);
+  EXPECT_EQ(p.measured_q(), m50);
+}
+
+TEST(ModuleServo, BadSettingsNameTheField) {
+  const RobotModel model = RobotModel::from_file("robots/A.yaml");
+  const auto names = [&](const ServoSettings& s, const std::string& field) {
+    try {
+      MujocoPlant p(model, 0.01, {}, s);
+      ADD_FAILURE() << "no exception; expected one naming " << field;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  ServoSettings s = module_servo();
+  s.module.comm_delay_ticks = 0;
+  names(s, "module.comm_delay_ticks");
+  s = module_servo();
+  s.module.comm_delay_ticks = 11;  // more than the 10 ticks of a period
+  names(s, "module.comm_delay_ticks");
+  s = module_servo();
+  s.module.kp = 0;
+  names(s, "module.kp");
+  s = module_servo();
+  s.module.kd = NAN;
+  names(s, "module.kd");
+  s = module_servo();
+  s.module.rated_effort = -1;
+  names(s, "module.rated_effort");
+  s = module_servo();
+  s.module.encoder_bits = 4;
+  names(s, "module.encoder_bits");
+  s = module_servo();
+  s.module.velocity_filter = 600;  // above rate / 2
+  names(s, "module.velocity_filter");
+}
