@@ -71,6 +71,11 @@ void add_plant_options(CLI::App* cmd, PlantArgs& a, bool with_seed) {
   cmd->add_option("--plant", a.plant,
                   "kinematic (joint double integrator) | mujoco (physics with 1 kHz joint servos)")
       ->capture_default_str();
+  cmd->add_option("--servo", a.servo,
+                  "mujoco: the joint servo, ideal (reads the true state, knows the physics) | "
+                  "module (the modules' position loop: their gains, encoder, estimated velocity, "
+                  "bus delay; docs/plant.md)")
+      ->capture_default_str();
   cmd->add_flag("--delay", a.disturbances.command_delay, "apply each command one period late");
   cmd->add_option("--noise-q", a.disturbances.position_noise,
                   "std of measured joint position noise, rad, in [0, 1]");
@@ -107,7 +112,15 @@ void apply_plant_options(const std::string& command, const PlantArgs& a, RunOpti
   } catch (const std::invalid_argument&) {
     throw InputError(command, "--plant", "expected kinematic or mujoco, got '" + a.plant + "'");
   }
+  try {
+    opt.servo.profile = servo_profile_from_string(a.servo);
+  } catch (const std::invalid_argument&) {
+    throw InputError(command, "--servo", "expected ideal or module, got '" + a.servo + "'");
+  }
   if (opt.plant == PlantKind::Kinematic) {
+    if (opt.servo.profile != ServoProfile::Ideal)
+      throw InputError(command, "--servo",
+                       "the kinematic plant has no joint servo; add --plant mujoco");
     if (d.model_error != 0)
       throw InputError(command, "--model-error",
                        "the kinematic plant has no masses to get wrong; add --plant mujoco");

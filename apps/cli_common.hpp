@@ -49,10 +49,11 @@ void print_summary_line(const RunSummary& s);
 /// measured state non-finite.
 inline constexpr double kMaxPositionNoise = 1.0;   ///< rad
 inline constexpr double kMaxVelocityNoise = 10.0;  ///< rad/s
-/// The plant and its disturbances, as flags: --plant, --delay, --noise-q,
-/// --noise-v, --model-error, --payload, --seed, --uninformed.
+/// The plant and its disturbances, as flags: --plant, --servo, --delay,
+/// --noise-q, --noise-v, --model-error, --payload, --seed, --uninformed.
 struct PlantArgs {
   std::string plant = "kinematic";
+  std::string servo = "ideal";  ///< the mujoco plant's joint layer: ideal | module
   PlantOptions disturbances;
   bool uninformed = false;
 };
@@ -60,7 +61,7 @@ struct PlantArgs {
 /// and sets disturbances.seed itself).
 void add_plant_options(CLI::App* cmd, PlantArgs& target, bool with_seed = true);
 /// Checks the flags (InputError naming `command` and the flag) and sets
-/// RunOptions::plant, disturbances and inform_controller.
+/// RunOptions::plant, servo.profile, disturbances and inform_controller.
 void apply_plant_options(const std::string& command, const PlantArgs& args, RunOptions& opt);
 
 /// This process's stop request: 0, or SIGINT / SIGTERM once

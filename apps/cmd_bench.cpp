@@ -59,6 +59,7 @@ Command add_bench_command(CLI::App& app) {
                 backend;
     int reinit_stride = 10;
     double speed = 1.0;
+    PlantArgs plant;
   };
   auto a = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
@@ -73,6 +74,7 @@ Command add_bench_command(CLI::App& app) {
   cmd->add_option("--reinit-stride", a->reinit_stride,
                   "hmpc_reinit is timed on every k-th state of hmpc's loop")
       ->capture_default_str();
+  add_plant_options(cmd, a->plant);
   return {
       cmd, [a] {
         const RobotModel model = RobotModel::from_file(shipped_path(a->robot));
@@ -80,8 +82,11 @@ Command add_bench_command(CLI::App& app) {
         const ControllerSettings settings = settings_from(a->settings, a->preset);
         const QpBackend backend = qp_backend_from_string(a->backend);
         if (a->reinit_stride < 1) throw InputError("", "--reinit-stride", "must be >= 1");
+        // Every run on the plant of the flags.
+        RunOptions base;
+        apply_plant_options("hmpc bench", a->plant, base);
         {
-          RunOptions o;
+          RunOptions o = base;
           o.settings = settings;
           check_run(model, spec, o);
         }
@@ -103,9 +108,11 @@ Command add_bench_command(CLI::App& app) {
           }
         }
         std::printf(
-            "%s (%d dof), task %s, dt %g s, N_h %d, N_l %d, QP %s: per-step solve time, us\n",
+            "%s (%d dof), task %s, dt %g s, N_h %d, N_l %d, QP %s, %s plant (servo %s): per-step "
+            "solve time, us\n",
             model.name().c_str(), model.nv(), spec.name.c_str(), settings.dt, settings.N_h,
-            settings.N_l, to_string(backend));
+            settings.N_l, to_string(backend), to_string(base.plant),
+            servo_name(base.plant, base.servo));
         std::printf("%-12s %7s %10s %10s %10s %10s\n", "controller", "steps", "median", "p99",
                     "max", "fallbacks");
         nlohmann::ordered_json results;
@@ -134,7 +141,7 @@ Command add_bench_command(CLI::App& app) {
         auto reinit = std::make_shared<ReinitTimer>(model, spec, settings, a->reinit_stride);
         for (ControllerKind kind :
              {ControllerKind::Hmpc, ControllerKind::Mpc, ControllerKind::Hqp}) {
-          RunOptions opt;
+          RunOptions opt = base;
           opt.controller = kind;
           opt.settings = settings;
           opt.backend = backend;
@@ -150,7 +157,7 @@ Command add_bench_command(CLI::App& app) {
         for (QpBackend other :
              {QpBackend::DualActiveSet, QpBackend::QpOases, QpBackend::ProxSuite}) {
           if (other == backend) continue;
-          RunOptions opt;
+          RunOptions opt = base;
           opt.settings = settings;
           opt.backend = other;
           opt.stop = &stop_flag();
@@ -169,6 +176,8 @@ Command add_bench_command(CLI::App& app) {
                                       {"dof", model.nv()},
                                       {"task", spec.name},
                                       {"qp_backend", to_string(backend)},
+                                      {"plant", to_string(base.plant)},
+                                      {"servo", servo_name(base.plant, base.servo)},
                                       {"reinit_stride", a->reinit_stride},
                                       {"results", results},
                                       {"stage_median_us", stage_results}};

@@ -123,6 +123,7 @@ int compare(std::vector<std::string> robots, const std::string& task,
 
   nlohmann::json all = {{"task", spec.name},
                         {"plant", to_string(opt.plant)},
+                        {"servo", servo_name(opt.plant, opt.servo)},
                         {"robots", nlohmann::json::array()},
                         {"controllers", controllers},
                         {"tuned_settings", nlohmann::json::object()},

@@ -254,9 +254,29 @@ void bind_plant(nb::module_& m) {
       .finish("PlantOptions");
   po.def("validate", &PlantOptions::validate);
 
+  nb::class_<ModuleServoSettings> ms(
+      m, "ModuleServoSettings",
+      "The module servo's parameters (docs/plant.md, \"The module servo\").");
+  Fields<ModuleServoSettings>(ms)
+      .rw("kp", &ModuleServoSettings::kp, "N m/rad at rated_effort")
+      .rw("kd", &ModuleServoSettings::kd, "N m s/rad at rated_effort")
+      .rw("rated_effort", &ModuleServoSettings::rated_effort, "N m")
+      .rw("encoder_bits", &ModuleServoSettings::encoder_bits, "counts per turn = 2^bits")
+      .rw("velocity_filter", &ModuleServoSettings::velocity_filter, "Hz")
+      .rw("comm_delay_ticks", &ModuleServoSettings::comm_delay_ticks, "servo ticks")
+      .finish("ModuleServoSettings");
+  ms.def("validate", &ModuleServoSettings::validate);
+
   nb::class_<ServoSettings> ss(m, "ServoSettings",
                                "The mujoco plant's joint layer (docs/plant.md).");
   Fields<ServoSettings>(ss)
+      .rw(
+          "profile", &ServoSettings::profile,
+          [](nb::handle h) {
+            return enum_of(h, "profile", servo_profile_from_string,
+                           "'ideal' | 'module' or a ServoProfile");
+          },
+          "ServoProfile or its name")
       .rw("rate", &ServoSettings::rate, "Hz")
       .rw("bandwidth", &ServoSettings::bandwidth, "rad/s")
       .rw("damping_ratio", &ServoSettings::damping_ratio, "")
@@ -264,6 +284,7 @@ void bind_plant(nb::module_& m) {
       .rw("joint_damping", &ServoSettings::joint_damping, "N m s/rad")
       .rw("joint_friction", &ServoSettings::joint_friction, "N m")
       .rw("friction_compensation", &ServoSettings::friction_compensation, "")
+      .rw("module", &ServoSettings::module, "ModuleServoSettings (module profile)")
       .finish("ServoSettings");
   ss.def("validate", &ServoSettings::validate);
 

@@ -107,6 +107,10 @@ void bind_enums(nb::module_& m) {
   nb::enum_<PlantKind>(m, "PlantKind")
       .value("kinematic", PlantKind::Kinematic, "joint double integrator")
       .value("mujoco", PlantKind::Mujoco, "MuJoCo physics with 1 kHz joint servos");
+  nb::enum_<ServoProfile>(m, "ServoProfile", "The mujoco plant's joint servo (docs/plant.md).")
+      .value("ideal", ServoProfile::Ideal, "reads the true state, knows the physics")
+      .value("module", ServoProfile::Module,
+             "the modules' position loop: their gains, encoder, estimated velocity, bus delay");
   nb::enum_<PlantStatus>(m, "PlantStatus", "Outcome of Plant.step().")
       .value("ok", PlantStatus::Ok)
       .value("saturated", PlantStatus::Saturated, "a servo torque was clamped at its limit")

@@ -130,6 +130,10 @@ void RunOptions::validate() const {
   settings.validate();
   disturbances.validate();
   servo.validate();
+  if (plant == PlantKind::Kinematic && servo.profile != ServoProfile::Ideal)
+    throw std::invalid_argument(
+        "servo.profile: the kinematic plant has no joint servo; the module servo needs the mujoco "
+        "plant");
   const auto need = [](bool ok, const std::string& field, const std::string& what, double x) {
     if (!ok) throw std::invalid_argument(field + ": must be " + what + ", got " + number_text(x));
   };
@@ -209,6 +213,7 @@ RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const R
   s.limits = model.limits();
   s.controller_limits = loop.controller_limits();
   s.plant = to_string(plant.kind());
+  s.servo = servo_name(plant.kind(), opt.servo);
   s.disturbances = opt.disturbances;
   s.controller_informed = opt.inform_controller;
   s.effort_limit = plant.effort_limit();

@@ -109,6 +109,7 @@ std::string summary_json(const RunSummary& s, int indent) {
                    {"plan_seconds", o.plan_seconds}};
   }
   j["plant"] = s.plant;
+  j["servo"] = s.servo;
   j["disturbances"] = disturbances_object(s.disturbances, s.controller_informed);
   j["plant_diverged"] = s.plant_diverged;
   nlohmann::json effort = nlohmann::json::array();

@@ -60,12 +60,12 @@ struct RunOptions {
   /// the completion tolerances below when the loop plans.
   OracleSettings oracle;
   /// The plant (plant.hpp): the joint double integrator (default) or MuJoCo
-  /// physics with the 1 kHz joint layer.
+  /// physics with the 1 kHz joint layer (servo.profile: ideal or module).
   PlantKind plant = PlantKind::Kinematic;
   /// Delay, noise, model error, payload of the plant (combinable; the last
   /// two need the mujoco plant).
   PlantOptions disturbances;
-  ServoSettings servo;  ///< the mujoco plant's joint layer
+  ServoSettings servo;  ///< the mujoco plant's joint layer (its profile: ideal | module)
   /// The controller is told what a datasheet would tell it: the plant's
   /// command delay, noise levels and stated servo tracking error enter its
   /// settings (command_delay, position_noise, velocity_noise,
@@ -91,7 +91,8 @@ struct RunOptions {
   const std::atomic<int>* stop = nullptr;
   LoopObserver observer;
   /// Throws std::invalid_argument naming the field: the settings', the
-  /// disturbances' and the servo's validate(), settle_time finite and >= 0,
+  /// disturbances' and the servo's validate(), the module servo on the
+  /// kinematic plant (servo.profile), settle_time finite and >= 0,
   /// the completion tolerances finite and > 0, violation_tolerance finite
   /// and >= 0; the oracle's settings, and for ControllerKind::Oracle the
   /// kinematic plant without delay, noise, model error or payload (field
@@ -251,6 +252,7 @@ struct RunSummary {
 
   // --- the plant ---
   std::string plant = "kinematic";  ///< to_string(PlantKind)
+  std::string servo = "none";       ///< servo_name(): "none" (kinematic) | "ideal" | "module"
   PlantOptions disturbances;        ///< what was on
   bool controller_informed = true;  ///< RunOptions::inform_controller
   bool plant_diverged = false;      ///< the physics went non-finite: the run ended there
