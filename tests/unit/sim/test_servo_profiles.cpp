@@ -139,6 +139,23 @@ TEST(ModuleServo, HasTheModulesGainsAndEffortScaledForOtherJoints) {
     EXPECT_DOUBLE_EQ(pp.kp()[j], 1000.0 * e[j] / 314.0) << j;
     EXPECT_DOUBLE_EQ(pp.kd()[j], 30.0 * e[j] / 314.0) << j;
   }
+  // The loop each joint gets at home, with the drive's rotor inertia (for
+  // docs/plant.md): I = M_jj(home) + armature, w = sqrt(kp / I), zeta = kd /
+  // (2 sqrt(kp I)).
+  for (const RobotModel* m : {&d, &panda}) {
+    MujocoPlant p(*m, 0.01, {}, module_servo());
+    DynamicsData dyn(*m);
+    const Matrix& M = mass_matrix(*m, dyn, m->home());
+    for (int j = 0; j < m->nv(); ++j) {
+      const double I = M(j, j) + p.servo().armature;
+      std::printf("[ module   ] %-6s joint %d: kp %7.1f kd %5.2f I %.3f kg m^2 w %5.1f rad/s "
+                  "zeta %.2f\n",
+                  m->name().c_str(), j, p.kp()[j], p.kd()[j], I, std::sqrt(p.kp()[j] / I),
+                  p.kd()[j] / (2 * std::sqrt(p.kp()[j] * I)));
+    }
+    std::printf("[ module   ] %-6s stated error %.2e rad, %.2e rad/s\n", m->name().c_str(),
+                p.stated_position_error(), p.stated_velocity_error());
+  }
   // The stated error covers at least half a count and the measurement's age.
   EXPECT_GE(pd.stated_position_error(), 0.5 * pd.encoder_resolution() + 1e-3 * 2.0);
   EXPECT_TRUE(std::isfinite(pd.stated_velocity_error()));
