@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <new>
+#include <utility>
 
 #include "control/planner.hpp"
 #include "hmpc/control/controller.hpp"
@@ -199,14 +200,18 @@ TEST(StepAllocations, QpOasesBackendAllocatesOnlyInsideTheSolver) {
 
 TEST(StepAllocations, TheClosedLoopDriverOnEitherPlantWithDelayAndNoiseAllocatesNothing) {
   // ClosedLoop::step (controller told the delay and the noise: prediction
-  // over the delay, tightened limits) on both plants, hmpc and mpc on D.
+  // over the delay, tightened limits) on both plants (the mujoco one with
+  // either servo), hmpc and mpc on D.
   const RobotModel model = RobotModel::from_file("robots/D.yaml");
   const TaskSpec task = load_task("tasks/spiral.yaml");
-  for (const PlantKind plant : {PlantKind::Kinematic, PlantKind::Mujoco})
+  for (const auto& [plant, servo] : {std::pair{PlantKind::Kinematic, ServoProfile::Ideal},
+                                     std::pair{PlantKind::Mujoco, ServoProfile::Ideal},
+                                     std::pair{PlantKind::Mujoco, ServoProfile::Module}})
     for (const ControllerKind kind : {ControllerKind::Hmpc, ControllerKind::Mpc}) {
       RunOptions opt;
       opt.controller = kind;
       opt.plant = plant;
+      opt.servo.profile = servo;
       opt.disturbances.command_delay = true;
       opt.disturbances.position_noise = 1e-4;
       opt.disturbances.velocity_noise = 1e-3;
@@ -218,7 +223,7 @@ TEST(StepAllocations, TheClosedLoopDriverOnEitherPlantWithDelayAndNoiseAllocates
       int ran = 0;
       for (int k = 1; k < 800 && loop.step(); ++k) ++ran;
       g_counting = false;
-      SCOPED_TRACE(std::string(to_string(plant)) + " " + to_string(kind));
+      SCOPED_TRACE(std::string(to_string(plant)) + " " + to_string(servo) + " " + to_string(kind));
       EXPECT_EQ(ran, 799);
       EXPECT_EQ(g_allocations.load(), 0) << "allocations over " << ran << " periods";
     }

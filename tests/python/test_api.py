@@ -196,6 +196,26 @@ def test_plant_views_survive_reset(robot_d, plant):
     np.testing.assert_array_equal(v, np.zeros(robot_d.nv))
 
 
+def test_module_servo_measures_through_its_encoder(robot_d):
+    s = hmpc.ServoSettings(profile="module")
+    assert s.profile == hmpc.ServoProfile.module
+    assert s.module.kp == 1000.0 and s.module.comm_delay_ticks == 1
+    s.module = hmpc.ModuleServoSettings(encoder_bits=12)
+    p = hmpc.make_plant("mujoco", robot_d, 0.01, servo=s)
+    for _ in range(20):
+        p.step(np.full(robot_d.nv, 0.3))
+    counts = np.asarray(p.measured_q) / (2 * np.pi / 4096)
+    np.testing.assert_allclose(counts, np.round(counts), atol=1e-6)
+    assert not np.array_equal(p.measured_q, p.q)
+    assert not np.array_equal(p.measured_v, p.v)
+    with pytest.raises(ValueError, match="profile"):
+        hmpc.ServoSettings(profile="perfect")
+    with pytest.raises(ValueError, match="module.comm_delay_ticks"):
+        hmpc.make_plant("mujoco", robot_d, 0.01,
+                        servo=hmpc.ServoSettings(profile="module",
+                                                 module=hmpc.ModuleServoSettings(comm_delay_ticks=0)))
+
+
 def test_wrong_types_name_the_field(robot_d):
     with pytest.raises(TypeError, match="dt: expected float, got str"):
         hmpc.ControllerSettings(dt="x")
