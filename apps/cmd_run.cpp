@@ -3,6 +3,8 @@
 #include <optional>
 
 #include "cli_common.hpp"
+#include "hmpc/io/robot_file.hpp"
+#include "hmpc/io/task_file.hpp"
 
 namespace hmpc::cli {
 
@@ -28,10 +30,10 @@ Command add_run_command(CLI::App& app) {
   add_speed_option(run, a->speed);
   return {run, [a] {
             // Every input is read and checked before anything is written.
-            const RobotModel model = RobotModel::from_file(shipped_path(a->robot));
+            const RobotModel model = load_robot(shipped_path(a->robot));
             const TaskSpec spec = at_speed("hmpc run", load_task(shipped_path(a->task)), a->speed);
             RunOptions opt;
-            opt.controller = controller_kind_from_string(a->controller);
+            set_runner(opt, a->controller);
             opt.settings = settings_from(a->settings, a->preset);
             opt.backend = qp_backend_from_string(a->backend);
             apply_plant_options("hmpc run", a->plant, opt);

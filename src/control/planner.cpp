@@ -3,13 +3,13 @@
 #include <algorithm>
 #include <cmath>
 
-#include "level.hpp"
+#include "hmpc/planning/viability.hpp"
 
 namespace hmpc::detail {
 
 Planner::Planner(const RobotModel& model, const JointLimits& limits,
                  const ControllerSettings& settings, int N_max)
-    : model_(model), limits_(limits), settings_(settings) {
+    : model_(model), limits_(limits), dt_(settings.dt), planner_(settings.planner) {
   const int nv = model.nv();
   targets_.q = Matrix::Zero(nv, N_max);
   targets_.v = Matrix::Zero(nv, N_max);
@@ -17,8 +17,8 @@ Planner::Planner(const RobotModel& model, const JointLimits& limits,
   if (!enabled_) return;
   step_ = settings.planner.dt;
   knots_ = static_cast<int>(std::lround(settings.planner.horizon / step_)) + 1;
-  oracle_.max_iterations = settings.planner.iterations;
-  oracle_.acceleration_weight = settings.planner.acceleration_weight;
+  optimizer_.max_iterations = settings.planner.iterations;
+  optimizer_.acceleration_weight = settings.planner.acceleration_weight;
   guess_ = Matrix::Zero(nv, knots_);
   workspace_ = std::make_unique<PlanWorkspace>(model_, knots_);
   plan_.q = Matrix::Zero(nv, knots_);
@@ -49,9 +49,9 @@ void Planner::reset() noexcept {
 void Planner::update(double t, const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
                      const TaskReference& reference) noexcept {
   if (!enabled_) return;
-  const double dt = settings_.dt;
+  const double dt = dt_;
   const bool due =
-      !have_plan_ || t < t_plan_ - 0.5 * dt || t - t_plan_ >= settings_.planner.period - 0.5 * dt;
+      !have_plan_ || t < t_plan_ - 0.5 * dt || t - t_plan_ >= planner_.period - 0.5 * dt;
   if (due) {
     start_.q0 = q.cwiseMax(limits_.q_min).cwiseMin(limits_.q_max);
     start_.v0 = v.cwiseMax(-limits_.v_max).cwiseMin(limits_.v_max);
@@ -86,11 +86,11 @@ void Planner::replan(double t, const TaskReference& reference) {
   std::swap(plan_, old_plan_);
   t_old_ = t_plan_;
   have_old_ = have_plan_;
-  plan_from(model_, reference, limits_, step_, oracle_, start_, *workspace_, plan_);
+  plan_from(model_, reference, limits_, step_, optimizer_, start_, *workspace_, plan_);
   t_plan_ = t;
   have_plan_ = plan_.q.allFinite() && plan_.v.allFinite() && plan_.a.allFinite();
   // How well the plan keeps the task: its mean cost per knot c (1: an
-  // error of the completion tolerances, OracleSettings' scales, at every
+  // error of the completion tolerances, PlanSettings' scales, at every
   // knot). A plan that cannot keep it (out of reach, past a singularity)
   // is not worth pulling toward: the weight falls as 1 / c^2 beyond it.
   const double c = plan_.info.cost / K;
@@ -100,7 +100,7 @@ void Planner::replan(double t, const TaskReference& reference) {
 }
 
 double Planner::progress(double t) const {
-  return std::clamp((t - t_plan_) / settings_.planner.period, 0.0, 1.0);
+  return std::clamp((t - t_plan_) / planner_.period, 0.0, 1.0);
 }
 
 double Planner::weight_at(double t) const {
@@ -114,7 +114,7 @@ void Planner::sample(double t) {
     return;
   }
   targets_.weight = weight_at(t);
-  const double dt = settings_.dt;
+  const double dt = dt_;
   // From the last plan to the new one over planner_period, along a
   // smoothstep (no jump, and no kink at either end): the targets do not
   // jump where the new plan, starting from the state, differs from the
@@ -135,7 +135,7 @@ void Planner::sample(double t) {
   targets_.valid = true;
 }
 
-void Planner::at(const OraclePlan& plan, double t0, double t, Eigen::Ref<Vector> q,
+void Planner::at(const TrajectoryPlan& plan, double t0, double t, Eigen::Ref<Vector> q,
                  Eigen::Ref<Vector> v) const {
   const int K = knots_ - 1;
   const double s = std::max(0.0, t - t0);

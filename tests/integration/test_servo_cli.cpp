@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "hmpc/eval/run.hpp"
+#include "hmpc/io/robot_file.hpp"
 #include "hmpc/io/task_file.hpp"
 #include "support/run_cli.hpp"
 
@@ -155,7 +156,7 @@ TEST(ServoCli, EveryCommandRecordsTheServo) {
 // refusal of a module servo on the kinematic plant (RunOptions::validate).
 TEST(ServoLoop, HmpcWithTheModuleServoTracksDsSpiralInsideItsLimits) {
   using namespace hmpc;
-  const RobotModel model = RobotModel::from_file("robots/D.yaml");
+  const RobotModel model = load_robot("robots/D.yaml");
   const TaskSpec task = load_task("tasks/spiral.yaml");
   RunOptions opt;
   opt.plant = PlantKind::Mujoco;

@@ -7,6 +7,7 @@
 
 #include "hmpc/eval/oracle.hpp"
 #include "hmpc/eval/run.hpp"
+#include "hmpc/io/robot_file.hpp"
 #include "hmpc/io/task_file.hpp"
 #include "hmpc/robot/kinematics.hpp"
 
@@ -87,7 +88,7 @@ TaskSpec short_spiral() {
 
 RunOptions oracle_options() {
   RunOptions opt;
-  opt.controller = ControllerKind::Oracle;
+  opt.replay_oracle = true;
   return opt;
 }
 
@@ -138,11 +139,11 @@ TEST(Oracle, SitsAtAOneSidedLimitAtTheNearestReachablePoint) {
 }
 
 TEST(Oracle, ThePlanKeepsEveryLimitAndTheReplayIsThePlan) {
-  const RobotModel model = RobotModel::from_file("robots/D.yaml");
+  const RobotModel model = load_robot("robots/D.yaml");
   const TaskSpec task = short_spiral();
   const TaskReference ref = home_anchored_reference(model, task);
   const int steps = 601;
-  const OraclePlan plan = plan_oracle(model, ref, model.limits(), 0.01, steps);
+  const TrajectoryPlan plan = plan_oracle(model, ref, model.limits(), 0.01, steps);
   ASSERT_EQ(plan.q.cols(), steps);
   const JointLimits& L = model.limits();
   for (int k = 0; k < steps; ++k) {
@@ -170,7 +171,7 @@ TEST(Oracle, NoControllerTracksBetterThanTheOracle) {
   // The oracle's cost is the sum over steps of the squared high-priority
   // error (in units of the completion tolerance) and a vanishing
   // acceleration term: every controller's run is a feasible candidate.
-  const RobotModel model = RobotModel::from_file("robots/D.yaml");
+  const RobotModel model = load_robot("robots/D.yaml");
   const TaskSpec task = short_spiral();
   RunOptions opt = oracle_options();
   const RunResult o = run_closed_loop(model, task, opt);
@@ -186,7 +187,7 @@ TEST(Oracle, NoControllerTracksBetterThanTheOracle) {
 }
 
 TEST(Oracle, RefusesWhatItCannotPlan) {
-  const RobotModel model = RobotModel::from_file("robots/D.yaml");
+  const RobotModel model = load_robot("robots/D.yaml");
   const TaskSpec task = load_task("tasks/spiral.yaml");
   RunOptions opt = oracle_options();
   opt.plant = PlantKind::Mujoco;
@@ -200,8 +201,8 @@ TEST(Oracle, RefusesWhatItCannotPlan) {
   opt.oracle = {};
   opt.oracle.acceleration_weight = 0;
   EXPECT_THROW(opt.validate(), std::invalid_argument);
-  EXPECT_THROW(make_controller(ControllerKind::Oracle, model, ControllerSettings{}),
-               std::invalid_argument);
+  // The oracle is an evaluation, not a controller kind.
+  EXPECT_THROW(controller_kind_from_string("oracle"), std::invalid_argument);
   const TaskReference ref = home_anchored_reference(model, task);
   EXPECT_THROW(plan_oracle(model, ref, model.limits(), 0.01, 1), std::invalid_argument);
   // 1e6 steps of a 6-joint arm: about 5.5 GiB of factorisation, refused before allocating.

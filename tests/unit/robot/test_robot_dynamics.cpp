@@ -11,6 +11,7 @@
 #include <pinocchio/algorithm/rnea.hpp>
 #include <random>
 
+#include "hmpc/io/robot_file.hpp"
 #include "hmpc/robot/dynamics.hpp"
 #include "robot/robot_impl.hpp"
 #include "support/counting_new.hpp"
@@ -32,7 +33,7 @@ Vector random_vector(int n, double scale, std::mt19937& gen) {
 class Dynamics : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(Dynamics, EqualsPinocchiosCrbaAndRnea) {
-  const RobotModel model = RobotModel::from_file(robot_file(GetParam()));
+  const RobotModel model = load_robot(robot_file(GetParam()));
   DynamicsData data(model);
   const pinocchio::Model& pm = model.impl().model;
   pinocchio::Data pd(pm);
@@ -53,7 +54,7 @@ TEST_P(Dynamics, EqualsPinocchiosCrbaAndRnea) {
 }
 
 TEST_P(Dynamics, AgreesWithTheEnergiesAndItself) {
-  const RobotModel model = RobotModel::from_file(robot_file(GetParam()));
+  const RobotModel model = load_robot(robot_file(GetParam()));
   const int nv = model.nv();
   DynamicsData data(model);
   const pinocchio::Model& pm = model.impl().model;
@@ -93,7 +94,7 @@ TEST_P(Dynamics, AgreesWithTheEnergiesAndItself) {
 INSTANTIATE_TEST_SUITE_P(ShippedRobots, Dynamics, ::testing::ValuesIn(test::shipped_robots()));
 
 TEST(Dynamics, EvaluatesWithoutAllocating) {
-  const RobotModel model = RobotModel::from_file(robot_file("panda"));
+  const RobotModel model = load_robot(robot_file("panda"));
   DynamicsData data(model);
   const Vector q = model.home(), v = Vector::Constant(model.nv(), 0.3),
                a = Vector::Constant(model.nv(), -0.2);
@@ -109,7 +110,7 @@ TEST(Dynamics, EvaluatesWithoutAllocating) {
 }
 
 TEST(Dynamics, WrongSizesAreRefusedNamingTheArgument) {
-  const RobotModel model = RobotModel::from_file(robot_file("D"));
+  const RobotModel model = load_robot(robot_file("D"));
   DynamicsData data(model);
   const Vector ok = Vector::Zero(model.nv()), bad = Vector::Zero(model.nv() + 1);
   const auto names = [](auto f, const std::string& field) {
@@ -124,17 +125,17 @@ TEST(Dynamics, WrongSizesAreRefusedNamingTheArgument) {
   names([&] { inverse_dynamics(model, data, bad, ok, ok); }, "q");
   names([&] { inverse_dynamics(model, data, ok, bad, ok); }, "v");
   names([&] { inverse_dynamics(model, data, ok, ok, bad); }, "a");
-  const RobotModel panda = RobotModel::from_file(robot_file("panda"));
+  const RobotModel panda = load_robot(robot_file("panda"));
   DynamicsData other(panda);
   names([&] { inverse_dynamics(model, other, ok, ok, ok); }, "data");
 }
 
 TEST(Dynamics, EffortLimitsAreTheModules) {
-  const RobotModel model = RobotModel::from_file(robot_file("D"));
+  const RobotModel model = load_robot(robot_file("D"));
   const Vector e = effort_limits(model);
   ASSERT_EQ(e.size(), model.nv());
   for (int j = 0; j < model.nv(); ++j) EXPECT_EQ(e[j], 314.0) << j;
-  const Vector p = effort_limits(RobotModel::from_file(robot_file("panda")));
+  const Vector p = effort_limits(load_robot(robot_file("panda")));
   EXPECT_EQ(p[0], 87.0);
   EXPECT_EQ(p[6], 12.0);
 }

@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "hmpc/io/robot_file.hpp"
 #include "hmpc/robot/dynamics.hpp"
 #include "hmpc/robot/robot_model.hpp"
 #include "hmpc/sim/plant.hpp"
@@ -52,7 +53,7 @@ void expect_bits(const Vector& got, const std::vector<double>& want, const char*
 // disturbance.
 TEST(IdealServo, IsTheServoOfBeforeBitForBit) {
   {
-    const RobotModel model = RobotModel::from_file("robots/D.yaml");
+    const RobotModel model = load_robot("robots/D.yaml");
     MujocoPlant p(model, 0.01);
     drive(p, 150);
     expect_bits(p.q(),
@@ -73,7 +74,7 @@ TEST(IdealServo, IsTheServoOfBeforeBitForBit) {
     EXPECT_EQ(p.stated_velocity_error(), 0x1.9591498eedf77p-6);
   }
   {
-    const RobotModel model = RobotModel::from_file("robots/panda.yaml");
+    const RobotModel model = load_robot("robots/panda.yaml");
     PlantOptions o;
     o.command_delay = true;
     o.position_noise = 1e-4;
@@ -124,7 +125,7 @@ TEST(ServoProfile, NamesRoundTripAndUnknownOnesAreRefused) {
 }
 
 TEST(ModuleServo, HasTheModulesGainsAndEffortScaledForOtherJoints) {
-  const RobotModel d = RobotModel::from_file("robots/D.yaml");
+  const RobotModel d = load_robot("robots/D.yaml");
   MujocoPlant pd(d, 0.01, {}, module_servo());
   for (int j = 0; j < d.nv(); ++j) {
     EXPECT_EQ(pd.kp()[j], 1000.0) << j;
@@ -132,7 +133,7 @@ TEST(ModuleServo, HasTheModulesGainsAndEffortScaledForOtherJoints) {
     EXPECT_EQ(pd.effort_limit()[j], 314.0) << j;
   }
   EXPECT_DOUBLE_EQ(pd.encoder_resolution(), 2 * M_PI / 524288);
-  const RobotModel panda = RobotModel::from_file("robots/panda.yaml");
+  const RobotModel panda = load_robot("robots/panda.yaml");
   MujocoPlant pp(panda, 0.01, {}, module_servo());
   const Vector e = effort_limits(panda);
   for (int j = 0; j < panda.nv(); ++j) {
@@ -148,10 +149,11 @@ TEST(ModuleServo, HasTheModulesGainsAndEffortScaledForOtherJoints) {
     const Matrix& M = mass_matrix(*m, dyn, m->home());
     for (int j = 0; j < m->nv(); ++j) {
       const double I = M(j, j) + p.servo().armature;
-      std::printf("[ module   ] %-6s joint %d: kp %7.1f kd %5.2f I %.3f kg m^2 w %5.1f rad/s "
-                  "zeta %.2f\n",
-                  m->name().c_str(), j, p.kp()[j], p.kd()[j], I, std::sqrt(p.kp()[j] / I),
-                  p.kd()[j] / (2 * std::sqrt(p.kp()[j] * I)));
+      std::printf(
+          "[ module   ] %-6s joint %d: kp %7.1f kd %5.2f I %.3f kg m^2 w %5.1f rad/s "
+          "zeta %.2f\n",
+          m->name().c_str(), j, p.kp()[j], p.kd()[j], I, std::sqrt(p.kp()[j] / I),
+          p.kd()[j] / (2 * std::sqrt(p.kp()[j] * I)));
     }
     std::printf("[ module   ] %-6s stated error %.2e rad, %.2e rad/s\n", m->name().c_str(),
                 p.stated_position_error(), p.stated_velocity_error());
@@ -166,7 +168,7 @@ TEST(ModuleServo, HasTheModulesGainsAndEffortScaledForOtherJoints) {
 // position) and the estimated velocity (not the simulator's, but close to
 // it once the motion is steady).
 TEST(ModuleServo, MeasuresThroughTheEncoderAndEstimatesTheVelocity) {
-  const RobotModel model = RobotModel::from_file("robots/D.yaml");
+  const RobotModel model = load_robot("robots/D.yaml");
   MujocoPlant p(model, 0.01, {}, module_servo());
   const int nv = model.nv();
   const double res = p.encoder_resolution();
@@ -195,7 +197,7 @@ TEST(ModuleServo, MeasuresThroughTheEncoderAndEstimatesTheVelocity) {
 // encoder's position and the estimated velocity, which the measurement is
 // (no noise, one tick of bus delay: the sample of the last tick).
 TEST(ModuleServo, FeedsForwardTheNominalModelAndServoesOnTheMeasurement) {
-  const RobotModel model = RobotModel::from_file("robots/D.yaml");
+  const RobotModel model = load_robot("robots/D.yaml");
   const int nv = model.nv();
   DynamicsData dyn(model);
   const Vector zero = Vector::Zero(nv);
@@ -232,7 +234,7 @@ TEST(ModuleServo, FeedsForwardTheNominalModelAndServoesOnTheMeasurement) {
 // friction, < 1e-6 rad) and the controller reads the state at the period's
 // start; with one tick it moves (about a (9 h)^2 / 2 = 8e-5 rad).
 TEST(ModuleServo, TheBusDelaysTheReferenceByItsTicks) {
-  const RobotModel model = RobotModel::from_file("robots/D.yaml");
+  const RobotModel model = load_robot("robots/D.yaml");
   const Vector a = Vector::Constant(model.nv(), 2.0);
   ServoSettings s = module_servo();
   s.module.comm_delay_ticks = 10;
@@ -251,7 +253,7 @@ TEST(ModuleServo, TheBusDelaysTheReferenceByItsTicks) {
 }
 
 TEST(ModuleServo, ClampsAtTheEffortLimitsAndDoesNotAllocate) {
-  const RobotModel model = RobotModel::from_file("robots/ur5.yaml");
+  const RobotModel model = load_robot("robots/ur5.yaml");
   PlantOptions o;
   o.payload = 40.0;  // beyond what the UR5's wrists can carry
   MujocoPlant p(model, 0.01, o, module_servo());
@@ -263,7 +265,7 @@ TEST(ModuleServo, ClampsAtTheEffortLimitsAndDoesNotAllocate) {
   EXPECT_GT(p.clamp_count(), 0);
   EXPECT_LE(over, 1e-12);
 
-  const RobotModel panda = RobotModel::from_file("robots/panda.yaml");
+  const RobotModel panda = load_robot("robots/panda.yaml");
   PlantOptions n;
   n.command_delay = true;
   n.position_noise = 1e-4;
@@ -282,7 +284,7 @@ TEST(ModuleServo, ClampsAtTheEffortLimitsAndDoesNotAllocate) {
 }
 
 TEST(ModuleServo, ResetRestartsTheRun) {
-  const RobotModel model = RobotModel::from_file("robots/B.yaml");
+  const RobotModel model = load_robot("robots/B.yaml");
   PlantOptions o;
   o.position_noise = 1e-4;
   MujocoPlant p(model, 0.01, o, module_servo());
@@ -296,7 +298,7 @@ TEST(ModuleServo, ResetRestartsTheRun) {
 }
 
 TEST(ModuleServo, BadSettingsNameTheField) {
-  const RobotModel model = RobotModel::from_file("robots/A.yaml");
+  const RobotModel model = load_robot("robots/A.yaml");
   const auto names = [&](const ServoSettings& s, const std::string& field) {
     try {
       MujocoPlant p(model, 0.01, {}, s);
