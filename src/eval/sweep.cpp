@@ -210,6 +210,7 @@ LongRunResult run_long(const RobotModel& robot, const LongRunOptions& o,
   r.robot = robot.name();
   r.controller = runner_name(o.run);
   r.plant = to_string(o.run.plant);
+  r.servo = servo_name(o.run.plant, o.run.servo);
   const LoopStep& st = loop.last();
   const int nv = robot.nv();
   // Per-step records, allocated and touched before the first RSS reading.

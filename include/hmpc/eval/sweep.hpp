@@ -90,6 +90,7 @@ struct LongRunOptions {
 
 struct LongRunResult {
   std::string robot, controller, plant;
+  std::string servo;       ///< servo_name(): none | ideal | module
   long long steps = 0;     ///< run (fewer when it ended early)
   double dt = 0;           ///< s
   double task_period = 0;  ///< one lap of the repeated task, s
