@@ -18,6 +18,14 @@ struct RobotModel::Impl {
   std::vector<std::string> joint_names;
   std::vector<std::string> locked_joints;
   std::vector<double> locked_positions;  ///< rad or m, one per locked joint
+  /// Every joint of the URDF's base-to-ee chain, in chain order: whether it
+  /// is locked (its URDF range is one value, or the file's lock:) and where.
+  struct ChainSlot {
+    std::string joint;
+    bool locked = false;
+    double at = 0.0;  ///< rad or m, when locked
+  };
+  std::vector<ChainSlot> chain_slots;
   double reach = 0.0;
 };
 

@@ -305,6 +305,7 @@ void build_reduced_model(const RobotDescription& desc,
       at = joint->limits->lower;
       fixed_on_chain.push_back(name + " at " + number_text(at));
     }
+    if (chain.count(j) != 0) impl.chain_slots.push_back({name, locked, at});
     if (!locked) continue;
     lock.push_back(j);
     if (full.joints[j].nq() == 1) q_lock[full.joints[j].idx_q()] = at;
@@ -451,6 +452,168 @@ RobotDescription describe_modular_robot(const std::string& name, const std::vect
   return d;
 }
 
+namespace {
+
+/// The model's size and segment lengths within RobotBounds (InputError
+/// naming the robot file's urdf or ee_frame field).
+void check_model_bounds(const RobotDescription& desc, const std::string& urdf_name,
+                        const RobotModel::Impl& impl) {
+  const pinocchio::Model& model = impl.model;
+  if (model.nv > RobotBounds::max_dof)
+    model_error(desc, "urdf",
+                urdf_name + ": " + std::to_string(model.nv) +
+                    " joints between the base and the ee frame, more than the limit of " +
+                    std::to_string(RobotBounds::max_dof),
+                desc.urdf_line);
+  // Absurd geometry (1e300 m) leaves every error lost in rounding; a URDF
+  // segment is bounded like a module's length (the loader checks those).
+  if (desc.modules.empty()) {
+    for (pinocchio::JointIndex j = 1; j < static_cast<pinocchio::JointIndex>(model.njoints); ++j)
+      if (!(model.jointPlacements[j].translation().norm() <= RobotBounds::max_segment_length))
+        model_error(desc, "urdf",
+                    urdf_name + ": joint '" + model.names[j] + "' is more than " +
+                        std::to_string(static_cast<int>(RobotBounds::max_segment_length)) +
+                        " m from the joint before it (the longest segment hmpc takes)",
+                    desc.urdf_line);
+    if (!(model.frames[impl.ee_frame_id].placement.translation().norm() <=
+          RobotBounds::max_segment_length))
+      model_error(desc, "ee_frame",
+                  "'" + desc.ee_frame + "' is more than " +
+                      std::to_string(static_cast<int>(RobotBounds::max_segment_length)) +
+                      " m from the last joint (the longest segment hmpc takes)",
+                  desc.ee_frame_line);
+  }
+}
+
+/// Limits: the YAML's per-joint lists, else its single values, else the
+/// URDF's, else the defaults (docs/modules.md); written into impl.limits and
+/// into the Pinocchio model's limit vectors.
+void set_limits(const RobotDescription& desc, RobotModel::Impl& impl) {
+  pinocchio::Model& model = impl.model;
+  const int n = model.nv;
+  auto check_count = [&](std::size_t given, const char* key, int k) {
+    if (given != 0 && given != static_cast<std::size_t>(n))
+      model_error(desc, std::string("limits.") + key,
+                  "has " + std::to_string(given) + " entries, the robot has " + std::to_string(n) +
+                      " joints (" + joined(impl.joint_names) + ")",
+                  desc.limit_lines[static_cast<std::size_t>(k)]);
+  };
+  check_count(desc.limit_position_each.size(), "position", 0);
+  check_count(desc.limit_velocity_each.size(), "velocity", 1);
+  check_count(desc.limit_acceleration_each.size(), "acceleration", 2);
+  check_count(desc.limit_effort_each.size(), "effort", 3);
+  JointLimits& L = impl.limits;
+  L.q_min.resize(n), L.q_max.resize(n), L.v_max.resize(n), L.a_max.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    double lo = model.lowerPositionLimit(i), hi = model.upperPositionLimit(i);
+    if (!desc.limit_position_each.empty()) {
+      lo = desc.limit_position_each[k][0], hi = desc.limit_position_each[k][1];
+    } else if (!std::isnan(desc.limit_position)) {
+      lo = -desc.limit_position, hi = desc.limit_position;
+    } else if (std::isfinite(lo) && std::isfinite(hi) && lo > hi) {
+      // An inverted range is a broken URDF, not a missing limit: never invent one.
+      model_error(desc, "urdf",
+                  "joint '" + impl.joint_names[i] + "': lower limit " + number_text(lo) +
+                      " > upper limit " + number_text(hi),
+                  desc.urdf_line);
+    } else if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo < hi)) {
+      lo = -DefaultLimits::position, hi = DefaultLimits::position;
+    }
+    double v = given(desc.limit_velocity_each, desc.limit_velocity, k);
+    if (std::isnan(v)) {
+      v = model.upperVelocityLimit(i);
+      if (!std::isfinite(v) || !(v > 0)) v = DefaultLimits::velocity;
+    }
+    const double a = given(desc.limit_acceleration_each, desc.limit_acceleration, k);
+    L.q_min(i) = lo, L.q_max(i) = hi, L.v_max(i) = v;
+    L.a_max(i) = std::isnan(a) ? DefaultLimits::acceleration : a;
+    // Effort (N m): only the physics plant reads it; the URDF's unless overridden.
+    if (const double e = given(desc.limit_effort_each, desc.limit_effort, k); !std::isnan(e))
+      model.upperEffortLimit(i) = e;
+    model.lowerEffortLimit(i) = -model.upperEffortLimit(i);
+  }
+  check_limit_ranges(desc, impl.joint_names, L, model.upperEffortLimit);
+  model.lowerPositionLimit = L.q_min;
+  model.upperPositionLimit = L.q_max;
+  model.upperVelocityLimit = L.v_max;
+  model.lowerVelocityLimit = -L.v_max;
+}
+
+/// A home given over every joint of the URDF chain, the locked ones
+/// included: their entries must equal the locked values; returns the
+/// controlled joints' entries (InputError naming home[i] otherwise).
+Vector home_without_locked(const RobotDescription& desc, const RobotModel::Impl& impl) {
+  const auto& slots = impl.chain_slots;
+  Vector home(impl.model.nv);
+  std::vector<std::string> dropped;
+  int k = 0;
+  for (std::size_t i = 0; i < slots.size(); ++i) {
+    const double h = desc.home(static_cast<Eigen::Index>(i));
+    const std::string field = "home[" + std::to_string(i) + "]";
+    if (!slots[i].locked) {
+      home(k++) = h;
+      continue;
+    }
+    if (!(std::abs(h - slots[i].at) <= 1e-12))
+      model_error(desc, field,
+                  number_text(h) + " for '" + slots[i].joint + "', which is locked at " +
+                      number_text(slots[i].at) + "; give its locked value, or leave it out",
+                  desc.home_line);
+    dropped.push_back(slots[i].joint);
+  }
+  log_message(LogLevel::Info, desc.name + ": home over the chain's " +
+                                  std::to_string(slots.size()) +
+                                  " joints; the locked joints' "
+                                  "entries (" +
+                                  joined(dropped) +
+                                  ") equal their locked values "
+                                  "and are left out");
+  return home;
+}
+
+/// impl.home: chosen by HomeRule (`home: auto`), or the file's, checked
+/// against the limits.
+void set_home(const RobotDescription& desc, RobotModel::Impl& impl) {
+  const JointLimits& L = impl.limits;
+  const int n = impl.model.nv;
+  if (desc.home_auto) {
+    impl.home = choose_home(impl.model, impl.ee_frame_id, L, HomeRule{});
+    impl.home_chosen = true;
+    // The limits are bounded (RobotBounds): only a broken URDF's kinematics gets here.
+    if (!impl.home.allFinite())
+      model_error(desc, "home", "the home chosen from the limits is not finite", desc.home_line);
+    return;
+  }
+  const auto count = static_cast<std::size_t>(desc.home.size());
+  const bool over_chain = count != static_cast<std::size_t>(n) && count == impl.chain_slots.size();
+  if (count != static_cast<std::size_t>(n) && !over_chain)
+    model_error(desc, "home",
+                "has " + std::to_string(count) + " values, the robot has " + std::to_string(n) +
+                    " joints (" + joined(impl.joint_names) + ")" +
+                    (impl.chain_slots.size() != static_cast<std::size_t>(n)
+                         ? " (or " + std::to_string(impl.chain_slots.size()) +
+                               " over every joint of the URDF chain, the locked ones included)"
+                         : ""),
+                desc.home_line);
+  for (Eigen::Index i = 0; i < desc.home.size(); ++i)
+    if (!std::isfinite(desc.home(i)))
+      model_error(desc, "home[" + std::to_string(i) + "]", "not finite", desc.home_line);
+  impl.home = over_chain ? home_without_locked(desc, impl) : desc.home;
+  for (int i = 0, k = 0; i < n; ++i, ++k) {
+    // The file's index of controlled joint i (past the locked entries).
+    while (over_chain && impl.chain_slots[static_cast<std::size_t>(k)].locked) ++k;
+    if (impl.home(i) < L.q_min(i) - 1e-12 || impl.home(i) > L.q_max(i) + 1e-12)
+      model_error(desc, "home[" + std::to_string(k) + "]",
+                  number_text(impl.home(i)) + " rad is outside the limits [" +
+                      number_text(L.q_min(i)) + ", " + number_text(L.q_max(i)) + "] of " +
+                      impl.joint_names[static_cast<std::size_t>(i)],
+                  desc.home_line);
+  }
+}
+
+}  // namespace
+
 RobotModel::RobotModel(const RobotDescription& desc) {
   auto impl = std::make_shared<Impl>();
   impl->description = desc;
@@ -487,108 +650,13 @@ RobotModel::RobotModel(const RobotDescription& desc) {
     model_error(desc, "urdf", "cannot build a model from " + urdf_name + ": " + e.what(),
                 desc.urdf_line);
   }
-  pinocchio::Model& model = impl->model;
-  if (model.nv > RobotBounds::max_dof)
-    model_error(desc, "urdf",
-                urdf_name + ": " + std::to_string(model.nv) +
-                    " joints between the base and the ee frame, more than the limit of " +
-                    std::to_string(RobotBounds::max_dof),
-                desc.urdf_line);
-  // Absurd geometry (1e300 m) leaves every error lost in rounding; a URDF
-  // segment is bounded like a module's length (the loader checks those).
-  if (desc.modules.empty()) {
-    for (pinocchio::JointIndex j = 1; j < static_cast<pinocchio::JointIndex>(model.njoints); ++j)
-      if (!(model.jointPlacements[j].translation().norm() <= RobotBounds::max_segment_length))
-        model_error(desc, "urdf",
-                    urdf_name + ": joint '" + model.names[j] + "' is more than " +
-                        std::to_string(static_cast<int>(RobotBounds::max_segment_length)) +
-                        " m from the joint before it (the longest segment hmpc takes)",
-                    desc.urdf_line);
-    if (!(model.frames[impl->ee_frame_id].placement.translation().norm() <=
-          RobotBounds::max_segment_length))
-      model_error(desc, "ee_frame",
-                  "'" + desc.ee_frame + "' is more than " +
-                      std::to_string(static_cast<int>(RobotBounds::max_segment_length)) +
-                      " m from the last joint (the longest segment hmpc takes)",
-                  desc.ee_frame_line);
-  }
+  check_model_bounds(desc, urdf_name, *impl);
 
-  // Limits: the YAML's per-joint lists, else its single values, else the
-  // URDF's, else the defaults (docs/modules.md).
-  const int n = model.nv;
-  auto check_count = [&](std::size_t given, const char* key, int k) {
-    if (given != 0 && given != static_cast<std::size_t>(n))
-      model_error(desc, std::string("limits.") + key,
-                  "has " + std::to_string(given) + " entries, the robot has " + std::to_string(n) +
-                      " joints (" + joined(impl->joint_names) + ")",
-                  desc.limit_lines[static_cast<std::size_t>(k)]);
-  };
-  check_count(desc.limit_position_each.size(), "position", 0);
-  check_count(desc.limit_velocity_each.size(), "velocity", 1);
-  check_count(desc.limit_acceleration_each.size(), "acceleration", 2);
-  check_count(desc.limit_effort_each.size(), "effort", 3);
-  JointLimits& L = impl->limits;
-  L.q_min.resize(n), L.q_max.resize(n), L.v_max.resize(n), L.a_max.resize(n);
-  for (int i = 0; i < n; ++i) {
-    const auto k = static_cast<std::size_t>(i);
-    double lo = model.lowerPositionLimit(i), hi = model.upperPositionLimit(i);
-    if (!desc.limit_position_each.empty()) {
-      lo = desc.limit_position_each[k][0], hi = desc.limit_position_each[k][1];
-    } else if (!std::isnan(desc.limit_position)) {
-      lo = -desc.limit_position, hi = desc.limit_position;
-    } else if (std::isfinite(lo) && std::isfinite(hi) && lo > hi) {
-      // An inverted range is a broken URDF, not a missing limit: never invent one.
-      model_error(desc, "urdf",
-                  "joint '" + impl->joint_names[i] + "': lower limit " + number_text(lo) +
-                      " > upper limit " + number_text(hi),
-                  desc.urdf_line);
-    } else if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo < hi)) {
-      lo = -DefaultLimits::position, hi = DefaultLimits::position;
-    }
-    double v = given(desc.limit_velocity_each, desc.limit_velocity, k);
-    if (std::isnan(v)) {
-      v = model.upperVelocityLimit(i);
-      if (!std::isfinite(v) || !(v > 0)) v = DefaultLimits::velocity;
-    }
-    const double a = given(desc.limit_acceleration_each, desc.limit_acceleration, k);
-    L.q_min(i) = lo, L.q_max(i) = hi, L.v_max(i) = v;
-    L.a_max(i) = std::isnan(a) ? DefaultLimits::acceleration : a;
-    // Effort (N m): only the physics plant reads it; the URDF's unless overridden.
-    if (const double e = given(desc.limit_effort_each, desc.limit_effort, k); !std::isnan(e))
-      model.upperEffortLimit(i) = e;
-    model.lowerEffortLimit(i) = -model.upperEffortLimit(i);
-  }
-  check_limit_ranges(desc, impl->joint_names, L, model.upperEffortLimit);
-  model.lowerPositionLimit = L.q_min;
-  model.upperPositionLimit = L.q_max;
-  model.upperVelocityLimit = L.v_max;
-  model.lowerVelocityLimit = -L.v_max;
+  set_limits(desc, *impl);
 
-  if (desc.home_auto) {
-    impl->home = choose_home(model, impl->ee_frame_id, L, HomeRule{});
-    impl->home_chosen = true;
-    if (!impl->home
-             .allFinite())  // the limits are bounded (RobotBounds): a broken URDF's kinematics
-      model_error(desc, "home", "the home chosen from the limits is not finite", desc.home_line);
-  } else {
-    if (desc.home.size() != n)
-      model_error(desc, "home",
-                  "has " + std::to_string(desc.home.size()) + " values, the robot has " +
-                      std::to_string(n) + " joints (" + joined(impl->joint_names) + ")",
-                  desc.home_line);
-    for (int i = 0; i < n; ++i) {
-      if (!std::isfinite(desc.home(i)))
-        model_error(desc, "home[" + std::to_string(i) + "]", "not finite", desc.home_line);
-      if (desc.home(i) < L.q_min(i) - 1e-12 || desc.home(i) > L.q_max(i) + 1e-12)
-        model_error(desc, "home[" + std::to_string(i) + "]",
-                    number_text(desc.home(i)) + " rad is outside the limits [" +
-                        number_text(L.q_min(i)) + ", " + number_text(L.q_max(i)) + "] of " +
-                        impl->joint_names[static_cast<std::size_t>(i)],
-                    desc.home_line);
-    }
-    impl->home = desc.home;
-  }
+  set_home(desc, *impl);
 
+  const pinocchio::Model& model = impl->model;
   // reach: segment lengths between consecutive joints, then to the ee frame.
   double reach = 0.0;
   for (pinocchio::JointIndex j = 2; j < static_cast<pinocchio::JointIndex>(model.njoints); ++j)

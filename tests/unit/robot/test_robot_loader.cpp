@@ -200,6 +200,47 @@ TEST(RobotLoader, AChainJointWithLowerEqualUpperIsLockedThere) {
   }
 }
 
+// A home may list every joint of the URDF chain, the locked one included,
+// when that entry is its locked value; it is dropped, and the log says so.
+TEST(RobotLoader, AHomeOverTheWholeChainTakesTheLockedJointsValue) {
+  const std::string fixed = "<limit lower=\"0.6\" upper=\"0.6\" effort=\"50\" velocity=\"1\"/>";
+  std::vector<std::string> said;
+  const LogHandler before =
+      set_log_handler([&said](LogLevel, std::string_view m) { said.emplace_back(m); });
+  const RobotModel full(
+      urdf_description(three_joint_urdf("j2", fixed), "tool", Eigen::Vector3d(0.4, 0.6, -0.3)));
+  set_log_handler(before);
+  EXPECT_EQ(full.home(), Eigen::Vector2d(0.4, -0.3));
+  ASSERT_FALSE(said.empty());
+  EXPECT_NE(said.back().find("home over the chain's 3 joints; the locked joints' entries (j2)"),
+            std::string::npos)
+      << said.back();
+  // The short home is still the controlled joints' own.
+  EXPECT_EQ(RobotModel(
+                urdf_description(three_joint_urdf("j2", fixed), "tool", Eigen::Vector2d(0.4, -0.3)))
+                .home(),
+            full.home());
+  auto error_of = [&](const Vector& home) -> std::string {
+    try {
+      (void)RobotModel(urdf_description(three_joint_urdf("j2", fixed), "tool", home));
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  const std::string wrong = error_of(Eigen::Vector3d(0.4, 0.5, -0.3));
+  EXPECT_NE(wrong.find("home[1]"), std::string::npos) << wrong;
+  EXPECT_NE(wrong.find("'j2', which is locked at 0.6"), std::string::npos) << wrong;
+  // A controlled joint's entry outside its limits is named by its index in the file.
+  const std::string outside = error_of(Eigen::Vector3d(0.4, 0.6, -2.5));
+  EXPECT_NE(outside.find("home[2]"), std::string::npos) << outside;
+  EXPECT_NE(outside.find("outside the limits"), std::string::npos) << outside;
+  const std::string four = error_of(Eigen::Vector4d(0.4, 0.6, -0.3, 0.0));
+  EXPECT_NE(four.find("has 4 values, the robot has 2 joints (j1, j3) (or 3 over every joint"),
+            std::string::npos)
+      << four;
+}
+
 TEST(RobotLoader, LockHoldsAChainJointAtTheFilesValue) {
   RobotDescription d =
       urdf_description(three_joint_urdf("j2", kFreeRange), "tool", Vector::Zero(2));
