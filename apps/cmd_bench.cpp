@@ -53,6 +53,22 @@ class ReinitTimer {
   int fallbacks_ = 0;
 };
 
+/// --json FILE, checked before the runs: its directory must exist and take
+/// a file (a temporary one is created and removed). InputError otherwise.
+void check_json_target(const std::string& file) {
+  std::error_code ec;
+  const fs::path target(file);
+  check_output_file(target, "--json");
+  const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  if (!fs::is_directory(parent, ec)) throw InputError(file, "--json", "directory does not exist");
+  if (fs::is_directory(target, ec)) throw InputError(file, "--json", "is a directory, not a file");
+  try {
+    AtomicFile probe(target);
+  } catch (const WriteError& e) {
+    throw InputError(file, "--json", std::string("cannot be written: ") + e.what());
+  }
+}
+
 }  // namespace
 
 Command add_bench_command(CLI::App& app) {
@@ -92,23 +108,7 @@ Command add_bench_command(CLI::App& app) {
           o.settings = settings;
           check_run(model, spec, o);
         }
-        // The target is checked before the runs: its directory must exist
-        // and take a file (a temporary one is created and removed).
-        if (!a->json.empty()) {
-          std::error_code ec;
-          const fs::path target(a->json);
-          check_output_file(target, "--json");
-          const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
-          if (!fs::is_directory(parent, ec))
-            throw InputError(a->json, "--json", "directory does not exist");
-          if (fs::is_directory(target, ec))
-            throw InputError(a->json, "--json", "is a directory, not a file");
-          try {
-            AtomicFile probe(target);
-          } catch (const WriteError& e) {
-            throw InputError(a->json, "--json", std::string("cannot be written: ") + e.what());
-          }
-        }
+        if (!a->json.empty()) check_json_target(a->json);
         std::printf(
             "%s (%d dof), task %s, dt %g s, N_h %d, N_l %d, QP %s, %s plant (servo %s): per-step "
             "solve time, us\n",

@@ -178,10 +178,8 @@ struct SettingFieldTable {
     return f;
   }
 
-  // Each field's range keeps the QPs well scaled (weights are 1/scale^2:
-  // a tolerance of 1e-300 is a weight of infinity) and its physics in
-  // sense (docs/settings.md).
-  static std::vector<F> make() {
+  /// The fields of the period and the horizons.
+  static std::vector<F> period_fields() {
     using S = ControllerSettings;
     return {
         real(
@@ -193,6 +191,13 @@ struct SettingFieldTable {
         integer(
             "N_l", "", "N_l", [](S& s) -> int& { return s.N_l; }, 1, 200,
             "low-level horizon, steps, at most N_h", true),
+    };
+  }
+
+  /// The fields of TaskCostSettings.
+  static std::vector<F> task_fields() {
+    using S = ControllerSettings;
+    return {
         real(
             "position_tolerance", "task", "position_tolerance",
             [](S& s) -> double& { return s.task.position_tolerance; }, 1e-6, 1, "m",
@@ -217,6 +222,13 @@ struct SettingFieldTable {
             "mpc_secondary_ratio", "task", "mpc_secondary_ratio",
             [](S& s) -> double& { return s.task.mpc_secondary_ratio; }, 1e-6, 1e6, "",
             "mpc: weight of the secondary directions, relative"),
+    };
+  }
+
+  /// The fields of RegularisationSettings.
+  static std::vector<F> regularisation_fields() {
+    using S = ControllerSettings;
+    return {
         real(
             "regularisation_accel_fraction", "regularisation", "accel_fraction",
             [](S& s) -> double& { return s.regularisation.accel_fraction; }, 1e-3, 1e6, "",
@@ -237,6 +249,13 @@ struct SettingFieldTable {
             "regularisation_jerk_time", "regularisation", "jerk_time",
             [](S& s) -> double& { return s.regularisation.jerk_time; }, 0, 10, "s",
             "acceleration-change penalty's time (0 = off)"),
+    };
+  }
+
+  /// The fields of LimitMarginSettings.
+  static std::vector<F> limit_margin_fields() {
+    using S = ControllerSettings;
+    return {
         real(
             "limit_margin_fraction", "limit_margin", "fraction",
             [](S& s) -> double& { return s.limit_margin.fraction; }, 0, 0.5, "",
@@ -249,6 +268,13 @@ struct SettingFieldTable {
             "limit_margin_lookahead", "limit_margin", "lookahead",
             [](S& s) -> double& { return s.limit_margin.lookahead; }, 0, 10, "braking times",
             "the band is tested on q + T v, T = lookahead v_max / a_max"),
+    };
+  }
+
+  /// The fields of PlannerSettings.
+  static std::vector<F> planner_fields() {
+    using S = ControllerSettings;
+    return {
         real(
             "planner_horizon", "planner", "horizon",
             [](S& s) -> double& { return s.planner.horizon; }, 0, 60, "s",
@@ -278,6 +304,13 @@ struct SettingFieldTable {
             "planner_acceleration_weight", "planner", "acceleration_weight",
             [](S& s) -> double& { return s.planner.acceleration_weight; }, 1e-9, 1e6, "",
             "the accelerations |a / a_max|^2 in the planner's cost"),
+    };
+  }
+
+  /// The fields of HierarchySettings.
+  static std::vector<F> hierarchy_fields() {
+    using S = ControllerSettings;
+    return {
         choice(
             "hierarchy_mode", "hierarchy", "mode", "shifted_plan|refined|paper|high_level_only",
             [](const S& s) -> std::string { return to_string(s.hierarchy.mode); },
@@ -296,6 +329,13 @@ struct SettingFieldTable {
             "low_level_keeps_high_cost", "hierarchy", "low_level_keeps_high_cost",
             [](S& s) -> bool& { return s.hierarchy.low_level_keeps_high_cost; },
             "the low level keeps the high-priority cost terms too"),
+    };
+  }
+
+  /// The fields of ArmSettings.
+  static std::vector<F> arm_fields() {
+    using S = ControllerSettings;
+    return {
         boolean(
             "command_delay", "arm", "command_delay",
             [](S& s) -> bool& { return s.arm.command_delay; },
@@ -320,6 +360,13 @@ struct SettingFieldTable {
             "margin_sigmas", "arm", "margin_sigmas",
             [](S& s) -> double& { return s.arm.margin_sigmas; }, 0, 10, "",
             "Gaussian quantile of the noise margin on the limits"),
+    };
+  }
+
+  /// The fields of QpSettings' share.
+  static std::vector<F> qp_fields() {
+    using S = ControllerSettings;
+    return {
         integer(
             "qp_max_iterations", "qp", "max_iterations",
             [](S& s) -> int& { return s.qp.max_iterations; }, 1, 1000000,
@@ -328,6 +375,17 @@ struct SettingFieldTable {
             "qp_hot_start", "qp", "hot_start", [](S& s) -> bool& { return s.qp.hot_start; },
             "warm-start every level's QP from its last working set"),
     };
+  }
+
+  // Each field's range keeps the QPs well scaled (weights are 1/scale^2:
+  // a tolerance of 1e-300 is a weight of infinity) and its physics in
+  // sense (docs/settings.md). In this order in the docs and the YAML writer.
+  static std::vector<F> make() {
+    std::vector<F> all;
+    for (auto part : {period_fields, task_fields, regularisation_fields, limit_margin_fields,
+                      planner_fields, hierarchy_fields, arm_fields, qp_fields})
+      for (F& f : part()) all.push_back(std::move(f));
+    return all;
   }
 };
 
@@ -470,12 +528,12 @@ std::string to_settings_yaml(const ControllerSettings& s, const ControllerSettin
   return out;
 }
 
-std::string settings_markdown() {
+std::string settings_markdown(bool common_only) {
   const ControllerSettings d;
   std::string out = "| key | component | default | range | what it does |\n|---|---|---|---|---|\n";
   for (const bool common : {true, false})
     for (const SettingField& f : setting_fields()) {
-      if (f.common != common) continue;
+      if (f.common != common || (common_only && !common)) continue;
       std::string def = f.text(d);
       if (f.type == SettingField::Type::Real) def = number_text(f.number(d));
       const std::string where =

@@ -1,10 +1,13 @@
 #include "hmpc/eval/run.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
 #include "hmpc/control/safety.hpp"
 #include "hmpc/planning/trajectory_optimizer.hpp"
@@ -214,248 +217,312 @@ void check_run(const RobotModel& model, const TaskSpec& task, const RunOptions& 
   const ClosedLoop loop(model, task, opt);
 }
 
-RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const RunOptions& opt) {
-  const int steps = run_step_count(task, opt);
-  const int nv = model.nv();
-  const double dt = opt.settings.dt;
-  ClosedLoop loop(model, task, opt);
-  const Plant& plant = loop.plant();
-  const TaskReference& reference = loop.reference();
-  const LoopStep& st = loop.last();
+namespace {
 
-  RunResult result;
-  RunSummary& s = result.summary;
-  s.robot = model.name();
-  s.task = task.name;
-  s.task_speed = task.speed;
-  s.controller = runner_name(opt);
-  s.preset = to_string(opt.settings.preset);
-  s.hierarchy_mode = to_string(opt.settings.hierarchy.mode);
-  s.priority_mode = to_string(opt.settings.hierarchy.priority);
-  s.dof = nv;
-  s.dt = dt;
-  s.limits = model.limits();
-  s.controller_limits = loop.controller_limits();
-  s.plant = to_string(plant.kind());
-  s.servo = servo_name(plant.kind(), opt.servo);
-  s.disturbances = opt.disturbances;
-  s.controller_informed = opt.inform_controller;
-  s.effort_limit = plant.effort_limit();
-  if (loop.oracle_info()) s.oracle = *loop.oracle_info();
-  const bool torques = plant.has_dynamics();
-  RunLog& log = result.log;
-  log.columns = log_columns(nv, torques);
-  log.data = Matrix::Zero(steps, static_cast<Eigen::Index>(log.columns.size()));
-
-  Vector prev_qddot = Vector::Zero(nv);
-  std::vector<double> e_pos[4], e_rot[4], solve_us;
-  std::array<std::vector<double>, 6> stage_us;  // in the order of kStageNames
-  for (auto& v : stage_us) v.reserve(steps);
-  for (auto& v : e_pos) v.reserve(steps);
-  for (auto& v : e_rot) v.reserve(steps);
-  solve_us.reserve(steps);
-  bool within_tolerance = true;
-  const auto& L = model.limits();
-  const double tol = opt.violation_tolerance;
-
-  // Per-phase errors and the carried object.
-  const std::size_t nph = task.phases.size();
-  std::vector<std::array<std::vector<double>, 4>> ph_pos(nph), ph_rot(nph);
-  for (std::size_t i = 0; i < nph; ++i) {
-    const double window =
-        task.phases[i].t_end - task.phases[i].t_begin + (i + 1 == nph ? opt.settle_time : 0.0);
-    const auto n = static_cast<std::size_t>(std::max(0.0, window / dt)) + 2;
-    for (auto& v : ph_pos[i]) v.reserve(n);
-    for (auto& v : ph_rot[i]) v.reserve(n);
+/// What a run records, step by step, into its RunResult: the summary's
+/// header (robot, task, controller, plant, limits), per step the limits'
+/// violations and peaks, the errors overall and per phase, the carried
+/// object and the gripper events, the stage times and the log row; at the
+/// end the statistics and the completion. Buffers are sized for `steps`.
+class RunRecorder {
+ public:
+  RunRecorder(const RobotModel& model, const TaskSpec& task, const RunOptions& opt,
+              const ClosedLoop& loop, int steps)
+      : task_(task),
+        opt_(opt),
+        L_(model.limits()),
+        nv_(model.nv()),
+        dt_(opt.settings.dt),
+        torques_(loop.plant().has_dynamics()),
+        nph_(task.phases.size()) {
+    write_header(model, loop);
+    RunLog& log = result_.log;
+    log.columns = log_columns(nv_, torques_);
+    log.data = Matrix::Zero(steps, static_cast<Eigen::Index>(log.columns.size()));
+    prev_qddot_ = Vector::Zero(nv_);
+    for (auto& v : stage_us_) v.reserve(steps);
+    for (auto& v : e_pos_) v.reserve(steps);
+    for (auto& v : e_rot_) v.reserve(steps);
+    solve_us_.reserve(steps);
+    init_phases();
+    loop.reference().sample(0.0, ref0_);
   }
-  s.phases.resize(nph);
-  for (std::size_t i = 0; i < nph; ++i) {
-    s.phases[i].name = task.phases[i].name;
-    s.phases[i].t_begin = task.phases[i].t_begin;
-    s.phases[i].t_end = task.phases[i].t_end;
-    s.phases[i].gripper_event = task.phases[i].gripper_event;
-  }
-  std::vector<char> phase_ok(nph, 1);
-  std::size_t next_event = 0;  // first phase whose end has not been reached
-  bool held = false;
-  Matrix3 R_grasp_T = Matrix3::Identity();  // R_ee^T at the grasp: object = ee * this
-  int last_phase = 0;
 
-  // The reference's start, to tell a task that moves from one that holds.
-  TaskSample ref0;
-  reference.sample(0.0, ref0);
-  bool reference_moves = false;
-
-  int k = 0;
-  for (; k < steps; ++k) {
-    if (opt.stop != nullptr && opt.stop->load(std::memory_order_relaxed) != 0) {
-      s.interrupted = true;
-      break;
-    }
-    const bool go_on = loop.step();
-    const double t = st.t;
+  /// Step k's state, command and errors (`st`, after ClosedLoop::step).
+  /// Returns false when the controller rejected the state (nothing recorded).
+  bool record(int k, const LoopStep& st) {
     const ControlOutput& out = st.out;
     const TaskSample& ref = st.ref;
-    const Vector3& ep = st.ep;
-    const Vector3& eo = st.eo;
-    if (!reference_moves)
-      reference_moves =
-          (ref.p - ref0.p).norm() > opt.completion_position_tolerance ||
-          log3(ref.R * ref0.R.transpose()).norm() > opt.completion_orientation_tolerance;
-    const double us = st.solve_us;
-    if (out.status == ControlStatus::RejectedState) break;
+    RunSummary& s = result_.summary;
+    if (!reference_moves_)
+      reference_moves_ =
+          (ref.p - ref0_.p).norm() > opt_.completion_position_tolerance ||
+          log3(ref.R * ref0_.R.transpose()).norm() > opt_.completion_orientation_tolerance;
+    if (out.status == ControlStatus::RejectedState) return false;
     if (out.status == ControlStatus::Fallback) {
       ++s.fallbacks;
       ++s.fallback_reasons[static_cast<int>(out.reason)];
     }
     s.qp_iterations_max = std::max(s.qp_iterations_max, out.qp_iterations);
+    record_limits(k, st);
+    record_phase(st);
+    double tilt = 0.0;
+    const bool held_now = record_object(st, tilt);
+    for (int i = 0; i < 3; ++i) {
+      e_pos_[i].push_back(st.ep[i]);
+      e_rot_[i].push_back(st.eo[i]);
+    }
+    e_pos_[3].push_back(st.ep.norm());
+    e_rot_[3].push_back(st.eo.norm());
+    solve_us_.push_back(st.solve_us);
+    const StepTimings& tm = out.timings;
+    for (const auto& [i, x] :
+         {std::pair{0, tm.nominal}, std::pair{1, tm.linearisation}, std::pair{2, tm.priority},
+          std::pair{3, tm.low_level}, std::pair{4, tm.command}, std::pair{5, tm.planning}})
+      stage_us_[i].push_back(x);
+    write_row(k, st, held_now, tilt);
+    s.torque_max_ratio = std::max(s.torque_max_ratio, st.torque_ratio);
+    s.torque_max_demanded_ratio = std::max(s.torque_max_demanded_ratio, st.demanded_torque_ratio);
+    return true;
+  }
 
-    // Limits of the state at t and of the command applied over [t, t + dt].
-    for (int j = 0; j < nv; ++j) {
-      const double q = st.q[j], v = st.v[j], a = out.qddot[j];
-      record_violation(std::max(q - L.q_max[j], L.q_min[j] - q), s.violations.position,
+  /// The run ended after `k` recorded steps of `steps`.
+  RunResult finish(int k, int steps, const Plant& plant) {
+    RunSummary& s = result_.summary;
+    s.torque_saturated_steps = plant.saturated_steps();
+    s.torque_clamps = plant.clamp_count();
+    result_.log.steps = k;
+    s.steps = k;
+    s.ran_to_end = (k == steps);
+    // Errors read small when nothing happened (a command always the braking
+    // fallback, an arm so large that the reference is lost in its rounding):
+    // such a run did not complete.
+    const bool all_fallbacks = k > 0 && s.fallbacks == k;
+    const bool stood_still = reference_moves_ && !(s.peak_qdot > 0);
+    s.completed = s.ran_to_end && within_tolerance_ && !all_fallbacks && !stood_still;
+    for (int i = 0; i < 4; ++i) {
+      s.position_error[i] = compute_stats(e_pos_[i]);
+      s.orientation_error[i] = compute_stats(e_rot_[i]);
+    }
+    s.solve_time_us = compute_stats(solve_us_);
+    for (std::size_t i = 0; i < stage_us_.size(); ++i)
+      s.stage_time_us[i] = compute_stats(stage_us_[i]);
+    // A phase completed when all of its steps ran (the loop went past it) and
+    // stayed in tolerance.
+    s.all_phases_completed = nph_ > 0;
+    for (std::size_t i = 0; i < nph_; ++i) {
+      PhaseSummary& ps = s.phases[i];
+      const bool ran_through = s.ran_to_end || static_cast<std::size_t>(last_phase_) > i;
+      ps.completed = ran_through && phase_ok_[i];
+      for (int a = 0; a < 4; ++a) {
+        ps.position_error[a] = compute_stats(ph_pos_[i][a]);
+        ps.orientation_error[a] = compute_stats(ph_rot_[i][a]);
+      }
+      if (!ps.completed && s.all_phases_completed) {
+        s.all_phases_completed = false;
+        s.failed_phase = ps.name;
+      }
+    }
+    return std::move(result_);
+  }
+
+  RunSummary& summary() { return result_.summary; }
+
+ private:
+  void write_header(const RobotModel& model, const ClosedLoop& loop) {
+    RunSummary& s = result_.summary;
+    s.robot = model.name();
+    s.task = task_.name;
+    s.task_speed = task_.speed;
+    s.controller = runner_name(opt_);
+    s.preset = to_string(opt_.settings.preset);
+    s.hierarchy_mode = to_string(opt_.settings.hierarchy.mode);
+    s.priority_mode = to_string(opt_.settings.hierarchy.priority);
+    s.dof = nv_;
+    s.dt = dt_;
+    s.limits = model.limits();
+    s.controller_limits = loop.controller_limits();
+    s.plant = to_string(loop.plant().kind());
+    s.servo = servo_name(loop.plant().kind(), opt_.servo);
+    s.disturbances = opt_.disturbances;
+    s.controller_informed = opt_.inform_controller;
+    s.effort_limit = loop.plant().effort_limit();
+    if (loop.oracle_info()) s.oracle = *loop.oracle_info();
+  }
+
+  void init_phases() {
+    RunSummary& s = result_.summary;
+    ph_pos_.resize(nph_);
+    ph_rot_.resize(nph_);
+    for (std::size_t i = 0; i < nph_; ++i) {
+      const double window = task_.phases[i].t_end - task_.phases[i].t_begin +
+                            (i + 1 == nph_ ? opt_.settle_time : 0.0);
+      const auto n = static_cast<std::size_t>(std::max(0.0, window / dt_)) + 2;
+      for (auto& v : ph_pos_[i]) v.reserve(n);
+      for (auto& v : ph_rot_[i]) v.reserve(n);
+    }
+    s.phases.resize(nph_);
+    for (std::size_t i = 0; i < nph_; ++i) {
+      s.phases[i].name = task_.phases[i].name;
+      s.phases[i].t_begin = task_.phases[i].t_begin;
+      s.phases[i].t_end = task_.phases[i].t_end;
+      s.phases[i].gripper_event = task_.phases[i].gripper_event;
+    }
+    phase_ok_.assign(nph_, 1);
+  }
+
+  // Limits of the state at t and of the command applied over [t, t + dt].
+  void record_limits(int k, const LoopStep& st) {
+    RunSummary& s = result_.summary;
+    const double tol = opt_.violation_tolerance;
+    for (int j = 0; j < nv_; ++j) {
+      const double q = st.q[j], v = st.v[j], a = st.out.qddot[j];
+      record_violation(std::max(q - L_.q_max[j], L_.q_min[j] - q), s.violations.position,
                        s.violations.worst_position, tol);
-      record_violation(std::abs(v) - L.v_max[j], s.violations.velocity, s.violations.worst_velocity,
-                       tol);
-      record_violation(std::abs(a) - L.a_max[j], s.violations.acceleration,
+      record_violation(std::abs(v) - L_.v_max[j], s.violations.velocity,
+                       s.violations.worst_velocity, tol);
+      record_violation(std::abs(a) - L_.a_max[j], s.violations.acceleration,
                        s.violations.worst_acceleration, tol);
       s.peak_qdot = std::max(s.peak_qdot, std::abs(v));
       s.peak_qddot = std::max(s.peak_qddot, std::abs(a));
-      if (k > 0) s.peak_jerk = std::max(s.peak_jerk, std::abs(a - prev_qddot[j]) / dt);
+      if (k > 0) s.peak_jerk = std::max(s.peak_jerk, std::abs(a - prev_qddot_[j]) / dt_);
     }
-    prev_qddot = out.qddot;
+    prev_qddot_ = st.out.qddot;
+  }
 
-    // High-priority errors of the active phase decide completion.
-    const auto& pr = task.phases[ref.phase].priorities;
+  // High-priority errors of the active phase decide completion.
+  void record_phase(const LoopStep& st) {
+    const Vector3& ep = st.ep;
+    const Vector3& eo = st.eo;
+    const auto& pr = task_.phases[st.ref.phase].priorities;
     double hp2 = 0, ho2 = 0;
     for (int i = 0; i < 3; ++i) {
       if (pr.high[i]) hp2 += ep[i] * ep[i];
       if (pr.high[3 + i]) ho2 += eo[i] * eo[i];
     }
-    const bool phase_in_tol = std::sqrt(hp2) <= opt.completion_position_tolerance &&
-                              std::sqrt(ho2) <= opt.completion_orientation_tolerance;
-    if (!phase_in_tol) within_tolerance = false;
-
-    const auto pi = static_cast<std::size_t>(ref.phase);
-    last_phase = ref.phase;
-    PhaseSummary& ps = s.phases[pi];
+    const bool phase_in_tol = std::sqrt(hp2) <= opt_.completion_position_tolerance &&
+                              std::sqrt(ho2) <= opt_.completion_orientation_tolerance;
+    if (!phase_in_tol) within_tolerance_ = false;
+    const auto pi = static_cast<std::size_t>(st.ref.phase);
+    last_phase_ = st.ref.phase;
+    PhaseSummary& ps = result_.summary.phases[pi];
     ++ps.steps;
     ps.max_high_position_error = std::max(ps.max_high_position_error, std::sqrt(hp2));
     ps.max_high_orientation_error = std::max(ps.max_high_orientation_error, std::sqrt(ho2));
-    if (!phase_in_tol && phase_ok[pi]) {
-      phase_ok[pi] = 0;
-      ps.first_violation_t = t;
+    if (!phase_in_tol && phase_ok_[pi]) {
+      phase_ok_[pi] = 0;
+      ps.first_violation_t = st.t;
     }
     for (int i = 0; i < 3; ++i) {
-      ph_pos[pi][i].push_back(ep[i]);
-      ph_rot[pi][i].push_back(eo[i]);
+      ph_pos_[pi][i].push_back(ep[i]);
+      ph_rot_[pi][i].push_back(eo[i]);
     }
-    ph_pos[pi][3].push_back(ep.norm());
-    ph_rot[pi][3].push_back(eo.norm());
+    ph_pos_[pi][3].push_back(ep.norm());
+    ph_rot_[pi][3].push_back(eo.norm());
+  }
 
-    // Carried object: tilt of the state at t while held, then the events
-    // of every phase that has ended by t (a release at t still counts t).
-    double tilt = 0.0;
-    const bool held_now = held;
-    if (held) {
-      const Vector3 up = (st.R * R_grasp_T).col(2);
+  // Carried object: tilt of the state at t while held (into `tilt`), then
+  // the events of every phase that has ended by t (a release at t still
+  // counts t). Returns whether the object was held at t.
+  bool record_object(const LoopStep& st, double& tilt) {
+    RunSummary& s = result_.summary;
+    const Vector3& ep = st.ep;
+    const Vector3& eo = st.eo;
+    const bool held_now = held_;
+    if (held_) {
+      const Vector3 up = (st.R * R_grasp_T_).col(2);
       tilt = std::atan2(up.cross(Vector3::UnitZ()).norm(), up.z());
       s.max_tilt = std::max(s.max_tilt, tilt);
       ++s.held_steps;
     }
-    while (next_event < nph && t >= task.phases[next_event].t_end - 1e-9) {
-      const TaskPhase& ph = task.phases[next_event];
+    while (next_event_ < nph_ && st.t >= task_.phases[next_event_].t_end - 1e-9) {
+      const TaskPhase& ph = task_.phases[next_event_];
       if (!ph.gripper_event.empty()) {
         double eo2 = 0;
         for (int i = 0; i < 3; ++i)
           if (ph.priorities.high[3 + i]) eo2 += eo[i] * eo[i];
-        s.gripper_events.push_back({ph.name, ph.gripper_event, t, ep.norm(), std::sqrt(eo2)});
+        s.gripper_events.push_back({ph.name, ph.gripper_event, st.t, ep.norm(), std::sqrt(eo2)});
         if (ph.gripper_event == "close") {
           if (std::isnan(s.grasp_position_error)) s.grasp_position_error = ep.norm();
-          held = true;
-          R_grasp_T = st.R.transpose();
+          held_ = true;
+          R_grasp_T_ = st.R.transpose();
         } else {
           s.place_position_error = ep.norm();
-          held = false;
+          held_ = false;
         }
       }
-      ++next_event;
+      ++next_event_;
     }
+    return held_now;
+  }
 
-    for (int i = 0; i < 3; ++i) {
-      e_pos[i].push_back(ep[i]);
-      e_rot[i].push_back(eo[i]);
-    }
-    e_pos[3].push_back(ep.norm());
-    e_rot[3].push_back(eo.norm());
-    solve_us.push_back(us);
-    const StepTimings& tm = out.timings;
-    for (const auto& [i, x] :
-         {std::pair{0, tm.nominal}, std::pair{1, tm.linearisation}, std::pair{2, tm.priority},
-          std::pair{3, tm.low_level}, std::pair{4, tm.command}, std::pair{5, tm.planning}})
-      stage_us[i].push_back(x);
-
-    auto row = log.data.row(k);
+  void write_row(int k, const LoopStep& st, bool held_now, double tilt) {
+    const ControlOutput& out = st.out;
+    auto row = result_.log.data.row(k);
     int c = 0;
-    row[c++] = t;
-    row[c++] = ref.phase;
-    for (int j = 0; j < nv; ++j) row[c++] = st.q[j];
-    for (int j = 0; j < nv; ++j) row[c++] = st.v[j];
-    for (int j = 0; j < nv; ++j) row[c++] = out.qddot[j];
-    const Vector3 rv = log3(st.R), rvref = log3(ref.R);
-    const std::array<const Vector3*, 6> blocks = {&st.p, &ref.p, &rv, &rvref, &ep, &eo};
+    row[c++] = st.t;
+    row[c++] = st.ref.phase;
+    for (int j = 0; j < nv_; ++j) row[c++] = st.q[j];
+    for (int j = 0; j < nv_; ++j) row[c++] = st.v[j];
+    for (int j = 0; j < nv_; ++j) row[c++] = out.qddot[j];
+    const Vector3 rv = log3(st.R), rvref = log3(st.ref.R);
+    const std::array<const Vector3*, 6> blocks = {&st.p, &st.ref.p, &rv, &rvref, &st.ep, &st.eo};
     for (const Vector3* x : blocks)
       for (int i = 0; i < 3; ++i) row[c++] = (*x)[i];
-    row[c++] = us;
+    row[c++] = st.solve_us;
     row[c++] =
         static_cast<double>(static_cast<int>(out.status) * 100 + static_cast<int>(out.reason));
     row[c++] = held_now ? 1.0 : 0.0;
     row[c++] = tilt;
-    if (torques)
-      for (int j = 0; j < nv; ++j) row[c++] = st.tau[j];
-    s.torque_max_ratio = std::max(s.torque_max_ratio, st.torque_ratio);
-    s.torque_max_demanded_ratio = std::max(s.torque_max_demanded_ratio, st.demanded_torque_ratio);
+    if (torques_)
+      for (int j = 0; j < nv_; ++j) row[c++] = st.tau[j];
+  }
+
+  const TaskSpec& task_;
+  const RunOptions& opt_;
+  const JointLimits& L_;
+  const int nv_;
+  const double dt_;
+  const bool torques_;
+  const std::size_t nph_;
+  RunResult result_;
+  Vector prev_qddot_;
+  std::vector<double> e_pos_[4], e_rot_[4], solve_us_;
+  std::array<std::vector<double>, 6> stage_us_;  // in the order of kStageNames
+  bool within_tolerance_ = true;
+  std::vector<std::array<std::vector<double>, 4>> ph_pos_, ph_rot_;
+  std::vector<char> phase_ok_;
+  std::size_t next_event_ = 0;  // first phase whose end has not been reached
+  bool held_ = false;
+  Matrix3 R_grasp_T_ = Matrix3::Identity();  // R_ee^T at the grasp: object = ee * this
+  int last_phase_ = 0;
+  TaskSample ref0_;  // the reference's start, to tell a task that moves from one that holds
+  bool reference_moves_ = false;
+};
+
+}  // namespace
+
+RunResult run_closed_loop(const RobotModel& model, const TaskSpec& task, const RunOptions& opt) {
+  const int steps = run_step_count(task, opt);
+  ClosedLoop loop(model, task, opt);
+  const LoopStep& st = loop.last();
+  RunRecorder rec(model, task, opt, loop, steps);
+  int k = 0;
+  for (; k < steps; ++k) {
+    if (opt.stop != nullptr && opt.stop->load(std::memory_order_relaxed) != 0) {
+      rec.summary().interrupted = true;
+      break;
+    }
+    const bool go_on = loop.step();
+    if (!rec.record(k, st)) break;
     if (opt.observer) opt.observer(st);
     if (!go_on) {
-      s.plant_diverged = st.plant_status == PlantStatus::Diverged;
+      rec.summary().plant_diverged = st.plant_status == PlantStatus::Diverged;
       ++k;
       break;
     }
   }
-  s.torque_saturated_steps = plant.saturated_steps();
-  s.torque_clamps = plant.clamp_count();
-  log.steps = k;
-  s.steps = k;
-  s.ran_to_end = (k == steps);
-  // Errors read small when nothing happened (a command always the braking
-  // fallback, an arm so large that the reference is lost in its rounding):
-  // such a run did not complete.
-  const bool all_fallbacks = k > 0 && s.fallbacks == k;
-  const bool stood_still = reference_moves && !(s.peak_qdot > 0);
-  s.completed = s.ran_to_end && within_tolerance && !all_fallbacks && !stood_still;
-  for (int i = 0; i < 4; ++i) {
-    s.position_error[i] = compute_stats(e_pos[i]);
-    s.orientation_error[i] = compute_stats(e_rot[i]);
-  }
-  s.solve_time_us = compute_stats(solve_us);
-  for (std::size_t i = 0; i < stage_us.size(); ++i) s.stage_time_us[i] = compute_stats(stage_us[i]);
-  // A phase completed when all of its steps ran (the loop went past it) and
-  // stayed in tolerance.
-  s.all_phases_completed = nph > 0;
-  for (std::size_t i = 0; i < nph; ++i) {
-    PhaseSummary& ps = s.phases[i];
-    const bool ran_through = s.ran_to_end || static_cast<std::size_t>(last_phase) > i;
-    ps.completed = ran_through && phase_ok[i];
-    for (int a = 0; a < 4; ++a) {
-      ps.position_error[a] = compute_stats(ph_pos[i][a]);
-      ps.orientation_error[a] = compute_stats(ph_rot[i][a]);
-    }
-    if (!ps.completed && s.all_phases_completed) {
-      s.all_phases_completed = false;
-      s.failed_phase = ps.name;
-    }
-  }
-  return result;
+  return rec.finish(k, steps, loop.plant());
 }
 
 RunDiagnosis diagnose_run(const RobotModel& model, const RunResult& run, double lost_threshold) {

@@ -166,10 +166,9 @@ Vector parse_home(const Reader& r, const YAML::Node& n) {
   return Eigen::Map<const Vector>(h.data(), static_cast<Eigen::Index>(h.size()));
 }
 
-}  // namespace
-
-RobotDescription load_robot_description(const fs::path& yaml_file) {
-  const Reader r(yaml_file.string(), robot_key_rules());
+/// The robot file's text, parsed: its one YAML document, a map (InputError
+/// naming the file, and the line where YAML gives one).
+YAML::Node read_robot_root(const Reader& r, const fs::path& yaml_file) {
   const io::InputFile in = io::read_input_file(yaml_file, RobotFileLimits::max_bytes);
   const std::string cannot = "cannot read robot file";
   switch (in.status) {
@@ -195,7 +194,118 @@ RobotDescription load_robot_description(const fs::path& yaml_file) {
                      e.mark.is_null() ? -1 : e.mark.line + 1);
   }
   r.require_map(root, "", "expected a map with name, urdf or modules, home, limits, lock");
+  return root;
+}
 
+/// `lock: {joint: value}` (rad or m) into d.lock.
+void parse_lock(const Reader& r, const YAML::Node& lk, RobotDescription& d) {
+  d.lock_line = yaml::line(lk);
+  r.require_map(lk, "lock", "expected a map {joint: value (rad or m)}");
+  if (lk.size() > static_cast<std::size_t>(RobotBounds::max_urdf_links))
+    r.fail("lock", "more entries than the limit of " + std::to_string(RobotBounds::max_urdf_links),
+           lk);
+  for (const auto& kv : lk) {
+    const std::string joint = r.non_empty_string(kv.first, "lock");
+    d.lock.emplace_back(joint, r.number(kv.second, "lock." + joint));
+  }
+}
+
+/// `limits:` (position, velocity, acceleration, effort): one number for
+/// every joint, or one entry per joint, into d's limit fields.
+void parse_limits(const Reader& r, const YAML::Node& lim, RobotDescription& d) {
+  d.limits_line = yaml::line(lim);
+  r.require_map(lim, "limits", "expected {position, velocity, acceleration, effort}");
+  r.check_keys(lim, "limits", {"position", "velocity", "acceleration", "effort"});
+  // Each limit (key k of limit_lines' order): one number for every joint,
+  // read into `all`, or a list with one entry per joint, each read by `entry`.
+  const std::string max_dof = std::to_string(RobotBounds::max_dof);
+  auto read = [&](int k, const char* key, double& all, const std::string& list_msg,
+                  const std::function<void(const YAML::Node&, const std::string&)>& entry) {
+    const YAML::Node n = lim[key];
+    if (!n) return;
+    d.limit_lines[static_cast<std::size_t>(k)] = yaml::line(n);
+    const std::string field = std::string("limits.") + key;
+    if (!n.IsSequence()) {
+      all = r.positive(n, field);
+      return;
+    }
+    if (n.size() == 0 || n.size() > static_cast<std::size_t>(RobotBounds::max_dof))
+      r.fail(field, list_msg, n);
+    for (std::size_t i = 0; i < n.size(); ++i) entry(n[i], field + "[" + std::to_string(i) + "]");
+  };
+  auto positive_into = [&](std::vector<double>& per_joint) {
+    return [&r, &per_joint](const YAML::Node& n, const std::string& field) {
+      per_joint.push_back(r.positive(n, field));
+    };
+  };
+  const std::string values = "expected one value per joint (1 to " + max_dof + " values)";
+  read(0, "position", d.limit_position,
+       "expected one [lower, upper] pair per joint (1 to " + max_dof +
+           " pairs), or one number (+-rad)",
+       [&](const YAML::Node& n, const std::string& field) {
+         const std::vector<double> lh = r.numbers(n, field, "expected [lower, upper] (rad)", 2);
+         if (!(lh[0] < lh[1]))
+           r.fail(field,
+                  "lower " + n[0].Scalar() + " must be below upper " + n[1].Scalar() +
+                      " (a joint held at one value is locked in the URDF: lower == upper there)",
+                  n);
+         d.limit_position_each.push_back({lh[0], lh[1]});
+       });
+  read(1, "velocity", d.limit_velocity, values, positive_into(d.limit_velocity_each));
+  read(2, "acceleration", d.limit_acceleration, values, positive_into(d.limit_acceleration_each));
+  read(3, "effort", d.limit_effort, values, positive_into(d.limit_effort_each));
+}
+
+/// Form (a): `urdf:` (resolved against the robot file's folder, read within
+/// the URDF size limit) and `ee_frame:`.
+void parse_urdf_source(const Reader& r, const YAML::Node& root, const fs::path& yaml_file,
+                       RobotDescription& d) {
+  const YAML::Node u = root["urdf"];
+  d.urdf_line = yaml::line(u);
+  d.urdf_path = resolve_urdf(r, u, yaml_file);
+  const io::InputFile x = io::read_input_file(d.urdf_path, RobotFileLimits::max_urdf_bytes);
+  switch (x.status) {
+    case io::InputFile::Status::Ok:
+      break;
+    case io::InputFile::Status::Missing:
+    case io::InputFile::Status::Directory:
+      r.fail("urdf", "URDF file not found: " + d.urdf_path.string(), u);
+    case io::InputFile::Status::NotRegular:
+      r.fail("urdf", "URDF " + d.urdf_path.string() + " is " + x.error + ", not a regular file", u);
+    case io::InputFile::Status::TooLarge:
+      r.fail("urdf",
+             "URDF " + d.urdf_path.string() + " is larger than " +
+                 io::byte_size(RobotFileLimits::max_urdf_bytes) + ", the limit of a URDF file",
+             u);
+    case io::InputFile::Status::Unreadable:
+      r.fail("urdf", "cannot read URDF " + d.urdf_path.string() + ": " + x.error, u);
+  }
+  d.urdf_xml = x.text;
+  if (d.urdf_xml.empty()) r.fail("urdf", "cannot read URDF " + d.urdf_path.string(), u);
+  if (!root["ee_frame"]) r.fail("ee_frame", "missing (a link or frame of the URDF)", root);
+  d.ee_frame = r.non_empty_string(root["ee_frame"], "ee_frame");
+  d.ee_frame_line = yaml::line(root["ee_frame"]);
+}
+
+/// Form (b): `modules:`, each parsed and the chain assembled.
+void parse_modules(const Reader& r, const YAML::Node& ms, RobotDescription& d) {
+  if (!ms.IsSequence()) r.fail("modules", "expected a list of modules", ms);
+  if (ms.size() > static_cast<std::size_t>(RobotFileLimits::max_modules))
+    r.fail("modules",
+           "has " + std::to_string(ms.size()) + " modules, more than the limit of " +
+               std::to_string(RobotFileLimits::max_modules),
+           ms);
+  for (std::size_t i = 0; i < ms.size(); ++i)
+    d.modules.push_back(parse_module(r, ms[i], "modules[" + std::to_string(i) + "]"));
+  d.modules_line = yaml::line(ms);
+  assemble_modular_description(d);
+}
+
+}  // namespace
+
+RobotDescription load_robot_description(const fs::path& yaml_file) {
+  const Reader r(yaml_file.string(), robot_key_rules());
+  const YAML::Node root = read_robot_root(r, yaml_file);
   RobotDescription d;
   d.source = yaml_file;
   const bool has_urdf = static_cast<bool>(root["urdf"]);
@@ -220,102 +330,14 @@ RobotDescription load_robot_description(const fs::path& yaml_file) {
     d.home_auto = true;
   }
 
-  if (const YAML::Node lk = root["lock"]) {
-    d.lock_line = yaml::line(lk);
-    r.require_map(lk, "lock", "expected a map {joint: value (rad or m)}");
-    if (lk.size() > static_cast<std::size_t>(RobotBounds::max_urdf_links))
-      r.fail("lock",
-             "more entries than the limit of " + std::to_string(RobotBounds::max_urdf_links), lk);
-    for (const auto& kv : lk) {
-      const std::string joint = r.non_empty_string(kv.first, "lock");
-      d.lock.emplace_back(joint, r.number(kv.second, "lock." + joint));
-    }
-  }
+  if (const YAML::Node lk = root["lock"]) parse_lock(r, lk, d);
 
-  if (const YAML::Node lim = root["limits"]) {
-    d.limits_line = yaml::line(lim);
-    r.require_map(lim, "limits", "expected {position, velocity, acceleration, effort}");
-    r.check_keys(lim, "limits", {"position", "velocity", "acceleration", "effort"});
-    // Each limit (key k of limit_lines' order): one number for every joint,
-    // read into `all`, or a list with one entry per joint, each read by `entry`.
-    const std::string max_dof = std::to_string(RobotBounds::max_dof);
-    auto read = [&](int k, const char* key, double& all, const std::string& list_msg,
-                    const std::function<void(const YAML::Node&, const std::string&)>& entry) {
-      const YAML::Node n = lim[key];
-      if (!n) return;
-      d.limit_lines[static_cast<std::size_t>(k)] = yaml::line(n);
-      const std::string field = std::string("limits.") + key;
-      if (!n.IsSequence()) {
-        all = r.positive(n, field);
-        return;
-      }
-      if (n.size() == 0 || n.size() > static_cast<std::size_t>(RobotBounds::max_dof))
-        r.fail(field, list_msg, n);
-      for (std::size_t i = 0; i < n.size(); ++i) entry(n[i], field + "[" + std::to_string(i) + "]");
-    };
-    auto positive_into = [&](std::vector<double>& per_joint) {
-      return [&r, &per_joint](const YAML::Node& n, const std::string& field) {
-        per_joint.push_back(r.positive(n, field));
-      };
-    };
-    const std::string values = "expected one value per joint (1 to " + max_dof + " values)";
-    read(0, "position", d.limit_position,
-         "expected one [lower, upper] pair per joint (1 to " + max_dof +
-             " pairs), or one number (+-rad)",
-         [&](const YAML::Node& n, const std::string& field) {
-           const std::vector<double> lh = r.numbers(n, field, "expected [lower, upper] (rad)", 2);
-           if (!(lh[0] < lh[1]))
-             r.fail(field,
-                    "lower " + n[0].Scalar() + " must be below upper " + n[1].Scalar() +
-                        " (a joint held at one value is locked in the URDF: lower == upper there)",
-                    n);
-           d.limit_position_each.push_back({lh[0], lh[1]});
-         });
-    read(1, "velocity", d.limit_velocity, values, positive_into(d.limit_velocity_each));
-    read(2, "acceleration", d.limit_acceleration, values, positive_into(d.limit_acceleration_each));
-    read(3, "effort", d.limit_effort, values, positive_into(d.limit_effort_each));
-  }
+  if (const YAML::Node lim = root["limits"]) parse_limits(r, lim, d);
 
-  if (has_urdf) {
-    const YAML::Node u = root["urdf"];
-    d.urdf_line = yaml::line(u);
-    d.urdf_path = resolve_urdf(r, u, yaml_file);
-    const io::InputFile x = io::read_input_file(d.urdf_path, RobotFileLimits::max_urdf_bytes);
-    switch (x.status) {
-      case io::InputFile::Status::Ok:
-        break;
-      case io::InputFile::Status::Missing:
-      case io::InputFile::Status::Directory:
-        r.fail("urdf", "URDF file not found: " + d.urdf_path.string(), u);
-      case io::InputFile::Status::NotRegular:
-        r.fail("urdf", "URDF " + d.urdf_path.string() + " is " + x.error + ", not a regular file",
-               u);
-      case io::InputFile::Status::TooLarge:
-        r.fail("urdf",
-               "URDF " + d.urdf_path.string() + " is larger than " +
-                   io::byte_size(RobotFileLimits::max_urdf_bytes) + ", the limit of a URDF file",
-               u);
-      case io::InputFile::Status::Unreadable:
-        r.fail("urdf", "cannot read URDF " + d.urdf_path.string() + ": " + x.error, u);
-    }
-    d.urdf_xml = x.text;
-    if (d.urdf_xml.empty()) r.fail("urdf", "cannot read URDF " + d.urdf_path.string(), u);
-    if (!root["ee_frame"]) r.fail("ee_frame", "missing (a link or frame of the URDF)", root);
-    d.ee_frame = r.non_empty_string(root["ee_frame"], "ee_frame");
-    d.ee_frame_line = yaml::line(root["ee_frame"]);
-  } else {
-    const YAML::Node ms = root["modules"];
-    if (!ms.IsSequence()) r.fail("modules", "expected a list of modules", ms);
-    if (ms.size() > static_cast<std::size_t>(RobotFileLimits::max_modules))
-      r.fail("modules",
-             "has " + std::to_string(ms.size()) + " modules, more than the limit of " +
-                 std::to_string(RobotFileLimits::max_modules),
-             ms);
-    for (std::size_t i = 0; i < ms.size(); ++i)
-      d.modules.push_back(parse_module(r, ms[i], "modules[" + std::to_string(i) + "]"));
-    d.modules_line = yaml::line(ms);
-    assemble_modular_description(d);
-  }
+  if (has_urdf)
+    parse_urdf_source(r, root, yaml_file, d);
+  else
+    parse_modules(r, root["modules"], d);
   return d;
 }
 

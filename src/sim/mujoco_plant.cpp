@@ -263,6 +263,40 @@ struct MujocoPlant::Impl {
     reset(model.home(), Vector::Zero(nv));
   }
 
+  /// Every body's inertia made positive definite for MuJoCo: eigenvalues
+  /// below 1e-6 of the largest (at least 1e-9 kg m^2) are raised to it, axes
+  /// kept, and the body named in a warning.
+  static void raise_small_inertias(mjSpec* sp) {
+    for (mjsElement* e = mjs_firstElement(sp, mjOBJ_BODY); e; e = mjs_nextElement(sp, e)) {
+      mjsBody* b = mjs_asBody(e);
+      if (std::isnan(b->fullinertia[0])) {  // diagonal: principal moments
+        const double top = std::max({b->inertia[0], b->inertia[1], b->inertia[2]});
+        const double floor = std::max(1e-9, 1e-6 * top);
+        if (b->mass > 0 && std::min({b->inertia[0], b->inertia[1], b->inertia[2]}) < floor) {
+          for (double& x : b->inertia) x = std::max(x, floor);
+          log_message(LogLevel::Warning, "MuJoCo plant: body '" + name_of(e) +
+                                             "' has a principal inertia below " +
+                                             number_text(floor) + " kg m^2; raised to it");
+        }
+        continue;
+      }
+      const double* f = b->fullinertia;  // ixx iyy izz ixy ixz iyz
+      Eigen::Matrix3d I;
+      I << f[0], f[3], f[4], f[3], f[1], f[5], f[4], f[5], f[2];
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(I);
+      const double floor = std::max(1e-9, 1e-6 * eig.eigenvalues().maxCoeff());
+      if (!(b->mass > 0) || eig.eigenvalues().minCoeff() >= floor) continue;
+      const Eigen::Matrix3d R = eig.eigenvectors();
+      const Eigen::Matrix3d J = R * eig.eigenvalues().cwiseMax(floor).asDiagonal() * R.transpose();
+      b->fullinertia[0] = J(0, 0), b->fullinertia[1] = J(1, 1), b->fullinertia[2] = J(2, 2);
+      b->fullinertia[3] = J(0, 1), b->fullinertia[4] = J(0, 2), b->fullinertia[5] = J(1, 2);
+      log_message(LogLevel::Warning, "MuJoCo plant: body '" + name_of(e) +
+                                         "' has an inertia that is not positive definite in the "
+                                         "URDF; its eigenvalues are raised to " +
+                                         number_text(floor) + " kg m^2");
+    }
+  }
+
   void build(const RobotModel& model) {
     route_mujoco_warnings();
     check_bodies(model);
@@ -314,37 +348,9 @@ struct MujocoPlant::Impl {
     }
 
     // A URDF inertia that is not positive definite (TIAGo's antenna links)
-    // MuJoCo refuses: its eigenvalues are raised to 1e-6 of the largest
-    // (at least 1e-9 kg m^2), axes kept, and the body named in a warning.
+    // MuJoCo refuses: raise_small_inertias.
     sp->compiler.balanceinertia = 1;
-    for (mjsElement* e = mjs_firstElement(sp, mjOBJ_BODY); e; e = mjs_nextElement(sp, e)) {
-      mjsBody* b = mjs_asBody(e);
-      if (std::isnan(b->fullinertia[0])) {  // diagonal: principal moments
-        const double top = std::max({b->inertia[0], b->inertia[1], b->inertia[2]});
-        const double floor = std::max(1e-9, 1e-6 * top);
-        if (b->mass > 0 && std::min({b->inertia[0], b->inertia[1], b->inertia[2]}) < floor) {
-          for (double& x : b->inertia) x = std::max(x, floor);
-          log_message(LogLevel::Warning, "MuJoCo plant: body '" + name_of(e) +
-                                             "' has a principal inertia below " +
-                                             number_text(floor) + " kg m^2; raised to it");
-        }
-        continue;
-      }
-      const double* f = b->fullinertia;  // ixx iyy izz ixy ixz iyz
-      Eigen::Matrix3d I;
-      I << f[0], f[3], f[4], f[3], f[1], f[5], f[4], f[5], f[2];
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(I);
-      const double floor = std::max(1e-9, 1e-6 * eig.eigenvalues().maxCoeff());
-      if (!(b->mass > 0) || eig.eigenvalues().minCoeff() >= floor) continue;
-      const Eigen::Matrix3d R = eig.eigenvectors();
-      const Eigen::Matrix3d J = R * eig.eigenvalues().cwiseMax(floor).asDiagonal() * R.transpose();
-      b->fullinertia[0] = J(0, 0), b->fullinertia[1] = J(1, 1), b->fullinertia[2] = J(2, 2);
-      b->fullinertia[3] = J(0, 1), b->fullinertia[4] = J(0, 2), b->fullinertia[5] = J(1, 2);
-      log_message(LogLevel::Warning, "MuJoCo plant: body '" + name_of(e) +
-                                         "' has an inertia that is not positive definite in the "
-                                         "URDF; its eigenvalues are raised to " +
-                                         number_text(floor) + " kg m^2");
-    }
+    raise_small_inertias(sp);
 
     // Model error: one factor per body with mass, on its own seeded stream.
     std::seed_seq seeds{static_cast<unsigned long long>(options.seed), 0x6d6fULL};
