@@ -84,20 +84,37 @@ TEST(Cli, UrdfPrintsTheGeneratedUrdf) {
 
 // docs/settings.md's table is what `hmpc settings --markdown` prints: the
 // docs are made from the one description of the settings, never typed.
-TEST(Cli, SettingsDocIsTheGeneratedTable) {
-  std::string table, err;
-  ASSERT_EQ(hmpc::testing::run_cli_argv({"settings", "--markdown"}, &table, &err, "cli"), 0) << err;
-  std::ifstream f("docs/settings.md");
+namespace {
+// The table between `<!-- table: COMMAND -->` and `<!-- end of table -->` in `doc`.
+std::string table_in(const std::string& path, const std::string& command) {
+  std::ifstream f(path);
   std::stringstream ss;
   ss << f.rdbuf();
   const std::string doc = ss.str();
-  const std::string begin = "<!-- table: hmpc settings --markdown -->\n",
-                    end = "<!-- end of table -->";
-  const auto b = doc.find(begin), e = doc.find(end);
-  ASSERT_NE(b, std::string::npos);
-  ASSERT_NE(e, std::string::npos);
-  EXPECT_EQ(doc.substr(b + begin.size(), e - b - begin.size()), table)
+  const std::string begin = "<!-- table: " + command + " -->\n", end = "<!-- end of table -->";
+  const auto b = doc.find(begin);
+  if (b == std::string::npos) return "no table of `" + command + "` in " + path;
+  const auto e = doc.find(end, b);
+  if (e == std::string::npos) return "no end of the table in " + path;
+  return doc.substr(b + begin.size(), e - b - begin.size());
+}
+}  // namespace
+
+TEST(Cli, SettingsDocIsTheGeneratedTable) {
+  std::string table, err;
+  ASSERT_EQ(hmpc::testing::run_cli_argv({"settings", "--markdown"}, &table, &err, "cli"), 0) << err;
+  EXPECT_EQ(table_in("docs/settings.md", "hmpc settings --markdown"), table)
       << "regenerate the table of docs/settings.md with `hmpc settings --markdown`";
+  std::string common;
+  ASSERT_EQ(
+      hmpc::testing::run_cli_argv({"settings", "--markdown", "--common"}, &common, &err, "cli"), 0)
+      << err;
+  EXPECT_EQ(table_in("docs/formulation.md", "hmpc settings --markdown --common"), common)
+      << "regenerate the table of docs/formulation.md with `hmpc settings --markdown --common`";
+  // The common table is the full one's first rows, and shorter.
+  EXPECT_EQ(table.rfind(common.substr(0, common.size() - 1), 0), 0u);
+  EXPECT_LT(common.size(), table.size());
+  EXPECT_EQ(hmpc::testing::run_cli_argv({"settings", "--common"}, &common, &err, "cli"), 2);
 }
 
 // `hmpc settings` prints a settings file that loads back to the defaults

@@ -367,8 +367,9 @@ const SettingField* find_setting_field(const std::string& key);
 std::string to_settings_yaml(const ControllerSettings& s,
                              const ControllerSettings& base = ControllerSettings{});
 /// docs/settings.md's table (markdown): every field with its key, default,
-/// range and unit, and summary; the common ones first.
-std::string settings_markdown();
+/// range and unit, and summary; the common ones first (only those with
+/// `common_only`: docs/formulation.md's opening table).
+std::string settings_markdown(bool common_only = false);
 
 /// The settings of a preset: Default is ControllerSettings{}; Paper is the
 /// defaults with every field of paper_preset_fields() at its paper value.
