@@ -63,6 +63,13 @@ add_test(NAME python_report
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(python_report PROPERTIES ENVIRONMENT "MPLBACKEND=Agg")
 
+# The house's rules on the tree (tests/tools/test_house.py): the layers'
+# include order and no include cycle, the docs' links, no function in src/
+# or apps/ over 120 lines (lizard).
+add_test(NAME house
+         COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m unittest discover -s tests/tools
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
 # The 3-D replay (hmpc view, report.html; docs/viewer.md), on real runs of
 # the CLI in temporary folders: the pages' contents and the refusal of
 # corrupt run directories (viewer_files), and the pages in Debian's headless
