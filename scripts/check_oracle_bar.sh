@@ -1,36 +1,44 @@
 #!/usr/bin/env bash
-# The oracle bar on seed 1 (docs/results.md, "The defaults with the
-# planner"): `hmpc sweep --count 200 --seed 1 --oracle` with the default
+# The oracle bar: `hmpc sweep --count N --seed S --oracle` with the default
 # settings loses no arm that the oracle completes, exceeds no joint limit
-# and falls back nowhere. Run by CI (a whole sweep takes minutes, so it is
-# not part of make test). Usage: scripts/check_oracle_bar.sh; HMPC=path
-# overrides the binary.
+# and falls back nowhere. Seed 1's 200 arms (whose first ten are in the
+# benchmark's training split, docs/benchmark.md) and seed 3's first 100,
+# which no default or tuning has looked at. Run by CI (a sweep takes
+# minutes, so it is not part of make test).
+# Usage: scripts/check_oracle_bar.sh [SEED:COUNT ...] (default 1:200 3:100);
+# HMPC=path overrides the binary.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 hmpc=${HMPC:-build/apps/hmpc}
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
-"$hmpc" sweep --count 200 --seed 1 --oracle --out "$out/sweep" > "$out/sweep.log"
-.venv/bin/python - "$out/sweep/summary.json" <<'PY'
+cases=("$@")
+[ ${#cases[@]} -gt 0 ] || cases=(1:200 3:100)
+for c in "${cases[@]}"; do
+  seed=${c%%:*} count=${c#*:}
+  "$hmpc" sweep --count "$count" --seed "$seed" --oracle --out "$out/sweep_$seed" > "$out/sweep_$seed.log"
+  .venv/bin/python - "$out/sweep_$seed/summary.json" "$seed" "$count" <<'PY'
 import json
 import sys
 
 j = json.load(open(sys.argv[1]))
+seed, count = int(sys.argv[2]), int(sys.argv[3])
 classes = j["classes"]
 lost = [a["index"] for a in j["arms"] if a["class"] == "lost"]
-print(f"oracle bar, seed 1: {classes}, violations {j['joint_limit_violations']}, "
-      f"fallbacks {j['fallbacks']}")
+print(f"oracle bar, seed {seed}, {count} arms: {classes}, "
+      f"violations {j['joint_limit_violations']}, fallbacks {j['fallbacks']}")
 bad = []
-if j["count"] != 200 or len(j["arms"]) != 200:
-    bad.append(f"{len(j['arms'])} arms instead of 200")
+if j["count"] != count or len(j["arms"]) != count:
+    bad.append(f"{len(j['arms'])} arms instead of {count}")
 if lost:
     bad.append(f"lost arms (the oracle completes them): {lost}")
 if j["joint_limit_violations"] != 0:
     bad.append("joint-limit violations")
 if j["fallbacks"] != 0:
     bad.append("fallbacks")
-if sum(classes.values()) != 200:
-    bad.append("classes do not add up to 200")
+if sum(classes.values()) != count:
+    bad.append(f"classes do not add up to {count}")
 if bad:
-    sys.exit("oracle bar not met: " + "; ".join(bad))
+    sys.exit(f"oracle bar not met on seed {seed}: " + "; ".join(bad))
 PY
+done
