@@ -5,6 +5,10 @@ BUILD_TYPE ?= Release
 JOBS      ?= $(shell nproc)
 PREFIX    := $(CURDIR)/.venv/lib/python3.11/site-packages/cmeel.prefix
 CMAKE_ARGS ?=
+# ccache (scripts/setup.sh installs it): the wheel's build (make python)
+# compiles the library's units with the flags of build/, and takes them
+# from the cache.
+LAUNCHER   = $(if $(shell command -v ccache),-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
 
 .PHONY: all setup configure build test demo bench san-configure sanitize fuzz format clean python tune
 
@@ -15,7 +19,7 @@ setup:
 
 $(BUILD)/CMakeCache.txt: | setup
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) -DCMAKE_PREFIX_PATH=$(PREFIX) \
-	  -DHMPC_BUILD_PYTHON=ON -DPython_EXECUTABLE=$(CURDIR)/.venv/bin/python $(CMAKE_ARGS)
+	  -DHMPC_BUILD_PYTHON=ON -DPython_EXECUTABLE=$(CURDIR)/.venv/bin/python $(LAUNCHER) $(CMAKE_ARGS)
 
 configure: setup $(BUILD)/CMakeCache.txt
 
@@ -67,7 +71,8 @@ tune: build
 # and installed into .venv, as `pip install .` does, without build isolation
 # (the venv has the pinned build requirements), in its own build directory.
 python: setup
-	.venv/bin/python -m pip install --no-build-isolation -Cbuild-dir=$(BUILD)/wheel .
+	.venv/bin/python -m pip install --no-build-isolation -Cbuild-dir=$(BUILD)/wheel \
+	  $(if $(shell command -v ccache),-Ccmake.define.CMAKE_CXX_COMPILER_LAUNCHER=ccache) .
 
 bench: build
 	$(BUILD)/bench/hmpc_bench --benchmark_min_time=0.2

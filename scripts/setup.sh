@@ -7,10 +7,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-# chromium + chromium-driver: the replay pages' browser tests (tests/viewer).
+# chromium + chromium-driver: the replay pages' browser tests (tests/viewer);
+# ccache: the library's units compiled once for build/ and the Python wheel.
 DEB_PACKAGES="cmake g++ make pkg-config libyaml-cpp-dev libcli11-dev nlohmann-json3-dev \
 libgtest-dev libgmock-dev libbenchmark-dev python3-venv clang libclang-rt-14-dev \
-chromium chromium-driver"
+chromium chromium-driver ccache"
 
 missing=""
 for p in $DEB_PACKAGES; do
