@@ -132,16 +132,30 @@ class BoxLq {
   /// Solve from (x, u) (x: nx x (K+1), column 0 fixed; u: nv x K, meeting
   /// the dynamics). Returns false when it did not converge within
   /// max_iterations (x, u then hold the last iterate, which meets the
-  /// dynamics and the boxes strictly). Does not allocate.
+  /// dynamics and the boxes strictly) or failed (an empty box, a Newton
+  /// matrix without a factor: x, u are left as they were). Does not
+  /// allocate. start(), then step() until it returns nonzero, then
+  /// finish(): the same solve one interior-point iteration at a time.
   bool solve(Matrix& x, Matrix& u, double tol, int max_iterations) {
+    if (!start(x, u, tol)) return false;
+    for (int it = 0; it < max_iterations; ++it) {
+      const int r = step();
+      if (r < 0) return false;
+      if (r > 0) {
+        finish(x, u);
+        return true;
+      }
+    }
+    finish(x, u);
+    return false;
+  }
+
+  /// The interior-point start from (x, u), stopping tolerance tol; false
+  /// when a box is empty (nothing to iterate).
+  bool start(const Matrix& x, const Matrix& u, double tol) {
     // Every component is boxed (two sides); variables, slacks and duals in
     // one flat layout: per stage k = 0..K-1 [u_k (nv); x_{k+1} (nx)].
-    const int n = K_ * (nx_ + nv_);
     Vector &w = w_, &lo = lo_, &hi = hi_, &width = width_, &sl = sl_, &su = su_, &g = g_;
-    Vector &ll = ll_, &lu = lu_, &dw = dw_, &dsl = dsl_, &dsu = dsu_, &dll = dll_, &dlu = dlu_;
-    Vector &rl = rl_, &ru = ru_, &D = D_, &corr_l = corr_l_, &corr_u = corr_u_;
-    Vector &dw_aff = dw_aff_, &dsl_aff = dsl_aff_, &dsu_aff = dsu_aff_, &dll_aff = dll_aff_,
-           &dlu_aff = dlu_aff_;
     pack(x, u, w);
     for (int k = 0; k < K_; ++k) {
       const int o = k * (nx_ + nv_);
@@ -156,49 +170,60 @@ class BoxLq {
     sl = (w - lo).cwiseMax(1e-3 * width);
     su = (hi - w).cwiseMax(1e-3 * width);
     gradient(w, g);
-    const double gscale = std::max(1.0, g.lpNorm<Eigen::Infinity>());
-    double mu0 = 1e-2 * gscale * width.minCoeff();
-    ll = mu0 * sl.cwiseInverse();
-    lu = mu0 * su.cwiseInverse();
-    bool converged = false;
-    for (int it = 0; it < max_iterations; ++it) {
-      gradient(w, g);
-      rl = w - lo - sl;  // primal residuals of the boxes
-      ru = hi - w - su;
-      const double mu = (sl.dot(ll) + su.dot(lu)) / (2.0 * n);
-      const double primal = std::max(rl.lpNorm<Eigen::Infinity>(), ru.lpNorm<Eigen::Infinity>());
-      h_ = g - ll + lu;
-      const double dual = reduced_gradient_norm(h_);
-      if (mu <= tol * gscale && primal <= tol && dual <= tol * gscale) {
-        converged = true;
-        break;
-      }
-      D = ll.cwiseQuotient(sl) + lu.cwiseQuotient(su);
-      if (!factor(D)) return false;
-      // Predictor (sigma = 0).
-      direction(g, rl, ru, sl, su, ll, lu, 0.0, nullptr, nullptr, dw_aff, dsl_aff, dsu_aff, dll_aff,
-                dlu_aff);
-      const double a_aff =
-          std::min(max_step(sl, dsl_aff, ll, dll_aff), max_step(su, dsu_aff, lu, dlu_aff));
-      const double mu_aff = ((sl + a_aff * dsl_aff).dot(ll + a_aff * dll_aff) +
-                             (su + a_aff * dsu_aff).dot(lu + a_aff * dlu_aff)) /
-                            (2.0 * n);
-      const double sigma = std::pow(std::clamp(mu_aff / mu, 0.0, 1.0), 3);
-      // Corrector: sigma mu and the second-order term of the predictor.
-      corr_l = dsl_aff.cwiseProduct(dll_aff);
-      corr_u = dsu_aff.cwiseProduct(dlu_aff);
-      direction(g, rl, ru, sl, su, ll, lu, sigma * mu, &corr_l, &corr_u, dw, dsl, dsu, dll, dlu);
-      const double step = 0.995 * std::min(max_step(sl, dsl, ll, dll), max_step(su, dsu, lu, dlu));
-      const double alpha = std::min(1.0, step);
-      w += alpha * dw;
-      sl += alpha * dsl;
-      su += alpha * dsu;
-      ll += alpha * dll;
-      lu += alpha * dlu;
-    }
-    unpack(w, x, u);
-    return converged;
+    gscale_ = std::max(1.0, g.lpNorm<Eigen::Infinity>());
+    tol_ = tol;
+    const double mu0 = 1e-2 * gscale_ * width.minCoeff();
+    ll_ = mu0 * sl.cwiseInverse();
+    lu_ = mu0 * su.cwiseInverse();
+    return true;
   }
+
+  /// One interior-point iteration after start(): 1 when the iterate has
+  /// converged (nothing moved), 0 after a step, -1 when the Newton matrix
+  /// has no factor.
+  int step() {
+    const int n = K_ * (nx_ + nv_);
+    Vector &w = w_, &lo = lo_, &hi = hi_, &sl = sl_, &su = su_, &g = g_;
+    Vector &ll = ll_, &lu = lu_, &dw = dw_, &dsl = dsl_, &dsu = dsu_, &dll = dll_, &dlu = dlu_;
+    Vector &rl = rl_, &ru = ru_, &D = D_, &corr_l = corr_l_, &corr_u = corr_u_;
+    Vector &dw_aff = dw_aff_, &dsl_aff = dsl_aff_, &dsu_aff = dsu_aff_, &dll_aff = dll_aff_,
+           &dlu_aff = dlu_aff_;
+    const double tol = tol_, gscale = gscale_;
+    gradient(w, g);
+    rl = w - lo - sl;  // primal residuals of the boxes
+    ru = hi - w - su;
+    const double mu = (sl.dot(ll) + su.dot(lu)) / (2.0 * n);
+    const double primal = std::max(rl.lpNorm<Eigen::Infinity>(), ru.lpNorm<Eigen::Infinity>());
+    h_ = g - ll + lu;
+    const double dual = reduced_gradient_norm(h_);
+    if (mu <= tol * gscale && primal <= tol && dual <= tol * gscale) return 1;
+    D = ll.cwiseQuotient(sl) + lu.cwiseQuotient(su);
+    if (!factor(D)) return -1;
+    // Predictor (sigma = 0).
+    direction(g, rl, ru, sl, su, ll, lu, 0.0, nullptr, nullptr, dw_aff, dsl_aff, dsu_aff, dll_aff,
+              dlu_aff);
+    const double a_aff =
+        std::min(max_step(sl, dsl_aff, ll, dll_aff), max_step(su, dsu_aff, lu, dlu_aff));
+    const double mu_aff = ((sl + a_aff * dsl_aff).dot(ll + a_aff * dll_aff) +
+                           (su + a_aff * dsu_aff).dot(lu + a_aff * dlu_aff)) /
+                          (2.0 * n);
+    const double sigma = std::pow(std::clamp(mu_aff / mu, 0.0, 1.0), 3);
+    // Corrector: sigma mu and the second-order term of the predictor.
+    corr_l = dsl_aff.cwiseProduct(dll_aff);
+    corr_u = dsu_aff.cwiseProduct(dlu_aff);
+    direction(g, rl, ru, sl, su, ll, lu, sigma * mu, &corr_l, &corr_u, dw, dsl, dsu, dll, dlu);
+    const double step = 0.995 * std::min(max_step(sl, dsl, ll, dll), max_step(su, dsu, lu, dlu));
+    const double alpha = std::min(1.0, step);
+    w += alpha * dw;
+    sl += alpha * dsl;
+    su += alpha * dsu;
+    ll += alpha * dll;
+    lu += alpha * dlu;
+    return 0;
+  }
+
+  /// The current iterate into (x, u).
+  void finish(Matrix& x, Matrix& u) const { unpack(w_, x, u); }
 
  private:
   void pack(const Matrix& x, const Matrix& u, Vector& w) const {
@@ -370,6 +395,7 @@ class BoxLq {
       D_, corr_l_, corr_u_, dw_aff_, dsl_aff_, dsu_aff_, dll_aff_, dlu_aff_, tl_, tu_, rhs_;
   Matrix PB_, Hu_tmp_, Pk_;
   Vector gu_, bt_, pk_, dx_, lam_, next_;
+  double gscale_ = 1.0, tol_ = 0.0;  ///< the solve's gradient scale and tolerance (start())
 };
 
 /// The pose residuals of the high-priority directions along a trajectory.
@@ -535,32 +561,288 @@ bool within_limits(const Matrix& q, const Matrix& v, const JointLimits& L) {
 
 }  // namespace
 
-/// Everything plan_from writes into besides the plan.
+/// Everything plan_from writes into besides the plan, and the state of an
+/// optimisation in progress (begin, advance).
 struct PlanWorkspace::Impl {
-  Impl(const RobotModel& model, int steps)
-      : res(model, steps - 1),
-        lq(model.nv(), steps - 1, 1.0),
-        x(Matrix::Zero(2 * model.nv(), steps)),
-        u(Matrix::Zero(model.nv(), steps - 1)),
-        qn(Matrix::Zero(model.nv(), steps)),
-        vn(Matrix::Zero(model.nv(), steps)),
-        an(Matrix::Zero(model.nv(), steps)),
-        r(Vector::Zero(6 + model.nv())),
-        Gq(Vector::Zero(6 + model.nv())),
-        dq(Vector::Zero(model.nv())),
-        qc(Vector::Zero(model.nv())),
-        vc(Vector::Zero(model.nv())),
-        lb(Vector::Zero(model.nv())),
-        ub(Vector::Zero(model.nv())) {}
+  Impl(const RobotModel& robot, int steps)
+      : model(robot),
+        res(robot, steps - 1),
+        lq(robot.nv(), steps - 1, 1.0),
+        x(Matrix::Zero(2 * robot.nv(), steps)),
+        u(Matrix::Zero(robot.nv(), steps - 1)),
+        qn(Matrix::Zero(robot.nv(), steps)),
+        vn(Matrix::Zero(robot.nv(), steps)),
+        an(Matrix::Zero(robot.nv(), steps)),
+        r(Vector::Zero(6 + robot.nv())),
+        Gq(Vector::Zero(6 + robot.nv())),
+        dq(Vector::Zero(robot.nv())),
+        qc(Vector::Zero(robot.nv())),
+        vc(Vector::Zero(robot.nv())),
+        lb(Vector::Zero(robot.nv())),
+        ub(Vector::Zero(robot.nv())) {}
+
+  /// Where the optimisation is: the next unit of work advance() runs.
+  enum class Phase {
+    Idle,         ///< nothing begun, or the plan is final
+    Build,        ///< the stopping tests, then the next subproblem's model and start
+    Interior,     ///< one interior-point iteration of the subproblem
+    Candidate,    ///< the subproblem's answer rolled out and its true cost
+    Relinearise,  ///< the residuals' Jacobians along the accepted plan
+  };
+
+  void begin(const TaskReference& reference, const JointLimits& limits, double dt,
+             const PlanSettings& settings, const PlanStart& start, TrajectoryPlan& plan);
+  /// One unit of work (the phase's); the plan is final when phase is Idle.
+  void unit(const std::atomic<int>* stop);
+  /// After the subproblem's interior point: its answer (x, u) tried.
+  void end_subproblem(bool converged);
+  void finish(PlanStatus status);
+  double a_cost(const Matrix& a) const {
+    double c = 0;
+    for (int k = 0; k < K; ++k) c += a.col(k).cwiseQuotient(limits->a_max).squaredNorm();
+    return settings->acceleration_weight * c;
+  }
+
+  const RobotModel& model;
   Residuals res;
   BoxLq lq;
   Matrix x, u, qn, vn, an;
   Vector r, Gq, dq, qc, vc, lb, ub;  ///< r, Gq: 6 + nv; the others nv
+
+  // The optimisation in progress (begin()): its inputs, which must outlive
+  // it, and its state.
+  const JointLimits* limits = nullptr;
+  const PlanSettings* settings = nullptr;
+  const PlanStart* start = nullptr;
+  TrajectoryPlan* plan = nullptr;
+  double dt = 0.0;
+  int K = 0;
+  Phase phase = Phase::Idle;
+  double F = 0.0;      ///< the true cost of the plan
+  double delta = 0.0;  ///< the trust region, rad
+  double predicted = 0.0, ratio = 0.0, step = 0.0;
+  int ip_iterations = 0;  ///< of the subproblem in progress
+  long work = 0;          ///< units since begin()
+  double seconds = 0.0;   ///< wall time inside begin() and advance()
 };
+
+namespace {
+
+/// Interior-point iterations of one subproblem at most.
+constexpr int kMaxInteriorIterations = 200;
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+void PlanWorkspace::Impl::begin(const TaskReference& reference, const JointLimits& lim,
+                                double step_dt, const PlanSettings& s, const PlanStart& st,
+                                TrajectoryPlan& p) {
+  const auto t_begin = std::chrono::steady_clock::now();
+  limits = &lim;
+  settings = &s;
+  start = &st;
+  plan = &p;
+  dt = step_dt;
+  const int nv = model.nv();
+  const int steps = static_cast<int>(x.cols());
+  const Vector& q0 = st.q0;
+  const Vector& v0 = st.v0;
+  K = steps - 1;
+  p.info = PlanInfo{};
+  p.a.setZero(nv, steps);
+  if (st.a_guess && st.a_guess->rows() == nv && st.a_guess->cols() == steps) {
+    p.a = *st.a_guess;
+    clip_viable(lim, dt, q0, v0, p.a, qc, vc, lb, ub);
+  }
+  p.a.col(K).setZero();
+  integrate(q0, v0, dt, p.a, p.q, p.v);
+  // A guess that leaves the limits is no start: the joints held at zero
+  // acceleration instead (within the limits if the start can be kept).
+  if (st.a_guess && !within_limits(p.q, p.v, lim)) {
+    p.a.setZero();
+    integrate(q0, v0, dt, p.a, p.q, p.v);
+  }
+  res.reset(reference, dt, s, st);
+  F = res.evaluate(p.q, true) + a_cost(p.a);
+  p.info.initial_cost = F;
+
+  lq.set_dt(dt);
+  lq.R = (2.0 * s.acceleration_weight) * lim.a_max.array().square().inverse().matrix();
+  lq.uhi = (lim.a_max.array() - kLimitRoom).matrix();
+  lq.ulo = -lq.uhi;
+  for (int k = 1; k <= K; ++k) {
+    lq.xhi[k].tail(nv) = (lim.v_max.array() - kLimitRoom).matrix();
+    lq.xlo[k].tail(nv) = -lq.xhi[k].tail(nv);
+  }
+  delta = s.trust_region;
+  p.info.status = PlanStatus::MaxIterations;
+  phase = Phase::Build;
+  work = 1;
+  seconds = seconds_since(t_begin);
+}
+
+void PlanWorkspace::Impl::finish(PlanStatus status) {
+  plan->info.status = status;
+  plan->info.cost = F;
+  phase = Phase::Idle;
+}
+
+void PlanWorkspace::Impl::unit(const std::atomic<int>* stop) {
+  const int nv = model.nv();
+  TrajectoryPlan& p = *plan;
+  PlanInfo& info = p.info;
+  const PlanSettings& s = *settings;
+  const JointLimits& L = *limits;
+  ++work;
+  switch (phase) {
+    case Phase::Idle:
+      return;
+    case Phase::Build: {
+      if (info.iterations >= s.max_iterations) return finish(PlanStatus::MaxIterations);
+      if (stop && stop->load() != 0) return finish(PlanStatus::Interrupted);
+      if (F <= s.absolute_tolerance * K) return finish(PlanStatus::Converged);
+      // The Gauss-Newton model: |r_k + G_k (q_k - qbar_k)|^2 = q_k^T G^T G q_k
+      // + 2 (r_k - G_k qbar_k)^T G_k q_k + const; 1/2 x^T Q x + c^T x with Q = 2 G^T G.
+      for (int k = 1; k <= K; ++k) {
+        const auto G = res.G(k);
+        const Eigen::Index rows = G.rows();
+        auto Gqk = Gq.head(rows), rk = r.head(rows);
+        lq.Qq[k].noalias() = 2.0 * G.transpose() * G;
+        Gqk.noalias() = G * p.q.col(k);
+        rk = res.r(k) - Gqk;
+        lq.c[k].setZero();
+        lq.c[k].head(nv).noalias() = 2.0 * G.transpose() * rk;
+        for (int j = 0; j < nv; ++j) {
+          const double lo = L.q_min[j] + kLimitRoom, hi = L.q_max[j] - kLimitRoom;
+          lq.xlo[k][j] = std::min(std::max(lo, p.q(j, k) - delta), hi - kLimitRoom);
+          lq.xhi[k][j] = std::max(std::min(hi, p.q(j, k) + delta), lq.xlo[k][j] + kLimitRoom);
+        }
+      }
+      x.topRows(nv) = p.q;
+      x.bottomRows(nv) = p.v;
+      u = p.a.leftCols(K);
+      ip_iterations = 0;
+      if (lq.start(x, u, s.qp_tolerance))
+        phase = Phase::Interior;
+      else
+        end_subproblem(false);
+      return;
+    }
+    case Phase::Interior: {
+      const int st = lq.step();
+      ++ip_iterations;
+      if (st > 0) {
+        lq.finish(x, u);
+        end_subproblem(true);
+      } else if (st < 0) {
+        end_subproblem(false);  // x, u: the subproblem's start
+      } else if (ip_iterations >= kMaxInteriorIterations) {
+        lq.finish(x, u);
+        end_subproblem(false);
+      }
+      return;
+    }
+    case Phase::Candidate: {
+      integrate(start->q0, start->v0, dt, an, qn, vn);
+      const double Fn = within_limits(qn, vn, L) ? res.evaluate(qn, false) + a_cost(an)
+                                                 : std::numeric_limits<double>::infinity();
+      const double gain = F - Fn;
+      if (gain > 0) {
+        ratio = gain / predicted;
+        step = (qn - p.q).cwiseAbs().maxCoeff();
+        p.q = qn;
+        p.v = vn;
+        p.a = an;
+        ++info.accepted;
+        const bool small = gain <= s.relative_tolerance * F;
+        F = Fn;
+        if (small) return finish(PlanStatus::Converged);
+        if (ratio > 0.75 && step > 0.5 * delta) delta = std::min(4.0 * delta, 10.0);
+        if (ratio < 0.25) delta *= 0.5;
+        phase = Phase::Relinearise;
+      } else {
+        delta *= 0.25;
+        phase = Phase::Build;
+      }
+      if (delta < s.min_trust_region) return finish(PlanStatus::TrustRegion);
+      return;
+    }
+    case Phase::Relinearise:
+      res.evaluate(p.q, true);
+      phase = Phase::Build;
+      return;
+  }
+}
+
+void PlanWorkspace::Impl::end_subproblem(bool converged) {
+  const int nv = model.nv();
+  TrajectoryPlan& p = *plan;
+  PlanInfo& info = p.info;
+  const PlanSettings& s = *settings;
+  const JointLimits& L = *limits;
+  // An answer short of the tolerance is still tried: it meets the dynamics,
+  // and the true cost decides whether it is kept.
+  ++info.iterations;
+  if (!converged) ++info.qp_inexact;
+  if (!u.allFinite() || !x.allFinite()) {
+    ++info.qp_failures;
+    if (info.accepted == 0 && info.qp_failures >= 3) return finish(PlanStatus::QpFailed);
+    delta *= 0.25;
+    if (delta < s.min_trust_region) return finish(PlanStatus::TrustRegion);
+    phase = Phase::Build;
+    return;
+  }
+  an.setZero();
+  an.leftCols(K) = u.cwiseMax(-L.a_max.replicate(1, K)).cwiseMin(L.a_max.replicate(1, K));
+  // The model's cost at the answer, for the predicted gain.
+  double model_F = a_cost(an);
+  for (int k = 1; k <= K; ++k) {
+    const auto G = res.G(k);
+    auto Gqk = Gq.head(G.rows()), rk = r.head(G.rows());
+    dq = x.col(k).head(nv) - p.q.col(k);
+    Gqk.noalias() = G * dq;
+    rk = res.r(k) + Gqk;
+    model_F += rk.squaredNorm();
+  }
+  predicted = F - model_F;
+  // The model promises nothing more here.
+  if (predicted <= s.relative_tolerance * F) return finish(PlanStatus::Converged);
+  phase = Phase::Candidate;
+}
 
 PlanWorkspace::PlanWorkspace(const RobotModel& model, int steps)
     : nv_(model.nv()), steps_(steps), impl_(std::make_unique<Impl>(model, steps)) {}
 PlanWorkspace::~PlanWorkspace() = default;
+
+void PlanWorkspace::begin(const TaskReference& reference, const JointLimits& limits, double dt,
+                          const PlanSettings& settings, const PlanStart& start,
+                          TrajectoryPlan& plan) {
+  impl_->begin(reference, limits, dt, settings, start, plan);
+}
+
+bool PlanWorkspace::advance(long budget, const std::atomic<int>* stop) {
+  Impl& w = *impl_;
+  if (w.phase == Impl::Phase::Idle) return true;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (long i = 0; i < budget && w.phase != Impl::Phase::Idle; ++i) w.unit(stop);
+  w.seconds += seconds_since(t0);
+  w.plan->info.plan_seconds = w.seconds;
+  return w.phase == Impl::Phase::Idle;
+}
+
+void PlanWorkspace::interrupt() {
+  Impl& w = *impl_;
+  if (w.phase == Impl::Phase::Idle) return;
+  w.finish(PlanStatus::Interrupted);
+  w.plan->info.plan_seconds = w.seconds;
+}
+
+bool PlanWorkspace::active() const { return impl_->phase != Impl::Phase::Idle; }
+
+long PlanWorkspace::work() const { return impl_->work; }
 
 void check_plan(const RobotModel& model, const JointLimits& limits, double dt, int steps,
                 const PlanSettings& settings) {
@@ -604,147 +886,10 @@ TrajectoryPlan plan_from(const RobotModel& model, const TaskReference& reference
 void plan_from(const RobotModel& model, const TaskReference& reference, const JointLimits& limits,
                double dt, const PlanSettings& settings, const PlanStart& start,
                PlanWorkspace& workspace, TrajectoryPlan& plan, const std::atomic<int>* stop) {
-  const auto t_begin = std::chrono::steady_clock::now();
-  const int nv = model.nv();
-  const int steps = workspace.steps();
-  assert(workspace.nv() == nv);
-  PlanWorkspace::Impl& ws = *workspace.impl_;
-  const Vector& q0 = start.q0;
-  const Vector& v0 = start.v0;
-  const int K = steps - 1;
-  plan.info = PlanInfo{};
-  PlanInfo& info = plan.info;
-  plan.a.setZero(nv, steps);
-  if (start.a_guess && start.a_guess->rows() == nv && start.a_guess->cols() == steps) {
-    plan.a = *start.a_guess;
-    clip_viable(limits, dt, q0, v0, plan.a, ws.qc, ws.vc, ws.lb, ws.ub);
-  }
-  plan.a.col(K).setZero();
-  integrate(q0, v0, dt, plan.a, plan.q, plan.v);
-  // A guess that leaves the limits is no start: the joints held at zero
-  // acceleration instead (within the limits if the start can be kept).
-  if (start.a_guess && !within_limits(plan.q, plan.v, limits)) {
-    plan.a.setZero();
-    integrate(q0, v0, dt, plan.a, plan.q, plan.v);
-  }
-  Residuals& res = ws.res;
-  res.reset(reference, dt, settings, start);
-  const auto a_cost = [&](const Matrix& a) {
-    double c = 0;
-    for (int k = 0; k < K; ++k) c += a.col(k).cwiseQuotient(limits.a_max).squaredNorm();
-    return settings.acceleration_weight * c;
-  };
-  double F = res.evaluate(plan.q, true) + a_cost(plan.a);
-  info.initial_cost = F;
-
-  BoxLq& lq = ws.lq;
-  lq.set_dt(dt);
-  lq.R = (2.0 * settings.acceleration_weight) * limits.a_max.array().square().inverse().matrix();
-  lq.uhi = (limits.a_max.array() - kLimitRoom).matrix();
-  lq.ulo = -lq.uhi;
-  for (int k = 1; k <= K; ++k) {
-    lq.xhi[k].tail(nv) = (limits.v_max.array() - kLimitRoom).matrix();
-    lq.xlo[k].tail(nv) = -lq.xhi[k].tail(nv);
-  }
-  Matrix &x = ws.x, &u = ws.u, &qn = ws.qn, &vn = ws.vn, &an = ws.an;
-  double delta = settings.trust_region;
-  info.status = PlanStatus::MaxIterations;
-  while (info.iterations < settings.max_iterations) {
-    if (stop && stop->load() != 0) {
-      info.status = PlanStatus::Interrupted;
-      break;
-    }
-    if (F <= settings.absolute_tolerance * K) {
-      info.status = PlanStatus::Converged;
-      break;
-    }
-    // The Gauss-Newton model: |r_k + G_k (q_k - qbar_k)|^2 = q_k^T G^T G q_k
-    // + 2 (r_k - G_k qbar_k)^T G_k q_k + const; 1/2 x^T Q x + c^T x with Q = 2 G^T G.
-    for (int k = 1; k <= K; ++k) {
-      const auto G = res.G(k);
-      const Eigen::Index rows = G.rows();
-      auto Gq = ws.Gq.head(rows), r = ws.r.head(rows);
-      lq.Qq[k].noalias() = 2.0 * G.transpose() * G;
-      Gq.noalias() = G * plan.q.col(k);
-      r = res.r(k) - Gq;
-      lq.c[k].setZero();
-      lq.c[k].head(nv).noalias() = 2.0 * G.transpose() * r;
-      for (int j = 0; j < nv; ++j) {
-        const double lo = limits.q_min[j] + kLimitRoom, hi = limits.q_max[j] - kLimitRoom;
-        lq.xlo[k][j] = std::min(std::max(lo, plan.q(j, k) - delta), hi - kLimitRoom);
-        lq.xhi[k][j] = std::max(std::min(hi, plan.q(j, k) + delta), lq.xlo[k][j] + kLimitRoom);
-      }
-    }
-    x.topRows(nv) = plan.q;
-    x.bottomRows(nv) = plan.v;
-    u = plan.a.leftCols(K);
-    // An answer short of the tolerance is still tried: it meets the dynamics,
-    // and the true cost decides whether it is kept.
-    const bool converged = lq.solve(x, u, settings.qp_tolerance, 200);
-    ++info.iterations;
-    if (!converged) ++info.qp_inexact;
-    if (!u.allFinite() || !x.allFinite()) {
-      ++info.qp_failures;
-      if (info.accepted == 0 && info.qp_failures >= 3) {
-        info.status = PlanStatus::QpFailed;
-        break;
-      }
-      delta *= 0.25;
-      if (delta < settings.min_trust_region) {
-        info.status = PlanStatus::TrustRegion;
-        break;
-      }
-      continue;
-    }
-    an.setZero();
-    an.leftCols(K) =
-        u.cwiseMax(-limits.a_max.replicate(1, K)).cwiseMin(limits.a_max.replicate(1, K));
-    // The model's cost at the answer, for the predicted gain.
-    double model_F = a_cost(an);
-    for (int k = 1; k <= K; ++k) {
-      const auto G = res.G(k);
-      auto Gq = ws.Gq.head(G.rows()), r = ws.r.head(G.rows());
-      ws.dq = x.col(k).head(nv) - plan.q.col(k);
-      Gq.noalias() = G * ws.dq;
-      r = res.r(k) + Gq;
-      model_F += r.squaredNorm();
-    }
-    const double predicted = F - model_F;
-    if (predicted <= settings.relative_tolerance * F) {
-      info.status = PlanStatus::Converged;  // the model promises nothing more here
-      break;
-    }
-    integrate(q0, v0, dt, an, qn, vn);
-    const double Fn = within_limits(qn, vn, limits) ? res.evaluate(qn, false) + a_cost(an)
-                                                    : std::numeric_limits<double>::infinity();
-    const double gain = F - Fn;
-    if (gain > 0) {
-      const double ratio = gain / predicted;
-      const double step = (qn - plan.q).cwiseAbs().maxCoeff();
-      plan.q = qn;
-      plan.v = vn;
-      plan.a = an;
-      ++info.accepted;
-      const bool small = gain <= settings.relative_tolerance * F;
-      F = Fn;
-      if (small) {
-        info.status = PlanStatus::Converged;
-        break;
-      }
-      res.evaluate(plan.q, true);
-      if (ratio > 0.75 && step > 0.5 * delta) delta = std::min(4.0 * delta, 10.0);
-      if (ratio < 0.25) delta *= 0.5;
-    } else {
-      delta *= 0.25;
-    }
-    if (delta < settings.min_trust_region) {
-      info.status = PlanStatus::TrustRegion;
-      break;
-    }
-  }
-  info.cost = F;
-  info.plan_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_begin).count();
+  assert(workspace.nv() == model.nv());
+  (void)model;
+  workspace.begin(reference, limits, dt, settings, start, plan);
+  workspace.advance(std::numeric_limits<long>::max(), stop);
 }
 
 }  // namespace hmpc

@@ -487,6 +487,11 @@ class DualActiveSetSolver final : public QpSolver {
 
   /// The dual active-set iterations from the current W (lambda = lam_).
   /// `changes` counts working-set changes after the warm-start re-entry.
+  bool past_deadline() const noexcept {
+    return deadline_ != std::chrono::steady_clock::time_point::max() &&
+           std::chrono::steady_clock::now() >= deadline_;
+  }
+
   QpStatus iterate(int& changes) noexcept {
     const int cap = settings_.max_iterations;
     for (;;) {
@@ -529,7 +534,8 @@ class DualActiveSetSolver final : public QpSolver {
           return QpStatus::Solved;
         }
       }
-      if (changes >= cap) return QpStatus::MaxIterations;
+      // The iteration cap, or the caller's deadline (set_deadline).
+      if (changes >= cap || past_deadline()) return QpStatus::MaxIterations;
       make_row(j, s);
       double lam_j = 0.0;
       // A dependent new row: move lambda along (pW, 1), which keeps u and

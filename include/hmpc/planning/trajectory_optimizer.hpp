@@ -125,12 +125,33 @@ class PlanWorkspace {
   int nv() const { return nv_; }
   int steps() const { return steps_; }
 
-  struct Impl;  // oracle.cpp
+  /// plan_from in slices of bounded work, for a caller that spreads one
+  /// optimisation over several calls (the controllers' planner: one slice
+  /// per control period). begin() checks nothing (plan_from's contract),
+  /// rolls the guess out and evaluates it: one unit of work. advance(budget)
+  /// runs at most `budget` more units and returns true once the plan is
+  /// final (plan.info set, active() false). A unit is one pass along the
+  /// plan's knots: an evaluation of the residuals (with their Jacobians or
+  /// without), the build of a subproblem, or one interior-point iteration of
+  /// it. begin() then advance() until it returns true gives plan_from's
+  /// plan exactly, however the budget is split. While active(), `plan`
+  /// holds the last accepted iterate (within the limits, its cost never
+  /// above the guess's) and plan.info is incomplete; reference, limits,
+  /// settings, start and plan must stay alive and unchanged. Neither
+  /// allocates when plan has the workspace's sizes.
+  void begin(const TaskReference& reference, const JointLimits& limits, double dt,
+             const PlanSettings& settings, const PlanStart& start, TrajectoryPlan& plan);
+  bool advance(long budget, const std::atomic<int>* stop = nullptr);
+  /// End an active optimisation now: the plan is the last accepted
+  /// iterate, its status PlanStatus::Interrupted.
+  void interrupt();
+  bool active() const;
+  /// Units of work since the last begin().
+  long work() const;
+
+  struct Impl;  // trajectory_optimizer.cpp
 
  private:
-  friend void plan_from(const RobotModel&, const TaskReference&, const JointLimits&, double,
-                        const PlanSettings&, const PlanStart&, PlanWorkspace&, TrajectoryPlan&,
-                        const std::atomic<int>*);
   int nv_, steps_;
   std::unique_ptr<Impl> impl_;
 };

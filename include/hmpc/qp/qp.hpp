@@ -21,6 +21,7 @@
 /// and re-inits in setupNewAuxiliaryQP, work vectors), init() more; this
 /// cannot be fixed from outside the library (counts in docs/qp.md).
 /// Sizes of hmpc's own QPs: n = N nv, m = 2n joint rows [+ 6N priority rows].
+#include <chrono>
 #include <functional>
 #include <memory>
 #include <string>
@@ -118,6 +119,13 @@ class QpSolver {
   virtual QpStatus solve(const QpProblem& problem, QpResult& result) noexcept = 0;
   /// Forget the warm start (next solve is a cold start).
   virtual void reset() noexcept = 0;
+  /// A wall-clock time (steady_clock) the next solves must end by: the
+  /// dual active set checks it between working-set changes and returns
+  /// MaxIterations with its last iterate once it has passed. The default,
+  /// time_point::max(), is none; qpOASES and ProxSuite ignore it (their
+  /// own caps: QpSettings).
+  void set_deadline(std::chrono::steady_clock::time_point t) noexcept { deadline_ = t; }
+  std::chrono::steady_clock::time_point deadline() const noexcept { return deadline_; }
   virtual QpBackend backend() const = 0;
   int n() const { return n_; }
   int m() const { return m_; }
@@ -125,6 +133,7 @@ class QpSolver {
 
  protected:
   int n_ = 0, m_ = 0;
+  std::chrono::steady_clock::time_point deadline_ = std::chrono::steady_clock::time_point::max();
 };
 
 std::unique_ptr<QpSolver> make_qp_solver(QpBackend backend);

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -693,6 +694,32 @@ TEST(DualActiveSet, UnchangedRowsHintGivesTheSameAnswersBitForBit) {
   ASSERT_EQ(plain->solve(p, rp), QpStatus::Solved);
   ASSERT_EQ(hinted->solve(ph, rh), QpStatus::Solved);
   EXPECT_LT((rh.x - rp.x).lpNorm<Eigen::Infinity>(), 1e-7);
+}
+
+// QpSolver::set_deadline: a deadline already passed stops the dual active
+// set at its first working-set change with MaxIterations and a finite last
+// iterate; lifted again (time_point::max()), the same QP is solved.
+TEST(DualActiveSet, APassedDeadlineStopsTheSolve) {
+  std::mt19937 rng(99);
+  int stopped = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    KnownQp q = make_known_qp(rng, 30, 60);
+    if (q.active < 2) continue;  // it must need working-set changes
+    QpSettings s;
+    s.max_iterations = 1000;
+    auto das = make_qp_solver(QpBackend::DualActiveSet);
+    das->setup(30, 60, s);
+    QpResult r = das->make_result();
+    das->set_deadline(std::chrono::steady_clock::now() - std::chrono::seconds(1));
+    EXPECT_EQ(das->solve(q.p, r), QpStatus::MaxIterations) << trial;
+    EXPECT_TRUE(r.x.allFinite()) << trial;
+    das->reset();
+    das->set_deadline(std::chrono::steady_clock::time_point::max());
+    ASSERT_EQ(das->solve(q.p, r), QpStatus::Solved) << trial;
+    EXPECT_LT((r.x - q.x).lpNorm<Eigen::Infinity>(), 1e-6) << trial;
+    ++stopped;
+  }
+  EXPECT_GE(stopped, 10);
 }
 
 TEST(DualActiveSet, ParallelAndEqualityConflictsAreInfeasible) {
