@@ -69,6 +69,37 @@ void check_json_target(const std::string& file) {
   }
 }
 
+/// One controller's row of the table (printed) and its JSON: median, p99,
+/// p99.9 and max of the step's wall time (us), steps, fallbacks, deadline
+/// misses.
+nlohmann::ordered_json print_row(const std::string& name, const Stats& st, int fallbacks,
+                                 int misses) {
+  std::printf("%-12s %7d %10.1f %10.1f %10.1f %10.1f %10d %9d\n", name.c_str(), st.count, st.median,
+              st.p99, st.p999, st.max, fallbacks, misses);
+  std::fflush(stdout);
+  return {{"median_us", st.median},   {"p99_us", st.p99},  {"p999_us", st.p999},
+          {"max_us", st.max},         {"steps", st.count}, {"fallbacks", fallbacks},
+          {"deadline_misses", misses}};
+}
+
+/// Each stage of Controller::step (StepTimings): its median printed and
+/// returned ({"<stage>_us": median}), its median, p99, p99.9 and max (us)
+/// into `tails` ({"<stage>": {...}}).
+nlohmann::ordered_json print_stage_row(const std::string& name, const RunSummary& s,
+                                       nlohmann::ordered_json& tails) {
+  std::printf("%-12s", name.c_str());
+  nlohmann::ordered_json j;
+  for (std::size_t i = 0; i < kStageNames.size(); ++i) {
+    const Stats& st = s.stage_time_us[i];
+    std::printf(" %13.1f", st.median);
+    j[std::string(kStageNames[i]) + "_us"] = st.median;
+    tails[kStageNames[i]] = {
+        {"median_us", st.median}, {"p99_us", st.p99}, {"p999_us", st.p999}, {"max_us", st.max}};
+  }
+  std::printf("\n");
+  return j;
+}
+
 }  // namespace
 
 Command add_bench_command(CLI::App& app) {
@@ -115,29 +146,15 @@ Command add_bench_command(CLI::App& app) {
             model.name().c_str(), model.nv(), spec.name.c_str(), settings.dt, settings.N_h,
             settings.N_l, to_string(backend), to_string(base.plant),
             servo_name(base.plant, base.servo));
-        std::printf("%-12s %7s %10s %10s %10s %10s\n", "controller", "steps", "median", "p99",
-                    "max", "fallbacks");
+        std::printf("%-12s %7s %10s %10s %10s %10s %10s %9s\n", "controller", "steps", "median",
+                    "p99", "p99.9", "max", "fallbacks", "misses");
         nlohmann::ordered_json results;
-        nlohmann::ordered_json stage_results;
-        auto row = [&](const std::string& name, const Stats& st, int fallbacks) {
-          std::printf("%-12s %7d %10.1f %10.1f %10.1f %10d\n", name.c_str(), st.count, st.median,
-                      st.p99, st.max, fallbacks);
-          std::fflush(stdout);
-          results[name] = {{"median_us", st.median},
-                           {"p99_us", st.p99},
-                           {"max_us", st.max},
-                           {"steps", st.count}};
+        nlohmann::ordered_json stage_results, stage_tails;
+        auto row = [&](const std::string& name, const Stats& st, int fallbacks, int misses) {
+          results[name] = print_row(name, st, fallbacks, misses);
         };
-        // Median time of each stage of Controller::step (StepTimings).
         auto stage_row = [&](const std::string& name, const RunSummary& s) {
-          std::printf("%-12s", name.c_str());
-          nlohmann::ordered_json j;
-          for (std::size_t i = 0; i < kStageNames.size(); ++i) {
-            std::printf(" %13.1f", s.stage_time_us[i].median);
-            j[std::string(kStageNames[i]) + "_us"] = s.stage_time_us[i].median;
-          }
-          std::printf("\n");
-          stage_results[name] = j;
+          stage_results[name] = print_stage_row(name, s, stage_tails[name]);
         };
         std::vector<std::pair<std::string, RunSummary>> staged;
         auto reinit = std::make_shared<ReinitTimer>(model, spec, settings, a->reinit_stride);
@@ -152,7 +169,8 @@ Command add_bench_command(CLI::App& app) {
             opt.observer = [reinit](const LoopStep& st) { (*reinit)(st); };
           const RunResult r = run_closed_loop(model, spec, opt);
           throw_if_stopped(&stop_flag());
-          row(to_string(kind), r.summary.solve_time_us, r.summary.fallbacks);
+          row(to_string(kind), r.summary.solve_time_us, r.summary.fallbacks,
+              r.summary.deadline_misses);
           staged.emplace_back(to_string(kind), r.summary);
         }
         // Side by side: hmpc with each other backend, hot-started, same task.
@@ -165,10 +183,10 @@ Command add_bench_command(CLI::App& app) {
           opt.stop = &stop_flag();
           const RunResult r = run_closed_loop(model, spec, opt);
           throw_if_stopped(&stop_flag());
-          row(std::string("hmpc_") + to_string(other), r.summary.solve_time_us,
-              r.summary.fallbacks);
+          row(std::string("hmpc_") + to_string(other), r.summary.solve_time_us, r.summary.fallbacks,
+              r.summary.deadline_misses);
         }
-        row("hmpc_reinit", reinit->stats(), reinit->fallbacks());
+        row("hmpc_reinit", reinit->stats(), reinit->fallbacks(), 0);
         std::printf("\nmedian time per stage of the step, us\n%-12s", "controller");
         for (const char* n : kStageNames) std::printf(" %13s", n);
         std::printf("\n");
@@ -182,7 +200,8 @@ Command add_bench_command(CLI::App& app) {
                                       {"servo", servo_name(base.plant, base.servo)},
                                       {"reinit_stride", a->reinit_stride},
                                       {"results", results},
-                                      {"stage_median_us", stage_results}};
+                                      {"stage_median_us", stage_results},
+                                      {"stage_us", stage_tails}};
           write_file_atomic(a->json, j.dump(2) + "\n", &stop_flag());
         }
         return 0;

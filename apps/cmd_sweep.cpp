@@ -152,6 +152,11 @@ void print_totals(const SweepResult& r, bool oracle) {
   for (std::size_t k = 0; k < r.slowest.size(); ++k)
     std::printf(" arm %d %.0f us%s", r.slowest[k].first, r.slowest[k].second,
                 k + 1 < r.slowest.size() ? "," : "\n");
+  const Stats &p99r = r.per_arm_p99_ratio, &maxr = r.per_arm_max_ratio;
+  std::printf(
+      "per-arm step time over its median: p99 median %.2f max %.2f; max median %.2f max %.2f; "
+      "deadline misses %lld\n",
+      p99r.median, p99r.max, maxr.median, maxr.max, r.deadline_misses);
 }
 
 int sweep(const SweepArgs& a) {

@@ -130,9 +130,21 @@ void bind_settings(nb::module_& m) {
         if (key == "hierarchy_mode") {
           get = [](const ControllerSettings& o) { return nb::cast(o.hierarchy.mode); };
           set = [](ControllerSettings& o, nb::handle h) { o.hierarchy.mode = hierarchy_of(h); };
-        } else {
+        } else if (key == "priority_mode") {
           get = [](const ControllerSettings& o) { return nb::cast(o.hierarchy.priority); };
           set = [](ControllerSettings& o, nb::handle h) { o.hierarchy.priority = mode_of(h); };
+        } else {
+          // The others by name (str), as in the settings file.
+          get = [field](const ControllerSettings& o) { return nb::cast(field->text(o)); };
+          set = [field, key](ControllerSettings& o, nb::handle h) {
+            if (!nb::isinstance<nb::str>(h))
+              throw nb::type_error((key + ": expected str, got " + type_of(h)).c_str());
+            try {
+              field->set_choice(o, nb::cast<std::string>(h));
+            } catch (const std::invalid_argument& e) {
+              throw std::invalid_argument(key + ": " + e.what());
+            }
+          };
         }
         break;
     }
@@ -209,6 +221,12 @@ void bind_controller(nb::module_& m) {
           "reason", [](const PyController& c) { return c.out.reason; },
           "FallbackReason of the last step")
       .def_prop_ro("qp_iterations", [](const PyController& c) { return c.out.qp_iterations; })
+      .def_prop_ro(
+          "deadline", [](const PyController& c) { return c.out.deadline; },
+          "DeadlineAction of the last step")
+      .def_prop_ro(
+          "deadline_miss", [](const PyController& c) { return c.out.deadline_miss; },
+          "the last step took longer than its budget (step_budget)")
       .def_prop_ro("high_status", [](const PyController& c) { return c.out.high_status; })
       .def_prop_ro("low_status", [](const PyController& c) { return c.out.low_status; })
       .def_prop_ro(

@@ -94,7 +94,16 @@ void bind_enums(nb::module_& m) {
       .value("ok", ControlStatus::Ok, "the QP answer was applied")
       .value("fallback", ControlStatus::Fallback, "a fallback command was applied")
       .value("rejected_state", ControlStatus::RejectedState,
-             "the measured state was non-finite or wrong-sized: zero command");
+             "the measured state was non-finite or wrong-sized: zero command")
+      .value("degraded", ControlStatus::Degraded,
+             "the step's time budget would have been exceeded: a reduced command was applied "
+             "(Controller.deadline says which)");
+  nb::enum_<DeadlineAction>(m, "DeadlineAction", "What a step left out to keep its budget.")
+      .value("none", DeadlineAction::None)
+      .value("skipped_low_level", DeadlineAction::SkippedLowLevel,
+             "the low level was not solved: the high-priority answer's command")
+      .value("last_plan", DeadlineAction::LastPlan,
+             "no level was solved: the last solved step's plan, or braking");
   nb::enum_<FallbackReason>(m, "FallbackReason")
       .value("none", FallbackReason::None)
       .value("qp_max_iterations", FallbackReason::QpMaxIterations)

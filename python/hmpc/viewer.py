@@ -61,8 +61,9 @@ MAX_TRIANGLES = 1_500_000
 # distance (m) means the robot file does not describe the logged arm: the
 # page then says so in a banner and view.py warns on stderr.
 FK_WARN_M = 1e-3
-# The log's status column is 100 x hmpc::ControlStatus + hmpc::FallbackReason.
-STATUS_NAMES = {0: "ok", 1: "fallback", 2: "rejected_state"}
+# The log's status column is 100 x hmpc::ControlStatus + hmpc::FallbackReason
+# (for a degraded step, + hmpc::DeadlineAction).
+STATUS_NAMES = {0: "ok", 1: "fallback", 2: "rejected_state", 3: "degraded"}
 REASON_NAMES = ["none", "qp_max_iterations", "qp_infeasible", "qp_numerical_error",
                 "non_finite_command", "state_out_of_limits"]
 

@@ -21,6 +21,20 @@ const char* to_string(ControlStatus s) {
       return "fallback";
     case ControlStatus::RejectedState:
       return "rejected_state";
+    case ControlStatus::Degraded:
+      return "degraded";
+  }
+  return "?";
+}
+
+const char* to_string(DeadlineAction a) {
+  switch (a) {
+    case DeadlineAction::None:
+      return "none";
+    case DeadlineAction::SkippedLowLevel:
+      return "skipped_low_level";
+    case DeadlineAction::LastPlan:
+      return "last_plan";
   }
   return "?";
 }
@@ -63,13 +77,16 @@ FallbackReason reason_of(QpStatus s) {
 /// Times the stages of one step into a StepTimings: begin(stage) charges
 /// the time since the previous mark to the stage in progress and starts
 /// `stage`; the destructor charges the rest to the stage in progress (also
-/// on an early return) and sets the total. The measured state's validation
-/// and kinematics are in progress from construction (linearisation).
+/// on an early return), sets the total and whether it exceeded budget_us
+/// (us; 0: no budget). The measured state's validation and kinematics are
+/// in progress from construction (linearisation).
 class StageClock {
  public:
   using Clock = std::chrono::steady_clock;
-  explicit StageClock(StepTimings& t) noexcept : t_(t), start_(Clock::now()), last_(start_) {
+  StageClock(StepTimings& t, double budget_us, bool& miss) noexcept
+      : t_(t), budget_us_(budget_us), miss_(miss), start_(Clock::now()), last_(start_) {
     t_ = StepTimings{};
+    miss_ = false;
   }
   StageClock(const StageClock&) = delete;
   StageClock& operator=(const StageClock&) = delete;
@@ -77,6 +94,14 @@ class StageClock {
     const auto now = Clock::now();
     t_.*current_ += us(now - last_);
     t_.total = us(now - start_);
+    miss_ = budget_us_ > 0 && t_.total > budget_us_;
+  }
+  /// us since construction.
+  double elapsed() const noexcept { return us(Clock::now() - start_); }
+  /// The time point `offset_us` after construction.
+  Clock::time_point after(double offset_us) const noexcept {
+    return start_ + std::chrono::duration_cast<Clock::duration>(
+                        std::chrono::duration<double, std::micro>(offset_us));
   }
   void begin(double StepTimings::*stage) noexcept {
     const auto now = Clock::now();
@@ -90,6 +115,8 @@ class StageClock {
     return std::chrono::duration<double, std::micro>(d).count();
   }
   StepTimings& t_;
+  double budget_us_;
+  bool& miss_;
   Clock::time_point start_, last_;
   double StepTimings::*current_ = &StepTimings::linearisation;
 };
@@ -112,8 +139,10 @@ class ControllerBase : public Controller {
     pending_ = Vector::Zero(nv);
     q_pred_ = Vector::Zero(nv);
     v_pred_ = Vector::Zero(nv);
-    planner_ = std::make_unique<detail::Planner>(model, limits_, settings,
-                                                 std::max(settings.N_h, settings.N_l));
+    const int N_max = std::max(settings.N_h, settings.N_l);
+    planner_ = std::make_unique<detail::Planner>(model, limits_, settings, N_max);
+    budget_us_ = settings.deadline.budget * settings.dt * 1e6;
+    last_plan_ = Vector::Zero(N_max * nv);
   }
 
   /// Forget the warm starts and the last applied acceleration (the
@@ -122,6 +151,7 @@ class ControllerBase : public Controller {
   void reset() noexcept final {
     a_applied_.setZero();
     have_time_ = false;
+    have_last_plan_ = false;
     planner_->reset();
     reset_levels();
   }
@@ -131,7 +161,10 @@ class ControllerBase : public Controller {
   /// controller's stages on the (predicted) state.
   ControlStatus step(double t, const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
                      const TaskReference& reference, ControlOutput& out) noexcept final {
-    StageClock clock(out.timings);
+    StageClock clock(out.timings, budget_us_, out.deadline_miss);
+    out.deadline = DeadlineAction::None;
+    out.planner_deferred = false;
+    ++last_plan_age_;
     if (!begin_step(t, q, v, out)) {
       pending_.setZero();
       return out.status;
@@ -149,6 +182,19 @@ class ControllerBase : public Controller {
       run_stages(t, q, v, reference, out, clock);
     }
     pending_ = out.qddot;
+    // The planner's slice (PlannerMode::Sliced) after the command: this
+    // period's command does not wait for it. Left for a later period when
+    // it would not fit in the budget.
+    if (planner_->enabled()) {
+      if (fits(cost_slice_, clock)) {
+        clock.begin(&StepTimings::planning);
+        const double t0 = clock.elapsed();
+        planner_->work(reference);
+        remember(cost_slice_, clock.elapsed() - t0);
+      } else {
+        out.planner_deferred = true;
+      }
+    }
     return out.status;
   }
 
@@ -240,6 +286,97 @@ class ControllerBase : public Controller {
 
   /// Drop the levels' warm starts (after a failed solve).
   virtual void reset_levels() noexcept = 0;
+
+  // --- The time budget (DeadlineSettings; docs/performance.md, "Execution
+  // model"). A part is begun only when the time spent so far plus its
+  // expected cost fits in the budget; a QP that reaches the budget's end
+  // (less the command's cost) stops there. Deterministic while no step
+  // degrades.
+
+  /// A part's expected cost (us): a running mean m and mean absolute
+  /// deviation d of its measured times, value m + 4 d. A sample beyond m +
+  /// 8 d counts as m + 8 d, so one step the machine preempted does not
+  /// make the next ones degrade, while a lasting change moves m and d
+  /// within some tens of steps.
+  struct PartCost {
+    double mean = 0.0, dev = 0.0;
+    bool seen = false;
+    double value() const noexcept { return mean + 4.0 * dev; }
+    void add(double us) noexcept {
+      if (!seen) {
+        mean = us;
+        dev = 0.5 * us;
+        seen = true;
+        return;
+      }
+      const double x = std::min(us, mean + 8.0 * dev);
+      mean += kCostRate * (x - mean);
+      dev += kCostRate * (std::abs(x - mean) - dev);
+    }
+  };
+  /// The weight of one new sample in PartCost.
+  static constexpr double kCostRate = 0.05;
+
+  /// Whether `cost` more still fits in the step's budget. A part left out
+  /// is not measured, so its expected cost decays (by kCostRate) each time
+  /// it is: one slow sample (a cold first step, a preempted one) does not
+  /// keep it out for good, it is tried again within some tens of steps.
+  bool fits(PartCost& cost, const StageClock& clock) const noexcept {
+    if (budget_us_ <= 0 || clock.elapsed() + cost.value() <= budget_us_) return true;
+    cost.mean *= 1.0 - kCostRate;
+    cost.dev *= 1.0 - kCostRate;
+    return false;
+  }
+  static void remember(PartCost& cost, double us) noexcept { cost.add(us); }
+  /// The time every QP of this step must end by: the budget's end less the
+  /// command's cost (time_point::max() without a budget).
+  std::chrono::steady_clock::time_point qp_deadline(const StageClock& clock) const noexcept {
+    if (budget_us_ <= 0) return std::chrono::steady_clock::time_point::max();
+    return clock.after(budget_us_ - cost_command_.value());
+  }
+  /// Whether a level's solve that ended MaxIterations ran out of time.
+  bool out_of_time(const StageClock& clock) const noexcept {
+    return budget_us_ > 0 && clock.elapsed() + cost_command_.value() >= budget_us_;
+  }
+  /// The solution whose first input this step applies (n = N nv of its
+  /// level, rad/s^2): the plan a later step degraded to LastPlan follows.
+  void keep_plan(const Vector& a, int N) noexcept {
+    const int n = N * model_.nv();
+    last_plan_.head(n) = a.head(n);
+    last_plan_N_ = N;
+    last_plan_age_ = 0;
+    have_last_plan_ = true;
+  }
+  /// DeadlineAction::LastPlan: the last kept plan's input for this period
+  /// (its last input once the plan is used up), or braking without one;
+  /// projected into the viable bounds like every command.
+  void finish_last_plan(const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
+                        ControlOutput& out) noexcept {
+    const int nv = model_.nv();
+    if (have_last_plan_) {
+      const long i = std::min<long>(last_plan_age_, last_plan_N_ - 1);
+      finish_step(q, v, last_plan_.segment(i * nv, nv), FallbackReason::None, out);
+    } else {
+      brake(q, v, out);
+      a_applied_ = out.qddot;
+    }
+    degrade(DeadlineAction::LastPlan, out);
+  }
+  /// Report a degraded step (unless it is already a fallback).
+  static void degrade(DeadlineAction action, ControlOutput& out) noexcept {
+    if (out.status != ControlStatus::Ok) return;
+    out.status = ControlStatus::Degraded;
+    out.deadline = action;
+  }
+
+  double budget_us_ = 0.0;  // DeadlineSettings::budget dt, us; 0: none
+  // Expected costs: the levels (from the first stage to the command), the
+  // low level's stage, the command stage, the planner's slice.
+  PartCost cost_levels_, cost_low_, cost_command_, cost_slice_;
+  Vector last_plan_;        // N_max nv: the kept plan (keep_plan)
+  int last_plan_N_ = 1;     // its steps
+  long last_plan_age_ = 0;  // periods since it was kept
+  bool have_last_plan_ = false;
 
   const RobotModel model_;  // shares the constant model (cheap copy)
   JointLimits limits_;      // the robot's, tightened by the margins (controller_limits)
@@ -337,6 +474,12 @@ class HierarchicalController final : public ControllerBase {
 
     // 1. The nominal trajectory.
     clock.begin(&StepTimings::nominal);
+    // The levels would not fit in the budget: the last plan's command.
+    if (!fits(cost_levels_, clock)) return finish_last_plan(q, v, out);
+    const double levels_begin = clock.elapsed();
+    const auto deadline = qp_deadline(clock);
+    for (detail::Level* l : {&high_, &low_, refine_.get()})
+      if (l) l->set_deadline(deadline);
     const bool high_only = settings_.hierarchy.mode == HierarchyMode::HighLevelOnly;
     const bool from_plan =
         refine_ && settings_.hierarchy.mode == HierarchyMode::ShiftedPlan && have_plan_;
@@ -345,9 +488,10 @@ class HierarchicalController final : public ControllerBase {
     if (from_plan) {
       shift_plan(q, v);
     } else {
-      if (!solve_high(t, q, v, reference, out)) return;
+      if (!solve_high(t, q, v, reference, out, clock)) return;
       if (high_only) {
         finish_step(q, v, high_.solution().head(model_.nv()), FallbackReason::None, out);
+        keep_plan(high_.solution(), high_.N());
         return;
       }
     }
@@ -359,24 +503,40 @@ class HierarchicalController final : public ControllerBase {
 
     // 3. The priority targets e*.
     clock.begin(&StepTimings::priority);
-    if (!priority_targets(t, q, v, reference, from_plan, out)) return;
+    if (!priority_targets(t, q, v, reference, from_plan, out, clock)) return;
 
-    // 4. The low level.
+    // 4. The low level, if it fits in the budget.
+    const int nv = model_.nv();
+    const Vector& a_keep = from_plan ? a_star_ : high_.solution();
+    if (!fits(cost_low_, clock)) {
+      clock.begin(&StepTimings::command);
+      finish_step(q, v, a_star_.head(nv), FallbackReason::None, out);
+      keep_plan(a_star_, low_.N());
+      return degrade(DeadlineAction::SkippedLowLevel, out);
+    }
     clock.begin(&StepTimings::low_level);
+    const double low_begin = clock.elapsed();
     if (refine_)
       low_.build_cost_on(*refine_, horizon_, a_applied_);
     else
       low_.build_cost(horizon_, a_applied_);
     out.low_status = solve_level(low_, out.qp_iterations);
+    remember(cost_low_, clock.elapsed() - low_begin);
 
     // 5. The command.
     clock.begin(&StepTimings::command);
-    const int nv = model_.nv();
+    const double command_begin = clock.elapsed();
+    if (out.low_status == QpStatus::MaxIterations && out_of_time(clock)) {
+      // The low level stopped at the budget's end: the high-priority answer.
+      finish_step(q, v, a_star_.head(nv), FallbackReason::None, out);
+      keep_plan(a_star_, low_.N());
+      low_.reset();
+      return degrade(DeadlineAction::SkippedLowLevel, out);
+    }
     if (out.low_status != QpStatus::Solved) {
       // The high-priority answer's first input is a valid command (the high
       // level's; on a shifted plan, a*'s): keep the primary task, report
       // the fallback.
-      const Vector& a_keep = from_plan ? a_star_ : high_.solution();
       finish_step(q, v, a_keep.head(nv), FallbackReason::None, out);
       out.status = ControlStatus::Fallback;
       out.reason = reason_of(out.low_status);
@@ -386,8 +546,10 @@ class HierarchicalController final : public ControllerBase {
       low_pred_.qdot.col(0) = v;
       detail::rollout(settings_.dt, low_.solution(), low_pred_.q, low_pred_.qdot, low_pred_.qddot);
       finish_step(q, v, low_.solution().head(nv), FallbackReason::None, out);
+      keep_plan(low_.solution(), low_.N());
     }
-    return;
+    remember(cost_command_, clock.elapsed() - command_begin);
+    remember(cost_levels_, clock.elapsed() - levels_begin);
   }
 
  private:
@@ -395,11 +557,16 @@ class HierarchicalController final : public ControllerBase {
   /// measured state, solved and rolled out into high_pred_ (the nominal
   /// trajectory). On failure the step ends braking (false).
   bool solve_high(double t, const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
-                  const TaskReference& reference, ControlOutput& out) noexcept {
+                  const TaskReference& reference, ControlOutput& out,
+                  const StageClock& clock) noexcept {
     fill_fixed_model(high_horizon_, kin_);
     detail::build_prediction(high_horizon_, settings_.dt, v, kin_.p);
     high_.build(high_horizon_, t, q, v, kin_.R, reference, a0_lb_, a0_ub_, a_applied_);
     out.high_status = solve_level(high_, out.qp_iterations);
+    if (out.high_status == QpStatus::MaxIterations && out_of_time(clock)) {
+      finish_last_plan(q, v, out);  // it stopped at the budget's end
+      return false;
+    }
     if (out.high_status != QpStatus::Solved) {
       finish_step(q, v, high_.solution().head(model_.nv()), reason_of(out.high_status), out);
       return false;
@@ -444,12 +611,16 @@ class HierarchicalController final : public ControllerBase {
   /// false when the step ended braking.
   bool priority_targets(double t, const Eigen::Ref<const Vector>& q,
                         const Eigen::Ref<const Vector>& v, const TaskReference& reference,
-                        bool from_plan, ControlOutput& out) noexcept {
+                        bool from_plan, ControlOutput& out, const StageClock& clock) noexcept {
     const int n_low = low_.N() * model_.nv();
     if (!from_plan) a_star_ = high_.solution().head(n_low);
     if (refine_) {
       refine_->build(horizon_, t, q, v, kin_.R, reference, a0_lb_, a0_ub_, a_applied_);
       const QpStatus rs = solve_level(*refine_, out.qp_iterations);
+      if (rs == QpStatus::MaxIterations && out_of_time(clock)) {
+        finish_last_plan(q, v, out);  // it stopped at the budget's end
+        return false;
+      }
       if (rs == QpStatus::Solved) {
         a_star_ = refine_->solution();
         have_plan_ = true;
@@ -457,7 +628,7 @@ class HierarchicalController final : public ControllerBase {
       } else if (from_plan) {
         // No refined answer and no high level yet this period: the high
         // level with the fixed model gives a*.
-        if (!solve_high(t, q, v, reference, out)) return false;
+        if (!solve_high(t, q, v, reference, out, clock)) return false;
         a_star_ = high_.solution().head(n_low);
       }
     }
@@ -506,19 +677,33 @@ class WeightedMpcController final : public ControllerBase {
                   const TaskReference& reference, ControlOutput& out,
                   StageClock& clock) noexcept override {
     compute_kinematics(model_, kin_, q, v);
+    // The level would not fit in the budget: the last plan's command.
+    if (!fits(cost_levels_, clock)) {
+      clock.begin(&StepTimings::command);
+      return finish_last_plan(q, v, out);
+    }
+    const double levels_begin = clock.elapsed();
+    level_.set_deadline(qp_deadline(clock));
     fill_fixed_model(horizon_, kin_);
     detail::build_prediction(horizon_, settings_.dt, v, kin_.p);
     clock.begin(&StepTimings::nominal);
     level_.build(horizon_, t, q, v, kin_.R, reference, a0_lb_, a0_ub_, a_applied_);
     out.high_status = solve_level(level_, out.qp_iterations);
     clock.begin(&StepTimings::command);
+    const double command_begin = clock.elapsed();
+    if (out.high_status == QpStatus::MaxIterations && out_of_time(clock)) {
+      level_.reset();
+      return finish_last_plan(q, v, out);  // it stopped at the budget's end
+    }
     if (out.high_status == QpStatus::Solved) {
       pred_.q.col(0) = q;
       pred_.qdot.col(0) = v;
       detail::rollout(settings_.dt, level_.solution(), pred_.q, pred_.qdot, pred_.qddot);
     }
     finish_step(q, v, level_.solution().head(model_.nv()), reason_of(out.high_status), out);
-    return;
+    if (out.high_status == QpStatus::Solved) keep_plan(level_.solution(), level_.N());
+    remember(cost_command_, clock.elapsed() - command_begin);
+    remember(cost_levels_, clock.elapsed() - levels_begin);
   }
 
  private:

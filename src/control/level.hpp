@@ -155,6 +155,8 @@ class Level {
   const Vector& solution() const { return result_.x; }
   int iterations() const { return result_.iterations; }
   void reset() noexcept { solver_->reset(); }
+  /// The time its solves must end by (QpSolver::set_deadline).
+  void set_deadline(std::chrono::steady_clock::time_point t) noexcept { solver_->set_deadline(t); }
   /// The planner's targets this level's cost pulls toward (null: none;
   /// the pointee must outlive the level and hold >= N columns).
   void set_plan(const PlanTargets* plan) noexcept { data_.plan = plan; }

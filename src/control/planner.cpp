@@ -25,8 +25,11 @@ Planner::Planner(const RobotModel& model, const JointLimits& limits,
   plan_.v = Matrix::Zero(nv, knots_);
   plan_.a = Matrix::Zero(nv, knots_);
   old_plan_ = plan_;
+  next_plan_ = plan_;
   q_old_ = Vector::Zero(nv);
   v_old_ = Vector::Zero(nv);
+  if (planner_.mode == PlannerMode::Sliced)
+    latency_ = std::max(1, static_cast<int>(std::lround(planner_.period / dt_)));
   start_.q0 = Vector::Zero(nv);
   start_.v0 = Vector::Zero(nv);
   start_.a_guess = &guess_;
@@ -44,33 +47,97 @@ void Planner::reset() noexcept {
   have_plan_ = false;
   have_old_ = false;
   targets_.valid = false;
+  if (workspace_) workspace_->interrupt();
+  scheduled_ = begun_ = failed_ = false;
 }
 
 void Planner::update(double t, const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
                      const TaskReference& reference) noexcept {
   if (!enabled_) return;
   const double dt = dt_;
-  const bool due =
-      !have_plan_ || t < t_plan_ - 0.5 * dt || t - t_plan_ >= planner_.period - 0.5 * dt;
-  if (due) {
-    start_.q0 = q.cwiseMax(limits_.q_min).cwiseMin(limits_.q_max);
-    start_.v0 = v.cwiseMax(-limits_.v_max).cwiseMin(limits_.v_max);
-    ++replannings_;
-    try {
-      replan(t, reference);
-    } catch (...) {  // a reference whose phase cannot be looked up
-      have_plan_ = false;
-      targets_.valid = false;
-      return;
+  if (planner_.mode == PlannerMode::InStep) {
+    const bool due =
+        !have_plan_ || t < t_plan_ - 0.5 * dt || t - t_plan_ >= planner_.period - 0.5 * dt;
+    if (due) {
+      start_.q0 = q.cwiseMax(limits_.q_min).cwiseMin(limits_.q_max);
+      start_.v0 = v.cwiseMax(-limits_.v_max).cwiseMin(limits_.v_max);
+      ++replannings_;
+      try {
+        replan(t, reference);
+      } catch (...) {  // a reference whose phase cannot be looked up
+        have_plan_ = false;
+        targets_.valid = false;
+        return;
+      }
     }
+    sample(t);
+    return;
+  }
+  // Sliced. The first call, or a time before the last handover (a new time
+  // base after reset()): a new schedule, nothing handed over.
+  bool schedule = !scheduled_ || t < t_next_ - latency_ * dt - 0.5 * dt;
+  if (schedule) {
+    workspace_->interrupt();
+  } else if (t >= t_next_ - 0.5 * dt) {
+    // The replanning's time has come: handed over whole, finished or not.
+    if (workspace_->active()) {
+      workspace_->interrupt();
+      ++truncated_;
+    }
+    if (begun_ && !failed_) {
+      install(t_start_, t_next_);
+    } else {
+      have_plan_ = false;  // nothing was planned: no pull, as after a failure
+      have_old_ = false;
+    }
+    schedule = true;
+  }
+  if (schedule) {
+    begun_ = failed_ = false;
+    begin_from(t, q, v);
+    t_next_ = t + latency_ * dt;
+    scheduled_ = true;
   }
   sample(t);
 }
 
-void Planner::replan(double t, const TaskReference& reference) {
+void Planner::work(const TaskReference& reference) noexcept {
+  if (!enabled_ || planner_.mode != PlannerMode::Sliced || !scheduled_ || failed_) return;
+  long budget = planner_.slice_work;
+  if (!begun_) {
+    begun_ = true;
+    ++replannings_;
+    shift_guess(t_start_);
+    start_.t0 = t_start_;
+    try {
+      workspace_->begin(reference, limits_, step_, optimizer_, start_, next_plan_);
+    } catch (...) {  // a reference whose phase cannot be looked up
+      failed_ = true;
+      return;
+    }
+    --budget;
+  }
+  if (budget > 0) workspace_->advance(budget);
+}
+
+void Planner::begin_from(double t, const Eigen::Ref<const Vector>& q,
+                         const Eigen::Ref<const Vector>& v) {
+  t_start_ = t;
+  start_.q0 = q;
+  start_.v0 = v;
+  if (planner_.start == PlanStartMode::Prediction && have_plan_) {
+    // The plan in effect at the handover: the blend to it is over by then.
+    t_start_ = t + latency_ * dt_;
+    target_at(t_start_, t_start_, start_.q0, start_.v0);
+  }
+  start_.q0 = start_.q0.cwiseMax(limits_.q_min).cwiseMin(limits_.q_max);
+  start_.v0 = start_.v0.cwiseMax(-limits_.v_max).cwiseMin(limits_.v_max);
+}
+
+void Planner::shift_guess(double t) {
   const int K = knots_ - 1;
   // The last plan's accelerations at the new knots (piecewise constant; an
-  // exact shift when planner_period is a multiple of planner_dt).
+  // exact shift when the shift is a multiple of planner_dt).
   guess_.setZero();
   if (have_plan_)
     for (int i = 0; i < K; ++i) {
@@ -79,15 +146,26 @@ void Planner::replan(double t, const TaskReference& reference) {
       const double j = std::floor(s / step_ + 1e-9);
       if (j >= 0 && j < K) guess_.col(i) = plan_.a.col(static_cast<Eigen::Index>(j));
     }
+}
+
+void Planner::replan(double t, const TaskReference& reference) {
+  shift_guess(t);
   start_.t0 = t;
+  plan_from(model_, reference, limits_, step_, optimizer_, start_, *workspace_, next_plan_);
+  install(t, t);
+}
+
+void Planner::install(double t0, double t) {
+  const int K = knots_ - 1;
   // The pull's weight in effect now (the old plan's ramp, 0 without one).
   const double from = have_plan_ ? weight_at(t) : 0.0;
   // The last plan, which the targets leave over planner_period.
   std::swap(plan_, old_plan_);
+  std::swap(plan_, next_plan_);
   t_old_ = t_plan_;
   have_old_ = have_plan_;
-  plan_from(model_, reference, limits_, step_, optimizer_, start_, *workspace_, plan_);
-  t_plan_ = t;
+  t_plan_ = t0;
+  t_switch_ = t;
   have_plan_ = plan_.q.allFinite() && plan_.v.allFinite() && plan_.a.allFinite();
   // How well the plan keeps the task: its mean cost per knot c (1: an
   // error of the completion tolerances, PlanSettings' scales, at every
@@ -100,11 +178,28 @@ void Planner::replan(double t, const TaskReference& reference) {
 }
 
 double Planner::progress(double t) const {
-  return std::clamp((t - t_plan_) / planner_.period, 0.0, 1.0);
+  return std::clamp((t - t_switch_) / planner_.period, 0.0, 1.0);
 }
 
 double Planner::weight_at(double t) const {
   return weight_from_ + progress(t) * (weight_to_ - weight_from_);
+}
+
+bool Planner::target_at(double t, double t_sample, Eigen::Ref<Vector> q, Eigen::Ref<Vector> v) {
+  if (!have_plan_) return false;
+  // From the last plan to the new one over planner_period, along a
+  // smoothstep (no jump, and no kink at either end): the targets do not
+  // jump where the new plan, starting from the state, differs from the
+  // last one.
+  const double u = have_old_ ? progress(t) : 1.0;
+  const double s = u * u * (3.0 - 2.0 * u);
+  at(plan_, t_plan_, t_sample, q, v);
+  if (s < 1.0) {
+    at(old_plan_, t_old_, t_sample, q_old_, v_old_);
+    q = s * q + (1.0 - s) * q_old_;
+    v = s * v + (1.0 - s) * v_old_;
+  }
+  return true;
 }
 
 void Planner::sample(double t) {
@@ -114,24 +209,8 @@ void Planner::sample(double t) {
     return;
   }
   targets_.weight = weight_at(t);
-  const double dt = dt_;
-  // From the last plan to the new one over planner_period, along a
-  // smoothstep (no jump, and no kink at either end): the targets do not
-  // jump where the new plan, starting from the state, differs from the
-  // last one.
-  const double u = have_old_ ? progress(t) : 1.0;
-  const double s = u * u * (3.0 - 2.0 * u);
-  for (Eigen::Index k = 1; k <= targets_.q.cols(); ++k) {
-    const double tk = t + static_cast<double>(k) * dt;
-    auto q = targets_.q.col(k - 1);
-    auto v = targets_.v.col(k - 1);
-    at(plan_, t_plan_, tk, q, v);
-    if (s < 1.0) {
-      at(old_plan_, t_old_, tk, q_old_, v_old_);
-      q = s * q + (1.0 - s) * q_old_;
-      v = s * v + (1.0 - s) * v_old_;
-    }
-  }
+  for (Eigen::Index k = 1; k <= targets_.q.cols(); ++k)
+    target_at(t, t + static_cast<double>(k) * dt_, targets_.q.col(k - 1), targets_.v.col(k - 1));
   targets_.valid = true;
 }
 

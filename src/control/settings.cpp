@@ -64,6 +64,22 @@ const char* to_string(HierarchyMode m) {
   return "?";
 }
 
+PlannerMode planner_mode_from_string(const std::string& s) {
+  if (s == "sliced") return PlannerMode::Sliced;
+  if (s == "in_step") return PlannerMode::InStep;
+  throw std::invalid_argument("expected 'sliced' or 'in_step', got '" + s + "'");
+}
+const char* to_string(PlannerMode m) { return m == PlannerMode::InStep ? "in_step" : "sliced"; }
+
+PlanStartMode plan_start_from_string(const std::string& s) {
+  if (s == "state") return PlanStartMode::State;
+  if (s == "prediction") return PlanStartMode::Prediction;
+  throw std::invalid_argument("expected 'state' or 'prediction', got '" + s + "'");
+}
+const char* to_string(PlanStartMode m) {
+  return m == PlanStartMode::State ? "state" : "prediction";
+}
+
 Preset preset_from_string(const std::string& s) {
   if (s == "default") return Preset::Default;
   if (s == "paper") return Preset::Paper;
@@ -312,6 +328,22 @@ struct SettingFieldTable {
     using S = ControllerSettings;
     return {
         choice(
+            "planner_mode", "planner", "mode", "sliced|in_step",
+            [](const S& s) -> std::string { return to_string(s.planner.mode); },
+            [](S& s, const std::string& v) { s.planner.mode = planner_mode_from_string(v); },
+            "where the planner works: in slices over the periods before its plan takes effect, "
+            "or all inside the step that is due"),
+        choice(
+            "planner_start", "planner", "start", "state|prediction",
+            [](const S& s) -> std::string { return to_string(s.planner.start); },
+            [](S& s, const std::string& v) { s.planner.start = plan_start_from_string(v); },
+            "sliced planner: a plan starts from the state when it began, or from the state "
+            "predicted at its handover"),
+        integer(
+            "planner_slice_work", "planner", "slice_work",
+            [](S& s) -> int& { return s.planner.slice_work; }, 1, 1000,
+            "sliced planner: most work per control period, in passes along the plan"),
+        choice(
             "hierarchy_mode", "hierarchy", "mode", "shifted_plan|refined|paper|high_level_only",
             [](const S& s) -> std::string { return to_string(s.hierarchy.mode); },
             [](S& s, const std::string& v) { s.hierarchy.mode = hierarchy_mode_from_string(v); },
@@ -360,6 +392,10 @@ struct SettingFieldTable {
             "margin_sigmas", "arm", "margin_sigmas",
             [](S& s) -> double& { return s.arm.margin_sigmas; }, 0, 10, "",
             "Gaussian quantile of the noise margin on the limits"),
+        real(
+            "step_budget", "deadline", "budget", [](S& s) -> double& { return s.deadline.budget; },
+            0, 1, "periods",
+            "time one step may take, fraction of dt (0 = none); beyond it the step degrades"),
     };
   }
 

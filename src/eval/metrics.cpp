@@ -24,6 +24,7 @@ Stats compute_stats(std::vector<double> v) {
   st.p75 = quantile_sorted(v, 0.75);
   st.p95 = quantile_sorted(v, 0.95);
   st.p99 = quantile_sorted(v, 0.99);
+  st.p999 = quantile_sorted(v, 0.999);
   st.max = v.back();
   double ss = 0;
   for (double x : v) ss += x * x;

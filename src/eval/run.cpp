@@ -263,6 +263,10 @@ class RunRecorder {
       ++s.fallbacks;
       ++s.fallback_reasons[static_cast<int>(out.reason)];
     }
+    s.deadline_misses += out.deadline_miss;
+    s.degraded_skipped_low_level += out.deadline == DeadlineAction::SkippedLowLevel;
+    s.degraded_last_plan += out.deadline == DeadlineAction::LastPlan;
+    s.planner_deferred += out.planner_deferred;
     s.qp_iterations_max = std::max(s.qp_iterations_max, out.qp_iterations);
     record_limits(k, st);
     record_phase(st);
@@ -342,6 +346,7 @@ class RunRecorder {
     s.dt = dt_;
     s.limits = model.limits();
     s.controller_limits = loop.controller_limits();
+    s.deadline_budget = loop.settings().deadline.budget * dt_;
     s.plant = to_string(loop.plant().kind());
     s.servo = servo_name(loop.plant().kind(), opt_.servo);
     s.disturbances = opt_.disturbances;
@@ -470,8 +475,10 @@ class RunRecorder {
     for (const Vector3* x : blocks)
       for (int i = 0; i < 3; ++i) row[c++] = (*x)[i];
     row[c++] = st.solve_us;
-    row[c++] =
-        static_cast<double>(static_cast<int>(out.status) * 100 + static_cast<int>(out.reason));
+    // 100 x status + the fallback's reason (a degraded step's DeadlineAction).
+    const int sub = out.status == ControlStatus::Degraded ? static_cast<int>(out.deadline)
+                                                          : static_cast<int>(out.reason);
+    row[c++] = static_cast<double>(static_cast<int>(out.status) * 100 + sub);
     row[c++] = held_now ? 1.0 : 0.0;
     row[c++] = tilt;
     if (torques_)

@@ -81,7 +81,7 @@ SweepResult run_sweep(const SweepOptions& o, const std::function<void(const Swee
   check_sweep(o);
   const RunOptions oracle_opt = oracle_options(o);
   SweepResult r;
-  std::vector<double> med_err, max_err, p99_us, max_us;
+  std::vector<double> med_err, max_err, p99_us, max_us, p99_ratio, max_ratio;
   for (const int i : o.indices) {
     SweepArm a{i, "arm_" + std::to_string(i), arm_of(o, i), {}, {}, {}, {}};
     const TaskSpec spec = task_of(o, a.arm);
@@ -114,6 +114,11 @@ SweepResult run_sweep(const SweepOptions& o, const std::function<void(const Swee
     max_err.push_back(s.position_error[3].max);
     p99_us.push_back(s.solve_time_us.p99);
     max_us.push_back(s.solve_time_us.max);
+    if (s.solve_time_us.median > 0) {
+      p99_ratio.push_back(s.solve_time_us.p99 / s.solve_time_us.median);
+      max_ratio.push_back(s.solve_time_us.max / s.solve_time_us.median);
+    }
+    r.deadline_misses += s.deadline_misses;
     if (on_arm) on_arm(a);
     r.arms.push_back(std::move(a));
   }
@@ -121,6 +126,8 @@ SweepResult run_sweep(const SweepOptions& o, const std::function<void(const Swee
   r.per_arm_max_error = compute_stats(max_err);
   r.per_arm_p99_us = compute_stats(p99_us);
   r.per_arm_max_us = compute_stats(max_us);
+  r.per_arm_p99_ratio = compute_stats(p99_ratio);
+  r.per_arm_max_ratio = compute_stats(max_ratio);
   std::vector<std::pair<int, double>> slow;
   for (const SweepArm& a : r.arms) slow.emplace_back(a.index, a.summary.solve_time_us.max);
   std::stable_sort(slow.begin(), slow.end(),

@@ -157,6 +157,9 @@ std::string sweep_summary_json(const SweepOptions& o, const SweepResult& r, cons
       {"timing",
        {{"per_arm_p99_us", stats3(r.per_arm_p99_us)},
         {"per_arm_max_us", stats3(r.per_arm_max_us)},
+        {"per_arm_p99_over_median", stats3(r.per_arm_p99_ratio)},
+        {"per_arm_max_over_median", stats3(r.per_arm_max_ratio)},
+        {"deadline_misses", r.deadline_misses},
         {"slowest", slowest},
         {"arms", timing}}},
   };

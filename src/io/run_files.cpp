@@ -55,7 +55,9 @@ std::string summary_json(const RunSummary& s, int indent) {
   nlohmann::json stages = nlohmann::json::object();
   for (std::size_t i = 0; i < kStageNames.size(); ++i)
     stages[kStageNames[i]] = {{"median", s.stage_time_us[i].median},
-                              {"p99", s.stage_time_us[i].p99}};
+                              {"p99", s.stage_time_us[i].p99},
+                              {"p999", s.stage_time_us[i].p999},
+                              {"max", s.stage_time_us[i].max}};
   nlohmann::json j = {
       {"robot", s.robot},
       {"dof", s.dof},
@@ -83,8 +85,17 @@ std::string summary_json(const RunSummary& s, int indent) {
       {"solve_time_us",
        {{"median", s.solve_time_us.median},
         {"p99", s.solve_time_us.p99},
+        {"p999", s.solve_time_us.p999},
         {"max", s.solve_time_us.max}}},
       {"fallbacks", s.fallbacks},
+      {"deadline_misses", s.deadline_misses},
+      {"deadline",
+       {{"budget_s", s.deadline_budget},
+        {"misses", s.deadline_misses},
+        {"degraded",
+         {{"skipped_low_level", s.degraded_skipped_low_level},
+          {"last_plan", s.degraded_last_plan}}},
+        {"planner_deferred", s.planner_deferred}}},
       {"stage_time_us", stages},
       {"fallback_reasons", reasons},
       {"qp_iterations_max", s.qp_iterations_max},

@@ -265,6 +265,15 @@ std::vector<Case> cases() {
       {"S33", "run " + kR + "--settings " + kBad + "settings_planner_acceleration_weight.yaml",
        kBad + "settings_planner_acceleration_weight.yaml:1: planner_acceleration_weight: must be "
               "in [1e-09, 1e+06], got 0"},
+      {"S34", "run " + kR + "--settings " + kBad + "settings_step_budget.yaml",
+       kBad + "settings_step_budget.yaml:2: step_budget: must be in [0, 1] periods, got 1.5"},
+      {"S35", "run " + kR + "--settings " + kBad + "settings_planner_mode.yaml",
+       kBad + "settings_planner_mode.yaml:1: planner_mode: expected 'sliced' or 'in_step'"},
+      {"S36", "run " + kR + "--settings " + kBad + "settings_planner_start.yaml",
+       kBad + "settings_planner_start.yaml:2: planner_start: expected 'state' or 'prediction'"},
+      {"S37", "run " + kR + "--settings " + kBad + "settings_planner_slice_work.yaml",
+       kBad +
+           "settings_planner_slice_work.yaml:1: planner_slice_work: must be in [1, 1000], got 0"},
       // --- flags ----------------------------------------------------------------
       // CLI11's own parse errors: the flag and a hint line.
       {"F1", "run", "--robot is required", true, false},

@@ -35,7 +35,7 @@ namespace {
 
 struct LoopCount {
   long allocations = 0;  ///< over steps 1..end (step 0 excluded)
-  int steps = 0, ok = 0;
+  int steps = 0, ok = 0, degraded = 0;
   long qp_iterations = 0;
 };
 
@@ -67,6 +67,7 @@ LoopCount run_counted(const char* robot, ControllerKind kind, QpBackend backend,
     if (k >= 1) {
       ++c.steps;
       c.ok += out.status == ControlStatus::Ok;
+      c.degraded += out.status == ControlStatus::Degraded;
       c.qp_iterations += out.qp_iterations;
     }
   }
@@ -95,7 +96,7 @@ TEST(StepAllocations, DefaultBackendEveryControllerEveryArmAllocatesNothingAfter
       EXPECT_EQ(c.steps, 3000);  // steps 1..3000 are counted
       // Every step solved (Ok = every level's QP Solved; a warm-started mpc
       // QP may need no working-set change at all, so iterations prove nothing).
-      EXPECT_EQ(c.ok, c.steps);
+      EXPECT_EQ(c.ok + c.degraded, c.steps);  // degraded: the budget, wall time
       EXPECT_EQ(c.allocations, 0) << "allocations over " << c.steps << " steps";
     }
 }
@@ -105,35 +106,50 @@ TEST(StepAllocations, ThePlannerReplansWithoutAllocatingFromItsFirstUpdate) {
   // defaults), counted from its first update(): 301 replannings (every
   // planner_period of the 30 s spiral, each an SCP of up to
   // planner_iterations interior-point subproblems), the state moved along
-  // the plan between them, on 4- to 7-DoF arms.
-  ControllerSettings settings;
-  settings.planner.horizon = 3.0;
-  for (const char* robot : {"A", "D", "panda"}) {
-    const RobotModel model = load_robot(std::string("robots/") + robot + ".yaml");
-    const JointLimits limits = controller_limits(model.limits(), settings);
-    KinematicsData kin(model);
-    compute_kinematics(model, kin, model.home(), Vector::Zero(model.nv()));
-    const TaskReference reference(load_task("tasks/spiral.yaml"), kin.p, kin.R);
-    detail::Planner planner(model, limits, settings, std::max(settings.N_h, settings.N_l));
-    ASSERT_TRUE(planner.enabled());
-    Vector q = model.home(), v = Vector::Zero(model.nv());
-    int valid = 0;
-    g_allocations = 0;
-    g_counting = true;
-    for (int k = 0; k <= 3000; ++k) {
-      planner.update(k * settings.dt, q, v, reference);
-      if (planner.targets().valid) {
-        ++valid;
-        q = planner.targets().q.col(0);
-        v = planner.targets().v.col(0);
+  // the plan between them, on 4- to 7-DoF arms; in both modes (sliced: its
+  // work() after every update(), the first plan in effect after its
+  // latency; from both starts).
+  struct Mode {
+    PlannerMode mode;
+    PlanStartMode start;
+  };
+  for (const Mode m : {Mode{PlannerMode::InStep, PlanStartMode::State},
+                       Mode{PlannerMode::Sliced, PlanStartMode::State},
+                       Mode{PlannerMode::Sliced, PlanStartMode::Prediction}})
+    for (const char* robot : {"A", "D", "panda"}) {
+      ControllerSettings settings;
+      settings.planner.horizon = 3.0;
+      settings.planner.mode = m.mode;
+      settings.planner.start = m.start;
+      const RobotModel model = load_robot(std::string("robots/") + robot + ".yaml");
+      const JointLimits limits = controller_limits(model.limits(), settings);
+      KinematicsData kin(model);
+      compute_kinematics(model, kin, model.home(), Vector::Zero(model.nv()));
+      const TaskReference reference(load_task("tasks/spiral.yaml"), kin.p, kin.R);
+      detail::Planner planner(model, limits, settings, std::max(settings.N_h, settings.N_l));
+      ASSERT_TRUE(planner.enabled());
+      Vector q = model.home(), v = Vector::Zero(model.nv());
+      int valid = 0;
+      g_allocations = 0;
+      g_counting = true;
+      for (int k = 0; k <= 3000; ++k) {
+        planner.update(k * settings.dt, q, v, reference);
+        if (planner.targets().valid) {
+          ++valid;
+          q = planner.targets().q.col(0);
+          v = planner.targets().v.col(0);
+        }
+        planner.work(reference);
       }
+      g_counting = false;
+      SCOPED_TRACE(std::string(robot) + " " + to_string(m.mode) + " " + to_string(m.start));
+      EXPECT_EQ(planner.replannings(), 301);
+      // Sliced: no plan before the first one's handover, latency() periods in.
+      const int latency = planner.latency();
+      EXPECT_EQ(latency, m.mode == PlannerMode::Sliced ? 10 : 0);
+      EXPECT_EQ(valid, 3001 - latency);
+      EXPECT_EQ(g_allocations.load(), 0) << "allocations over 3001 updates";
     }
-    g_counting = false;
-    SCOPED_TRACE(robot);
-    EXPECT_EQ(planner.replannings(), 301);
-    EXPECT_EQ(valid, 3001);
-    EXPECT_EQ(g_allocations.load(), 0) << "allocations over 3001 updates";
-  }
 }
 
 TEST(StepAllocations, ControllersWithThePlannerAllocateNothingAfterTheFirstStep) {
@@ -145,7 +161,25 @@ TEST(StepAllocations, ControllersWithThePlannerAllocateNothingAfterTheFirstStep)
       const LoopCount c = run_counted(robot, kind, kDefaultQpBackend, 1 << 30, settings);
       SCOPED_TRACE(std::string(robot) + " " + to_string(kind));
       EXPECT_EQ(c.steps, 3000);
-      EXPECT_EQ(c.ok, c.steps);
+      // Every step solved, or degraded to keep its budget (wall time: a
+      // loaded machine may make a few steps degrade).
+      EXPECT_EQ(c.ok + c.degraded, c.steps);
+      EXPECT_EQ(c.allocations, 0) << "allocations over " << c.steps << " steps";
+    }
+}
+
+TEST(StepAllocations, DegradedStepsAllocateNothing) {
+  // A budget no step keeps (1e-6 periods): the steps take the budget's
+  // paths (the last plan's command, braking, the QPs stopped at the
+  // deadline, the planner's slice deferred), 1000 steps with the planner.
+  ControllerSettings settings;
+  settings.deadline.budget = 1e-6;
+  for (const char* robot : {"D", "panda"})
+    for (ControllerKind kind : {ControllerKind::Hmpc, ControllerKind::Mpc, ControllerKind::Hqp}) {
+      const LoopCount c = run_counted(robot, kind, kDefaultQpBackend, 1001, settings);
+      SCOPED_TRACE(std::string(robot) + " " + to_string(kind));
+      EXPECT_EQ(c.steps, 1000);
+      EXPECT_GT(c.degraded, 500);
       EXPECT_EQ(c.allocations, 0) << "allocations over " << c.steps << " steps";
     }
 }
@@ -192,7 +226,7 @@ TEST(StepAllocations, QpOasesBackendAllocatesOnlyInsideTheSolver) {
                          Case{"D", ControllerKind::Hqp}}) {
     const LoopCount c = run_counted(cs.robot, cs.kind, QpBackend::QpOases, 300);
     SCOPED_TRACE(std::string(cs.robot) + " " + to_string(cs.kind));
-    EXPECT_EQ(c.ok, c.steps);
+    EXPECT_EQ(c.ok + c.degraded, c.steps);
     EXPECT_GE(c.allocations, c.steps);
     std::printf("qpOASES %s %s: %ld allocations over %d steps (%.1f per step)\n", cs.robot,
                 to_string(cs.kind), c.allocations, c.steps,

@@ -129,6 +129,36 @@ def test_settings_fields_and_validation():
                              hmpc.ControllerSettings(dt=0))
 
 
+def test_deadline_and_planner_mode_settings_round_trip(robot_d, spiral):
+    s = hmpc.ControllerSettings(step_budget=0.25, planner_mode="in_step",
+                                planner_start="prediction", planner_slice_work=3)
+    s.validate()
+    assert (s.step_budget, s.planner_mode, s.planner_start, s.planner_slice_work) == (
+        0.25, "in_step", "prediction", 3)
+    d = hmpc.ControllerSettings()
+    assert (d.step_budget, d.planner_mode, d.planner_start) == (0.5, "sliced", "state")
+    assert d.priority_mode == hmpc.PriorityMode.inequality  # untouched by the others
+    back = hmpc.parse_controller_settings(
+        "step_budget: 0.25\nplanner_mode: in_step\nplanner_start: prediction\n")
+    assert (back.step_budget, back.planner_mode, back.planner_start) == (
+        0.25, "in_step", "prediction")
+    with pytest.raises(ValueError, match="planner_mode"):
+        hmpc.ControllerSettings(planner_mode="threaded")
+    with pytest.raises(TypeError, match="planner_start: expected str"):
+        hmpc.ControllerSettings(planner_start=1)
+    with pytest.raises(ValueError, match=r"step_budget must be in \[0, 1\]"):
+        hmpc.ControllerSettings(step_budget=2.0).validate()
+    # A budget no step keeps: the step degrades and says so.
+    c = hmpc.make_controller("hmpc", robot_d, hmpc.ControllerSettings(step_budget=1e-6))
+    ref = hmpc.home_anchored_reference(robot_d, spiral)
+    statuses = []
+    for k in range(5):
+        _, status = c.step(0.01 * k, robot_d.home, np.zeros(6), ref)
+        assert c.deadline_miss
+        statuses.append((status, c.deadline))
+    assert (hmpc.ControlStatus.degraded, hmpc.DeadlineAction.last_plan) in statuses
+
+
 def test_names_or_enums_everywhere(robot_d):
     for kind in ("hmpc", "mpc", "hqp", hmpc.ControllerKind.mpc):
         c = hmpc.make_controller(kind, robot_d)

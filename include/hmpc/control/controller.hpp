@@ -34,6 +34,10 @@ enum class ControlStatus {
   Fallback,       ///< a fallback command was applied (see FallbackReason)
   RejectedState,  ///< t outside the accepted span (accepts_step_time), or the measured
                   ///< state non-finite or wrong-sized: zero command
+  /// The step's time budget (DeadlineSettings::budget) would have been
+  /// exceeded: a reduced command was applied (ControlOutput::deadline says
+  /// which), inside the same viable bounds as every command.
+  Degraded,
 };
 const char* to_string(ControlStatus s);
 
@@ -48,12 +52,30 @@ enum class FallbackReason {
 };
 const char* to_string(FallbackReason r);
 
+/// What a step left out to keep its time budget (DeadlineSettings::budget;
+/// docs/performance.md, "Execution model"). Decided before each part from
+/// the time spent so far and a decaying maximum of that part's own
+/// measured times; a QP that reaches the budget's end stops there.
+enum class DeadlineAction {
+  None,
+  /// The low level was not solved (or stopped at the budget): the command
+  /// is the high-priority answer's first input (hmpc: the refinement's or
+  /// the high level's), which keeps the primary task.
+  SkippedLowLevel,
+  /// No level was solved (or the first one stopped at the budget): the
+  /// command is the last solved step's predicted input for this period
+  /// (its plan shifted by the periods since), or braking without one.
+  LastPlan,
+};
+const char* to_string(DeadlineAction a);
+
 /// Wall-clock time of one step() by stage, microseconds (steady_clock).
 /// Stages as in the file comment; work is counted where it runs:
 ///  - nominal: hmpc's high level (build, solve, rollout) or the plan shift;
 ///    mpc's one QP (build, solve); hqp's high level;
-///  - planning: the planner's update (a replanning every planner_period;
-///    0 when the planner is off);
+///  - planning: the planner's update before the levels (its targets; with
+///    PlannerMode::InStep a replanning every planner_period) and its slice
+///    after the command (PlannerMode::Sliced); 0 when the planner is off;
 ///  - linearisation: the measured state's validation and kinematics, the
 ///    model along the nominal trajectory and its condensed prediction;
 ///  - priority: the refinement (build, solve; and the high level when the
@@ -88,6 +110,14 @@ struct ControlOutput {
   QpStatus high_status = QpStatus::NotSetup;
   QpStatus low_status = QpStatus::NotSetup;  ///< NotSetup for `mpc` (single level)
   StepTimings timings;                       ///< of this step, us
+  /// What the step left out to keep its budget (None unless status is
+  /// Degraded).
+  DeadlineAction deadline = DeadlineAction::None;
+  /// The step took longer than its budget (DeadlineSettings::budget > 0),
+  /// measured over the whole call (timings.total).
+  bool deadline_miss = false;
+  /// The planner's slice was left for a later period to keep the budget.
+  bool planner_deferred = false;
 };
 
 /// The times step() accepts, s. |t| <= kMaxStepTime, so that t + k dt keeps

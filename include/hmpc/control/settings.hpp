@@ -168,6 +168,45 @@ struct LimitMarginSettings {
   double lookahead = 1.0;
 };
 
+/// Where and when the planner's work runs (PlannerSettings::mode;
+/// docs/performance.md, "Execution model").
+enum class PlannerMode {
+  /// Default. A replanning's work is cut into slices of at most
+  /// PlannerSettings::slice_work units, one slice in each control period
+  /// (after that period's command), over L = round(period / dt) periods.
+  /// The plan starts from PlannerSettings::start (the state of the step
+  /// that began it, by default) and takes effect whole L periods after it
+  /// began, at the step that begins the next one, whether or not it has
+  /// converged (an unfinished one is its last accepted iterate). The latency is counted
+  /// in periods, not in wall time: a run is deterministic.
+  Sliced,
+  /// The whole replanning inside the step that is due, from that step's
+  /// state: that step takes the replanning's milliseconds.
+  InStep,
+};
+/// "sliced" | "in_step"; throws std::invalid_argument otherwise.
+PlannerMode planner_mode_from_string(const std::string& s);
+const char* to_string(PlannerMode m);
+
+/// What a PlannerMode::Sliced replanning starts from (PlannerSettings::
+/// start; docs/performance.md, "Execution model").
+enum class PlanStartMode {
+  /// The prediction of the state at the plan's handover, L periods after
+  /// it begins: the plan in effect sampled there (the state the levels are
+  /// pulled toward then), its knots timed from the handover. Without a
+  /// plan in effect, the state at its begin. Kept fewer random arms than
+  /// State (docs/decisions.md, "A sliced plan started from the predicted
+  /// state").
+  Prediction,
+  /// Default. The state of the step that began it, clipped into the
+  /// limits, its knots timed from that step: at its handover the plan is L
+  /// periods old.
+  State,
+};
+/// "prediction" | "state"; throws std::invalid_argument otherwise.
+PlanStartMode plan_start_from_string(const std::string& s);
+const char* to_string(PlanStartMode m);
+
 /// The planner (docs/formulation.md, "Planner"). When on (horizon > 0),
 /// every `period` the controller plans the joint motion over the next
 /// `horizon` seconds from the state it controls: sequential convex
@@ -219,6 +258,17 @@ struct PlannerSettings {
   /// and the pull passes them to the arm. The oracle's own weight
   /// (PlanSettings) is far smaller.
   double acceleration_weight = 1e-3;
+  /// Where its work runs (PlannerMode).
+  PlannerMode mode = PlannerMode::Sliced;
+  /// What a sliced replanning starts from (PlanStartMode).
+  PlanStartMode start = PlanStartMode::State;
+  /// PlannerMode::Sliced: the most work of one control period's slice, in
+  /// units of one pass along the plan's knots (an evaluation of the
+  /// residuals, the build of a subproblem, or one of its interior-point
+  /// iterations), in [1, 1000]. A replanning has L = round(period / dt)
+  /// slices: one that needs more than L slice_work units is handed over
+  /// unfinished.
+  int slice_work = 8;
 };
 
 /// How the levels are ordered and how the low level keeps the high level's
@@ -266,6 +316,17 @@ struct ArmInterfaceSettings {
   double margin_sigmas = 4.5;
 };
 
+/// The step's time budget (docs/performance.md, "Execution model").
+struct DeadlineSettings {
+  /// Wall time one step() may take, a fraction of dt, in [0, 1]; 0 = no
+  /// budget. A step that would exceed it degrades (ControlStatus::Degraded,
+  /// DeadlineAction): it skips the low level, or every level, or defers the
+  /// planner's slice, from its own measured stage times; a step that took
+  /// longer all the same is reported (ControlOutput::deadline_miss). The
+  /// rest of the period is the caller's (measurement, the arm's interface).
+  double budget = 0.5;
+};
+
 /// Every level's QP solver.
 struct QpLoopSettings {
   /// QpSettings::max_iterations of every level's solver (dual active set:
@@ -295,6 +356,7 @@ struct ControllerSettings {
   PlannerSettings planner;
   HierarchySettings hierarchy;
   ArmInterfaceSettings arm;
+  DeadlineSettings deadline;
   QpLoopSettings qp;
 
   /// Throws std::invalid_argument when a field is out of its range

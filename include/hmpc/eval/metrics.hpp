@@ -9,7 +9,7 @@ namespace hmpc {
 /// between order statistics (numpy's default). Whiskers: the most extreme
 /// samples within 1.5 IQR of the quartiles; outliers: samples beyond them.
 struct Stats {
-  double median = 0, p25 = 0, p75 = 0, p95 = 0, p99 = 0, max = 0, rms = 0;
+  double median = 0, p25 = 0, p75 = 0, p95 = 0, p99 = 0, p999 = 0, max = 0, rms = 0;
   double whisker_low = 0, whisker_high = 0;
   int outliers = 0;
   int count = 0;

@@ -254,6 +254,14 @@ struct RunSummary {
   std::array<Stats, 6> stage_time_us;
   int fallbacks = 0;
   std::array<int, static_cast<int>(FallbackReason::Count)> fallback_reasons{};
+  /// The step's time budget (DeadlineSettings::budget, s; 0: none), the
+  /// steps whose own measured time exceeded it (ControlOutput::
+  /// deadline_miss), those that degraded to keep it (ControlStatus::
+  /// Degraded) by DeadlineAction, and the planner slices deferred.
+  double deadline_budget = 0;
+  int deadline_misses = 0;
+  int degraded_skipped_low_level = 0, degraded_last_plan = 0;
+  int planner_deferred = 0;
   /// RunOptions::replay_oracle: how its plan was found (summary.json "oracle").
   std::optional<PlanInfo> oracle;
   int qp_iterations_max = 0;

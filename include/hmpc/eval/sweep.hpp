@@ -63,6 +63,11 @@ struct SweepResult {
   /// Over the arms: each arm's median and max position error norm (m), its
   /// solve time's p99 and max (us; wall clock).
   Stats per_arm_median_error, per_arm_max_error, per_arm_p99_us, per_arm_max_us;
+  /// Over the arms: each arm's step-time p99 and max divided by its own
+  /// median (how far its worst steps lie above its typical one), and its
+  /// deadline misses (RunSummary::deadline_misses), summed.
+  Stats per_arm_p99_ratio, per_arm_max_ratio;
+  long long deadline_misses = 0;
   /// The arms of the slowest single steps, slowest first (at most 5): index, us.
   std::vector<std::pair<int, double>> slowest;
   bool interrupted = false;  ///< RunOptions::stop ended it: `arms` holds the arms done

@@ -7,7 +7,9 @@
 #include <cmath>
 #include <random>
 #include <set>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "hmpc/control/settings.hpp"
 #include "hmpc/io/settings_file.hpp"
@@ -37,8 +39,10 @@ TEST(SettingFields, EveryKeyIsUniqueAndFound) {
     EXPECT_EQ(find_setting_field(f.key), &f);
     EXPECT_NE(std::string(f.summary), "") << f.key;
   }
-  // Every member of every component: 3 top-level + 6 + 5 + 3 + 8 + 4 + 6 + 2.
-  EXPECT_EQ(keys.size(), 37u);
+  // Every member of every component: 3 top-level + 6 (task) + 5
+  // (regularisation) + 3 (limit margin) + 11 (planner) + 4 (hierarchy) + 6
+  // (arm) + 1 (deadline) + 2 (qp).
+  EXPECT_EQ(keys.size(), 41u);
   EXPECT_EQ(find_setting_field("no_such_key"), nullptr);
 }
 
@@ -106,12 +110,19 @@ TEST(SettingFields, WriterAndReaderAreInverse) {
         case SettingField::Type::Boolean:
           f.set_number(s, static_cast<double>(rng() % 2));
           break;
-        case SettingField::Type::Choice:
-          if (std::string(f.key) == "hierarchy_mode")
+        case SettingField::Type::Choice: {
+          // Any of its names; the hierarchy's other modes change the rules
+          // between fields (the paper's, the high level alone).
+          if (std::string(f.key) == "hierarchy_mode") {
             f.set_choice(s, rng() % 2 ? "refined" : "shifted_plan");
-          else
-            f.set_choice(s, rng() % 2 ? "inequality" : "equality");
+            break;
+          }
+          std::vector<std::string> names;
+          std::stringstream list(f.choices);
+          for (std::string n; std::getline(list, n, '|');) names.push_back(n);
+          f.set_choice(s, names[rng() % names.size()]);
           break;
+        }
       }
     }
     try {

@@ -1,0 +1,1 @@
+planner_slice_work: 0

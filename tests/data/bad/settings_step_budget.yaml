@@ -1,0 +1,2 @@
+dt: 0.01
+step_budget: 1.5
