@@ -475,12 +475,15 @@ class Pane {
       const eo = this.eo;
       this.hEo.textContent = "|e_o| = " + Math.hypot(eo[3 * k], eo[3 * k + 1], eo[3 * k + 2]).toFixed(3) + " deg";
     }
-    // The status column: 100 x ControlStatus + FallbackReason.
+    // The status column: 100 x ControlStatus + FallbackReason (a degraded
+    // step's DeadlineAction).
     const code = Math.floor(this.status[k] / 100), reason = this.status[k] % 100;
     this.hSt.className = "st s" + code;
     const names = this.replay.meta.status_names, reasons = this.replay.meta.reason_names;
     let st = "status: " + (names[code] || String(code)).replace("_", " ");
     if (code === 1) st += " (" + (reasons[reason] || reason) + ")";
+    const actions = this.replay.meta.deadline_names || [];
+    if (code === 3) st += " (" + (actions[reason] || reason).replace(/_/g, " ") + ")";
     this.hSt.textContent = st;
     const ph = this.phase[k];
     this.hPhase.textContent = run.phases.length

@@ -66,6 +66,9 @@ FK_WARN_M = 1e-3
 STATUS_NAMES = {0: "ok", 1: "fallback", 2: "rejected_state", 3: "degraded"}
 REASON_NAMES = ["none", "qp_max_iterations", "qp_infeasible", "qp_numerical_error",
                 "non_finite_command", "state_out_of_limits"]
+# A degraded step's hmpc::DeadlineAction.
+DEADLINE_NAMES = ["none", "skipped_low_level", "last_plan"]
+
 
 class ViewError(ValueError):
     """A run directory or robot description that cannot be replayed: `file`
@@ -1011,6 +1014,7 @@ def build_page_data(vs: ViewSet, scene: RobotScene) -> tuple:
         "mesh_colour": MESH_COLOUR, "bounds": [lo.tolist(), hi.tolist()],
         "notes": vs.notes + scene.notes, "warnings": warnings, "triangles": scene.triangles,
         "status_names": STATUS_NAMES, "reason_names": REASON_NAMES,
+        "deadline_names": DEADLINE_NAMES,
     }
     return meta, blob
 

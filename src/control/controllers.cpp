@@ -142,6 +142,7 @@ class ControllerBase : public Controller {
     const int N_max = std::max(settings.N_h, settings.N_l);
     planner_ = std::make_unique<detail::Planner>(model, limits_, settings, N_max);
     budget_us_ = settings.deadline.budget * settings.dt * 1e6;
+    keep_us_ = settings.deadline.degrade ? budget_us_ : 0.0;
     last_plan_ = Vector::Zero(N_max * nv);
   }
 
@@ -288,10 +289,11 @@ class ControllerBase : public Controller {
   virtual void reset_levels() noexcept = 0;
 
   // --- The time budget (DeadlineSettings; docs/performance.md, "Execution
-  // model"). A part is begun only when the time spent so far plus its
-  // expected cost fits in the budget; a QP that reaches the budget's end
-  // (less the command's cost) stops there. Deterministic while no step
-  // degrades.
+  // model"). With DeadlineSettings::degrade, a part is begun only when
+  // the time spent so far plus its expected cost fits in the budget, and a
+  // QP that reaches the budget's end (less the command's cost) stops
+  // there: deterministic while no step degrades. Without it nothing here
+  // changes a step (keep_us_ 0); misses are counted either way.
 
   /// A part's expected cost (us): a running mean m and mean absolute
   /// deviation d of its measured times, value m + 4 d. A sample beyond m +
@@ -322,7 +324,7 @@ class ControllerBase : public Controller {
   /// it is: one slow sample (a cold first step, a preempted one) does not
   /// keep it out for good, it is tried again within some tens of steps.
   bool fits(PartCost& cost, const StageClock& clock) const noexcept {
-    if (budget_us_ <= 0 || clock.elapsed() + cost.value() <= budget_us_) return true;
+    if (keep_us_ <= 0 || clock.elapsed() + cost.value() <= keep_us_) return true;
     cost.mean *= 1.0 - kCostRate;
     cost.dev *= 1.0 - kCostRate;
     return false;
@@ -331,12 +333,12 @@ class ControllerBase : public Controller {
   /// The time every QP of this step must end by: the budget's end less the
   /// command's cost (time_point::max() without a budget).
   std::chrono::steady_clock::time_point qp_deadline(const StageClock& clock) const noexcept {
-    if (budget_us_ <= 0) return std::chrono::steady_clock::time_point::max();
-    return clock.after(budget_us_ - cost_command_.value());
+    if (keep_us_ <= 0) return std::chrono::steady_clock::time_point::max();
+    return clock.after(keep_us_ - cost_command_.value());
   }
   /// Whether a level's solve that ended MaxIterations ran out of time.
   bool out_of_time(const StageClock& clock) const noexcept {
-    return budget_us_ > 0 && clock.elapsed() + cost_command_.value() >= budget_us_;
+    return keep_us_ > 0 && clock.elapsed() + cost_command_.value() >= keep_us_;
   }
   /// The solution whose first input this step applies (n = N nv of its
   /// level, rad/s^2): the plan a later step degraded to LastPlan follows.
@@ -370,6 +372,7 @@ class ControllerBase : public Controller {
   }
 
   double budget_us_ = 0.0;  // DeadlineSettings::budget dt, us; 0: none
+  double keep_us_ = 0.0;    // the budget the step keeps (DeadlineSettings::degrade), us; 0: none
   // Expected costs: the levels (from the first stage to the command), the
   // low level's stage, the command stage, the planner's slice.
   PartCost cost_levels_, cost_low_, cost_command_, cost_slice_;

@@ -395,7 +395,10 @@ struct SettingFieldTable {
         real(
             "step_budget", "deadline", "budget", [](S& s) -> double& { return s.deadline.budget; },
             0, 1, "periods",
-            "time one step may take, fraction of dt (0 = none); beyond it the step degrades"),
+            "time one step may take, fraction of dt (0 = none); longer steps are counted"),
+        boolean(
+            "step_degrade", "deadline", "degrade", [](S& s) -> bool& { return s.deadline.degrade; },
+            "keep step_budget: degrade a step that would exceed it (reads the clock)"),
     };
   }
 

@@ -117,8 +117,8 @@ TEST(SlicedPlan, BeginAdvanceGivesPlanFromBitForBitHoweverTheWorkIsSplit) {
 // PlannerMode::Sliced counts the planner's latency in periods, not in wall
 // time: the same run twice gives the same log (every column but the step's
 // wall time). Without a budget, so that no decision depends on the clock
-// (with one, only a step that degrades or defers could differ, and the
-// summary counts those).
+// (with DeadlineSettings::degrade, only a step that degrades or defers
+// could differ, and the summary counts those).
 TEST(SlicedPlan, TheSameRunTwiceGivesTheSameLog) {
   const RobotModel model = load_robot("robots/D.yaml");
   const TaskSpec task = short_spiral(6.0);
@@ -128,7 +128,7 @@ TEST(SlicedPlan, TheSameRunTwiceGivesTheSameLog) {
     ASSERT_EQ(opt.settings.planner.mode, PlannerMode::Sliced);  // the default
     ASSERT_GT(opt.settings.planner.horizon, 0.0);
     opt.settings.planner.start = start;
-    opt.settings.deadline.budget = 0.0;
+    ASSERT_FALSE(opt.settings.deadline.degrade);  // the default: nothing reads the clock
     const RunResult a = run_closed_loop(model, task, opt);
     const RunResult b = run_closed_loop(model, task, opt);
     ASSERT_EQ(a.log.columns, b.log.columns);
@@ -143,7 +143,8 @@ TEST(SlicedPlan, TheSameRunTwiceGivesTheSameLog) {
     }
     EXPECT_GT(compared, 10);
     EXPECT_TRUE(a.summary.completed);
-    EXPECT_EQ(a.summary.deadline_misses, 0);  // no budget: nothing to miss
+    EXPECT_EQ(a.summary.degraded_skipped_low_level + a.summary.degraded_last_plan, 0);
+    EXPECT_EQ(a.summary.planner_deferred, 0);
   }
 }
 
@@ -160,6 +161,7 @@ TEST(Deadline, ABudgetNoStepCanKeepDegradesInsideTheLimitsAndIsCounted) {
     RunOptions opt;
     opt.controller = kind;
     opt.settings.deadline.budget = 1e-6;
+    opt.settings.deadline.degrade = true;
     const RunResult r = run_closed_loop(model, task, opt);
     const RunSummary& s = r.summary;
     EXPECT_TRUE(s.ran_to_end);
@@ -195,6 +197,7 @@ TEST(Deadline, EachStepReportsItsMissAndWhatItLeftOut) {
     SCOPED_TRACE(budget);
     ControllerSettings s;
     s.deadline.budget = budget;
+    s.deadline.degrade = true;
     auto c = make_controller(ControllerKind::Hmpc, model, s);
     ControlOutput out;
     out.qddot = Vector::Zero(model.nv());
@@ -266,6 +269,7 @@ TEST(Deadline, TheShipped1kHzSettingsCompleteOnTheMujocoPlant) {
   ASSERT_GT(s.planner.horizon, 0.0);
   ASSERT_EQ(s.planner.mode, PlannerMode::Sliced);
   ASSERT_DOUBLE_EQ(s.deadline.budget, 0.5);
+  ASSERT_TRUE(s.deadline.degrade);
   const TaskSpec task = short_spiral(3.0);
   for (const char* robot : {"D", "panda"}) {
     SCOPED_TRACE(robot);

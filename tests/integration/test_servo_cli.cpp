@@ -58,11 +58,14 @@ std::vector<std::string> log_without_wall_time(const fs::path& file) {
   return rows;
 }
 
-/// summary.json as written, less its wall times.
+/// summary.json as written, less its wall times (the steps over the
+/// budget among them).
 std::string summary_without_wall_time(const fs::path& file) {
   nlohmann::json j = nlohmann::json::parse(read(file));
   j.erase("solve_time_us");
   j.erase("stage_time_us");
+  j.erase("deadline_misses");
+  if (j.contains("deadline")) j["deadline"].erase("misses");
   return j.dump(2);
 }
 

@@ -174,6 +174,7 @@ TEST(StepAllocations, DegradedStepsAllocateNothing) {
   // deadline, the planner's slice deferred), 1000 steps with the planner.
   ControllerSettings settings;
   settings.deadline.budget = 1e-6;
+  settings.deadline.degrade = true;
   for (const char* robot : {"D", "panda"})
     for (ControllerKind kind : {ControllerKind::Hmpc, ControllerKind::Mpc, ControllerKind::Hqp}) {
       const LoopCount c = run_counted(robot, kind, kDefaultQpBackend, 1001, settings);

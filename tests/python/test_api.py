@@ -136,7 +136,8 @@ def test_deadline_and_planner_mode_settings_round_trip(robot_d, spiral):
     assert (s.step_budget, s.planner_mode, s.planner_start, s.planner_slice_work) == (
         0.25, "in_step", "prediction", 3)
     d = hmpc.ControllerSettings()
-    assert (d.step_budget, d.planner_mode, d.planner_start) == (0.5, "sliced", "state")
+    assert (d.step_budget, d.step_degrade, d.planner_mode, d.planner_start) == (
+        0.5, False, "sliced", "state")
     assert d.priority_mode == hmpc.PriorityMode.inequality  # untouched by the others
     back = hmpc.parse_controller_settings(
         "step_budget: 0.25\nplanner_mode: in_step\nplanner_start: prediction\n")
@@ -149,7 +150,7 @@ def test_deadline_and_planner_mode_settings_round_trip(robot_d, spiral):
     with pytest.raises(ValueError, match=r"step_budget must be in \[0, 1\]"):
         hmpc.ControllerSettings(step_budget=2.0).validate()
     # A budget no step keeps: the step degrades and says so.
-    c = hmpc.make_controller("hmpc", robot_d, hmpc.ControllerSettings(step_budget=1e-6))
+    c = hmpc.make_controller("hmpc", robot_d, hmpc.ControllerSettings(step_budget=1e-6, step_degrade=True))
     ref = hmpc.home_anchored_reference(robot_d, spiral)
     statuses = []
     for k in range(5):

@@ -10,12 +10,17 @@ import pytest
 
 import hmpc
 
-# Wall-clock figures: the only ones two runs of the same loop may differ in.
-TIMING_KEYS = {"solve_time_us", "stage_time_us"}
+# Wall-clock figures: the only ones two runs of the same loop may differ in
+# (the steps over the budget too; with step_degrade false, the default, what
+# the steps do is not).
+TIMING_KEYS = {"solve_time_us", "stage_time_us", "deadline_misses"}
 
 
 def without_timings(summary):
-    return {k: v for k, v in summary.items() if k not in TIMING_KEYS}
+    out = {k: v for k, v in summary.items() if k not in TIMING_KEYS}
+    if "deadline" in out:
+        out["deadline"] = {k: v for k, v in out["deadline"].items() if k != "misses"}
+    return out
 
 
 @pytest.mark.parametrize("plant, flags, options", [

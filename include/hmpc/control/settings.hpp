@@ -319,12 +319,18 @@ struct ArmInterfaceSettings {
 /// The step's time budget (docs/performance.md, "Execution model").
 struct DeadlineSettings {
   /// Wall time one step() may take, a fraction of dt, in [0, 1]; 0 = no
-  /// budget. A step that would exceed it degrades (ControlStatus::Degraded,
-  /// DeadlineAction): it skips the low level, or every level, or defers the
-  /// planner's slice, from its own measured stage times; a step that took
-  /// longer all the same is reported (ControlOutput::deadline_miss). The
-  /// rest of the period is the caller's (measurement, the arm's interface).
+  /// budget. A step that took longer is reported
+  /// (ControlOutput::deadline_miss). The rest of the period is the
+  /// caller's (measurement, the arm's interface).
   double budget = 0.5;
+  /// Keep the budget: a step that would exceed it degrades
+  /// (ControlStatus::Degraded, DeadlineAction), skipping the low level, or
+  /// every level, or deferring the planner's slice, from its own measured
+  /// stage times, and its QPs stop at the budget's end. These decisions
+  /// read the clock, so a run with them is reproducible only while no step
+  /// degrades; false (the default: simulation, tests, benchmarks) counts
+  /// the misses and changes nothing, so that every run is reproducible.
+  bool degrade = false;
 };
 
 /// Every level's QP solver.

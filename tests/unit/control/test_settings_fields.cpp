@@ -41,8 +41,8 @@ TEST(SettingFields, EveryKeyIsUniqueAndFound) {
   }
   // Every member of every component: 3 top-level + 6 (task) + 5
   // (regularisation) + 3 (limit margin) + 11 (planner) + 4 (hierarchy) + 6
-  // (arm) + 1 (deadline) + 2 (qp).
-  EXPECT_EQ(keys.size(), 41u);
+  // (arm) + 2 (deadline) + 2 (qp).
+  EXPECT_EQ(keys.size(), 42u);
   EXPECT_EQ(find_setting_field("no_such_key"), nullptr);
 }
 
