@@ -108,3 +108,9 @@ foreach(step install paths consumer cli)
     set_tests_properties(install_${step} PROPERTIES FIXTURES_REQUIRED hmpc_installed)
   endif()
 endforeach()
+
+# hmpc design's Python tests (tests/design/design_tests.cmake); not under the
+# sanitizers, which instrument no Python.
+if(NOT HMPC_SANITIZE)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/design/design_tests.cmake)
+endif()
