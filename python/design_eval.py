@@ -1,6 +1,7 @@
 """One evaluation of `hmpc design` (docs/design.md, "Objective"): build a
 candidate arm, check it, run it on every task at every speed with `hmpc run`
-(hmpc, and the oracle for its bound), and return the measured terms.
+(hmpc; the oracle for its bound where hmpc completed), and return the
+measured terms.
 
 `evaluate(job)` is the function the engines map (design_engine.py); a job is
 a plain dict (picklable, no shared files needed: the task files travel as
@@ -162,13 +163,17 @@ def evaluate(job):
                     continue
                 base = [hmpc, "run", "--robot", str(robot), "--task", str(task_file),
                         "--speed", repr(float(speed))]
-                m = {}
+                m, secs = {}, {}
                 for controller in ("hmpc", "oracle"):
+                    if controller == "oracle" and not m["hmpc"]["completed"]:
+                        break  # the oracle's bound only where hmpc completed (objective, G)
                     out = tmp / f"run_{t}_{speed}_{controller}"
                     argv = base + ["--controller", controller, "--out", str(out)]
                     if controller == "hmpc":
                         argv += ["--plant", job["plant"]] + (["--servo", job["servo"]] if job.get("servo") else [])
+                    t0 = time.perf_counter()
                     rc, _, err = _run(argv)
+                    secs[controller] = time.perf_counter() - t0
                     if rc == 2:
                         return dict(result, status="rejected",
                                     reason=f"hmpc run ({controller}, {task['name']} x{speed:g}) refused it: "
@@ -181,8 +186,9 @@ def evaluate(job):
                 failed = not h["completed"]
                 result["runs"].append({"task": task["name"], "speed": float(speed), "skipped": False,
                                        "completed": h["completed"], "error": h["error"],
-                                       "oracle_error": m["oracle"]["error"],
-                                       "oracle_completed": m["oracle"]["completed"],
+                                       "oracle_error": m["oracle"]["error"] if "oracle" in m else None,
+                                       "oracle_completed": m["oracle"]["completed"] if "oracle" in m else None,
+                                       "seconds_hmpc": secs["hmpc"], "seconds_oracle": secs.get("oracle"),
                                        "position_margin": h["position_margin"],
                                        "velocity_use": h["velocity_use"],
                                        "torque_ratio": h["torque_ratio"] if job["plant"] == "mujoco" else None,

@@ -10,8 +10,11 @@ per task and speed, R runs):
           max_high_position_error_m / 0.01 m and
           max_high_orientation_error_rad / 0.1 rad (the completion
           statistic: <= 1 when completed), capped at 10;
-  G_r     the gap to the oracle: max(0, E_r - the oracle's E_r), capped at 10
-          (the oracle plans on the kinematic plant, docs/oracle.md);
+  G_r     the gap to the oracle: max(0, E_r - the oracle's E_r) on a run hmpc
+          completed (the oracle plans on the kinematic plant, docs/oracle.md);
+          0 on a run hmpc failed, where the oracle is not run: its plan for
+          an arm that cannot follow the task costs about ten feasible ones,
+          and the failure already costs 30;
   L_r     distance to limits, as use: (1 - 2 m_r + u_r) / 2 with m_r the
           smallest position margin of any joint over the run, as a fraction
           of its range (0.5 = always mid-range), and u_r the largest
@@ -62,7 +65,8 @@ def score(result, totals, holdings, plant):
     ran = [r for r in runs if not r.get("skipped")]
     skipped = len(runs) - len(ran)
     E = [min(r["error"], TERM_CAP) for r in ran] + [TERM_CAP] * skipped
-    G = [min(max(0.0, r["error"] - r["oracle_error"]), TERM_CAP) for r in ran] + [0.0] * skipped
+    G = [min(max(0.0, r["error"] - r["oracle_error"]), TERM_CAP) if r["oracle_error"] is not None else 0.0
+         for r in ran] + [0.0] * skipped
     L = [min((1 - 2 * r["position_margin"] + r["velocity_use"]) / 2, LIMIT_CAP) for r in ran] \
         + [LIMIT_CAP] * skipped
     T = 0.0

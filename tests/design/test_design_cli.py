@@ -6,6 +6,8 @@ import signal
 import subprocess
 import time
 import unittest
+
+import psutil
 from pathlib import Path
 
 from design_common import CATALOGUE, HMPC, ROOT, short_task, temp_dir
@@ -16,10 +18,12 @@ def design(*args, **kw):
 
 
 class Cli(unittest.TestCase):
-    def tiny(self, d, *extra):
-        return ["--task", short_task(d), "--speeds", "1,3", "--modules", CATALOGUE, "--dof", "4..5",
-                "--budget", "4", "--seed", "2", "--population", "4", "--workers", "2",
-                "--out", str(Path(d) / "out"), *extra]
+    def tiny(self, d, *extra, **flags):
+        """A tiny search's flags; keyword arguments replace one (budget="40")."""
+        f = {"task": short_task(d), "speeds": "1,3", "modules": CATALOGUE, "dof": "4..5", "budget": "4",
+             "seed": "2", "population": "4", "workers": "2", "out": str(Path(d) / "out")}
+        f.update(flags)
+        return [x for k, v in f.items() for x in (f"--{k}", v)] + list(extra)
 
     def test_help_lists_the_flags(self):
         p = design("--help")
@@ -61,7 +65,9 @@ class Cli(unittest.TestCase):
         p = design(*args)
         self.assertEqual(p.returncode, 2, p.stdout + p.stderr)
         lines = [l for l in p.stderr.splitlines() if l.strip()]
-        self.assertEqual(len(lines), 1, p.stderr)
+        # One line; a flag the command line parser refuses gets hmpc's usual hint after it.
+        self.assertEqual(len([l for l in lines if l != "Run with --help for more information."]), 1,
+                         p.stderr)
         for e in expect:
             self.assertIn(e, lines[0])
         return lines[0]
@@ -70,26 +76,22 @@ class Cli(unittest.TestCase):
         d = temp_dir(self)
         cat = Path(d) / "it's a \"cat\".yaml"
         cat.write_text("modules:\n  yaw: {count: -2, mass: 4, cost: 1}\n")
-        args = self.tiny(d)
-        i = args.index("--modules") + 1
-        self.refused(args[:i] + [str(cat)] + args[i + 1:], str(cat) + ":2", "modules.yaw.count")
+        self.refused(self.tiny(d, modules=str(cat)), str(cat) + ":2", "modules.yaw.count")
         cat.write_text("modules:\n  wrist: {count: 2, mass: 4, cost: 1}\n")
-        self.refused(args[:i] + [str(cat)] + args[i + 1:], "modules.wrist", "unknown key")
+        self.refused(self.tiny(d, modules=str(cat)), "modules.wrist", "unknown key")
         cat.write_text("modules:\n  yaw: {count: 2, mass: 4, cost: 1}\n")
-        self.refused(args[:i] + [str(cat)] + args[i + 1:], "--dof asks for at least 4")
-        b = args.index("--budget") + 1
-        self.refused(args[:b] + ["1000000000000"] + args[b + 1:], "--budget")
-        self.refused(args[:b] + ["lots"] + args[b + 1:], "--budget")
-        self.refused(args + ["--dof", "6..3"], "--dof")
-        self.refused(args + ["--speeds", "1,0"], "--speeds")
-        self.refused(args + ["--engine", "spark"], "--engine")
-        t = args.index("--task") + 1
-        self.refused(args[:t] + [str(Path(d) / "none.yaml")] + args[t + 1:], "none.yaml", "does not exist")
+        self.refused(self.tiny(d, modules=str(cat)), "--dof asks for at least 4")
+        self.refused(self.tiny(d, budget="1000000000000"), "--budget")
+        self.refused(self.tiny(d, budget="lots"), "--budget")
+        self.refused(self.tiny(d, dof="6..3"), "--dof")
+        self.refused(self.tiny(d, speeds="1,0"), "--speeds")
+        self.refused(self.tiny(d, engine="spark"), "--engine")
+        self.refused(self.tiny(d, task=str(Path(d) / "none.yaml")), "none.yaml", "does not exist")
         bad_task = Path(d) / "bad task.yaml"
         bad_task.write_text("name: x\nspiral: {radius: -1, pitch: 0, turns: 1, duration: 2}\n")
-        self.refused(args[:t] + [str(bad_task)] + args[t + 1:], "bad task.yaml", "radius")
+        self.refused(self.tiny(d, task=str(bad_task)), "bad task.yaml", "radius")
         (Path(d) / "file").write_text("")
-        self.refused(args + ["--out", str(Path(d) / "file")], "--out", "not a directory")
+        self.refused(self.tiny(d, out=str(Path(d) / "file")), "--out", "not a directory")
         self.assertFalse((Path(d) / "out").exists())
 
     def test_servo_only_when_hmpc_run_has_it(self):
@@ -101,19 +103,23 @@ class Cli(unittest.TestCase):
 
     def stopped_by(self, sig):
         d = temp_dir(self)
-        p = subprocess.Popen([HMPC, "design", *self.tiny(d)[:-2], "--budget", "40", "--out",
-                              str(Path(d) / "out")], cwd=ROOT, stdout=subprocess.PIPE,
+        p = subprocess.Popen([HMPC, "design", *self.tiny(d, budget="40")], cwd=ROOT, stdout=subprocess.PIPE,
                              stderr=subprocess.PIPE, text=True)
         # Mid-search: once the first generation is under way.
         line = p.stdout.readline() if sig == signal.SIGTERM else ""
         if not line:
             time.sleep(4)
+        helpers = psutil.Process(p.pid).children(recursive=True)
+        self.assertTrue(helpers, "nothing was running")
         p.send_signal(sig)
         _, err = p.communicate(timeout=120)
         self.assertEqual(p.returncode, 128 + sig, err)
         self.assertIn("no output written", err)
         self.assertFalse((Path(d) / "out").exists())
         self.assertEqual(sorted(x.name for x in Path(d).iterdir()), ["short_spiral.yaml"])
+        time.sleep(0.5)
+        alive = [h for h in helpers if h.is_running() and h.status() != psutil.STATUS_ZOMBIE]
+        self.assertFalse(alive, "a helper outlived it")
 
     def test_sigint_mid_search_leaves_no_output(self):
         self.stopped_by(signal.SIGINT)
