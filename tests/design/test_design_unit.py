@@ -161,10 +161,15 @@ class Objective(unittest.TestCase):
         a, _ = search.score(best_failing, (1, 1, 1), (1, 1, 1), "kinematic")
         b, _ = search.score(worst_completing, (1, 1, 1), (1, 1, 1), "mujoco")
         self.assertLess(b, a)
-        worst_one_failure = {"status": "scored", "runs": [self.run_(), self.run_(False, 99, 0, 0, 9, 99)]}
-        best_two = {"status": "scored", "runs": [self.run_(False, 1.0001, 1.0001, 0.5, 0.0), self.run_(skipped=True)]}
+        # Every term at its cap beside one failure, against two failures with nothing else.
+        worst_one_failure = {"status": "scored", "runs": [self.run_(True, 1.0, 0.0, 0.0, 3.0, 99),
+                                                          self.run_(False, 99, 0, 0, 9, 99)]}
+        best_two = {"status": "scored", "runs": [self.run_(False, 1.0001, None, 0.5, 0.0)] * 2}
         self.assertLess(search.score(worst_one_failure, (9, 9, 9), (1, 1, 1), "mujoco")[0],
                         search.score(best_two, (0, 0, 0), (1, 1, 1), "kinematic")[0])
+        best_skipped = {"status": "scored", "runs": [self.run_(False, 1.0001, None, 0.5, 0.0), self.run_(skipped=True)]}
+        self.assertLess(search.score(worst_one_failure, (9, 9, 9), (1, 1, 1), "mujoco")[0],
+                        search.score(best_skipped, (0, 0, 0), (1, 1, 1), "kinematic")[0])
 
     def test_terms_and_tie_breakers(self):
         r = {"status": "scored", "runs": [self.run_(True, 0.2, 0.05, 0.25, 0.5)]}
