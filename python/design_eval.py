@@ -131,10 +131,14 @@ def run_metrics(folder):
 
 
 def timed_evaluate(job):
-    """evaluate(job) with its wall time in "seconds" (the function the engines map)."""
-    t = time.perf_counter()
+    """evaluate(job) with its wall time in "seconds" and the CPU time of its
+    helper processes in "cpu_seconds" (the function the engines map; a
+    worker runs one job at a time, so its children's time is this job's)."""
+    t, c = time.perf_counter(), os.times()
     r = evaluate(job)
+    e = os.times()
     r["seconds"] = time.perf_counter() - t
+    r["cpu_seconds"] = (e.children_user - c.children_user) + (e.children_system - c.children_system)
     return r
 
 

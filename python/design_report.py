@@ -57,7 +57,7 @@ def _public(r):
     return {"rank": r["rank"], "id": r["id"], "method": r["method"], "seed": r["seed"],
             "index": r["index"], "status": res.get("status"), "reason": res.get("reason", ""),
             "score": r.get("score"), "terms": r.get("terms"), "candidate": r["candidate"],
-            "runs": res.get("runs", []), "seconds": res.get("seconds"),
+            "runs": res.get("runs", []), "seconds": res.get("seconds"), "cpu_seconds": res.get("cpu_seconds"),
             "attempts": r.get("attempts"), "genotype": r["genotype"]}
 
 
@@ -231,7 +231,10 @@ def write_all(staging, records, info, space, tasks, a, stop):
             if (r.get("result") or {}).get("seconds") is not None]
     scored_secs = [r["result"]["seconds"] for rs in records.values() for r in rs
                    if (r.get("result") or {}).get("status") == "scored" and "seconds" in r["result"]]
-    info = dict(info, evaluation_seconds=_stats(secs), scored_evaluation_seconds=_stats(scored_secs))
+    cpu = [r["result"]["cpu_seconds"] for rs in records.values() for r in rs
+           if (r.get("result") or {}).get("status") == "scored" and "cpu_seconds" in r["result"]]
+    info = dict(info, evaluation_seconds=_stats(secs), scored_evaluation_seconds=_stats(scored_secs),
+                scored_evaluation_cpu_seconds=_stats(cpu))
     (staging / "search.json").write_text(json.dumps(info, indent=1) + "\n")
     convergence_png(records, info, staging / "convergence.png")
 
