@@ -169,6 +169,8 @@ class RayEngine:
     def __init__(self, address=None, workers=None, python_path=None, temp_dir=None):
         import ray  # imported here: the local engine needs no Ray
         self.ray = ray
+        # A new local cluster's session folder (logs, sockets) goes with it at close().
+        self._temp = temp_dir if not address else None
         self._stop = threading.Event()
         env = {"env_vars": {"PYTHONPATH": python_path}} if python_path else None
         kwargs = dict(runtime_env=env, include_dashboard=False, log_to_driver=False,
@@ -232,6 +234,9 @@ class RayEngine:
 
     def close(self):
         self.ray.shutdown()
+        if self._temp:
+            import shutil
+            shutil.rmtree(self._temp, ignore_errors=True)
 
 
 def make_engine(kind, workers=None, address=None, python_path=None, temp_dir=None):
