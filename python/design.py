@@ -10,8 +10,11 @@ Usage (normally through `hmpc design`, which passes --hmpc itself):
 
 Exit status: 0 done; 2 bad input (one line naming the file or flag and the
 field); 1 internal error; 130 / 143 when stopped by SIGINT / SIGTERM, with
-no output file left (everything is written into a staging folder beside
-DIR and moved into DIR at the end).
+no output file left (everything is written into a staging folder beside DIR,
+`.DIR.partial-HOST-PID-XXXXXXXX`, and moved into DIR at the end). A search
+killed by a signal that cannot be caught (SIGKILL) leaves its staging
+folder behind; the next search with the same DIR removes it once its owner
+(that host's process PID) is gone (remove_stale_staging).
 """
 from __future__ import annotations
 
@@ -22,6 +25,7 @@ import os
 import re
 import shutil
 import signal
+import socket
 import subprocess
 import sys
 import tempfile
@@ -335,6 +339,57 @@ def commit(staging, out):
         signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
+def staging_prefix(out):
+    """The staging folder's name up to mkdtemp's random part:
+    `.NAME.partial-HOST-PID-`, so a later run can tell whose it is."""
+    return f".{out.name}.partial-{socket.gethostname()}-{os.getpid()}-"
+
+
+def _owner_alive(pid, folder):
+    """Whether process `pid` of this host can be the one that made `folder`:
+    it exists (not a zombie) and started before the folder last changed (the
+    owner made the folder after it started; a later process is a reused pid)."""
+    import psutil
+    if pid == os.getpid():
+        return True
+    try:
+        proc = psutil.Process(pid)
+        if proc.status() == psutil.STATUS_ZOMBIE:
+            return False
+        started = proc.create_time()
+    except psutil.NoSuchProcess:
+        return False
+    except psutil.Error:
+        return True   # cannot tell: keep it
+    st = folder.stat()
+    return started <= min(st.st_mtime, st.st_ctime) + 1.0
+
+
+def remove_stale_staging(out, log=print):
+    """Remove the staging folders of earlier searches into `out` whose owner
+    is gone: `.NAME.partial-HOST-PID-*` beside `out` with HOST this host and
+    no live process PID that predates the folder (a search killed by
+    SIGKILL, which no handler sees). Folders of other hosts (a shared file
+    system), of live searches, and names of another form are left alone.
+    Returns the folders removed."""
+    host = socket.gethostname()
+    head = f".{out.name}.partial-"
+    pattern = re.compile(re.escape(head) + r"(?P<host>.+)-(?P<pid>\d+)-[a-z0-9_]{8}")
+    removed = []
+    for p in sorted(out.parent.iterdir()):
+        m = pattern.fullmatch(p.name) if p.name.startswith(head) else None
+        if not m or m["host"] != host or p.is_symlink() or not p.is_dir():
+            continue
+        if _owner_alive(int(m["pid"]), p):
+            continue
+        shutil.rmtree(p, ignore_errors=True)
+        if not p.exists():
+            removed.append(p)
+            log(f"design: removed {p}, the staging folder of a search that was killed "
+                f"(process {m['pid']} is gone)")
+    return removed
+
+
 def check_out(a):
     out = Path(a.out)
     if out.exists() and not out.is_dir():
@@ -358,14 +413,15 @@ def main(argv):
     staging = None
     try:
         a = parse_args(argv)
-        out = check_out(a)
-        staging = Path(tempfile.mkdtemp(prefix=f".{out.resolve().name}.partial-", dir=out.resolve().parent))
+        out = check_out(a).resolve()
+        remove_stale_staging(out, log=lambda m: print(m, flush=True))
+        staging = Path(tempfile.mkdtemp(prefix=staging_prefix(out), dir=out.parent))
         run(a, stop, staging)
         if stop.signal:
             raise KeyboardInterrupt()
-        commit(staging, out.resolve())
+        commit(staging, out)
         staging = None
-        print(f"design: wrote {out}/ranking.md, ranking.json, search.json, convergence.png, best/")
+        print(f"design: wrote {a.out}/ranking.md, ranking.json, search.json, convergence.png, best/")
         return 0
     except (Usage, InputError) as e:
         print(f"hmpc design: error: {e}", file=sys.stderr)

@@ -10,6 +10,7 @@ import unittest
 from pathlib import Path
 
 import numpy as np
+import psutil
 
 from design_common import CATALOGUE, HMPC, ROOT, temp_dir
 
@@ -245,6 +246,47 @@ class LocalEngine(unittest.TestCase):
         self.assertFalse(out[3].ok)
         self.assertEqual(out[3].attempts, 3)
         self.assertEqual([out[i].value for i in (0, 1, 4)], [0, 1, 4])
+
+class StaleStaging(unittest.TestCase):
+    """A search killed by SIGKILL leaves its staging folder; the next one
+    into the same --out removes it when its owner is gone, and nothing else."""
+
+    def test_only_the_folders_of_dead_owners_on_this_host_are_removed(self):
+        import design
+        import socket
+        d = Path(temp_dir(self))
+        out = d / "out"
+        host = socket.gethostname()
+        dead = subprocess.Popen(["true"])
+        dead.wait()
+        stale = d / f".out.partial-{host}-{dead.pid}-ab3_x9zq"
+        (stale / "best").mkdir(parents=True)
+        (stale / "best" / "robot.yaml").write_text("x")
+        live = d / f".out.partial-{host}-{os.getpid()}-livelive"          # this process: alive
+        other_host = d / f".out.partial-{host}x-{dead.pid}-otherhst"     # another machine's
+        legacy = d / ".out.partial-3j6odmqk"                             # no owner in the name
+        other_out = d / f".other.partial-{host}-{dead.pid}-otherout"     # another --out's
+        for f in (live, other_host, legacy, other_out):
+            f.mkdir()
+        a_file = d / f".out.partial-{host}-{dead.pid}-justfile"
+        a_file.write_text("")
+        # A pid reused by a process that started after the folder: not its owner.
+        later = subprocess.Popen(["sleep", "30"])
+        self.addCleanup(later.kill)
+        reused = d / f".out.partial-{host}-{later.pid}-reusedpd"
+        reused.mkdir()
+        old = psutil.Process(later.pid).create_time() - 60
+        os.utime(reused, (old, old))
+        log = []
+        removed = design.remove_stale_staging(out, log=log.append)
+        self.assertEqual(sorted(removed), sorted([stale, reused]))
+        self.assertFalse(stale.exists() or reused.exists())
+        for f in (live, other_host, legacy, other_out, a_file):
+            self.assertTrue(f.exists(), f)
+        self.assertEqual(len(log), 2)
+        self.assertIn(str(dead.pid), " ".join(log))
+        # The prefix a search names its own staging folder with parses back to it.
+        self.assertTrue(design.staging_prefix(out).startswith(f".out.partial-{host}-{os.getpid()}-"))
 
 
 if __name__ == "__main__":
