@@ -6,8 +6,12 @@
 // script with this executable as the judge. The script's exit status is
 // the command's: 0 done, 2 bad input, 1 internal error; a stop request
 // (SIGINT / SIGTERM) stops the script, which leaves no output, and exits
-// 128 + the signal.
+// 128 + the signal; so does this process's death by any signal, SIGKILL
+// included (the script asks for SIGTERM then, PR_SET_PDEATHSIG).
+#include <unistd.h>
+
 #include <memory>
+#include <string>
 
 #include "cli_common.hpp"
 
@@ -95,7 +99,10 @@ Command add_design_command(CLI::App& app) {
                 argv.insert(argv.end(), {name, opt->as<std::string>()});
               }
             }
-            const int rc = run_program(argv, {"MPLBACKEND=Agg"});
+            // The script stops (SIGTERM) when this process dies, however it
+            // dies: it is told whose child it is (design.py, stop_with_launcher).
+            const std::string parent = "HMPC_DESIGN_PARENT=" + std::to_string(getpid());
+            const int rc = run_program(argv, {"MPLBACKEND=Agg", parent});
             if (rc < 0) {
               std::fprintf(stderr, "hmpc design: internal error: %s did not exit normally\n",
                            script.c_str());

@@ -9,8 +9,10 @@ Usage (normally through `hmpc design`, which passes --hmpc itself):
             [--population P] [--top K] [--retries R]
 
 Exit status: 0 done; 2 bad input (one line naming the file or flag and the
-field); 1 internal error; 130 / 143 when stopped by SIGINT / SIGTERM, with
-no output file left (everything is written into a staging folder beside DIR,
+field); 1 internal error; 130 / 143 / 129 when stopped by SIGINT / SIGTERM /
+SIGHUP, and 143 when the `hmpc design` that started it dies, even by SIGKILL
+(HMPC_DESIGN_PARENT, PR_SET_PDEATHSIG); a stopped search leaves no output
+file (everything is written into a staging folder beside DIR,
 `.DIR.partial-HOST-PID-XXXXXXXX`, and moved into DIR at the end). A search
 killed by a signal that cannot be caught (SIGKILL) leaves its staging
 folder behind; the next search with the same DIR removes it once its owner
@@ -324,7 +326,7 @@ def cand_dict(c):
 def commit(staging, out):
     """Move the finished outputs from `staging` into `out` (created if
     missing), each replacing what had its name; signals wait meanwhile."""
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, set(STOP_SIGNALS))
     try:
         out.mkdir(parents=True, exist_ok=True)
         for entry in sorted(staging.iterdir()):
@@ -406,16 +408,36 @@ def check_out(a):
     return out
 
 
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
+
+def stop_with_launcher():
+    """Run by `hmpc design` (which puts its pid in HMPC_DESIGN_PARENT): be
+    sent SIGTERM when that process dies, however it dies (SIGKILL, or a
+    SIGHUP that it does not catch), so the search stops and cleans up instead
+    of running on as an orphan; a launcher already gone is the same."""
+    parent = os.environ.pop("HMPC_DESIGN_PARENT", None)
+    if not parent:
+        return
+    import ctypes
+    ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM, 0, 0, 0)  # PR_SET_PDEATHSIG
+    if str(os.getppid()) != parent:
+        signal.raise_signal(signal.SIGTERM)
+
+
 def main(argv):
     stop = Stop()
-    signal.signal(signal.SIGINT, stop)
-    signal.signal(signal.SIGTERM, stop)
+    for sig in STOP_SIGNALS:
+        signal.signal(sig, stop)
+    stop_with_launcher()
     staging = None
     try:
         a = parse_args(argv)
         out = check_out(a).resolve()
         remove_stale_staging(out, log=lambda m: print(m, flush=True))
         staging = Path(tempfile.mkdtemp(prefix=staging_prefix(out), dir=out.parent))
+        if stop.signal:
+            raise KeyboardInterrupt()
         run(a, stop, staging)
         if stop.signal:
             raise KeyboardInterrupt()

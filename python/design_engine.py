@@ -49,10 +49,17 @@ class Outcome:
     attempts: int = 0      # how many times the job was started (1 = no retry)
 
 
-def _init_worker():
+def _init_worker(driver_pid=None):
     # A pool worker leaves SIGINT to its driver, which stops the pool (a
     # Ctrl-C reaches the whole process group).
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # It dies with its driver, even a SIGKILLed one (PR_SET_PDEATHSIG; the
+    # pool starts workers from the driver's main thread), instead of waiting
+    # for work forever; a driver already gone is the same.
+    import ctypes
+    ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL, 0, 0, 0)
+    if driver_pid is not None and os.getppid() != driver_pid:
+        os._exit(1)
 
 
 class LocalEngine:
@@ -74,7 +81,7 @@ class LocalEngine:
         if self._pool is not None:
             self._pool.shutdown(wait=False, cancel_futures=True)
         self._pool = cf.ProcessPoolExecutor(self.workers, mp_context=self._ctx,
-                                            initializer=_init_worker)
+                                            initializer=_init_worker, initargs=(os.getpid(),))
 
     def worker_pids(self):
         """PIDs of the pool's worker processes (for tests that kill one)."""

@@ -1,6 +1,8 @@
 """`hmpc design` as a user runs it (docs/design.md): its outputs, its exit
 statuses on bad input (2, one line naming the file or flag and the field),
-and on SIGINT / SIGTERM mid-search (130 / 143, no output left)."""
+on SIGINT / SIGTERM mid-search (130 / 143, no output left), when the CLI
+itself dies (the search stops, no output left), and after a SIGKILL (the
+next search removes the staging folder left behind)."""
 import json
 import signal
 import subprocess
@@ -120,6 +122,51 @@ class Cli(unittest.TestCase):
         time.sleep(0.5)
         alive = [h for h in helpers if h.is_running() and h.status() != psutil.STATUS_ZOMBIE]
         self.assertFalse(alive, "a helper outlived it")
+
+    def mid_search(self, d):
+        """An `hmpc design` of 40 candidates once its first generation is done:
+        (the Popen, its design.py process, every helper process)."""
+        p = subprocess.Popen([HMPC, "design", *self.tiny(d, budget="40")], cwd=ROOT, stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True)
+        self.assertIn("candidates", p.stdout.readline())
+        helpers = psutil.Process(p.pid).children(recursive=True)
+        driver = [h for h in helpers if "design.py" in " ".join(h.cmdline())]
+        self.assertEqual(len(driver), 1, helpers)
+        return p, driver[0], helpers
+
+    def test_the_search_stops_when_hmpc_design_dies(self):
+        # SIGKILL, or a SIGHUP that the CLI does not catch: the script is
+        # told (PR_SET_PDEATHSIG) and stops as on SIGTERM, leaving nothing.
+        for sig in (signal.SIGKILL, signal.SIGHUP):
+            d = temp_dir(self)
+            p, driver, helpers = self.mid_search(d)
+            p.send_signal(sig)
+            p.communicate(timeout=120)
+            self.assertEqual(p.returncode, -sig)
+            driver.wait(timeout=120)   # not our child: its status is not ours to read
+            self.assertEqual(sorted(x.name for x in Path(d).iterdir()), ["short_spiral.yaml"],
+                             signal.Signals(sig).name)
+            _, alive = psutil.wait_procs(helpers, timeout=10)
+            self.assertFalse([h for h in alive if h.status() != psutil.STATUS_ZOMBIE], "a helper outlived it")
+
+    def test_a_sigkilled_search_leaves_its_staging_folder_to_the_next(self):
+        # SIGKILL of the script itself: no handler runs, its staging folder
+        # stays; its workers and runs die with it; the next search into the
+        # same --out removes the folder (its owner is gone).
+        d = temp_dir(self)
+        p, driver, helpers = self.mid_search(d)
+        driver.kill()
+        p.communicate(timeout=120)
+        _, alive = psutil.wait_procs(helpers, timeout=20)
+        self.assertFalse([h for h in alive if h.status() != psutil.STATUS_ZOMBIE], "a helper outlived it")
+        left = list(Path(d).glob(".out.partial-*"))
+        self.assertEqual(len(left), 1)
+        self.assertIn(f"-{driver.pid}-", left[0].name)
+        q = design(*self.tiny(d))
+        self.assertEqual(q.returncode, 0, q.stderr)
+        self.assertIn(f"removed {left[0]}", q.stdout)
+        self.assertFalse(list(Path(d).glob(".out.partial-*")))
+        self.assertTrue((Path(d) / "out" / "ranking.json").is_file())
 
     def test_sigint_mid_search_leaves_no_output(self):
         self.stopped_by(signal.SIGINT)

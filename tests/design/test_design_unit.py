@@ -5,6 +5,7 @@ import json
 import os
 import signal
 import subprocess
+import sys
 import tempfile
 import unittest
 from pathlib import Path
@@ -246,6 +247,29 @@ class LocalEngine(unittest.TestCase):
         self.assertFalse(out[3].ok)
         self.assertEqual(out[3].attempts, 3)
         self.assertEqual([out[i].value for i in (0, 1, 4)], [0, 1, 4])
+
+    def test_workers_die_with_their_driver(self):
+        # A driver SIGKILLed mid-map (no handler runs) takes its pool workers
+        # with it (PR_SET_PDEATHSIG), instead of leaving them waiting forever.
+        code = ("import sys; sys.path.insert(0, %r); import design_engine as e, test_design_unit as t; "
+                "eng = e.LocalEngine(2); eng.map(t.square, [{'x': 1}, {'x': 2}]); "
+                "print(*eng.worker_pids(), flush=True); eng.map(t.sleeps, [{'x': 9}] * 4)"
+                % str(Path(__file__).parent))
+        p = subprocess.Popen([sys.executable, "-c", code], cwd=Path(__file__).parent, stdout=subprocess.PIPE,
+                             text=True, env=dict(os.environ, PYTHONPATH=str(ROOT / "python")))
+        workers = [psutil.Process(int(w)) for w in p.stdout.readline().split()]
+        self.assertEqual(len(workers), 2)
+        p.kill()
+        p.wait()
+        gone, alive = psutil.wait_procs(workers, timeout=20)
+        self.assertFalse(alive, "a worker outlived its driver")
+
+
+def sleeps(job):
+    import time
+    time.sleep(job["x"])
+    return job["x"]
+
 
 class StaleStaging(unittest.TestCase):
     """A search killed by SIGKILL leaves its staging folder; the next one
