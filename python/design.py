@@ -305,7 +305,7 @@ def run(a, stop, staging):
     info = {"tasks": [{"name": t["name"], "file": t["path"], "speeds": sorted(t["speeds"])} for t in ctx["tasks"]],
             "catalogue": ctx["cat"].path, "dof": [a.dof_min, a.dof_max], "budget": a.budget,
             "seeds": a.seed, "methods": ctx["methods"], "engine": a.engine, "workers": workers,
-            "plant": a.plant, "servo": a.servo, "population": population,
+            "plant": a.plant, "servo": a.servo, "population": population, "top": a.top,
             "wall_seconds": wall, "rounds": rounds, "holdings": ctx["holdings"]}
     report.write_all(staging, records, info, ctx["space"], ctx["tasks"], a, stop)
 

@@ -3,7 +3,7 @@ that does nothing over N jobs, on the local pool and on Ray (a new local
 cluster), and print the wall time per task x workers, the CPU time the
 engine spends on a task besides the work itself.
 
-Usage: design_engine_bench.py [--jobs 400] [--workers 2] [--payload-kb 8]
+Usage: design_engine_bench.py [--jobs 400] [--workers 2] [--payload-kb 8] [--out FILE.json]
 The payload is the size of each job's dict (an evaluation job carries the
 candidate and the task files' text: a few kB).
 """
@@ -38,9 +38,10 @@ def main():
     ap.add_argument("--jobs", type=int, default=400)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--payload-kb", type=float, default=8)
+    ap.add_argument("--out", default=None, help="also write the JSON here")
     a = ap.parse_args()
     payload = int(a.payload_kb * 1024)
-    res = {}
+    res = {"payload_kb": a.payload_kb}
     local = engine.LocalEngine(a.workers)
     try:
         res["local"] = measure(local, a.jobs, payload)
@@ -52,7 +53,10 @@ def main():
         res["ray"] = measure(ray, a.jobs, payload)
     finally:
         ray.close()
-    print(json.dumps(res, indent=1))
+    text = json.dumps(res, indent=1) + "\n"
+    if a.out:
+        Path(a.out).write_text(text)
+    print(text, end="")
 
 
 if __name__ == "__main__":

@@ -8,7 +8,8 @@ per plant and seed, and its rank among the re-run arms.
 
 Usage: design_robustness.py HMPC DIR [--seeds 1 2 3 4 5] [--plants kinematic mujoco]
                             [--noise-q 1e-4] [--noise-v 1e-3] [--jobs 2]
-Writes DIR/robustness.json and DIR/robustness.md.
+Writes DIR/robustness.json (the conditions and one row per arm, plant and seed) and
+DIR/robustness.md.
 """
 import argparse
 import concurrent.futures as cf
@@ -87,7 +88,8 @@ def main():
             group = sorted((r for r in rows if r["plant"] == plant and r["seed"] == seed), key=lambda r: r["J"])
             for k, r in enumerate(group, 1):
                 r["rank"] = k
-    (a.dir / "robustness.json").write_text(json.dumps(rows, indent=1) + "\n")
+    conditions = {"seeds": a.seeds, "plants": a.plants, "noise_q": a.noise_q, "noise_v": a.noise_v}
+    (a.dir / "robustness.json").write_text(json.dumps(dict(conditions, rows=rows), indent=1) + "\n")
     L = [f"Re-runs of the best arms with noise (--noise-q {a.noise_q:g} --noise-v {a.noise_v:g}), "
          f"seeds {', '.join(map(str, a.seeds))}; J as in the search (docs/design.md); rank among these arms.", "",
          "| arm (search rank, J) | plant | " + " | ".join(f"seed {s}: J (rank)" for s in a.seeds) + " | runs failed |",

@@ -313,5 +313,40 @@ class StaleStaging(unittest.TestCase):
         self.assertTrue(design.staging_prefix(out).startswith(f".out.partial-{host}-{os.getpid()}-"))
 
 
+class Docs(unittest.TestCase):
+    def test_ranking_json_is_one_candidate_per_line(self):
+        # The same JSON as an indented dump, each candidate on its own line.
+        import design_report
+        cands = [{"id": f"cma-s1-{i:05d}", "score": 0.1 * i + 1e-17, "runs": [{"x": [1.5, None]}]}
+                 for i in range(3)]
+        ranking = {"objective": {"formula": "J"}, "info": {"seeds": [1, 2]}, "candidates": cands}
+        text = design_report.ranking_json_text(ranking)
+        self.assertEqual(json.loads(text), ranking)
+        lines = text.splitlines()
+        for c in cands:
+            self.assertEqual(sum(1 for line in lines if c["id"] in line), 1)
+        self.assertEqual(json.loads(design_report.ranking_json_text(dict(ranking, candidates=[]))),
+                         dict(ranking, candidates=[]))
+
+    def test_the_asked_check_says_when_the_search_lost(self):
+        import design_report as r
+
+        def best(J, done=True):
+            return {"J": J, "best_completed": done}
+        info = {"dof": [4, 6], "budget": 200}
+        won = {("cma", 1): best(0.1), ("random", 1): best(0.2), ("cma", 2): best(0.1), ("random", 2): best(0.3),
+               ("cma", 3): best(0.1), ("random", 3): best(None)}
+        text = r._asked_md(won, info, [1, 2, 3], ["cma", "random"])[0]
+        self.assertIn("as asked", text)
+        self.assertIn("beat the best random arm on every seed", text)
+        self.assertNotIn("did not", text)
+        lost = {**won, ("random", 2): best(0.05), ("cma", 3): best(0.01, done=False)}
+        text = r._asked_md(lost, dict(info, budget=84), [1, 2, 3], ["cma", "random"])[0]
+        self.assertIn("not the asked run** (budget differs)", text)
+        self.assertIn("On seed 2 it did not", text)
+        self.assertIn("On seed 3 it did not**: CatCMAwM's best J 0.0100 (it did not complete every run)", text)
+        self.assertIn("did not beat the best random arm on every seed** (2 of 3 not)", text)
+
+
 if __name__ == "__main__":
     unittest.main()
