@@ -42,6 +42,12 @@ if(HMPC_SANITIZE)
     "GTEST_FILTER=-*PaperPresetLoop*/B_*:*PaperPresetLoop*/C_*:*PaperPresetLoop*/E_*")
 endif()
 
+# The robot layer's dynamics (dynamics.hpp) against Pinocchio itself, which
+# libhmpc keeps private: this test links it.
+if(TARGET test_robot_dynamics)
+  target_link_libraries(test_robot_dynamics PRIVATE pinocchio::pinocchio_default)
+endif()
+
 # The shipped tuned settings against the settings they must beat: 100
 # closed loops of the training set, a measurement rather than a code path;
 # labelled `matrix` (left out of make sanitize).
@@ -56,6 +62,13 @@ add_test(NAME python_report
          COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m unittest discover -s python/tests
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(python_report PROPERTIES ENVIRONMENT "MPLBACKEND=Agg")
+
+# The house's rules on the tree (tests/tools/test_house.py): the layers'
+# include order and no include cycle, the docs' links, no function in src/
+# or apps/ over 120 lines (lizard).
+add_test(NAME house
+         COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m unittest discover -s tests/tools
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 
 # The 3-D replay (hmpc view, report.html; docs/viewer.md), on real runs of
 # the CLI in temporary folders: the pages' contents and the refusal of

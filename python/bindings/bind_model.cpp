@@ -105,6 +105,10 @@ void bind_enums(nb::module_& m) {
   nb::enum_<PlantKind>(m, "PlantKind")
       .value("kinematic", PlantKind::Kinematic, "joint double integrator")
       .value("mujoco", PlantKind::Mujoco, "MuJoCo physics with 1 kHz joint servos");
+  nb::enum_<ServoProfile>(m, "ServoProfile", "The mujoco plant's joint servo (docs/plant.md).")
+      .value("ideal", ServoProfile::Ideal, "reads the true state, knows the physics")
+      .value("module", ServoProfile::Module,
+             "the modules' position loop: their gains, encoder, estimated velocity, bus delay");
   nb::enum_<PlantStatus>(m, "PlantStatus", "Outcome of Plant.step().")
       .value("ok", PlantStatus::Ok)
       .value("saturated", PlantStatus::Saturated, "a servo torque was clamped at its limit")
@@ -176,7 +180,7 @@ void bind_robot(nb::module_& m) {
 
   nb::class_<RobotModel>(m, "RobotModel",
                          "The constant kinematic model of a serial arm (shared, read-only).")
-      .def_static("from_file", &RobotModel::from_file, nb::arg("path"),
+      .def_static("from_file", &load_robot, nb::arg("path"),
                   "Load a robot YAML (urdf: + ee_frame:, or modules:). Raises InputError "
                   "naming the file, field and line.")
       .def_static(
@@ -335,6 +339,9 @@ void bind_tasks(nb::module_& m) {
         return "TaskSpec('" + t.name + "', duration=" + std::to_string(t.duration()) + ")";
       });
 
+  m.def("load_robot", &load_robot, nb::arg("path"),
+        "Load a robot YAML (urdf: + ee_frame:, or modules:), as RobotModel.from_file. Raises "
+        "InputError naming the file, field and line.");
   m.def("load_task", nb::overload_cast<const std::filesystem::path&>(&load_task), nb::arg("path"),
         "Parse a task YAML (spiral:, waypoints: or phases:). Raises InputError.");
   m.def("parse_task", &parse_task, nb::arg("yaml_text"), nb::arg("source") = "<string>",

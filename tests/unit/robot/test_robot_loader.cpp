@@ -18,7 +18,7 @@ std::string fixture(const std::string& name) {
 }
 
 TEST(RobotLoader, Ur5LoadsFromTheInstalledPackage) {
-  const RobotModel ur5 = RobotModel::from_file(test::robot_file("ur5"));
+  const RobotModel ur5 = load_robot(test::robot_file("ur5"));
   EXPECT_EQ(ur5.name(), "ur5");
   EXPECT_EQ(ur5.nq(), 6);
   EXPECT_EQ(ur5.nv(), 6);
@@ -41,7 +41,7 @@ TEST(RobotLoader, Ur5LoadsFromTheInstalledPackage) {
 }
 
 TEST(RobotLoader, PandaLocksItsFingersAndKeepsUrdfPositionLimits) {
-  const RobotModel panda = RobotModel::from_file(test::robot_file("panda"));
+  const RobotModel panda = load_robot(test::robot_file("panda"));
   EXPECT_EQ(panda.nq(), 7);
   EXPECT_EQ(panda.nv(), 7);
   EXPECT_EQ(panda.ee_frame(), "panda_hand");
@@ -67,7 +67,7 @@ TEST(RobotLoader, LockedJointsGoToTheLogHandlerNotToAStream) {
   const LogHandler before = set_log_handler(
       [&got](LogLevel level, std::string_view m) { got.emplace_back(level, std::string(m)); });
   testing::internal::CaptureStderr();
-  const RobotModel panda = RobotModel::from_file(test::robot_file("panda"));
+  const RobotModel panda = load_robot(test::robot_file("panda"));
   const std::string err = testing::internal::GetCapturedStderr();
   set_log_handler(before);
   EXPECT_EQ(err, "");
@@ -80,7 +80,7 @@ TEST(RobotLoader, LockedJointsGoToTheLogHandlerNotToAStream) {
   // Without a handler the message is dropped, still not printed.
   const LogHandler none = set_log_handler({});
   testing::internal::CaptureStderr();
-  (void)RobotModel::from_file(test::robot_file("panda"));
+  (void)load_robot(test::robot_file("panda"));
   EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
   set_log_handler(none);
 }
@@ -88,7 +88,7 @@ TEST(RobotLoader, LockedJointsGoToTheLogHandlerNotToAStream) {
 TEST(RobotLoader, PackagePathContinuousJointAndLockedBranch) {
   const std::string pkgs = fixture("packages");
   ASSERT_EQ(setenv("HMPC_PACKAGE_PATH", ("/nonexistent:" + pkgs).c_str(), 1), 0);
-  const RobotModel toy = RobotModel::from_file(fixture("toy.yaml"));
+  const RobotModel toy = load_robot(fixture("toy.yaml"));
   unsetenv("HMPC_PACKAGE_PATH");
   EXPECT_EQ(toy.description().urdf_path,
             std::filesystem::path(pkgs) / "toy_description/urdf/toy.urdf");
@@ -200,6 +200,47 @@ TEST(RobotLoader, AChainJointWithLowerEqualUpperIsLockedThere) {
   }
 }
 
+// A home may list every joint of the URDF chain, the locked one included,
+// when that entry is its locked value; it is dropped, and the log says so.
+TEST(RobotLoader, AHomeOverTheWholeChainTakesTheLockedJointsValue) {
+  const std::string fixed = "<limit lower=\"0.6\" upper=\"0.6\" effort=\"50\" velocity=\"1\"/>";
+  std::vector<std::string> said;
+  const LogHandler before =
+      set_log_handler([&said](LogLevel, std::string_view m) { said.emplace_back(m); });
+  const RobotModel full(
+      urdf_description(three_joint_urdf("j2", fixed), "tool", Eigen::Vector3d(0.4, 0.6, -0.3)));
+  set_log_handler(before);
+  EXPECT_EQ(full.home(), Eigen::Vector2d(0.4, -0.3));
+  ASSERT_FALSE(said.empty());
+  EXPECT_NE(said.back().find("home over the chain's 3 joints; the locked joints' entries (j2)"),
+            std::string::npos)
+      << said.back();
+  // The short home is still the controlled joints' own.
+  EXPECT_EQ(RobotModel(
+                urdf_description(three_joint_urdf("j2", fixed), "tool", Eigen::Vector2d(0.4, -0.3)))
+                .home(),
+            full.home());
+  auto error_of = [&](const Vector& home) -> std::string {
+    try {
+      (void)RobotModel(urdf_description(three_joint_urdf("j2", fixed), "tool", home));
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  const std::string wrong = error_of(Eigen::Vector3d(0.4, 0.5, -0.3));
+  EXPECT_NE(wrong.find("home[1]"), std::string::npos) << wrong;
+  EXPECT_NE(wrong.find("'j2', which is locked at 0.6"), std::string::npos) << wrong;
+  // A controlled joint's entry outside its limits is named by its index in the file.
+  const std::string outside = error_of(Eigen::Vector3d(0.4, 0.6, -2.5));
+  EXPECT_NE(outside.find("home[2]"), std::string::npos) << outside;
+  EXPECT_NE(outside.find("outside the limits"), std::string::npos) << outside;
+  const std::string four = error_of(Eigen::Vector4d(0.4, 0.6, -0.3, 0.0));
+  EXPECT_NE(four.find("has 4 values, the robot has 2 joints (j1, j3) (or 3 over every joint"),
+            std::string::npos)
+      << four;
+}
+
 TEST(RobotLoader, LockHoldsAChainJointAtTheFilesValue) {
   RobotDescription d =
       urdf_description(three_joint_urdf("j2", kFreeRange), "tool", Vector::Zero(2));
@@ -305,7 +346,7 @@ TEST(RobotLoader, AMimicJointOnTheChainIsRefusedByName) {
 }
 
 TEST(RobotLoader, RelativeUrdfAndLimitOverrides) {
-  const RobotModel toy = RobotModel::from_file(fixture("toy_relative.yaml"));
+  const RobotModel toy = load_robot(fixture("toy_relative.yaml"));
   EXPECT_TRUE(toy.description().urdf_path.string().find("tests/data/robot/packages") !=
               std::string::npos);
   EXPECT_DOUBLE_EQ(toy.limits().q_max(0), 0.8);
@@ -318,7 +359,7 @@ TEST(RobotLoader, RelativeUrdfAndLimitOverrides) {
 // is [-1, 1] rad, `spin` 1.5 rad/s, both 10 N m (spin is continuous and
 // bend's velocity 0: those two get the defaults).
 TEST(RobotLoader, UrdfLimitsAreKeptWhereTheUrdfGivesThem) {
-  const RobotModel toy = RobotModel::from_file(fixture("toy_urdf_limits.yaml"));
+  const RobotModel toy = load_robot(fixture("toy_urdf_limits.yaml"));
   EXPECT_DOUBLE_EQ(toy.limits().q_min(1), -1.0);
   EXPECT_DOUBLE_EQ(toy.limits().q_max(1), 1.0);
   EXPECT_DOUBLE_EQ(toy.limits().v_max(0), 1.5);
@@ -331,7 +372,7 @@ TEST(RobotLoader, UrdfLimitsAreKeptWhereTheUrdfGivesThem) {
 // joint: asymmetric and one-sided position ranges, velocity, acceleration
 // and effort (the effort reaches the physics plant).
 TEST(RobotLoader, PerJointLimitOverrides) {
-  const RobotModel toy = RobotModel::from_file(fixture("toy_per_joint.yaml"));
+  const RobotModel toy = load_robot(fixture("toy_per_joint.yaml"));
   const RobotDescription& d = toy.description();
   ASSERT_EQ(d.limit_position_each.size(), 2u);
   EXPECT_DOUBLE_EQ(toy.limits().q_min(0), -0.5);
@@ -385,7 +426,7 @@ TEST_P(RobotBadInput, ThrowsInputErrorNamingFileFieldAndLine) {
   const BadInput& b = GetParam();
   const std::string path = fixture(b.file);
   try {
-    const RobotModel model = RobotModel::from_file(path);
+    const RobotModel model = load_robot(path);
     FAIL() << b.file << " loaded";
   } catch (const InputError& e) {
     EXPECT_EQ(e.file(), path);
