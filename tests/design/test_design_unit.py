@@ -347,6 +347,24 @@ class Docs(unittest.TestCase):
         self.assertIn("On seed 3 it did not**: CatCMAwM's best J 0.0100 (it did not complete every run)", text)
         self.assertIn("did not beat the best random arm on every seed** (2 of 3 not)", text)
 
+    def test_measured_is_generated(self):
+        # docs/design.md's Measured section is the report of the committed
+        # search, never typed: regenerate it with the command in its mark.
+        import design_report
+        command = ".venv/bin/python python/design_report.py --markdown results/design_spiral"
+        begin, end = f"<!-- table: {command} -->\n", "<!-- end of table -->"
+        doc = (ROOT / "docs" / "design.md").read_text()
+        self.assertIn(begin, doc)
+        b = doc.index(begin) + len(begin)
+        e = doc.index(end, b)
+        cwd = os.getcwd()
+        os.chdir(ROOT)
+        try:
+            text = design_report.measured_markdown("results/design_spiral")
+        finally:
+            os.chdir(cwd)
+        self.assertEqual(doc[b:e], text, f"regenerate docs/design.md's Measured section with `{command}`")
+
 
 if __name__ == "__main__":
     unittest.main()
