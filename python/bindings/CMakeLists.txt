@@ -14,7 +14,8 @@ endif()
 find_package(nanobind CONFIG REQUIRED PATHS "${HMPC_NANOBIND_DIR}" NO_DEFAULT_PATH)
 
 set(HMPC_PY_STAGE ${CMAKE_BINARY_DIR}/python/hmpc)
-nanobind_add_module(_hmpc NB_STATIC module.cpp bind_model.cpp bind_control.cpp)
+nanobind_add_module(_hmpc NB_STATIC module.cpp bind_model.cpp bind_summary.cpp
+                     bind_control.cpp)
 target_link_libraries(_hmpc PRIVATE hmpc::hmpc)
 # -Wall -Wextra only: nanobind's headers trip -Wshadow.
 target_compile_options(_hmpc PRIVATE -Wall -Wextra)

@@ -15,6 +15,7 @@
 #include "hmpc/io/run_files.hpp"
 #include "hmpc/io/settings_file.hpp"
 #include "hmpc/sim/plant.hpp"
+#include "summary_records.hpp"
 
 namespace hmpc::python {
 namespace {
@@ -420,11 +421,9 @@ void bind_run(nb::module_& m) {
           },
           nb::arg("name"), "One log column (read-only view), e.g. 'q_0' or 'ep_x'.")
       .def_prop_ro(
-          "summary",
-          [](const RunResult& r) {
-            return nb::module_::import_("json").attr("loads")(summary_json(r.summary));
-          },
-          "summary.json's figures as a dict (the CLI's file, key for key)")
+          "summary", [](const RunResult& r) { return record::summary_of(r.summary); },
+          "summary.json's figures as a RunSummary (attributes named as the file's keys; "
+          "as_dict() is the file's dict); a new copy at each access")
       .def_prop_ro("steps", [](const RunResult& r) { return r.log.steps; })
       .def(
           "summary_json", [](const RunResult& r) { return summary_json(r.summary); },

@@ -7,6 +7,7 @@
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/array.h>
 #include <nanobind/stl/filesystem.h>
+#include <nanobind/stl/optional.h>
 #include <nanobind/stl/shared_ptr.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/tuple.h>
@@ -168,6 +169,7 @@ class Fields {
 };
 
 void bind_model(nb::module_& m);    // errors, enums, robots, kinematics, tasks
+void bind_summary(nb::module_& m);  // a run's summary as typed records (summary_records.hpp)
 void bind_control(nb::module_& m);  // settings, controllers, plants, closed loops
 
 }  // namespace hmpc::python

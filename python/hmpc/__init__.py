@@ -11,7 +11,7 @@ Five lines::
     robot = hmpc.RobotModel.from_file("robots/D.yaml")
     task = hmpc.load_task("tasks/spiral.yaml")
     run = hmpc.run_closed_loop(robot, task)
-    print(run.summary["position_error_m"]["norm"]["median"])
+    print(run.summary.position_error_m.norm.median)  # m
 
 `hmpc.view(run_dir)` writes a run's 3-D replay page (docs/viewer.md).
 

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import hmpc
+from summary_checks import SHORT_SPIRAL, assert_mirrors
 
 # Wall-clock figures: the only ones two runs of the same loop may differ in.
 TIMING_KEYS = {"solve_time_us", "stage_time_us"}
@@ -32,15 +33,34 @@ def test_summary_equals_the_cli(tmp_path, root, cli, robot_d, spiral, plant, fla
     d = options.get("disturbances", {})
     opt = hmpc.RunOptions(plant=plant, disturbances=hmpc.PlantOptions(**d))
     run = hmpc.run_closed_loop(robot_d, spiral, opt)
-    ours = run.summary
+    ours = run.summary.as_dict()
     assert set(ours) == set(from_cli)
     assert without_timings(ours) == without_timings(from_cli)
+    # Every key of the CLI's file is an attribute with its value.
+    assert_mirrors(run.summary, from_cli, skip=TIMING_KEYS)
     # The log too: the CLI writes it with 9 significant digits.
     cli_log = np.loadtxt(out / "log.csv", delimiter=",", skiprows=1)
     cols = (out / "log.csv").read_text().splitlines()[0].split(",")
     assert cols == run.columns
     keep = [i for i, c in enumerate(cols) if c != "solve_us"]
     np.testing.assert_allclose(run.log[:, keep], cli_log[:, keep], rtol=1e-8, atol=1e-300)
+
+
+def test_oracle_summary_equals_the_cli(tmp_path, root, cli, robot_d):
+    task = tmp_path / "short.yaml"
+    task.write_text(SHORT_SPIRAL)
+    out = tmp_path / "run"
+    subprocess.run([cli, "run", "--robot", str(root / "robots/D.yaml"), "--task", str(task),
+                    "--controller", "oracle", "--out", str(out)], check=True, capture_output=True)
+    from_cli = json.loads((out / "summary.json").read_text())
+    run = hmpc.run_closed_loop(robot_d, hmpc.load_task(str(task)),
+                               hmpc.RunOptions(controller="oracle"))
+    # The plan's wall time differs between two plannings, as the step times do.
+    skip = TIMING_KEYS | {"oracle"}
+    assert without_timings(run.summary.as_dict()).keys() == without_timings(from_cli).keys()
+    assert_mirrors(run.summary, from_cli, skip=skip)
+    oracle = dict(from_cli["oracle"], plan_seconds=run.summary.oracle.plan_seconds)
+    assert_mirrors(run.summary.oracle, oracle, "summary.oracle")
 
 
 @pytest.mark.parametrize("plant", ["kinematic", "mujoco"])

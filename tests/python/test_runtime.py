@@ -109,5 +109,5 @@ def test_ctrl_c_during_a_run_in_another_thread_goes_to_the_main_thread(robot_d, 
         time.sleep(5)
     t.join()
     # The worker's run was not the one interrupted.
-    assert result["run"].summary["ran_to_end"] is True
+    assert result["run"].summary.ran_to_end is True
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
