@@ -13,13 +13,13 @@ DIR/<robot>/<controller>/ with summary.json + log.csv) or a single run directory
 (DIR/summary.json has a "controller" key). If DIR/summary.json is missing, run
 directories DIR/<robot>/<controller>/ are discovered on disk.
 
-All error statistics in the table, the claims section and the box plots are
-computed here from the per-step log.csv (one definition for all three: numpy's
-linear-interpolation percentiles, Tukey 1.5-IQR whiskers). summary.json is used
-for what the log cannot give (dof, completed, limits, violation counts, plant,
-disturbances, torque ratios and saturation over every servo tick) and as a
-fallback when a log is missing; where both exist they are cross-checked and any
-disagreement is listed in report.md.
+Every statistic of the report (the table, the claims, the gap to the oracle,
+the box plots' boxes and whiskers) is the runs' summary.json's: the library's
+statistics of the per-step values (one quantile definition, linear
+interpolation between order statistics; Tukey 1.5-IQR whiskers). log.csv is
+read only to draw: the joint, path and torque curves and the box plots'
+outlier dots. report.md lists a log.csv that does not have one row per step
+of its summary.json.
 
 Dependencies: stdlib + numpy; matplotlib is optional (without it report.md is
 written without figures and says so).
@@ -60,9 +60,6 @@ RAD_TO_DEG = 180.0 / math.pi
 LOG_FLOOR_MM = 1e-6
 # Limits with a magnitude above this are treated as "unbounded" (not drawn).
 UNBOUNDED = 1e6
-# Relative / absolute tolerance of the summary.json vs log.csv cross-check.
-CHECK_RTOL = 0.02
-CHECK_ATOL_M = 1e-6
 # What each `--plant` of `hmpc compare` is, for the report's header.
 PLANT_DESCRIPTIONS = {
     "kinematic": "joint double integrator: the commanded acceleration integrated exactly, "
@@ -286,37 +283,41 @@ def _plant_name(summary: dict) -> str | None:
 # --------------------------------------------------------------------- statistics
 
 
-def box_stats(values) -> dict | None:
-    """Tukey box statistics of the finite entries of `values` (None if empty).
+def _summary_get(summary, *keys):
+    cur = summary
+    for k in keys:
+        if not isinstance(cur, dict) or k not in cur:
+            return None
+        cur = cur[k]
+    return cur
 
-    Quartiles are numpy's linear-interpolation percentiles; whiskers reach the
-    most extreme data inside [q1 - 1.5 IQR, q3 + 1.5 IQR]; everything beyond is
-    an outlier."""
-    x = np.asarray(values, dtype=float)
-    x = x[np.isfinite(x)]
-    if x.size == 0:
+
+def _num(v):
+    try:
+        f = float(v)
+    except (TypeError, ValueError):
         return None
-    q1, med, q3 = np.percentile(x, [25.0, 50.0, 75.0])
-    iqr = q3 - q1
-    lo_fence, hi_fence = q1 - 1.5 * iqr, q3 + 1.5 * iqr
-    inside = x[(x >= lo_fence) & (x <= hi_fence)]
-    out = x[(x < lo_fence) | (x > hi_fence)]
-    return {
-        "n": int(x.size),
-        "median": float(med),
-        "p25": float(q1),
-        "p75": float(q3),
-        "iqr": float(iqr),
-        "p95": float(np.percentile(x, 95.0)),
-        "max": float(x.max()),
-        "min": float(x.min()),
-        "rms": float(np.sqrt(np.mean(x * x))),
-        "whisker_low": float(inside.min()),
-        "whisker_high": float(inside.max()),
-        "whisker_span": float(inside.max() - inside.min()),
-        "outliers": int(out.size),
-        "fliers": out,
-    }
+    return f
+
+
+def box_of(block, steps, scale=1.0) -> dict | None:
+    """The box of one of summary.json's Stats blocks (median, p25, p75, p95,
+    max, rms, whisker_low, whisker_high, outliers), times `scale`, with the
+    spans the claims compare (iqr, whisker_span) and `n` = `steps` (the
+    sample is one value per step). None when the block lacks a number."""
+    if not isinstance(block, dict):
+        return None
+    keys = ("median", "p25", "p75", "p95", "max", "rms", "whisker_low", "whisker_high")
+    vals = {k: _num(block.get(k)) for k in keys}
+    outliers = _num(block.get("outliers"))
+    if any(v is None for v in vals.values()) or outliers is None:
+        return None
+    b = {k: v * scale for k, v in vals.items()}
+    b["iqr"] = b["p75"] - b["p25"]
+    b["whisker_span"] = b["whisker_high"] - b["whisker_low"]
+    b["outliers"] = int(outliers)
+    b["n"] = steps
+    return b
 
 
 def _cols(log, prefix, names):
@@ -328,8 +329,9 @@ def _cols(log, prefix, names):
         return None
 
 
-def position_error_m(run: Run) -> dict | None:
-    """Per-step |position error| in metres: {"x","y","z","norm"} -> array."""
+def position_error_samples_m(run: Run) -> dict | None:
+    """Per-step |position error| per axis from log.csv, metres: {"x","y","z"} ->
+    array (to draw the box plots' outliers; never a statistic of the report)."""
     if not run.has_log:
         return None
     ep = _cols(run.log, "ep", AXES)
@@ -337,23 +339,21 @@ def position_error_m(run: Run) -> dict | None:
         p, pref = _cols(run.log, "p", AXES), _cols(run.log, "pref", AXES)
         if p is None or pref is None:
             return None
-        ep = np.abs(p - pref)
+        ep = p - pref
     ep = np.abs(ep)
-    out = {a: ep[:, i] for i, a in enumerate(AXES)}
-    out["norm"] = np.linalg.norm(ep, axis=1)
-    return out
+    return {a: ep[:, i] for i, a in enumerate(AXES)}
 
 
-def orientation_error_rad(run: Run) -> dict | None:
-    if not run.has_log:
-        return None
-    eo = _cols(run.log, "eo", AXES)
-    if eo is None:
-        return None
-    eo = np.abs(eo)
-    out = {a: eo[:, i] for i, a in enumerate(AXES)}
-    out["norm"] = np.linalg.norm(eo, axis=1)
-    return out
+def fliers(samples, box) -> np.ndarray:
+    """The finite `samples` beyond the box's whiskers (same unit as the box):
+    the dots of a box plot. log.csv prints 9 significant digits, so a sample
+    within 1e-8 (relative) of a whisker is on it."""
+    if samples is None:
+        return np.empty(0)
+    x = np.asarray(samples, dtype=float)
+    x = x[np.isfinite(x)]
+    lo, hi = box["whisker_low"], box["whisker_high"]
+    return x[(x < lo - 1e-8 * abs(lo)) | (x > hi + 1e-8 * abs(hi))]
 
 
 def joint_count(log) -> int:
@@ -382,108 +382,52 @@ def torque_count(log) -> int:
     return n
 
 
-def _summary_get(summary, *keys):
-    cur = summary
-    for k in keys:
-        if not isinstance(cur, dict) or k not in cur:
-            return None
-        cur = cur[k]
-    return cur
-
-
-def _num(v):
-    try:
-        f = float(v)
-    except (TypeError, ValueError):
-        return None
-    return f
-
-
 @dataclass
 class RunStats:
-    """What the table and the claims need about one run (errors in mm / deg)."""
+    """What the table and the claims need about one run (errors in mm / deg),
+    all of it from the run's summary.json (None where it has no number)."""
 
     dof: int | None
     completed: bool | None
     steps: int | None
     pos_norm: dict | None  # {"median","p75","max"} in mm
     pos_axis_median: dict  # axis -> mm or None
-    pos_axis_box: dict  # axis -> box_stats (mm) or None
+    pos_axis_box: dict  # axis -> box_of (mm, with the log's "fliers" to draw) or None
     ori_norm_median_deg: float | None
     violations: int | None
     solve_median_us: float | None
     solve_p99_us: float | None
-    source: str  # "log" or "summary"
-    mismatches: list
+    mismatches: list  # where log.csv does not belong to summary.json
     torque_ratio: float | None = None  # summary torque.max_ratio, None if not recorded
     torque_unbounded: bool = False  # every effort limit is null: no ratio to show
     saturated_steps: int | None = None
     plant_diverged: bool | None = None
 
 
-def _pct(x, q):
-    x = np.asarray(x, dtype=float)
-    x = x[np.isfinite(x)]
-    return float(np.percentile(x, q)) if x.size else None
-
-
 def run_stats(run: Run) -> RunStats:
     s = run.summary or {}
     mism = []
-    dof = s.get("dof")
-    dof = int(dof) if _num(dof) is not None else (joint_count(run.log) or None)
+    dof = int(s["dof"]) if _num(s.get("dof")) is not None else None
     completed = s.get("completed") if isinstance(s.get("completed"), bool) else None
     steps = int(s["steps"]) if _num(s.get("steps")) is not None else None
-    if run.has_log:
-        # The statistics cover the logged rows, so that is the count to show.
+    if run.has_log and steps is not None:
         rows = int(len(run.log["t"]))
-        if steps is not None and steps != rows:
+        if steps != rows:
             mism.append(f"steps: summary {steps}, log.csv has {rows} rows")
-        steps = rows
 
-    pe = position_error_m(run)
-    oe = orientation_error_rad(run)
-    axis_box = {}
-    if pe is not None:
-        source = "log"
-        nb = box_stats(pe["norm"] * M_TO_MM)
-        pos_norm = {k: nb[k] for k in ("median", "p75", "max")} if nb else None
-        for a in AXES:
-            axis_box[a] = box_stats(pe[a] * M_TO_MM)
-        # Cross-check against summary.json where it has the same numbers.
-        for key in ("x", "y", "z", "norm"):
-            st = box_stats(pe[key])
-            for stat in ("median", "max"):
-                ref = _num(_summary_get(s, "position_error_m", key, stat))
-                if st is None or ref is None:
-                    continue
-                if abs(st[stat] - ref) > CHECK_ATOL_M + CHECK_RTOL * abs(ref):
-                    mism.append(
-                        f"position_error_m.{key}.{stat}: summary {ref:.6g} m, log {st[stat]:.6g} m"
-                    )
-    else:
-        source = "summary"
-        pos_norm = None
-        norm = _summary_get(s, "position_error_m", "norm")
-        if isinstance(norm, dict):
-            vals = {k: _num(norm.get(k)) for k in ("median", "p75", "max")}
-            pos_norm = {k: (v * M_TO_MM if v is not None else None) for k, v in vals.items()}
-        for a in AXES:
-            axis_box[a] = None
-    axis_median = {}
+    norm = box_of(_summary_get(s, "position_error_m", "norm"), steps, M_TO_MM)
+    pos_norm = {k: norm[k] for k in ("median", "p75", "max")} if norm else None
+    samples = position_error_samples_m(run)
+    axis_box, axis_median = {}, {}
     for a in AXES:
-        if axis_box.get(a):
-            axis_median[a] = axis_box[a]["median"]
-        else:
-            v = _num(_summary_get(s, "position_error_m", a, "median"))
-            axis_median[a] = v * M_TO_MM if v is not None else None
-
-    if oe is not None:
-        ori = _pct(oe["norm"], 50.0)
-        ori = ori * RAD_TO_DEG if ori is not None else None
-    else:
-        v = _num(_summary_get(s, "orientation_error_rad", "norm", "median"))
-        ori = v * RAD_TO_DEG if v is not None else None
+        b = box_of(_summary_get(s, "position_error_m", a), steps, M_TO_MM)
+        if b is not None:
+            b["fliers"] = fliers(samples[a] * M_TO_MM if samples else None, b)
+        axis_box[a] = b
+        v = _num(_summary_get(s, "position_error_m", a, "median"))
+        axis_median[a] = v * M_TO_MM if v is not None else None
+    v = _num(_summary_get(s, "orientation_error_rad", "norm", "median"))
+    ori = v * RAD_TO_DEG if v is not None else None
 
     viol = s.get("joint_limit_violations")
     violations = None
@@ -494,31 +438,16 @@ def run_stats(run: Run) -> RunStats:
 
     solve_med = _num(_summary_get(s, "solve_time_us", "median"))
     solve_p99 = _num(_summary_get(s, "solve_time_us", "p99"))
-    if run.has_log and "solve_us" in run.log and run.log["solve_us"].dtype.kind == "f":
-        if solve_med is None:
-            solve_med = _pct(run.log["solve_us"], 50.0)
-        if solve_p99 is None:
-            solve_p99 = _pct(run.log["solve_us"], 99.0)
     torque = s.get("torque") if isinstance(s.get("torque"), dict) else {}
     limits = torque.get("effort_limit_Nm")
     unbounded = isinstance(limits, list) and len(limits) > 0 and all(
         v is None for v in _finite_limits(limits, len(limits)))
     ratio = _num(torque.get("max_ratio"))
     sat = _num(torque.get("saturated_steps"))
-    if run.has_log and ratio is not None and not unbounded:
-        # The log holds the last servo tick of each period, the summary every tick:
-        # the log's largest |tau| / limit can only be at most the summary's.
-        n = torque_count(run.log)
-        lim = _finite_limits(limits, n)
-        seen = [peak / lim[j] for j in range(n)
-                if lim[j] and (peak := _finite_peak(run.log[f"tau_{j}"])) is not None]
-        if seen and max(seen) > ratio * (1.0 + CHECK_RTOL) + 1e-9:
-            mism.append(f"torque.max_ratio: summary {ratio:.6g}, log.csv reaches "
-                        f"{max(seen):.6g} at the last servo tick of a period")
     diverged = s.get("plant_diverged") if isinstance(s.get("plant_diverged"), bool) else None
     return RunStats(
         dof, completed, steps, pos_norm, axis_median, axis_box, ori, violations, solve_med,
-        solve_p99, source, mism, torque_ratio=ratio, torque_unbounded=unbounded,
+        solve_p99, mism, torque_ratio=ratio, torque_unbounded=unbounded,
         saturated_steps=int(sat) if sat is not None else None, plant_diverged=diverged,
     )
 
@@ -835,7 +764,7 @@ def claims_markdown(rows) -> str:
         "lower than all of them, **no** = at least one of them is strictly lower, **tie** = hmpc "
         "equals the lowest of them, **n/a** = not enough runs to compare. Whisker length is "
         "the span from the lower to the upper whisker (1.5 IQR rule); outliers are the points "
-        "beyond the whiskers. All numbers come from the per-step errors in log.csv."
+        "beyond the whiskers. All numbers are summary.json's statistics of the per-step errors."
     )
     out.append("")
     header = "| robot | axis | compared with | " + " | ".join(t for _, t in CLAIMS) + " | notes |"
@@ -926,8 +855,8 @@ def fig_box(plt, cmp: Compare, stats: dict, path: Path):
                  if b]
         logy = _use_log_scale(boxes)
         if not boxes:
-            ax.text(0.5, 0.5, "no per-step data\n(all runs failed or missing)", ha="center",
-                    va="center", transform=ax.transAxes, fontsize=9, color="0.4")
+            ax.text(0.5, 0.5, "no position-error statistics\n(all runs failed or missing)",
+                    ha="center", va="center", transform=ax.transAxes, fontsize=9, color="0.4")
             ax.set_xticks([])
             ax.set_yticks([])
             continue
@@ -1088,8 +1017,9 @@ def fig_torques(plt, cmp: Compare, robot: str, path: Path) -> bool:
             ax.axvline(ref.log["t"][k], color="0.6", lw=0.6, ls=":")
         lim = limits[j]
         if lim is None:
-            ax.set_title(f"joint {j}: peak |tau| {peak:.3g} N m, no effort limit", fontsize=9)
+            ax.set_title(f"joint {j}: no effort limit", fontsize=9)
         else:
+            # The drawn curves' peak only places the view (the limit in it or off scale).
             in_view = peak >= TORQUE_LIMIT_IN_VIEW * lim
             limit_drawn |= in_view
             ylim = ax.get_ylim()
@@ -1097,10 +1027,8 @@ def fig_torques(plt, cmp: Compare, robot: str, path: Path) -> bool:
                 ax.axhline(v, color="0.2", ls="--", lw=0.9)
             if not in_view:
                 ax.set_ylim(ylim)
-            pct = 100.0 * peak / lim
-            pct_text = f"{pct:.0f}" if pct >= 10.0 else f"{pct:.2g}"
-            ax.set_title(f"joint {j}: peak |tau| {peak:.3g} N m = {pct_text} % of limit "
-                         f"\u00b1{lim:g} N m" + ("" if in_view else " (off scale)"), fontsize=9)
+            ax.set_title(f"joint {j}: effort limit \u00b1{lim:g} N m"
+                         + ("" if in_view else " (off scale)"), fontsize=9)
         ax.set_ylabel("tau [N m]")
         ax.grid(True, alpha=0.3)
     for i in range(n, nrows * ncols):
@@ -1113,6 +1041,9 @@ def fig_torques(plt, cmp: Compare, robot: str, path: Path) -> bool:
     handles = []
     for r in runs:
         label = r.controller
+        ratio = _num(_summary_get(r.summary, "torque", "max_ratio"))
+        if ratio is not None and any(v is not None for v in limits):
+            label += f": max |tau| / limit {fmt(ratio, 3)}"
         if _summary_get(r.summary, "plant_diverged") is True:
             label += " (plant diverged)"
         elif _summary_get(r.summary, "completed") is False:
@@ -1124,7 +1055,8 @@ def fig_torques(plt, cmp: Compare, robot: str, path: Path) -> bool:
     fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), frameon=False,
                fontsize=8)
     fig.suptitle(f"{robot}: applied joint torques (last 1 kHz servo tick of each control "
-                 f"period), task {cmp.task}", fontsize=10)
+                 f"period), task {cmp.task}\nmax |tau| / limit: summary.json's, over every "
+                 "servo tick and joint", fontsize=10)
     _atomic_savefig(fig, path, dpi=120)
     plt.close(fig)
     return True
@@ -1197,7 +1129,7 @@ def make_figures(cmp: Compare, stats: dict):
         fig_box(plt, cmp, stats, cmp.root / "box_position_error.png")
         figures.append(("Per-step position error per axis (box plots)", "box_position_error.png"))
     else:
-        notes.append("no per-step position errors in any log: box plot not drawn")
+        notes.append("no position-error statistics in any summary.json: box plot not drawn")
     for robot in cmp.robots:
         name = _safe_name(robot)
         run = cmp.run(robot, REFERENCE_CONTROLLER)
@@ -1242,7 +1174,9 @@ def write_report(cmp: Compare, with_figures: bool = True) -> Path:
     lines.append(
         "Position errors are |p - p_ref| per control step in mm (norm = Euclidean norm of the "
         "per-axis errors), orientation error is |log(R R_ref^T)| in degrees, limit violations "
-        "are position + velocity + acceleration counts from summary.json."
+        "are position + velocity + acceleration counts. Every figure of this report is the "
+        "runs' summary.json's (the library's statistics of the per-step values: quantiles by "
+        "linear interpolation, whiskers by the 1.5 IQR rule); log.csv is read only to draw."
     )
     if physics_plant(cmp):
         lines[-1] += (
@@ -1263,8 +1197,8 @@ def write_report(cmp: Compare, with_figures: bool = True) -> Path:
         if st and st.completed is False:
             problems.append(f"- {robot}/{ctrl}: the run did not complete the task "
                             f"(statistics cover the {fmt(st.steps)} steps that ran)")
-        if st and st.source == "summary":
-            problems.append(f"- {robot}/{ctrl}: no usable per-step log, numbers from summary.json")
+        if run.summary is None and not run.failed:
+            problems.append(f"- {robot}/{ctrl}: no summary.json, so no figures in the tables")
         if st and st.plant_diverged:
             problems.append(f"- {robot}/{ctrl}: the plant diverged (the physics went non-finite; "
                             "the run ended there)")
@@ -1278,15 +1212,12 @@ def write_report(cmp: Compare, with_figures: bool = True) -> Path:
     mism = [f"- {r}/{c}: {m}" for (r, c), st in stats.items() for m in st.mismatches]
     lines += ["### Consistency of summary.json and log.csv", ""]
     if mism:
-        lines.append("These summary.json statistics differ from the ones recomputed from "
-                     f"log.csv by more than {CHECK_RTOL:.0%} + {CHECK_ATOL_M * M_TO_MM:g} mm:")
+        lines.append("These log.csv files do not have one row per step of their summary.json "
+                     "(the tables are summary.json's; the figures draw the log):")
         lines.append("")
         lines += mism
     else:
-        lines.append("Where both exist, the position-error medians and maxima in summary.json "
-                     "agree with log.csv" + (" and no logged torque exceeds the summary's "
-                                             "max torque / limit" if physics_plant(cmp) else "")
-                     + ".")
+        lines.append("Every log.csv has one row per step of its summary.json.")
     lines.append("")
 
     if ORACLE in cmp.controllers:

@@ -386,8 +386,8 @@ class FullCompare(ReportDirCase):
         m = re.search(r"fewer outliers: yes in (\d+) of (\d+)", self.md)
         self.assertEqual((int(m.group(1)), int(m.group(2))), (3, 6))
 
-    def test_summary_and_log_agree(self):
-        self.assertIn("agree with log.csv", self.md)
+    def test_logs_belong_to_their_summaries(self):
+        self.assertIn("Every log.csv has one row per step of its summary.json.", self.md)
 
     def test_table_mode_prints_only_the_table(self):
         proc = run_report("--table", str(self.tmp))
@@ -458,11 +458,10 @@ class PhysicsPlant(ReportDirCase):
         self.assertEqual(len(out), 2 + len(self.data))
         self.assertIn("\n".join(out), self.md)
 
-    def test_diverged_run_listed_and_log_consistent(self):
+    def test_diverged_run_listed(self):
         self.assertIn("- armB/hqp: the plant diverged", self.md)
         self.assertNotIn("- armA/hqp: the plant diverged", self.md)
-        self.assertNotIn("torque.max_ratio", self.md)
-        self.assertIn("no logged torque exceeds the summary's max torque / limit", self.md)
+        self.assertIn("Every log.csv has one row per step of its summary.json.", self.md)
 
 
 class TorqueFigure(unittest.TestCase):
@@ -520,9 +519,13 @@ class TorqueFigure(unittest.TestCase):
                 lo, hi = ax.get_ylim()
                 in_view = TAU_PEAKS[j] >= report.TORQUE_LIMIT_IN_VIEW * lim
                 self.assertEqual(lo <= -lim and hi >= lim, in_view, f"{robot} joint {j}")
-                self.assertIn(f"{TAU_PEAKS[j]:.3g} N m", ax.get_title())
+                self.assertEqual(ax.get_title(), f"joint {j}: effort limit \u00b1{lim:g} N m"
+                                 + ("" if in_view else " (off scale)"))
             labels = [t.get_text() for t in fig.legends[0].get_texts()]
-            want = [c + (" (plant diverged)" if (robot, c) in DIVERGED else "")
+            # The ratio is the summary's (over every servo tick), not the log's peak.
+            want = [f"{c}: max |tau| / limit "
+                    + report.fmt(expected[(robot, c)]["torque"]["max_ratio"], 3)
+                    + (" (plant diverged)" if (robot, c) in DIVERGED else "")
                     for c in CONTROLLERS]
             # Only armA joint 2 is drawn with its limit in view.
             want += ["\u00b1effort limit"] if robot == "armA" else []
@@ -571,6 +574,115 @@ class KinematicPlant(ReportDirCase):
         self.assertIn("Disturbances: none.", head)
 
 
+# A compare whose logs disagree with their summaries: each controller's logged
+# errors, solve times and torques are its summary's samples times this factor
+# (hmpc's up, the others' down, so that claims judged from the logs would flip).
+LOG_SCALE = {"hmpc": 3.0, "mpc": 1.0 / 3.0, "hqp": 1.0 / 3.0}
+SCALED_COLUMNS = ("ep_", "eo_", "solve_us", "tau_")
+
+
+def make_disagreeing_compare(root: Path):
+    """make_physics_compare with every log.csv's SCALED_COLUMNS times LOG_SCALE;
+    returns {(robot, ctrl): (summary, {axis: logged |position error| in mm})}."""
+    make_physics_compare(root)
+    top = json.loads((root / "summary.json").read_text())
+    out = {}
+    for entry in top["runs"]:
+        log = root / entry["dir"] / "log.csv"
+        lines = log.read_text().splitlines()
+        header = lines[0].split(",")
+        scaled = [i for i, c in enumerate(header) if c.startswith(SCALED_COLUMNS)]
+        rows = [line.split(",") for line in lines[1:]]
+        for cells in rows:
+            for i in scaled:
+                cells[i] = repr(LOG_SCALE[entry["controller"]] * float(cells[i]))
+        log.write_text("\n".join([lines[0]] + [",".join(c) for c in rows]) + "\n")
+        logged = {a: 1000.0 * np.array([abs(float(c[header.index(f"ep_{a}")])) for c in rows])
+                  for a in "xyz"}
+        out[(entry["robot"], entry["controller"])] = (entry["summary"], logged)
+    return out
+
+
+class SummaryIsTheSource(ReportDirCase):
+    """Every statistic of the report is summary.json's, whatever log.csv says."""
+
+    prefix = "hmpc_report_src_"
+    make = staticmethod(make_disagreeing_compare)
+
+    def test_results_table_is_the_summaries(self):
+        self.assertEqual(self.proc.returncode, 0, self.proc.stderr)
+        header, rows = parse_table(self.md, "robot")
+        col = {h: i for i, h in enumerate(header)}
+        self.assertEqual(len(rows), len(self.data))
+        for row in rows:
+            s, _ = self.data[(row[col["robot"]], row[col["controller"]])]
+            pe, mm = s["position_error_m"], report.M_TO_MM
+            want = {
+                "pos. err. norm median [mm]": report.fmt(pe["norm"]["median"] * mm),
+                "p75 [mm]": report.fmt(pe["norm"]["p75"] * mm),
+                "max [mm]": report.fmt(pe["norm"]["max"] * mm),
+                "median x [mm]": report.fmt(pe["x"]["median"] * mm),
+                "median y [mm]": report.fmt(pe["y"]["median"] * mm),
+                "median z [mm]": report.fmt(pe["z"]["median"] * mm),
+                "ori. err. norm median [deg]": report.fmt(
+                    s["orientation_error_rad"]["norm"]["median"] * report.RAD_TO_DEG),
+                "solve median [us]": report.fmt(s["solve_time_us"]["median"], 3),
+                "solve p99 [us]": report.fmt(s["solve_time_us"]["p99"], 3),
+                "max torque / limit": report.fmt(s["torque"]["max_ratio"], 3),
+                "steps": str(s["steps"]),
+            }
+            self.assertEqual({k: row[col[k]] for k in want}, want)
+
+    def test_claims_and_their_box_statistics_are_the_summaries(self):
+        header, rows = parse_table(self.md, "robot | axis")
+        col = {h: i for i, h in enumerate(header)}
+        got = {(r[col["robot"]], r[col["axis"]]): tuple(r[3:7]) for r in rows}
+        self.assertEqual(got, EXPECTED_CLAIMS)
+        header, rows = parse_table(self.md.split("behind these cells", 1)[1], "robot | axis")
+        self.assertEqual(len(rows), len(self.data) * 3)
+        for robot, axis, ctrl, median, iqr, whiskers, outliers, n in rows:
+            s, _ = self.data[(robot, ctrl)]
+            b = {k: v * report.M_TO_MM if k != "outliers" else v
+                 for k, v in s["position_error_m"][axis].items()}
+            self.assertEqual(
+                [median, iqr, whiskers, outliers, n],
+                [report.fmt(b["median"]), report.fmt(b["p75"] - b["p25"]),
+                 f"{report.fmt(b['whisker_low'])} .. {report.fmt(b['whisker_high'])}",
+                 str(int(b["outliers"])), str(s["steps"])], f"{robot}/{ctrl} {axis}")
+
+    def test_box_plot_draws_the_summaries_with_the_logs_outliers(self):
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        from matplotlib.axes import Axes
+
+        cmp = report.load(self.tmp)
+        drawn = []
+        bxp = Axes.bxp
+
+        def spy(ax, stats, *args, **kwargs):
+            drawn.append(stats[0])
+            return bxp(ax, stats, *args, **kwargs)
+
+        with mock.patch.object(Axes, "bxp", spy), \
+                mock.patch.object(report, "_atomic_savefig", lambda *a, **k: None):
+            report.fig_box(plt, cmp, report.compute_stats(cmp), self.tmp / "box.png")
+        plt.close("all")
+        want = [(r, c, a) for r in cmp.robots for c in cmp.controllers for a in "xyz"]
+        self.assertEqual(len(drawn), len(want))
+        for box, (robot, ctrl, axis) in zip(drawn, want):
+            s, logged = self.data[(robot, ctrl)]
+            st = {k: v * report.M_TO_MM for k, v in s["position_error_m"][axis].items()}
+            self.assertEqual((box["med"], box["q1"], box["q3"], box["whislo"], box["whishi"]),
+                             (st["median"], st["p25"], st["p75"], st["whisker_low"],
+                              st["whisker_high"]))
+            # Beyond the whiskers by more than the log's 9 printed digits.
+            x = logged[axis]
+            beyond = x[(x < st["whisker_low"] * (1 - 1e-8)) | (x > st["whisker_high"] * (1 + 1e-8))]
+            np.testing.assert_allclose(np.sort(box["fliers"]), np.sort(beyond), rtol=1e-12)
+
+
 class Robustness(unittest.TestCase):
     def setUp(self):
         self.tmp = Path(tempfile.mkdtemp(prefix="hmpc_report_rb_"))
@@ -611,6 +723,7 @@ class Robustness(unittest.TestCase):
         self.assertEqual(failed[col["dof"]], "5")
         self.assertEqual(by[("armB", "mpc")][col["completed"]], "no")
         self.assertIn("armB/mpc: the run did not complete", md)
+        self.assertIn("- armB/mpc: steps: summary 200, log.csv has 80 rows", md)
         _, crow = parse_table(md, "robot | axis")
         for row in crow:
             if row[0] == "armB":
@@ -619,17 +732,52 @@ class Robustness(unittest.TestCase):
                 self.assertIn("did not complete: mpc", row[-1])
         self.assertTrue(png_ok(self.tmp / "box_position_error.png"))
 
-    def test_missing_hmpc_run_and_summary_mismatch(self):
-        # hmpc on armA absent from the compare summary and from disk; a corrupted
-        # median in armB/mpc's summary must be reported as inconsistent with the log.
+    def test_planted_summary_values_are_the_reports(self):
+        # Values no log.csv of the fixture holds, planted in armB/hqp's summary (the
+        # compare's summary.json and the run's own): the report must show them.
+        def plant(s):
+            s["position_error_m"]["norm"].update(median=0.0271828, p75=0.0314159, max=0.0577215)
+            s["position_error_m"]["z"].update(median=0.00123457, outliers=4321)
+            s["orientation_error_rad"]["norm"]["median"] = 0.0271828
+            s["solve_time_us"].update(median=98765.4, p99=123456.7)
+
+        def edit(top):
+            for run in top["runs"]:
+                if run["robot"] == "armB" and run["controller"] == "hqp":
+                    plant(run["summary"])
+
+        self._edit_top(edit)
+        own = self.tmp / "armB" / "hqp" / "summary.json"
+        s = json.loads(own.read_text())
+        plant(s)
+        own.write_text(json.dumps(s))
+        proc = run_report(str(self.tmp))
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        md = (self.tmp / "report.md").read_text()
+        header, rows = parse_table(md, "robot")
+        col = {h: i for i, h in enumerate(header)}
+        row = next(r for r in rows if r[0] == "armB" and r[col["controller"]] == "hqp")
+        got = {k: row[col[k]] for k in ("pos. err. norm median [mm]", "p75 [mm]", "max [mm]",
+                                        "median z [mm]", "ori. err. norm median [deg]",
+                                        "solve median [us]", "solve p99 [us]")}
+        self.assertEqual(got, {"pos. err. norm median [mm]": "27.18", "p75 [mm]": "31.42",
+                               "max [mm]": "57.72", "median z [mm]": "1.235",
+                               "ori. err. norm median [deg]": "1.557",
+                               "solve median [us]": "98765", "solve p99 [us]": "123457"})
+        _, detail = parse_table(md.split("behind these cells", 1)[1], "robot | axis")
+        z = next(r for r in detail if r[:3] == ["armB", "z", "hqp"])
+        self.assertEqual((z[3], z[6]), ("1.235", "4321"))
+        proc = run_report("--table", str(self.tmp))
+        self.assertIn("| armB | 5 | hqp |", proc.stdout)
+        self.assertIn("| 27.18 | 31.42 | 57.72 |", proc.stdout)
+
+    def test_missing_hmpc_run(self):
+        # hmpc on armA absent from the compare summary and from disk.
         shutil.rmtree(self.tmp / "armA" / "hmpc")
 
         def edit(top):
             top["runs"] = [r for r in top["runs"]
                            if not (r["robot"] == "armA" and r["controller"] == "hmpc")]
-            for run in top["runs"]:
-                if run["robot"] == "armB" and run["controller"] == "mpc":
-                    run["summary"]["position_error_m"]["x"]["median"] *= 1.5
 
         self._edit_top(edit)
         proc = run_report(str(self.tmp))
@@ -638,7 +786,6 @@ class Robustness(unittest.TestCase):
         _, rows = parse_table(md, "robot")
         row = next(r for r in rows if r[0] == "armA" and r[2] == "hmpc")
         self.assertIn("run missing", row[3])
-        self.assertIn("armB/mpc: position_error_m.x.median", md)
         _, crow = parse_table(md, "robot | axis")
         for r in crow:
             if r[0] == "armA":
@@ -656,21 +803,6 @@ class Robustness(unittest.TestCase):
         self.assertNotIn("](", md)
         _, rows = parse_table(md, "robot")
         self.assertEqual(len(rows), 6)
-
-    def test_summary_torque_ratio_below_the_log(self):
-        make_physics_compare(self.tmp)
-
-        def edit(top):
-            for run in top["runs"]:
-                if run["robot"] == "armA" and run["controller"] == "mpc":
-                    run["summary"]["torque"]["max_ratio"] = 0.3  # the log reaches 0.64
-
-        self._edit_top(edit)
-        proc = run_report(str(self.tmp))
-        self.assertEqual(proc.returncode, 0, proc.stderr)
-        md = (self.tmp / "report.md").read_text()
-        self.assertIn("- armA/mpc: torque.max_ratio: summary 0.3, log.csv reaches 0.64", md)
-        self.assertEqual(md.count("torque.max_ratio:"), 1)
 
     def test_plant_not_recorded_and_differing_disturbances(self):
         def edit(top):
@@ -700,22 +832,20 @@ class Robustness(unittest.TestCase):
 
 
 class Units(unittest.TestCase):
-    def test_box_stats_against_known_values(self):
-        x = np.concatenate([np.arange(1.0, 101.0), [1000.0, 2000.0]])
-        b = report.box_stats(x)
-        q1, med, q3 = np.percentile(x, [25, 50, 75])
-        self.assertEqual(b["outliers"], 2)
-        self.assertEqual((b["whisker_low"], b["whisker_high"]), (1.0, 100.0))
-        self.assertAlmostEqual(b["median"], med)
-        self.assertAlmostEqual(b["iqr"], q3 - q1)
-        self.assertIsNone(report.box_stats([np.nan]))
-        # Points just inside / just outside the 1.5 IQR fence (quartiles barely move).
-        base = np.linspace(0.0, 1.0, 1001)
-        q1, q3 = np.percentile(base, [25, 75])
-        inner, outer = q3 + 1.4 * (q3 - q1), q3 + 1.6 * (q3 - q1)
-        b = report.box_stats(np.concatenate([base, [inner, outer]]))
-        self.assertEqual(b["outliers"], 1)
-        self.assertEqual(b["whisker_high"], inner)
+    def test_box_of_a_summary_block(self):
+        block = {"median": 2.0, "p25": 1.0, "p75": 4.0, "p95": 6.0, "max": 9.0, "rms": 3.0,
+                 "whisker_low": 0.5, "whisker_high": 8.0, "outliers": 2}
+        b = report.box_of(block, 50, scale=1000.0)
+        self.assertEqual((b["median"], b["iqr"], b["whisker_span"]), (2000.0, 3000.0, 7500.0))
+        self.assertEqual((b["outliers"], b["n"]), (2, 50))
+        self.assertIsNone(report.box_of(dict(block, p75=None), 50))
+        self.assertIsNone(report.box_of(None, 50))
+        # The dots: the finite samples beyond the whiskers; on a whisker within the
+        # log's 9 printed digits is on it.
+        np.testing.assert_array_equal(
+            report.fliers([0.1, 0.5, 0.5 * (1 - 1e-10), 3.0, 8.0 * (1 + 1e-10), 8.5, np.nan],
+                          {"whisker_low": 0.5, "whisker_high": 8.0}), [0.1, 8.5])
+        self.assertEqual(report.fliers(None, block).size, 0)
 
     def test_read_log_fallback_paths(self):
         with tempfile.TemporaryDirectory() as d:
