@@ -198,10 +198,18 @@ record::Summary record::summary_of(const RunSummary& s) {
       {v.worst_position, v.worst_velocity, v.worst_acceleration},
   };
   r.peak = {s.peak_qdot, s.peak_qddot, s.peak_jerk};
-  r.solve_time_us = {s.solve_time_us.median, s.solve_time_us.p99, s.solve_time_us.max};
+  r.solve_time_us = {s.solve_time_us.median, s.solve_time_us.p99, s.solve_time_us.p999,
+                     s.solve_time_us.max};
   r.fallbacks = s.fallbacks;
-  for (std::size_t i = 0; i < kStageNames.size(); ++i)
-    r.stage_time_us.stages[i] = {s.stage_time_us[i].median, s.stage_time_us[i].p99};
+  r.deadline_misses = s.deadline_misses;
+  r.deadline = {s.deadline_budget,
+                s.deadline_misses,
+                {s.degraded_skipped_low_level, s.degraded_last_plan},
+                s.planner_deferred};
+  for (std::size_t i = 0; i < kStageNames.size(); ++i) {
+    const Stats& st = s.stage_time_us[i];
+    r.stage_time_us.stages[i] = {st.median, st.p99, st.p999, st.max};
+  }
   for (std::size_t i = 0; i < s.fallback_reasons.size(); ++i)
     r.fallback_reasons.counts[i] = s.fallback_reasons[i];
   r.qp_iterations_max = s.qp_iterations_max;
@@ -296,12 +304,28 @@ void bind_step_records(nb::module_& m) {
   Record<SolveTimeStats>(m, "SolveTimeStats", "Wall time of Controller::step per step, us.")
       .field("median", &SolveTimeStats::median, "us")
       .field("p99", &SolveTimeStats::p99, "us")
+      .field("p999", &SolveTimeStats::p999, "us")
       .field("max", &SolveTimeStats::max, "us")
       .finish();
 
   Record<StageTimeStats>(m, "StageTimeStats", "Wall time of one stage of a step, us.")
       .field("median", &StageTimeStats::median, "us")
       .field("p99", &StageTimeStats::p99, "us")
+      .field("p999", &StageTimeStats::p999, "us")
+      .field("max", &StageTimeStats::max, "us")
+      .finish();
+
+  Record<DegradedCounts>(m, "DegradedCounts", "Steps degraded to keep the budget, by action.")
+      .field("skipped_low_level", &DegradedCounts::skipped_low_level, "steps")
+      .field("last_plan", &DegradedCounts::last_plan, "steps")
+      .finish();
+
+  Record<DeadlineSummary>(m, "DeadlineSummary", "The step's time budget and what kept it.")
+      .field("budget_s", &DeadlineSummary::budget_s, "step_budget x dt, s; 0: none")
+      .field("misses", &DeadlineSummary::misses, "steps longer than the budget")
+      .field("degraded", &DeadlineSummary::degraded, "DegradedCounts")
+      .field("planner_deferred", &DeadlineSummary::planner_deferred,
+             "planner slices left for a later period")
       .finish();
 
   Record<StageTimes> stages(m, "StageTimes",
@@ -444,6 +468,8 @@ void bind_summary(nb::module_& m) {
       .field("peak", &Summary::peak, "Peaks")
       .field("solve_time_us", &Summary::solve_time_us, "SolveTimeStats, us")
       .field("fallbacks", &Summary::fallbacks, "steps whose command was the braking fallback")
+      .field("deadline_misses", &Summary::deadline_misses, "steps longer than step_budget")
+      .field("deadline", &Summary::deadline, "DeadlineSummary")
       .field("stage_time_us", &Summary::stage_time_us, "StageTimes, us")
       .field("fallback_reasons", &Summary::fallback_reasons, "FallbackReasonCounts")
       .field("qp_iterations_max", &Summary::qp_iterations_max,

@@ -29,10 +29,20 @@ struct Peaks {
   double qdot = 0, qddot = 0, jerk = 0;  ///< rad/s, rad/s^2, rad/s^3
 };
 struct SolveTimeStats {
-  double median = 0, p99 = 0, max = 0;  ///< us
+  double median = 0, p99 = 0, p999 = 0, max = 0;  ///< us
 };
 struct StageTimeStats {
-  double median = 0, p99 = 0;  ///< us
+  double median = 0, p99 = 0, p999 = 0, max = 0;  ///< us
+};
+/// Steps degraded to keep the budget, by DeadlineAction.
+struct DegradedCounts {
+  int skipped_low_level = 0, last_plan = 0;
+};
+struct DeadlineSummary {
+  double budget_s = 0;  ///< s; 0: none
+  int misses = 0;
+  DegradedCounts degraded;
+  int planner_deferred = 0;
 };
 /// In the order of kStageNames (the file's keys).
 struct StageTimes {
@@ -95,6 +105,8 @@ struct Summary {
   Peaks peak;
   SolveTimeStats solve_time_us;
   int fallbacks = 0;
+  int deadline_misses = 0;
+  DeadlineSummary deadline;
   StageTimes stage_time_us;
   FallbackReasonCounts fallback_reasons;
   int qp_iterations_max = 0;

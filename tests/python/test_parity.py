@@ -41,8 +41,11 @@ def test_summary_equals_the_cli(tmp_path, root, cli, robot_d, spiral, plant, fla
     ours = run.summary.as_dict()
     assert set(ours) == set(from_cli)
     assert without_timings(ours) == without_timings(from_cli)
-    # Every key of the CLI's file is an attribute with its value.
-    assert_mirrors(run.summary, from_cli, skip=TIMING_KEYS)
+    # Every key of the CLI's file is an attribute with its value (the
+    # deadline's miss count is a wall-clock figure).
+    assert_mirrors(run.summary, from_cli, skip=TIMING_KEYS | {"deadline"})
+    deadline = dict(from_cli["deadline"], misses=run.summary.deadline.misses)
+    assert_mirrors(run.summary.deadline, deadline, "summary.deadline")
     # The log too: the CLI writes it with 9 significant digits.
     cli_log = np.loadtxt(out / "log.csv", delimiter=",", skiprows=1)
     cols = (out / "log.csv").read_text().splitlines()[0].split(",")
@@ -61,7 +64,7 @@ def test_oracle_summary_equals_the_cli(tmp_path, root, cli, robot_d):
     run = hmpc.run_closed_loop(robot_d, hmpc.load_task(str(task)),
                                hmpc.RunOptions(controller="oracle"))
     # The plan's wall time differs between two plannings, as the step times do.
-    skip = TIMING_KEYS | {"oracle"}
+    skip = TIMING_KEYS | {"oracle", "deadline"}
     assert without_timings(run.summary.as_dict()).keys() == without_timings(from_cli).keys()
     assert_mirrors(run.summary, from_cli, skip=skip)
     oracle = dict(from_cli["oracle"], plan_seconds=run.summary.oracle.plan_seconds)
