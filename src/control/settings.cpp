@@ -65,9 +65,9 @@ const char* to_string(HierarchyMode m) {
 }
 
 PlannerMode planner_mode_from_string(const std::string& s) {
-  if (s == "sliced") return PlannerMode::Sliced;
   if (s == "in_step") return PlannerMode::InStep;
-  throw std::invalid_argument("expected 'sliced' or 'in_step', got '" + s + "'");
+  if (s == "sliced") return PlannerMode::Sliced;
+  throw std::invalid_argument("expected 'in_step' or 'sliced', got '" + s + "'");
 }
 const char* to_string(PlannerMode m) { return m == PlannerMode::InStep ? "in_step" : "sliced"; }
 
@@ -328,11 +328,11 @@ struct SettingFieldTable {
     using S = ControllerSettings;
     return {
         choice(
-            "planner_mode", "planner", "mode", "sliced|in_step",
+            "planner_mode", "planner", "mode", "in_step|sliced",
             [](const S& s) -> std::string { return to_string(s.planner.mode); },
             [](S& s, const std::string& v) { s.planner.mode = planner_mode_from_string(v); },
-            "where the planner works: in slices over the periods before its plan takes effect, "
-            "or all inside the step that is due"),
+            "where the planner works: all inside the step that is due, or in slices over the "
+            "periods before its plan takes effect"),
         choice(
             "planner_start", "planner", "start", "state|prediction",
             [](const S& s) -> std::string { return to_string(s.planner.start); },

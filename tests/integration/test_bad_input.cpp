@@ -268,7 +268,7 @@ std::vector<Case> cases() {
       {"S34", "run " + kR + "--settings " + kBad + "settings_step_budget.yaml",
        kBad + "settings_step_budget.yaml:2: step_budget: must be in [0, 1] periods, got 1.5"},
       {"S35", "run " + kR + "--settings " + kBad + "settings_planner_mode.yaml",
-       kBad + "settings_planner_mode.yaml:1: planner_mode: expected 'sliced' or 'in_step'"},
+       kBad + "settings_planner_mode.yaml:1: planner_mode: expected 'in_step' or 'sliced'"},
       {"S36", "run " + kR + "--settings " + kBad + "settings_planner_start.yaml",
        kBad + "settings_planner_start.yaml:2: planner_start: expected 'state' or 'prediction'"},
       {"S37", "run " + kR + "--settings " + kBad + "settings_planner_slice_work.yaml",

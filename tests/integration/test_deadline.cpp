@@ -125,7 +125,7 @@ TEST(SlicedPlan, TheSameRunTwiceGivesTheSameLog) {
   for (const PlanStartMode start : {PlanStartMode::State, PlanStartMode::Prediction}) {
     SCOPED_TRACE(to_string(start));
     RunOptions opt;
-    ASSERT_EQ(opt.settings.planner.mode, PlannerMode::Sliced);  // the default
+    opt.settings.planner.mode = PlannerMode::Sliced;
     ASSERT_GT(opt.settings.planner.horizon, 0.0);
     opt.settings.planner.start = start;
     ASSERT_FALSE(opt.settings.deadline.degrade);  // the default: nothing reads the clock

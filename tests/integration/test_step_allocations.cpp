@@ -96,7 +96,7 @@ TEST(StepAllocations, DefaultBackendEveryControllerEveryArmAllocatesNothingAfter
       EXPECT_EQ(c.steps, 3000);  // steps 1..3000 are counted
       // Every step solved (Ok = every level's QP Solved; a warm-started mpc
       // QP may need no working-set change at all, so iterations prove nothing).
-      EXPECT_EQ(c.ok + c.degraded, c.steps);  // degraded: the budget, wall time
+      EXPECT_EQ(c.ok, c.steps);
       EXPECT_EQ(c.allocations, 0) << "allocations over " << c.steps << " steps";
     }
 }
@@ -153,19 +153,21 @@ TEST(StepAllocations, ThePlannerReplansWithoutAllocatingFromItsFirstUpdate) {
 }
 
 TEST(StepAllocations, ControllersWithThePlannerAllocateNothingAfterTheFirstStep) {
-  // The same with the planner inside every controller, whole spiral runs.
+  // The same with the planner inside every controller, whole spiral runs,
+  // in both modes.
   ControllerSettings settings;
   settings.planner.horizon = 3.0;
-  for (const char* robot : {"A", "D", "panda"})
-    for (ControllerKind kind : {ControllerKind::Hmpc, ControllerKind::Mpc, ControllerKind::Hqp}) {
-      const LoopCount c = run_counted(robot, kind, kDefaultQpBackend, 1 << 30, settings);
-      SCOPED_TRACE(std::string(robot) + " " + to_string(kind));
-      EXPECT_EQ(c.steps, 3000);
-      // Every step solved, or degraded to keep its budget (wall time: a
-      // loaded machine may make a few steps degrade).
-      EXPECT_EQ(c.ok + c.degraded, c.steps);
-      EXPECT_EQ(c.allocations, 0) << "allocations over " << c.steps << " steps";
-    }
+  for (const PlannerMode mode : {PlannerMode::InStep, PlannerMode::Sliced}) {
+    settings.planner.mode = mode;
+    for (const char* robot : {"A", "D", "panda"})
+      for (ControllerKind kind : {ControllerKind::Hmpc, ControllerKind::Mpc, ControllerKind::Hqp}) {
+        const LoopCount c = run_counted(robot, kind, kDefaultQpBackend, 1 << 30, settings);
+        SCOPED_TRACE(std::string(robot) + " " + to_string(kind) + " " + to_string(mode));
+        EXPECT_EQ(c.steps, 3000);
+        EXPECT_EQ(c.ok, c.steps);  // step_degrade off: no step degrades
+        EXPECT_EQ(c.allocations, 0) << "allocations over " << c.steps << " steps";
+      }
+  }
 }
 
 TEST(StepAllocations, DegradedStepsAllocateNothing) {
@@ -175,6 +177,7 @@ TEST(StepAllocations, DegradedStepsAllocateNothing) {
   ControllerSettings settings;
   settings.deadline.budget = 1e-6;
   settings.deadline.degrade = true;
+  settings.planner.mode = PlannerMode::Sliced;
   for (const char* robot : {"D", "panda"})
     for (ControllerKind kind : {ControllerKind::Hmpc, ControllerKind::Mpc, ControllerKind::Hqp}) {
       const LoopCount c = run_counted(robot, kind, kDefaultQpBackend, 1001, settings);
@@ -227,7 +230,7 @@ TEST(StepAllocations, QpOasesBackendAllocatesOnlyInsideTheSolver) {
                          Case{"D", ControllerKind::Hqp}}) {
     const LoopCount c = run_counted(cs.robot, cs.kind, QpBackend::QpOases, 300);
     SCOPED_TRACE(std::string(cs.robot) + " " + to_string(cs.kind));
-    EXPECT_EQ(c.ok + c.degraded, c.steps);
+    EXPECT_EQ(c.ok, c.steps);
     EXPECT_GE(c.allocations, c.steps);
     std::printf("qpOASES %s %s: %ld allocations over %d steps (%.1f per step)\n", cs.robot,
                 to_string(cs.kind), c.allocations, c.steps,

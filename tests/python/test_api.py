@@ -137,7 +137,7 @@ def test_deadline_and_planner_mode_settings_round_trip(robot_d, spiral):
         0.25, "in_step", "prediction", 3)
     d = hmpc.ControllerSettings()
     assert (d.step_budget, d.step_degrade, d.planner_mode, d.planner_start) == (
-        0.5, False, "sliced", "state")
+        0.5, False, "in_step", "state")
     assert d.priority_mode == hmpc.PriorityMode.inequality  # untouched by the others
     back = hmpc.parse_controller_settings(
         "step_budget: 0.25\nplanner_mode: in_step\nplanner_start: prediction\n")

@@ -171,7 +171,7 @@ struct LimitMarginSettings {
 /// Where and when the planner's work runs (PlannerSettings::mode;
 /// docs/performance.md, "Execution model").
 enum class PlannerMode {
-  /// Default. A replanning's work is cut into slices of at most
+  /// A replanning's work is cut into slices of at most
   /// PlannerSettings::slice_work units, one slice in each control period
   /// (after that period's command), over L = round(period / dt) periods.
   /// The plan starts from PlannerSettings::start (the state of the step
@@ -180,8 +180,10 @@ enum class PlannerMode {
   /// converged (an unfinished one is its last accepted iterate). The latency is counted
   /// in periods, not in wall time: a run is deterministic.
   Sliced,
-  /// The whole replanning inside the step that is due, from that step's
-  /// state: that step takes the replanning's milliseconds.
+  /// Default. The whole replanning inside the step that is due, from that
+  /// step's state: that step takes the replanning's milliseconds. (Sliced
+  /// moved the jerk and the tracking of some arms: docs/decisions.md, "The
+  /// sliced planner as the default".)
   InStep,
 };
 /// "sliced" | "in_step"; throws std::invalid_argument otherwise.
@@ -259,7 +261,7 @@ struct PlannerSettings {
   /// (PlanSettings) is far smaller.
   double acceleration_weight = 1e-3;
   /// Where its work runs (PlannerMode).
-  PlannerMode mode = PlannerMode::Sliced;
+  PlannerMode mode = PlannerMode::InStep;
   /// What a sliced replanning starts from (PlanStartMode).
   PlanStartMode start = PlanStartMode::State;
   /// PlannerMode::Sliced: the most work of one control period's slice, in
