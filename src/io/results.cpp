@@ -30,6 +30,7 @@ std::string compare_summary_json(const CompareOptions& o, const CompareResult& r
                                  const std::vector<std::string>& dirs) {
   nlohmann::json all = {{"task", o.task.name},
                         {"plant", to_string(o.run.plant)},
+                        {"servo", servo_name(o.run.plant, o.run.servo)},
                         {"robots", nlohmann::json::array()},
                         {"controllers", o.runners},
                         {"tuned_settings", nlohmann::json::object()},
@@ -136,6 +137,7 @@ std::string sweep_summary_json(const SweepOptions& o, const SweepResult& r, cons
       {"task", o.task ? o.task->name : "spiral_scaled"},
       {"controller", runner_name(o.run)},
       {"plant", to_string(o.run.plant)},
+      {"servo", servo_name(o.run.plant, o.run.servo)},
       {"disturbances",
        nlohmann::json::parse(disturbances_json(o.run.disturbances, o.run.inform_controller))},
       {"limits", echo.symmetric_limits ? "symmetric" : "random"},
@@ -166,6 +168,7 @@ std::string long_run_json(const LongRunResult& r) {
       {"robot", r.robot},
       {"controller", r.controller},
       {"plant", r.plant},
+      {"servo", r.servo},
       {"steps", r.steps},
       {"dt", r.dt},
       {"task_period_s", r.task_period},
