@@ -1,10 +1,11 @@
 // hmpc robots / hmpc urdf: what the robot files describe.
 #include <iostream>
 #include <memory>
-#include <nlohmann/json.hpp>
 #include <optional>
 
 #include "cli_common.hpp"
+#include "hmpc/eval/reach_out.hpp"
+#include "hmpc/io/results.hpp"
 #include "hmpc/io/robot_file.hpp"
 #include "hmpc/robot/kinematics.hpp"
 
@@ -26,13 +27,19 @@ Command add_urdf_command(CLI::App& app) {
 Command add_robots_command(CLI::App& app) {
   struct Args {
     std::vector<std::string> robots;
-    std::string out;
+    std::string out, reach_out;
   };
   auto a = std::make_shared<Args>();
   auto* t = app.add_subcommand("robots", "table of robots (DoF, home pose, reach, conditioning)");
   t->add_option("robots", a->robots, "robot YAMLs (default: the shipped ones)");
   add_out_option(t, a->out,
-                 "write each robot's URDF, and its chain at home (JSON, for python/skeleton.py)");
+                 "write each robot's URDF, and its home, limits, conditioning and chain at home "
+                 "(JSON; python/skeleton.py, hmpc benchmark)");
+  add_out_option(t, a->reach_out,
+                 "write each robot's task near a singular configuration, NAME.reach_out.yaml: a "
+                 "line out of home to where smin(pos) falls to a quarter, and back (hmpc "
+                 "benchmark; docs/benchmark.md)",
+                 "--reach-out");
   return {t, [a] {
             std::vector<std::string> robots = a->robots;
             if (robots.empty())
@@ -56,7 +63,7 @@ Command add_robots_command(CLI::App& app) {
                                    models[i].description().name_line);
               names.push_back(n);
             }
-            std::optional<OutputDir> out;
+            std::optional<OutputDir> out, reach_dir;
             if (!a->out.empty()) {
               out.emplace(a->out);
               // Every target before the first write: none replaces a special
@@ -66,6 +73,24 @@ Command add_robots_command(CLI::App& app) {
                 for (const char* ext : {".urdf", ".json"})
                   targets.push_back(out->path() / (n + ext));
               check_outputs(targets);
+            }
+            // The reach-out tasks are made before anything is written: a
+            // robot that cannot reach out at all is refused (exit 2).
+            std::vector<ReachOut> reach;
+            const ReachOutOptions reach_options;
+            if (!a->reach_out.empty()) {
+              for (const RobotModel& m : models) {
+                try {
+                  reach.push_back(make_reach_out(m, reach_options));
+                } catch (const std::invalid_argument& e) {
+                  throw InputError(m.description().source.string(), "home", e.what());
+                }
+              }
+              reach_dir.emplace(a->reach_out);
+              std::vector<fs::path> targets;
+              for (const auto& n : names)
+                targets.push_back(reach_dir->path() / (n + ".reach_out.yaml"));
+              check_outputs(targets, "--reach-out");
             }
             std::printf("%-12s %4s %28s %8s %14s %10s %10s\n", "robot", "dof",
                         "home ee position [m]", "reach[m]", "manip.(pos)", "smin(pos)", "smin(6D)");
@@ -83,23 +108,20 @@ Command add_robots_command(CLI::App& app) {
                   std::printf("%s%.4f", j == 0 ? "" : ", ", m.home()[j]);
                 std::printf("]\n");
               }
+              if (!reach.empty()) {
+                const ReachOut& r = reach[i];
+                std::printf(
+                    "%-12s reach out %.3f m along [%.3f %.3f %.3f], smin(pos) %.4g -> %.4g "
+                    "(stopped by %s)\n",
+                    "", r.distance, r.direction.x(), r.direction.y(), r.direction.z(), r.sigma_home,
+                    r.sigma_end, to_string(r.stopped_by));
+                write_file_atomic(reach_dir->path() / (names[i] + ".reach_out.yaml"),
+                                  reach_out_task_yaml(r, m, reach_options), &stop_flag());
+              }
               if (out) {
                 const fs::path base = out->path() / names[i];
                 write_file_atomic(base.string() + ".urdf", m.description().urdf_xml, &stop_flag());
-                // The chain at home, for python/skeleton.py.
-                nlohmann::json pts = nlohmann::json::array();
-                for (const Vector3& pt : chain_points(m, m.home()))
-                  pts.push_back({pt.x(), pt.y(), pt.z()});
-                write_file_atomic(
-                    base.string() + ".json",
-                    nlohmann::json{
-                        {"robot", m.name()},
-                        {"dof", m.nv()},
-                        {"home", std::vector<double>(m.home().data(), m.home().data() + m.nv())},
-                        {"chain_points", pts}}
-                            .dump(2) +
-                        "\n",
-                    &stop_flag());
+                write_file_atomic(base.string() + ".json", robot_info_json(m), &stop_flag());
               }
             }
             return 0;

@@ -7,6 +7,7 @@
 
 #include "hmpc/io/output.hpp"
 #include "hmpc/io/run_files.hpp"
+#include "hmpc/robot/kinematics.hpp"
 
 namespace hmpc {
 
@@ -269,6 +270,65 @@ std::string tuned_settings_yaml(const TuneResult& r, const TuneSettings& ts,
     y += line;
   }
   return y;
+}
+
+namespace {
+std::vector<double> values(const Vector& v) { return {v.data(), v.data() + v.size()}; }
+}  // namespace
+
+std::string robot_info_json(const RobotModel& m) {
+  KinematicsData kin(m);
+  compute_kinematics(m, kin, m.home(), Vector::Zero(m.nv()));
+  nlohmann::json pts = nlohmann::json::array();
+  for (const Vector3& pt : chain_points(m, m.home())) pts.push_back({pt.x(), pt.y(), pt.z()});
+  const JointLimits& L = m.limits();
+  return nlohmann::json{{"robot", m.name()},
+                        {"source", m.description().source.string()},
+                        {"dof", m.nv()},
+                        {"home", values(m.home())},
+                        {"home_chosen", m.home_chosen()},
+                        {"limits",
+                         {{"q_min", values(L.q_min)},
+                          {"q_max", values(L.q_max)},
+                          {"v_max", values(L.v_max)},
+                          {"a_max", values(L.a_max)}}},
+                        {"ee_position_home", {kin.p.x(), kin.p.y(), kin.p.z()}},
+                        {"reach_m", m.reach()},
+                        {"manipulability_position", manipulability(kin.J, 0, 3)},
+                        {"sigma_min_position", smallest_singular_value(kin.J, 0, 3)},
+                        {"sigma_min_6d", smallest_singular_value(kin.J)},
+                        {"chain_points", pts}}
+             .dump(2) +
+         "\n";
+}
+
+std::string reach_out_task_yaml(const ReachOut& r, const RobotModel& m, const ReachOutOptions& o) {
+  char b[512];
+  std::string y = "# The benchmark's task near a singular configuration (docs/benchmark.md,\n";
+  y += "# \"Tasks\"), made by `hmpc robots --reach-out` for " + m.name() + " at its home:\n";
+  static const char* const kLines[] = {
+      "away from the first joint", "+x", "-x", "+y", "-y", "+z", "-z"};
+  std::snprintf(b, sizeof b,
+                "# %.4f m along [%.4f, %.4f, %.4f] (line %d: %s) and back;\n"
+                "# sigma_min(J_pos) %.4g m/rad at home, %.4g at the far point (fraction %g);\n"
+                "# stopped by: %s.\n",
+                r.distance, r.direction.x(), r.direction.y(), r.direction.z(), r.candidate,
+                r.candidate >= 0 && r.candidate < 7 ? kLines[r.candidate] : "given", r.sigma_home,
+                r.sigma_end, o.sigma_fraction, to_string(r.stopped_by));
+  y += b;
+  const Vector3 p = r.distance * r.direction;
+  std::snprintf(b, sizeof b,
+                "name: reach_out\n"
+                "frame: start\n"
+                "priorities: {high: [x, y, z], low: [rx, ry, rz]}\n"
+                "max_velocity: %.17g\n"
+                "max_acceleration: %.17g\n"
+                "waypoints:\n"
+                "  - {position: [0, 0, 0]}\n"
+                "  - {position: [%.17g, %.17g, %.17g]}\n"
+                "  - {position: [0, 0, 0]}\n",
+                o.max_velocity, o.max_acceleration, p.x(), p.y(), p.z());
+  return y + b;
 }
 
 }  // namespace hmpc

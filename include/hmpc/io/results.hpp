@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "hmpc/eval/compare.hpp"
+#include "hmpc/eval/reach_out.hpp"
 #include "hmpc/eval/sweep.hpp"
 #include "hmpc/eval/tune.hpp"
 
@@ -35,6 +36,20 @@ struct SweepEcho {
 /// oracle's run) and the wall-clock timing apart.
 std::string sweep_summary_json(const SweepOptions& options, const SweepResult& result,
                                const SweepEcho& echo);
+
+/// `hmpc robots --out`'s NAME.json: name, the robot file, dof, home (and whether the home
+/// rule chose it), the position limits, the end effector's position at
+/// home, reach, the position rows' manipulability and smallest singular
+/// value and the 6-D one, and the chain's points at home (for
+/// python/skeleton.py).
+std::string robot_info_json(const RobotModel& model);
+
+/// The task file of make_reach_out(model, options) (`hmpc robots
+/// --reach-out`): the waypoint form, frame start, with a comment header
+/// giving the robot, the direction, the distance, sigma at home and at the
+/// far point and why the walk stopped.
+std::string reach_out_task_yaml(const ReachOut& reach, const RobotModel& model,
+                                const ReachOutOptions& options);
 
 /// The soak test's long.json.
 std::string long_run_json(const LongRunResult& result);
