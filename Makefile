@@ -6,7 +6,7 @@ JOBS      ?= $(shell nproc)
 PREFIX    := $(CURDIR)/.venv/lib/python3.11/site-packages/cmeel.prefix
 CMAKE_ARGS ?=
 
-.PHONY: all setup configure build test demo bench san-configure sanitize fuzz format clean python tune
+.PHONY: all setup configure build test demo benchmark results-doc bench san-configure sanitize fuzz format clean python tune
 
 all: build
 
@@ -25,30 +25,43 @@ build: configure
 test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
 
-# The paper's evaluation (section IV-A): robots A-E x {hmpc, mpc, hqp} on the
-# spiral, every controller with its shipped tuned settings (settings/tuned/),
-# into results/compare (table, summary.json, figures, report.md); the same on
-# the MuJoCo physics plant (nominal physics) into results/compare_mujoco,
-# with the torque figures; both again with hmpc running the paper's
-# Algorithm 1 (--preset paper) against the same tuned baselines, into
-# results/compare_paper and results/compare_paper_mujoco; the eight real
-# arms (UR3, UR5, UR10, Panda, SO-100, TIAGo, Baxter, Kinova) x {spiral,
-# square}, default settings, with and without the limit margin, into
-# results/real_arms (scripts/real_arms.sh); plus the robot table, URDFs and
-# skeleton pictures into results/robots. Every compare directory also gets
-# report.html and a 3-D replay per robot (view_<robot>.html, docs/viewer.md),
-# and the real arms' compares get the replays too.
+# The main job, in under 5 minutes on two cores: the robot table, URDFs and
+# skeleton pictures into results/robots; the paper's evaluation (section
+# IV-A), robots A-E x {hmpc, mpc, hqp} on the spiral, every controller with
+# its shipped tuned settings (settings/tuned/), into results/compare (table,
+# summary.json, figures, report.md, report.html, a 3-D replay per robot:
+# docs/viewer.md); the machine's description (results/machine.json); and
+# the quick benchmark (hmpc benchmark --quick: a few arms and tasks of both
+# splits at their edge speeds, docs/benchmark.md) into
+# results/benchmark_quick. What make demo ran before and no longer does: the
+# compares on the MuJoCo plant and with --preset paper (results/compare_mujoco,
+# compare_paper, compare_paper_mujoco) and the eight real arms' compares
+# (scripts/real_arms.sh, results/real_arms): the benchmark runs the real
+# arms, on the MuJoCo plant with the module servo (make benchmark); the
+# others remain one command each (hmpc compare --plant mujoco, --preset
+# paper; bash scripts/real_arms.sh).
 demo: build
 	$(BUILD)/apps/hmpc robots --out results/robots
 	MPLBACKEND=Agg .venv/bin/python python/skeleton.py results/robots
+	.venv/bin/python python/machine_info.py results/machine.json
 	$(BUILD)/apps/hmpc compare --out results/compare
-	$(BUILD)/apps/hmpc compare --plant mujoco --out results/compare_mujoco
-	$(BUILD)/apps/hmpc compare --preset paper --out results/compare_paper
-	$(BUILD)/apps/hmpc compare --preset paper --plant mujoco --out results/compare_paper_mujoco
-	HMPC=$(BUILD)/apps/hmpc OUT=results/real_arms bash scripts/real_arms.sh
-	@set -e; for d in spiral square spiral_off square_off; do \
-	  $(BUILD)/apps/hmpc view results/real_arms/$$d; \
-	done
+	$(BUILD)/apps/hmpc benchmark --quick --out results/benchmark_quick
+
+# The benchmark (docs/benchmark.md): every controller at each arm's edge
+# speed and one ladder step slower, on the training split (A-E, 10 random
+# arms of seed 1; spiral, square) and the held-out split (the eight real
+# arms, 10 random arms of seed 101; tilted_circle, zigzag, step,
+# reach_out), 5 seeds per case, on the MuJoCo plant with the module servo,
+# into results/benchmark (summary.json, report.md, the Pareto figures).
+benchmark: build
+	$(BUILD)/apps/hmpc benchmark --out results/benchmark
+
+# docs/results.md and the measured part of docs/benchmark.md, generated from
+# the committed result files of make demo and make benchmark
+# (python/results_doc.py); tests/benchmark/test_results_doc.py checks that
+# they are what the files give.
+results-doc:
+	.venv/bin/python python/results_doc.py
 
 # The shipped tuned settings (settings/tuned/, docs/tuning.md): every
 # controller through the same procedure on A-E x {spiral, square}, scored

@@ -96,6 +96,7 @@ Command add_sweep_command(CLI::App& app);
 Command add_tune_command(CLI::App& app);
 Command add_settings_command(CLI::App& app);
 Command add_view_command(CLI::App& app);
+Command add_benchmark_command(CLI::App& app);
 
 /// The robot manifest of python/view.py (JSON text): hmpc::package_roots()
 /// and, per model, its name, robot file, URDF text and path, ee frame,

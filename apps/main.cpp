@@ -21,9 +21,10 @@ int main(int argc, char** argv) {
   CLI::App app{"hmpc: hierarchical MPC for modular robot arms of any morphology"};
   app.require_subcommand(1);
   const std::vector<Command> commands = {
-      add_run_command(app),  add_compare_command(app),  add_robots_command(app),
-      add_urdf_command(app), add_bench_command(app),    add_sweep_command(app),
-      add_tune_command(app), add_settings_command(app), add_view_command(app),
+      add_run_command(app),       add_compare_command(app),  add_robots_command(app),
+      add_urdf_command(app),      add_bench_command(app),    add_sweep_command(app),
+      add_tune_command(app),      add_settings_command(app), add_view_command(app),
+      add_benchmark_command(app),
   };
   try {
     app.parse(argc, argv);

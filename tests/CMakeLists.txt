@@ -75,6 +75,9 @@ foreach(t files browser)
   set_tests_properties(viewer_${t} PROPERTIES TIMEOUT 600
     ENVIRONMENT "MPLBACKEND=Agg;HMPC_CLI=$<TARGET_FILE:hmpc_cli>")
 endforeach()
+
+# hmpc benchmark (tests/benchmark/benchmark_tests.cmake).
+include(${CMAKE_CURRENT_SOURCE_DIR}/benchmark/benchmark_tests.cmake)
 endif()
 
 # test_true_limits is a matrix of 252 closed loops: two CTest entries (gtest

@@ -1,0 +1,19 @@
+# The tests of hmpc benchmark (docs/benchmark.md),
+# pytest modules run with the project's .venv against this build's CLI
+# (HMPC_CLI):
+#   benchmark_stats  the bootstrap against known distributions, the
+#                    bisection on synthetic monotone predicates, who is
+#                    ahead on overlapping and disjoint intervals, the front;
+#   benchmark_cli    hmpc benchmark's bad input (exit 2, one line), a tiny
+#                    benchmark end to end (one arm and one short task per
+#                    split, 2 seeds), SIGTERM leaving no output.
+foreach(t stats cli)
+  add_test(NAME benchmark_${t}
+           COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m pytest -q -p no:cacheprovider
+                   test_benchmark_${t}.py
+           WORKING_DIRECTORY ${CMAKE_CURRENT_LIST_DIR})
+  set_tests_properties(benchmark_${t} PROPERTIES TIMEOUT 600
+    ENVIRONMENT "MPLBACKEND=Agg;HMPC_CLI=$<TARGET_FILE:hmpc_cli>;PYTHONDONTWRITEBYTECODE=1")
+endforeach()
+# The end-to-end run takes both cores for its runs.
+set_tests_properties(benchmark_cli PROPERTIES RESOURCE_LOCK hmpc_benchmark_cores)

@@ -1,0 +1,195 @@
+"""hmpc benchmark end to end through this build's CLI (HMPC_CLI): its bad
+input (exit 2 with one line naming the flag or file), a tiny benchmark
+(one arm and one short task per split, 2 seeds: a fraction of a second of
+work per run) and what it writes, and SIGTERM / SIGINT leaving no output."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+HMPC = os.environ.get("HMPC_CLI", str(ROOT / "build" / "apps" / "hmpc"))
+
+# Two short tasks (about 1 s and 2 s as written): 2 cm moves.
+SHORT_A = """name: short_a
+frame: start
+priorities: {high: [x, y, z], low: [rx, ry, rz]}
+max_velocity: 0.05
+max_acceleration: 0.1
+waypoints:
+  - {position: [0, 0, 0]}
+  - {position: [0.02, 0.0, 0.0], rpy: [0, 0, 0.05]}
+"""
+SHORT_B = """name: short_b
+frame: start
+priorities: {high: [x, y, z], low: [rx, ry, rz]}
+max_velocity: 0.05
+max_acceleration: 0.1
+waypoints:
+  - {position: [0.003, 0, 0]}
+  - {position: [0.003, 0.02, 0.0]}
+  - {position: [0.003, 0.0, 0.0]}
+"""
+
+
+def splits_file(tmp, training_robot="robots/D.yaml", heldout_robot="robots/A.yaml", extra=""):
+    (tmp / "short_a.yaml").write_text(SHORT_A)
+    (tmp / "short_b.yaml").write_text(SHORT_B)
+    p = tmp / "splits.yaml"
+    p.write_text(f"training: {{robots: [{training_robot}], tasks: [{tmp / 'short_a.yaml'}]}}\n"
+                 f"heldout: {{robots: [{heldout_robot}], tasks: [{tmp / 'short_b.yaml'}]{extra}}}\n")
+    return p
+
+
+def run(args, **kw):
+    return subprocess.run([HMPC, "benchmark", *args], cwd=ROOT, capture_output=True, text=True,
+                          timeout=600, **kw)
+
+
+def one_line_error(p, *needles):
+    assert p.returncode == 2, (p.returncode, p.stdout, p.stderr)
+    # A flag CLI11 refuses gets the hint line every hmpc command adds.
+    lines = [l for l in p.stderr.splitlines()
+             if l.strip() and l != "Run with --help for more information."]
+    assert len(lines) == 1, p.stderr
+    for n in needles:
+        assert n in lines[0], lines[0]
+    return lines[0]
+
+
+@pytest.mark.parametrize("args, needles", [
+    (["--seeds", "0"], ["--seeds", "[1, 100]"]),
+    (["--seeds", "five"], ["--seeds", "integer"]),
+    (["--jobs", "0"], ["--jobs"]),
+    (["--resamples", "5"], ["--resamples"]),
+    (["--servo", "perfect"], ["--servo", "perfect"]),
+    (["--tuned", "no/such/folder"], ["--tuned", "hmpc.yaml"]),
+    (["--splits", "no/such.yaml"], ["--splits", "no/such.yaml"]),
+    (["--bogus"], ["--bogus"]),
+])
+def test_bad_flags_exit_2_with_one_line(args, needles, tmp_path):
+    one_line_error(run([*args, "--out", str(tmp_path / "out")]), *needles)
+    assert not (tmp_path / "out").exists()
+
+
+def test_bad_splits_exit_2_naming_the_file(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("training: {robots: [robots/D.yaml], tasks: [tasks/spiral.yaml]}\n")
+    one_line_error(run(["--splits", str(bad), "--out", str(tmp_path / "o")]), "bad.yaml", "heldout")
+    both = splits_file(tmp_path, "robots/D.yaml", "robots/D.yaml")
+    one_line_error(run(["--splits", str(both), "--out", str(tmp_path / "o")]), "both splits")
+    missing = splits_file(tmp_path, "robots/D.yaml", "robots/nonesuch.yaml")
+    one_line_error(run(["--splits", str(missing), "--out", str(tmp_path / "o")]), "nonesuch.yaml")
+    orient = tmp_path / "orient.yaml"
+    orient.write_text("name: o\npriorities: {high: [rx, ry, rz], low: [x, y, z]}\n"
+                      "spiral: {radius: 0.05, pitch: 0, turns: 1, duration: 2}\n")
+    (tmp_path / "s2.yaml").write_text(f"training: {{robots: [robots/D.yaml], tasks: [{orient}]}}\n"
+                                      f"heldout: {{robots: [robots/A.yaml], tasks: [tasks/zigzag.yaml]}}\n")
+    one_line_error(run(["--splits", str(tmp_path / "s2.yaml"), "--out", str(tmp_path / "o")]),
+                   "orient.yaml", "priorities.high")
+    (tmp_path / "afile").write_text("x")
+    good = splits_file(tmp_path, "robots/D.yaml", "robots/A.yaml")
+    one_line_error(run(["--splits", str(good), "--out", str(tmp_path / "afile")]), "--out")
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_tiny_benchmark_end_to_end(tmp_path):
+    splits = splits_file(tmp_path, extra="")
+    # One random arm in the held-out split too (hmpc sweep --seed 101).
+    text = splits.read_text().replace("tasks: [" + str(tmp_path / "short_b.yaml") + "]",
+                                      "tasks: [" + str(tmp_path / "short_b.yaml") + "], "
+                                      "random: {seed: 101, count: 1}")
+    splits.write_text(text)
+    out = tmp_path / "out"
+    t = time.monotonic()
+    p = run(["--splits", str(splits), "--seeds", "2", "--jobs", "2", "--resamples", "200",
+             "--out", str(out)])
+    assert p.returncode == 0, p.stderr
+    assert time.monotonic() - t < 300
+    # Progress on the terminal: one line per edge and per case.
+    assert p.stdout.count("\nedge  [") + p.stdout.startswith("edge  [") == 3, p.stdout
+    assert p.stdout.count("case  [") == 3, p.stdout
+    for f in ["summary.json", "report.md", "pareto_training.png", "pareto_heldout.png", "arms"]:
+        assert (out / f).exists(), f
+    assert (out / "arms" / "rand101_00.yaml").is_file()
+    s = json.loads((out / "summary.json").read_text())
+    c = s["conditions"]
+    assert c["controllers"]["plant"] == "mujoco" and c["controllers"]["servo"] == "module"
+    assert c["oracle"]["plant"] == "kinematic" and c["edge"]["plant"] == "kinematic"
+    assert c["seeds"] == 2 and c["statistics"]["resamples"] == 200
+    assert s["splits"]["training"]["arms"] == ["morphology_D"]
+    assert s["splits"]["heldout"]["arms"] == ["morphology_A", "rand101_00"]
+    assert len(s["cases"]) == 3
+    for case in s["cases"]:
+        assert case["edge_k"] is None or case["edge_speed"] > 0
+        ks = [sp["k"] for sp in case["speeds"]]
+        # Two speeds, the edge and one ladder step slower; the task as
+        # written only where there is no edge.
+        if case["edge_k"] is None:
+            assert ks == [0] and case["speeds"][0]["roles"] == ["nominal"]
+        else:
+            assert ks == [case["edge_k"] - 1, case["edge_k"]]
+            assert [sp["roles"] for sp in case["speeds"]] == [["slower"], ["edge"]]
+            # The oracle completes at its edge (a probe of the bisection).
+            edge = next(sp for sp in case["speeds"] if sp["k"] == case["edge_k"])
+            assert edge["runners"]["oracle"]["completed"] == 1
+        for sp in case["speeds"]:
+            for r in ("hmpc", "mpc", "hqp"):
+                e = sp["runners"][r]
+                assert e["runs"] == 2 and not e["errors"], e
+                m, lo, hi = e["stats"]["e_high_median"]
+                assert lo <= m <= hi
+            assert sp["runners"]["oracle"]["runs"] == 1
+    assert set(s["ahead"]) == {"training", "heldout"}
+    report = (out / "report.md").read_text()
+    assert "Who is ahead" in report and "servo `module`" in report
+    # Nothing left beside the output: no staging folder.
+    assert not [x for x in tmp_path.iterdir() if x.name.startswith(".out.partial-")]
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_a_signal_leaves_no_output(sig, tmp_path):
+    splits = splits_file(tmp_path)
+    out = tmp_path / "out"
+    p = subprocess.Popen([HMPC, "benchmark", "--splits", str(splits), "--seeds", "2", "--jobs", "1",
+                          "--out", str(out)], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         text=True)
+    # Wait for the first edge line: runs are under way.
+    t = time.monotonic()
+    line = ""
+    while "edge  [" not in line and time.monotonic() - t < 120:
+        line = p.stdout.readline()
+        if not line and p.poll() is not None:
+            break
+    assert "edge  [" in line, p.stderr.read()
+    p.send_signal(sig)
+    rc = p.wait(timeout=60)
+    err = p.stderr.read()
+    assert rc == 128 + sig, (rc, err)
+    assert "no output written" in err
+    assert not out.exists()
+    assert not [x for x in tmp_path.iterdir() if x.name.startswith(".out.partial-")]
+
+
+def test_hmpc_robots_writes_a_reach_out_task_the_oracle_completes(tmp_path):
+    p = subprocess.run([HMPC, "robots", "robots/D.yaml", "--out", str(tmp_path / "info"),
+                        "--reach-out", str(tmp_path / "reach")], cwd=ROOT, capture_output=True,
+                       text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    assert "reach out" in p.stdout and "stopped by sigma" in p.stdout, p.stdout
+    info = json.loads((tmp_path / "info" / "morphology_D.json").read_text())
+    for k in ("home", "limits", "reach_m", "sigma_min_position", "chain_points", "source"):
+        assert k in info, k
+    task = tmp_path / "reach" / "morphology_D.reach_out.yaml"
+    assert "stopped by: sigma" in task.read_text()
+    r = subprocess.run([HMPC, "run", "--robot", "robots/D.yaml", "--task", str(task), "--controller",
+                        "oracle", "--out", str(tmp_path / "run")], cwd=ROOT, capture_output=True,
+                       text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    s = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert s["completed"] and s["task"] == "reach_out"
