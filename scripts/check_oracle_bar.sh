@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The oracle bar on seed 1 (docs/results.md, "The defaults with the
+# The oracle bar on seed 1 (docs/results.md at commit 389aa1e, "The defaults with the
 # planner"): `hmpc sweep --count 200 --seed 1 --oracle` with the default
 # settings loses no arm that the oracle completes, exceeds no joint limit
 # and falls back nowhere. Run by CI (a whole sweep takes minutes, so it is

@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
-# The physics evaluation of docs/results.md: robots A-E x {hmpc, mpc, hqp} on
+# The physics evaluation of docs/results.md at commit 389aa1e: robots A-E x {hmpc, mpc, hqp} on
 # the shipped spiral, on the MuJoCo plant, under five conditions (nominal,
 # one-period delay, noise 1e-4 rad / 1e-3 rad/s, model error 20 %, payload
 # 1 kg), then the table. Usage: scripts/physics_matrix.sh [OUT] (default
 # results/physics); HMPC=path/to/hmpc overrides the binary; TUNED=DIR runs
 # every controller with its tuned settings from DIR (hmpc compare --tuned;
-# default none: the untuned defaults the docs/results.md tables were measured with).
+# default none: the untuned defaults those tables were measured with).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-results/physics}
