@@ -99,8 +99,8 @@ def compare_section(results, machine):
                      br.g3(pe["median"] * 1e3), br.g3(pe["p95"] * 1e3), br.g3(pe["max"] * 1e3),
                      br.g3(oe["median"] * DEG), v["position"] + v["velocity"] + v["acceleration"],
                      x["fallbacks"], br.g3(x["solve_time_us"]["median"])])
-    out += [br.table(["robot", "controller", "completed", "|e_p| median (mm)", "p95 (mm)", "max (mm)",
-                      "|e_o| median (deg)", "limit violations", "fallbacks", "solve median (us)"],
+    out += [br.table(["robot", "controller", "completed", "\\|e_p\\| median (mm)", "p95 (mm)", "max (mm)",
+                      "\\|e_o\\| median (deg)", "limit violations", "fallbacks", "solve median (us)"],
                      rows), "",
             "Figures and the paper's Fig. 4: results/compare/report.md (made with the table).", ""]
     return out
@@ -108,7 +108,7 @@ def compare_section(results, machine):
 
 # --- make benchmark ----------------------------------------------------------
 
-def benchmark_summary_sections(s, folder_rel, title, level="##", figures=True):
+def benchmark_summary_sections(s, folder_rel, title, label, level="##", figures=True):
     h = level
     out = [f"{h} {title}", ""]
     if not s:
@@ -123,7 +123,7 @@ def benchmark_summary_sections(s, folder_rel, title, level="##", figures=True):
         if not sp["arms"]:
             continue
         rnd = sp["random"]
-        out += [f"{h}# {br.SPLIT_TITLES[split]} ({title.lower()})", "",
+        out += [f"{h}# {br.SPLIT_TITLES[split]} ({label})", "",
                 f"Arms: {', '.join(sp['arms'])}"
                 + (f" (the random ones: `hmpc sweep --seed {rnd['seed']}`, arms 0-{rnd['count'] - 1})"
                    if rnd["count"] else "") + f". Tasks: {', '.join(sp['tasks'])}.", "",
@@ -157,9 +157,11 @@ def results_md(results):
            "and not shipped, with their measurements: [decisions.md](decisions.md).", ""]
     out += robots_section(results, machine)
     out += compare_section(results, machine)
-    out += benchmark_summary_sections(full, "results/benchmark", "Benchmark (`make benchmark`)")
+    out += benchmark_summary_sections(full, "results/benchmark", "Benchmark (`make benchmark`)",
+                                      "benchmark")
     out += benchmark_summary_sections(quick, "results/benchmark_quick",
-                                      "Quick benchmark (`make demo`)", figures=False)
+                                      "Quick benchmark (`make demo`)", "quick benchmark",
+                                      figures=False)
     return "\n".join(out).rstrip() + "\n"
 
 

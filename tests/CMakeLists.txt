@@ -76,7 +76,7 @@ foreach(t files browser)
     ENVIRONMENT "MPLBACKEND=Agg;HMPC_CLI=$<TARGET_FILE:hmpc_cli>")
 endforeach()
 
-# hmpc benchmark (tests/benchmark/benchmark_tests.cmake).
+# hmpc benchmark and make results-doc (tests/benchmark/benchmark_tests.cmake).
 include(${CMAKE_CURRENT_SOURCE_DIR}/benchmark/benchmark_tests.cmake)
 endif()
 

@@ -1,4 +1,4 @@
-# The tests of hmpc benchmark (docs/benchmark.md),
+# The tests of hmpc benchmark and make results-doc (docs/benchmark.md),
 # pytest modules run with the project's .venv against this build's CLI
 # (HMPC_CLI):
 #   benchmark_stats  the bootstrap against known distributions, the
@@ -6,7 +6,10 @@
 #                    ahead on overlapping and disjoint intervals, the front;
 #   benchmark_cli    hmpc benchmark's bad input (exit 2, one line), a tiny
 #                    benchmark end to end (one arm and one short task per
-#                    split, 2 seeds), SIGTERM leaving no output.
+#                    split, 2 seeds), SIGTERM leaving no output;
+#   results_doc      make results-doc regenerates docs/results.md and
+#                    docs/benchmark.md from the committed results/ with no
+#                    difference.
 foreach(t stats cli)
   add_test(NAME benchmark_${t}
            COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m pytest -q -p no:cacheprovider
@@ -15,5 +18,11 @@ foreach(t stats cli)
   set_tests_properties(benchmark_${t} PROPERTIES TIMEOUT 600
     ENVIRONMENT "MPLBACKEND=Agg;HMPC_CLI=$<TARGET_FILE:hmpc_cli>;PYTHONDONTWRITEBYTECODE=1")
 endforeach()
+add_test(NAME results_doc
+         COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m pytest -q -p no:cacheprovider
+                 test_results_doc.py
+         WORKING_DIRECTORY ${CMAKE_CURRENT_LIST_DIR})
+set_tests_properties(results_doc PROPERTIES TIMEOUT 120
+  ENVIRONMENT "MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1")
 # The end-to-end run takes both cores for its runs.
 set_tests_properties(benchmark_cli PROPERTIES RESOURCE_LOCK hmpc_benchmark_cores)

@@ -1,0 +1,34 @@
+"""make results-doc on the committed result files regenerates
+docs/results.md and the generated part of docs/benchmark.md with no
+difference: the docs' figures are the files', not typed."""
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_results_doc_regenerates_the_committed_docs(tmp_path):
+    bench = tmp_path / "benchmark.md"
+    bench.write_text((ROOT / "docs" / "benchmark.md").read_text())
+    res = tmp_path / "results.md"
+    p = subprocess.run([sys.executable, str(ROOT / "python" / "results_doc.py"),
+                        "--results", str(ROOT / "results"), "--results-md", str(res),
+                        "--benchmark-md", str(bench)], capture_output=True, text=True, timeout=100)
+    assert p.returncode == 0, p.stderr
+    for got, committed in ((res, ROOT / "docs" / "results.md"), (bench, ROOT / "docs" / "benchmark.md")):
+        assert got.read_text() == committed.read_text(), (
+            f"{committed.relative_to(ROOT)} differs from what `make results-doc` makes of results/: "
+            "run make results-doc and commit both")
+
+
+def test_the_doc_s_sources_are_tracked_by_git():
+    # A clean clone has them: each file results_doc reads is committed.
+    p = subprocess.run(["git", "-C", str(ROOT), "ls-files", "results"], capture_output=True, text=True)
+    if p.returncode != 0:
+        return  # not a git checkout (an installed copy)
+    tracked = set(p.stdout.split())
+    for f in ["results/machine.json", "results/compare/summary.json",
+              "results/benchmark/summary.json", "results/benchmark_quick/summary.json"]:
+        assert f in tracked, f"{f} is not committed"
+    assert any(f.startswith("results/robots/") and f.endswith(".json") for f in tracked)
