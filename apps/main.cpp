@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
       add_run_command(app),       add_compare_command(app),  add_robots_command(app),
       add_urdf_command(app),      add_bench_command(app),    add_sweep_command(app),
       add_tune_command(app),      add_settings_command(app), add_view_command(app),
-      add_benchmark_command(app),
+      add_benchmark_command(app), add_design_command(app),
   };
   try {
     app.parse(argc, argv);
