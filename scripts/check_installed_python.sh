@@ -15,7 +15,7 @@ assert "site-packages" in here.parts, f"hmpc imported from {here}, not the insta
 robot = hmpc.RobotModel.from_file(hmpc.shipped_path("robots/D.yaml"))
 task = hmpc.load_task(hmpc.shipped_path("tasks/spiral.yaml"))
 run = hmpc.run_closed_loop(robot, task)
-median = run.summary["position_error_m"]["norm"]["median"]
-assert run.summary["completed"] and median < 1e-3, run.summary_json()
+median = run.summary.position_error_m.norm.median
+assert run.summary.completed and median < 1e-3, run.summary_json()
 print(f"installed hmpc at {here.parent}: D spiral median position error {median * 1e6:.1f} um")
 PY
