@@ -8,6 +8,7 @@
 #include "hmpc/io/output.hpp"
 #include "hmpc/io/run_files.hpp"
 #include "hmpc/robot/kinematics.hpp"
+#include "json_objects.hpp"
 
 namespace hmpc {
 
@@ -45,7 +46,7 @@ std::string compare_summary_json(const CompareOptions& o, const CompareResult& r
     all["runs"].push_back({{"robot", o.robots[e.robot].name()},
                            {"controller", e.runner},
                            {"dir", dirs[e.robot] + "/" + e.runner},
-                           {"summary", nlohmann::json::parse(summary_json(e.summary))}});
+                           {"summary", detail::summary_object(e.summary)}});
   return all.dump(2) + "\n";
 }
 
@@ -139,8 +140,7 @@ std::string sweep_summary_json(const SweepOptions& o, const SweepResult& r, cons
       {"controller", runner_name(o.run)},
       {"plant", to_string(o.run.plant)},
       {"servo", servo_name(o.run.plant, o.run.servo)},
-      {"disturbances",
-       nlohmann::json::parse(disturbances_json(o.run.disturbances, o.run.inform_controller))},
+      {"disturbances", detail::disturbances_object(o.run.disturbances, o.run.inform_controller)},
       {"limits", echo.symmetric_limits ? "symmetric" : "random"},
       {"completed", r.completed},
       {"ran_to_end", r.ran_to_end},

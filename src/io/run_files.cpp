@@ -5,6 +5,8 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
+#include "json_objects.hpp"
+
 namespace hmpc {
 
 namespace {
@@ -34,20 +36,27 @@ nlohmann::json number_or_null(double x) {
   return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
 }
 
-nlohmann::json disturbances_object(const PlantOptions& d, bool informed) {
-  return {{"delay", d.command_delay},          {"noise_q_rad", d.position_noise},
-          {"noise_v_rad_s", d.velocity_noise}, {"model_error", d.model_error},
-          {"payload_kg", d.payload},           {"seed", d.seed},
-          {"controller_informed", informed}};
-}
-
 }  // namespace
 
-std::string disturbances_json(const PlantOptions& d, bool controller_informed) {
-  return disturbances_object(d, controller_informed).dump();
+namespace detail {
+
+nlohmann::json disturbances_object(const PlantOptions& d, bool controller_informed) {
+  return {{"delay", d.command_delay},
+          {"noise_q_rad", d.position_noise},
+          {"noise_v_rad_s", d.velocity_noise},
+          {"model_error", d.model_error},
+          {"payload_kg", d.payload},
+          {"seed", d.seed},
+          {"controller_informed", controller_informed}};
 }
 
-std::string summary_json(const RunSummary& s, int indent) {
+}  // namespace detail
+
+std::string disturbances_json(const PlantOptions& d, bool controller_informed) {
+  return detail::disturbances_object(d, controller_informed).dump();
+}
+
+nlohmann::json detail::summary_object(const RunSummary& s) {
   nlohmann::json reasons = nlohmann::json::object();
   for (int r = 1; r < static_cast<int>(FallbackReason::Count); ++r)
     if (s.fallback_reasons[r] > 0)
@@ -161,7 +170,11 @@ std::string summary_json(const RunSummary& s, int indent) {
   j["grasp_position_error_m"] = number_or_null(s.grasp_position_error);
   j["place_position_error_m"] = number_or_null(s.place_position_error);
   j["object"] = {{"max_tilt_rad", s.max_tilt}, {"held_steps", s.held_steps}};
-  return j.dump(indent);
+  return j;
+}
+
+std::string summary_json(const RunSummary& s, int indent) {
+  return detail::summary_object(s).dump(indent);
 }
 
 void write_log_csv(const RunLog& log, const std::filesystem::path& file, const StopFlag* stop) {
