@@ -260,9 +260,13 @@ TEST(Deadline, BenchJsonHasTheTailsPerControllerAndPerStage) {
 
 // The shipped 1 kHz configuration (settings/1khz.yaml) on the MuJoCo
 // plant, with the planner, on D and the Panda: the spiral's first 3 s
-// complete without a limit violation, and the step's budget is kept or its
-// misses counted (wall time: the count is recorded, not asserted;
-// docs/performance.md, "1 kHz", has the whole spiral's figures).
+// complete without a limit violation, with the budget's misses counted.
+// The run keeps every setting of the file but step_degrade: degrading reads
+// the wall clock, so whether a step degrades depends on the machine (under
+// the sanitizers nearly every 1 ms step would), and the outcome would too.
+// What a degraded step does is checked by the tests above with a budget no
+// step can keep; docs/performance.md, "1 kHz", has the whole spiral's
+// figures with the file as shipped.
 TEST(Deadline, TheShipped1kHzSettingsCompleteOnTheMujocoPlant) {
   const ControllerSettings s = load_controller_settings("settings/1khz.yaml");
   ASSERT_DOUBLE_EQ(s.dt, 0.001);
@@ -276,6 +280,7 @@ TEST(Deadline, TheShipped1kHzSettingsCompleteOnTheMujocoPlant) {
     const RobotModel model = load_robot(std::string("robots/") + robot + ".yaml");
     RunOptions opt;
     opt.settings = s;
+    opt.settings.deadline.degrade = false;
     opt.plant = PlantKind::Mujoco;
     const RunResult r = run_closed_loop(model, task, opt);
     EXPECT_TRUE(r.summary.completed);
@@ -285,8 +290,8 @@ TEST(Deadline, TheShipped1kHzSettingsCompleteOnTheMujocoPlant) {
     EXPECT_GE(r.summary.deadline_misses, 0);
     EXPECT_LE(r.summary.deadline_misses, r.summary.steps);
     std::printf(
-        "%s at 1 kHz, MuJoCo plant, 3 s: %d deadline misses, %d degraded, %d slices "
-        "deferred\n",
+        "%s at 1 kHz, MuJoCo plant, 3 s, step_degrade off: %d deadline misses, %d "
+        "degraded, %d slices deferred\n",
         robot, r.summary.deadline_misses,
         r.summary.degraded_skipped_low_level + r.summary.degraded_last_plan,
         r.summary.planner_deferred);
