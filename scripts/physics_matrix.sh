@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The physics evaluation of docs/results.md at commit 389aa1e: robots A-E x {hmpc, mpc, hqp} on
+# A physics evaluation: robots A-E x {hmpc, mpc, hqp} on
 # the shipped spiral, on the MuJoCo plant, under five conditions (nominal,
 # one-period delay, noise 1e-4 rad / 1e-3 rad/s, model error 20 %, payload
 # 1 kg), then the table. Usage: scripts/physics_matrix.sh [OUT] (default

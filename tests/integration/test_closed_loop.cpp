@@ -78,8 +78,7 @@ TEST_P(Hierarchy, HmpcIsNoWorseOnTheHighPriorityThanItsHighLevelAlone) {
   // The secondary task: the high level alone also pulls toward the
   // planner's plan, which holds the orientation where the position allows,
   // so with the planner the low level tracks it no worse than the high level
-  // alone (to 5 % + 1e-4 rad; the figures: docs/results.md at commit 389aa1e, "The defaults
-  // with the planner")...
+  // alone (to 5 % + 1e-4 rad)...
   EXPECT_LE(full.orientation_error[3].median, 1.05 * high.orientation_error[3].median + 1e-4);
   // ... and without the planner it is the low level alone that tracks it:
   // better than the high level alone on every arm.
@@ -91,7 +90,7 @@ TEST_P(Hierarchy, HmpcIsNoWorseOnTheHighPriorityThanItsHighLevelAlone) {
 }
 
 // The paper's claim (section IV-A) is about its morphologies A-E; on the UR5
-// and the Panda every controller is at the micrometre level (docs/results.md at commit 389aa1e).
+// and the Panda every controller is at the micrometre level.
 class PaperClaim : public ::testing::TestWithParam<std::string> {};
 INSTANTIATE_TEST_SUITE_P(MorphologiesAtoE, PaperClaim, ::testing::Values("A", "B", "C", "D", "E"));
 
@@ -109,7 +108,7 @@ INSTANTIATE_TEST_SUITE_P(AllRobots, Hierarchy, ::testing::ValuesIn(kRobots));
 
 // The shifted plan (default) against the fixed-model high level solved every
 // step for the linearisation trajectory (HierarchyMode::Refined): the same
-// tracking on every robot (figures: docs/results.md at commit 389aa1e; docs/formulation.md
+// tracking on every robot (docs/formulation.md
 // section 5); allowed here: 20 % + 0.5 um on the medians, 20 % + 2 um on the
 // maxima, the same orientation median to 5 %, no fallback.
 TEST_P(Hierarchy, PlanFromThePreviousPeriodTracksAsAlgorithm1) {

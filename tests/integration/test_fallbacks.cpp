@@ -445,8 +445,7 @@ void expect_smooth_on_hard_tasks(const ControllerSettings& settings, double hqp_
 // planner_period instead of jumping at each replanning. hqp's one-step
 // horizon follows each plan-to-plan move almost rigidly: its singular-path
 // jerk is held to 10 rad/s^3, and every controller to 3 of 7 returns
-// (hmpc's worst; 5 without the planner, below). The figures:
-// docs/results.md at commit 389aa1e, "The defaults with the planner" and "Smoother planner".
+// (hmpc's worst; 5 without the planner, below).
 TEST(HardTasks, OutOfReachAndSingularPathsAreSmooth) {
   expect_smooth_on_hard_tasks(ControllerSettings{}, 10.0, 3);
 }

@@ -101,9 +101,8 @@ TEST_P(PickPlace, EveryPhaseCompletesWithinTheLimits) {
   // deep in its limit-margin band (P1's side place), the margin, and the
   // planner's band term (planner_margin_weight), lead it out once the phase
   // lets go; at the former band weight 0.1, before the plan's acceleration
-  // weight, the retreat's switch broke this bound (docs/results.md at
-  // commit 389aa1e, "Smoother planner"). The hierarchy's own switches, without the margin,
-  // stay below 10 rad/s^3 (docs/results.md at commit 389aa1e, "Pick-and-place").
+  // weight, the retreat's switch broke this bound. The hierarchy's own switches, without the
+  // margin, stay below 10 rad/s^3.
   int switches = 0;
   const double jerk = max_jerk_at_switches(r.log, model.nv(), s.dt, 5, &switches);
   EXPECT_EQ(switches, static_cast<int>(task.phases.size()) - 1);

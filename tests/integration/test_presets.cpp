@@ -201,7 +201,7 @@ class PaperPresetLoop : public ::testing::TestWithParam<std::tuple<std::string, 
 
 // Algorithm 1 as written, with equality priority, on the paper's arms: the
 // spiral runs inside every limit for every controller; hmpc completes it
-// without a fallback (figures: docs/results.md at commit 389aa1e, "The paper preset").
+// without a fallback.
 TEST_P(PaperPresetLoop, TheSpiralRunsInsideEveryLimit) {
   const auto& [robot, kind] = GetParam();
   const RunSummary& s = paper_run(robot, kind);
@@ -221,7 +221,7 @@ TEST_P(PaperPresetLoop, TheSpiralRunsInsideEveryLimit) {
 // time-varying model evaluates it. In Algorithm 1 that target is the
 // fixed-model answer, whose linearisation error the low level may keep: the
 // closed loop's high-priority error is then up to about 2x its high level's
-// alone (docs/results.md at commit 389aa1e, "The paper preset"), not the micrometre-for-
+// alone, not the micrometre-for-
 // micrometre equality the refinement gives. Allowed here: 2.5x + 1 um on the
 // norm, 2.5x + 3 um on each axis, whose medians are a few um or less (a
 // low level that left the high task unguarded would chase the secondary task

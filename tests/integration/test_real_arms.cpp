@@ -3,9 +3,8 @@
 // fixture on the spiral and the square with the same default settings:
 // hmpc completes both with no violation and no fallback, with a median
 // high-priority position error under 0.1 mm (the oracle bar's absolute
-// form; the oracle itself is compared in docs/results.md at commit 389aa1e, "Real arms");
-// mpc and hqp keep every joint limit (whether they complete is measured,
-// in docs/results.md at commit 389aa1e, not promised).
+// form);
+// mpc and hqp keep every joint limit (whether they complete is measured, not promised).
 #include <gtest/gtest.h>
 
 #include <string>

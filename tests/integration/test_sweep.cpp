@@ -237,8 +237,7 @@ TEST(Sweep, PlannerKeepsArmsThatTheShortHorizonLoses) {
 // either term alone. Without both (the band at 0, the oracle's
 // acceleration weight 1e-8) the arm is on the edge: the GCC release build
 // loses it at a joint limit, the Clang sanitizer build keeps it, so that
-// run is only held to the limits here (docs/results.md at commit 389aa1e, "Smoother
-// planner").
+// run is only held to the limits here.
 TEST(Sweep, PlannerBandOrAccelerationWeightKeepsThePlanOffTheLimits) {
   const auto [arm, task] = seed1_arm(181);
   RunOptions opt;
@@ -266,8 +265,7 @@ TEST(Sweep, PlannerBandOrAccelerationWeightKeepsThePlanOffTheLimits) {
 // The acceleration weight also keeps the plan's null-space accelerations
 // from zig-zagging between knots, which the pull passes to the arm: on
 // seed-1 arm 0 with the default planner the spiral's rms jerk is under
-// 1 rad/s^3 with it and over 4 with the oracle's weight 1e-8
-// (docs/results.md at commit 389aa1e, "Smoother planner").
+// 1 rad/s^3 with it and over 4 with the oracle's weight 1e-8.
 TEST(Sweep, PlannerAccelerationWeightKeepsTheSpiralSmooth) {
   const auto [arm, task] = seed1_arm(0);
   RunOptions opt;
