@@ -42,7 +42,6 @@ import re
 import resource
 import shutil
 import signal
-import socket
 import subprocess
 import sys
 import tempfile
@@ -59,6 +58,7 @@ import yaml  # noqa: E402
 
 import benchmark_stats as stats  # noqa: E402
 from machine_info import git_commit, machine  # noqa: E402
+from staging import commit, remove_stale_staging, staging_prefix  # noqa: E402
 
 CONTROLLERS = ["hmpc", "mpc", "hqp"]
 ORACLE = "oracle"
@@ -797,50 +797,6 @@ def write_outputs(staging, summary, arms, log):
 
 # --- main --------------------------------------------------------------------
 
-def staging_prefix(out):
-    return f".{out.name}.partial-{socket.gethostname()}-{os.getpid()}-"
-
-
-def _owner_alive(pid, folder):
-    """Whether process `pid` of this host can be the one that made `folder`:
-    it exists (not a zombie) and started before the folder last changed (a
-    later process is a reused pid)."""
-    import psutil
-    if pid == os.getpid():
-        return True
-    try:
-        proc = psutil.Process(pid)
-        if proc.status() == psutil.STATUS_ZOMBIE:
-            return False
-        started = proc.create_time()
-    except psutil.NoSuchProcess:
-        return False
-    except psutil.Error:
-        return True   # cannot tell: keep it
-    st = folder.stat()
-    return started <= min(st.st_mtime, st.st_ctime) + 1.0
-
-
-def remove_stale_staging(out, log):
-    """Remove the staging folders of earlier benchmarks into `out` whose
-    owner is gone (killed by SIGKILL, which no handler sees):
-    `.NAME.partial-HOST-PID-*` beside `out` with HOST this host and no live
-    process PID older than the folder. Others are left alone."""
-    host = socket.gethostname()
-    head = f".{out.name}.partial-"
-    pattern = re.compile(re.escape(head) + r"(?P<host>.+)-(?P<pid>\d+)-[a-z0-9_]{8}")
-    for p in sorted(out.parent.iterdir()):
-        m = pattern.fullmatch(p.name) if p.name.startswith(head) else None
-        if not m or m["host"] != host or p.is_symlink() or not p.is_dir():
-            continue
-        if _owner_alive(int(m["pid"]), p):
-            continue
-        shutil.rmtree(p, ignore_errors=True)
-        if not p.exists():
-            log(f"benchmark: removed {p}, the staging folder of a benchmark that was killed "
-                f"(process {m['pid']} is gone)")
-
-
 def check_out(a):
     out = Path(a.out)
     if out.exists() and not out.is_dir():
@@ -849,24 +805,6 @@ def check_out(a):
     if not parent.is_dir():
         raise Usage(f"--out: the parent folder {parent} does not exist")
     return out.resolve()
-
-
-def commit(staging, out):
-    """Move the finished outputs into `out` (created if missing), each
-    replacing what had its name; signals wait meanwhile."""
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        for entry in sorted(staging.iterdir()):
-            target = out / entry.name
-            if target.is_dir() and not target.is_symlink():
-                shutil.rmtree(target)
-            elif target.exists() or target.is_symlink():
-                target.unlink()
-            os.replace(entry, target)
-        staging.rmdir()
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def main(argv):
@@ -899,7 +837,7 @@ def main(argv):
                 if t != REACH_OUT:
                     task_info(t)
         out = check_out(a)
-        remove_stale_staging(out, lambda m: print(m, flush=True))
+        remove_stale_staging(out, lambda m: print(m, flush=True), ("benchmark", "benchmark"))
         staging = Path(tempfile.mkdtemp(prefix=staging_prefix(out), dir=out.parent))
         work = Path(tempfile.mkdtemp(prefix="hmpc_benchmark_"))
         pool = Pool(a.jobs)
@@ -911,7 +849,7 @@ def main(argv):
         arms, tasks, cases, edges, runs, _, wall, t_edges = run_benchmark(a, pool, work, splits, given, log)
         summary = summarise(a, given, splits, arms, tasks, cases, edges, runs, wall, t_edges, load)
         write_outputs(staging, summary, arms, log)
-        commit(staging, out)
+        commit(staging, out, (signal.SIGINT, signal.SIGTERM))
         staging = None
         log(f"benchmark: wrote {a.out}/summary.json, report.md, figures ({wall / 60:.1f} min)")
         return 0

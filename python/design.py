@@ -27,7 +27,6 @@ import os
 import re
 import shutil
 import signal
-import socket
 import subprocess
 import sys
 import tempfile
@@ -43,6 +42,8 @@ import design_eval  # noqa: E402
 import design_report as report  # noqa: E402
 import design_search as search  # noqa: E402
 from design_space import InputError, Space, load_catalogue  # noqa: E402
+import staging as staging_mod  # noqa: E402
+from staging import staging_prefix  # noqa: E402
 
 MAX_BUDGET = 100000   # candidates per search
 MAX_SEEDS = 100
@@ -323,73 +324,10 @@ def cand_dict(c):
             "mount_rpy": c.mount_rpy}
 
 
-def commit(staging, out):
-    """Move the finished outputs from `staging` into `out` (created if
-    missing), each replacing what had its name; signals wait meanwhile."""
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, set(STOP_SIGNALS))
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        for entry in sorted(staging.iterdir()):
-            target = out / entry.name
-            if target.is_dir() and not target.is_symlink():
-                shutil.rmtree(target)
-            elif target.exists() or target.is_symlink():
-                target.unlink()
-            os.replace(entry, target)
-        staging.rmdir()
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
-
-
-def staging_prefix(out):
-    """The staging folder's name up to mkdtemp's random part:
-    `.NAME.partial-HOST-PID-`, so a later run can tell whose it is."""
-    return f".{out.name}.partial-{socket.gethostname()}-{os.getpid()}-"
-
-
-def _owner_alive(pid, folder):
-    """Whether process `pid` of this host can be the one that made `folder`:
-    it exists (not a zombie) and started before the folder last changed (the
-    owner made the folder after it started; a later process is a reused pid)."""
-    import psutil
-    if pid == os.getpid():
-        return True
-    try:
-        proc = psutil.Process(pid)
-        if proc.status() == psutil.STATUS_ZOMBIE:
-            return False
-        started = proc.create_time()
-    except psutil.NoSuchProcess:
-        return False
-    except psutil.Error:
-        return True   # cannot tell: keep it
-    st = folder.stat()
-    return started <= min(st.st_mtime, st.st_ctime) + 1.0
-
-
 def remove_stale_staging(out, log=print):
-    """Remove the staging folders of earlier searches into `out` whose owner
-    is gone: `.NAME.partial-HOST-PID-*` beside `out` with HOST this host and
-    no live process PID that predates the folder (a search killed by
-    SIGKILL, which no handler sees). Folders of other hosts (a shared file
-    system), of live searches, and names of another form are left alone.
-    Returns the folders removed."""
-    host = socket.gethostname()
-    head = f".{out.name}.partial-"
-    pattern = re.compile(re.escape(head) + r"(?P<host>.+)-(?P<pid>\d+)-[a-z0-9_]{8}")
-    removed = []
-    for p in sorted(out.parent.iterdir()):
-        m = pattern.fullmatch(p.name) if p.name.startswith(head) else None
-        if not m or m["host"] != host or p.is_symlink() or not p.is_dir():
-            continue
-        if _owner_alive(int(m["pid"]), p):
-            continue
-        shutil.rmtree(p, ignore_errors=True)
-        if not p.exists():
-            removed.append(p)
-            log(f"design: removed {p}, the staging folder of a search that was killed "
-                f"(process {m['pid']} is gone)")
-    return removed
+    """The staging folders of earlier searches into `out` whose owner is gone
+    (staging.remove_stale_staging), removed; returns them."""
+    return staging_mod.remove_stale_staging(out, log, ("design", "search"))
 
 
 def check_out(a):
@@ -441,7 +379,7 @@ def main(argv):
         run(a, stop, staging)
         if stop.signal:
             raise KeyboardInterrupt()
-        commit(staging, out)
+        staging_mod.commit(staging, out, STOP_SIGNALS)
         staging = None
         print(f"design: wrote {a.out}/ranking.md, ranking.json, search.json, convergence.png, best/")
         return 0
