@@ -222,4 +222,31 @@ int run_program(const std::vector<std::string>& argv, const std::vector<std::str
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+int run_driver(const std::string& command, const std::string& script,
+               const std::vector<std::string>& args, const std::vector<std::string>& env) {
+  const fs::path py = shipped_path(".venv/bin/python");
+  const fs::path file = shipped_path(script);
+  std::error_code ec;
+  if (!fs::exists(py, ec) || !fs::exists(file, ec)) {
+    std::fprintf(stderr,
+                 "%s: internal error: needs %s and %s (make setup creates the .venv from "
+                 "requirements.txt)\n",
+                 command.c_str(), py.c_str(), file.c_str());
+    return 1;
+  }
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw std::runtime_error(command + ": cannot read /proc/self/exe: " + ec.message());
+  std::vector<std::string> argv = {py.string(), file.string(), "--hmpc", self.string()};
+  argv.insert(argv.end(), args.begin(), args.end());
+  std::vector<std::string> environment = {"MPLBACKEND=Agg"};
+  environment.insert(environment.end(), env.begin(), env.end());
+  const int rc = run_program(argv, environment);
+  if (rc < 0) {
+    std::fprintf(stderr, "%s: internal error: %s did not exit normally\n", command.c_str(),
+                 file.c_str());
+    return 1;
+  }
+  return rc;
+}
+
 }  // namespace hmpc::cli

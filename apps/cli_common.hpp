@@ -78,6 +78,15 @@ void install_stop_handlers();
 /// exit status, -1 when it could not be started or did not exit.
 int run_program(const std::vector<std::string>& argv, const std::vector<std::string>& env);
 
+/// Run the shipped Python driver `script` (relative to the data directory,
+/// e.g. "python/benchmark.py") with the .venv's Python, as `command` (for
+/// its messages, e.g. "hmpc benchmark"): argv = python, script, --hmpc THIS
+/// EXECUTABLE, then `args`; the environment plus MPLBACKEND=Agg and `env`.
+/// Returns the driver's exit status, or 1 with a one-line internal error
+/// when the .venv or the script is missing or the driver did not exit.
+int run_driver(const std::string& command, const std::string& script,
+               const std::vector<std::string>& args, const std::vector<std::string>& env = {});
+
 /// A subcommand: its CLI11 node and what runs when it was chosen (returns
 /// the exit status; may throw InputError / std::invalid_argument = exit 2,
 /// WriteError = exit 1, Interrupted = 128 + signal).

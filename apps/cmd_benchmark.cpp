@@ -17,14 +17,6 @@ namespace hmpc::cli {
 
 namespace {
 
-/// This executable, for the script to run `hmpc run` and the rest with.
-fs::path self_executable() {
-  std::error_code ec;
-  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) throw std::runtime_error("hmpc benchmark: cannot read /proc/self/exe: " + ec.message());
-  return p;
-}
-
 struct BenchmarkArgs {
   std::string out = "results/benchmark", seeds, jobs, splits, tuned, servo, resamples;
   bool quick = false;
@@ -59,33 +51,15 @@ Command add_benchmark_command(CLI::App& app) {
   add("--servo", a->servo, "the MuJoCo plant's servo of the main table: module (default) | ideal");
   add("--resamples", a->resamples, "bootstrap resamples per interval (default 4000)");
   return {c, [a, flags] {
-            const fs::path py = shipped_path(".venv/bin/python");
-            const fs::path script = shipped_path("python/benchmark.py");
-            std::error_code ec;
-            if (!fs::exists(py, ec) || !fs::exists(script, ec)) {
-              std::fprintf(stderr,
-                           "hmpc benchmark: internal error: needs %s and %s (make setup creates "
-                           "the .venv from requirements.txt)\n",
-                           py.c_str(), script.c_str());
-              return 1;
-            }
-            std::vector<std::string> argv = {
-                py.string(), script.string(),     "--hmpc", self_executable().string(),
-                "--data",    data_dir().string(), "--out",  a->out};
+            std::vector<std::string> args = {"--data", data_dir().string(), "--out", a->out};
             for (const auto& [opt, name] : flags) {
               if (opt->count() == 0) continue;
               if (name == "--quick")
-                argv.push_back(name);
+                args.push_back(name);
               else
-                argv.insert(argv.end(), {name, opt->as<std::string>()});
+                args.insert(args.end(), {name, opt->as<std::string>()});
             }
-            const int rc = run_program(argv, {"MPLBACKEND=Agg"});
-            if (rc < 0) {
-              std::fprintf(stderr, "hmpc benchmark: internal error: %s did not exit normally\n",
-                           script.c_str());
-              return 1;
-            }
-            return rc;
+            return run_driver("hmpc benchmark", "python/benchmark.py", args);
           }};
 }
 

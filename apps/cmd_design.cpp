@@ -19,14 +19,6 @@ namespace hmpc::cli {
 
 namespace {
 
-/// This executable, for the script to run `hmpc run` / `hmpc urdf` with.
-fs::path self_executable() {
-  std::error_code ec;
-  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) throw std::runtime_error("hmpc design: cannot read /proc/self/exe: " + ec.message());
-  return p;
-}
-
 struct DesignArgs {
   std::vector<std::string> tasks, speeds, seeds;
   std::string modules, dof, budget, out, engine, workers, ray_address, plant, servo, method,
@@ -70,19 +62,7 @@ Command add_design_command(CLI::App& app) {
   add("--top", a->top, "best arms exported with robot files and figures (default 3)");
   add("--retries", a->retries, "attempts after a worker dies (default 2)");
   return {c, [a, flags] {
-            const fs::path py = shipped_path(".venv/bin/python");
-            const fs::path script = shipped_path("python/design.py");
-            std::error_code ec;
-            if (!fs::exists(py, ec) || !fs::exists(script, ec)) {
-              std::fprintf(stderr,
-                           "hmpc design: internal error: needs %s and %s (make setup creates the "
-                           ".venv from requirements.txt)\n",
-                           py.c_str(), script.c_str());
-              return 1;
-            }
-            std::vector<std::string> argv = {py.string(), script.string(),
-                                             "--hmpc",    self_executable().string(),
-                                             "--out",     a->out};
+            std::vector<std::string> argv = {"--out", a->out};
             for (const auto& [opt, name] : flags) {
               if (opt->count() == 0) continue;
               if (name == "--task") {
@@ -102,13 +82,7 @@ Command add_design_command(CLI::App& app) {
             // The script stops (SIGTERM) when this process dies, however it
             // dies: it is told whose child it is (design.py, stop_with_launcher).
             const std::string parent = "HMPC_DESIGN_PARENT=" + std::to_string(getpid());
-            const int rc = run_program(argv, {"MPLBACKEND=Agg", parent});
-            if (rc < 0) {
-              std::fprintf(stderr, "hmpc design: internal error: %s did not exit normally\n",
-                           script.c_str());
-              return 1;
-            }
-            return rc;
+            return run_driver("hmpc design", "python/design.py", argv, {parent});
           }};
 }
 
