@@ -231,10 +231,12 @@ def make_engine(a):
                                   python_path=str(HERE), temp_dir=temp)
 
 
-def search_all(ctx, a, eng, log=print):
+def search_all(ctx, a, eng, scratch=None, log=print):
     """Run every search (method x seed) to its budget on `eng`; returns
     ({(method, seed): [record]}, [round timing]). Deterministic in the
-    seeds: each search sees only its own candidates' results, in order."""
+    seeds: each search sees only its own candidates' results, in order.
+    scratch: the folder the evaluations make their own folders in (None:
+    the system's temporary folder)."""
     space, tasks, holdings = ctx["space"], ctx["tasks"], ctx["holdings"]
     searches, seeds = [], []
     for seed in a.seed:
@@ -265,7 +267,8 @@ def search_all(ctx, a, eng, log=print):
                 if why:
                     rec["result"] = {"status": "rejected", "reason": why, "runs": []}
         jobs = [{"id": rec["id"], "hmpc": a.hmpc, "candidate": rec["candidate"], "tasks": task_jobs,
-                 "plant": a.plant, "servo": a.servo} for _, _, rec in batch if "result" not in rec]
+                 "plant": a.plant, "servo": a.servo, "scratch": scratch}
+                for _, _, rec in batch if "result" not in rec]
         todo = [rec for _, _, rec in batch if "result" not in rec]
         tr = time.perf_counter()
         outcomes = eng.map(design_eval.timed_evaluate, jobs, retries=a.retries)
@@ -294,14 +297,20 @@ def run(a, stop, staging):
     if stop.signal:
         eng.stop()
     t0 = time.perf_counter()
+    # The evaluations' folders, inside the staging folder: gone with it, also
+    # after a worker killed mid-run (design_eval.evaluate).
+    scratch = staging / "scratch"
+    scratch.mkdir()
     try:
-        records, rounds, population = search_all(ctx, a, eng, log=lambda m: print(m, flush=True))
+        records, rounds, population = search_all(ctx, a, eng, str(scratch),
+                                                 log=lambda m: print(m, flush=True))
     except engine_mod.Stopped:
         raise KeyboardInterrupt()
     finally:
         stop.engine = None
         workers = eng.workers
         eng.close()
+    shutil.rmtree(scratch, ignore_errors=True)
     wall = time.perf_counter() - t0
     info = {"tasks": [{"name": t["name"], "file": t["path"], "speeds": sorted(t["speeds"])} for t in ctx["tasks"]],
             "catalogue": ctx["cat"].path, "dof": [a.dof_min, a.dof_max], "budget": a.budget,

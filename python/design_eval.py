@@ -145,7 +145,11 @@ def timed_evaluate(job):
 def evaluate(job):
     """Build, check and run one candidate (module docstring)."""
     hmpc = job["hmpc"]
-    tmp = Path(tempfile.mkdtemp(prefix="hmpc_design_eval_"))
+    # Inside the search's scratch folder where this process can see it (the
+    # driver's machine); on another node of a cluster, the system's.
+    scratch = job.get("scratch")
+    tmp = Path(tempfile.mkdtemp(prefix="hmpc_design_eval_",
+                                dir=scratch if scratch and os.path.isdir(scratch) else None))
     try:
         result = {"id": job["id"], "status": "scored", "reason": "", "runs": [], "pid": os.getpid()}
         try:

@@ -4,6 +4,7 @@ on SIGINT / SIGTERM mid-search (130 / 143, no output left), when the CLI
 itself dies (the search stops, no output left), and after a SIGKILL (the
 next search removes the staging folder left behind)."""
 import json
+import os
 import signal
 import subprocess
 import time
@@ -123,11 +124,12 @@ class Cli(unittest.TestCase):
         alive = [h for h in helpers if h.is_running() and h.status() != psutil.STATUS_ZOMBIE]
         self.assertFalse(alive, "a helper outlived it")
 
-    def mid_search(self, d):
-        """An `hmpc design` of 40 candidates once its first generation is done:
-        (the Popen, its design.py process, every helper process)."""
+    def mid_search(self, d, tmp):
+        """An `hmpc design` of 40 candidates, with TMPDIR=tmp, once its first
+        generation is done: (the Popen, its design.py process, every helper
+        process)."""
         p = subprocess.Popen([HMPC, "design", *self.tiny(d, budget="40")], cwd=ROOT, stdout=subprocess.PIPE,
-                             stderr=subprocess.PIPE, text=True)
+                             stderr=subprocess.PIPE, text=True, env=dict(os.environ, TMPDIR=tmp))
         self.assertIn("candidates", p.stdout.readline())
         helpers = psutil.Process(p.pid).children(recursive=True)
         driver = [h for h in helpers if "design.py" in " ".join(h.cmdline())]
@@ -138,8 +140,8 @@ class Cli(unittest.TestCase):
         # SIGKILL, or a SIGHUP that the CLI does not catch: the script is
         # told (PR_SET_PDEATHSIG) and stops as on SIGTERM, leaving nothing.
         for sig in (signal.SIGKILL, signal.SIGHUP):
-            d = temp_dir(self)
-            p, driver, helpers = self.mid_search(d)
+            d, tmp = temp_dir(self), temp_dir(self)
+            p, driver, helpers = self.mid_search(d, tmp)
             p.send_signal(sig)
             p.communicate(timeout=120)
             self.assertEqual(p.returncode, -sig)
@@ -148,13 +150,15 @@ class Cli(unittest.TestCase):
                              signal.Signals(sig).name)
             _, alive = psutil.wait_procs(helpers, timeout=10)
             self.assertFalse([h for h in alive if h.status() != psutil.STATUS_ZOMBIE], "a helper outlived it")
+            # The workers killed mid-evaluation left no folder in TMPDIR.
+            self.assertEqual(list(Path(tmp).iterdir()), [], signal.Signals(sig).name)
 
     def test_a_sigkilled_search_leaves_its_staging_folder_to_the_next(self):
         # SIGKILL of the script itself: no handler runs, its staging folder
         # stays; its workers and runs die with it; the next search into the
         # same --out removes the folder (its owner is gone).
-        d = temp_dir(self)
-        p, driver, helpers = self.mid_search(d)
+        d, tmp = temp_dir(self), temp_dir(self)
+        p, driver, helpers = self.mid_search(d, tmp)
         driver.kill()
         p.communicate(timeout=120)
         _, alive = psutil.wait_procs(helpers, timeout=20)
@@ -167,6 +171,8 @@ class Cli(unittest.TestCase):
         self.assertIn(f"removed {left[0]}", q.stdout)
         self.assertFalse(list(Path(d).glob(".out.partial-*")))
         self.assertTrue((Path(d) / "out" / "ranking.json").is_file())
+        self.assertFalse((Path(d) / "out" / "scratch").exists())
+        self.assertEqual(list(Path(tmp).iterdir()), [])
 
     def test_sigint_mid_search_leaves_no_output(self):
         self.stopped_by(signal.SIGINT)
