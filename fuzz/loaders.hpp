@@ -161,16 +161,27 @@ inline void step_input(const std::uint8_t* data, std::size_t size) {
 /// Robot YAML text -> a file in a private temp folder (the loader reads
 /// files; a `urdf:` path resolves next to it, where toy.urdf is provided) ->
 /// load_robot_description -> RobotModel (URDF parse and Pinocchio model).
+/// The folder, removed when the process exits normally (libFuzzer's end of
+/// -max_total_time or -runs, a test binary's return); a crash leaves it.
+struct FuzzFolder {
+  std::filesystem::path path;
+  ~FuzzFolder() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+};
+
 inline void robot_input(const std::uint8_t* data, std::size_t size) {
-  static const std::filesystem::path dir = [] {
+  static const FuzzFolder folder = [] {
     const auto d =
         std::filesystem::temp_directory_path() / ("hmpc_fuzz_robot_" + std::to_string(::getpid()));
     std::filesystem::create_directories(d);
     std::filesystem::copy_file(std::filesystem::path(HMPC_SOURCE_DIR) /
                                    "tests/data/robot/packages/toy_description/urdf/toy.urdf",
                                d / "toy.urdf", std::filesystem::copy_options::overwrite_existing);
-    return d;
+    return FuzzFolder{d};
   }();
+  const std::filesystem::path& dir = folder.path;
   const auto file = dir / "robot.yaml";
   {
     std::ofstream f(file, std::ios::binary | std::ios::trunc);
