@@ -168,7 +168,7 @@ void LevelBuild(benchmark::State& state, std::string robot, detail::LevelRole ro
     state.ResumeTiming();
     fixed_horizon(h, in.kin, r.v.col(k), s.dt);
     level.build(h, r.t[k], r.q.col(k), r.v.col(k), in.kin.R, *r.reference, in.lb, in.ub, a_prev);
-    if (priority) level.set_priority(e_star);
+    if (priority) level.set_priority(h, e_star);
     benchmark::ClobberMemory();
     if (++k == r.steps()) k = 0;
   }

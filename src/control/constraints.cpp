@@ -64,10 +64,11 @@ void pose_errors(const LevelData& data, const Horizon& h, const Eigen::Ref<const
   }
 }
 
-void set_priority(const LevelModel& model, LevelData& data,
+void set_priority(const LevelModel& model, const Horizon& h, LevelData& data,
                   const Eigen::Ref<const Vector>& e_star) {
   assert(model.priority_rows && e_star.size() == 6 * model.N);
   const double tol = model.hierarchy.priority_tolerance;
+  const bool noisy = model.noise_q > 0.0 || model.noise_v > 0.0;
   const bool inequality = model.hierarchy.priority == PriorityMode::Inequality;
   const double row_scale = model.dt * model.dt;
   QpProblem& qp = data.qp;
@@ -85,7 +86,13 @@ void set_priority(const LevelModel& model, LevelData& data,
       // Row value is G_r a; the error is G_r a + c_r with c = y0 - yref.
       const double c = data.residual[12 * k + i];
       const double es = e_star[6 * k + i];
-      if (inequality) {
+      if (inequality && noisy) {
+        const double band = model.noise_sigmas * h.J[0].row(i).norm() *
+                            (model.noise_q + (k + 1) * model.dt * model.noise_v);
+        const double room = 2.0 * std::max(std::abs(es) - band, 0.0);
+        qp.lbA[r] = (es >= 0.0 ? es - room : es) - tol - c;
+        qp.ubA[r] = (es >= 0.0 ? es : es + room) + tol - c;
+      } else if (inequality) {
         qp.lbA[r] = -std::abs(es) - tol - c;
         qp.ubA[r] = std::abs(es) + tol - c;
       } else {

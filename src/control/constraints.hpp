@@ -25,6 +25,17 @@ void pose_errors(const LevelData& data, const Horizon& h, const Eigen::Ref<const
 /// those of e_star (6 N; PriorityMode::Inequality) or equal to them
 /// (Equality), with the slack settings.hierarchy.priority_tolerance. After
 /// build_joint_constraints and the targets.
-void set_priority(const LevelModel& model, LevelData& data, const Eigen::Ref<const Vector>& e_star);
+///
+/// The inequality's room is not granted where e* is within the measurement
+/// noise the controller is told of (ArmInterfaceSettings::position_noise,
+/// velocity_noise): e*_k,i predicted from a measured state that is off by
+/// (dq, dv) is off by about J_i (dq + (k + 1) dt dv), so for a band n_k,i =
+/// margin_sigmas |J0_i| (position_noise + (k + 1) dt velocity_noise) (J0:
+/// the model at the measured state, h.J[0]) the row's room beyond e* is
+/// 2 max(|e*| - n, 0), on the side of zero: e in [e* - room, e*] for e* >=
+/// 0, [e*, e* + room] below. With no stated noise that is the inequality
+/// |e| <= |e*|; within the band, the equality.
+void set_priority(const LevelModel& model, const Horizon& h, LevelData& data,
+                  const Eigen::Ref<const Vector>& e_star);
 
 }  // namespace hmpc::detail

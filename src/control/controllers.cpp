@@ -641,7 +641,7 @@ class HierarchicalController final : public ControllerBase {
     else
       low_.build_targets(horizon_, t, reference, kin_.R);
     low_.pose_errors(horizon_, a_star_, e_star_);
-    low_.set_priority(e_star_);
+    low_.set_priority(horizon_, e_star_);
     return true;
   }
 

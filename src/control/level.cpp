@@ -18,6 +18,9 @@ LevelModel::LevelModel(const RobotModel& robot, const ControllerSettings& s, int
       regularisation(s.regularisation),
       limit_margin(s.limit_margin),
       hierarchy(s.hierarchy),
+      noise_q(s.arm.position_noise),
+      noise_v(s.arm.velocity_noise),
+      noise_sigmas(s.arm.margin_sigmas),
       planner_dt(s.planner.dt),
       N(N_),
       nv(robot.nv()),
@@ -200,8 +203,8 @@ void Level::pose_errors(const Horizon& h, const Eigen::Ref<const Vector>& a,
   detail::pose_errors(data_, h, a, e);
 }
 
-void Level::set_priority(const Eigen::Ref<const Vector>& e_star) {
-  detail::set_priority(model_, data_, e_star);
+void Level::set_priority(const Horizon& h, const Eigen::Ref<const Vector>& e_star) {
+  detail::set_priority(model_, h, data_, e_star);
 }
 
 QpStatus Level::solve() noexcept { return solver_->solve(data_.qp, result_); }

@@ -53,6 +53,10 @@ struct LevelModel {
   RegularisationSettings regularisation;
   LimitMarginSettings limit_margin;
   HierarchySettings hierarchy;
+  /// The stated measurement noise (ArmInterfaceSettings: position_noise,
+  /// rad; velocity_noise, rad/s; margin_sigmas), which bounds the priority
+  /// rows' room (set_priority).
+  double noise_q, noise_v, noise_sigmas;
   double planner_dt;
   int N, nv, n;  ///< horizon (steps), joints, decision size N nv
   int m_joint;   ///< joint rows: 2 N nv (positions, then velocities)
@@ -149,7 +153,7 @@ class Level {
   void build_cost(const Horizon& h, const Eigen::Ref<const Vector>& a_prev);
   void build_cost_on(const Level& base, const Horizon& h, const Eigen::Ref<const Vector>& a_prev);
   void pose_errors(const Horizon& h, const Eigen::Ref<const Vector>& a, Eigen::Ref<Vector> e) const;
-  void set_priority(const Eigen::Ref<const Vector>& e_star);
+  void set_priority(const Horizon& h, const Eigen::Ref<const Vector>& e_star);
 
   QpStatus solve() noexcept;
   const Vector& solution() const { return result_.x; }

@@ -23,7 +23,10 @@ ControllerKind controller_kind_from_string(const std::string& s);
 /// How the low level keeps what the high level achieved (paper's eq. for the
 /// low-level MPC, whose right-hand side is incomplete; docs/formulation.md).
 enum class PriorityMode {
-  Inequality,  ///< |e_H,k,i| <= |e*_H,k,i| + tol for every step k and high direction i
+  /// |e_H,k,i| <= |e*_H,k,i| + tol for every step k and high direction i;
+  /// the room beyond e* only outside the stated measurement noise's band
+  /// (ArmInterfaceSettings::position_noise; docs/formulation.md, section 5).
+  Inequality,
   Equality,    ///< e_H,k,i = e*_H,k,i: the high level's predicted task rows are kept exactly
 };
 /// "inequality" | "equality"; throws std::invalid_argument otherwise.
@@ -300,7 +303,9 @@ struct ArmInterfaceSettings {
   /// viable box of its first input is that of the predicted state.
   bool command_delay = false;
   /// Stated standard deviation of the measured joint positions (rad, in
-  /// [0, 1]) and velocities (rad/s, in [0, 10]).
+  /// [0, 1]) and velocities (rad/s, in [0, 10]). Besides the margins
+  /// below, they bound the room of the low level's priority rows
+  /// (PriorityMode::Inequality; docs/formulation.md, section 5).
   double position_noise = 0.0;
   double velocity_noise = 0.0;
   /// Stated bound of the joint servo's tracking-error change over one

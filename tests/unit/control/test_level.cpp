@@ -641,5 +641,86 @@ TEST_P(LevelTest, ErrorSaturationShortensTheFreeResponseErrorOnly) {
   }
 }
 
+// The priority rows (set_priority) as intervals of each high row's pose
+// error e = G_r a + c: with no stated noise the inequality |e| <= |e*| +
+// tol; with a stated noise whose band n = margin_sigmas |J0_i| (noise_q +
+// (k + 1) dt noise_v) covers |e*|, the equality e* +- tol; in between, e*
+// and a room of 2 (|e*| - n) on the side of zero.
+TEST_P(LevelTest, PriorityRowsGrantTheInequalitysRoomOnlyBeyondTheStatedNoise) {
+  const RobotModel model = load_robot(GetParam());
+  const int nv = model.nv(), N = 10;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  detail::Horizon h(N, nv, true);
+  const RandomSequence rs = random_sequence(model, N, false, rng);
+  const TaskReference ref(two_phase_task(), rs.kin.p, rs.kin.R);
+  const Vector lb = -0.5 * model.limits().a_max, ub = model.limits().a_max;
+  Vector a(N * nv), e_star(6 * N);
+  for (int i = 0; i < a.size(); ++i) a[i] = 0.1 * u(rng);
+  // The moderate noise: a position noise whose band is the median of |e*|
+  // over the rows (velocity noise 0), so that rows lie on both sides.
+  double moderate = 0.0, large = 0.0;
+  {
+    ControllerSettings s;
+    detail::Level level(model, s, N, detail::LevelRole::Low, true, kQp);
+    load(h, rs, s.dt);
+    level.build(h, 0.0, rs.q0, rs.v0, rs.kin.R, ref, lb, ub, rs.a_prev);
+    level.pose_errors(h, a, e_star);
+    std::vector<double> ratio;
+    for (int k = 0; k < N; ++k)
+      for (int i = 0; i < 6; ++i)
+        if (level.data().high_mask[k][i])
+          ratio.push_back(std::abs(e_star[6 * k + i]) /
+                          (s.arm.margin_sigmas * h.J[0].row(i).norm()));
+    ASSERT_GE(ratio.size(), 4u);
+    std::nth_element(ratio.begin(), ratio.begin() + ratio.size() / 2, ratio.end());
+    moderate = ratio[ratio.size() / 2];
+    // The large one: a band over every row's |e*|.
+    large = 2.0 * *std::max_element(ratio.begin(), ratio.end());
+    ASSERT_LT(large, 0.05);  // inside the margin check of controller_limits
+  }
+  for (const double noise_q : {0.0, large, moderate}) {
+    ControllerSettings s;
+    s.arm.position_noise = noise_q;
+    s.arm.velocity_noise = noise_q == large ? 1e-3 : 0.0;
+    detail::Level level(model, s, N, detail::LevelRole::Low, true, kQp);
+    load(h, rs, s.dt);
+    level.build(h, 0.0, rs.q0, rs.v0, rs.kin.R, ref, lb, ub, rs.a_prev);
+    level.pose_errors(h, a, e_star);
+    level.set_priority(h, e_star);
+    const QpProblem& qp = level.problem();
+    const double tol = s.hierarchy.priority_tolerance;
+    int inside = 0, beyond = 0;
+    for (int k = 0; k < N; ++k)
+      for (int i = 0; i < 6; ++i) {
+        if (!level.data().high_mask[k][i]) continue;
+        const int r = level.model().m_joint + 6 * k + i;
+        const double scale = h.G.row(12 * k + i).norm() / qp.A.row(r).norm();
+        const double c = level.data().residual[12 * k + i];
+        const double lo = qp.lbA[r] * scale + c, hi = qp.ubA[r] * scale + c;
+        const double es = e_star[6 * k + i];
+        const double band = s.arm.margin_sigmas * h.J[0].row(i).norm() *
+                            (s.arm.position_noise + (k + 1) * s.dt * s.arm.velocity_noise);
+        const double room = 2.0 * std::max(std::abs(es) - band, 0.0);
+        const double eps = 1e-9 * (1.0 + std::abs(es));
+        EXPECT_NEAR(lo, (es >= 0 ? es - room : es) - tol, eps)
+            << noise_q << " k " << k << " i " << i;
+        EXPECT_NEAR(hi, (es >= 0 ? es : es + room) + tol, eps)
+            << noise_q << " k " << k << " i " << i;
+        if (noise_q == 0.0) {  // the inequality
+          EXPECT_NEAR(lo, -std::abs(es) - tol, eps);
+          EXPECT_NEAR(hi, std::abs(es) + tol, eps);
+        } else if (noise_q == large) {  // the equality
+          EXPECT_NEAR(hi - lo, 2 * tol, eps);
+        }
+        (std::abs(es) > band ? beyond : inside) += 1;
+      }
+    if (noise_q == moderate) {
+      EXPECT_GT(inside, 0);
+      EXPECT_GT(beyond, 0);
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Robots, LevelTest,
                          ::testing::Values("robots/B.yaml", "robots/D.yaml", "robots/ur5.yaml"));
