@@ -27,7 +27,8 @@ enum class PriorityMode {
   /// the room beyond e* only outside the stated measurement noise's band
   /// (ArmInterfaceSettings::position_noise; docs/formulation.md, section 5).
   Inequality,
-  Equality,    ///< e_H,k,i = e*_H,k,i: the high level's predicted task rows are kept exactly
+  /// e_H,k,i = e*_H,k,i: the high level's predicted task rows are kept exactly.
+  Equality,
 };
 /// "inequality" | "equality"; throws std::invalid_argument otherwise.
 PriorityMode priority_mode_from_string(const std::string& s);
