@@ -1,6 +1,7 @@
 #include "constraints.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 #include <limits>
@@ -68,9 +69,13 @@ void set_priority(const LevelModel& model, const Horizon& h, LevelData& data,
                   const Eigen::Ref<const Vector>& e_star) {
   assert(model.priority_rows && e_star.size() == 6 * model.N);
   const double tol = model.hierarchy.priority_tolerance;
-  const bool noisy = model.noise_q > 0.0 || model.noise_v > 0.0;
   const bool inequality = model.hierarchy.priority == PriorityMode::Inequality;
   const double row_scale = model.dt * model.dt;
+  // The noise band's factor per direction: margin_sigmas |J0_i| (zero
+  // without stated noise).
+  std::array<double, 6> band_per_rad{};
+  if (inequality && (model.noise_q > 0.0 || model.noise_v > 0.0))
+    for (int i = 0; i < 6; ++i) band_per_rad[i] = model.noise_sigmas * h.J[0].row(i).norm();
   QpProblem& qp = data.qp;
   for (int k = 0; k < model.N; ++k)
     for (int i = 0; i < 6; ++i) {
@@ -86,19 +91,12 @@ void set_priority(const LevelModel& model, const Horizon& h, LevelData& data,
       // Row value is G_r a; the error is G_r a + c_r with c = y0 - yref.
       const double c = data.residual[12 * k + i];
       const double es = e_star[6 * k + i];
-      if (inequality && noisy) {
-        const double band = model.noise_sigmas * h.J[0].row(i).norm() *
-                            (model.noise_q + (k + 1) * model.dt * model.noise_v);
-        const double room = 2.0 * std::max(std::abs(es) - band, 0.0);
-        qp.lbA[r] = (es >= 0.0 ? es - room : es) - tol - c;
-        qp.ubA[r] = (es >= 0.0 ? es : es + room) + tol - c;
-      } else if (inequality) {
-        qp.lbA[r] = -std::abs(es) - tol - c;
-        qp.ubA[r] = std::abs(es) + tol - c;
-      } else {
-        qp.lbA[r] = es - tol - c;
-        qp.ubA[r] = es + tol - c;
-      }
+      // e in [e* - room, e*] (e* >= 0) or [e*, e* + room]: the equality at
+      // room 0, the inequality |e| <= |e*| at room 2 |e*| (no band).
+      const double band = band_per_rad[i] * (model.noise_q + (k + 1) * model.dt * model.noise_v);
+      const double room = inequality ? 2.0 * std::max(std::abs(es) - band, 0.0) : 0.0;
+      qp.lbA[r] = (es >= 0.0 ? es - room : es) - tol - c;
+      qp.ubA[r] = (es >= 0.0 ? es : es + room) + tol - c;
       // Every priority row rescaled to norm dt^2 (that of dt^2 J with a unit
       // Jacobian row): the same constraint, but a row near a singularity,
       // whose norm falls far below that, does not sit in the working set
