@@ -68,16 +68,20 @@ results-doc:
 	.venv/bin/python python/results_doc.py
 
 # The shipped tuned settings (settings/tuned/, docs/tuning.md): every
-# controller through the same procedure on A-E x {spiral, square}, scored
-# also on the held-out arms and tasks; results in results/tune/CONTROLLER/.
-# About 15 minutes on two cores with the planner off (the default when the
-# shipped files were made; with it, not measured). Copy results/tune/*/settings.yaml to
-# settings/tuned/CONTROLLER.yaml to ship a new tuning.
-TUNE_HOLDOUT := --holdout-robots robots/P1.yaml robots/P2.yaml robots/ur5.yaml robots/panda.yaml \
-                --holdout-tasks tasks/tilted_circle.yaml tasks/zigzag.yaml --holdout-random 10
-tune: build
+# controller through the same procedure on the benchmark's training split
+# (results/benchmark/summary.json: every training case at its edge speed and
+# one step slower, MuJoCo, module servo, the benchmark's noise and model
+# error at seeds 1 and 2), started from the shipped files, the held-out split
+# scored beside it; results in results/tune/CONTROLLER/. Copy
+# results/tune/*/settings.yaml to settings/tuned/CONTROLLER.yaml to ship a
+# new tuning, then re-run make benchmark.
+TUNE_CONDITIONS := --plant mujoco --servo module --noise-q 1e-5 --noise-v 1e-4 --model-error 0.1 \
+                   --run-seeds 1 2
+tune: build setup
+	.venv/bin/python python/tune_cases.py results/benchmark/summary.json results/tune/cases.yaml
 	@set -e; for c in hqp mpc hmpc; do \
-	  $(BUILD)/apps/hmpc tune --controller $$c --budget 120 --seed 1 $(TUNE_HOLDOUT) --out results/tune/$$c; \
+	  $(BUILD)/apps/hmpc tune --controller $$c --cases results/tune/cases.yaml $(TUNE_CONDITIONS) \
+	    --settings settings/tuned/$$c.yaml --budget 64 --seed 1 --out results/tune/$$c; \
 	done
 
 # `import hmpc` in .venv: the package built by scikit-build-core (pyproject.toml)
@@ -110,7 +114,7 @@ SAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:d
 # Debug information as line tables only (-g1): the reports keep their file
 # and line, and the Pinocchio-heavy units compile faster than with -g.
 SAN_FLAGS := -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG"
-FUZZ_TARGETS := fuzz_task fuzz_robot fuzz_settings fuzz_step
+FUZZ_TARGETS := fuzz_task fuzz_robot fuzz_settings fuzz_step fuzz_cases
 san-configure: setup
 	CC=clang-14 CXX=clang++-14 cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DCMAKE_PREFIX_PATH=$(PREFIX) $(SAN_FLAGS) -DHMPC_SANITIZE=ON -DHMPC_FUZZ=ON -DHMPC_BUILD_BENCH=OFF \
@@ -120,7 +124,8 @@ sanitize: san-configure
 	cmake --build $(ASAN_BUILD) -j$(JOBS)
 	$(SAN_ENV) ctest --test-dir $(ASAN_BUILD) --output-on-failure -j$(JOBS) -LE 'matrix|install'
 
-# The fuzz targets of the task, robot and settings loaders (in $(ASAN_BUILD),
+# The fuzz targets of the task, robot, settings and case-file loaders and the
+# control step (in $(ASAN_BUILD),
 # beside the sanitized suite), each run for FUZZ_TIME seconds from the seed
 # corpus in fuzz/corpus/ (new inputs go to $(ASAN_BUILD)/corpus/). Crashes
 # land in $(ASAN_BUILD)/crashes/: fix them, then keep the input under

@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -17,6 +18,7 @@
 #include <vector>
 
 #include "hmpc/control/controller.hpp"
+#include "hmpc/io/case_file.hpp"
 #include "hmpc/io/robot_file.hpp"
 #include "hmpc/io/settings_file.hpp"
 #include "hmpc/io/task_file.hpp"
@@ -34,6 +36,21 @@ inline void task_input(const std::uint8_t* data, std::size_t size) {
     TaskSample s;
     const double T = spec.duration();
     for (double t : {0.0, 0.5 * T, T, T + 1.0}) spec.path->sample(t, s);
+  } catch (const InputError&) {
+  }
+}
+
+/// Case-file YAML text (hmpc tune --cases) -> parse_case_list; what it
+/// accepts has at least one training case, every speed in (0, 1000] and
+/// non-empty paths.
+inline void cases_input(const std::uint8_t* data, std::size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  try {
+    const CaseList l = parse_case_list(text, "fuzz/cases.yaml");
+    if (l.training.empty()) std::abort();
+    for (const auto* list : {&l.training, &l.heldout})
+      for (const CaseEntry& e : *list)
+        if (!(e.speed > 0 && e.speed <= 1e3) || e.robot.empty() || e.task.empty()) std::abort();
   } catch (const InputError&) {
   }
 }

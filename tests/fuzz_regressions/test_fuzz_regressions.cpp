@@ -1,4 +1,4 @@
-// Replays every input kept under tests/fuzz_regressions/{task,robot,settings,step}/ (crashes
+// Replays every input kept under tests/fuzz_regressions/{task,robot,settings,step,cases}/ (crashes
 // and slow inputs found by `make fuzz`, and hand-written hostile inputs)
 // through the same entry points as the fuzz targets: each must either load or
 // be refused with an InputError. In the sanitizer build this also replays
@@ -57,6 +57,17 @@ TEST(FuzzRegressions, SettingsInputsLoadOrFailWithAnInputError) {
     const std::string s = read(f);
     EXPECT_NO_THROW(
         hmpc::fuzz::settings_input(reinterpret_cast<const std::uint8_t*>(s.data()), s.size()))
+        << f;
+  }
+}
+
+TEST(FuzzRegressions, CaseFileInputsLoadOrFailWithAnInputError) {
+  const auto files = inputs("cases");
+  EXPECT_GE(files.size(), 3u);
+  for (const auto& f : files) {
+    const std::string s = read(f);
+    EXPECT_NO_THROW(
+        hmpc::fuzz::cases_input(reinterpret_cast<const std::uint8_t*>(s.data()), s.size()))
         << f;
   }
 }

@@ -1,0 +1,88 @@
+#include "hmpc/io/case_file.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <limits>
+
+#include "hmpc/common.hpp"
+#include "io/input_file.hpp"
+#include "io/yaml_util.hpp"
+
+namespace hmpc {
+
+namespace {
+
+std::vector<CaseEntry> parse_cases(const yaml::Reader& P, const YAML::Node& list,
+                                   const std::string& field, const std::filesystem::path& base,
+                                   std::size_t& total) {
+  std::vector<CaseEntry> out;
+  if (!list.IsSequence())
+    P.fail(field, "expected a list of cases ([{robot:, task:, speed:}, ...])", list);
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string f = field + "[" + std::to_string(i) + "]";
+    const YAML::Node c = list[i];
+    P.require_map(c, f, "expected a case ({robot: FILE, task: FILE, speed: S})");
+    P.check_keys(c, f, {"robot", "task", "speed"});
+    if (++total > CaseFileLimits::max_cases)
+      P.fail(f, "more than " + std::to_string(CaseFileLimits::max_cases) + " cases", c);
+    CaseEntry e;
+    const auto path = [&](const char* key) {
+      const std::filesystem::path p = P.non_empty_string(P.require(c, key, f), f + "." + key);
+      return p.is_absolute() ? p : base / p;
+    };
+    e.robot = path("robot");
+    e.task = path("task");
+    if (const YAML::Node s = c["speed"])
+      e.speed = P.in_range(s, f + ".speed", 0.0, 1e3, "", /*lo_open=*/true);
+    out.push_back(std::move(e));
+  }
+  return out;
+}
+
+}  // namespace
+
+CaseList parse_case_list(const std::string& text, const std::filesystem::path& source) {
+  const yaml::Reader P(source.string());
+  YAML::Node root;
+  try {
+    root = yaml::load_one_document(text, P.file(), "yaml");
+  } catch (const YAML::ParserException& e) {
+    P.fail("yaml", "malformed YAML: " + e.msg, e.mark.is_null() ? -1 : e.mark.line + 1);
+  } catch (const YAML::Exception& e) {
+    P.fail("yaml", std::string("malformed YAML: ") + e.what(), -1);
+  }
+  if (!root || root.IsNull()) P.fail("yaml", "empty file; expected training: and heldout:", 1);
+  P.require_map(root, "yaml", "expected a mapping (training:, heldout:)");
+  P.check_keys(root, "", {"training", "heldout"});
+  const std::filesystem::path base = source.parent_path();
+  CaseList l;
+  std::size_t total = 0;
+  l.training = parse_cases(P, P.require(root, "training", "training"), "training", base, total);
+  if (l.training.empty()) P.fail("training", "needs at least one case", root["training"]);
+  if (const YAML::Node h = root["heldout"]) l.heldout = parse_cases(P, h, "heldout", base, total);
+  return l;
+}
+
+CaseList load_case_list(const std::filesystem::path& yaml_file) {
+  const std::string file = yaml_file.string();
+  const io::InputFile in = io::read_input_file(yaml_file, CaseFileLimits::max_bytes);
+  switch (in.status) {
+    case io::InputFile::Status::Ok:
+      return parse_case_list(in.text, yaml_file);
+    case io::InputFile::Status::Missing:
+      throw InputError(file, "file", "does not exist");
+    case io::InputFile::Status::Directory:
+      throw InputError(file, "file", "is a directory, not a case file");
+    case io::InputFile::Status::NotRegular:
+      throw InputError(file, "file", "is " + in.error + ", not a regular file");
+    case io::InputFile::Status::TooLarge:
+      throw InputError(file, "file",
+                       "is larger than " + io::byte_size(CaseFileLimits::max_bytes) +
+                           ", the limit of a case file");
+    case io::InputFile::Status::Unreadable:
+      break;
+  }
+  throw InputError(file, "file", "cannot be read: " + in.error);
+}
+
+}  // namespace hmpc

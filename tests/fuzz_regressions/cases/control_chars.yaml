@@ -1,0 +1,2 @@
+training:
+  - {robot: "\0\x01", task: "b\"c", speed: .inf}
