@@ -9,6 +9,7 @@
 
 #include "cli_common.hpp"
 #include "hmpc/eval/tune.hpp"
+#include "hmpc/io/case_file.hpp"
 #include "hmpc/io/results.hpp"
 #include "hmpc/io/robot_file.hpp"
 #include "hmpc/io/task_file.hpp"
@@ -25,9 +26,12 @@ std::string format_number(double v) {
 }
 
 struct TuneArgs {
-  std::string controller, settings, preset, out;
+  std::string controller, settings, preset, out, cases;
   std::vector<std::string> robots, tasks, holdout_robots, holdout_tasks;
   int holdout_random = 0;
+  /// The disturbances' seeds: every case runs once per seed.
+  std::vector<unsigned> run_seeds{1};
+  PlantArgs plant;
   TuneSettings tune;
 };
 
@@ -47,8 +51,25 @@ std::string command_line(const TuneArgs& a) {
     s += std::string(" ") + flag;
     for (const auto& x : v) s += " " + x;
   };
-  list("--robots", a.robots);
-  list("--tasks", a.tasks);
+  if (!a.cases.empty()) {
+    s += " --cases " + a.cases;
+  } else {
+    list("--robots", a.robots);
+    list("--tasks", a.tasks);
+  }
+  if (a.plant.plant != "kinematic") s += " --plant " + a.plant.plant;
+  if (a.plant.servo != "ideal") s += " --servo " + a.plant.servo;
+  const PlantOptions& d = a.plant.disturbances;
+  if (d.command_delay) s += " --delay";
+  if (d.position_noise > 0) s += " --noise-q " + format_number(d.position_noise);
+  if (d.velocity_noise > 0) s += " --noise-v " + format_number(d.velocity_noise);
+  if (d.model_error > 0) s += " --model-error " + format_number(d.model_error);
+  if (d.payload > 0) s += " --payload " + format_number(d.payload);
+  if (a.plant.uninformed) s += " --uninformed";
+  if (a.run_seeds != std::vector<unsigned>{1}) {
+    s += " --run-seeds";
+    for (unsigned r : a.run_seeds) s += " " + std::to_string(r);
+  }
   s += " --budget " + std::to_string(a.tune.budget) + " --seed " + std::to_string(a.tune.seed);
   if (!a.settings.empty()) s += " --settings " + a.settings;
   if (!a.preset.empty()) s += " --preset " + a.preset;
@@ -60,36 +81,22 @@ std::string command_line(const TuneArgs& a) {
   return s;
 }
 
-int tune_command(const TuneArgs& a, const std::string& command) {
-  const std::string me = "hmpc tune";
-  RunOptions opt;
-  if (a.controller == "oracle")
-    throw InputError(me, "--controller", "the oracle has no settings to tune (hmpc, mpc or hqp)");
-  opt.controller = controller_kind_from_string(a.controller);
-  opt.settings = settings_from(a.settings, a.preset);
-  auto in_range = [&me](const char* flag, double v, double lo, double hi) {
-    if (!(v >= lo && v <= hi))
-      throw InputError(me, flag,
-                       "must be in [" + format_number(lo) + ", " + format_number(hi) + "], got " +
-                           format_number(v));
-  };
-  in_range("--budget", a.tune.budget, 0, 100000);
-  in_range("--threads", a.tune.threads, 1, 256);
-  in_range("--secondary-slack", a.tune.objective.secondary_slack, 0, 10);
-  in_range("--holdout-random", a.holdout_random, 0, 1000);
-  a.tune.validate();
-  if (a.tune.budget > 0 && opt.settings.preset == Preset::Paper)
-    throw InputError(me, a.preset.empty() ? "--settings" : "--preset",
-                     "the paper preset forces error_saturation and regularisation_jerk_time to 0, "
-                     "which tune searches: tune the default variant, or score the preset alone "
-                     "with --budget 0");
-  // Every input loaded and checked before anything is written.
+/// The robots a tuning runs (kept alive here) and its cases, one per listed
+/// case (or robot x task pair) and run seed.
+struct TuneInputs {
   std::vector<std::unique_ptr<RobotModel>> models;
+  std::vector<TuneCase> train, hold;
+};
+
+/// Every robot and task of `a` loaded and checked (InputError naming the
+/// file or flag), the cases made from the case file or the lists.
+TuneInputs load_tune_inputs(const TuneArgs& a, const std::string& me) {
+  TuneInputs in;
   auto load_robots = [&](const std::vector<std::string>& files) {
     std::vector<const RobotModel*> out;
     for (const auto& f : files) {
-      models.push_back(std::make_unique<RobotModel>(load_robot(shipped_path(f))));
-      out.push_back(models.back().get());
+      in.models.push_back(std::make_unique<RobotModel>(load_robot(shipped_path(f))));
+      out.push_back(in.models.back().get());
     }
     return out;
   };
@@ -107,21 +114,94 @@ int tune_command(const TuneArgs& a, const std::string& command) {
     }
     return out;
   };
-  const auto train_robots = load_robots(a.robots);
-  const auto train_tasks = load_tasks(a.tasks);
-  auto hold_robots = load_robots(a.holdout_robots);
-  const auto hold_tasks = load_tasks(a.holdout_tasks);
-  RandomArmOptions ro;
-  for (int i = 0; i < a.holdout_random; ++i) {
-    RandomArm arm = make_random_arm(a.tune.seed, static_cast<std::uint64_t>(i), ro,
-                                    "random_" + std::to_string(i));
-    models.push_back(std::make_unique<RobotModel>(std::move(arm.model)));
-    hold_robots.push_back(models.back().get());
+  if (!a.cases.empty()) {
+    // Each case's robot loaded once per file, its task at the case's speed.
+    const CaseList list = load_case_list(a.cases);
+    std::vector<std::string> loaded;
+    auto robot = [&](const fs::path& f) -> const RobotModel* {
+      for (std::size_t i = 0; i < loaded.size(); ++i)
+        if (loaded[i] == f.string()) return in.models[i].get();
+      in.models.push_back(std::make_unique<RobotModel>(load_robot(f)));
+      loaded.push_back(f.string());
+      return in.models.back().get();
+    };
+    auto to_cases = [&](const std::vector<CaseEntry>& entries, std::vector<TuneCase>& out) {
+      for (const CaseEntry& e : entries) {
+        const RobotModel* r = robot(e.robot);
+        TaskSpec t = at_speed(me, load_tasks({e.task.string()})[0], e.speed);
+        char sp[32];
+        std::snprintf(sp, sizeof sp, "@%.4g", e.speed);
+        std::string label = r->name() + "/" + t.name + sp;
+        out.push_back({r, std::move(t), std::move(label), std::nullopt});
+      }
+    };
+    to_cases(list.training, in.train);
+    to_cases(list.heldout, in.hold);
+  } else {
+    const auto train_robots = load_robots(a.robots);
+    const auto train_tasks = load_tasks(a.tasks);
+    auto hold_robots = load_robots(a.holdout_robots);
+    const auto hold_tasks = load_tasks(a.holdout_tasks);
+    RandomArmOptions ro;
+    for (int i = 0; i < a.holdout_random; ++i) {
+      RandomArm arm = make_random_arm(a.tune.seed, static_cast<std::uint64_t>(i), ro,
+                                      "random_" + std::to_string(i));
+      in.models.push_back(std::make_unique<RobotModel>(std::move(arm.model)));
+      hold_robots.push_back(in.models.back().get());
+    }
+    make_tune_cases(train_robots, train_tasks, hold_robots, hold_tasks, in.train, in.hold);
   }
-  std::vector<TuneCase> train, hold;
-  make_tune_cases(train_robots, train_tasks, hold_robots, hold_tasks, train, hold);
+  // One case per listed case and disturbance seed (the seed in its label
+  // when there are several).
+  auto per_seed = [&a](std::vector<TuneCase>& cs) {
+    std::vector<TuneCase> out;
+    for (const TuneCase& c : cs)
+      for (unsigned r : a.run_seeds) {
+        TuneCase x = c;
+        x.seed = r;
+        if (a.run_seeds.size() > 1) x.label += "#" + std::to_string(r);
+        out.push_back(std::move(x));
+      }
+    cs = std::move(out);
+  };
+  per_seed(in.train);
+  per_seed(in.hold);
+  return in;
+}
+
+int tune_command(const TuneArgs& a, const std::string& command) {
+  const std::string me = "hmpc tune";
+  RunOptions opt;
+  if (a.controller == "oracle")
+    throw InputError(me, "--controller", "the oracle has no settings to tune (hmpc, mpc or hqp)");
+  opt.controller = controller_kind_from_string(a.controller);
+  opt.settings = settings_from(a.settings, a.preset);
+  apply_plant_options(me, a.plant, opt);
+  if (a.run_seeds.empty() || a.run_seeds.size() > 100)
+    throw InputError(me, "--run-seeds", "expected 1 to 100 seeds");
+  auto in_range = [&me](const char* flag, double v, double lo, double hi) {
+    if (!(v >= lo && v <= hi))
+      throw InputError(me, flag,
+                       "must be in [" + format_number(lo) + ", " + format_number(hi) + "], got " +
+                           format_number(v));
+  };
+  in_range("--budget", a.tune.budget, 0, 100000);
+  in_range("--threads", a.tune.threads, 1, 256);
+  in_range("--secondary-slack", a.tune.objective.secondary_slack, 0, 10);
+  in_range("--holdout-random", a.holdout_random, 0, 1000);
+  a.tune.validate();
+  if (a.tune.budget > 0 && opt.settings.preset == Preset::Paper)
+    throw InputError(me, a.preset.empty() ? "--settings" : "--preset",
+                     "the paper preset forces error_saturation and regularisation_jerk_time to 0, "
+                     "which tune searches: tune the default variant, or score the preset alone "
+                     "with --budget 0");
+  // Every input loaded and checked before anything is written.
+  TuneInputs in = load_tune_inputs(a, me);
+  std::vector<TuneCase>& train = in.train;
+  std::vector<TuneCase>& hold = in.hold;
   for (const auto& c : train) check_run(*c.robot, c.task, opt);
   for (const auto& c : hold) check_run(*c.robot, c.task, opt);
+  if (train.empty()) throw InputError(me, "--robots", "no training case (robot x task)");
   const OutputDir dir(a.out);
   check_outputs({dir.path() / "tune.json", dir.path() / "settings.yaml"});
   opt.stop = &stop_flag();
@@ -168,8 +248,16 @@ Command add_tune_command(CLI::App& app) {
   a->tune.threads = static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 256u));
   auto* c = app.add_subcommand("tune", "tune a controller's free settings (docs/tuning.md)");
   c->add_option("--controller", a->controller, "hmpc | mpc | hqp")->required();
-  c->add_option("--robots", a->robots, "training robot YAMLs")->capture_default_str();
-  c->add_option("--tasks", a->tasks, "training task YAMLs")->capture_default_str();
+  auto* robots =
+      c->add_option("--robots", a->robots, "training robot YAMLs")->capture_default_str();
+  auto* tasks = c->add_option("--tasks", a->tasks, "training task YAMLs")->capture_default_str();
+  auto* cases = c->add_option("--cases", a->cases,
+                              "case file: training and held-out (robot, task, speed) cases "
+                              "instead of the robot and task lists (docs/tuning.md)");
+  add_plant_options(c, a->plant, /*with_seed=*/false);
+  c->add_option("--run-seeds", a->run_seeds,
+                "seeds of the noise and the model error: every case runs once per seed")
+      ->capture_default_str();
   c->add_option("--budget", a->tune.budget, "candidates after the start point")
       ->capture_default_str();
   c->add_option("--seed", a->tune.seed, "CMA-ES seed (and the held-out random arms')")
@@ -181,10 +269,12 @@ Command add_tune_command(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--settings", a->settings, "start point: a settings YAML");
   add_preset_option(c, a->preset);
-  c->add_option("--holdout-robots", a->holdout_robots, "held-out robot YAMLs");
-  c->add_option("--holdout-tasks", a->holdout_tasks, "held-out task YAMLs");
-  c->add_option("--holdout-random", a->holdout_random, "held-out random arms (seeded by --seed)")
-      ->capture_default_str();
+  auto* hr = c->add_option("--holdout-robots", a->holdout_robots, "held-out robot YAMLs");
+  auto* ht = c->add_option("--holdout-tasks", a->holdout_tasks, "held-out task YAMLs");
+  auto* hn = c->add_option("--holdout-random", a->holdout_random,
+                           "held-out random arms (seeded by --seed)")
+                 ->capture_default_str();
+  for (CLI::Option* o : {robots, tasks, hr, ht, hn}) cases->excludes(o);
   add_out_option(c, a->out, "output directory (settings.yaml, tune.json)")->required();
   return {c, [a] { return tune_command(*a, command_line(*a)); }};
 }

@@ -70,19 +70,21 @@ CaseScore score_of(const RunSummary& s) {
 }  // namespace
 
 const std::vector<TuneParameter>& tune_parameters(ControllerKind kind) {
-  static const TuneParameter accel{"regularisation_accel_fraction", 0.3, 1e5, true,
+  static const TuneParameter accel{"regularisation_accel_fraction", 0.3, 1e6, true,
                                    "joint-acceleration damping against tracking"};
   static const TuneParameter vel{"regularisation_velocity_fraction", 0.03, 1e3, true,
                                  "joint-velocity damping (singularities) against tracking"};
-  static const TuneParameter sat{"error_saturation", 0.1, 100.0, true,
+  static const TuneParameter sat{"error_saturation", 0.01, 100.0, true,
                                  "how hard a far reference pulls, in tolerances"};
   static const TuneParameter jerk{"regularisation_jerk_time", 1e-5, 0.03, true,
                                   "smoothness of the planned accelerations (N > 1)"};
   static const TuneParameter ratio{"mpc_secondary_ratio", 1e-5, 1.0, true,
                                    "mpc's secondary weight against its primary"};
-  static const std::vector<TuneParameter> hmpc{accel, vel, sat, jerk};
-  static const std::vector<TuneParameter> mpc{accel, vel, sat, jerk, ratio};
-  static const std::vector<TuneParameter> hqp{accel, vel, sat};
+  static const TuneParameter pull{"planner_weight", 1.0, 1e6, true,
+                                  "how far the levels follow the plan against their own tasks"};
+  static const std::vector<TuneParameter> hmpc{accel, vel, sat, jerk, pull};
+  static const std::vector<TuneParameter> mpc{accel, vel, sat, jerk, ratio, pull};
+  static const std::vector<TuneParameter> hqp{accel, vel, sat, pull};
   switch (kind) {
     case ControllerKind::Hmpc:
       return hmpc;
@@ -110,6 +112,7 @@ void TuneObjective::validate() const {
   };
   check(secondary_slack, "secondary_slack", false);
   check(failure_penalty, "failure_penalty", false);
+  check(bound_penalty, "bound_penalty", false);
   check(secondary_penalty, "secondary_penalty", false);
   check(floor, "floor", true);
 }
@@ -151,7 +154,7 @@ double tune_objective(const std::vector<CaseScore>& scores, const std::vector<do
     logs += std::log10(std::max(finite_or_large(s.high_median), o.floor));
     if (!s.completed || s.violations > 0) penalties += o.failure_penalty;
     if (over_secondary_bound(s, bounds[c]))
-      penalties += o.failure_penalty +
+      penalties += o.bound_penalty +
                    o.secondary_penalty * std::log10(finite_or_large(s.low_median) / bounds[c]);
   }
   return logs / static_cast<double>(scores.size()) + penalties;
@@ -188,6 +191,7 @@ std::vector<std::vector<CaseScore>> score_cases(const std::vector<TuneCase>& cas
       try {
         RunOptions opt = options;
         opt.settings = settings[cand];
+        if (cases[c].seed) opt.disturbances.seed = *cases[c].seed;
         opt.stop = stop;
         opt.observer = nullptr;
         out[cand][c] = score_of(run_closed_loop(*cases[c].robot, cases[c].task, opt).summary);
@@ -302,7 +306,7 @@ void make_tune_cases(const std::vector<const RobotModel*>& train_robots,
                       std::vector<TuneCase>& out, const std::vector<TuneCase>* exclude) {
     for (const RobotModel* r : rs)
       for (const TaskSpec& t : ts) {
-        TuneCase c{r, t, r->name() + "/" + t.name};
+        TuneCase c{r, t, r->name() + "/" + t.name, {}};
         const auto same = [&c](const TuneCase& o) { return o.label == c.label; };
         if (std::any_of(out.begin(), out.end(), same)) continue;
         if (exclude && std::any_of(exclude->begin(), exclude->end(), same)) continue;

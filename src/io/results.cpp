@@ -228,6 +228,7 @@ std::string tune_json(const TuneResult& r, const TuneSettings& ts,
   j["budget"] = ts.budget;
   j["objective"] = {{"secondary_slack", o.secondary_slack},
                     {"failure_penalty", o.failure_penalty},
+                    {"bound_penalty", o.bound_penalty},
                     {"secondary_penalty", o.secondary_penalty},
                     {"floor_m", o.floor}};
   j["parameters"] = nlohmann::json::array();

@@ -74,6 +74,47 @@ TEST(TuneCli, HeldOutCasesAreEveryNewPair) {
                                              "morphology_E/zigzag"}));
 }
 
+TEST(TuneCli, ACaseFileRunsEachCaseAtItsSpeedOncePerRunSeed) {
+  // A relative task path resolves against the case file's folder.
+  const fs::path out = fresh_dir("cases"), dir = fresh_dir("cases_in");
+  fs::create_directories(dir);
+  fs::copy_file("tasks/square.yaml", dir / "sq.yaml");
+  {
+    std::ofstream f(dir / "cases.yaml");
+    f << "training:\n  - {robot: " << fs::absolute("robots/E.yaml").string()
+      << ", task: sq.yaml, speed: 2}\n  - {robot: " << fs::absolute("robots/E.yaml").string()
+      << ", task: sq.yaml}\nheldout:\n  - {robot: " << fs::absolute("robots/B.yaml").string()
+      << ", task: sq.yaml, speed: 1.5}\n";
+  }
+  std::string text;
+  ASSERT_EQ(run("tune --controller hqp --budget 0 --noise-q 1e-4 --run-seeds 1 2 --cases " +
+                    (dir / "cases.yaml").string() + " --out " + out.string(),
+                &text),
+            0)
+      << text;
+  const auto j = nlohmann::json::parse(slurp(out / "tune.json"));
+  std::vector<std::string> train, hold;
+  std::vector<double> medians;
+  for (const auto& c : j["training"]["start_cases"]) {
+    train.push_back(c["case"]);
+    medians.push_back(c["high_median_m"]);
+  }
+  for (const auto& c : j["holdout"]["start_cases"]) hold.push_back(c["case"]);
+  EXPECT_EQ(train,
+            (std::vector<std::string>{"morphology_E/square@2#1", "morphology_E/square@2#2",
+                                      "morphology_E/square@1#1", "morphology_E/square@1#2"}));
+  EXPECT_EQ(hold,
+            (std::vector<std::string>{"morphology_B/square@1.5#1", "morphology_B/square@1.5#2"}));
+  // The seeds draw different noise, and the speed is applied.
+  ASSERT_EQ(medians.size(), 4u);
+  EXPECT_NE(medians[0], medians[1]);
+  EXPECT_NE(medians[0], medians[2]);
+  const std::string command = j["command"];
+  EXPECT_NE(command.find("--cases "), std::string::npos) << command;
+  EXPECT_NE(command.find("--noise-q 0.0001 --run-seeds 1 2"), std::string::npos) << command;
+  EXPECT_EQ(command.find("--robots"), std::string::npos) << command;
+}
+
 TEST(TuneCli, BadInputExitsWithTwoAndWritesNothing) {
   const fs::path out = fresh_dir("bad");
   std::string text;

@@ -2,14 +2,16 @@
 /// \file tune.hpp
 /// One tuning procedure for every controller (docs/tuning.md): CMA-ES over
 /// the controller's free settings within documented ranges, every candidate
-/// scored by the same objective on a set of (robot, task) cases run on the
-/// kinematic plant, the cases of a generation spread over worker threads.
+/// scored by the same objective on a set of (robot, task, disturbance seed)
+/// cases run in closed loop on the plant RunOptions names (kinematic or
+/// MuJoCo with its servo), the cases of a generation spread over worker threads.
 /// The result depends on the seed and the inputs only, not on the number of
 /// threads or their timing.
 #include <atomic>
 #include <cstdint>
 #include <exception>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,8 +30,8 @@ struct TuneParameter {
 
 /// The free settings of `kind` and their ranges. Shared by all three:
 /// regularisation_accel_fraction, regularisation_velocity_fraction,
-/// error_saturation; hmpc and mpc add (the term acts on levels with N > 1)
-/// regularisation_jerk_time; mpc adds mpc_secondary_ratio. Horizon, dt,
+/// error_saturation, planner_weight; hmpc and mpc add (the term acts on
+/// levels with N > 1) regularisation_jerk_time; mpc adds mpc_secondary_ratio. Horizon, dt,
 /// tolerances and the limits are not free: they are the problem, not the
 /// controller's tuning.
 const std::vector<TuneParameter>& tune_parameters(ControllerKind kind);
@@ -58,7 +60,13 @@ struct TuneObjective {
   /// stays under 1 cm, a few decades), so a feasible candidate always ranks
   /// first; the bound is a constraint, not a price.
   double failure_penalty = 100.0;
-  /// Per decade over the secondary bound, on top of failure_penalty: among
+  /// Per case over its secondary bound: less than failure_penalty, because
+  /// the hierarchy gives up the secondary before the high priority (a
+  /// candidate that completes a case with more secondary error ranks before
+  /// one that loses the path), and more than any spread of errors, so the
+  /// bound stays a constraint among completed runs.
+  double bound_penalty = 50.0;
+  /// Per decade over the secondary bound, on top of bound_penalty: among
   /// candidates over it, the nearer ranks better.
   double secondary_penalty = 10.0;
   double floor = 1e-9;    ///< m: errors below it count as it (log of 0)
@@ -68,7 +76,7 @@ struct TuneObjective {
 /// f = mean over cases of log10(max(high_median, floor))
 ///   + sum over cases of
 ///       failure_penalty [not completed or violations > 0]
-///     + (failure_penalty + secondary_penalty log10(low_median / bound)) [low_median > bound].
+///     + (bound_penalty + secondary_penalty log10(low_median / bound)) [low_median > bound].
 /// The penalties are summed, not averaged: one infeasible case costs more
 /// than any spread of feasible errors, whatever the number of cases. Lower
 /// is better; with every case feasible, 10^f is the geometric mean of the
@@ -89,11 +97,15 @@ bool over_secondary_bound(const CaseScore& s, double bound);
 /// objective scores as the high-priority error.
 void check_tune_task(const TaskSpec& task);
 
-/// A case: robot and task (the caller keeps the model alive).
+/// A case: robot, task (already at its speed) and the disturbances' seed
+/// of its run (the caller keeps the model alive).
 struct TuneCase {
   const RobotModel* robot = nullptr;
   TaskSpec task;
   std::string label;  ///< "robot/task", for reports
+  /// PlantOptions::seed of this case's run (noise, model error); empty: the
+  /// RunOptions' own.
+  std::optional<unsigned> seed;
 };
 
 /// Runs `cases` with `settings` (one list per candidate, each case with its

@@ -103,14 +103,28 @@ TEST(TuneObjective, TheSecondaryBoundIsAConstraintGradedPerDecadeOverIt) {
   CaseScore over = within;
   over.low_median = 1.0;  // one decade over the bound 0.1
   const double f0 = tune_objective({within}, {0.1}, o);
-  EXPECT_NEAR(tune_objective({over}, {0.1}, o) - f0, o.failure_penalty + o.secondary_penalty,
-              1e-12);
+  EXPECT_NEAR(tune_objective({over}, {0.1}, o) - f0, o.bound_penalty + o.secondary_penalty, 1e-12);
   // Over the bound costs more than any feasible error (1 cm against 1 um).
   const CaseScore far{true, 0, 0.01, 0.01, 0.1};
   CaseScore slightly = within;
   slightly.low_median = 0.1001;
   EXPECT_LT(tune_objective({far}, {0.1}, o), tune_objective({slightly}, {0.1}, o));
   EXPECT_EQ(tune_objective({within}, {0.2}, o), f0);  // under the bound: no cost
+}
+
+TEST(TuneObjective, TheSecondaryGivesWayBeforeTheHighPriority) {
+  // Completing a case with a secondary a decade over its bound ranks before
+  // keeping the bound and losing the path, and before a violation.
+  const TuneObjective o;
+  const CaseScore completed_over{true, 0, 1e-3, 5e-3, 1.0};
+  const CaseScore lost_within{false, 0, 1e-3, 0.05, 0.05};
+  const CaseScore violating_within{true, 2, 1e-3, 5e-3, 0.05};
+  EXPECT_LT(tune_objective({completed_over}, {0.1}, o), tune_objective({lost_within}, {0.1}, o));
+  EXPECT_LT(tune_objective({completed_over}, {0.1}, o),
+            tune_objective({violating_within}, {0.1}, o));
+  TuneObjective bad = o;
+  bad.bound_penalty = -1;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
 }
 
 TEST(TuneSettings, ValidateNamesTheField) {
@@ -150,7 +164,8 @@ TEST(TuneParameters, EveryRangeHoldsTheDefaultAndIsValid) {
 
 TEST(Tune, TheSameSeedGivesTheSameSettingsWhateverTheThreads) {
   const RobotModel e = load_robot(shipped_path("robots/E.yaml"));
-  const std::vector<TuneCase> cases{{&e, load_task(shipped_path("tasks/square.yaml")), "E/square"}};
+  const std::vector<TuneCase> cases{
+      {&e, load_task(shipped_path("tasks/square.yaml")), "E/square", {}}};
   RunOptions opt;
   opt.controller = ControllerKind::Hqp;
   TuneSettings ts;
@@ -207,23 +222,23 @@ TEST(Tune, MisuseIsRefusedBeforeAnyRun) {
   opt.controller = ControllerKind::Hqp;
   TuneSettings ts;
   EXPECT_THROW(tune({}, opt, ts), std::invalid_argument);
-  EXPECT_THROW(tune({{nullptr, square, "none"}}, opt, ts), std::invalid_argument);
-  EXPECT_THROW(score_cases({{nullptr, square, "none"}}, {ControllerSettings{}}, opt, 1),
+  EXPECT_THROW(tune({{nullptr, square, "none", {}}}, opt, ts), std::invalid_argument);
+  EXPECT_THROW(score_cases({{nullptr, square, "none", {}}}, {ControllerSettings{}}, opt, 1),
                std::invalid_argument);
   TaskSpec orientation = square;
   orientation.phases[0].priorities.high[5] = true;
-  EXPECT_THROW(tune({{&e, orientation, "E/o"}}, opt, ts), std::invalid_argument);
+  EXPECT_THROW(tune({{&e, orientation, "E/o", {}}}, opt, ts), std::invalid_argument);
   RunOptions paper = opt;
   paper.settings = preset_settings(Preset::Paper);
   try {
-    tune({{&e, square, "E/square"}}, paper, ts);
+    tune({{&e, square, "E/square", {}}}, paper, ts);
     FAIL();
   } catch (const std::invalid_argument& x) {
     EXPECT_EQ(std::string(x.what()).rfind("preset:", 0), 0u) << x.what();
   }
   // Budget 0 scores the preset as it is.
   ts.budget = 0;
-  EXPECT_EQ(tune({{&e, square, "E/square"}}, paper, ts).history.size(), 1u);
+  EXPECT_EQ(tune({{&e, square, "E/square", {}}}, paper, ts).history.size(), 1u);
 }
 
 TEST(Tune, TheStartPointIsRoundedLikeEveryCandidate) {
@@ -234,7 +249,7 @@ TEST(Tune, TheStartPointIsRoundedLikeEveryCandidate) {
   TuneSettings ts;
   ts.budget = 0;
   const TuneResult r =
-      tune({{&e, load_task(shipped_path("tasks/square.yaml")), "E/square"}}, opt, ts);
+      tune({{&e, load_task(shipped_path("tasks/square.yaml")), "E/square", {}}}, opt, ts);
   EXPECT_EQ(r.history[0].values[0], 10.12);
   EXPECT_EQ(r.history[0].settings.regularisation.accel_fraction, 10.12);
 }
@@ -247,7 +262,8 @@ TEST(ScoreCases, ARunThatThrowsIsRethrownAfterEveryWorkerEnded) {
   ControllerSettings bad;
   bad.dt = -1.0;  // refused by the run's validate()
   for (int threads : {1, 2, 4})
-    EXPECT_THROW(score_cases({{&e, square, "E/square"}}, {ControllerSettings{}, bad}, opt, threads),
-                 std::invalid_argument)
+    EXPECT_THROW(
+        score_cases({{&e, square, "E/square", {}}}, {ControllerSettings{}, bad}, opt, threads),
+        std::invalid_argument)
         << threads;
 }
