@@ -7,9 +7,10 @@
 #   benchmark_cli    hmpc benchmark's bad input (exit 2, one line), a tiny
 #                    benchmark end to end (one arm and one short task per
 #                    split, 2 seeds), SIGTERM leaving no output;
-#   results_doc      make results-doc regenerates docs/results.md and
-#                    docs/benchmark.md from the committed results/ with no
-#                    difference.
+#   results_doc      make results-doc regenerates docs/results.md,
+#                    docs/benchmark.md and docs/tuning.md from the committed
+#                    results/ with no difference; make tune's case file is
+#                    the committed benchmark's (test_tune_cases.py).
 foreach(t stats cli)
   add_test(NAME benchmark_${t}
            COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m pytest -q -p no:cacheprovider
@@ -20,7 +21,7 @@ foreach(t stats cli)
 endforeach()
 add_test(NAME results_doc
          COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m pytest -q -p no:cacheprovider
-                 test_results_doc.py
+                 test_results_doc.py test_tune_cases.py
          WORKING_DIRECTORY ${CMAKE_CURRENT_LIST_DIR})
 set_tests_properties(results_doc PROPERTIES TIMEOUT 120
   ENVIRONMENT "MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1")

@@ -11,12 +11,16 @@ ROOT = Path(__file__).resolve().parents[2]
 def test_results_doc_regenerates_the_committed_docs(tmp_path):
     bench = tmp_path / "benchmark.md"
     bench.write_text((ROOT / "docs" / "benchmark.md").read_text())
+    tuning = tmp_path / "tuning.md"
+    tuning.write_text((ROOT / "docs" / "tuning.md").read_text())
     res = tmp_path / "results.md"
     p = subprocess.run([sys.executable, str(ROOT / "python" / "results_doc.py"),
                         "--results", str(ROOT / "results"), "--results-md", str(res),
-                        "--benchmark-md", str(bench)], capture_output=True, text=True, timeout=100)
+                        "--benchmark-md", str(bench), "--tuning-md", str(tuning)],
+                       capture_output=True, text=True, timeout=100)
     assert p.returncode == 0, p.stderr
-    for got, committed in ((res, ROOT / "docs" / "results.md"), (bench, ROOT / "docs" / "benchmark.md")):
+    for got, committed in ((res, ROOT / "docs" / "results.md"), (bench, ROOT / "docs" / "benchmark.md"),
+                           (tuning, ROOT / "docs" / "tuning.md")):
         assert got.read_text() == committed.read_text(), (
             f"{committed.relative_to(ROOT)} differs from what `make results-doc` makes of results/: "
             "run make results-doc and commit both")
@@ -29,6 +33,7 @@ def test_the_doc_s_sources_are_tracked_by_git():
         return  # not a git checkout (an installed copy)
     tracked = set(p.stdout.split())
     for f in ["results/machine.json", "results/compare/summary.json",
-              "results/benchmark/summary.json", "results/benchmark_quick/summary.json"]:
+              "results/benchmark/summary.json", "results/benchmark_quick/summary.json",
+              "results/tune/hmpc/tune.json", "results/tune/mpc/tune.json", "results/tune/hqp/tune.json"]:
         assert f in tracked, f"{f} is not committed"
     assert any(f.startswith("results/robots/") and f.endswith(".json") for f in tracked)
