@@ -1,7 +1,8 @@
 # hmpc tune: the tuned settings of 'hqp' (docs/tuning.md).
-# Made by: hmpc tune --controller hqp --robots robots/A.yaml robots/B.yaml robots/C.yaml robots/D.yaml robots/E.yaml --tasks tasks/spiral.yaml tasks/square.yaml --budget 120 --seed 1 --holdout-robots robots/P1.yaml robots/P2.yaml robots/ur5.yaml robots/panda.yaml --holdout-tasks tasks/tilted_circle.yaml tasks/zigzag.yaml --holdout-random 10
-# Objective -6.59333 (start -4.41109) over 10 cases, 121 candidates.
+# Made by: hmpc tune --controller hqp --cases results/tune/cases.yaml --plant mujoco --servo module --noise-q 1e-05 --noise-v 0.0001 --model-error 0.1 --run-seeds 1 2 --budget 64 --seed 1 --settings settings/tuned/hqp.yaml
+# Objective 4203.92 (start 4496.58) over 118 cases, 65 candidates.
 # Only the searched fields: every other setting stays as the base gives it.
-regularisation_accel_fraction: 7.592e+04
-regularisation_velocity_fraction: 6.656
-error_saturation: 0.1
+regularisation_accel_fraction: 6331
+regularisation_velocity_fraction: 10.32
+error_saturation: 0.01035
+planner_weight: 1191

@@ -1,9 +1,10 @@
 # hmpc tune: the tuned settings of 'mpc' (docs/tuning.md).
-# Made by: hmpc tune --controller mpc --robots robots/A.yaml robots/B.yaml robots/C.yaml robots/D.yaml robots/E.yaml --tasks tasks/spiral.yaml tasks/square.yaml --budget 120 --seed 1 --holdout-robots robots/P1.yaml robots/P2.yaml robots/ur5.yaml robots/panda.yaml --holdout-tasks tasks/tilted_circle.yaml tasks/zigzag.yaml --holdout-random 10
-# Objective -6.14656 (start -4.65253) over 10 cases, 121 candidates.
+# Made by: hmpc tune --controller mpc --cases results/tune/cases.yaml --plant mujoco --servo module --noise-q 1e-05 --noise-v 0.0001 --model-error 0.1 --run-seeds 1 2 --budget 64 --seed 1 --settings settings/tuned/mpc.yaml
+# Objective 2797.18 (start 7097.55) over 118 cases, 65 candidates.
 # Only the searched fields: every other setting stays as the base gives it.
-regularisation_accel_fraction: 255.8
-regularisation_velocity_fraction: 11.67
-error_saturation: 0.1
-regularisation_jerk_time: 1.427e-05
-mpc_secondary_ratio: 1.488e-05
+regularisation_accel_fraction: 0.8522
+regularisation_velocity_fraction: 0.03571
+error_saturation: 100
+regularisation_jerk_time: 1e-05
+mpc_secondary_ratio: 0.0002747
+planner_weight: 39.73
