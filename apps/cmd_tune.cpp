@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cinttypes>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <thread>
 
@@ -19,9 +20,12 @@ namespace hmpc::cli {
 
 namespace {
 
+/// `v` as %g prints it, or with 17 digits when %g would not read back as
+/// `v`: a recorded command reruns exactly, and short values stay short.
 std::string format_number(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%g", v);
+  if (std::strtod(b, nullptr) != v) std::snprintf(b, sizeof b, "%.17g", v);
   return b;
 }
 
@@ -90,7 +94,7 @@ struct TuneInputs {
 
 /// Every robot and task of `a` loaded and checked (InputError naming the
 /// file or flag), the cases made from the case file or the lists.
-TuneInputs load_tune_inputs(const TuneArgs& a, const std::string& me) {
+TuneInputs load_tune_inputs(const TuneArgs& a) {
   TuneInputs in;
   auto load_robots = [&](const std::vector<std::string>& files) {
     std::vector<const RobotModel*> out;
@@ -125,13 +129,31 @@ TuneInputs load_tune_inputs(const TuneArgs& a, const std::string& me) {
       loaded.push_back(f.string());
       return in.models.back().get();
     };
+    // A refusal of a case's files or speed names the case file, the case
+    // and its line, with the file's own message.
+    auto in_case = [&a](const CaseEntry& e, const char* key, const auto& load) {
+      try {
+        return load();
+      } catch (const InputError& err) {
+        throw InputError(a.cases, e.field + "." + key, err.what(), e.line);
+      }
+    };
     auto to_cases = [&](const std::vector<CaseEntry>& entries, std::vector<TuneCase>& out) {
       for (const CaseEntry& e : entries) {
-        const RobotModel* r = robot(e.robot);
-        TaskSpec t = at_speed(me, load_tasks({e.task.string()})[0], e.speed);
-        char sp[32];
-        std::snprintf(sp, sizeof sp, "@%.4g", e.speed);
-        std::string label = r->name() + "/" + t.name + sp;
+        const RobotModel* r = in_case(e, "robot", [&] { return robot(e.robot); });
+        TaskSpec t = in_case(e, "task", [&] {
+          TaskSpec task = load_task(e.task);
+          try {
+            check_tune_task(task);
+          } catch (const std::invalid_argument& x) {
+            const std::string m = x.what(), prefix = "priorities: ";
+            throw InputError(e.task.string(), "priorities",
+                             m.rfind(prefix, 0) == 0 ? m.substr(prefix.size()) : m);
+          }
+          return task;
+        });
+        t = in_case(e, "speed", [&] { return e.speed == 1.0 ? t : time_scaled(t, e.speed); });
+        std::string label = r->name() + "/" + t.name + "@" + format_number(e.speed);
         out.push_back({r, std::move(t), std::move(label), std::nullopt});
       }
     };
@@ -179,6 +201,12 @@ int tune_command(const TuneArgs& a, const std::string& command) {
   apply_plant_options(me, a.plant, opt);
   if (a.run_seeds.empty() || a.run_seeds.size() > 100)
     throw InputError(me, "--run-seeds", "expected 1 to 100 seeds");
+  for (std::size_t i = 0; i < a.run_seeds.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (a.run_seeds[i] == a.run_seeds[j])
+        throw InputError(me, "--run-seeds",
+                         "seed " + std::to_string(a.run_seeds[i]) +
+                             " is given twice (each case would count twice)");
   auto in_range = [&me](const char* flag, double v, double lo, double hi) {
     if (!(v >= lo && v <= hi))
       throw InputError(me, flag,
@@ -196,7 +224,7 @@ int tune_command(const TuneArgs& a, const std::string& command) {
                      "which tune searches: tune the default variant, or score the preset alone "
                      "with --budget 0");
   // Every input loaded and checked before anything is written.
-  TuneInputs in = load_tune_inputs(a, me);
+  TuneInputs in = load_tune_inputs(a);
   std::vector<TuneCase>& train = in.train;
   std::vector<TuneCase>& hold = in.hold;
   for (const auto& c : train) check_run(*c.robot, c.task, opt);
@@ -231,7 +259,7 @@ int tune_command(const TuneArgs& a, const std::string& command) {
     print_set("start", summarise_scores(h.start, h.bounds, o));
     print_set("tuned", summarise_scores(h.tuned, h.bounds, o));
   }
-  write_file_atomic(dir.path() / "tune.json", tune_json(r, a.tune, train, hold, h, command),
+  write_file_atomic(dir.path() / "tune.json", tune_json(r, a.tune, train, hold, h, opt, command),
                     &stop_flag());
   write_file_atomic(dir.path() / "settings.yaml", tuned_settings_yaml(r, a.tune, command),
                     &stop_flag());

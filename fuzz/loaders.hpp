@@ -41,7 +41,7 @@ inline void task_input(const std::uint8_t* data, std::size_t size) {
 }
 
 /// Case-file YAML text (hmpc tune --cases) -> parse_case_list; what it
-/// accepts has at least one training case, every speed in (0, 1000] and
+/// accepts has at least one training case, every speed in (0, kMaxTaskSpeed] and
 /// non-empty paths.
 inline void cases_input(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
@@ -50,7 +50,8 @@ inline void cases_input(const std::uint8_t* data, std::size_t size) {
     if (l.training.empty()) std::abort();
     for (const auto* list : {&l.training, &l.heldout})
       for (const CaseEntry& e : *list)
-        if (!(e.speed > 0 && e.speed <= 1e3) || e.robot.empty() || e.task.empty()) std::abort();
+        if (!(e.speed > 0 && e.speed <= kMaxTaskSpeed) || e.robot.empty() || e.task.empty())
+          std::abort();
   } catch (const InputError&) {
   }
 }

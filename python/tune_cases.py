@@ -6,8 +6,13 @@ one ladder step slower (speed 1 for a case without an edge), as `hmpc tune
 held-out split under `heldout:` (tune scores it, never chooses with it).
 Robot and task paths are written relative to OUT's folder.
 
+The shipped files are looked up in the repository two folders above
+SUMMARY's (results/benchmark/ -> the repository), the benchmark's own
+(random arms, reach-out tasks) beside SUMMARY.
+
 Usage: tune_cases.py SUMMARY OUT
-Exit 2 on a summary without cases or splits, or a file it names that is missing.
+Exit 2 on a summary without cases or splits or without a training case, or a
+file it names that is missing.
 """
 import json
 import os
@@ -43,6 +48,8 @@ def case_files(summary_path):
         task = find(f) if f else find(f"reach_out/{c['arm']}.yaml")
         for sp in c["speeds"]:
             lists[c["split"]].append((robot, task, 2.0 ** (sp["k"] / 2.0)))
+    if not lists["training"]:
+        raise ValueError(f"{summary_path}: the training split has no case to tune on")
     return lists
 
 
@@ -52,7 +59,7 @@ def write(lists, out, source):
     lines = [f"# hmpc tune --cases: the cases of {source} at the speeds the benchmark ran them",
              "# (python/tune_cases.py; docs/tuning.md)."]
     for split in ("training", "heldout"):
-        lines.append(f"{split}:")
+        lines.append(f"{split}:" + ("" if lists[split] else " []"))
         for robot, task, speed in lists[split]:
             r, t = os.path.relpath(robot, base), os.path.relpath(task, base)
             lines.append(f"  - {{robot: {json.dumps(r)}, task: {json.dumps(t)}, speed: {speed!r}}}")

@@ -115,6 +115,10 @@ void TuneObjective::validate() const {
   check(bound_penalty, "bound_penalty", false);
   check(secondary_penalty, "secondary_penalty", false);
   check(floor, "floor", true);
+  if (!(bound_penalty < failure_penalty))
+    throw std::invalid_argument(
+        "TuneObjective::bound_penalty: must be < failure_penalty (a case lost costs more than a "
+        "case over its secondary bound)");
 }
 
 void TuneSettings::validate() const {
@@ -154,8 +158,10 @@ double tune_objective(const std::vector<CaseScore>& scores, const std::vector<do
     logs += std::log10(std::max(finite_or_large(s.high_median), o.floor));
     if (!s.completed || s.violations > 0) penalties += o.failure_penalty;
     if (over_secondary_bound(s, bounds[c]))
-      penalties += o.bound_penalty +
-                   o.secondary_penalty * std::log10(finite_or_large(s.low_median) / bounds[c]);
+      penalties +=
+          o.bound_penalty +
+          std::min(o.secondary_penalty * std::log10(finite_or_large(s.low_median) / bounds[c]),
+                   0.9 * (o.failure_penalty - o.bound_penalty));
   }
   return logs / static_cast<double>(scores.size()) + penalties;
 }

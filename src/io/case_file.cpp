@@ -2,7 +2,9 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <limits>
+#include <map>
+#include <string>
+#include <tuple>
 
 #include "hmpc/common.hpp"
 #include "io/input_file.hpp"
@@ -16,6 +18,7 @@ std::vector<CaseEntry> parse_cases(const yaml::Reader& P, const YAML::Node& list
                                    const std::string& field, const std::filesystem::path& base,
                                    std::size_t& total) {
   std::vector<CaseEntry> out;
+  if (list.IsNull()) return out;  // `heldout:` with nothing after it
   if (!list.IsSequence())
     P.fail(field, "expected a list of cases ([{robot:, task:, speed:}, ...])", list);
   for (std::size_t i = 0; i < list.size(); ++i) {
@@ -26,6 +29,8 @@ std::vector<CaseEntry> parse_cases(const yaml::Reader& P, const YAML::Node& list
     if (++total > CaseFileLimits::max_cases)
       P.fail(f, "more than " + std::to_string(CaseFileLimits::max_cases) + " cases", c);
     CaseEntry e;
+    e.field = f;
+    e.line = yaml::line(c);
     const auto path = [&](const char* key) {
       const std::filesystem::path p = P.non_empty_string(P.require(c, key, f), f + "." + key);
       return p.is_absolute() ? p : base / p;
@@ -33,7 +38,7 @@ std::vector<CaseEntry> parse_cases(const yaml::Reader& P, const YAML::Node& list
     e.robot = path("robot");
     e.task = path("task");
     if (const YAML::Node s = c["speed"])
-      e.speed = P.in_range(s, f + ".speed", 0.0, 1e3, "", /*lo_open=*/true);
+      e.speed = P.in_range(s, f + ".speed", 0.0, kMaxTaskSpeed, "", /*lo_open=*/true);
     out.push_back(std::move(e));
   }
   return out;
@@ -60,6 +65,15 @@ CaseList parse_case_list(const std::string& text, const std::filesystem::path& s
   l.training = parse_cases(P, P.require(root, "training", "training"), "training", base, total);
   if (l.training.empty()) P.fail("training", "needs at least one case", root["training"]);
   if (const YAML::Node h = root["heldout"]) l.heldout = parse_cases(P, h, "heldout", base, total);
+  // A case listed twice would count twice in the objective.
+  std::map<std::tuple<std::string, std::string, double>, const CaseEntry*> seen;
+  for (const auto* list : {&l.training, &l.heldout})
+    for (const CaseEntry& e : *list) {
+      const auto key = std::make_tuple(e.robot.lexically_normal().string(),
+                                       e.task.lexically_normal().string(), e.speed);
+      const auto [it, fresh] = seen.emplace(key, &e);
+      if (!fresh) P.fail(e.field, "the same case as " + it->second->field, e.line);
+    }
   return l;
 }
 

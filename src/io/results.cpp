@@ -217,7 +217,7 @@ nlohmann::json set_json(const TuneSetSummary& s) {
 
 std::string tune_json(const TuneResult& r, const TuneSettings& ts,
                       const std::vector<TuneCase>& train, const std::vector<TuneCase>& holdout,
-                      const HoldoutScores& h, const std::string& command) {
+                      const HoldoutScores& h, const RunOptions& opt, const std::string& command) {
   const TuneObjective& o = ts.objective;
   const TuneCandidate& start = r.history[0];
   const TuneCandidate& best = r.history[r.best];
@@ -226,6 +226,19 @@ std::string tune_json(const TuneResult& r, const TuneSettings& ts,
   j["command"] = command;
   j["seed"] = ts.seed;
   j["budget"] = ts.budget;
+  const PlantOptions& d = opt.disturbances;
+  j["conditions"] = {
+      {"plant", to_string(opt.plant)},
+      {"servo", opt.plant == PlantKind::Mujoco ? to_string(opt.servo.profile) : "none"},
+      {"command_delay", d.command_delay},
+      {"noise_q_rad", d.position_noise},
+      {"noise_v_rad_s", d.velocity_noise},
+      {"model_error", d.model_error},
+      {"payload_kg", d.payload},
+      {"controller_informed", opt.inform_controller}};
+  j["start"] = nlohmann::json::object();
+  for (std::size_t k = 0; k < r.parameters.size(); ++k)
+    j["start"][r.parameters[k].name] = start.values[k];
   j["objective"] = {{"secondary_slack", o.secondary_slack},
                     {"failure_penalty", o.failure_penalty},
                     {"bound_penalty", o.bound_penalty},

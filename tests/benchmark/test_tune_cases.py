@@ -26,8 +26,18 @@ def test_every_case_of_each_split_at_the_benchmark_s_speeds(tmp_path):
     got = yaml.safe_load(out.read_text())
     s = json.loads(SUMMARY.read_text())
     for split, key in (("training", "training"), ("heldout", "heldout")):
-        want = [2.0 ** (sp["k"] / 2.0) for c in s["cases"] if c["split"] == split for sp in c["speeds"]]
-        assert [c["speed"] for c in got[key]] == want
+        cases = [c for c in s["cases"] if c["split"] == split]
+        assert len(got[key]) == sum(len(c["speeds"]) for c in cases)
+        # Each case's last speed is its edge, the one before one ladder step slower.
+        i = 0
+        for c in cases:
+            speeds = [e["speed"] for e in got[key][i:i + len(c["speeds"])]]
+            i += len(c["speeds"])
+            if c["edge_speed"] is None:
+                assert speeds == [1.0], c["arm"]
+            else:
+                assert speeds[1] == c["edge_speed"], c["arm"]
+                assert abs(speeds[0] - c["edge_speed"] / 2 ** 0.5) < 1e-12, c["arm"]
         for c in got[key]:
             for f in (c["robot"], c["task"]):
                 assert not Path(f).is_absolute()
@@ -68,4 +78,14 @@ def test_a_file_that_is_not_a_benchmark_summary_exits_2(tmp_path):
     assert make(tmp_path / "c.yaml", tmp_path / "missing.json").returncode == 2
     bad.write_text("{")
     assert make(tmp_path / "c.yaml", bad).returncode == 2
+    # A summary whose training split has no case: nothing to tune on.
+    s = json.loads(SUMMARY.read_text())
+    s["cases"] = [c for c in s["cases"] if c["split"] == "heldout"]
+    only = SUMMARY.parent / "summary.heldout_only.check.json"
+    try:
+        only.write_text(json.dumps(s))
+        p = make(tmp_path / "c.yaml", only)
+    finally:
+        only.unlink(missing_ok=True)
+    assert p.returncode == 2 and "no case to tune on" in p.stderr
     assert not (tmp_path / "c.yaml").exists()

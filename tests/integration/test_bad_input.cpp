@@ -350,7 +350,7 @@ std::vector<Case> cases() {
        "tune --controller hqp --cases tests/data/cases/bad_speed.yaml --robots robots/E.yaml",
        "--robots excludes --cases", true, false},
       {"F52", "tune --controller hqp --cases tests/data/cases/bad_speed.yaml",
-       "tests/data/cases/bad_speed.yaml:3: training[0].speed: must be in (0, 1000], got 0"},
+       "tests/data/cases/bad_speed.yaml:3: training[0].speed: must be in (0, 100], got 0"},
       {"F53", "tune --controller hqp --cases tests/data/cases/missing_robot.yaml",
        "tests/data/cases/nope.yaml: cannot read robot file"},
       {"F54", "tune --controller hqp --servo module",

@@ -113,6 +113,45 @@ TEST(TuneCli, ACaseFileRunsEachCaseAtItsSpeedOncePerRunSeed) {
   EXPECT_NE(command.find("--cases "), std::string::npos) << command;
   EXPECT_NE(command.find("--noise-q 0.0001 --run-seeds 1 2"), std::string::npos) << command;
   EXPECT_EQ(command.find("--robots"), std::string::npos) << command;
+  EXPECT_EQ(j["conditions"]["plant"], "kinematic");
+  EXPECT_EQ(j["conditions"]["noise_q_rad"], 1e-4);
+  EXPECT_EQ(j["start"], j["tuned"]);  // budget 0: the start is the best
+}
+
+TEST(TuneCli, ACaseFilesRefusalsNameTheCaseAndItsLine) {
+  const fs::path dir = fresh_dir("cases_bad");
+  fs::create_directories(dir);
+  auto refusal = [&](const std::string& body, const std::string& flags = "") {
+    fs::remove_all(dir / "out");
+    {
+      std::ofstream f(dir / "c.yaml");
+      f << body;
+    }
+    std::string text;
+    EXPECT_EQ(run("tune --controller hqp --budget 0 " + flags + "--cases " +
+                      (dir / "c.yaml").string() + " --out " + (dir / "out").string(),
+                  &text),
+              2)
+        << text;
+    EXPECT_FALSE(fs::exists(dir / "out"));
+    return text;
+  };
+  const std::string e = fs::absolute("robots/E.yaml").string();
+  // A task path is the case file's, never the shipped copy of the same name.
+  std::string t = refusal("training:\n  - {robot: " + e + ", task: tasks/square.yaml}\n");
+  EXPECT_NE(t.find("c.yaml:2: training[0].task:"), std::string::npos) << t;
+  // A speed the task's own `speed:` takes past the limit is named by the case's speed.
+  {
+    std::ofstream f(dir / "fast.yaml");
+    f << slurp("tasks/square.yaml") << "speed: 2\n";
+  }
+  t = refusal("training:\n  - {robot: " + e + ", task: fast.yaml, speed: 60}\n");
+  EXPECT_NE(t.find("c.yaml:2: training[0].speed:"), std::string::npos) << t;
+  // A seed given twice would count every case twice.
+  t = refusal("training:\n  - {robot: " + e +
+                  ", task: " + fs::absolute("tasks/square.yaml").string() + "}\n",
+              "--run-seeds 3 3 ");
+  EXPECT_NE(t.find("hmpc tune: --run-seeds: seed 3 is given twice"), std::string::npos) << t;
 }
 
 TEST(TuneCli, BadInputExitsWithTwoAndWritesNothing) {

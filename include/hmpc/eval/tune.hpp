@@ -53,30 +53,32 @@ struct CaseScore {
 /// The objective's constants (docs/tuning.md, "Objective").
 struct TuneObjective {
   /// A case's secondary median may be at most (1 + secondary_slack) times
-  /// the same controller's at its untuned settings on the same case.
+  /// the start point's on the same case.
   double secondary_slack = 0.1;
-  /// Per case not completed, with a violation, or over its secondary bound:
-  /// more than any error a completed run can have (its high-priority error
-  /// stays under 1 cm, a few decades), so a feasible candidate always ranks
-  /// first; the bound is a constraint, not a price.
+  /// Per case not completed or with a violation: more than any error a
+  /// completed run can have (its high-priority error stays under 1 cm, a
+  /// few decades), so a feasible candidate always ranks first.
   double failure_penalty = 100.0;
-  /// Per case over its secondary bound: less than failure_penalty, because
-  /// the hierarchy gives up the secondary before the high priority (a
-  /// candidate that completes a case with more secondary error ranks before
-  /// one that loses the path), and more than any spread of errors, so the
-  /// bound stays a constraint among completed runs.
+  /// Per case over its secondary bound, < failure_penalty: the hierarchy
+  /// gives up the secondary before the high priority, so a case completed
+  /// over its bound ranks before a case lost; more than any spread of
+  /// errors, so the bound stays a constraint among completed runs.
   double bound_penalty = 50.0;
-  /// Per decade over the secondary bound, on top of bound_penalty: among
-  /// candidates over it, the nearer ranks better.
+  /// Per decade over the secondary bound, on top of bound_penalty, capped
+  /// so that bound_penalty plus it stays below failure_penalty (at 90 % of
+  /// their gap): among candidates over it, the nearer ranks better.
   double secondary_penalty = 10.0;
-  double floor = 1e-9;    ///< m: errors below it count as it (log of 0)
-  void validate() const;  ///< throws std::invalid_argument naming the field
+  double floor = 1e-9;  ///< m: errors below it count as it (log of 0)
+  /// Throws std::invalid_argument naming the field: every constant finite
+  /// and >= 0, floor > 0, bound_penalty < failure_penalty.
+  void validate() const;
 };
 
 /// f = mean over cases of log10(max(high_median, floor))
 ///   + sum over cases of
 ///       failure_penalty [not completed or violations > 0]
-///     + (bound_penalty + secondary_penalty log10(low_median / bound)) [low_median > bound].
+///     + (bound_penalty + min(secondary_penalty log10(low_median / bound),
+///                            0.9 (failure_penalty - bound_penalty))) [low_median > bound].
 /// The penalties are summed, not averaged: one infeasible case costs more
 /// than any spread of feasible errors, whatever the number of cases. Lower
 /// is better; with every case feasible, 10^f is the geometric mean of the
@@ -102,7 +104,7 @@ void check_tune_task(const TaskSpec& task);
 struct TuneCase {
   const RobotModel* robot = nullptr;
   TaskSpec task;
-  std::string label;  ///< "robot/task", for reports
+  std::string label;  ///< "robot/task" (a case file's: "robot/task@speed"; "#seed" per run seed)
   /// PlantOptions::seed of this case's run (noise, model error); empty: the
   /// RunOptions' own.
   std::optional<unsigned> seed;

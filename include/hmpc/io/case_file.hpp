@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "hmpc/task/trajectory.hpp"
+
 namespace hmpc {
 
 struct CaseFileLimits {
@@ -22,10 +24,13 @@ struct CaseFileLimits {
 };
 
 /// One case: files as written in the case file, resolved against the case
-/// file's folder when relative; speed > 0 (TaskSpec time scaling, 1 = as written).
+/// file's folder when relative; speed in (0, kMaxTaskSpeed] (TaskSpec time
+/// scaling, 1 = as written).
 struct CaseEntry {
   std::filesystem::path robot, task;
   double speed = 1.0;
+  std::string field;  ///< where it is in the file: "training[3]", for messages
+  int line = -1;      ///< its 1-based line in the file (-1: unknown)
 };
 
 struct CaseList {
@@ -36,8 +41,10 @@ struct CaseList {
 /// Parse a case file. Throws InputError naming the file, the field
 /// ("training[3].speed") and the line: also for a file that is not a
 /// regular file, is over CaseFileLimits::max_bytes, holds more than one YAML
-/// document, an unknown key, no training case, or more than max_cases.
-/// The robot and task files themselves are not read here.
+/// document, an unknown key, no training case, more than max_cases, or a
+/// case (robot, task, speed) listed twice, in either list. An empty or
+/// absent `heldout` is no held-out case. The robot and task files
+/// themselves are not read here.
 CaseList load_case_list(const std::filesystem::path& yaml_file);
 
 /// Same, from YAML text; relative paths resolve against `source`'s folder.

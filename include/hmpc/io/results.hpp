@@ -55,13 +55,16 @@ std::string reach_out_task_yaml(const ReachOut& reach, const RobotModel& model,
 std::string long_run_json(const LongRunResult& result);
 
 /// hmpc tune's tune.json: the controller, `command` (the line that
-/// reproduces it), seed, budget, objective, parameters, the best
-/// candidate's values, the start and tuned summaries and case scores on the
-/// training cases and, when there are held-out cases, on them, and the
-/// whole history.
+/// reproduces it), seed, budget, the conditions every case ran under
+/// (`options`' plant, servo, disturbances and whether the controller was
+/// told of them; each case's seed is in its label), objective, parameters,
+/// the start point's and the best candidate's values, the start and tuned
+/// summaries and case scores on the training cases and, when there are
+/// held-out cases, on them, and the whole history.
 std::string tune_json(const TuneResult& result, const TuneSettings& settings,
                       const std::vector<TuneCase>& train, const std::vector<TuneCase>& holdout,
-                      const HoldoutScores& holdout_scores, const std::string& command);
+                      const HoldoutScores& holdout_scores, const RunOptions& options,
+                      const std::string& command);
 
 /// hmpc tune's settings.yaml: the searched fields of the best candidate
 /// (settings.significant_digits), applied over the base settings by

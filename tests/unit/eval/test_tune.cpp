@@ -122,8 +122,14 @@ TEST(TuneObjective, TheSecondaryGivesWayBeforeTheHighPriority) {
   EXPECT_LT(tune_objective({completed_over}, {0.1}, o), tune_objective({lost_within}, {0.1}, o));
   EXPECT_LT(tune_objective({completed_over}, {0.1}, o),
             tune_objective({violating_within}, {0.1}, o));
+  // However far over its bound (ten decades), a completed case stays ahead of a lost one.
+  CaseScore far_over = completed_over;
+  far_over.low_median = 1e9;
+  EXPECT_LT(tune_objective({far_over}, {0.1}, o), tune_objective({lost_within}, {0.1}, o));
   TuneObjective bad = o;
   bad.bound_penalty = -1;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+  bad.bound_penalty = bad.failure_penalty;
   EXPECT_THROW(bad.validate(), std::invalid_argument);
 }
 

@@ -39,8 +39,15 @@ TEST(CaseFile, RelativePathsResolveAgainstTheFilesFolderAndSpeedDefaultsToOne) {
   EXPECT_EQ(l.training[0].speed, 2.5);
   EXPECT_EQ(l.heldout[0].robot, std::filesystem::path("/cases/r.yaml"));
   EXPECT_EQ(l.heldout[0].speed, 1.0);
-  // heldout may be left out.
+  EXPECT_EQ(l.training[0].field, "training[0]");
+  EXPECT_EQ(l.training[0].line, 2);
+  EXPECT_EQ(l.heldout[0].field, "heldout[0]");
+  // heldout may be left out, or empty.
   EXPECT_TRUE(parse_case_list("training: [{robot: a, task: b}]\n", "/c.yaml").heldout.empty());
+  EXPECT_TRUE(
+      parse_case_list("training: [{robot: a, task: b}]\nheldout:\n", "/c.yaml").heldout.empty());
+  EXPECT_TRUE(
+      parse_case_list("training: [{robot: a, task: b}]\nheldout: []\n", "/c.yaml").heldout.empty());
 }
 
 TEST(CaseFile, RefusalsNameTheFieldAndTheLine) {
@@ -63,6 +70,19 @@ TEST(CaseFile, RefusalsNameTheFieldAndTheLine) {
   EXPECT_EQ(refusal("training: [a\n").field(), "yaml");
   EXPECT_EQ(refusal("training: [{robot: a, task: b}]\n---\ntraining: []\n").field(), "yaml");
   EXPECT_EQ(refusal("tasks: []\n").field(), "tasks");
+  // A speed the task layer would refuse (kMaxTaskSpeed) is refused here, with its line.
+  e = refusal("training:\n  - {robot: a, task: b, speed: 500}\n");
+  EXPECT_EQ(e.field(), "training[0].speed");
+  EXPECT_NE(e.message().find("(0, 100]"), std::string::npos) << e.what();
+  // The same case twice (also across the lists, and spelled through ./) counts once only.
+  e = refusal(
+      "training:\n  - {robot: a, task: b, speed: 2}\nheldout:\n  - {robot: ./a, task: b, speed: "
+      "2}\n");
+  EXPECT_EQ(e.field(), "heldout[0]");
+  EXPECT_EQ(e.line(), 4);
+  EXPECT_NE(e.message().find("the same case as training[0]"), std::string::npos) << e.what();
+  EXPECT_NO_THROW(parse_case_list(
+      "training:\n  - {robot: a, task: b, speed: 2}\n  - {robot: a, task: b}\n", "/c.yaml"));
 }
 
 TEST(CaseFile, AFileThatIsNotARegularFileIsRefusedBeforeItIsRead) {
