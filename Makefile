@@ -71,17 +71,18 @@ results-doc:
 # controller through the same procedure on the benchmark's training split
 # (results/benchmark/summary.json: every training case at its edge speed and
 # one step slower, MuJoCo, module servo, the benchmark's noise and model
-# error at seeds 1 and 2), started from the shipped files, the held-out split
-# scored beside it; results in results/tune/CONTROLLER/. Copy
-# results/tune/*/settings.yaml to settings/tuned/CONTROLLER.yaml to ship a
-# new tuning, then re-run make benchmark.
+# error at seeds 1 and 2), started from results/tune/CONTROLLER/start.yaml
+# (the shipped files before this tuning), the held-out split scored beside
+# it; results in results/tune/CONTROLLER/. Copy results/tune/*/settings.yaml
+# to settings/tuned/CONTROLLER.yaml to ship a new tuning, then re-run make
+# benchmark.
 TUNE_CONDITIONS := --plant mujoco --servo module --noise-q 1e-5 --noise-v 1e-4 --model-error 0.1 \
                    --run-seeds 1 2
 tune: build setup
 	.venv/bin/python python/tune_cases.py results/benchmark/summary.json results/tune/cases.yaml
 	@set -e; for c in hqp mpc hmpc; do \
 	  $(BUILD)/apps/hmpc tune --controller $$c --cases results/tune/cases.yaml $(TUNE_CONDITIONS) \
-	    --settings settings/tuned/$$c.yaml --budget 64 --seed 1 --out results/tune/$$c; \
+	    --settings results/tune/$$c/start.yaml --budget 64 --seed 1 --out results/tune/$$c; \
 	done
 
 # `import hmpc` in .venv: the package built by scikit-build-core (pyproject.toml)
