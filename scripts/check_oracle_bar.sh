@@ -3,7 +3,9 @@
 # settings loses no arm that the oracle completes, exceeds no joint limit
 # and falls back nowhere. Seed 1's 200 arms (whose first ten are in the
 # benchmark's training split, docs/benchmark.md) and seed 3's first 100,
-# which no default or tuning has looked at. Run by CI (a sweep takes
+# which no tuning has looked at and no default was chosen on, except that
+# planner_margin_weight 0.01 was ruled out because it lost seed-3 arm 46
+# (docs/formulation.md, "Planner"). Run by CI (a sweep takes
 # minutes, so it is not part of make test).
 # Usage: scripts/check_oracle_bar.sh [SEED:COUNT ...] (default 1:200 3:100);
 # HMPC=path overrides the binary.
