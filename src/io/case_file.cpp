@@ -48,14 +48,7 @@ std::vector<CaseEntry> parse_cases(const yaml::Reader& P, const YAML::Node& list
 
 CaseList parse_case_list(const std::string& text, const std::filesystem::path& source) {
   const yaml::Reader P(source.string());
-  YAML::Node root;
-  try {
-    root = yaml::load_one_document(text, P.file(), "yaml");
-  } catch (const YAML::ParserException& e) {
-    P.fail("yaml", "malformed YAML: " + e.msg, e.mark.is_null() ? -1 : e.mark.line + 1);
-  } catch (const YAML::Exception& e) {
-    P.fail("yaml", std::string("malformed YAML: ") + e.what(), -1);
-  }
+  const YAML::Node root = P.document(text, "yaml");
   if (!root || root.IsNull()) P.fail("yaml", "empty file; expected training: and heldout:", 1);
   P.require_map(root, "yaml", "expected a mapping (training:, heldout:)");
   P.check_keys(root, "", {"training", "heldout"});
@@ -78,25 +71,8 @@ CaseList parse_case_list(const std::string& text, const std::filesystem::path& s
 }
 
 CaseList load_case_list(const std::filesystem::path& yaml_file) {
-  const std::string file = yaml_file.string();
-  const io::InputFile in = io::read_input_file(yaml_file, CaseFileLimits::max_bytes);
-  switch (in.status) {
-    case io::InputFile::Status::Ok:
-      return parse_case_list(in.text, yaml_file);
-    case io::InputFile::Status::Missing:
-      throw InputError(file, "file", "does not exist");
-    case io::InputFile::Status::Directory:
-      throw InputError(file, "file", "is a directory, not a case file");
-    case io::InputFile::Status::NotRegular:
-      throw InputError(file, "file", "is " + in.error + ", not a regular file");
-    case io::InputFile::Status::TooLarge:
-      throw InputError(file, "file",
-                       "is larger than " + io::byte_size(CaseFileLimits::max_bytes) +
-                           ", the limit of a case file");
-    case io::InputFile::Status::Unreadable:
-      break;
-  }
-  throw InputError(file, "file", "cannot be read: " + in.error);
+  return parse_case_list(io::read_input_text(yaml_file, CaseFileLimits::max_bytes, "case"),
+                         yaml_file);
 }
 
 }  // namespace hmpc

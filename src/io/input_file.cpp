@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstring>
 
+#include "hmpc/common.hpp"
 #include "hmpc/io/output.hpp"
 
 namespace hmpc::io {
@@ -69,6 +70,29 @@ InputFile read_input_file(const std::filesystem::path& file, std::size_t max_byt
   ::close(fd);
   if (r.status != InputFile::Status::Ok) r.text.clear();
   return r;
+}
+
+std::string read_input_text(const std::filesystem::path& file, std::size_t max_bytes,
+                            const std::string& kind) {
+  const std::string f = file.string();
+  InputFile in = read_input_file(file, max_bytes);
+  switch (in.status) {
+    case InputFile::Status::Ok:
+      return std::move(in.text);
+    case InputFile::Status::Missing:
+      throw InputError(f, "file", "does not exist");
+    case InputFile::Status::Directory:
+      throw InputError(f, "file", "is a directory, not a " + kind + " file");
+    case InputFile::Status::NotRegular:
+      throw InputError(f, "file", "is " + in.error + ", not a regular file");
+    case InputFile::Status::TooLarge:
+      throw InputError(
+          f, "file",
+          "is larger than " + byte_size(max_bytes) + ", the limit of a " + kind + " file");
+    case InputFile::Status::Unreadable:
+      break;
+  }
+  throw InputError(f, "file", "cannot be read: " + in.error);
 }
 
 std::string byte_size(std::size_t bytes) {

@@ -311,14 +311,7 @@ TaskSpec parse_phases(const Parser& P, const YAML::Node& root, const Priorities&
 
 TaskSpec parse_task(const std::string& text, const std::filesystem::path& source) {
   const Parser P(source.string(), task_key_rules());
-  YAML::Node root;
-  try {
-    root = yaml::load_one_document(text, P.file(), "yaml");
-  } catch (const YAML::ParserException& e) {
-    P.fail("yaml", "malformed YAML: " + e.msg, e.mark.is_null() ? -1 : e.mark.line + 1);
-  } catch (const YAML::Exception& e) {
-    P.fail("yaml", std::string("malformed YAML: ") + e.what(), -1);
-  }
+  const YAML::Node root = P.document(text, "yaml");
   if (!root || root.IsNull()) P.fail("yaml", "empty file; expected a task mapping", 1);
   P.require_map(root, "yaml", "expected a task mapping (name:, waypoints: or spiral:)");
   P.check_keys(
@@ -396,25 +389,7 @@ TaskSpec parse_task(const std::string& text, const std::filesystem::path& source
 }
 
 TaskSpec load_task(const std::filesystem::path& yaml_file) {
-  const std::string file = yaml_file.string();
-  const io::InputFile in = io::read_input_file(yaml_file, TaskFileLimits::max_bytes);
-  switch (in.status) {
-    case io::InputFile::Status::Ok:
-      return parse_task(in.text, yaml_file);
-    case io::InputFile::Status::Missing:
-      throw InputError(file, "file", "does not exist");
-    case io::InputFile::Status::Directory:
-      throw InputError(file, "file", "is a directory, not a task file");
-    case io::InputFile::Status::NotRegular:
-      throw InputError(file, "file", "is " + in.error + ", not a regular file");
-    case io::InputFile::Status::TooLarge:
-      throw InputError(file, "file",
-                       "is larger than " + io::byte_size(TaskFileLimits::max_bytes) +
-                           ", the limit of a task file");
-    case io::InputFile::Status::Unreadable:
-      break;
-  }
-  throw InputError(file, "file", "cannot be read: " + in.error);
+  return parse_task(io::read_input_text(yaml_file, TaskFileLimits::max_bytes, "task"), yaml_file);
 }
 
 }  // namespace hmpc

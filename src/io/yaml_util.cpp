@@ -256,4 +256,14 @@ std::string Reader::suggest_listed(const std::string& word,
   return s;
 }
 
+YAML::Node Reader::document(const std::string& text, const std::string& field) const {
+  try {
+    return load_one_document(text, file_, field);
+  } catch (const YAML::ParserException& e) {
+    fail(field, "malformed YAML: " + e.msg, e.mark.is_null() ? -1 : e.mark.line + 1);
+  } catch (const YAML::Exception& e) {
+    fail(field, std::string("malformed YAML: ") + e.what(), -1);
+  }
+}
+
 }  // namespace hmpc::yaml

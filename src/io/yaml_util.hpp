@@ -104,6 +104,11 @@ class Reader {
   std::vector<double> numbers(const YAML::Node& n, const std::string& field, const std::string& msg,
                               int size = -1) const;
 
+  /// The first document of `text` (load_one_document, at `field`), with
+  /// YAML's own errors as this file's refusal at `field`: "malformed YAML:
+  /// ...", with the line where YAML gives one.
+  YAML::Node document(const std::string& text, const std::string& field) const;
+
   /// suggestion() with this file's threshold.
   std::string suggest(const std::string& word, const std::vector<std::string>& known) const;
   /// suggest() and, if the rules have a list_label, the list of `known`:

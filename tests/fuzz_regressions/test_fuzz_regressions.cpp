@@ -26,59 +26,32 @@ std::string read(const fs::path& p) {
   ss << f.rdbuf();
   return ss.str();
 }
+/// Every kept input of `kind` (at least 3) through `entry`, the fuzz
+/// target's own entry point, which must not throw.
+void replay(const std::string& kind, void (*entry)(const std::uint8_t*, std::size_t)) {
+  const auto files = inputs(kind);
+  EXPECT_GE(files.size(), 3u) << kind;
+  for (const auto& f : files) {
+    const std::string s = read(f);
+    EXPECT_NO_THROW(entry(reinterpret_cast<const std::uint8_t*>(s.data()), s.size())) << f;
+  }
+}
 }  // namespace
 
 TEST(FuzzRegressions, TaskInputsLoadOrFailWithAnInputError) {
-  const auto files = inputs("task");
-  EXPECT_GE(files.size(), 3u);
-  for (const auto& f : files) {
-    const std::string s = read(f);
-    EXPECT_NO_THROW(
-        hmpc::fuzz::task_input(reinterpret_cast<const std::uint8_t*>(s.data()), s.size()))
-        << f;
-  }
+  replay("task", hmpc::fuzz::task_input);
 }
 
 TEST(FuzzRegressions, RobotInputsLoadOrFailWithAnInputError) {
-  const auto files = inputs("robot");
-  EXPECT_GE(files.size(), 3u);
-  for (const auto& f : files) {
-    const std::string s = read(f);
-    EXPECT_NO_THROW(
-        hmpc::fuzz::robot_input(reinterpret_cast<const std::uint8_t*>(s.data()), s.size()))
-        << f;
-  }
+  replay("robot", hmpc::fuzz::robot_input);
 }
 
 TEST(FuzzRegressions, SettingsInputsLoadOrFailWithAnInputError) {
-  const auto files = inputs("settings");
-  EXPECT_GE(files.size(), 3u);
-  for (const auto& f : files) {
-    const std::string s = read(f);
-    EXPECT_NO_THROW(
-        hmpc::fuzz::settings_input(reinterpret_cast<const std::uint8_t*>(s.data()), s.size()))
-        << f;
-  }
+  replay("settings", hmpc::fuzz::settings_input);
 }
 
 TEST(FuzzRegressions, CaseFileInputsLoadOrFailWithAnInputError) {
-  const auto files = inputs("cases");
-  EXPECT_GE(files.size(), 3u);
-  for (const auto& f : files) {
-    const std::string s = read(f);
-    EXPECT_NO_THROW(
-        hmpc::fuzz::cases_input(reinterpret_cast<const std::uint8_t*>(s.data()), s.size()))
-        << f;
-  }
+  replay("cases", hmpc::fuzz::cases_input);
 }
 
-TEST(FuzzRegressions, StepInputsKeepTheStepsContract) {
-  const auto files = inputs("step");
-  EXPECT_GE(files.size(), 3u);
-  for (const auto& f : files) {
-    const std::string s = read(f);
-    EXPECT_NO_THROW(
-        hmpc::fuzz::step_input(reinterpret_cast<const std::uint8_t*>(s.data()), s.size()))
-        << f;
-  }
-}
+TEST(FuzzRegressions, StepInputsKeepTheStepsContract) { replay("step", hmpc::fuzz::step_input); }
