@@ -5,49 +5,10 @@
 #include <cmath>
 
 #include "hmpc/math/so3.hpp"
+#include "math/dense_kernels.hpp"
 
 namespace hmpc::detail {
 namespace {
-
-/// H(c1, c2) += sum_r G(r, c1) G(r, c2) for c2 <= c1 < cols: the lower
-/// triangle of the leading cols x cols block of the column-major H (leading
-/// dimension ldh), G row-major (rows x cols, leading dimension ldg). Four
-/// rows per pass, so each column of H is loaded and stored once per four
-/// rows, its inner loop contiguous in both. At a level's sizes (6 or 12
-/// rows, up to a few tens of columns) a general rank update spends more in
-/// packing and blocking than in arithmetic (docs/performance.md).
-void add_gram_lower(double* H, int ldh, const double* G, int ldg, int rows, int cols) noexcept {
-  int r = 0;
-  for (; r + 4 <= rows; r += 4) {
-    const double* __restrict g0 = G + static_cast<std::ptrdiff_t>(r) * ldg;
-    const double* __restrict g1 = g0 + ldg;
-    const double* __restrict g2 = g1 + ldg;
-    const double* __restrict g3 = g2 + ldg;
-    for (int c2 = 0; c2 < cols; ++c2) {
-      const double s0 = g0[c2], s1 = g1[c2], s2 = g2[c2], s3 = g3[c2];
-      double* __restrict hc = H + static_cast<std::ptrdiff_t>(c2) * ldh;
-      for (int c1 = c2; c1 < cols; ++c1)
-        hc[c1] += (s0 * g0[c1] + s1 * g1[c1]) + (s2 * g2[c1] + s3 * g3[c1]);
-    }
-  }
-  for (; r + 2 <= rows; r += 2) {
-    const double* __restrict g0 = G + static_cast<std::ptrdiff_t>(r) * ldg;
-    const double* __restrict g1 = g0 + ldg;
-    for (int c2 = 0; c2 < cols; ++c2) {
-      const double s0 = g0[c2], s1 = g1[c2];
-      double* __restrict hc = H + static_cast<std::ptrdiff_t>(c2) * ldh;
-      for (int c1 = c2; c1 < cols; ++c1) hc[c1] += s0 * g0[c1] + s1 * g1[c1];
-    }
-  }
-  for (; r < rows; ++r) {
-    const double* __restrict g0 = G + static_cast<std::ptrdiff_t>(r) * ldg;
-    for (int c2 = 0; c2 < cols; ++c2) {
-      const double s0 = g0[c2];
-      double* __restrict hc = H + static_cast<std::ptrdiff_t>(c2) * ldh;
-      for (int c1 = c2; c1 < cols; ++c1) hc[c1] += s0 * g0[c1];
-    }
-  }
-}
 
 /// w of step k (1..N) from the phase's priorities and the level's role.
 void set_step_weights(const LevelModel& model, LevelData& data, int k, const Priorities& pr) {

@@ -19,6 +19,7 @@
 #include <limits>
 #include <vector>
 
+#include "math/dense_kernels.hpp"
 #include "qp/qp_internal.hpp"
 
 namespace hmpc {
@@ -32,65 +33,6 @@ constexpr double kPrimalTol = 1e-10;
 /// pivot is below kDependentTol * |m|^2 (sin^2 of its angle to span M_W).
 constexpr double kDependentTol = 1e-12;
 
-// Function multiversioning: an AVX2+FMA clone of the Cholesky kernel chosen
-// at load time where the CPU has it. The unit itself is built for baseline
-// x86-64, as every unit that includes Eigen (CMakeLists.txt, Eigen's memory
-// model); the kernel reads raw columns, no Eigen packets. GCC/Clang on
-// x86-64 only; elsewhere one portable version.
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && \
-    !defined(__SANITIZE_ADDRESS__)
-#define HMPC_DAS_CLONES __attribute__((target_clones("arch=haswell", "default")))
-#else
-#define HMPC_DAS_CLONES
-#endif
-
-// Loop-independence hint for the Cholesky's inner loops, for GCC (the
-// project's compiler). Clang (the fuzz build) warns about GCC's pragma and,
-// with its own assume_safety, that the loops cannot be vectorised: none.
-#if defined(__GNUC__) && !defined(__clang__)
-#define HMPC_IVDEP _Pragma("GCC ivdep")
-#else
-#define HMPC_IVDEP
-#endif
-
-/// In-place Cholesky H = L L' of the column-major n x n matrix `a` (lower
-/// triangle read and overwritten by L; the strict upper triangle untouched).
-/// False when a pivot is not > 0 (not positive definite, or NaN).
-///
-/// Left-looking, four previous columns per pass over column j (column j is
-/// loaded and stored once per four, the four multipliers stay in registers),
-/// so that it costs fewer instructions than Eigen's LLT kernels at hmpc's
-/// sizes (n = 40..70; figures in CHANGELOG.md). Static, not a template: a
-/// clone must not share an instantiation with other translation units.
-HMPC_DAS_CLONES static bool cholesky_lower(double* a, int n) noexcept {
-  for (int j = 0; j < n; ++j) {
-    double* cj = a + static_cast<std::ptrdiff_t>(j) * n;
-    int k = 0;
-    for (; k + 4 <= j; k += 4) {
-      const double* c0 = a + static_cast<std::ptrdiff_t>(k) * n;
-      const double* c1 = c0 + n;
-      const double* c2 = c1 + n;
-      const double* c3 = c2 + n;
-      const double l0 = c0[j], l1 = c1[j], l2 = c2[j], l3 = c3[j];
-      HMPC_IVDEP
-      for (int i = j; i < n; ++i) cj[i] -= (l0 * c0[i] + l1 * c1[i]) + (l2 * c2[i] + l3 * c3[i]);
-    }
-    for (; k < j; ++k) {
-      const double* ck = a + static_cast<std::ptrdiff_t>(k) * n;
-      const double l = ck[j];
-      HMPC_IVDEP
-      for (int i = j; i < n; ++i) cj[i] -= l * ck[i];
-    }
-    const double d = cj[j];
-    if (!(d > 0.0)) return false;
-    const double s = std::sqrt(d);
-    cj[j] = s;
-    HMPC_IVDEP
-    for (int i = j + 1; i < n; ++i) cj[i] /= s;
-  }
-  return true;
-}
-
 class DualActiveSetSolver final : public QpSolver {
  public:
   void setup(int n, int m, const QpSettings& settings) override {
@@ -102,6 +44,7 @@ class DualActiveSetSolver final : public QpSolver {
     settings_ = settings;
     primal_tol_ = std::min(kPrimalTol, settings.tolerance);
     Lh_ = Matrix::Zero(n, n);
+    inv_diag_ = Vector::Zero(n);
     v_ = Vector::Zero(n);
     u_ = Vector::Zero(n);
     x_ = Vector::Zero(n);
@@ -148,15 +91,16 @@ class DualActiveSetSolver final : public QpSolver {
     if (pre != QpStatus::Solved) return fail(r, pre);
     p_ = &p;
 
-    // Cholesky by the kernel above (not Eigen's LLT: at these sizes its
-    // packing and small GEMMs cost more than the arithmetic). Only the lower
-    // triangle of H is read.
+    // Cholesky and triangular solves by the own kernels (math/dense_kernels.hpp;
+    // not Eigen's: at these sizes its packing and small GEMMs cost more than
+    // the arithmetic). Only the lower triangle of H is read.
     Lh_.template triangularView<Eigen::Lower>() = p.H;
-    if (!cholesky_lower(Lh_.data(), n_)) return fail(r, QpStatus::NumericalError);
+    if (!detail::cholesky_lower(Lh_.data(), n_, inv_diag_.data()))
+      return fail(r, QpStatus::NumericalError);
     for (int i = 0; i < n_; ++i)
       if (!(Lh_(i, i) > 0.0) || !std::isfinite(Lh_(i, i))) return fail(r, QpStatus::NumericalError);
     v_ = p.g;
-    Lh_.template triangularView<Eigen::Lower>().solveInPlace(v_);
+    detail::lower_solve(Lh_.data(), n_, n_, inv_diag_.data(), v_.data());
 
     if (!load_constraints(p, keep)) return fail(r, QpStatus::Infeasible);
     cached_rows_ = m_;
@@ -264,8 +208,8 @@ class DualActiveSetSolver final : public QpSolver {
       for (int j = f; j <= last_[row]; ++j) mj_[j] = s * a[j];
     }
     const int len = n_ - f;
-    Lh_.bottomRightCorner(len, len).template triangularView<Eigen::Lower>().solveInPlace(
-        mj_.tail(len));
+    detail::lower_solve(Lh_.data() + static_cast<std::ptrdiff_t>(f) * n_ + f, n_, len,
+                        inv_diag_.data() + f, mj_.data() + f);
     const double b = s > 0 ? lo_[i] : -hi_[i];
     dj_ = b + mj_.tail(len).dot(v_.tail(len));
   }
@@ -392,7 +336,7 @@ class DualActiveSetSolver final : public QpSolver {
     u_.setZero();
     for (int e = 0; e < k_; ++e) u_.noalias() += lam_[e] * Mw_.row(e).transpose();
     x_ = u_ - v_;
-    Lh_.template triangularView<Eigen::Lower>().transpose().solveInPlace(x_);
+    detail::lower_transpose_solve(Lh_.data(), n_, n_, inv_diag_.data(), x_.data());
   }
 
   /// a_row' x over the row's nonzero range (Eigen's dot: vectorised with
@@ -427,7 +371,7 @@ class DualActiveSetSolver final : public QpSolver {
     lam_.head(k) += delta_.head(k);
     work_.setZero();
     for (int e = 0; e < k; ++e) work_.noalias() += delta_[e] * Mw_.row(e).transpose();
-    Lh_.template triangularView<Eigen::Lower>().transpose().solveInPlace(work_);
+    detail::lower_transpose_solve(Lh_.data(), n_, n_, inv_diag_.data(), work_.data());
     x_ += work_;
     return true;
   }
@@ -575,7 +519,8 @@ class DualActiveSetSolver final : public QpSolver {
   QpSettings settings_;
   double primal_tol_ = kPrimalTol;
   const QpProblem* p_ = nullptr;
-  Matrix Lh_;  // Cholesky factor L of H (lower triangle; the upper is stale)
+  Matrix Lh_;        // Cholesky factor L of H (lower triangle; the upper is stale)
+  Vector inv_diag_;  // n: 1 / L(j, j)
   Vector v_, u_, x_, mj_, b_, z_, work_, lo_, hi_;
   Vector kkt_work_;    // n + m: finish_result's H x and A x
   mutable Vector ax_;  // m: A x of most_violated

@@ -1,0 +1,40 @@
+#pragma once
+/// \file dense_kernels.hpp
+/// The control loop's dense kernels on raw column-major storage: the
+/// Cholesky factor, triangular solves with it, and a Gram update. Internal
+/// (not installed). Each is built twice, for baseline x86-64 and with
+/// AVX2 + FMA, and the clone the CPU supports is chosen at load time
+/// (function multiversioning): every unit that includes Eigen must keep
+/// baseline x86-64 (docs/install.md, "Eigen's alignment"), so these read
+/// and write plain arrays, no Eigen packets. None allocates or throws.
+///
+/// At hmpc's sizes (n = 40..70) they cost fewer instructions than Eigen's
+/// blocked kernels, whose packing and panel logic is sized for larger
+/// matrices (docs/performance.md, "What keeps the step at this cost").
+
+namespace hmpc::detail {
+
+/// In-place Cholesky a = L L' of the column-major n x n matrix `a`
+/// (leading dimension n): the lower triangle is read and overwritten by L,
+/// the strict upper triangle is not touched; inv_diag (n) receives
+/// 1 / L(j, j), which the solves below multiply by (a division on their
+/// dependency chain costs several multiplications). False when a pivot is
+/// not > 0 (not positive definite, or NaN).
+bool cholesky_lower(double* a, int n, double* inv_diag) noexcept;
+
+/// x <- L^{-1} x for the n x n lower-triangular L stored column-major at
+/// `L` with leading dimension ld >= n (only its strict lower triangle is
+/// read), inv_diag[j] = 1 / L(j, j) (cholesky_lower()'s), x of size n.
+void lower_solve(const double* L, int ld, int n, const double* inv_diag, double* x) noexcept;
+
+/// x <- L^{-T} x, L and inv_diag as in lower_solve().
+void lower_transpose_solve(const double* L, int ld, int n, const double* inv_diag,
+                           double* x) noexcept;
+
+/// H(c1, c2) += sum_r G(r, c1) G(r, c2) for c2 <= c1 < cols: the lower
+/// triangle of the leading cols x cols block of the column-major H (leading
+/// dimension ldh) gains G' G, G row-major (rows x cols, leading dimension
+/// ldg). The strict upper triangle is not touched.
+void add_gram_lower(double* H, int ldh, const double* G, int ldg, int rows, int cols) noexcept;
+
+}  // namespace hmpc::detail
