@@ -201,8 +201,8 @@ set_property(SOURCE ${PROJECT_SOURCE_DIR}/src/io/data.cpp APPEND PROPERTY COMPIL
 # or, told that malloc aligns, packs its products into 16-byte-aligned
 # buffers with 32-byte stores (a crash once a buffer is large enough to be
 # on the heap). So no unit that includes Eigen is built with AVX; hmpc's own
-# kernels that need AVX2 + FMA choose a clone at load time (target_clones,
-# raw loops, no Eigen packets). include/hmpc/common.hpp checks this at
+# dense kernels (src/math/dense_kernels.cpp: raw loops, no Eigen packets)
+# carry an AVX2 + FMA build beside the baseline one, chosen by CPU feature. include/hmpc/common.hpp checks this at
 # compile time, in hmpc and in every consumer (docs/install.md).
 target_compile_definitions(hmpc PUBLIC EIGEN_MAX_ALIGN_BYTES=16 EIGEN_MALLOC_ALREADY_ALIGNED=1)
 

@@ -4,8 +4,8 @@
 #include <cassert>
 #include <cmath>
 
+#include "hmpc/math/dense_kernels.hpp"
 #include "hmpc/math/so3.hpp"
-#include "math/dense_kernels.hpp"
 
 namespace hmpc::detail {
 namespace {

@@ -19,7 +19,7 @@
 #include <limits>
 #include <vector>
 
-#include "math/dense_kernels.hpp"
+#include "hmpc/math/dense_kernels.hpp"
 #include "qp/qp_internal.hpp"
 
 namespace hmpc {
@@ -95,12 +95,11 @@ class DualActiveSetSolver final : public QpSolver {
     // not Eigen's: at these sizes its packing and small GEMMs cost more than
     // the arithmetic). Only the lower triangle of H is read.
     Lh_.template triangularView<Eigen::Lower>() = p.H;
-    if (!detail::cholesky_lower(Lh_.data(), n_, inv_diag_.data()))
-      return fail(r, QpStatus::NumericalError);
+    if (!cholesky_lower(Lh_.data(), n_, inv_diag_.data())) return fail(r, QpStatus::NumericalError);
     for (int i = 0; i < n_; ++i)
       if (!(Lh_(i, i) > 0.0) || !std::isfinite(Lh_(i, i))) return fail(r, QpStatus::NumericalError);
     v_ = p.g;
-    detail::lower_solve(Lh_.data(), n_, n_, inv_diag_.data(), v_.data());
+    lower_solve(Lh_.data(), n_, n_, inv_diag_.data(), v_.data());
 
     if (!load_constraints(p, keep)) return fail(r, QpStatus::Infeasible);
     cached_rows_ = m_;
@@ -208,8 +207,8 @@ class DualActiveSetSolver final : public QpSolver {
       for (int j = f; j <= last_[row]; ++j) mj_[j] = s * a[j];
     }
     const int len = n_ - f;
-    detail::lower_solve(Lh_.data() + static_cast<std::ptrdiff_t>(f) * n_ + f, n_, len,
-                        inv_diag_.data() + f, mj_.data() + f);
+    lower_solve(Lh_.data() + static_cast<std::ptrdiff_t>(f) * n_ + f, n_, len, inv_diag_.data() + f,
+                mj_.data() + f);
     const double b = s > 0 ? lo_[i] : -hi_[i];
     dj_ = b + mj_.tail(len).dot(v_.tail(len));
   }
@@ -336,7 +335,7 @@ class DualActiveSetSolver final : public QpSolver {
     u_.setZero();
     for (int e = 0; e < k_; ++e) u_.noalias() += lam_[e] * Mw_.row(e).transpose();
     x_ = u_ - v_;
-    detail::lower_transpose_solve(Lh_.data(), n_, n_, inv_diag_.data(), x_.data());
+    lower_transpose_solve(Lh_.data(), n_, n_, inv_diag_.data(), x_.data());
   }
 
   /// a_row' x over the row's nonzero range (Eigen's dot: vectorised with
@@ -371,7 +370,7 @@ class DualActiveSetSolver final : public QpSolver {
     lam_.head(k) += delta_.head(k);
     work_.setZero();
     for (int e = 0; e < k; ++e) work_.noalias() += delta_[e] * Mw_.row(e).transpose();
-    detail::lower_transpose_solve(Lh_.data(), n_, n_, inv_diag_.data(), work_.data());
+    lower_transpose_solve(Lh_.data(), n_, n_, inv_diag_.data(), work_.data());
     x_ += work_;
     return true;
   }

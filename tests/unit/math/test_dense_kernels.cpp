@@ -3,8 +3,8 @@
 // against their residuals and Eigen's solves, the Gram update against the
 // dense product, at sizes on and off the kernels' four-wide blocking, with
 // leading dimensions larger than the block (the solver's trailing blocks).
-// The Release build runs the AVX2+FMA clone where the CPU has it; the
-// sanitizer build (make sanitize) has no clones and runs the baseline one.
+// Every test runs on both builds of the kernels, the baseline and, where
+// the CPU has it, the AVX2+FMA one (skipped elsewhere).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,7 +12,7 @@
 #include <random>
 
 #include "hmpc/common.hpp"
-#include "math/dense_kernels.hpp"
+#include "hmpc/math/dense_kernels.hpp"
 
 using namespace hmpc;
 
@@ -33,46 +33,68 @@ Vector random_vector(int n, std::mt19937& rng) {
   for (int i = 0; i < n; ++i) v[i] = d(rng);
   return v;
 }
+
+class DenseKernels : public ::testing::TestWithParam<KernelIsa> {
+ protected:
+  void SetUp() override {
+    if (GetParam() == KernelIsa::Avx2Fma && supported_kernel_isa() != KernelIsa::Avx2Fma)
+      GTEST_SKIP() << "this CPU has no AVX2 + FMA";
+    set_kernel_isa(GetParam());
+    ASSERT_EQ(active_kernel_isa(), GetParam());
+  }
+  void TearDown() override { set_kernel_isa(KernelIsa::Avx2Fma); }
+};
 }  // namespace
 
-TEST(DenseKernels, CholeskyIsEigensFactorAndLeavesTheUpperTriangle) {
+INSTANTIATE_TEST_SUITE_P(Isa, DenseKernels,
+                         ::testing::Values(KernelIsa::Baseline, KernelIsa::Avx2Fma),
+                         [](const auto& param_info) {
+                           return param_info.param == KernelIsa::Baseline ? "baseline" : "avx2_fma";
+                         });
+
+TEST_P(DenseKernels, CholeskyIsEigensFactorAndReadsNoUpperTriangle) {
   std::mt19937 rng(1);
   for (int n : kSizes) {
     const Matrix H = random_spd(n, rng);
     Matrix a = H;
-    a.triangularView<Eigen::StrictlyUpper>().setConstant(7.0);  // sentinel
+    a.triangularView<Eigen::StrictlyUpper>().setConstant(  // never read
+        std::numeric_limits<double>::quiet_NaN());
     Vector inv(n);
-    ASSERT_TRUE(detail::cholesky_lower(a.data(), n, inv.data())) << n;
+    ASSERT_TRUE(cholesky_lower(a.data(), n, inv.data())) << n;
     const Matrix L_eigen = H.llt().matrixL();
     const Matrix L = a.triangularView<Eigen::Lower>();
     EXPECT_LT((L - L_eigen).norm(), 1e-12 * L_eigen.norm()) << n;
     EXPECT_LT((L * L.transpose() - H).norm(), 1e-12 * H.norm()) << n;
     for (int j = 0; j < n; ++j) EXPECT_DOUBLE_EQ(inv[j], 1.0 / a(j, j)) << n;
+    // Outside the 4 x 4 diagonal blocks the upper triangle is not written.
     for (int j = 1; j < n; ++j)
-      for (int i = 0; i < j; ++i) ASSERT_EQ(a(i, j), 7.0) << n;
+      for (int i = 0; i < j; ++i)
+        if (i / 4 != j / 4) {
+          ASSERT_TRUE(std::isnan(a(i, j))) << n << ": " << i << ", " << j;
+        }
   }
 }
 
-TEST(DenseKernels, CholeskyRefusesANonPositiveOrNanPivot) {
+TEST_P(DenseKernels, CholeskyRefusesANonPositiveOrNanPivot) {
   std::mt19937 rng(2);
   for (int n : {1, 5, 60}) {
     Matrix a = random_spd(n, rng);
     a(n - 1, n - 1) = -1e6;  // the last pivot turns negative
     Vector inv(n);
-    EXPECT_FALSE(detail::cholesky_lower(a.data(), n, inv.data())) << n;
+    EXPECT_FALSE(cholesky_lower(a.data(), n, inv.data())) << n;
     Matrix b = random_spd(n, rng);
     b(n / 2, n / 2) = std::numeric_limits<double>::quiet_NaN();
-    EXPECT_FALSE(detail::cholesky_lower(b.data(), n, inv.data())) << n;
+    EXPECT_FALSE(cholesky_lower(b.data(), n, inv.data())) << n;
   }
 }
 
-TEST(DenseKernels, TriangularSolvesOnTrailingBlocksMatchEigens) {
+TEST_P(DenseKernels, TriangularSolvesOnTrailingBlocksMatchEigens) {
   std::mt19937 rng(3);
   for (int n : kSizes) {
     Matrix a = random_spd(n, rng);
     const Matrix H = a;
     Vector inv(n);
-    ASSERT_TRUE(detail::cholesky_lower(a.data(), n, inv.data()));
+    ASSERT_TRUE(cholesky_lower(a.data(), n, inv.data()));
     // Every trailing block (f .. n-1), leading dimension n, as the solver's
     // make_row() uses them.
     for (int f = 0; f < n; f += std::max(1, n / 7)) {
@@ -80,12 +102,12 @@ TEST(DenseKernels, TriangularSolvesOnTrailingBlocksMatchEigens) {
       const Matrix L = a.bottomRightCorner(len, len).triangularView<Eigen::Lower>();
       const Vector b = random_vector(len, rng);
       Vector x = b;
-      detail::lower_solve(a.data() + f * n + f, n, len, inv.data() + f, x.data());
+      lower_solve(a.data() + f * n + f, n, len, inv.data() + f, x.data());
       const Vector x_eigen = L.triangularView<Eigen::Lower>().solve(b);
       EXPECT_LT((L * x - b).norm(), 1e-12 * (1.0 + b.norm()) * L.norm()) << n << " " << f;
       EXPECT_LT((x - x_eigen).norm(), 1e-10 * (1.0 + x_eigen.norm())) << n << " " << f;
       Vector y = b;
-      detail::lower_transpose_solve(a.data() + f * n + f, n, len, inv.data() + f, y.data());
+      lower_transpose_solve(a.data() + f * n + f, n, len, inv.data() + f, y.data());
       const Vector y_eigen = L.transpose().triangularView<Eigen::Upper>().solve(b);
       EXPECT_LT((L.transpose() * y - b).norm(), 1e-12 * (1.0 + b.norm()) * L.norm())
           << n << " " << f;
@@ -94,13 +116,13 @@ TEST(DenseKernels, TriangularSolvesOnTrailingBlocksMatchEigens) {
     // Both solves together: H^{-1} b.
     const Vector b = random_vector(n, rng);
     Vector x = b;
-    detail::lower_solve(a.data(), n, n, inv.data(), x.data());
-    detail::lower_transpose_solve(a.data(), n, n, inv.data(), x.data());
+    lower_solve(a.data(), n, n, inv.data(), x.data());
+    lower_transpose_solve(a.data(), n, n, inv.data(), x.data());
     EXPECT_LT((H * x - b).norm(), 1e-9 * (1.0 + b.norm())) << n;
   }
 }
 
-TEST(DenseKernels, GramUpdateAddsGtGToTheLowerTriangleOnly) {
+TEST_P(DenseKernels, GramUpdateAddsGtGToTheLowerTriangleAndNothingOutsideTheDiagonalBlocks) {
   std::mt19937 rng(4);
   for (int rows : {1, 2, 3, 4, 5, 6, 7, 12, 13})
     for (int cols : {1, 3, 4, 6, 17, 60}) {
@@ -109,14 +131,22 @@ TEST(DenseKernels, GramUpdateAddsGtGToTheLowerTriangleOnly) {
       for (int r = 0; r < rows; ++r) G.row(r).head(cols) = random_vector(cols, rng).transpose();
       Matrix H0 = random_spd(ldh, rng);
       Matrix H = H0;
-      detail::add_gram_lower(H.data(), ldh, G.data(), ldg, rows, cols);
+      add_gram_lower(H.data(), ldh, G.data(), ldg, rows, cols);
       const Matrix GtG = G.leftCols(cols).transpose() * G.leftCols(cols);
       for (int c2 = 0; c2 < ldh; ++c2)
         for (int c1 = 0; c1 < ldh; ++c1) {
-          const bool inside = c1 < cols && c2 < cols && c1 >= c2;
-          const double want = inside ? H0(c1, c2) + GtG(c1, c2) : H0(c1, c2);
-          ASSERT_NEAR(H(c1, c2), want, 1e-12 * (1.0 + std::abs(want)))
-              << rows << " x " << cols << " at " << c1 << ", " << c2;
+          const bool in_block = c1 < cols && c2 < cols;
+          const double with = H0(c1, c2) + GtG(c1, c2), without = H0(c1, c2);
+          const double tol = 1e-12 * (1.0 + std::abs(with));
+          if (in_block && c1 >= c2) {
+            ASSERT_NEAR(H(c1, c2), with, tol)
+                << rows << " x " << cols << " at " << c1 << ", " << c2;
+          } else if (in_block && c1 / 4 == c2 / 4) {  // upper, in a diagonal 4 x 4 block
+            ASSERT_TRUE(std::abs(H(c1, c2) - with) <= tol || H(c1, c2) == without)
+                << rows << " x " << cols << " at " << c1 << ", " << c2;
+          } else {
+            ASSERT_EQ(H(c1, c2), without) << rows << " x " << cols << " at " << c1 << ", " << c2;
+          }
         }
     }
 }
