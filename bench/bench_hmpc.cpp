@@ -29,6 +29,12 @@
 //   Floor/cholesky/n              one LLT of an n x n SPD matrix (the floor of a dense solve)
 //   Floor/dense_GtWG/n            the dense 12N x n product G^T W G (the structured
 //                                 builds avoid it)
+//   Kernel/<kernel>/<isa>/n       hmpc's dense kernels (hmpc/math/dense_kernels.hpp) in
+//                                 each build, baseline and avx2_fma (skipped where the
+//                                 CPU lacks it): cholesky, lower_solve and
+//                                 lower_transpose_solve of an n x n factor, gram = the
+//                                 time-varying level's G'WG, 10 steps of 6 rows on
+//                                 (k n / 10) columns, k = 1..10
 //   PlantStep/<plant>/D           one control period of the plant alone (mujoco: 10
 //                                 servo ticks of RNEA + PD + mj_step), zero command
 //   Loop/hmpc_spiral/<plant>/D    the whole closed loop, hmpc on the 30 s spiral
@@ -51,6 +57,7 @@
 #include "hmpc/control/controller.hpp"
 #include "hmpc/control/safety.hpp"
 #include "hmpc/eval/run.hpp"
+#include "hmpc/math/dense_kernels.hpp"
 #include "hmpc/robot/kinematics.hpp"
 
 // Every heap allocation of this binary is counted (tests/support/counting_new.hpp,
@@ -412,6 +419,48 @@ void FloorDenseGtWG(benchmark::State& state) {
   }
 }
 
+// Kernel/<kernel>/<isa>/n: one call of a dense kernel in the build named.
+enum class KernelCase { Cholesky, LowerSolve, LowerTransposeSolve, Gram };
+void DenseKernel(benchmark::State& state, KernelCase which, KernelIsa isa) {
+  if (isa == KernelIsa::Avx2Fma && supported_kernel_isa() != KernelIsa::Avx2Fma) {
+    state.SkipWithError("this CPU has no AVX2 + FMA");
+    return;
+  }
+  set_kernel_isa(isa);
+  const int n = static_cast<int>(state.range(0));
+  std::srand(1);
+  const Matrix M = Matrix::Random(n, n);
+  const Matrix H = M * M.transpose() + n * Matrix::Identity(n, n);
+  Matrix L = H;
+  Vector inv(n), x = Vector::Ones(n);
+  cholesky_lower(L.data(), n, inv.data());
+  const RowMatrix G = RowMatrix::Random(6, n);
+  Matrix Hg = Matrix::Zero(n, n);
+  for (auto _ : state) {
+    switch (which) {
+      case KernelCase::Cholesky:
+        L = H;
+        benchmark::DoNotOptimize(cholesky_lower(L.data(), n, inv.data()));
+        break;
+      case KernelCase::LowerSolve:
+        x.setOnes();
+        lower_solve(L.data(), n, n, inv.data(), x.data());
+        break;
+      case KernelCase::LowerTransposeSolve:
+        x.setOnes();
+        lower_transpose_solve(L.data(), n, n, inv.data(), x.data());
+        break;
+      case KernelCase::Gram:
+        for (int k = 1; k <= 10; ++k) add_gram_lower(Hg.data(), n, G.data(), n, 6, k * n / 10);
+        break;
+    }
+    benchmark::DoNotOptimize(x.data());
+    benchmark::DoNotOptimize(Hg.data());
+    benchmark::ClobberMemory();
+  }
+  set_kernel_isa(KernelIsa::Avx2Fma);
+}
+
 // --- closed loop on a plant -------------------------------------------------------
 
 /// One plant period (10 servo ticks of 1 ms on the mujoco plant) at rest
@@ -464,6 +513,18 @@ void register_all() {
   benchmark::RegisterBenchmark("Floor/dense_GtWG", FloorDenseGtWG)
       ->Arg(60)
       ->Unit(benchmark::kMicrosecond);
+  for (const auto& [kname, kcase] :
+       {std::pair{"cholesky", KernelCase::Cholesky},
+        std::pair{"lower_solve", KernelCase::LowerSolve},
+        std::pair{"lower_transpose_solve", KernelCase::LowerTransposeSolve},
+        std::pair{"gram", KernelCase::Gram}})
+    for (const auto& [iname, isa] :
+         {std::pair{"baseline", KernelIsa::Baseline}, std::pair{"avx2_fma", KernelIsa::Avx2Fma}})
+      benchmark::RegisterBenchmark(
+          (std::string("Kernel/") + kname + "/" + iname).c_str(),
+          [kcase = kcase, isa = isa](benchmark::State& st) { DenseKernel(st, kcase, isa); })
+          ->Arg(60)
+          ->Unit(benchmark::kMicrosecond);
   using detail::LevelRole;
   for (const auto& rb : kRobots)
     benchmark::RegisterBenchmark(("Kinematics/" + rb).c_str(), Kinematics, rb)

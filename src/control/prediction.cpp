@@ -25,12 +25,26 @@ void build_varying(Horizon& h, double dt) {
     h.JC[k + 1] = h.JC[k] + h.J[k];
     h.JdC[k + 1] = h.JdC[k] + h.Jdot[k];
   }
+  // Row by row of G (row-major: each row's blocks are contiguous), reading
+  // the 6 x nv column-major J's with stride 6.
+  const double half_dt2 = 0.5 * dt2;
   for (int k = 1; k <= h.N; ++k)
-    for (int j = 0; j < k; ++j) {
-      auto pose = h.G.block(12 * (k - 1), j * nv, 6, nv);
-      auto vel = h.G.block(12 * (k - 1) + 6, j * nv, 6, nv);
-      pose = dt2 * (h.JC[k] - h.JC[j + 1]) + (0.5 * dt2) * h.J[j];
-      vel = dt * h.J[j] + dt2 * (h.JdC[k] - h.JdC[j + 1]);
+    for (int r = 0; r < 6; ++r) {
+      double* pose = h.G.row(12 * (k - 1) + r).data();
+      double* vel = h.G.row(12 * (k - 1) + 6 + r).data();
+      const double* JCk = h.JC[k].data() + r;
+      const double* JdCk = h.JdC[k].data() + r;
+      for (int j = 0; j < k; ++j) {
+        const double* JCj = h.JC[j + 1].data() + r;
+        const double* JdCj = h.JdC[j + 1].data() + r;
+        const double* Jj = h.J[j].data() + r;
+        double* p = pose + j * nv;
+        double* v = vel + j * nv;
+        for (int c = 0; c < nv; ++c) {
+          p[c] = dt2 * (JCk[6 * c] - JCj[6 * c]) + half_dt2 * Jj[6 * c];
+          v[c] = dt * Jj[6 * c] + dt2 * (JdCk[6 * c] - JdCj[6 * c]);
+        }
+      }
     }
 }
 
