@@ -5,6 +5,7 @@ and every table is headed by the conditions it was measured under (plant,
 servo, settings, seeds, machine).
 
 Usage: results_doc.py [--results DIR] [--results-md FILE] [--benchmark-md FILE] [--tuning-md FILE]
+                      [--performance-md FILE]
   --results       the results folder (default results/): robots/*.json and
                   machine.json, compare/summary.json (make demo),
                   benchmark_quick/summary.json (make demo) and
@@ -13,6 +14,8 @@ Usage: results_doc.py [--results DIR] [--results-md FILE] [--benchmark-md FILE] 
   --benchmark-md  its part between the GENERATED markers replaced
                   (default docs/benchmark.md)
   --tuning-md     the same for docs/tuning.md, from tune/*/tune.json (make tune)
+  --performance-md  the same for docs/performance.md, from perf/*.json
+                  (python/perf_pairs.py)
 The output depends on the files only (no clock, no machine lookup), so the
 committed result files regenerate the committed docs byte for byte
 (tests/benchmark/test_results_doc.py).
@@ -226,6 +229,45 @@ def tuning_md_generated(results):
     return "\n".join(out + [END])
 
 
+def performance_md_generated(results):
+    """The measured part of docs/performance.md: per results/perf/*.json
+    (python/perf_pairs.py), per build, the median over the runs of each
+    run's step median, p99 and max (with their range over the runs), and of
+    the per-run ratio hmpc / mpc."""
+    out = [BEGIN, ""]
+    files = sorted((Path(results) / "perf").glob("*.json"))
+    if not files:
+        return "\n".join(out + ["Not measured yet: python/perf_pairs.py.", "", END])
+
+    def med(xs):
+        xs = sorted(xs)
+        n = len(xs)
+        return xs[n // 2] if n % 2 else 0.5 * (xs[n // 2 - 1] + xs[n // 2])
+
+    def cell(xs):
+        return f"{med(xs):.1f} ({min(xs):.1f}-{max(xs):.1f})"
+
+    for f in files:
+        j = load(f)
+        rounds = max(r["round"] for r in j["runs"]) + 1
+        out += [f"From results/perf/{f.name}, {j['date']}, {rounds} rounds of the builds in turn: "
+                f"`{j['command']}`. Wall clock of `hmpc bench`, us per step; each cell the median "
+                "over the rounds of the run's figure, and its range over the rounds.", ""]
+        rows = []
+        for b in j["builds"]:
+            rs = [r["results"] for r in j["runs"] if r["build"] == b]
+            rows.append([b,
+                         cell([r["hmpc"]["median_us"] for r in rs]),
+                         cell([r["hmpc"]["p99_us"] for r in rs]),
+                         cell([r["hmpc"]["max_us"] for r in rs]),
+                         cell([r["mpc"]["median_us"] for r in rs]),
+                         cell([r["hqp"]["median_us"] for r in rs]),
+                         f"{med([r['hmpc']['median_us'] / r['mpc']['median_us'] for r in rs]):.2f}"])
+        out += [br.table(["build", "hmpc median", "hmpc p99", "hmpc max", "mpc median",
+                          "hqp median", "hmpc / mpc"], rows), ""]
+    return "\n".join(out + [END])
+
+
 def replace_generated(text, block):
     if BEGIN not in text or END not in text:
         raise SystemExit(f"results_doc: the markers are missing:\n{BEGIN}\n{END}")
@@ -240,14 +282,17 @@ def main(argv):
     ap.add_argument("--results-md", default=str(ROOT / "docs" / "results.md"))
     ap.add_argument("--benchmark-md", default=str(ROOT / "docs" / "benchmark.md"))
     ap.add_argument("--tuning-md", default=str(ROOT / "docs" / "tuning.md"))
+    ap.add_argument("--performance-md", default=str(ROOT / "docs" / "performance.md"))
     a = ap.parse_args(argv)
     Path(a.results_md).write_text(results_md(a.results))
     bm = Path(a.benchmark_md)
     bm.write_text(replace_generated(bm.read_text(), benchmark_md_generated(a.results)))
     tm = Path(a.tuning_md)
     tm.write_text(replace_generated(tm.read_text(), tuning_md_generated(a.results)))
-    print(f"results_doc: wrote {a.results_md} and the generated parts of {a.benchmark_md} "
-          f"and {a.tuning_md}")
+    pm = Path(a.performance_md)
+    pm.write_text(replace_generated(pm.read_text(), performance_md_generated(a.results)))
+    print(f"results_doc: wrote {a.results_md} and the generated parts of {a.benchmark_md}, "
+          f"{a.tuning_md} and {a.performance_md}")
     return 0
 
 

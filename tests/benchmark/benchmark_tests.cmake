@@ -8,9 +8,11 @@
 #                    benchmark end to end (one arm and one short task per
 #                    split, 2 seeds), SIGTERM leaving no output;
 #   results_doc      make results-doc regenerates docs/results.md,
-#                    docs/benchmark.md and docs/tuning.md from the committed
-#                    results/ with no difference; make tune's case file is
-#                    the committed benchmark's (test_tune_cases.py).
+#                    docs/benchmark.md, tuning.md and performance.md from the
+#                    committed results/ with no difference; make tune's case
+#                    file is the committed benchmark's (test_tune_cases.py);
+#                    python/perf_pairs.py against a stand-in hmpc
+#                    (test_perf_pairs.py).
 foreach(t stats cli)
   add_test(NAME benchmark_${t}
            COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m pytest -q -p no:cacheprovider
@@ -21,7 +23,7 @@ foreach(t stats cli)
 endforeach()
 add_test(NAME results_doc
          COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m pytest -q -p no:cacheprovider
-                 test_results_doc.py test_tune_cases.py
+                 test_results_doc.py test_tune_cases.py test_perf_pairs.py
          WORKING_DIRECTORY ${CMAKE_CURRENT_LIST_DIR})
 set_tests_properties(results_doc PROPERTIES TIMEOUT 120
   ENVIRONMENT "MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1")

@@ -1,5 +1,6 @@
 """make results-doc on the committed result files regenerates
-docs/results.md and the generated part of docs/benchmark.md with no
+docs/results.md and the generated parts of docs/benchmark.md,
+tuning.md and performance.md with no
 difference: the docs' figures are the files', not typed."""
 import subprocess
 import sys
@@ -13,14 +14,18 @@ def test_results_doc_regenerates_the_committed_docs(tmp_path):
     bench.write_text((ROOT / "docs" / "benchmark.md").read_text())
     tuning = tmp_path / "tuning.md"
     tuning.write_text((ROOT / "docs" / "tuning.md").read_text())
+    perf = tmp_path / "performance.md"
+    perf.write_text((ROOT / "docs" / "performance.md").read_text())
     res = tmp_path / "results.md"
     p = subprocess.run([sys.executable, str(ROOT / "python" / "results_doc.py"),
                         "--results", str(ROOT / "results"), "--results-md", str(res),
-                        "--benchmark-md", str(bench), "--tuning-md", str(tuning)],
+                        "--benchmark-md", str(bench), "--tuning-md", str(tuning),
+                        "--performance-md", str(perf)],
                        capture_output=True, text=True, timeout=100)
     assert p.returncode == 0, p.stderr
     for got, committed in ((res, ROOT / "docs" / "results.md"), (bench, ROOT / "docs" / "benchmark.md"),
-                           (tuning, ROOT / "docs" / "tuning.md")):
+                           (tuning, ROOT / "docs" / "tuning.md"),
+                           (perf, ROOT / "docs" / "performance.md")):
         assert got.read_text() == committed.read_text(), (
             f"{committed.relative_to(ROOT)} differs from what `make results-doc` makes of results/: "
             "run make results-doc and commit both")
@@ -34,6 +39,7 @@ def test_the_doc_s_sources_are_tracked_by_git():
     tracked = set(p.stdout.split())
     for f in ["results/machine.json", "results/compare/summary.json",
               "results/benchmark/summary.json", "results/benchmark_quick/summary.json",
-              "results/tune/hmpc/tune.json", "results/tune/mpc/tune.json", "results/tune/hqp/tune.json"]:
+              "results/tune/hmpc/tune.json", "results/tune/mpc/tune.json", "results/tune/hqp/tune.json",
+              "results/perf/round2_D.json", "results/perf/round2_D_planner_off.json"]:
         assert f in tracked, f"{f} is not committed"
     assert any(f.startswith("results/robots/") and f.endswith(".json") for f in tracked)

@@ -1,0 +1,3 @@
+# The planner off: the step without the replanning (docs/performance.md,
+# "Before and after").
+planner_horizon: 0
