@@ -250,9 +250,16 @@ def performance_md_generated(results):
     for f in files:
         j = load(f)
         rounds = max(r["round"] for r in j["runs"]) + 1
+        m = j.get("machine") if isinstance(j.get("machine"), dict) else {}
+        where = ""
+        if m:
+            where = (f" On {m.get('cpu')} ({m.get('cores')} cores, AVX2 and FMA: "
+                     f"{'yes' if m.get('avx2_fma') else 'no'}), load average "
+                     f"{br.g3((m.get('load_average_at_start') or [None])[0])} at the start and "
+                     f"{br.g3((j.get('load_average_end') or [None])[0])} at the end (1 min).")
         out += [f"From results/perf/{f.name}, {j['date']}, {rounds} rounds of the builds in turn: "
-                f"`{j['command']}`. Wall clock of `hmpc bench`, us per step; each cell the median "
-                "over the rounds of the run's figure, and its range over the rounds.", ""]
+                f"`{j['command']}`.{where} Wall clock of `hmpc bench`, us per step; each cell the "
+                "median over the rounds of the run's figure, and its range over the rounds.", ""]
         rows = []
         for b in j["builds"]:
             rs = [r["results"] for r in j["runs"] if r["build"] == b]

@@ -43,11 +43,18 @@ KernelIsa detect_isa() noexcept {
   return KernelIsa::Baseline;
 }
 
-const KernelIsa g_supported = detect_isa();
-std::atomic<KernelIsa> g_active{g_supported};
+// Detected on first use (a kernel called from another unit's static
+// constructor sees the CPU's build too); g_baseline is constant-
+// initialised, set_kernel_isa(Baseline) holds whenever it is called.
+KernelIsa supported_isa() noexcept {
+  static const KernelIsa isa = detect_isa();
+  return isa;
+}
+std::atomic<bool> g_baseline{false};
 
 inline bool use_avx2() noexcept {
-  return HMPC_KERNEL_DISPATCH && g_active.load(std::memory_order_relaxed) == KernelIsa::Avx2Fma;
+  return HMPC_KERNEL_DISPATCH && !g_baseline.load(std::memory_order_relaxed) &&
+         supported_isa() == KernelIsa::Avx2Fma;
 }
 
 HMPC_INLINE const double* column(const double* a, int ld, int j) {
@@ -61,6 +68,7 @@ typedef double v4 __attribute__((vector_size(32), aligned(8), may_alias));
 #define HMPC_LOAD4(p) (*reinterpret_cast<const v4*>(p))
 #define HMPC_STORE4(p, v) (*reinterpret_cast<v4*>(p) = (v))
 
+#if HMPC_KERNEL_DISPATCH
 // The AVX2 build: left-looking by panels of four columns. The update of a
 // panel by every column before it is register-blocked: a tile of 8 rows
 // (or 4 at the end) by the panel's 4 columns stays in registers while the
@@ -165,6 +173,8 @@ HMPC_INLINE bool cholesky_blocked(double* a, int n, double* inv_diag) noexcept {
   }
   return true;
 }
+
+#endif  // HMPC_KERNEL_DISPATCH
 
 // The baseline build: left-looking, four previous columns per pass over
 // column j (column j is loaded and stored once per four, the four
@@ -287,6 +297,7 @@ HMPC_INLINE void lower_transpose_solve_impl(const double* L, int ld, int n, cons
   }
 }
 
+#if HMPC_KERNEL_DISPATCH
 // The AVX2 build of the Gram update: tiles of 8 (or 4) rows c1 by 4
 // columns c2 of H held in registers while the rows of G stream past, per
 // row of G one or two loads of G(r, c1..) and four broadcasts of
@@ -372,6 +383,8 @@ HMPC_INLINE void add_gram_lower_blocked(double* H, int ldh, const double* G, int
   }
 }
 
+#endif  // HMPC_KERNEL_DISPATCH
+
 // The baseline build: four rows per pass, so each column of H is loaded and stored once per
 // four rows, its inner loop contiguous in both. At a level's sizes (6 or 12
 // rows, up to a few tens of columns) a general rank update spends more in
@@ -412,13 +425,12 @@ HMPC_INLINE void add_gram_lower_impl(double* H, int ldh, const double* G, int ld
 
 }  // namespace
 
-KernelIsa supported_kernel_isa() noexcept { return g_supported; }
+KernelIsa supported_kernel_isa() noexcept { return supported_isa(); }
 KernelIsa active_kernel_isa() noexcept {
   return use_avx2() ? KernelIsa::Avx2Fma : KernelIsa::Baseline;
 }
 void set_kernel_isa(KernelIsa isa) noexcept {
-  g_active.store(isa == KernelIsa::Avx2Fma ? g_supported : KernelIsa::Baseline,
-                 std::memory_order_relaxed);
+  g_baseline.store(isa == KernelIsa::Baseline, std::memory_order_relaxed);
 }
 
 #if HMPC_KERNEL_DISPATCH

@@ -15,8 +15,7 @@ import results_doc  # noqa: E402
 
 # The stand-in: hmpc's step median is 10 x the number in LIBDIR/speed, mpc's
 # 5 x; each call appends its library folder to LIBDIR/../calls.
-FAKE = """#!{python}
-import json, os, sys
+FAKE = """import json, os, sys
 lib = os.environ["LD_LIBRARY_PATH"]
 speed = float(open(os.path.join(lib, "speed")).read())
 with open(os.path.join(lib, "..", "calls"), "a") as f:
@@ -30,8 +29,10 @@ json.dump({{"results": {{"hmpc": r(10 * speed), "mpc": r(5 * speed), "hqp": r(sp
 
 
 def make_fake(tmp_path):
+    (tmp_path / "fake_hmpc.py").write_text(FAKE.format())
     fake = tmp_path / "hmpc"
-    fake.write_text(FAKE.format(python=sys.executable))
+    # A shell script: a #! line cannot hold a path with spaces.
+    fake.write_text(f"#!/bin/sh\nexec '{sys.executable}' '{tmp_path / 'fake_hmpc.py'}' \"$@\"\n")
     fake.chmod(fake.stat().st_mode | stat.S_IEXEC)
     for name, speed in (("old", 2.0), ("new", 1.0)):
         (tmp_path / name).mkdir()
@@ -45,6 +46,8 @@ def run(args):
 
 
 def test_the_builds_run_in_turn_and_the_table_is_theirs(tmp_path):
+    tmp_path = tmp_path / "a folder with spaces"
+    tmp_path.mkdir()
     fake = make_fake(tmp_path)
     out = tmp_path / "res" / "perf" / "pair.json"
     p = run(["--build", f"old={tmp_path / 'old'}", "--build", f"new={tmp_path / 'new'}",
@@ -66,10 +69,27 @@ def test_bad_arguments_are_refused(tmp_path):
     for args in (["--build", "old"],                                  # no LIBDIR
                  ["--build", f"old={tmp_path / 'missing'}"],          # no such folder
                  ["--build", f"old={tmp_path / 'old'}", "--build", f"old={tmp_path / 'new'}"],
-                 ["--build", f"old={tmp_path / 'old'}", "--runs", "0"]):
-        p = run(args + base)
+                 ["--build", f"old={tmp_path / 'old'}", "--runs", "0"],
+                 ["--build", f"a/b={tmp_path / 'old'}"],              # a name with a slash
+                 ["--build", f"old={tmp_path / 'old'}", "--hmpc", str(tmp_path / "none")]):
+        p = run(base + args)
         assert p.returncode == 2, (args, p.stdout, p.stderr)
         assert not (tmp_path / "o.json").exists()
+
+
+def test_a_libdir_without_the_binary_s_library_is_refused(tmp_path):
+    # Else the loader falls back to the binary's own RUNPATH, and the two
+    # "builds" time one library.
+    cli = ROOT / "build" / "apps" / "hmpc"
+    if not cli.exists():
+        import pytest
+        pytest.skip("no build/apps/hmpc")
+    (tmp_path / "empty").mkdir()
+    p = run(["--build", f"x={tmp_path / 'empty'}", "--hmpc", str(cli), "--out",
+             str(tmp_path / "o.json"), "--", "--robot", "robots/D.yaml"])
+    assert p.returncode == 2, p.stderr
+    assert "libhmpc.so" in p.stderr
+    assert not (tmp_path / "o.json").exists()
 
 
 def test_a_failing_run_writes_nothing(tmp_path):
@@ -78,7 +98,7 @@ def test_a_failing_run_writes_nothing(tmp_path):
     out = tmp_path / "o.json"
     p = run(["--build", f"old={tmp_path / 'old'}", "--hmpc", str(fake), "--out", str(out)])
     assert p.returncode != 0
-    assert "failed" in p.stderr
+    assert "failed" in p.stderr or "no usable" in p.stderr
     assert not out.exists()
 
 

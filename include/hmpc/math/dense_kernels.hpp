@@ -28,11 +28,12 @@ void set_kernel_isa(KernelIsa isa) noexcept;
 
 /// In-place Cholesky a = L L' of the column-major n x n matrix `a`
 /// (leading dimension n): the lower triangle is read and overwritten by L;
-/// the strict upper triangle is not read, and within the 4 x 4 blocks on
-/// the diagonal it is scratch (overwritten); inv_diag (n) receives
-/// 1 / L(j, j), which the solves below multiply by (a division on their
-/// dependency chain costs several multiplications). False when a pivot is
-/// not > 0 (not positive definite, or NaN).
+/// of the strict upper triangle, the entries inside the 4 x 4 blocks on
+/// the diagonal are scratch (read and overwritten; their values, NaN
+/// included, never reach L), the others are not touched. inv_diag (n)
+/// receives 1 / L(j, j), which the solves below multiply by (a division on
+/// their dependency chain costs several multiplications). False when a
+/// pivot is not > 0 (not positive definite, or NaN).
 bool cholesky_lower(double* a, int n, double* inv_diag) noexcept;
 
 /// x <- L^{-1} x for the n x n lower-triangular L stored column-major at

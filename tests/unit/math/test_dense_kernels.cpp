@@ -127,7 +127,8 @@ TEST_P(DenseKernels, GramUpdateAddsGtGToTheLowerTriangleAndNothingOutsideTheDiag
   for (int rows : {1, 2, 3, 4, 5, 6, 7, 12, 13})
     for (int cols : {1, 3, 4, 6, 17, 60}) {
       const int ldg = cols + 5, ldh = cols + 3;
-      RowMatrix G = RowMatrix::Zero(rows, ldg);
+      // Past `cols` G is NaN: a kernel that read it would spoil H.
+      RowMatrix G = RowMatrix::Constant(rows, ldg, std::numeric_limits<double>::quiet_NaN());
       for (int r = 0; r < rows; ++r) G.row(r).head(cols) = random_vector(cols, rng).transpose();
       Matrix H0 = random_spd(ldh, rng);
       Matrix H = H0;

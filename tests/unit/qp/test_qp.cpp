@@ -772,10 +772,9 @@ TEST(DualActiveSet, IndefiniteHessianIsNumericalError) {
   EXPECT_NEAR(r.x[1], -1.0, 1e-12);
 }
 
-// The backend's own Cholesky kernel (four columns per pass, an AVX2+FMA
-// clone where the CPU has one): every size 1..13 (each remainder of the
-// unroll) and 60, unconstrained, against Eigen's LLT to 1e-10; a matrix
-// whose only negative pivot is the last one is NumericalError.
+// The backend's Cholesky (hmpc/math/dense_kernels.hpp, the build the CPU
+// runs): every size 1..13 (each remainder of the blocking) and 60, unconstrained, against Eigen's
+// LLT to 1e-10; a matrix whose only negative pivot is the last one is NumericalError.
 TEST(DualActiveSet, CholeskyOfEverySizeMatchesEigen) {
   std::mt19937 rng(7);
   std::normal_distribution<double> Nd(0.0, 1.0);
