@@ -137,7 +137,8 @@ TEST_P(DenseKernels, GramUpdateAddsGtGToTheLowerTriangleAndNothingOutsideTheDiag
       for (int c2 = 0; c2 < ldh; ++c2)
         for (int c1 = 0; c1 < ldh; ++c1) {
           const bool in_block = c1 < cols && c2 < cols;
-          const double with = H0(c1, c2) + GtG(c1, c2), without = H0(c1, c2);
+          const double without = H0(c1, c2);
+          const double with = in_block ? without + GtG(c1, c2) : without;
           const double tol = 1e-12 * (1.0 + std::abs(with));
           if (in_block && c1 >= c2) {
             ASSERT_NEAR(H(c1, c2), with, tol)
