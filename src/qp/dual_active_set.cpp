@@ -13,7 +13,6 @@
 // The Gram matrix M_W M_W' is kept as L_W D_W L_W' and updated on every
 // working-set change (append: O(|W| n); removal: a rank-one update of the
 // trailing block, O(|W|^2)).
-#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <limits>
