@@ -26,10 +26,11 @@ endforeach()
 
 # Under the sanitizers (make sanitize: every test about 5-10 times slower)
 # the closed-loop matrices run on a subset, the same code paths on fewer arms:
-# the full matrices run in the Release build (make test). The allocation
-# counts over whole runs (every arm, the default and ProxSuite backends) are
-# left to the Release build too: what ASan would add there, the other closed
-# loops under it cover.
+# the full matrices run in the Release build (make test), and so do the
+# rates over many closed loops (test_fallbacks' singular-path returns). The
+# allocation counts over whole runs (every arm, the default and ProxSuite
+# backends) are left to the Release build too: what ASan would add there, the
+# other closed loops under it cover.
 if(HMPC_SANITIZE)
   set_tests_properties(test_step_allocations PROPERTIES ENVIRONMENT
     "GTEST_FILTER=StepAllocations.QpOasesBackendAllocatesOnlyInsideTheSolver")
@@ -38,6 +39,8 @@ if(HMPC_SANITIZE)
     "GTEST_FILTER=Hierarchy.*:Safety.*:DelayCompensation.*:*SpiralLoop*/D_*:*SpiralLoop*/panda_*:*Hierarchy.*/3")
   set_tests_properties(test_real_arms PROPERTIES ENVIRONMENT
     "GTEST_FILTER=RealArms.*:*RealArmLoop*/so100_*:*RealArmLoop*/kinova_j2s6s200_square_*")
+  set_tests_properties(test_fallbacks PROPERTIES ENVIRONMENT
+    "GTEST_FILTER=-HardTasks.*EndBackAtTheStart")
   set_tests_properties(test_presets PROPERTIES ENVIRONMENT
     "GTEST_FILTER=-*PaperPresetLoop*/B_*:*PaperPresetLoop*/C_*:*PaperPresetLoop*/E_*")
 endif()

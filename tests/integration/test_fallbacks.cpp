@@ -406,13 +406,8 @@ namespace {
 /// out of reach, rms jerk < 5 rad/s^3, < 20 free jumps > a_max, no fallback,
 /// no violation and some progress; on the singular path at seven overshoots
 /// past full extension, rms jerk < 5 rad/s^3 (hqp: < `hqp_singular_jerk`),
-/// < 20 free jumps, no violation, no fallback, and the arm ends within 1 cm
-/// of its start on at least `min_back` of the 7. The loop is chaotic there
-/// (which branch the arm folds back on, and whether it then thrashes
-/// between joint limits, depends on small differences), so one run decides
-/// nothing.
-void expect_smooth_on_hard_tasks(const ControllerSettings& settings, double hqp_singular_jerk,
-                                 int min_back) {
+/// < 20 free jumps, no violation and no fallback.
+void expect_smooth_on_hard_tasks(const ControllerSettings& settings, double hqp_singular_jerk) {
   for (ControllerKind kind : kKinds) {
     SCOPED_TRACE(to_string(kind));
     for (const char* robot : {"B", "D"}) {
@@ -423,7 +418,6 @@ void expect_smooth_on_hard_tasks(const ControllerSettings& settings, double hqp_
       EXPECT_EQ(h.summary.violations.total(), 0) << robot;
       EXPECT_GT(h.progress, 0.2) << robot << ": it should go as far as it can";
     }
-    int back = 0;
     const double overshoots[] = {0.05, 0.07, 0.09, 0.1, 0.11, 0.13, 0.15};
     for (const double d : overshoots) {
       const HardRun h = through_singularity(kind, d, settings);
@@ -432,9 +426,29 @@ void expect_smooth_on_hard_tasks(const ControllerSettings& settings, double hqp_
       EXPECT_LT(h.jerk.jumps_free, 20) << "overshoot " << d;
       EXPECT_EQ(h.summary.violations.total(), 0) << "overshoot " << d;
       EXPECT_EQ(h.summary.fallbacks, 0) << "overshoot " << d;
+    }
+  }
+}
+
+/// On the singular path at 21 overshoots past full extension (0.05 to 0.15
+/// m, 5 mm apart), every controller ends within 1 cm of its start on at
+/// least `min_back` of them, with no violation. Which branch the arm folds
+/// back on, and whether it then stays caught between joint limits, depends
+/// on small differences (the rounding of one QP changes it on some paths),
+/// so the check is a rate over many paths with its margin: `min_back` sits
+/// about 2.5 binomial deviations below the worst controller's rate over 41
+/// such paths (docs/decisions.md, "The singular-path return rate").
+void expect_back_at_the_start(const ControllerSettings& settings, int min_back) {
+  for (ControllerKind kind : kKinds) {
+    SCOPED_TRACE(to_string(kind));
+    int back = 0;
+    for (int i = 0; i <= 20; ++i) {
+      const double d = 0.05 + 0.005 * i;
+      const HardRun h = through_singularity(kind, d, settings);
+      EXPECT_EQ(h.summary.violations.total(), 0) << "overshoot " << d;
       back += h.final_error < 0.01 ? 1 : 0;
     }
-    EXPECT_GE(back, min_back) << "of 7 singular paths ended within 1 cm of the start";
+    EXPECT_GE(back, min_back) << "of 21 singular paths ended within 1 cm of the start";
   }
 }
 }  // namespace
@@ -444,18 +458,30 @@ void expect_smooth_on_hard_tasks(const ControllerSettings& settings, double hqp_
 // task"); on the singular paths the targets move from plan to plan over
 // planner_period instead of jumping at each replanning. hqp's one-step
 // horizon follows each plan-to-plan move almost rigidly: its singular-path
-// jerk is held to 10 rad/s^3, and every controller to 3 of 7 returns
-// (hmpc's worst; 5 without the planner, below).
+// jerk is held to 10 rad/s^3.
 TEST(HardTasks, OutOfReachAndSingularPathsAreSmooth) {
-  expect_smooth_on_hard_tasks(ControllerSettings{}, 10.0, 3);
+  expect_smooth_on_hard_tasks(ControllerSettings{}, 10.0);
 }
 
 // The same without the planner (planner_horizon 0): every controller under
-// 5 rad/s^3 on every path, and back at the start on at least 5 of 7
-// (docs/formulation.md, "Error saturation", "Why these defaults"; the runs
-// that motivated this, with and without the limit margin: CHANGELOG.md).
+// 5 rad/s^3 on every path (docs/formulation.md, "Error saturation", "Why
+// these defaults"; the runs that motivated this, with and without the limit
+// margin: CHANGELOG.md).
 TEST(HardTasks, WithThePlannerOffOutOfReachAndSingularPathsAreSmooth) {
   ControllerSettings s;
   s.planner.horizon = 0.0;
-  expect_smooth_on_hard_tasks(s, 5.0, 5);
+  expect_smooth_on_hard_tasks(s, 5.0);
+}
+
+// Back at the start after the singular path, with the defaults: hmpc is the
+// worst controller here (about 55 % of the paths; mpc about 80 %, hqp all).
+TEST(HardTasks, SingularPathsEndBackAtTheStart) {
+  expect_back_at_the_start(ControllerSettings{}, 6);
+}
+
+// The same without the planner (hmpc about 80 %, the worst).
+TEST(HardTasks, WithThePlannerOffSingularPathsEndBackAtTheStart) {
+  ControllerSettings s;
+  s.planner.horizon = 0.0;
+  expect_back_at_the_start(s, 12);
 }
