@@ -288,16 +288,21 @@ class Pool:
         self.jobs = jobs
         self.executor = cf.ThreadPoolExecutor(max_workers=jobs)
         self.stopped = threading.Event()
-        self.lock = threading.Lock()
+        # Re-entrant: stop() runs in the signal handler, on the main thread.
+        self.lock = threading.RLock()
         self.children = set()
 
     def call(self, argv):
         """Run argv; (exit status, stderr text). Raises Stopped."""
-        if self.stopped.is_set():
-            raise Stopped()
-        p = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                             start_new_session=False)
+        # The check, the start and the registration are one step under the
+        # lock that stop() takes: a child started as the stop arrives is
+        # either never started or registered and terminated, never left to
+        # run to its end while close() waits for it.
         with self.lock:
+            if self.stopped.is_set():
+                raise Stopped()
+            p = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                 text=True, start_new_session=False)
             self.children.add(p)
         try:
             _, err = p.communicate()
@@ -312,8 +317,8 @@ class Pool:
         return self.executor.submit(fn, *args)
 
     def stop(self):
-        self.stopped.set()
         with self.lock:
+            self.stopped.set()
             for p in list(self.children):
                 if p.poll() is None:
                     p.terminate()

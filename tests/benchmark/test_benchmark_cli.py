@@ -193,3 +193,42 @@ def test_hmpc_robots_writes_a_reach_out_task_the_oracle_completes(tmp_path):
     assert r.returncode == 0, r.stderr
     s = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert s["completed"] and s["task"] == "reach_out"
+
+
+def test_a_stop_during_a_child_start_terminates_that_child(monkeypatch):
+    # The stop arrives while a worker is inside Popen (the child exists but
+    # is not registered yet): the child must still be terminated, not left
+    # to run to its end while the pool's close() waits for it.
+    sys.path.insert(0, str(ROOT / "python"))
+    import benchmark  # noqa: E402
+    import threading as th
+
+    starting = th.Event()
+    terminated = th.Event()
+
+    class SlowStartChild:
+        def __init__(self, *args, **kwargs):
+            starting.set()
+            time.sleep(0.3)  # the stop lands here
+            self.returncode = None
+
+        def poll(self):
+            return None if not terminated.is_set() else -15
+
+        def terminate(self):
+            terminated.set()
+
+        def communicate(self):
+            terminated.wait(timeout=5.0)
+            self.returncode = -15 if terminated.is_set() else 0
+            return "", ""
+
+    monkeypatch.setattr(benchmark.subprocess, "Popen", SlowStartChild)
+    pool = benchmark.Pool(1)
+    stopper = th.Thread(target=lambda: (starting.wait(5.0), pool.stop()))
+    stopper.start()
+    with pytest.raises(benchmark.Stopped):
+        pool.call(["hmpc", "run"])
+    stopper.join()
+    pool.close()
+    assert terminated.is_set(), "the child started as the stop arrived was never terminated"
