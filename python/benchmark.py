@@ -304,6 +304,9 @@ class Pool:
             p = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                                  text=True, start_new_session=False)
             self.children.add(p)
+            # A stop this thread's own signal handler made during the start.
+            if self.stopped.is_set():
+                p.terminate()
         try:
             _, err = p.communicate()
         finally:
@@ -812,16 +815,32 @@ def check_out(a):
     return out.resolve()
 
 
+class StopRequest:
+    """What SIGINT / SIGTERM do. The handler records the first signal and
+    stops the pool (its children are terminated). While the pool runs
+    (`raising` False) that is all: an exception raised on the main thread
+    inside the executor's or a lock's internals (pool.submit) can leave a
+    lock held and hang the pool's shutdown, so the main thread raises
+    Stopped itself (the run loop checks every 0.5 s; a call returns when its
+    child is terminated). Otherwise the handler raises Stopped at once."""
+
+    def __init__(self):
+        self.signal = 0
+        self.pool = None
+        self.raising = True
+
+    def handler(self, sig, frame):
+        if not self.signal:
+            self.signal = sig
+        if self.pool is not None:
+            self.pool.stop()
+        if self.raising:
+            raise Stopped()
+
+
 def main(argv):
-    state = {"signal": 0, "pool": None}
-
-    def on_signal(sig, frame):
-        if not state["signal"]:
-            state["signal"] = sig
-        if state["pool"] is not None:
-            state["pool"].stop()
-        raise Stopped()
-
+    state = StopRequest()
+    on_signal = state.handler
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
     staging = work = None
@@ -845,13 +864,19 @@ def main(argv):
         remove_stale_staging(out, lambda m: print(m, flush=True), ("benchmark", "benchmark"))
         staging = Path(tempfile.mkdtemp(prefix=staging_prefix(out), dir=out.parent))
         work = Path(tempfile.mkdtemp(prefix="hmpc_benchmark_"))
+        state.raising = False
         pool = Pool(a.jobs)
-        state["pool"] = pool
+        state.pool = pool
+        if state.signal:
+            raise Stopped()
 
         def log(msg):
             print(msg, flush=True)
 
         arms, tasks, cases, edges, runs, _, wall, t_edges = run_benchmark(a, pool, work, splits, given, log)
+        state.raising = True
+        if state.signal:
+            raise Stopped()
         summary = summarise(a, given, splits, arms, tasks, cases, edges, runs, wall, t_edges, load)
         write_outputs(staging, summary, arms, log)
         commit(staging, out, (signal.SIGINT, signal.SIGTERM))
@@ -862,12 +887,12 @@ def main(argv):
         print(f"hmpc benchmark: error: {str(e).splitlines()[0]}", file=sys.stderr)
         return 2
     except Stopped:
-        sig = state["signal"] or signal.SIGINT
+        sig = state.signal or signal.SIGINT
         print(f"hmpc benchmark: stopped by {signal.Signals(sig).name}; no output written", file=sys.stderr)
         return 128 + sig
     except Exception as e:  # noqa: BLE001
-        if state["signal"]:
-            sig = state["signal"]
+        if state.signal:
+            sig = state.signal
             print(f"hmpc benchmark: stopped by {signal.Signals(sig).name}; no output written",
                   file=sys.stderr)
             return 128 + sig

@@ -232,3 +232,25 @@ def test_a_stop_during_a_child_start_terminates_that_child(monkeypatch):
     stopper.join()
     pool.close()
     assert terminated.is_set(), "the child started as the stop arrived was never terminated"
+
+
+def test_a_stop_while_the_pool_runs_is_recorded_not_raised():
+    # A signal handler that raises on the main thread inside pool.submit
+    # (the executor's locks) hung the shutdown; while the pool runs the
+    # handler only records the signal and stops the pool.
+    sys.path.insert(0, str(ROOT / "python"))
+    import benchmark  # noqa: E402
+
+    stop = benchmark.StopRequest()
+    pool = benchmark.Pool(1)
+    stop.pool = pool
+    stop.raising = False
+    stop.handler(signal.SIGTERM, None)  # must not raise
+    assert stop.signal == signal.SIGTERM and pool.stopped.is_set()
+    with pytest.raises(benchmark.Stopped):
+        pool.call(["true"])
+    stop.raising = True
+    with pytest.raises(benchmark.Stopped):
+        stop.handler(signal.SIGINT, None)
+    assert stop.signal == signal.SIGTERM, "the first signal is the one reported"
+    pool.close()
