@@ -840,9 +840,8 @@ class StopRequest:
 
 def main(argv):
     state = StopRequest()
-    on_signal = state.handler
-    signal.signal(signal.SIGINT, on_signal)
-    signal.signal(signal.SIGTERM, on_signal)
+    signal.signal(signal.SIGINT, state.handler)
+    signal.signal(signal.SIGTERM, state.handler)
     staging = work = None
     pool = None
     try:

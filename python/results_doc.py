@@ -239,13 +239,8 @@ def performance_md_generated(results):
     if not files:
         return "\n".join(out + ["Not measured yet: python/perf_pairs.py.", "", END])
 
-    def med(xs):
-        xs = sorted(xs)
-        n = len(xs)
-        return xs[n // 2] if n % 2 else 0.5 * (xs[n // 2 - 1] + xs[n // 2])
-
     def cell(xs):
-        return f"{med(xs):.1f} ({min(xs):.1f}-{max(xs):.1f})"
+        return f"{br.median(xs):.1f} ({min(xs):.1f}-{max(xs):.1f})"
 
     for f in files:
         j = load(f)
@@ -269,7 +264,7 @@ def performance_md_generated(results):
                          cell([r["hmpc"]["max_us"] for r in rs]),
                          cell([r["mpc"]["median_us"] for r in rs]),
                          cell([r["hqp"]["median_us"] for r in rs]),
-                         f"{med([r['hmpc']['median_us'] / r['mpc']['median_us'] for r in rs]):.2f}"])
+                         f"{br.median([r['hmpc']['median_us'] / r['mpc']['median_us'] for r in rs]):.2f}"])
         out += [br.table(["build", "hmpc median", "hmpc p99", "hmpc max", "mpc median",
                           "hqp median", "hmpc / mpc"], rows), ""]
     return "\n".join(out + [END])

@@ -451,6 +451,13 @@ void expect_back_at_the_start(const ControllerSettings& settings, int min_back) 
     EXPECT_GE(back, min_back) << "of 21 singular paths ended within 1 cm of the start";
   }
 }
+
+/// The defaults with the planner off (planner_horizon 0).
+ControllerSettings planner_off() {
+  ControllerSettings s;
+  s.planner.horizon = 0.0;
+  return s;
+}
 }  // namespace
 
 // With the defaults (the planner on): out of reach the plan cannot keep the
@@ -468,20 +475,16 @@ TEST(HardTasks, OutOfReachAndSingularPathsAreSmooth) {
 // these defaults"; the runs that motivated this, with and without the limit
 // margin: CHANGELOG.md).
 TEST(HardTasks, WithThePlannerOffOutOfReachAndSingularPathsAreSmooth) {
-  ControllerSettings s;
-  s.planner.horizon = 0.0;
-  expect_smooth_on_hard_tasks(s, 5.0);
+  expect_smooth_on_hard_tasks(planner_off(), 5.0);
 }
 
-// Back at the start after the singular path, with the defaults: hmpc is the
-// worst controller here (about 55 % of the paths; mpc about 80 %, hqp all).
+// Back at the start after the singular path, with the defaults (hmpc's rate
+// is the lowest of the three: docs/decisions.md).
 TEST(HardTasks, SingularPathsEndBackAtTheStart) {
   expect_back_at_the_start(ControllerSettings{}, 6);
 }
 
-// The same without the planner (hmpc about 80 %, the worst).
+// The same without the planner.
 TEST(HardTasks, WithThePlannerOffSingularPathsEndBackAtTheStart) {
-  ControllerSettings s;
-  s.planner.horizon = 0.0;
-  expect_back_at_the_start(s, 12);
+  expect_back_at_the_start(planner_off(), 12);
 }
