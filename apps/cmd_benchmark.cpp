@@ -18,7 +18,8 @@ namespace hmpc::cli {
 namespace {
 
 struct BenchmarkArgs {
-  std::string out = "results/benchmark", seeds, jobs, splits, tuned, servo, resamples;
+  std::string out = "results/benchmark", seeds, jobs, splits, tuned, servo, resamples, edges,
+              runners;
   bool quick = false;
 };
 
@@ -50,6 +51,12 @@ Command add_benchmark_command(CLI::App& app) {
       "settings/tuned (default: each controller's shipped tuned file, as compare) | none | DIR");
   add("--servo", a->servo, "the MuJoCo plant's servo of the main table: module (default) | ideal");
   add("--resamples", a->resamples, "bootstrap resamples per interval (default 4000)");
+  add("--edges", a->edges,
+      "a benchmark's folder or summary.json: its arms, tasks, seeds and edge speeds, no "
+      "bisection (docs/benchmark.md, \"Re-running on known edges\")");
+  add("--runners", a->runners,
+      "with --edges: the runners to run, of hmpc,mpc,hqp,oracle (default all); the others' "
+      "figures are carried over from --edges");
   return {c, [a, flags] {
             std::vector<std::string> args = {"--data", data_dir().string(), "--out", a->out};
             for (const auto& [opt, name] : flags) {

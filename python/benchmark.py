@@ -5,6 +5,7 @@ Usage (normally through `hmpc benchmark`, which passes --hmpc and --data):
   benchmark.py --hmpc HMPC [--data DIR] [--out DIR] [--quick] [--seeds N]
                [--jobs J] [--splits FILE] [--tuned settings/tuned|none|DIR]
                [--servo module|ideal] [--resamples B]
+               [--edges FROM [--runners hmpc,mpc,hqp,oracle]]
 
 What it runs (the rules are the constants below; docs/benchmark.md says why):
   1. the arms of each split: robot files, and random arms of `hmpc sweep
@@ -21,6 +22,10 @@ What it runs (the rules are the constants below; docs/benchmark.md says why):
   4. per case and controller, the median over seeds of each figure with a
      seeded bootstrap 95 % interval; who is ahead where intervals do not
      overlap; the Pareto view of high-priority against secondary error.
+With --edges FROM (a benchmark's output folder or its summary.json) step 2
+is not run: the arms, tasks, seeds and edges are FROM's, and only the
+runners named by --runners (default all) are run; the others' figures are
+FROM's, carried over and marked so in summary.json and report.md.
 Output (into --out, default results/benchmark): summary.json (every case's
 figures and the conditions), report.md, pareto_<split>.png, arms/ (the
 random arms' robot files) and reach_out/ (the nominal reach-out tasks).
@@ -144,8 +149,18 @@ def parse_args(argv):
     ap.add_argument("--tuned", default="settings/tuned")
     ap.add_argument("--servo", default="module")
     ap.add_argument("--resamples", default=str(stats.BOOTSTRAP_RESAMPLES))
+    ap.add_argument("--edges", default=None)
+    ap.add_argument("--runners", default=None)
     a = ap.parse_args(argv)
+    a.source = None
+    if a.edges is not None:
+        if a.quick or a.splits is not None:
+            raise Usage(f"--edges: the arms, tasks and seeds are {a.edges}'s; drop "
+                        f"{'--quick' if a.quick else '--splits'}")
+        a.source = load_source(a.edges)
+    a.runners = runners_flag(a)
     a.seeds = int_flag("--seeds", a.seeds, 1, MAX_SEEDS,
+                       a.source["conditions"]["seeds"] if a.source else
                        QUICK_SEEDS if a.quick else DEFAULT_SEEDS)
     a.jobs = int_flag("--jobs", a.jobs, 1, 256, os.cpu_count() or 1)
     a.resamples = int_flag("--resamples", a.resamples, 100, 1000000, stats.BOOTSTRAP_RESAMPLES)
@@ -153,7 +168,82 @@ def parse_args(argv):
         raise Usage(f"--servo: expected module or ideal, got '{a.servo}'")
     if a.out == "":
         raise Usage("--out: must name a path, got ''")
+    carried = [r for r in RUNNERS if r not in a.runners]
+    if a.source and [r for r in carried if r != ORACLE]:
+        sc = a.source["conditions"]
+        if a.seeds != sc["seeds"]:
+            raise Usage(f"--seeds: {a.seeds}, but {a.edges} has {sc['seeds']} and its "
+                        f"{', '.join(carried)} figures are carried over")
+        if a.servo != sc["controllers"]["servo"]:
+            raise Usage(f"--servo: {a.servo}, but {a.edges}'s is {sc['controllers']['servo']} and "
+                        f"its {', '.join(carried)} figures are carried over")
     return a
+
+
+def runners_flag(a):
+    """--runners: the runners run, in RUNNERS' order (all without it; a
+    subset only with --edges, which has the others' figures)."""
+    if a.runners is None:
+        return list(RUNNERS)
+    if a.source is None:
+        raise Usage("--runners: needs --edges FROM (the figures of the runners not run)")
+    names = [r.strip() for r in a.runners.split(",")]
+    bad = [r for r in names if r not in RUNNERS]
+    if bad or not names:
+        raise Usage(f"--runners: expected a comma-separated list of {', '.join(RUNNERS)}, "
+                    f"got '{a.runners}'")
+    return [r for r in RUNNERS if r in names]
+
+
+SOURCE_KEYS = ("conditions", "splits", "arms", "cases")
+
+
+def load_source(text):
+    """The summary.json of --edges (a folder holding one, or the file),
+    checked for what reusing its edges and figures reads."""
+    p = Path(text)
+    f = p / "summary.json" if p.is_dir() else p
+    if p.is_dir() and not f.is_file():
+        raise Usage(f"--edges: {text}: a folder without a summary.json")
+    if not f.is_file():
+        raise Usage(f"--edges: {text}: no such benchmark folder or summary.json")
+    try:
+        s = json.loads(f.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise Usage(f"--edges: {f}: not a benchmark summary.json: {str(e).splitlines()[0]}")
+    if not (isinstance(s, dict) and all(k in s for k in SOURCE_KEYS)
+            and str(s.get("benchmark", "")).startswith("hmpc benchmark")):
+        raise Usage(f"--edges: {f}: not a benchmark summary.json (expected the keys "
+                    f"benchmark, {', '.join(SOURCE_KEYS)})")
+    try:
+        seeds = s["conditions"]["seeds"]
+        if not (isinstance(seeds, int) and 1 <= seeds <= MAX_SEEDS):
+            raise ValueError("conditions.seeds")
+        for name in SPLIT_NAMES:
+            sp = s["splits"][name]
+            if len(sp["tasks"]) != len(sp["task_files"]):
+                raise ValueError(f"splits.{name}.task_files")
+        for c in s["cases"]:
+            for k in ("split", "arm", "task", "edge_k", "speeds", "probes"):
+                c[k]
+            for sp in c["speeds"]:
+                for r in RUNNERS:
+                    sp["runners"][r]["completed"]
+    except (KeyError, TypeError, ValueError) as e:
+        raise Usage(f"--edges: {f}: not a benchmark summary.json (missing or bad {e})")
+    s["_path"] = str(f)
+    return s
+
+
+def source_given(source):
+    """The splits as --edges FROM's benchmark was given them."""
+    out = {}
+    for name in SPLIT_NAMES:
+        sp = source["splits"][name]
+        out[name] = {"robots": list(sp["robots"]), "random": dict(sp["random"]),
+                     "tasks": [REACH_OUT if t == REACH_OUT else f
+                               for t, f in zip(sp["tasks"], sp["task_files"])]}
+    return out
 
 
 def int_flag(name, text, lo, hi, default):
@@ -181,11 +271,14 @@ def shipped(rel, data):
 def load_splits(a):
     """The splits, checked: {name: {robots: [Path], random: {seed, count},
     tasks: [Path or REACH_OUT]}}; what was asked is kept as `given`."""
-    if a.splits is None:
+    if a.source is not None:
+        given = source_given(a.source)
+        flag, source = "--edges", a.source["_path"]
+    elif a.splits is None:
         given = copy.deepcopy(QUICK_SPLITS if a.quick else SPLITS)
-        source = "--quick" if a.quick else "the shipped splits"
+        flag, source = "--splits", "--quick" if a.quick else "the shipped splits"
     else:
-        source = a.splits
+        flag, source = "--splits", a.splits
         p = Path(a.splits)
         if not p.is_file():
             raise Usage(f"--splits: {a.splits}: does not exist or is not a file")
@@ -194,12 +287,12 @@ def load_splits(a):
         except yaml.YAMLError as e:
             raise Usage(f"--splits: {a.splits}: malformed YAML: {str(e).splitlines()[0]}")
     if not isinstance(given, dict) or set(given) != set(SPLIT_NAMES):
-        raise Usage(f"--splits: {source}: expected a mapping with exactly the keys "
+        raise Usage(f"{flag}: {source}: expected a mapping with exactly the keys "
                     f"{', '.join(SPLIT_NAMES)}")
     out = {}
     for name in SPLIT_NAMES:
         sp = given[name]
-        where = f"--splits: {source}: {name}"
+        where = f"{flag}: {source}: {name}"
         if not isinstance(sp, dict) or not set(sp) <= {"robots", "random", "tasks"}:
             raise Usage(f"{where}: expected a mapping of robots, random and tasks")
         robots = sp.get("robots") or []
@@ -235,13 +328,13 @@ def load_splits(a):
     tr, ho = out["training"], out["heldout"]
     for r in ho["robots"]:
         if any(r.resolve() == t.resolve() for t in tr["robots"]):
-            raise Usage(f"--splits: {source}: the robot {r} is in both splits")
+            raise Usage(f"{flag}: {source}: the robot {r} is in both splits")
     for t in ho["tasks"]:
         if any(t == u if t == REACH_OUT else (u != REACH_OUT and t.resolve() == u.resolve())
                for u in tr["tasks"]):
-            raise Usage(f"--splits: {source}: the task {t} is in both splits")
+            raise Usage(f"{flag}: {source}: the task {t} is in both splits")
     if tr["random"]["count"] and ho["random"]["count"] and tr["random"]["seed"] == ho["random"]["seed"]:
-        raise Usage(f"--splits: {source}: both splits draw random arms of seed {tr['random']['seed']}")
+        raise Usage(f"{flag}: {source}: both splits draw random arms of seed {tr['random']['seed']}")
     return out, given
 
 
@@ -561,9 +654,45 @@ def speed_roles(edge):
     return {edge - 1: ["slower"], edge: ["edge"]}
 
 
+def source_cases(a, arms, cases):
+    """With --edges FROM: FROM's record of each case, in the order of
+    `cases`, after checking that this build made FROM's arms (the same
+    names, DoF and seed homes) and the same cases. Without it: None."""
+    if a.source is None:
+        return None
+    src = a.source
+    where = f"--edges: {src['_path']}"
+    for name, arm in arms.items():
+        rec = src["arms"].get(name)
+        if rec is None:
+            raise Usage(f"{where}: has no arm '{name}' (this build made it from its splits)")
+        homes = rec.get("seed_homes", {})
+        for sd, home in arm["homes"].items():
+            theirs = homes.get(str(sd))
+            if theirs is None or len(theirs) != len(home) or any(
+                    abs(x - y) > 1e-5 * max(1.0, abs(y)) for x, y in zip(home, theirs)):
+                raise Usage(f"{where}: arm '{name}' seed {sd}: its home differs from this "
+                            f"build's (the arm or the home rule changed since it was made)")
+    by_key = {(c["split"], c["arm"], c["task"]): c for c in src["cases"]}
+    out = []
+    for c in cases:
+        rec = by_key.get((c["split"], c["arm"], c["task"]))
+        if rec is None:
+            raise Usage(f"{where}: has no case {c['split']} {c['arm']} {c['task']}")
+        ks = sorted(sp["k"] for sp in rec["speeds"])
+        if ks != sorted(speed_roles(rec["edge_k"])):
+            raise Usage(f"{where}: case {c['arm']} {c['task']}: its speeds {ks} are not its "
+                        f"edge's ({rec['edge_k']}) and one step slower")
+        out.append(rec)
+    if len(by_key) != len(cases):
+        raise Usage(f"{where}: has {len(by_key)} cases, its splits make {len(cases)}")
+    return out
+
+
 def run_benchmark(a, pool, work, splits, given, log):
     t0 = time.monotonic()
     arms, tasks, cases = prepare(a, pool, work, splits, given, log)
+    sources = source_cases(a, arms, cases)
     n_cases = len(cases)
     log(f"benchmark: {n_cases} cases (arm x task), {a.seeds} seeds, {a.jobs} jobs; "
         f"controllers on mujoco / servo {a.servo}, the oracle on the kinematic plant")
@@ -581,8 +710,12 @@ def run_benchmark(a, pool, work, splits, given, log):
             oracle_runs[key] = f
         return f
 
-    def bisect(case):
+    def bisect(i):
+        case = cases[i]
         t = time.monotonic()
+        if sources is not None:
+            rec = sources[i]
+            return rec["edge_k"], {int(k): bool(ok) for k, ok in rec["probes"]}, 0.0
         edge, probes = stats.find_edge(lambda k: oracle(case, k).get("completed", False),
                                        stats.ladder_steps(), start=0)
         return edge, probes, time.monotonic() - t
@@ -595,7 +728,7 @@ def run_benchmark(a, pool, work, splits, given, log):
     edges = {}
     t_edges = time.monotonic()
     for i, c in enumerate(cases):
-        pending[pool.submit(bisect, c)] = ("edge", i)
+        pending[pool.submit(bisect, i)] = ("edge", i)
     n_edges = 0
     n_cases_done = 0
     while pending:
@@ -615,14 +748,17 @@ def run_benchmark(a, pool, work, splits, given, log):
                 n_edges += 1
                 edges[i] = {"edge": edge, "probes": probes, "seconds": secs}
                 pr = ", ".join(f"{stats.ladder_speed(k):.3g} {'yes' if ok else 'no'}" for k, ok in probes.items())
+                how = f"from {a.edges}" if sources is not None else f"{secs:.1f} s"
                 log(f"edge  [{n_edges:3d}/{n_cases}] {c['split']:8s} {c['arm']:16s} {c['task']:13s} "
-                    f"{'none' if edge is None else f'{stats.ladder_speed(edge):.3g}':>5s}  (oracle: {pr}; {secs:.1f} s)")
+                    f"{'none' if edge is None else f'{stats.ladder_speed(edge):.3g}':>5s}  (oracle: {pr}; {how})")
                 jobs = []
                 for k in speed_roles(edge):
-                    jobs.append((k, ORACLE, 0))
+                    if ORACLE in a.runners:
+                        jobs.append((k, ORACLE, 0))
                     for ctl in CONTROLLERS:
-                        for s in range(1, a.seeds + 1):
-                            jobs.append((k, ctl, s))
+                        if ctl in a.runners:
+                            for s in range(1, a.seeds + 1):
+                                jobs.append((k, ctl, s))
                 done_runs[i] = len(jobs)
                 for k, r, s in jobs:
                     if r == ORACLE:
@@ -638,18 +774,20 @@ def run_benchmark(a, pool, work, splits, given, log):
                 done_runs[i] -= 1
                 if done_runs[i] == 0:
                     n_cases_done += 1
-                    log(case_line(cases[i], edges[i]["edge"], runs, i, a.seeds, n_cases_done, n_cases,
-                                  time.monotonic() - t0))
+                    log(case_line(cases[i], edges[i]["edge"], runs, i, a.seeds, a.runners,
+                                  n_cases_done, n_cases, time.monotonic() - t0))
     wall = time.monotonic() - t0
-    return arms, tasks, cases, edges, runs, oracle_runs, wall, t_edges - t0
+    return arms, tasks, cases, sources, edges, runs, wall, t_edges - t0
 
 
-def case_line(c, edge, runs, i, seeds, n, total, elapsed):
+def case_line(c, edge, runs, i, seeds, runners, n, total, elapsed):
+    """The progress line of a finished case: per speed, what each runner
+    that ran completed."""
     parts = []
     for k, roles in speed_roles(edge).items():
         o = runs.get((i, k, ORACLE, 0), {})
-        cells = [f"oracle {'yes' if o.get('completed') else 'no'}"]
-        for ctl in CONTROLLERS:
+        cells = [f"oracle {'yes' if o.get('completed') else 'no'}"] if ORACLE in runners else []
+        for ctl in (r for r in CONTROLLERS if r in runners):
             ok = sum(1 for s in range(1, seeds + 1) if runs.get((i, k, ctl, s), {}).get("completed"))
             cells.append(f"{ctl} {ok}/{seeds}")
         parts.append(f"x{stats.ladder_speed(k):.3g}: " + " ".join(cells))
@@ -666,10 +804,12 @@ def sig(x, digits=6):
     return float(f"{x:.{digits}g}")
 
 
-def summarise(a, given_splits, splits, arms, tasks, cases, edges, runs, wall, t_edges, started_load):
+def summarise(a, given_splits, splits, arms, tasks, cases, sources, edges, runs, wall, t_edges,
+              started_load):
     """summary.json's content: the conditions, the splits, every case with
     its edge and, per speed and runner, the seeds' figures and the medians
-    with their intervals; who is ahead per split."""
+    with their intervals (a runner not run: --edges FROM's entry, marked
+    `carried_over`); who is ahead per split."""
     out_cases = []
     for i, c in enumerate(cases):
         e = edges[i]
@@ -677,11 +817,22 @@ def summarise(a, given_splits, splits, arms, tasks, cases, edges, runs, wall, t_
         for k, roles in speed_roles(e["edge"]).items():
             per = {}
             for r in RUNNERS:
+                if r not in a.runners:
+                    theirs = next(sp for sp in sources[i]["speeds"] if sp["k"] == k)
+                    entry = copy.deepcopy(theirs["runners"][r])
+                    # Where the figures were run (kept through a chain of --edges).
+                    entry.setdefault("carried_over", {
+                        "summary": a.source["_path"],
+                        "hmpc_commit": a.source["conditions"].get("hmpc_commit")})
+                    per[r] = entry
+                    continue
                 seeds = [0] if r == ORACLE else list(range(1, a.seeds + 1))
                 figs = [runs.get((i, k, r, s), {"error": "not run"}) for s in seeds]
                 ok = [f for f in figs if "error" not in f]
                 entry = {"seeds": seeds,
                          "completed": sum(1 for f in ok if f["completed"]),
+                         "completed_by_seed": [f["completed"] if "error" not in f else None
+                                               for f in figs],
                          "runs": len(ok),
                          "errors": [f["error"] for f in figs if "error" in f],
                          "values": {m: [sig(f[m]) for f in ok] for m in
@@ -723,10 +874,16 @@ def summarise(a, given_splits, splits, arms, tasks, cases, edges, runs, wall, t_
                          **({"random": arm["source"]} if arm["kind"] == "random" else {})}
         if arm.get("reach"):
             arm_rec[name]["reach_out"] = reach_record(arm["reach"])
-    tuned = {c: (None if tuned_file(a, c) is None else f"{a.tuned}/{c}.yaml") for c in CONTROLLERS}
+    carried = [r for r in RUNNERS if r not in a.runners]
+    tuned = {c: (a.source["conditions"]["controllers"]["settings"].get(c) if c in carried else
+                 None if tuned_file(a, c) is None else f"{a.tuned}/{c}.yaml") for c in CONTROLLERS}
+    label = "hmpc benchmark" + (" --quick" if a.quick else "")
+    if a.source is not None:
+        label = (f"{a.source['benchmark'].split(' --edges')[0]} --edges"
+                 + (f" --runners {','.join(a.runners)}" if carried else ""))
     usage = resource.getrusage(resource.RUSAGE_CHILDREN)
     return {
-        "benchmark": "hmpc benchmark" + (" --quick" if a.quick else ""),
+        "benchmark": label,
         "conditions": {
             "controllers": {"plant": "mujoco", "servo": a.servo,
                             "noise_q_rad": NOISE_Q, "noise_v_rad_s": NOISE_V, "model_error": MODEL_ERROR,
@@ -740,6 +897,10 @@ def summarise(a, given_splits, splits, arms, tasks, cases, edges, runs, wall, t_
                      "rule": "the largest ladder speed at which the oracle completes (bisection, "
                              "first probe at speed 1)"},
             "seeds": a.seeds,
+            **({"edges_from": {"summary": a.source["_path"],
+                               "hmpc_commit": a.source["conditions"].get("hmpc_commit"),
+                               "runners_run": a.runners, "carried_over": carried}}
+               if a.source is not None else {}),
             "statistics": {"centre": "median over seeds",
                            "interval": f"percentile bootstrap {int(stats.CONFIDENCE * 100)} %",
                            "resamples": a.resamples,
@@ -854,7 +1015,8 @@ def main(argv):
             raise Usage(f"--hmpc: {a.hmpc} is not an executable")
         splits, given = load_splits(a)
         for c in CONTROLLERS:
-            tuned_file(a, c)
+            if c in a.runners:
+                tuned_file(a, c)
         for s in SPLIT_NAMES:
             for t in splits[s]["tasks"]:
                 if t != REACH_OUT:
@@ -872,11 +1034,13 @@ def main(argv):
         def log(msg):
             print(msg, flush=True)
 
-        arms, tasks, cases, edges, runs, _, wall, t_edges = run_benchmark(a, pool, work, splits, given, log)
+        arms, tasks, cases, sources, edges, runs, wall, t_edges = run_benchmark(a, pool, work, splits,
+                                                                                 given, log)
         state.raising = True
         if state.signal:
             raise Stopped()
-        summary = summarise(a, given, splits, arms, tasks, cases, edges, runs, wall, t_edges, load)
+        summary = summarise(a, given, splits, arms, tasks, cases, sources, edges, runs, wall, t_edges,
+                            load)
         write_outputs(staging, summary, arms, log)
         commit(staging, out, (signal.SIGINT, signal.SIGTERM))
         staging = None

@@ -88,15 +88,21 @@ def conditions(summary, what="controllers"):
     seeds = (f"{c['seeds']} seeds per case: measurement noise {ct['noise_q_rad']:g} rad / "
              f"{ct['noise_v_rad_s']:g} rad/s, model error {ct['model_error']:g} (masses and inertias), "
              f"home perturbed by up to {ct['home_perturbation_rad']:g} rad per joint")
+    src = c.get("edges_from")
     if what == "edge":
         return (f"*Conditions.* Edge speeds: the oracle on the kinematic plant (no servo), from the "
                 f"nominal home, no noise or model error (the oracle plans on the kinematic plant, "
                 f"docs/oracle.md); the ladder 2^(k/2), k = {c['edge']['ladder']['k_min']} ... "
-                f"{c['edge']['ladder']['k_max']}. Machine: {machine}.")
+                f"{c['edge']['ladder']['k_max']}. "
+                + (f"Taken from {src['summary']} (commit {src['hmpc_commit']}). " if src else "")
+                + f"Machine: {machine}.")
+    carried = (f" Run here: {', '.join(src['runners_run'])}; {', '.join(src['carried_over'])} "
+               f"carried over from {origins_text(summary)} (the same arms, seeds and edges)."
+               if src and src["carried_over"] else "")
     return (f"*Conditions.* hmpc, mpc and hqp: MuJoCo plant, servo `{ct['servo']}`; {st}; {seeds}. "
             f"The oracle: kinematic plant (no servo), nominal home, one plan per case. Statistics: "
             f"median over seeds, {c['statistics']['interval']} interval from "
-            f"{c['statistics']['resamples']} seeded resamples. Machine: {machine}.")
+            f"{c['statistics']['resamples']} seeded resamples. Machine: {machine}.{carried}")
 
 
 # --- tables ------------------------------------------------------------------
@@ -170,6 +176,59 @@ def completion_summary(summary, split):
             row.append(f"{every} / {len(sps) - every - none} / {none}")
         rows.append(row)
     return table(["speed", "cases"] + [f"{r}: all / some / no seeds" for r in RUNNERS], rows)
+
+
+def feasible_summary(summary, split):
+    """Per speed role (edge, one step slower) and runner, on the cases whose
+    oracle plan completes at that speed: the runs completed of those run,
+    the range over seeds of the runs completed per seed, and the worst
+    error (the run maximum of the position error): the median over those
+    cases of each case's median over seeds, and the largest run."""
+    n = summary["conditions"]["seeds"]
+    rows = []
+    cases = split_cases(summary, split)
+    for role in ("edge", "slower"):
+        sps = [sp for c in cases for sp in c["speeds"]
+               if role in sp["roles"] and sp["runners"][ORACLE]["completed"]]
+        if not sps:
+            continue
+        f, _ = scale("e_high_max")
+        for r in RUNNERS:
+            es = [sp["runners"][r] for sp in sps]
+            mark = "*" if any(e.get("carried_over") for e in es) else ""
+            meds = [e["stats"]["e_high_max"][0] for e in es if "e_high_max" in e["stats"]]
+            runs = [x for e in es for x in e["values"]["e_high_max"]]
+            if r == ORACLE:
+                done, per_seed = f"{sum(e['completed'] for e in es)} of {len(es)}", "-"
+            else:
+                done = f"{sum(e['completed'] for e in es)} of {sum(e['runs'] for e in es)}"
+                by = [e.get("completed_by_seed") for e in es]
+                if all(b is not None and len(b) == n for b in by):
+                    counts = [sum(1 for b in by if b[s] is True) for s in range(n)]
+                    per_seed = (f"{min(counts)}-{max(counts)}" if min(counts) != max(counts)
+                                else str(counts[0]))
+                else:
+                    per_seed = "-"
+            rows.append([ROLE_TITLES[role], len(sps), r + mark, done, per_seed,
+                         g3(median(meds) * f) if meds else "-",
+                         g3(max(runs) * f) if runs else "-"])
+    return table(["speed", "cases the oracle completes", "runner", "runs completed",
+                  "per seed (of the cases)", "worst error, median over cases (mm)",
+                  "worst error, largest run (mm)"], rows)
+
+
+def origins_text(summary):
+    """Where the carried-over figures were run: 'FILE (commit C)', joined."""
+    origins = sorted({(e["carried_over"]["summary"], str(e["carried_over"]["hmpc_commit"]))
+                      for c in summary["cases"] for sp in c["speeds"]
+                      for e in sp["runners"].values() if e.get("carried_over")})
+    return "; ".join(f"{p} (commit {c})" for p, c in origins)
+
+
+def carried_note(summary):
+    """The footnote of a table with carried-over runners (marked *), or ''."""
+    o = origins_text(summary)
+    return f"\\* not run here: carried over from {o}." if o else ""
 
 
 def median(xs):
@@ -343,6 +402,9 @@ def report_text(summary):
         if rt:
             out += ["Reach-out tasks (nominal home):", "", rt, ""]
         out += ["### Completion", "", conditions(summary), "",
+                "Of the cases the oracle completes at each speed (the oracle: one plan per case; "
+                "per seed: the range over seeds of the cases completed):", "",
+                feasible_summary(summary, split), "", carried_note(summary), "",
                 "Cases completed in every seed / in some / in none (the oracle: one plan per case):", "",
                 completion_summary(summary, split), "", completion_table(summary, split), "",
                 "### Errors", "", conditions(summary), "", error_summary(summary, split), ""]

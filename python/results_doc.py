@@ -133,8 +133,12 @@ def benchmark_summary_sections(s, folder_rel, title, label, level="##", figures=
                 + (f" (the random ones: `hmpc sweep --seed {rnd['seed']}`, arms 0-{rnd['count'] - 1})"
                    if rnd["count"] else "") + f". Tasks: {', '.join(sp['tasks'])}.", "",
                 f"**Edge speeds.** {br.conditions(s, 'edge')}", "", br.edge_table(s, split), "",
-                f"**Completion.** {br.conditions(s)} Cases completed in every seed / in some / in "
-                "none (the oracle: its one plan):", "", br.completion_summary(s, split), "",
+                f"**Completion.** {br.conditions(s)} Of the cases the oracle completes at each "
+                "speed, the runs each controller completed (per seed: the range over seeds of the "
+                "cases completed) and the worst error (the run maximum of the position error):", "",
+                br.feasible_summary(s, split), "", br.carried_note(s), "",
+                "Cases completed in every seed / in some / in none (the oracle: its one plan):", "",
+                br.completion_summary(s, split), "",
                 f"**Errors.** {br.conditions(s)}", "", br.error_summary(s, split), ""]
         for m in ("e_high_median", "e_sec_median"):
             out += [f"**Who is ahead, {br.METRIC_TITLES[m]}.** {br.conditions(s)} Row ahead of "

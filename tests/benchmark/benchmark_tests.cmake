@@ -13,7 +13,7 @@
 #                    file is the committed benchmark's (test_tune_cases.py);
 #                    python/perf_pairs.py against a stand-in hmpc
 #                    (test_perf_pairs.py).
-foreach(t stats cli)
+foreach(t stats report cli)
   add_test(NAME benchmark_${t}
            COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m pytest -q -p no:cacheprovider
                    test_benchmark_${t}.py

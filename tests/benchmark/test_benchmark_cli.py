@@ -98,19 +98,29 @@ def test_bad_splits_exit_2_naming_the_file(tmp_path):
     assert not (tmp_path / "o").exists()
 
 
-def test_a_tiny_benchmark_end_to_end(tmp_path):
-    splits = splits_file(tmp_path, extra="")
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    """A tiny benchmark (3 cases, 2 seeds), run once for the tests that
+    read it: (its folder, the completed process)."""
+    tmp = tmp_path_factory.mktemp("tiny")
+    splits = splits_file(tmp, extra="")
     # One random arm in the held-out split too (hmpc sweep --seed 101).
-    text = splits.read_text().replace("tasks: [" + str(tmp_path / "short_b.yaml") + "]",
-                                      "tasks: [" + str(tmp_path / "short_b.yaml") + "], "
+    text = splits.read_text().replace("tasks: [" + str(tmp / "short_b.yaml") + "]",
+                                      "tasks: [" + str(tmp / "short_b.yaml") + "], "
                                       "random: {seed: 101, count: 1}")
     splits.write_text(text)
-    out = tmp_path / "out"
+    out = tmp / "out"
     t = time.monotonic()
     p = run(["--splits", str(splits), "--seeds", "2", "--jobs", "2", "--resamples", "200",
              "--out", str(out)])
     assert p.returncode == 0, p.stderr
     assert time.monotonic() - t < 300
+    return out, p
+
+
+def test_a_tiny_benchmark_end_to_end(tiny):
+    out, p = tiny
+    tmp_path = out.parent
     # Progress on the terminal: one line per edge and per case.
     assert p.stdout.count("\nedge  [") + p.stdout.startswith("edge  [") == 3, p.stdout
     assert p.stdout.count("case  [") == 3, p.stdout
@@ -144,12 +154,113 @@ def test_a_tiny_benchmark_end_to_end(tmp_path):
                 assert e["runs"] == 2 and not e["errors"], e
                 m, lo, hi = e["stats"]["e_high_median"]
                 assert lo <= m <= hi
+                assert len(e["completed_by_seed"]) == 2
+                assert sum(e["completed_by_seed"]) == e["completed"]
             assert sp["runners"]["oracle"]["runs"] == 1
     assert set(s["ahead"]) == {"training", "heldout"}
     report = (out / "report.md").read_text()
     assert "Who is ahead" in report and "servo `module`" in report
     # Nothing left beside the output: no staging folder.
     assert not [x for x in tmp_path.iterdir() if x.name.startswith(".out.partial-")]
+
+
+FIGURES = ("e_high_median", "e_high_max", "e_sec_median", "violations", "fallbacks")
+
+
+def entries(summary):
+    """{(arm, task, k, runner): that runner's entry} of a summary."""
+    return {(c["arm"], c["task"], sp["k"], r): e for c in summary["cases"] for sp in c["speeds"]
+            for r, e in sp["runners"].items()}
+
+
+def test_edges_reruns_one_runner_on_the_source_s_edges_and_carries_the_others(tiny, tmp_path):
+    src, _ = tiny
+    out = tmp_path / "again"
+    p = run(["--edges", str(src), "--runners", "hmpc", "--jobs", "2", "--resamples", "200",
+             "--out", str(out)])
+    assert p.returncode == 0, p.stderr
+    # No bisection: every edge line names the source.
+    edge_lines = [l for l in p.stdout.splitlines() if l.startswith("edge  [")]
+    assert len(edge_lines) == 3 and all(f"from {src}" in l for l in edge_lines), p.stdout
+    a = json.loads((src / "summary.json").read_text())
+    b = json.loads((out / "summary.json").read_text())
+    assert [(c["arm"], c["task"], c["edge_k"], c["probes"]) for c in a["cases"]] == \
+        [(c["arm"], c["task"], c["edge_k"], c["probes"]) for c in b["cases"]]
+    ea, eb = entries(a), entries(b)
+    assert ea.keys() == eb.keys()
+    for key, e in eb.items():
+        runner = key[3]
+        if runner == "hmpc":
+            # Run again with the same seeds and settings: the same figures.
+            assert "carried_over" not in e
+            for m in FIGURES:
+                assert e["values"][m] == ea[key]["values"][m], (key, m)
+            assert e["completed_by_seed"] == ea[key]["completed_by_seed"]
+        else:
+            assert e["carried_over"]["summary"] == str(src / "summary.json")
+            assert {k: v for k, v in e.items() if k != "carried_over"} == ea[key]
+    ef = b["conditions"]["edges_from"]
+    assert ef["runners_run"] == ["hmpc"] and ef["carried_over"] == ["mpc", "hqp", "oracle"]
+    assert b["benchmark"] == "hmpc benchmark --edges --runners hmpc"
+    report = (out / "report.md").read_text()
+    assert "| mpc* |" in report and "not run here: carried over from" in report
+    assert "Run here: hmpc; mpc, hqp, oracle carried over" in report
+
+
+def test_edges_runs_the_runner_with_the_settings_given(tiny, tmp_path):
+    # A tuned folder with hmpc.yaml only is enough when only hmpc runs; a
+    # different setting gives different figures, the carried ones stay.
+    src, _ = tiny
+    tuned = tmp_path / "tuned"
+    tuned.mkdir()
+    (tuned / "hmpc.yaml").write_text((ROOT / "settings/tuned/hmpc.yaml").read_text()
+                                     + "\nplanner_horizon: 0\n")
+    out = tmp_path / "other"
+    p = run(["--edges", str(src / "summary.json"), "--runners", "hmpc", "--tuned", str(tuned),
+             "--jobs", "2", "--resamples", "200", "--out", str(out)])
+    assert p.returncode == 0, p.stderr
+    a, b = entries(json.loads((src / "summary.json").read_text())), \
+        entries(json.loads((out / "summary.json").read_text()))
+    changed = [k for k in b if k[3] == "hmpc"
+               and any(b[k]["values"][m] != a[k]["values"][m] for m in FIGURES)]
+    assert changed, "the settings file of --tuned did not reach the runs"
+    assert all(b[k]["values"] == a[k]["values"] for k in b if k[3] == "mpc")
+    s = json.loads((out / "summary.json").read_text())
+    assert s["conditions"]["controllers"]["settings"]["hmpc"] == f"{tuned}/hmpc.yaml"
+    assert s["conditions"]["controllers"]["settings"]["mpc"] == "settings/tuned/mpc.yaml"
+
+
+def test_edges_bad_input_exits_2_naming_the_flag(tiny, tmp_path):
+    src, _ = tiny
+    out = tmp_path / "o"
+    one_line_error(run(["--runners", "hmpc", "--out", str(out)]), "--runners", "--edges")
+    one_line_error(run(["--edges", str(tmp_path / "nonesuch"), "--out", str(out)]),
+                   "--edges", "nonesuch")
+    junk = tmp_path / "junk.json"
+    junk.write_text("{not json")
+    one_line_error(run(["--edges", str(junk), "--out", str(out)]), "--edges", "junk.json")
+    junk.write_text('{"benchmark": "hmpc sweep", "cases": []}')
+    one_line_error(run(["--edges", str(junk), "--out", str(out)]), "--edges", "not a benchmark")
+    for extra, needle in [(["--splits", str(src.parent / "splits.yaml")], "--splits"),
+                          (["--quick"], "--quick"),
+                          (["--runners", "hmpc,bogus"], "bogus"),
+                          (["--runners", "hmpc", "--seeds", "3"], "--seeds"),
+                          (["--runners", "hmpc", "--servo", "ideal"], "--servo")]:
+        one_line_error(run(["--edges", str(src), *extra, "--out", str(out)]), needle)
+    # A source whose arms this build does not make (a home moved), or that
+    # lacks a case, is refused, naming the arm or the case.
+    s = json.loads((src / "summary.json").read_text())
+    s["arms"]["morphology_D"]["seed_homes"]["2"][0] += 0.01
+    bad = tmp_path / "moved.json"
+    bad.write_text(json.dumps(s))
+    one_line_error(run(["--edges", str(bad), "--runners", "hmpc", "--out", str(out)]),
+                   "morphology_D", "seed 2")
+    s = json.loads((src / "summary.json").read_text())
+    s["cases"] = [c for c in s["cases"] if c["arm"] != "rand101_00"]
+    bad.write_text(json.dumps(s))
+    one_line_error(run(["--edges", str(bad), "--runners", "hmpc", "--out", str(out)]),
+                   "rand101_00")
+    assert not out.exists()
 
 
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
