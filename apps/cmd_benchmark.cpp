@@ -41,8 +41,11 @@ Command add_benchmark_command(CLI::App& app) {
                                  "the short version of make demo: fewer arms, tasks and seeds "
                                  "(docs/benchmark.md, \"Quick\")"),
                      "--quick");
-  add_out_option(c, a->out, "output directory: summary.json, report.md, figures")
-      ->capture_default_str();
+  flags.emplace_back(add_out_option(c, a->out,
+                                    "output directory: summary.json, report.md, figures (needed "
+                                    "with --edges)")
+                         ->capture_default_str(),
+                     "--out");
   add("--seeds", a->seeds, "seeds per case (noise, model error, home; default 5, --quick 3)");
   add("--jobs", a->jobs, "runs at a time (default: the cores)");
   add("--splits", a->splits,
@@ -58,7 +61,7 @@ Command add_benchmark_command(CLI::App& app) {
       "with --edges: the runners to run, of hmpc,mpc,hqp,oracle (default all); the others' "
       "figures are carried over from --edges");
   return {c, [a, flags] {
-            std::vector<std::string> args = {"--data", data_dir().string(), "--out", a->out};
+            std::vector<std::string> args = {"--data", data_dir().string()};
             for (const auto& [opt, name] : flags) {
               if (opt->count() == 0) continue;
               if (name == "--quick")

@@ -61,6 +61,7 @@ if str(HERE) not in sys.path:
 import numpy as np  # noqa: E402
 import yaml  # noqa: E402
 
+import benchmark_source as bsource  # noqa: E402
 import benchmark_stats as stats  # noqa: E402
 from machine_info import git_commit, machine  # noqa: E402
 from staging import commit, remove_stale_staging, staging_prefix  # noqa: E402
@@ -141,14 +142,14 @@ def parse_args(argv):
     ap = Parser(prog="hmpc benchmark", description=__doc__.splitlines()[0])
     ap.add_argument("--hmpc", required=True, help="the hmpc executable that runs every case")
     ap.add_argument("--data", default="", help="the shipped data folder (hmpc::data_dir())")
-    ap.add_argument("--out", default="results/benchmark")
+    ap.add_argument("--out", default=None)
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--seeds", default=None)
     ap.add_argument("--jobs", default=None)
     ap.add_argument("--splits", default=None)
     ap.add_argument("--tuned", default="settings/tuned")
-    ap.add_argument("--servo", default="module")
-    ap.add_argument("--resamples", default=str(stats.BOOTSTRAP_RESAMPLES))
+    ap.add_argument("--servo", default=None)
+    ap.add_argument("--resamples", default=None)
     ap.add_argument("--edges", default=None)
     ap.add_argument("--runners", default=None)
     a = ap.parse_args(argv)
@@ -157,26 +158,45 @@ def parse_args(argv):
         if a.quick or a.splits is not None:
             raise Usage(f"--edges: the arms, tasks and seeds are {a.edges}'s; drop "
                         f"{'--quick' if a.quick else '--splits'}")
-        a.source = load_source(a.edges)
+        try:
+            a.source = bsource.load(a.edges)
+        except bsource.SourceError as e:
+            raise Usage(f"--edges: {e}")
     a.runners = runners_flag(a)
+    # Without a flag, --edges FROM's seeds, servo and resamples.
+    sc = a.source["conditions"] if a.source else None
     a.seeds = int_flag("--seeds", a.seeds, 1, MAX_SEEDS,
-                       a.source["conditions"]["seeds"] if a.source else
-                       QUICK_SEEDS if a.quick else DEFAULT_SEEDS)
+                       sc["seeds"] if sc else QUICK_SEEDS if a.quick else DEFAULT_SEEDS)
     a.jobs = int_flag("--jobs", a.jobs, 1, 256, os.cpu_count() or 1)
-    a.resamples = int_flag("--resamples", a.resamples, 100, 1000000, stats.BOOTSTRAP_RESAMPLES)
+    a.resamples = int_flag("--resamples", a.resamples, 100, 1000000,
+                           sc["statistics"]["resamples"] if sc else stats.BOOTSTRAP_RESAMPLES)
+    if a.servo is None:
+        a.servo = sc["controllers"]["servo"] if sc else "module"
     if a.servo not in ("module", "ideal"):
         raise Usage(f"--servo: expected module or ideal, got '{a.servo}'")
     if a.out == "":
         raise Usage("--out: must name a path, got ''")
+    if a.out is None:
+        if a.source:
+            raise Usage("--out: give one with --edges (the default results/benchmark would "
+                        "replace the benchmark with a re-run)")
+        a.out = "results/benchmark"
     carried = [r for r in RUNNERS if r not in a.runners]
-    if a.source and [r for r in carried if r != ORACLE]:
-        sc = a.source["conditions"]
-        if a.seeds != sc["seeds"]:
-            raise Usage(f"--seeds: {a.seeds}, but {a.edges} has {sc['seeds']} and its "
-                        f"{', '.join(carried)} figures are carried over")
-        if a.servo != sc["controllers"]["servo"]:
-            raise Usage(f"--servo: {a.servo}, but {a.edges}'s is {sc['controllers']['servo']} and "
-                        f"its {', '.join(carried)} figures are carried over")
+    if a.source and carried:
+        if Path(a.out).resolve() == Path(a.source["_path"]).parent:
+            raise Usage(f"--out: {a.out} is --edges' own folder, whose figures are carried over")
+        what = f"{', '.join(carried)} figures are carried over from {a.edges}"
+        if a.resamples != sc["statistics"]["resamples"]:
+            raise Usage(f"--resamples: {a.resamples}, but {a.edges}'s intervals have "
+                        f"{sc['statistics']['resamples']} and its {what}")
+        controllers = [r for r in carried if r != ORACLE]
+        if controllers and a.seeds != sc["seeds"]:
+            raise Usage(f"--seeds: {a.seeds}, but {a.edges} has {sc['seeds']} and its {what}")
+        if controllers and a.servo != sc["controllers"]["servo"]:
+            raise Usage(f"--servo: {a.servo}, but {a.edges}'s is {sc['controllers']['servo']} "
+                        f"and its {', '.join(controllers)} figures are carried over")
+    if a.source and a.seeds > sc["seeds"]:
+        raise Usage(f"--seeds: {a.seeds}, but {a.edges} has the homes of {sc['seeds']} seeds")
     return a
 
 
@@ -188,62 +208,10 @@ def runners_flag(a):
     if a.source is None:
         raise Usage("--runners: needs --edges FROM (the figures of the runners not run)")
     names = [r.strip() for r in a.runners.split(",")]
-    bad = [r for r in names if r not in RUNNERS]
-    if bad or not names:
+    if [r for r in names if r not in RUNNERS]:
         raise Usage(f"--runners: expected a comma-separated list of {', '.join(RUNNERS)}, "
                     f"got '{a.runners}'")
     return [r for r in RUNNERS if r in names]
-
-
-SOURCE_KEYS = ("conditions", "splits", "arms", "cases")
-
-
-def load_source(text):
-    """The summary.json of --edges (a folder holding one, or the file),
-    checked for what reusing its edges and figures reads."""
-    p = Path(text)
-    f = p / "summary.json" if p.is_dir() else p
-    if p.is_dir() and not f.is_file():
-        raise Usage(f"--edges: {text}: a folder without a summary.json")
-    if not f.is_file():
-        raise Usage(f"--edges: {text}: no such benchmark folder or summary.json")
-    try:
-        s = json.loads(f.read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
-        raise Usage(f"--edges: {f}: not a benchmark summary.json: {str(e).splitlines()[0]}")
-    if not (isinstance(s, dict) and all(k in s for k in SOURCE_KEYS)
-            and str(s.get("benchmark", "")).startswith("hmpc benchmark")):
-        raise Usage(f"--edges: {f}: not a benchmark summary.json (expected the keys "
-                    f"benchmark, {', '.join(SOURCE_KEYS)})")
-    try:
-        seeds = s["conditions"]["seeds"]
-        if not (isinstance(seeds, int) and 1 <= seeds <= MAX_SEEDS):
-            raise ValueError("conditions.seeds")
-        for name in SPLIT_NAMES:
-            sp = s["splits"][name]
-            if len(sp["tasks"]) != len(sp["task_files"]):
-                raise ValueError(f"splits.{name}.task_files")
-        for c in s["cases"]:
-            for k in ("split", "arm", "task", "edge_k", "speeds", "probes"):
-                c[k]
-            for sp in c["speeds"]:
-                for r in RUNNERS:
-                    sp["runners"][r]["completed"]
-    except (KeyError, TypeError, ValueError) as e:
-        raise Usage(f"--edges: {f}: not a benchmark summary.json (missing or bad {e})")
-    s["_path"] = str(f)
-    return s
-
-
-def source_given(source):
-    """The splits as --edges FROM's benchmark was given them."""
-    out = {}
-    for name in SPLIT_NAMES:
-        sp = source["splits"][name]
-        out[name] = {"robots": list(sp["robots"]), "random": dict(sp["random"]),
-                     "tasks": [REACH_OUT if t == REACH_OUT else f
-                               for t, f in zip(sp["tasks"], sp["task_files"])]}
-    return out
 
 
 def int_flag(name, text, lo, hi, default):
@@ -272,7 +240,7 @@ def load_splits(a):
     """The splits, checked: {name: {robots: [Path], random: {seed, count},
     tasks: [Path or REACH_OUT]}}; what was asked is kept as `given`."""
     if a.source is not None:
-        given = source_given(a.source)
+        given = bsource.given_splits(a.source)
         flag, source = "--edges", a.source["_path"]
     elif a.splits is None:
         given = copy.deepcopy(QUICK_SPLITS if a.quick else SPLITS)
@@ -654,45 +622,30 @@ def speed_roles(edge):
     return {edge - 1: ["slower"], edge: ["edge"]}
 
 
-def source_cases(a, arms, cases):
+def source_cases(a, splits, arms, cases):
     """With --edges FROM: FROM's record of each case, in the order of
-    `cases`, after checking that this build made FROM's arms (the same
-    names, DoF and seed homes) and the same cases. Without it: None."""
+    `cases`, after checking that this build made FROM's arms and tasks
+    (benchmark_source.check_inputs). Without it: None."""
     if a.source is None:
         return None
-    src = a.source
-    where = f"--edges: {src['_path']}"
-    for name, arm in arms.items():
-        rec = src["arms"].get(name)
-        if rec is None:
-            raise Usage(f"{where}: has no arm '{name}' (this build made it from its splits)")
-        homes = rec.get("seed_homes", {})
-        for sd, home in arm["homes"].items():
-            theirs = homes.get(str(sd))
-            if theirs is None or len(theirs) != len(home) or any(
-                    abs(x - y) > 1e-5 * max(1.0, abs(y)) for x, y in zip(home, theirs)):
-                raise Usage(f"{where}: arm '{name}' seed {sd}: its home differs from this "
-                            f"build's (the arm or the home rule changed since it was made)")
-    by_key = {(c["split"], c["arm"], c["task"]): c for c in src["cases"]}
-    out = []
-    for c in cases:
-        rec = by_key.get((c["split"], c["arm"], c["task"]))
-        if rec is None:
-            raise Usage(f"{where}: has no case {c['split']} {c['arm']} {c['task']}")
-        ks = sorted(sp["k"] for sp in rec["speeds"])
-        if ks != sorted(speed_roles(rec["edge_k"])):
-            raise Usage(f"{where}: case {c['arm']} {c['task']}: its speeds {ks} are not its "
-                        f"edge's ({rec['edge_k']}) and one step slower")
-        out.append(rec)
-    if len(by_key) != len(cases):
-        raise Usage(f"{where}: has {len(by_key)} cases, its splits make {len(cases)}")
-    return out
+    for arm in arms.values():
+        arm["reach_record"] = reach_record(arm["reach"]) if arm.get("reach") else None
+    try:
+        bsource.check_inputs(a.source, arms, task_files_of(splits), a.seeds)
+        return bsource.case_records(a.source, cases, speed_roles)
+    except bsource.SourceError as e:
+        raise Usage(f"--edges: {e}")
+
+
+def task_files_of(splits):
+    """{split: [task file, or None for the reach-out task]}."""
+    return {sp: [None if t == REACH_OUT else t for t in splits[sp]["tasks"]] for sp in SPLIT_NAMES}
 
 
 def run_benchmark(a, pool, work, splits, given, log):
     t0 = time.monotonic()
     arms, tasks, cases = prepare(a, pool, work, splits, given, log)
-    sources = source_cases(a, arms, cases)
+    sources = source_cases(a, splits, arms, cases)
     n_cases = len(cases)
     log(f"benchmark: {n_cases} cases (arm x task), {a.seeds} seeds, {a.jobs} jobs; "
         f"controllers on mujoco / servo {a.servo}, the oracle on the kinematic plant")
@@ -870,13 +823,19 @@ def summarise(a, given_splits, splits, arms, tasks, cases, sources, edges, runs,
                          "file": arm["source"].get("file") if arm["kind"] == "file" else f"arms/{name}.yaml",
                          "dof": j["dof"], "reach_m": sig(j["reach_m"]),
                          "home": [sig(x) for x in j["home"]],
+                         "file_sha256": bsource.file_sha256(arm["file"]),
+                         "model": bsource.model_record(j),
                          "seed_homes": {str(s): [sig(x) for x in h] for s, h in arm["homes"].items()},
                          **({"random": arm["source"]} if arm["kind"] == "random" else {})}
         if arm.get("reach"):
             arm_rec[name]["reach_out"] = reach_record(arm["reach"])
     carried = [r for r in RUNNERS if r not in a.runners]
-    tuned = {c: (a.source["conditions"]["controllers"]["settings"].get(c) if c in carried else
-                 None if tuned_file(a, c) is None else f"{a.tuned}/{c}.yaml") for c in CONTROLLERS}
+    tuned = {}
+    for c in CONTROLLERS:
+        if c in carried:
+            tuned[c] = a.source["conditions"]["controllers"]["settings"][c]
+        else:
+            tuned[c] = None if tuned_file(a, c) is None else f"{a.tuned}/{c}.yaml"
     label = "hmpc benchmark" + (" --quick" if a.quick else "")
     if a.source is not None:
         label = (f"{a.source['benchmark'].split(' --edges')[0]} --edges"
@@ -920,6 +879,8 @@ def summarise(a, given_splits, splits, arms, tasks, cases, sources, edges, runs,
                                  for t in splits[s]["tasks"]],
                        "task_files": [None if t == REACH_OUT else str(given)
                                       for t, given in zip(splits[s]["tasks"], given_splits[s]["tasks"])],
+                       "task_sha256": [None if t is None else bsource.file_sha256(t)
+                                       for t in task_files_of(splits)[s]],
                        "arms": [n for n, x in arms.items() if x["split"] == s]}
                    for s in SPLIT_NAMES},
         "runners": RUNNERS,

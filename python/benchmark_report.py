@@ -77,9 +77,12 @@ def conditions(summary, what="controllers"):
     settings = ct["settings"]
     if all(v is None for v in settings.values()):
         st = "the defaults (untuned)"
+    elif all(v is not None for v in settings.values()):
+        st = "each controller's tuned file over the defaults (" + ", ".join(
+            settings.values()) + "), as `hmpc compare` runs them"
     else:
-        st = "each controller's shipped tuned file over the defaults (" + ", ".join(
-            v for v in settings.values() if v) + "), as `hmpc compare` runs them"
+        st = "settings over the defaults: " + "; ".join(
+            f"{r} {v if v else 'none (the defaults)'}" for r, v in settings.items())
     m = c["machine"]
     load = m.get("load_average_at_start")
     machine = (f"{m['cpu']}, {m['cores']} cores, {m['os']}"
@@ -180,7 +183,8 @@ def completion_summary(summary, split):
 
 def feasible_summary(summary, split):
     """Per speed role (edge, one step slower) and runner, on the cases whose
-    oracle plan completes at that speed: the runs completed of those run,
+    oracle plan completes at that speed: the runs completed of those
+    attempted,
     the range over seeds of the runs completed per seed, and the worst
     error (the run maximum of the position error): the median over those
     cases of each case's median over seeds, and the largest run."""
@@ -201,7 +205,8 @@ def feasible_summary(summary, split):
             if r == ORACLE:
                 done, per_seed = f"{sum(e['completed'] for e in es)} of {len(es)}", "-"
             else:
-                done = f"{sum(e['completed'] for e in es)} of {sum(e['runs'] for e in es)}"
+                # Of the runs attempted: a run without a summary is not completed.
+                done = f"{sum(e['completed'] for e in es)} of {sum(len(e['seeds']) for e in es)}"
                 by = [e.get("completed_by_seed") for e in es]
                 if all(b is not None and len(b) == n for b in by):
                     counts = [sum(1 for b in by if b[s] is True) for s in range(n)]
@@ -223,6 +228,12 @@ def origins_text(summary):
                       for c in summary["cases"] for sp in c["speeds"]
                       for e in sp["runners"].values() if e.get("carried_over")})
     return "; ".join(f"{p} (commit {c})" for p, c in origins)
+
+
+def note_lines(summary):
+    """[the carried-over footnote, ''], or [] without carried runners."""
+    n = carried_note(summary)
+    return [n, ""] if n else []
 
 
 def carried_note(summary):
@@ -404,7 +415,7 @@ def report_text(summary):
         out += ["### Completion", "", conditions(summary), "",
                 "Of the cases the oracle completes at each speed (the oracle: one plan per case; "
                 "per seed: the range over seeds of the cases completed):", "",
-                feasible_summary(summary, split), "", carried_note(summary), "",
+                feasible_summary(summary, split), ""] + note_lines(summary) + [
                 "Cases completed in every seed / in some / in none (the oracle: one plan per case):", "",
                 completion_summary(summary, split), "", completion_table(summary, split), "",
                 "### Errors", "", conditions(summary), "", error_summary(summary, split), ""]

@@ -136,7 +136,7 @@ def benchmark_summary_sections(s, folder_rel, title, label, level="##", figures=
                 f"**Completion.** {br.conditions(s)} Of the cases the oracle completes at each "
                 "speed, the runs each controller completed (per seed: the range over seeds of the "
                 "cases completed) and the worst error (the run maximum of the position error):", "",
-                br.feasible_summary(s, split), "", br.carried_note(s), "",
+                br.feasible_summary(s, split), ""] + br.note_lines(s) + [
                 "Cases completed in every seed / in some / in none (the oracle: its one plan):", "",
                 br.completion_summary(s, split), "",
                 f"**Errors.** {br.conditions(s)}", "", br.error_summary(s, split), ""]

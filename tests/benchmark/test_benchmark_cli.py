@@ -176,12 +176,14 @@ def entries(summary):
 def test_edges_reruns_one_runner_on_the_source_s_edges_and_carries_the_others(tiny, tmp_path):
     src, _ = tiny
     out = tmp_path / "again"
-    p = run(["--edges", str(src), "--runners", "hmpc", "--jobs", "2", "--resamples", "200",
-             "--out", str(out)])
+    p = run(["--edges", str(src), "--runners", "hmpc", "--jobs", "2", "--out", str(out)])
     assert p.returncode == 0, p.stderr
-    # No bisection: every edge line names the source.
+    # No bisection: every edge line names the source; only hmpc runs.
     edge_lines = [l for l in p.stdout.splitlines() if l.startswith("edge  [")]
     assert len(edge_lines) == 3 and all(f"from {src}" in l for l in edge_lines), p.stdout
+    case_lines = [l for l in p.stdout.splitlines() if l.startswith("case  [")]
+    assert len(case_lines) == 3 and all("hmpc" in l and "mpc " not in l.replace("hmpc", "")
+                                        and "oracle" not in l for l in case_lines), p.stdout
     a = json.loads((src / "summary.json").read_text())
     b = json.loads((out / "summary.json").read_text())
     assert [(c["arm"], c["task"], c["edge_k"], c["probes"]) for c in a["cases"]] == \
@@ -202,9 +204,25 @@ def test_edges_reruns_one_runner_on_the_source_s_edges_and_carries_the_others(ti
     ef = b["conditions"]["edges_from"]
     assert ef["runners_run"] == ["hmpc"] and ef["carried_over"] == ["mpc", "hqp", "oracle"]
     assert b["benchmark"] == "hmpc benchmark --edges --runners hmpc"
+    # The source's resamples unless given.
+    assert b["conditions"]["statistics"]["resamples"] == 200
     report = (out / "report.md").read_text()
     assert "| mpc* |" in report and "not run here: carried over from" in report
     assert "Run here: hmpc; mpc, hqp, oracle carried over" in report
+    # A chain: the oracle re-run on the re-run's edges; every other entry
+    # keeps where it was run.
+    out2 = tmp_path / "chain"
+    p = run(["--edges", str(out), "--runners", "oracle", "--out", str(out2)])
+    assert p.returncode == 0, p.stderr
+    ec = entries(json.loads((out2 / "summary.json").read_text()))
+    for key, e in ec.items():
+        if key[3] == "oracle":
+            assert "carried_over" not in e
+            for m in FIGURES:
+                assert e["values"][m] == ea[key]["values"][m], (key, m)
+        else:
+            origin = out if key[3] == "hmpc" else src
+            assert e["carried_over"]["summary"] == str(origin / "summary.json"), key
 
 
 def test_edges_runs_the_runner_with_the_settings_given(tiny, tmp_path):
@@ -234,6 +252,9 @@ def test_edges_bad_input_exits_2_naming_the_flag(tiny, tmp_path):
     src, _ = tiny
     out = tmp_path / "o"
     one_line_error(run(["--runners", "hmpc", "--out", str(out)]), "--runners", "--edges")
+    one_line_error(run(["--edges", str(src), "--runners", "hmpc"]), "--out", "--edges")
+    one_line_error(run(["--edges", str(src), "--runners", "hmpc", "--out", str(src)]),
+                   "--out", "own folder")
     one_line_error(run(["--edges", str(tmp_path / "nonesuch"), "--out", str(out)]),
                    "--edges", "nonesuch")
     junk = tmp_path / "junk.json"
@@ -245,21 +266,57 @@ def test_edges_bad_input_exits_2_naming_the_flag(tiny, tmp_path):
                           (["--quick"], "--quick"),
                           (["--runners", "hmpc,bogus"], "bogus"),
                           (["--runners", "hmpc", "--seeds", "3"], "--seeds"),
+                          (["--seeds", "3"], "--seeds"),
+                          (["--runners", "hmpc", "--resamples", "300"], "--resamples"),
                           (["--runners", "hmpc", "--servo", "ideal"], "--servo")]:
         one_line_error(run(["--edges", str(src), *extra, "--out", str(out)]), needle)
-    # A source whose arms this build does not make (a home moved), or that
-    # lacks a case, is refused, naming the arm or the case.
-    s = json.loads((src / "summary.json").read_text())
-    s["arms"]["morphology_D"]["seed_homes"]["2"][0] += 0.01
-    bad = tmp_path / "moved.json"
-    bad.write_text(json.dumps(s))
-    one_line_error(run(["--edges", str(bad), "--runners", "hmpc", "--out", str(out)]),
-                   "morphology_D", "seed 2")
-    s = json.loads((src / "summary.json").read_text())
-    s["cases"] = [c for c in s["cases"] if c["arm"] != "rand101_00"]
-    bad.write_text(json.dumps(s))
-    one_line_error(run(["--edges", str(bad), "--runners", "hmpc", "--out", str(out)]),
-                   "rand101_00")
+    # A source whose arms or tasks this build does not make the same, or
+    # that lacks a case or a field, is refused before any run, naming the
+    # field.
+    def refused(edit, *needles):
+        s = json.loads((src / "summary.json").read_text())
+        edit(s)
+        bad = tmp_path / "bad.json"
+        bad.write_text(json.dumps(s))
+        p = run(["--edges", str(bad), "--runners", "hmpc", "--out", str(out)])
+        assert "case  [" not in p.stdout, p.stdout
+        one_line_error(p, "bad.json", *needles)
+
+    def home(s):
+        s["arms"]["morphology_D"]["seed_homes"]["2"][0] += 0.01
+    refused(home, "arms.morphology_D.seed_homes.2")
+
+    def model(s):
+        s["arms"]["morphology_D"]["model"]["limits"]["v_max"][0] *= 0.1
+    refused(model, "arms.morphology_D.model")
+
+    def robot_file(s):
+        s["arms"]["rand101_00"]["file_sha256"] = "0" * 64
+    refused(robot_file, "arms.rand101_00", "changed")
+
+    def task(s):
+        s["splits"]["training"]["task_sha256"][0] = "0" * 64
+    refused(task, "short_a", "changed")
+
+    def case(s):
+        s["cases"] = [c for c in s["cases"] if c["arm"] != "rand101_00"]
+    refused(case, "rand101_00")
+
+    def stats(s):
+        del s["cases"][0]["speeds"][0]["runners"]["mpc"]["stats"]
+    refused(stats, "cases[0].speeds[0].runners.mpc.stats", "missing")
+
+    def edge(s):
+        s["cases"][0]["edge_k"] = 40
+    refused(edge, "cases[0].edge_k")
+
+    def probes(s):
+        s["cases"][0]["probes"] = {"1": True}
+    refused(probes, "cases[0].probes")
+
+    def robots(s):
+        s["splits"]["heldout"]["robots"] = None
+    refused(robots, "splits.heldout.robots")
     assert not out.exists()
 
 

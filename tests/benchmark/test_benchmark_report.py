@@ -50,8 +50,9 @@ def rows(text):
 def test_feasible_summary_counts_only_the_cases_the_oracle_completes():
     r = {(x[0], x[2]): x for x in rows(br.feasible_summary(SUMMARY, "training"))}
     edge = "at the edge speed"
-    # a: 1 of 2 runs (one failed to run), b: 2 of 3; per seed 2, 1, 0.
-    assert r[(edge, "hmpc")][1:] == ["2", "hmpc", "3 of 5", "0-2", "9.00", "30.0"]
+    # a: 1 of 3 runs (one without a summary: not completed), b: 2 of 3;
+    # per seed 2, 1, 0.
+    assert r[(edge, "hmpc")][1:] == ["2", "hmpc", "3 of 6", "0-2", "9.00", "30.0"]
     # Medians over the cases a and b of their seeds' medians: 12 and 6 -> 9.
     assert r[(edge, "hqp")][3:] == ["0 of 6", "0", "60.0", "70.0"]
     assert r[(edge, "oracle")][3:] == ["2 of 2", "-", "5.00", "5.00"]
