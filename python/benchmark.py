@@ -775,7 +775,7 @@ def summarise(a, given_splits, splits, arms, tasks, cases, sources, edges, runs,
                     entry = copy.deepcopy(theirs["runners"][r])
                     # Where the figures were run (kept through a chain of --edges).
                     entry.setdefault("carried_over", {
-                        "summary": a.source["_path"],
+                        "summary": a.source["_shown"],
                         "hmpc_commit": a.source["conditions"].get("hmpc_commit")})
                     per[r] = entry
                     continue
@@ -856,7 +856,7 @@ def summarise(a, given_splits, splits, arms, tasks, cases, sources, edges, runs,
                      "rule": "the largest ladder speed at which the oracle completes (bisection, "
                              "first probe at speed 1)"},
             "seeds": a.seeds,
-            **({"edges_from": {"summary": a.source["_path"],
+            **({"edges_from": {"summary": a.source["_shown"],
                                "hmpc_commit": a.source["conditions"].get("hmpc_commit"),
                                "runners_run": a.runners, "carried_over": carried}}
                if a.source is not None else {}),

@@ -72,7 +72,11 @@ def _numbers(x, where, n=None):
 
 def load(text):
     """FROM's summary.json (a folder holding one, or the file), checked for
-    every field that --edges reads; its resolved path is in `_path`."""
+    every field that --edges reads. Its resolved path is in `_path`, and in
+    `_shown` the path recorded in the output: relative to the working
+    folder when inside it (committed results then name, say,
+    results/benchmark/summary.json, not one machine's folder), else
+    absolute."""
     p = Path(text)
     f = p / "summary.json" if p.is_dir() else p
     if p.is_dir() and not f.is_file():
@@ -89,6 +93,10 @@ def load(text):
                           "'hmpc benchmark ...')")
     validate(s, str(f))
     s["_path"] = str(f)
+    try:
+        s["_shown"] = str(f.relative_to(Path.cwd().resolve()))
+    except ValueError:
+        s["_shown"] = str(f)
     return s
 
 

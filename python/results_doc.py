@@ -171,7 +171,49 @@ def results_md(results):
     out += benchmark_summary_sections(quick, "results/benchmark_quick",
                                       "Quick benchmark (`make demo`)", "quick benchmark",
                                       figures=False)
+    out += edge_variants_section(results)
     return "\n".join(out).rstrip() + "\n"
+
+
+def edge_variants_section(results):
+    """docs/results.md's "Edge-set variants": each results/edges/NAME/
+    summary.json (an `hmpc benchmark --edges` of the benchmark with one
+    condition changed), its command, the text of results/edges/NAME.note.md
+    if there is one (what the variant is for, what to read into it) and its
+    table of the runs completed of the cases the oracle completes, per
+    split."""
+    folders = sorted(p.parent for p in (Path(results) / "edges").glob("*/summary.json"))
+    if not folders:
+        return []
+    out = ["## Edge-set variants (`hmpc benchmark --edges`)", "",
+           "The benchmark's edge set re-run with one condition changed, to find what decides "
+           "completion at the edge; compare each with the benchmark's own table above (the "
+           "same arms, seeds and edges). Made by the command under each heading; what a "
+           "variant changes is in its command and its conditions.", ""]
+    for folder in folders:
+        s = load(folder / "summary.json")
+        c = s["conditions"]
+        ef = c["edges_from"]
+        rel = f"results/edges/{folder.name}"
+        cmd = f"hmpc benchmark --edges {Path(ef['summary']).parent}"
+        if ef["carried_over"]:
+            cmd += f" --runners {','.join(ef['runners_run'])}"
+        # The --tuned folder of the controllers run (the default: settings/tuned).
+        dirs = {"none" if v is None else str(Path(v).parent)
+                for r, v in c["controllers"]["settings"].items() if r in ef["runners_run"]}
+        if dirs and dirs != {"settings/tuned"}:
+            cmd += f" --tuned {' '.join(sorted(dirs))}"
+        if c["controllers"]["servo"] != "module":
+            cmd += f" --servo {c['controllers']['servo']}"
+        out += [f"### {folder.name}", "", f"    {cmd} --out {rel}", ""]
+        note = folder.parent / f"{folder.name}.note.md"
+        if note.is_file():
+            out += [note.read_text().strip(), ""]
+        out += [br.conditions(s), ""]
+        for split in ("training", "heldout"):
+            out += [f"{br.SPLIT_TITLES[split]}:", "", br.feasible_summary(s, split), ""]
+        out += br.note_lines(s)
+    return out
 
 
 def benchmark_md_generated(results):

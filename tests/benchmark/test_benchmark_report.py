@@ -71,3 +71,20 @@ def test_feasible_summary_without_per_seed_completion_says_so():
     r = rows(br.feasible_summary(s, "training"))
     assert r[0][2] == "hmpc" and r[0][4] == "-"
     assert br.carried_note(s) == ""
+
+
+def test_a_source_inside_the_working_folder_is_recorded_relative(tmp_path, monkeypatch):
+    import json
+    import benchmark_source as bs
+    monkeypatch.setattr(bs, "validate", lambda s, f: None)
+    (tmp_path / "b").mkdir()
+    (tmp_path / "b" / "summary.json").write_text(json.dumps({"benchmark": "hmpc benchmark"}))
+    monkeypatch.chdir(tmp_path)
+    s = bs.load("b")
+    assert s["_shown"] == "b/summary.json" and s["_path"] == str(tmp_path / "b" / "summary.json")
+    monkeypatch.chdir(tmp_path / "b")
+    assert bs.load(str(tmp_path / "b"))["_shown"] == "summary.json"
+    other = tmp_path / "elsewhere"
+    other.mkdir()
+    monkeypatch.chdir(other)
+    assert bs.load(str(tmp_path / "b"))["_shown"] == str(tmp_path / "b" / "summary.json")
