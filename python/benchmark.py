@@ -776,6 +776,7 @@ def summarise(a, given_splits, splits, arms, tasks, cases, sources, edges, runs,
                     # Where the figures were run (kept through a chain of --edges).
                     entry.setdefault("carried_over", {
                         "summary": a.source["_shown"],
+                        "summary_path": a.source["_path"],
                         "hmpc_commit": a.source["conditions"].get("hmpc_commit")})
                     per[r] = entry
                     continue
@@ -857,6 +858,7 @@ def summarise(a, given_splits, splits, arms, tasks, cases, sources, edges, runs,
                              "first probe at speed 1)"},
             "seeds": a.seeds,
             **({"edges_from": {"summary": a.source["_shown"],
+                               "summary_path": a.source["_path"],
                                "hmpc_commit": a.source["conditions"].get("hmpc_commit"),
                                "runners_run": a.runners, "carried_over": carried}}
                if a.source is not None else {}),

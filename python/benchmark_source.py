@@ -73,10 +73,9 @@ def _numbers(x, where, n=None):
 def load(text):
     """FROM's summary.json (a folder holding one, or the file), checked for
     every field that --edges reads. Its resolved path is in `_path`, and in
-    `_shown` the path recorded in the output: relative to the working
-    folder when inside it (committed results then name, say,
-    results/benchmark/summary.json, not one machine's folder), else
-    absolute."""
+    `_shown` the summary.json as the command line named it (`text`, or
+    `text`/summary.json for a folder): the outputs record both, since a
+    relative name alone depends on the working folder."""
     p = Path(text)
     f = p / "summary.json" if p.is_dir() else p
     if p.is_dir() and not f.is_file():
@@ -93,10 +92,7 @@ def load(text):
                           "'hmpc benchmark ...')")
     validate(s, str(f))
     s["_path"] = str(f)
-    try:
-        s["_shown"] = str(f.relative_to(Path.cwd().resolve()))
-    except ValueError:
-        s["_shown"] = str(f)
+    s["_shown"] = str(p / "summary.json") if p.is_dir() else text
     return s
 
 

@@ -186,15 +186,19 @@ def edge_variants_section(results):
     if not folders:
         return []
     out = ["## Edge-set variants (`hmpc benchmark --edges`)", "",
-           "The benchmark's edge set re-run with one condition changed, to find what decides "
-           "completion at the edge; compare each with the benchmark's own table above (the "
-           "same arms, seeds and edges). Made by the command under each heading; what a "
-           "variant changes is in its command and its conditions.", ""]
+           "The benchmark's edge set re-run with other settings or another plant: the arms, "
+           "seeds and edges of the summary each command names, whose runners not re-run are "
+           "carried over. Each heading has the command that made it; its conditions say what "
+           "ran.", ""]
     for folder in folders:
         s = load(folder / "summary.json")
         c = s["conditions"]
-        ef = c["edges_from"]
         rel = f"results/edges/{folder.name}"
+        ef = c.get("edges_from")
+        if ef is None:
+            out += [f"### {folder.name}", "", f"{rel}/summary.json is not an `hmpc benchmark "
+                    "--edges` output; not shown.", ""]
+            continue
         cmd = f"hmpc benchmark --edges {Path(ef['summary']).parent}"
         if ef["carried_over"]:
             cmd += f" --runners {','.join(ef['runners_run'])}"
@@ -203,8 +207,8 @@ def edge_variants_section(results):
                 for r, v in c["controllers"]["settings"].items() if r in ef["runners_run"]}
         if dirs and dirs != {"settings/tuned"}:
             cmd += f" --tuned {' '.join(sorted(dirs))}"
-        if c["controllers"]["servo"] != "module":
-            cmd += f" --servo {c['controllers']['servo']}"
+        cmd += (f" --servo {c['controllers']['servo']} --seeds {c['seeds']}"
+                f" --resamples {c['statistics']['resamples']}")
         out += [f"### {folder.name}", "", f"    {cmd} --out {rel}", ""]
         note = folder.parent / f"{folder.name}.note.md"
         if note.is_file():

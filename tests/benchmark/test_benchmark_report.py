@@ -73,7 +73,7 @@ def test_feasible_summary_without_per_seed_completion_says_so():
     assert br.carried_note(s) == ""
 
 
-def test_a_source_inside_the_working_folder_is_recorded_relative(tmp_path, monkeypatch):
+def test_a_source_is_recorded_as_named_and_resolved(tmp_path, monkeypatch):
     import json
     import benchmark_source as bs
     monkeypatch.setattr(bs, "validate", lambda s, f: None)
@@ -82,9 +82,21 @@ def test_a_source_inside_the_working_folder_is_recorded_relative(tmp_path, monke
     monkeypatch.chdir(tmp_path)
     s = bs.load("b")
     assert s["_shown"] == "b/summary.json" and s["_path"] == str(tmp_path / "b" / "summary.json")
-    monkeypatch.chdir(tmp_path / "b")
-    assert bs.load(str(tmp_path / "b"))["_shown"] == "summary.json"
-    other = tmp_path / "elsewhere"
-    other.mkdir()
-    monkeypatch.chdir(other)
-    assert bs.load(str(tmp_path / "b"))["_shown"] == str(tmp_path / "b" / "summary.json")
+    assert bs.load("b/summary.json")["_shown"] == "b/summary.json"
+    (tmp_path / "link").symlink_to(tmp_path / "b")
+    s = bs.load("link")
+    assert s["_shown"] == "link/summary.json" and s["_path"] == str(tmp_path / "b" / "summary.json")
+
+
+def test_the_servo_stability_figure_separates_the_known_unstable_arm():
+    # docs/plant.md, "Known problem": rand101_03 above explicit Euler's
+    # damping bound of 2, D below it.
+    import os
+    import subprocess
+    hmpc = os.environ.get("HMPC_CLI", str(ROOT / "build" / "apps" / "hmpc"))
+    p = subprocess.run([sys.executable, str(ROOT / "scripts/servo_stability.py"), "--hmpc", hmpc,
+                        str(ROOT / "results/benchmark/arms/rand101_03.yaml"),
+                        str(ROOT / "robots/D.yaml")], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    ev = {line.split()[0]: float(line.split()[1]) for line in p.stdout.splitlines()}
+    assert ev["rand101_03"] > 2.0 > ev["D"], ev

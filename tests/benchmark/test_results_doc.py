@@ -43,3 +43,15 @@ def test_the_doc_s_sources_are_tracked_by_git():
               "results/perf/round2_D.json", "results/perf/round2_D_planner_off.json"]:
         assert f in tracked, f"{f} is not committed"
     assert any(f.startswith("results/robots/") and f.endswith(".json") for f in tracked)
+
+
+def test_an_edges_folder_that_is_not_an_edges_run_is_named_not_shown(tmp_path):
+    import shutil
+    sys.path.insert(0, str(ROOT / "python"))
+    import results_doc
+    (tmp_path / "edges" / "plain").mkdir(parents=True)
+    shutil.copy(ROOT / "results/benchmark/summary.json", tmp_path / "edges/plain/summary.json")
+    text = "\n".join(results_doc.edge_variants_section(tmp_path))
+    assert "results/edges/plain/summary.json is not an `hmpc benchmark --edges` output" in text
+    assert "| hmpc |" not in text
+    assert results_doc.edge_variants_section(tmp_path / "nothing") == []
