@@ -1,3 +1,4 @@
+# settings/tuned/hmpc.yaml (header below) with orientation_tolerance added at the end.
 # hmpc tune: the tuned settings of 'hmpc' (docs/tuning.md).
 # Made by: hmpc tune --controller hmpc --cases results/tune/cases.yaml --plant mujoco --servo module --noise-q 1e-05 --noise-v 0.0001 --model-error 0.1 --run-seeds 1 2 --budget 64 --seed 1 --settings results/tune/hmpc/start.yaml
 # Objective 3203.72 (start 5196.74) over 118 cases, 65 candidates.
