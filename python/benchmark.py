@@ -823,10 +823,13 @@ def summarise(a, given_splits, splits, arms, tasks, cases, sources, edges, runs,
         arm_rec[name] = {"split": arm["split"], "kind": arm["kind"],
                          "file": arm["source"].get("file") if arm["kind"] == "file" else f"arms/{name}.yaml",
                          "dof": j["dof"], "reach_m": sig(j["reach_m"]),
-                         "home": [sig(x) for x in j["home"]],
+                         # Homes exact (repr): at the edge a run's completion can
+                         # turn on 1e-7 rad of its start (docs/benchmark.md).
+                         "home": [float(x) for x in j["home"]],
                          "file_sha256": bsource.file_sha256(arm["file"]),
                          "model": bsource.model_record(j),
-                         "seed_homes": {str(s): [sig(x) for x in h] for s, h in arm["homes"].items()},
+                         "seed_homes": {str(s): [float(x) for x in h]
+                                        for s, h in arm["homes"].items()},
                          **({"random": arm["source"]} if arm["kind"] == "random" else {})}
         if arm.get("reach"):
             arm_rec[name]["reach_out"] = reach_record(arm["reach"])

@@ -158,6 +158,13 @@ def test_a_tiny_benchmark_end_to_end(tiny):
                 assert sum(e["completed_by_seed"]) == e["completed"]
             assert sp["runners"]["oracle"]["runs"] == 1
     assert set(s["ahead"]) == {"training", "heldout"}
+    # The seeds' homes are recorded exactly (docs/benchmark.md, "Reproducing
+    # a case"): the rule's value, not a rounding of it.
+    sys.path.insert(0, str(ROOT / "python"))
+    import benchmark as bm
+    for name, arm in s["arms"].items():
+        for seed, home in arm["seed_homes"].items():
+            assert home == [float(x) for x in bm.perturbed_home(arm["model"], name, int(seed))]
     report = (out / "report.md").read_text()
     assert "Who is ahead" in report and "servo `module`" in report
     # Nothing left beside the output: no staging folder.
