@@ -63,12 +63,10 @@ import yaml  # noqa: E402
 
 import benchmark_source as bsource  # noqa: E402
 import benchmark_stats as stats  # noqa: E402
+from benchmark_report import (CONTROLLERS, ORACLE, REACH_OUT, ROLE_ORDER, RUNNERS,  # noqa: E402
+                              SPLIT_NAMES)
 from machine_info import git_commit, machine  # noqa: E402
 from staging import commit, remove_stale_staging, staging_prefix  # noqa: E402
-
-CONTROLLERS = ["hmpc", "mpc", "hqp"]
-ORACLE = "oracle"
-RUNNERS = CONTROLLERS + [ORACLE]
 
 # Per seed s = 1..N of a case (docs/benchmark.md, "Seeds"): measurement
 # noise of this standard deviation on q and qdot and every body's mass and
@@ -82,9 +80,7 @@ HOME_PERTURBATION = 0.1   # rad
 HOME_CLIP = 0.05          # of the joint's range
 
 # The splits (docs/benchmark.md, "Splits"). Defaults and tuning may look
-# at training only. "reach_out" is the task made per arm and home by
-# `hmpc robots --reach-out` (near a singular configuration).
-REACH_OUT = "reach_out"
+# at training only (REACH_OUT: the reach-out task of each arm and home).
 REAL_ARMS = ["ur3", "ur5", "ur10", "panda", "so100", "tiago_arm", "baxter_left", "kinova_j2s6s200"]
 SPLITS = {
     "training": {
@@ -107,7 +103,6 @@ QUICK_SPLITS = {
 }
 DEFAULT_SEEDS, QUICK_SEEDS = 5, 3
 MAX_SEEDS = 100
-SPLIT_NAMES = ("training", "heldout")
 
 # The figures of a run (summary.json): the high-priority error is the
 # position's (every benchmark task tracks [x, y, z] high, [rx, ry, rz] low).
@@ -181,7 +176,7 @@ def parse_args(argv):
             raise Usage("--out: give one with --edges (the default results/benchmark would "
                         "replace the benchmark with a re-run)")
         a.out = "results/benchmark"
-    carried = [r for r in RUNNERS if r not in a.runners]
+    a.carried = carried = [r for r in RUNNERS if r not in a.runners]
     if a.source and carried:
         if Path(a.out).resolve() == Path(a.source["_path"]).parent:
             raise Usage(f"--out: {a.out} is --edges' own folder, whose figures are carried over")
@@ -538,9 +533,10 @@ def prepare(a, pool, work, splits, given, log):
             name = j["robot"]
             if name in arms:
                 raise Usage(f"--splits: two arms are named '{name}' ({arms[name]['file']} and {f})")
+            task = reach / f"{j['file_stem']}.reach_out.yaml" if reach else None
             arms[name] = {"split": split, "file": Path(f), "kind": "random" if given_name else "file",
-                          "source": rec, "info": j,
-                          "reach": reach / f"{j['file_stem']}.reach_out.yaml" if reach else None}
+                          "source": rec, "info": j, "reach": task,
+                          "reach_record": reach_record(task) if task else None}
         # The seeds' robot files, and their reach-out tasks.
         seed_files = []
         for name, arm in arms.items():
@@ -607,11 +603,6 @@ def controller_args(a, arms, tasks, case, k, controller, seed):
     return args
 
 
-ROLE_ORDER = ["edge", "slower", "nominal"]
-ROLE_TITLES = {"edge": "at the edge speed", "slower": "one ladder step slower (edge / sqrt 2)",
-               "nominal": "as written (speed 1)"}
-
-
 def speed_roles(edge):
     """{ladder step k: [roles]} of a case, in ascending k: one step slower
     than the edge and the edge; without an edge, the task as written
@@ -628,10 +619,8 @@ def source_cases(a, splits, arms, cases):
     (benchmark_source.check_inputs). Without it: None."""
     if a.source is None:
         return None
-    for arm in arms.values():
-        arm["reach_record"] = reach_record(arm["reach"]) if arm.get("reach") else None
     try:
-        bsource.check_inputs(a.source, arms, task_files_of(splits), a.seeds)
+        bsource.check_inputs(a.source, arms, task_files_of(splits))
         return bsource.case_records(a.source, cases, speed_roles)
     except bsource.SourceError as e:
         raise Usage(f"--edges: {e}")
@@ -763,6 +752,9 @@ def summarise(a, given_splits, splits, arms, tasks, cases, sources, edges, runs,
     its edge and, per speed and runner, the seeds' figures and the medians
     with their intervals (a runner not run: --edges FROM's entry, marked
     `carried_over`); who is ahead per split."""
+    origin = None if a.source is None else {
+        "summary": a.source["_shown"], "summary_path": a.source["_path"],
+        "hmpc_commit": a.source["conditions"].get("hmpc_commit")}
     out_cases = []
     for i, c in enumerate(cases):
         e = edges[i]
@@ -774,10 +766,7 @@ def summarise(a, given_splits, splits, arms, tasks, cases, sources, edges, runs,
                     theirs = next(sp for sp in sources[i]["speeds"] if sp["k"] == k)
                     entry = copy.deepcopy(theirs["runners"][r])
                     # Where the figures were run (kept through a chain of --edges).
-                    entry.setdefault("carried_over", {
-                        "summary": a.source["_shown"],
-                        "summary_path": a.source["_path"],
-                        "hmpc_commit": a.source["conditions"].get("hmpc_commit")})
+                    entry.setdefault("carried_over", origin)
                     per[r] = entry
                     continue
                 seeds = [0] if r == ORACLE else list(range(1, a.seeds + 1))
@@ -832,18 +821,17 @@ def summarise(a, given_splits, splits, arms, tasks, cases, sources, edges, runs,
                                         for s, h in arm["homes"].items()},
                          **({"random": arm["source"]} if arm["kind"] == "random" else {})}
         if arm.get("reach"):
-            arm_rec[name]["reach_out"] = reach_record(arm["reach"])
-    carried = [r for r in RUNNERS if r not in a.runners]
+            arm_rec[name]["reach_out"] = arm["reach_record"]
     tuned = {}
     for c in CONTROLLERS:
-        if c in carried:
+        if c in a.carried:
             tuned[c] = a.source["conditions"]["controllers"]["settings"][c]
         else:
             tuned[c] = None if tuned_file(a, c) is None else f"{a.tuned}/{c}.yaml"
     label = "hmpc benchmark" + (" --quick" if a.quick else "")
     if a.source is not None:
         label = (f"{a.source['benchmark'].split(' --edges')[0]} --edges"
-                 + (f" --runners {','.join(a.runners)}" if carried else ""))
+                 + (f" --runners {','.join(a.runners)}" if a.carried else ""))
     usage = resource.getrusage(resource.RUSAGE_CHILDREN)
     return {
         "benchmark": label,
@@ -860,10 +848,7 @@ def summarise(a, given_splits, splits, arms, tasks, cases, sources, edges, runs,
                      "rule": "the largest ladder speed at which the oracle completes (bisection, "
                              "first probe at speed 1)"},
             "seeds": a.seeds,
-            **({"edges_from": {"summary": a.source["_shown"],
-                               "summary_path": a.source["_path"],
-                               "hmpc_commit": a.source["conditions"].get("hmpc_commit"),
-                               "runners_run": a.runners, "carried_over": carried}}
+            **({"edges_from": {**origin, "runners_run": a.runners, "carried_over": a.carried}}
                if a.source is not None else {}),
             "statistics": {"centre": "median over seeds",
                            "interval": f"percentile bootstrap {int(stats.CONFIDENCE * 100)} %",

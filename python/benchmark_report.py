@@ -7,10 +7,16 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+# The names summary.json uses (python/benchmark.py, benchmark_source.py and
+# results_doc.py take them from here).
 CONTROLLERS = ["hmpc", "mpc", "hqp"]
 ORACLE = "oracle"
 RUNNERS = CONTROLLERS + [ORACLE]
 ROLE_ORDER = ["edge", "slower", "nominal"]
+SPLIT_NAMES = ("training", "heldout")
+# The task made per arm and home by `hmpc robots --reach-out` (near a
+# singular configuration).
+REACH_OUT = "reach_out"
 ROLE_TITLES = {"edge": "at the edge speed", "slower": "one ladder step slower",
                "nominal": "as written (speed 1)"}
 SPLIT_TITLES = {"training": "Training split", "heldout": "Held-out split"}
@@ -184,8 +190,7 @@ def completion_summary(summary, split):
 def feasible_summary(summary, split):
     """Per speed role (edge, one step slower) and runner, on the cases whose
     oracle plan completes at that speed: the runs completed of those
-    attempted,
-    the range over seeds of the runs completed per seed, and the worst
+    attempted, the range over seeds of the runs completed per seed, and the worst
     error (the run maximum of the position error): the median over those
     cases of each case's median over seeds, and the largest run."""
     n = summary["conditions"]["seeds"]

@@ -14,12 +14,10 @@ import math
 from pathlib import Path
 
 import benchmark_stats as stats
-from benchmark_report import METRIC_TITLES, RUNNERS
+from benchmark_report import METRIC_TITLES, REACH_OUT, RUNNERS, SPLIT_NAMES
 
-SPLIT_NAMES = ("training", "heldout")
-REACH_OUT = "reach_out"
-# Relative tolerance of a number recorded with 6 significant digits
-# (benchmark.py's sig()) against this build's.
+# Relative tolerance of a recorded number against this build's: summaries
+# before exact homes rounded them to 6 significant digits.
 RECORD_RTOL = 1e-5
 
 
@@ -202,15 +200,12 @@ def _close(a, b):
     return a == b
 
 
-def check_inputs(s, arms, split_task_files, seeds):
+def check_inputs(s, arms, split_task_files):
     """This build's arms ({name: {file, info, homes, reach_record}}) and task
     files ({split: [path or None]}) against FROM: the same arms (robot file
     bytes, model, every seed's home, the reach-out task) and the same task
     file bytes."""
     f = s["_path"]
-    if seeds > s["conditions"]["seeds"]:
-        raise SourceError(f"{f}: has {s['conditions']['seeds']} seeds' homes, --seeds asks "
-                          f"for {seeds}")
     if set(arms) != set(s["arms"]):
         extra = sorted(set(arms) ^ set(s["arms"]))
         raise SourceError(f"{f}: arms: this build makes {len(arms)} arms from its splits, it "

@@ -6,7 +6,8 @@ servo's damping gains and h the servo tick. Explicit Euler's damping bound
 is 2; above it the servo's PD, applied explicitly, diverges.
 
 Usage: .venv/bin/python scripts/servo_stability.py [--hmpc build/apps/hmpc] ARM.yaml...
-Prints one line per arm: its name and the eigenvalue. The constants are
+Prints one line per arm: its name and the eigenvalue; an arm that cannot be
+read is exit 2 with one line naming it. The constants are
 ServoSettings' defaults (include/hmpc/sim/plant.hpp)."""
 import argparse
 import subprocess
@@ -43,7 +44,17 @@ def main(argv):
     ap.add_argument("arms", nargs="+")
     a = ap.parse_args(argv)
     for arm in a.arms:
-        print(f"{Path(arm).stem:20s} {eigenvalue(a.hmpc, arm):.2f}")
+        try:
+            value = eigenvalue(a.hmpc, arm)
+        except subprocess.CalledProcessError as e:
+            lines = (e.stderr or "").strip().splitlines()
+            print(f"servo_stability: {arm}: hmpc urdf failed: {lines[-1] if lines else e}",
+                  file=sys.stderr)
+            return 2
+        except (OSError, ValueError, KeyError, TypeError, yaml.YAMLError) as e:
+            print(f"servo_stability: {arm}: {type(e).__name__}: {e}", file=sys.stderr)
+            return 2
+        print(f"{Path(arm).stem:20s} {value:.2f}")
     return 0
 
 

@@ -100,3 +100,15 @@ def test_the_servo_stability_figure_separates_the_known_unstable_arm():
     assert p.returncode == 0, p.stderr
     ev = {line.split()[0]: float(line.split()[1]) for line in p.stdout.splitlines()}
     assert ev["rand101_03"] > 2.0 > ev["D"], ev
+
+
+def test_the_servo_stability_script_refuses_an_unreadable_arm_in_one_line(tmp_path):
+    import os
+    import subprocess
+    hmpc = os.environ.get("HMPC_CLI", str(ROOT / "build" / "apps" / "hmpc"))
+    bad = tmp_path / "bad 'arm.yaml"
+    bad.write_text("home: [0\n")
+    p = subprocess.run([sys.executable, str(ROOT / "scripts/servo_stability.py"), "--hmpc", hmpc,
+                        str(bad)], capture_output=True, text=True, timeout=60)
+    assert p.returncode == 2 and p.stdout == ""
+    assert len(p.stderr.strip().splitlines()) == 1 and str(bad) in p.stderr
