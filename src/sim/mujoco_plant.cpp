@@ -222,6 +222,11 @@ struct MujocoPlant::Impl {
   double dt = 0, h = 0, t = 0;
   Vector q, v, mq, mv, pending, applied, qr, vr;  // true, measured, delay, reference
   Vector qs, vs, tau, limit, kp, kd;              // per-tick scratch, gains
+  // Ideal profile: the gains' inertia, refreshed every period at the
+  // reference (effective_inertia()): M + armature, its Cholesky factor, the
+  // inverse, sized at setup.
+  Matrix inertia_m, inertia_inv;
+  Eigen::LLT<Matrix> inertia_llt;
   // Module profile: the encoder's position and the estimated velocity (the
   // servo's, refreshed each tick), the last tick's encoder position, and the
   // bus: references (position, velocity, feed-forward) due over the last n
@@ -439,24 +444,51 @@ struct MujocoPlant::Impl {
         robot_fail(model, "limits.effort",
                    "joint '" + model.joint_names()[static_cast<std::size_t>(j)] +
                        "' has no positive effort limit in the URDF; give limits.effort");
-    // Gains from the diagonal of the joint-space inertia at home.
+    // The module's gains from the diagonal of the nominal inertia at home;
+    // the ideal servo's from the effective inertia, at home here (kp(),
+    // kd() before the first period and the stated bounds), at the reference
+    // every period after.
     const Matrix& M = mass_matrix(model, dyn, model.home());
-    kp.resize(nv), kd.resize(nv);
+    kp.setZero(nv), kd.setZero(nv);
     if (module) {
       module_gains(model, M);
       return;
     }
-    const double w = servo.bandwidth, z = servo.damping_ratio;
+    inertia_m.resize(nv, nv), inertia_inv.resize(nv, nv);
+    inertia_llt = Eigen::LLT<Matrix>(nv);
+    effective_inertia(model.home());
+    const double w = servo.bandwidth;
     for (int j = 0; j < nv; ++j) {
-      const double inertia = M(j, j) + servo.armature;
-      kp[j] = inertia * w * w;
-      kd[j] = 2.0 * z * inertia * w;
+      const double inertia = 1.0 / inertia_inv(j, j);
       const double d_unforeseen =
           servo.joint_friction +
           (servo.friction_compensation ? 0.0 : servo.joint_damping * model.limits().v_max[j]);
       const double wt = w * dt, decay = std::exp(-wt);
       stated_v = std::max(stated_v, d_unforeseen / inertia * dt * decay);
       stated_q = std::max(stated_q, d_unforeseen / (inertia * w * w) * (1.0 - (1.0 + wt) * decay));
+    }
+  }
+
+  /// The ideal servo's gains at configuration q (size nv, rad): Kp_j = I_j
+  /// w^2, Kd_j = 2 zeta I_j w with I_j = 1 / ((M(q) + armature)^-1)_jj, the
+  /// inertia joint j moves with when the others are free (M the nominal
+  /// model's). Why not M_jj: h M^-1 Kd then has eigenvalues in (0, 2 zeta w
+  /// h nv] whatever the arm (its similar form has a unit diagonal), inside
+  /// explicit Euler's bound of 2; on M_jj they can exceed it. Into
+  /// inertia_inv, kp and kd; no allocation. A reference at which M + armature
+  /// is not positive definite (not finite) keeps the gains as they were.
+  void effective_inertia(const Eigen::Ref<const Vector>& at) noexcept {
+    inertia_m = mass_matrix(nominal, dyn, at);
+    inertia_m.diagonal().array() += servo.armature;
+    inertia_llt.compute(inertia_m);
+    if (inertia_llt.info() != Eigen::Success) return;
+    inertia_inv.setIdentity();
+    inertia_llt.solveInPlace(inertia_inv);
+    const double w = servo.bandwidth, z = servo.damping_ratio;
+    for (int j = 0; j < nv; ++j) {
+      const double inertia = 1.0 / inertia_inv(j, j);
+      kp[j] = inertia * w * w;
+      kd[j] = 2.0 * z * inertia * w;
     }
   }
 
@@ -519,6 +551,7 @@ struct MujocoPlant::Impl {
     }
     mj_forward(m.get(), d.get());
     q = q0, v = v0, qr = q0, vr = v0;
+    if (!module) effective_inertia(qr);  // kp(), kd() at q0 until the first period
     pending.setZero(), applied.setZero(), tau.setZero();
     t = 0, ratio = 0, demanded = 0, clamps = 0, saturated = 0;
     rng.seed(options.seed);
@@ -614,6 +647,7 @@ struct MujocoPlant::Impl {
 
   /// The ideal servo over one period: it reads the true state.
   void ideal_ticks(bool& clamped) noexcept {
+    effective_inertia(qr);
     for (int k = 0; k < ticks; ++k) {
       const double s = k * h;
       qs = qr + s * vr + (0.5 * s * s) * applied;

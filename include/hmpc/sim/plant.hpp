@@ -178,9 +178,10 @@ struct PhysicsBounds {
 /// "The module servo", has both with the source of every parameter.
 enum class ServoProfile {
   /// An ideal servo (the default): it reads the true joint state, its PD
-  /// gains are a bandwidth on each joint's inertia, its feed-forward has the
-  /// rotor inertia and (friction_compensation) the friction of the physics,
-  /// the controller gets the true state (plus noise).
+  /// gains are a bandwidth on each joint's effective inertia at the
+  /// reference, its feed-forward has the rotor inertia and
+  /// (friction_compensation) the friction of the physics, the controller gets
+  /// the true state (plus noise).
   Ideal,
   /// A position-controlled modular joint as the hardware is: the module's
   /// own position-loop gains, a feed-forward from the controller's nominal
@@ -222,11 +223,13 @@ struct ModuleServoSettings {
 
 /// The joint layer and the physics of MujocoPlant. The ideal profile's
 /// gains are a bandwidth: joint j's PD is Kp_j = I_j w^2, Kd_j = 2 zeta I_j w
-/// with I_j = M_jj(home) + armature, the diagonal of the controller's
-/// joint-space inertia matrix at home plus the drive's rotor inertia, so
-/// that every joint of every arm has about the same error dynamics e'' + 2
-/// zeta w e' + w^2 e = 0. The module profile's are the module's
-/// (ModuleServoSettings). docs/plant.md has the values and why.
+/// with I_j = 1 / ((M(q_r) + armature I)^-1)_jj, the effective inertia of
+/// joint j in the controller's joint-space inertia matrix plus the drive's
+/// rotor inertia, at the period's reference configuration q_r (refreshed
+/// every period), so that the closed loop's modes have error dynamics e'' +
+/// 2 zeta w e' + w^2 e = 0 on average over the modes, whatever the arm, and
+/// the 1 kHz servo stays stable. The module profile's are the module's
+/// (ModuleServoSettings), fixed. docs/plant.md has the values and why.
 struct ServoSettings {
   ServoProfile profile = ServoProfile::Ideal;
   double rate = 1000.0;  ///< servo rate = physics rate, Hz, in [100, 20000]; dt * rate integer
@@ -306,7 +309,7 @@ class MujocoPlant final : public Plant {
   /// From the servo's response to the torque it cannot foresee: a step of
   /// d = joint_friction (the dry friction at a velocity reversal, which the
   /// smooth compensation misses; plus joint_damping * v_max without
-  /// friction_compensation) on the joint of least inertia I = Kp / w^2,
+  /// friction_compensation) on the joint of least inertia I = Kp / w^2 at home,
   /// critically damped: after one period dt,
   ///   velocity error (d / I) dt exp(-w dt),
   ///   position error d / (I w^2) (1 - (1 + w dt) exp(-w dt)).
@@ -319,8 +322,11 @@ class MujocoPlant final : public Plant {
   const PlantOptions& options() const noexcept override;
 
   const ServoSettings& servo() const noexcept;
-  const Vector& kp() const noexcept;  ///< N m / rad, size nv
-  const Vector& kd() const noexcept;  ///< N m s / rad, size nv
+  /// The servo's gains, size nv: N m / rad and N m s / rad. Ideal profile:
+  /// those of the last period (at its reference), before the first at the
+  /// reset's q0 (home after construction).
+  const Vector& kp() const noexcept;
+  const Vector& kd() const noexcept;
   /// Module profile: one encoder count, rad (0 on the ideal profile).
   double encoder_resolution() const noexcept;
   /// The servo reference at the end of the last period (rad, rad/s).

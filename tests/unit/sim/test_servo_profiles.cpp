@@ -1,18 +1,21 @@
 // The MuJoCo plant's two joint servos (plant.hpp, docs/plant.md): the ideal
-// one is the base build's, bit for bit; the module one has the module's
-// gains and effort, measures through its encoder and estimates the
-// velocity, feeds forward the controller's nominal model, delays by its bus
-// ticks, clamps at the effort limits, does not allocate, refuses bad
-// settings naming the field.
+// one gives its golden state bit for bit and stays stable on random arms;
+// the module one has the module's gains and effort, measures through its
+// encoder and estimates the velocity, feeds forward the controller's nominal
+// model, delays by its bus ticks, clamps at the effort limits, does not
+// allocate, refuses bad settings naming the field.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <cstdio>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
 #include "hmpc/io/robot_file.hpp"
 #include "hmpc/robot/dynamics.hpp"
+#include "hmpc/robot/random_arm.hpp"
 #include "hmpc/robot/robot_model.hpp"
 #include "hmpc/sim/plant.hpp"
 #include "support/counting_new.hpp"
@@ -39,39 +42,47 @@ void drive(Plant& p, int periods) {
   }
 }
 
+// On a mismatch one failure, with every value got in hexfloat (the golden
+// to paste when a change of the servo is meant).
 void expect_bits(const Vector& got, const std::vector<double>& want, const char* what) {
   ASSERT_EQ(got.size(), static_cast<Eigen::Index>(want.size())) << what;
-  for (Eigen::Index j = 0; j < got.size(); ++j)
-    EXPECT_EQ(got[j], want[static_cast<std::size_t>(j)]) << what << " " << j;
+  std::ostringstream all;
+  all << std::hexfloat;
+  bool same = true;
+  for (Eigen::Index j = 0; j < got.size(); ++j) {
+    all << (j ? ", " : "") << got[j];
+    same = same && got[j] == want[static_cast<std::size_t>(j)];
+  }
+  EXPECT_TRUE(same) << what << ": got {" << all.str() << "}";
 }
 
 }  // namespace
 
-// The state after 150 periods of the golden command, as the ideal servo of
-// the tree before the module servo (and the robot layer's dynamics API)
-// made it: every bit. On D nominal, and on the Panda with every
-// disturbance.
-TEST(IdealServo, IsTheServoOfBeforeBitForBit) {
+// The state after 150 periods of the golden command, as the ideal servo
+// with gains on the effective inertia at the reference made it: every bit,
+// so that no change of the plant's arithmetic passes unseen. On D nominal,
+// and on the Panda with every disturbance.
+TEST(IdealServo, GivesTheGoldenStateBitForBit) {
   {
     const RobotModel model = load_robot("robots/D.yaml");
     MujocoPlant p(model, 0.01);
     drive(p, 150);
     expect_bits(p.q(),
-                {0x1.31a548ea3285dp-1, 0x1.771d62af19c3dp-3, 0x1.139a35151303ep-7,
-                 0x1.4cff254eabbcfp+0, -0x1.2a898c666c89dp-1, 0x1.281a7cb5a984cp+1},
+                {0x1.31a517d0c0626p-1, 0x1.771f53bc7fccfp-3, 0x1.13ad425820c0fp-7,
+                 0x1.4cfee117d4c3cp+0, -0x1.2a89c842a537p-1, 0x1.281a7dba8718bp+1},
                 "D q");
     expect_bits(p.v(),
-                {0x1.5d3939fc85571p-4, 0x1.15e15ad2f3abap-2, -0x1.351efcbd421abp-1,
-                 0x1.c3b0b4145beedp-1, -0x1.14f4242647c39p+0, 0x1.2f53348f48462p+0},
+                {0x1.5d4f9ebd6b481p-4, 0x1.15debcb788212p-2, -0x1.351e36240848cp-1,
+                 0x1.c3b2317d08be5p-1, -0x1.14f45d3bacca8p+0, 0x1.2f531038e24abp+0},
                 "D v");
     expect_bits(p.torque(),
-                {-0x1.806fa72a9ab74p+0, 0x1.0d8cfd576c645p+4, -0x1.2e11d3e4adab4p+2,
-                 -0x1.7d584e929441ep+4, -0x1.03488e49ea4ddp+2, 0x1.74ceeabade520p-5},
+                {-0x1.805c180f532e2p+0, 0x1.0d62e7c85d752p+4, -0x1.2e3cc84398f5ap+2,
+                 -0x1.7d4723b21a3a7p+4, -0x1.033b8e7bd8594p+2, 0x1.74b29f7a7994p-5},
                 "D torque");
     EXPECT_EQ(p.measured_q(), p.q());
     EXPECT_EQ(p.measured_v(), p.v());
-    EXPECT_EQ(p.stated_position_error(), 0x1.34d21117067e0p-13);
-    EXPECT_EQ(p.stated_velocity_error(), 0x1.9591498eedf77p-6);
+    expect_bits(Eigen::Vector2d(p.stated_position_error(), p.stated_velocity_error()),
+                {0x1.38603575f86bbp-13, 0x1.9a3c8ec3ecb05p-6}, "D stated");
   }
   {
     const RobotModel model = load_robot("robots/panda.yaml");
@@ -86,33 +97,90 @@ TEST(IdealServo, IsTheServoOfBeforeBitForBit) {
     drive(p, 150);
     expect_bits(
         p.q(),
-        {0x1.313b9ab8ab4d4p-1, -0x1.1aac6b9a252f4p+0, 0x1.debcb301a49f2p-7, -0x1.086b1bb3166cep+1,
-         -0x1.24e0aa1d04f05p-1, 0x1.2f515bf51afa4p+1, -0x1.64854fc45500cp-3},
+        {0x1.313e60a1ca43p-1, -0x1.1aa6031ee816dp+0, 0x1.dd2b3cfb0b604p-7, -0x1.0894f7a034028p+1,
+         -0x1.24db5b3312d4bp-1, 0x1.2f3dc19720d4ap+1, -0x1.648565e28f9b2p-3},
         "panda q");
     expect_bits(
         p.v(),
-        {0x1.8ce8655a38e37p-4, 0x1.08cfdaadb44f8p-2, -0x1.3030cf1552cfap-1, 0x1.c0171c531ff01p-1,
-         -0x1.14135757d5d34p+0, 0x1.2fd22b3a06d48p+0, -0x1.2ed3dce0ec7bep+0},
+        {0x1.8ce846193ce2fp-4, 0x1.087b24edd523bp-2, -0x1.30158ae9181fap-1, 0x1.c035c177b5ebcp-1,
+         -0x1.142a5b9ec9a61p+0, 0x1.3008301852ccdp+0, -0x1.2ed3e3736bc56p+0},
         "panda v");
     expect_bits(
         p.measured_q(),
-        {0x1.313f1e755c0efp-1, -0x1.1aa8a5f9d420cp+0, 0x1.e3612546edbbcp-7, -0x1.086eba922dd53p+1,
-         -0x1.24e20920f2e65p-1, 0x1.2f4ada7de5982p+1, -0x1.64ce1b6e40b89p-3},
+        {0x1.3141e45e7b04bp-1, -0x1.1aa23d7e97085p+0, 0x1.e1cfaf40547cep-7, -0x1.0898967f4b6adp+1,
+         -0x1.24dcba3700cabp-1, 0x1.2f37401feb728p+1, -0x1.64ce318c7b52fp-3},
         "panda measured q");
     expect_bits(
         p.measured_v(),
-        {0x1.887ff2059ece6p-4, 0x1.08cab336d7a78p-2, -0x1.2fd698bb640c8p-1, 0x1.c03a4d1299c68p-1,
-         -0x1.141b93a7b459fp+0, 0x1.2ff5a863c1616p+0, -0x1.2e9357a4b29bcp+0},
+        {0x1.887fd2c4a2cdep-4, 0x1.0875fd76f87bbp-2, -0x1.2fbb548f295c8p-1, 0x1.c058f2372fc23p-1,
+         -0x1.143297eea82ccp+0, 0x1.302bad420d59bp+0, -0x1.2e935e3731e54p+0},
         "panda measured v");
     expect_bits(
         p.torque(),
-        {-0x1.8259895b0786ap-2, 0x1.79c064267c7fdp+3, -0x1.23202314155dep+2, 0x1.405648940bd54p+4,
-         -0x1.05160dd3164e3p-1, 0x1.c4d388d673ba0p+1, -0x1.1313424de5b73p+0},
+        {-0x1.84812481b1e9ap-2, 0x1.787d5949513fep+3, -0x1.22b7aa7d1a124p+2, 0x1.4105412dcb2aep+4,
+         -0x1.0588ad5e97346p-1, 0x1.c5b0f6beb7545p+1, -0x1.1310c9c3d7e7ep+0},
         "panda torque");
     EXPECT_EQ(p.clamp_count(), 0);
-    EXPECT_EQ(p.stated_position_error(), 0x1.62a3729dbe9d0p-13);
-    EXPECT_EQ(p.stated_velocity_error(), 0x1.d1bd3c3e832b7p-6);
+    expect_bits(Eigen::Vector2d(p.stated_position_error(), p.stated_velocity_error()),
+                {0x1.62f341f7f1371p-13, 0x1.d2260c4ea30d3p-6}, "panda stated");
   }
+}
+
+namespace {
+
+// Largest eigenvalue modulus of h (M(q) + armature)^-1 diag(kd): the
+// servo's damping as explicit Euler sees it, stable below 2.
+double damping_eigenvalue(const RobotModel& model, DynamicsData& dyn, const Vector& q,
+                          const Vector& kd, const ServoSettings& servo) {
+  Matrix M = mass_matrix(model, dyn, q);
+  M.diagonal().array() += servo.armature;
+  const Matrix A = M.llt().solve(Matrix(kd.asDiagonal())) / servo.rate;
+  return A.eigenvalues().cwiseAbs().maxCoeff();
+}
+
+}  // namespace
+
+// Random arms (seed 7, random limits, as hmpc sweep draws them), driven by
+// the golden command from home: at every period the ideal servo's damping
+// eigenvalue stays within its bound 2 zeta w h nv (< 2), the physics never
+// diverges nor clamps, and the joints follow the reference. The set holds
+// arms on which gains on the diagonal inertia M_jj(home) + armature have
+// an eigenvalue above 2 at home (they diverged there).
+TEST(IdealServo, IsStableOnRandomArmsWhereGainsOnTheDiagonalInertiaWereNot) {
+  RandomArmOptions ro;
+  ro.random_limits = true;
+  const ServoSettings servo;
+  int unstable_on_the_diagonal = 0;
+  for (std::uint64_t i = 0; i < 16; ++i) {
+    const RandomArm arm = make_random_arm(7, i, ro, "arm_" + std::to_string(i));
+    const RobotModel& model = arm.model;
+    const int nv = model.nv();
+    DynamicsData dyn(model);
+    {
+      const Matrix& M = mass_matrix(model, dyn, model.home());
+      const Vector diagonal = 2.0 * servo.damping_ratio * servo.bandwidth *
+                              (M.diagonal().array() + servo.armature).matrix();
+      unstable_on_the_diagonal +=
+          damping_eigenvalue(model, dyn, model.home(), diagonal, servo) > 2.0;
+    }
+    const double bound = 2.0 * servo.damping_ratio * servo.bandwidth / servo.rate * nv;
+    MujocoPlant p(model, 0.01);
+    Vector a(nv);
+    double worst = 0, error = 0;
+    for (int k = 0; k < 150; ++k) {
+      const Vector at = p.reference_q();
+      const double t = (k + 0.5) * 0.01;
+      for (int j = 0; j < nv; ++j)
+        a[j] = (j % 2 == 0 ? 1 : -1) * 0.3 * 4.0 * std::cos(2.0 * t + 0.3 * j);
+      ASSERT_NE(p.step(a), PlantStatus::Diverged) << model.name() << " period " << k;
+      worst = std::max(worst, damping_eigenvalue(model, dyn, at, p.kd(), servo));
+      error = std::max(error, (p.q() - p.reference_q()).cwiseAbs().maxCoeff());
+    }
+    EXPECT_LE(worst, bound + 1e-9) << model.name();
+    EXPECT_EQ(p.clamp_count(), 0) << model.name();
+    EXPECT_LT(error, 1e-3) << model.name() << ": rad from the reference";
+  }
+  EXPECT_GT(unstable_on_the_diagonal, 0);
 }
 
 TEST(ServoProfile, NamesRoundTripAndUnknownOnesAreRefused) {
