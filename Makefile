@@ -10,7 +10,7 @@ CMAKE_ARGS ?=
 # from the cache.
 LAUNCHER   = $(if $(shell command -v ccache),-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
 
-.PHONY: all setup configure build test demo benchmark results-doc bench san-configure sanitize fuzz format clean python tune
+.PHONY: all setup configure build test demo benchmark results-doc servo-table bench san-configure sanitize fuzz format clean python tune
 
 all: build
 
@@ -66,6 +66,16 @@ benchmark: build
 # they are what the files give.
 results-doc:
 	.venv/bin/python python/results_doc.py
+
+# The measured table of docs/plant.md: A-E and the Panda, every controller,
+# on the MuJoCo plant with each servo, default settings (untuned), into
+# results/servo/SERVO/summary.json; make results-doc puts it in the doc.
+SERVO_ROBOTS := $(foreach r,A B C D E panda,robots/$(r).yaml)
+servo-table: build
+	@set -e; for s in ideal module; do \
+	  $(BUILD)/apps/hmpc compare --robots $(SERVO_ROBOTS) --plant mujoco --servo $$s --tuned none \
+	    --no-report --out results/servo/$$s; \
+	done
 
 # The shipped tuned settings (settings/tuned/, docs/tuning.md): every
 # controller through the same procedure on the benchmark's training split

@@ -5,7 +5,7 @@ and every table is headed by the conditions it was measured under (plant,
 servo, settings, seeds, machine).
 
 Usage: results_doc.py [--results DIR] [--results-md FILE] [--benchmark-md FILE] [--tuning-md FILE]
-                      [--performance-md FILE]
+                      [--performance-md FILE] [--plant-md FILE]
   --results       the results folder (default results/): robots/*.json and
                   machine.json, compare/summary.json (make demo),
                   benchmark_quick/summary.json (make demo) and
@@ -16,6 +16,8 @@ Usage: results_doc.py [--results DIR] [--results-md FILE] [--benchmark-md FILE] 
   --tuning-md     the same for docs/tuning.md, from tune/*/tune.json (make tune)
   --performance-md  the same for docs/performance.md, from perf/*.json
                   (python/perf_pairs.py)
+  --plant-md      the same for docs/plant.md, from servo/{ideal,module}/summary.json
+                  (make servo-table)
 The output depends on the files only (no clock, no machine lookup), so the
 committed result files regenerate the committed docs byte for byte
 (tests/benchmark/test_results_doc.py).
@@ -320,6 +322,47 @@ def performance_md_generated(results):
     return "\n".join(out + [END])
 
 
+def plant_md_generated(results):
+    """The measured part of docs/plant.md: the two servos side by side, from
+    results/servo/{ideal,module}/summary.json (`hmpc compare --plant mujoco
+    --servo S --tuned none`, make servo-table): per robot and controller the
+    true end effector's position error on each servo, the module servo's
+    torque and what it broke."""
+    out = [BEGIN, ""]
+    s = {k: load(Path(results) / "servo" / k / "summary.json") for k in ("ideal", "module")}
+    if not (s["ideal"] and s["module"]):
+        return "\n".join(out + ["Not measured yet: make servo-table writes results/servo/.", "", END])
+    ideal = {(r["robot"], r["controller"]): r["summary"] for r in s["ideal"]["runs"]}
+    task = s["module"]["task"]
+    out += [f"*Conditions.* `hmpc compare --robots ROBOTS --plant mujoco --servo S --tuned none "
+            f"--no-report --out results/servo/S` for S = ideal and module (make servo-table): task "
+            f"{task}, MuJoCo plant, default settings, nominal physics, no noise, delay, model error "
+            "or payload beyond the servo's own; one run per robot, controller and servo (the loop "
+            "is deterministic). Position error of the true end effector, um.", ""]
+
+    def um(x):
+        return br.g3(x * 1e6)
+
+    rows = []
+    for r in s["module"]["runs"]:
+        m, i = r["summary"], ideal.get((r["robot"], r["controller"]))
+        pm = m["position_error_m"]["norm"]
+        pi = i["position_error_m"]["norm"] if i else None
+        v = m["joint_limit_violations"]
+        rows.append([r["robot"], r["controller"],
+                     um(pi["median"]) if pi else "-", um(pi["max"]) if pi else "-",
+                     "yes" if i and i["completed"] else "no",
+                     f"**{um(pm['median'])}**", um(pm["p95"]), um(pm["max"]),
+                     br.g3(m["torque"]["max_ratio"]), m["torque"]["clamps"],
+                     v["position"] + v["velocity"] + v["acceleration"], m["fallbacks"],
+                     "yes" if m["completed"] else "no"])
+    out += [br.table(["robot", "controller", "ideal: median", "ideal: max", "ideal: completed",
+                      "**module: median**", "module: p95", "module: max",
+                      "module: max abs(tau)/limit", "clamps", "violations", "fallbacks",
+                      "module: completed"], rows), ""]
+    return "\n".join(out + [END])
+
+
 def replace_generated(text, block):
     if BEGIN not in text or END not in text:
         raise SystemExit(f"results_doc: the markers are missing:\n{BEGIN}\n{END}")
@@ -335,6 +378,7 @@ def main(argv):
     ap.add_argument("--benchmark-md", default=str(ROOT / "docs" / "benchmark.md"))
     ap.add_argument("--tuning-md", default=str(ROOT / "docs" / "tuning.md"))
     ap.add_argument("--performance-md", default=str(ROOT / "docs" / "performance.md"))
+    ap.add_argument("--plant-md", default=str(ROOT / "docs" / "plant.md"))
     a = ap.parse_args(argv)
     Path(a.results_md).write_text(results_md(a.results))
     bm = Path(a.benchmark_md)
@@ -343,8 +387,10 @@ def main(argv):
     tm.write_text(replace_generated(tm.read_text(), tuning_md_generated(a.results)))
     pm = Path(a.performance_md)
     pm.write_text(replace_generated(pm.read_text(), performance_md_generated(a.results)))
+    pl = Path(a.plant_md)
+    pl.write_text(replace_generated(pl.read_text(), plant_md_generated(a.results)))
     print(f"results_doc: wrote {a.results_md} and the generated parts of {a.benchmark_md}, "
-          f"{a.tuning_md} and {a.performance_md}")
+          f"{a.tuning_md}, {a.performance_md} and {a.plant_md}")
     return 0
 
 

@@ -1,14 +1,23 @@
-"""The ideal servo's discrete stability at an arm's home (docs/plant.md,
-"Known problem"): the largest eigenvalue modulus of h M^-1 Kd, with M the
-joint-space inertia at the home (Pinocchio's CRBA of `hmpc urdf ARM`) plus
-the rotor inertia, Kd_j = 2 zeta (M_jj + rotor inertia) w the ideal
-servo's damping gains and h the servo tick. Explicit Euler's damping bound
+"""The ideal servo's discrete stability on an arm (docs/plant.md, "The joint
+layer"): the largest eigenvalue modulus of h (M + armature I)^-1 Kd, with M
+the joint-space inertia (Pinocchio's CRBA of `hmpc urdf ARM`) and h the
+servo tick, at the arm's home and the largest over seeded random
+configurations inside its position limits. Explicit Euler's damping bound
 is 2; above it the servo's PD, applied explicitly, diverges.
 
-Usage: .venv/bin/python scripts/servo_stability.py [--hmpc build/apps/hmpc] ARM.yaml...
-Prints one line per arm: its name and the eigenvalue; an arm that cannot be
-read is exit 2 with one line naming it. The constants are
-ServoSettings' defaults (include/hmpc/sim/plant.hpp)."""
+Two gain rules, Kd_j = 2 zeta I_j w:
+  servo     I_j = 1 / ((M(q) + armature I)^-1)_jj at the configuration q
+            (the ideal servo's, refreshed every period; bounded by
+            2 zeta w h nv);
+  diagonal  I_j = M_jj(home) + armature (a rule dropped for this:
+            docs/decisions.md, "The ideal servo's gains on M_jj").
+
+Usage: .venv/bin/python scripts/servo_stability.py [--hmpc build/apps/hmpc]
+       [--samples 100] ARM.yaml...
+Prints one line per arm: its name, then servo at home, servo worst,
+diagonal at home, diagonal worst. An arm that cannot be read is exit 2 with
+one line naming it. The constants are ServoSettings' defaults
+(include/hmpc/sim/plant.hpp)."""
 import argparse
 import subprocess
 import sys
@@ -25,27 +34,52 @@ ARMATURE = 0.1          # kg m^2, ServoSettings::armature
 TICK = 1e-3             # s, the 1 kHz servo rate
 
 
-def eigenvalue(hmpc, arm):
+def eigenvalues(hmpc, arm, samples):
     urdf = subprocess.run([hmpc, "urdf", str(arm)], capture_output=True, text=True, check=True).stdout
     with tempfile.NamedTemporaryFile("w", suffix=".urdf") as f:
         f.write(urdf)
         f.flush()
         model = pin.buildModelFromUrdf(f.name)
+    data = model.createData()
     home = np.asarray(yaml.safe_load(Path(arm).read_text())["home"], dtype=float)
-    M = pin.crba(model, model.createData(), home)
-    M = np.triu(M) + np.triu(M, 1).T + ARMATURE * np.eye(home.size)
-    kd = np.diag(2.0 * DAMPING_RATIO * np.diag(M) * BANDWIDTH)
-    return float(np.max(np.abs(np.linalg.eigvals(TICK * np.linalg.solve(M, kd)))))
+    if home.size != model.nq:
+        raise ValueError(f"home has {home.size} values, the URDF {model.nq} joints "
+                         "(an arm with joints off its chain, as a gripper's, is not supported)")
+
+    def inertia(q):
+        M = pin.crba(model, data, q)
+        return np.triu(M) + np.triu(M, 1).T + ARMATURE * np.eye(q.size)
+
+    def damping(M, i):
+        kd = np.diag(2.0 * DAMPING_RATIO * BANDWIDTH * i)
+        return float(np.max(np.abs(np.linalg.eigvals(TICK * np.linalg.solve(M, kd)))))
+
+    lo = np.where(np.isfinite(model.lowerPositionLimit), model.lowerPositionLimit, -np.pi)
+    hi = np.where(np.isfinite(model.upperPositionLimit), model.upperPositionLimit, np.pi)
+    lo, hi = np.maximum(lo, -np.pi), np.minimum(hi, np.pi)
+    rng = np.random.default_rng(0)
+    M0 = inertia(home)
+    diagonal = np.diag(M0)
+    servo, diag = [], []
+    for k in range(samples + 1):
+        M = M0 if k == 0 else inertia(rng.uniform(lo, hi))
+        servo.append(damping(M, 1.0 / np.diag(np.linalg.inv(M))))
+        diag.append(damping(M, diagonal))
+    return servo[0], max(servo), diag[0], max(diag)
 
 
 def main(argv):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--hmpc", default="build/apps/hmpc")
+    ap.add_argument("--samples", type=int, default=100,
+                    help="random configurations inside the limits (seed 0), besides home")
     ap.add_argument("arms", nargs="+")
     a = ap.parse_args(argv)
+    if a.samples < 0:
+        ap.error("--samples must be >= 0")
     for arm in a.arms:
         try:
-            value = eigenvalue(a.hmpc, arm)
+            values = eigenvalues(a.hmpc, arm, a.samples)
         except subprocess.CalledProcessError as e:
             lines = (e.stderr or "").strip().splitlines()
             print(f"servo_stability: {arm}: hmpc urdf failed: {lines[-1] if lines else e}",
@@ -54,7 +88,7 @@ def main(argv):
         except (OSError, ValueError, KeyError, TypeError, yaml.YAMLError) as e:
             print(f"servo_stability: {arm}: {type(e).__name__}: {e}", file=sys.stderr)
             return 2
-        print(f"{Path(arm).stem:20s} {value:.2f}")
+        print(f"{Path(arm).stem:20s} " + " ".join(f"{v:.2f}" for v in values))
     return 0
 
 

@@ -88,18 +88,23 @@ def test_a_source_is_recorded_as_named_and_resolved(tmp_path, monkeypatch):
     assert s["_shown"] == "link/summary.json" and s["_path"] == str(tmp_path / "b" / "summary.json")
 
 
-def test_the_servo_stability_figure_separates_the_known_unstable_arm():
-    # docs/plant.md, "Known problem": rand101_03 above explicit Euler's
-    # damping bound of 2, D below it.
+def test_the_servo_stability_figure_separates_the_gain_rules():
+    # docs/plant.md, "The joint layer": on rand101_03 the ideal servo's gains
+    # (effective inertia) keep the damping eigenvalue below explicit Euler's
+    # bound of 2 at home and over the sampled configurations, the dropped
+    # rule on M_jj(home) does not; on D both do. The servo's rule stays
+    # within its bound 2 zeta w h nv = 0.6 on 6 joints.
     import os
     import subprocess
     hmpc = os.environ.get("HMPC_CLI", str(ROOT / "build" / "apps" / "hmpc"))
     p = subprocess.run([sys.executable, str(ROOT / "scripts/servo_stability.py"), "--hmpc", hmpc,
-                        str(ROOT / "results/benchmark/arms/rand101_03.yaml"),
+                        "--samples", "20", str(ROOT / "results/benchmark/arms/rand101_03.yaml"),
                         str(ROOT / "robots/D.yaml")], capture_output=True, text=True, timeout=120)
     assert p.returncode == 0, p.stderr
-    ev = {line.split()[0]: float(line.split()[1]) for line in p.stdout.splitlines()}
-    assert ev["rand101_03"] > 2.0 > ev["D"], ev
+    ev = {line.split()[0]: [float(x) for x in line.split()[1:]] for line in p.stdout.splitlines()}
+    servo_home, servo_worst, diagonal_home, diagonal_worst = ev["rand101_03"]
+    assert servo_home <= servo_worst <= 0.6 + 1e-9 < 2.0 < diagonal_home <= diagonal_worst, ev
+    assert max(ev["D"]) < 2.0 and max(ev["D"][:2]) <= 0.6 + 1e-9, ev
 
 
 def test_the_servo_stability_script_refuses_an_unreadable_arm_in_one_line(tmp_path):

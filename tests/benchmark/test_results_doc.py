@@ -1,6 +1,6 @@
 """make results-doc on the committed result files regenerates
 docs/results.md and the generated parts of docs/benchmark.md,
-tuning.md and performance.md with no
+tuning.md, performance.md and plant.md with no
 difference: the docs' figures are the files', not typed."""
 import subprocess
 import sys
@@ -16,16 +16,19 @@ def test_results_doc_regenerates_the_committed_docs(tmp_path):
     tuning.write_text((ROOT / "docs" / "tuning.md").read_text())
     perf = tmp_path / "performance.md"
     perf.write_text((ROOT / "docs" / "performance.md").read_text())
+    plant = tmp_path / "plant.md"
+    plant.write_text((ROOT / "docs" / "plant.md").read_text())
     res = tmp_path / "results.md"
     p = subprocess.run([sys.executable, str(ROOT / "python" / "results_doc.py"),
                         "--results", str(ROOT / "results"), "--results-md", str(res),
                         "--benchmark-md", str(bench), "--tuning-md", str(tuning),
-                        "--performance-md", str(perf)],
+                        "--performance-md", str(perf), "--plant-md", str(plant)],
                        capture_output=True, text=True, timeout=100)
     assert p.returncode == 0, p.stderr
     for got, committed in ((res, ROOT / "docs" / "results.md"), (bench, ROOT / "docs" / "benchmark.md"),
                            (tuning, ROOT / "docs" / "tuning.md"),
-                           (perf, ROOT / "docs" / "performance.md")):
+                           (perf, ROOT / "docs" / "performance.md"),
+                           (plant, ROOT / "docs" / "plant.md")):
         assert got.read_text() == committed.read_text(), (
             f"{committed.relative_to(ROOT)} differs from what `make results-doc` makes of results/: "
             "run make results-doc and commit both")
@@ -40,7 +43,8 @@ def test_the_doc_s_sources_are_tracked_by_git():
     for f in ["results/machine.json", "results/compare/summary.json",
               "results/benchmark/summary.json", "results/benchmark_quick/summary.json",
               "results/tune/hmpc/tune.json", "results/tune/mpc/tune.json", "results/tune/hqp/tune.json",
-              "results/perf/round2_D.json", "results/perf/round2_D_planner_off.json"]:
+              "results/perf/round2_D.json", "results/perf/round2_D_planner_off.json",
+              "results/servo/ideal/summary.json", "results/servo/module/summary.json"]:
         assert f in tracked, f"{f} is not committed"
     assert any(f.startswith("results/robots/") and f.endswith(".json") for f in tracked)
 
