@@ -351,7 +351,7 @@ def plant_md_generated(results):
         v = m["joint_limit_violations"]
         rows.append([r["robot"], r["controller"],
                      um(pi["median"]) if pi else "-", um(pi["max"]) if pi else "-",
-                     "yes" if i and i["completed"] else "no",
+                     ("yes" if i["completed"] else "no") if i else "-",
                      f"**{um(pm['median'])}**", um(pm["p95"]), um(pm["max"]),
                      br.g3(m["torque"]["max_ratio"]), m["torque"]["clamps"],
                      v["position"] + v["velocity"] + v["acceleration"], m["fallbacks"],

@@ -9,8 +9,8 @@ Two gain rules, Kd_j = 2 zeta I_j w:
   servo     I_j = 1 / ((M(q) + armature I)^-1)_jj at the configuration q
             (the ideal servo's, refreshed every period; bounded by
             2 zeta w h nv);
-  diagonal  I_j = M_jj(home) + armature (a rule dropped for this:
-            docs/decisions.md, "The ideal servo's gains on M_jj").
+  diagonal  I_j = M_jj(home) + armature, for comparison (docs/decisions.md,
+            "The ideal servo's gains on the diagonal inertia").
 
 Usage: .venv/bin/python scripts/servo_stability.py [--hmpc build/apps/hmpc]
        [--samples 100] ARM.yaml...

@@ -444,19 +444,35 @@ struct MujocoPlant::Impl {
         robot_fail(model, "limits.effort",
                    "joint '" + model.joint_names()[static_cast<std::size_t>(j)] +
                        "' has no positive effort limit in the URDF; give limits.effort");
-    // The module's gains from the diagonal of the nominal inertia at home;
-    // the ideal servo's from the effective inertia, at home here (kp(),
-    // kd() before the first period and the stated bounds), at the reference
-    // every period after.
+    // The nominal inertia at home: the module's stated error reads its
+    // diagonal; the ideal servo's gains are its effective inertia, at home
+    // here (kp(), kd() before the first period, the stated bounds), at the
+    // reference every period after.
     const Matrix& M = mass_matrix(model, dyn, model.home());
     kp.setZero(nv), kd.setZero(nv);
     if (module) {
       module_gains(model, M);
       return;
     }
-    inertia_m.resize(nv, nv), inertia_inv.resize(nv, nv);
+    inertia_m.resize(nv, nv), inertia_inv.setZero(nv, nv);
     inertia_llt = Eigen::LLT<Matrix>(nv);
-    effective_inertia(model.home());
+    if (!effective_inertia(model.home()))
+      robot_fail(model, "home",
+                 "the joint-space inertia plus the servo's armature (" +
+                     number_text(servo.armature) +
+                     " kg m^2) is not positive definite at home: give every moving link a "
+                     "mass and inertia, or an armature > 0");
+    // Every mode lambda of M^-1 diag(I) is in (0, nv]; semi-implicit Euler
+    // keeps e'' + 2 zeta w lambda e' + w^2 lambda e = 0 stable while h w
+    // lambda (2 zeta + h w / 2) < 2.
+    const double wh = servo.bandwidth / servo.rate;
+    if (nv * wh * (servo.damping_ratio + wh / 4.0) >= 1.0)
+      log_message(LogLevel::Warning,
+                  "MuJoCo plant: the ideal servo's stability is not guaranteed on " +
+                      std::to_string(nv) + " joints at bandwidth " + number_text(servo.bandwidth) +
+                      " rad/s, damping ratio " + number_text(servo.damping_ratio) + " and rate " +
+                      number_text(servo.rate) +
+                      " Hz (it needs nv w h (zeta + w h / 4) < 1); lower the bandwidth");
     const double w = servo.bandwidth;
     for (int j = 0; j < nv; ++j) {
       const double inertia = 1.0 / inertia_inv(j, j);
@@ -472,24 +488,27 @@ struct MujocoPlant::Impl {
   /// The ideal servo's gains at configuration q (size nv, rad): Kp_j = I_j
   /// w^2, Kd_j = 2 zeta I_j w with I_j = 1 / ((M(q) + armature)^-1)_jj, the
   /// inertia joint j moves with when the others are free (M the nominal
-  /// model's). Why not M_jj: h M^-1 Kd then has eigenvalues in (0, 2 zeta w
-  /// h nv] whatever the arm (its similar form has a unit diagonal), inside
-  /// explicit Euler's bound of 2; on M_jj they can exceed it. Into
-  /// inertia_inv, kp and kd; no allocation. A reference at which M + armature
-  /// is not positive definite (not finite) keeps the gains as they were.
-  void effective_inertia(const Eigen::Ref<const Vector>& at) noexcept {
+  /// model's). h M^-1 Kd then has its eigenvalues in (0, 2 zeta w h nv]
+  /// whatever the arm (M^-1 diag(I) is similar to a positive definite matrix
+  /// with a unit diagonal). Into inertia_inv, kp and kd; no allocation.
+  /// false, the gains kept as they were, where M + armature is not finite
+  /// or not positive definite.
+  bool effective_inertia(const Eigen::Ref<const Vector>& at) noexcept {
     inertia_m = mass_matrix(nominal, dyn, at);
     inertia_m.diagonal().array() += servo.armature;
+    if (!inertia_m.allFinite()) return false;
     inertia_llt.compute(inertia_m);
-    if (inertia_llt.info() != Eigen::Success) return;
+    if (inertia_llt.info() != Eigen::Success) return false;
     inertia_inv.setIdentity();
     inertia_llt.solveInPlace(inertia_inv);
+    if (!(inertia_inv.diagonal().array() > 0.0).all()) return false;
     const double w = servo.bandwidth, z = servo.damping_ratio;
     for (int j = 0; j < nv; ++j) {
       const double inertia = 1.0 / inertia_inv(j, j);
       kp[j] = inertia * w * w;
       kd[j] = 2.0 * z * inertia * w;
     }
+    return true;
   }
 
   /// The module's gains per joint (scaled by its effort limit), the encoder,

@@ -226,10 +226,13 @@ struct ModuleServoSettings {
 /// with I_j = 1 / ((M(q_r) + armature I)^-1)_jj, the effective inertia of
 /// joint j in the controller's joint-space inertia matrix plus the drive's
 /// rotor inertia, at the period's reference configuration q_r (refreshed
-/// every period), so that the closed loop's modes have error dynamics e'' +
-/// 2 zeta w e' + w^2 e = 0 on average over the modes, whatever the arm, and
-/// the 1 kHz servo stays stable. The module profile's are the module's
-/// (ModuleServoSettings), fixed. docs/plant.md has the values and why.
+/// every period). Each error mode lambda of M^-1 diag(I) then follows e'' +
+/// 2 zeta w lambda e' + w^2 lambda e = 0, with lambda in (0, nv] and of mean
+/// 1 whatever the arm, and the servo's explicit ticks are stable while nv w
+/// h (zeta + w h / 4) < 1 (h = 1 / rate; up to 19 joints at the defaults; a
+/// Warning is logged at construction otherwise). The module profile's are
+/// the module's (ModuleServoSettings), fixed. docs/plant.md has the values
+/// and why.
 struct ServoSettings {
   ServoProfile profile = ServoProfile::Ideal;
   double rate = 1000.0;  ///< servo rate = physics rate, Hz, in [100, 20000]; dt * rate integer

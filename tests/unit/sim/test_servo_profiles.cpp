@@ -12,8 +12,11 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "hmpc/io/robot_file.hpp"
+#include "hmpc/log.hpp"
 #include "hmpc/robot/dynamics.hpp"
 #include "hmpc/robot/random_arm.hpp"
 #include "hmpc/robot/robot_model.hpp"
@@ -144,9 +147,9 @@ double damping_eigenvalue(const RobotModel& model, DynamicsData& dyn, const Vect
 // the golden command from home: at every period the ideal servo's damping
 // eigenvalue stays within its bound 2 zeta w h nv (< 2), the physics never
 // diverges nor clamps, and the joints follow the reference. The set holds
-// arms on which gains on the diagonal inertia M_jj(home) + armature have
-// an eigenvalue above 2 at home (they diverged there).
-TEST(IdealServo, IsStableOnRandomArmsWhereGainsOnTheDiagonalInertiaWereNot) {
+// arms on which gains on the diagonal inertia M_jj(home) + armature put
+// that eigenvalue above 2 at home.
+TEST(IdealServo, StaysWithinItsDampingBoundAndTracksOnCoupledRandomArms) {
   RandomArmOptions ro;
   ro.random_limits = true;
   const ServoSettings servo;
@@ -181,6 +184,62 @@ TEST(IdealServo, IsStableOnRandomArmsWhereGainsOnTheDiagonalInertiaWereNot) {
     EXPECT_LT(error, 1e-3) << model.name() << ": rad from the reference";
   }
   EXPECT_GT(unstable_on_the_diagonal, 0);
+}
+
+// The gains are those of the effective inertia at the period's reference:
+// after each period, kd() and kp() are 2 zeta w I and w^2 I with I_j = 1 /
+// ((M(q_r) + armature)^-1)_jj at the reference the period began from; after
+// reset(q0), those at q0.
+TEST(IdealServo, GainsFollowTheEffectiveInertiaOfTheReference) {
+  const RobotModel model = load_robot("robots/D.yaml");
+  const ServoSettings servo;
+  DynamicsData dyn(model);
+  const double w = servo.bandwidth, z = servo.damping_ratio;
+  auto expect_gains_at = [&](const MujocoPlant& p, const Vector& q, const std::string& what) {
+    Matrix M = mass_matrix(model, dyn, q);
+    M.diagonal().array() += servo.armature;
+    const Vector inertia = M.inverse().diagonal().cwiseInverse();
+    for (int j = 0; j < model.nv(); ++j) {
+      EXPECT_NEAR(p.kd()[j], 2.0 * z * w * inertia[j], 1e-9 * p.kd()[j]) << what << " joint " << j;
+      EXPECT_NEAR(p.kp()[j], w * w * inertia[j], 1e-9 * p.kp()[j]) << what << " joint " << j;
+    }
+  };
+  MujocoPlant p(model, 0.01);
+  expect_gains_at(p, model.home(), "at construction");
+  Vector a = Vector::Constant(model.nv(), 2.0);
+  Vector before = p.kd();
+  for (int k = 0; k < 60; ++k) {
+    const Vector at = p.reference_q();
+    p.step(a);
+    expect_gains_at(p, at, "period " + std::to_string(k));
+  }
+  EXPECT_GT((p.kd() - before).cwiseAbs().maxCoeff(), 1e-3 * before.maxCoeff())
+      << "the reference moved 0.36 rad per joint; the gains must have moved with it";
+  Vector q0 = model.home();
+  q0[1] += 0.5, q0[2] -= 0.7;
+  p.reset(q0, Vector::Zero(model.nv()));
+  expect_gains_at(p, q0, "after reset");
+}
+
+// Settings beyond the stability the gains guarantee (nv w h (zeta + w h /
+// 4) >= 1) are accepted with a Warning naming the condition; the defaults
+// on D are not warned about.
+TEST(IdealServo, WarnsWhereItsStabilityIsNotGuaranteed) {
+  const RobotModel model = load_robot("robots/D.yaml");
+  std::vector<std::string> warnings;
+  const LogHandler previous = set_log_handler([&](LogLevel level, std::string_view m) {
+    if (level == LogLevel::Warning) warnings.emplace_back(m);
+  });
+  { MujocoPlant quiet(model, 0.01); }
+  EXPECT_TRUE(warnings.empty()) << warnings.front();
+  ServoSettings fast;
+  fast.bandwidth = 200.0;  // 6 x 0.2 x (1 + 0.05) = 1.26
+  { MujocoPlant loud(model, 0.01, {}, fast); }
+  set_log_handler(previous);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("stability is not guaranteed on 6 joints"), std::string::npos)
+      << warnings[0];
+  EXPECT_NE(warnings[0].find("nv w h (zeta + w h / 4) < 1"), std::string::npos) << warnings[0];
 }
 
 TEST(ServoProfile, NamesRoundTripAndUnknownOnesAreRefused) {
