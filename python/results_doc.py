@@ -216,7 +216,7 @@ def edge_variants_section(results):
         if note.is_file():
             out += [note.read_text().strip(), ""]
         out += [br.conditions(s), ""]
-        for split in ("training", "heldout"):
+        for split in br.SPLIT_NAMES:
             out += [f"{br.SPLIT_TITLES[split]}:", "", br.feasible_summary(s, split), ""]
         out += br.note_lines(s)
     return out

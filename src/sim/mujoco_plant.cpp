@@ -222,10 +222,9 @@ struct MujocoPlant::Impl {
   double dt = 0, h = 0, t = 0;
   Vector q, v, mq, mv, pending, applied, qr, vr;  // true, measured, delay, reference
   Vector qs, vs, tau, limit, kp, kd;              // per-tick scratch, gains
-  // Ideal profile: the gains' inertia, refreshed every period at the
-  // reference (effective_inertia()): M + armature, its Cholesky factor, the
-  // inverse, sized at setup.
-  Matrix inertia_m, inertia_inv;
+  // Ideal profile: the Cholesky factor of M + armature and its inverse at
+  // the reference (effective_inertia()), sized at setup.
+  Matrix inertia_inv;
   Eigen::LLT<Matrix> inertia_llt;
   // Module profile: the encoder's position and the estimated velocity (the
   // servo's, refreshed each tick), the last tick's encoder position, and the
@@ -454,7 +453,7 @@ struct MujocoPlant::Impl {
       module_gains(model, M);
       return;
     }
-    inertia_m.resize(nv, nv), inertia_inv.setZero(nv, nv);
+    inertia_inv.setZero(nv, nv);
     inertia_llt = Eigen::LLT<Matrix>(nv);
     if (!effective_inertia(model.home()))
       robot_fail(model, "home",
@@ -491,13 +490,10 @@ struct MujocoPlant::Impl {
   /// model's). h M^-1 Kd then has its eigenvalues in (0, 2 zeta w h nv]
   /// whatever the arm (M^-1 diag(I) is similar to a positive definite matrix
   /// with a unit diagonal). Into inertia_inv, kp and kd; no allocation.
-  /// false, the gains kept as they were, where M + armature is not finite
-  /// or not positive definite.
+  /// false, the gains kept as they were, where M + armature is not
+  /// positive definite or not finite (a diagonal of its inverse not > 0).
   bool effective_inertia(const Eigen::Ref<const Vector>& at) noexcept {
-    inertia_m = mass_matrix(nominal, dyn, at);
-    inertia_m.diagonal().array() += servo.armature;
-    if (!inertia_m.allFinite()) return false;
-    inertia_llt.compute(inertia_m);
+    inertia_llt.compute(mass_matrix(nominal, dyn, at) + servo.armature * Matrix::Identity(nv, nv));
     if (inertia_llt.info() != Eigen::Success) return false;
     inertia_inv.setIdentity();
     inertia_llt.solveInPlace(inertia_inv);
