@@ -73,6 +73,12 @@ class DualActiveSetSolver final : public QpSolver {
     in_w_.assign(n + m, 0);
     first_.assign(m, 0);
     last_.assign(m, -1);
+    // The sparse rows' copy: each holds at most n/4 entries.
+    sp_start_.assign(m + 1, 0);
+    const std::size_t capacity = static_cast<std::size_t>(m) * n / 4 + 1;
+    sp_col_.assign(capacity, 0);
+    sp_val_.assign(capacity, 0.0);
+    sparse_rows_ = 0;
     k_ = 0;
     cached_rows_ = 0;
     ready_ = true;
@@ -165,6 +171,11 @@ class DualActiveSetSolver final : public QpSolver {
       if (i >= keep) {
         const double* row = p.A.data() + static_cast<std::ptrdiff_t>(i) * n_;
         int f = 0, l = n_ - 1;
+        // Priority rows of unbounded directions are all zero, the others
+        // dense from column 0: four entries per branch.
+        while (f + 3 < n_ &&
+               !((row[f] != 0.0) | (row[f + 1] != 0.0) | (row[f + 2] != 0.0) | (row[f + 3] != 0.0)))
+          f += 4;
         while (f < n_ && row[f] == 0.0) ++f;
         // hmpc's block lower-triangular rows end in long zero runs: four
         // entries per branch.
@@ -182,7 +193,41 @@ class DualActiveSetSolver final : public QpSolver {
           return false;
       }
     }
+    load_sparse_rows(p, keep);
     return true;
+  }
+
+  /// The sparse copy (CSR) of A's leading run of sparse rows (each with at
+  /// most n/4 nonzeros: hmpc's joint rows, N (N + 1) nv entries of 2 N^2
+  /// nv^2, and zero rows), which every product with those rows reads; the
+  /// rows from the first dense one on are read dense. Rows below `keep` keep
+  /// their copy from the last solve, so the hint changes no arithmetic.
+  void load_sparse_rows(const QpProblem& p, int keep) noexcept {
+    if (sparse_rows_ < keep) return;  // the run ends at an unchanged dense row
+    std::size_t e = static_cast<std::size_t>(sp_start_[keep]);
+    int i = keep;
+    for (; i < m_; ++i) {
+      const double* row = p.A.data() + static_cast<std::ptrdiff_t>(i) * n_;
+      int nnz = 0;
+      for (int j = first_[i]; j <= last_[i] && 4 * nnz <= n_; ++j) nnz += row[j] != 0.0;
+      if (4 * nnz > n_) break;
+      sp_start_[i] = static_cast<int>(e);
+      for (int j = first_[i]; j <= last_[i]; ++j)
+        if (row[j] != 0.0) {
+          sp_col_[e] = j;
+          sp_val_[e] = row[j];
+          ++e;
+        }
+    }
+    sp_start_[i] = static_cast<int>(e);
+    sparse_rows_ = i;
+  }
+
+  /// a_row' x over the sparse copy (row < sparse_rows_).
+  double sparse_dot(int row, const Vector& x) const noexcept {
+    double acc = 0.0;
+    for (int e = sp_start_[row]; e < sp_start_[row + 1]; ++e) acc += sp_val_[e] * x[sp_col_[e]];
+    return acc;
   }
 
   bool side_exists(int i, int s) const noexcept {
@@ -202,8 +247,12 @@ class DualActiveSetSolver final : public QpSolver {
     } else {
       const int row = i - n_;
       f = first_[row];
-      const double* a = p_->A.data() + static_cast<std::ptrdiff_t>(row) * n_;
-      for (int j = f; j <= last_[row]; ++j) mj_[j] = s * a[j];
+      if (row < sparse_rows_) {
+        for (int e = sp_start_[row]; e < sp_start_[row + 1]; ++e) mj_[sp_col_[e]] = s * sp_val_[e];
+      } else {
+        const double* a = p_->A.data() + static_cast<std::ptrdiff_t>(row) * n_;
+        for (int j = f; j <= last_[row]; ++j) mj_[j] = s * a[j];
+      }
     }
     const int len = n_ - f;
     lower_solve(Lh_.data() + static_cast<std::ptrdiff_t>(f) * n_ + f, n_, len, inv_diag_.data() + f,
@@ -340,6 +389,7 @@ class DualActiveSetSolver final : public QpSolver {
   /// a_row' x over the row's nonzero range (Eigen's dot: vectorised with
   /// several accumulators, unlike a plain loop without -ffast-math).
   double row_dot(int row, const Vector& x) const noexcept {
+    if (row < sparse_rows_) return sparse_dot(row, x);
     const int f = first_[row], len = last_[row] - f + 1;
     return p_->A.row(row).segment(f, len).dot(x.segment(f, len).transpose());
   }
@@ -414,10 +464,13 @@ class DualActiveSetSolver final : public QpSolver {
     for (int i = 0; i < n_; ++i)
       if (!in_w_[i]) consider(i, x_[i]);
     if (m_ == 0) return jbest >= 0;
-    // All rows in one row-major GEMV: about twice the flops of dots over each
-    // row's nonzero range, but vectorised across rows, where m short dots
-    // spent most of their time in loop overhead (docs/performance.md).
-    ax_.noalias() = p_->A * x_;
+    // The sparse rows by their copy; the others in one row-major GEMV:
+    // about twice the flops of dots over each row's nonzero range, but
+    // vectorised across rows, where m short dots spent most of their time
+    // in loop overhead (docs/decisions.md).
+    for (int row = 0; row < sparse_rows_; ++row) ax_[row] = sparse_dot(row, x_);
+    if (sparse_rows_ < m_)
+      ax_.tail(m_ - sparse_rows_).noalias() = p_->A.bottomRows(m_ - sparse_rows_) * x_;
     for (int row = 0; row < m_; ++row) {
       const int i = n_ + row;
       if (in_w_[i] || last_[row] < first_[row]) continue;
@@ -528,6 +581,10 @@ class DualActiveSetSolver final : public QpSolver {
   Vector Dw_, dW_, lam_, lam_star_, pW_, res_, delta_;
   std::vector<int> idx_, side_, prev_idx_, prev_side_, first_, last_;
   std::vector<char> eq_, in_w_;
+  // CSR copy of A's leading sparse_rows_ rows (load_sparse_rows).
+  std::vector<int> sp_start_, sp_col_;
+  std::vector<double> sp_val_;
+  int sparse_rows_ = 0;
   int k_ = 0, prev_k_ = 0;
   int cached_rows_ = 0;    // leading rows of A whose first_/last_ are valid
   bool ax_valid_ = false;  // ax_ = A x_ of the returned x (Solved)

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <tuple>
 
 #include "hmpc/qp/qp.hpp"
 #include "support/counting_new.hpp"
@@ -314,6 +315,20 @@ TEST_P(QpBackendTest, NonFiniteDataIsNumericalErrorThenRecovers) {
   EXPECT_EQ(solver->solve(bad, r), QpStatus::NumericalError);
   bad = q.p;
   bad.H(2, 1) = kInf;
+  EXPECT_EQ(solver->solve(bad, r), QpStatus::NumericalError);
+  // Entries the dual active set's factorisation reads (lower triangle,
+  // diagonal) and one it does not (upper triangle): each is found.
+  for (const auto& [i, j, v] : {std::tuple{1, 2, kInf}, std::tuple{3, 3, -kInf},
+                                std::tuple{5, 0, std::numeric_limits<double>::quiet_NaN()}}) {
+    bad = q.p;
+    bad.H(i, j) = v;
+    EXPECT_EQ(solver->solve(bad, r), QpStatus::NumericalError) << "H(" << i << ", " << j << ")";
+  }
+  // Non-finite and infeasible at once: the non-finite data is reported.
+  bad = q.p;
+  bad.H(1, 2) = kInf;
+  bad.lb[0] = 1.0;
+  bad.ub[0] = -1.0;
   EXPECT_EQ(solver->solve(bad, r), QpStatus::NumericalError);
   bad = q.p;
   bad.A(0, 0) = std::numeric_limits<double>::quiet_NaN();
@@ -694,6 +709,65 @@ TEST(DualActiveSet, UnchangedRowsHintGivesTheSameAnswersBitForBit) {
   ASSERT_EQ(plain->solve(p, rp), QpStatus::Solved);
   ASSERT_EQ(hinted->solve(ph, rh), QpStatus::Solved);
   EXPECT_LT((rh.x - rp.x).lpNorm<Eigen::Infinity>(), 1e-7);
+}
+
+// The dual active set reads A's leading run of sparse rows (at most n/4
+// nonzeros each: hmpc's joint rows) from a copy. When a row of that run is
+// filled (the run ends there) or emptied, and again when the rows come back
+// (with the unchanged-rows hint or without), the warm solver's answer meets
+// the KKT conditions of the problem as it is now and equals a fresh
+// solver's (the optimum is unique: H is positive definite). A stale copy
+// would answer the previous problem.
+TEST(DualActiveSet, SparseRowsCopyFollowsRowsThatChangeDensity) {
+  std::mt19937 rng(2718);
+  std::normal_distribution<double> Nd(0.0, 1.0);
+  const int N = 10, nv = 6;
+  const QpProblem base = hmpc_like_qp(rng, N, nv);
+  const int n = base.n(), m = base.m(), joint = 2 * n;
+  QpSettings qs;
+  qs.max_iterations = 1000;
+  auto reused = make_qp_solver(QpBackend::DualActiveSet);
+  reused->setup(n, m, qs);
+  QpResult rr = reused->make_result();
+  ASSERT_EQ(reused->solve(base, rr), QpStatus::Solved);
+  struct Case {
+    const char* what;
+    int row;     // the joint row changed (-1: none)
+    bool dense;  // filled (every entry nonzero) or emptied
+    int hint;    // unchanged_rows of the changed problem
+  };
+  // Each case changes `base` and solves it, then solves `base` again.
+  for (const Case c :
+       {Case{"row 0 filled", 0, true, 0}, Case{"last joint row filled", joint - 1, true, 0},
+        Case{"row 3 emptied", 3, false, 0}, Case{"base again, hinted", -1, false, joint}}) {
+    SCOPED_TRACE(c.what);
+    for (int pass = 0; pass < 2; ++pass) {
+      QpProblem p = base;
+      if (pass == 0 && c.row >= 0) {
+        if (c.dense) {
+          // A dense row with the old one's value at the last answer: the
+          // problem stays feasible.
+          const double at = p.A.row(c.row).dot(rr.x);
+          for (int j = 0; j < n; ++j) p.A(c.row, j) = 0.01 * (1.0 + std::abs(Nd(rng)));
+          const double shift = p.A.row(c.row).dot(rr.x) - at;
+          p.lbA[c.row] += shift;
+          p.ubA[c.row] += shift;
+        } else {
+          p.A.row(c.row).setZero();
+          p.lbA[c.row] = -kInf;
+          p.ubA[c.row] = kInf;
+        }
+      }
+      p.unchanged_rows = pass == 0 ? c.hint : 0;
+      auto fresh = make_qp_solver(QpBackend::DualActiveSet);
+      fresh->setup(n, m, qs);
+      QpResult rf = fresh->make_result();
+      ASSERT_EQ(reused->solve(p, rr), QpStatus::Solved) << "pass " << pass;
+      expect_kkt(p, rr, 1e-9, std::string(c.what) + ", pass " + std::to_string(pass));
+      ASSERT_EQ(fresh->solve(p, rf), QpStatus::Solved) << "pass " << pass;
+      EXPECT_LT((rr.x - rf.x).lpNorm<Eigen::Infinity>(), 1e-7) << "pass " << pass;
+    }
+  }
 }
 
 // QpSolver::set_deadline: a deadline already passed stops the dual active
