@@ -386,8 +386,9 @@ class DualActiveSetSolver final : public QpSolver {
     lower_transpose_solve(Lh_.data(), n_, n_, inv_diag_.data(), x_.data());
   }
 
-  /// a_row' x over the row's nonzero range (Eigen's dot: vectorised with
-  /// several accumulators, unlike a plain loop without -ffast-math).
+  /// a_row' x: a sparse row over its copy's entries, another over its
+  /// nonzero range by Eigen's dot (vectorised with several accumulators,
+  /// unlike a plain loop without -ffast-math).
   double row_dot(int row, const Vector& x) const noexcept {
     if (row < sparse_rows_) return sparse_dot(row, x);
     const int f = first_[row], len = last_[row] - f + 1;

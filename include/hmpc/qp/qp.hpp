@@ -66,8 +66,10 @@ struct QpProblem {
   /// of A hold the same values as at the previous solve() on the same
   /// solver (the caller's promise; 0 = no promise, the default). The dual
   /// active set then reuses what it derived from those rows (their
-  /// finiteness and nonzero ranges) instead of scanning them again; the
-  /// other backends ignore it. hmpc's levels: the joint rows, set once.
+  /// finiteness, nonzero ranges and its compressed copy of the sparse ones)
+  /// instead of reading them again: a broken promise solves those rows as
+  /// they were. The other backends ignore it. hmpc's levels: the joint
+  /// rows, set once.
   int unchanged_rows = 0;
 };
 

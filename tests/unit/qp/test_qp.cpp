@@ -712,60 +712,83 @@ TEST(DualActiveSet, UnchangedRowsHintGivesTheSameAnswersBitForBit) {
 }
 
 // The dual active set reads A's leading run of sparse rows (at most n/4
-// nonzeros each: hmpc's joint rows) from a copy. When a row of that run is
-// filled (the run ends there) or emptied, and again when the rows come back
-// (with the unchanged-rows hint or without), the warm solver's answer meets
-// the KKT conditions of the problem as it is now and equals a fresh
-// solver's (the optimum is unique: H is positive definite). A stale copy
-// would answer the previous problem.
+// nonzeros each: hmpc's joint rows) from a copy. A sequence in which rows of
+// that run are filled (the run ends there), emptied and restored, each
+// step's problem the last one with one row changed, is solved by a warm
+// solver told the true unchanged-rows hint and by one told none. Both answer
+// bit for bit alike (the hint changes no arithmetic); the answer meets the
+// KKT conditions of the problem as it is now and equals a fresh solver's.
+// A filled row is an equality the last answer misses, so the answer must
+// move: a solver reading the old copy would answer the previous problem.
 TEST(DualActiveSet, SparseRowsCopyFollowsRowsThatChangeDensity) {
   std::mt19937 rng(2718);
-  std::normal_distribution<double> Nd(0.0, 1.0);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
   const int N = 10, nv = 6;
   const QpProblem base = hmpc_like_qp(rng, N, nv);
   const int n = base.n(), m = base.m(), joint = 2 * n;
   QpSettings qs;
   qs.max_iterations = 1000;
-  auto reused = make_qp_solver(QpBackend::DualActiveSet);
-  reused->setup(n, m, qs);
-  QpResult rr = reused->make_result();
-  ASSERT_EQ(reused->solve(base, rr), QpStatus::Solved);
-  struct Case {
+  auto hinted = make_qp_solver(QpBackend::DualActiveSet),
+       plain = make_qp_solver(QpBackend::DualActiveSet);
+  hinted->setup(n, m, qs);
+  plain->setup(n, m, qs);
+  QpResult rh = hinted->make_result(), rp = plain->make_result();
+  ASSERT_EQ(plain->solve(base, rp), QpStatus::Solved);
+  ASSERT_EQ(hinted->solve(base, rh), QpStatus::Solved);
+  enum class Change { Fill, Empty, Restore, None };
+  struct Step {
     const char* what;
-    int row;     // the joint row changed (-1: none)
-    bool dense;  // filled (every entry nonzero) or emptied
-    int hint;    // unchanged_rows of the changed problem
+    Change change;
+    int row;   // the row changed
+    int hint;  // the true unchanged_rows: rows [0, hint) as at the last solve
   };
-  // Each case changes `base` and solves it, then solves `base` again.
-  for (const Case c :
-       {Case{"row 0 filled", 0, true, 0}, Case{"last joint row filled", joint - 1, true, 0},
-        Case{"row 3 emptied", 3, false, 0}, Case{"base again, hinted", -1, false, joint}}) {
-    SCOPED_TRACE(c.what);
-    for (int pass = 0; pass < 2; ++pass) {
-      QpProblem p = base;
-      if (pass == 0 && c.row >= 0) {
-        if (c.dense) {
-          // A dense row with the old one's value at the last answer: the
-          // problem stays feasible.
-          const double at = p.A.row(c.row).dot(rr.x);
-          for (int j = 0; j < n; ++j) p.A(c.row, j) = 0.01 * (1.0 + std::abs(Nd(rng)));
-          const double shift = p.A.row(c.row).dot(rr.x) - at;
-          p.lbA[c.row] += shift;
-          p.ubA[c.row] += shift;
-        } else {
-          p.A.row(c.row).setZero();
-          p.lbA[c.row] = -kInf;
-          p.ubA[c.row] = kInf;
-        }
-      }
-      p.unchanged_rows = pass == 0 ? c.hint : 0;
-      auto fresh = make_qp_solver(QpBackend::DualActiveSet);
-      fresh->setup(n, m, qs);
-      QpResult rf = fresh->make_result();
-      ASSERT_EQ(reused->solve(p, rr), QpStatus::Solved) << "pass " << pass;
-      expect_kkt(p, rr, 1e-9, std::string(c.what) + ", pass " + std::to_string(pass));
-      ASSERT_EQ(fresh->solve(p, rf), QpStatus::Solved) << "pass " << pass;
-      EXPECT_LT((rr.x - rf.x).lpNorm<Eigen::Infinity>(), 1e-7) << "pass " << pass;
+  QpProblem p = base;
+  for (const Step st : {Step{"row 0 filled", Change::Fill, 0, 0},
+                        Step{"the same, every row hinted", Change::None, 0, m},
+                        Step{"row 0 restored", Change::Restore, 0, 0},
+                        Step{"last joint row filled", Change::Fill, joint - 1, joint - 1},
+                        Step{"row 3 emptied", Change::Empty, 3, 3},
+                        Step{"the same, every row hinted", Change::None, 0, m},
+                        Step{"row 3 restored", Change::Restore, 3, 3}}) {
+    SCOPED_TRACE(st.what);
+    const Vector x_last = rp.x;
+    const int r = st.row;
+    switch (st.change) {
+      case Change::Fill:
+        // Every entry nonzero, an equality 0.01 (1 + |a|) off the last answer.
+        for (int j = 0; j < n; ++j) p.A(r, j) = 0.01 * (1.0 + U(rng));
+        p.lbA[r] = p.ubA[r] = p.A.row(r).dot(x_last) + 0.01 * (1.0 + p.A.row(r).norm());
+        break;
+      case Change::Empty:
+        p.A.row(r).setZero();
+        p.lbA[r] = -kInf;
+        p.ubA[r] = kInf;
+        break;
+      case Change::Restore:
+        p.A.row(r) = base.A.row(r);
+        p.lbA[r] = base.lbA[r];
+        p.ubA[r] = base.ubA[r];
+        break;
+      case Change::None:
+        break;
+    }
+    QpProblem ph = p;
+    ph.unchanged_rows = st.hint;
+    p.unchanged_rows = 0;
+    ASSERT_EQ(plain->solve(p, rp), QpStatus::Solved);
+    ASSERT_EQ(hinted->solve(ph, rh), QpStatus::Solved);
+    EXPECT_EQ(rh.x, rp.x);
+    EXPECT_EQ(rh.y, rp.y);
+    EXPECT_EQ(rh.iterations, rp.iterations);
+    expect_kkt(p, rh, 1e-9, st.what);
+    auto fresh = make_qp_solver(QpBackend::DualActiveSet);
+    fresh->setup(n, m, qs);
+    QpResult rf = fresh->make_result();
+    ASSERT_EQ(fresh->solve(p, rf), QpStatus::Solved);
+    EXPECT_LT((rh.x - rf.x).lpNorm<Eigen::Infinity>(), 1e-7);
+    if (st.change == Change::Fill) {
+      EXPECT_GT((rh.x - x_last).lpNorm<Eigen::Infinity>(), 1e-4) << "the answer did not move";
+      EXPECT_NEAR(p.A.row(r).dot(rh.x), p.lbA[r], 1e-9);
     }
   }
 }
