@@ -73,7 +73,8 @@ class DualActiveSetSolver final : public QpSolver {
     in_w_.assign(n + m, 0);
     first_.assign(m, 0);
     last_.assign(m, -1);
-    // The sparse rows' copy: each holds at most n/4 entries.
+    // The sparse rows' copy: m rows of at most n/4 entries, and one more
+    // entry for a row found dense while copied.
     sp_start_.assign(m + 1, 0);
     const std::size_t capacity = static_cast<std::size_t>(m) * n / 4 + 1;
     sp_col_.assign(capacity, 0);
@@ -207,17 +208,21 @@ class DualActiveSetSolver final : public QpSolver {
     std::size_t e = static_cast<std::size_t>(sp_start_[keep]);
     int i = keep;
     for (; i < m_; ++i) {
+      // Copied until it holds more than n/4 entries (at most one more than
+      // a sparse row: the capacity has room), then taken back.
       const double* row = p.A.data() + static_cast<std::ptrdiff_t>(i) * n_;
-      int nnz = 0;
-      for (int j = first_[i]; j <= last_[i] && 4 * nnz <= n_; ++j) nnz += row[j] != 0.0;
-      if (4 * nnz > n_) break;
-      sp_start_[i] = static_cast<int>(e);
-      for (int j = first_[i]; j <= last_[i]; ++j)
+      const std::size_t start = e;
+      for (int j = first_[i]; j <= last_[i] && 4 * (e - start) <= std::size_t(n_); ++j)
         if (row[j] != 0.0) {
           sp_col_[e] = j;
           sp_val_[e] = row[j];
           ++e;
         }
+      if (4 * (e - start) > std::size_t(n_)) {
+        e = start;
+        break;
+      }
+      sp_start_[i] = static_cast<int>(start);
     }
     sp_start_[i] = static_cast<int>(e);
     sparse_rows_ = i;
