@@ -645,6 +645,36 @@ TEST(DualActiveSet, WarmStartedDriftGivesTheColdAnswers) {
   EXPECT_LT(hot_iters * 3, cold_iters);
 }
 
+/// Two warm dual active-set solvers of one size, one told the update hint
+/// (QpProblem::unchanged_rows) and one never: solve_alike() solves a problem
+/// with both and expects the same answer bit for bit.
+struct HintedAndPlain {
+  HintedAndPlain(int n, int m) {
+    qs.max_iterations = 1000;
+    hinted->setup(n, m, qs);
+    plain->setup(n, m, qs);
+    rh = hinted->make_result();
+    rp = plain->make_result();
+  }
+  /// p solved by both, the hinted solver told `hint` unchanged rows: both
+  /// Solved, x, y and the iteration count equal.
+  void solve_alike(const QpProblem& p, int hint) {
+    QpProblem ph = p, pp = p;
+    ph.unchanged_rows = hint;
+    pp.unchanged_rows = 0;
+    const QpStatus sh = hinted->solve(ph, rh), sp = plain->solve(pp, rp);
+    ASSERT_EQ(sp, QpStatus::Solved);
+    ASSERT_EQ(sh, sp);
+    EXPECT_EQ(rh.x, rp.x);
+    EXPECT_EQ(rh.y, rp.y);
+    EXPECT_EQ(rh.iterations, rp.iterations);
+  }
+  QpSettings qs;
+  std::unique_ptr<QpSolver> hinted = make_qp_solver(QpBackend::DualActiveSet),
+                            plain = make_qp_solver(QpBackend::DualActiveSet);
+  QpResult rh, rp;
+};
+
 // QpProblem::unchanged_rows: with the joint rows promised unchanged and the
 // priority rows rewritten every step (new values, rows switched between
 // zero and nonzero), the hinted solver gives the unhinted one's answers bit
@@ -656,27 +686,16 @@ TEST(DualActiveSet, UnchangedRowsHintGivesTheSameAnswersBitForBit) {
   const int N = 10, nv = 6;
   QpProblem p = hmpc_like_qp(rng, N, nv);
   const int n = p.n(), m = p.m(), joint = 2 * n;
-  QpSettings qs;
-  qs.max_iterations = 1000;
-  auto hinted = make_qp_solver(QpBackend::DualActiveSet),
-       plain = make_qp_solver(QpBackend::DualActiveSet);
-  hinted->setup(n, m, qs);
-  plain->setup(n, m, qs);
-  QpResult rh = hinted->make_result(), rp = plain->make_result();
+  HintedAndPlain pair(n, m);
+  auto &hinted = pair.hinted, &plain = pair.plain;
+  QpResult &rh = pair.rh, &rp = pair.rp;
   for (int k = 0; k < 40; ++k) {
     SCOPED_TRACE("step " + std::to_string(k));
     if (k == 25) {  // both cold: reset() also drops the warm start
       hinted->reset();
       plain->reset();
     }
-    QpProblem ph = p;
-    ph.unchanged_rows = k == 0 ? 0 : joint;
-    const QpStatus sh = hinted->solve(ph, rh), sp = plain->solve(p, rp);
-    ASSERT_EQ(sp, QpStatus::Solved);
-    ASSERT_EQ(sh, sp);
-    EXPECT_EQ(rh.x, rp.x);
-    EXPECT_EQ(rh.y, rp.y);
-    EXPECT_EQ(rh.iterations, rp.iterations);
+    ASSERT_NO_FATAL_FAILURE(pair.solve_alike(p, k == 0 ? 0 : joint));
     // Next step: g drifts, every priority row is rewritten (some become zero
     // rows with infinite bounds, some zero rows come back), bands around 0.
     for (int i = 0; i < n; ++i) p.g[i] += 0.05 * Nd(rng);
@@ -726,15 +745,9 @@ TEST(DualActiveSet, SparseRowsCopyFollowsRowsThatChangeDensity) {
   const int N = 10, nv = 6;
   const QpProblem base = hmpc_like_qp(rng, N, nv);
   const int n = base.n(), m = base.m(), joint = 2 * n;
-  QpSettings qs;
-  qs.max_iterations = 1000;
-  auto hinted = make_qp_solver(QpBackend::DualActiveSet),
-       plain = make_qp_solver(QpBackend::DualActiveSet);
-  hinted->setup(n, m, qs);
-  plain->setup(n, m, qs);
-  QpResult rh = hinted->make_result(), rp = plain->make_result();
-  ASSERT_EQ(plain->solve(base, rp), QpStatus::Solved);
-  ASSERT_EQ(hinted->solve(base, rh), QpStatus::Solved);
+  HintedAndPlain pair(n, m);
+  const QpResult &rh = pair.rh, &rp = pair.rp;
+  ASSERT_NO_FATAL_FAILURE(pair.solve_alike(base, 0));
   enum class Change { Fill, Empty, Restore, None };
   struct Step {
     const char* what;
@@ -772,17 +785,10 @@ TEST(DualActiveSet, SparseRowsCopyFollowsRowsThatChangeDensity) {
       case Change::None:
         break;
     }
-    QpProblem ph = p;
-    ph.unchanged_rows = st.hint;
-    p.unchanged_rows = 0;
-    ASSERT_EQ(plain->solve(p, rp), QpStatus::Solved);
-    ASSERT_EQ(hinted->solve(ph, rh), QpStatus::Solved);
-    EXPECT_EQ(rh.x, rp.x);
-    EXPECT_EQ(rh.y, rp.y);
-    EXPECT_EQ(rh.iterations, rp.iterations);
+    ASSERT_NO_FATAL_FAILURE(pair.solve_alike(p, st.hint));
     expect_kkt(p, rh, 1e-9, st.what);
     auto fresh = make_qp_solver(QpBackend::DualActiveSet);
-    fresh->setup(n, m, qs);
+    fresh->setup(n, m, pair.qs);
     QpResult rf = fresh->make_result();
     ASSERT_EQ(fresh->solve(p, rf), QpStatus::Solved);
     EXPECT_LT((rh.x - rf.x).lpNorm<Eigen::Infinity>(), 1e-7);
