@@ -130,6 +130,7 @@ class ControllerBase : public Controller {
       : model_(model), kin_(model) {
     settings.validate();
     settings_ = settings;
+
     limits_ = controller_limits(model.limits(), settings);
     dv_ = limit_margins(settings).velocity;
     const int nv = model.nv();
@@ -139,6 +140,8 @@ class ControllerBase : public Controller {
     pending_ = Vector::Zero(nv);
     q_pred_ = Vector::Zero(nv);
     v_pred_ = Vector::Zero(nv);
+    v_cmd_ = Vector::Zero(nv);
+    arm_next_ = Vector::Zero(nv);
     const int N_max = std::max(settings.N_h, settings.N_l);
     planner_ = std::make_unique<detail::Planner>(model, limits_, settings, N_max);
     budget_us_ = settings.deadline.budget * settings.dt * 1e6;
@@ -151,6 +154,7 @@ class ControllerBase : public Controller {
   /// command of a delayed arm is a fact of the arm, not a warm start: kept.
   void reset() noexcept final {
     a_applied_.setZero();
+    have_v_cmd_ = false;  // VelocitySource::Command re-anchors on the next measurement
     have_time_ = false;
     have_last_plan_ = false;
     planner_->reset();
@@ -167,20 +171,28 @@ class ControllerBase : public Controller {
     out.planner_deferred = false;
     ++last_plan_age_;
     if (!begin_step(t, q, v, out)) {
+      // The arm gets the zero command (with a delay, the pending one first).
+      if (settings_.arm.command_delay)
+        arm_next_ = pending_;
+      else
+        arm_next_.setZero();
       pending_.setZero();
       return out.status;
     }
+    const Eigen::Ref<const Vector> v0 = start_velocity(v);
     if (settings_.arm.command_delay) {
       const double dt = settings_.dt;
-      q_pred_.noalias() = q + dt * v + (0.5 * dt * dt) * pending_;
-      v_pred_.noalias() = v + dt * pending_;
+      q_pred_.noalias() = q + dt * v0 + (0.5 * dt * dt) * pending_;
+      v_pred_.noalias() = v0 + dt * pending_;
       bound_first_input(q_pred_, v_pred_);
       plan(t + dt, q_pred_, v_pred_, reference, clock);
       run_stages(t + dt, q_pred_, v_pred_, reference, out, clock);
+      arm_next_ = pending_;
     } else {
-      bound_first_input(q, v);
-      plan(t, q, v, reference, clock);
-      run_stages(t, q, v, reference, out, clock);
+      bound_first_input(q, v0);
+      plan(t, q, v0, reference, clock);
+      run_stages(t, q, v0, reference, out, clock);
+      arm_next_ = out.qddot;
     }
     pending_ = out.qddot;
     // The planner's slice (PlannerMode::Sliced) after the command: this
@@ -219,6 +231,30 @@ class ControllerBase : public Controller {
   /// Every level's cost pulls toward the planner's plan (when it is on).
   void attach_plan(detail::Level& level) const noexcept {
     if (planner_->enabled()) level.set_plan(&planner_->targets());
+  }
+
+  /// The velocity the step starts from (ArmInterfaceSettings::
+  /// velocity_source), size nv, rad/s: `v` itself, or the joint layer's
+  /// velocity reference, anchored on `v` at the first step after
+  /// construction or reset(), advanced by dt times the command the arm
+  /// applied over the last period (arm_next_) and moved toward `v` by
+  /// dt / kCommandVelocityTime of their gap. The arithmetic is the plants'
+  /// own (v += dt a), and the gap is exactly zero when `v` is that
+  /// reference, so on the kinematic plant without noise it equals the
+  /// measured velocity bit for bit.
+  const Vector& start_velocity(const Eigen::Ref<const Vector>& v) noexcept {
+    if (settings_.arm.velocity_source == VelocitySource::Measured) {
+      v_cmd_ = v;
+      return v_cmd_;
+    }
+    if (have_v_cmd_) {
+      v_cmd_ += settings_.dt * arm_next_;
+      v_cmd_ += std::min(1.0, settings_.dt / kCommandVelocityTime) * (v - v_cmd_);
+    } else {
+      v_cmd_ = v;
+    }
+    have_v_cmd_ = true;
+    return v_cmd_;
   }
 
   /// Validate the measured state. Returns false (and fills `out`) when it
@@ -389,6 +425,9 @@ class ControllerBase : public Controller {
   Vector a_applied_;  // nv: acceleration applied over the last period, rad/s^2
   Vector pending_;    // nv: the last command returned (acting over the next period if delayed)
   Vector q_pred_, v_pred_;  // nv: the state predicted over the delay
+  Vector v_cmd_;            // nv: the velocity the step starts from (start_velocity())
+  Vector arm_next_;         // nv: the command the arm applies over the coming period
+  bool have_v_cmd_ = false;
   bool state_viable_ = true;
   double t_last_ = 0.0;     // s: the last accepted step's time (accepts_step_time)
   bool have_time_ = false;  // a step was accepted since construction or reset()

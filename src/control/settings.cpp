@@ -80,6 +80,21 @@ const char* to_string(PlanStartMode m) {
   return m == PlanStartMode::State ? "state" : "prediction";
 }
 
+VelocitySource velocity_source_from_string(const std::string& s) {
+  if (s == "measured") return VelocitySource::Measured;
+  if (s == "command") return VelocitySource::Command;
+  throw std::invalid_argument("expected 'measured' or 'command', got '" + s + "'");
+}
+const char* to_string(VelocitySource v) {
+  switch (v) {
+    case VelocitySource::Measured:
+      return "measured";
+    case VelocitySource::Command:
+      return "command";
+  }
+  return "?";
+}
+
 Preset preset_from_string(const std::string& s) {
   if (s == "default") return Preset::Default;
   if (s == "paper") return Preset::Paper;
@@ -372,6 +387,14 @@ struct SettingFieldTable {
             "command_delay", "arm", "command_delay",
             [](S& s) -> bool& { return s.arm.command_delay; },
             "the arm applies each command one period late: compensate it"),
+        choice(
+            "velocity_source", "arm", "velocity_source", "measured|command",
+            [](const S& s) -> std::string { return to_string(s.arm.velocity_source); },
+            [](S& s, const std::string& v) {
+              s.arm.velocity_source = velocity_source_from_string(v);
+            },
+            "the velocity the prediction starts from: the measured one, or the joint layer's "
+            "reference (the integral of the commands)"),
         real(
             "position_noise", "arm", "position_noise",
             [](S& s) -> double& { return s.arm.position_noise; }, 0, 1, "rad",

@@ -5,6 +5,7 @@
 
 #include <map>
 #include <memory>
+#include <random>
 
 #include "hmpc/control/controller.hpp"
 #include "hmpc/control/safety.hpp"
@@ -280,43 +281,127 @@ TEST(DelayCompensation, AKnownDelayOnTheKinematicPlantCostsNoTracking) {
 }
 
 // The first input lies in the viable box of the tightened limits at the
-// state the controller plans from (the measured one, or its prediction over
-// a known delay).
+// state the controller plans from: the measured position with the measured
+// velocity, or with the commands' velocity (VelocitySource::Command: the
+// first measured velocity plus dt times every command the arm applied,
+// here one period late), predicted over the known delay.
 TEST(DelayCompensation, TheFirstInputStaysInTheTightenedViableBoxOfThePredictedState) {
   const RobotModel model = load_robot("robots/A.yaml");
-  ControllerSettings s;
-  s.arm.command_delay = true;
-  s.arm.position_noise = 1e-4;
-  s.arm.velocity_noise = 1e-3;
-  const JointLimits L = controller_limits(model.limits(), s);
-  const double dv = limit_margins(s).velocity;
-  auto ctrl = make_controller(ControllerKind::Hmpc, model, s);
-  const TaskSpec task = load_task("tasks/around_base_A.yaml");
+  for (const VelocitySource source : {VelocitySource::Command, VelocitySource::Measured}) {
+    SCOPED_TRACE(to_string(source));
+    ControllerSettings s;
+    s.arm.command_delay = true;
+    s.arm.velocity_source = source;
+    s.arm.position_noise = 1e-4;
+    s.arm.velocity_noise = 1e-3;
+    const JointLimits L = controller_limits(model.limits(), s);
+    const double dv = limit_margins(s).velocity;
+    auto ctrl = make_controller(ControllerKind::Hmpc, model, s);
+    const TaskSpec task = load_task("tasks/around_base_A.yaml");
+    KinematicsData kin(model);
+    compute_kinematics(model, kin, model.home(), Vector::Zero(model.nv()));
+    const TaskReference ref(task, kin.p, kin.R);
+    PlantOptions po;
+    po.command_delay = true;
+    po.position_noise = 1e-4;
+    po.velocity_noise = 1e-3;
+    KinematicPlant plant(model, s.dt, po);
+    ControlOutput out;
+    out.qddot = Vector::Zero(model.nv());
+    const int nv = model.nv();
+    Vector pending = Vector::Zero(nv), applied = Vector::Zero(nv), lb(nv), ub(nv);
+    Vector v_cmd = plant.measured_v();
+    int checked = 0;
+    for (int k = 0; k < 2000; ++k) {
+      const Vector q = plant.measured_q();
+      if (k > 0) {
+        v_cmd += s.dt * applied;
+        v_cmd += (s.dt / kCommandVelocityTime) * (plant.measured_v() - v_cmd);
+      }
+      const Vector v = source == VelocitySource::Command ? v_cmd : plant.measured_v();
+      ctrl->step(k * s.dt, q, plant.measured_v(), ref, out);
+      const Vector qp = q + s.dt * v + 0.5 * s.dt * s.dt * pending;
+      const Vector vp = v + s.dt * pending;
+      viable_acceleration_bounds(L, s.dt, qp, vp, lb, ub, dv);
+      for (int j = 0; j < nv; ++j) {
+        ASSERT_GE(out.qddot[j], lb[j] - 1e-12) << "step " << k << " joint " << j;
+        ASSERT_LE(out.qddot[j], ub[j] + 1e-12) << "step " << k << " joint " << j;
+      }
+      ++checked;
+      applied = pending;  // the delayed arm applies the last command over this period
+      pending = out.qddot;
+      plant.step(out.qddot);
+    }
+    EXPECT_EQ(checked, 2000);
+  }
+}
+
+// The velocity a step starts from (its prediction's first velocity) is the
+// measured one with VelocitySource::Measured; with Command it is anchored
+// on the measured one at the first step and after reset(), then advanced by
+// dt times each command and moved toward the measurement by dt /
+// kCommandVelocityTime of the gap: the test runs that recursion itself on
+// measured velocities with large errors. On the kinematic plant without
+// noise the commands' velocity is the arm's own, so Command and Measured
+// give the same log bit for bit, delayed or not.
+TEST(VelocitySource, CommandIsTheCommandsIntegralPulledSlowlyTowardTheMeasurement) {
+  const RobotModel model = load_robot("robots/D.yaml");
+  const TaskSpec task = load_task("tasks/spiral.yaml");
   KinematicsData kin(model);
   compute_kinematics(model, kin, model.home(), Vector::Zero(model.nv()));
   const TaskReference ref(task, kin.p, kin.R);
-  PlantOptions po;
-  po.command_delay = true;
-  po.position_noise = 1e-4;
-  po.velocity_noise = 1e-3;
-  KinematicPlant plant(model, s.dt, po);
-  ControlOutput out;
-  out.qddot = Vector::Zero(model.nv());
-  Vector pending = Vector::Zero(model.nv()), lb(model.nv()), ub(model.nv());
-  int checked = 0;
-  for (int k = 0; k < 2000; ++k) {
-    const Vector q = plant.measured_q(), v = plant.measured_v();
-    ctrl->step(k * s.dt, q, v, ref, out);
-    const Vector qp = q + s.dt * v + 0.5 * s.dt * s.dt * pending;
-    const Vector vp = v + s.dt * pending;
-    viable_acceleration_bounds(L, s.dt, qp, vp, lb, ub, dv);
-    for (int j = 0; j < model.nv(); ++j) {
-      ASSERT_GE(out.qddot[j], lb[j] - 1e-12) << "step " << k << " joint " << j;
-      ASSERT_LE(out.qddot[j], ub[j] + 1e-12) << "step " << k << " joint " << j;
+  const int nv = model.nv();
+  for (const ControllerKind kind :
+       {ControllerKind::Hmpc, ControllerKind::Mpc, ControllerKind::Hqp}) {
+    SCOPED_TRACE(to_string(kind));
+    for (const VelocitySource source : {VelocitySource::Command, VelocitySource::Measured}) {
+      SCOPED_TRACE(to_string(source));
+      ControllerSettings s;
+      s.arm.velocity_source = source;
+      auto ctrl = make_controller(kind, model, s);
+      KinematicPlant plant(model, s.dt, PlantOptions{});
+      ControlOutput out;
+      out.qddot = Vector::Zero(nv);
+      std::mt19937 rng(7);
+      std::uniform_real_distribution<double> junk(-0.5, 0.5);
+      const double pull = s.dt / kCommandVelocityTime;
+      Vector v_cmd(nv), last = Vector::Zero(nv);
+      double gap = 0.0;  // largest |Command's velocity - the measured one|
+      for (int k = 0; k < 300; ++k) {
+        Vector v = plant.v();
+        for (int j = 0; j < nv; ++j) v[j] += junk(rng);
+        if (k == 200) ctrl->reset();
+        if (k == 0 || k == 200) {
+          v_cmd = v;
+        } else {
+          v_cmd += s.dt * last;
+          v_cmd += pull * (v - v_cmd);
+        }
+        ctrl->step(k * s.dt, plant.q(), v, ref, out);
+        ASSERT_EQ(out.status, ControlStatus::Ok) << "step " << k;
+        const Vector v0 = ctrl->prediction().qdot.col(0);
+        const Vector& expected = source == VelocitySource::Command ? v_cmd : v;
+        ASSERT_LE((v0 - expected).cwiseAbs().maxCoeff(), 1e-12) << "step " << k;
+        gap = std::max(gap, (v_cmd - v).cwiseAbs().maxCoeff());
+        last = out.qddot;
+        plant.step(out.qddot);
+      }
+      EXPECT_GT(gap, 0.1);  // the two sources were told apart
     }
-    ++checked;
-    pending = out.qddot;
-    plant.step(out.qddot);
   }
-  EXPECT_EQ(checked, 2000);
+  for (const bool delay : {false, true}) {
+    SCOPED_TRACE(delay ? "delay" : "no delay");
+    RunOptions opt;
+    opt.disturbances.command_delay = delay;
+    opt.settings.arm.velocity_source = VelocitySource::Command;
+    const RunResult command = run_closed_loop(model, task, opt);
+    opt.settings.arm.velocity_source = VelocitySource::Measured;
+    const RunResult measured = run_closed_loop(model, task, opt);
+    ASSERT_EQ(command.log.steps, measured.log.steps);
+    ASSERT_EQ(command.log.columns, measured.log.columns);
+    for (std::size_t c = 0; c < command.log.columns.size(); ++c) {
+      if (command.log.columns[c] == "solve_us") continue;  // wall time
+      ASSERT_EQ(command.log.data.col(c), measured.log.data.col(c)) << command.log.columns[c];
+    }
+  }
 }

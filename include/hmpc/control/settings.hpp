@@ -293,6 +293,37 @@ struct HierarchySettings {
   bool low_level_keeps_high_cost = true;
 };
 
+/// The joint velocity the controller's prediction starts from
+/// (ArmInterfaceSettings::velocity_source; docs/plant.md, "The velocity
+/// the controller starts from").
+enum class VelocitySource {
+  /// Default. The measured joint velocity given to step(), rad/s.
+  Measured,
+  /// The joint layer's velocity reference, rad/s: the measured velocity of
+  /// the first step (after construction or reset()) plus dt times each
+  /// command the arm applied since (with command_delay, the command of the
+  /// step before), one period per step() call, and each period moved
+  /// toward the measured velocity by dt / kCommandVelocityTime of their gap
+  /// (so that the first sample's noise and any drift from the joint
+  /// layer's own integral fade). It is the velocity an arm whose joint
+  /// layer integrates the commands into its position and velocity
+  /// references (hmpc's plants, a position-controlled joint fed q_r, v_r)
+  /// is told to have while its servo is still closing the gap: the
+  /// prediction then starts where the commands act. The position is always
+  /// the measured one, so the servo's position error stays in the
+  /// feedback. Measured suits a joint layer that starts each period's
+  /// reference from the measured state.
+  Command,
+};
+/// VelocitySource::Command's time constant toward the measured velocity,
+/// s: long against a servo's settling (0.3-0.4 s for the module servo's
+/// slowest joints), short against a task (docs/plant.md, "The velocity the
+/// controller starts from").
+inline constexpr double kCommandVelocityTime = 3.0;
+/// "measured" | "command"; throws std::invalid_argument otherwise.
+VelocitySource velocity_source_from_string(const std::string& s);
+const char* to_string(VelocitySource v);
+
 /// What the controller is told about the arm's joint interface
 /// (docs/plant.md, "Delay and margins"): a datasheet's figures.
 struct ArmInterfaceSettings {
@@ -303,6 +334,8 @@ struct ArmInterfaceSettings {
   /// it returns is the one that will act over [t + dt, t + 2 dt], and the
   /// viable box of its first input is that of the predicted state.
   bool command_delay = false;
+  /// Where the prediction's starting velocity comes from (VelocitySource).
+  VelocitySource velocity_source = VelocitySource::Measured;
   /// Stated standard deviation of the measured joint positions (rad, in
   /// [0, 1]) and velocities (rad/s, in [0, 10]). Besides the margins
   /// below, they bound the room of the low level's priority rows

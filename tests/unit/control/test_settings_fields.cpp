@@ -40,9 +40,9 @@ TEST(SettingFields, EveryKeyIsUniqueAndFound) {
     EXPECT_NE(std::string(f.summary), "") << f.key;
   }
   // Every member of every component: 3 top-level + 6 (task) + 5
-  // (regularisation) + 3 (limit margin) + 11 (planner) + 4 (hierarchy) + 6
+  // (regularisation) + 3 (limit margin) + 11 (planner) + 4 (hierarchy) + 7
   // (arm) + 2 (deadline) + 2 (qp).
-  EXPECT_EQ(keys.size(), 42u);
+  EXPECT_EQ(keys.size(), 43u);
   EXPECT_EQ(find_setting_field("no_such_key"), nullptr);
 }
 
