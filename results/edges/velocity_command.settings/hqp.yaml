@@ -1,0 +1,10 @@
+# hmpc tune: the tuned settings of 'hqp' (docs/tuning.md).
+# Made by: hmpc tune --controller hqp --cases results/tune/cases.yaml --plant mujoco --servo module --noise-q 1e-05 --noise-v 0.0001 --model-error 0.1 --run-seeds 1 2 --budget 64 --seed 1 --settings results/tune/hqp/start.yaml
+# Objective 4203.92 (start 4496.58) over 118 cases, 65 candidates.
+# Only the searched fields: every other setting stays as the base gives it.
+regularisation_accel_fraction: 6331
+regularisation_velocity_fraction: 10.32
+error_saturation: 0.01035
+planner_weight: 1191
+# and, over the tuned file: the prediction starts from the joint layer's velocity reference
+velocity_source: command
