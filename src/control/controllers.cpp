@@ -141,7 +141,7 @@ class ControllerBase : public Controller {
     q_pred_ = Vector::Zero(nv);
     v_pred_ = Vector::Zero(nv);
     v_cmd_ = Vector::Zero(nv);
-    arm_next_ = Vector::Zero(nv);
+    a_arm_ = Vector::Zero(nv);
     const int N_max = std::max(settings.N_h, settings.N_l);
     planner_ = std::make_unique<detail::Planner>(model, limits_, settings, N_max);
     budget_us_ = settings.deadline.budget * settings.dt * 1e6;
@@ -150,8 +150,10 @@ class ControllerBase : public Controller {
   }
 
   /// Forget the warm starts and the last applied acceleration (the
-  /// acceleration-change penalty then starts from rest). The pending
-  /// command of a delayed arm is a fact of the arm, not a warm start: kept.
+  /// acceleration-change penalty then starts from rest); with
+  /// VelocitySource::Command the next step anchors the commands' velocity
+  /// on its measurement. The pending command of a delayed arm is a fact of
+  /// the arm, not a warm start: kept.
   void reset() noexcept final {
     a_applied_.setZero();
     have_v_cmd_ = false;  // VelocitySource::Command re-anchors on the next measurement
@@ -171,11 +173,14 @@ class ControllerBase : public Controller {
     out.planner_deferred = false;
     ++last_plan_age_;
     if (!begin_step(t, q, v, out)) {
-      // The arm gets the zero command (with a delay, the pending one first).
+      // The period that ended still counts in the commands' velocity (no
+      // pull: v may be non-finite). The arm gets the zero command (with a
+      // delay, the pending one first).
+      if (have_v_cmd_) v_cmd_ += settings_.dt * a_arm_;
       if (settings_.arm.command_delay)
-        arm_next_ = pending_;
+        a_arm_ = pending_;
       else
-        arm_next_.setZero();
+        a_arm_.setZero();
       pending_.setZero();
       return out.status;
     }
@@ -187,12 +192,12 @@ class ControllerBase : public Controller {
       bound_first_input(q_pred_, v_pred_);
       plan(t + dt, q_pred_, v_pred_, reference, clock);
       run_stages(t + dt, q_pred_, v_pred_, reference, out, clock);
-      arm_next_ = pending_;
+      a_arm_ = pending_;
     } else {
       bound_first_input(q, v0);
       plan(t, q, v0, reference, clock);
       run_stages(t, q, v0, reference, out, clock);
-      arm_next_ = out.qddot;
+      a_arm_ = out.qddot;
     }
     pending_ = out.qddot;
     // The planner's slice (PlannerMode::Sliced) after the command: this
@@ -237,18 +242,19 @@ class ControllerBase : public Controller {
   /// velocity_source), size nv, rad/s: `v` itself, or the joint layer's
   /// velocity reference, anchored on `v` at the first step after
   /// construction or reset(), advanced by dt times the command the arm
-  /// applied over the last period (arm_next_) and moved toward `v` by
+  /// applied over the last period (a_arm_, also after a rejected step) and
+  /// moved toward `v` by
   /// dt / kCommandVelocityTime of their gap. The arithmetic is the plants'
   /// own (v += dt a), and the gap is exactly zero when `v` is that
-  /// reference, so on the kinematic plant without noise it equals the
-  /// measured velocity bit for bit.
+  /// reference, so on the kinematic plant without noise, told its delay,
+  /// it equals the measured velocity bit for bit.
   const Vector& start_velocity(const Eigen::Ref<const Vector>& v) noexcept {
     if (settings_.arm.velocity_source == VelocitySource::Measured) {
       v_cmd_ = v;
       return v_cmd_;
     }
     if (have_v_cmd_) {
-      v_cmd_ += settings_.dt * arm_next_;
+      v_cmd_ += settings_.dt * a_arm_;
       v_cmd_ += std::min(1.0, settings_.dt / kCommandVelocityTime) * (v - v_cmd_);
     } else {
       v_cmd_ = v;
@@ -425,8 +431,9 @@ class ControllerBase : public Controller {
   Vector a_applied_;  // nv: acceleration applied over the last period, rad/s^2
   Vector pending_;    // nv: the last command returned (acting over the next period if delayed)
   Vector q_pred_, v_pred_;  // nv: the state predicted over the delay
-  Vector v_cmd_;            // nv: the velocity the step starts from (start_velocity())
-  Vector arm_next_;         // nv: the command the arm applies over the coming period
+  Vector
+      v_cmd_;  // nv: the joint layer's velocity reference at the step's t, rad/s (start_velocity())
+  Vector a_arm_;  // nv: the command the arm applies over the period after the last step, rad/s^2
   bool have_v_cmd_ = false;
   bool state_viable_ = true;
   double t_last_ = 0.0;     // s: the last accepted step's time (accepts_step_time)

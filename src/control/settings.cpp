@@ -394,7 +394,7 @@ struct SettingFieldTable {
               s.arm.velocity_source = velocity_source_from_string(v);
             },
             "the velocity the prediction starts from: the measured one, or the joint layer's "
-            "reference (the integral of the commands)"),
+            "reference (the commands' integral, pulled toward the measurement)"),
         real(
             "position_noise", "arm", "position_noise",
             [](S& s) -> double& { return s.arm.position_noise; }, 0, 1, "rad",

@@ -3,6 +3,7 @@
 // hierarchy claims hold where they are claimed.
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <map>
 #include <memory>
 #include <random>
@@ -336,14 +337,18 @@ TEST(DelayCompensation, TheFirstInputStaysInTheTightenedViableBoxOfThePredictedS
   }
 }
 
-// The velocity a step starts from (its prediction's first velocity) is the
-// measured one with VelocitySource::Measured; with Command it is anchored
-// on the measured one at the first step and after reset(), then advanced by
-// dt times each command and moved toward the measurement by dt /
-// kCommandVelocityTime of the gap: the test runs that recursion itself on
-// measured velocities with large errors. On the kinematic plant without
-// noise the commands' velocity is the arm's own, so Command and Measured
-// give the same log bit for bit, delayed or not.
+// The velocity a step starts from is the measured one with
+// VelocitySource::Measured; with Command it is anchored on the measured one
+// at the first step and after reset(), then advanced by dt times the command
+// the arm applied over the last period (with command_delay, the one before
+// it; after a rejected step, which returns zero, too) and moved toward the
+// measurement by dt / kCommandVelocityTime of the gap. The test runs that
+// recursion itself on measured velocities off by up to 0.5 rad/s, with and
+// without a delay, one of them NaN (a rejected step), and compares the
+// step's first predicted velocity (with a delay, the prediction one period
+// on: v0 + dt a_pending). On the kinematic plant without noise, told the
+// delay if any, the commands' velocity is the arm's own, so Command and
+// Measured give hmpc's same log bit for bit.
 TEST(VelocitySource, CommandIsTheCommandsIntegralPulledSlowlyTowardTheMeasurement) {
   const RobotModel model = load_robot("robots/D.yaml");
   const TaskSpec task = load_task("tasks/spiral.yaml");
@@ -351,44 +356,59 @@ TEST(VelocitySource, CommandIsTheCommandsIntegralPulledSlowlyTowardTheMeasuremen
   compute_kinematics(model, kin, model.home(), Vector::Zero(model.nv()));
   const TaskReference ref(task, kin.p, kin.R);
   const int nv = model.nv();
-  for (const ControllerKind kind :
-       {ControllerKind::Hmpc, ControllerKind::Mpc, ControllerKind::Hqp}) {
-    SCOPED_TRACE(to_string(kind));
-    for (const VelocitySource source : {VelocitySource::Command, VelocitySource::Measured}) {
-      SCOPED_TRACE(to_string(source));
-      ControllerSettings s;
-      s.arm.velocity_source = source;
-      auto ctrl = make_controller(kind, model, s);
-      KinematicPlant plant(model, s.dt, PlantOptions{});
-      ControlOutput out;
-      out.qddot = Vector::Zero(nv);
-      std::mt19937 rng(7);
-      std::uniform_real_distribution<double> junk(-0.5, 0.5);
-      const double pull = s.dt / kCommandVelocityTime;
-      Vector v_cmd(nv), last = Vector::Zero(nv);
-      double gap = 0.0;  // largest |Command's velocity - the measured one|
-      for (int k = 0; k < 300; ++k) {
-        Vector v = plant.v();
-        for (int j = 0; j < nv; ++j) v[j] += junk(rng);
-        if (k == 200) ctrl->reset();
-        if (k == 0 || k == 200) {
-          v_cmd = v;
-        } else {
-          v_cmd += s.dt * last;
-          v_cmd += pull * (v - v_cmd);
+  constexpr int kReset = 200, kRejected = 120;
+  for (const bool delay : {false, true})
+    for (const ControllerKind kind :
+         {ControllerKind::Hmpc, ControllerKind::Mpc, ControllerKind::Hqp})
+      for (const VelocitySource source : {VelocitySource::Command, VelocitySource::Measured}) {
+        SCOPED_TRACE(std::string(delay ? "delay " : "") + to_string(kind) + " " +
+                     to_string(source));
+        ControllerSettings s;
+        s.arm.velocity_source = source;
+        s.arm.command_delay = delay;
+        auto ctrl = make_controller(kind, model, s);
+        PlantOptions po;
+        po.command_delay = delay;
+        KinematicPlant plant(model, s.dt, po);
+        ControlOutput out;
+        out.qddot = Vector::Zero(nv);
+        std::mt19937 rng(7);
+        std::uniform_real_distribution<double> junk(-0.5, 0.5);
+        const double pull = s.dt / kCommandVelocityTime;
+        // The arm applies `arm` over the period after each step; `pending`
+        // is the controller's last command.
+        Vector v_cmd(nv), arm = Vector::Zero(nv), pending = Vector::Zero(nv);
+        int compared = 0;
+        for (int k = 0; k < 300; ++k) {
+          Vector v = plant.v();
+          for (int j = 0; j < nv; ++j) v[j] += junk(rng);
+          if (k == kRejected) v[0] = std::numeric_limits<double>::quiet_NaN();
+          if (k == kReset) ctrl->reset();
+          if (k == 0 || k == kReset) {
+            v_cmd = v;
+          } else {
+            v_cmd += s.dt * arm;
+            if (k != kRejected) v_cmd += pull * (v - v_cmd);
+          }
+          ctrl->step(k * s.dt, plant.q(), v, ref, out);
+          if (k == kRejected) {
+            ASSERT_EQ(out.status, ControlStatus::RejectedState);
+            arm = delay ? pending : Vector::Zero(nv);
+            pending.setZero();
+          } else {
+            ASSERT_EQ(out.status, ControlStatus::Ok) << "step " << k;
+            const Vector& v0 = source == VelocitySource::Command ? v_cmd : v;
+            const Vector expected = delay ? Vector(v0 + s.dt * pending) : v0;
+            ASSERT_LE((ctrl->prediction().qdot.col(0) - expected).cwiseAbs().maxCoeff(), 1e-12)
+                << "step " << k;
+            ++compared;
+            arm = delay ? pending : out.qddot;
+            pending = out.qddot;
+          }
+          plant.step(out.qddot);
         }
-        ctrl->step(k * s.dt, plant.q(), v, ref, out);
-        ASSERT_EQ(out.status, ControlStatus::Ok) << "step " << k;
-        const Vector v0 = ctrl->prediction().qdot.col(0);
-        const Vector& expected = source == VelocitySource::Command ? v_cmd : v;
-        ASSERT_LE((v0 - expected).cwiseAbs().maxCoeff(), 1e-12) << "step " << k;
-        gap = std::max(gap, (v_cmd - v).cwiseAbs().maxCoeff());
-        last = out.qddot;
-        plant.step(out.qddot);
+        EXPECT_EQ(compared, 299);
       }
-      EXPECT_GT(gap, 0.1);  // the two sources were told apart
-    }
-  }
   for (const bool delay : {false, true}) {
     SCOPED_TRACE(delay ? "delay" : "no delay");
     RunOptions opt;

@@ -241,30 +241,34 @@ TEST(StepAllocations, QpOasesBackendAllocatesOnlyInsideTheSolver) {
 TEST(StepAllocations, TheClosedLoopDriverOnEitherPlantWithDelayAndNoiseAllocatesNothing) {
   // ClosedLoop::step (controller told the delay and the noise: prediction
   // over the delay, tightened limits) on both plants (the mujoco one with
-  // either servo), hmpc and mpc on D.
+  // either servo), hmpc and mpc on D, from the measured velocity or the
+  // commands' (velocity_source).
   const RobotModel model = load_robot("robots/D.yaml");
   const TaskSpec task = load_task("tasks/spiral.yaml");
   for (const auto& [plant, servo] : {std::pair{PlantKind::Kinematic, ServoProfile::Ideal},
                                      std::pair{PlantKind::Mujoco, ServoProfile::Ideal},
                                      std::pair{PlantKind::Mujoco, ServoProfile::Module}})
-    for (const ControllerKind kind : {ControllerKind::Hmpc, ControllerKind::Mpc}) {
-      RunOptions opt;
-      opt.controller = kind;
-      opt.plant = plant;
-      opt.servo.profile = servo;
-      opt.disturbances.command_delay = true;
-      opt.disturbances.position_noise = 1e-4;
-      opt.disturbances.velocity_noise = 1e-3;
-      ClosedLoop loop(model, task, opt);
-      ASSERT_TRUE(loop.settings().arm.command_delay);
-      ASSERT_TRUE(loop.step());
-      g_allocations = 0;
-      g_counting = true;
-      int ran = 0;
-      for (int k = 1; k < 800 && loop.step(); ++k) ++ran;
-      g_counting = false;
-      SCOPED_TRACE(std::string(to_string(plant)) + " " + to_string(servo) + " " + to_string(kind));
-      EXPECT_EQ(ran, 799);
-      EXPECT_EQ(g_allocations.load(), 0) << "allocations over " << ran << " periods";
-    }
+    for (const ControllerKind kind : {ControllerKind::Hmpc, ControllerKind::Mpc})
+      for (const VelocitySource source : {VelocitySource::Measured, VelocitySource::Command}) {
+        RunOptions opt;
+        opt.settings.arm.velocity_source = source;
+        opt.controller = kind;
+        opt.plant = plant;
+        opt.servo.profile = servo;
+        opt.disturbances.command_delay = true;
+        opt.disturbances.position_noise = 1e-4;
+        opt.disturbances.velocity_noise = 1e-3;
+        ClosedLoop loop(model, task, opt);
+        ASSERT_TRUE(loop.settings().arm.command_delay);
+        ASSERT_TRUE(loop.step());
+        g_allocations = 0;
+        g_counting = true;
+        int ran = 0;
+        for (int k = 1; k < 800 && loop.step(); ++k) ++ran;
+        g_counting = false;
+        SCOPED_TRACE(std::string(to_string(plant)) + " " + to_string(servo) + " " +
+                     to_string(kind) + " " + to_string(source));
+        EXPECT_EQ(ran, 799);
+        EXPECT_EQ(g_allocations.load(), 0) << "allocations over " << ran << " periods";
+      }
 }

@@ -99,7 +99,9 @@ struct StepTimings {
 /// Result of one control step. `qddot` (size nv, rad/s^2) is the joint
 /// acceleration to apply over the next period (over the one after it with
 /// command_delay); it always lies inside viable_acceleration_bounds() of the
-/// measured (or, with command_delay, predicted) state in the controller's
+/// state the step starts from (the measured position with the velocity of
+/// ArmInterfaceSettings::velocity_source, or, with command_delay, their
+/// prediction) in the controller's
 /// tightened limits, or in the robot's own for a joint beyond those
 /// (safety.hpp).
 struct ControlOutput {
@@ -154,12 +156,14 @@ class Controller {
   /// A time outside accepts_step_time() is RejectedState. The reference is sampled at t + k dt for
   /// k = 1..N; with ArmInterfaceSettings::command_delay the controller plans from the state
   /// predicted at t + dt under its pending command, and samples the
-  /// reference at t + dt + k dt. No allocation, no throw.
+  /// reference at t + dt + k dt. v is used as ArmInterfaceSettings::velocity_source says (with
+  /// VelocitySource::Command, at the anchor and through a slow pull only). No allocation, no throw.
   virtual ControlStatus step(double t, const Eigen::Ref<const Vector>& q,
                              const Eigen::Ref<const Vector>& v, const TaskReference& reference,
                              ControlOutput& out) noexcept = 0;
   /// Forget warm starts (e.g. after a jump in the state) and the last step's
-  /// time: the next step may start a new time base.
+  /// time: the next step may start a new time base (and, with
+  /// VelocitySource::Command, anchors the commands' velocity anew).
   virtual void reset() noexcept = 0;
   /// The trajectory the last step's model was linearised along: hmpc's high
   /// level's prediction (N_h + 1 columns) or, with HierarchyMode::ShiftedPlan, the
