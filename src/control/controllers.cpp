@@ -130,7 +130,6 @@ class ControllerBase : public Controller {
       : model_(model), kin_(model) {
     settings.validate();
     settings_ = settings;
-
     limits_ = controller_limits(model.limits(), settings);
     dv_ = limit_margins(settings).velocity;
     const int nv = model.nv();
@@ -192,13 +191,12 @@ class ControllerBase : public Controller {
       bound_first_input(q_pred_, v_pred_);
       plan(t + dt, q_pred_, v_pred_, reference, clock);
       run_stages(t + dt, q_pred_, v_pred_, reference, out, clock);
-      a_arm_ = pending_;
     } else {
       bound_first_input(q, v0);
       plan(t, q, v0, reference, clock);
       run_stages(t, q, v0, reference, out, clock);
-      a_arm_ = out.qddot;
     }
+    a_arm_ = settings_.arm.command_delay ? pending_ : out.qddot;
     pending_ = out.qddot;
     // The planner's slice (PlannerMode::Sliced) after the command: this
     // period's command does not wait for it. Left for a later period when
@@ -243,16 +241,12 @@ class ControllerBase : public Controller {
   /// velocity reference, anchored on `v` at the first step after
   /// construction or reset(), advanced by dt times the command the arm
   /// applied over the last period (a_arm_, also after a rejected step) and
-  /// moved toward `v` by
-  /// dt / kCommandVelocityTime of their gap. The arithmetic is the plants'
-  /// own (v += dt a), and the gap is exactly zero when `v` is that
-  /// reference, so on the kinematic plant without noise, told its delay,
-  /// it equals the measured velocity bit for bit.
-  const Vector& start_velocity(const Eigen::Ref<const Vector>& v) noexcept {
-    if (settings_.arm.velocity_source == VelocitySource::Measured) {
-      v_cmd_ = v;
-      return v_cmd_;
-    }
+  /// moved toward `v` by dt / kCommandVelocityTime of their gap. The
+  /// arithmetic is the plants' own (v += dt a), and the gap is exactly zero
+  /// when `v` is that reference, so on the kinematic plant without noise,
+  /// told its delay, it equals the measured velocity bit for bit.
+  Eigen::Ref<const Vector> start_velocity(const Eigen::Ref<const Vector>& v) noexcept {
+    if (settings_.arm.velocity_source == VelocitySource::Measured) return v;
     if (have_v_cmd_) {
       v_cmd_ += settings_.dt * a_arm_;
       v_cmd_ += std::min(1.0, settings_.dt / kCommandVelocityTime) * (v - v_cmd_);
@@ -431,8 +425,7 @@ class ControllerBase : public Controller {
   Vector a_applied_;  // nv: acceleration applied over the last period, rad/s^2
   Vector pending_;    // nv: the last command returned (acting over the next period if delayed)
   Vector q_pred_, v_pred_;  // nv: the state predicted over the delay
-  Vector
-      v_cmd_;  // nv: the joint layer's velocity reference at the step's t, rad/s (start_velocity())
+  Vector v_cmd_;            // nv: VelocitySource::Command's velocity at the step's t, rad/s
   Vector a_arm_;  // nv: the command the arm applies over the period after the last step, rad/s^2
   bool have_v_cmd_ = false;
   bool state_viable_ = true;

@@ -86,13 +86,7 @@ VelocitySource velocity_source_from_string(const std::string& s) {
   throw std::invalid_argument("expected 'measured' or 'command', got '" + s + "'");
 }
 const char* to_string(VelocitySource v) {
-  switch (v) {
-    case VelocitySource::Measured:
-      return "measured";
-    case VelocitySource::Command:
-      return "command";
-  }
-  return "?";
+  return v == VelocitySource::Measured ? "measured" : "command";
 }
 
 Preset preset_from_string(const std::string& s) {
