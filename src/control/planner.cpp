@@ -49,6 +49,7 @@ void Planner::reset() noexcept {
   targets_.valid = false;
   if (workspace_) workspace_->interrupt();
   scheduled_ = begun_ = failed_ = false;
+  first_plan_ = true;
 }
 
 void Planner::update(double t, const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
@@ -174,7 +175,8 @@ void Planner::install(double t0, double t) {
   const double c = plan_.info.cost / K;
   weight_from_ = from;
   weight_to_ = c <= 1.0 ? 1.0 : 1.0 / (c * c);
-  if (replannings_ == 1) weight_from_ = weight_to_;
+  if (first_plan_) weight_from_ = weight_to_;
+  first_plan_ = false;
 }
 
 double Planner::progress(double t) const {

@@ -425,3 +425,49 @@ TEST(VelocitySource, CommandIsTheCommandsIntegralPulledSlowlyTowardTheMeasuremen
     }
   }
 }
+
+// reset() forgets everything a run left behind: after it, a controller given
+// the same measurements as a new one returns the same commands bit for bit
+// (every controller, the planner on and off; without a delay, whose pending
+// command reset() keeps as a fact of the arm).
+TEST(Reset, AControllerAfterResetIsANewController) {
+  const RobotModel model = load_robot("robots/D.yaml");
+  const TaskSpec task = load_task("tasks/spiral.yaml");
+  KinematicsData kin(model);
+  compute_kinematics(model, kin, model.home(), Vector::Zero(model.nv()));
+  const TaskReference ref(task, kin.p, kin.R);
+  const int nv = model.nv();
+  for (const bool planner : {true, false})
+    for (const ControllerKind kind :
+         {ControllerKind::Hmpc, ControllerKind::Mpc, ControllerKind::Hqp})
+      for (const PlannerMode mode : {PlannerMode::InStep, PlannerMode::Sliced})
+        for (const VelocitySource source : {VelocitySource::Command, VelocitySource::Measured}) {
+          if (!planner && mode == PlannerMode::Sliced) continue;
+          SCOPED_TRACE(std::string(planner ? "planner " : "no planner ") + to_string(kind) + " " +
+                       to_string(mode) + " " + to_string(source));
+          ControllerSettings s;
+          if (!planner) s.planner.horizon = 0.0;
+          s.planner.mode = mode;
+          s.arm.velocity_source = source;
+          auto used = make_controller(kind, model, s);
+          KinematicPlant plant(model, s.dt, PlantOptions{});
+          ControlOutput out;
+          out.qddot = Vector::Zero(nv);
+          for (int k = 0; k < 137; ++k) {  // not a multiple of the planner's period
+            ASSERT_EQ(used->step(k * s.dt, plant.q(), plant.v(), ref, out), ControlStatus::Ok);
+            plant.step(out.qddot);
+          }
+          used->reset();
+          auto fresh = make_controller(kind, model, s);
+          ControlOutput out_fresh;
+          out_fresh.qddot = Vector::Zero(nv);
+          for (int k = 0; k < 150; ++k) {
+            fresh->step(k * s.dt, plant.q(), plant.v(), ref, out_fresh);
+            used->step(k * s.dt, plant.q(), plant.v(), ref, out);
+            ASSERT_EQ(out.status, out_fresh.status) << "step " << k;
+            ASSERT_EQ(out.qddot, out_fresh.qddot)
+                << "step " << k << ": " << (out.qddot - out_fresh.qddot).cwiseAbs().maxCoeff();
+            plant.step(out_fresh.qddot);
+          }
+        }
+}

@@ -161,9 +161,12 @@ class Controller {
   virtual ControlStatus step(double t, const Eigen::Ref<const Vector>& q,
                              const Eigen::Ref<const Vector>& v, const TaskReference& reference,
                              ControlOutput& out) noexcept = 0;
-  /// Forget warm starts (e.g. after a jump in the state) and the last step's
-  /// time: the next step may start a new time base (and, with
-  /// VelocitySource::Command, anchors the commands' velocity anew).
+  /// Forget warm starts (e.g. after a jump in the state), the plan and the
+  /// last step's time: the next step may start a new time base (and, with
+  /// VelocitySource::Command, anchors the commands' velocity anew). After
+  /// it the controller returns what a new one would for the same inputs,
+  /// except that with command_delay the command still pending on the arm
+  /// is kept. Statistics (the planner's counts) are not reset.
   virtual void reset() noexcept = 0;
   /// The trajectory the last step's model was linearised along: hmpc's high
   /// level's prediction (N_h + 1 columns) or, with HierarchyMode::ShiftedPlan, the
