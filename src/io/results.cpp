@@ -280,12 +280,22 @@ std::string tuned_settings_yaml(const TuneResult& r, const TuneSettings& ts,
                 "# Objective %.6g (start %.6g) over %zu cases, %zu candidates.\n", best.objective,
                 r.history[0].objective, best.scores.size(), r.history.size());
   y += line;
-  y += "# Only the searched fields: every other setting stays as the base gives it.\n";
+  y += "# The searched fields:\n";
   for (std::size_t j = 0; j < r.parameters.size(); ++j) {
     std::snprintf(line, sizeof line, "%s: %.*g\n", r.parameters[j].name.c_str(),
                   ts.significant_digits, best.values[j]);
     y += line;
   }
+  // The base's own choices (the fields it sets away from the defaults and
+  // the search left alone), so that the file alone gives what was tuned.
+  const ControllerSettings defaults;
+  ControllerSettings rest = best.settings;
+  for (const TuneParameter& p : r.parameters) {
+    const SettingField* f = find_setting_field(p.name);
+    if (f != nullptr) f->set_number(rest, f->number(defaults));
+  }
+  const std::string base = to_settings_yaml(rest, defaults);
+  if (!base.empty()) y += "# Not searched, as the base set them:\n" + base;
   return y;
 }
 

@@ -48,6 +48,28 @@ TEST(TuneCli, WritesSettingsThatReproduceTheBestCandidateExactly) {
   EXPECT_EQ(slurp(out / "settings.yaml").find("dt:"), std::string::npos);
 }
 
+TEST(TuneCli, TheFileAloneGivesTheBestCandidateWhenTheBaseSetsFieldsTheSearchLeavesAlone) {
+  const fs::path out = fresh_dir("base_fields");
+  fs::create_directories(out);
+  const fs::path base = out / "base.yaml";
+  std::ofstream(base) << "velocity_source: measured\nN_h: 8\nN_l: 8\nerror_saturation: 0.5\n";
+  std::string text;
+  ASSERT_EQ(run(kSmall + "--settings " + base.string() + " --out " + (out / "t").string(), &text),
+            0)
+      << text;
+  const std::string file = slurp(out / "t" / "settings.yaml");
+  // Loaded over the defaults (not over the base), the file gives the base's
+  // unsearched choices and the search's values.
+  const hmpc::ControllerSettings s = hmpc::load_controller_settings(out / "t" / "settings.yaml");
+  EXPECT_EQ(s.arm.velocity_source, hmpc::VelocitySource::Measured) << file;
+  EXPECT_EQ(s.N_h, 8) << file;
+  const auto j = nlohmann::json::parse(slurp(out / "t" / "tune.json"));
+  for (const auto& p : hmpc::tune_parameters(hmpc::ControllerKind::Hqp))
+    EXPECT_EQ(hmpc::get_tuned_field(s, p.name), j["tuned"][p.name].get<double>()) << p.name;
+  // A searched field is written once, with the search's value.
+  EXPECT_EQ(file.find("error_saturation:"), file.rfind("error_saturation:")) << file;
+}
+
 TEST(TuneCli, TheSameSeedWritesTheSameFile) {
   const fs::path a = fresh_dir("seed_a"), b = fresh_dir("seed_b");
   ASSERT_EQ(run(kSmall + "--threads 1 --out " + a.string()), 0);

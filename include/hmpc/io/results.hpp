@@ -67,8 +67,10 @@ std::string tune_json(const TuneResult& result, const TuneSettings& settings,
                       const std::string& command);
 
 /// hmpc tune's settings.yaml: the searched fields of the best candidate
-/// (settings.significant_digits), applied over the base settings by
-/// load_controller_settings; a comment header names `command`.
+/// (settings.significant_digits), then every other field the base sets
+/// away from ControllerSettings{}, so that load_controller_settings of the
+/// file over the defaults gives the best candidate; a comment header names
+/// `command`.
 std::string tuned_settings_yaml(const TuneResult& result, const TuneSettings& settings,
                                 const std::string& command);
 
