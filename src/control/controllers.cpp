@@ -135,6 +135,12 @@ class ControllerBase : public Controller {
     const int nv = model.nv();
     a0_lb_ = Vector::Zero(nv);
     a0_ub_ = Vector::Zero(nv);
+    keep_lb_ = Vector::Zero(nv);
+    keep_ub_ = Vector::Zero(nv);
+    meas_lb_ = Vector::Zero(nv);
+    meas_ub_ = Vector::Zero(nv);
+    q_meas_ = Vector::Zero(nv);
+    v_meas_ = Vector::Zero(nv);
     a_applied_ = Vector::Zero(nv);
     pending_ = Vector::Zero(nv);
     q_pred_ = Vector::Zero(nv);
@@ -184,15 +190,22 @@ class ControllerBase : public Controller {
       return out.status;
     }
     const Eigen::Ref<const Vector> v0 = start_velocity(v);
+    const bool from_command = settings_.arm.velocity_source == VelocitySource::Command;
     if (settings_.arm.command_delay) {
       const double dt = settings_.dt;
       q_pred_.noalias() = q + dt * v0 + (0.5 * dt * dt) * pending_;
       v_pred_.noalias() = v0 + dt * pending_;
       bound_first_input(q_pred_, v_pred_);
+      if (from_command) {
+        q_meas_.noalias() = q + dt * v + (0.5 * dt * dt) * pending_;
+        v_meas_.noalias() = v + dt * pending_;
+        keep_measured_viable(q_meas_, v_meas_);
+      }
       plan(t + dt, q_pred_, v_pred_, reference, clock);
       run_stages(t + dt, q_pred_, v_pred_, reference, out, clock);
     } else {
       bound_first_input(q, v0);
+      if (from_command) keep_measured_viable(q, v);
       plan(t, q, v0, reference, clock);
       run_stages(t, q, v0, reference, out, clock);
     }
@@ -284,7 +297,32 @@ class ControllerBase : public Controller {
   void bound_first_input(const Eigen::Ref<const Vector>& q,
                          const Eigen::Ref<const Vector>& v) noexcept {
     viable_acceleration_bounds(limits_, settings_.dt, q, v, a0_lb_, a0_ub_, dv_);
+    keep_lb_ = a0_lb_;
+    keep_ub_ = a0_ub_;
     state_viable_ = is_viable(model_.limits(), q, v, 1e-7);
+  }
+
+  /// VelocitySource::Command: the command's box (keep_lb_, keep_ub_) is
+  /// also made viable for the measured state (q, v), size nv (with a delay,
+  /// its prediction), for which the margins are made: per joint the
+  /// intersection of the two boxes, or the measured state's own box where
+  /// they do not meet. The levels keep the box of the state they plan from
+  /// (a0_lb_, a0_ub_), so their QPs stay feasible by construction.
+  void keep_measured_viable(const Eigen::Ref<const Vector>& q,
+                            const Eigen::Ref<const Vector>& v) noexcept {
+    viable_acceleration_bounds(limits_, settings_.dt, q, v, meas_lb_, meas_ub_, dv_);
+    for (Eigen::Index i = 0; i < keep_lb_.size(); ++i) {
+      const double lo = std::max(keep_lb_[i], meas_lb_[i]);
+      const double hi = std::min(keep_ub_[i], meas_ub_[i]);
+      if (lo <= hi) {
+        keep_lb_[i] = lo;
+        keep_ub_[i] = hi;
+      } else {
+        keep_lb_[i] = meas_lb_[i];
+        keep_ub_[i] = meas_ub_[i];
+      }
+    }
+    state_viable_ = state_viable_ && is_viable(model_.limits(), q, v, 1e-7);
   }
 
   /// Apply `a0` (first input of a solved level), or brake on failure; the
@@ -298,7 +336,7 @@ class ControllerBase : public Controller {
       failure = FallbackReason::StateOutOfLimits;
     if (failure == FallbackReason::None || failure == FallbackReason::StateOutOfLimits) {
       if (a0.allFinite()) {
-        out.qddot = a0.cwiseMax(a0_lb_).cwiseMin(a0_ub_);
+        out.qddot = a0.cwiseMax(keep_lb_).cwiseMin(keep_ub_);
       } else {
         brake(q, v, out);
       }
@@ -315,10 +353,11 @@ class ControllerBase : public Controller {
     a_applied_ = out.qddot;
   }
 
-  /// The braking command (inside the first input's bounds).
+  /// The braking command (inside the command's box, keep_lb_, keep_ub_).
   void brake(const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
              ControlOutput& out) noexcept {
     braking_acceleration(limits_, settings_.dt, q, v, out.qddot, dv_);
+    out.qddot = out.qddot.cwiseMax(keep_lb_).cwiseMin(keep_ub_);
   }
 
   /// Drop the levels' warm starts (after a failed solve).
@@ -421,9 +460,12 @@ class ControllerBase : public Controller {
   JointLimits limits_;      // the robot's, tightened by the margins (controller_limits)
   double dv_ = 0.0;         // velocity margin, rad/s: the braking curve's uncertainty
   KinematicsData kin_;
-  Vector a0_lb_, a0_ub_;
-  Vector a_applied_;  // nv: acceleration applied over the last period, rad/s^2
-  Vector pending_;    // nv: the last command returned (acting over the next period if delayed)
+  Vector a0_lb_, a0_ub_;      // nv, rad/s^2: the first input's viable box at the planned-from state
+  Vector keep_lb_, keep_ub_;  // nv, rad/s^2: the command's box (a0's, and the measured state's)
+  Vector meas_lb_, meas_ub_;  // nv, rad/s^2: the measured state's box (VelocitySource::Command)
+  Vector q_meas_, v_meas_;    // nv: the measured state predicted over the delay
+  Vector a_applied_;          // nv: acceleration applied over the last period, rad/s^2
+  Vector pending_;  // nv: the last command returned (acting over the next period if delayed)
   Vector q_pred_, v_pred_;  // nv: the state predicted over the delay
   Vector v_cmd_;            // nv: VelocitySource::Command's velocity at the step's t, rad/s
   Vector a_arm_;  // nv: the command the arm applies over the period after the last step, rad/s^2

@@ -285,7 +285,10 @@ TEST(DelayCompensation, AKnownDelayOnTheKinematicPlantCostsNoTracking) {
 // state the controller plans from: the measured position with the measured
 // velocity, or with the commands' velocity (VelocitySource::Command: the
 // first measured velocity plus dt times every command the arm applied,
-// here one period late), predicted over the known delay.
+// here one period late), predicted over the known delay. With Command it
+// also lies in the measured state's box (predicted the same way), for which
+// the margins are made, wherever the two boxes meet, and in the measured
+// state's box where they do not.
 TEST(DelayCompensation, TheFirstInputStaysInTheTightenedViableBoxOfThePredictedState) {
   const RobotModel model = load_robot("robots/A.yaml");
   for (const VelocitySource source : {VelocitySource::Command, VelocitySource::Measured}) {
@@ -311,6 +314,7 @@ TEST(DelayCompensation, TheFirstInputStaysInTheTightenedViableBoxOfThePredictedS
     out.qddot = Vector::Zero(model.nv());
     const int nv = model.nv();
     Vector pending = Vector::Zero(nv), applied = Vector::Zero(nv), lb(nv), ub(nv);
+    Vector mlb(nv), mub(nv);
     Vector v_cmd = plant.measured_v();
     int checked = 0;
     for (int k = 0; k < 2000; ++k) {
@@ -324,9 +328,17 @@ TEST(DelayCompensation, TheFirstInputStaysInTheTightenedViableBoxOfThePredictedS
       const Vector qp = q + s.dt * v + 0.5 * s.dt * s.dt * pending;
       const Vector vp = v + s.dt * pending;
       viable_acceleration_bounds(L, s.dt, qp, vp, lb, ub, dv);
+      const Vector qm = q + s.dt * plant.measured_v() + 0.5 * s.dt * s.dt * pending;
+      const Vector vm = plant.measured_v() + s.dt * pending;
+      viable_acceleration_bounds(L, s.dt, qm, vm, mlb, mub, dv);
       for (int j = 0; j < nv; ++j) {
-        ASSERT_GE(out.qddot[j], lb[j] - 1e-12) << "step " << k << " joint " << j;
-        ASSERT_LE(out.qddot[j], ub[j] + 1e-12) << "step " << k << " joint " << j;
+        const bool meet = std::max(lb[j], mlb[j]) <= std::min(ub[j], mub[j]);
+        if (meet || source == VelocitySource::Measured) {
+          ASSERT_GE(out.qddot[j], lb[j] - 1e-12) << "step " << k << " joint " << j;
+          ASSERT_LE(out.qddot[j], ub[j] + 1e-12) << "step " << k << " joint " << j;
+        }
+        ASSERT_GE(out.qddot[j], mlb[j] - 1e-12) << "step " << k << " joint " << j;
+        ASSERT_LE(out.qddot[j], mub[j] + 1e-12) << "step " << k << " joint " << j;
       }
       ++checked;
       applied = pending;  // the delayed arm applies the last command over this period
@@ -335,6 +347,54 @@ TEST(DelayCompensation, TheFirstInputStaysInTheTightenedViableBoxOfThePredictedS
     }
     EXPECT_EQ(checked, 2000);
   }
+}
+
+// With VelocitySource::Command, a measured velocity that runs a joint into
+// its limit while the commands' velocity does not (a push, a servo that
+// overshoots) still gets the measured state's braking: the command lies in
+// the measured state's viable box, which here is far narrower than the box
+// of the commands' velocity.
+TEST(VelocitySource, TheCommandKeepsTheMeasuredStateViable) {
+  const RobotModel model = load_robot("robots/D.yaml");
+  const TaskSpec task = load_task("tasks/spiral.yaml");
+  const int nv = model.nv();
+  for (const ControllerKind kind : {ControllerKind::Hmpc, ControllerKind::Mpc, ControllerKind::Hqp})
+    for (const VelocitySource source : {VelocitySource::Command, VelocitySource::Measured}) {
+      SCOPED_TRACE(std::string(to_string(kind)) + " " + to_string(source));
+      ControllerSettings s;
+      s.arm.velocity_source = source;
+      const JointLimits L = controller_limits(model.limits(), s);
+      const double dv = limit_margins(s).velocity;
+      auto ctrl = make_controller(kind, model, s);
+      ControlOutput out;
+      out.qddot = Vector::Zero(nv);
+      // Joint 0 at rest 1 rad inside its upper limit (outside the limit
+      // margin's band, 0.55 rad, whose cost would brake it anyway): the anchor.
+      Vector q = model.home();
+      q[0] = L.q_max[0] - 1.0;
+      // The task starts at this pose, so that it asks for no braking itself.
+      KinematicsData kin(model);
+      compute_kinematics(model, kin, q, Vector::Zero(nv));
+      const TaskReference ref(task, kin.p, kin.R);
+      ctrl->step(0.0, q, Vector::Zero(nv), ref, out);
+      // Then measured at 0.9 v_max toward the limit: it cannot stop in 1 rad.
+      Vector v = Vector::Zero(nv);
+      v[0] = 0.9 * L.v_max[0];
+      ASSERT_GT(v[0] * v[0] / (2 * L.a_max[0]), 1.0);
+      Vector lb(nv), ub(nv), clb(nv), cub(nv);
+      viable_acceleration_bounds(L, s.dt, q, v, lb, ub, dv);
+      if (source == VelocitySource::Command) {
+        // The commands' velocity is near rest: its box reaches far above the
+        // measured state's.
+        const Vector v_cmd =
+            s.dt * out.qddot + (s.dt / kCommandVelocityTime) * (v - s.dt * out.qddot);
+        viable_acceleration_bounds(L, s.dt, q, v_cmd, clb, cub, dv);
+        ASSERT_GT(cub[0], ub[0] + 0.1);
+      }
+      ctrl->step(s.dt, q, v, ref, out);
+      EXPECT_GE(out.qddot[0], lb[0] - 1e-12);
+      EXPECT_LE(out.qddot[0], ub[0] + 1e-12);
+    }
 }
 
 // The velocity a step starts from is the measured one with
@@ -396,7 +456,12 @@ TEST(VelocitySource, CommandIsTheCommandsIntegralPulledSlowlyTowardTheMeasuremen
             arm = delay ? pending : Vector::Zero(nv);
             pending.setZero();
           } else {
-            ASSERT_EQ(out.status, ControlStatus::Ok) << "step " << k;
+            // A measured velocity this far off can make the measured state
+            // non-viable: reported, the command computed all the same.
+            ASSERT_TRUE(out.status == ControlStatus::Ok ||
+                        (out.status == ControlStatus::Fallback &&
+                         out.reason == FallbackReason::StateOutOfLimits))
+                << "step " << k;
             const Vector& v0 = source == VelocitySource::Command ? v_cmd : v;
             const Vector expected = delay ? Vector(v0 + s.dt * pending) : v0;
             ASSERT_LE((ctrl->prediction().qdot.col(0) - expected).cwiseAbs().maxCoeff(), 1e-12)

@@ -103,7 +103,9 @@ struct StepTimings {
 /// ArmInterfaceSettings::velocity_source, or, with command_delay, their
 /// prediction) in the controller's
 /// tightened limits, or in the robot's own for a joint beyond those
-/// (safety.hpp).
+/// (safety.hpp). With VelocitySource::Command it also lies inside those of
+/// the measured state (or its prediction), per joint where the two boxes
+/// meet; where they do not, inside the measured state's alone.
 struct ControlOutput {
   Vector qddot;
   ControlStatus status = ControlStatus::Ok;
