@@ -6,3 +6,7 @@ regularisation_accel_fraction: 6331
 regularisation_velocity_fraction: 10.32
 error_saturation: 0.01035
 planner_weight: 1191
+# Not searched, as the base set them (the base: results/tune/hqp/start.yaml;
+# hqp keeps the measured velocity: docs/plant.md, "The velocity the
+# controller starts from"):
+velocity_source: measured

@@ -297,9 +297,9 @@ struct HierarchySettings {
 /// (ArmInterfaceSettings::velocity_source; docs/plant.md, "The velocity
 /// the controller starts from").
 enum class VelocitySource {
-  /// Default. The measured joint velocity given to step(), rad/s.
+  /// The measured joint velocity given to step(), rad/s.
   Measured,
-  /// The joint layer's velocity reference, rad/s: the measured velocity of
+  /// Default. The joint layer's velocity reference, rad/s: the measured velocity of
   /// the first step (after construction or reset()) plus dt times each
   /// command the arm applied since (with command_delay, the command of the
   /// step before), one period per step() call, and each period moved
@@ -335,7 +335,7 @@ struct ArmInterfaceSettings {
   /// viable box of its first input is that of the predicted state.
   bool command_delay = false;
   /// Where the prediction's starting velocity comes from (VelocitySource).
-  VelocitySource velocity_source = VelocitySource::Measured;
+  VelocitySource velocity_source = VelocitySource::Command;
   /// Stated standard deviation of the measured joint positions (rad, in
   /// [0, 1]) and velocities (rad/s, in [0, 10]). Besides the margins
   /// below, they bound the room of the low level's priority rows

@@ -5,3 +5,6 @@
 regularisation_accel_fraction: 7.592e+04
 regularisation_velocity_fraction: 6.656
 error_saturation: 0.1
+# hqp keeps the measured velocity (docs/plant.md, "The velocity the
+# controller starts from"); the tuning in this folder was searched with it.
+velocity_source: measured
