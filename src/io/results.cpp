@@ -2,6 +2,7 @@
 // its sorted order, two-space indent, a final newline).
 #include "hmpc/io/results.hpp"
 
+#include <cassert>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
@@ -280,7 +281,7 @@ std::string tuned_settings_yaml(const TuneResult& r, const TuneSettings& ts,
                 "# Objective %.6g (start %.6g) over %zu cases, %zu candidates.\n", best.objective,
                 r.history[0].objective, best.scores.size(), r.history.size());
   y += line;
-  y += "# The searched fields:\n";
+  y += "# Loaded over the defaults, this file is the tuned candidate. The searched fields:\n";
   for (std::size_t j = 0; j < r.parameters.size(); ++j) {
     std::snprintf(line, sizeof line, "%s: %.*g\n", r.parameters[j].name.c_str(),
                   ts.significant_digits, best.values[j]);
@@ -288,11 +289,17 @@ std::string tuned_settings_yaml(const TuneResult& r, const TuneSettings& ts,
   }
   // The base's own choices (the fields it sets away from the defaults and
   // the search left alone), so that the file alone gives what was tuned.
+  // The searched fields set to what to_settings_yaml compares against (the
+  // preset's values when the base has another preset), so that it leaves
+  // them out: each key is written once.
   const ControllerSettings defaults;
   ControllerSettings rest = best.settings;
+  const ControllerSettings ref =
+      rest.preset != defaults.preset ? preset_settings(rest.preset) : defaults;
   for (const TuneParameter& p : r.parameters) {
     const SettingField* f = find_setting_field(p.name);
-    if (f != nullptr) f->set_number(rest, f->number(defaults));
+    assert(f != nullptr && "every tune parameter is a setting field (tune_parameters())");
+    f->set_number(rest, f->number(ref));
   }
   const std::string base = to_settings_yaml(rest, defaults);
   if (!base.empty()) y += "# Not searched, as the base set them:\n" + base;

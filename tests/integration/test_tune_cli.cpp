@@ -70,6 +70,25 @@ TEST(TuneCli, TheFileAloneGivesTheBestCandidateWhenTheBaseSetsFieldsTheSearchLea
   EXPECT_EQ(file.find("error_saturation:"), file.rfind("error_saturation:")) << file;
 }
 
+TEST(TuneCli, APaperPresetBaseWritesAFileThatLoadsBackToIt) {
+  const fs::path out = fresh_dir("paper_base");
+  std::string text;
+  ASSERT_EQ(run("tune --controller hmpc --robots robots/E.yaml --tasks tasks/square.yaml "
+                "--budget 0 --preset paper --out " +
+                    out.string(),
+                &text),
+            0)
+      << text;
+  const std::string file = slurp(out / "settings.yaml");
+  const hmpc::ControllerSettings s = hmpc::load_controller_settings(out / "settings.yaml");
+  EXPECT_EQ(s.preset, hmpc::Preset::Paper) << file;
+  const auto j = nlohmann::json::parse(slurp(out / "tune.json"));
+  for (const auto& p : hmpc::tune_parameters(hmpc::ControllerKind::Hmpc)) {
+    EXPECT_EQ(hmpc::get_tuned_field(s, p.name), j["tuned"][p.name].get<double>()) << p.name;
+    EXPECT_EQ(file.find(p.name + ":"), file.rfind(p.name + ":")) << file;
+  }
+}
+
 TEST(TuneCli, TheSameSeedWritesTheSameFile) {
   const fs::path a = fresh_dir("seed_a"), b = fresh_dir("seed_b");
   ASSERT_EQ(run(kSmall + "--threads 1 --out " + a.string()), 0);

@@ -69,8 +69,9 @@ std::string tune_json(const TuneResult& result, const TuneSettings& settings,
 /// hmpc tune's settings.yaml: the searched fields of the best candidate
 /// (settings.significant_digits), then every other field the base sets
 /// away from ControllerSettings{}, so that load_controller_settings of the
-/// file over the defaults gives the best candidate; a comment header names
-/// `command`.
+/// file over the defaults gives the best candidate (over another base it
+/// need not: a base field equal to its default is not written); a comment
+/// header names `command`.
 std::string tuned_settings_yaml(const TuneResult& result, const TuneSettings& settings,
                                 const std::string& command);
 
