@@ -176,7 +176,7 @@ void Planner::install(double t0, double t) {
   weight_from_ = from;
   weight_to_ = c <= 1.0 ? 1.0 : 1.0 / (c * c);
   if (first_plan_) weight_from_ = weight_to_;
-  first_plan_ = false;
+  first_plan_ = first_plan_ && !have_plan_;
 }
 
 double Planner::progress(double t) const {

@@ -136,7 +136,7 @@ class Planner {
   PlanTargets targets_;
   long replannings_ = 0, truncated_ = 0;
   double weight_from_ = 0.0, weight_to_ = 0.0;
-  /// No plan was installed since construction or reset(): the next one's
+  /// No finite plan was installed since construction or reset(): the next one's
   /// pull starts at its full weight (no ramp from a plan that never was).
   bool first_plan_ = true;
   /// The plan before the last replanning (from t_old_), which the targets
