@@ -352,49 +352,84 @@ TEST(DelayCompensation, TheFirstInputStaysInTheTightenedViableBoxOfThePredictedS
 // With VelocitySource::Command, a measured velocity that runs a joint into
 // its limit while the commands' velocity does not (a push, a servo that
 // overshoots) still gets the measured state's braking: the command lies in
-// the measured state's viable box, which here is far narrower than the box
-// of the commands' velocity.
+// the measured state's viable box, far narrower here than the box of the
+// commands' velocity. Two cases: the measured state beyond viability (its
+// box is the recovery point, -A) and just viable (its box an interval at
+// least 0.1 rad/s^2 wide, below what the task asks); each with and without
+// a delay (the boxes of the states predicted over it). The task starts at
+// the arm's pose, so that it asks for no braking itself: with Command the
+// command is the measured box's upper end, which the projection made it.
 TEST(VelocitySource, TheCommandKeepsTheMeasuredStateViable) {
   const RobotModel model = load_robot("robots/D.yaml");
   const TaskSpec task = load_task("tasks/spiral.yaml");
   const int nv = model.nv();
-  for (const ControllerKind kind : {ControllerKind::Hmpc, ControllerKind::Mpc, ControllerKind::Hqp})
-    for (const VelocitySource source : {VelocitySource::Command, VelocitySource::Measured}) {
-      SCOPED_TRACE(std::string(to_string(kind)) + " " + to_string(source));
-      ControllerSettings s;
-      s.arm.velocity_source = source;
-      const JointLimits L = controller_limits(model.limits(), s);
-      const double dv = limit_margins(s).velocity;
-      auto ctrl = make_controller(kind, model, s);
-      ControlOutput out;
-      out.qddot = Vector::Zero(nv);
-      // Joint 0 at rest 1 rad inside its upper limit (outside the limit
-      // margin's band, 0.55 rad, whose cost would brake it anyway): the anchor.
-      Vector q = model.home();
-      q[0] = L.q_max[0] - 1.0;
-      // The task starts at this pose, so that it asks for no braking itself.
-      KinematicsData kin(model);
-      compute_kinematics(model, kin, q, Vector::Zero(nv));
-      const TaskReference ref(task, kin.p, kin.R);
-      ctrl->step(0.0, q, Vector::Zero(nv), ref, out);
-      // Then measured at 0.9 v_max toward the limit: it cannot stop in 1 rad.
-      Vector v = Vector::Zero(nv);
-      v[0] = 0.9 * L.v_max[0];
-      ASSERT_GT(v[0] * v[0] / (2 * L.a_max[0]), 1.0);
-      Vector lb(nv), ub(nv), clb(nv), cub(nv);
-      viable_acceleration_bounds(L, s.dt, q, v, lb, ub, dv);
-      if (source == VelocitySource::Command) {
-        // The commands' velocity is near rest: its box reaches far above the
-        // measured state's.
-        const Vector v_cmd =
-            s.dt * out.qddot + (s.dt / kCommandVelocityTime) * (v - s.dt * out.qddot);
-        viable_acceleration_bounds(L, s.dt, q, v_cmd, clb, cub, dv);
-        ASSERT_GT(cub[0], ub[0] + 0.1);
-      }
-      ctrl->step(s.dt, q, v, ref, out);
-      EXPECT_GE(out.qddot[0], lb[0] - 1e-12);
-      EXPECT_LE(out.qddot[0], ub[0] + 1e-12);
-    }
+  for (const bool delay : {false, true})
+    for (const bool viable : {false, true})
+      for (const ControllerKind kind :
+           {ControllerKind::Hmpc, ControllerKind::Mpc, ControllerKind::Hqp})
+        for (const VelocitySource source : {VelocitySource::Command, VelocitySource::Measured}) {
+          SCOPED_TRACE(std::string(delay ? "delay " : "") + (viable ? "viable " : "beyond ") +
+                       to_string(kind) + " " + to_string(source));
+          ControllerSettings s;
+          s.arm.velocity_source = source;
+          s.arm.command_delay = delay;
+          const JointLimits L = controller_limits(model.limits(), s);
+          const double dv = limit_margins(s).velocity, dt = s.dt;
+          // Joint 0 measured at 0.9 v_max toward its upper limit after a step
+          // at rest (the anchor), `room` inside the limit: 1 rad (it cannot
+          // stop: 3.24 rad needed), or the least room, in 1 mrad steps, whose
+          // box is 0.1 rad/s^2 wide (outside the limit margin's band, 0.55
+          // rad, whose cost would brake it anyway).
+          Vector v = Vector::Zero(nv), lb(nv), ub(nv), clb(nv), cub(nv);
+          v[0] = 0.9 * L.v_max[0];
+          Vector q = model.home();
+          // The state the controller boxes: (q, v), or with the delay its
+          // prediction one period on under the pending command.
+          auto box_at = [&](const Vector& vs, const Vector& pending, Vector& lo, Vector& hi) {
+            const Vector qs = delay ? Vector(q + dt * vs + 0.5 * dt * dt * pending) : q;
+            const Vector vp = delay ? Vector(vs + dt * pending) : vs;
+            viable_acceleration_bounds(L, dt, qs, vp, lo, hi, dv);
+          };
+          double room = 1.0;
+          if (viable) {
+            for (room = v[0] * v[0] / (2 * L.a_max[0]);; room += 1e-3) {
+              q[0] = L.q_max[0] - room;
+              box_at(v, Vector::Zero(nv), lb, ub);
+              if (ub[0] - lb[0] >= 0.1) break;
+            }
+          }
+          q[0] = L.q_max[0] - room;
+          ASSERT_GT(room, 0.6);
+          KinematicsData kin(model);
+          compute_kinematics(model, kin, q, Vector::Zero(nv));
+          const TaskReference ref(task, kin.p, kin.R);
+          auto ctrl = make_controller(kind, model, s);
+          ControlOutput out;
+          out.qddot = Vector::Zero(nv);
+          ctrl->step(0.0, q, Vector::Zero(nv), ref, out);
+          const Vector pending = out.qddot;
+          box_at(v, pending, lb, ub);
+          if (source == VelocitySource::Command) {
+            // The commands' velocity (and position, with the delay) near rest:
+            // its box reaches far above the measured state's.
+            const Vector a_arm = delay ? Vector::Zero(nv) : pending;
+            Vector v_cmd = dt * a_arm;
+            v_cmd += (dt / kCommandVelocityTime) * (v - v_cmd);
+            box_at(v_cmd, pending, clb, cub);
+            ASSERT_GT(cub[0], ub[0] + 0.1);
+          }
+          ctrl->step(dt, q, v, ref, out);
+          if (viable) {
+            EXPECT_EQ(out.status, ControlStatus::Ok);
+            EXPECT_LT(lb[0], ub[0]);
+          }
+          EXPECT_GE(out.qddot[0], lb[0] - 1e-12);
+          EXPECT_LE(out.qddot[0], ub[0] + 1e-12);
+          // With Command the levels plan from near rest and ask for more.
+          if (source == VelocitySource::Command) {
+            EXPECT_NEAR(out.qddot[0], ub[0], 1e-12);
+          }
+        }
 }
 
 // The velocity a step starts from is the measured one with
@@ -456,10 +491,12 @@ TEST(VelocitySource, CommandIsTheCommandsIntegralPulledSlowlyTowardTheMeasuremen
             arm = delay ? pending : Vector::Zero(nv);
             pending.setZero();
           } else {
-            // A measured velocity this far off can make the measured state
-            // non-viable: reported, the command computed all the same.
+            // With Command, a measured velocity this far off can make the
+            // measured state non-viable: reported, the command computed all
+            // the same.
             ASSERT_TRUE(out.status == ControlStatus::Ok ||
-                        (out.status == ControlStatus::Fallback &&
+                        (source == VelocitySource::Command &&
+                         out.status == ControlStatus::Fallback &&
                          out.reason == FallbackReason::StateOutOfLimits))
                 << "step " << k;
             const Vector& v0 = source == VelocitySource::Command ? v_cmd : v;

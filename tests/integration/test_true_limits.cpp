@@ -31,9 +31,14 @@ struct Disturbance {
   const char* name;
   bool delay;
   double noise_q, noise_v;
+  VelocitySource source = VelocitySource::Command;  ///< the controller's (the default)
 };
+/// The last one with the measured velocity (hqp's shipped tuned file).
 const std::vector<Disturbance> kDisturbances = {
-    {"delay", true, 0.0, 0.0}, {"noise", false, 1e-4, 1e-3}, {"delay_noise", true, 1e-4, 1e-3}};
+    {"delay", true, 0.0, 0.0},
+    {"noise", false, 1e-4, 1e-3},
+    {"delay_noise", true, 1e-4, 1e-3},
+    {"delay_noise_measured", true, 1e-4, 1e-3, VelocitySource::Measured}};
 
 const RobotModel& robot(const std::string& name) { return hmpc::testing::shipped_robot(name); }
 
@@ -105,6 +110,7 @@ TEST_P(TrueLimits, HoldOnTheTrueStateWithNoTorqueAboveItsLimit) {
   opt.disturbances.command_delay = d.delay;
   opt.disturbances.position_noise = d.noise_q;
   opt.disturbances.velocity_noise = d.noise_v;
+  opt.settings.arm.velocity_source = d.source;
   if (into_limit) opt.settle_time = 1.0;  // hold at the limit while the task pulls
   // hqp with the limit margin off (horizon 1, no margin) follows the task
   // greedily into the limit, so the limit itself is tested under every
@@ -176,7 +182,7 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Combine(::testing::ValuesIn(kRobots),
                        ::testing::Values(ControllerKind::Hmpc, ControllerKind::Mpc,
                                          ControllerKind::Hqp),
-                       ::testing::Values(0, 1, 2), ::testing::Bool(),
+                       ::testing::Values(0, 1, 2, 3), ::testing::Bool(),
                        ::testing::Values(PlantKind::Kinematic, PlantKind::Mujoco)),
     param_name);
 

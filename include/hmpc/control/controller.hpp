@@ -98,14 +98,15 @@ struct StepTimings {
 
 /// Result of one control step. `qddot` (size nv, rad/s^2) is the joint
 /// acceleration to apply over the next period (over the one after it with
-/// command_delay); it always lies inside viable_acceleration_bounds() of the
-/// state the step starts from (the measured position with the velocity of
-/// ArmInterfaceSettings::velocity_source, or, with command_delay, their
-/// prediction) in the controller's
-/// tightened limits, or in the robot's own for a joint beyond those
-/// (safety.hpp). With VelocitySource::Command it also lies inside those of
-/// the measured state (or its prediction), per joint where the two boxes
-/// meet; where they do not, inside the measured state's alone.
+/// command_delay). With VelocitySource::Measured it lies inside
+/// viable_acceleration_bounds() of the measured state (with command_delay,
+/// its prediction) in the controller's tightened limits, or in the robot's
+/// own for a joint beyond those (safety.hpp). With VelocitySource::Command,
+/// per joint, inside the intersection of those bounds and the bounds of the
+/// state the step plans from (the measured position with the commands'
+/// velocity, or its prediction) where the two meet, else inside the
+/// measured state's alone. A rejected step (ControlStatus::RejectedState)
+/// returns zero.
 struct ControlOutput {
   Vector qddot;
   ControlStatus status = ControlStatus::Ok;
@@ -168,7 +169,8 @@ class Controller {
   /// VelocitySource::Command, anchors the commands' velocity anew). After
   /// it the controller returns what a new one would for the same inputs,
   /// except that with command_delay the command still pending on the arm
-  /// is kept. Statistics (the planner's counts) are not reset.
+  /// is kept, and with DeadlineSettings::degrade the stages' measured cost
+  /// estimates are kept. Statistics (the planner's counts) are not reset.
   virtual void reset() noexcept = 0;
   /// The trajectory the last step's model was linearised along: hmpc's high
   /// level's prediction (N_h + 1 columns) or, with HierarchyMode::ShiftedPlan, the
