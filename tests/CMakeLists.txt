@@ -90,7 +90,7 @@ endforeach()
 include(${CMAKE_CURRENT_SOURCE_DIR}/benchmark/benchmark_tests.cmake)
 endif()
 
-# test_true_limits is a matrix of 252 closed loops: two CTest entries (gtest
+# test_true_limits is a matrix of 336 closed loops: two CTest entries (gtest
 # shards) so that `ctest -j2` runs it on both cores. Labelled `matrix`:
 # `make sanitize` leaves it out (its code paths are the closed loops that the
 # other tests run under the sanitizers; a full matrix there would not fit

@@ -1,6 +1,7 @@
 // Joint limits hold on the true state of the plant, whatever the controller
 // measures: every controller, on A-E, UR5 and Panda, under a one-period
-// command delay, measurement noise (1e-4 rad, 1e-3 rad/s) and both, on the
+// command delay, measurement noise (1e-4 rad, 1e-3 rad/s) and both (with
+// the default velocity_source, command, and both also with measured), on the
 // shipped spiral and on a task that drives the base joint into its position limit,
 // on the kinematic plant and on the MuJoCo plant. The controller is told the
 // delay and the noise (RunOptions::inform_controller), as a datasheet would.
