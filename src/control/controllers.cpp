@@ -193,12 +193,10 @@ class ControllerBase : public Controller {
     const bool from_command = settings_.arm.velocity_source == VelocitySource::Command;
     if (settings_.arm.command_delay) {
       const double dt = settings_.dt;
-      q_pred_.noalias() = q + dt * v0 + (0.5 * dt * dt) * pending_;
-      v_pred_.noalias() = v0 + dt * pending_;
+      predict_over_delay(q, v0, q_pred_, v_pred_);
       bound_first_input(q_pred_, v_pred_);
       if (from_command) {
-        q_meas_.noalias() = q + dt * v + (0.5 * dt * dt) * pending_;
-        v_meas_.noalias() = v + dt * pending_;
+        predict_over_delay(q, v, q_meas_, v_meas_);
         keep_measured_viable(q_meas_, v_meas_);
       }
       plan(t + dt, q_pred_, v_pred_, reference, clock);
@@ -268,6 +266,15 @@ class ControllerBase : public Controller {
     }
     have_v_cmd_ = true;
     return v_cmd_;
+  }
+
+  /// (q, v), size nv, predicted one period on under the pending command:
+  /// the state when the command returned now starts to act (command_delay).
+  void predict_over_delay(const Eigen::Ref<const Vector>& q, const Eigen::Ref<const Vector>& v,
+                          Vector& q_next, Vector& v_next) const noexcept {
+    const double dt = settings_.dt;
+    q_next.noalias() = q + dt * v + (0.5 * dt * dt) * pending_;
+    v_next.noalias() = v + dt * pending_;
   }
 
   /// Validate the measured state. Returns false (and fills `out`) when it
