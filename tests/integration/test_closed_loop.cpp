@@ -38,6 +38,13 @@ const RunSummary& cached_run(const std::string& robot, ControllerKind kind,
   if (!planner) opt.settings.planner.horizon = 0.0;
   return cache[key] = run_closed_loop(model, task, opt).summary;
 }
+
+/// `task`'s reference started at the end effector's pose at q (at rest).
+TaskReference reference_at(const RobotModel& model, const TaskSpec& task, const Vector& q) {
+  KinematicsData kin(model);
+  compute_kinematics(model, kin, q, Vector::Zero(model.nv()));
+  return TaskReference(task, kin.p, kin.R);
+}
 }  // namespace
 
 class SpiralLoop : public ::testing::TestWithParam<std::tuple<std::string, ControllerKind>> {};
@@ -201,9 +208,7 @@ TEST(Safety, ArmLaunchedAtALimitStopsInsideItAndNeverLeavesTheViableSet) {
   const int nv = model.nv();
   const TaskSpec task = load_task("tasks/spiral.yaml");
   auto ctrl = make_controller(ControllerKind::Hmpc, model, ControllerSettings{});
-  KinematicsData kin(model);
-  compute_kinematics(model, kin, model.home(), Vector::Zero(nv));
-  const TaskReference ref(task, kin.p, kin.R);
+  const TaskReference ref = reference_at(model, task, model.home());
   Vector q = model.home(), v = Vector::Zero(nv);
   q[0] = 2.75 - 4.0 - 1e-3;  // just viable at 2 rad/s
   v[0] = 2.0 - 1e-9;
@@ -302,9 +307,7 @@ TEST(DelayCompensation, TheFirstInputStaysInTheTightenedViableBoxOfThePredictedS
     const double dv = limit_margins(s).velocity;
     auto ctrl = make_controller(ControllerKind::Hmpc, model, s);
     const TaskSpec task = load_task("tasks/around_base_A.yaml");
-    KinematicsData kin(model);
-    compute_kinematics(model, kin, model.home(), Vector::Zero(model.nv()));
-    const TaskReference ref(task, kin.p, kin.R);
+    const TaskReference ref = reference_at(model, task, model.home());
     PlantOptions po;
     po.command_delay = true;
     po.position_noise = 1e-4;
@@ -400,9 +403,7 @@ TEST(VelocitySource, TheCommandKeepsTheMeasuredStateViable) {
           }
           q[0] = L.q_max[0] - room;
           ASSERT_GT(room, 0.6);
-          KinematicsData kin(model);
-          compute_kinematics(model, kin, q, Vector::Zero(nv));
-          const TaskReference ref(task, kin.p, kin.R);
+          const TaskReference ref = reference_at(model, task, q);
           auto ctrl = make_controller(kind, model, s);
           ControlOutput out;
           out.qddot = Vector::Zero(nv);
@@ -447,9 +448,7 @@ TEST(VelocitySource, TheCommandKeepsTheMeasuredStateViable) {
 TEST(VelocitySource, CommandIsTheCommandsIntegralPulledSlowlyTowardTheMeasurement) {
   const RobotModel model = load_robot("robots/D.yaml");
   const TaskSpec task = load_task("tasks/spiral.yaml");
-  KinematicsData kin(model);
-  compute_kinematics(model, kin, model.home(), Vector::Zero(model.nv()));
-  const TaskReference ref(task, kin.p, kin.R);
+  const TaskReference ref = reference_at(model, task, model.home());
   const int nv = model.nv();
   constexpr int kReset = 200, kRejected = 120;
   for (const bool delay : {false, true})
@@ -535,9 +534,7 @@ TEST(VelocitySource, CommandIsTheCommandsIntegralPulledSlowlyTowardTheMeasuremen
 TEST(Reset, AControllerAfterResetIsANewController) {
   const RobotModel model = load_robot("robots/D.yaml");
   const TaskSpec task = load_task("tasks/spiral.yaml");
-  KinematicsData kin(model);
-  compute_kinematics(model, kin, model.home(), Vector::Zero(model.nv()));
-  const TaskReference ref(task, kin.p, kin.R);
+  const TaskReference ref = reference_at(model, task, model.home());
   const int nv = model.nv();
   for (const bool planner : {true, false})
     for (const ControllerKind kind :
