@@ -10,7 +10,7 @@ CMAKE_ARGS ?=
 # from the cache.
 LAUNCHER   = $(if $(shell command -v ccache),-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
 
-.PHONY: all setup configure build test demo benchmark results-doc servo-table bench san-configure sanitize fuzz format clean python tune
+.PHONY: all setup configure build test demo benchmark results-doc servo-table noise-table bench san-configure sanitize fuzz format clean python tune
 
 all: build
 
@@ -76,6 +76,16 @@ servo-table: build
 	  $(BUILD)/apps/hmpc compare --robots $(SERVO_ROBOTS) --plant mujoco --servo $$s --tuned none \
 	    --no-report --out results/servo/$$s; \
 	done
+
+# The velocity_source table of docs/plant.md: hmpc, mpc and hqp on the spiral
+# with `velocity_source: measured` and `command`, default settings otherwise,
+# under the benchmark's conditions (module servo, noise, model error) and
+# with the ideal servo and more noise, on the training arms A and D (seeds
+# 1-3) and the held-out UR5 and Panda (seeds 4-6), into
+# results/noise/summary.json (python/noise_table.py, two compares at a
+# time); make results-doc puts it in the doc.
+noise-table: build
+	.venv/bin/python python/noise_table.py --hmpc $(BUILD)/apps/hmpc
 
 # The shipped tuned settings (settings/tuned/, docs/tuning.md): every
 # controller through the same procedure on the benchmark's training split

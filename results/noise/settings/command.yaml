@@ -1,0 +1,1 @@
+velocity_source: command
