@@ -1,6 +1,7 @@
 """make results-doc on the committed result files regenerates
 docs/results.md and the generated parts of docs/benchmark.md,
-tuning.md, performance.md and plant.md with no
+tuning.md, performance.md and plant.md (its two blocks: the servo table and
+the noise table) with no
 difference: the docs' figures are the files', not typed."""
 import subprocess
 import sys
@@ -44,7 +45,9 @@ def test_the_doc_s_sources_are_tracked_by_git():
               "results/benchmark/summary.json", "results/benchmark_quick/summary.json",
               "results/tune/hmpc/tune.json", "results/tune/mpc/tune.json", "results/tune/hqp/tune.json",
               "results/perf/round2_D.json", "results/perf/round2_D_planner_off.json",
-              "results/servo/ideal/summary.json", "results/servo/module/summary.json"]:
+              "results/servo/ideal/summary.json", "results/servo/module/summary.json",
+              "results/noise/summary.json", "results/noise/settings/measured.yaml",
+              "results/noise/settings/command.yaml"]:
         assert f in tracked, f"{f} is not committed"
     assert any(f.startswith("results/robots/") and f.endswith(".json") for f in tracked)
 
@@ -59,3 +62,58 @@ def test_an_edges_folder_that_is_not_an_edges_run_is_named_not_shown(tmp_path):
     assert "results/edges/plain/summary.json is not an `hmpc benchmark --edges` output" in text
     assert "| hmpc |" not in text
     assert results_doc.edge_variants_section(tmp_path / "nothing") == []
+
+
+def test_a_doc_with_two_generated_blocks_has_each_replaced_alone():
+    sys.path.insert(0, str(ROOT / "python"))
+    import pytest
+    import results_doc
+    b0, e0 = results_doc.markers()
+    b1, e1 = results_doc.markers("noise-table")
+    assert b0 not in b1 and e0 not in e1 and b1 not in b0 and e1 not in e0
+    text = f"a\n{b1}\nold noise\n{e1}\nb\n{b0}\nold servo\n{e0}\nc\n"
+    one = results_doc.replace_generated(text, f"{b0}\nnew servo\n{e0}")
+    assert one == f"a\n{b1}\nold noise\n{e1}\nb\n{b0}\nnew servo\n{e0}\nc\n"
+    two = results_doc.replace_generated(one, f"{b1}\nnew noise\n{e1}", "noise-table")
+    assert two == f"a\n{b1}\nnew noise\n{e1}\nb\n{b0}\nnew servo\n{e0}\nc\n"
+    for bad in (f"{b0}\nx\n", f"{e0}\n{b0}\n", f"{b0}\n{e0}\n{b0}\n{e0}\n"):
+        with pytest.raises(SystemExit):
+            results_doc.replace_generated(bad, "y")
+    with pytest.raises(SystemExit):  # a named block needs its own markers
+        results_doc.replace_generated(text.replace(b1, ""), "y", "noise-table")
+    # plant.md holds both
+    plant = (ROOT / "docs" / "plant.md").read_text()
+    assert plant.count(b0) == plant.count(b1) == 1
+
+
+def test_the_noise_table_s_verdicts_are_computed_from_the_ranges(tmp_path):
+    # command against measured: lower / higher where the seeds' ranges do not
+    # overlap, "-" where they do; per condition and split, the counts.
+    import json
+    sys.path.insert(0, str(ROOT / "python"))
+    import results_doc
+
+    def run(robot, ctl, median):
+        return {"robot": robot, "controller": ctl, "completed": True,
+                "position_error_m": {"median": median, "p95": 2 * median, "max": 3 * median},
+                "orientation_error_rad_median": 0.01,
+                "joint_limit_violations": {"position": 0, "velocity": 1, "acceleration": 0}}
+
+    medians = {("measured", 1): (50e-6, 50e-6, 50e-6), ("measured", 2): (52e-6, 40e-6, 60e-6),
+               ("command", 1): (40e-6, 60e-6, 55e-6), ("command", 2): (42e-6, 62e-6, 45e-6)}
+    compares = [{"condition": "benchmark", "source": src, "split": "training", "seed": seed,
+                 "runs": [run("A", c, m) for c, m in zip(("hmpc", "mpc", "hqp"), ms)]}
+                for (src, seed), ms in medians.items()]
+    s = {"sources": {"measured": "m.yaml", "command": "c.yaml"}, "controllers": ["hmpc", "mpc", "hqp"],
+         "task": "tasks/spiral.yaml", "machine": {}, "date": "d", "wall_seconds": 1, "jobs": 1,
+         "conditions": {"benchmark": "--plant mujoco"},
+         "splits": {"training": {"robots": ["robots/A.yaml"], "seeds": [1, 2]}}, "compares": compares}
+    (tmp_path / "noise").mkdir()
+    (tmp_path / "noise" / "summary.json").write_text(json.dumps(s))
+    text = results_doc.plant_noise_generated(tmp_path)
+    assert "| A | hmpc | 50.0-52.0 | 40.0-42.0 | 10.0 | 10.0 | 2/2 | 2/2 | 2 | 2 | **lower** |" in text
+    assert "| A | mpc | 40.0-50.0 | 60.0-62.0 | - | - | 2/2 | 2/2 | 2 | 2 | **higher** |" in text
+    assert "| A | hqp | 50.0-60.0 | 45.0-55.0 | - | - | 2/2 | 2/2 | 2 | 2 | - |" in text
+    assert ("of 3 arm and controller pairs: lower on 1 (A hmpc); higher on 1 (A mpc); "
+            "not different outside the spread on 1 (A hqp).") in text
+    assert "Not measured yet" in results_doc.plant_noise_generated(tmp_path / "nothing")
