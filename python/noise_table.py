@@ -134,7 +134,8 @@ def main(argv):
     for source in SOURCES:
         f = ROOT / settings_file(source)
         f.parent.mkdir(parents=True, exist_ok=True)
-        f.write_text(f"velocity_source: {source}\n")
+        if not f.is_file() or f.read_text() != f"velocity_source: {source}\n":
+            f.write_text(f"velocity_source: {source}\n")
     machine = machine_info.machine()
     date = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     todo = jobs_list(a.hmpc, a.work)

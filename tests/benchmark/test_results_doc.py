@@ -117,3 +117,65 @@ def test_the_noise_table_s_verdicts_are_computed_from_the_ranges(tmp_path):
     assert ("of 3 arm and controller pairs: lower on 1 (A hmpc); higher on 1 (A mpc); "
             "not different outside the spread on 1 (A hqp).") in text
     assert "Not measured yet" in results_doc.plant_noise_generated(tmp_path / "nothing")
+
+
+# A stand-in `hmpc compare`: each run's median position error is
+# (seed + 10 if command) um, every step within 1 cm; each call appends its
+# arguments to calls.
+FAKE_COMPARE = """import json, os, sys
+a = sys.argv[1:]
+with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "calls"), "a") as f:
+    f.write(" ".join(a) + "\\n")
+out = a[a.index("--out") + 1]
+seed = int(a[a.index("--seed") + 1])
+cmd = "command" in a[a.index("--settings") + 1]
+robots = a[a.index("--robots") + 1:a.index("--controllers")]
+ctls = a[a.index("--controllers") + 1:a.index("--task")]
+def summ(r, c):
+    m = (seed + (10 if cmd else 0)) * 1e-6
+    return {"completed": True, "position_error_m": {"norm": {"median": m, "p95": m, "max": m}},
+            "orientation_error_rad": {"norm": {"median": 0.01}},
+            "joint_limit_violations": {"position": 0, "velocity": 0, "acceleration": 0},
+            "fallbacks": 0, "steps": 3001, "plant": "mujoco", "servo": "ideal",
+            "disturbances": {"seed": seed}}
+os.makedirs(os.path.join(out, "x"), exist_ok=True)
+open(os.path.join(out, "x", "log.csv"), "w").write("big")
+json.dump({"task": "spiral", "tuned_settings": {c: None for c in ctls},
+           "runs": [{"robot": os.path.basename(r)[:-5], "controller": c, "summary": summ(r, c)}
+                    for r in robots for c in ctls]}, open(os.path.join(out, "summary.json"), "w"))
+"""
+
+
+def test_noise_table_runs_every_compare_keeps_only_the_summary(tmp_path):
+    import json
+    import stat
+    (tmp_path / "fake.py").write_text(FAKE_COMPARE)
+    fake = tmp_path / "hmpc"
+    fake.write_text(f"#!/bin/sh\nexec '{sys.executable}' '{tmp_path / 'fake.py'}' \"$@\"\n")
+    fake.chmod(fake.stat().st_mode | stat.S_IEXEC)
+    out, work = tmp_path / "res" / "noise" / "summary.json", tmp_path / "work"
+    p = subprocess.run([sys.executable, str(ROOT / "python" / "noise_table.py"), "--hmpc", str(fake),
+                        "--out", str(out), "--work", str(work)],
+                       capture_output=True, text=True, timeout=60)
+    assert p.returncode == 0, p.stderr
+    calls = (tmp_path / "calls").read_text().splitlines()
+    assert len(calls) == 2 * 2 * 6  # conditions x sources x (3 seeds x 2 splits)
+    assert all(c.startswith("compare --robots") and "--tuned none --no-report" in c for c in calls)
+    assert sum("--servo module --noise-q 1e-5 --noise-v 1e-4 --model-error 0.1" in c
+               for c in calls) == 12
+    assert sum("--noise-q 1e-4 --noise-v 1e-3" in c and "--servo" not in c for c in calls) == 12
+    assert not work.exists()  # the compares' folders (logs) are not kept
+    j = json.loads(out.read_text())
+    assert len(j["compares"]) == 24 and j["jobs"] == 2
+    assert {(c["split"], c["seed"]) for c in j["compares"]} == {
+        ("training", 1), ("training", 2), ("training", 3),
+        ("heldout", 4), ("heldout", 5), ("heldout", 6)}
+    text = results_doc_block(tmp_path / "res")
+    assert "| ideal servo, noise | held out | panda | hqp | 4.00-6.00 | 14.0-16.0 |" in text
+    assert "of 6 arm and controller pairs: higher on 6" in text
+
+
+def results_doc_block(results):
+    sys.path.insert(0, str(ROOT / "python"))
+    import results_doc
+    return results_doc.plant_noise_generated(results)
