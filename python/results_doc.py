@@ -481,6 +481,34 @@ def plant_noise_generated(results):
         out.append(f"* {NOISE_TITLES.get(cond, cond)}, {NOISE_SPLITS.get(split, split)}: "
                    f"`command`'s position medians against `measured`'s, of {len(vs)} arm and "
                    f"controller pairs: {'; '.join(parts)}.")
+    # hmpc against the better baseline (the one of lower median over the
+    # seeds), per source: issue 31's check under noise.
+    baselines = [c for c in s["controllers"] if c != "hmpc"]
+    if "hmpc" in s["controllers"] and baselines:
+        out += ["", "hmpc's position median against the better baseline's (of "
+                + " and ".join(baselines) + ", the one whose seeds' median is lower), per "
+                "source: better or worse where the two ranges do not overlap, else not "
+                "different:", ""]
+        for cond in s["conditions"]:
+            for split in s["splits"]:
+                robots = list(dict.fromkeys(k[2] for k in runs if k[:2] == (cond, split)))
+                for src in sources:
+                    parts = []
+                    for robot in robots:
+                        pe = {c: [r["position_error_m"]["median"]
+                                  for _, r in runs.get((cond, split, robot, c, src), [])]
+                              for c in s["controllers"]}
+                        if not pe["hmpc"] or not all(pe[b] for b in baselines):
+                            continue
+                        best = min(baselines, key=lambda b: br.median(pe[b]))
+                        v = verdict(pe[best], pe["hmpc"])
+                        word = {"lower": "better", "higher": "**worse**", "-": "not different"}[v]
+                        parts.append(f"{robot} {word} ({rng(pe['hmpc'], um)} against {best}'s "
+                                     f"{rng(pe[best], um)} um)")
+                    if parts:
+                        out.append(f"* {NOISE_TITLES.get(cond, cond)}, "
+                                   f"{NOISE_SPLITS.get(split, split)}, `{src}`: "
+                                   + "; ".join(parts) + ".")
     return "\n".join(out + ["", end])
 
 

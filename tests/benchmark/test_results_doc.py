@@ -116,6 +116,13 @@ def test_the_noise_table_s_verdicts_are_computed_from_the_ranges(tmp_path):
     assert "| A | hqp | 50.0-60.0 | 45.0-55.0 | - | - | 2/2 | 2/2 | 2 | 2 | - |" in text
     assert ("of 3 arm and controller pairs: lower on 1 (A hmpc); higher on 1 (A mpc); "
             "not different outside the spread on 1 (A hqp).") in text
+    # hmpc against the baseline of lower median: measured, mpc (40-50)
+    # overlaps hmpc (50-52); command, hqp (45-55, median 50 < mpc's 61) is
+    # above hmpc (40-42).
+    assert ("benchmark conditions, training, `measured`: A not different (50.0-52.0 against "
+            "mpc's 40.0-50.0 um).") in text
+    assert ("benchmark conditions, training, `command`: A better (40.0-42.0 against hqp's "
+            "45.0-55.0 um).") in text
     assert "Not measured yet" in results_doc.plant_noise_generated(tmp_path / "nothing")
 
 
