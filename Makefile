@@ -10,7 +10,7 @@ CMAKE_ARGS ?=
 # from the cache.
 LAUNCHER   = $(if $(shell command -v ccache),-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
 
-.PHONY: all setup configure build test demo benchmark results-doc servo-table noise-table bench san-configure sanitize fuzz format clean python tune
+.PHONY: all setup configure build test demo benchmark results-doc servo-table noise-table deadline-table bench san-configure sanitize fuzz format clean python tune
 
 all: build
 
@@ -86,6 +86,16 @@ servo-table: build
 # time); make results-doc puts it in the doc.
 noise-table: build
 	.venv/bin/python python/noise_table.py --hmpc $(BUILD)/apps/hmpc
+
+# The deadline figures of docs/performance.md ("The deadline, measured"):
+# hmpc bench on D with the planner in the step and sliced, 100 random arms
+# of seed 21 with it sliced, and settings/1khz.yaml on the MuJoCo plant on D
+# and the Panda, one command at a time, into results/deadline/summary.json
+# (python/deadline_table.py: the commands, machine, load, commit and date;
+# the runs' logs not kept). Wall clock: run it on a quiet machine. make
+# results-doc puts it in the doc, with issue #32's targets checked.
+deadline-table: build
+	.venv/bin/python python/deadline_table.py --hmpc $(BUILD)/apps/hmpc
 
 # The shipped tuned settings (settings/tuned/, docs/tuning.md): every
 # controller through the same procedure on the benchmark's training split
