@@ -15,7 +15,8 @@ Usage: results_doc.py [--results DIR] [--results-md FILE] [--benchmark-md FILE] 
                   (default docs/benchmark.md)
   --tuning-md     the same for docs/tuning.md, from tune/*/tune.json (make tune)
   --performance-md  the same for docs/performance.md, from perf/*.json
-                  (python/perf_pairs.py)
+                  (python/perf_pairs.py), and its deadline-table block from
+                  deadline/summary.json (make deadline-table)
   --plant-md      the same for docs/plant.md, from servo/{ideal,module}/summary.json
                   (make servo-table), and its noise-table block from
                   noise/summary.json (make noise-table)
@@ -334,6 +335,187 @@ def performance_md_generated(results):
     return "\n".join(out + [END])
 
 
+DEADLINE = "deadline-table"  # the name of docs/performance.md's second generated block
+# Issue #32's targets (docs/performance.md, "The deadline, measured").
+DEADLINE_TARGETS = {"p99_over_median": 3.0, "max_over_median": 6.0, "hmpc_over_mpc": 2.5,
+                    "sweep_max_within": 20.0, "sweep_p99_over_median": 3.0, "khz_misses": 0}
+
+
+def deadline_conditions(part, commands):
+    """A part's conditions sentence: its commands (the binary as `hmpc`), the
+    date, wall time, machine, load at the start and the end, commit."""
+    m = part.get("machine") or {}
+    ls, le = m.get("load_average_at_start"), part.get("load_average_end")
+    cmds = " and ".join(f"`{' '.join(['hmpc'] + c.split()[1:])}`" for c in commands)
+    commit = part.get("commit") or "not recorded"
+    if part.get("dirty"):
+        commit += " with uncommitted changes to tracked files"
+    text = (f"*Conditions.* {cmds} (hmpc: {part.get('hmpc', '?')}), one run each, one at a time, "
+            f"{part.get('date', '?')}, wall time {part.get('wall_seconds', '?')} s, on "
+            f"{m.get('cpu', '?')}, {m.get('cores', '?')} cores, {m.get('os', '?')}, load average "
+            f"{f'{ls[0]:g}' if ls else '?'} at the start and {f'{le[0]:g}' if le else '?'} at the "
+            f"end (1 min); commit {commit}.")
+    if part.get("smoke"):
+        text += (" **A smoke run of python/deadline_table.py (`--smoke`: shortened commands), "
+                 "not the measurement.**")
+    return text
+
+
+def deadline_checks(s):
+    """Issue #32's targets against results/deadline/summary.json: a list of
+    (target, measured, verdict), verdict True (met), False (not met) or
+    None (the part was not measured). Compared unrounded."""
+    parts = (s or {}).get("parts", {})
+    t = DEADLINE_TARGETS
+    out = []
+    bench = parts.get("bench")
+    for mode in ("in_step", "sliced"):
+        r = next((x["results"] for x in (bench or {}).get("runs", []) if x["mode"] == mode), None)
+        label = f"D, `planner_mode: {mode}`"
+        if r is None:
+            out += [(f"{label}: {w}", "-", None) for w in
+                    (f"hmpc p99 / median <= {t['p99_over_median']:g}",
+                     f"hmpc max / median <= {t['max_over_median']:g}",
+                     f"hmpc median / mpc median <= {t['hmpc_over_mpc']:g}")]
+            continue
+        h, m = r["hmpc"], r["mpc"]
+        for what, x, lim in (("p99 / median", h["p99_us"] / h["median_us"], t["p99_over_median"]),
+                             ("max / median", h["max_us"] / h["median_us"], t["max_over_median"])):
+            out.append((f"{label}: hmpc {what} <= {lim:g}", br.g3(x), x <= lim))
+        x = h["median_us"] / m["median_us"]
+        out.append((f"{label}: hmpc median / mpc median <= {t['hmpc_over_mpc']:g}", br.g3(x),
+                    x <= t["hmpc_over_mpc"]))
+    sw = parts.get("sweep")
+    arms = f"{sw['count']} random arms of seed {sw['seed']}" if sw else "100 random arms of seed 21"
+    lim = t["sweep_max_within"]
+    if sw and sw.get("derived"):
+        d = sw["derived"]
+        w = d["worst_arm"]
+        out.append((f"{arms}, sliced: every arm's max <= {lim:g} x its median",
+                    f"{d['arms_max_within']} of {sw['count']} (worst: arm {w['index']}, "
+                    f"{br.g3(w['max_over_median'])}x)",
+                    d["arms_max_within"] == sw["count"] and w["max_over_median"] <= lim))
+        x = d["p99_over_median"]["median"]
+        out.append((f"{arms}, sliced: the median over the arms of p99 / median <= "
+                    f"{t['sweep_p99_over_median']:g}", br.g3(x), x <= t["sweep_p99_over_median"]))
+    else:
+        out += [(f"{arms}, sliced: every arm's max <= {lim:g} x its median", "-", None),
+                (f"{arms}, sliced: the median over the arms of p99 / median <= "
+                 f"{t['sweep_p99_over_median']:g}", "-", None)]
+    khz = {Path(r["robot"]).stem: r for r in (parts.get("khz") or {}).get("runs", [])}
+    for robot in ("D", "panda"):
+        r = khz.get(robot)
+        name = "the Panda" if robot == "panda" else robot
+        if r is None:
+            out += [(f"1 kHz, {name}: {w}", "-", None) for w in
+                    ("deadline misses = 0", "completed", "no joint-limit violation")]
+            continue
+        v = sum(r["joint_limit_violations"].values())
+        out += [(f"1 kHz, {name}: deadline misses = 0", str(r["deadline_misses"]),
+                 r["deadline_misses"] == t["khz_misses"]),
+                (f"1 kHz, {name}: completed", "yes" if r["completed"] else "no", bool(r["completed"])),
+                (f"1 kHz, {name}: no joint-limit violation", str(v), v == 0)]
+    return out
+
+
+def performance_deadline_generated(results):
+    """docs/performance.md's deadline-table block, from
+    results/deadline/summary.json (make deadline-table,
+    python/deadline_table.py): per part its conditions and table, then
+    issue #32's targets, each met or not met as the figures give."""
+    begin, end = markers(DEADLINE)
+    out = [begin, ""]
+    s = load(Path(results) / "deadline" / "summary.json")
+    if not s:
+        return "\n".join(out + ["Not measured yet: make deadline-table.", "", end])
+    parts = s.get("parts", {})
+    missing = "Not measured yet: make deadline-table (or python/deadline_table.py --only {})."
+    us = br.g3
+
+    b = parts.get("bench")
+    where = (f"{b['runs'][0]['plant']} plant, task {b['runs'][0]['task']}, "
+             f"{b['runs'][0]['qp_backend']} backend" if b and b.get("runs") else "kinematic plant")
+    out += [f"**`hmpc bench` on D**, {where}, default settings (the planner on, "
+            f"`step_budget: 0.5`) with `planner_mode: in_step` and with `--settings {s['settings_sliced']}` "
+            "(`planner_mode: sliced`). Step wall time, us.", ""]
+    if not b:
+        out += [missing.format("bench"), ""]
+    else:
+        out += [deadline_conditions(b, [r["command"] for r in b["runs"]]), ""]
+        rows = []
+        for r in b["runs"]:
+            for c, x in r["results"].items():
+                med = x["median_us"]
+                rows.append([r["mode"], c, x["steps"], us(med), us(x["p99_us"]), us(x["p999_us"]),
+                             us(x["max_us"]), us(x["p99_us"] / med) if med else "-",
+                             us(x["max_us"] / med) if med else "-", x["deadline_misses"],
+                             x["fallbacks"]])
+        out += [br.table(["planner_mode", "controller", "steps", "median", "p99", "p99.9", "max",
+                          "p99 / median", "max / median", "deadline misses", "fallbacks"], rows), ""]
+
+    sw = parts.get("sweep")
+    out += ["**`hmpc sweep`**: random arms on the spiral scaled to their reach, kinematic plant, "
+            "hmpc with `planner_mode: sliced`; per arm the step's wall time.", ""]
+    if not sw:
+        out += [missing.format("sweep"), ""]
+    else:
+        d = sw["derived"] or {}
+        out += [deadline_conditions(sw, [sw["command"]]), ""]
+        w = d.get("worst_arm")
+        out += [br.table(["arms", "completed", "deadline misses (all arms)", "limit violations",
+                          "fallbacks", "p99 / median: median over the arms", "max",
+                          "max / median: median over the arms", "max",
+                          f"arms with max <= {d.get('within', 20):g} x median", "worst arm"],
+                         [[sw["count"], sw["completed"], sw["deadline_misses"],
+                           sw["joint_limit_violations"], sw["fallbacks"],
+                           us(d["p99_over_median"]["median"]) if d else "-",
+                           us(d["p99_over_median"]["max"]) if d else "-",
+                           us(d["max_over_median"]["median"]) if d else "-",
+                           us(d["max_over_median"]["max"]) if d else "-",
+                           d.get("arms_max_within", "-"),
+                           f"arm {w['index']}: max {us(w['max_us'])} us, "
+                           f"{us(w['max_over_median'])} x its median" if w else "-"]]), ""]
+        worst = sorted((a for a in sw["arms"] if a["median_us"] > 0),
+                       key=lambda a: -a["max_us"] / a["median_us"])[:5]
+        out += ["The arms with the largest max / median (us):", "",
+                br.table(["arm", "DoF", "completed", "median", "p99", "max", "p99 / median",
+                          "max / median"],
+                         [[a["index"], a["dof"], "yes" if a["completed"] else "no",
+                           us(a["median_us"]), us(a["p99_us"]), us(a["max_us"]),
+                           us(a["p99_us"] / a["median_us"]), us(a["max_us"] / a["median_us"])]
+                          for a in worst]), ""]
+
+    k = parts.get("khz")
+    where = (f"{k['runs'][0]['plant']} plant, {k['runs'][0]['servo']} servo"
+             if k and k.get("runs") else "MuJoCo plant")
+    out += [f"**1 kHz**: `settings/1khz.yaml` (dt 1 ms, `planner_mode: sliced`, `step_degrade: "
+            f"true`), hmpc, {where}.", ""]
+    if not k:
+        out += [missing.format("khz"), ""]
+    else:
+        out += [deadline_conditions(k, [r["command"] for r in k["runs"]]), ""]
+        kinds = list(dict.fromkeys(x for r in k["runs"] for x in r["degraded"]))
+        rows = []
+        for r in k["runs"]:
+            v, st, pe = r["joint_limit_violations"], r["step_time_us"], r["position_error_m"]
+            rows.append([Path(r["robot"]).stem, r["steps"], "yes" if r["completed"] else "no",
+                         f"{v['position']} / {v['velocity']} / {v['acceleration']}",
+                         r["deadline_misses"]] + [r["degraded"].get(x, 0) for x in kinds]
+                        + [r["planner_deferred"], us(st["median"]), us(st["p99"]), us(st["p999"]),
+                           us(st["max"]), us(pe["median"] * 1e3), us(pe["max"] * 1e3)])
+        out += [br.table(["robot", "steps", "completed", "violations (position / velocity / "
+                          "acceleration)", "deadline misses"]
+                         + [f"degraded: {x.replace('_', ' ')}" for x in kinds]
+                         + ["slices deferred", "step median (us)", "p99", "p99.9", "max",
+                            "position error median (mm)", "max (mm)"], rows), ""]
+
+    out += ["**Issue #32's targets**, checked against the figures above (unrounded):", ""]
+    verdict = {True: "met", False: "**not met**", None: "not measured"}
+    out += [br.table(["target", "measured", "#32"],
+                     [[w, x, verdict[v]] for w, x, v in deadline_checks(s)]), ""]
+    return "\n".join(out + [end])
+
+
 def plant_md_generated(results):
     """The measured part of docs/plant.md: the two servos side by side, from
     results/servo/{ideal,module}/summary.json (`hmpc compare --plant mujoco
@@ -516,7 +698,8 @@ def main(argv):
     tm = Path(a.tuning_md)
     tm.write_text(replace_generated(tm.read_text(), tuning_md_generated(a.results)))
     pm = Path(a.performance_md)
-    pm.write_text(replace_generated(pm.read_text(), performance_md_generated(a.results)))
+    text = replace_generated(pm.read_text(), performance_md_generated(a.results))
+    pm.write_text(replace_generated(text, performance_deadline_generated(a.results), DEADLINE))
     pl = Path(a.plant_md)
     text = replace_generated(pl.read_text(), plant_md_generated(a.results))
     pl.write_text(replace_generated(text, plant_noise_generated(a.results), NOISE))
