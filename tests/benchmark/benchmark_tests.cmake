@@ -12,7 +12,9 @@
 #                    committed results/ with no difference; make tune's case
 #                    file is the committed benchmark's (test_tune_cases.py);
 #                    python/perf_pairs.py against a stand-in hmpc
-#                    (test_perf_pairs.py).
+#                    (test_perf_pairs.py); python/deadline_table.py against
+#                    a stand-in hmpc and the deadline block's met / not met
+#                    from synthetic figures (test_deadline_table.py).
 foreach(t stats report cli)
   add_test(NAME benchmark_${t}
            COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m pytest -q -p no:cacheprovider
@@ -23,7 +25,7 @@ foreach(t stats report cli)
 endforeach()
 add_test(NAME results_doc
          COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m pytest -q -p no:cacheprovider
-                 test_results_doc.py test_tune_cases.py test_perf_pairs.py
+                 test_results_doc.py test_tune_cases.py test_perf_pairs.py test_deadline_table.py
          WORKING_DIRECTORY ${CMAKE_CURRENT_LIST_DIR})
 set_tests_properties(results_doc PROPERTIES TIMEOUT 120
   ENVIRONMENT "MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1")

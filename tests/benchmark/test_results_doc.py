@@ -1,7 +1,8 @@
 """make results-doc on the committed result files regenerates
 docs/results.md and the generated parts of docs/benchmark.md,
-tuning.md, performance.md and plant.md (its two blocks: the servo table and
-the noise table) with no
+tuning.md, performance.md (its two blocks: the perf_pairs tables and the
+deadline table) and plant.md (its two blocks: the servo table and the noise
+table) with no
 difference: the docs' figures are the files', not typed."""
 import subprocess
 import sys
@@ -47,7 +48,7 @@ def test_the_doc_s_sources_are_tracked_by_git():
               "results/perf/round2_D.json", "results/perf/round2_D_planner_off.json",
               "results/servo/ideal/summary.json", "results/servo/module/summary.json",
               "results/noise/summary.json", "results/noise/settings/measured.yaml",
-              "results/noise/settings/command.yaml"]:
+              "results/noise/settings/command.yaml", "results/deadline/settings/sliced.yaml"]:
         assert f in tracked, f"{f} is not committed"
     assert any(f.startswith("results/robots/") and f.endswith(".json") for f in tracked)
 
