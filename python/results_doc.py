@@ -694,6 +694,92 @@ def plant_noise_generated(results):
     return "\n".join(out + ["", end])
 
 
+VELOCITY_EDGES = "velocity-source-edges"  # docs/plant.md's third generated block
+
+# (runner, the summary run with `command`, the one with `measured`): hmpc and
+# mpc run `command` in the benchmark and `measured` in the variant; hqp's
+# tuned file sets `measured`, its variant `command`.
+VELOCITY_PAIRS = [("hmpc", "benchmark", "edges/velocity_measured"),
+                  ("mpc", "benchmark", "edges/velocity_measured"),
+                  ("hqp", "edges/velocity_command", "benchmark")]
+
+
+def plant_velocity_edges_generated(results):
+    """docs/plant.md's velocity-source-edges block: `velocity_source:
+    command` against `measured` on the benchmark's edge set, from
+    results/benchmark/summary.json and the variants results/edges/
+    velocity_measured (hmpc, mpc with `measured`) and velocity_command
+    (hqp with `command`): per runner, split and speed (the edge, one step
+    slower), of the runs the oracle completes, the runs completed (total
+    and the range over the seeds), and over the runs both settings complete
+    (same case, speed and seed) the medians of the runs' median and worst
+    high-priority errors; the runs past a limit."""
+    begin, end = markers(VELOCITY_EDGES)
+    out = [begin, ""]
+    files = {f: load(Path(results) / f / "summary.json")
+             for f in ("benchmark", "edges/velocity_measured", "edges/velocity_command")}
+    if not all(files.values()):
+        return "\n".join(out + ["Not measured yet: make benchmark and the velocity_measured and "
+                                "velocity_command variants (docs/results.md).", "", end])
+    out += ["*Conditions.* The benchmark's edge set (`make benchmark`: MuJoCo, module servo, "
+            "the benchmark's noise, model error and seed homes, 5 seeds, each controller's "
+            "tuned file) against its variants with the other `velocity_source` over the same "
+            "tuned files (docs/results.md, \"Edge-set variants\": velocity_measured, "
+            "velocity_command; their commands there), of the runs the oracle completes. "
+            "Completed: the total and, in brackets, the range over the seeds. Errors: over the "
+            "runs both settings complete (same case, speed and seed), the median of the runs' "
+            "median and of their worst high-priority error, mm.", ""]
+
+    def gather(summary, runner):
+        """(split, edge|slower) -> {(arm, task, k, seed): (completed, median, max, violated)}"""
+        got = {}
+        for c in summary["cases"]:
+            for sp in c["speeds"]:
+                if sp["runners"]["oracle"]["completed"] == 0:
+                    continue
+                r = sp["runners"][runner]
+                v = r["values"]
+                role = "edge" if sp["k"] == c["edge_k"] else "slower"
+                for i, done in enumerate(r["completed_by_seed"]):
+                    got.setdefault((c["split"], role), {})[(c["arm"], c["task"], sp["k"], i)] = (
+                        bool(done), v["e_high_median"][i], v["e_high_max"][i],
+                        bool(v["violations"][i]))
+        return got
+
+    def mm(x):
+        return br.g3(x * 1e3)
+
+    rows = []
+    for runner, fc, fm in VELOCITY_PAIRS:
+        gc, gm = gather(files[fc], runner), gather(files[fm], runner)
+        for split in br.SPLIT_NAMES:
+            for role in ("edge", "slower"):
+                c, m = gc.get((split, role), {}), gm.get((split, role), {})
+                if not c:
+                    continue
+
+                def completed(g):
+                    seeds = {}
+                    for (_, _, _, i), x in g.items():
+                        seeds[i] = seeds.get(i, 0) + x[0]
+                    return (f"{sum(seeds.values())} of {len(g)} "
+                            f"({min(seeds.values())}-{max(seeds.values())})")
+
+                both = [k for k in c if c[k][0] and k in m and m[k][0]]
+                med = [br.median([g[k][j] for k in both]) if both else None
+                       for g in (c, m) for j in (1, 2)]
+                rows.append([runner, br.SPLIT_TITLES[split], "edge" if role == "edge" else
+                             "one step slower", completed(c), completed(m), len(both),
+                             mm(med[0]) if both else "-", mm(med[2]) if both else "-",
+                             mm(med[1]) if both else "-", mm(med[3]) if both else "-",
+                             sum(x[3] for x in c.values()), sum(x[3] for x in m.values())])
+    out += [br.table(["controller", "split", "speed", "completed, command",
+                      "completed, measured", "both complete", "run median, command",
+                      "run median, measured", "worst, command", "worst, measured",
+                      "runs past a limit, command", "runs past a limit, measured"], rows), ""]
+    return "\n".join(out + [end])
+
+
 NOISE_TITLES = {"benchmark": "benchmark conditions", "ideal_noise": "ideal servo, noise"}
 NOISE_SPLITS = {"training": "training", "heldout": "held out"}
 
@@ -730,7 +816,9 @@ def main(argv):
     pm.write_text(replace_generated(text, performance_deadline_generated(a.results), DEADLINE))
     pl = Path(a.plant_md)
     text = replace_generated(pl.read_text(), plant_md_generated(a.results))
-    pl.write_text(replace_generated(text, plant_noise_generated(a.results), NOISE))
+    text = replace_generated(text, plant_noise_generated(a.results), NOISE)
+    pl.write_text(replace_generated(text, plant_velocity_edges_generated(a.results),
+                                    VELOCITY_EDGES))
     print(f"results_doc: wrote {a.results_md} and the generated parts of {a.benchmark_md}, "
           f"{a.tuning_md}, {a.performance_md} and {a.plant_md}")
     return 0

@@ -187,3 +187,43 @@ def results_doc_block(results):
     sys.path.insert(0, str(ROOT / "python"))
     import results_doc
     return results_doc.plant_noise_generated(results)
+
+
+def test_the_velocity_source_edge_table_counts_over_the_runs_both_complete(tmp_path):
+    # One training case, edge and one step slower, 2 seeds: completions per
+    # seed, the errors' medians over the runs both settings complete only,
+    # cases the oracle does not complete left out.
+    import json
+    sys.path.insert(0, str(ROOT / "python"))
+    import results_doc
+
+    def runner(done, med, worst, viol=(0, 0)):
+        return {"runs": 2, "completed": sum(done), "completed_by_seed": list(done),
+                "values": {"e_high_median": list(med), "e_high_max": list(worst),
+                           "violations": list(viol)}}
+
+    def summary(hmpc_edge, hmpc_slow, oracle_slow=1):
+        other = runner((1, 1), (1e-3, 1e-3), (2e-3, 2e-3))
+        speeds = [{"k": 2, "runners": {"oracle": {"completed": 1}, "hmpc": hmpc_edge,
+                                        "mpc": other, "hqp": other}},
+                  {"k": 1, "runners": {"oracle": {"completed": oracle_slow}, "hmpc": hmpc_slow,
+                                        "mpc": other, "hqp": other}}]
+        return {"cases": [{"split": "training", "arm": "A", "task": "spiral", "edge_k": 2,
+                           "speeds": speeds}]}
+
+    command = summary(runner((1, 1), (1e-3, 3e-3), (5e-3, 7e-3), (0, 1)),
+                      runner((1, 0), (1e-3, 9e-3), (1e-3, 9e-3)), oracle_slow=0)
+    measured = summary(runner((0, 1), (4e-3, 2e-3), (8e-3, 4e-3)),
+                       runner((1, 1), (1e-3, 1e-3), (1e-3, 1e-3)))
+    for name, s in (("benchmark", command), ("edges/velocity_measured", measured),
+                    ("edges/velocity_command", command)):
+        (tmp_path / name).mkdir(parents=True)
+        (tmp_path / name / "summary.json").write_text(json.dumps(s))
+    text = results_doc.plant_velocity_edges_generated(tmp_path)
+    # Edge: command completes 2 (1 per seed), measured 1 (0-1); both
+    # complete seed 1 only: run medians 3 against 2 mm, worst 7 against 4.
+    assert ("| hmpc | Training split | edge | 2 of 2 (1-1) | 1 of 2 (0-1) | 1 | 3.00 | 2.00 | "
+            "7.00 | 4.00 | 1 | 0 |") in text
+    # One step slower: the oracle completes nothing there, so no row.
+    assert "| hmpc | Training split | one step slower |" not in text
+    assert "Not measured yet" in results_doc.plant_velocity_edges_generated(tmp_path / "none")
