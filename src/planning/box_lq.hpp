@@ -156,6 +156,17 @@ class BoxLq {
     return 0;
   }
 
+  /// The Newton direction d (flat layout, K (3 nv)) of min 1/2 d^T (H +
+  /// diag(D)) d + rhs^T d on the dynamics' tangent space (d x_0 = 0), H the
+  /// cost Hessian of Qq and R: factor() then newton(), as every interior-
+  /// point iteration takes it, exposed for the tests; false when an input
+  /// Hessian has no Cholesky factor. Does not allocate when d has its size.
+  bool newton_direction(const Vector& D, const Vector& rhs, Vector& d) {
+    if (!factor(D)) return false;
+    newton(rhs, d);
+    return true;
+  }
+
   /// The current iterate into (x, u).
   void finish(Matrix& x, Matrix& u) const { unpack(w_, x, u); }
 

@@ -1,12 +1,17 @@
 // The trajectory optimiser's subproblem (src/planning/box_lq.hpp) against
-// two other algorithms on the same problem, condensed onto the inputs: a
-// dense Cholesky solve where no box binds, and the dual active-set QP
-// solver where boxes on inputs and states bind.
+// other algorithms on the same problem, condensed onto the inputs: each
+// Newton direction of its Riccati recursion against a dense solve of the
+// same Newton system (both builds of the dense kernels, sizes that reach
+// their blocked paths); its answer against a dense Cholesky solve where no
+// box binds, and against the dual active-set QP solver where boxes on
+// inputs and states bind.
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
+#include <cmath>
 #include <random>
 
+#include "hmpc/math/dense_kernels.hpp"
 #include "hmpc/qp/qp.hpp"
 #include "planning/box_lq.hpp"
 
@@ -181,7 +186,7 @@ TEST(BoxLq, WithBindingBoxesItAgreesWithTheActiveSetSolver) {
       EXPECT_LE(std::abs(f_ipm - f_qp), 1e-9 * (1.0 + std::abs(f_qp)))
           << "nv " << nv << " seed " << seed;
       EXPECT_LE((us - r.x).lpNorm<Eigen::Infinity>(), 1e-4) << "nv " << nv << " seed " << seed;
-      // Every iterate keeps the boxes.
+      // The answer keeps the boxes.
       for (int k = 0; k < p.K; ++k) {
         EXPECT_TRUE((u.col(k).array() >= p.lq.ulo.array()).all() &&
                     (u.col(k).array() <= p.lq.uhi.array()).all());
@@ -190,4 +195,50 @@ TEST(BoxLq, WithBindingBoxesItAgreesWithTheActiveSetSolver) {
       }
     }
   }
+}
+
+// The Riccati recursion's direction is the dense Newton system's: with d =
+// T du (T: the inputs into the flat layout [u_k; x_{k+1}], the states by
+// the condensed rollout), (T' (H + diag D) T) du = -T' rhs. A factor that
+// dropped or mis-scaled a term of the cost-to-go fails here at once, not
+// only through the interior point's convergence.
+TEST(BoxLq, EachNewtonDirectionIsTheDenseNewtonSystemsSolution) {
+  const KernelIsa supported = supported_kernel_isa();
+  for (KernelIsa isa : {KernelIsa::Baseline, supported}) {
+    set_kernel_isa(isa);
+    for (int nv : {1, 3, 6, 9, 12}) {
+      for (unsigned seed : {7u, 8u}) {
+        RandomLq p(nv, 9, 0.05, 1.0, 1.0, 0.1, seed);
+        const int nx = 2 * nv, K = p.K, n = K * (nx + nv);
+        std::mt19937 rng(seed + 100);
+        std::uniform_real_distribution<double> u01(0.0, 1.0);
+        std::normal_distribution<double> n01;
+        Vector D(n), rhs(n);
+        for (int i = 0; i < n; ++i) {
+          D[i] = std::pow(10.0, -3.0 + 4.0 * u01(rng));  // 1e-3 .. 10, as the barrier's
+          rhs[i] = n01(rng);
+        }
+        Vector d = Vector::Zero(n);
+        ASSERT_TRUE(p.lq.newton_direction(D, rhs, d)) << "nv " << nv << " seed " << seed;
+
+        Matrix Phi, Gam;
+        p.condensed(Phi, Gam);
+        Matrix T = Matrix::Zero(n, nv * K), Hf = Matrix::Zero(n, n);
+        for (int k = 0; k < K; ++k) {
+          const int o = k * (nx + nv);
+          T.block(o, k * nv, nv, nv).setIdentity();
+          T.middleRows(o + nv, nx) = Gam.middleRows(k * nx, nx);
+          Hf.block(o, o, nv, nv).diagonal() = p.lq.R;
+          Hf.block(o + nv, o + nv, nv, nv) = p.lq.Qq[k + 1];
+        }
+        Hf.diagonal() += D;
+        const Matrix M = T.transpose() * Hf * T;
+        const Vector d_ref = T * (-M.llt().solve(T.transpose() * rhs));
+        EXPECT_LE((d - d_ref).lpNorm<Eigen::Infinity>(),
+                  1e-9 * (1.0 + d_ref.lpNorm<Eigen::Infinity>()))
+            << "nv " << nv << " seed " << seed << " isa " << static_cast<int>(isa);
+      }
+    }
+  }
+  set_kernel_isa(KernelIsa::Avx2Fma);  // back to the supported build
 }
