@@ -138,6 +138,7 @@ def main(argv):
             f.write_text(f"velocity_source: {source}\n")
     machine = machine_info.machine()
     date = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    a.hmpc = str(Path(a.hmpc).resolve())
     todo = jobs_list(a.hmpc, a.work)
     t = time.monotonic()
     with ThreadPoolExecutor(max_workers=max(1, a.jobs)) as ex:

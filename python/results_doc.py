@@ -354,7 +354,7 @@ def deadline_conditions(part, commands):
             f"{part.get('date', '?')}, wall time {part.get('wall_seconds', '?')} s, on "
             f"{m.get('cpu', '?')}, {m.get('cores', '?')} cores, {m.get('os', '?')}, load average "
             f"{f'{ls[0]:g}' if ls else '?'} at the start and {f'{le[0]:g}' if le else '?'} at the "
-            f"end (1 min); commit {commit}.")
+            f"end (1 min); the checkout's commit {commit} (the binary named is the one run).")
     if part.get("smoke"):
         text += (" **A smoke run of python/deadline_table.py (`--smoke`: shortened commands), "
                  "not the measurement.**")
@@ -463,8 +463,9 @@ def performance_deadline_generated(results):
         out += [deadline_conditions(sw, [sw["command"]]), ""]
         w = d.get("worst_arm")
         out += [br.table(["arms", "completed", "deadline misses (all arms)", "limit violations",
-                          "fallbacks", "p99 / median: median over the arms", "max",
-                          "max / median: median over the arms", "max",
+                          "fallbacks", "p99 / median: median over the arms",
+                          "p99 / median: max over the arms", "max / median: median over the arms",
+                          "max / median: max over the arms",
                           f"arms with max <= {d.get('within', 20):g} x median", "worst arm"],
                          [[sw["count"], sw["completed"], sw["deadline_misses"],
                            sw["joint_limit_violations"], sw["fallbacks"],
@@ -581,7 +582,8 @@ def plant_noise_generated(results):
     m = s["machine"]
     out += [f"*Conditions.* `{cmd}` (make noise-table, python/noise_table.py, "
             f"{len(s['compares'])} compares, {s['date']}, wall time {s['wall_seconds']:g} s with "
-            f"{s['jobs']} at a time on {machine_text(m)}; each DIR's summary.json read into "
+            f"{s['jobs']} at a time on {machine_text(m)}, the checkout's, hmpc: {s.get('hmpc', '?')}; "
+            "each DIR's summary.json read into "
             "results/noise/summary.json, its logs not kept), SOURCE.yaml holding the one line "
             "`velocity_source: SOURCE` (SOURCE = " + " and ".join(sources) + "), default settings "
             "otherwise; the CONDITIONs:", ""]
