@@ -4,12 +4,12 @@
 // quadratic problem over K periods of the joint double integrator, solved
 // by a primal-dual interior-point method whose Newton steps are Riccati
 // recursions, O(K nv^3) each.
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
 #include "hmpc/common.hpp"
-#include "hmpc/math/dense_kernels.hpp"
 
 namespace hmpc {
 
@@ -31,10 +31,10 @@ class BoxLq {
     uhi = Vector::Zero(nv);
     P_.assign(K + 1, Matrix::Zero(nx_, nx_));
     p_.assign(K + 1, Vector::Zero(nx_));
+    Kf_.assign(K, Matrix::Zero(nv, nx_));
     kf_.assign(K, Vector::Zero(nv));
-    L_.assign(K, Matrix::Zero(nv, nv));
-    Linv_.assign(K, Vector::Zero(nv));
-    Z_.assign(K, Matrix::Zero(nx_, nv));
+    Hu_.assign(K, Eigen::LLT<Matrix>(nv));
+    Hxu_.assign(K, Matrix::Zero(nx_, nv));
     const int n = K * (nx_ + nv_);
     for (Vector* b : {&w_,       &lo_,      &hi_,      &width_,   &sl_,     &su_,     &g_,
                       &h_,       &ll_,      &lu_,      &dw_,      &dsl_,    &dsu_,    &dll_,
@@ -42,9 +42,9 @@ class BoxLq {
                       &dsl_aff_, &dsu_aff_, &dll_aff_, &dlu_aff_, &tl_,     &tu_,     &rhs_})
       *b = Vector::Zero(n);
     PB_ = Matrix::Zero(nx_, nv);
-    Yt_ = Matrix::Zero(nv, nx_);
+    Hu_tmp_ = Matrix::Zero(nv, nv);
     Pk_ = Matrix::Zero(nx_, nx_);
-    S_ = Matrix::Zero(nx_, nx_);
+    gu_ = Vector::Zero(nv);
     bt_ = Vector::Zero(nv);
     pk_ = Vector::Zero(nx_);
     dx_ = Vector::Zero(nx_);
@@ -219,74 +219,65 @@ class BoxLq {
     }
     return r;
   }
-  /// The Riccati factorisation of the Newton matrix (cost Hessian + D). Per
-  /// stage k: the input Hessian Hu_k = B^T P_{k+1} B + R + D_u = L_k L_k^T
-  /// (L_k nv x nv, lower; L_[k], its inverse diagonal Linv_[k]) and, for k
-  /// >= 1, Z_k = A^T P_{k+1} B L_k^{-T} (2 nv x nv, Z_[k]), so that the
-  /// cost-to-go is P_k = A^T P_{k+1} A + Q_k + D_x - Z_k Z_k^T (a Gram
-  /// update) and the gain -Hu_k^{-1} B^T P_{k+1} A = -L_k^{-T} Z_k^T.
+  /// The Riccati factorisation of the Newton matrix (cost Hessian + D).
   bool factor(const Vector& D) {
     // A = [I dt I; 0 I], B = [h I; dt I] (h = dt^2 / 2): every product with
     // them is a sum of nv x nv blocks of P, O(nv^2); only the input
-    // Hessian's factorisation, the triangular solves of Z and its Gram
-    // update are O(nv^3), by the dense kernels (math/dense_kernels.hpp).
-    const int n = nv_, nx = nx_;
+    // Hessian's factorisation and the gain update are O(nv^3).
+    const int n = nv_;
     const double h = 0.5 * dt_ * dt_, dt = dt_;
     P_[K_].setZero();
     P_[K_].topLeftCorner(n, n) = Qq[K_];
     P_[K_].diagonal() += D.segment((K_ - 1) * (nx_ + nv_) + nv_, nx_);
-    Matrix &PB = PB_, &Yt = Yt_, &Pk = Pk_, &S = S_;
+    Matrix &PB = PB_, &Hu = Hu_tmp_, &Pk = Pk_;
     for (int k = K_ - 1; k >= 0; --k) {
       const int o = k * (nx_ + nv_);
       const Matrix& P = P_[k + 1];
       PB.topRows(n) = h * P.topLeftCorner(n, n) + dt * P.topRightCorner(n, n);
       PB.bottomRows(n) = h * P.bottomLeftCorner(n, n) + dt * P.bottomRightCorner(n, n);
-      Matrix& L = L_[k];
-      L = h * PB.topRows(n) + dt * PB.bottomRows(n);  // B^T P B
-      L.diagonal() += R + D.segment(o, nv_);
-      if (!cholesky_lower(L.data(), n, Linv_[k].data())) return false;
+      Hu = h * PB.topRows(n) + dt * PB.bottomRows(n);  // B^T P B
+      Hu.diagonal() += R + D.segment(o, nv_);
+      Hu_[k].compute(Hu);
+      if (Hu_[k].info() != Eigen::Success) return false;
       if (k == 0) break;
-      // Y = L^{-1} (A^T P B)^T, nv x 2 nv, one column at a time; Z = Y^T.
-      Yt.leftCols(n) = PB.topRows(n).transpose();
-      Yt.rightCols(n) = (dt * PB.topRows(n) + PB.bottomRows(n)).transpose();
-      for (int j = 0; j < nx; ++j) lower_solve(L.data(), n, n, Linv_[k].data(), Yt.col(j).data());
-      Matrix& Z = Z_[k];
-      Z = Yt.transpose();
-      // A^T P A + Q + D_x - Z Z^T, from the lower triangles.
+      Matrix& Hxu = Hxu_[k];  // A^T P B
+      Hxu.topRows(n) = PB.topRows(n);
+      Hxu.bottomRows(n) = dt * PB.topRows(n) + PB.bottomRows(n);
+      Kf_[k] = Hxu.transpose();
+      Hu_[k].solveInPlace(Kf_[k]);
+      Kf_[k] *= -1.0;
+      // A^T P A
       const auto P11 = P.topLeftCorner(n, n), P12 = P.topRightCorner(n, n),
                  P21 = P.bottomLeftCorner(n, n), P22 = P.bottomRightCorner(n, n);
-      Pk.topLeftCorner(n, n) = P11 + Qq[k];
+      Pk.topLeftCorner(n, n) = P11;
+      Pk.topRightCorner(n, n) = dt * P11 + P12;
       Pk.bottomLeftCorner(n, n) = dt * P11 + P21;
       Pk.bottomRightCorner(n, n) = (dt * dt) * P11 + dt * (P12 + P21) + P22;
+      Pk.noalias() += Hxu * Kf_[k];
+      Pk.topLeftCorner(n, n) += Qq[k];
       Pk.diagonal() += D.segment((k - 1) * (nx_ + nv_) + nv_, nx_);
-      S.setZero();
-      // Z Z^T = G^T G with G = Z^T, which is Z's storage read row-major.
-      add_gram_lower(S.data(), nx, Z.data(), nx, n, nx);
-      Matrix& Pn = P_[k];
-      for (int j = 0; j < nx; ++j)
-        for (int i = j; i < nx; ++i) Pn(j, i) = Pn(i, j) = Pk(i, j) - S(i, j);
+      P_[k] = 0.5 * (Pk + Pk.transpose());
     }
     return true;
   }
   /// Newton direction for the linear term rhs (flat layout): min 1/2 d^T
-  /// (H + D) d + rhs^T d on the dynamics' tangent space (d x_0 = 0). The
-  /// backward pass keeps z_k = L_k^{-1} (rhs_u + B^T p_{k+1}) (in kf_), the
-  /// forward one takes du_k = -L_k^{-T} (z_k + Z_k^T dx_k).
+  /// (H + D) d + rhs^T d on the dynamics' tangent space (d x_0 = 0).
   void newton(const Vector& rhs, Vector& d) {
     const int n = nv_;
     const double h = 0.5 * dt_ * dt_, dt = dt_;
     p_[K_] = rhs.segment((K_ - 1) * (nx_ + nv_) + nv_, nx_);
-    Vector& pk = pk_;
+    Vector &gu = gu_, &pk = pk_;
     for (int k = K_ - 1; k >= 0; --k) {
       const int o = k * (nx_ + nv_);
       const Vector& p = p_[k + 1];
-      Vector& z = kf_[k];
-      z = rhs.segment(o, n) + Bt(p);
-      lower_solve(L_[k].data(), n, n, Linv_[k].data(), z.data());
+      gu = rhs.segment(o, n) + Bt(p);
+      kf_[k] = gu;
+      Hu_[k].solveInPlace(kf_[k]);
+      kf_[k] *= -1.0;
       if (k == 0) break;
       pk = rhs.segment((k - 1) * (nx_ + nv_) + nv_, nx_);
       add_At(p, pk);
-      pk.noalias() -= Z_[k] * z;
+      pk.noalias() += Hxu_[k] * kf_[k];
       p_[k] = pk;
     }
     Vector& dx = dx_;
@@ -295,9 +286,7 @@ class BoxLq {
       const int o = k * (nx_ + nv_);
       auto du = d.segment(o, n);  // written in place (d is sized by the caller)
       du = kf_[k];
-      if (k > 0) du.noalias() += Z_[k].transpose() * dx;
-      lower_transpose_solve(L_[k].data(), n, n, Linv_[k].data(), d.data() + o);
-      du = -du;
+      if (k > 0) du.noalias() += Kf_[k] * dx;
       dx.head(n) += dt * dx.tail(n) + h * du;  // A dx + B du
       dx.tail(n) += dt * du;
       d.segment(o + nv_, nx_) = dx;
@@ -341,16 +330,16 @@ class BoxLq {
   double dt_;
   std::vector<Matrix> P_;
   std::vector<Vector> p_;
-  std::vector<Vector> kf_;    ///< z_k (newton), nv each
-  std::vector<Matrix> L_;     ///< the input Hessians' Cholesky factors, nv x nv (lower)
-  std::vector<Vector> Linv_;  ///< 1 / diag(L_k), nv
-  std::vector<Matrix> Z_;     ///< A^T P_{k+1} B L_k^{-T}, 2 nv x nv (k >= 1)
+  std::vector<Matrix> Kf_;
+  std::vector<Vector> kf_;
+  std::vector<Eigen::LLT<Matrix>> Hu_;
+  std::vector<Matrix> Hxu_;
   // solve()'s iterates and directions (size K (nx + nv)) and the
   // recursions' scratch, sized at construction.
   Vector w_, lo_, hi_, width_, sl_, su_, g_, h_, ll_, lu_, dw_, dsl_, dsu_, dll_, dlu_, rl_, ru_,
       D_, corr_l_, corr_u_, dw_aff_, dsl_aff_, dsu_aff_, dll_aff_, dlu_aff_, tl_, tu_, rhs_;
-  Matrix PB_, Yt_, Pk_, S_;
-  Vector bt_, pk_, dx_, lam_, next_;
+  Matrix PB_, Hu_tmp_, Pk_;
+  Vector gu_, bt_, pk_, dx_, lam_, next_;
   double gscale_ = 1.0, tol_ = 0.0;  ///< the solve's gradient scale and tolerance (start())
 };
 

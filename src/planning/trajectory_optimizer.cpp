@@ -541,11 +541,12 @@ void check_plan(const RobotModel& model, const JointLimits& limits, double dt, i
       limits.v_max.minCoeff() <= 2 * kLimitRoom || limits.a_max.minCoeff() <= 2 * kLimitRoom)
     throw std::invalid_argument("plan: every limit range must be positive");
   // Doubles per step: the subproblem's Q (nv^2), the Riccati factorisation's
-  // P (4 nv^2), Z (2 nv^2) and Cholesky factor (nv^2), the residuals'
-  // Jacobians and residuals (nv^2 + 7 nv + 6); the interior point's 28 flat vectors (84 nv),
-  // the subproblem's other per-step vectors (10 nv), the iterates and the
-  // plan (9 nv); 64 for the sampled reference and the rest.
-  const double bytes = 8.0 * steps * (9.0 * nv * nv + 110.0 * nv + 64.0);
+  // P (4 nv^2), gain and cross term (2 nv^2 each) and input Hessian's factor
+  // (nv^2), the residuals' Jacobians and residuals (nv^2 + 7 nv + 6); the
+  // interior point's 28 flat vectors (84 nv), the subproblem's other
+  // per-step vectors (9 nv), the iterates and the plan (9 nv); 64 for the
+  // sampled reference and the rest.
+  const double bytes = 8.0 * steps * (11.0 * nv * nv + 109.0 * nv + 64.0);
   if (bytes > kMaxPlanBytes)
     throw std::invalid_argument(
         "plan: planning " + std::to_string(steps) + " steps of a " + std::to_string(nv) +

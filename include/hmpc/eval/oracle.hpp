@@ -24,7 +24,7 @@ namespace hmpc {
 /// Plan `steps` periods of `dt` s of `reference` (anchored at the home pose)
 /// on `model` within `limits` (sizes nv; the home must lie inside). Throws
 /// std::invalid_argument on bad settings, steps < 2, a wrong-sized limit or
-/// a plan whose storage (about 8 steps (9 nv^2 + 110 nv + 64) bytes) would exceed
+/// a plan whose storage (about 8 steps (11 nv^2 + 109 nv + 64) bytes) would exceed
 /// 4 GiB; numerical outcomes are in TrajectoryPlan::info. Allocates (offline).
 /// `stop` (may be null) is polled once per iteration: nonzero ends the
 /// planning with PlanStatus::Interrupted.

@@ -113,7 +113,7 @@ struct PlanStart {
 
 /// The scratch of plan_from for plans of `steps` knots (>= 2) of an
 /// nv-joint model, sized at construction (which allocates about 8 steps
-/// (9 nv^2 + 110 nv + 64) bytes, as check_plan counts). Keeps a reference
+/// (11 nv^2 + 109 nv + 64) bytes, as check_plan counts). Keeps a reference
 /// to `model`, which must outlive it.
 class PlanWorkspace {
  public:
